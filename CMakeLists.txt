@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(endocast VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Real-time surface analysis and tagged-material cleansing for virtual colonoscopy")
+
+option(ENDOCAST_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(ENDOCAST_BUILD_DEMO "Build the command-line tool and the viewer" ${PROJECT_IS_TOP_LEVEL})
+option(ENDOCAST_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(ENDOCAST_SANITIZE "Build tests and tools with -fsanitize=address,undefined" OFF)
+
+find_package(glm 0.9.9 REQUIRED)
+
+# The core: headers, GLM and the standard library, nothing else.
+add_library(endocast INTERFACE)
+add_library(endocast::endocast ALIAS endocast)
+target_include_directories(endocast INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(endocast INTERFACE cxx_std_17)
+target_link_libraries(endocast INTERFACE glm::glm)
+
+# gzip/zlib support in the readers and writers.
+find_package(ZLIB)
+if(ZLIB_FOUND)
+  add_library(endocast_zlib INTERFACE)
+  add_library(endocast::zlib ALIAS endocast_zlib)
+  target_link_libraries(endocast_zlib INTERFACE endocast ZLIB::ZLIB)
+  target_compile_definitions(endocast_zlib INTERFACE ENDOCAST_WITH_ZLIB=1)
+endif()
+
+if(ENDOCAST_BUILD_TESTS OR ENDOCAST_BUILD_DEMO OR ENDOCAST_BUILD_BENCHMARKS)
+  find_package(Threads REQUIRED)
+  add_library(endocast_dev_flags INTERFACE)
+  target_compile_options(endocast_dev_flags INTERFACE
+    -Wall -Wextra -Wpedantic -Wconversion -Wshadow)
+  if(ENDOCAST_SANITIZE)
+    target_compile_options(endocast_dev_flags INTERFACE
+      -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(endocast_dev_flags INTERFACE -fsanitize=address,undefined)
+  endif()
+endif()
+
+if(ENDOCAST_BUILD_DEMO)
+  add_subdirectory(demo)
+endif()
+if(ENDOCAST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ENDOCAST_BUILD_BENCHMARKS)
+  add_subdirectory(tests/benchmarks)
+endif()

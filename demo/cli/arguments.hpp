@@ -1,0 +1,46 @@
+#pragma once
+// Command-line parsing for the endocast tool: `--name value` options, `--flag` switches and
+// positional arguments, with usage errors (exit status 2) that say what to do.
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/ext/vector_uint3_sized.hpp>
+#include <glm/vec3.hpp>
+
+namespace endocast::cli {
+
+/// A mistake in how the tool was called (exit status 2).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Arguments {
+public:
+  /// Parses argv[first..]; `options` take a value, `flags` do not. Unknown names are usage errors.
+  Arguments(int argc, char** argv, int first, const std::set<std::string>& options,
+            const std::set<std::string>& flags);
+
+  [[nodiscard]] bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
+  [[nodiscard]] const std::vector<std::string>& positional() const { return positional_; }
+  [[nodiscard]] std::string text(const std::string& name, const std::string& fallback = "") const;
+  [[nodiscard]] std::string required(const std::string& name) const;
+  [[nodiscard]] double number(const std::string& name, double fallback) const;
+  [[nodiscard]] std::int64_t integer(const std::string& name, std::int64_t fallback, std::int64_t lo,
+                                     std::int64_t hi) const;
+  /// "256" (cube) or "512x512x400".
+  [[nodiscard]] glm::u64vec3 size(const std::string& name, glm::u64vec3 fallback) const;
+  /// "0.7" (isotropic) or "0.7,0.7,1.0".
+  [[nodiscard]] glm::dvec3 vec3(const std::string& name, glm::dvec3 fallback) const;
+
+private:
+  std::map<std::string, std::string> values_;
+  std::set<std::string> flags_;
+  std::vector<std::string> positional_;
+};
+
+}  // namespace endocast::cli

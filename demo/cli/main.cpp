@@ -1,0 +1,72 @@
+// endocast: the command-line tool (phantom, info, slice).
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <new>
+#include <string>
+
+#include <endocast/error.hpp>
+
+#include "arguments.hpp"
+#include "commands.hpp"
+
+#ifndef ENDOCAST_VERSION
+#define ENDOCAST_VERSION "unknown"
+#endif
+
+namespace {
+
+const char* usage = R"(endocast: tagged-material cleansing for virtual colonoscopy
+
+Usage: endocast COMMAND [options]
+
+Commands:
+  phantom   make the synthetic CT colonography phantom, write it and its ground truth
+  info      describe a volume file (or the phantom): geometry, type, intensities
+  slice     write an axis-aligned slice as a PNG, with a window/level in HU
+
+Run 'endocast COMMAND --help' for the options of a command.
+Options: --help, --version
+Exit status: 0 success, 1 the work failed, 2 the command line was wrong.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace endocast::cli;
+  if (argc < 2) {
+    std::cerr << usage;
+    return 2;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::cout << usage;
+      return 0;
+    }
+    if (command == "--version") {
+      std::cout << "endocast " << ENDOCAST_VERSION << "\n";
+      return 0;
+    }
+    if (command == "phantom") return phantom_command(argc, argv);
+    if (command == "info") return info_command(argc, argv);
+    if (command == "slice") return slice_command(argc, argv);
+    std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
+    return 2;
+  } catch (const UsageError& e) {
+    std::cerr << "endocast " << command << ": " << e.what() << "\nRun 'endocast " << command
+              << " --help' for the options.\n";
+    return 2;
+  } catch (const endocast::Error& e) {
+    std::cerr << "endocast " << command << ": " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "endocast " << command << ": out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "endocast " << command << ": " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,109 @@
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <endocast/io/png.hpp>
+#include <endocast/io/volume_file.hpp>
+#include <endocast/phantom.hpp>
+#include <endocast/slice.hpp>
+#include <endocast/statistics.hpp>
+
+#include "commands.hpp"
+#include "input.hpp"
+
+namespace endocast::cli {
+
+namespace {
+
+const char* help = R"(Usage: endocast phantom [options]
+
+Makes the synthetic CT colonography phantom (docs/phantom.md), prints its summary, and writes
+the volume with its ground truth (JSON beside it) and a slice picture through fluid, folds and
+a polyp.
+
+Options:
+  --out FILE       write the volume (.nrrd, .nhdr, .mha, .mhd) and FILE's stem + .json
+  --compress       gzip/zlib-compress the volume
+  --slice PNG      write a sagittal slice through the first polyp under fluid
+)";
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+const char* location_name(Polyp::Location l) {
+  return l == Polyp::Location::Air ? "air" : l == Polyp::Location::Fluid ? "fluid" : "level";
+}
+
+}  // namespace
+
+int phantom_command(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help") {
+      std::cout << help << "\n" << input_help();
+      return 0;
+    }
+  auto options = input_options();
+  options.insert({"out", "slice"});
+  auto flags = input_flags();
+  flags.insert("compress");
+  const Arguments args(argc, argv, 2, options, flags);
+  if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Phantom phantom(phantom_params(args));
+  const Volume<std::uint16_t> volume = phantom.generate(thread_count(args));
+  const double generate_s = seconds_since(t0);
+  const PhantomParams& p = phantom.params();
+  const auto stats = compute_statistics(volume);
+
+  std::printf("phantom  %llu x %llu x %llu voxels, spacing %.3g x %.3g x %.3g mm, seed %llu\n",
+              static_cast<unsigned long long>(p.size.x), static_cast<unsigned long long>(p.size.y),
+              static_cast<unsigned long long>(p.size.z), p.spacing.x, p.spacing.y, p.spacing.z,
+              static_cast<unsigned long long>(p.seed));
+  std::printf("colon    centreline %.1f mm, wall %.2f mm, %zu folds, gravity (%.2f, %.2f, %.2f)\n",
+              phantom.centreline_length(), phantom.wall_thickness(), phantom.folds().size(),
+              phantom.gravity().x, phantom.gravity().y, phantom.gravity().z);
+  if (p.fluid_depth_mm > 0)
+    std::printf("fluid    %.0f HU, level at height %.2f mm (depth %.1f mm at the lowest point)\n",
+                p.fluid_hu, phantom.fluid_level(), p.fluid_depth_mm);
+  else
+    std::printf("fluid    none\n");
+  std::printf("polyps   %zu:", phantom.polyps().size());
+  for (const auto& polyp : phantom.polyps())
+    std::printf(" %s %.1f mm (%s);", polyp.kind == Polyp::Kind::Sessile ? "sessile" : "pedunculated",
+                polyp.diameter, location_name(polyp.location));
+  std::printf("\nstool    %zu blobs; vertebra %s\n", phantom.stools().size(), phantom.has_vertebra() ? "yes" : "no");
+  std::printf("poses    %zu:", phantom.poses().size());
+  for (const auto& pose : phantom.poses()) std::printf(" %s", pose.name.c_str());
+  std::printf("\nvoxels   HU min %.0f, median %.0f, max %.0f; hash %016llx\n", stats.min - 1024,
+              stats.p50 - 1024, stats.max - 1024, static_cast<unsigned long long>(hash_voxels(volume)));
+  std::printf("time     %.2f s to generate\n", generate_s);
+
+  if (args.has("out")) {
+    const std::filesystem::path out = args.text("out");
+    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little});
+    std::filesystem::path json = out;
+    json.replace_extension(".json");
+    phantom.write_ground_truth_json(json);
+    std::printf("wrote    %s and %s\n", out.string().c_str(), json.string().c_str());
+  }
+  if (args.has("slice")) {
+    // through the first polyp under fluid (it sits near the bottom, so the cut also runs
+    // along the lumen and its folds), else the first polyp at all
+    std::uint64_t x = p.size.x / 2;
+    const Polyp* shown = nullptr;
+    for (const auto& polyp : phantom.polyps())
+      if (!shown || (polyp.location == Polyp::Location::Fluid && shown->location != Polyp::Location::Fluid))
+        shown = &polyp;
+    if (shown) x = static_cast<std::uint64_t>(std::lround(volume.geometry().world_to_index(shown->centre).x));
+    const Image8 img = slice_image(volume, Axis::X, x, 1800.0, 100.0);
+    write_png(args.text("slice"), img.width, img.height, 1, img.pixels.data());
+    std::printf("wrote    %s (sagittal slice x = %llu, window 1800 HU, level 100 HU)\n",
+                args.text("slice").c_str(), static_cast<unsigned long long>(x));
+  }
+  return 0;
+}
+
+}  // namespace endocast::cli

@@ -1,0 +1,122 @@
+#pragma once
+// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "../error.hpp"
+
+namespace endocast::detail {
+
+inline std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+inline std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) out.push_back(s.substr(start, i - start));
+  }
+  return out;
+}
+
+/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
+/// with a specific message.
+inline double parse_double(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double v = 0;
+  const auto lt = lower(token);
+  if (lt == "nan" || lt == "-nan") return std::nan("");
+  if (lt == "inf" || lt == "+inf") return INFINITY;
+  if (lt == "-inf") return -INFINITY;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not a number");
+  return v;
+}
+
+inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec == std::errc::result_out_of_range)
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is out of range");
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not an integer");
+  return v;
+}
+
+/// Parses exactly `n` whitespace-separated doubles.
+inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
+                                         const char* field) {
+  const auto tokens = split_ws(s);
+  if (tokens.size() != n)
+    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
+                          " numbers, has " + std::to_string(tokens.size()));
+  std::vector<double> out;
+  for (auto t : tokens) out.push_back(parse_double(t, file, field));
+  return out;
+}
+
+/// Shortest text that reads back to the same double.
+inline std::string format_double(double v) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  return std::string(buf, end);
+}
+
+/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
+/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
+inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
+                                        const std::string& file) {
+  const auto pct = pattern.find('%');
+  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
+  std::size_t i = pct + 1;
+  bool zero = false;
+  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
+  int width = 0;
+  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
+    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
+  if (i >= pattern.size() || pattern[i] != 'd')
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
+  std::string digits = std::to_string(value < 0 ? -value : value);
+  const std::size_t sign = value < 0 ? 1 : 0;
+  std::string number;
+  if (digits.size() + sign < static_cast<std::size_t>(width)) {
+    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
+    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
+                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
+  } else {
+    number = std::string(sign, '-') + digits;
+  }
+  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
+}
+
+}  // namespace endocast::detail

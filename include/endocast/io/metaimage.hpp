@@ -1,0 +1,306 @@
+#pragma once
+/// @file io/metaimage.hpp
+/// @brief MetaImage (`.mha` / `.mhd`, ITK's MetaIO format) reader and writer.
+///
+/// Read: `ObjectType = Image`, `NDims = 3`, `DimSize`, `ElementType` MET_UCHAR, MET_SHORT,
+/// MET_USHORT or MET_FLOAT, `ElementSpacing` (or `ElementSize`), `Offset` (or `Position`,
+/// `Origin`), `TransformMatrix` (or `Rotation`, `Orientation`: the nine numbers list the world
+/// direction of index axis 0, then 1, then 2, as ITK reads them), `AnatomicalOrientation`,
+/// `ElementByteOrderMSB` / `BinaryDataByteOrderMSB`, `CompressedData` (zlib, needs
+/// endocast::zlib), `HeaderSize` (including -1), `ElementNumberOfChannels = 1` and
+/// `ElementDataFile` as `LOCAL`, one file name, `LIST [subdim]` followed by names, or a pattern
+/// `name%03d.raw min max step`. The field `ElementDataFile` must come last, as MetaIO demands.
+/// Keys `EndocastRescaleSlope` and `EndocastRescaleIntercept` set the `Rescale`.
+///
+/// Write: `.mha` with the data after the header (LOCAL), or `.mhd` with `<stem>.raw`
+/// (or `<stem>.zraw` compressed) beside it. Files are written under temporary names and renamed
+/// when complete. Every failure raises `endocast::Error` naming the file and the reason.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "../detail/config.hpp"
+#include "../detail/header_text.hpp"
+#include "../detail/text.hpp"
+#include "../detail/voxel_reader.hpp"
+#include "../error.hpp"
+#include "../volume.hpp"
+#include "encoding.hpp"
+
+namespace endocast {
+
+/// What a MetaImage header says, before any voxel is read.
+struct MetaImageHeader {
+  VoxelType type = VoxelType::UInt8;
+  Encoding encoding = Encoding::Raw;
+  Endian endian = Endian::Little;
+  Geometry geometry;
+  Rescale rescale;
+  std::vector<detail::DataSource> data;
+  std::map<std::string, std::string> fields;  ///< every `Key = Value` line, keys as written
+};
+
+namespace detail {
+
+inline VoxelType metaimage_type(const std::string& v, const std::string& file) {
+  if (v == "MET_UCHAR") return VoxelType::UInt8;
+  if (v == "MET_SHORT") return VoxelType::Int16;
+  if (v == "MET_USHORT") return VoxelType::UInt16;
+  if (v == "MET_FLOAT") return VoxelType::Float32;
+  static const char* known[] = {"MET_CHAR", "MET_INT", "MET_UINT", "MET_LONG", "MET_ULONG",
+                                "MET_LONG_LONG", "MET_ULONG_LONG", "MET_DOUBLE"};
+  for (const char* k : known)
+    if (v == k)
+      throw Error(file, "ElementType " + v +
+                            " is not supported (endocast reads MET_UCHAR, MET_SHORT, MET_USHORT, MET_FLOAT)");
+  throw Error(file, "unknown ElementType '" + v + "'");
+}
+
+inline const char* metaimage_type_name(VoxelType t) {
+  switch (t) {
+    case VoxelType::UInt8: return "MET_UCHAR";
+    case VoxelType::Int16: return "MET_SHORT";
+    case VoxelType::UInt16: return "MET_USHORT";
+    case VoxelType::Float32: return "MET_FLOAT";
+  }
+  return "?";
+}
+
+inline bool metaimage_bool(const std::string& v, const std::string& file, const char* key) {
+  const auto l = lower(v);
+  if (l == "true" || l == "1") return true;
+  if (l == "false" || l == "0") return false;
+  throw Error(file, std::string(key) + " = '" + v + "' is neither True nor False");
+}
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Parses the header of a `.mha` or `.mhd` file; reads no voxels.
+inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) {
+  using namespace detail;
+  const std::string name = path.string();
+  const std::string text = read_header_prefix(path);
+  MetaImageHeader h;
+  std::map<std::string, std::string> f;  // keys in lower case
+  std::size_t pos = 0;
+  std::string line;
+  std::vector<std::string> list_files;
+  bool saw_data_file = false, in_list = false;
+  while (next_line(text, pos, line)) {
+    if (in_list) {
+      if (!trim(line).empty()) list_files.emplace_back(trim(line));
+      continue;
+    }
+    if (trim(line).empty()) continue;
+    const auto eq = line.find('=');
+    if (eq == std::string::npos)
+      throw Error(name, "malformed header line '" + line.substr(0, 80) + "' (no '=')");
+    const std::string key(trim(std::string_view(line).substr(0, eq)));
+    const std::string value(trim(std::string_view(line).substr(eq + 1)));
+    h.fields[key] = value;
+    f[lower(key)] = value;
+    if (lower(key) == "elementdatafile") {
+      saw_data_file = true;
+      const auto t = split_ws(value);
+      if (!t.empty() && t[0] == "LIST") {
+        in_list = true;
+        continue;
+      }
+      break;  // the data, or the end of the header
+    }
+  }
+  if (!saw_data_file) {
+    if (text.size() == max_header_bytes) throw Error(name, "no ElementDataFile in the first 1 MiB");
+    throw Error(name, "required field 'ElementDataFile' is missing (not a MetaImage header?)");
+  }
+  auto need = [&](const char* k) -> const std::string& {
+    const auto it = f.find(lower(k));
+    if (it == f.end()) throw Error(name, std::string("required field '") + k + "' is missing");
+    return it->second;
+  };
+  auto get = [&](std::initializer_list<const char*> keys) -> const std::string* {
+    for (const char* k : keys) {
+      const auto it = f.find(lower(k));
+      if (it != f.end()) return &it->second;
+    }
+    return nullptr;
+  };
+
+  if (const auto* o = get({"ObjectType"}); o && lower(*o) != "image")
+    throw Error(name, "ObjectType is '" + *o + "', not Image");
+  const auto ndims = parse_int(need("NDims"), name, "NDims");
+  if (ndims != 3) throw Error(name, "NDims is " + std::to_string(ndims) + "; endocast reads 3D volumes");
+  if (const auto* c = get({"ElementNumberOfChannels"}); c && parse_int(*c, name, "ElementNumberOfChannels") != 1)
+    throw Error(name, "ElementNumberOfChannels is " + *c + "; endocast reads scalar volumes");
+  if (const auto* b = get({"BinaryData"}); b && !metaimage_bool(*b, name, "BinaryData"))
+    throw Error(name, "BinaryData = False (ASCII MetaImage) is not supported");
+
+  const auto dims = split_ws(need("DimSize"));
+  if (dims.size() != 3) throw Error(name, "DimSize needs 3 numbers");
+  for (int a = 0; a < 3; ++a) {
+    const auto s = parse_int(dims[static_cast<std::size_t>(a)], name, "DimSize");
+    if (s <= 0)
+      throw Error(name, "size " + std::to_string(s) + " of axis " + std::to_string(a) + " is not positive");
+    h.geometry.size[a] = static_cast<std::uint64_t>(s);
+  }
+  h.type = metaimage_type(need("ElementType"), name);
+  if (const auto* s = get({"ElementSpacing", "ElementSize"})) {
+    const auto sp = parse_doubles(*s, 3, name, "ElementSpacing");
+    for (int a = 0; a < 3; ++a) {
+      if (std::isnan(sp[static_cast<std::size_t>(a)]))
+        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
+      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
+    }
+  }
+  if (const auto* o = get({"Offset", "Position", "Origin"})) {
+    const auto v = parse_doubles(*o, 3, name, "Offset");
+    h.geometry.origin = {v[0], v[1], v[2]};
+  }
+  if (const auto* m = get({"TransformMatrix", "Rotation", "Orientation"})) {
+    const auto v = parse_doubles(*m, 9, name, "TransformMatrix");
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 axis(v[static_cast<std::size_t>(3 * a)], v[static_cast<std::size_t>(3 * a + 1)],
+                      v[static_cast<std::size_t>(3 * a + 2)]);
+      const double len = glm::length(axis);
+      if (!std::isfinite(len) || len <= 0)
+        throw Error(name, "TransformMatrix axis " + std::to_string(a) + " is zero or not finite");
+      h.geometry.direction[a] = axis / len;
+    }
+  }
+  if (const auto* ao = get({"AnatomicalOrientation"}))
+    h.geometry.space = *ao == "RAI" ? "left-posterior-superior" : *ao;
+  if (const auto* msb = get({"ElementByteOrderMSB", "BinaryDataByteOrderMSB"}))
+    h.endian = metaimage_bool(*msb, name, "ElementByteOrderMSB") ? Endian::Big : Endian::Little;
+  if (const auto* c = get({"CompressedData"}); c && metaimage_bool(*c, name, "CompressedData"))
+    h.encoding = Encoding::Gzip;
+  if (const auto* s = get({"EndocastRescaleSlope"})) h.rescale.slope = parse_double(*s, name, "EndocastRescaleSlope");
+  if (const auto* s = get({"EndocastRescaleIntercept"}))
+    h.rescale.intercept = parse_double(*s, name, "EndocastRescaleIntercept");
+  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
+    throw Error(name, "rescale slope or intercept is invalid");
+  h.geometry.validate(name, h.type);
+
+  std::int64_t header_size = 0;
+  if (const auto* hs = get({"HeaderSize"})) header_size = parse_int(*hs, name, "HeaderSize");
+  if (header_size < -1) throw Error(name, "HeaderSize " + std::to_string(header_size) + " is invalid");
+
+  const std::string& value = need("ElementDataFile");
+  const auto tokens = split_ws(value);
+  auto add = [&](const std::string& file) {
+    h.data.push_back({resolve_beside(path, file), 0, 0, header_size});
+  };
+  if (value == "LOCAL") {
+    h.data.push_back({path, pos, 0, 0});
+  } else if (!tokens.empty() && tokens[0] == "LIST") {
+    if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
+    for (const auto& file : list_files) add(file);
+  } else if (tokens.size() >= 3 && value.find('%') != std::string::npos) {
+    const auto lo = parse_int(tokens[1], name, "ElementDataFile");
+    const auto hi = parse_int(tokens[2], name, "ElementDataFile");
+    const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, "ElementDataFile") : 1;
+    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+      throw Error(name, "ElementDataFile pattern range is empty or endless");
+    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
+    if (count > h.geometry.voxel_count())
+      throw Error(name, "ElementDataFile pattern names more files than there are voxels");
+    for (std::uint64_t i = 0; i < count; ++i)
+      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+  } else {
+    add(value);
+  }
+  return h;
+}
+
+/// Reads a `.mha` or `.mhd` volume.
+inline AnyVolume read_metaimage(const std::filesystem::path& path) {
+  const MetaImageHeader h = read_metaimage_header(path);
+  return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
+                                 path.string());
+}
+
+/// How `write_metaimage` stores the voxels.
+struct MetaImageWriteOptions {
+  bool compress = false;  ///< zlib CompressedData (needs endocast::zlib)
+  Endian endian = Endian::Little;
+};
+
+/// Writes a volume as MetaImage: `.mha` with LOCAL data, `.mhd` with `<stem>.raw` (or `.zraw`).
+template <class T>
+void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volume,
+                     const MetaImageWriteOptions& options = {}) {
+  using namespace detail;
+  const std::string name = path.string();
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
+  const bool detached = has_extension(path, ".mhd");
+  const auto& g = volume.geometry();
+  std::vector<unsigned char> packed;
+  if (options.compress)
+    packed = deflate_voxels(volume.data(), volume.voxel_count(), options.endian, false, name);
+
+  const auto vec = [](const glm::dvec3& v) {
+    return format_double(v.x) + " " + format_double(v.y) + " " + format_double(v.z);
+  };
+  std::string header = "ObjectType = Image\nNDims = 3\nBinaryData = True\n";
+  header += std::string("BinaryDataByteOrderMSB = ") + (options.endian == Endian::Big ? "True" : "False") + "\n";
+  header += std::string("CompressedData = ") + (options.compress ? "True" : "False") + "\n";
+  if (options.compress) header += "CompressedDataSize = " + std::to_string(packed.size()) + "\n";
+  header += "TransformMatrix = " + vec(g.direction[0]) + " " + vec(g.direction[1]) + " " +
+            vec(g.direction[2]) + "\n";
+  header += "Offset = " + vec(g.origin) + "\n";
+  if (lower(g.space) == "left-posterior-superior" || lower(g.space) == "lps")
+    header += "AnatomicalOrientation = RAI\n";
+  header += "ElementSpacing = " + vec(g.spacing) + "\n";
+  header += "DimSize = " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
+            std::to_string(g.size.z) + "\n";
+  const Rescale& r = volume.rescale();
+  if (!(r == Rescale{}))
+    header += "EndocastRescaleSlope = " + format_double(r.slope) +
+              "\nEndocastRescaleIntercept = " + format_double(r.intercept) + "\n";
+  header += std::string("ElementType = ") + metaimage_type_name(volume.type()) + "\n";
+  const std::filesystem::path data_path =
+      detached ? path.parent_path() / (path.stem().string() + (options.compress ? ".zraw" : ".raw"))
+               : path;
+  header += "ElementDataFile = " + (detached ? data_path.filename().string() : std::string("LOCAL")) + "\n";
+
+  auto write_data = [&](AtomicOutputFile& out) {
+    if (options.compress) out.write(packed.data(), packed.size());
+    else write_voxels(out, volume.data(), volume.voxel_count(), options.endian);
+  };
+  AtomicOutputFile head(path);
+  head.write(header);
+  if (!detached) {
+    write_data(head);
+    head.commit();
+    return;
+  }
+  AtomicOutputFile data(data_path);
+  write_data(data);
+  head.close();
+  data.commit();
+  try {
+    head.commit();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(data_path, ec);
+    throw;
+  }
+}
+
+/// Convenience overloads: an owning volume, or a mutable view.
+template <class T>
+void write_metaimage(const std::filesystem::path& path, const Volume<T>& volume, const MetaImageWriteOptions& options = {}) {
+  write_metaimage(path, volume.view(), options);
+}
+template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
+void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, const MetaImageWriteOptions& options = {}) {
+  write_metaimage(path, VolumeView<const T>(volume), options);
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast

@@ -1,0 +1,369 @@
+#pragma once
+/// @file io/nrrd.hpp
+/// @brief NRRD reader and writer (teem's format, as 3D Slicer, ITK and VTK write it).
+///
+/// Read: versions NRRD0001-0005, attached (`.nrrd`) and detached (`.nhdr`) headers, encodings
+/// raw, gzip (needs endocast::zlib) and ascii, both endiannesses, `sizes`, `spacings`,
+/// `space`, `space directions`, `space origin`, `byte skip` (including -1), `line skip`, and
+/// `data file` as one name, as `LIST` (names on the following lines) or as a pattern
+/// `name.%d min max step [subdim]`. Voxel types uint8, int16, uint16 and float in 3 dimensions.
+/// Other fields (kinds, units, centers, ...) are accepted and ignored; the key/value pairs
+/// `endocast_rescale_slope:=` and `endocast_rescale_intercept:=` set the `Rescale`.
+///
+/// Write: NRRD0004, raw or gzip, little or big endian, attached or (for `.nhdr`) detached
+/// beside the header as `<stem>.raw` or `<stem>.raw.gz`. Files are written under temporary
+/// names and renamed when complete.
+///
+/// Every failure raises `endocast::Error` naming the file and the reason.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "../detail/config.hpp"
+#include "../detail/header_text.hpp"
+#include "../detail/text.hpp"
+#include "../detail/voxel_reader.hpp"
+#include "../error.hpp"
+#include "../volume.hpp"
+#include "encoding.hpp"
+
+namespace endocast {
+
+/// What a NRRD header says, before any voxel is read.
+struct NrrdHeader {
+  VoxelType type = VoxelType::UInt8;
+  Encoding encoding = Encoding::Raw;
+  Endian endian = Endian::Little;
+  Geometry geometry;
+  Rescale rescale;
+  std::vector<detail::DataSource> data;           ///< data files in order, with skips
+  std::map<std::string, std::string> key_values;  ///< `key:=value` lines
+};
+
+namespace detail {
+
+inline VoxelType nrrd_type(const std::string& value, const std::string& file) {
+  const std::string t = lower(trim(value));
+  if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t") return VoxelType::UInt8;
+  if (t == "short" || t == "short int" || t == "signed short" || t == "signed short int" ||
+      t == "int16" || t == "int16_t")
+    return VoxelType::Int16;
+  if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" ||
+      t == "uint16_t")
+    return VoxelType::UInt16;
+  if (t == "float") return VoxelType::Float32;
+  static const char* known[] = {"signed char", "int8", "int8_t", "int", "signed int", "int32",
+                                "int32_t", "uint", "unsigned int", "uint32", "uint32_t",
+                                "longlong", "long long", "int64", "int64_t", "ulonglong",
+                                "unsigned long long", "uint64", "uint64_t", "double", "block"};
+  for (const char* k : known)
+    if (t == k)
+      throw Error(file, "voxel type '" + t +
+                            "' is not supported (endocast reads uint8, int16, uint16 and float)");
+  throw Error(file, "unknown voxel type '" + std::string(trim(value)) + "'");
+}
+
+inline const char* nrrd_type_name(VoxelType t) {
+  switch (t) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float";
+  }
+  return "?";
+}
+
+inline Encoding nrrd_encoding(const std::string& value, const std::string& file) {
+  const std::string e = lower(trim(value));
+  if (e == "raw") return Encoding::Raw;
+  if (e == "gzip" || e == "gz") return Encoding::Gzip;
+  if (e == "ascii" || e == "text" || e == "txt") return Encoding::Ascii;
+  if (e == "hex" || e == "bzip2" || e == "bz2" || e == "zrl")
+    throw Error(file, "encoding '" + e + "' is not supported (endocast reads raw, gzip, ascii)");
+  throw Error(file, "unknown encoding '" + std::string(trim(value)) + "'");
+}
+
+/// Parses "(a,b,c)" vectors; "none" is rejected since every axis of a CT volume is spatial.
+inline std::vector<glm::dvec3> nrrd_vectors(const std::string& value, std::size_t n,
+                                            const std::string& file, const char* field) {
+  std::vector<glm::dvec3> out;
+  std::size_t pos = 0;
+  while (true) {
+    const auto open = value.find_first_not_of(" \t", pos);
+    if (open == std::string::npos) break;
+    if (value.compare(open, 4, "none") == 0)
+      throw Error(file, std::string("field '") + field + "' has 'none': a non-spatial axis");
+    if (value[open] != '(')
+      throw Error(file, std::string("field '") + field + "' is malformed: expected '('");
+    const auto close = value.find(')', open);
+    if (close == std::string::npos)
+      throw Error(file, std::string("field '") + field + "' is malformed: missing ')'");
+    std::string inner = value.substr(open + 1, close - open - 1);
+    for (char& c : inner)
+      if (c == ',') c = ' ';
+    const auto v = parse_doubles(inner, 3, file, field);
+    out.emplace_back(v[0], v[1], v[2]);
+    pos = close + 1;
+  }
+  if (out.size() != n)
+    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
+                          " vectors, has " + std::to_string(out.size()));
+  return out;
+}
+
+inline bool is_nrrd_space_name(const std::string& s) {
+  static const char* names[] = {"right-anterior-superior", "ras", "left-anterior-superior", "las",
+                                "left-posterior-superior", "lps", "scanner-xyz",
+                                "3d-right-handed", "3d-left-handed"};
+  const std::string l = lower(s);
+  for (const char* n : names)
+    if (l == n) return true;
+  return false;
+}
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Parses the header of a `.nrrd` or `.nhdr` file; reads no voxels.
+inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
+  using namespace detail;
+  const std::string name = path.string();
+  const std::string text = read_header_prefix(path);
+  std::size_t pos = 0;
+  std::string line;
+  if (!next_line(text, pos, line) || line.size() != 8 || line.compare(0, 7, "NRRD000") != 0 ||
+      line[7] < '1' || line[7] > '5')
+    throw Error(name, "not a NRRD file (no NRRD0001-NRRD0005 magic line)");
+
+  NrrdHeader h;
+  std::map<std::string, std::string> fields;
+  std::vector<std::string> list_files;
+  bool blank_line = false;
+  bool in_list = false;
+  while (next_line(text, pos, line)) {
+    if (line.empty()) {
+      blank_line = true;
+      break;
+    }
+    if (in_list) {
+      list_files.emplace_back(trim(line));
+      continue;
+    }
+    if (line[0] == '#') continue;
+    const auto kv = line.find(":=");
+    const auto colon = line.find(": ");
+    if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) {
+      h.key_values[line.substr(0, kv)] = line.substr(kv + 2);
+      continue;
+    }
+    if (colon == std::string::npos)
+      throw Error(name, "malformed header line '" + line.substr(0, 80) + "'");
+    std::string field = lower(trim(std::string_view(line).substr(0, colon)));
+    std::string value(trim(std::string_view(line).substr(colon + 2)));
+    if (fields.count(field)) throw Error(name, "field '" + field + "' appears twice");
+    if (field == "data file" || field == "datafile") {
+      const auto tokens = split_ws(value);
+      if (!tokens.empty() && tokens[0] == "LIST") in_list = true;
+    }
+    fields[field] = value;
+  }
+  if (pos >= max_header_bytes && !blank_line && text.size() == max_header_bytes)
+    throw Error(name, "header is longer than 1 MiB: not a NRRD header");
+
+  auto need = [&](const char* f) -> const std::string& {
+    const auto it = fields.find(f);
+    if (it == fields.end()) throw Error(name, std::string("required field '") + f + "' is missing");
+    return it->second;
+  };
+  auto has = [&](const char* f) { return fields.count(f) != 0; };
+
+  h.type = nrrd_type(need("type"), name);
+  const auto dimension = parse_int(need("dimension"), name, "dimension");
+  if (dimension != 3)
+    throw Error(name, "dimension is " + std::to_string(dimension) + "; endocast reads 3D volumes");
+  const auto size_tokens = split_ws(need("sizes"));
+  if (size_tokens.size() != 3) throw Error(name, "field 'sizes' needs 3 numbers");
+  for (int a = 0; a < 3; ++a) {
+    const auto s = parse_int(size_tokens[static_cast<std::size_t>(a)], name, "sizes");
+    if (s <= 0)
+      throw Error(name, "size " + std::to_string(s) + " of axis " + std::to_string(a) +
+                            " is not positive");
+    h.geometry.size[a] = static_cast<std::uint64_t>(s);
+  }
+  h.encoding = nrrd_encoding(need("encoding"), name);
+  if (has("endian")) {
+    const auto e = lower(fields["endian"]);
+    if (e == "little") h.endian = Endian::Little;
+    else if (e == "big") h.endian = Endian::Big;
+    else throw Error(name, "endian '" + e + "' is neither little nor big");
+  } else if (voxel_bytes(h.type) > 1 && h.encoding != Encoding::Ascii) {
+    throw Error(name, "required field 'endian' is missing");
+  }
+
+  if (has("space")) h.geometry.space = fields["space"];
+  if (has("space directions")) {
+    const auto dirs = nrrd_vectors(fields["space directions"], 3, name, "space directions");
+    for (int a = 0; a < 3; ++a) {
+      const double len = glm::length(dirs[static_cast<std::size_t>(a)]);
+      if (!std::isfinite(len) || len <= 0)
+        throw Error(name, "space direction of axis " + std::to_string(a) +
+                              " is zero or not finite");
+      h.geometry.spacing[a] = len;
+      h.geometry.direction[a] = dirs[static_cast<std::size_t>(a)] / len;
+    }
+  } else if (has("spacings")) {
+    const auto sp = parse_doubles(fields["spacings"], 3, name, "spacings");
+    for (int a = 0; a < 3; ++a) {
+      if (std::isnan(sp[static_cast<std::size_t>(a)]))
+        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
+      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
+    }
+  }
+  if (has("space origin")) {
+    const auto o = nrrd_vectors(fields["space origin"], 1, name, "space origin");
+    h.geometry.origin = o[0];
+  }
+  if (h.key_values.count("endocast_rescale_slope"))
+    h.rescale.slope = parse_double(h.key_values["endocast_rescale_slope"], name, "endocast_rescale_slope");
+  if (h.key_values.count("endocast_rescale_intercept"))
+    h.rescale.intercept =
+        parse_double(h.key_values["endocast_rescale_intercept"], name, "endocast_rescale_intercept");
+  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
+    throw Error(name, "rescale slope or intercept is invalid");
+  h.geometry.validate(name, h.type);
+
+  const std::uint64_t line_skip =
+      has("line skip") ? static_cast<std::uint64_t>(std::max<std::int64_t>(
+                             0, parse_int(fields["line skip"], name, "line skip")))
+                       : 0;
+  if (has("line skip") && parse_int(fields["line skip"], name, "line skip") < 0)
+    throw Error(name, "line skip is negative");
+  const std::int64_t byte_skip = has("byte skip") ? parse_int(fields["byte skip"], name, "byte skip") : 0;
+
+  const std::string data_key = has("data file") ? "data file" : (has("datafile") ? "datafile" : "");
+  if (data_key.empty()) {
+    if (!blank_line)
+      throw Error(name, "no 'data file' field and no blank line before attached data");
+    h.data.push_back({path, pos, line_skip, byte_skip});
+    return h;
+  }
+  const std::string value = fields[data_key];
+  const auto tokens = split_ws(value);
+  auto add = [&](const std::string& f) {
+    h.data.push_back({resolve_beside(path, f), 0, line_skip, byte_skip});
+  };
+  if (!tokens.empty() && tokens[0] == "LIST") {
+    if (list_files.empty()) throw Error(name, "'data file: LIST' names no files");
+    for (const auto& f : list_files) add(f);
+  } else if (tokens.size() >= 4 && value.find('%') != std::string::npos) {
+    const auto lo = parse_int(tokens[1], name, "data file"), hi = parse_int(tokens[2], name, "data file"),
+               step = parse_int(tokens[3], name, "data file");
+    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+      throw Error(name, "data file pattern range " + std::string(tokens[1]) + " " +
+                            std::string(tokens[2]) + " " + std::string(tokens[3]) + " is empty or endless");
+    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
+    if (count > h.geometry.voxel_count())
+      throw Error(name, "data file pattern names more files than there are voxels");
+    for (std::uint64_t i = 0; i < count; ++i)
+      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+  } else {
+    add(value);
+  }
+  return h;
+}
+
+/// Reads a `.nrrd` or `.nhdr` volume.
+inline AnyVolume read_nrrd(const std::filesystem::path& path) {
+  const NrrdHeader h = read_nrrd_header(path);
+  return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
+                                 path.string());
+}
+
+/// How `write_nrrd` stores the voxels.
+struct NrrdWriteOptions {
+  Encoding encoding = Encoding::Raw;  ///< Raw or Gzip (Gzip needs endocast::zlib)
+  Endian endian = Endian::Little;
+};
+
+/// Writes a volume as NRRD0004: attached for `.nrrd`, detached for `.nhdr` (data beside the
+/// header as `<stem>.raw` or `<stem>.raw.gz`). Nothing is left behind if it throws.
+template <class T>
+void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
+                const NrrdWriteOptions& options = {}) {
+  using namespace detail;
+  const std::string name = path.string();
+  if (options.encoding == Encoding::Ascii)
+    throw Error(name, "endocast writes NRRD as raw or gzip, not ascii");
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
+  const bool detached = has_extension(path, ".nhdr");
+  const bool gz = options.encoding == Encoding::Gzip;
+  const auto& g = volume.geometry();
+
+  std::string header = "NRRD0004\n# written by endocast\n";
+  header += std::string("type: ") + nrrd_type_name(volume.type()) + "\n";
+  header += "dimension: 3\n";
+  if (is_nrrd_space_name(g.space)) header += "space: " + g.space + "\n";
+  else header += "space dimension: 3\n";
+  header += "sizes: " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
+            std::to_string(g.size.z) + "\n";
+  header += "space directions:";
+  for (int a = 0; a < 3; ++a) {
+    const glm::dvec3 d = g.direction[a] * g.spacing[a];
+    header += " (" + format_double(d.x) + "," + format_double(d.y) + "," + format_double(d.z) + ")";
+  }
+  header += "\nkinds: domain domain domain\n";
+  header += std::string("endian: ") + (options.endian == Endian::Little ? "little" : "big") + "\n";
+  header += std::string("encoding: ") + (gz ? "gzip" : "raw") + "\n";
+  header += "space origin: (" + format_double(g.origin.x) + "," + format_double(g.origin.y) + "," +
+            format_double(g.origin.z) + ")\n";
+  const std::filesystem::path data_path =
+      detached ? path.parent_path() / (path.stem().string() + (gz ? ".raw.gz" : ".raw")) : path;
+  if (detached) header += "data file: " + data_path.filename().string() + "\n";
+  const Rescale& r = volume.rescale();
+  if (!(r == Rescale{}))
+    header += "endocast_rescale_slope:=" + format_double(r.slope) +
+              "\nendocast_rescale_intercept:=" + format_double(r.intercept) + "\n";
+  if (!detached) header += "\n";
+
+  std::vector<unsigned char> packed;
+  if (gz) packed = deflate_voxels(volume.data(), volume.voxel_count(), options.endian, true, name);
+
+  AtomicOutputFile head(path);
+  head.write(header);
+  if (detached) {
+    AtomicOutputFile data(data_path);
+    if (gz) data.write(packed.data(), packed.size());
+    else write_voxels(data, volume.data(), volume.voxel_count(), options.endian);
+    head.close();
+    data.commit();
+    try {
+      head.commit();
+    } catch (...) {
+      std::error_code ec;
+      std::filesystem::remove(data_path, ec);
+      throw;
+    }
+    return;
+  }
+  if (gz) head.write(packed.data(), packed.size());
+  else write_voxels(head, volume.data(), volume.voxel_count(), options.endian);
+  head.commit();
+}
+
+/// Convenience overloads: an owning volume, or a mutable view.
+template <class T>
+void write_nrrd(const std::filesystem::path& path, const Volume<T>& volume, const NrrdWriteOptions& options = {}) {
+  write_nrrd(path, volume.view(), options);
+}
+template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
+void write_nrrd(const std::filesystem::path& path, VolumeView<T> volume, const NrrdWriteOptions& options = {}) {
+  write_nrrd(path, VolumeView<const T>(volume), options);
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast

@@ -1,0 +1,63 @@
+#pragma once
+/// @file io/volume_file.hpp
+/// @brief `read_volume` / `write_volume`: pick NRRD or MetaImage by the file extension.
+
+#include <filesystem>
+#include <string>
+#include <variant>
+
+#include "../detail/config.hpp"
+#include "../detail/header_text.hpp"
+#include "metaimage.hpp"
+#include "nrrd.hpp"
+#include "raw.hpp"
+
+namespace endocast {
+inline namespace ENDOCAST_IO_ABI {
+
+/// Options for `write_volume`.
+struct WriteOptions {
+  bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
+  Endian endian = Endian::Little;
+};
+
+/// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
+inline AnyVolume read_volume(const std::filesystem::path& path) {
+  if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
+    return read_nrrd(path);
+  if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
+    return read_metaimage(path);
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd "
+                             "(raw files need an explicit layout)");
+}
+
+/// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
+template <class T>
+void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
+                  const WriteOptions& options = {}) {
+  if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
+    return write_nrrd(path, volume,
+                      {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian});
+  if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
+    return write_metaimage(path, volume, {options.compress, options.endian});
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd");
+}
+
+/// Writes any volume.
+inline void write_volume(const std::filesystem::path& path, const AnyVolume& volume,
+                         const WriteOptions& options = {}) {
+  std::visit([&](const auto& v) { write_volume(path, v.view(), options); }, volume);
+}
+
+/// Convenience overloads: an owning volume, or a mutable view.
+template <class T>
+void write_volume(const std::filesystem::path& path, const Volume<T>& volume, const WriteOptions& options = {}) {
+  write_volume(path, volume.view(), options);
+}
+template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
+void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const WriteOptions& options = {}) {
+  write_volume(path, VolumeView<const T>(volume), options);
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast

@@ -1,0 +1,260 @@
+#pragma once
+/// @file phantom.hpp
+/// @brief The synthetic CT colonography phantom with exact ground truth (docs/phantom.md).
+///
+/// A colon-like tube with haustral folds, polyps, tagged fluid and tagged stool inside a body,
+/// built deterministically from `PhantomParams` (the same parameters and seed give the same
+/// bytes for any thread count). `Phantom` answers ground-truth queries in world millimetres:
+/// the material at a point before blurring, the distance to the true mucosa, the polyp list,
+/// the evaluation camera poses. `Phantom::generate()` renders the CT volume: the ideal
+/// piecewise-constant image (interfaces antialiased by a linear coverage ramp one mean voxel
+/// wide across the local distance, symmetric so that a planar interface keeps its position),
+/// blurred by a Gaussian point spread function, plus seeded Gaussian noise, stored as
+/// uint16 = HU + 1024 clamped to 0..4095.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "detail/parallel.hpp"
+#include "detail/random.hpp"
+#include "error.hpp"
+#include "volume.hpp"
+
+namespace endocast {
+
+/// Materials of the unblurred phantom.
+enum class Material : std::uint8_t { Air, Fluid, Stool, Tissue, Fat, Bone };
+
+/// Lower-case material name ("air", "fluid", ...).
+constexpr const char* material_name(Material m) noexcept {
+  switch (m) {
+    case Material::Air: return "air";
+    case Material::Fluid: return "fluid";
+    case Material::Stool: return "stool";
+    case Material::Tissue: return "tissue";
+    case Material::Fat: return "fat";
+    case Material::Bone: return "bone";
+  }
+  return "?";
+}
+
+/// Everything that defines a phantom. Lengths in mm, intensities in HU.
+struct PhantomParams {
+  glm::u64vec3 size{256, 256, 256};      ///< voxels (512 x 512 x 400 for benchmarks)
+  glm::dvec3 spacing{0.7, 0.7, 1.0};     ///< mm
+  std::uint64_t seed = 1;                ///< drives geometry and noise
+  double psf_sigma_voxels = 0.7;         ///< Gaussian point spread function, in voxels (0: none)
+  double noise_sigma_hu = 15.0;          ///< additive Gaussian noise (0: none)
+  double air_hu = -1000.0;
+  double fat_hu = -100.0;
+  double tissue_hu = 40.0;
+  double fluid_hu = 800.0;               ///< tagged fluid, +500..+1200 in practice
+  double stool_hu = 600.0;               ///< tagged stool
+  double bone_hu = 1100.0;
+  glm::dvec3 gravity{0.0, -1.0, 0.0};    ///< unit; fluid pools towards it (default supine: -y)
+  double fluid_depth_mm = 14.0;          ///< fluid depth at the lowest point of the lumen (0: dry)
+  int polyp_count = 8;                   ///< 6..12 in the specification; at least 2 at the level
+  int stool_count = 4;
+  bool vertebra = true;                  ///< add a bone cylinder where it fits away from the colon
+  double min_radius_mm = 10.0;           ///< lumen radius range
+  double max_radius_mm = 25.0;
+
+  /// Throws `Error` for values outside their documented ranges.
+  void validate() const;
+};
+
+/// A polyp of the ground truth.
+struct Polyp {
+  enum class Kind : std::uint8_t { Sessile, Pedunculated };
+  enum class Location : std::uint8_t { Air, Fluid, Level };
+  Kind kind = Kind::Sessile;
+  Location location = Location::Air;
+  glm::dvec3 base{0.0};     ///< point on the wall under the polyp's centre (mm)
+  glm::dvec3 normal{0.0};   ///< unit, from the wall into the lumen
+  glm::dvec3 centre{0.0};   ///< centre of the ellipsoid (sessile) or of the head (pedunculated)
+  glm::dvec3 axes{0.0};     ///< semi-axes: two across the wall, one along `normal` (mm)
+  double diameter = 0.0;    ///< largest diameter across the wall (mm)
+  double stalk_length = 0;  ///< pedunculated only: wall to head (mm)
+  double stalk_radius = 0;  ///< pedunculated only
+  double t = 0.0;           ///< centreline parameter at its base
+};
+
+/// A blob of tagged stool lying on the wall.
+struct Stool {
+  glm::dvec3 centre{0.0};
+  double radius = 0.0;
+  bool in_fluid = false;
+};
+
+/// A haustral fold: a ring-shaped ridge across the lumen at centreline parameter t.
+struct Fold {
+  double t = 0.0;
+  double height = 0.0;     ///< mm
+  double thickness = 0.0;  ///< full width at half height, mm
+};
+
+/// An evaluation camera pose.
+struct CameraPose {
+  std::string name;            ///< e.g. "air_0", "fluid_pool", "grazing", "polyp_level_3"
+  glm::dvec3 position{0.0};    ///< world mm, inside the lumen
+  glm::dvec3 direction{0.0};   ///< unit view direction
+  glm::dvec3 up{0.0};          ///< unit, orthogonal to direction
+};
+
+namespace detail {
+
+inline double smooth_max(double a, double b, double k) noexcept {
+  const double h = std::max(k - std::abs(a - b), 0.0) / k;
+  return std::max(a, b) + h * h * k * 0.25;
+}
+
+/// Approximate signed distance of an ellipsoid with semi-axes r in its own frame (exact on
+/// spheres; used with a foot-point projection wherever an exact distance matters).
+inline double ellipsoid_sdf(const glm::dvec3& q, const glm::dvec3& r) noexcept {
+  const double k0 = glm::length(q / r);
+  const double k1 = glm::length(q / (r * r));
+  if (k1 == 0.0) return -std::min(r.x, std::min(r.y, r.z));
+  return k0 * (k0 - 1.0) / k1;
+}
+
+inline double capsule_sdf(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                          double radius) noexcept {
+  const glm::dvec3 pa = p - a, ba = b - a;
+  const double h = std::clamp(glm::dot(pa, ba) / glm::dot(ba, ba), 0.0, 1.0);
+  return glm::length(pa - ba * h) - radius;
+}
+
+/// A sum of sinusoids a*sin(2*pi*f*t + phase).
+struct Sinusoid {
+  double amplitude = 0, frequency = 0, phase = 0;
+};
+
+}  // namespace detail
+
+/// The phantom: geometry built from the parameters, queries, and the CT volume.
+class Phantom {
+public:
+  explicit Phantom(PhantomParams params);
+
+  [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
+  /// Geometry of the generated volume (origin 0, identity direction, world = index * spacing).
+  [[nodiscard]] Geometry geometry() const {
+    Geometry g;
+    g.size = params_.size;
+    g.spacing = params_.spacing;
+    g.space = "left-posterior-superior";
+    return g;
+  }
+  /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
+  static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
+
+  /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const;
+  /// The ideal image before blur and noise, in HU, as float.
+  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const;
+
+  /// Material at a world point before blurring.
+  [[nodiscard]] Material material(const glm::dvec3& p) const noexcept;
+  /// Implicit function of the mucosa: negative in the lumen, zero on the true wall surface,
+  /// about the distance in mm near it (exactly so on straight, fold-free parts).
+  [[nodiscard]] double lumen_function(const glm::dvec3& p) const noexcept;
+  /// The point of the true mucosa closest to p (foot-point iteration on `lumen_function`;
+  /// |lumen_function(result)| < 1e-6 mm, and p - result is normal to the surface there).
+  [[nodiscard]] glm::dvec3 closest_mucosa_point(const glm::dvec3& p) const noexcept;
+  /// Distance in mm from p to the true mucosa, negative inside the lumen. Accurate to
+  /// 1e-4 mm within 10 mm of the wall; farther away it is the distance to the nearest foot
+  /// point the iteration finds.
+  [[nodiscard]] double signed_distance_to_mucosa(const glm::dvec3& p) const noexcept;
+  [[nodiscard]] double distance_to_mucosa(const glm::dvec3& p) const noexcept {
+    return std::abs(signed_distance_to_mucosa(p));
+  }
+  /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
+  [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity_); }
+  /// Height of the air-fluid interface plane, in mm.
+  [[nodiscard]] double fluid_level() const noexcept { return level_; }
+  [[nodiscard]] const glm::dvec3& gravity() const noexcept { return gravity_; }
+
+  /// Centreline point, tangent (unit) and lumen radius at parameter t in [0, 1].
+  [[nodiscard]] glm::dvec3 centreline(double t) const noexcept;
+  [[nodiscard]] glm::dvec3 tangent(double t) const noexcept { return glm::normalize(curve_d1(t)); }
+  [[nodiscard]] double radius(double t) const noexcept;
+  /// The centreline sampled every ~2 mm, world mm.
+  [[nodiscard]] std::vector<glm::dvec3> centreline_polyline() const;
+  /// Arc length of the centreline, mm.
+  [[nodiscard]] double centreline_length() const noexcept { return arc_.back(); }
+
+  [[nodiscard]] const std::vector<Polyp>& polyps() const noexcept { return polyps_; }
+  [[nodiscard]] const std::vector<Stool>& stools() const noexcept { return stools_; }
+  [[nodiscard]] const std::vector<Fold>& folds() const noexcept { return folds_; }
+  [[nodiscard]] const std::vector<CameraPose>& poses() const noexcept { return poses_; }
+  [[nodiscard]] double wall_thickness() const noexcept { return wall_; }
+  [[nodiscard]] bool has_vertebra() const noexcept { return vertebra_radius_ > 0; }
+
+  /// The ground truth as JSON (parameters, seed, centreline, gravity, level, polyps, stool,
+  /// folds, poses).
+  [[nodiscard]] std::string ground_truth_json() const;
+  /// Writes `ground_truth_json()` to a file (temporary name, then renamed).
+  void write_ground_truth_json(const std::filesystem::path& path) const;
+
+  /// Closest centreline parameter to p, refined by Newton from `t0`.
+  [[nodiscard]] double closest_t(const glm::dvec3& p, double t0) const noexcept;
+  /// Closest centreline parameter to p by a coarse search and Newton.
+  [[nodiscard]] double closest_t(const glm::dvec3& p) const noexcept;
+
+private:
+  struct Eval {  // lumen function pieces at a point
+    double lumen;   // F: < 0 in the lumen
+    double outer;   // < 0 inside the outer wall surface (tube without folds, plus wall)
+    double t;
+  };
+  [[nodiscard]] Eval evaluate(const glm::dvec3& p, double t0, const std::vector<int>* polyps) const noexcept;
+  [[nodiscard]] double tube_function(const glm::dvec3& p, double t) const noexcept;
+  [[nodiscard]] glm::dvec3 curve(double t) const noexcept;
+  [[nodiscard]] glm::dvec3 curve_d1(double t) const noexcept;
+  [[nodiscard]] glm::dvec3 curve_d2(double t) const noexcept;
+  [[nodiscard]] double radius_d1(double t) const noexcept;
+  [[nodiscard]] double fold_bump(double t) const noexcept;
+  [[nodiscard]] double polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept;
+  [[nodiscard]] double t_at_arc(double s) const noexcept;
+  [[nodiscard]] double arc_at_t(double t) const noexcept;
+  [[nodiscard]] glm::dvec3 radial_frame_e1(double t) const noexcept;
+  [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp) const;
+  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, double t) const noexcept;
+  void build_geometry();
+  void place_polyps(detail::Random& rng);
+  void place_stools(detail::Random& rng);
+  void make_poses();
+
+  PhantomParams params_;
+  glm::dvec3 extent_{0.0};
+  glm::dvec3 gravity_{0.0, -1.0, 0.0};
+  std::array<std::vector<detail::Sinusoid>, 3> waves_;  // per axis
+  glm::dvec3 line_start_{0.0}, line_end_{0.0};           // linear part of the centreline
+  double radius_mean_ = 15, radius_amp_ = 3, radius_freq_ = 1, radius_phase_ = 0;
+  double wall_ = 3.0, fat_ = 6.0;
+  double level_ = 0.0;
+  double block_reach_ = 0.0;  // farther than this from the centreline nothing but body/bone
+  std::vector<double> arc_;   // arc length at t = i / (arc_.size() - 1)
+  std::vector<glm::dvec3> coarse_;  // curve samples for the coarse closest-point search
+  std::vector<Fold> folds_;
+  std::vector<double> fold_sigma_t_;
+  std::vector<Polyp> polyps_;
+  std::vector<Stool> stools_;
+  std::vector<CameraPose> poses_;
+  glm::dvec3 body_centre_{0.0}, body_axes_{0.0};
+  glm::dvec3 vertebra_centre_{0.0};
+  double vertebra_radius_ = 0.0;
+};
+
+}  // namespace endocast
+
+#include "detail/phantom_impl.hpp"

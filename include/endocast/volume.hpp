@@ -1,0 +1,253 @@
+#pragma once
+/// @file volume.hpp
+/// @brief Owning `Volume<T>` and non-owning `VolumeView<T>` of 3D scalar images with their
+/// geometry (sizes, anisotropic spacing in mm, origin, direction cosines).
+///
+/// Frames. *Index space* is continuous: index (0,0,0) is the centre of the first voxel and x
+/// varies fastest in memory. *World space* is the file's patient frame in millimetres:
+///   world = origin + direction * (spacing ⊙ index),
+/// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
+/// convention). The frame name ("left-posterior-superior", ...) is kept in `Geometry::space` but
+/// never converted: world coordinates are those the file states.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include <glm/ext/vector_uint3_sized.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+#include "detail/checked.hpp"
+#include "error.hpp"
+#include "voxel_type.hpp"
+
+namespace endocast {
+
+/// Largest accepted extent of one axis, in voxels. Larger sizes are treated as corrupt headers.
+inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
+/// Largest accepted volume in bytes (64 GiB); larger sizes are treated as corrupt headers.
+inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
+
+/// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
+/// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
+struct Rescale {
+  double slope = 1.0;      ///< HU per stored unit
+  double intercept = 0.0;  ///< HU at stored value 0
+  [[nodiscard]] constexpr double to_hu(double stored) const noexcept {
+    return slope * stored + intercept;
+  }
+  [[nodiscard]] constexpr double from_hu(double hu) const noexcept {
+    return (hu - intercept) / slope;
+  }
+  friend constexpr bool operator==(const Rescale& a, const Rescale& b) noexcept {
+    return a.slope == b.slope && a.intercept == b.intercept;
+  }
+};
+
+/// Sizes, spacing, origin and direction of a volume; see the file comment for the frames.
+struct Geometry {
+  glm::u64vec3 size{0, 0, 0};       ///< voxels along x, y, z
+  glm::dvec3 spacing{1.0, 1.0, 1.0};  ///< mm between voxel centres along each index axis
+  glm::dvec3 origin{0.0, 0.0, 0.0};   ///< world mm of the centre of voxel (0,0,0)
+  glm::dmat3 direction{1.0};          ///< column a: unit world direction of index axis a
+  std::string space;                  ///< the file's name of the world frame; may be empty
+
+  /// Number of voxels; throws `Error` if it overflows.
+  [[nodiscard]] std::uint64_t voxel_count() const {
+    return detail::checked_mul(detail::checked_mul(size.x, size.y, "", "voxel count"), size.z,
+                               "", "voxel count");
+  }
+  /// Continuous index -> world mm.
+  [[nodiscard]] glm::dvec3 index_to_world(const glm::dvec3& index) const noexcept {
+    return origin + direction * (spacing * index);
+  }
+  /// World mm -> continuous index (exact inverse of `index_to_world` up to rounding).
+  [[nodiscard]] glm::dvec3 world_to_index(const glm::dvec3& world) const noexcept {
+    return (glm::inverse(direction) * (world - origin)) / spacing;
+  }
+  /// World extent of the axis-aligned index box from voxel centre 0 to centre size-1, in mm.
+  [[nodiscard]] glm::dvec3 extent_mm() const noexcept {
+    return spacing * (glm::dvec3(size) - glm::dvec3(1.0));
+  }
+  /// True when the continuous index lies within [0, size-1] on every axis.
+  [[nodiscard]] bool contains_index(const glm::dvec3& i) const noexcept {
+    return i.x >= 0 && i.y >= 0 && i.z >= 0 && i.x <= double(size.x) - 1 &&
+           i.y <= double(size.y) - 1 && i.z <= double(size.z) - 1;
+  }
+
+  /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
+  /// `type` fits `max_volume_bytes`, spacing is finite and > 0, origin is finite and the
+  /// direction matrix is finite with unit columns and |det| > 1e-6.
+  void validate(const std::string& file, VoxelType type) const {
+    for (int a = 0; a < 3; ++a) {
+      if (size[a] == 0) throw Error(file, "size of axis " + std::to_string(a) + " is zero");
+      if (size[a] > max_axis_voxels)
+        throw Error(file, "size " + std::to_string(size[a]) + " of axis " + std::to_string(a) +
+                              " is absurd (limit " + std::to_string(max_axis_voxels) + ")");
+      if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
+                              std::to_string(spacing[a]) + ", not a finite positive number");
+      if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
+      for (int b = 0; b < 3; ++b)
+        if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
+      if (std::abs(glm::length(direction[a]) - 1.0) > 1e-6)
+        throw Error(file, "direction of axis " + std::to_string(a) + " is not a unit vector");
+    }
+    if (std::abs(glm::determinant(direction)) < 1e-6)
+      throw Error(file, "direction matrix is singular");
+    const std::uint64_t bytes =
+        detail::checked_mul(voxel_count(), voxel_bytes(type), file, "volume byte count");
+    if (bytes > max_volume_bytes)
+      throw Error(file, "volume of " + std::to_string(bytes) + " bytes is absurd (limit " +
+                            std::to_string(max_volume_bytes) + ")");
+  }
+};
+
+/// Non-owning view of contiguous voxels (x fastest) with geometry and rescale.
+/// `T` may be const-qualified. Cheap to copy; the caller keeps the voxels alive.
+template <class T>
+class VolumeView {
+  using Voxel = std::remove_const_t<T>;
+  static_assert(is_voxel_type_v<Voxel>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+
+public:
+  using value_type = Voxel;
+
+  VolumeView() = default;
+  /// Views `data`, which must hold `geometry.voxel_count()` voxels.
+  VolumeView(T* data, Geometry geometry, Rescale rescale = {})
+      : data_(data), geometry_(std::move(geometry)), rescale_(rescale) {}
+  /// A mutable view converts to a const one.
+  template <class U, class = std::enable_if_t<std::is_same_v<const U, T>>>
+  VolumeView(const VolumeView<U>& v)  // NOLINT(google-explicit-constructor)
+      : data_(v.data()), geometry_(v.geometry()), rescale_(v.rescale()) {}
+
+  [[nodiscard]] T* data() const noexcept { return data_; }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
+  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
+  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
+    return geometry_.size.x * geometry_.size.y * geometry_.size.z;
+  }
+  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<Voxel>(); }
+
+  /// Linear offset of voxel (x, y, z); no bounds check.
+  [[nodiscard]] std::uint64_t offset(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return x + geometry_.size.x * (y + geometry_.size.y * z);
+  }
+  /// Voxel (x, y, z); no bounds check.
+  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return data_[offset(x, y, z)];
+  }
+  /// Voxel (x, y, z); throws `Error` when outside the volume.
+  [[nodiscard]] T& at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const {
+    if (x >= geometry_.size.x || y >= geometry_.size.y || z >= geometry_.size.z)
+      throw Error("", "voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
+                          std::to_string(z) + ") is outside the volume");
+    return (*this)(x, y, z);
+  }
+
+private:
+  T* data_ = nullptr;
+  Geometry geometry_;
+  Rescale rescale_;
+};
+
+/// Owning volume. Move-only; voxels are allocated once, uninitialised unless a fill is given.
+template <class T>
+class Volume {
+  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+
+public:
+  using value_type = T;
+
+  Volume() = default;
+  /// Allocates `geometry.voxel_count()` voxels (uninitialised) after `geometry.validate()`.
+  explicit Volume(Geometry geometry, Rescale rescale = {})
+      : geometry_(std::move(geometry)), rescale_(rescale) {
+    geometry_.validate("", voxel_type_of<T>());
+    data_.reset(new T[static_cast<std::size_t>(geometry_.voxel_count())]);
+  }
+  /// Allocates and fills with `value`.
+  Volume(Geometry geometry, T value, Rescale rescale = {}) : Volume(std::move(geometry), rescale) {
+    std::fill(data_.get(), data_.get() + voxel_count(), value);
+  }
+
+  Volume(Volume&&) noexcept = default;
+  Volume& operator=(Volume&&) noexcept = default;
+  Volume(const Volume&) = delete;
+  Volume& operator=(const Volume&) = delete;
+
+  /// A deep copy (explicit, since volumes are large).
+  [[nodiscard]] Volume clone() const {
+    Volume v(geometry_, rescale_);
+    std::memcpy(v.data(), data(), static_cast<std::size_t>(voxel_count() * sizeof(T)));
+    return v;
+  }
+
+  [[nodiscard]] T* data() noexcept { return data_.get(); }
+  [[nodiscard]] const T* data() const noexcept { return data_.get(); }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] Geometry& geometry() noexcept { return geometry_; }
+  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
+  [[nodiscard]] Rescale& rescale() noexcept { return rescale_; }
+  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
+  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
+    return data_ ? geometry_.size.x * geometry_.size.y * geometry_.size.z : 0;
+  }
+  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<T>(); }
+
+  [[nodiscard]] VolumeView<T> view() noexcept { return {data(), geometry_, rescale_}; }
+  [[nodiscard]] VolumeView<const T> view() const noexcept { return {data(), geometry_, rescale_}; }
+  operator VolumeView<const T>() const noexcept { return view(); }  // NOLINT
+
+  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) noexcept {
+    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
+  }
+  [[nodiscard]] const T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
+  }
+
+private:
+  std::unique_ptr<T[]> data_;
+  Geometry geometry_;
+  Rescale rescale_;
+};
+
+/// A read-only view of a volume or view; lets algorithms take either as `const V&`.
+template <class T>
+VolumeView<const T> const_view(const Volume<T>& v) noexcept {
+  return v.view();
+}
+template <class T>
+VolumeView<const std::remove_const_t<T>> const_view(const VolumeView<T>& v) noexcept {
+  return v;
+}
+
+/// A volume of any of the four voxel types, as the readers return it.
+using AnyVolume =
+    std::variant<Volume<std::uint8_t>, Volume<std::int16_t>, Volume<std::uint16_t>, Volume<float>>;
+
+/// Voxel type held by an `AnyVolume`.
+inline VoxelType voxel_type(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) { return vol.type(); }, v);
+}
+/// Geometry of an `AnyVolume`.
+inline const Geometry& geometry(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) -> const Geometry& { return vol.geometry(); }, v);
+}
+/// Rescale of an `AnyVolume`.
+inline const Rescale& rescale(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
+}
+
+}  // namespace endocast

@@ -1,0 +1,38 @@
+# The command-line tool: exit statuses, messages, and its files.
+set(expect ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+set(tool $<TARGET_FILE:endocast_cli>)
+set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${out})
+
+function(cli_test name status pattern)
+  add_test(NAME cli.${name} COMMAND ${expect} ${status} ${pattern} ${ARGN})
+endfunction()
+
+cli_test(version 0 "^endocast [0-9]+\\.[0-9]+\\.[0-9]+" ${tool} --version)
+cli_test(help 0 "Commands:" ${tool} --help)
+foreach(cmd phantom info slice)
+  cli_test(help_${cmd} 0 "Usage: endocast ${cmd}" ${tool} ${cmd} --help)
+endforeach()
+cli_test(no_arguments 2 "Usage: endocast COMMAND" ${tool})
+cli_test(unknown_command 2 "unknown command 'frobnicate'" ${tool} frobnicate)
+cli_test(unknown_option 2 "unknown option --colour" ${tool} info --phantom --colour red)
+cli_test(bad_size 2 "--size expects N or XxYxZ" ${tool} phantom --size 12x12)
+cli_test(small_phantom 2 "too small|16..2048" ${tool} phantom --size 8)
+cli_test(missing_value 2 "--out needs a value" ${tool} slice --phantom --out)
+cli_test(missing_file 1 "nowhere.nrrd: file does not exist" ${tool} info nowhere.nrrd)
+cli_test(raw_needs_type 2 "--raw-type is required" ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.1 --raw-size 64x64x1)
+cli_test(raw_wrong_size 1 "has 8192 bytes, but the stated layout needs 16384"
+         ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.1 --raw-size 64x64x2 --raw-type int16)
+cli_test(raw_slice 0 "64 x 64 x 1 voxels"
+         ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.1 --raw-size 64x64x1 --raw-type int16)
+cli_test(info_real 0 "64 x 64 x 93 voxels.*" ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
+
+cli_test(phantom_write 0 "wrote +.*p.nhdr"
+         ${tool} phantom --size 96x96x128 --spacing 1.5 --out ${out}/p.nhdr --compress --slice ${out}/p.png)
+cli_test(phantom_info 0 "96 x 96 x 128 voxels.*" ${tool} info ${out}/p.nhdr)
+cli_test(phantom_json 0 "^ok" python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ground_truth.py ${out}/p.json 8)
+cli_test(slice_file 0 "wrote .*s.png: y slice" ${tool} slice ${out}/p.nhdr --axis y --at 70,60,90 --out ${out}/s.png)
+cli_test(slice_outside 2 "--at lies outside" ${tool} slice ${out}/p.nhdr --axis y --at 70,-60,90 --out ${out}/t.png)
+set_tests_properties(cli.phantom_write PROPERTIES FIXTURES_SETUP phantom_files)
+set_tests_properties(cli.phantom_info cli.phantom_json cli.slice_file cli.slice_outside
+                     PROPERTIES FIXTURES_REQUIRED phantom_files)

@@ -1,0 +1,191 @@
+// Every kind of bad input gets one Error that names the file and the reason, and nothing is
+// written where a write fails.
+
+#include <endocast/io/nrrd.hpp>
+#include <endocast/io/volume_file.hpp>
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "io_test_util.hpp"
+
+using namespace endocast;
+using namespace endocast::test;
+
+namespace {
+
+void expect_read_error(const std::filesystem::path& path, const std::string& needle) {
+  try {
+    (void)read_volume(path);
+    ADD_FAILURE() << "no error for " << path << " (expected '" << needle << "')";
+  } catch (const Error& e) {
+    EXPECT_FALSE(e.file().empty()) << e.what();
+    EXPECT_NE(e.reason().find(needle), std::string::npos) << "got: " << e.what();
+  }
+}
+
+const std::string nrrd_head = "NRRD0004\ntype: uint16\ndimension: 3\nendian: little\nencoding: raw\n";
+
+}  // namespace
+
+TEST(BadInput, TruncatedRawData) {
+  const auto dir = temp_dir();
+  write_file(dir / "t.nrrd", nrrd_head + "sizes: 4 4 4\n\n" + std::string(100, 'x'));
+  expect_read_error(dir / "t.nrrd", "truncated");
+}
+
+TEST(BadInput, TruncatedGzipData) {
+  const auto dir = temp_dir();
+  write_nrrd(dir / "ok.nrrd", sample_volume<std::uint16_t>(), {Encoding::Gzip, Endian::Little});
+  std::string bytes = read_file(dir / "ok.nrrd");
+  write_file(dir / "t.nrrd", bytes.substr(0, bytes.size() - 40));
+  expect_read_error(dir / "t.nrrd", "truncated");
+}
+
+TEST(BadInput, CorruptGzipData) {
+  const auto dir = temp_dir();
+  write_file(dir / "t.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nencoding: gzip\nsizes: 4 4 4\n\n" +
+                                 std::string("\x1f\x8b\x08\x00garbagegarbage", 18));
+  expect_read_error(dir / "t.nrrd", "corrupt");
+}
+
+TEST(BadInput, DetachedDataSmallerThanTheSizes) {
+  const auto dir = temp_dir();
+  write_file(dir / "d.raw", std::string(64, '\0'));
+  write_file(dir / "h.nhdr", nrrd_head + "sizes: 8 8 8\ndata file: d.raw\n");
+  expect_read_error(dir / "h.nhdr", "truncated");
+}
+
+TEST(BadInput, ZeroNegativeAndAbsurdSizes) {
+  const auto dir = temp_dir();
+  write_file(dir / "zero.nrrd", nrrd_head + "sizes: 4 0 4\n\n");
+  expect_read_error(dir / "zero.nrrd", "not positive");
+  write_file(dir / "neg.nrrd", nrrd_head + "sizes: 4 -3 4\n\n");
+  expect_read_error(dir / "neg.nrrd", "not positive");
+  write_file(dir / "absurd.nrrd", nrrd_head + "sizes: 1000000 1000000 1000000\n\n");
+  expect_read_error(dir / "absurd.nrrd", "absurd");
+  write_file(dir / "huge.nrrd", nrrd_head + "sizes: 99999999999999999999 1 1\n\n");
+  expect_read_error(dir / "huge.nrrd", "out of range");
+  write_file(dir / "words.nrrd", nrrd_head + "sizes: 4 four 4\n\n");
+  expect_read_error(dir / "words.nrrd", "not an integer");
+  write_file(dir / "mha.mha", "NDims = 3\nDimSize = 2 0 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n");
+  expect_read_error(dir / "mha.mha", "not positive");
+}
+
+TEST(BadInput, CompressedDataCannotJustifyAHugeAllocation) {
+  const auto dir = temp_dir();
+  // 1 GiB of floats promised by 20 bytes of gzip: refused before allocating
+  write_file(dir / "bomb.nrrd", "NRRD0004\ntype: float\ndimension: 3\nendian: little\nencoding: gzip\n"
+                                "sizes: 1024 1024 256\n\n" + std::string(20, 'z'));
+  expect_read_error(dir / "bomb.nrrd", "cannot hold");
+  write_file(dir / "ascii.nrrd", "NRRD0004\ntype: float\ndimension: 3\nencoding: ascii\n"
+                                 "sizes: 1024 1024 256\n\n1 2 3");
+  expect_read_error(dir / "ascii.nrrd", "cannot hold");
+}
+
+TEST(BadInput, UnknownAndUnsupportedTypesAndEncodings) {
+  const auto dir = temp_dir();
+  const std::string base = "NRRD0004\ndimension: 3\nsizes: 1 1 1\nendian: little\n";
+  write_file(dir / "t1.nrrd", base + "type: quaternion\nencoding: raw\n\n");
+  expect_read_error(dir / "t1.nrrd", "unknown voxel type");
+  write_file(dir / "t2.nrrd", base + "type: double\nencoding: raw\n\n");
+  expect_read_error(dir / "t2.nrrd", "not supported");
+  write_file(dir / "e1.nrrd", base + "type: uint8\nencoding: lz4\n\n");
+  expect_read_error(dir / "e1.nrrd", "unknown encoding");
+  write_file(dir / "e2.nrrd", base + "type: uint8\nencoding: bzip2\n\n");
+  expect_read_error(dir / "e2.nrrd", "not supported");
+  write_file(dir / "m1.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n");
+  expect_read_error(dir / "m1.mha", "not supported");
+  write_file(dir / "m2.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_BANANA\nElementDataFile = LOCAL\n");
+  expect_read_error(dir / "m2.mha", "unknown ElementType");
+}
+
+TEST(BadInput, MissingDetachedFiles) {
+  const auto dir = temp_dir();
+  write_file(dir / "h.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: nowhere.raw\n");
+  expect_read_error(dir / "h.nhdr", "does not exist");
+  write_file(dir / "p.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%d 1 2 1\n");
+  expect_read_error(dir / "p.nhdr", "does not exist");
+  write_file(dir / "m.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = gone.raw\n");
+  expect_read_error(dir / "m.mhd", "does not exist");
+  expect_read_error(dir / "absent.nrrd", "does not exist");
+}
+
+TEST(BadInput, NanOrZeroSpacingAndBrokenDirections) {
+  const auto dir = temp_dir();
+  write_file(dir / "nan.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1 nan 1\n\n\x01\x02");
+  expect_read_error(dir / "nan.nrrd", "NaN");
+  write_file(dir / "zero.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1 0 1\n\n\x01\x02");
+  expect_read_error(dir / "zero.nrrd", "spacing");
+  write_file(dir / "dir.nrrd", nrrd_head + "sizes: 1 1 1\nspace dimension: 3\n"
+                               "space directions: (1,0,0) (0,0,0) (0,0,1)\n\n\x01\x02");
+  expect_read_error(dir / "dir.nrrd", "zero");
+  write_file(dir / "none.nrrd", nrrd_head + "sizes: 1 1 1\nspace directions: none (1,0,0) (0,1,0)\n\n\x01\x02");
+  expect_read_error(dir / "none.nrrd", "non-spatial");
+  write_file(dir / "m.mha", "NDims = 3\nDimSize = 1 1 1\nElementSpacing = 1 NaN 1\nElementType = MET_UCHAR\n"
+                            "ElementDataFile = LOCAL\n\x01");
+  expect_read_error(dir / "m.mha", "NaN");
+}
+
+TEST(BadInput, NotTheFormatItClaims) {
+  const auto dir = temp_dir();
+  write_file(dir / "empty.nrrd", "");
+  expect_read_error(dir / "empty.nrrd", "not a NRRD");
+  write_file(dir / "png.nrrd", "\x89PNG\r\n\x1a\n....");
+  expect_read_error(dir / "png.nrrd", "not a NRRD");
+  write_file(dir / "nodim.nrrd", "NRRD0004\ntype: uint8\nsizes: 1 1 1\nencoding: raw\n\n\x01");
+  expect_read_error(dir / "nodim.nrrd", "'dimension' is missing");
+  write_file(dir / "2d.nrrd", "NRRD0004\ntype: uint8\ndimension: 2\nsizes: 1 1\nencoding: raw\n\n\x01");
+  expect_read_error(dir / "2d.nrrd", "3D");
+  write_file(dir / "noblank.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n");
+  expect_read_error(dir / "noblank.nrrd", "no blank line");
+  write_file(dir / "twice.nrrd", "NRRD0004\ntype: uint8\ntype: uint8\n\n");
+  expect_read_error(dir / "twice.nrrd", "twice");
+  write_file(dir / "garbage.mha", std::string("\x00\x01\x02garbage\nmore", 16));
+  expect_read_error(dir / "garbage.mha", "malformed");
+  write_file(dir / "nodata.mhd", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n");
+  expect_read_error(dir / "nodata.mhd", "ElementDataFile");
+  write_file(dir / "v.vtk", "# vtk DataFile");
+  expect_read_error(dir / "v.vtk", "unknown volume format");
+  write_file(dir / "pattern.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%s 1 2 1\n");
+  expect_read_error(dir / "pattern.nhdr", "only %d");
+  write_file(dir / "endless.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%d 1 2 0\n");
+  expect_read_error(dir / "endless.nhdr", "endless");
+}
+
+TEST(BadInput, FoldersAndFifosAreRefusedWithoutBlocking) {
+  const auto dir = temp_dir();
+  std::filesystem::create_directory(dir / "folder.nrrd");
+  expect_read_error(dir / "folder.nrrd", "not a regular file");
+  ASSERT_EQ(mkfifo((dir / "fifo.nrrd").c_str(), 0600), 0);
+  expect_read_error(dir / "fifo.nrrd", "not a regular file");
+}
+
+TEST(BadInput, FailedWritesLeaveNothingBehind) {
+  const auto dir = temp_dir();
+  const auto v = sample_volume<std::uint16_t>();
+  // the data file's name is taken by a folder: the header must not appear either
+  std::filesystem::create_directory(dir / "x.raw");
+  EXPECT_THROW(write_nrrd(dir / "x.nhdr", v), Error);
+  EXPECT_EQ(files_in(dir), std::vector<std::string>{"x.raw"});
+  // no such folder
+  EXPECT_THROW(write_volume(dir / "missing" / "v.nrrd", v), Error);
+  // invalid geometry is refused before anything is created
+  Volume<std::uint16_t> broken = v.clone();
+  broken.geometry().spacing.y = std::nan("");
+  EXPECT_THROW(write_volume(dir / "b.mha", broken), Error);
+  EXPECT_THROW(write_volume(dir / "b.nrrd", broken), Error);
+  EXPECT_EQ(files_in(dir), std::vector<std::string>{"x.raw"});
+}
+
+TEST(BadInput, ExistingFileIsReplacedOnlyWhenTheNewOneIsComplete) {
+  const auto dir = temp_dir();
+  const auto v = sample_volume<std::uint8_t>();
+  write_nrrd(dir / "v.nrrd", v);
+  const std::string before = read_file(dir / "v.nrrd");
+  Volume<std::uint8_t> broken = v.clone();
+  broken.geometry().size.x = 0;
+  EXPECT_THROW(write_nrrd(dir / "v.nrrd", broken), Error);
+  EXPECT_EQ(read_file(dir / "v.nrrd"), before);
+  EXPECT_EQ(files_in(dir), std::vector<std::string>{"v.nrrd"});
+}

@@ -1,0 +1,146 @@
+#include <endocast/volume.hpp>
+#include <endocast/statistics.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace endocast;
+
+namespace {
+
+Geometry rotated_geometry() {
+  Geometry g;
+  g.size = {5, 6, 7};
+  g.spacing = {0.7, 0.8, 1.25};
+  g.origin = {-10.0, 20.5, 3.0};
+  const double c = std::cos(0.3), s = std::sin(0.3);
+  g.direction = glm::dmat3(glm::dvec3(c, s, 0), glm::dvec3(-s, c, 0), glm::dvec3(0, 0, 1));
+  return g;
+}
+
+}  // namespace
+
+TEST(Geometry, IndexToWorldFollowsSpacingOriginAndDirection) {
+  const Geometry g = rotated_geometry();
+  // voxel (0,0,0) sits at the origin; one step along index x moves spacing.x along column 0
+  EXPECT_EQ(g.index_to_world({0, 0, 0}), g.origin);
+  const glm::dvec3 step = g.index_to_world({1, 0, 0}) - g.origin;
+  EXPECT_NEAR(step.x, 0.7 * std::cos(0.3), 1e-15);
+  EXPECT_NEAR(step.y, 0.7 * std::sin(0.3), 1e-15);
+  const glm::dvec3 up = g.index_to_world({0, 0, 2}) - g.origin;
+  EXPECT_NEAR(up.z, 2.5, 1e-15);
+}
+
+TEST(Geometry, WorldToIndexInvertsIndexToWorld) {
+  const Geometry g = rotated_geometry();
+  for (const glm::dvec3 i : {glm::dvec3(0.5, 1.25, 6.0), glm::dvec3(4, 5, 6), glm::dvec3(-1, 2.5, 0.1)}) {
+    const glm::dvec3 back = g.world_to_index(g.index_to_world(i));
+    EXPECT_NEAR(back.x, i.x, 1e-12);
+    EXPECT_NEAR(back.y, i.y, 1e-12);
+    EXPECT_NEAR(back.z, i.z, 1e-12);
+  }
+}
+
+TEST(Geometry, ExtentAndContainment) {
+  const Geometry g = rotated_geometry();
+  EXPECT_DOUBLE_EQ(g.extent_mm().x, 4 * 0.7);
+  EXPECT_DOUBLE_EQ(g.extent_mm().z, 6 * 1.25);
+  EXPECT_TRUE(g.contains_index({0, 0, 0}));
+  EXPECT_TRUE(g.contains_index({4, 5, 6}));
+  EXPECT_FALSE(g.contains_index({4.01, 5, 6}));
+  EXPECT_FALSE(g.contains_index({-0.01, 0, 0}));
+}
+
+TEST(Geometry, ValidateRejectsBadValuesWithReasons) {
+  auto expect_error = [](Geometry g, const std::string& needle) {
+    try {
+      g.validate("f.nrrd", VoxelType::UInt16);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.file(), "f.nrrd");
+      EXPECT_NE(e.reason().find(needle), std::string::npos) << e.what();
+    }
+  };
+  Geometry g = rotated_geometry();
+  g.size.y = 0;
+  expect_error(g, "zero");
+  g = rotated_geometry();
+  g.size.x = max_axis_voxels + 1;
+  expect_error(g, "absurd");
+  g = rotated_geometry();
+  g.size = {1u << 20, 1u << 20, 1u << 20};
+  expect_error(g, "absurd");
+  g = rotated_geometry();
+  g.spacing.z = std::nan("");
+  expect_error(g, "spacing");
+  g = rotated_geometry();
+  g.spacing.x = -1;
+  expect_error(g, "spacing");
+  g = rotated_geometry();
+  g.direction[1] = g.direction[0];
+  expect_error(g, "singular");
+  g = rotated_geometry();
+  g.direction[2] *= 2.0;
+  expect_error(g, "unit");
+  g = rotated_geometry();
+  g.origin.x = std::numeric_limits<double>::infinity();
+  expect_error(g, "origin");
+}
+
+TEST(Geometry, VoxelCountOverflowIsAnError) {
+  Geometry g;
+  g.size = {std::uint64_t{1} << 40, std::uint64_t{1} << 40, 1};
+  EXPECT_THROW((void)g.voxel_count(), Error);
+}
+
+TEST(Volume, OwnsAndViewsVoxelsInXFastestOrder) {
+  Geometry g;
+  g.size = {3, 4, 5};
+  Volume<std::int16_t> v(g, std::int16_t{7});
+  EXPECT_EQ(v.voxel_count(), 60u);
+  EXPECT_EQ(v(2, 3, 4), 7);
+  v(1, 2, 3) = -5;
+  EXPECT_EQ(v.data()[1 + 3 * (2 + 4 * 3)], -5);
+  VolumeView<const std::int16_t> view = v;
+  EXPECT_EQ(view(1, 2, 3), -5);
+  EXPECT_EQ(view.at(1, 2, 3), -5);
+  EXPECT_THROW((void)view.at(3, 0, 0), Error);
+  const Volume<std::int16_t> copy = v.clone();
+  EXPECT_EQ(copy(1, 2, 3), -5);
+  EXPECT_NE(copy.data(), v.data());
+}
+
+TEST(Volume, RefusesInvalidGeometryBeforeAllocating) {
+  Geometry g;
+  g.size = {max_axis_voxels, max_axis_voxels, max_axis_voxels};
+  EXPECT_THROW(Volume<float> v(g), Error);
+}
+
+TEST(Rescale, MapsStoredValuesToHounsfieldUnits) {
+  const Rescale r{1.0, -1024.0};
+  EXPECT_DOUBLE_EQ(r.to_hu(1024), 0.0);
+  EXPECT_DOUBLE_EQ(r.from_hu(-1000), 24.0);
+}
+
+TEST(Statistics, ExactPercentilesForIntegersAndNonFiniteCount) {
+  Geometry g;
+  g.size = {10, 10, 1};
+  Volume<std::uint16_t> v(g);
+  for (std::uint16_t i = 0; i < 100; ++i) v.data()[i] = i;
+  const Statistics s = compute_statistics(v);
+  EXPECT_EQ(s.min, 0);
+  EXPECT_EQ(s.max, 99);
+  EXPECT_EQ(s.p50, 49);  // lower nearest rank: floor(0.5 * 99)
+  EXPECT_EQ(s.p99, 98);
+  EXPECT_DOUBLE_EQ(s.mean, 49.5);
+
+  Volume<float> f(g, 1.0f);
+  f.data()[3] = std::nanf("");
+  f.data()[4] = INFINITY;
+  const Statistics fs = compute_statistics(f);
+  EXPECT_EQ(fs.non_finite, 2u);
+  EXPECT_EQ(fs.count, 98u);
+  EXPECT_EQ(fs.max, 1.0);
+}
