@@ -25,6 +25,15 @@ target_compile_definitions(test_io_without_zlib PRIVATE ENDOCAST_TEST_DATA="${EN
   ENDOCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 gtest_discover_tests(test_io_without_zlib)
 
+# The generated single header, with nothing from include/ on the path.
+add_executable(test_single_header single_header_test.cpp)
+target_include_directories(test_single_header PRIVATE ${PROJECT_SOURCE_DIR}/single_include)
+target_compile_features(test_single_header PRIVATE cxx_std_17)
+target_compile_definitions(test_single_header PRIVATE ENDOCAST_WITH_ZLIB=1
+  ENDOCAST_TEST_DATA="${ENDOCAST_SHARED_DATA}" ENDOCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+target_link_libraries(test_single_header PRIVATE glm::glm ZLIB::ZLIB endocast_dev_flags GTest::gtest_main Threads::Threads)
+gtest_discover_tests(test_single_header)
+
 if(ENDOCAST_BUILD_DEMO)
   add_subdirectory(cli)
 endif()

@@ -27,6 +27,12 @@ public:
 
   [[nodiscard]] bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
   [[nodiscard]] const std::vector<std::string>& positional() const { return positional_; }
+  /// The same options with other positional arguments.
+  [[nodiscard]] Arguments with_positional(std::vector<std::string> positional) const {
+    Arguments copy = *this;
+    copy.positional_ = std::move(positional);
+    return copy;
+  }
   [[nodiscard]] std::string text(const std::string& name, const std::string& fallback = "") const;
   [[nodiscard]] std::string required(const std::string& name) const;
   [[nodiscard]] double number(const std::string& name, double fallback) const;

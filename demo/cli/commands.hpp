@@ -7,5 +7,6 @@ namespace endocast::cli {
 int phantom_command(int argc, char** argv);
 int info_command(int argc, char** argv);
 int slice_command(int argc, char** argv);
+int convert_command(int argc, char** argv);
 
 }  // namespace endocast::cli

@@ -43,6 +43,8 @@ int info_command(int argc, char** argv) {
   std::printf("rescale    HU = %g * stored + %g\n", r.slope, r.intercept);
   std::printf("stored     min %g, p1 %g, median %g, p99 %g, max %g, mean %.4g, stddev %.4g\n", s.min, s.p1,
               s.p50, s.p99, s.max, s.mean, s.stddev);
+  std::printf("hash       %016llx (FNV-1a of the voxel bytes in memory)\n",
+              static_cast<unsigned long long>(std::visit([](const auto& v) { return hash_voxels(v); }, in.volume)));
   if (s.non_finite) std::printf("non-finite %llu voxels (NaN or infinite)\n", static_cast<unsigned long long>(s.non_finite));
   return 0;
 }

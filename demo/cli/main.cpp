@@ -26,6 +26,7 @@ Commands:
   phantom   make the synthetic CT colonography phantom, write it and its ground truth
   info      describe a volume file (or the phantom): geometry, type, intensities
   slice     write an axis-aligned slice as a PNG, with a window/level in HU
+  convert   rewrite a volume as NRRD or MetaImage, compressed or not
 
 Run 'endocast COMMAND --help' for the options of a command.
 Options: --help, --version
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     if (command == "phantom") return phantom_command(argc, argv);
     if (command == "info") return info_command(argc, argv);
     if (command == "slice") return slice_command(argc, argv);
+    if (command == "convert") return convert_command(argc, argv);
     std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
     return 2;
   } catch (const UsageError& e) {

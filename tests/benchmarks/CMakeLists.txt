@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+
+add_executable(bench_phantom phantom_benchmark.cpp)
+target_link_libraries(bench_phantom PRIVATE endocast::endocast endocast_dev_flags benchmark::benchmark Threads::Threads)

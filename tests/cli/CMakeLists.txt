@@ -36,3 +36,8 @@ cli_test(slice_outside 2 "--at lies outside" ${tool} slice ${out}/p.nhdr --axis 
 set_tests_properties(cli.phantom_write PROPERTIES FIXTURES_SETUP phantom_files)
 set_tests_properties(cli.phantom_info cli.phantom_json cli.slice_file cli.slice_outside
                      PROPERTIES FIXTURES_REQUIRED phantom_files)
+
+# the tools that define the formats read what endocast writes, and endocast reads what they write
+add_test(NAME io.reference_tools COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/io/reference_tools.py
+         ${tool} ${CMAKE_CURRENT_BINARY_DIR}/reference)
+set_tests_properties(io.reference_tools PROPERTIES SKIP_RETURN_CODE 77)
