@@ -1,8 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(ENDOCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+# The shared real CT files sit beside the checkout (../shared/data); a clone elsewhere on this
+# workplace finds them at /work/shared/data. Set ENDOCAST_SHARED_DATA to point anywhere else.
+set(_shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
+if(NOT EXISTS "${_shared_data}/vtk-headsq/quarter.nhdr" AND EXISTS "/work/shared/data/vtk-headsq/quarter.nhdr")
+  set(_shared_data "/work/shared/data")
+endif()
+set(ENDOCAST_SHARED_DATA "${_shared_data}" CACHE PATH
     "Folder of the shared real CT files (vtk-headsq, threejs-stent)")
+if(NOT EXISTS "${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr")
+  message(WARNING "shared CT files not found in ${ENDOCAST_SHARED_DATA}: the real-file tests will "
+                  "fail; set ENDOCAST_SHARED_DATA to the folder holding vtk-headsq/ and threejs-stent/")
+endif()
 
 function(endocast_test name)
   add_executable(${name} ${ARGN})
