@@ -1,0 +1,26 @@
+// The air/fluid transition probability at a first hit (section 3.2 of the paper), a pure
+// function of three cues:
+//   mip_hu       maximum intensity of n samples along the normal into the wall (HU);
+//   gradient     the gradient magnitude at the hit (HU / mm);
+//   up_alignment dot(normal towards the viewer, -gravity), in [-1, 1].
+// Each cue is a linear ramp between its two edges, clamped to [0, 1]; then
+//   p = c_mip * (1 - w_gradient * (1 - c_gradient)) * (1 - w_gravity * (1 - c_gravity)).
+// The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
+// only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
+// alignment gives its cue 0. Edges with hi <= lo make a step at lo.
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(transition_classifier,
+ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
+  real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));
+  return r >= real(0) ? min(r, real(1)) : real(0);
+}
+ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, real up_alignment, real mip_lo,
+                                                 real mip_hi, real gradient_lo, real gradient_hi, real align_lo,
+                                                 real align_hi, real w_gradient, real w_gravity) {
+  real c_mip = endocast_ramp(mip_lo, mip_hi, mip_hu);
+  real c_gradient = endocast_ramp(gradient_lo, gradient_hi, gradient);
+  real c_gravity = endocast_ramp(align_lo, align_hi, up_alignment);
+  real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
+  return p >= real(0) ? min(p, real(1)) : real(0);
+}
+)
