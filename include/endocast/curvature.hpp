@@ -10,8 +10,9 @@
 /// the lumen wall seen from inside k2 < 0. `Orientation::FromLow` is a surface seen from its
 /// low-intensity side (air -> tissue), `FromHigh` from the high side (fluid -> tissue).
 /// Degenerate points: |gradient| <= min_gradient, or any NaN or infinity in the inputs, gives
-/// `valid == false` and every output zero. At umbilics (k1 = k2) the discriminant is clamped
-/// at zero, k1 = k2 exactly, and the principal directions are an arbitrary tangent frame.
+/// `valid == false` and every output zero. The discriminant k1 - k2 comes from the traceless
+/// part of the shape operator (never negative, accurate to rounding near umbilics), clamped at
+/// zero; at umbilics the principal directions are an arbitrary tangent frame.
 /// Error: exact up to rounding for exact derivatives; with B-spline derivatives the error is
 /// that of the Hessian divided by |gradient| (docs/kernels.md measures it on spheres, a cylinder
 /// and a torus).

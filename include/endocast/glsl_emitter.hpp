@@ -107,7 +107,7 @@ inline std::string emit_glsl(const GlslRequest& r) {
           " + endocast_value_offset;\n}\n";
   }
   if (taps || gpu) out += detail::to_glsl(S::bspline_weights_glsl);
-  if (taps) out += detail::to_glsl(S::bspline_taps_glsl);
+  if (taps) out += detail::to_glsl(S::bspline_second_weights_glsl) + detail::to_glsl(S::bspline_taps_glsl);
   if (gpu) out += detail::to_glsl(S::gpu_bspline_common_glsl);
   if (value) out += detail::to_glsl(S::gpu_bspline_value_glsl);
   if (r.gpu_gradient) out += detail::to_glsl(S::gpu_bspline_gradient_glsl);

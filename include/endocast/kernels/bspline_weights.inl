@@ -14,6 +14,8 @@ ENDOCAST_FN vec4 endocast_bspline_dw(real a) {
   return vec4(-b * b, real(3) * a * a - real(4) * a, real(-3) * a * a + real(2) * a + real(1), a * a) *
          real(0.5);
 }
+)
+ENDOCAST_SHARED_SOURCE(bspline_second_weights,
 ENDOCAST_FN vec4 endocast_bspline_d2w(real a) {
   return vec4(real(1) - a, real(3) * a - real(2), real(1) - real(3) * a, a);
 }

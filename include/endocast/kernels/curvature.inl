@@ -1,13 +1,15 @@
 // Principal curvatures from the gradient g and Hessian H of a scalar field (Kindlmann et al.,
 // "Curvature-based transfer functions for direct volume rendering", 2003):
 //   n = -s g / |g|,  P = I - n n^T,  G = -s P H P / |g|,
-//   k1,2 = (trace(G) +- sqrt(max(0, 2 |G|_F^2 - trace(G)^2))) / 2,
+//   k1,2 = (trace(G) +- sqrt(2 |G - trace(G) P / 2|_F^2)) / 2,
 // with s = +1 for a surface seen from the low side (air -> tissue) and s = -1 from the high
 // side (fluid -> tissue). Curvature is positive where the surface bulges towards the viewer
 // (a polyp cap: k1, k2 > 0; the lumen wall seen from inside: k2 < 0). Units: 1 / (the unit of
 // the frame of g and H). Degenerate points: |g| <= min_gradient (or any NaN or infinity in g
-// or H) returns false and sets every output to zero; at umbilics (k1 = k2) the discriminant
-// is clamped at zero and e1 is any unit tangent.
+// or H) returns false and sets every output to zero. The discriminant is computed from the
+// traceless part of G, which is >= 0 by construction and accurate near umbilics (the textbook
+// 2|G|^2 - trace^2 loses half the digits there); it is still clamped at zero, and at umbilics
+// (k1 = k2) e1 is any unit tangent.
 // Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
 ENDOCAST_SHARED_SOURCE(curvature,
 ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
@@ -31,11 +33,12 @@ ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_g
   mat3 P = mat3(real(1)) - outerProduct(nn, nn);
   mat3 G = (P * H * P) * (-orientation / len);
   real T = G[0][0] + G[1][1] + G[2][2];
-  real F2 = real(0);
+  mat3 D = G - P * (real(0.5) * T);
+  real D2 = real(0);
   for (int c = 0; c < 3; ++c) {
-    F2 += dot(G[c], G[c]);
+    D2 += dot(D[c], D[c]);
   }
-  real disc = sqrt(max(real(0), real(2) * F2 - T * T));
+  real disc = sqrt(max(real(0), real(2) * D2));
   n = nn;
   k1 = real(0.5) * (T + disc);
   k2 = real(0.5) * (T - disc);
