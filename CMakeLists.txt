@@ -27,6 +27,26 @@ if(ZLIB_FOUND)
   target_compile_definitions(endocast_zlib INTERFACE ENDOCAST_WITH_ZLIB=1)
 endif()
 
+# OpenGL through a function loader generated offline by glad (python3-glad), for the GPU path.
+find_package(OpenGL COMPONENTS EGL)
+find_program(ENDOCAST_GLAD_EXECUTABLE glad)
+if(OpenGL_EGL_FOUND AND ENDOCAST_GLAD_EXECUTABLE)
+  enable_language(C)
+  set(_glad_dir ${CMAKE_CURRENT_BINARY_DIR}/glad)
+  add_custom_command(
+    OUTPUT ${_glad_dir}/src/gl.c ${_glad_dir}/include/glad/gl.h
+    COMMAND ${ENDOCAST_GLAD_EXECUTABLE} --quiet --reproducible --api gl:core=4.5 --extensions= --out-path ${_glad_dir} c --loader
+    COMMENT "Generating the OpenGL 4.5 core loader with glad")
+  add_library(endocast_glad STATIC ${_glad_dir}/src/gl.c)
+  target_include_directories(endocast_glad PUBLIC ${_glad_dir}/include)
+  target_link_libraries(endocast_glad PUBLIC OpenGL::EGL ${CMAKE_DL_LIBS})
+  set_target_properties(endocast_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set(ENDOCAST_HAVE_GL ON)
+else()
+  set(ENDOCAST_HAVE_GL OFF)
+  message(STATUS "endocast: no EGL or no glad: the GPU path and its tests are left out")
+endif()
+
 if(ENDOCAST_BUILD_TESTS OR ENDOCAST_BUILD_DEMO OR ENDOCAST_BUILD_BENCHMARKS)
   find_package(Threads REQUIRED)
   add_library(endocast_dev_flags INTERFACE)

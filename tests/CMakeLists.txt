@@ -30,6 +30,11 @@ endocast_test(test_phantom phantom_test.cpp)
 endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
               kernels/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
 
+if(ENDOCAST_HAVE_GL)
+  endocast_test(test_gl_kernels kernels/gl_kernels_test.cpp)
+  target_link_libraries(test_gl_kernels PRIVATE endocast_glad)
+endif()
+
 # The same reader built without zlib must refuse compressed data with a clear error.
 add_executable(test_io_without_zlib io/without_zlib_test.cpp)
 target_link_libraries(test_io_without_zlib PRIVATE endocast::endocast endocast_dev_flags GTest::gtest_main)
