@@ -5,7 +5,9 @@ add_executable(endocast_cli
   cli/phantom_command.cpp
   cli/info_command.cpp
   cli/slice_command.cpp
-  cli/convert_command.cpp)
+  cli/convert_command.cpp
+  cli/report.cpp
+  cli/report_kernels.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 target_compile_definitions(endocast_cli PRIVATE ENDOCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(endocast_cli PRIVATE endocast::zlib endocast_dev_flags Threads::Threads)

@@ -11,6 +11,7 @@
 
 #include "arguments.hpp"
 #include "commands.hpp"
+#include "report.hpp"
 
 #ifndef ENDOCAST_VERSION
 #define ENDOCAST_VERSION "unknown"
@@ -27,6 +28,7 @@ Commands:
   info      describe a volume file (or the phantom): geometry, type, intensities
   slice     write an axis-aligned slice as a PNG, with a window/level in HU
   convert   rewrite a volume as NRRD or MetaImage, compressed or not
+  report    measure error against run time and write tables and plots into docs/
 
 Run 'endocast COMMAND --help' for the options of a command.
 Options: --help, --version
@@ -55,6 +57,7 @@ int main(int argc, char** argv) {
     if (command == "info") return info_command(argc, argv);
     if (command == "slice") return slice_command(argc, argv);
     if (command == "convert") return convert_command(argc, argv);
+    if (command == "report") return report_command(argc, argv);
     std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
     return 2;
   } catch (const UsageError& e) {

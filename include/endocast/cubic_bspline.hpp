@@ -102,9 +102,10 @@ public:
     auto axis = [&](real q, std::uint64_t size, std::int64_t stride, real* w, real* dw, real* d2w, std::int64_t* idx,
                     unsigned axis_needs) {
       q = detail::clamp_position(q, size);
-      const real f = std::floor(q);
-      detail::bspline_weights(q - f, w, dw, d2w, axis_needs);
-      const auto i = static_cast<std::int64_t>(f);
+      // floor without a libm call: q is clamped, so the truncation fits and is exact
+      auto i = static_cast<std::int64_t>(q);
+      if (real(i) > q) --i;
+      detail::bspline_weights(q - real(i), w, dw, d2w, axis_needs);
       const std::int64_t last = static_cast<std::int64_t>(size) - 1;
       for (int k = 0; k < 4; ++k) idx[k] = std::min(std::max(i - 1 + k, std::int64_t{0}), last) * stride;
     };

@@ -51,10 +51,11 @@ struct Curvature {
 template <class real>
 Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
                           Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6)) {
-  Curvature<real> c;
   detail::shared::SharedKernels<real, void> k{};
-  c.valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, c.normal, c.k1, c.k2, c.e1, c.e2);
-  return c;
+  glm::vec<3, real> n, e1, e2;
+  real k1, k2;
+  const bool valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, n, k1, k2, e1, e2);
+  return Curvature<real>{valid, n, k1, k2, e1, e2};
 }
 
 }  // namespace endocast

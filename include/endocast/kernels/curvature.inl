@@ -1,15 +1,16 @@
 // Principal curvatures from the gradient g and Hessian H of a scalar field (Kindlmann et al.,
 // "Curvature-based transfer functions for direct volume rendering", 2003):
-//   n = -s g / |g|,  P = I - n n^T,  G = -s P H P / |g|,
-//   k1,2 = (trace(G) +- sqrt(2 |G - trace(G) P / 2|_F^2)) / 2,
+//   n = -s g / |g|, and in a tangent frame (u, v) of n the shape operator
+//   S = -s / |g| [u.Hu  u.Hv; v.Hu  v.Hv]  (the 2 x 2 restriction of Kindlmann's -s P H P / |g|),
+//   k1,2 = (a + d) / 2 +- sqrt(((a - d) / 2)^2 + b^2)  for S = [a b; b d],
 // with s = +1 for a surface seen from the low side (air -> tissue) and s = -1 from the high
 // side (fluid -> tissue). Curvature is positive where the surface bulges towards the viewer
 // (a polyp cap: k1, k2 > 0; the lumen wall seen from inside: k2 < 0). Units: 1 / (the unit of
 // the frame of g and H). Degenerate points: |g| <= min_gradient (or any NaN or infinity in g
-// or H) returns false and sets every output to zero. The discriminant is computed from the
-// traceless part of G, which is >= 0 by construction and accurate near umbilics (the textbook
-// 2|G|^2 - trace^2 loses half the digits there); it is still clamped at zero, and at umbilics
-// (k1 = k2) e1 is any unit tangent.
+// or H) returns false and sets every output to zero. The discriminant is a sum of squares,
+// >= 0 by construction and accurate near umbilics (the textbook 2|G|^2 - trace(G)^2 loses half
+// the digits there); it is still clamped at zero, and at umbilics (k1 = k2) e1 is any unit
+// tangent.
 // Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
 ENDOCAST_SHARED_SOURCE(curvature,
 ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
@@ -22,41 +23,34 @@ ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_g
   k1 = real(0);
   k2 = real(0);
   real len = length(g);
-  real hsum = real(0);
-  for (int c = 0; c < 3; ++c) {
-    hsum += abs(H[c][0]) + abs(H[c][1]) + abs(H[c][2]);
-  }
+  real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
   if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
     return false;
   }
   vec3 nn = g * (-orientation / len);
-  mat3 P = mat3(real(1)) - outerProduct(nn, nn);
-  mat3 G = (P * H * P) * (-orientation / len);
-  real T = G[0][0] + G[1][1] + G[2][2];
-  mat3 D = G - P * (real(0.5) * T);
-  real D2 = real(0);
-  for (int c = 0; c < 3; ++c) {
-    D2 += dot(D[c], D[c]);
-  }
-  real disc = sqrt(max(real(0), real(2) * D2));
+  vec3 u = abs(nn.x) < real(0.6) ? vec3(real(0), nn.z, -nn.y) : vec3(-nn.z, real(0), nn.x);
+  u = u / length(u);
+  vec3 v = cross(nn, u);
+  vec3 hu = H * u;
+  vec3 hv = H * v;
+  real scale = -orientation / len;
+  real a = scale * dot(u, hu);
+  real b = scale * dot(u, hv);
+  real d = scale * dot(v, hv);
+  real half_trace = real(0.5) * (a + d);
+  real half_diff = real(0.5) * (a - d);
+  real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
   n = nn;
-  k1 = real(0.5) * (T + disc);
-  k2 = real(0.5) * (T - disc);
-  mat3 M = G - P * k2;
-  vec3 best = M[0];
-  if (dot(M[1], M[1]) > dot(best, best)) {
-    best = M[1];
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
+  vec2 w = half_diff >= real(0) ? vec2(half_diff + disc, b) : vec2(b, disc - half_diff);
+  real wl = length(w);
+  if (!(wl > real(0))) {
+    w = vec2(real(1), real(0));
+    wl = real(1);
   }
-  if (dot(M[2], M[2]) > dot(best, best)) {
-    best = M[2];
-  }
-  best = best - nn * dot(best, nn);
-  real blen = length(best);
-  if (!(blen > real(1.0e-6) * (abs(k1) + abs(k2)) && blen > real(0))) {
-    best = abs(nn.x) < real(0.6) ? cross(nn, vec3(real(1), real(0), real(0))) : cross(nn, vec3(real(0), real(1), real(0)));
-    blen = length(best);
-  }
-  e1 = best / blen;
+  e1 = (u * w.x + v * w.y) / wl;
   e2 = cross(nn, e1);
   return true;
 }

@@ -1,0 +1,28 @@
+#pragma once
+// `endocast report ...`: measurements written into docs/ as tables, plots (SVG) and JSON.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace endocast::cli {
+
+int report_command(int argc, char** argv);
+int report_kernels(const std::filesystem::path& out_dir, unsigned threads);
+
+/// Writes text through a temporary file and a rename.
+void write_text(const std::filesystem::path& path, const std::string& text);
+
+struct PlotPoint {
+  double x, y;
+  std::string label;
+};
+struct PlotSeries {
+  std::string name;
+  std::vector<PlotPoint> points;
+};
+/// A log-log scatter plot with labelled points, as SVG.
+std::string svg_plot(const std::string& title, const std::string& x_label, const std::string& y_label,
+                     const std::vector<PlotSeries>& series);
+
+}  // namespace endocast::cli
