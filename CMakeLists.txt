@@ -6,15 +6,29 @@ option(ENDOCAST_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_BUILD_DEMO "Build the command-line tool and the viewer" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_SANITIZE "Build tests and tools with -fsanitize=address,undefined" OFF)
+option(ENDOCAST_TEST_SINGLE_HEADER "Build tests and tools against single_include/ alone" OFF)
 
+include(GNUInstallDirs)
 find_package(glm 0.9.9 REQUIRED)
 
 # The core: headers, GLM and the standard library, nothing else.
 add_library(endocast INTERFACE)
 add_library(endocast::endocast ALIAS endocast)
-target_include_directories(endocast INTERFACE
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+if(ENDOCAST_TEST_SINGLE_HEADER)
+  # every header becomes a shim that includes the generated single header, so the whole test
+  # suite and the tools run once more against single_include/
+  file(GLOB_RECURSE _endocast_headers RELATIVE ${PROJECT_SOURCE_DIR}/include
+       ${PROJECT_SOURCE_DIR}/include/endocast/*.hpp)
+  foreach(_h IN LISTS _endocast_headers)
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/single_shim/${_h}
+         "#include \"${PROJECT_SOURCE_DIR}/single_include/endocast/endocast.hpp\"\n")
+  endforeach()
+  target_include_directories(endocast INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/single_shim>)
+else()
+  target_include_directories(endocast INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endif()
 target_compile_features(endocast INTERFACE cxx_std_17)
 target_link_libraries(endocast INTERFACE glm::glm)
 

@@ -1,13 +1,21 @@
 #pragma once
 /// @file endocast.hpp
-/// @brief Everything in endocast: volumes, readers and writers, the phantom, slices.
+/// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
+/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
 /// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
 /// synthetic CT colonography phantom. Compressed files need the endocast::zlib CMake target
 /// (or ENDOCAST_WITH_ZLIB=1 and -lz).
 
+#include "bspline_prefilter.hpp"
+#include "cubic_bspline.hpp"
+#include "curvature.hpp"
+#include "derivatives.hpp"
 #include "error.hpp"
+#include "glsl_emitter.hpp"
+#include "gpu_bspline.hpp"
+#include "hit_search.hpp"
 #include "io/encoding.hpp"
 #include "io/metaimage.hpp"
 #include "io/nrrd.hpp"
@@ -17,5 +25,7 @@
 #include "phantom.hpp"
 #include "slice.hpp"
 #include "statistics.hpp"
+#include "transition_classifier.hpp"
+#include "trilinear.hpp"
 #include "volume.hpp"
 #include "voxel_type.hpp"

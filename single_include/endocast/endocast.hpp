@@ -3,12 +3,123 @@
 // do not edit; edit include/endocast/ and run tools/amalgamate.
 // ---- begin endocast/endocast.hpp ----
 /// @file endocast.hpp
-/// @brief Everything in endocast: volumes, readers and writers, the phantom, slices.
+/// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
+/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
 /// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
 /// synthetic CT colonography phantom. Compressed files need the endocast::zlib CMake target
 /// (or ENDOCAST_WITH_ZLIB=1 and -lz).
+
+// ---- begin endocast/bspline_prefilter.hpp ----
+/// @file bspline_prefilter.hpp
+/// @brief The recursive prefilter that turns samples into cubic B-spline coefficients, so
+/// that sampling the coefficients with `CubicBSplineSampler` (CPU) or the GPU formulation
+/// interpolates the original samples (Unser, Aldroubi and Eden 1991).
+///
+/// Per axis: gain 6, one causal and one anticausal first-order recursion with the pole
+/// z = sqrt(3) - 2. Boundary: the samples are extended half-sample symmetrically
+/// (f[-1 - k] = f[k], f[n + k] = f[n - 1 - k]), which gives coefficients with the same symmetry;
+/// for every position inside [0, n - 1] the sampler then reads at most one coefficient beyond
+/// each border, where that symmetry and the sampler's clamp-to-edge rule agree. So prefilter,
+/// CPU sampler and GPU sampler use one boundary rule, and the interpolating spline reproduces
+/// every sample, borders included.
+///
+/// Error: the causal initialisation sums the reflected sequence until |z|^k < 1e-17 (29 terms,
+/// or the whole period for short axes, where it is exact), computed in double; coefficients are
+/// stored as float (relative rounding 6e-8 of the largest coefficient). Axes of one voxel are
+/// left unchanged (the constant is its own interpolant). NaN or infinite voxels spread along
+/// their lines, as an IIR filter must.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+// ---- begin endocast/detail/parallel.hpp ----
+// A minimal parallel loop over [0, n) with static chunks: results never depend on the number
+// of threads, since every index is computed by the same code whichever thread runs it.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace endocast::detail {
+
+inline unsigned resolve_threads(unsigned requested) noexcept {
+  if (requested != 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : hw;
+}
+
+/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores), handing out indices
+/// dynamically; rethrows the first exception a body throws.
+template <class Body>
+void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
+  threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
+  if (threads <= 1) {
+    for (std::uint64_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+  std::atomic<std::uint64_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    try {
+      for (std::uint64_t i; (i = next.fetch_add(1)) < n;) body(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next.store(n);
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/parallel.hpp ----
+// ---- begin endocast/volume.hpp ----
+/// @file volume.hpp
+/// @brief Owning `Volume<T>` and non-owning `VolumeView<T>` of 3D scalar images with their
+/// geometry (sizes, anisotropic spacing in mm, origin, direction cosines).
+///
+/// Frames. *Index space* is continuous: index (0,0,0) is the centre of the first voxel and x
+/// varies fastest in memory. *World space* is the file's patient frame in millimetres:
+///   world = origin + direction * (spacing ⊙ index),
+/// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
+/// convention). The frame name ("left-posterior-superior", ...) is kept in `Geometry::space` but
+/// never converted: world coordinates are those the file states.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include <glm/ext/vector_uint3_sized.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/detail/checked.hpp ----
+// Overflow-checked size arithmetic shared by volumes and readers.
+
+#include <cstdint>
+#include <limits>
+#include <string>
 
 // ---- begin endocast/error.hpp ----
 /// @file error.hpp
@@ -44,6 +155,1520 @@ private:
 
 }  // namespace endocast
 // ---- end endocast/error.hpp ----
+
+namespace endocast::detail {
+
+inline std::uint64_t checked_mul(std::uint64_t a, std::uint64_t b, const std::string& file,
+                                 const char* what) {
+  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a)
+    throw Error(file, std::string(what) + " overflows 64 bits");
+  return a * b;
+}
+
+inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::string& file,
+                                 const char* what) {
+  if (b > std::numeric_limits<std::uint64_t>::max() - a)
+    throw Error(file, std::string(what) + " overflows 64 bits");
+  return a + b;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/checked.hpp ----
+// ---- begin endocast/voxel_type.hpp ----
+/// @file voxel_type.hpp
+/// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <type_traits>
+
+namespace endocast {
+
+/// The stored voxel type of a volume. 12-bit CT arrives as int16 (HU) or uint16 (HU + offset).
+enum class VoxelType : std::uint8_t { UInt8, Int16, UInt16, Float32 };
+
+/// True for the four voxel types a `Volume` may hold.
+template <class T>
+inline constexpr bool is_voxel_type_v =
+    std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::int16_t> ||
+    std::is_same_v<T, std::uint16_t> || std::is_same_v<T, float>;
+
+/// The `VoxelType` tag of a C++ voxel type.
+template <class T>
+constexpr VoxelType voxel_type_of() noexcept {
+  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+  if constexpr (std::is_same_v<T, std::uint8_t>) return VoxelType::UInt8;
+  else if constexpr (std::is_same_v<T, std::int16_t>) return VoxelType::Int16;
+  else if constexpr (std::is_same_v<T, std::uint16_t>) return VoxelType::UInt16;
+  else return VoxelType::Float32;
+}
+
+/// Bytes per voxel of a type.
+constexpr std::size_t voxel_bytes(VoxelType t) noexcept {
+  switch (t) {
+    case VoxelType::UInt8: return 1;
+    case VoxelType::Int16:
+    case VoxelType::UInt16: return 2;
+    case VoxelType::Float32: return 4;
+  }
+  return 0;
+}
+
+/// Short lower-case name: "uint8", "int16", "uint16", "float".
+constexpr std::string_view voxel_type_name(VoxelType t) noexcept {
+  switch (t) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float";
+  }
+  return "?";
+}
+
+}  // namespace endocast
+// ---- end endocast/voxel_type.hpp ----
+
+namespace endocast {
+
+/// Largest accepted extent of one axis, in voxels. Larger sizes are treated as corrupt headers.
+inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
+/// Largest accepted volume in bytes (64 GiB); larger sizes are treated as corrupt headers.
+inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
+
+/// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
+/// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
+struct Rescale {
+  double slope = 1.0;      ///< HU per stored unit
+  double intercept = 0.0;  ///< HU at stored value 0
+  [[nodiscard]] constexpr double to_hu(double stored) const noexcept {
+    return slope * stored + intercept;
+  }
+  [[nodiscard]] constexpr double from_hu(double hu) const noexcept {
+    return (hu - intercept) / slope;
+  }
+  friend constexpr bool operator==(const Rescale& a, const Rescale& b) noexcept {
+    return a.slope == b.slope && a.intercept == b.intercept;
+  }
+};
+
+/// Sizes, spacing, origin and direction of a volume; see the file comment for the frames.
+struct Geometry {
+  glm::u64vec3 size{0, 0, 0};       ///< voxels along x, y, z
+  glm::dvec3 spacing{1.0, 1.0, 1.0};  ///< mm between voxel centres along each index axis
+  glm::dvec3 origin{0.0, 0.0, 0.0};   ///< world mm of the centre of voxel (0,0,0)
+  glm::dmat3 direction{1.0};          ///< column a: unit world direction of index axis a
+  std::string space;                  ///< the file's name of the world frame; may be empty
+
+  /// Number of voxels; throws `Error` if it overflows.
+  [[nodiscard]] std::uint64_t voxel_count() const {
+    return detail::checked_mul(detail::checked_mul(size.x, size.y, "", "voxel count"), size.z,
+                               "", "voxel count");
+  }
+  /// Continuous index -> world mm.
+  [[nodiscard]] glm::dvec3 index_to_world(const glm::dvec3& index) const noexcept {
+    return origin + direction * (spacing * index);
+  }
+  /// World mm -> continuous index (exact inverse of `index_to_world` up to rounding).
+  [[nodiscard]] glm::dvec3 world_to_index(const glm::dvec3& world) const noexcept {
+    return (glm::inverse(direction) * (world - origin)) / spacing;
+  }
+  /// World extent of the axis-aligned index box from voxel centre 0 to centre size-1, in mm.
+  [[nodiscard]] glm::dvec3 extent_mm() const noexcept {
+    return spacing * (glm::dvec3(size) - glm::dvec3(1.0));
+  }
+  /// True when the continuous index lies within [0, size-1] on every axis.
+  [[nodiscard]] bool contains_index(const glm::dvec3& i) const noexcept {
+    return i.x >= 0 && i.y >= 0 && i.z >= 0 && i.x <= double(size.x) - 1 &&
+           i.y <= double(size.y) - 1 && i.z <= double(size.z) - 1;
+  }
+
+  /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
+  /// `type` fits `max_volume_bytes`, spacing is finite and > 0, origin is finite and the
+  /// direction matrix is finite with unit columns and |det| > 1e-6.
+  void validate(const std::string& file, VoxelType type) const {
+    for (int a = 0; a < 3; ++a) {
+      if (size[a] == 0) throw Error(file, "size of axis " + std::to_string(a) + " is zero");
+      if (size[a] > max_axis_voxels)
+        throw Error(file, "size " + std::to_string(size[a]) + " of axis " + std::to_string(a) +
+                              " is absurd (limit " + std::to_string(max_axis_voxels) + ")");
+      if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
+                              std::to_string(spacing[a]) + ", not a finite positive number");
+      if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
+      for (int b = 0; b < 3; ++b)
+        if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
+      if (std::abs(glm::length(direction[a]) - 1.0) > 1e-6)
+        throw Error(file, "direction of axis " + std::to_string(a) + " is not a unit vector");
+    }
+    if (std::abs(glm::determinant(direction)) < 1e-6)
+      throw Error(file, "direction matrix is singular");
+    const std::uint64_t bytes =
+        detail::checked_mul(voxel_count(), voxel_bytes(type), file, "volume byte count");
+    if (bytes > max_volume_bytes)
+      throw Error(file, "volume of " + std::to_string(bytes) + " bytes is absurd (limit " +
+                            std::to_string(max_volume_bytes) + ")");
+  }
+};
+
+/// Non-owning view of contiguous voxels (x fastest) with geometry and rescale.
+/// `T` may be const-qualified. Cheap to copy; the caller keeps the voxels alive.
+template <class T>
+class VolumeView {
+  using Voxel = std::remove_const_t<T>;
+  static_assert(is_voxel_type_v<Voxel>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+
+public:
+  using value_type = Voxel;
+
+  VolumeView() = default;
+  /// Views `data`, which must hold `geometry.voxel_count()` voxels.
+  VolumeView(T* data, Geometry geometry, Rescale rescale = {})
+      : data_(data), geometry_(std::move(geometry)), rescale_(rescale) {}
+  /// A mutable view converts to a const one.
+  template <class U, class = std::enable_if_t<std::is_same_v<const U, T>>>
+  VolumeView(const VolumeView<U>& v)  // NOLINT(google-explicit-constructor)
+      : data_(v.data()), geometry_(v.geometry()), rescale_(v.rescale()) {}
+
+  [[nodiscard]] T* data() const noexcept { return data_; }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
+  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
+  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
+    return geometry_.size.x * geometry_.size.y * geometry_.size.z;
+  }
+  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<Voxel>(); }
+
+  /// Linear offset of voxel (x, y, z); no bounds check.
+  [[nodiscard]] std::uint64_t offset(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return x + geometry_.size.x * (y + geometry_.size.y * z);
+  }
+  /// Voxel (x, y, z); no bounds check.
+  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return data_[offset(x, y, z)];
+  }
+  /// Voxel (x, y, z); throws `Error` when outside the volume.
+  [[nodiscard]] T& at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const {
+    if (x >= geometry_.size.x || y >= geometry_.size.y || z >= geometry_.size.z)
+      throw Error("", "voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
+                          std::to_string(z) + ") is outside the volume");
+    return (*this)(x, y, z);
+  }
+
+private:
+  T* data_ = nullptr;
+  Geometry geometry_;
+  Rescale rescale_;
+};
+
+/// Owning volume. Move-only; voxels are allocated once, uninitialised unless a fill is given.
+template <class T>
+class Volume {
+  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+
+public:
+  using value_type = T;
+
+  Volume() = default;
+  /// Allocates `geometry.voxel_count()` voxels (uninitialised) after `geometry.validate()`.
+  explicit Volume(Geometry geometry, Rescale rescale = {})
+      : geometry_(std::move(geometry)), rescale_(rescale) {
+    geometry_.validate("", voxel_type_of<T>());
+    data_.reset(new T[static_cast<std::size_t>(geometry_.voxel_count())]);
+  }
+  /// Allocates and fills with `value`.
+  Volume(Geometry geometry, T value, Rescale rescale = {}) : Volume(std::move(geometry), rescale) {
+    std::fill(data_.get(), data_.get() + voxel_count(), value);
+  }
+
+  Volume(Volume&&) noexcept = default;
+  Volume& operator=(Volume&&) noexcept = default;
+  Volume(const Volume&) = delete;
+  Volume& operator=(const Volume&) = delete;
+
+  /// A deep copy (explicit, since volumes are large).
+  [[nodiscard]] Volume clone() const {
+    Volume v(geometry_, rescale_);
+    std::memcpy(v.data(), data(), static_cast<std::size_t>(voxel_count() * sizeof(T)));
+    return v;
+  }
+
+  [[nodiscard]] T* data() noexcept { return data_.get(); }
+  [[nodiscard]] const T* data() const noexcept { return data_.get(); }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] Geometry& geometry() noexcept { return geometry_; }
+  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
+  [[nodiscard]] Rescale& rescale() noexcept { return rescale_; }
+  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
+  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
+    return data_ ? geometry_.size.x * geometry_.size.y * geometry_.size.z : 0;
+  }
+  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<T>(); }
+
+  [[nodiscard]] VolumeView<T> view() noexcept { return {data(), geometry_, rescale_}; }
+  [[nodiscard]] VolumeView<const T> view() const noexcept { return {data(), geometry_, rescale_}; }
+  operator VolumeView<const T>() const noexcept { return view(); }  // NOLINT
+
+  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) noexcept {
+    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
+  }
+  [[nodiscard]] const T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
+    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
+  }
+
+private:
+  std::unique_ptr<T[]> data_;
+  Geometry geometry_;
+  Rescale rescale_;
+};
+
+/// A read-only view of a volume or view; lets algorithms take either as `const V&`.
+template <class T>
+VolumeView<const T> const_view(const Volume<T>& v) noexcept {
+  return v.view();
+}
+template <class T>
+VolumeView<const std::remove_const_t<T>> const_view(const VolumeView<T>& v) noexcept {
+  return v;
+}
+
+/// A volume of any of the four voxel types, as the readers return it.
+using AnyVolume =
+    std::variant<Volume<std::uint8_t>, Volume<std::int16_t>, Volume<std::uint16_t>, Volume<float>>;
+
+/// Voxel type held by an `AnyVolume`.
+inline VoxelType voxel_type(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) { return vol.type(); }, v);
+}
+/// Geometry of an `AnyVolume`.
+inline const Geometry& geometry(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) -> const Geometry& { return vol.geometry(); }, v);
+}
+/// Rescale of an `AnyVolume`.
+inline const Rescale& rescale(const AnyVolume& v) noexcept {
+  return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
+}
+
+}  // namespace endocast
+// ---- end endocast/volume.hpp ----
+
+namespace endocast {
+
+namespace detail {
+
+/// Prefilters one line of n values in place (stride apart), in double.
+inline void bspline_prefilter_line(double* line, std::int64_t n) {
+  if (n < 2) return;
+  const double z = std::sqrt(3.0) - 2.0;
+  const double lambda = (1.0 - z) * (1.0 - 1.0 / z);  // = 6
+  for (std::int64_t k = 0; k < n; ++k) line[k] *= lambda;
+  // causal initialisation: sum_k z^k f[-k] over the half-sample symmetric extension
+  auto reflect = [n](std::int64_t k) {  // index of f[-k] for k >= 0
+    std::int64_t m = (-k) % (2 * n);
+    if (m < 0) m += 2 * n;
+    return m < n ? m : 2 * n - 1 - m;
+  };
+  const std::int64_t horizon = std::min<std::int64_t>(2 * n, 29);
+  double sum = 0.0, zk = 1.0;
+  for (std::int64_t k = 0; k < horizon; ++k, zk *= z) sum += zk * line[reflect(k)];
+  if (horizon == 2 * n) sum /= 1.0 - zk;  // the extension is 2n-periodic: the full geometric sum
+  line[0] = sum;
+  for (std::int64_t k = 1; k < n; ++k) line[k] += z * line[k - 1];
+  // anticausal initialisation for the half-sample symmetric extension
+  line[n - 1] = (z / (z - 1.0)) * line[n - 1];
+  for (std::int64_t k = n - 2; k >= 0; --k) line[k] = z * (line[k + 1] - line[k]);
+}
+
+}  // namespace detail
+
+/// Cubic B-spline coefficients of a volume (float), same geometry and rescale.
+template <class V>
+Volume<float> bspline_prefilter(const V& volume, unsigned threads = 0) {
+  const auto v = const_view(volume);
+  Volume<float> out(v.geometry(), v.rescale());
+  const auto nx = static_cast<std::int64_t>(v.size().x), ny = static_cast<std::int64_t>(v.size().y),
+             nz = static_cast<std::int64_t>(v.size().z);
+  std::vector<double> buffer;
+  // x lines: from the voxels into the output
+  detail::parallel_for(static_cast<std::uint64_t>(ny * nz), threads, [&](std::uint64_t row) {
+    std::vector<double> line(static_cast<std::size_t>(nx));
+    const auto base = static_cast<std::int64_t>(row) * nx;
+    for (std::int64_t x = 0; x < nx; ++x) line[static_cast<std::size_t>(x)] = static_cast<double>(v.data()[base + x]);
+    detail::bspline_prefilter_line(line.data(), nx);
+    for (std::int64_t x = 0; x < nx; ++x) out.data()[base + x] = static_cast<float>(line[static_cast<std::size_t>(x)]);
+  });
+  // y and z lines, in place
+  auto pass = [&](std::int64_t n, std::int64_t stride, std::uint64_t lines, auto&& start_of) {
+    detail::parallel_for(lines, threads, [&](std::uint64_t l) {
+      std::vector<double> line(static_cast<std::size_t>(n));
+      float* p = out.data() + start_of(static_cast<std::int64_t>(l));
+      for (std::int64_t k = 0; k < n; ++k) line[static_cast<std::size_t>(k)] = p[k * stride];
+      detail::bspline_prefilter_line(line.data(), n);
+      for (std::int64_t k = 0; k < n; ++k) p[k * stride] = static_cast<float>(line[static_cast<std::size_t>(k)]);
+    });
+  };
+  pass(ny, nx, static_cast<std::uint64_t>(nx * nz), [&](std::int64_t l) { return (l / nx) * nx * ny + l % nx; });
+  pass(nz, nx * ny, static_cast<std::uint64_t>(nx * ny), [&](std::int64_t l) { return l; });
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/bspline_prefilter.hpp ----
+// ---- begin endocast/cubic_bspline.hpp ----
+/// @file cubic_bspline.hpp
+/// @brief Tricubic B-spline filtering on the CPU: value, gradient and Hessian, alone or together.
+///
+/// `CubicBSplineSampler<T, real>` convolves the voxels with the cubic B-spline (the paper's
+/// smoothing filter: *approximating*, it does not pass through the samples). For the
+/// *interpolating* spline, sample the coefficients from `bspline_prefilter()` instead.
+///
+/// Frame: index space (voxel centres at integers); world mm through `to_world()` or
+/// `WorldSampler`. Border rule: tap k reads voxel clamp(k, 0, n - 1) on every axis, the same
+/// rule as the GPU formulation (GL_CLAMP_TO_EDGE) and as the prefilter's boundary (see
+/// bspline_prefilter.hpp). Points beyond the border are valid: the field continues as the
+/// clamped extension (constant beyond two voxels). A non-finite point gives NaN outputs.
+///
+/// Error: exact up to rounding for the convolution it defines: it reproduces affine data
+/// exactly, maps x^2 to x^2 + 1/3 with gradient 2x and second derivative 2. Rounding: about
+/// 1e-7 relative in float, 1e-16 in double, of the largest voxel magnitude in the 4^3 stencil.
+/// NaN or infinite voxels in the stencil propagate to the outputs they touch.
+///
+/// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
+/// 328 for value, gradient and Hessian together; the voxel loads dominate out of cache.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+// ---- begin endocast/derivatives.hpp ----
+/// @file derivatives.hpp
+/// @brief Value, gradient and Hessian of a filtered field at a point, and their change of
+/// frame from index space to world millimetres.
+
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// What a sampler computes. Combine with |.
+enum Needs : unsigned { NeedValue = 1u, NeedGradient = 2u, NeedHessian = 4u, NeedAll = 7u };
+
+/// Value, gradient and Hessian at one point, in one frame. Units: stored units; per index step
+/// (index frame) or per mm (world frame), and per step^2 or mm^2 for the Hessian. Entries not
+/// asked for are zero.
+template <class real>
+struct Derivatives {
+  real value = real(0);
+  glm::vec<3, real> gradient{real(0)};
+  glm::mat<3, 3, real> hessian{real(0)};
+};
+
+/// The matrix M = d(index)/d(world) = diag(1/spacing) * direction^-1 of a geometry.
+template <class real>
+glm::mat<3, 3, real> index_per_world(const Geometry& g) {
+  const glm::dmat3 inv = glm::inverse(g.direction);
+  glm::dmat3 m;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) m[c][r] = inv[c][r] / g.spacing[r];
+  return glm::mat<3, 3, real>(m);
+}
+
+/// Index-frame derivatives to world millimetres: g_w = M^T g, H_w = M^T H M with
+/// M = index_per_world(geometry). The value is unchanged.
+template <class real>
+Derivatives<real> to_world(const Derivatives<real>& d, const glm::mat<3, 3, real>& m) {
+  const glm::mat<3, 3, real> mt = glm::transpose(m);
+  return {d.value, mt * d.gradient, mt * d.hessian * m};
+}
+
+}  // namespace endocast
+// ---- end endocast/derivatives.hpp ----
+
+namespace endocast {
+
+namespace detail {
+
+/// Weights of taps i-1..i+2 at fraction a (same formulas as kernels/bspline_weights.inl, which a
+/// test proves equal): value, first and second derivative.
+template <class real>
+inline void bspline_weights(real a, real w[4], real dw[4], real d2w[4], unsigned needs) noexcept {
+  const real b = real(1) - a, a2 = a * a, a3 = a2 * a;
+  constexpr real sixth = real(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (real(3) * a3 - real(6) * a2 + real(4)) * sixth;
+  w[2] = (real(-3) * a3 + real(3) * a2 + real(3) * a + real(1)) * sixth;
+  w[3] = a3 * sixth;
+  if (needs & (NeedGradient | NeedHessian)) {
+    dw[0] = -b * b * real(0.5);
+    dw[1] = (real(3) * a2 - real(4) * a) * real(0.5);
+    dw[2] = (real(-3) * a2 + real(2) * a + real(1)) * real(0.5);
+    dw[3] = a2 * real(0.5);
+  }
+  if (needs & NeedHessian) {
+    d2w[0] = real(1) - a;
+    d2w[1] = real(3) * a - real(2);
+    d2w[2] = real(1) - real(3) * a;
+    d2w[3] = a;
+  }
+}
+
+/// Clamps an index position to where the clamp-to-edge extension is still exact and the floor
+/// fits an int: beyond two voxels outside, every tap reads the edge voxel anyway.
+template <class real>
+inline real clamp_position(real p, std::uint64_t n) noexcept {
+  return std::min(std::max(p, real(-2)), real(n) + real(1));
+}
+
+}  // namespace detail
+
+/// Tricubic B-spline sampler over a volume view (see the file comment for frame, borders,
+/// error and cost). `T` is the voxel type, `real` float or double. Cheap to copy; the caller
+/// keeps the voxels alive.
+template <class T, class real = float>
+class CubicBSplineSampler {
+  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
+
+public:
+  using vec3 = glm::vec<3, real>;
+  using mat3 = glm::mat<3, 3, real>;
+
+  CubicBSplineSampler() = default;
+  template <class V>
+  explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
+
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+
+  /// Value, gradient and/or Hessian at index position p (`needs`: NeedValue | NeedGradient |
+  /// NeedHessian, known at compile time for the fastest code).
+  template <unsigned needs = NeedAll>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    Derivatives<real> out;
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+      const real nan = std::numeric_limits<real>::quiet_NaN();
+      return {nan, vec3(nan), mat3(nan)};
+    }
+    const glm::u64vec3& n = view_.size();
+    real wx[4], dwx[4], d2wx[4], wy[4], dwy[4], d2wy[4], wz[4], dwz[4], d2wz[4];
+    std::int64_t xs[4], ys[4], zs[4];
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), ny = static_cast<std::int64_t>(n.y),
+                       nz = static_cast<std::int64_t>(n.z);
+    auto axis = [&](real q, std::uint64_t size, std::int64_t stride, real* w, real* dw, real* d2w, std::int64_t* idx,
+                    unsigned axis_needs) {
+      q = detail::clamp_position(q, size);
+      // floor without a libm call: q is clamped, so the truncation fits and is exact
+      auto i = static_cast<std::int64_t>(q);
+      if (real(i) > q) --i;
+      detail::bspline_weights(q - real(i), w, dw, d2w, axis_needs);
+      const std::int64_t last = static_cast<std::int64_t>(size) - 1;
+      for (int k = 0; k < 4; ++k) idx[k] = std::min(std::max(i - 1 + k, std::int64_t{0}), last) * stride;
+    };
+    axis(p.x, n.x, 1, wx, dwx, d2wx, xs, needs);
+    axis(p.y, n.y, nx, wy, dwy, d2wy, ys, needs);
+    axis(p.z, n.z, nx * ny, wz, dwz, d2wz, zs, needs);
+    (void)nz;
+    const T* data = view_.data();
+    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
+    for (int k = 0; k < 4; ++k) {
+      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
+      for (int j = 0; j < 4; ++j) {
+        const T* row = data + zs[k] + ys[j];
+        const real r0 = static_cast<real>(row[xs[0]]), r1 = static_cast<real>(row[xs[1]]),
+                   r2 = static_cast<real>(row[xs[2]]), r3 = static_cast<real>(row[xs[3]]);
+        const real s0 = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+        t00 += wy[j] * s0;
+        if constexpr (grad || hess) {
+          const real s1 = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
+          t10 += wy[j] * s1;
+          t01 += dwy[j] * s0;
+          if constexpr (hess) {
+            const real s2 = d2wx[0] * r0 + d2wx[1] * r1 + d2wx[2] * r2 + d2wx[3] * r3;
+            t20 += wy[j] * s2;
+            t11 += dwy[j] * s1;
+            t02 += d2wy[j] * s0;
+          }
+        }
+      }
+      v += wz[k] * t00;
+      if constexpr (grad || hess) {
+        gx += wz[k] * t10;
+        gy += wz[k] * t01;
+        gz += dwz[k] * t00;
+      }
+      if constexpr (hess) {
+        hxx += wz[k] * t20;
+        hxy += wz[k] * t11;
+        hyy += wz[k] * t02;
+        hxz += dwz[k] * t10;
+        hyz += dwz[k] * t01;
+        hzz += d2wz[k] * t00;
+      }
+    }
+    out.value = v;
+    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
+    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
+    return out;
+  }
+
+  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
+  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept { return sample<NeedGradient>(p).gradient; }
+  [[nodiscard]] mat3 hessian(const vec3& p) const noexcept { return sample<NeedHessian>(p).hessian; }
+  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept { return sample<NeedAll>(p); }
+
+private:
+  VolumeView<const T> view_;
+};
+
+/// Any index-space sampler, queried at world points in mm with world-frame derivatives.
+template <class Sampler>
+class WorldSampler {
+public:
+  using real = typename Sampler::vec3::value_type;
+  using vec3 = glm::vec<3, real>;
+
+  WorldSampler(Sampler sampler, const Geometry& geometry)
+      : sampler_(std::move(sampler)), geometry_(geometry), m_(index_per_world<real>(geometry)) {}
+
+  /// Derivatives at world point p (mm): gradient per mm, Hessian per mm^2.
+  template <unsigned needs = NeedAll>
+  [[nodiscard]] Derivatives<real> sample(const glm::dvec3& p) const noexcept {
+    return to_world(sampler_.template sample<needs>(vec3(geometry_.world_to_index(p))), m_);
+  }
+  [[nodiscard]] const Sampler& index_sampler() const noexcept { return sampler_; }
+
+private:
+  Sampler sampler_;
+  Geometry geometry_;
+  glm::mat<3, 3, real> m_;
+};
+
+}  // namespace endocast
+// ---- end endocast/cubic_bspline.hpp ----
+// ---- begin endocast/curvature.hpp ----
+/// @file curvature.hpp
+/// @brief Surface normal, principal curvatures and directions, mean and Gaussian curvature,
+/// shape index and curvedness of an iso-surface from the field's gradient and Hessian
+/// (Kindlmann et al. 2003). Computed by the shared kernel kernels/curvature.inl, the same
+/// source the GLSL emitter writes.
+///
+/// Frame: the frame of the inputs (pass world-frame derivatives for curvatures in 1/mm).
+/// Sign: positive where the surface bulges towards the viewer: polyp caps have k1, k2 > 0,
+/// the lumen wall seen from inside k2 < 0. `Orientation::FromLow` is a surface seen from its
+/// low-intensity side (air -> tissue), `FromHigh` from the high side (fluid -> tissue).
+/// Degenerate points: |gradient| <= min_gradient, or any NaN or infinity in the inputs, gives
+/// `valid == false` and every output zero. The discriminant k1 - k2 comes from the traceless
+/// part of the shape operator (never negative, accurate to rounding near umbilics), clamped at
+/// zero; at umbilics the principal directions are an arbitrary tangent frame.
+/// Error: exact up to rounding for exact derivatives; with B-spline derivatives the error is
+/// that of the Hessian divided by |gradient| (docs/kernels.md measures it on spheres, a cylinder
+/// and a torus).
+
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/detail/shared_kernels.hpp ----
+// The kernels written once for C++ and GLSL (kernels/*.inl), compiled as members of
+// SharedKernels<real, Source>. `Source` supplies what differs per use:
+//   real fetch_texel(glm::ivec3)          voxel at an integer index, clamped to the edge
+//   real fetch_linear(glm::vec<3, real>)  trilinear interpolation at an index position
+//   real field(glm::vec<3, real>)         the scalar field that hit search and MIP sample
+// Only the members a caller uses are instantiated, so a Source provides only what it needs.
+
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/trigonometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+// ---- begin endocast/detail/shared_source.hpp ----
+// One source for each kernel, compiled as C++ and emitted as GLSL.
+//
+// A kernel is written once, in the common subset of C++ and GLSL, inside
+// ENDOCAST_SHARED_SOURCE(name, code). In C++ the code is compiled as member functions of the
+// kernel struct `endocast::detail::SharedKernels<real, Field>` (see kernels/shared_kernels.hpp),
+// and the same text, stringified by the preprocessor before any macro in it is expanded,
+// becomes the static string `name_glsl` that the GLSL emitter writes out. The macros below are
+// the only words that differ between the languages; the GLSL emitter defines their GLSL
+// meaning in the shader's preamble:
+//
+//   word                 C++ (in the kernel struct)    GLSL
+//   ENDOCAST_FN          (nothing)                     (nothing)
+//   ENDOCAST_CONST       static constexpr              const
+//   ENDOCAST_OUT(T)      T&                            out T
+//   ENDOCAST_INOUT(T)    T&                            inout T
+//   real                 the scalar type (float/double) float
+//   vec3, mat3, ...      glm::vec<3, real>, ...         vec3, mat3, ...
+//
+// Rules for shared code: literals as real(0.5); no arrays (use vec4); no structs; functions
+// declared before use; `out` parameters instead of returned aggregates.
+
+#define ENDOCAST_FN
+#define ENDOCAST_CONST static constexpr
+#define ENDOCAST_OUT(T) T&
+#define ENDOCAST_INOUT(T) T&
+
+#define ENDOCAST_SHARED_SOURCE(name, ...) \
+  __VA_ARGS__                             \
+  static constexpr const char* name##_glsl = #__VA_ARGS__;
+// ---- end endocast/detail/shared_source.hpp ----
+
+namespace endocast::detail::shared {
+
+// The shared code calls GLSL's built-ins unqualified; GLM provides them under the same names.
+using namespace glm;  // NOLINT(google-build-using-namespace): confined to this namespace
+
+template <class real_t, class Source>
+struct SharedKernels {
+  using real = real_t;
+  using vec2 = glm::vec<2, real>;
+  using vec3 = glm::vec<3, real>;
+  using vec4 = glm::vec<4, real>;
+  using mat3 = glm::mat<3, 3, real>;
+  using ivec3 = glm::ivec3;
+
+  const Source* source = nullptr;
+
+  real endocast_fetch_texel(ivec3 i) { return source->fetch_texel(i); }
+  real endocast_fetch_linear(vec3 p) { return source->fetch_linear(p); }
+  real endocast_field(vec3 p) { return source->field(p); }
+
+// ---- begin endocast/kernels/bspline_weights.inl ----
+// Cubic B-spline weights of the taps i-1, i, i+1, i+2 at fractional position a = p - floor(p)
+// in [0, 1): the value weights, their first and their second derivatives (per voxel).
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(bspline_weights,
+ENDOCAST_FN vec4 endocast_bspline_w(real a) {
+  real b = real(1) - a;
+  real a2 = a * a;
+  real a3 = a2 * a;
+  return vec4(b * b * b, real(3) * a3 - real(6) * a2 + real(4),
+              real(-3) * a3 + real(3) * a2 + real(3) * a + real(1), a3) * real(1.0 / 6.0);
+}
+ENDOCAST_FN vec4 endocast_bspline_dw(real a) {
+  real b = real(1) - a;
+  return vec4(-b * b, real(3) * a * a - real(4) * a, real(-3) * a * a + real(2) * a + real(1), a * a) *
+         real(0.5);
+}
+)
+ENDOCAST_SHARED_SOURCE(bspline_second_weights,
+ENDOCAST_FN vec4 endocast_bspline_d2w(real a) {
+  return vec4(real(1) - a, real(3) * a - real(2), real(1) - real(3) * a, a);
+}
+)
+// ---- end endocast/kernels/bspline_weights.inl ----
+// ---- begin endocast/kernels/bspline_taps.inl ----
+// The 64-tap cubic B-spline: value, gradient and Hessian in index space from texel fetches,
+// borders clamped to the edge voxel. The reference for every faster formulation.
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(bspline_taps,
+ENDOCAST_FN void endocast_bspline_taps(vec3 p, ENDOCAST_OUT(real) value, ENDOCAST_OUT(vec3) gradient,
+                                       ENDOCAST_OUT(mat3) hessian) {
+  vec3 fl = floor(p);
+  vec3 a = p - fl;
+  ivec3 base = ivec3(fl) - ivec3(1);
+  vec4 wx = endocast_bspline_w(a.x);
+  vec4 wy = endocast_bspline_w(a.y);
+  vec4 wz = endocast_bspline_w(a.z);
+  vec4 dx = endocast_bspline_dw(a.x);
+  vec4 dy = endocast_bspline_dw(a.y);
+  vec4 dz = endocast_bspline_dw(a.z);
+  vec4 sx = endocast_bspline_d2w(a.x);
+  vec4 sy = endocast_bspline_d2w(a.y);
+  vec4 sz = endocast_bspline_d2w(a.z);
+  value = real(0);
+  gradient = vec3(real(0));
+  vec3 second = vec3(real(0));
+  vec3 mixed = vec3(real(0));
+  for (int k = 0; k < 4; ++k) {
+    for (int j = 0; j < 4; ++j) {
+      for (int i = 0; i < 4; ++i) {
+        real f = endocast_fetch_texel(base + ivec3(i, j, k));
+        value += wx[i] * wy[j] * wz[k] * f;
+        gradient += vec3(dx[i] * wy[j] * wz[k], wx[i] * dy[j] * wz[k], wx[i] * wy[j] * dz[k]) * f;
+        second += vec3(sx[i] * wy[j] * wz[k], wx[i] * sy[j] * wz[k], wx[i] * wy[j] * sz[k]) * f;
+        mixed += vec3(dx[i] * dy[j] * wz[k], dx[i] * wy[j] * dz[k], wx[i] * dy[j] * dz[k]) * f;
+      }
+    }
+  }
+  hessian = mat3(second.x, mixed.x, mixed.y, mixed.x, second.y, mixed.z, mixed.y, mixed.z, second.z);
+}
+)
+// ---- end endocast/kernels/bspline_taps.inl ----
+// ---- begin endocast/kernels/gpu_bspline.inl ----
+// The GPU formulation of the cubic B-spline (Sigg and Hadwiger, GPU Gems 2, ch. 20): per axis
+// the four taps become two linear fetches at h0 = i - 1 + w1 / g0 and h1 = i + 1 + w3 / g1 with
+// weights g0 = w0 + w1, g1 = w2 + w3, so a value costs 8 trilinear fetches and a gradient
+// component 8 more. Second derivatives cannot use that trick (their weights give g0 = 2a - 1,
+// zero at a = 0.5); instead f'' along an axis is exactly L(x - 1) - 2 L(x) + L(x + 1), where L is
+// the linear interpolation along that axis: 12 fetches per diagonal entry, no division, finite
+// everywhere. Mixed entries use derivative pairs on two axes: 8 fetches each.
+// endocast_fetch_linear(p) is the hardware trilinear fetch at index position p (voxel centres
+// at integers, clamp to edge). Shared C++/GLSL source: see detail/shared_source.hpp.
+ENDOCAST_SHARED_SOURCE(gpu_bspline_common,
+ENDOCAST_FN void endocast_gpu_pairs(vec3 p, int order, ENDOCAST_OUT(vec3) ga, ENDOCAST_OUT(vec3) gb,
+                                    ENDOCAST_OUT(vec3) ha, ENDOCAST_OUT(vec3) hb) {
+  vec3 fl = floor(p);
+  vec3 a = p - fl;
+  for (int axis = 0; axis < 3; ++axis) {
+    vec4 w = order == 0 ? endocast_bspline_w(a[axis]) : endocast_bspline_dw(a[axis]);
+    ga[axis] = w.x + w.y;
+    gb[axis] = w.z + w.w;
+    ha[axis] = fl[axis] - real(1) + w.y / ga[axis];
+    hb[axis] = fl[axis] + real(1) + w.w / gb[axis];
+  }
+}
+ENDOCAST_FN real endocast_gpu_combine8(vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
+  real sum = real(0);
+  for (int k = 0; k < 2; ++k) {
+    for (int j = 0; j < 2; ++j) {
+      for (int i = 0; i < 2; ++i) {
+        vec3 q = vec3(i == 0 ? ha.x : hb.x, j == 0 ? ha.y : hb.y, k == 0 ? ha.z : hb.z);
+        real w = (i == 0 ? ga.x : gb.x) * (j == 0 ? ga.y : gb.y) * (k == 0 ? ga.z : gb.z);
+        sum += w * endocast_fetch_linear(q);
+      }
+    }
+  }
+  return sum;
+}
+ENDOCAST_FN real endocast_gpu_combine4(vec3 q, int axis, vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
+  int u = axis == 0 ? 1 : 0;
+  int v = axis == 2 ? 1 : 2;
+  real sum = real(0);
+  for (int j = 0; j < 2; ++j) {
+    for (int i = 0; i < 2; ++i) {
+      vec3 pos = q;
+      pos[u] = i == 0 ? ha[u] : hb[u];
+      pos[v] = j == 0 ? ha[v] : hb[v];
+      sum += (i == 0 ? ga[u] : gb[u]) * (j == 0 ? ga[v] : gb[v]) * endocast_fetch_linear(pos);
+    }
+  }
+  return sum;
+}
+ENDOCAST_FN vec3 endocast_gpu_pick(vec3 v, vec3 d, int axis_a, int axis_b) {
+  vec3 r = v;
+  r[axis_a] = d[axis_a];
+  r[axis_b] = d[axis_b];
+  return r;
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_value,
+ENDOCAST_FN real endocast_gpu_value(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  return endocast_gpu_combine8(ga, gb, ha, hb);
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_gradient,
+ENDOCAST_FN vec3 endocast_gpu_gradient(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  vec3 da;
+  vec3 db;
+  vec3 ka;
+  vec3 kb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  endocast_gpu_pairs(p, 1, da, db, ka, kb);
+  vec3 g;
+  for (int axis = 0; axis < 3; ++axis) {
+    g[axis] = endocast_gpu_combine8(endocast_gpu_pick(ga, da, axis, axis), endocast_gpu_pick(gb, db, axis, axis),
+                                    endocast_gpu_pick(ha, ka, axis, axis), endocast_gpu_pick(hb, kb, axis, axis));
+  }
+  return g;
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_hessian,
+ENDOCAST_FN mat3 endocast_gpu_hessian(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  vec3 da;
+  vec3 db;
+  vec3 ka;
+  vec3 kb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  endocast_gpu_pairs(p, 1, da, db, ka, kb);
+  vec3 diagonal;
+  for (int axis = 0; axis < 3; ++axis) {
+    vec3 q = p;
+    real sum = real(0);
+    for (int s = -1; s <= 1; ++s) {
+      q[axis] = p[axis] + real(s);
+      sum += (s == 0 ? real(-2) : real(1)) * endocast_gpu_combine4(q, axis, ga, gb, ha, hb);
+    }
+    diagonal[axis] = sum;
+  }
+  real xy = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 1), endocast_gpu_pick(gb, db, 0, 1),
+                                  endocast_gpu_pick(ha, ka, 0, 1), endocast_gpu_pick(hb, kb, 0, 1));
+  real xz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 2), endocast_gpu_pick(gb, db, 0, 2),
+                                  endocast_gpu_pick(ha, ka, 0, 2), endocast_gpu_pick(hb, kb, 0, 2));
+  real yz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 1, 2), endocast_gpu_pick(gb, db, 1, 2),
+                                  endocast_gpu_pick(ha, ka, 1, 2), endocast_gpu_pick(hb, kb, 1, 2));
+  return mat3(diagonal.x, xy, xz, xy, diagonal.y, yz, xz, yz, diagonal.z);
+}
+)
+// ---- end endocast/kernels/gpu_bspline.inl ----
+// ---- begin endocast/kernels/curvature.inl ----
+// Principal curvatures from the gradient g and Hessian H of a scalar field (Kindlmann et al.,
+// "Curvature-based transfer functions for direct volume rendering", 2003):
+//   n = -s g / |g|, and in a tangent frame (u, v) of n the shape operator
+//   S = -s / |g| [u.Hu  u.Hv; v.Hu  v.Hv]  (the 2 x 2 restriction of Kindlmann's -s P H P / |g|),
+//   k1,2 = (a + d) / 2 +- sqrt(((a - d) / 2)^2 + b^2)  for S = [a b; b d],
+// with s = +1 for a surface seen from the low side (air -> tissue) and s = -1 from the high
+// side (fluid -> tissue). Curvature is positive where the surface bulges towards the viewer
+// (a polyp cap: k1, k2 > 0; the lumen wall seen from inside: k2 < 0). Units: 1 / (the unit of
+// the frame of g and H). Degenerate points: |g| <= min_gradient (or any NaN or infinity in g
+// or H) returns false and sets every output to zero. The discriminant is a sum of squares,
+// >= 0 by construction and accurate near umbilics (the textbook 2|G|^2 - trace(G)^2 loses half
+// the digits there); it is still clamped at zero, and at umbilics (k1 = k2) e1 is any unit
+// tangent.
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(curvature,
+ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
+ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
+                                    ENDOCAST_OUT(vec3) e2) {
+  n = vec3(real(0));
+  e1 = vec3(real(0));
+  e2 = vec3(real(0));
+  k1 = real(0);
+  k2 = real(0);
+  real len = length(g);
+  real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
+  if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
+    return false;
+  }
+  vec3 nn = g * (-orientation / len);
+  vec3 u = abs(nn.x) < real(0.6) ? vec3(real(0), nn.z, -nn.y) : vec3(-nn.z, real(0), nn.x);
+  u = u / length(u);
+  vec3 v = cross(nn, u);
+  vec3 hu = H * u;
+  vec3 hv = H * v;
+  real scale = -orientation / len;
+  real a = scale * dot(u, hu);
+  real b = scale * dot(u, hv);
+  real d = scale * dot(v, hv);
+  real half_trace = real(0.5) * (a + d);
+  real half_diff = real(0.5) * (a - d);
+  real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
+  n = nn;
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
+  vec2 w = half_diff >= real(0) ? vec2(half_diff + disc, b) : vec2(b, disc - half_diff);
+  real wl = length(w);
+  if (!(wl > real(0))) {
+    w = vec2(real(1), real(0));
+    wl = real(1);
+  }
+  e1 = (u * w.x + v * w.y) / wl;
+  e2 = cross(nn, e1);
+  return true;
+}
+ENDOCAST_FN real endocast_shape_index(real k1, real k2) {
+  if (k1 - k2 <= real(0)) {
+    return k1 > real(0) ? real(1) : (k1 < real(0) ? real(-1) : real(0));
+  }
+  return real(2) / endocast_pi * atan((k1 + k2) / (k1 - k2));
+}
+ENDOCAST_FN real endocast_curvedness(real k1, real k2) {
+  return sqrt(real(0.5) * (k1 * k1 + k2 * k2));
+}
+)
+// ---- end endocast/kernels/curvature.inl ----
+// ---- begin endocast/kernels/hit_search.inl ----
+// First crossing of a threshold along a ray, with a fixed step, and its refinement inside the
+// bracket. The field is endocast_field(p); sign = +1 looks for a rising crossing (air ->
+// tissue: f goes from below the threshold to at or above it), sign = -1 for a falling one
+// (fluid -> tissue, the paper's inverted second surface). Ray parameter t in the units of
+// origin and dir.
+//  - endocast_find_crossing samples t_start, t_start + step, ... up to t_end (at most
+//    endocast_max_march_steps samples) and returns the first bracket [t_lo, t_hi] with
+//    g(t_lo) < 0 <= g(t_hi), g = sign * (f - threshold). A start at or above the threshold is
+//    no crossing; NaN samples never open or close a bracket.
+//  - endocast_refine_bisection halves the bracket `steps` times and returns its midpoint:
+//    error <= (t_hi - t_lo) / 2^(steps + 1) for any field, steps and plateaus included.
+//  - endocast_refine_illinois runs regula falsi with the Illinois fix (the retained end's value
+//    is halved when the same end is kept twice), falling back to bisection for a step that
+//    would leave the bracket or meets NaN; returns the secant estimate of the final bracket.
+// Neither leaves its bracket; both stop after `steps` field evaluations.
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(hit_search,
+ENDOCAST_CONST int endocast_max_march_steps = 1048576;
+ENDOCAST_FN bool endocast_find_crossing(vec3 origin, vec3 dir, real t_start, real t_end, real step, real threshold,
+                                        real sign, ENDOCAST_OUT(real) t_lo, ENDOCAST_OUT(real) t_hi,
+                                        ENDOCAST_OUT(real) g_lo, ENDOCAST_OUT(real) g_hi) {
+  t_lo = t_start;
+  t_hi = t_start;
+  g_lo = real(0);
+  g_hi = real(0);
+  if (!(step > real(0)) || !(t_end >= t_start)) {
+    return false;
+  }
+  real count = ceil((t_end - t_start) / step);
+  if (!(count <= real(endocast_max_march_steps))) {
+    count = real(endocast_max_march_steps);
+  }
+  int n = int(count);
+  real prev_t = t_start;
+  real prev = sign * (endocast_field(origin + dir * t_start) - threshold);
+  for (int i = 1; i <= n; ++i) {
+    real t = min(t_start + real(i) * step, t_end);
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (prev < real(0) && g >= real(0)) {
+      t_lo = prev_t;
+      t_hi = t;
+      g_lo = prev;
+      g_hi = g;
+      return true;
+    }
+    prev = g;
+    prev_t = t;
+  }
+  return false;
+}
+ENDOCAST_FN real endocast_refine_bisection(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
+                                           int steps) {
+  for (int i = 0; i < steps; ++i) {
+    real t = real(0.5) * (t_lo + t_hi);
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (g >= real(0)) {
+      t_hi = t;
+    } else {
+      t_lo = t;
+    }
+  }
+  return real(0.5) * (t_lo + t_hi);
+}
+ENDOCAST_FN real endocast_refine_illinois(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
+                                          real g_lo, real g_hi, int steps) {
+  int kept = 0;
+  for (int i = 0; i < steps; ++i) {
+    real denom = g_hi - g_lo;
+    real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
+    if (!(t > t_lo && t < t_hi)) {
+      t = real(0.5) * (t_lo + t_hi);
+    }
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (g >= real(0)) {
+      t_hi = t;
+      g_hi = g;
+      if (kept == 1) {
+        g_lo *= real(0.5);
+      }
+      kept = 1;
+    } else {
+      t_lo = t;
+      if (g < real(0)) {
+        g_lo = g;
+      }
+      if (kept == -1) {
+        g_hi *= real(0.5);
+      }
+      kept = -1;
+    }
+  }
+  real denom = g_hi - g_lo;
+  real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
+  return clamp(t, t_lo, t_hi);
+}
+ENDOCAST_FN real endocast_max_along(vec3 p, vec3 dir, real step, int count) {
+  real m = real(-3.0e38);
+  for (int i = 1; i <= count; ++i) {
+    real f = endocast_field(p + dir * (real(i) * step));
+    if (f > m) {
+      m = f;
+    }
+  }
+  return m;
+}
+)
+// ---- end endocast/kernels/hit_search.inl ----
+// ---- begin endocast/kernels/transition_classifier.inl ----
+// The air/fluid transition probability at a first hit (section 3.2 of the paper), a pure
+// function of three cues:
+//   mip_hu       maximum intensity of n samples along the normal into the wall (HU);
+//   gradient     the gradient magnitude at the hit (HU / mm);
+//   up_alignment dot(normal towards the viewer, -gravity), in [-1, 1].
+// Each cue is a linear ramp between its two edges, clamped to [0, 1]; then
+//   p = c_mip * (1 - w_gradient * (1 - c_gradient)) * (1 - w_gravity * (1 - c_gravity)).
+// The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
+// only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
+// alignment gives its cue 0. Edges with hi <= lo make a step at lo.
+// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+ENDOCAST_SHARED_SOURCE(transition_classifier,
+ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
+  real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));
+  return r >= real(0) ? min(r, real(1)) : real(0);
+}
+ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, real up_alignment, real mip_lo,
+                                                 real mip_hi, real gradient_lo, real gradient_hi, real align_lo,
+                                                 real align_hi, real w_gradient, real w_gravity) {
+  real c_mip = endocast_ramp(mip_lo, mip_hi, mip_hu);
+  real c_gradient = endocast_ramp(gradient_lo, gradient_hi, gradient);
+  real c_gravity = endocast_ramp(align_lo, align_hi, up_alignment);
+  real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
+  return p >= real(0) ? min(p, real(1)) : real(0);
+}
+)
+// ---- end endocast/kernels/transition_classifier.inl ----
+};
+
+/// The GLSL text of every shared unit, independent of the scalar type.
+using Sources = SharedKernels<float, void>;
+
+}  // namespace endocast::detail::shared
+// ---- end endocast/detail/shared_kernels.hpp ----
+
+namespace endocast {
+
+/// From which side the surface is seen.
+enum class Orientation : int { FromLow = 1, FromHigh = -1 };
+
+/// Curvature of an iso-surface at a point.
+template <class real>
+struct Curvature {
+  bool valid = false;                 ///< false at degenerate points (then all below are zero)
+  glm::vec<3, real> normal{real(0)};  ///< unit, pointing towards the viewer's side
+  real k1 = 0, k2 = 0;                ///< principal curvatures, k1 >= k2 (1 / frame unit)
+  glm::vec<3, real> e1{real(0)}, e2{real(0)};  ///< unit principal directions (tangent)
+  [[nodiscard]] real mean() const noexcept { return real(0.5) * (k1 + k2); }
+  [[nodiscard]] real gaussian() const noexcept { return k1 * k2; }
+  /// Koenderink's shape index in [-1, 1]: +1 cap, 0.5 ridge, 0 saddle, -0.5 rut, -1 cup;
+  /// +1 or -1 at umbilics by the sign of k1, 0 where flat.
+  [[nodiscard]] real shape_index() const noexcept {
+    return detail::shared::SharedKernels<real, void>{}.endocast_shape_index(k1, k2);
+  }
+  /// sqrt((k1^2 + k2^2) / 2).
+  [[nodiscard]] real curvedness() const noexcept {
+    return detail::shared::SharedKernels<real, void>{}.endocast_curvedness(k1, k2);
+  }
+};
+
+/// Curvature from gradient g and Hessian H (same frame); see the file comment.
+template <class real>
+Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
+                          Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6)) {
+  detail::shared::SharedKernels<real, void> k{};
+  glm::vec<3, real> n, e1, e2;
+  real k1, k2;
+  const bool valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, n, k1, k2, e1, e2);
+  return Curvature<real>{valid, n, k1, k2, e1, e2};
+}
+
+}  // namespace endocast
+// ---- end endocast/curvature.hpp ----
+// ---- begin endocast/glsl_emitter.hpp ----
+/// @file glsl_emitter.hpp
+/// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via
+/// detail/shared_source.hpp). Only the units a request names, and the units they need, are
+/// emitted; constants are written once, in their unit.
+///
+/// The texture layer (emitted unless `texture_layer` is false) declares
+///   uniform sampler3D endocast_volume;       // linear filtering, GL_CLAMP_TO_EDGE
+///   uniform float endocast_value_scale;      // field = scale * texel + offset, e.g. HU:
+///   uniform float endocast_value_offset;     //   R16 uint16 HU+1024: 65535 and -1024
+/// and the fetch functions the kernels call; `endocast_field(p)` samples the filter named by
+/// `field`. Positions are index space, voxel centres at integers.
+
+#include <regex>
+#include <string>
+#include <vector>
+
+
+namespace endocast {
+
+/// The filter that endocast_field() samples (for hit search and MIP).
+enum class GlslField { Trilinear, CubicBSpline, CubicBSplineTaps };
+
+/// Which kernels to emit.
+struct GlslRequest {
+  bool bspline_taps = false;           ///< endocast_bspline_taps(p, out value, out gradient, out hessian)
+  bool gpu_value = false;              ///< endocast_gpu_value(p)
+  bool gpu_gradient = false;           ///< endocast_gpu_gradient(p)
+  bool gpu_hessian = false;            ///< endocast_gpu_hessian(p)
+  bool curvature = false;              ///< endocast_curvature(...), endocast_shape_index, endocast_curvedness
+  bool hit_search = false;             ///< endocast_find_crossing, endocast_refine_*, endocast_max_along
+  bool transition_classifier = false;  ///< endocast_transition_probability
+  GlslField field = GlslField::CubicBSpline;
+  bool texture_layer = true;
+};
+
+namespace detail {
+
+/// Turns shared source (one line, C++ spellings) into formatted GLSL.
+inline std::string to_glsl(const std::string& shared) {
+  std::string s = std::regex_replace(shared, std::regex(R"(\bENDOCAST_FN\s+)"), "");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_CONST\b)"), "const");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_OUT\s*\(\s*(\w+)\s*\))"), "out $1");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_INOUT\s*\(\s*(\w+)\s*\))"), "inout $1");
+  s = std::regex_replace(s, std::regex(R"(\breal\b)"), "float");
+  std::string out;
+  int depth = 0, parens = 0;
+  bool line_start = true;
+  auto newline = [&] {
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    out += '\n';
+    line_start = true;
+  };
+  for (char c : s) {
+    if (line_start) {
+      if (c == ' ') continue;
+      if (c == '}') --depth;
+      out.append(static_cast<std::size_t>(2 * std::max(depth, 0)), ' ');
+      line_start = false;
+      if (c == '}') {
+        out += c;
+        newline();
+        continue;
+      }
+    }
+    out += c;
+    if (c == '(') ++parens;
+    if (c == ')') --parens;
+    if (c == '{') {
+      ++depth;
+      newline();
+    } else if (c == '}') {
+      newline();
+    } else if (c == ';' && parens == 0) {
+      newline();
+    }
+  }
+  return out;
+}
+
+}  // namespace detail
+
+/// GLSL 4.50 source (no #version line) with the requested kernels and what they need.
+inline std::string emit_glsl(const GlslRequest& r) {
+  using S = detail::shared::Sources;
+  const bool taps = r.bspline_taps || (r.hit_search && r.field == GlslField::CubicBSplineTaps);
+  const bool value = r.gpu_value || (r.hit_search && r.field == GlslField::CubicBSpline);
+  const bool gpu = value || r.gpu_gradient || r.gpu_hessian;
+  const bool linear = gpu || (r.hit_search && r.field == GlslField::Trilinear);
+  std::string out = "// endocast kernels, emitted from the shared C++/GLSL source\n";
+  if (r.texture_layer && (linear || taps)) {
+    out +=
+        "uniform sampler3D endocast_volume;\n"
+        "uniform float endocast_value_scale;\n"
+        "uniform float endocast_value_offset;\n";
+    if (linear)
+      out +=
+          "float endocast_fetch_linear(vec3 p) {\n"
+          "  return endocast_value_scale * texture(endocast_volume, (p + 0.5) / vec3(textureSize(endocast_volume, 0))).r"
+          " + endocast_value_offset;\n}\n";
+    if (taps)
+      out +=
+          "float endocast_fetch_texel(ivec3 i) {\n"
+          "  ivec3 n = textureSize(endocast_volume, 0);\n"
+          "  return endocast_value_scale * texelFetch(endocast_volume, clamp(i, ivec3(0), n - 1), 0).r"
+          " + endocast_value_offset;\n}\n";
+  }
+  if (taps || gpu) out += detail::to_glsl(S::bspline_weights_glsl);
+  if (taps) out += detail::to_glsl(S::bspline_second_weights_glsl) + detail::to_glsl(S::bspline_taps_glsl);
+  if (gpu) out += detail::to_glsl(S::gpu_bspline_common_glsl);
+  if (value) out += detail::to_glsl(S::gpu_bspline_value_glsl);
+  if (r.gpu_gradient) out += detail::to_glsl(S::gpu_bspline_gradient_glsl);
+  if (r.gpu_hessian) out += detail::to_glsl(S::gpu_bspline_hessian_glsl);
+  if (r.curvature) out += detail::to_glsl(S::curvature_glsl);
+  if (r.hit_search) {
+    switch (r.field) {
+      case GlslField::Trilinear: out += "float endocast_field(vec3 p) {\n  return endocast_fetch_linear(p);\n}\n"; break;
+      case GlslField::CubicBSpline: out += "float endocast_field(vec3 p) {\n  return endocast_gpu_value(p);\n}\n"; break;
+      case GlslField::CubicBSplineTaps:
+        out += "float endocast_field(vec3 p) {\n  float v;\n  vec3 g;\n  mat3 h;\n"
+               "  endocast_bspline_taps(p, v, g, h);\n  return v;\n}\n";
+        break;
+    }
+    out += detail::to_glsl(S::hit_search_glsl);
+  }
+  if (r.transition_classifier) out += detail::to_glsl(S::transition_classifier_glsl);
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/glsl_emitter.hpp ----
+// ---- begin endocast/gpu_bspline.hpp ----
+/// @file gpu_bspline.hpp
+/// @brief The GPU formulation of the tricubic B-spline, run on the CPU: the same shared source
+/// (kernels/gpu_bspline.inl) that the GLSL emitter writes, fed by an emulated texture unit, so
+/// that its error against the 64-tap form is measured here.
+///
+/// Value: 8 trilinear fetches; gradient: 8 per component (24); Hessian: 12 per diagonal entry
+/// and 8 per mixed entry (60), finite at every fractional position including 0.5 (see the
+/// kernel file). Frame: index space. Border rule: clamp to edge, as CubicBSplineSampler.
+/// Error against the 64-tap sampler: rounding only when the texture unit interpolates exactly
+/// (`weight_bits` = 0, as Mesa's llvmpipe); with 8-bit weights (`weight_bits` = 8, as NVIDIA
+/// hardware) the fetch positions are quantised to 1/256 voxel and the error grows to a few 1e-3
+/// of the local intensity range for values (docs/kernels.md gives the measured figures).
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/trilinear.hpp ----
+/// @file trilinear.hpp
+/// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
+///
+/// Frame: index space (voxel centres at integers). Border rule: clamp to edge, as the cubic
+/// samplers and GL_CLAMP_TO_EDGE. Value: exact trilinear interpolation (reproduces affine data;
+/// C0 only). Gradient: central differences of the interpolated field one voxel apart,
+/// (f(p + e) - f(p - e)) / 2 per axis, the "central difference of surrounding samples" of the
+/// paper; exact for affine data, O(h^2) for smooth data. No Hessian: curvature needs the cubic
+/// B-spline. A non-finite point gives NaN.
+/// `weight_bits` > 0 rounds the interpolation weights to that many fractional bits, as GPU
+/// texture units do (8 on current NVIDIA hardware); 0 keeps them exact.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Trilinear sampler over a volume view; cheap to copy, the caller keeps the voxels alive.
+template <class T, class real = float>
+class TrilinearSampler {
+  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
+
+public:
+  using vec3 = glm::vec<3, real>;
+
+  TrilinearSampler() = default;
+  template <class V>
+  explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
+
+  /// Interpolated value at index position p.
+  [[nodiscard]] real value(const vec3& p) const noexcept {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
+    const glm::u64vec3& n = view_.size();
+    std::int64_t i0[3], i1[3];
+    real a[3];
+    for (int k = 0; k < 3; ++k) {
+      const real last = real(n[k] - 1);
+      const real q = std::min(std::max(p[k], real(0)), last);
+      const real f = std::floor(q);
+      i0[k] = static_cast<std::int64_t>(f);
+      i1[k] = std::min<std::int64_t>(i0[k] + 1, static_cast<std::int64_t>(n[k]) - 1);
+      a[k] = q - f;
+      if (bits_ > 0) {
+        const real scale = real(std::int64_t{1} << bits_);
+        a[k] = std::round(a[k] * scale) / scale;
+      }
+    }
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const T* d = view_.data();
+    auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<real>(d[x + y * nx + z * nxy]); };
+    const real c00 = at(i0[0], i0[1], i0[2]) + a[0] * (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2]));
+    const real c10 = at(i0[0], i1[1], i0[2]) + a[0] * (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2]));
+    const real c01 = at(i0[0], i0[1], i1[2]) + a[0] * (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2]));
+    const real c11 = at(i0[0], i1[1], i1[2]) + a[0] * (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2]));
+    const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
+    return c0 + a[2] * (c1 - c0);
+  }
+
+  /// Central-difference gradient (per index step).
+  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept {
+    vec3 g;
+    for (int k = 0; k < 3; ++k) {
+      vec3 e(real(0));
+      e[k] = real(1);
+      g[k] = real(0.5) * (value(p + e) - value(p - e));
+    }
+    return g;
+  }
+
+  template <unsigned needs = NeedValue | NeedGradient>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    static_assert((needs & NeedHessian) == 0, "the trilinear filter has no Hessian; use the cubic B-spline");
+    Derivatives<real> d;
+    if constexpr ((needs & NeedValue) != 0) d.value = value(p);
+    if constexpr ((needs & NeedGradient) != 0) d.gradient = gradient(p);
+    return d;
+  }
+
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+  [[nodiscard]] int weight_bits() const noexcept { return bits_; }
+
+private:
+  VolumeView<const T> view_;
+  int bits_ = 0;
+};
+
+}  // namespace endocast
+// ---- end endocast/trilinear.hpp ----
+
+namespace endocast {
+
+/// Tricubic B-spline by the GPU formulation over an emulated trilinear texture unit.
+template <class T, class real = float>
+class GpuBSplineSampler {
+public:
+  using vec3 = glm::vec<3, real>;
+  using mat3 = glm::mat<3, 3, real>;
+
+  GpuBSplineSampler() = default;
+  template <class V>
+  explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
+
+  template <unsigned needs = NeedAll>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    detail::shared::SharedKernels<real, GpuBSplineSampler> k{this};
+    Derivatives<real> d;
+    if constexpr ((needs & NeedValue) != 0) d.value = k.endocast_gpu_value(p);
+    if constexpr ((needs & NeedGradient) != 0) d.gradient = k.endocast_gpu_gradient(p);
+    if constexpr ((needs & NeedHessian) != 0) d.hessian = k.endocast_gpu_hessian(p);
+    return d;
+  }
+  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
+
+  /// The emulated texture unit (used by the shared kernels).
+  [[nodiscard]] real fetch_linear(const vec3& p) const noexcept { return linear_.value(p); }
+
+private:
+  TrilinearSampler<T, real> linear_;
+};
+
+/// The 64-tap form of the shared source (kernels/bspline_taps.inl), run on the CPU: the
+/// reference that the GLSL taps kernel is compared with on real GL.
+template <class T, class real = float>
+class SharedTapsSampler {
+public:
+  using vec3 = glm::vec<3, real>;
+
+  SharedTapsSampler() = default;
+  template <class V>
+  explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
+
+  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+      const real nan = std::numeric_limits<real>::quiet_NaN();
+      return {nan, vec3(nan), glm::mat<3, 3, real>(nan)};
+    }
+    detail::shared::SharedKernels<real, SharedTapsSampler> k{this};
+    Derivatives<real> d;
+    vec3 q;
+    for (int a = 0; a < 3; ++a) q[a] = std::min(std::max(p[a], real(-2)), real(view_.size()[a]) + 1);
+    k.endocast_bspline_taps(q, d.value, d.gradient, d.hessian);
+    return d;
+  }
+  [[nodiscard]] real fetch_texel(const glm::ivec3& i) const noexcept {
+    const glm::u64vec3& n = view_.size();
+    auto c = [](int v, std::uint64_t size) { return static_cast<std::uint64_t>(std::min<std::int64_t>(std::max(v, 0), static_cast<std::int64_t>(size) - 1)); };
+    return static_cast<real>(view_(c(i.x, n.x), c(i.y, n.y), c(i.z, n.z)));
+  }
+
+private:
+  VolumeView<const T> view_;
+};
+
+}  // namespace endocast
+// ---- end endocast/gpu_bspline.hpp ----
+// ---- begin endocast/hit_search.hpp ----
+/// @file hit_search.hpp
+/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
+/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
+/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
+///
+/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
+/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
+/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
+/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
+/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
+/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
+/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
+/// never worse than bisection by more than a factor 2 in steps.
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Direction of a threshold crossing along the ray.
+enum class Crossing : int { Rising = 1, Falling = -1 };
+/// Hitpoint refinement method.
+enum class Refinement : int { Bisection, Illinois };
+
+/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
+template <class real>
+struct Bracket {
+  bool found = false;
+  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
+};
+
+/// Most samples one search takes (guards against a step that is tiny against the range).
+inline constexpr int max_march_steps = 1048576;
+
+namespace detail {
+template <class real, class Field>
+struct FieldSource {
+  const Field* f;
+  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
+};
+template <class real, class Field>
+auto field_kernels(const FieldSource<real, Field>& source) {
+  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
+}
+}  // namespace detail
+
+/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
+template <class real, class Field>
+Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
+                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  Bracket<real> b;
+  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
+                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
+  return b;
+}
+
+/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
+template <class real, class Field>
+real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
+                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
+                     int steps = 10) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  const real sign = real(static_cast<int>(crossing));
+  if (method == Refinement::Bisection)
+    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
+  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
+}
+
+/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
+/// are skipped; -3e38 if all are NaN).
+template <class real, class Field>
+real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
+  const detail::FieldSource<real, Field> source{&field};
+  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
+}
+
+}  // namespace endocast
+// ---- end endocast/hit_search.hpp ----
 // ---- begin endocast/io/encoding.hpp ----
 /// @file io/encoding.hpp
 /// @brief Byte order and encodings of stored voxel data.
@@ -137,60 +1762,6 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 #include <utility>
 #include <vector>
 
-// ---- begin endocast/voxel_type.hpp ----
-/// @file voxel_type.hpp
-/// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
-
-#include <cstddef>
-#include <cstdint>
-#include <string_view>
-#include <type_traits>
-
-namespace endocast {
-
-/// The stored voxel type of a volume. 12-bit CT arrives as int16 (HU) or uint16 (HU + offset).
-enum class VoxelType : std::uint8_t { UInt8, Int16, UInt16, Float32 };
-
-/// True for the four voxel types a `Volume` may hold.
-template <class T>
-inline constexpr bool is_voxel_type_v =
-    std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::int16_t> ||
-    std::is_same_v<T, std::uint16_t> || std::is_same_v<T, float>;
-
-/// The `VoxelType` tag of a C++ voxel type.
-template <class T>
-constexpr VoxelType voxel_type_of() noexcept {
-  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
-  if constexpr (std::is_same_v<T, std::uint8_t>) return VoxelType::UInt8;
-  else if constexpr (std::is_same_v<T, std::int16_t>) return VoxelType::Int16;
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return VoxelType::UInt16;
-  else return VoxelType::Float32;
-}
-
-/// Bytes per voxel of a type.
-constexpr std::size_t voxel_bytes(VoxelType t) noexcept {
-  switch (t) {
-    case VoxelType::UInt8: return 1;
-    case VoxelType::Int16:
-    case VoxelType::UInt16: return 2;
-    case VoxelType::Float32: return 4;
-  }
-  return 0;
-}
-
-/// Short lower-case name: "uint8", "int16", "uint16", "float".
-constexpr std::string_view voxel_type_name(VoxelType t) noexcept {
-  switch (t) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Float32: return "float";
-  }
-  return "?";
-}
-
-}  // namespace endocast
-// ---- end endocast/voxel_type.hpp ----
 
 namespace endocast {
 
@@ -520,283 +2091,6 @@ inline bool has_extension(const std::filesystem::path& p, const char* ext) {
 #include <string>
 #include <vector>
 
-// ---- begin endocast/volume.hpp ----
-/// @file volume.hpp
-/// @brief Owning `Volume<T>` and non-owning `VolumeView<T>` of 3D scalar images with their
-/// geometry (sizes, anisotropic spacing in mm, origin, direction cosines).
-///
-/// Frames. *Index space* is continuous: index (0,0,0) is the centre of the first voxel and x
-/// varies fastest in memory. *World space* is the file's patient frame in millimetres:
-///   world = origin + direction * (spacing ⊙ index),
-/// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
-/// convention). The frame name ("left-posterior-superior", ...) is kept in `Geometry::space` but
-/// never converted: world coordinates are those the file states.
-
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <cstdint>
-#include <cstring>
-#include <memory>
-#include <string>
-#include <type_traits>
-#include <utility>
-#include <variant>
-
-#include <glm/ext/vector_uint3_sized.hpp>
-#include <glm/mat3x3.hpp>
-#include <glm/matrix.hpp>
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/detail/checked.hpp ----
-// Overflow-checked size arithmetic shared by volumes and readers.
-
-#include <cstdint>
-#include <limits>
-#include <string>
-
-
-namespace endocast::detail {
-
-inline std::uint64_t checked_mul(std::uint64_t a, std::uint64_t b, const std::string& file,
-                                 const char* what) {
-  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a)
-    throw Error(file, std::string(what) + " overflows 64 bits");
-  return a * b;
-}
-
-inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::string& file,
-                                 const char* what) {
-  if (b > std::numeric_limits<std::uint64_t>::max() - a)
-    throw Error(file, std::string(what) + " overflows 64 bits");
-  return a + b;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/checked.hpp ----
-
-namespace endocast {
-
-/// Largest accepted extent of one axis, in voxels. Larger sizes are treated as corrupt headers.
-inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
-/// Largest accepted volume in bytes (64 GiB); larger sizes are treated as corrupt headers.
-inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
-
-/// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
-/// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
-struct Rescale {
-  double slope = 1.0;      ///< HU per stored unit
-  double intercept = 0.0;  ///< HU at stored value 0
-  [[nodiscard]] constexpr double to_hu(double stored) const noexcept {
-    return slope * stored + intercept;
-  }
-  [[nodiscard]] constexpr double from_hu(double hu) const noexcept {
-    return (hu - intercept) / slope;
-  }
-  friend constexpr bool operator==(const Rescale& a, const Rescale& b) noexcept {
-    return a.slope == b.slope && a.intercept == b.intercept;
-  }
-};
-
-/// Sizes, spacing, origin and direction of a volume; see the file comment for the frames.
-struct Geometry {
-  glm::u64vec3 size{0, 0, 0};       ///< voxels along x, y, z
-  glm::dvec3 spacing{1.0, 1.0, 1.0};  ///< mm between voxel centres along each index axis
-  glm::dvec3 origin{0.0, 0.0, 0.0};   ///< world mm of the centre of voxel (0,0,0)
-  glm::dmat3 direction{1.0};          ///< column a: unit world direction of index axis a
-  std::string space;                  ///< the file's name of the world frame; may be empty
-
-  /// Number of voxels; throws `Error` if it overflows.
-  [[nodiscard]] std::uint64_t voxel_count() const {
-    return detail::checked_mul(detail::checked_mul(size.x, size.y, "", "voxel count"), size.z,
-                               "", "voxel count");
-  }
-  /// Continuous index -> world mm.
-  [[nodiscard]] glm::dvec3 index_to_world(const glm::dvec3& index) const noexcept {
-    return origin + direction * (spacing * index);
-  }
-  /// World mm -> continuous index (exact inverse of `index_to_world` up to rounding).
-  [[nodiscard]] glm::dvec3 world_to_index(const glm::dvec3& world) const noexcept {
-    return (glm::inverse(direction) * (world - origin)) / spacing;
-  }
-  /// World extent of the axis-aligned index box from voxel centre 0 to centre size-1, in mm.
-  [[nodiscard]] glm::dvec3 extent_mm() const noexcept {
-    return spacing * (glm::dvec3(size) - glm::dvec3(1.0));
-  }
-  /// True when the continuous index lies within [0, size-1] on every axis.
-  [[nodiscard]] bool contains_index(const glm::dvec3& i) const noexcept {
-    return i.x >= 0 && i.y >= 0 && i.z >= 0 && i.x <= double(size.x) - 1 &&
-           i.y <= double(size.y) - 1 && i.z <= double(size.z) - 1;
-  }
-
-  /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
-  /// `type` fits `max_volume_bytes`, spacing is finite and > 0, origin is finite and the
-  /// direction matrix is finite with unit columns and |det| > 1e-6.
-  void validate(const std::string& file, VoxelType type) const {
-    for (int a = 0; a < 3; ++a) {
-      if (size[a] == 0) throw Error(file, "size of axis " + std::to_string(a) + " is zero");
-      if (size[a] > max_axis_voxels)
-        throw Error(file, "size " + std::to_string(size[a]) + " of axis " + std::to_string(a) +
-                              " is absurd (limit " + std::to_string(max_axis_voxels) + ")");
-      if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
-        throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
-                              std::to_string(spacing[a]) + ", not a finite positive number");
-      if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
-      for (int b = 0; b < 3; ++b)
-        if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
-      if (std::abs(glm::length(direction[a]) - 1.0) > 1e-6)
-        throw Error(file, "direction of axis " + std::to_string(a) + " is not a unit vector");
-    }
-    if (std::abs(glm::determinant(direction)) < 1e-6)
-      throw Error(file, "direction matrix is singular");
-    const std::uint64_t bytes =
-        detail::checked_mul(voxel_count(), voxel_bytes(type), file, "volume byte count");
-    if (bytes > max_volume_bytes)
-      throw Error(file, "volume of " + std::to_string(bytes) + " bytes is absurd (limit " +
-                            std::to_string(max_volume_bytes) + ")");
-  }
-};
-
-/// Non-owning view of contiguous voxels (x fastest) with geometry and rescale.
-/// `T` may be const-qualified. Cheap to copy; the caller keeps the voxels alive.
-template <class T>
-class VolumeView {
-  using Voxel = std::remove_const_t<T>;
-  static_assert(is_voxel_type_v<Voxel>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
-
-public:
-  using value_type = Voxel;
-
-  VolumeView() = default;
-  /// Views `data`, which must hold `geometry.voxel_count()` voxels.
-  VolumeView(T* data, Geometry geometry, Rescale rescale = {})
-      : data_(data), geometry_(std::move(geometry)), rescale_(rescale) {}
-  /// A mutable view converts to a const one.
-  template <class U, class = std::enable_if_t<std::is_same_v<const U, T>>>
-  VolumeView(const VolumeView<U>& v)  // NOLINT(google-explicit-constructor)
-      : data_(v.data()), geometry_(v.geometry()), rescale_(v.rescale()) {}
-
-  [[nodiscard]] T* data() const noexcept { return data_; }
-  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
-  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
-  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
-  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
-    return geometry_.size.x * geometry_.size.y * geometry_.size.z;
-  }
-  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<Voxel>(); }
-
-  /// Linear offset of voxel (x, y, z); no bounds check.
-  [[nodiscard]] std::uint64_t offset(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
-    return x + geometry_.size.x * (y + geometry_.size.y * z);
-  }
-  /// Voxel (x, y, z); no bounds check.
-  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
-    return data_[offset(x, y, z)];
-  }
-  /// Voxel (x, y, z); throws `Error` when outside the volume.
-  [[nodiscard]] T& at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const {
-    if (x >= geometry_.size.x || y >= geometry_.size.y || z >= geometry_.size.z)
-      throw Error("", "voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
-                          std::to_string(z) + ") is outside the volume");
-    return (*this)(x, y, z);
-  }
-
-private:
-  T* data_ = nullptr;
-  Geometry geometry_;
-  Rescale rescale_;
-};
-
-/// Owning volume. Move-only; voxels are allocated once, uninitialised unless a fill is given.
-template <class T>
-class Volume {
-  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
-
-public:
-  using value_type = T;
-
-  Volume() = default;
-  /// Allocates `geometry.voxel_count()` voxels (uninitialised) after `geometry.validate()`.
-  explicit Volume(Geometry geometry, Rescale rescale = {})
-      : geometry_(std::move(geometry)), rescale_(rescale) {
-    geometry_.validate("", voxel_type_of<T>());
-    data_.reset(new T[static_cast<std::size_t>(geometry_.voxel_count())]);
-  }
-  /// Allocates and fills with `value`.
-  Volume(Geometry geometry, T value, Rescale rescale = {}) : Volume(std::move(geometry), rescale) {
-    std::fill(data_.get(), data_.get() + voxel_count(), value);
-  }
-
-  Volume(Volume&&) noexcept = default;
-  Volume& operator=(Volume&&) noexcept = default;
-  Volume(const Volume&) = delete;
-  Volume& operator=(const Volume&) = delete;
-
-  /// A deep copy (explicit, since volumes are large).
-  [[nodiscard]] Volume clone() const {
-    Volume v(geometry_, rescale_);
-    std::memcpy(v.data(), data(), static_cast<std::size_t>(voxel_count() * sizeof(T)));
-    return v;
-  }
-
-  [[nodiscard]] T* data() noexcept { return data_.get(); }
-  [[nodiscard]] const T* data() const noexcept { return data_.get(); }
-  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
-  [[nodiscard]] Geometry& geometry() noexcept { return geometry_; }
-  [[nodiscard]] const Rescale& rescale() const noexcept { return rescale_; }
-  [[nodiscard]] Rescale& rescale() noexcept { return rescale_; }
-  [[nodiscard]] const glm::u64vec3& size() const noexcept { return geometry_.size; }
-  [[nodiscard]] std::uint64_t voxel_count() const noexcept {
-    return data_ ? geometry_.size.x * geometry_.size.y * geometry_.size.z : 0;
-  }
-  [[nodiscard]] static constexpr VoxelType type() noexcept { return voxel_type_of<T>(); }
-
-  [[nodiscard]] VolumeView<T> view() noexcept { return {data(), geometry_, rescale_}; }
-  [[nodiscard]] VolumeView<const T> view() const noexcept { return {data(), geometry_, rescale_}; }
-  operator VolumeView<const T>() const noexcept { return view(); }  // NOLINT
-
-  [[nodiscard]] T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) noexcept {
-    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
-  }
-  [[nodiscard]] const T& operator()(std::uint64_t x, std::uint64_t y, std::uint64_t z) const noexcept {
-    return data_[x + geometry_.size.x * (y + geometry_.size.y * z)];
-  }
-
-private:
-  std::unique_ptr<T[]> data_;
-  Geometry geometry_;
-  Rescale rescale_;
-};
-
-/// A read-only view of a volume or view; lets algorithms take either as `const V&`.
-template <class T>
-VolumeView<const T> const_view(const Volume<T>& v) noexcept {
-  return v.view();
-}
-template <class T>
-VolumeView<const std::remove_const_t<T>> const_view(const VolumeView<T>& v) noexcept {
-  return v;
-}
-
-/// A volume of any of the four voxel types, as the readers return it.
-using AnyVolume =
-    std::variant<Volume<std::uint8_t>, Volume<std::int16_t>, Volume<std::uint16_t>, Volume<float>>;
-
-/// Voxel type held by an `AnyVolume`.
-inline VoxelType voxel_type(const AnyVolume& v) noexcept {
-  return std::visit([](const auto& vol) { return vol.type(); }, v);
-}
-/// Geometry of an `AnyVolume`.
-inline const Geometry& geometry(const AnyVolume& v) noexcept {
-  return std::visit([](const auto& vol) -> const Geometry& { return vol.geometry(); }, v);
-}
-/// Rescale of an `AnyVolume`.
-inline const Rescale& rescale(const AnyVolume& v) noexcept {
-  return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
-}
-
-}  // namespace endocast
-// ---- end endocast/volume.hpp ----
 // ---- begin endocast/detail/zlib_codec.hpp ----
 // gzip / zlib streams for the NRRD and MetaImage readers and writers. Without zlib
 // (ENDOCAST_WITH_ZLIB == 0) every call throws an Error that says how to enable it.
@@ -2002,57 +3296,6 @@ void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-// ---- begin endocast/detail/parallel.hpp ----
-// A minimal parallel loop over [0, n) with static chunks: results never depend on the number
-// of threads, since every index is computed by the same code whichever thread runs it.
-
-#include <algorithm>
-#include <atomic>
-#include <cstdint>
-#include <exception>
-#include <mutex>
-#include <thread>
-#include <vector>
-
-namespace endocast::detail {
-
-inline unsigned resolve_threads(unsigned requested) noexcept {
-  if (requested != 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : hw;
-}
-
-/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores), handing out indices
-/// dynamically; rethrows the first exception a body throws.
-template <class Body>
-void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
-  threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
-  if (threads <= 1) {
-    for (std::uint64_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::atomic<std::uint64_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    try {
-      for (std::uint64_t i; (i = next.fetch_add(1)) < n;) body(i);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next.store(n);
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/parallel.hpp ----
 // ---- begin endocast/detail/random.hpp ----
 // Deterministic random numbers: the same seed gives the same values on every machine and for
 // every thread count (counter-based: value i depends on (seed, i) alone).
@@ -3378,4 +4621,58 @@ std::uint64_t hash_voxels(const V& volume) noexcept {
 
 }  // namespace endocast
 // ---- end endocast/statistics.hpp ----
+// ---- begin endocast/transition_classifier.hpp ----
+/// @file transition_classifier.hpp
+/// @brief The probability that a first hit is the partial-volume layer between air and tagged
+/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
+/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
+/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
+///
+/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
+/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
+/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
+/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
+/// no evidence (a NaN MIP gives p = 0).
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Parameters of the classifier; the defaults suit 12-bit CT with tagged fluid at +500..+1200
+/// HU, soft tissue near +40 HU and voxels near 0.7 mm.
+struct TransitionParams {
+  double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
+  double mip_hi_hu = 450.0;        ///< above: tagged material for sure
+  double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
+  double gradient_hi = 1100.0;     ///< HU/mm; an air-fluid edge is steeper
+  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
+  double align_hi = 0.9;           ///< ... and above which it is 1
+  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
+  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
+  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
+  double mip_step_mm = 0.8;        ///< spacing of the MIP samples (about one voxel)
+};
+
+/// p from the three cues.
+template <class real>
+real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
+                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
+                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
+}
+
+/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
+/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
+template <class real, class Field>
+real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
+                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
+  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
+  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
+}
+
+}  // namespace endocast
+// ---- end endocast/transition_classifier.hpp ----
 // ---- end endocast/endocast.hpp ----
