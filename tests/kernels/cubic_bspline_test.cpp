@@ -213,6 +213,10 @@ TEST(CubicBSpline, NanVoxelsStayLocalAndNanPointsGiveNan) {
   EXPECT_FLOAT_EQ(s.value({2.5f, 3.0f, 3.0f}), 2.5f);     // far from it: untouched
   EXPECT_TRUE(std::isnan(s.value({std::nanf(""), 1.0f, 1.0f})));
   EXPECT_TRUE(std::isnan(s.gradient({1.0f, INFINITY, 1.0f}).x));
+  // an infinite voxel: infinite or NaN where its stencil reaches, finite elsewhere
+  v(3, 3, 3) = INFINITY;
+  EXPECT_FALSE(std::isfinite(s.value({3.0f, 3.5f, 3.0f})));
+  EXPECT_TRUE(std::isfinite(s.value({9.0f, 9.0f, 9.0f})));
 }
 
 TEST(CubicBSpline, WorldFrameDerivativesFollowSpacingAndDirection) {

@@ -130,15 +130,24 @@ TEST(Curvature, SampledDistanceFieldsThroughTheSplines) {
     const auto v = field_volume({49, 49, 49}, fc.f);
     const Volume<float> coeff = bspline_prefilter(v);
     for (int interpolating = 0; interpolating < 2; ++interpolating) {
-      const CubicBSplineSampler<float, double> s(interpolating ? coeff : v);
+      const Volume<float>& source = interpolating ? coeff : v;
+      const CubicBSplineSampler<float, double> s(source);
+      const CubicBSplineSampler<float, float> sf(source);
       const auto d = s.derivatives(fc.point);
+      const auto df = sf.derivatives(glm::vec3(fc.point));
       const auto k = curvature(d.gradient, d.hessian, Orientation::FromHigh);
-      ASSERT_TRUE(k.valid) << fc.name;
-      // within 4% of the largest curvature for both (measured worst: 2.1%, the torus tube of
-      // radius 4 voxels through the interpolating spline; docs/kernels.md has every figure)
+      const auto kf = curvature(df.gradient, df.hessian, Orientation::FromHigh);
+      ASSERT_TRUE(k.valid && kf.valid) << fc.name;
+      // within 4% of the largest curvature for both kinds, in float and double (measured worst:
+      // 2.1%, the torus tube of radius 4 voxels through the interpolating spline)
       const double tol = 0.04 * std::max(std::abs(fc.k1), std::abs(fc.k2));
-      EXPECT_NEAR(k.k1, fc.k1, tol) << fc.name << (interpolating ? " interpolating" : " approximating");
-      EXPECT_NEAR(k.k2, fc.k2, tol) << fc.name << (interpolating ? " interpolating" : " approximating");
+      const char* kind = interpolating ? " interpolating" : " approximating";
+      EXPECT_NEAR(k.k1, fc.k1, tol) << fc.name << kind;
+      EXPECT_NEAR(k.k2, fc.k2, tol) << fc.name << kind;
+      EXPECT_NEAR(kf.k1, k.k1, 1e-4 * std::abs(fc.k1) + 1e-6) << fc.name << kind << " float";
+      EXPECT_NEAR(kf.k2, k.k2, 1e-4 * std::abs(fc.k1) + 1e-6) << fc.name << kind << " float";
+      // the gradient is the unit normal of the distance field
+      EXPECT_NEAR(glm::length(d.gradient), 1.0, 0.02) << fc.name << kind;  // smoothing: 1.3% on the torus
       if (interpolating) {
         EXPECT_NEAR(d.value, fc.iso, 2e-3) << fc.name;
       }
