@@ -25,7 +25,7 @@ struct TransitionParams {
   double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
   double mip_hi_hu = 450.0;        ///< above: tagged material for sure
   double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
-  double gradient_hi = 1100.0;     ///< HU/mm; an air-fluid edge is steeper
+  double gradient_hi = 900.0;      ///< HU/mm; an air-fluid edge is steeper (about 950 on the phantom)
   double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
   double align_hi = 0.9;           ///< ... and above which it is 1
   double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)

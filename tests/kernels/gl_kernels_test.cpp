@@ -56,7 +56,7 @@ void main() {
   put(i, 24, hit ? endocast_refine_illinois(p, d, threshold, 1.0, tlo, thi, glo, ghi, 6) : -1.0);
   float mip = endocast_max_along(p, d, 1.0, 5);
   put(i, 25, mip);
-  put(i, 26, endocast_transition_probability(mip, length(g), d.y, 250.0, 450.0, 500.0, 1100.0, 0.3, 0.9, 0.5, 0.5));
+  put(i, 26, endocast_transition_probability(mip, length(g), d.y, 250.0, 450.0, 500.0, 900.0, 0.3, 0.9, 0.5, 0.5));
   put(i, 27, hit ? 1.0 : 0.0);
 }
 )";

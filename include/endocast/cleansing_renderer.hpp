@@ -1,0 +1,437 @@
+#pragma once
+/// @file cleansing_renderer.hpp
+/// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
+/// the reference renderer with G-buffers.
+///
+/// Per ray, in world mm from the eye:
+///  1. the first iso-surface at `iso_hu` (air -> soft tissue): a fixed-step march over the
+///     approximating tricubic B-spline, skipping bricks whose dilated maximum is below the
+///     threshold, then hitpoint refinement (bisection, 10 steps, by default);
+///  2. the air/fluid transition probability p at the hit (MIP of n samples behind the surface,
+///     gradient magnitude, alignment with gravity; transition_classifier.hpp);
+///  3. where p > 0, the partial-volume pass: direct volume rendering through a parametric 2D
+///     transfer function on intensity and gradient magnitude, s = floor(k |N.D|) tricubic
+///     samples with `subsamples` linear sub-samples between successive ones, ending at full
+///     opacity or after s steps;
+///  4. then the second, inverted iso-surface (fluid -> tissue, falling through
+///     `second_iso_hu`) from the last sample, with refinement;
+///  5. composition: depth_c = A * depth_dvr + (1 - A) * depth_second (rule 1), final = p *
+///     depth_c + (1 - p) * depth_initial (rule 2), and the reconstructed-area mask (rule 3).
+/// An eye in fluid starts with step 4; an eye in tissue gives depth 0 and `EyeInTissue`.
+/// A plan without fluid (`RenderPlan::fluid == false`) compiles steps 2-4 out.
+/// Outputs do not depend on the number of threads: every pixel is computed by the same code.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "camera.hpp"
+#include "cubic_bspline.hpp"
+#include "curvature.hpp"
+#include "detail/parallel.hpp"
+#include "error.hpp"
+#include "hit_search.hpp"
+#include "transition_classifier.hpp"
+#include "volume.hpp"
+
+namespace endocast {
+
+/// Which material transition a pixel's final surface is.
+enum class Transition : std::uint8_t {
+  None = 0,            ///< the ray met no surface
+  AirTissue = 1,       ///< the first surface, kept
+  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
+  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
+  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
+  EyeInTissue = 5      ///< the eye is inside tissue
+};
+
+/// What a scene needs; unused parts are compiled out.
+struct RenderPlan {
+  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
+  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
+};
+
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm.
+struct RenderParams {
+  double iso_hu = -500.0;         ///< first surface: air -> soft tissue
+  double second_iso_hu = 300.0;   ///< second surface: fluid -> soft tissue (falling)
+  double step_voxels = 0.5;       ///< march step
+  Refinement refinement = Refinement::Bisection;
+  int refine_steps = 10;
+  double max_distance_mm = 250.0;
+  TransitionParams classifier;
+  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
+  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
+  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
+  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
+  double tf_half_width_hu = 250.0;
+  double tf_gradient_lo = 150.0;  ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = 400.0;
+  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
+  double full_opacity = 0.95;
+  glm::dvec3 gravity{0.0, -1.0, 0.0};
+
+  void validate() const {
+    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
+    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
+    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
+    if (k < 0 || k > 256) bad("k must be 0..256");
+    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
+    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
+    if (!std::isfinite(iso_hu) || !std::isfinite(second_iso_hu)) bad("thresholds must be finite");
+    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
+  }
+};
+
+/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
+struct RenderBuffers {
+  std::uint32_t width = 0, height = 0;
+  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
+  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
+  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
+  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
+  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
+  std::vector<glm::vec3> position;     ///< world mm (8f)
+  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
+  std::vector<float> p;                ///< transition probability
+  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
+  std::vector<std::uint8_t> transition;
+  void resize(std::uint32_t w, std::uint32_t h) {
+    width = w, height = h;
+    const std::size_t n = std::size_t(w) * h;
+    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
+      b->assign(n, 0.0f);
+    normal.assign(n, glm::vec3(0.0f));
+    position.assign(n, glm::vec3(0.0f));
+    transition.assign(n, 0);
+  }
+};
+
+/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
+/// voxels reach the classifier's upper MIP edge (tagged material), curvature as asked.
+template <class V>
+RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
+                               double min_fraction = 1e-4) {
+  const auto v = const_view(volume);
+  const double stored = v.rescale().from_hu(classifier.mip_hi_hu);
+  std::uint64_t count = 0;
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
+  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
+}
+
+/// The CPU cleansing renderer over a volume (see the file comment).
+template <class T>
+class CleansingRenderer {
+public:
+  static constexpr std::uint64_t brick = 8;
+
+  template <class V>
+  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
+    view_.geometry().validate("volume", view_.type());
+    geometry_ = view_.geometry();
+    m_ = index_per_world<double>(geometry_);
+    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
+    build_bricks(threads);
+  }
+
+  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
+  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
+                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
+                                     unsigned threads = 0) const {
+    camera.validate();
+    params.validate();
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    RenderBuffers out;
+    out.resize(width, height);
+    if (baseline) render_all<false, false>(camera, params, out, threads, plan.curvature);
+    else if (plan.fluid) render_all<true, true>(camera, params, out, threads, plan.curvature);
+    else render_all<false, true>(camera, params, out, threads, plan.curvature);
+    return out;
+  }
+
+  /// Field in HU at a world point (approximating tricubic B-spline).
+  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
+    return to_hu(sampler_.template sample<NeedValue>(glm::vec3(index_of(world))).value);
+  }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+
+private:
+  struct Hit {
+    bool found = false;
+    double t = 0;
+  };
+
+  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
+  [[nodiscard]] float to_hu(float stored) const noexcept {
+    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
+  }
+  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+
+  void build_bricks(unsigned threads) {
+    const glm::u64vec3 n = view_.size();
+    nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
+    bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped)
+    detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
+      const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
+      float m = -std::numeric_limits<float>::infinity();
+      for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
+        for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
+          for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
+            auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
+            const float v = float(view_(c(x, n.x), c(y, n.y), c(z, n.z)));
+            m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
+          }
+      bricks_[b] = to_hu(m);
+    });
+  }
+
+  /// The first rising crossing of `iso` along eye + t dir, t in [t0, t1] mm, skipping bricks
+  /// whose dilated maximum is below it; refined.
+  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                              const RenderParams& q) const {
+    const double step = q.step_voxels * mean_spacing_;
+    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
+    const float iso = float(q.iso_hu);
+    auto g_at = [&](double t) { return field(eye + dir * t) - iso; };
+    double prev_t = t0;
+    float prev = g_at(t0);
+    double t = t0;
+    while (t < t1) {
+      // empty-space skipping: jump to the exit of a brick that cannot reach the threshold
+      const glm::dvec3 p = oi + di * t;
+      const glm::dvec3 bf = glm::floor(p / double(brick));
+      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(nb_.x) && bf.y < double(nb_.y) && bf.z < double(nb_.z);
+      if (inside && !(prev >= 0.0f)) {
+        const std::uint64_t b = std::uint64_t(bf.x) + nb_.x * (std::uint64_t(bf.y) + nb_.y * std::uint64_t(bf.z));
+        if (bricks_[b] < iso) {
+          double exit = std::numeric_limits<double>::infinity();
+          for (int a = 0; a < 3; ++a) {
+            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
+            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
+          }
+          const double next = std::min(t1, std::max(exit, t) + 1e-6);
+          if (next > t + 0.5 * step) {
+            t = next;
+            prev_t = t;
+            prev = g_at(t);
+            if (prev >= 0.0f) {  // rounding at the brick face: treat as a crossing at once
+              return refine(eye, dir, iso, Crossing::Rising, {true, t - step, t, -1e-6, double(prev)}, q);
+            }
+            continue;
+          }
+        }
+      }
+      const double tn = std::min(t + step, t1);
+      const float g = g_at(tn);
+      if (prev < 0.0f && g >= 0.0f)
+        return refine(eye, dir, iso, Crossing::Rising, {true, prev_t, tn, double(prev), double(g)}, q);
+      prev = g, prev_t = tn, t = tn;
+    }
+    return {};
+  }
+
+  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
+                           const Bracket<double>& b, const RenderParams& q) const {
+    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
+    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
+                                  q.refine_steps)};
+  }
+
+  [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                               const RenderParams& q) const {
+    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
+    const float iso = float(q.second_iso_hu);
+    const auto b = find_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), t0, t1, q.step_voxels * mean_spacing_,
+                                 double(iso), Crossing::Falling);
+    if (!b.found) return {};
+    return refine(eye, dir, iso, Crossing::Falling, b, q);
+  }
+
+  /// World-frame derivatives at a point.
+  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
+    const glm::vec3 pi(index_of(world));
+    const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
+    Derivatives<float> w = to_world(d, glm::mat3(m_));
+    const float s = float(view_.rescale().slope);
+    w.value = to_hu(d.value);
+    w.gradient *= s;
+    w.hessian *= s;
+    return w;
+  }
+
+  /// Opacity per mm of the 2D transfer function at (intensity, gradient magnitude).
+  [[nodiscard]] static double tf_density(double hu, double gradient, const RenderParams& q) noexcept {
+    const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
+    const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
+    return q.tf_opacity_per_mm * tent * (1.0 - g);
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
+                    RenderBuffers& out) const {
+    const glm::dvec3 eye = cam.eye;
+    const glm::dvec3 up = -glm::normalize(q.gravity);
+    out.depth[i] = std::numeric_limits<float>::infinity();
+    out.initial_depth[i] = std::numeric_limits<float>::infinity();
+    // clip the ray to the volume's box (index space, voxel centres 0..n-1)
+    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
+    double t0 = 0, t1 = q.max_distance_mm;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = 0.0, hi = double(geometry_.size[a] - 1);
+      if (std::abs(di[a]) < 1e-15) {
+        if (oi[a] < lo || oi[a] > hi) t1 = -1;
+        continue;
+      }
+      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+    if (!(t1 > t0)) return;
+    const float eye_hu = field(eye + dir * t0);
+    Transition kind = Transition::AirTissue;
+    double t_initial = 0, t_final = 0, p = 0;
+    // the surfaces the final one is made of: the first (seen from its low side) and, under
+    // fluid, the second (seen from its high side) or the partial-volume reconstruction
+    glm::dvec3 n_first(0.0), n_second(0.0);
+    double t_second_surface = -1;
+    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
+      out.depth[i] = out.initial_depth[i] = 0.0f;
+      out.position[i] = glm::vec3(eye);
+      out.transition[i] = std::uint8_t(Transition::EyeInTissue);
+      return;
+    }
+    auto unit_normal = [&](const glm::dvec3& g, double side) {
+      const double l = glm::length(g);
+      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
+      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
+    };
+    bool eye_in_fluid = false;
+    if constexpr (Fluid && Cleansing) {
+      if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
+        const Hit h = second_hit(eye, dir, 0.0, t1, q);
+        if (!h.found) return;
+        t_initial = t_final = t_second_surface = h.t;
+        n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h.t, false).gradient), 1.0);
+        kind = Transition::FluidTissue;
+        p = 1;
+        eye_in_fluid = true;
+      }
+    }
+    if (!eye_in_fluid) {
+      const Hit h = first_hit(eye, dir, t0, t1, q);
+      if (!h.found) return;
+      t_initial = t_final = h.t;
+      const glm::dvec3 x1 = eye + dir * h.t;
+      const Derivatives<float> d = world_derivatives(x1, false);
+      n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
+      if constexpr (Fluid && Cleansing) {
+        const double glen = glm::length(glm::dvec3(d.gradient));
+        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
+        p = classify_transition(f, x1, n_first, glen, up, q.classifier);
+        out.high_intensity[i] = float(p);
+        if (p > 0) {
+          // partial-volume pass: s tricubic steps, linear sub-samples between them
+          const int s = int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
+          const double step = q.pv_step_voxels * mean_spacing_;
+          double alpha = 0, t_acc = 0, t_last = h.t;
+          glm::dvec3 n_acc(0.0);
+          Derivatives<float> prev = d;
+          for (int j = 1; j <= s && alpha < q.full_opacity; ++j) {
+            const double tj = h.t + step * j;
+            if (tj > t1) break;
+            const Derivatives<float> cur = world_derivatives(eye + dir * tj, false);
+            const double g0 = glm::length(glm::dvec3(prev.gradient)), g1 = glm::length(glm::dvec3(cur.gradient));
+            const int subs = q.subsamples + 1;
+            for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
+              const double u = double(k) / subs;
+              const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
+              const double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
+              const double w = (1 - alpha) * a;
+              t_acc += w * (tj - step * (1 - u));
+              n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
+              alpha += w;
+            }
+            prev = cur;
+            t_last = tj;
+          }
+          const double t_dvr = alpha > 0 ? t_acc / alpha : t_last;
+          // second, inverted surface from the last sample (rule 1 blends it with the DVR result)
+          double t_c = t_dvr;
+          const double a = std::min(alpha / q.full_opacity, 1.0);
+          glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
+          bool second = false;
+          if (alpha < q.full_opacity) {
+            const Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            if (h2.found) {
+              second = true;
+              t_second_surface = h2.t;
+              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), 1.0);
+              t_c = a * t_dvr + (1 - a) * h2.t;
+              n_c = glm::normalize(a * n_c + (1 - a) * n_second);
+            }
+          }
+          t_final = p * t_c + (1 - p) * h.t;  // rule 2
+          n_second = n_c;
+          kind = second && a < 0.5 ? Transition::AirFluidTissue : (alpha > 0.05 ? Transition::Reconstructed : Transition::AirTissue);
+          if (std::abs(t_final - h.t) > 0.25 * mean_spacing_) out.reconstructed[i] = 1.0f;  // rule 3
+        }
+      }
+    }
+    const glm::dvec3 x = eye + dir * t_final;
+    glm::dvec3 n = p > 0 && glm::length(n_second) > 0 ? p * n_second + (1 - p) * n_first : n_first;
+    n = glm::length(n) > 0 ? glm::normalize(n) : -dir;
+    out.depth[i] = float(t_final);
+    out.initial_depth[i] = float(t_initial);
+    out.fluid_depth[i] = float(t_final - t_initial);
+    out.position[i] = glm::vec3(x);
+    out.normal[i] = glm::vec3(n);
+    out.p[i] = float(p);
+    out.transition[i] = std::uint8_t(kind);
+    if (curvature) {
+      // at the true surface that dominates the pixel, seen from its side
+      const bool use_second = p >= 0.5 && t_second_surface >= 0;
+      const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
+      const auto c = endocast::curvature(d.gradient, d.hessian, use_second ? Orientation::FromHigh : Orientation::FromLow, 1e-3f);
+      out.k1[i] = c.k1, out.k2[i] = c.k2;
+    }
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature) const {
+    constexpr std::uint32_t tile = 16;
+    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
+      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
+      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
+        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
+          const auto dir = cam.ray(x, y, out.width, out.height);
+          const std::size_t i = std::size_t(y) * out.width + x;
+          if (!dir) {
+            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
+            continue;
+          }
+          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, out);
+        }
+    });
+  }
+
+  VolumeView<const T> view_;
+  CubicBSplineSampler<T, float> sampler_;
+  Geometry geometry_;
+  glm::dmat3 m_{1.0};
+  double mean_spacing_ = 1.0;
+  glm::u64vec3 nb_{0};
+  std::vector<float> bricks_;  // dilated maximum per brick, HU
+};
+
+}  // namespace endocast
