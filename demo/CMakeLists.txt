@@ -7,7 +7,10 @@ add_executable(endocast_cli
   cli/slice_command.cpp
   cli/convert_command.cpp
   cli/report.cpp
-  cli/report_kernels.cpp)
+  cli/render_command.cpp
+  cli/render_options.cpp
+  cli/report_kernels.cpp
+  cli/report_cleansing.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 target_compile_definitions(endocast_cli PRIVATE ENDOCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(endocast_cli PRIVATE endocast::zlib endocast_dev_flags Threads::Threads)

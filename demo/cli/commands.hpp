@@ -8,5 +8,6 @@ int phantom_command(int argc, char** argv);
 int info_command(int argc, char** argv);
 int slice_command(int argc, char** argv);
 int convert_command(int argc, char** argv);
+int render_command(int argc, char** argv);
 
 }  // namespace endocast::cli

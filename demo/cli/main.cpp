@@ -28,6 +28,7 @@ Commands:
   info      describe a volume file (or the phantom): geometry, type, intensities
   slice     write an axis-aligned slice as a PNG, with a window/level in HU
   convert   rewrite a volume as NRRD or MetaImage, compressed or not
+  render    render a frame with tagged-material cleansing (or --baseline) to PNG and buffers
   report    measure error against run time and write tables and plots into docs/
 
 Run 'endocast COMMAND --help' for the options of a command.
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
     if (command == "slice") return slice_command(argc, argv);
     if (command == "convert") return convert_command(argc, argv);
     if (command == "report") return report_command(argc, argv);
+    if (command == "render") return render_command(argc, argv);
     std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
     return 2;
   } catch (const UsageError& e) {

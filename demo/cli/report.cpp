@@ -20,6 +20,9 @@ Measures error against run time and writes a table (.md), a plot (.svg) and the 
 WHAT:
   kernels    every filter kind in float and double, the GPU formulation with exact and 8-bit
              weights, and hit refinement by bisection and Illinois at several step counts
+  cleansing  the cleansing ray program against the plain iso-surface on every evaluation pose
+             of the 256^3 and 512 x 512 x 400 phantoms: surface error, false surfaces, polyps,
+             time, and error against run time over the knobs
 
 Options:
   --out-dir DIR    where to write (default docs)
@@ -115,11 +118,12 @@ int report_command(int argc, char** argv) {
       return 0;
     }
   const Arguments args(argc, argv, 2, {"out-dir", "threads"}, {});
-  if (args.positional().size() != 1) throw UsageError("say what to report: kernels");
+  if (args.positional().size() != 1) throw UsageError("say what to report: kernels or cleansing");
   const std::string what = args.positional()[0];
   const std::filesystem::path out_dir = args.text("out-dir", "docs");
   if (what == "kernels") return report_kernels(out_dir, thread_count(args));
-  throw UsageError("unknown report '" + what + "' (kernels)");
+  if (what == "cleansing") return report_cleansing(out_dir, thread_count(args));
+  throw UsageError("unknown report '" + what + "' (kernels, cleansing)");
 }
 
 }  // namespace endocast::cli

@@ -131,7 +131,7 @@ RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifi
 template <class T>
 class CleansingRenderer {
 public:
-  static constexpr std::uint64_t brick = 8;
+  static constexpr std::uint64_t brick = 4;
 
   template <class V>
   explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
@@ -180,40 +180,47 @@ private:
     const glm::u64vec3 n = view_.size();
     nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
     bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
     // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped)
     detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
       const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
-      float m = -std::numeric_limits<float>::infinity();
+      float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
       for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
         for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
           for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
             auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
             const float v = float(view_(c(x, n.x), c(y, n.y), c(z, n.z)));
             m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
+            lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
           }
       bricks_[b] = to_hu(m);
+      brick_min_[b] = to_hu(lo);
     });
   }
 
-  /// The first rising crossing of `iso` along eye + t dir, t in [t0, t1] mm, skipping bricks
-  /// whose dilated maximum is below it; refined.
-  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                              const RenderParams& q) const {
+  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
+  /// falling (fluid -> tissue); bricks that cannot hold the crossing (dilated maximum below a
+  /// rising threshold, dilated minimum above a falling one) are skipped; refined.
+  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const RenderParams& q) const {
     const double step = q.step_voxels * mean_spacing_;
     const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    const float iso = float(q.iso_hu);
-    auto g_at = [&](double t) { return field(eye + dir * t) - iso; };
+    const float iso = float(iso_hu);
+    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
+    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
+    auto g_at = [&](double t) { return sign * (field(eye + dir * t) - iso); };
     double prev_t = t0;
     float prev = g_at(t0);
+    bool prev_known = true;
     double t = t0;
     while (t < t1) {
-      // empty-space skipping: jump to the exit of a brick that cannot reach the threshold
+      // empty-space skipping: jump to the exit of a brick that cannot hold the crossing
       const glm::dvec3 p = oi + di * t;
       const glm::dvec3 bf = glm::floor(p / double(brick));
       const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(nb_.x) && bf.y < double(nb_.y) && bf.z < double(nb_.z);
       if (inside && !(prev >= 0.0f)) {
         const std::uint64_t b = std::uint64_t(bf.x) + nb_.x * (std::uint64_t(bf.y) + nb_.y * std::uint64_t(bf.z));
-        if (bricks_[b] < iso) {
+        if (sign * (bound[b] - iso) < 0.0f) {
           double exit = std::numeric_limits<double>::infinity();
           for (int a = 0; a < 3; ++a) {
             if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
@@ -221,23 +228,30 @@ private:
           }
           const double next = std::min(t1, std::max(exit, t) + 1e-6);
           if (next > t + 0.5 * step) {
+            // the brick's bound says the field stays on this side up to its exit: no sample
+            // needed there until a crossing needs the bracket's value
             t = next;
             prev_t = t;
-            prev = g_at(t);
-            if (prev >= 0.0f) {  // rounding at the brick face: treat as a crossing at once
-              return refine(eye, dir, iso, Crossing::Rising, {true, t - step, t, -1e-6, double(prev)}, q);
-            }
+            prev = -1.0f;
+            prev_known = false;
             continue;
           }
         }
       }
       const double tn = std::min(t + step, t1);
       const float g = g_at(tn);
-      if (prev < 0.0f && g >= 0.0f)
-        return refine(eye, dir, iso, Crossing::Rising, {true, prev_t, tn, double(prev), double(g)}, q);
+      if (prev < 0.0f && g >= 0.0f) {
+        if (!prev_known) prev = std::min(g_at(prev_t), -1e-6f);
+        return refine(eye, dir, iso, crossing, {true, prev_t, tn, double(prev), double(g)}, q);
+      }
       prev = g, prev_t = tn, t = tn;
+      prev_known = true;
     }
     return {};
+  }
+  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                              const RenderParams& q) const {
+    return march(eye, dir, t0, t1, q.iso_hu, Crossing::Rising, q);
   }
 
   [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
@@ -249,12 +263,7 @@ private:
 
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                                const RenderParams& q) const {
-    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
-    const float iso = float(q.second_iso_hu);
-    const auto b = find_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), t0, t1, q.step_voxels * mean_spacing_,
-                                 double(iso), Crossing::Falling);
-    if (!b.found) return {};
-    return refine(eye, dir, iso, Crossing::Falling, b, q);
+    return march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
   }
 
   /// World-frame derivatives at a point.
@@ -307,6 +316,7 @@ private:
     if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
       out.depth[i] = out.initial_depth[i] = 0.0f;
       out.position[i] = glm::vec3(eye);
+      out.normal[i] = glm::vec3(-dir);
       out.transition[i] = std::uint8_t(Transition::EyeInTissue);
       return;
     }
@@ -355,7 +365,8 @@ private:
             for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
               const double u = double(k) / subs;
               const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
-              const double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
+              double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
+              if (!(a >= 0.0)) a = 0.0;  // NaN voxels add no opacity
               const double w = (1 - alpha) * a;
               t_acc += w * (tj - step * (1 - u));
               n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
@@ -431,7 +442,8 @@ private:
   glm::dmat3 m_{1.0};
   double mean_spacing_ = 1.0;
   glm::u64vec3 nb_{0};
-  std::vector<float> bricks_;  // dilated maximum per brick, HU
+  std::vector<float> bricks_;     // dilated maximum per brick, HU
+  std::vector<float> brick_min_;  // dilated minimum per brick, HU
 };
 
 }  // namespace endocast

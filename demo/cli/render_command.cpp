@@ -1,0 +1,70 @@
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <variant>
+
+#include <endocast/cleansing_renderer.hpp>
+#include <endocast/io/nrrd.hpp>
+#include <endocast/io/png.hpp>
+#include <endocast/simple_shading.hpp>
+
+#include "commands.hpp"
+#include "input.hpp"
+#include "render_options.hpp"
+
+namespace endocast::cli {
+
+namespace {
+const char* help = R"(Usage: endocast render FILE|--phantom --out-dir DIR [options]
+
+Renders one frame with the cleansing ray program (or, with --baseline, a plain iso-surface) and
+writes DIR/shaded.png, a picture of every buffer (DIR/<buffer>.png) and the raw buffers as
+float NRRD images (DIR/<buffer>.nrrd).
+
+Options:
+  --out-dir DIR        where to write (required)
+  --baseline           the first iso-surface only, no cleansing
+)";
+}  // namespace
+
+int render_command(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help") {
+      std::cout << help << "\n" << render_options_help() << "\n" << input_help();
+      return 0;
+    }
+  auto options = input_options();
+  for (const auto& o : render_option_names()) options.insert(o);
+  options.insert("out-dir");
+  auto flags = input_flags();
+  flags.insert({"baseline", "pinhole", "no-curvature"});
+  const Arguments args(argc, argv, 2, options, flags);
+  const std::filesystem::path dir = args.required("out-dir");
+  const Input in = load_input(args);
+  const RenderSetup setup = render_setup(args, in);
+  std::filesystem::create_directories(dir);
+  return std::visit(
+      [&](const auto& volume) {
+        using T = typename std::decay_t<decltype(volume)>::value_type;
+        const CleansingRenderer<T> renderer(volume, thread_count(args));
+        RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, !args.has("no-curvature"));
+        const auto t0 = std::chrono::steady_clock::now();
+        const RenderBuffers b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan,
+                                                args.has("baseline"), thread_count(args));
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        write_buffers(dir, b, setup.camera);
+        std::size_t surface = 0, reconstructed = 0;
+        for (std::size_t i = 0; i < b.depth.size(); ++i) surface += std::isfinite(b.depth[i]), reconstructed += b.reconstructed[i] > 0;
+        std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed; plan: fluid %s, curvature %s\n",
+                    b.width, b.height, args.has("baseline") ? "baseline" : "cleansing",
+                    setup.camera.model == Camera::Model::Fisheye ? "fisheye" : "pinhole", ms, surface, reconstructed,
+                    plan.fluid ? "yes" : "no", plan.curvature ? "yes" : "no");
+        std::printf("wrote %s/shaded.png and the buffers\n", dir.string().c_str());
+        return 0;
+      },
+      in.volume);
+}
+
+}  // namespace endocast::cli

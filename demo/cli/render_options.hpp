@@ -1,0 +1,33 @@
+#pragma once
+// Camera and ray-program options shared by `render` and `report`, and writing the buffers.
+
+#include <cstdint>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include <endocast/camera.hpp>
+#include <endocast/cleansing_renderer.hpp>
+
+#include "arguments.hpp"
+#include "input.hpp"
+
+namespace endocast::cli {
+
+const std::set<std::string>& render_option_names();
+const char* render_options_help();
+
+struct RenderSetup {
+  Camera camera;
+  RenderParams params;
+  std::uint32_t width = 512, height = 512;
+};
+
+/// Camera from --pose N (the phantom's evaluation poses) or --eye/--look/--up, and the ray
+/// program's knobs. Throws UsageError for bad values, Error for a camera outside the volume.
+RenderSetup render_setup(const Arguments& args, const Input& in);
+
+/// DIR/shaded.png, DIR/<buffer>.png and DIR/<buffer>.nrrd for every buffer.
+void write_buffers(const std::filesystem::path& dir, const RenderBuffers& b, const Camera& camera);
+
+}  // namespace endocast::cli

@@ -1,0 +1,227 @@
+#include <endocast/cleansing_renderer.hpp>
+#include <endocast/phantom.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace endocast;
+
+namespace {
+
+const Phantom& small_phantom() {
+  static const Phantom ph([] {
+    PhantomParams p;
+    p.size = {96, 96, 128};
+    p.spacing = {1.5, 1.5, 1.5};
+    return p;
+  }());
+  return ph;
+}
+
+const Volume<std::uint16_t>& small_volume() {
+  static const Volume<std::uint16_t> v = small_phantom().generate();
+  return v;
+}
+
+Camera camera_at(const CameraPose& pose) {
+  Camera c;
+  c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
+  return c;
+}
+
+const CameraPose& pose_named(const Phantom& ph, const std::string& name) {
+  for (const auto& p : ph.poses())
+    if (p.name == name) return p;
+  throw std::runtime_error("no pose " + name);
+}
+
+void expect_no_nan(const RenderBuffers& b) {
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    ASSERT_FALSE(std::isnan(b.depth[i]));
+    ASSERT_FALSE(std::isnan(b.initial_depth[i]));
+    ASSERT_FALSE(std::isnan(b.fluid_depth[i]));
+    ASSERT_FALSE(std::isnan(b.p[i]) || std::isnan(b.k1[i]) || std::isnan(b.k2[i]));
+    for (int k = 0; k < 3; ++k) ASSERT_FALSE(std::isnan(b.normal[i][k]) || std::isnan(b.position[i][k]));
+    if (std::isfinite(b.depth[i])) {
+      EXPECT_NEAR(glm::length(b.normal[i]), 1.0f, 1e-4f);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(CleansingRenderer, RemovesTheFalseFluidSurfaceAndFindsTheWallUnderIt) {
+  const Phantom& ph = small_phantom();
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  RenderParams q;
+  // edges are softer at 1.5 mm voxels than at the defaults' 0.7 mm: lower the gradient cue
+  q.classifier.gradient_lo = 250, q.classifier.gradient_hi = 450, q.classifier.mip_step_mm = 1.5;
+  const RenderPlan plan = plan_from_histogram(small_volume());
+  ASSERT_TRUE(plan.fluid);
+  const Camera cam = camera_at(pose_named(ph, "fluid_pool"));
+  const RenderBuffers base = r.render(cam, 64, 64, q, plan, true);
+  const RenderBuffers clean = r.render(cam, 64, 64, q, plan, false);
+  expect_no_nan(base);
+  expect_no_nan(clean);
+  // pixels whose baseline surface is the flat fluid level: cleansing goes through to the wall
+  int on_level = 0, cleansed = 0;
+  double err_base = 0, err_clean = 0;
+  for (std::size_t i = 0; i < base.depth.size(); ++i) {
+    if (!std::isfinite(base.depth[i])) continue;
+    const glm::dvec3 x(base.position[i]);
+    if (std::abs(ph.height(x) - ph.fluid_level()) > 1.0 || ph.distance_to_mucosa(x) < 2.0) continue;
+    ++on_level;
+    err_base += ph.distance_to_mucosa(x);
+    const glm::dvec3 y(clean.position[i]);
+    err_clean += ph.distance_to_mucosa(y);
+    cleansed += clean.reconstructed[i] > 0 && clean.p[i] > 0.5f;
+  }
+  ASSERT_GT(on_level, 100);
+  EXPECT_GT(cleansed, on_level * 9 / 10);
+  EXPECT_LT(err_clean / on_level, 0.25 * err_base / on_level);  // mm, with 1.5 mm voxels
+  EXPECT_GT(err_base / on_level, 4.0);  // the fluid level lies several mm above the wall here
+}
+
+TEST(CleansingRenderer, OutputDoesNotDependOnThreadCount) {
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  const Camera cam = camera_at(pose_named(small_phantom(), "polyp_level_0"));
+  const RenderPlan plan = plan_from_histogram(small_volume());
+  const RenderBuffers a = r.render(cam, 48, 40, RenderParams{}, plan, false, 1);
+  const RenderBuffers b = r.render(cam, 48, 40, RenderParams{}, plan, false, 3);
+  EXPECT_EQ(std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)), 0);
+  EXPECT_EQ(std::memcmp(a.normal.data(), b.normal.data(), a.normal.size() * sizeof(glm::vec3)), 0);
+  EXPECT_EQ(a.transition, b.transition);
+  EXPECT_EQ(std::memcmp(a.k1.data(), b.k1.data(), a.k1.size() * sizeof(float)), 0);
+}
+
+TEST(CleansingRenderer, PlanWithoutFluidIsTheBaselineAndComesFromTheHistogram) {
+  PhantomParams p;
+  p.size = {96, 96, 128};
+  p.spacing = {1.5, 1.5, 1.5};
+  p.fluid_depth_mm = 0;
+  p.stool_count = 0;
+  p.vertebra = false;
+  const Phantom dry(p);
+  const Volume<std::uint16_t> v = dry.generate();
+  const RenderPlan plan = plan_from_histogram(v);
+  EXPECT_FALSE(plan.fluid);
+  const CleansingRenderer<std::uint16_t> r(v);
+  const Camera cam = camera_at(dry.poses().front());
+  const RenderBuffers a = r.render(cam, 40, 40, RenderParams{}, plan, false);
+  const RenderBuffers b = r.render(cam, 40, 40, RenderParams{}, plan, true);
+  EXPECT_EQ(std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)), 0);
+  for (std::size_t i = 0; i < a.p.size(); ++i) {
+    EXPECT_EQ(a.p[i], 0.0f);
+    EXPECT_EQ(a.reconstructed[i], 0.0f);
+  }
+}
+
+TEST(CleansingRenderer, EyeInFluidFindsTheWallAndEyeInTissueIsMarked) {
+  const Phantom& ph = small_phantom();
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  const RenderPlan plan = plan_from_histogram(small_volume());
+  const RenderBuffers in_fluid = r.render(camera_at(pose_named(ph, "in_fluid")), 32, 32, RenderParams{}, plan);
+  expect_no_nan(in_fluid);
+  int fluid_tissue = 0;
+  for (auto t : in_fluid.transition) fluid_tissue += t == std::uint8_t(Transition::FluidTissue);
+  EXPECT_GT(fluid_tissue, 32 * 32 / 2);
+  // an eye inside the wall
+  const Polyp& polyp = ph.polyps().front();
+  Camera cam;
+  cam.eye = polyp.base - polyp.normal * 1.0;
+  cam.direction = polyp.normal;
+  cam.up = glm::abs(polyp.normal.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+  const RenderBuffers inside = r.render(cam, 16, 16, RenderParams{}, plan);
+  expect_no_nan(inside);
+  for (std::size_t i = 0; i < inside.depth.size(); ++i)
+    if (std::isfinite(inside.depth[i])) {
+      EXPECT_EQ(inside.transition[i], std::uint8_t(Transition::EyeInTissue));
+    }
+}
+
+TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
+  const RenderPlan plan{true, true};
+  // a constant volume: no surface anywhere
+  Geometry g;
+  g.size = {32, 32, 32};
+  Volume<std::int16_t> flat(g, std::int16_t{-1000});
+  const CleansingRenderer<std::int16_t> rf(flat);
+  Camera cam;
+  cam.eye = {16, 16, 16};
+  cam.direction = {0, 0, 1};
+  const RenderBuffers none = rf.render(cam, 16, 16, RenderParams{}, plan);
+  expect_no_nan(none);
+  for (float d : none.depth) EXPECT_TRUE(std::isinf(d));
+  // a one-voxel tissue wall between air and fluid, hit head-on and at grazing angles
+  Volume<std::int16_t> wall(g, std::int16_t{-1000});
+  for (std::uint64_t z = 0; z < 32; ++z)
+    for (std::uint64_t y = 0; y < 32; ++y)
+      for (std::uint64_t x = 20; x < 32; ++x) wall(x, y, z) = std::int16_t(x == 20 ? 40 : 800);
+  const CleansingRenderer<std::int16_t> rw(wall);
+  cam.eye = {8, 16, 16};
+  cam.direction = {1, 0, 0};
+  for (Camera::Model model : {Camera::Model::Pinhole, Camera::Model::Fisheye}) {
+    cam.model = model;
+    cam.fov_degrees = model == Camera::Model::Fisheye ? 180 : 150;
+    RenderParams q;
+    q.gravity = {-1, 0, 0};  // the wall's normal points up: a fluid level for the classifier
+    const RenderBuffers b = rw.render(cam, 24, 24, q, plan);
+    expect_no_nan(b);
+    EXPECT_TRUE(std::isfinite(b.depth[12 * 24 + 12]));
+    // one voxel of tissue between air and fluid cannot be told from the air-fluid partial-volume
+    // layer: the ray passes it and ends in the fluid just behind, flagged as reconstructed
+    EXPECT_GT(b.depth[12 * 24 + 12], 11.0f);
+    EXPECT_LT(b.depth[12 * 24 + 12], 16.0f);
+  }
+  // NaN voxels: no NaN in the buffers
+  Volume<float> nan_volume(g, -1000.0f);
+  for (std::uint64_t z = 0; z < 32; ++z)
+    for (std::uint64_t y = 0; y < 32; ++y)
+      for (std::uint64_t x = 0; x < 32; ++x)
+        if (x > 22) nan_volume(x, y, z) = (x + y) % 3 == 0 ? std::nanf("") : 800.0f;
+  const CleansingRenderer<float> rn(nan_volume);
+  cam.model = Camera::Model::Fisheye;
+  expect_no_nan(rn.render(cam, 24, 24, RenderParams{}, plan));
+  // an eye outside the volume: rays enter at the box
+  cam.eye = {-20, 16, 16};
+  expect_no_nan(rw.render(cam, 16, 16, RenderParams{}, plan));
+}
+
+TEST(CleansingRenderer, BadCamerasAndParametersAreErrors) {
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  Camera cam = camera_at(small_phantom().poses().front());
+  cam.up = cam.direction;
+  EXPECT_THROW((void)r.render(cam, 8, 8, RenderParams{}, RenderPlan{}), Error);
+  cam = camera_at(small_phantom().poses().front());
+  cam.fov_degrees = 0;
+  EXPECT_THROW((void)r.render(cam, 8, 8, RenderParams{}, RenderPlan{}), Error);
+  cam.fov_degrees = 90;
+  cam.eye.x = std::nan("");
+  EXPECT_THROW((void)r.render(cam, 8, 8, RenderParams{}, RenderPlan{}), Error);
+  cam = camera_at(small_phantom().poses().front());
+  RenderParams q;
+  q.step_voxels = 0;
+  EXPECT_THROW((void)r.render(cam, 8, 8, q, RenderPlan{}), Error);
+  EXPECT_THROW((void)r.render(cam, 0, 8, RenderParams{}, RenderPlan{}), Error);
+}
+
+TEST(Camera, FisheyeIsEquidistantAndPinholeKeepsStraightLines) {
+  Camera c;
+  c.direction = {0, 0, 1};
+  c.up = {0, 1, 0};
+  c.fov_degrees = 180;
+  const auto centre = c.ray(50, 50, 101, 101);
+  ASSERT_TRUE(centre);
+  EXPECT_NEAR(centre->z, 1.0, 1e-12);
+  const auto edge = c.ray(100, 50, 101, 101);  // image edge: 90 degrees off axis
+  ASSERT_TRUE(edge);
+  EXPECT_NEAR(std::acos(edge->z) * 180 / 3.14159265358979, 90.0 * (100.5 / 101 * 2 - 1), 1e-9);
+  EXPECT_FALSE(c.ray(0, 0, 101, 101));  // outside the image circle
+  c.model = Camera::Model::Pinhole;
+  c.fov_degrees = 90;
+  const auto top = c.ray(50, 0, 101, 101);
+  ASSERT_TRUE(top);
+  EXPECT_NEAR(top->y / top->z, (1 - 1.0 / 101), 1e-9);
+}
