@@ -19,6 +19,13 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// True when any argument after the command is --help.
+inline bool wants_help(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help") return true;
+  return false;
+}
+
 class Arguments {
 public:
   /// Parses argv[first..]; `options` take a value, `flags` do not. Unknown names are usage errors.

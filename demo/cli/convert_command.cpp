@@ -23,11 +23,10 @@ Options:
 }  // namespace
 
 int convert_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help << "\n" << input_help();
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << input_help();
+    return 0;
+  }
   auto flags = input_flags();
   flags.insert({"compress", "big-endian"});
   Arguments args(argc, argv, 2, input_options(), flags);

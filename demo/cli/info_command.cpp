@@ -17,11 +17,10 @@ Prints the geometry, voxel type and intensity statistics of a volume.
 }  // namespace
 
 int info_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help << "\n" << input_help();
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << input_help();
+    return 0;
+  }
   const Arguments args(argc, argv, 2, input_options(), input_flags());
   const Input in = load_input(args);
   const Geometry& g = geometry(in.volume);

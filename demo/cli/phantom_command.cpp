@@ -39,11 +39,10 @@ const char* location_name(Polyp::Location l) {
 }  // namespace
 
 int phantom_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help << "\n" << input_help();
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << input_help();
+    return 0;
+  }
   auto options = input_options();
   options.insert({"out", "slice"});
   auto flags = input_flags();

@@ -30,11 +30,10 @@ Options:
 }  // namespace
 
 int render_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help << "\n" << render_options_help() << "\n" << input_help();
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << render_options_help() << "\n" << input_help();
+    return 0;
+  }
   auto options = input_options();
   for (const auto& o : render_option_names()) options.insert(o);
   options.insert("out-dir");

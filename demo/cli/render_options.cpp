@@ -1,5 +1,6 @@
 #include "render_options.hpp"
 
+#include <charconv>
 #include <cmath>
 
 #include <endocast/io/nrrd.hpp>
@@ -37,15 +38,19 @@ const char* render_options_help() {
 
 RenderSetup render_setup(const Arguments& args, const Input& in) {
   RenderSetup s;
-  const glm::u64vec3 px = args.size("size-px", {512, 512, 1});
   if (args.has("size-px")) {
     const std::string t = args.text("size-px");
     const auto x = t.find('x');
-    if (x == std::string::npos) throw UsageError("--size-px expects WxH");
-    s.width = static_cast<std::uint32_t>(std::stoul(t.substr(0, x)));
-    s.height = static_cast<std::uint32_t>(std::stoul(t.substr(x + 1)));
+    unsigned long w = 0, h = 0;
+    const auto parse = [](const std::string& part, unsigned long& v) {
+      const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+      return ec == std::errc() && end == part.data() + part.size();
+    };
+    if (x == std::string::npos || !parse(t.substr(0, x), w) || !parse(t.substr(x + 1), h))
+      throw UsageError("--size-px expects WxH, got '" + t + "'");
+    s.width = static_cast<std::uint32_t>(std::min(w, 100000ul));
+    s.height = static_cast<std::uint32_t>(std::min(h, 100000ul));
   }
-  (void)px;
   if (s.width == 0 || s.height == 0 || s.width > 8192 || s.height > 8192) throw UsageError("--size-px must be 1..8192 each");
   Camera& c = s.camera;
   c.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;

@@ -112,11 +112,10 @@ std::string svg_plot(const std::string& title, const std::string& x_label, const
 }
 
 int report_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help;
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help;
+    return 0;
+  }
   const Arguments args(argc, argv, 2, {"out-dir", "threads"}, {});
   if (args.positional().size() != 1) throw UsageError("say what to report: kernels or cleansing");
   const std::string what = args.positional()[0];

@@ -140,6 +140,11 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads) {
       "three-material region). False surfaces: of the pixels whose ray meets the air-fluid interface inside the "
       "lumen, the share whose surface lies on that interface (within 1 mm) and more than 1 mm from the wall. "
       "Times: 512 x 512 frames.\n";
+  struct Goals {
+    std::string tag;
+    double false_share = 0, median_air = 0, median_fluid = 0, ms = 0, ratio = 0, ratio_eye_in_air = 0;
+  };
+  std::vector<Goals> goals;
   for (const glm::u64vec3 size : {glm::u64vec3(256, 256, 256), glm::u64vec3(512, 512, 400)}) {
     PhantomParams params;
     params.size = size;
@@ -156,7 +161,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads) {
     md += "\n## Phantom " + tag + "\n\n| pose | baseline ms | cleansing ms | ratio | false surfaces baseline | cleansing |"
           " median error air baseline / cleansing (mm) | under fluid | at the level |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     Stats all_base, all_clean;
-    double time_base = 0, time_clean = 0;
+    double time_base = 0, time_clean = 0, air_base = 0, air_clean = 0;
     std::map<std::size_t, std::pair<int, int>> polyp_seen;  // polyp -> (baseline pixels, cleansing pixels)
     j.object_begin();
     j.key("size");
@@ -172,6 +177,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads) {
       (void)renderer.render(cam, 512, 512, q, plan, false, threads);
       const double tc = seconds(t0) * 1000;
       time_base += tb, time_clean += tc;
+      if (ph.height(pose.position) > ph.fluid_level()) air_base += tb, air_clean += tc;  // the baseline can see from here
       const RenderBuffers base = renderer.render(cam, 256, 256, q, plan, true, threads);
       const RenderBuffers clean = renderer.render(cam, 256, 256, q, plan, false, threads);
       Stats sb, sc;
@@ -292,11 +298,31 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads) {
     }
     j.array_end();
     j.object_end();
+    goals.push_back({tag, share(all_clean), summarise(all_clean.air).median, summarise(all_clean.fluid).median,
+                     time_clean / double(ph.poses().size()), time_clean / time_base, air_clean / air_base});
     std::printf("phantom %s: %.0f / %.0f ms per frame, false surfaces %.1f%% -> %.2f%%\n", tag.c_str(),
                 time_base / double(ph.poses().size()), time_clean / double(ph.poses().size()), 100 * share(all_base),
                 100 * share(all_clean));
   }
   j.array_end();
+
+  md += "\n## Goals\n\n| goal | " + goals[0].tag + " | " + goals[1].tag + " |\n| --- | --- | --- |\n";
+  auto row = [&](const std::string& name, double a, double b, const char* f, double limit) {
+    auto cell = [&](double v) { return fmt(f, v) + (v <= limit ? " (met)" : " (not met)"); };
+    md += "| " + name + " | " + cell(a) + " | " + cell(b) + " |\n";
+  };
+  row("false surfaces in fluid regions < 1 %", 100 * goals[0].false_share, 100 * goals[1].false_share, "%.2f %%", 1.0);
+  row("median surface error in air < 0.2 mm", goals[0].median_air, goals[1].median_air, "%.3f mm", 0.2);
+  row("median surface error under fluid < 0.4 mm", goals[0].median_fluid, goals[1].median_fluid, "%.3f mm", 0.4);
+  row("512 x 512 frame on 2 threads < 250 ms (cleansing, mean over poses)", goals[0].ms, goals[1].ms, "%.0f ms", 250);
+  row("cleansing / baseline time <= 1.5 (all poses)", goals[0].ratio, goals[1].ratio, "%.2f", 1.5);
+  row("the same over the poses with the eye in air", goals[0].ratio_eye_in_air, goals[1].ratio_eye_in_air, "%.2f", 1.5);
+  md += "\nWhy the unmet goals are not met: under fluid on the 512 x 512 x 400 phantom the median error is "
+        "raised by the rule-2 blend where p lies between 0 and 1 (soft or tilted edges near the folds put the surface "
+        "between the false and the true one; the mask marks those pixels); the frame time is spent in the march's "
+        "tricubic samples near the wall (about 100 ns each on one core, docs/kernels.md), and cleansing adds a "
+        "second march through the fluid and the partial-volume samples. With the eye in fluid the baseline stops at "
+        "once (it takes the fluid for tissue), so those poses inflate the all-poses ratio.\n";
 
   // error against run time over the knobs, on the 256^3 phantom's fluid_pool pose
   {

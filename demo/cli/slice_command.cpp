@@ -27,11 +27,10 @@ Options:
 }  // namespace
 
 int slice_command(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help") {
-      std::cout << help << "\n" << input_help();
-      return 0;
-    }
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << input_help();
+    return 0;
+  }
   auto options = input_options();
   options.insert({"out", "axis", "index", "at", "window", "level"});
   const Arguments args(argc, argv, 2, options, input_flags());

@@ -168,6 +168,7 @@ private:
   struct Hit {
     bool found = false;
     double t = 0;
+    bool from_air = false;  // a second search that left the fluid into air found tissue from there
   };
 
   [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
@@ -261,9 +262,25 @@ private:
                                   q.refine_steps)};
   }
 
+  /// The fluid-tissue wall beyond t0: the first falling crossing of `second_iso_hu`. If the
+  /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
+  /// or through a thin layer of it), the search continues in air for the air-tissue wall.
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                                const RenderParams& q) const {
-    return march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
+    for (int layer = 0; layer < 4; ++layer) {
+      const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
+      if (!h.found) return {};
+      const double probe = h.t + 2.0 * mean_spacing_;
+      if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
+      Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
+      if (!a.found) return {};
+      if (!(field(eye + dir * (a.t + 2.0 * mean_spacing_)) >= q.second_iso_hu)) {
+        a.from_air = true;  // tissue seen from air
+        return a;
+      }
+      t0 = a.t;  // back into fluid (a pool further on): look for its wall again
+    }
+    return {};
   }
 
   /// World-frame derivatives at a point.
@@ -330,10 +347,17 @@ private:
       if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
         const Hit h = second_hit(eye, dir, 0.0, t1, q);
         if (!h.found) return;
-        t_initial = t_final = t_second_surface = h.t;
-        n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h.t, false).gradient), 1.0);
-        kind = Transition::FluidTissue;
-        p = 1;
+        t_initial = t_final = h.t;
+        const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
+        if (h.from_air) {  // up through the fluid level, then the wall in air
+          n_first = unit_normal(g, -1.0);
+          kind = Transition::AirTissue;
+        } else {
+          t_second_surface = h.t;
+          n_second = unit_normal(g, 1.0);
+          kind = Transition::FluidTissue;
+          p = 1;
+        }
         eye_in_fluid = true;
       }
     }
@@ -385,8 +409,8 @@ private:
             const Hit h2 = second_hit(eye, dir, t_last, t1, q);
             if (h2.found) {
               second = true;
-              t_second_surface = h2.t;
-              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), 1.0);
+              t_second_surface = h2.from_air ? -1.0 : h2.t;
+              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
               t_c = a * t_dvr + (1 - a) * h2.t;
               n_c = glm::normalize(a * n_c + (1 - a) * n_second);
             }

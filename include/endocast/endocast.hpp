@@ -1,7 +1,8 @@
 #pragma once
 /// @file endocast.hpp
 /// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
-/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter.
+/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter, and the
+/// CPU cleansing renderer.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
 /// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
@@ -9,6 +10,8 @@
 /// (or ENDOCAST_WITH_ZLIB=1 and -lz).
 
 #include "bspline_prefilter.hpp"
+#include "camera.hpp"
+#include "cleansing_renderer.hpp"
 #include "cubic_bspline.hpp"
 #include "curvature.hpp"
 #include "derivatives.hpp"
@@ -23,6 +26,7 @@
 #include "io/raw.hpp"
 #include "io/volume_file.hpp"
 #include "phantom.hpp"
+#include "simple_shading.hpp"
 #include "slice.hpp"
 #include "statistics.hpp"
 #include "transition_classifier.hpp"

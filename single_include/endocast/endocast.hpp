@@ -4,7 +4,8 @@
 // ---- begin endocast/endocast.hpp ----
 /// @file endocast.hpp
 /// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
-/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter.
+/// filtering, curvature, hit-search and classifier kernels and their GLSL emitter, and the
+/// CPU cleansing renderer.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
 /// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
@@ -514,6 +515,101 @@ Volume<float> bspline_prefilter(const V& volume, unsigned threads = 0) {
 
 }  // namespace endocast
 // ---- end endocast/bspline_prefilter.hpp ----
+// ---- begin endocast/camera.hpp ----
+/// @file camera.hpp
+/// @brief Cameras inside the volume: pinhole and equidistant fisheye (up to 180 degrees, as an
+/// endoscope). World frame, mm. Rays start at the eye.
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// A camera: eye position, view direction and up (world mm, unit vectors), projection model and
+/// field of view across the image height (pinhole) or the image circle (fisheye).
+struct Camera {
+  enum class Model : std::uint8_t { Pinhole, Fisheye };
+  glm::dvec3 eye{0.0};
+  glm::dvec3 direction{0.0, 0.0, 1.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  Model model = Model::Fisheye;
+  double fov_degrees = 120.0;  ///< pinhole: vertical, < 179; fisheye: diameter of the circle, <= 180
+
+  /// Throws `Error` for non-finite or degenerate values.
+  void validate() const {
+    auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    if (!finite(eye) || !finite(direction) || !finite(up)) throw Error("camera", "eye, direction and up must be finite");
+    if (glm::length(direction) < 1e-9) throw Error("camera", "view direction is zero");
+    if (glm::length(glm::cross(direction, up)) < 1e-9 * glm::length(direction) * glm::length(up))
+      throw Error("camera", "up is parallel to the view direction");
+    const double max_fov = model == Model::Pinhole ? 179.0 : 180.0;
+    if (!(fov_degrees > 0 && fov_degrees <= max_fov))
+      throw Error("camera", "field of view must be in (0, " + std::to_string(int(max_fov)) + "] degrees");
+  }
+
+  /// Unit world direction of the ray through pixel centre (x + 0.5, y + 0.5) of a width x height
+  /// image (row 0 at the top), or nothing outside a fisheye's image circle.
+  [[nodiscard]] std::optional<glm::dvec3> ray(std::uint32_t x, std::uint32_t y, std::uint32_t width,
+                                              std::uint32_t height) const noexcept {
+    const glm::dvec3 f = glm::normalize(direction);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const double aspect = double(width) / double(height);
+    const double sx = (2.0 * (x + 0.5) / width - 1.0) * aspect;  // square pixels
+    const double sy = 1.0 - 2.0 * (y + 0.5) / height;
+    const double half = 0.5 * fov_degrees * 3.14159265358979323846 / 180.0;
+    if (model == Model::Pinhole) {
+      const double s = std::tan(half);
+      return glm::normalize(f + r * (sx * s) + u * (sy * s));
+    }
+    const double rho = std::sqrt(sx * sx + sy * sy);
+    if (rho > 1.0) return std::nullopt;
+    const double theta = rho * half;  // equidistant: angle proportional to the radius
+    if (rho < 1e-12) return f;
+    return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
+  }
+};
+
+}  // namespace endocast
+// ---- end endocast/camera.hpp ----
+// ---- begin endocast/cleansing_renderer.hpp ----
+/// @file cleansing_renderer.hpp
+/// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
+/// the reference renderer with G-buffers.
+///
+/// Per ray, in world mm from the eye:
+///  1. the first iso-surface at `iso_hu` (air -> soft tissue): a fixed-step march over the
+///     approximating tricubic B-spline, skipping bricks whose dilated maximum is below the
+///     threshold, then hitpoint refinement (bisection, 10 steps, by default);
+///  2. the air/fluid transition probability p at the hit (MIP of n samples behind the surface,
+///     gradient magnitude, alignment with gravity; transition_classifier.hpp);
+///  3. where p > 0, the partial-volume pass: direct volume rendering through a parametric 2D
+///     transfer function on intensity and gradient magnitude, s = floor(k |N.D|) tricubic
+///     samples with `subsamples` linear sub-samples between successive ones, ending at full
+///     opacity or after s steps;
+///  4. then the second, inverted iso-surface (fluid -> tissue, falling through
+///     `second_iso_hu`) from the last sample, with refinement;
+///  5. composition: depth_c = A * depth_dvr + (1 - A) * depth_second (rule 1), final = p *
+///     depth_c + (1 - p) * depth_initial (rule 2), and the reconstructed-area mask (rule 3).
+/// An eye in fluid starts with step 4; an eye in tissue gives depth 0 and `EyeInTissue`.
+/// A plan without fluid (`RenderPlan::fluid == false`) compiles steps 2-4 out.
+/// Outputs do not depend on the number of threads: every pixel is computed by the same code.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
 // ---- begin endocast/cubic_bspline.hpp ----
 /// @file cubic_bspline.hpp
 /// @brief Tricubic B-spline filtering on the CPU: value, gradient and Hessian, alone or together.
@@ -1275,6 +1371,575 @@ Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>
 
 }  // namespace endocast
 // ---- end endocast/curvature.hpp ----
+// ---- begin endocast/hit_search.hpp ----
+/// @file hit_search.hpp
+/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
+/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
+/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
+///
+/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
+/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
+/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
+/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
+/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
+/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
+/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
+/// never worse than bisection by more than a factor 2 in steps.
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Direction of a threshold crossing along the ray.
+enum class Crossing : int { Rising = 1, Falling = -1 };
+/// Hitpoint refinement method.
+enum class Refinement : int { Bisection, Illinois };
+
+/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
+template <class real>
+struct Bracket {
+  bool found = false;
+  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
+};
+
+/// Most samples one search takes (guards against a step that is tiny against the range).
+inline constexpr int max_march_steps = 1048576;
+
+namespace detail {
+template <class real, class Field>
+struct FieldSource {
+  const Field* f;
+  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
+};
+template <class real, class Field>
+auto field_kernels(const FieldSource<real, Field>& source) {
+  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
+}
+}  // namespace detail
+
+/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
+template <class real, class Field>
+Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
+                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  Bracket<real> b;
+  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
+                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
+  return b;
+}
+
+/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
+template <class real, class Field>
+real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
+                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
+                     int steps = 10) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  const real sign = real(static_cast<int>(crossing));
+  if (method == Refinement::Bisection)
+    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
+  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
+}
+
+/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
+/// are skipped; -3e38 if all are NaN).
+template <class real, class Field>
+real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
+  const detail::FieldSource<real, Field> source{&field};
+  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
+}
+
+}  // namespace endocast
+// ---- end endocast/hit_search.hpp ----
+// ---- begin endocast/transition_classifier.hpp ----
+/// @file transition_classifier.hpp
+/// @brief The probability that a first hit is the partial-volume layer between air and tagged
+/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
+/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
+/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
+///
+/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
+/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
+/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
+/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
+/// no evidence (a NaN MIP gives p = 0).
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Parameters of the classifier; the defaults suit 12-bit CT with tagged fluid at +500..+1200
+/// HU, soft tissue near +40 HU and voxels near 0.7 mm.
+struct TransitionParams {
+  double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
+  double mip_hi_hu = 450.0;        ///< above: tagged material for sure
+  double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
+  double gradient_hi = 900.0;      ///< HU/mm; an air-fluid edge is steeper (about 950 on the phantom)
+  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
+  double align_hi = 0.9;           ///< ... and above which it is 1
+  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
+  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
+  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
+  double mip_step_mm = 0.8;        ///< spacing of the MIP samples (about one voxel)
+};
+
+/// p from the three cues.
+template <class real>
+real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
+                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
+                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
+}
+
+/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
+/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
+template <class real, class Field>
+real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
+                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
+  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
+  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
+}
+
+}  // namespace endocast
+// ---- end endocast/transition_classifier.hpp ----
+
+namespace endocast {
+
+/// Which material transition a pixel's final surface is.
+enum class Transition : std::uint8_t {
+  None = 0,            ///< the ray met no surface
+  AirTissue = 1,       ///< the first surface, kept
+  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
+  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
+  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
+  EyeInTissue = 5      ///< the eye is inside tissue
+};
+
+/// What a scene needs; unused parts are compiled out.
+struct RenderPlan {
+  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
+  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
+};
+
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm.
+struct RenderParams {
+  double iso_hu = -500.0;         ///< first surface: air -> soft tissue
+  double second_iso_hu = 300.0;   ///< second surface: fluid -> soft tissue (falling)
+  double step_voxels = 0.5;       ///< march step
+  Refinement refinement = Refinement::Bisection;
+  int refine_steps = 10;
+  double max_distance_mm = 250.0;
+  TransitionParams classifier;
+  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
+  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
+  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
+  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
+  double tf_half_width_hu = 250.0;
+  double tf_gradient_lo = 150.0;  ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = 400.0;
+  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
+  double full_opacity = 0.95;
+  glm::dvec3 gravity{0.0, -1.0, 0.0};
+
+  void validate() const {
+    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
+    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
+    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
+    if (k < 0 || k > 256) bad("k must be 0..256");
+    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
+    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
+    if (!std::isfinite(iso_hu) || !std::isfinite(second_iso_hu)) bad("thresholds must be finite");
+    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
+  }
+};
+
+/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
+struct RenderBuffers {
+  std::uint32_t width = 0, height = 0;
+  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
+  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
+  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
+  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
+  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
+  std::vector<glm::vec3> position;     ///< world mm (8f)
+  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
+  std::vector<float> p;                ///< transition probability
+  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
+  std::vector<std::uint8_t> transition;
+  void resize(std::uint32_t w, std::uint32_t h) {
+    width = w, height = h;
+    const std::size_t n = std::size_t(w) * h;
+    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
+      b->assign(n, 0.0f);
+    normal.assign(n, glm::vec3(0.0f));
+    position.assign(n, glm::vec3(0.0f));
+    transition.assign(n, 0);
+  }
+};
+
+/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
+/// voxels reach the classifier's upper MIP edge (tagged material), curvature as asked.
+template <class V>
+RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
+                               double min_fraction = 1e-4) {
+  const auto v = const_view(volume);
+  const double stored = v.rescale().from_hu(classifier.mip_hi_hu);
+  std::uint64_t count = 0;
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
+  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
+}
+
+/// The CPU cleansing renderer over a volume (see the file comment).
+template <class T>
+class CleansingRenderer {
+public:
+  static constexpr std::uint64_t brick = 4;
+
+  template <class V>
+  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
+    view_.geometry().validate("volume", view_.type());
+    geometry_ = view_.geometry();
+    m_ = index_per_world<double>(geometry_);
+    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
+    build_bricks(threads);
+  }
+
+  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
+  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
+                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
+                                     unsigned threads = 0) const {
+    camera.validate();
+    params.validate();
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    RenderBuffers out;
+    out.resize(width, height);
+    if (baseline) render_all<false, false>(camera, params, out, threads, plan.curvature);
+    else if (plan.fluid) render_all<true, true>(camera, params, out, threads, plan.curvature);
+    else render_all<false, true>(camera, params, out, threads, plan.curvature);
+    return out;
+  }
+
+  /// Field in HU at a world point (approximating tricubic B-spline).
+  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
+    return to_hu(sampler_.template sample<NeedValue>(glm::vec3(index_of(world))).value);
+  }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+
+private:
+  struct Hit {
+    bool found = false;
+    double t = 0;
+    bool from_air = false;  // a second search that left the fluid into air found tissue from there
+  };
+
+  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
+  [[nodiscard]] float to_hu(float stored) const noexcept {
+    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
+  }
+  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+
+  void build_bricks(unsigned threads) {
+    const glm::u64vec3 n = view_.size();
+    nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
+    bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped)
+    detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
+      const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
+      float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
+      for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
+        for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
+          for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
+            auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
+            const float v = float(view_(c(x, n.x), c(y, n.y), c(z, n.z)));
+            m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
+            lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
+          }
+      bricks_[b] = to_hu(m);
+      brick_min_[b] = to_hu(lo);
+    });
+  }
+
+  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
+  /// falling (fluid -> tissue); bricks that cannot hold the crossing (dilated maximum below a
+  /// rising threshold, dilated minimum above a falling one) are skipped; refined.
+  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const RenderParams& q) const {
+    const double step = q.step_voxels * mean_spacing_;
+    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
+    const float iso = float(iso_hu);
+    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
+    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
+    auto g_at = [&](double t) { return sign * (field(eye + dir * t) - iso); };
+    double prev_t = t0;
+    float prev = g_at(t0);
+    bool prev_known = true;
+    double t = t0;
+    while (t < t1) {
+      // empty-space skipping: jump to the exit of a brick that cannot hold the crossing
+      const glm::dvec3 p = oi + di * t;
+      const glm::dvec3 bf = glm::floor(p / double(brick));
+      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(nb_.x) && bf.y < double(nb_.y) && bf.z < double(nb_.z);
+      if (inside && !(prev >= 0.0f)) {
+        const std::uint64_t b = std::uint64_t(bf.x) + nb_.x * (std::uint64_t(bf.y) + nb_.y * std::uint64_t(bf.z));
+        if (sign * (bound[b] - iso) < 0.0f) {
+          double exit = std::numeric_limits<double>::infinity();
+          for (int a = 0; a < 3; ++a) {
+            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
+            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
+          }
+          const double next = std::min(t1, std::max(exit, t) + 1e-6);
+          if (next > t + 0.5 * step) {
+            // the brick's bound says the field stays on this side up to its exit: no sample
+            // needed there until a crossing needs the bracket's value
+            t = next;
+            prev_t = t;
+            prev = -1.0f;
+            prev_known = false;
+            continue;
+          }
+        }
+      }
+      const double tn = std::min(t + step, t1);
+      const float g = g_at(tn);
+      if (prev < 0.0f && g >= 0.0f) {
+        if (!prev_known) prev = std::min(g_at(prev_t), -1e-6f);
+        return refine(eye, dir, iso, crossing, {true, prev_t, tn, double(prev), double(g)}, q);
+      }
+      prev = g, prev_t = tn, t = tn;
+      prev_known = true;
+    }
+    return {};
+  }
+  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                              const RenderParams& q) const {
+    return march(eye, dir, t0, t1, q.iso_hu, Crossing::Rising, q);
+  }
+
+  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
+                           const Bracket<double>& b, const RenderParams& q) const {
+    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
+    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
+                                  q.refine_steps)};
+  }
+
+  /// The fluid-tissue wall beyond t0: the first falling crossing of `second_iso_hu`. If the
+  /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
+  /// or through a thin layer of it), the search continues in air for the air-tissue wall.
+  [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                               const RenderParams& q) const {
+    for (int layer = 0; layer < 4; ++layer) {
+      const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
+      if (!h.found) return {};
+      const double probe = h.t + 2.0 * mean_spacing_;
+      if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
+      Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
+      if (!a.found) return {};
+      if (!(field(eye + dir * (a.t + 2.0 * mean_spacing_)) >= q.second_iso_hu)) {
+        a.from_air = true;  // tissue seen from air
+        return a;
+      }
+      t0 = a.t;  // back into fluid (a pool further on): look for its wall again
+    }
+    return {};
+  }
+
+  /// World-frame derivatives at a point.
+  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
+    const glm::vec3 pi(index_of(world));
+    const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
+    Derivatives<float> w = to_world(d, glm::mat3(m_));
+    const float s = float(view_.rescale().slope);
+    w.value = to_hu(d.value);
+    w.gradient *= s;
+    w.hessian *= s;
+    return w;
+  }
+
+  /// Opacity per mm of the 2D transfer function at (intensity, gradient magnitude).
+  [[nodiscard]] static double tf_density(double hu, double gradient, const RenderParams& q) noexcept {
+    const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
+    const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
+    return q.tf_opacity_per_mm * tent * (1.0 - g);
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
+                    RenderBuffers& out) const {
+    const glm::dvec3 eye = cam.eye;
+    const glm::dvec3 up = -glm::normalize(q.gravity);
+    out.depth[i] = std::numeric_limits<float>::infinity();
+    out.initial_depth[i] = std::numeric_limits<float>::infinity();
+    // clip the ray to the volume's box (index space, voxel centres 0..n-1)
+    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
+    double t0 = 0, t1 = q.max_distance_mm;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = 0.0, hi = double(geometry_.size[a] - 1);
+      if (std::abs(di[a]) < 1e-15) {
+        if (oi[a] < lo || oi[a] > hi) t1 = -1;
+        continue;
+      }
+      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+    if (!(t1 > t0)) return;
+    const float eye_hu = field(eye + dir * t0);
+    Transition kind = Transition::AirTissue;
+    double t_initial = 0, t_final = 0, p = 0;
+    // the surfaces the final one is made of: the first (seen from its low side) and, under
+    // fluid, the second (seen from its high side) or the partial-volume reconstruction
+    glm::dvec3 n_first(0.0), n_second(0.0);
+    double t_second_surface = -1;
+    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
+      out.depth[i] = out.initial_depth[i] = 0.0f;
+      out.position[i] = glm::vec3(eye);
+      out.normal[i] = glm::vec3(-dir);
+      out.transition[i] = std::uint8_t(Transition::EyeInTissue);
+      return;
+    }
+    auto unit_normal = [&](const glm::dvec3& g, double side) {
+      const double l = glm::length(g);
+      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
+      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
+    };
+    bool eye_in_fluid = false;
+    if constexpr (Fluid && Cleansing) {
+      if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
+        const Hit h = second_hit(eye, dir, 0.0, t1, q);
+        if (!h.found) return;
+        t_initial = t_final = h.t;
+        const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
+        if (h.from_air) {  // up through the fluid level, then the wall in air
+          n_first = unit_normal(g, -1.0);
+          kind = Transition::AirTissue;
+        } else {
+          t_second_surface = h.t;
+          n_second = unit_normal(g, 1.0);
+          kind = Transition::FluidTissue;
+          p = 1;
+        }
+        eye_in_fluid = true;
+      }
+    }
+    if (!eye_in_fluid) {
+      const Hit h = first_hit(eye, dir, t0, t1, q);
+      if (!h.found) return;
+      t_initial = t_final = h.t;
+      const glm::dvec3 x1 = eye + dir * h.t;
+      const Derivatives<float> d = world_derivatives(x1, false);
+      n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
+      if constexpr (Fluid && Cleansing) {
+        const double glen = glm::length(glm::dvec3(d.gradient));
+        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
+        p = classify_transition(f, x1, n_first, glen, up, q.classifier);
+        out.high_intensity[i] = float(p);
+        if (p > 0) {
+          // partial-volume pass: s tricubic steps, linear sub-samples between them
+          const int s = int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
+          const double step = q.pv_step_voxels * mean_spacing_;
+          double alpha = 0, t_acc = 0, t_last = h.t;
+          glm::dvec3 n_acc(0.0);
+          Derivatives<float> prev = d;
+          for (int j = 1; j <= s && alpha < q.full_opacity; ++j) {
+            const double tj = h.t + step * j;
+            if (tj > t1) break;
+            const Derivatives<float> cur = world_derivatives(eye + dir * tj, false);
+            const double g0 = glm::length(glm::dvec3(prev.gradient)), g1 = glm::length(glm::dvec3(cur.gradient));
+            const int subs = q.subsamples + 1;
+            for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
+              const double u = double(k) / subs;
+              const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
+              double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
+              if (!(a >= 0.0)) a = 0.0;  // NaN voxels add no opacity
+              const double w = (1 - alpha) * a;
+              t_acc += w * (tj - step * (1 - u));
+              n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
+              alpha += w;
+            }
+            prev = cur;
+            t_last = tj;
+          }
+          const double t_dvr = alpha > 0 ? t_acc / alpha : t_last;
+          // second, inverted surface from the last sample (rule 1 blends it with the DVR result)
+          double t_c = t_dvr;
+          const double a = std::min(alpha / q.full_opacity, 1.0);
+          glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
+          bool second = false;
+          if (alpha < q.full_opacity) {
+            const Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            if (h2.found) {
+              second = true;
+              t_second_surface = h2.from_air ? -1.0 : h2.t;
+              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
+              t_c = a * t_dvr + (1 - a) * h2.t;
+              n_c = glm::normalize(a * n_c + (1 - a) * n_second);
+            }
+          }
+          t_final = p * t_c + (1 - p) * h.t;  // rule 2
+          n_second = n_c;
+          kind = second && a < 0.5 ? Transition::AirFluidTissue : (alpha > 0.05 ? Transition::Reconstructed : Transition::AirTissue);
+          if (std::abs(t_final - h.t) > 0.25 * mean_spacing_) out.reconstructed[i] = 1.0f;  // rule 3
+        }
+      }
+    }
+    const glm::dvec3 x = eye + dir * t_final;
+    glm::dvec3 n = p > 0 && glm::length(n_second) > 0 ? p * n_second + (1 - p) * n_first : n_first;
+    n = glm::length(n) > 0 ? glm::normalize(n) : -dir;
+    out.depth[i] = float(t_final);
+    out.initial_depth[i] = float(t_initial);
+    out.fluid_depth[i] = float(t_final - t_initial);
+    out.position[i] = glm::vec3(x);
+    out.normal[i] = glm::vec3(n);
+    out.p[i] = float(p);
+    out.transition[i] = std::uint8_t(kind);
+    if (curvature) {
+      // at the true surface that dominates the pixel, seen from its side
+      const bool use_second = p >= 0.5 && t_second_surface >= 0;
+      const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
+      const auto c = endocast::curvature(d.gradient, d.hessian, use_second ? Orientation::FromHigh : Orientation::FromLow, 1e-3f);
+      out.k1[i] = c.k1, out.k2[i] = c.k2;
+    }
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature) const {
+    constexpr std::uint32_t tile = 16;
+    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
+      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
+      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
+        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
+          const auto dir = cam.ray(x, y, out.width, out.height);
+          const std::size_t i = std::size_t(y) * out.width + x;
+          if (!dir) {
+            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
+            continue;
+          }
+          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, out);
+        }
+    });
+  }
+
+  VolumeView<const T> view_;
+  CubicBSplineSampler<T, float> sampler_;
+  Geometry geometry_;
+  glm::dmat3 m_{1.0};
+  double mean_spacing_ = 1.0;
+  glm::u64vec3 nb_{0};
+  std::vector<float> bricks_;     // dilated maximum per brick, HU
+  std::vector<float> brick_min_;  // dilated minimum per brick, HU
+};
+
+}  // namespace endocast
+// ---- end endocast/cleansing_renderer.hpp ----
 // ---- begin endocast/glsl_emitter.hpp ----
 /// @file glsl_emitter.hpp
 /// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via
@@ -1587,88 +2252,6 @@ private:
 
 }  // namespace endocast
 // ---- end endocast/gpu_bspline.hpp ----
-// ---- begin endocast/hit_search.hpp ----
-/// @file hit_search.hpp
-/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
-/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
-/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
-///
-/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
-/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
-/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
-/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
-/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
-/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
-/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
-/// never worse than bisection by more than a factor 2 in steps.
-
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Direction of a threshold crossing along the ray.
-enum class Crossing : int { Rising = 1, Falling = -1 };
-/// Hitpoint refinement method.
-enum class Refinement : int { Bisection, Illinois };
-
-/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
-template <class real>
-struct Bracket {
-  bool found = false;
-  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
-};
-
-/// Most samples one search takes (guards against a step that is tiny against the range).
-inline constexpr int max_march_steps = 1048576;
-
-namespace detail {
-template <class real, class Field>
-struct FieldSource {
-  const Field* f;
-  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
-};
-template <class real, class Field>
-auto field_kernels(const FieldSource<real, Field>& source) {
-  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
-}
-}  // namespace detail
-
-/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
-template <class real, class Field>
-Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
-                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  Bracket<real> b;
-  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
-                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
-  return b;
-}
-
-/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
-template <class real, class Field>
-real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
-                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
-                     int steps = 10) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  const real sign = real(static_cast<int>(crossing));
-  if (method == Refinement::Bisection)
-    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
-  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
-}
-
-/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
-/// are skipped; -3e38 if all are NaN).
-template <class real, class Field>
-real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
-  const detail::FieldSource<real, Field> source{&field};
-  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
-}
-
-}  // namespace endocast
-// ---- end endocast/hit_search.hpp ----
 // ---- begin endocast/io/encoding.hpp ----
 /// @file io/encoding.hpp
 /// @brief Byte order and encodings of stored voxel data.
@@ -4464,6 +5047,20 @@ inline void Phantom::write_ground_truth_json(const std::filesystem::path& path) 
 }  // namespace endocast
 // ---- end endocast/detail/phantom_impl.hpp ----
 // ---- end endocast/phantom.hpp ----
+// ---- begin endocast/simple_shading.hpp ----
+/// @file simple_shading.hpp
+/// @brief A plain picture of G-buffers for the CPU renderer and the reports: Blinn-Phong with the
+/// light at the eye and distance attenuation, reconstructed areas tinted (Figure 6 of the paper),
+/// and false-colour pictures of single buffers. (The viewer's deferred shading adds texture,
+/// ambient occlusion and fluid translucency.)
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
 // ---- begin endocast/slice.hpp ----
 /// @file slice.hpp
 /// @brief Axis-aligned slices of a volume as 8-bit pictures with a window/level in HU.
@@ -4538,6 +5135,49 @@ Image8 slice_image(const V& volume, Axis axis, std::uint64_t index, double windo
 
 }  // namespace endocast
 // ---- end endocast/slice.hpp ----
+
+namespace endocast {
+
+/// Shades a frame: mucosa pink, reconstructed pixels brown, tagged-material pixels reddish where
+/// `show_mask`, background black.
+inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask = true) {
+  Image8 img{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
+  for (std::size_t i = 0; i < std::size_t(b.width) * b.height; ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::vec3 to_eye = glm::vec3(camera.eye) - b.position[i];
+    const float dist = glm::length(to_eye);
+    const glm::vec3 l = dist > 0 ? to_eye / dist : glm::vec3(0.0f);
+    const float diffuse = std::max(0.0f, glm::dot(b.normal[i], l));
+    const float specular = std::pow(diffuse, 40.0f);  // headlight: the half vector is l
+    const float attenuation = 1.0f / (1.0f + 0.0004f * dist * dist);
+    glm::vec3 albedo(0.85f, 0.55f, 0.5f);
+    if (show_mask && b.reconstructed[i] > 0) albedo = glm::vec3(0.6f, 0.42f, 0.25f);
+    const glm::vec3 c = (albedo * (0.12f + 0.88f * diffuse) + glm::vec3(0.35f * specular)) * attenuation;
+    for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
+  }
+  return img;
+}
+
+/// A scalar buffer as grey, mapped from [lo, hi]; non-finite values black.
+inline Image8 buffer_image(const std::vector<float>& v, std::uint32_t w, std::uint32_t h, float lo, float hi) {
+  Image8 img{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h, 0)};
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isfinite(v[i])) img.pixels[i] = std::uint8_t(std::lround(std::clamp((v[i] - lo) / (hi - lo), 0.0f, 1.0f) * 255));
+  return img;
+}
+
+/// A vector buffer (normals in [-1, 1], or positions in [lo, hi]) as RGB.
+inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std::uint32_t h, glm::vec3 lo, glm::vec3 hi) {
+  Image8 img{w, h, 3, std::vector<std::uint8_t>(std::size_t(w) * h * 3, 0)};
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(v[i][k]))
+        img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp((v[i][k] - lo[k]) / (hi[k] - lo[k]), 0.0f, 1.0f) * 255));
+  return img;
+}
+
+}  // namespace endocast
+// ---- end endocast/simple_shading.hpp ----
 // ---- begin endocast/statistics.hpp ----
 /// @file statistics.hpp
 /// @brief Voxel statistics (min, max, mean, percentiles, non-finite count) and a content hash.
@@ -4621,58 +5261,4 @@ std::uint64_t hash_voxels(const V& volume) noexcept {
 
 }  // namespace endocast
 // ---- end endocast/statistics.hpp ----
-// ---- begin endocast/transition_classifier.hpp ----
-/// @file transition_classifier.hpp
-/// @brief The probability that a first hit is the partial-volume layer between air and tagged
-/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
-/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
-/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
-///
-/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
-/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
-/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
-/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
-/// no evidence (a NaN MIP gives p = 0).
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Parameters of the classifier; the defaults suit 12-bit CT with tagged fluid at +500..+1200
-/// HU, soft tissue near +40 HU and voxels near 0.7 mm.
-struct TransitionParams {
-  double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
-  double mip_hi_hu = 450.0;        ///< above: tagged material for sure
-  double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
-  double gradient_hi = 1100.0;     ///< HU/mm; an air-fluid edge is steeper
-  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
-  double align_hi = 0.9;           ///< ... and above which it is 1
-  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
-  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
-  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
-  double mip_step_mm = 0.8;        ///< spacing of the MIP samples (about one voxel)
-};
-
-/// p from the three cues.
-template <class real>
-real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
-                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
-                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
-}
-
-/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
-/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
-template <class real, class Field>
-real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
-                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
-  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
-  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
-}
-
-}  // namespace endocast
-// ---- end endocast/transition_classifier.hpp ----
 // ---- end endocast/endocast.hpp ----

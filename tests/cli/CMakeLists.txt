@@ -41,3 +41,17 @@ set_tests_properties(cli.phantom_info cli.phantom_json cli.slice_file cli.slice_
 add_test(NAME io.reference_tools COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/io/reference_tools.py
          ${tool} ${CMAKE_CURRENT_BINARY_DIR}/reference)
 set_tests_properties(io.reference_tools PROPERTIES SKIP_RETURN_CODE 77)
+
+# rendering
+cli_test(render_phantom 0 "rendered 64 x 48 \\(cleansing, fisheye\\)"
+         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 64x48 --out-dir ${out}/render)
+cli_test(render_baseline 0 "rendered 32 x 32 \\(baseline, pinhole\\)"
+         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --baseline --pinhole --fov 90 --size-px 32x32 --out-dir ${out}/render_base)
+cli_test(render_eye_outside 1 "lies outside the volume"
+         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_bad)
+cli_test(render_needs_camera 2 "give the camera" ${tool} render ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --out-dir ${out}/render_bad)
+cli_test(render_bad_pose 2 "--pose must be in" ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 99 --out-dir ${out}/render_bad)
+cli_test(render_parallel_up 2 "parallel" ${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye 70,60,90 --look 0,1,0 --up 0,2,0 --out-dir ${out}/render_bad)
+add_test(NAME cli.render_files COMMAND ${CMAKE_COMMAND} -E cat ${out}/render/shaded.png ${out}/render/depth.nrrd ${out}/render/normal_x.nrrd)
+set_tests_properties(cli.render_phantom PROPERTIES FIXTURES_SETUP render_files)
+set_tests_properties(cli.render_files PROPERTIES FIXTURES_REQUIRED render_files)
