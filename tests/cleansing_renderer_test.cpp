@@ -175,6 +175,28 @@ TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
     EXPECT_GT(b.depth[12 * 24 + 12], 11.0f);
     EXPECT_LT(b.depth[12 * 24 + 12], 16.0f);
   }
+  // a fluid level exactly at a voxel plane (y = 15 holds the mean of air and fluid) over a
+  // tissue floor at y < 4, seen from above: cleansing reaches the floor
+  Volume<std::int16_t> pool(g, std::int16_t{-1000});
+  for (std::uint64_t z = 0; z < 32; ++z)
+    for (std::uint64_t y = 0; y < 32; ++y)
+      for (std::uint64_t x = 0; x < 32; ++x)
+        pool(x, y, z) = std::int16_t(y < 4 ? 40 : (y < 15 ? 800 : (y == 15 ? -100 : -1000)));
+  const CleansingRenderer<std::int16_t> rp(pool);
+  Camera down;
+  down.eye = {16, 26, 16};
+  down.direction = {0, -1, 0};
+  down.up = {0, 0, 1};
+  down.model = Camera::Model::Pinhole;
+  down.fov_degrees = 40;
+  const RenderBuffers pb = rp.render(down, 16, 16, RenderParams{}, plan);
+  expect_no_nan(pb);
+  const RenderBuffers pbase = rp.render(down, 16, 16, RenderParams{}, plan, true);
+  EXPECT_NEAR(pbase.depth[8 * 16 + 8], 26.0f - 15.0f, 1.0f);  // the baseline stops at the level
+  // cleansing reaches the floor; rule 1 blends in the little opacity the partial-volume pass
+  // gathered at the level, which lifts the surface by about a voxel on this hard step
+  EXPECT_NEAR(pb.depth[8 * 16 + 8], 26.0f - 3.5f, 2.0f);
+  EXPECT_EQ(pb.transition[8 * 16 + 8], std::uint8_t(Transition::AirFluidTissue));
   // NaN voxels: no NaN in the buffers
   Volume<float> nan_volume(g, -1000.0f);
   for (std::uint64_t z = 0; z < 32; ++z)
