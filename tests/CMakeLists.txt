@@ -34,6 +34,8 @@ endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test
 if(ENDOCAST_HAVE_GL)
   endocast_test(test_gl_kernels kernels/gl_kernels_test.cpp)
   target_link_libraries(test_gl_kernels PRIVATE endocast_glad)
+  endocast_test(test_gpu gpu/gpu_ray_program_test.cpp)
+  target_link_libraries(test_gpu PRIVATE endocast::gl)
 endif()
 
 # The same reader built without zlib must refuse compressed data with a clear error.

@@ -163,6 +163,14 @@ public:
     return to_hu(sampler_.template sample<NeedValue>(glm::vec3(index_of(world))).value);
   }
   [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
+  /// order, the maximum and minimum of the field over the brick's B-spline support, in HU.
+  [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return nb_; }
+  [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks_; }
+  [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return brick_min_; }
+  [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
+  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 
 private:
   struct Hit {

@@ -1,0 +1,227 @@
+#pragma once
+/// @file gl/gpu_renderer.hpp
+/// @brief Runs the emitted ray program (gpu_ray_program.hpp) on the current OpenGL 4.5 context:
+/// uploads the volume as a 3D texture (R16 for uint16, R32F otherwise) and the skipping bricks,
+/// compiles one program per plan (cached), dispatches, and reads the G-buffers back.
+/// A failing compile reports the log and the emitted source lines around the error.
+
+#include <glad/gl.h>
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "../cleansing_renderer.hpp"
+#include "../error.hpp"
+#include "../gpu_ray_program.hpp"
+
+namespace endocast::gl {
+
+/// Compiles a compute program; on failure throws `Error` with the log and the source lines
+/// around each line the log names.
+inline GLuint compile_compute(const std::string& source) {
+  const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    GLint length = 0;
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+    GLsizei written = 0;
+    glGetShaderInfoLog(shader, length, &written, log.data());
+    log.resize(static_cast<std::size_t>(std::max(written, 0)));  // no terminating NUL inside the message
+    glDeleteShader(shader);
+    std::vector<std::string> lines;
+    std::istringstream in(source);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    std::string context;
+    const std::regex where(R"((\d+)[:(](\d+))");  // Mesa, glslang "0:12", NVIDIA "0(12)"
+    for (std::sregex_iterator it(log.begin(), log.end(), where), end; it != end; ++it) {
+      const int line = std::stoi((*it)[2]);
+      for (int k = std::max(1, line - 2); k <= std::min<int>(int(lines.size()), line + 2); ++k)
+        context += std::to_string(k) + (k == line ? " > " : "   ") + lines[std::size_t(k - 1)] + "\n";
+      context += "...\n";
+      if (context.size() > 4000) break;
+    }
+    throw Error("GLSL", "the emitted program does not compile:\n" + log + "\n" + context);
+  }
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, shader);
+  glLinkProgram(program);
+  glDeleteShader(shader);
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    glDeleteProgram(program);
+    throw Error("GLSL", "the emitted program does not link");
+  }
+  return program;
+}
+
+/// How long the last frame took, and how it was measured.
+struct GpuTiming {
+  double milliseconds = 0;
+  bool timer_query = false;  ///< GL_TIME_ELAPSED (real GPUs) or wall clock around glFinish (llvmpipe)
+};
+
+/// The GPU ray program over one volume. Needs a current context (HeadlessContext or a window's).
+template <class T>
+class GpuRenderer {
+public:
+  template <class V>
+  explicit GpuRenderer(const V& volume, unsigned threads = 0) : cpu_(volume, threads) {
+    if (!glDispatchCompute) throw Error("OpenGL", "no current OpenGL 4.5 context");
+    const auto v = const_view(volume);
+    const glm::u64vec3 n = v.size();
+    GLint max3d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+    if (n.x > std::uint64_t(max3d) || n.y > std::uint64_t(max3d) || n.z > std::uint64_t(max3d))
+      throw Error("OpenGL", "volume exceeds GL_MAX_3D_TEXTURE_SIZE (" + std::to_string(max3d) + ")");
+    glCreateTextures(GL_TEXTURE_3D, 1, &volume_);
+    const auto w = GLsizei(n.x), h = GLsizei(n.y), d = GLsizei(n.z);
+    if constexpr (std::is_same_v<T, std::uint16_t>) {
+      glTextureStorage3D(volume_, 1, GL_R16, w, h, d);
+      glTextureSubImage3D(volume_, 0, 0, 0, 0, w, h, d, GL_RED, GL_UNSIGNED_SHORT, v.data());
+      value_scale_ = 65535.0f * float(v.rescale().slope);
+    } else {
+      std::vector<float> f(static_cast<std::size_t>(v.voxel_count()));
+      for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(v.data()[i]);
+      glTextureStorage3D(volume_, 1, GL_R32F, w, h, d);
+      glTextureSubImage3D(volume_, 0, 0, 0, 0, w, h, d, GL_RED, GL_FLOAT, f.data());
+      value_scale_ = float(v.rescale().slope);
+    }
+    value_offset_ = float(v.rescale().intercept);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(volume_, wrap, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(volume_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(volume_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    const glm::u64vec3 nb = cpu_.brick_grid();
+    for (int k = 0; k < 2; ++k) {
+      GLuint& tex = k == 0 ? brick_max_ : brick_min_;
+      glCreateTextures(GL_TEXTURE_3D, 1, &tex);
+      glTextureStorage3D(tex, 1, GL_R32F, GLsizei(nb.x), GLsizei(nb.y), GLsizei(nb.z));
+      glTextureSubImage3D(tex, 0, 0, 0, 0, GLsizei(nb.x), GLsizei(nb.y), GLsizei(nb.z), GL_RED, GL_FLOAT,
+                          (k == 0 ? cpu_.brick_max() : cpu_.brick_min()).data());
+      glTextureParameteri(tex, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTextureParameteri(tex, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    glCreateBuffers(1, &pixels_);
+    glGenQueries(1, &query_);
+    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "uploading the volume failed (out of GPU memory?)");
+  }
+  ~GpuRenderer() {
+    for (auto& [key, program] : programs_) glDeleteProgram(program);
+    glDeleteTextures(1, &volume_);
+    glDeleteTextures(1, &brick_max_);
+    glDeleteTextures(1, &brick_min_);
+    glDeleteBuffers(1, &pixels_);
+    glDeleteQueries(1, &query_);
+  }
+  GpuRenderer(const GpuRenderer&) = delete;
+  GpuRenderer& operator=(const GpuRenderer&) = delete;
+
+  /// The same frame as CleansingRenderer::render, on the GPU.
+  RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& q,
+                       const RenderPlan& plan, bool baseline = false) {
+    camera.validate();
+    q.validate();
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    GpuPlan gp{plan.fluid, plan.curvature, baseline, camera.model, q.refinement, q.refine_steps, q.classifier.mip_samples,
+               q.subsamples};
+    const GLuint program = program_for(gp);
+    const std::size_t n = std::size_t(width) * height;
+    glNamedBufferData(pixels_, GLsizeiptr(n * gpu_pixel_floats * sizeof(float)), nullptr, GL_DYNAMIC_READ);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, pixels_);
+    glUseProgram(program);
+    glBindTextureUnit(0, volume_);
+    glBindTextureUnit(1, brick_max_);
+    glBindTextureUnit(2, brick_min_);
+    auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
+    glUniform1i(loc("endocast_volume"), 0);
+    glUniform1i(loc("endocast_brick_max"), 1);
+    glUniform1i(loc("endocast_brick_min"), 2);
+    glUniform1f(loc("endocast_value_scale"), value_scale_);
+    glUniform1f(loc("endocast_value_offset"), value_offset_);
+    const glm::vec3 f(glm::normalize(camera.direction));
+    const glm::vec3 r = glm::normalize(glm::cross(f, glm::vec3(camera.up)));
+    const glm::vec3 u = glm::cross(r, f);
+    glUniform3fv(loc("u_eye"), 1, &glm::vec3(camera.eye)[0]);
+    glUniform3fv(loc("u_forward"), 1, &f[0]);
+    glUniform3fv(loc("u_right"), 1, &r[0]);
+    glUniform3fv(loc("u_up"), 1, &u[0]);
+    glUniform1f(loc("u_fov_half"), float(0.5 * camera.fov_degrees * 3.14159265358979323846 / 180.0));
+    glUniform2i(loc("u_size"), GLint(width), GLint(height));
+    const glm::mat3 m(cpu_.index_per_world_matrix());
+    glUniformMatrix3fv(loc("u_index_per_world"), 1, GL_FALSE, &m[0][0]);
+    glUniform3fv(loc("u_origin"), 1, &glm::vec3(cpu_.geometry().origin)[0]);
+    const glm::vec3 hi = glm::vec3(cpu_.geometry().size) - glm::vec3(1.0f);
+    glUniform3fv(loc("u_box_hi"), 1, &hi[0]);
+    glUniform1f(loc("u_iso"), float(q.iso_hu));
+    glUniform1f(loc("u_second_iso"), float(q.second_iso_hu));
+    glUniform1f(loc("u_step"), float(q.step_voxels * cpu_.mean_spacing()));
+    glUniform1f(loc("u_mean_spacing"), float(cpu_.mean_spacing()));
+    glUniform1f(loc("u_max_distance"), float(q.max_distance_mm));
+    const auto& c = q.classifier;
+    glUniform4f(loc("u_classifier0"), float(c.mip_lo_hu), float(c.mip_hi_hu), float(c.gradient_lo), float(c.gradient_hi));
+    glUniform4f(loc("u_classifier1"), float(c.align_lo), float(c.align_hi), float(c.w_gradient), float(c.w_gravity));
+    glUniform1f(loc("u_mip_step"), float(c.mip_step_mm));
+    glUniform1i(loc("u_k"), q.k);
+    glUniform1f(loc("u_pv_step"), float(q.pv_step_voxels * cpu_.mean_spacing()));
+    glUniform4f(loc("u_tf"), float(q.tf_centre_hu), float(q.tf_half_width_hu), float(q.tf_gradient_lo), float(q.tf_gradient_hi));
+    glUniform1f(loc("u_tf_opacity"), float(q.tf_opacity_per_mm));
+    glUniform1f(loc("u_full_opacity"), float(q.full_opacity));
+    const glm::vec3 up(-glm::normalize(q.gravity));
+    glUniform3fv(loc("u_gravity_up"), 1, &up[0]);
+    glFinish();
+    const auto t0 = std::chrono::steady_clock::now();
+    glBeginQuery(GL_TIME_ELAPSED, query_);
+    glDispatchCompute((width + 7) / 8, (height + 7) / 8, 1);
+    glEndQuery(GL_TIME_ELAPSED);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glFinish();
+    const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
+    // llvmpipe answers timer queries with wrong numbers: use the wall clock there
+    const bool software = std::string(reinterpret_cast<const char*>(glGetString(GL_RENDERER))).find("llvmpipe") != std::string::npos;
+    timing_ = software || ns == 0 ? GpuTiming{wall, false} : GpuTiming{double(ns) / 1e6, true};
+    std::vector<float> raw(n * gpu_pixel_floats);
+    glGetNamedBufferSubData(pixels_, 0, GLsizeiptr(raw.size() * sizeof(float)), raw.data());
+    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "the ray program failed to run");
+    RenderBuffers b;
+    b.resize(width, height);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float* o = &raw[i * gpu_pixel_floats];
+      b.depth[i] = o[0], b.initial_depth[i] = o[1], b.fluid_depth[i] = o[2], b.p[i] = o[3], b.k1[i] = o[4], b.k2[i] = o[5];
+      b.high_intensity[i] = o[6], b.reconstructed[i] = o[7], b.transition[i] = std::uint8_t(o[8]);
+      b.normal[i] = glm::vec3(o[9], o[10], o[11]);
+      b.position[i] = glm::vec3(o[12], o[13], o[14]);
+    }
+    return b;
+  }
+
+  [[nodiscard]] const GpuTiming& last_timing() const noexcept { return timing_; }
+  [[nodiscard]] const CleansingRenderer<T>& cpu() const noexcept { return cpu_; }
+
+private:
+  GLuint program_for(const GpuPlan& plan) {
+    const auto it = programs_.find(plan.key());
+    if (it != programs_.end()) return it->second;
+    return programs_[plan.key()] = compile_compute(emit_ray_program(plan));
+  }
+
+  CleansingRenderer<T> cpu_;  // geometry and skipping bricks, shared with the CPU reference
+  GLuint volume_ = 0, brick_max_ = 0, brick_min_ = 0, pixels_ = 0, query_ = 0;
+  float value_scale_ = 1, value_offset_ = 0;
+  std::map<std::string, GLuint> programs_;
+  GpuTiming timing_;
+};
+
+}  // namespace endocast::gl
