@@ -36,6 +36,13 @@ if(ENDOCAST_HAVE_GL)
   target_link_libraries(test_gl_kernels PRIVATE endocast_glad)
   endocast_test(test_gpu gpu/gpu_ray_program_test.cpp)
   target_link_libraries(test_gpu PRIVATE endocast::gl)
+  find_package(glfw3 QUIET)
+  find_program(ENDOCAST_XVFB_RUN xvfb-run)
+  if(glfw3_FOUND AND ENDOCAST_XVFB_RUN)
+    add_executable(test_gpu_window gpu/window_context_test.cpp)
+    target_link_libraries(test_gpu_window PRIVATE endocast::gl glfw endocast_dev_flags GTest::gtest_main Threads::Threads)
+    add_test(NAME gpu.window_context COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_gpu_window>)
+  endif()
 endif()
 
 # The same reader built without zlib must refuse compressed data with a clear error.

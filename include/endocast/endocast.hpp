@@ -2,7 +2,8 @@
 /// @file endocast.hpp
 /// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
 /// filtering, curvature, hit-search and classifier kernels and their GLSL emitter, and the
-/// CPU cleansing renderer.
+/// CPU cleansing renderer and the GLSL of the GPU ray program. The GL runner
+/// (endocast/gl/*.hpp) needs OpenGL and is not included here.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
 /// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
@@ -18,6 +19,7 @@
 #include "error.hpp"
 #include "glsl_emitter.hpp"
 #include "gpu_bspline.hpp"
+#include "gpu_ray_program.hpp"
 #include "hit_search.hpp"
 #include "io/encoding.hpp"
 #include "io/metaimage.hpp"
