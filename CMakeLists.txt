@@ -41,6 +41,18 @@ if(ZLIB_FOUND)
   target_compile_definitions(endocast_zlib INTERFACE ENDOCAST_WITH_ZLIB=1)
 endif()
 
+# Mesh export through OpenMesh (Debian's libopenmesh-dev; its config has no version file).
+find_package(OpenMesh QUIET)
+if(OpenMesh_FOUND OR TARGET OpenMeshCore)
+  add_library(endocast_openmesh INTERFACE)
+  add_library(endocast::openmesh ALIAS endocast_openmesh)
+  target_link_libraries(endocast_openmesh INTERFACE endocast OpenMeshCore)
+  set(ENDOCAST_HAVE_OPENMESH ON)
+else()
+  set(ENDOCAST_HAVE_OPENMESH OFF)
+  message(STATUS "endocast: no OpenMesh: mesh export is left out")
+endif()
+
 # OpenGL through a function loader generated offline by glad (python3-glad), for the GPU path.
 find_package(OpenGL COMPONENTS EGL)
 find_program(ENDOCAST_GLAD_EXECUTABLE glad)

@@ -42,7 +42,14 @@ if(ENDOCAST_HAVE_GL)
     add_executable(test_gpu_window gpu/window_context_test.cpp)
     target_link_libraries(test_gpu_window PRIVATE endocast::gl glfw endocast_dev_flags GTest::gtest_main Threads::Threads)
     add_test(NAME gpu.window_context COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_gpu_window>)
+    # Mesa's GLX driver keeps strdup'ed strings until exit: not our leak
+    set_tests_properties(gpu.window_context PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
+endif()
+
+if(ENDOCAST_HAVE_OPENMESH)
+  endocast_test(test_mesh mesh_export_test.cpp)
+  target_link_libraries(test_mesh PRIVATE endocast::openmesh)
 endif()
 
 # The same reader built without zlib must refuse compressed data with a clear error.

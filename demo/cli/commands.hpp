@@ -9,5 +9,6 @@ int info_command(int argc, char** argv);
 int slice_command(int argc, char** argv);
 int convert_command(int argc, char** argv);
 int render_command(int argc, char** argv);
+int export_mesh_command(int argc, char** argv);
 
 }  // namespace endocast::cli

@@ -29,6 +29,7 @@ Commands:
   slice     write an axis-aligned slice as a PNG, with a window/level in HU
   convert   rewrite a volume as NRRD or MetaImage, compressed or not
   render    render a frame with tagged-material cleansing (or --baseline) to PNG and buffers
+  export-mesh  the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL) through OpenMesh
   report    measure error against run time and write tables and plots into docs/
 
 Run 'endocast COMMAND --help' for the options of a command.
@@ -60,6 +61,11 @@ int main(int argc, char** argv) {
     if (command == "convert") return convert_command(argc, argv);
     if (command == "report") return report_command(argc, argv);
     if (command == "render") return render_command(argc, argv);
+#if ENDOCAST_CLI_WITH_OPENMESH
+    if (command == "export-mesh") return export_mesh_command(argc, argv);
+#else
+    if (command == "export-mesh") throw endocast::Error("export-mesh", "this endocast was built without OpenMesh (install libopenmesh-dev)");
+#endif
     std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
     return 2;
   } catch (const UsageError& e) {

@@ -9,6 +9,10 @@
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
 #include <endocast/simple_shading.hpp>
+#include <endocast/view_mesh.hpp>
+#if ENDOCAST_CLI_WITH_OPENMESH
+#include <endocast/mesh_export.hpp>
+#endif
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -26,6 +30,8 @@ float NRRD images (DIR/<buffer>.nrrd).
 Options:
   --out-dir DIR        where to write (required)
   --baseline           the first iso-surface only, no cleansing
+  --mesh OUT.ply       also export the surface seen (the buffers' positions as a grid mesh,
+                       split at depth jumps, with the same vertex properties as export-mesh)
 )";
 }  // namespace
 
@@ -36,7 +42,7 @@ int render_command(int argc, char** argv) {
   }
   auto options = input_options();
   for (const auto& o : render_option_names()) options.insert(o);
-  options.insert("out-dir");
+  options.insert({"out-dir", "mesh"});
   auto flags = input_flags();
   flags.insert({"baseline", "pinhole", "no-curvature"});
   const Arguments args(argc, argv, 2, options, flags);
@@ -54,6 +60,15 @@ int render_command(int argc, char** argv) {
                                                 args.has("baseline"), thread_count(args));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         write_buffers(dir, b, setup.camera);
+        if (args.has("mesh")) {
+#if ENDOCAST_CLI_WITH_OPENMESH
+          const MeshStatistics st = write_mesh(args.text("mesh"), view_mesh(b), {true});
+          std::printf("wrote %s: %zu vertices, %zu faces, %zu boundary edges\n", args.text("mesh").c_str(), st.vertices,
+                      st.faces, st.boundary_edges);
+#else
+          throw Error("render", "--mesh needs OpenMesh (install libopenmesh-dev and rebuild)");
+#endif
+        }
         std::size_t surface = 0, reconstructed = 0;
         for (std::size_t i = 0; i < b.depth.size(); ++i) surface += std::isfinite(b.depth[i]), reconstructed += b.reconstructed[i] > 0;
         std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed; plan: fluid %s, curvature %s\n",

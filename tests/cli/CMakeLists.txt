@@ -55,3 +55,16 @@ cli_test(render_parallel_up 2 "parallel" ${tool} render --phantom --size 96x96x1
 add_test(NAME cli.render_files COMMAND ${CMAKE_COMMAND} -E cat ${out}/render/shaded.png ${out}/render/depth.nrrd ${out}/render/normal_x.nrrd)
 set_tests_properties(cli.render_phantom PROPERTIES FIXTURES_SETUP render_files)
 set_tests_properties(cli.render_files PROPERTIES FIXTURES_REQUIRED render_files)
+
+# mesh export
+if(ENDOCAST_HAVE_OPENMESH)
+  cli_test(export_mesh 0 "wrote .*wall.ply"
+           ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.ply --binary)
+  cli_test(export_mesh_obj 0 "wrote .*wall.obj" ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.obj)
+  cli_test(export_mesh_bad_format 1 "unknown mesh format" ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.vtk)
+  cli_test(export_mesh_needs_seed 2 "--seed" ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply)
+  cli_test(export_mesh_seed_in_tissue 1 "seed point lies in tissue"
+           ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply --seed 100,100,70 --iso 500 --second-iso 3000)
+  cli_test(render_view_mesh 0 "wrote .*view.ply: [0-9]+ vertices"
+           ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 48x48 --out-dir ${out}/render_mesh --mesh ${out}/view.ply)
+endif()

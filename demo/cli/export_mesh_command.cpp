@@ -1,0 +1,65 @@
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <variant>
+
+#include <endocast/mesh_export.hpp>
+#include <endocast/surface_extraction.hpp>
+
+#include "commands.hpp"
+#include "input.hpp"
+
+namespace endocast::cli {
+
+namespace {
+const char* help = R"(Usage: endocast export-mesh FILE|--phantom OUT.{ply,obj,off,stl} [options]
+
+Extracts the colon wall as the cleansing sees it (the wall in air and the wall under tagged
+fluid, without the air-fluid surface between them), vertices refined onto the tricubic
+B-spline iso-surface, and writes it through OpenMesh. PLY keeps per-vertex normals and the
+properties k1, k2, p, wall (0 air, 1 fluid) and reconstructed.
+
+Options:
+  --seed X,Y,Z     a world point (mm) in the lumen (default for --phantom: its first pose)
+  --binary         binary PLY or STL
+  --iso HU         wall in air threshold (default -500)
+  --second-iso HU  wall under fluid threshold (default 300)
+)";
+}  // namespace
+
+int export_mesh_command(int argc, char** argv) {
+  if (wants_help(argc, argv)) {
+    std::cout << help << "\n" << input_help();
+    return 0;
+  }
+  auto options = input_options();
+  options.insert({"seed", "iso", "second-iso"});
+  auto flags = input_flags();
+  flags.insert("binary");
+  const Arguments args(argc, argv, 2, options, flags);
+  std::vector<std::string> positional = args.positional();
+  if (positional.empty()) throw UsageError("give the output mesh file");
+  const std::string out = positional.back();
+  positional.pop_back();
+  const Input in = load_input(args.with_positional(positional));
+  ExtractionParams q;
+  q.iso_hu = args.number("iso", q.iso_hu);
+  q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
+  q.threads = thread_count(args);
+  if (args.has("seed")) q.seed = args.vec3("seed", {0, 0, 0});
+  else if (in.phantom) q.seed = in.phantom->poses().front().position, q.gravity = in.phantom->gravity();
+  else throw UsageError("give a point in the lumen with --seed X,Y,Z (world mm)");
+  const auto t0 = std::chrono::steady_clock::now();
+  const WallMesh mesh = std::visit([&](const auto& v) { return extract_wall(v, q); }, in.volume);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const MeshStatistics st = write_mesh(out, mesh, {args.has("binary")});
+  std::size_t fluid = 0;
+  for (auto w : mesh.wall) fluid += w == std::uint8_t(Wall::Fluid);
+  std::printf("extracted in %.2f s: %zu vertices (%zu under fluid), %zu faces, %.0f mm^2; %zu boundary edges "
+              "(the fluid line, and the ends of the lumen), %zu non-manifold faces left out; max |f(v) - iso| %.2g HU\n",
+              s, st.vertices, fluid, st.faces, st.area_mm2, st.boundary_edges, st.non_manifold_faces, mesh.max_iso_error_hu);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace endocast::cli
