@@ -13,7 +13,7 @@ add_executable(endocast_cli
   cli/report_cleansing.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)
-  target_sources(endocast_cli PRIVATE cli/export_mesh_command.cpp)
+  target_sources(endocast_cli PRIVATE cli/export_mesh_command.cpp cli/report_mesh.cpp)
   target_link_libraries(endocast_cli PRIVATE endocast::openmesh)
   target_compile_definitions(endocast_cli PRIVATE ENDOCAST_CLI_WITH_OPENMESH=1)
 endif()

@@ -1,7 +1,7 @@
 """Renders a mesh file (PLY, OBJ, STL) to a PNG with VTK, off screen (run under xvfb-run).
 
 usage: xvfb-run -a python3 tools/render-mesh.py MESH.ply OUT.png [azimuth elevation]
-Colours: the wall in air pink, the wall under fluid (property "wall" = 1) brown.
+Coloured by the vertex property "wall" (air pink, under fluid brown) where the reader exposes it.
 """
 import sys
 

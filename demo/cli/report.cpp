@@ -23,6 +23,8 @@ WHAT:
   cleansing  the cleansing ray program against the plain iso-surface on every evaluation pose
              of the 256^3 and 512 x 512 x 400 phantoms: surface error, false surfaces, polyps,
              time, and error against run time over the knobs
+  mesh       the exported wall against the ground truth: distances, interface area that became
+             mesh, triangles, boundary edges, time and peak memory
 
 Options:
   --out-dir DIR    where to write (default docs)
@@ -122,7 +124,10 @@ int report_command(int argc, char** argv) {
   const std::filesystem::path out_dir = args.text("out-dir", "docs");
   if (what == "kernels") return report_kernels(out_dir, thread_count(args));
   if (what == "cleansing") return report_cleansing(out_dir, thread_count(args));
-  throw UsageError("unknown report '" + what + "' (kernels, cleansing)");
+#if ENDOCAST_CLI_WITH_OPENMESH
+  if (what == "mesh") return report_mesh(out_dir, thread_count(args));
+#endif
+  throw UsageError("unknown report '" + what + "' (kernels, cleansing, mesh)");
 }
 
 }  // namespace endocast::cli

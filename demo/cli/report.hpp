@@ -10,6 +10,7 @@ namespace endocast::cli {
 int report_command(int argc, char** argv);
 int report_kernels(const std::filesystem::path& out_dir, unsigned threads);
 int report_cleansing(const std::filesystem::path& out_dir, unsigned threads);
+int report_mesh(const std::filesystem::path& out_dir, unsigned threads);
 
 /// Writes text through a temporary file and a rename.
 void write_text(const std::filesystem::path& path, const std::string& text);

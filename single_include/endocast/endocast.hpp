@@ -5674,4 +5674,384 @@ std::uint64_t hash_voxels(const V& volume) noexcept {
 
 }  // namespace endocast
 // ---- end endocast/statistics.hpp ----
+// ---- begin endocast/surface_extraction.hpp ----
+/// @file surface_extraction.hpp
+/// @brief The colon wall as the cleansing sees it, as a triangle mesh: the air-tissue wall and
+/// the fluid-tissue wall under tagged material, without the air-fluid partial-volume surface.
+///
+/// Method (world mm out, index space inside):
+///  1. the field is the approximating tricubic B-spline of the volume in HU, the renderer's;
+///  2. the lumen is flood-filled from a seed: air (< `iso_hu`) connected to the seed, then
+///     tagged material (> `second_iso_hu`) within 3 voxels of that air (across the air-fluid
+///     layer); only cells touching the lumen make faces, so the body's outline, bone and other
+///     organs are left out;
+///  3. surface nets: one vertex per cell whose corners cross a threshold (`iso_hu` for the wall
+///     in air, `second_iso_hu` for the wall under fluid), two triangles per crossing edge;
+///  4. each vertex is then refined onto the B-spline iso-surface by Newton steps along the
+///     gradient, kept within half a voxel of its cell: |f(v) - iso| <= 1e-3 HU where it
+///     converges (it is stated per mesh in `max_iso_error_hu`);
+///  5. vertices of the `iso_hu` surface with tagged material behind them (the MIP of the
+///     classifier > its upper edge) and vertices of the `second_iso_hu` surface with air behind
+///     them are the air-fluid interface: their faces are dropped.
+/// Where the wall in air meets the wall under fluid (the fluid line) the two sheets end with
+/// boundary edges; they are not stitched, and `MeshStatistics` counts them.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/ext/vector_int3_sized.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Which wall a vertex lies on.
+enum class Wall : std::uint8_t { Air = 0, Fluid = 1 };
+
+/// A triangle mesh with per-vertex analysis (world mm).
+struct WallMesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;  ///< unit, into the lumen
+  std::vector<float> k1, k2;       ///< principal curvatures, 1/mm, positive where the wall bulges into the lumen
+  std::vector<float> p;            ///< transition probability at the vertex (0 on the wall in air)
+  std::vector<std::uint8_t> wall;  ///< Wall
+  std::vector<std::uint8_t> reconstructed;  ///< 1 on the wall under tagged material
+  std::vector<glm::uvec3> triangles;
+  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices
+};
+
+/// Parameters of the extraction (thresholds as the renderer's).
+struct ExtractionParams {
+  double iso_hu = -500.0;
+  double second_iso_hu = 300.0;
+  glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
+  glm::dvec3 gravity{0.0, -1.0, 0.0};  ///< for the classifier's alignment cue
+  TransitionParams classifier;
+  int newton_steps = 8;
+  unsigned threads = 0;
+};
+
+/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
+/// the lumen, or when no wall is found.
+template <class V>
+WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  const Geometry& g = v.geometry();
+  const glm::u64vec3 n = v.size();
+  if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
+  const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
+  const CubicBSplineSampler<T, double> sampler(v);
+  const double slope = v.rescale().slope, intercept = v.rescale().intercept;
+  auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
+  // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
+  //    with clamped borders, so three short passes give it exactly
+  std::vector<float> f(std::size_t(n.x * n.y * n.z));
+  for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
+  const std::int64_t strides[3] = {1, nx, nx * ny}, sizes[3] = {nx, ny, nz};
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::int64_t st = strides[axis], len = sizes[axis];
+    const std::uint64_t lines = std::uint64_t(nx * ny * nz / len);
+    detail::parallel_for(lines, q.threads, [&](std::uint64_t l) {
+      // the first voxel of line l
+      std::int64_t base;
+      if (axis == 0) base = std::int64_t(l) * nx;
+      else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
+      else base = std::int64_t(l);
+      std::vector<float> line(static_cast<std::size_t>(len));
+      for (std::int64_t k = 0; k < len; ++k) line[std::size_t(k)] = f[std::size_t(base + k * st)];
+      for (std::int64_t k = 0; k < len; ++k) {
+        const float a = line[std::size_t(std::max<std::int64_t>(k - 1, 0))], b = line[std::size_t(k)],
+                    c = line[std::size_t(std::min<std::int64_t>(k + 1, len - 1))];
+        f[std::size_t(base + k * st)] = (a + 4.0f * b + c) * (1.0f / 6.0f);
+      }
+    });
+  }
+  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
+  // 2. the lumen: air from the seed, then tagged material next to that air
+  const glm::dvec3 si = g.world_to_index(q.seed);
+  if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
+  const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
+  std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
+  const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
+  auto fill = [&](std::deque<glm::i64vec3>& queue, std::uint8_t mark, auto&& accept) {
+    while (!queue.empty()) {
+      const glm::i64vec3 c = queue.front();
+      queue.pop_front();
+      static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+      for (const auto& o : d) {
+        const glm::i64vec3 m(c.x + o[0], c.y + o[1], c.z + o[2]);
+        if (m.x < 0 || m.y < 0 || m.z < 0 || m.x >= nx || m.y >= ny || m.z >= nz) continue;
+        const std::size_t k = std::size_t(m.x + nx * (m.y + ny * m.z));
+        if (lumen[k] || !accept(f[k])) continue;
+        lumen[k] = mark;
+        queue.push_back(m);
+      }
+    }
+  };
+  const float seed_value = at(s0.x, s0.y, s0.z);
+  if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
+  std::deque<glm::i64vec3> queue{s0};
+  lumen[std::size_t(s0.x + nx * (s0.y + ny * s0.z))] = seed_value < iso ? 1 : 2;
+  if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
+  else fill(queue, 2, [&](float x) { return x > second; });
+  // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
+  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches
+  auto dilate = [&](std::uint8_t have) {
+    std::vector<std::uint8_t> d(lumen.size());
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] = lumen[i] == have;
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int64_t st = strides[axis], len = sizes[axis];
+      const std::uint64_t lines = std::uint64_t(nx * ny * nz / len);
+      detail::parallel_for(lines, q.threads, [&](std::uint64_t l) {
+        std::int64_t base;
+        if (axis == 0) base = std::int64_t(l) * nx;
+        else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
+        else base = std::int64_t(l);
+        std::vector<std::uint8_t> in(static_cast<std::size_t>(len));
+        for (std::int64_t k = 0; k < len; ++k) in[std::size_t(k)] = d[std::size_t(base + k * st)];
+        int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
+        for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+        for (std::int64_t k = 0; k < len; ++k) {
+          if (k + 3 < len) count += in[std::size_t(k + 3)];
+          if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
+          d[std::size_t(base + k * st)] = count > 0;
+        }
+      });
+    }
+    return d;
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
+    const std::vector<std::uint8_t> near = dilate(have);
+    std::deque<glm::i64vec3> next;
+    for (std::int64_t z = 0; z < nz; ++z)
+      for (std::int64_t y = 0; y < ny; ++y)
+        for (std::int64_t x = 0; x < nx; ++x) {
+          const std::size_t k = std::size_t(x + nx * (y + ny * z));
+          const float fv = f[k];
+          if (lumen[k] || !near[k] || !(want == 2 ? fv > second : fv < iso)) continue;
+          lumen[k] = want;
+          next.emplace_back(x, y, z);
+        }
+    fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
+  }
+  // 3. surface nets over the cells that touch the lumen, once per threshold, within the
+  //    lumen's bounding box
+  std::int64_t lo[3] = {nx, ny, nz}, hi[3] = {-1, -1, -1};
+  for (std::int64_t z = 0; z < nz; ++z)
+    for (std::int64_t y = 0; y < ny; ++y)
+      for (std::int64_t x = 0; x < nx; ++x)
+        if (lumen[std::size_t(x + nx * (y + ny * z))]) {
+          const std::int64_t c[3] = {x, y, z};
+          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+        }
+  for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
+  WallMesh mesh;
+  const glm::dmat3 m = index_per_world<double>(g);
+  for (int surface = 0; surface < 2; ++surface) {
+    const float level = surface == 0 ? iso : second;
+    std::vector<std::int32_t> vertex_of(std::size_t((nx - 1) * (ny - 1) * (nz - 1)), -1);
+    auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return std::size_t(x + (nx - 1) * (y + (ny - 1) * z)); };
+    const std::size_t first_vertex = mesh.positions.size();
+    for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z)
+      for (std::int64_t y = lo[1]; y + 1 < ny && y <= hi[1]; ++y)
+        for (std::int64_t x = lo[0]; x + 1 < nx && x <= hi[0]; ++x) {
+          bool touches = false, above = false, below = false;
+          glm::dvec3 sum(0.0);
+          int crossings = 0;
+          float c[8];
+          for (int k = 0; k < 8; ++k) {
+            const std::int64_t a = x + (k & 1), b = y + ((k >> 1) & 1), cc = z + ((k >> 2) & 1);
+            c[k] = at(a, b, cc);
+            touches |= lumen[std::size_t(a + nx * (b + ny * cc))] != 0;
+            (c[k] >= level ? above : below) = true;
+          }
+          if (!touches || !above || !below) continue;
+          static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+          for (const auto& e : edges) {
+            const float a = c[e[0]], b = c[e[1]];
+            if ((a >= level) == (b >= level)) continue;
+            const double t = double(level - a) / double(b - a);
+            const glm::dvec3 pa(e[0] & 1, (e[0] >> 1) & 1, (e[0] >> 2) & 1), pb(e[1] & 1, (e[1] >> 1) & 1, (e[1] >> 2) & 1);
+            sum += pa + (pb - pa) * t;
+            ++crossings;
+          }
+          vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
+          mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
+        }
+    // faces: one quad per crossing grid edge, between the four cells that share it
+    for (std::int64_t z = std::max<std::int64_t>(lo[2], 1); z + 1 < nz && z <= hi[2]; ++z)
+      for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
+        for (std::int64_t x = std::max<std::int64_t>(lo[0], 1); x + 1 < nx && x <= hi[0]; ++x) {
+          const float here = at(x, y, z);
+          for (int axis = 0; axis < 3; ++axis) {
+            const std::int64_t ox = axis == 0, oy = axis == 1, oz = axis == 2;
+            if (x + ox >= nx || y + oy >= ny || z + oz >= nz) continue;
+            const float there = at(x + ox, y + oy, z + oz);
+            if ((here >= level) == (there >= level)) continue;
+            // the four cells around the edge from (x,y,z) along the axis
+            std::int32_t q4[4];
+            bool ok = true;
+            for (int k = 0; k < 4; ++k) {
+              const std::int64_t du = -(k & 1), dv = -((k >> 1) & 1);
+              std::int64_t cx = x, cy = y, cz = z;
+              if (axis == 0) cy += du, cz += dv;
+              if (axis == 1) cz += du, cx += dv;
+              if (axis == 2) cx += du, cy += dv;
+              const std::int32_t id = vertex_of[cell(cx, cy, cz)];
+              if (id < 0) ok = false;
+              q4[k] = id;
+            }
+            if (!ok) continue;
+            // wind so that the normal points from above the level to below it
+            const bool flip = (here >= level) != (surface == 0);
+            const auto a0 = static_cast<std::uint32_t>(q4[0]), a1 = static_cast<std::uint32_t>(q4[1]),
+                       a2 = static_cast<std::uint32_t>(q4[2]), a3 = static_cast<std::uint32_t>(q4[3]);
+            glm::uvec3 t1{a0, a1, a3};
+            glm::uvec3 t2{a0, a3, a2};
+            if (flip) std::swap(t1.y, t1.z), std::swap(t2.y, t2.z);
+            mesh.triangles.push_back(t1);
+            mesh.triangles.push_back(t2);
+          }
+        }
+    // 4. refine the new vertices onto the iso-surface, and 5. classify them
+    const std::size_t count = mesh.positions.size() - first_vertex;
+    mesh.normals.resize(mesh.positions.size());
+    mesh.k1.resize(mesh.positions.size());
+    mesh.k2.resize(mesh.positions.size());
+    mesh.p.resize(mesh.positions.size());
+    mesh.wall.resize(mesh.positions.size(), std::uint8_t(surface));
+    mesh.reconstructed.resize(mesh.positions.size(), std::uint8_t(surface));
+    std::vector<double> errors(count, 0.0);
+    std::vector<std::uint8_t> drop(count, 0);
+    detail::parallel_for(count, q.threads, [&](std::uint64_t k) {
+      const std::size_t vi = first_vertex + k;
+      const glm::dvec3 start(mesh.positions[vi]);
+      glm::dvec3 p = start;
+      for (int it = 0; it < q.newton_steps; ++it) {
+        const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
+        const double r = slope * d.value + intercept - level;
+        const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
+        const double gg = glm::dot(gr, gr);
+        if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
+        glm::dvec3 next = p - gr * (r / gg);
+        next = glm::clamp(next, start - 0.5, start + 0.5);
+        p = next;
+      }
+      const auto d = sampler.template sample<NeedAll>(p);
+      errors[k] = std::abs(slope * d.value + intercept - level);
+      // world frame
+      const glm::dvec3 w = g.index_to_world(p);
+      const glm::dvec3 gw = glm::transpose(m) * glm::dvec3(d.gradient) * slope;
+      const glm::dmat3 hw = glm::transpose(m) * glm::dmat3(d.hessian) * m * slope;
+      const double gl = glm::length(gw);
+      // the lumen lies below the level on the wall in air, above it under fluid
+      const glm::dvec3 into_lumen = gl > 0 ? gw * ((surface == 0 ? -1.0 : 1.0) / gl) : glm::dvec3(0, 0, 1);
+      const auto c = curvature(gw, hw, surface == 0 ? Orientation::FromLow : Orientation::FromHigh, 1e-6);
+      mesh.positions[vi] = glm::vec3(w);
+      mesh.normals[vi] = glm::vec3(into_lumen);
+      mesh.k1[vi] = float(c.k1), mesh.k2[vi] = float(c.k2);
+      auto field = [&](const glm::dvec3& x) { return hu(g.world_to_index(x)); };
+      if (surface == 0) {
+        const double pr = classify_transition(field, w, into_lumen, gl, -glm::normalize(q.gravity), q.classifier);
+        const double mip = max_along(field, w, -into_lumen, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        mesh.p[vi] = float(pr);
+        drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
+      } else {
+        mesh.p[vi] = 1.0f;
+        double lowest = 1e300;
+        for (int s = 1; s <= q.classifier.mip_samples; ++s)
+          lowest = std::min(lowest, field(w - into_lumen * (s * q.classifier.mip_step_mm)));
+        drop[k] = lowest < q.iso_hu;  // air behind: the underside of the fluid level
+      }
+    });
+    for (double e : errors) mesh.max_iso_error_hu = std::max(mesh.max_iso_error_hu, e);
+    std::vector<glm::uvec3> kept;
+    kept.reserve(mesh.triangles.size());
+    for (const glm::uvec3& t : mesh.triangles) {
+      bool bad = false;
+      for (int c = 0; c < 3; ++c)
+        if (t[c] >= first_vertex && drop[t[c] - first_vertex]) bad = true;
+      if (!bad) kept.push_back(t);
+    }
+    mesh.triangles.swap(kept);
+  }
+  // drop vertices no face uses
+  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
+  std::int64_t next = 0;
+  for (const auto& t : mesh.triangles)
+    for (int c = 0; c < 3; ++c)
+      if (remap[t[c]] < 0) remap[t[c]] = next++;
+  WallMesh out;
+  out.max_iso_error_hu = mesh.max_iso_error_hu;
+  const auto used = std::size_t(next);
+  out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
+  out.wall.resize(used), out.reconstructed.resize(used);
+  for (std::size_t i = 0; i < remap.size(); ++i) {
+    if (remap[i] < 0) continue;
+    const auto j = std::size_t(remap[i]);
+    out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
+    out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
+  }
+  for (const auto& t : mesh.triangles)
+    out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
+  if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/surface_extraction.hpp ----
+// ---- begin endocast/view_mesh.hpp ----
+/// @file view_mesh.hpp
+/// @brief The surface seen from one pose as a mesh: the G-buffer positions as a grid, two
+/// triangles per 2 x 2 block of pixels with surfaces, split where the depth jumps (more than
+/// `max_jump` of the depth, or 1 mm, between neighbours), with the buffers' analysis per vertex.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+
+namespace endocast {
+
+inline WallMesh view_mesh(const RenderBuffers& b, double max_jump = 0.03) {
+  WallMesh m;
+  std::vector<std::int64_t> id(b.depth.size(), -1);
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) continue;
+    id[i] = std::int64_t(m.positions.size());
+    m.positions.push_back(b.position[i]);
+    m.normals.push_back(b.normal[i]);
+    m.k1.push_back(b.k1[i]);
+    m.k2.push_back(b.k2[i]);
+    m.p.push_back(b.p[i]);
+    const auto t = Transition(b.transition[i]);
+    m.wall.push_back(std::uint8_t(t == Transition::AirFluidTissue || t == Transition::FluidTissue ? Wall::Fluid : Wall::Air));
+    m.reconstructed.push_back(std::uint8_t(b.reconstructed[i] > 0));
+  }
+  auto joined = [&](std::size_t a, std::size_t c) {
+    const double da = b.depth[a], dc = b.depth[c];
+    return std::abs(da - dc) <= std::max(1.0, max_jump * std::min(da, dc));
+  };
+  for (std::uint32_t y = 0; y + 1 < b.height; ++y)
+    for (std::uint32_t x = 0; x + 1 < b.width; ++x) {
+      const std::size_t i00 = std::size_t(y) * b.width + x, i10 = i00 + 1, i01 = i00 + b.width, i11 = i01 + 1;
+      // image rows go down and x right, so (00, 01, 10) winds towards the eye
+      if (id[i00] >= 0 && id[i01] >= 0 && id[i10] >= 0 && joined(i00, i01) && joined(i00, i10) && joined(i01, i10))
+        m.triangles.emplace_back(std::uint32_t(id[i00]), std::uint32_t(id[i01]), std::uint32_t(id[i10]));
+      if (id[i10] >= 0 && id[i01] >= 0 && id[i11] >= 0 && joined(i10, i11) && joined(i01, i11) && joined(i01, i10))
+        m.triangles.emplace_back(std::uint32_t(id[i10]), std::uint32_t(id[i01]), std::uint32_t(id[i11]));
+    }
+  return m;
+}
+
+}  // namespace endocast
+// ---- end endocast/view_mesh.hpp ----
 // ---- end endocast/endocast.hpp ----
