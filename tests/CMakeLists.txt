@@ -71,3 +71,12 @@ gtest_discover_tests(test_single_header)
 if(ENDOCAST_BUILD_DEMO)
   add_subdirectory(cli)
 endif()
+
+# Packaging: a new project uses endocast by add_subdirectory, find_package against an installed
+# tree (with the pkg-config file), FetchContent from a local path, and the single header alone.
+foreach(mode add_subdirectory find_package fetchcontent single_header)
+  add_test(NAME packaging.${mode}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/run.sh ${mode} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/packaging/${mode})
+  set_tests_properties(packaging.${mode} PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)
+endforeach()

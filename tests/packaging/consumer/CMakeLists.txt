@@ -1,0 +1,17 @@
+# A project that uses endocast the way a new user would: MODE = add_subdirectory, find_package
+# (against an installed tree on CMAKE_PREFIX_PATH) or fetchcontent (from a local path).
+cmake_minimum_required(VERSION 3.25)
+project(endocast_consumer LANGUAGES CXX)
+set(MODE "find_package" CACHE STRING "add_subdirectory, find_package or fetchcontent")
+set(ENDOCAST_SOURCE "" CACHE PATH "endocast's source tree (add_subdirectory, fetchcontent)")
+if(MODE STREQUAL "add_subdirectory")
+  add_subdirectory(${ENDOCAST_SOURCE} endocast)
+elseif(MODE STREQUAL "fetchcontent")
+  include(FetchContent)
+  FetchContent_Declare(endocast SOURCE_DIR ${ENDOCAST_SOURCE})
+  FetchContent_MakeAvailable(endocast)
+else()
+  find_package(endocast 0.1 REQUIRED)
+endif()
+add_executable(consumer consumer.cpp)
+target_link_libraries(consumer PRIVATE endocast::zlib)
