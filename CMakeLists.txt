@@ -6,6 +6,7 @@ option(ENDOCAST_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_BUILD_DEMO "Build the command-line tool and the viewer" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_SANITIZE "Build tests and tools with -fsanitize=address,undefined" OFF)
+option(ENDOCAST_SANITIZE_THREAD "Build tests and tools with -fsanitize=thread" OFF)
 option(ENDOCAST_TEST_SINGLE_HEADER "Build tests and tools against single_include/ alone" OFF)
 
 include(GNUInstallDirs)
@@ -88,6 +89,10 @@ if(ENDOCAST_BUILD_TESTS OR ENDOCAST_BUILD_DEMO OR ENDOCAST_BUILD_BENCHMARKS)
     target_compile_options(endocast_dev_flags INTERFACE
       -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(endocast_dev_flags INTERFACE -fsanitize=address,undefined)
+  endif()
+  if(ENDOCAST_SANITIZE_THREAD)
+    target_compile_options(endocast_dev_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(endocast_dev_flags INTERFACE -fsanitize=thread)
   endif()
 endif()
 
