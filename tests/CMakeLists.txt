@@ -33,7 +33,7 @@ endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test
 
 if(ENDOCAST_HAVE_GL)
   endocast_test(test_gl_kernels kernels/gl_kernels_test.cpp)
-  target_link_libraries(test_gl_kernels PRIVATE endocast_glad)
+  target_link_libraries(test_gl_kernels PRIVATE endocast::gl)
   endocast_test(test_gpu gpu/gpu_ray_program_test.cpp)
   target_link_libraries(test_gpu PRIVATE endocast::gl)
   find_package(glfw3 QUIET)

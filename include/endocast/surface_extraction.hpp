@@ -80,20 +80,25 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
   const CubicBSplineSampler<T, double> sampler(v);
   const double slope = v.rescale().slope, intercept = v.rescale().intercept;
   auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
+  // Runs fn(first voxel, stride, length) over every line of voxels along each axis in turn.
+  const std::int64_t strides[3] = {1, nx, nx * ny}, sizes[3] = {nx, ny, nz};
+  auto for_each_line = [&](auto&& fn) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int64_t st = strides[axis], len = sizes[axis];
+      detail::parallel_for(std::uint64_t(nx * ny * nz / len), q.threads, [&](std::uint64_t l) {
+        std::int64_t base;
+        if (axis == 0) base = std::int64_t(l) * nx;
+        else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
+        else base = std::int64_t(l);
+        fn(base, st, len);
+      });
+    }
+  };
   // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
   //    with clamped borders, so three short passes give it exactly
   std::vector<float> f(std::size_t(n.x * n.y * n.z));
   for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
-  const std::int64_t strides[3] = {1, nx, nx * ny}, sizes[3] = {nx, ny, nz};
-  for (int axis = 0; axis < 3; ++axis) {
-    const std::int64_t st = strides[axis], len = sizes[axis];
-    const std::uint64_t lines = std::uint64_t(nx * ny * nz / len);
-    detail::parallel_for(lines, q.threads, [&](std::uint64_t l) {
-      // the first voxel of line l
-      std::int64_t base;
-      if (axis == 0) base = std::int64_t(l) * nx;
-      else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
-      else base = std::int64_t(l);
+  for_each_line([&](std::int64_t base, std::int64_t st, std::int64_t len) {
       std::vector<float> line(static_cast<std::size_t>(len));
       for (std::int64_t k = 0; k < len; ++k) line[std::size_t(k)] = f[std::size_t(base + k * st)];
       for (std::int64_t k = 0; k < len; ++k) {
@@ -101,8 +106,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
                     c = line[std::size_t(std::min<std::int64_t>(k + 1, len - 1))];
         f[std::size_t(base + k * st)] = (a + 4.0f * b + c) * (1.0f / 6.0f);
       }
-    });
-  }
+  });
   auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
   // 2. the lumen: air from the seed, then tagged material next to that air
   const glm::dvec3 si = g.world_to_index(q.seed);
@@ -136,14 +140,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
   auto dilate = [&](std::uint8_t have) {
     std::vector<std::uint8_t> d(lumen.size());
     for (std::size_t i = 0; i < d.size(); ++i) d[i] = lumen[i] == have;
-    for (int axis = 0; axis < 3; ++axis) {
-      const std::int64_t st = strides[axis], len = sizes[axis];
-      const std::uint64_t lines = std::uint64_t(nx * ny * nz / len);
-      detail::parallel_for(lines, q.threads, [&](std::uint64_t l) {
-        std::int64_t base;
-        if (axis == 0) base = std::int64_t(l) * nx;
-        else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
-        else base = std::int64_t(l);
+    for_each_line([&](std::int64_t base, std::int64_t st, std::int64_t len) {
         std::vector<std::uint8_t> in(static_cast<std::size_t>(len));
         for (std::int64_t k = 0; k < len; ++k) in[std::size_t(k)] = d[std::size_t(base + k * st)];
         int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
@@ -153,8 +150,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
           if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
           d[std::size_t(base + k * st)] = count > 0;
         }
-      });
-    }
+    });
     return d;
   };
   for (int pass = 0; pass < 2; ++pass) {

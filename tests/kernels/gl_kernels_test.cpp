@@ -84,7 +84,7 @@ TEST_P(GlKernels, EmittedKernelsMatchTheCpuOnThePhantom) {
   for (std::uint64_t i = 0; i < hu.voxel_count(); ++i) hu.data()[i] = float(volume.data()[i]) - 1024.0f;
 
   HeadlessGl gl;
-  std::printf("renderer: %s, texture %s\n", gl.renderer().c_str(), float_texture ? "R32F" : "R16");
+  std::printf("renderer: %s, texture %s\n", HeadlessGl::renderer().c_str(), float_texture ? "R32F" : "R16");
   GlslRequest request;
   request.bspline_taps = request.gpu_value = request.gpu_gradient = request.gpu_hessian = true;
   request.curvature = request.hit_search = request.transition_classifier = true;
