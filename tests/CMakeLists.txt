@@ -80,3 +80,7 @@ foreach(mode add_subdirectory find_package fetchcontent single_header)
                    ${CMAKE_CURRENT_BINARY_DIR}/packaging/${mode})
   set_tests_properties(packaging.${mode} PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)
 endforeach()
+
+# The core must not pull in OpenMesh, zlib or GL headers (tools/compile-time also times it).
+add_test(NAME packaging.core_is_light
+         COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")
