@@ -1,7 +1,9 @@
+# argument parsing and input loading, shared by the command-line tool and the viewer
+add_library(endocast_cli_input STATIC cli/arguments.cpp cli/input.cpp)
+target_link_libraries(endocast_cli_input PUBLIC endocast::zlib endocast_dev_flags Threads::Threads)
+
 add_executable(endocast_cli
   cli/main.cpp
-  cli/arguments.cpp
-  cli/input.cpp
   cli/phantom_command.cpp
   cli/info_command.cpp
   cli/slice_command.cpp
@@ -18,5 +20,50 @@ if(ENDOCAST_HAVE_OPENMESH)
   target_compile_definitions(endocast_cli PRIVATE ENDOCAST_CLI_WITH_OPENMESH=1)
 endif()
 target_compile_definitions(endocast_cli PRIVATE ENDOCAST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(endocast_cli PRIVATE endocast::zlib endocast_dev_flags Threads::Threads)
+target_link_libraries(endocast_cli PRIVATE endocast_cli_input endocast::zlib endocast_dev_flags Threads::Threads)
 install(TARGETS endocast_cli RUNTIME DESTINATION bin)
+
+# The viewer: GLFW window, Dear ImGui (Debian's libimgui-dev, through pkg-config), the GPU path.
+find_package(glfw3 QUIET)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+endif()
+if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
+  # the viewer's GLSL (shaders/) becomes a header of string literals, rewritten when a file changes
+  set(_shader_dir ${PROJECT_SOURCE_DIR}/shaders)
+  set(_shader_header "#pragma once\n// Generated from shaders/ by demo/CMakeLists.txt: do not edit.\nnamespace endocast::viewer::shader_sources {\n")
+  foreach(_pair fullscreen:fullscreen.vert gbuffer_access:gbuffer_access.glsl perlin_noise:perlin_noise.glsl
+                ambient_occlusion:ambient_occlusion.frag deferred_shading:deferred_shading.frag)
+    string(REPLACE ":" ";" _pair ${_pair})
+    list(GET _pair 0 _name)
+    list(GET _pair 1 _file)
+    file(READ ${_shader_dir}/${_file} _text)
+    string(APPEND _shader_header "inline const char* const ${_name} = R\"ENDOCAST_GLSL(${_text})ENDOCAST_GLSL\";\n")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_shader_dir}/${_file})
+  endforeach()
+  string(APPEND _shader_header "}  // namespace endocast::viewer::shader_sources\n")
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_shaders.hpp CONTENT "${_shader_header}" @ONLY)
+
+  add_library(endocast_viewer_core STATIC
+    viewer/viewer_settings.cpp
+    viewer/fly_camera.cpp
+    viewer/procedural_textures.cpp)
+  target_link_libraries(endocast_viewer_core PUBLIC endocast::endocast endocast_dev_flags)
+  target_include_directories(endocast_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+
+  add_executable(endocast_viewer
+    viewer/main.cpp
+    viewer/viewer_options.cpp
+    viewer/viewer_window.cpp
+    viewer/scene.cpp
+    viewer/frame_renderer.cpp)
+  set_target_properties(endocast_viewer PROPERTIES OUTPUT_NAME endocast-viewer)
+  target_include_directories(endocast_viewer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_link_libraries(endocast_viewer PRIVATE endocast_viewer_core endocast_cli_input endocast::gl glfw PkgConfig::IMGUI
+                        endocast_dev_flags Threads::Threads)
+  install(TARGETS endocast_viewer RUNTIME DESTINATION bin)
+  set(ENDOCAST_HAVE_VIEWER ON PARENT_SCOPE)
+else()
+  message(STATUS "endocast: no GLFW, Dear ImGui or GL path: the viewer is left out")
+endif()

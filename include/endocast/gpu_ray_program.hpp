@@ -71,7 +71,8 @@ inline std::string resolve_features(const std::string& text, const std::map<std:
 }  // namespace detail
 
 /// Floats per pixel in the output buffer: depth, initial depth, fluid depth, p, k1, k2, high
-/// intensity, reconstructed, transition, normal (3), position (3), and 3 unused.
+/// intensity, reconstructed, transition, normal (3), position (3), ray direction (3; zero
+/// outside a fisheye's image circle), and 2 unused.
 inline constexpr int gpu_pixel_floats = 20;
 
 /// The compute shader (GLSL 4.50, local size 8 x 8) for a plan.
@@ -240,6 +241,7 @@ void main() {
   float sc = tan(u_fov_half);
   vec3 dir = normalize(u_forward + u_right * (sx * sc) + u_up * (sy * sc));
 #endif
+  for (int c = 0; c < 3; ++c) endocast_put(i, 15 + c, dir[c]);
   vec3 eye = u_eye;
   // clip the ray to the volume's box
   vec3 oi = endocast_index_of(eye);

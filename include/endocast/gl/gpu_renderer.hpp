@@ -126,9 +126,11 @@ public:
   GpuRenderer(const GpuRenderer&) = delete;
   GpuRenderer& operator=(const GpuRenderer&) = delete;
 
-  /// The same frame as CleansingRenderer::render, on the GPU.
-  RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& q,
-                       const RenderPlan& plan, bool baseline = false) {
+  /// Runs the ray program and leaves the G-buffers on the GPU, in `pixel_buffer()`:
+  /// `gpu_pixel_floats` floats per pixel (layout: gpu_ray_program.hpp), rows from the top.
+  /// This is what a renderer that shades on the GPU (the viewer) calls; `render` reads back.
+  void dispatch(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& q,
+                const RenderPlan& plan, bool baseline = false) {
     camera.validate();
     q.validate();
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
@@ -137,7 +139,10 @@ public:
                q.subsamples};
     const GLuint program = program_for(gp);
     const std::size_t n = std::size_t(width) * height;
-    glNamedBufferData(pixels_, GLsizeiptr(n * gpu_pixel_floats * sizeof(float)), nullptr, GL_DYNAMIC_READ);
+    if (n != buffer_pixels_) {
+      glNamedBufferData(pixels_, GLsizeiptr(n * gpu_pixel_floats * sizeof(float)), nullptr, GL_DYNAMIC_READ);
+      buffer_pixels_ = n;
+    }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, pixels_);
     glUseProgram(program);
     glBindTextureUnit(0, volume_);
@@ -192,9 +197,23 @@ public:
     // llvmpipe answers timer queries with wrong numbers: use the wall clock there
     const bool software = std::string(reinterpret_cast<const char*>(glGetString(GL_RENDERER))).find("llvmpipe") != std::string::npos;
     timing_ = software || ns == 0 ? GpuTiming{wall, false} : GpuTiming{double(ns) / 1e6, true};
+    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "the ray program failed to run");
+  }
+
+  /// The same frame as CleansingRenderer::render, on the GPU.
+  RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& q,
+                       const RenderPlan& plan, bool baseline = false) {
+    dispatch(camera, width, height, q, plan, baseline);
+    return read_back(width, height);
+  }
+
+  /// The G-buffers of the last `dispatch` of a width x height frame, read back.
+  [[nodiscard]] RenderBuffers read_back(std::uint32_t width, std::uint32_t height) const {
+    const std::size_t n = std::size_t(width) * height;
+    if (n != buffer_pixels_) throw Error("OpenGL", "read_back: no frame of that size was dispatched");
     std::vector<float> raw(n * gpu_pixel_floats);
     glGetNamedBufferSubData(pixels_, 0, GLsizeiptr(raw.size() * sizeof(float)), raw.data());
-    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "the ray program failed to run");
+    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "reading the G-buffers back failed");
     RenderBuffers b;
     b.resize(width, height);
     for (std::size_t i = 0; i < n; ++i) {
@@ -208,6 +227,13 @@ public:
   }
 
   [[nodiscard]] const GpuTiming& last_timing() const noexcept { return timing_; }
+  /// The storage buffer `dispatch` writes (binding it is the caller's business).
+  [[nodiscard]] GLuint pixel_buffer() const noexcept { return pixels_; }
+  /// The volume as a 3D texture (R16 or R32F, linear filtering, clamped); stored value times
+  /// `value_scale()` plus `value_offset()` is HU.
+  [[nodiscard]] GLuint volume_texture() const noexcept { return volume_; }
+  [[nodiscard]] float value_scale() const noexcept { return value_scale_; }
+  [[nodiscard]] float value_offset() const noexcept { return value_offset_; }
   [[nodiscard]] const CleansingRenderer<T>& cpu() const noexcept { return cpu_; }
 
 private:
@@ -220,6 +246,7 @@ private:
   CleansingRenderer<T> cpu_;  // geometry and skipping bricks, shared with the CPU reference
   GLuint volume_ = 0, brick_max_ = 0, brick_min_ = 0, pixels_ = 0, query_ = 0;
   float value_scale_ = 1, value_offset_ = 0;
+  std::size_t buffer_pixels_ = 0;
   std::map<std::string, GLuint> programs_;
   GpuTiming timing_;
 };

@@ -1,0 +1,47 @@
+#pragma once
+// The flying camera: keyboard flight with collision avoidance, mouse look, and the automatic
+// flight along a centreline. World frame, mm. Knows the volume only through a function that
+// tells whether a point is wall (so it is tested without a volume or a GL context).
+
+#include <functional>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <endocast/camera.hpp>
+
+namespace endocast::viewer {
+
+class FlyCamera {
+public:
+  using IsWall = std::function<bool(const glm::dvec3&)>;
+
+  FlyCamera() = default;
+  FlyCamera(const glm::dvec3& eye, const glm::dvec3& direction, const glm::dvec3& up) { set(eye, direction, up); }
+  void set(const glm::dvec3& eye, const glm::dvec3& direction, const glm::dvec3& up);
+
+  /// Moves by `delta` (world mm) unless the wall lies within `clearance` ahead of the new
+  /// position; then slides along the wall (drops the part of the move towards it), or stays.
+  /// Returns whether the eye moved.
+  bool move(const glm::dvec3& delta, double clearance, const IsWall& is_wall);
+  /// Turns by yaw about up and pitch about right (degrees); pitch stays within +-89 degrees of
+  /// the plane orthogonal to up.
+  void turn(double yaw_degrees, double pitch_degrees);
+
+  /// Follows a polyline (e.g. the phantom's centreline) at arc length s (mm, clamped to the
+  /// line), looking `look_ahead` mm ahead; up is carried along (parallel transport).
+  void follow(const std::vector<glm::dvec3>& line, double s, double look_ahead = 8.0);
+  /// Arc length of the polyline point closest to the eye (to start a flight where one is).
+  [[nodiscard]] double nearest_arc_length(const std::vector<glm::dvec3>& line) const;
+
+  [[nodiscard]] const glm::dvec3& eye() const noexcept { return eye_; }
+  [[nodiscard]] const glm::dvec3& forward() const noexcept { return forward_; }
+  [[nodiscard]] const glm::dvec3& up() const noexcept { return up_; }
+  [[nodiscard]] glm::dvec3 right() const;
+  [[nodiscard]] Camera camera(Camera::Model model, double fov_degrees) const;
+
+private:
+  glm::dvec3 eye_{0.0}, forward_{0.0, 0.0, 1.0}, up_{0.0, 1.0, 0.0};
+};
+
+}  // namespace endocast::viewer

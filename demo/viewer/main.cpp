@@ -1,0 +1,99 @@
+// endocast-viewer: the real-time cleansing renderer in a window (GLFW, OpenGL 4.5 core, Dear
+// ImGui), or headless through EGL into a PNG.
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+
+#include <endocast/error.hpp>
+#include <endocast/gl/headless_context.hpp>
+#include <endocast/io/png.hpp>
+
+#include "viewer_options.hpp"
+#include "viewer_window.hpp"
+
+using namespace endocast;
+using namespace endocast::viewer;
+
+namespace {
+
+cli::Input load(const Options& o) {
+  std::vector<std::string> words{"endocast-viewer", "input"};
+  words.insert(words.end(), o.input_args.begin(), o.input_args.end());
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  const cli::Arguments args(int(argv.size()), argv.data(), 2, cli::input_options(), cli::input_flags());
+  if (args.positional().size() > 1) throw cli::UsageError("give one volume file");
+  return cli::load_input(args);
+}
+
+}  // namespace
+
+namespace endocast::viewer {
+
+Settings startup_settings(const Options& o, std::vector<std::string>& warnings) {
+  Settings s;
+  if (!o.no_settings) s = load_settings(o.settings_file.empty() ? default_settings_path() : o.settings_file, warnings);
+  for (const std::string& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    std::string why;
+    if (eq == std::string::npos) throw cli::UsageError("--set expects NAME=VALUE, got '" + kv + "'");
+    if (!set_setting(s, kv.substr(0, eq), kv.substr(eq + 1), why)) throw cli::UsageError("--set " + kv + ": " + why);
+  }
+  return s;
+}
+
+void write_outputs(Scene& scene, const Options& o) {
+  FrameRenderer& f = *scene.frames;
+  write_png(o.screenshot, o.width, o.height, 3, f.read_colour().data());
+  if (!o.buffers_dir.empty()) {
+    std::filesystem::create_directories(o.buffers_dir);
+    const RenderBuffers b = f.read_gbuffers();
+    std::vector<std::uint8_t> surface(b.depth.size()), fluid(b.depth.size()), reconstructed(b.depth.size());
+    for (std::size_t i = 0; i < b.depth.size(); ++i) {
+      surface[i] = std::isfinite(b.depth[i]) && b.depth[i] > 0 ? 255 : 0;
+      fluid[i] = b.fluid_depth[i] > 0.05f ? 255 : 0;
+      reconstructed[i] = b.reconstructed[i] > 0 ? 255 : 0;
+    }
+    write_png(o.buffers_dir / "surface.png", b.width, b.height, 1, surface.data());
+    write_png(o.buffers_dir / "fluid.png", b.width, b.height, 1, fluid.data());
+    write_png(o.buffers_dir / "reconstructed.png", b.width, b.height, 1, reconstructed.data());
+    write_png(o.buffers_dir / "mpr.png", o.width, o.height, 1, f.read_mpr_coverage().data());
+  }
+  std::printf("wrote %s (%u x %u)\n", o.screenshot.string().c_str(), o.width, o.height);
+}
+
+}  // namespace endocast::viewer
+
+int main(int argc, char** argv) {
+  try {
+    const Options o = parse_options(argc, argv);
+    if (o.help) {
+      std::cout << usage() << "\n" << cli::input_help();
+      return 0;
+    }
+    std::vector<std::string> warnings;
+    const Settings settings = startup_settings(o, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "endocast-viewer: warning: %s\n", w.c_str());
+    if (!o.headless) return run_window(o, settings, warnings, [&o] { return load(o); });
+    gl::HeadlessContext context;
+    Scene scene(load(o), settings, o.start);
+    if (o.fly) scene.start_flight();
+    for (int frame = 0; frame < o.frames; ++frame) {
+      if (o.fly && frame > 0) scene.fly(1.0 / 30);
+      scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
+    }
+    const PassTimes& t = scene.frames->times();
+    std::printf("%s on %s: rays %.1f ms, ambient occlusion %.1f ms, shading %.1f ms\n", scene.name().c_str(),
+                gl::HeadlessContext::renderer().c_str(), t.ray, t.ambient_occlusion, t.shading);
+    write_outputs(scene, o);
+    return 0;
+  } catch (const cli::UsageError& e) {
+    std::fprintf(stderr, "endocast-viewer: %s\n(see endocast-viewer --help)\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "endocast-viewer: %s\n", e.what());
+    return 1;
+  }
+}

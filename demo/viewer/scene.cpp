@@ -1,0 +1,89 @@
+#include "scene.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <endocast/error.hpp>
+
+namespace endocast::viewer {
+
+FlyCamera find_start(const RayPass& rays, float iso_hu) {
+  const Geometry& g = rays.geometry();
+  const glm::dvec3 hi = glm::dvec3(g.size) - 1.0;
+  const glm::dvec3 centre = g.index_to_world(hi * 0.5);
+  double best = std::numeric_limits<double>::infinity();
+  glm::dvec3 start = centre;
+  const double step = 8;
+  for (double z = 4; z < hi.z - 4; z += step)
+    for (double y = 4; y < hi.y - 4; y += step)
+      for (double x = 4; x < hi.x - 4; x += step) {
+        const glm::dvec3 w = g.index_to_world({x, y, z});
+        const double d = glm::length(w - centre);
+        if (d >= best || !(rays.hu(w) < iso_hu - 300)) continue;
+        bool open = true;
+        for (int a = 0; a < 3 && open; ++a)
+          for (double s : {-5.0, 5.0}) {
+            glm::dvec3 o(0.0);
+            o[a] = s;
+            open = open && rays.hu(w + o) < iso_hu;
+          }
+        if (open) best = d, start = w;
+      }
+  return FlyCamera(start, {0, 0, 1}, {0, 1, 0});
+}
+
+Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s), input_(std::move(input)) {
+  rays = make_ray_pass(input_.volume);
+  frames = std::make_unique<FrameRenderer>(*rays);
+  if (input_.phantom) {
+    centreline_ = input_.phantom->centreline_polyline();
+    centreline_length_ = input_.phantom->centreline_length();
+    const glm::dvec3 g = input_.phantom->gravity();
+    settings.gravity_x = float(g.x), settings.gravity_y = float(g.y), settings.gravity_z = float(g.z);
+  }
+  if (start.eye) {
+    if (!start.look) throw Error("camera", "--eye needs --look");
+    camera.set(*start.eye, *start.look, start.up.value_or(glm::dvec3(0, 1, 0)));
+    const Geometry& g = rays->geometry();
+    if (!g.contains_index(g.world_to_index(*start.eye)))
+      throw Error("camera", "the eye lies outside the volume; put it inside the colon");
+  } else if (input_.phantom) {
+    const int n = start.pose.value_or(0);
+    if (!reset_to_pose(n))
+      throw Error("camera", "there is no pose " + std::to_string(n) + " (the phantom has 0.." + std::to_string(pose_count() - 1) + ")");
+  } else {
+    if (start.pose) throw Error("camera", "--pose needs the phantom; give a file's camera with --eye and --look");
+    camera = find_start(*rays, settings.iso_hu);
+  }
+}
+
+bool Scene::reset_to_pose(int n) {
+  if (n < 0 || n >= pose_count()) return false;
+  const CameraPose& p = input_.phantom->poses()[std::size_t(n)];
+  camera.set(p.position, p.direction, p.up);
+  pose = n;
+  return true;
+}
+
+bool Scene::is_wall(const glm::dvec3& p) const {
+  const Geometry& g = rays->geometry();
+  if (!g.contains_index(g.world_to_index(p))) return true;  // the volume's box is a wall too
+  const float hu = rays->hu(p);
+  // with cleansing the fluid is no wall: the camera may dive into it
+  return settings.cleansing ? hu >= settings.iso_hu && hu < settings.second_iso_hu : hu >= settings.iso_hu;
+}
+
+bool Scene::move(const glm::dvec3& delta) {
+  return camera.move(delta, settings.clearance_mm, [this](const glm::dvec3& p) { return is_wall(p); });
+}
+
+bool Scene::fly(double dt) {
+  if (!has_centreline()) return false;
+  flight_s_ += settings.flight_speed_mm_s * dt;
+  if (flight_s_ > centreline_length_ - 10) flight_s_ = 5;  // round again
+  camera.follow(centreline_, flight_s_);
+  pose = -1;
+  return true;
+}
+
+}  // namespace endocast::viewer

@@ -1,0 +1,60 @@
+#pragma once
+// What the viewer shows: the volume (a file or the phantom), the ray pass over it, the camera
+// with its poses and centreline, and the settings. Shared by the window and the headless path.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <endocast/phantom.hpp>
+
+#include "../cli/input.hpp"
+#include "fly_camera.hpp"
+#include "frame_renderer.hpp"
+#include "viewer_settings.hpp"
+
+namespace endocast::viewer {
+
+struct StartPose {
+  std::optional<int> pose;                  // a phantom pose
+  std::optional<glm::dvec3> eye, look, up;  // or an explicit camera
+};
+
+class Scene {
+public:
+  /// Needs a current GL context (uploads the volume). Throws `Error` for a camera outside the
+  /// volume or a pose the input does not have.
+  Scene(cli::Input input, Settings settings, const StartPose& start);
+
+  /// Puts the camera at evaluation pose n (phantom only); false when there is no such pose.
+  bool reset_to_pose(int n);
+  /// Advances the automatic flight along the centreline by dt seconds; false without one.
+  bool fly(double dt);
+  void start_flight() { flight_s_ = camera.nearest_arc_length(centreline_); }
+  /// Moves the eye by delta (world mm) avoiding the wall.
+  bool move(const glm::dvec3& delta);
+  [[nodiscard]] bool has_centreline() const noexcept { return centreline_.size() >= 2; }
+  [[nodiscard]] int pose_count() const noexcept { return input_.phantom ? int(input_.phantom->poses().size()) : 0; }
+  [[nodiscard]] std::string pose_name(int n) const { return input_.phantom->poses()[std::size_t(n)].name; }
+  [[nodiscard]] const std::string& name() const noexcept { return input_.name; }
+  [[nodiscard]] Camera current_camera() const { return camera.camera(settings.camera_model(), settings.fov_degrees); }
+  [[nodiscard]] bool is_wall(const glm::dvec3& p) const;
+
+  Settings settings;
+  FlyCamera camera;
+  int pose = -1;
+  std::unique_ptr<RayPass> rays;
+  std::unique_ptr<FrameRenderer> frames;
+
+private:
+  cli::Input input_;
+  std::vector<glm::dvec3> centreline_;
+  double flight_s_ = 0, centreline_length_ = 0;
+};
+
+/// A start for a volume without poses: the air point nearest the centre that has air 5 mm
+/// around it, looking along +z; the centre when there is none.
+FlyCamera find_start(const RayPass& rays, float iso_hu);
+
+}  // namespace endocast::viewer

@@ -1,0 +1,107 @@
+#include "viewer_options.hpp"
+
+#include "../cli/input.hpp"
+
+#include <charconv>
+
+namespace endocast::viewer {
+
+const char* usage() {
+  return R"(Usage: endocast-viewer [FILE | --phantom [phantom options]] [options]
+
+Flies through a CT colonography volume with the real-time cleansing renderer (GPU ray program,
+deferred shading). Without FILE it opens the built-in phantom at evaluation pose 0.
+
+Options:
+  --pose N               start at the phantom's evaluation pose N
+  --eye X,Y,Z --look X,Y,Z [--up X,Y,Z]   or start here (world mm)
+  --size WxH             window (or picture) size in pixels (default 1024x768)
+  --settings FILE        settings file (default $XDG_CONFIG_HOME/endocast/viewer.conf or
+                         ~/.config/endocast/viewer.conf); saved on exit in interactive use
+  --no-settings          neither read nor write a settings file
+  --set NAME=VALUE       change one setting (repeatable), after the file; names as in the file
+  --screenshot FILE.png  render --frames N frames, write the picture (no GUI) and exit
+  --frames N             frames before the screenshot (default 1)
+  --fly                  start the automatic flight along the centreline (phantom)
+  --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png
+                         and mpr.png, masks of where each effect may change the picture
+  --headless             no window: render through EGL (needs --screenshot)
+  --phantom-size N|XxYxZ the phantom's voxels (the phantom's --size)
+  The phantom options of `endocast phantom --help` (--spacing, --seed, --noise, ...) apply.
+
+Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
+speed, Space starts or stops the flight along the centreline, N next pose, Home back to the
+pose, 0-9 buffer views, G hides the GUI, P writes a screenshot, Esc quits.
+)";
+}
+
+namespace {
+glm::dvec3 parse_vec3(const std::string& name, const std::string& text) {
+  glm::dvec3 v(0.0);
+  const char* p = text.data();
+  const char* end = text.data() + text.size();
+  for (int k = 0; k < 3; ++k) {
+    const auto r = std::from_chars(p, end, v[k]);
+    if (r.ec != std::errc() || (k < 2 && (r.ptr == end || *r.ptr != ','))) throw cli::UsageError("--" + name + " expects X,Y,Z, got '" + text + "'");
+    p = r.ptr + (k < 2 ? 1 : 0);
+  }
+  if (p != end) throw cli::UsageError("--" + name + " expects X,Y,Z, got '" + text + "'");
+  return v;
+}
+}  // namespace
+
+Options parse_options(int argc, char** argv) {
+  Options o;
+  auto value = [&](int& i) {
+    if (i + 1 >= argc) throw cli::UsageError(std::string(argv[i]) + " needs a value");
+    return std::string(argv[++i]);
+  };
+  auto integer = [&](const std::string& name, const std::string& text, long lo, long hi) {
+    long v = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < lo || v > hi)
+      throw cli::UsageError("--" + name + " expects an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + text + "'");
+    return v;
+  };
+  bool have_input = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") o.help = true;
+    else if (a == "--pose") o.start.pose = int(integer("pose", value(i), 0, 1000));
+    else if (a == "--eye") o.start.eye = parse_vec3("eye", value(i));
+    else if (a == "--look") o.start.look = parse_vec3("look", value(i));
+    else if (a == "--up") o.start.up = parse_vec3("up", value(i));
+    else if (a == "--size") {
+      const std::string t = value(i);
+      const auto x = t.find('x');
+      if (x == std::string::npos) throw cli::UsageError("--size expects WxH, got '" + t + "'");
+      o.width = std::uint32_t(integer("size", t.substr(0, x), 16, 8192));
+      o.height = std::uint32_t(integer("size", t.substr(x + 1), 16, 8192));
+    } else if (a == "--settings") o.settings_file = value(i);
+    else if (a == "--no-settings") o.no_settings = true;
+    else if (a == "--set") o.overrides.push_back(value(i));
+    else if (a == "--screenshot") o.screenshot = value(i);
+    else if (a == "--frames") o.frames = int(integer("frames", value(i), 1, 100000));
+    else if (a == "--headless") o.headless = true;
+    else if (a == "--fly") o.fly = true;
+    else if (a == "--buffers") o.buffers_dir = value(i);
+    else if (a == "--phantom-size") o.input_args.insert(o.input_args.end(), {"--size", value(i)});
+    else if (a.rfind("--", 0) == 0 && cli::input_options().count(a.substr(2))) {
+      if (a == "--size") throw cli::UsageError("--size is the window's WxH here; the phantom's is --phantom-size");
+      o.input_args.insert(o.input_args.end(), {a, value(i)});
+    } else if (a.rfind("--", 0) == 0 && !cli::input_flags().count(a.substr(2))) {
+      throw cli::UsageError("unknown option " + a);
+    } else {
+      if (a.rfind("--", 0) != 0 || a == "--phantom") have_input = true;
+      o.input_args.push_back(a);
+    }
+  }
+  if (!have_input) o.input_args.insert(o.input_args.begin(), "--phantom");
+  if (o.headless && o.screenshot.empty()) throw cli::UsageError("--headless needs --screenshot FILE.png (there is no window to look at)");
+  if (!o.buffers_dir.empty() && o.screenshot.empty()) throw cli::UsageError("--buffers needs --screenshot");
+  if (o.start.eye.has_value() != o.start.look.has_value()) throw cli::UsageError("--eye and --look go together");
+  if (o.start.eye && o.start.pose) throw cli::UsageError("give either --pose or --eye/--look");
+  return o;
+}
+
+}  // namespace endocast::viewer

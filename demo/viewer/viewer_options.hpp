@@ -1,0 +1,33 @@
+#pragma once
+// The viewer's command line.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "../cli/arguments.hpp"
+#include "scene.hpp"
+
+namespace endocast::viewer {
+
+struct Options {
+  std::vector<std::string> input_args;  // for cli::load_input: the file or --phantom and its options
+  StartPose start;
+  std::uint32_t width = 1024, height = 768;
+  std::filesystem::path settings_file;  // empty: the default place
+  bool no_settings = false;
+  std::vector<std::string> overrides;   // --set name=value
+  std::filesystem::path screenshot;     // scripted: write this after `frames` frames, then exit
+  int frames = 1;
+  bool headless = false;
+  bool fly = false;
+  std::filesystem::path buffers_dir;    // scripted: also the G-buffer masks (tests)
+  bool help = false;
+};
+
+/// Parses argv; throws cli::UsageError for bad use.
+Options parse_options(int argc, char** argv);
+const char* usage();
+
+}  // namespace endocast::viewer

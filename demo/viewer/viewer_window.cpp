@@ -1,0 +1,315 @@
+#include "viewer_window.hpp"
+
+#include <glad/gl.h>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <future>
+#include <thread>
+
+#include <endocast/error.hpp>
+#include <endocast/io/png.hpp>
+
+namespace endocast::viewer {
+
+namespace {
+
+double seconds_now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// what the ray program depends on: when none of it changes, the G-buffers are reused
+std::vector<double> ray_key(const Camera& c, const Settings& s) {
+  return {c.eye.x, c.eye.y, c.eye.z, c.direction.x, c.direction.y, c.direction.z, c.up.x, c.up.y, c.up.z,
+          double(c.model), c.fov_degrees, double(s.cleansing), s.iso_hu, s.second_iso_hu, s.step_voxels,
+          double(s.refine_steps), double(s.mip_samples), double(s.k), double(s.subsamples), s.gravity_x, s.gravity_y,
+          s.gravity_z, s.render_scale};
+}
+
+struct Keys {
+  GLFWwindow* window;
+  bool previous[GLFW_KEY_LAST + 1] = {};
+  bool pressed(int key) {  // went down since the last frame
+    const bool down = glfwGetKey(window, key) == GLFW_PRESS;
+    const bool edge = down && !previous[key];
+    previous[key] = down;
+    return edge;
+  }
+  [[nodiscard]] bool down(int key) const { return glfwGetKey(window, key) == GLFW_PRESS; }
+};
+
+double scroll_accumulated = 0;
+void on_scroll(GLFWwindow*, double, double dy) { scroll_accumulated += dy; }
+void on_glfw_error(int code, const char* text) { std::fprintf(stderr, "endocast-viewer: GLFW error %d: %s\n", code, text); }
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+// one widget per entry of the settings table, grouped as the table is
+void settings_widgets(Settings& s) {
+  const char* open_group = nullptr;
+  bool open = false;
+  for (const SettingInfo& info : setting_table()) {
+    if (std::string(info.group) == "View") continue;
+    if (!open_group || std::string(open_group) != info.group) {
+      open_group = info.group;
+      open = ImGui::CollapsingHeader(info.group, std::string(info.group) == "Camera" ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+    }
+    if (!open) continue;
+    if (auto* b = std::get_if<bool Settings::*>(&info.member)) ImGui::Checkbox(info.name, &(s.*(*b)));
+    else if (auto* i = std::get_if<int Settings::*>(&info.member)) ImGui::SliderInt(info.name, &(s.*(*i)), int(info.lo), int(info.hi));
+    else ImGui::SliderFloat(info.name, &(s.*std::get<float Settings::*>(info.member)), float(info.lo), float(info.hi));
+    tooltip(info.help);
+  }
+}
+
+}  // namespace
+
+int run_window(const Options& o, const Settings& initial, const std::vector<std::string>& warnings,
+               const std::function<cli::Input()>& load) {
+  glfwSetErrorCallback(on_glfw_error);
+  if (!glfwInit()) {
+    std::fprintf(stderr,
+                 "endocast-viewer: no display (DISPLAY is not set or the X server cannot be reached).\n"
+                 "Run it on a desktop, under xvfb-run, or without a window: --headless --screenshot FILE.png\n");
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  GLFWwindow* window = glfwCreateWindow(int(o.width), int(o.height), "endocast viewer", nullptr, nullptr);
+  if (!window) {
+    glfwTerminate();
+    std::fprintf(stderr, "endocast-viewer: cannot open an OpenGL 4.5 core window (driver too old?); try --headless\n");
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+  if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress))) {
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    std::fprintf(stderr, "endocast-viewer: cannot load the OpenGL functions\n");
+    return 1;
+  }
+  glfwSetScrollCallback(window, on_scroll);  // before ImGui, which chains to it
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // the viewer keeps its own settings file
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 450");
+
+  int status = 0;
+  const bool scripted = !o.screenshot.empty();
+  const std::filesystem::path settings_path = o.settings_file.empty() ? default_settings_path() : o.settings_file;
+  std::unique_ptr<Scene> scene;
+  std::string problem;  // a failure to show (and, scripted, to exit with)
+  try {
+    // load on a thread, keep the window alive with a progress bar meanwhile
+    auto loading = std::async(std::launch::async, load);
+    const double t0 = seconds_now();
+    while (loading.wait_for(std::chrono::milliseconds(30)) != std::future_status::ready) {
+      glfwPollEvents();
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      ImGui::SetNextWindowPos(ImVec2(20, 20));
+      ImGui::Begin("Loading", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+      const double elapsed = seconds_now() - t0;
+      ImGui::Text("reading %s ... %.1f s", o.input_args.empty() ? "" : o.input_args.front().c_str(), elapsed);
+      ImGui::ProgressBar(float(1.0 - std::exp(-elapsed / 4.0)) * 0.8f, ImVec2(320, 0), "step 1 of 2: the volume");
+      ImGui::End();
+      ImGui::Render();
+      int fw = 0, fh = 0;
+      glfwGetFramebufferSize(window, &fw, &fh);
+      glViewport(0, 0, fw, fh);
+      glClearColor(0.05f, 0.05f, 0.06f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      glfwSwapBuffers(window);
+    }
+    scene = std::make_unique<Scene>(loading.get(), initial, o.start);
+    if (o.fly) scene->start_flight();
+  } catch (const std::exception& e) {
+    problem = e.what();
+  }
+
+  Keys keys{window};
+  bool flying = o.fly;
+  int frames_done = 0;
+  double last = seconds_now(), frame_ms = 0;
+  std::vector<double> last_key;
+  std::string message = warnings.empty() ? "" : std::to_string(warnings.size()) + " settings warning(s), see the terminal";
+  double message_until = seconds_now() + 8;
+  double mouse_x = 0, mouse_y = 0;
+  glfwGetCursorPos(window, &mouse_x, &mouse_y);
+  int shots = 0;
+  bool want_shot = false;
+  while (!glfwWindowShouldClose(window)) {
+    glfwPollEvents();
+    const double now = seconds_now();
+    const double dt = scripted ? 1.0 / 30 : std::min(now - last, 0.25);
+    frame_ms = (now - last) * 1000;
+    last = now;
+    if (!problem.empty() && scripted) break;
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    if (scene) {
+      Settings& s = scene->settings;
+      const ImGuiIO& io = ImGui::GetIO();
+      double mx = 0, my = 0;
+      glfwGetCursorPos(window, &mx, &my);
+      if (!io.WantCaptureMouse && glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS)
+        scene->camera.turn((mx - mouse_x) * s.mouse_degrees_per_px, -(my - mouse_y) * s.mouse_degrees_per_px);
+      mouse_x = mx, mouse_y = my;
+      if (!io.WantCaptureMouse && scroll_accumulated != 0)
+        s.move_speed_mm_s = float(std::clamp(s.move_speed_mm_s * std::pow(1.2, scroll_accumulated), 0.5, 200.0));
+      scroll_accumulated = 0;
+      if (!io.WantCaptureKeyboard) {
+        glm::dvec3 delta(0.0);
+        const FlyCamera& c = scene->camera;
+        if (keys.down(GLFW_KEY_W)) delta += c.forward();
+        if (keys.down(GLFW_KEY_S)) delta -= c.forward();
+        if (keys.down(GLFW_KEY_D)) delta += c.right();
+        if (keys.down(GLFW_KEY_A)) delta -= c.right();
+        if (keys.down(GLFW_KEY_R)) delta += c.up();
+        if (keys.down(GLFW_KEY_F)) delta -= c.up();
+        if (glm::length(delta) > 0) scene->move(glm::normalize(delta) * (s.move_speed_mm_s * dt)), flying = false;
+        if (keys.pressed(GLFW_KEY_SPACE) && scene->has_centreline()) {
+          flying = !flying;
+          if (flying) scene->start_flight();
+        }
+        if (keys.pressed(GLFW_KEY_N) && scene->pose_count() > 0) scene->reset_to_pose((scene->pose + 1) % scene->pose_count()), flying = false;
+        if (keys.pressed(GLFW_KEY_HOME)) scene->reset_to_pose(std::max(scene->pose, 0)), flying = false;
+        if (keys.pressed(GLFW_KEY_G)) s.show_gui = !s.show_gui;
+        for (int k = 0; k <= 9; ++k)
+          if (keys.pressed(GLFW_KEY_0 + k)) s.buffer_view = k;
+        if (keys.pressed(GLFW_KEY_ESCAPE)) glfwSetWindowShouldClose(window, GLFW_TRUE);
+        if (keys.pressed(GLFW_KEY_P)) want_shot = true;
+      }
+      if (want_shot) {
+        want_shot = false;
+        {
+          char name[64];
+          std::snprintf(name, sizeof name, "endocast-%03d.png", ++shots);
+          try {
+            write_png(name, std::uint32_t(fw), std::uint32_t(fh), 3, scene->frames->read_colour().data());
+            message = std::string("wrote ") + name;
+          } catch (const std::exception& e) {
+            message = e.what();
+          }
+          message_until = now + 4;
+        }
+      }
+      if (flying) scene->fly(dt);
+
+      if (s.show_gui && !scripted) {
+        ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
+        ImGui::Begin("endocast");
+        const PassTimes& t = scene->frames->times();
+        ImGui::Text("%s, %u x %u G-buffers", scene->name().c_str(), scene->frames->gbuffer_width(), scene->frames->gbuffer_height());
+        ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
+        ImGui::Text("rays %.1f ms (%s%s)", t.ray, t.ray_timer_query ? "timer query" : "wall clock", t.ray_ran ? "" : ", reused");
+        ImGui::Text("ambient occlusion %.1f ms, shading %.1f ms", t.ambient_occlusion, t.shading);
+        const char* view = buffer_view_names()[std::size_t(std::clamp(s.buffer_view, 0, 9))];
+        if (ImGui::BeginCombo("view", view)) {
+          for (int k = 0; k < int(buffer_view_names().size()); ++k)
+            if (ImGui::Selectable(buffer_view_names()[std::size_t(k)], k == s.buffer_view)) s.buffer_view = k;
+          ImGui::EndCombo();
+        }
+        tooltip("The shaded picture or one G-buffer (keys 0-9)");
+        if (scene->pose_count() > 0) {
+          int p = std::max(scene->pose, 0);
+          if (ImGui::SliderInt("pose", &p, 0, scene->pose_count() - 1, scene->pose_name(p).c_str())) scene->reset_to_pose(p), flying = false;
+          tooltip("Jump to an evaluation pose of the phantom (N: next, Home: back to it)");
+        }
+        if (scene->has_centreline()) {
+          if (ImGui::Checkbox("fly along the centreline", &flying) && flying) scene->start_flight();
+          tooltip("Automatic flight (Space)");
+        }
+        if (ImGui::Button("screenshot")) want_shot = true;
+        tooltip("Writes endocast-NNN.png in the current directory (key P)");
+        ImGui::SameLine();
+        if (ImGui::Button("save settings") && !o.no_settings) {
+          try {
+            save_settings(settings_path, s);
+            message = "saved " + settings_path.string();
+          } catch (const std::exception& e) {
+            message = e.what();
+          }
+          message_until = now + 4;
+        }
+        tooltip("Settings are also saved on exit");
+        settings_widgets(s);
+        if (now < message_until && !message.empty()) ImGui::TextWrapped("%s", message.c_str());
+        ImGui::End();
+      }
+      try {
+        const Camera camera = scene->current_camera();
+        const std::vector<double> key = ray_key(camera, s);
+        scene->frames->render(camera, s, std::uint32_t(fw), std::uint32_t(fh), key != last_key);
+        last_key = key;
+      } catch (const std::exception& e) {
+        problem = e.what();
+        if (scripted) break;
+      }
+      glBlitNamedFramebuffer(scene->frames->framebuffer(), 0, 0, 0, fw, fh, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    } else {
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glClearColor(0.05f, 0.05f, 0.06f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui::SetNextWindowPos(ImVec2(20, 20));
+      ImGui::Begin("endocast: cannot show the volume", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+      ImGui::TextWrapped("%s", problem.c_str());
+      ImGui::End();
+    }
+    if (!problem.empty() && scene) {
+      ImGui::SetNextWindowPos(ImVec2(20, float(fh) - 80));
+      ImGui::Begin("problem", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+      ImGui::TextWrapped("%s", problem.c_str());
+      ImGui::End();
+    }
+    ImGui::Render();
+    glViewport(0, 0, fw, fh);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    glfwSwapBuffers(window);
+    if (scripted && scene && ++frames_done >= o.frames) {
+      Options out = o;
+      out.width = std::uint32_t(fw), out.height = std::uint32_t(fh);
+      write_outputs(*scene, out);
+      break;
+    }
+  }
+  if (!problem.empty()) {
+    std::fprintf(stderr, "endocast-viewer: %s\n", problem.c_str());
+    status = 1;
+  }
+  if (scene && !scripted && !o.no_settings && !settings_path.empty()) {
+    try {
+      save_settings(settings_path, scene->settings);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "endocast-viewer: %s\n", e.what());
+    }
+  }
+  scene.reset();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return status;
+}
+
+}  // namespace endocast::viewer
