@@ -48,9 +48,11 @@ if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
   add_library(endocast_viewer_core STATIC
     viewer/viewer_settings.cpp
     viewer/fly_camera.cpp
-    viewer/procedural_textures.cpp)
+    viewer/procedural_textures.cpp
+    viewer/shading_source.cpp)
   target_link_libraries(endocast_viewer_core PUBLIC endocast::endocast endocast_dev_flags)
   target_include_directories(endocast_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+  target_include_directories(endocast_viewer_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
   add_executable(endocast_viewer
     viewer/main.cpp
@@ -59,7 +61,6 @@ if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
     viewer/scene.cpp
     viewer/frame_renderer.cpp)
   set_target_properties(endocast_viewer PROPERTIES OUTPUT_NAME endocast-viewer)
-  target_include_directories(endocast_viewer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(endocast_viewer PRIVATE endocast_viewer_core endocast_cli_input endocast::gl glfw PkgConfig::IMGUI
                         endocast_dev_flags Threads::Threads)
   install(TARGETS endocast_viewer RUNTIME DESTINATION bin)

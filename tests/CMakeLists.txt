@@ -70,6 +70,9 @@ gtest_discover_tests(test_single_header)
 
 if(ENDOCAST_BUILD_DEMO)
   add_subdirectory(cli)
+  if(TARGET endocast_viewer)
+    add_subdirectory(viewer)
+  endif()
 endif()
 
 # Packaging: a new project uses endocast by add_subdirectory, find_package against an installed

@@ -32,15 +32,29 @@ Camera FlyCamera::camera(Camera::Model model, double fov_degrees) const {
   return c;
 }
 
+bool is_wall_hu(float hu, float hu_below, const WallRule& rule) {
+  if (!(hu >= rule.iso_hu)) return false;  // air (and NaN: no wall to collide with)
+  if (!rule.cleansing) return true;
+  if (hu >= rule.second_iso_hu) return false;  // tagged fluid: the camera may dive into it
+  return !(hu_below >= rule.second_iso_hu);    // right above fluid: the air-fluid layer
+}
+
 bool FlyCamera::move(const glm::dvec3& delta, double clearance, const IsWall& is_wall) {
   const double length = glm::length(delta);
   if (!(length > 0) || !std::isfinite(length)) return false;
+  // free: no wall at the new position, nor at the clearance ahead or along any axis
   auto free = [&](const glm::dvec3& d) {
     const double l = glm::length(d);
     if (l < 1e-12) return false;
-    const glm::dvec3 to = eye_ + d, ahead = d / l;
-    // the wall ahead must be thicker than a partial-volume layer (2 probes) to block
-    return !(is_wall(to) || (is_wall(to + ahead * clearance) && is_wall(to + ahead * (1.5 * clearance + 0.5))));
+    const glm::dvec3 to = eye_ + d;
+    if (is_wall(to) || is_wall(to + d * (clearance / l))) return false;
+    for (int a = 0; a < 3; ++a)
+      for (double s : {-clearance, clearance}) {
+        glm::dvec3 o(0.0);
+        o[a] = s;
+        if (is_wall(to + o)) return false;
+      }
+    return true;
   };
   if (free(delta)) return eye_ += delta, true;
   // slide: find the wall's direction by probing around the blocked point, drop that component
@@ -60,9 +74,8 @@ bool FlyCamera::move(const glm::dvec3& delta, double clearance, const IsWall& is
 void FlyCamera::turn(double yaw_degrees, double pitch_degrees) {
   forward_ = glm::normalize(rotate(forward_, up_, -yaw_degrees * degrees));
   const glm::dvec3 r = right();
-  const glm::dvec3 f = glm::normalize(rotate(forward_, r, pitch_degrees * degrees));
-  if (std::abs(glm::dot(f, up_)) < std::sin(89.0 * degrees)) forward_ = f;
-  up_ = glm::normalize(glm::cross(right(), forward_));
+  forward_ = glm::normalize(rotate(forward_, r, pitch_degrees * degrees));
+  up_ = glm::normalize(glm::cross(r, forward_));
 }
 
 void FlyCamera::follow(const std::vector<glm::dvec3>& line, double s, double look_ahead) {

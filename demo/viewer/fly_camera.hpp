@@ -12,6 +12,15 @@
 
 namespace endocast::viewer {
 
+/// What counts as wall for the camera: tissue between the two thresholds. With cleansing the
+/// tagged fluid is no wall, and neither is the thin air-fluid partial-volume layer, recognised
+/// by fluid just below it (`hu_below`: the field a little along gravity).
+struct WallRule {
+  float iso_hu = -500, second_iso_hu = 300;
+  bool cleansing = true;
+};
+bool is_wall_hu(float hu, float hu_below, const WallRule& rule);
+
 class FlyCamera {
 public:
   using IsWall = std::function<bool(const glm::dvec3&)>;
@@ -20,12 +29,12 @@ public:
   FlyCamera(const glm::dvec3& eye, const glm::dvec3& direction, const glm::dvec3& up) { set(eye, direction, up); }
   void set(const glm::dvec3& eye, const glm::dvec3& direction, const glm::dvec3& up);
 
-  /// Moves by `delta` (world mm) unless the wall lies within `clearance` ahead of the new
-  /// position; then slides along the wall (drops the part of the move towards it), or stays.
-  /// Returns whether the eye moved.
+  /// Moves by `delta` (world mm) unless the new position is wall or has wall within
+  /// `clearance` ahead or along an axis; then slides along the wall (drops the part of the move
+  /// towards it), or stays. Non-finite or zero moves are ignored. Returns whether the eye moved.
   bool move(const glm::dvec3& delta, double clearance, const IsWall& is_wall);
-  /// Turns by yaw about up and pitch about right (degrees); pitch stays within +-89 degrees of
-  /// the plane orthogonal to up.
+  /// Turns by yaw about up and pitch about right (degrees). There is no world up inside a
+  /// colon: the frame turns freely and stays orthonormal.
   void turn(double yaw_degrees, double pitch_degrees);
 
   /// Follows a polyline (e.g. the phantom's centreline) at arc length s (mm, clamped to the

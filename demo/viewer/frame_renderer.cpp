@@ -11,7 +11,7 @@
 #include <endocast/gpu_ray_program.hpp>
 
 #include "procedural_textures.hpp"
-#include "viewer_shaders.hpp"
+#include "shading_source.hpp"
 
 namespace endocast::viewer {
 
@@ -71,26 +71,6 @@ std::unique_ptr<RayPass> make_ray_pass(const AnyVolume& volume) {
   }, volume);
 }
 
-std::string shading_source(const Settings& s, bool ambient_occlusion_pass) {
-  std::string text = "#version 450\n#define ENDOCAST_PIXEL_FLOATS " + std::to_string(gpu_pixel_floats) + "\n";
-  text += shader_sources::gbuffer_access;
-  if (ambient_occlusion_pass) {
-    text += detail::resolve_features(shader_sources::ambient_occlusion, {{"ENDOCAST_AO_HALO", s.ao_halo}});
-    return text;
-  }
-  if (s.perlin_normals || s.perlin_colour) text += shader_sources::perlin_noise;
-  text += detail::resolve_features(shader_sources::deferred_shading,
-                                   {{"ENDOCAST_PERLIN_COLOUR", s.perlin_colour},
-                                    {"ENDOCAST_PERLIN_NORMALS", s.perlin_normals},
-                                    {"ENDOCAST_VESSELS", s.vessels},
-                                    {"ENDOCAST_POLYPS", s.polyp_enhancement},
-                                    {"ENDOCAST_MASK", s.mask_colouring},
-                                    {"ENDOCAST_AO", s.ambient_occlusion},
-                                    {"ENDOCAST_FLUID", s.fluid_translucency},
-                                    {"ENDOCAST_MPR", s.mpr_plane}});
-  return text;
-}
-
 FrameRenderer::FrameRenderer(RayPass& rays) : rays_(rays) {
   glCreateVertexArrays(1, &vao_);
   constexpr int vessel_size = 512;
@@ -130,7 +110,7 @@ GLuint FrameRenderer::program_for(const Settings& s, bool ambient_occlusion_pass
   const std::string source = shading_source(s, ambient_occlusion_pass);
   const auto it = programs_.find(source);
   if (it != programs_.end()) return it->second;
-  const GLuint vs = compile_stage(GL_VERTEX_SHADER, shader_sources::fullscreen);
+  const GLuint vs = compile_stage(GL_VERTEX_SHADER, fullscreen_vertex_source());
   GLuint fs = 0;
   try {
     fs = compile_stage(GL_FRAGMENT_SHADER, source);

@@ -85,7 +85,4 @@ private:
   PassTimes times_;
 };
 
-/// GLSL of a pass for the given effects (exposed for tests: a switched-off effect is absent).
-std::string shading_source(const Settings& s, bool ambient_occlusion_pass);
-
 }  // namespace endocast::viewer

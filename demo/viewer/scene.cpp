@@ -68,9 +68,10 @@ bool Scene::reset_to_pose(int n) {
 bool Scene::is_wall(const glm::dvec3& p) const {
   const Geometry& g = rays->geometry();
   if (!g.contains_index(g.world_to_index(p))) return true;  // the volume's box is a wall too
-  const float hu = rays->hu(p);
-  // with cleansing the fluid is no wall: the camera may dive into it
-  return settings.cleansing ? hu >= settings.iso_hu && hu < settings.second_iso_hu : hu >= settings.iso_hu;
+  glm::dvec3 down(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+  down = glm::length(down) > 0 ? glm::normalize(down) : down;
+  const WallRule rule{settings.iso_hu, settings.second_iso_hu, settings.cleansing};
+  return is_wall_hu(rays->hu(p), rays->hu(p + down * (1.5 * rays->geometry().spacing.y)), rule);
 }
 
 bool Scene::move(const glm::dvec3& delta) {

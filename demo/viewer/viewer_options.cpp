@@ -74,7 +74,7 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--size") {
       const std::string t = value(i);
       const auto x = t.find('x');
-      if (x == std::string::npos) throw cli::UsageError("--size expects WxH, got '" + t + "'");
+      if (x == std::string::npos) throw cli::UsageError("--size expects the window's WxH, got '" + t + "' (the phantom's size is --phantom-size)");
       o.width = std::uint32_t(integer("size", t.substr(0, x), 16, 8192));
       o.height = std::uint32_t(integer("size", t.substr(x + 1), 16, 8192));
     } else if (a == "--settings") o.settings_file = value(i);

@@ -132,3 +132,37 @@ TEST(GpuRayProgram, CompileErrorsShowTheSourceAroundThem) {
     EXPECT_NE(std::string(e.what()).find("float x = nope"), std::string::npos) << e.what();
   }
 }
+
+// The ray directions the program leaves for the screen passes (floats 15-17) are Camera::ray's;
+// zero outside a fisheye's circle.
+TEST(GpuRayProgram, WritesTheRayDirections) {
+  gl::HeadlessContext context;
+  PhantomParams p;
+  p.size = {64, 64, 64};
+  p.spacing = {2.0, 2.0, 2.0};
+  const Phantom phantom(p);
+  const Volume<std::uint16_t> ct = phantom.generate();
+  gl::GpuRenderer<std::uint16_t> gpu(ct);
+  for (Camera::Model model : {Camera::Model::Fisheye, Camera::Model::Pinhole}) {
+    Camera cam = camera_at(phantom.poses().front());
+    cam.model = model;
+    cam.fov_degrees = model == Camera::Model::Fisheye ? 180 : 90;
+    const std::uint32_t w = 40, h = 30;
+    gpu.dispatch(cam, w, h, RenderParams{}, RenderPlan{false, false});
+    std::vector<float> raw(std::size_t(w) * h * gpu_pixel_floats);
+    glGetNamedBufferSubData(gpu.pixel_buffer(), 0, GLsizeiptr(raw.size() * sizeof(float)), raw.data());
+    double worst = 0;
+    int outside = 0;
+    for (std::uint32_t y = 0; y < h; ++y)
+      for (std::uint32_t x = 0; x < w; ++x) {
+        const float* o = &raw[(std::size_t(y) * w + x) * gpu_pixel_floats];
+        const glm::dvec3 got(o[15], o[16], o[17]);
+        if (const auto ray = cam.ray(x, y, w, h)) worst = std::max(worst, glm::length(got - *ray));
+        else outside += glm::length(got) == 0;
+      }
+    EXPECT_LT(worst, 1e-5);
+    if (model == Camera::Model::Fisheye) {
+      EXPECT_GT(outside, 100);  // the corners beyond the circle
+    }
+  }
+}

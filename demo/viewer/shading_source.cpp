@@ -1,0 +1,31 @@
+#include "shading_source.hpp"
+
+#include <endocast/gpu_ray_program.hpp>
+
+#include "viewer_shaders.hpp"
+
+namespace endocast::viewer {
+
+std::string shading_source(const Settings& s, bool ambient_occlusion_pass) {
+  std::string text = "#version 450\n#define ENDOCAST_PIXEL_FLOATS " + std::to_string(gpu_pixel_floats) + "\n";
+  text += shader_sources::gbuffer_access;
+  if (ambient_occlusion_pass) {
+    text += detail::resolve_features(shader_sources::ambient_occlusion, {{"ENDOCAST_AO_HALO", s.ao_halo}});
+    return text;
+  }
+  if (s.perlin_normals || s.perlin_colour) text += shader_sources::perlin_noise;
+  text += detail::resolve_features(shader_sources::deferred_shading,
+                                   {{"ENDOCAST_PERLIN_COLOUR", s.perlin_colour},
+                                    {"ENDOCAST_PERLIN_NORMALS", s.perlin_normals},
+                                    {"ENDOCAST_VESSELS", s.vessels},
+                                    {"ENDOCAST_POLYPS", s.polyp_enhancement},
+                                    {"ENDOCAST_MASK", s.mask_colouring},
+                                    {"ENDOCAST_AO", s.ambient_occlusion},
+                                    {"ENDOCAST_FLUID", s.fluid_translucency},
+                                    {"ENDOCAST_MPR", s.mpr_plane}});
+  return text;
+}
+
+std::string fullscreen_vertex_source() { return shader_sources::fullscreen; }
+
+}  // namespace endocast::viewer

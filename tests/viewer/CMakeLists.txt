@@ -1,0 +1,41 @@
+# The viewer: its window-free parts, then the program itself (under Xvfb, and headless).
+add_executable(test_viewer_core viewer_core_test.cpp)
+target_link_libraries(test_viewer_core PRIVATE endocast_viewer_core GTest::gtest_main)
+target_compile_definitions(test_viewer_core PRIVATE ENDOCAST_TEST_TMP="${CMAKE_BINARY_DIR}/tests/tmp")
+gtest_discover_tests(test_viewer_core)
+
+set(viewer $<TARGET_FILE:endocast_viewer>)
+set(expect ${PROJECT_SOURCE_DIR}/tests/cli/expect.sh)
+set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${out})
+set(small --no-settings --phantom-size 96 --spacing 1.8 --size 128x128)
+function(viewer_test name status pattern)
+  add_test(NAME viewer.${name} COMMAND ${expect} ${status} ${pattern} ${ARGN})
+  # Mesa keeps some allocations until exit: not ours
+  set_tests_properties(viewer.${name} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endfunction()
+viewer_test(help 0 "Usage: endocast-viewer" ${viewer} --help)
+viewer_test(no_display 1 "no display [(]DISPLAY is not set" env -u DISPLAY ${viewer} ${small})
+viewer_test(headless 0 "llvmpipe|rays .* ms.*wrote .*headless.png" ${viewer} ${small} --headless --screenshot ${out}/headless.png)
+viewer_test(headless_needs_screenshot 2 "--headless needs --screenshot" ${viewer} --headless)
+viewer_test(eye_outside 1 "eye lies outside the volume" ${viewer} ${small} --headless --screenshot ${out}/x.png --eye 1e4,0,0 --look 0,0,1)
+viewer_test(bad_pose 1 "there is no pose 99" ${viewer} ${small} --headless --screenshot ${out}/x.png --pose 99)
+viewer_test(bad_set 2 "--set k=1e9: 1e\\+09 is outside" ${viewer} ${small} --headless --screenshot ${out}/x.png --set k=1e9)
+viewer_test(missing_file 1 "nowhere.nrrd" ${viewer} nowhere.nrrd --no-settings --headless --screenshot ${out}/x.png)
+viewer_test(size_conflict 2 "--phantom-size" ${viewer} --phantom --size 64 --headless --screenshot ${out}/x.png)
+add_test(NAME viewer.bad_settings_file
+         COMMAND sh -c "printf 'fov_degrees = 100\\nk = lots\\nao_radius_mm = -3\\n' > ${out}/bad.conf && ${expect} 0 'bad.conf:3: -3 is outside \\[0.5, 30\\]: ignored' ${viewer} --settings ${out}/bad.conf --phantom-size 96 --spacing 1.8 --size 128x128 --headless --screenshot ${out}/bad.png")
+set_tests_properties(viewer.bad_settings_file PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+if(ENDOCAST_XVFB_RUN)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+  add_executable(test_viewer_effects viewer_effects_test.cpp)
+  target_link_libraries(test_viewer_effects PRIVATE PkgConfig::STB GTest::gtest_main)
+  target_compile_definitions(test_viewer_effects PRIVATE ENDOCAST_VIEWER="$<TARGET_FILE:endocast_viewer>"
+                             ENDOCAST_TEST_TMP="${CMAKE_BINARY_DIR}/tests/tmp")
+  add_dependencies(test_viewer_effects endocast_viewer)
+  add_test(NAME viewer.effects_in_a_window
+           COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_viewer_effects>)
+  set_tests_properties(viewer.effects_in_a_window PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
+endif()
