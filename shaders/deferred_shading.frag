@@ -49,10 +49,10 @@ float endocast_ambient(ivec2 px) {
 vec3 endocast_buffer_view(int i, ivec2 px) {
   float depth = endocast_gbuffer(i, 0);
   bool hit = !isinf(depth);
-  if (u_view_mode == 1) return hit ? vec3(1.0 - clamp(depth / 120.0, 0.0, 1.0)) : vec3(0.0);
+  if (u_view_mode == 1) return hit ? vec3(1.0 - clamp(depth / 80.0, 0.0, 1.0)) : vec3(0.0);
   if (u_view_mode == 2) {
     float d0 = endocast_gbuffer(i, 1);
-    return isinf(d0) ? vec3(0.0) : vec3(1.0 - clamp(d0 / 120.0, 0.0, 1.0));
+    return isinf(d0) ? vec3(0.0) : vec3(1.0 - clamp(d0 / 80.0, 0.0, 1.0));
   }
   if (u_view_mode == 3) return vec3(clamp(endocast_gbuffer(i, 2) / 20.0, 0.0, 1.0));
   if (u_view_mode == 4) return hit ? endocast_gbuffer3(i, 9) * 0.5 + 0.5 : vec3(0.0);

@@ -74,7 +74,7 @@ std::vector<std::uint8_t> polyp_lookup(int size, float range, float min_curvatur
       const double k1 = (2.0 * (x + 0.5) / size - 1.0) * range;
       const double k2 = (2.0 * (y + 0.5) / size - 1.0) * range;
       if (k1 < k2) continue;
-      const double w = smoothstep(0.75 * min_curvature, min_curvature, k2);
+      const double w = smoothstep(0.5 * min_curvature, min_curvature, k2);
       out[std::size_t(y) * std::size_t(size) + std::size_t(x)] = std::uint8_t(std::lround(w * 255));
     }
   return out;

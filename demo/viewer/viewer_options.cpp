@@ -22,6 +22,7 @@ Options:
   --set NAME=VALUE       change one setting (repeatable), after the file; names as in the file
   --screenshot FILE.png  render --frames N frames, write the picture (no GUI) and exit
   --frames N             frames before the screenshot (default 1)
+  --with-gui             the screenshot shows the GUI and the timings too
   --fly                  start the automatic flight along the centreline (phantom)
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png
                          and mpr.png, masks of where each effect may change the picture
@@ -83,6 +84,7 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--screenshot") o.screenshot = value(i);
     else if (a == "--frames") o.frames = int(integer("frames", value(i), 1, 100000));
     else if (a == "--headless") o.headless = true;
+    else if (a == "--with-gui") o.with_gui = true;
     else if (a == "--fly") o.fly = true;
     else if (a == "--buffers") o.buffers_dir = value(i);
     else if (a == "--phantom-size") o.input_args.insert(o.input_args.end(), {"--size", value(i)});
@@ -99,6 +101,7 @@ Options parse_options(int argc, char** argv) {
   if (!have_input) o.input_args.insert(o.input_args.begin(), "--phantom");
   if (o.headless && o.screenshot.empty()) throw cli::UsageError("--headless needs --screenshot FILE.png (there is no window to look at)");
   if (!o.buffers_dir.empty() && o.screenshot.empty()) throw cli::UsageError("--buffers needs --screenshot");
+  if (o.with_gui && (o.screenshot.empty() || o.headless)) throw cli::UsageError("--with-gui needs --screenshot and a window");
   if (o.start.eye.has_value() != o.start.look.has_value()) throw cli::UsageError("--eye and --look go together");
   if (o.start.eye && o.start.pose) throw cli::UsageError("give either --pose or --eye/--look");
   return o;

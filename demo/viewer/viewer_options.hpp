@@ -23,6 +23,7 @@ struct Options {
   bool headless = false;
   bool fly = false;
   std::filesystem::path buffers_dir;    // scripted: also the G-buffer masks (tests)
+  bool with_gui = false;               // scripted: the screenshot shows the GUI too (window only)
   bool help = false;
 };
 

@@ -46,15 +46,15 @@ struct Settings {
   float vessel_scale_mm = 35;
   // ambient occlusion
   bool ambient_occlusion = true;
-  float ao_radius_mm = 4;
-  float ao_strength = 1;
+  float ao_radius_mm = 6;
+  float ao_strength = 1.6f;
   bool ao_halo = false;
   // fluid, mask, polyps
   bool fluid_translucency = true;
   float fluid_density_per_mm = 0.05f;
   bool mask_colouring = true;
   bool polyp_enhancement = true;
-  float polyp_curvature_per_mm = 0.08f;
+  float polyp_curvature_per_mm = 0.1f;
   // MPR plane
   bool mpr_plane = false;
   float mpr_distance_mm = 18;

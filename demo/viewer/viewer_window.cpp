@@ -214,7 +214,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       }
       if (flying) scene->fly(dt);
 
-      if (s.show_gui && !scripted) {
+      if (s.show_gui && (!scripted || o.with_gui)) {
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
         ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
         ImGui::Begin("endocast");
@@ -284,13 +284,25 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
     ImGui::Render();
     glViewport(0, 0, fw, fh);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    glfwSwapBuffers(window);
     if (scripted && scene && ++frames_done >= o.frames) {
       Options out = o;
       out.width = std::uint32_t(fw), out.height = std::uint32_t(fh);
-      write_outputs(*scene, out);
+      if (o.with_gui) {
+        // the window as a person sees it: the back buffer, bottom row first
+        std::vector<std::uint8_t> rgb(std::size_t(fw) * std::size_t(fh) * 3), rows(rgb.size());
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glReadBuffer(GL_BACK);
+        glReadPixels(0, 0, fw, fh, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+        const std::size_t row = std::size_t(fw) * 3;
+        for (int y = 0; y < fh; ++y) std::copy_n(&rgb[std::size_t(fh - 1 - y) * row], row, &rows[std::size_t(y) * row]);
+        write_png(o.screenshot, std::uint32_t(fw), std::uint32_t(fh), 3, rows.data());
+        std::printf("wrote %s (%d x %d, with the GUI)\n", o.screenshot.string().c_str(), fw, fh);
+      } else {
+        write_outputs(*scene, out);
+      }
       break;
     }
+    glfwSwapBuffers(window);
   }
   if (!problem.empty()) {
     std::fprintf(stderr, "endocast-viewer: %s\n", problem.c_str());
