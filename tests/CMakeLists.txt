@@ -84,6 +84,14 @@ foreach(mode add_subdirectory find_package fetchcontent single_header)
   set_tests_properties(packaging.${mode} PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)
 endforeach()
 
+# The API reference: Doxygen over the public headers, without a single warning.
+find_program(ENDOCAST_DOXYGEN doxygen)
+if(ENDOCAST_DOXYGEN)
+  add_test(NAME docs.api_reference
+           COMMAND sh -c "mkdir -p '${CMAKE_CURRENT_BINARY_DIR}/api' && (cat docs/Doxyfile; echo 'OUTPUT_DIRECTORY = ${CMAKE_CURRENT_BINARY_DIR}/api'; echo 'WARN_LOGFILE = ${CMAKE_CURRENT_BINARY_DIR}/api/warnings.log') | '${ENDOCAST_DOXYGEN}' - && test -f '${CMAKE_CURRENT_BINARY_DIR}/api/html/index.html' && ! test -s '${CMAKE_CURRENT_BINARY_DIR}/api/warnings.log' || { cat '${CMAKE_CURRENT_BINARY_DIR}/api/warnings.log'; exit 1; }"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
 # The core must not pull in OpenMesh, zlib or GL headers (tools/compile-time also times it).
 add_test(NAME packaging.core_is_light
          COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")

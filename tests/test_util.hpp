@@ -7,9 +7,20 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace endocast::test {
+
+/// Names typed tests by their voxel type ("uint8", "int16", "uint16", "float"); also keeps
+/// TYPED_TEST_SUITE from the empty variadic argument clang warns about.
+struct VoxelTypeNames {
+  template <class T>
+  static std::string GetName(int) {
+    if (std::is_floating_point_v<T>) return sizeof(T) == 4 ? "float" : "double";
+    return std::string(std::is_signed_v<T> ? "int" : "uint") + std::to_string(8 * sizeof(T));
+  }
+};
 
 /// A folder of its own for the running test, emptied at the start.
 inline std::filesystem::path temp_dir() {

@@ -81,7 +81,7 @@ inline std::string to_glsl(const std::string& shared) {
 
 }  // namespace detail
 
-/// GLSL 4.50 source (no #version line) with the requested kernels and what they need.
+/// GLSL 4.50 source (without the version directive) with the requested kernels and what they need.
 inline std::string emit_glsl(const GlslRequest& r) {
   using S = detail::shared::Sources;
   const bool taps = r.bspline_taps || (r.hit_search && r.field == GlslField::CubicBSplineTaps);

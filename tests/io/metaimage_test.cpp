@@ -11,7 +11,7 @@ using namespace endocast::test;
 template <class T>
 class MetaImageRoundTrip : public ::testing::Test {};
 using VoxelTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
-TYPED_TEST_SUITE(MetaImageRoundTrip, VoxelTypes);
+TYPED_TEST_SUITE(MetaImageRoundTrip, VoxelTypes, endocast::test::VoxelTypeNames);
 
 TYPED_TEST(MetaImageRoundTrip, LocalAndDetachedCompressedOrNotReadBackBitExactly) {
   const auto dir = temp_dir();

@@ -11,7 +11,7 @@ using namespace endocast::test;
 template <class T>
 class NrrdRoundTrip : public ::testing::Test {};
 using VoxelTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
-TYPED_TEST_SUITE(NrrdRoundTrip, VoxelTypes);
+TYPED_TEST_SUITE(NrrdRoundTrip, VoxelTypes, endocast::test::VoxelTypeNames);
 
 TYPED_TEST(NrrdRoundTrip, EveryEncodingEndiannessAndLayoutReadsBackBitExactly) {
   const auto dir = temp_dir();

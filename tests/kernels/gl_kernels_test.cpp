@@ -99,7 +99,7 @@ TEST_P(GlKernels, EmittedKernelsMatchTheCpuOnThePhantom) {
     glTextureSubImage3D(texture, 0, 0, 0, 0, GLsizei(n.x), GLsizei(n.y), GLsizei(n.z), GL_RED, GL_FLOAT, hu.data());
   else
     glTextureSubImage3D(texture, 0, 0, 0, 0, GLsizei(n.x), GLsizei(n.y), GLsizei(n.z), GL_RED, GL_UNSIGNED_SHORT, volume.data());
-  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(texture, wrap, GL_CLAMP_TO_EDGE);
+  for (GLenum wrap : {GLenum(GL_TEXTURE_WRAP_S), GLenum(GL_TEXTURE_WRAP_T), GLenum(GL_TEXTURE_WRAP_R)}) glTextureParameteri(texture, wrap, GL_CLAMP_TO_EDGE);
   glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glBindTextureUnit(0, texture);

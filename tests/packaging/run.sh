@@ -9,6 +9,7 @@ case "$mode" in
   find_package)
     cmake -S "$source" -B "$work/endocast-build" -DENDOCAST_BUILD_TESTS=OFF -DENDOCAST_BUILD_DEMO=OFF \
           -DENDOCAST_BUILD_BENCHMARKS=OFF > "$work/log" 2>&1
+    cmake --build "$work/endocast-build" >> "$work/log" 2>&1  # the GL loader (endocast::gl) is a library
     cmake --install "$work/endocast-build" --prefix "$work/prefix" >> "$work/log" 2>&1
     cmake -S "$here/consumer" -B "$work/build" -DMODE=find_package -DCMAKE_PREFIX_PATH="$work/prefix" >> "$work/log" 2>&1
     test -f "$work/prefix/share/pkgconfig/endocast.pc"
@@ -23,4 +24,5 @@ case "$mode" in
   *) echo "run.sh: unknown mode $mode" >&2; exit 2 ;;
 esac
 cmake --build "$work/build" >> "$work/log" 2>&1 || { tail -30 "$work/log"; exit 1; }
+if [ -x "$work/build/consumer_gl" ]; then "$work/build/consumer_gl"; fi
 "$work/build/consumer"

@@ -98,7 +98,7 @@ public:
       value_scale_ = float(v.rescale().slope);
     }
     value_offset_ = float(v.rescale().intercept);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(volume_, wrap, GL_CLAMP_TO_EDGE);
+    for (GLenum wrap : {GLenum(GL_TEXTURE_WRAP_S), GLenum(GL_TEXTURE_WRAP_T), GLenum(GL_TEXTURE_WRAP_R)}) glTextureParameteri(volume_, wrap, GL_CLAMP_TO_EDGE);
     glTextureParameteri(volume_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(volume_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     const glm::u64vec3 nb = cpu_.brick_grid();

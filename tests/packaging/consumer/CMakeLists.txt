@@ -15,3 +15,8 @@ else()
 endif()
 add_executable(consumer consumer.cpp)
 target_link_libraries(consumer PRIVATE endocast::zlib)
+# the GPU path, where endocast has it: a headless context and the emitted ray program
+if(TARGET endocast::gl)
+  add_executable(consumer_gl consumer_gl.cpp)
+  target_link_libraries(consumer_gl PRIVATE endocast::gl)
+endif()
