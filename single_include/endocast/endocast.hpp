@@ -2031,7 +2031,7 @@ inline std::string to_glsl(const std::string& shared) {
 
 }  // namespace detail
 
-/// GLSL 4.50 source (no #version line) with the requested kernels and what they need.
+/// GLSL 4.50 source (without the version directive) with the requested kernels and what they need.
 inline std::string emit_glsl(const GlslRequest& r) {
   using S = detail::shared::Sources;
   const bool taps = r.bspline_taps || (r.hit_search && r.field == GlslField::CubicBSplineTaps);
@@ -2332,7 +2332,8 @@ inline std::string resolve_features(const std::string& text, const std::map<std:
 }  // namespace detail
 
 /// Floats per pixel in the output buffer: depth, initial depth, fluid depth, p, k1, k2, high
-/// intensity, reconstructed, transition, normal (3), position (3), and 3 unused.
+/// intensity, reconstructed, transition, normal (3), position (3), ray direction (3; zero
+/// outside a fisheye's image circle), and 2 unused.
 inline constexpr int gpu_pixel_floats = 20;
 
 /// The compute shader (GLSL 4.50, local size 8 x 8) for a plan.
@@ -2501,6 +2502,7 @@ void main() {
   float sc = tan(u_fov_half);
   vec3 dir = normalize(u_forward + u_right * (sx * sc) + u_up * (sy * sc));
 #endif
+  for (int c = 0; c < 3; ++c) endocast_put(i, 15 + c, dir[c]);
   vec3 eye = u_eye;
   // clip the ray to the volume's box
   vec3 oi = endocast_index_of(eye);
