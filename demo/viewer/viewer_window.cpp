@@ -17,6 +17,7 @@
 
 #include <endocast/error.hpp>
 #include <endocast/io/png.hpp>
+#include <endocast/io/read_progress.hpp>
 
 namespace endocast::viewer {
 
@@ -114,7 +115,11 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   std::string problem;  // a failure to show (and, scripted, to exit with)
   try {
     // load on a thread, keep the window alive with a progress bar meanwhile
-    auto loading = std::async(std::launch::async, load);
+    std::atomic<double> read_fraction{-1.0};  // the readers' progress, from the loading thread
+    auto loading = std::async(std::launch::async, [&] {
+      const ReadProgress progress([&](double f) { read_fraction.store(f); });
+      return load();
+    });
     const double t0 = seconds_now();
     while (loading.wait_for(std::chrono::milliseconds(30)) != std::future_status::ready) {
       glfwPollEvents();
@@ -124,8 +129,10 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       ImGui::SetNextWindowPos(ImVec2(20, 20));
       ImGui::Begin("Loading", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
       const double elapsed = seconds_now() - t0;
-      ImGui::Text("reading %s ... %.1f s", o.input_args.empty() ? "" : o.input_args.front().c_str(), elapsed);
-      ImGui::ProgressBar(float(1.0 - std::exp(-elapsed / 4.0)) * 0.8f, ImVec2(320, 0), "step 1 of 2: the volume");
+      const double f = read_fraction.load();
+      const std::string what = o.input_args.empty() || o.input_args.front() == "--phantom" ? "generating the phantom" : "reading " + o.input_args.front();
+      ImGui::Text("%s ... %.1f s", what.c_str(), elapsed);
+      if (f >= 0) ImGui::ProgressBar(float(f), ImVec2(320, 0), "voxels read");  // files report their progress; the phantom does not
       ImGui::End();
       ImGui::Render();
       int fw = 0, fh = 0;

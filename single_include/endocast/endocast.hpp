@@ -2760,6 +2760,65 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 #include <utility>
 #include <vector>
 
+// ---- begin endocast/io/read_progress.hpp ----
+/// @file io/read_progress.hpp
+/// @brief Progress of the volume readers, for a progress bar: while a `ReadProgress` lives, the
+/// reads of voxel data on the same thread call it with the fraction done.
+
+#include <cstdint>
+#include <functional>
+#include <utility>
+
+namespace endocast {
+
+namespace detail {
+struct ReadProgressState {
+  std::function<void(double)> report;
+  std::uint64_t done = 0, total = 0;
+};
+inline thread_local ReadProgressState* read_progress_state = nullptr;
+
+/// Sets the bytes the next volume will move (voxel bytes read, compressed bytes read and
+/// decompressed) and reports 0.
+inline void begin_read_progress(std::uint64_t total) {
+  if (!read_progress_state) return;
+  read_progress_state->done = 0;
+  read_progress_state->total = total;
+  read_progress_state->report(0.0);
+}
+inline void advance_read_progress(std::uint64_t bytes) {
+  ReadProgressState* s = read_progress_state;
+  if (!s || s->total == 0) return;
+  s->done = s->done + bytes < s->total ? s->done + bytes : s->total;
+  s->report(double(s->done) / double(s->total));
+}
+inline void end_read_progress() {
+  if (read_progress_state && read_progress_state->total > 0) read_progress_state->report(1.0);
+}
+}  // namespace detail
+
+/// Reports the progress of `read_volume`, `read_nrrd`, `read_metaimage` and `read_raw` on this
+/// thread while it lives: `report(fraction)` with the fraction (0 to 1, never decreasing within
+/// one volume) of the voxel data read and decompressed, at least every 8 MiB, 0 at the start of
+/// the data and 1 at its end. Headers are not counted (they are small). Not copyable; nests by
+/// replacing the outer one until it ends. `report` must not throw.
+class ReadProgress {
+public:
+  explicit ReadProgress(std::function<void(double)> report)
+      : state_{std::move(report), 0, 0}, outer_(detail::read_progress_state) {
+    detail::read_progress_state = &state_;
+  }
+  ~ReadProgress() { detail::read_progress_state = outer_; }
+  ReadProgress(const ReadProgress&) = delete;
+  ReadProgress& operator=(const ReadProgress&) = delete;
+
+private:
+  detail::ReadProgressState state_;
+  detail::ReadProgressState* outer_;
+};
+
+}  // namespace endocast
+// ---- end endocast/io/read_progress.hpp ----
 
 namespace endocast {
 
@@ -2808,11 +2867,12 @@ public:
   void read(void* dst, std::uint64_t n) {
     auto* out = static_cast<unsigned char*>(dst);
     while (n > 0) {
-      const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(n, 1u << 26));
+      const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(n, 1u << 23));
       const std::size_t got = std::fread(out, 1, chunk, file_);
       if (got != chunk) throw Error(path_, "file is truncated: read ended early");
       out += got;
       n -= got;
+      advance_read_progress(got);
     }
   }
   /// Reads up to `n` bytes; returns how many were read.
@@ -3126,6 +3186,7 @@ inline void inflate_exact(const unsigned char* src, std::uint64_t src_size, unsi
   z_stream zs{};
   if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(file, "zlib cannot start inflating");
   constexpr std::uint64_t chunk = std::numeric_limits<uInt>::max() / 2;
+  constexpr std::uint64_t report_every = 1u << 23;  // output bytes between progress reports
   std::uint64_t in_left = src_size, out_left = out_size;
   zs.next_in = const_cast<Bytef*>(src);
   zs.next_out = dst;
@@ -3135,10 +3196,11 @@ inline void inflate_exact(const unsigned char* src, std::uint64_t src_size, unsi
       zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
       in_left -= zs.avail_in;
     }
-    zs.avail_out = static_cast<uInt>(std::min(out_left, chunk));
+    zs.avail_out = static_cast<uInt>(std::min(out_left, report_every));
     const uInt before = zs.avail_out;
     rc = inflate(&zs, Z_NO_FLUSH);
     out_left -= before - zs.avail_out;
+    advance_read_progress(before - zs.avail_out);
     if (rc == Z_STREAM_END) {
       if (out_left == 0) break;
       if (zs.avail_in == 0 && in_left == 0) break;
@@ -3332,6 +3394,9 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
   }
 
   Volume<T> volume(geometry, rescale);
+  std::uint64_t moved = 0;  // what the progress counts: bytes read, and bytes decompressed
+  for (const auto& plan : plans) moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Gzip ? per_file_bytes : 0);
+  begin_read_progress(moved);
   for (std::size_t f = 0; f < sources.size(); ++f) {
     InputFile in(sources[f].file);
     T* dst = volume.data() + f * per_file;
@@ -3355,6 +3420,7 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
   }
   if (enc != Encoding::Ascii && sizeof(T) > 1 && endian != native_endian())
     swap_bytes(volume.data(), total, sizeof(T));
+  end_read_progress();
   return volume;
 }
 

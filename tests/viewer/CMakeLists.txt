@@ -32,6 +32,7 @@ if(ENDOCAST_XVFB_RUN)
   pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
   add_executable(test_viewer_effects viewer_effects_test.cpp)
   target_link_libraries(test_viewer_effects PRIVATE PkgConfig::STB GTest::gtest_main)
+  target_compile_features(test_viewer_effects PRIVATE cxx_std_17)
   target_compile_definitions(test_viewer_effects PRIVATE ENDOCAST_VIEWER="$<TARGET_FILE:endocast_viewer>"
                              ENDOCAST_TEST_TMP="${CMAKE_BINARY_DIR}/tests/tmp")
   add_dependencies(test_viewer_effects endocast_viewer)

@@ -16,6 +16,7 @@
 
 #include "../error.hpp"
 #include "../io/encoding.hpp"
+#include "../io/read_progress.hpp"
 #include "../voxel_type.hpp"
 
 namespace endocast {
@@ -65,11 +66,12 @@ public:
   void read(void* dst, std::uint64_t n) {
     auto* out = static_cast<unsigned char*>(dst);
     while (n > 0) {
-      const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(n, 1u << 26));
+      const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(n, 1u << 23));
       const std::size_t got = std::fread(out, 1, chunk, file_);
       if (got != chunk) throw Error(path_, "file is truncated: read ended early");
       out += got;
       n -= got;
+      advance_read_progress(got);
     }
   }
   /// Reads up to `n` bytes; returns how many were read.

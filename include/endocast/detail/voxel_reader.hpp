@@ -146,6 +146,9 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
   }
 
   Volume<T> volume(geometry, rescale);
+  std::uint64_t moved = 0;  // what the progress counts: bytes read, and bytes decompressed
+  for (const auto& plan : plans) moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Gzip ? per_file_bytes : 0);
+  begin_read_progress(moved);
   for (std::size_t f = 0; f < sources.size(); ++f) {
     InputFile in(sources[f].file);
     T* dst = volume.data() + f * per_file;
@@ -169,6 +172,7 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
   }
   if (enc != Encoding::Ascii && sizeof(T) > 1 && endian != native_endian())
     swap_bytes(volume.data(), total, sizeof(T));
+  end_read_progress();
   return volume;
 }
 

@@ -37,6 +37,7 @@ inline void inflate_exact(const unsigned char* src, std::uint64_t src_size, unsi
   z_stream zs{};
   if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(file, "zlib cannot start inflating");
   constexpr std::uint64_t chunk = std::numeric_limits<uInt>::max() / 2;
+  constexpr std::uint64_t report_every = 1u << 23;  // output bytes between progress reports
   std::uint64_t in_left = src_size, out_left = out_size;
   zs.next_in = const_cast<Bytef*>(src);
   zs.next_out = dst;
@@ -46,10 +47,11 @@ inline void inflate_exact(const unsigned char* src, std::uint64_t src_size, unsi
       zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
       in_left -= zs.avail_in;
     }
-    zs.avail_out = static_cast<uInt>(std::min(out_left, chunk));
+    zs.avail_out = static_cast<uInt>(std::min(out_left, report_every));
     const uInt before = zs.avail_out;
     rc = inflate(&zs, Z_NO_FLUSH);
     out_left -= before - zs.avail_out;
+    advance_read_progress(before - zs.avail_out);
     if (rc == Z_STREAM_END) {
       if (out_left == 0) break;
       if (zs.avail_in == 0 && in_left == 0) break;
