@@ -1,6 +1,8 @@
 // endocast-viewer: the real-time cleansing renderer in a window (GLFW, OpenGL 4.5 core, Dear
 // ImGui), or headless through EGL into a PNG.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <endocast/gl/headless_context.hpp>
 #include <endocast/io/png.hpp>
 
+#include "procedural_textures.hpp"
 #include "viewer_options.hpp"
 #include "viewer_window.hpp"
 
@@ -50,12 +53,26 @@ void write_outputs(Scene& scene, const Options& o) {
   if (!o.buffers_dir.empty()) {
     std::filesystem::create_directories(o.buffers_dir);
     const RenderBuffers b = f.read_gbuffers();
-    std::vector<std::uint8_t> surface(b.depth.size()), fluid(b.depth.size()), reconstructed(b.depth.size());
+    std::vector<std::uint8_t> surface(b.depth.size()), fluid(b.depth.size()), reconstructed(b.depth.size()),
+        polyp(b.depth.size());
+    // where the polyp lookup (sampled with linear filtering) can be non-zero: any of the four
+    // cells around the pixel's (k1, k2)
+    constexpr int lookup_size = 64;
+    const float k = scene.settings.polyp_curvature_per_mm, range = 4 * k;
+    const std::vector<std::uint8_t> lookup = polyp_lookup(lookup_size, range, k);
+    auto cell = [&](float kk) { return (std::clamp(kk / (2 * range) + 0.5f, 0.0f, 1.0f)) * lookup_size - 0.5f; };
     for (std::size_t i = 0; i < b.depth.size(); ++i) {
       surface[i] = std::isfinite(b.depth[i]) && b.depth[i] > 0 ? 255 : 0;
       fluid[i] = b.fluid_depth[i] > 0.05f ? 255 : 0;
       reconstructed[i] = b.reconstructed[i] > 0 ? 255 : 0;
+      const int x0 = int(std::floor(cell(b.k1[i]))), y0 = int(std::floor(cell(b.k2[i])));
+      for (int y = y0; y <= y0 + 1; ++y)
+        for (int x = x0; x <= x0 + 1; ++x) {
+          const int cx = std::clamp(x, 0, lookup_size - 1), cy = std::clamp(y, 0, lookup_size - 1);
+          if (surface[i] && lookup[std::size_t(cy * lookup_size + cx)] > 0) polyp[i] = 255;
+        }
     }
+    write_png(o.buffers_dir / "polyp.png", b.width, b.height, 1, polyp.data());
     write_png(o.buffers_dir / "surface.png", b.width, b.height, 1, surface.data());
     write_png(o.buffers_dir / "fluid.png", b.width, b.height, 1, fluid.data());
     write_png(o.buffers_dir / "reconstructed.png", b.width, b.height, 1, reconstructed.data());

@@ -24,8 +24,8 @@ Options:
   --frames N             frames before the screenshot (default 1)
   --with-gui             the screenshot shows the GUI and the timings too
   --fly                  start the automatic flight along the centreline (phantom)
-  --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png
-                         and mpr.png, masks of where each effect may change the picture
+  --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
+                         polyp.png and mpr.png, masks of where each effect may change the picture
   --headless             no window: render through EGL (needs --screenshot)
   --phantom-size N|XxYxZ the phantom's voxels (the phantom's --size)
   The phantom options of `endocast phantom --help` (--spacing, --seed, --noise, ...) apply.

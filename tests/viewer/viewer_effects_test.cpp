@@ -1,6 +1,7 @@
 // The viewer in a window (run under Xvfb): it starts, renders the phantom, writes a screenshot
 // and exits 0; the screenshot is not blank; and switching an effect changes the picture where
 // the effect applies (masks from the G-buffers, or the plane's coverage) and nowhere else.
+// Effects: ambient occlusion, fluid translucency, mask colouring, polyp enhancement, MPR plane.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -104,6 +105,12 @@ TEST_F(ViewerEffects, FluidTranslucencyChangesTheFluidOnly) {
 TEST_F(ViewerEffects, MaskColouringChangesTheReconstructedAreasOnly) {
   const Difference d = compare(*base, run("no_mask", "--set mask_colouring=0"), read_png(out / "base" / "reconstructed.png"));
   EXPECT_GT(d.changed, 500);
+  EXPECT_EQ(d.outside, 0);
+}
+
+TEST_F(ViewerEffects, PolypEnhancementChangesCapsOnly) {
+  const Difference d = compare(*base, run("no_polyps", "--set polyp_enhancement=0"), read_png(out / "base" / "polyp.png"));
+  EXPECT_GT(d.changed, 200);
   EXPECT_EQ(d.outside, 0);
 }
 
