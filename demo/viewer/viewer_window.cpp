@@ -249,12 +249,16 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         if (ImGui::Button("screenshot")) want_shot = true;
         tooltip("Writes endocast-NNN.png in the current directory (key P)");
         ImGui::SameLine();
-        if (ImGui::Button("save settings") && !o.no_settings) {
-          try {
-            save_settings(settings_path, s);
-            message = "saved " + settings_path.string();
-          } catch (const std::exception& e) {
-            message = e.what();
+        if (ImGui::Button("save settings")) {
+          if (o.no_settings || settings_path.empty()) {
+            message = o.no_settings ? "settings files are off (--no-settings)" : "no settings path (HOME is not set): use --settings FILE";
+          } else {
+            try {
+              save_settings(settings_path, s);
+              message = "saved " + settings_path.string();
+            } catch (const std::exception& e) {
+              message = e.what();
+            }
           }
           message_until = now + 4;
         }
