@@ -42,6 +42,11 @@ int main(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("phantom %llu^3, %zu poses at 256 x 256 (%.1f s on the CPU)\n", (unsigned long long)params.size.x,
               frames.size(), seconds);
+  struct PerPolyp {
+    float k;
+    std::vector<std::size_t> seen, marked;
+  };
+  std::vector<PerPolyp> per_polyp;
   std::printf("| threshold k (1/mm) | polyp-head pixels marked | other wall pixels marked |\n|---|---|---|\n");
   for (float k : {0.06f, 0.08f, 0.1f, 0.12f, 0.15f, 0.2f}) {
     constexpr int n = 64;
@@ -58,19 +63,35 @@ int main(int argc, char** argv) {
       return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
     };
     std::size_t head = 0, head_marked = 0, wall = 0, wall_marked = 0;
+    std::vector<std::size_t> seen(phantom.polyps().size()), marked_of(phantom.polyps().size());
     for (const RenderBuffers& b : frames)
       for (std::size_t i = 0; i < b.depth.size(); ++i) {
         if (!std::isfinite(b.depth[i])) continue;
         const glm::dvec3 x(b.position[i]);
-        bool on_head = false;
-        for (const Polyp& p : phantom.polyps())
-          on_head = on_head || glm::length(x - p.centre) < 1.2 * std::max({p.axes.x, p.axes.y, p.axes.z});
         const bool marked = weight(b.k1[i], b.k2[i]) >= 0.5f;
+        bool on_head = false;
+        for (std::size_t j = 0; j < phantom.polyps().size(); ++j) {
+          const Polyp& p = phantom.polyps()[j];
+          if (glm::length(x - p.centre) < 1.2 * std::max({p.axes.x, p.axes.y, p.axes.z})) {
+            on_head = true;
+            seen[j] += 1;
+            marked_of[j] += marked;
+          }
+        }
         (on_head ? head : wall) += 1;
         (on_head ? head_marked : wall_marked) += marked;
       }
+    per_polyp.push_back({k, seen, marked_of});
     std::printf("| %.2f | %.1f %% of %zu | %.2f %% of %zu |\n", double(k), 100.0 * double(head_marked) / double(std::max<std::size_t>(head, 1)),
                 head, 100.0 * double(wall_marked) / double(std::max<std::size_t>(wall, 1)), wall);
+  }
+  std::printf("\nper polyp (diameter mm, where): head pixels seen over all poses, marked at each threshold\n");
+  for (std::size_t j = 0; j < phantom.polyps().size(); ++j) {
+    const Polyp& p = phantom.polyps()[j];
+    const char* where[] = {"air", "fluid", "level"};
+    std::printf("%4.1f mm %-5s %6zu:", p.diameter, where[int(p.location)], per_polyp.front().seen[j]);
+    for (const PerPolyp& r : per_polyp) std::printf(" %6zu", r.marked[j]);
+    std::printf("\n");
   }
   return 0;
 }
