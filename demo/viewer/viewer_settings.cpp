@@ -53,6 +53,7 @@ const std::vector<SettingInfo>& setting_table() {
       {"gravity_y", "Ray program", "Gravity direction, y", &S::gravity_y, -1, 1},
       {"gravity_z", "Ray program", "Gravity direction, z", &S::gravity_z, -1, 1},
       {"render_scale", "Ray program", "Ray program resolution as a fraction of the window (lower is faster)", &S::render_scale, 0.125, 1},
+      {"motion_scale", "Ray program", "While the camera moves, the resolution is render_scale times this; the full picture follows when it stops (1: always full)", &S::motion_scale, 0.125, 1},
       {"shininess", "Lighting", "Blinn-Phong exponent of the headlight's highlight", &S::shininess, 1, 256},
       {"specular", "Lighting", "Strength of the specular highlight", &S::specular, 0, 2},
       {"attenuation_per_mm", "Lighting", "Headlight distance attenuation 1 / (1 + a d + (a d)^2 / 4), a per mm", &S::attenuation_per_mm, 0, 0.2},

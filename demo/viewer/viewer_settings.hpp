@@ -33,6 +33,7 @@ struct Settings {
   int subsamples = 4;
   float gravity_x = 0, gravity_y = -1, gravity_z = 0;
   float render_scale = 1;
+  float motion_scale = 0.5f;
   // lighting
   float shininess = 40;
   float specular = 0.35f;

@@ -270,7 +270,11 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       try {
         const Camera camera = scene->current_camera();
         const std::vector<double> key = ray_key(camera, s);
-        scene->frames->render(camera, s, std::uint32_t(fw), std::uint32_t(fh), key != last_key);
+        // a moving camera renders coarser and catches up when it stops (never in scripted runs)
+        const bool moving = !scripted && !last_key.empty() && key != last_key;
+        Settings frame_settings = s;
+        if (moving) frame_settings.render_scale = std::max(0.05f, s.render_scale * s.motion_scale);
+        scene->frames->render(camera, frame_settings, std::uint32_t(fw), std::uint32_t(fh), key != last_key);
         last_key = key;
       } catch (const std::exception& e) {
         problem = e.what();
