@@ -1,6 +1,7 @@
 #include "frame_renderer.hpp"
 
 #include <chrono>
+#include <string>
 #include <cmath>
 #include <variant>
 
@@ -73,6 +74,8 @@ std::unique_ptr<RayPass> make_ray_pass(const AnyVolume& volume) {
 
 FrameRenderer::FrameRenderer(RayPass& rays) : rays_(rays) {
   glCreateVertexArrays(1, &vao_);
+  glGenQueries(2, queries_);
+  software_ = std::string(reinterpret_cast<const char*>(glGetString(GL_RENDERER))).find("llvmpipe") != std::string::npos;
   constexpr int vessel_size = 512;
   const std::vector<std::uint8_t> v = vessel_texture(vessel_size);
   glCreateTextures(GL_TEXTURE_2D, 1, &vessels_);
@@ -92,6 +95,7 @@ FrameRenderer::FrameRenderer(RayPass& rays) : rays_(rays) {
 
 FrameRenderer::~FrameRenderer() {
   for (auto& [key, p] : programs_) glDeleteProgram(p);
+  glDeleteQueries(2, queries_);
   glDeleteVertexArrays(1, &vao_);
   glDeleteFramebuffers(1, &fbo_);
   glDeleteFramebuffers(1, &ao_fbo_);
@@ -166,6 +170,13 @@ void FrameRenderer::resize(std::uint32_t w, std::uint32_t h, std::uint32_t gw, s
   }
 }
 
+double FrameRenderer::elapsed(int query, double wall_ms) const {
+  if (software_) return wall_ms;
+  GLuint64 ns = 0;
+  glGetQueryObjectui64v(queries_[query], GL_QUERY_RESULT, &ns);
+  return double(ns) / 1e6;
+}
+
 void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_t width, std::uint32_t height,
                            bool rays_changed) {
   if (width == 0 || height == 0) return;
@@ -198,11 +209,13 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
     const double half = 0.5 * double(camera.fov_degrees) * 3.14159265358979323846 / 180.0;
     const double px_per_radian = camera.model == Camera::Model::Fisheye ? 0.5 * gh / half : 0.5 * gh / std::tan(half);
     glUniform1f(glGetUniformLocation(p, "u_px_per_radian"), float(px_per_radian));
+    glBeginQuery(GL_TIME_ELAPSED, queries_[0]);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEndQuery(GL_TIME_ELAPSED);
     glFinish();
   }
   const double t1 = now_ms();
-  times_.ambient_occlusion = need_ao ? t1 - t0 : 0;
+  times_.ambient_occlusion = need_ao ? elapsed(0, t1 - t0) : 0;
 
   upload_polyp_lookup(s.polyp_curvature_per_mm);
   const GLuint p = program_for(s, false);
@@ -253,9 +266,12 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   glUniform3fv(loc("u_mpr_v"), 1, &glm::vec3(pv)[0]);
   glUniform3f(loc("u_mpr_shape"), s.mpr_size_mm, s.mpr_border_mm, s.mpr_cut_mm);
   glUniform2f(loc("u_mpr_window"), s.mpr_window_hu, s.mpr_level_hu);
+  glBeginQuery(GL_TIME_ELAPSED, queries_[1]);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glEndQuery(GL_TIME_ELAPSED);
   glFinish();
-  times_.shading = now_ms() - t1;
+  times_.shading = elapsed(1, now_ms() - t1);
+  times_.screen_timer_query = !software_;
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "drawing the frame failed");
 }

@@ -42,11 +42,11 @@ public:
 };
 std::unique_ptr<RayPass> make_ray_pass(const AnyVolume& volume);
 
-/// Milliseconds per pass of the last frame (wall clock around glFinish for AO and shading; the
-/// ray pass says how it was measured).
+/// Milliseconds per pass of the last frame: GL timer queries on a GPU, the wall clock around
+/// glFinish on Mesa's llvmpipe (whose timer queries are wrong).
 struct PassTimes {
   double ray = 0, ambient_occlusion = 0, shading = 0;
-  bool ray_timer_query = false;
+  bool ray_timer_query = false, screen_timer_query = false;
   bool ray_ran = false;  // false: the G-buffers of the previous frame were reused
 };
 
@@ -76,10 +76,13 @@ private:
   GLuint program_for(const Settings& s, bool ambient_occlusion_pass);
   void resize(std::uint32_t w, std::uint32_t h, std::uint32_t gw, std::uint32_t gh);
   void upload_polyp_lookup(float min_curvature);
+  [[nodiscard]] double elapsed(int query, double wall_ms) const;
 
   RayPass& rays_;
   std::map<std::string, GLuint> programs_;
   GLuint vao_ = 0, fbo_ = 0, colour_ = 0, coverage_ = 0, ao_fbo_ = 0, ao_ = 0, vessels_ = 0, polyp_ = 0;
+  GLuint queries_[2] = {0, 0};
+  bool software_ = false;
   std::uint32_t width_ = 0, height_ = 0, gw_ = 0, gh_ = 0;
   float polyp_curvature_ = -1;
   PassTimes times_;

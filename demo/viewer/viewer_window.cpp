@@ -229,7 +229,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         ImGui::Text("%s, %u x %u G-buffers", scene->name().c_str(), scene->frames->gbuffer_width(), scene->frames->gbuffer_height());
         ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
         ImGui::Text("rays %.1f ms (%s%s)", t.ray, t.ray_timer_query ? "timer query" : "wall clock", t.ray_ran ? "" : ", reused");
-        ImGui::Text("ambient occlusion %.1f ms, shading %.1f ms", t.ambient_occlusion, t.shading);
+        ImGui::Text("ambient occlusion %.1f ms, shading %.1f ms (%s)", t.ambient_occlusion, t.shading,
+                    t.screen_timer_query ? "timer query" : "wall clock");
         const char* view = buffer_view_names()[std::size_t(std::clamp(s.buffer_view, 0, 9))];
         if (ImGui::BeginCombo("view", view)) {
           for (int k = 0; k < int(buffer_view_names().size()); ++k)
