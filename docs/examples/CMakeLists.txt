@@ -1,6 +1,6 @@
 # The documentation's examples: compiled and run by the tests, and their output must be the one
 # the docs show (tools/check-doc-examples compares).
-set(_doc_examples first_sample first_render)
+set(_doc_examples first_sample first_render phantom_truth)
 foreach(e IN LISTS _doc_examples)
   add_executable(example_${e} ${e}.cpp)
   target_link_libraries(example_${e} PRIVATE endocast::zlib endocast_dev_flags Threads::Threads)
@@ -21,6 +21,7 @@ set(_args_first_sample ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
 set(_args_first_render ${_out}/first_render.png)
 set(_args_first_mesh ${_out}/first_mesh.ply)
 set(_args_gpu_render "")
+set(_args_phantom_truth "")
 foreach(e IN LISTS _doc_examples)
   add_test(NAME docs.example_${e}
            COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check-doc-examples ${PROJECT_SOURCE_DIR}/docs ${e}
