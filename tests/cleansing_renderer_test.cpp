@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstring>
 
@@ -209,6 +211,40 @@ TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
   // an eye outside the volume: rays enter at the box
   cam.eye = {-20, 16, 16};
   expect_no_nan(rw.render(cam, 16, 16, RenderParams{}, plan));
+}
+
+// Tagged stool in air in front of a flat wall: the ray passes the stool, leaves it into air and
+// finds the wall behind; the curvature then belongs to that flat wall (seen from the air), not to
+// the stool's round front.
+TEST(CleansingRenderer, CurvatureComesFromTheFinalSurfaceBehindTaggedStool) {
+  // smooth edges (2 voxels), so that the stool's front is round at the voxel scale too
+  Geometry g;
+  g.size = {48, 48, 64};
+  Volume<float> v(g, -1000.0f);
+  for (std::uint64_t z = 0; z < 64; ++z)
+    for (std::uint64_t y = 0; y < 48; ++y)
+      for (std::uint64_t x = 0; x < 48; ++x) {
+        const double dx = double(x) - 24, dy = double(y) - 24, dz = double(z) - 24;
+        const double ball = std::clamp((8.0 - std::sqrt(dx * dx + dy * dy + dz * dz)) / 2 + 0.5, 0.0, 1.0);
+        const double wall = std::clamp(double(z) - 43.0, 0.0, 1.0);
+        v(x, y, z) = float(-1000 + 1900 * ball + 1040 * wall * (1 - ball));  // stool 900, wall 40 HU
+      }
+  const CleansingRenderer<float> r(v);
+  Camera cam;
+  cam.eye = {24, 24, 6};
+  cam.direction = {0, 0, 1};
+  cam.model = Camera::Model::Pinhole;
+  cam.fov_degrees = 20;
+  RenderParams q;
+  q.gravity = {0, 0, 1};  // the stool's front faces up, as a fluid level would
+  const std::size_t centre = 4 * 9 + 4;
+  const RenderBuffers base = r.render(cam, 9, 9, q, RenderPlan{true, true}, true);
+  EXPECT_GT(base.k2[centre], 0.05f);  // the stool's front: a cap
+  const RenderBuffers b = r.render(cam, 9, 9, q, RenderPlan{true, true});
+  ASSERT_GT(b.p[centre], 0.5f);
+  EXPECT_GT(b.depth[centre], 30.0f);  // passed the stool (front at 9.5 mm) towards the wall
+  EXPECT_LT(std::abs(b.k1[centre]), 0.01f);  // the flat wall, seen from the air
+  EXPECT_LT(std::abs(b.k2[centre]), 0.01f);
 }
 
 TEST(CleansingRenderer, BadCamerasAndParametersAreErrors) {

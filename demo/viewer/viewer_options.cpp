@@ -32,7 +32,7 @@ Options:
 
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
 speed, Space starts or stops the flight along the centreline, N next pose, Home back to the
-pose, 0-9 buffer views, G hides the GUI, P writes a screenshot, Esc quits.
+pose, 0-9 buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
 )";
 }
 

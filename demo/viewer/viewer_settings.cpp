@@ -82,7 +82,8 @@ const std::vector<SettingInfo>& setting_table() {
       {"mpr_window_hu", "MPR plane", "1D transfer function of the plane: window width, HU", &S::mpr_window_hu, 1, 5000},
       {"mpr_level_hu", "MPR plane", "1D transfer function of the plane: window centre, HU", &S::mpr_level_hu, -1000, 3000},
       {"buffer_view", "View", "What is shown: the shaded picture or one G-buffer (keys 0-9)", &S::buffer_view, 0, 9},
-      {"show_gui", "View", "The GUI and the timing overlay (key G)", &S::show_gui},
+      {"show_gui", "View", "The settings panel (key G)", &S::show_gui},
+      {"show_timings", "View", "The overlay with the frame time and the time of each pass (key T)", &S::show_timings},
   };
   return table;
 }

@@ -69,6 +69,7 @@ struct Settings {
   // what is shown
   int buffer_view = 0;  // 0 shaded, then the G-buffers one by one
   bool show_gui = true;
+  bool show_timings = true;
 
   /// The ray program's camera model and knobs.
   [[nodiscard]] RenderParams render_params() const;

@@ -200,6 +200,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         if (keys.pressed(GLFW_KEY_N) && scene->pose_count() > 0) scene->reset_to_pose((scene->pose + 1) % scene->pose_count()), flying = false;
         if (keys.pressed(GLFW_KEY_HOME)) scene->reset_to_pose(std::max(scene->pose, 0)), flying = false;
         if (keys.pressed(GLFW_KEY_G)) s.show_gui = !s.show_gui;
+        if (keys.pressed(GLFW_KEY_T)) s.show_timings = !s.show_timings;
         for (int k = 0; k <= 9; ++k)
           if (keys.pressed(GLFW_KEY_0 + k)) s.buffer_view = k;
         if (keys.pressed(GLFW_KEY_ESCAPE)) glfwSetWindowShouldClose(window, GLFW_TRUE);
@@ -221,16 +222,25 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       }
       if (flying) scene->fly(dt);
 
+      if (s.show_timings && (!scripted || o.with_gui)) {
+        // the overlay: top right, see-through, never in the way of the mouse
+        const PassTimes& t = scene->frames->times();
+        ImGui::SetNextWindowPos(ImVec2(float(fw) - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
+        ImGui::SetNextWindowBgAlpha(0.4f);
+        ImGui::Begin("timings", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoInputs |
+                                             ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
+        ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
+        ImGui::Text("rays %.1f ms%s", t.ray, t.ray_ran ? "" : " (reused)");
+        ImGui::Text("ambient occlusion %.1f ms", t.ambient_occlusion);
+        ImGui::Text("shading %.1f ms", t.shading);
+        ImGui::TextDisabled("%s", t.ray_timer_query && t.screen_timer_query ? "GL timer queries" : "wall clock around glFinish");
+        ImGui::End();
+      }
       if (s.show_gui && (!scripted || o.with_gui)) {
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
         ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
         ImGui::Begin("endocast");
-        const PassTimes& t = scene->frames->times();
         ImGui::Text("%s, %u x %u G-buffers", scene->name().c_str(), scene->frames->gbuffer_width(), scene->frames->gbuffer_height());
-        ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
-        ImGui::Text("rays %.1f ms (%s%s)", t.ray, t.ray_timer_query ? "timer query" : "wall clock", t.ray_ran ? "" : ", reused");
-        ImGui::Text("ambient occlusion %.1f ms, shading %.1f ms (%s)", t.ambient_occlusion, t.shading,
-                    t.screen_timer_query ? "timer query" : "wall clock");
         const char* view = buffer_view_names()[std::size_t(std::clamp(s.buffer_view, 0, 9))];
         if (ImGui::BeginCombo("view", view)) {
           for (int k = 0; k < int(buffer_view_names().size()); ++k)

@@ -338,6 +338,7 @@ private:
     // fluid, the second (seen from its high side) or the partial-volume reconstruction
     glm::dvec3 n_first(0.0), n_second(0.0);
     double t_second_surface = -1;
+    bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
     if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
       out.depth[i] = out.initial_depth[i] = 0.0f;
       out.position[i] = glm::vec3(eye);
@@ -417,7 +418,8 @@ private:
             const Hit h2 = second_hit(eye, dir, t_last, t1, q);
             if (h2.found) {
               second = true;
-              t_second_surface = h2.from_air ? -1.0 : h2.t;
+              t_second_surface = h2.t;
+              second_from_air = h2.from_air;
               n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
               t_c = a * t_dvr + (1 - a) * h2.t;
               n_c = glm::normalize(a * n_c + (1 - a) * n_second);
@@ -444,7 +446,8 @@ private:
       // at the true surface that dominates the pixel, seen from its side
       const bool use_second = p >= 0.5 && t_second_surface >= 0;
       const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
-      const auto c = endocast::curvature(d.gradient, d.hessian, use_second ? Orientation::FromHigh : Orientation::FromLow, 1e-3f);
+      const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
+      const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
   }

@@ -267,6 +267,7 @@ void main() {
   vec3 n_first = vec3(0.0);
   vec3 n_second = vec3(0.0);
   float t_second_surface = -1.0;
+  bool second_from_air = false;
   bool eye_in_tissue = eye_hu >= u_iso && t0 == 0.0;
 #if ENDOCAST_CLEANSING
   eye_in_tissue = eye_in_tissue && eye_hu < u_second_iso;
@@ -362,7 +363,8 @@ void main() {
         EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
         if (h2.found) {
           second = true;
-          t_second_surface = h2.from_air ? -1.0 : h2.t;
+          t_second_surface = h2.t;
+          second_from_air = h2.from_air;
           n_second = endocast_unit_normal(endocast_gradient_w(eye + dir * h2.t), h2.from_air ? -1.0 : 1.0, dir);
           t_c = aa * t_dvr + (1.0 - aa) * h2.t;
           n_c = normalize(aa * n_c + (1.0 - aa) * n_second);
@@ -395,7 +397,7 @@ void main() {
   vec3 gw = transpose(M) * endocast_gpu_gradient(ic);
   mat3 hw = transpose(M) * endocast_gpu_hessian(ic) * M;
   vec3 cn; float k1; float k2; vec3 e1; vec3 e2;
-  endocast_curvature(gw, hw, use_second ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
+  endocast_curvature(gw, hw, use_second && !second_from_air ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
   endocast_put(i, 4, k1);
   endocast_put(i, 5, k2);
 #endif

@@ -1807,6 +1807,7 @@ private:
     // fluid, the second (seen from its high side) or the partial-volume reconstruction
     glm::dvec3 n_first(0.0), n_second(0.0);
     double t_second_surface = -1;
+    bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
     if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
       out.depth[i] = out.initial_depth[i] = 0.0f;
       out.position[i] = glm::vec3(eye);
@@ -1886,7 +1887,8 @@ private:
             const Hit h2 = second_hit(eye, dir, t_last, t1, q);
             if (h2.found) {
               second = true;
-              t_second_surface = h2.from_air ? -1.0 : h2.t;
+              t_second_surface = h2.t;
+              second_from_air = h2.from_air;
               n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
               t_c = a * t_dvr + (1 - a) * h2.t;
               n_c = glm::normalize(a * n_c + (1 - a) * n_second);
@@ -1913,7 +1915,8 @@ private:
       // at the true surface that dominates the pixel, seen from its side
       const bool use_second = p >= 0.5 && t_second_surface >= 0;
       const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
-      const auto c = endocast::curvature(d.gradient, d.hessian, use_second ? Orientation::FromHigh : Orientation::FromLow, 1e-3f);
+      const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
+      const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
   }
@@ -2528,6 +2531,7 @@ void main() {
   vec3 n_first = vec3(0.0);
   vec3 n_second = vec3(0.0);
   float t_second_surface = -1.0;
+  bool second_from_air = false;
   bool eye_in_tissue = eye_hu >= u_iso && t0 == 0.0;
 #if ENDOCAST_CLEANSING
   eye_in_tissue = eye_in_tissue && eye_hu < u_second_iso;
@@ -2623,7 +2627,8 @@ void main() {
         EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
         if (h2.found) {
           second = true;
-          t_second_surface = h2.from_air ? -1.0 : h2.t;
+          t_second_surface = h2.t;
+          second_from_air = h2.from_air;
           n_second = endocast_unit_normal(endocast_gradient_w(eye + dir * h2.t), h2.from_air ? -1.0 : 1.0, dir);
           t_c = aa * t_dvr + (1.0 - aa) * h2.t;
           n_c = normalize(aa * n_c + (1.0 - aa) * n_second);
@@ -2656,7 +2661,7 @@ void main() {
   vec3 gw = transpose(M) * endocast_gpu_gradient(ic);
   mat3 hw = transpose(M) * endocast_gpu_hessian(ic) * M;
   vec3 cn; float k1; float k2; vec3 e1; vec3 e2;
-  endocast_curvature(gw, hw, use_second ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
+  endocast_curvature(gw, hw, use_second && !second_from_air ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
   endocast_put(i, 4, k1);
   endocast_put(i, 5, k2);
 #endif
