@@ -40,3 +40,9 @@ if(ENDOCAST_XVFB_RUN)
            COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_viewer_effects>)
   set_tests_properties(viewer.effects_in_a_window PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
 endif()
+# real CT that is no colon (the head), and a tiny volume of NaN voxels: defined pictures, exit 0
+viewer_test(real_file 0 "wrote .*head.png" ${viewer} ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --no-settings --size 96x96
+            --headless --screenshot ${out}/head.png)
+add_test(NAME viewer.nan_volume
+         COMMAND sh -c "printf 'NRRD0004\\ntype: float\\ndimension: 3\\nsizes: 2 2 2\\nencoding: raw\\nendian: little\\n\\n' > ${out}/nan.nrrd && for i in 1 2 3 4 5 6 7 8; do printf '\\000\\000\\300\\177' >> ${out}/nan.nrrd; done && ${expect} 0 'wrote .*nan.png' ${viewer} ${out}/nan.nrrd --no-settings --size 64x64 --headless --screenshot ${out}/nan.png")
+set_tests_properties(viewer.real_file viewer.nan_volume PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
