@@ -102,12 +102,13 @@ FrameRenderer::~FrameRenderer() {
   for (GLuint t : {colour_, coverage_, ao_, vessels_, polyp_}) glDeleteTextures(1, &t);
 }
 
-void FrameRenderer::upload_polyp_lookup(float min_curvature) {
-  if (min_curvature == polyp_curvature_) return;
-  const std::vector<std::uint8_t> lookup = polyp_lookup(64, 4 * min_curvature, min_curvature);
+void FrameRenderer::upload_polyp_lookup(float min_curvature, float min_roundness) {
+  if (min_curvature == polyp_curvature_ && min_roundness == polyp_roundness_) return;
+  const std::vector<std::uint8_t> lookup = polyp_lookup(64, 4 * min_curvature, min_curvature, min_roundness);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTextureSubImage2D(polyp_, 0, 0, 0, 64, 64, GL_RED, GL_UNSIGNED_BYTE, lookup.data());
   polyp_curvature_ = min_curvature;
+  polyp_roundness_ = min_roundness;
 }
 
 GLuint FrameRenderer::program_for(const Settings& s, bool ambient_occlusion_pass) {
@@ -217,7 +218,7 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   const double t1 = now_ms();
   times_.ambient_occlusion = need_ao ? elapsed(0, t1 - t0) : 0;
 
-  upload_polyp_lookup(s.polyp_curvature_per_mm);
+  upload_polyp_lookup(s.polyp_curvature_per_mm, s.polyp_roundness);
   const GLuint p = program_for(s, false);
   glUseProgram(p);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);

@@ -75,7 +75,7 @@ public:
 private:
   GLuint program_for(const Settings& s, bool ambient_occlusion_pass);
   void resize(std::uint32_t w, std::uint32_t h, std::uint32_t gw, std::uint32_t gh);
-  void upload_polyp_lookup(float min_curvature);
+  void upload_polyp_lookup(float min_curvature, float min_roundness);
   [[nodiscard]] double elapsed(int query, double wall_ms) const;
 
   RayPass& rays_;
@@ -84,7 +84,7 @@ private:
   GLuint queries_[2] = {0, 0};
   bool software_ = false;
   std::uint32_t width_ = 0, height_ = 0, gw_ = 0, gh_ = 0;
-  float polyp_curvature_ = -1;
+  float polyp_curvature_ = -1, polyp_roundness_ = -1;
   PassTimes times_;
 };
 

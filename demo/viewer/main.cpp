@@ -59,7 +59,7 @@ void write_outputs(Scene& scene, const Options& o) {
     // cells around the pixel's (k1, k2)
     constexpr int lookup_size = 64;
     const float k = scene.settings.polyp_curvature_per_mm, range = 4 * k;
-    const std::vector<std::uint8_t> lookup = polyp_lookup(lookup_size, range, k);
+    const std::vector<std::uint8_t> lookup = polyp_lookup(lookup_size, range, k, scene.settings.polyp_roundness);
     auto cell = [&](float kk) { return (std::clamp(kk / (2 * range) + 0.5f, 0.0f, 1.0f)) * lookup_size - 0.5f; };
     for (std::size_t i = 0; i < b.depth.size(); ++i) {
       surface[i] = std::isfinite(b.depth[i]) && b.depth[i] > 0 ? 255 : 0;

@@ -67,14 +67,17 @@ std::vector<std::uint8_t> vessel_texture(int size, std::uint64_t seed) {
   return out;
 }
 
-std::vector<std::uint8_t> polyp_lookup(int size, float range, float min_curvature) {
+std::vector<std::uint8_t> polyp_lookup(int size, float range, float min_curvature, float min_roundness) {
   std::vector<std::uint8_t> out(std::size_t(size) * std::size_t(size), 0);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       const double k1 = (2.0 * (x + 0.5) / size - 1.0) * range;
       const double k2 = (2.0 * (y + 0.5) / size - 1.0) * range;
       if (k1 < k2) continue;
-      const double w = smoothstep(0.5 * min_curvature, min_curvature, k2);
+      // a cap bends about as much both ways; a ridge (a fold's crest, k2 << k1) is no polyp
+      const double roundness = k1 > 0 ? k2 / k1 : 0.0;
+      const double round = min_roundness > 0 ? smoothstep(0.6 * min_roundness, min_roundness, roundness) : 1.0;
+      const double w = smoothstep(0.5 * min_curvature, min_curvature, k2) * round;
       out[std::size_t(y) * std::size_t(size) + std::size_t(x)] = std::uint8_t(std::lround(w * 255));
     }
   return out;

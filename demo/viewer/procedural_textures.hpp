@@ -13,8 +13,10 @@ std::vector<std::uint8_t> vessel_texture(int size, std::uint64_t seed = 7);
 
 /// A size x size weight image over (k1, k2) in [-range, range]^2 (k1 along x, k2 along y, both
 /// in 1/mm): 255 where both principal curvatures exceed `min_curvature` (a polyp-like cap of
-/// radius below 1 / min_curvature), fading to 0 at half of it; 0 below the diagonal
-/// (k1 < k2 does not occur) and wherever either curvature is negative.
-std::vector<std::uint8_t> polyp_lookup(int size, float range, float min_curvature);
+/// radius below 1 / min_curvature), fading to 0 at half of it, and the cap is round enough
+/// (k2 / k1 above `min_roundness`, fading to 0 at 0.6 of it: ridges such as fold crests stay
+/// plain; 0 turns the test off); 0 below the diagonal (k1 < k2 does not occur) and wherever
+/// either curvature is negative.
+std::vector<std::uint8_t> polyp_lookup(int size, float range, float min_curvature, float min_roundness);
 
 }  // namespace endocast::viewer

@@ -56,6 +56,7 @@ struct Settings {
   bool mask_colouring = true;
   bool polyp_enhancement = true;
   float polyp_curvature_per_mm = 0.1f;
+  float polyp_roundness = 0.5f;
   // MPR plane
   bool mpr_plane = false;
   float mpr_distance_mm = 18;

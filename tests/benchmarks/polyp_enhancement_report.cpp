@@ -1,6 +1,7 @@
 // How well the viewer's polyp lookup marks polyps on the phantom, against its threshold: over
 // every evaluation pose (CPU reference buffers, 256 x 256 fisheye), the share of polyp-head
-// pixels the lookup marks (weight >= 0.5), and the share of the other wall pixels it marks too.
+// pixels the lookup marks (weight >= 0.5), and the share of the other wall pixels it marks too,
+// over its threshold and its roundness.
 // A pixel is polyp head when its surface point lies within 1.2 times the largest semi-axis of a
 // polyp's centre. Prints a table; `polyp_enhancement_report [SIZE]` (phantom voxels, default 256).
 #include <endocast/cleansing_renderer.hpp>
@@ -43,15 +44,20 @@ int main(int argc, char** argv) {
   std::printf("phantom %llu^3, %zu poses at 256 x 256 (%.1f s on the CPU)\n", (unsigned long long)params.size.x,
               frames.size(), seconds);
   struct PerPolyp {
-    float k;
+    float k, roundness;
     std::vector<std::size_t> seen, marked;
   };
   std::vector<PerPolyp> per_polyp;
-  std::printf("| threshold k (1/mm) | polyp-head pixels marked | other wall pixels marked |\n|---|---|---|\n");
-  for (float k : {0.06f, 0.08f, 0.1f, 0.12f, 0.15f, 0.2f}) {
+  struct Setting {
+    float k, roundness;
+  };
+  const std::vector<Setting> settings{{0.06f, 0.5f}, {0.08f, 0.5f}, {0.1f, 0.5f}, {0.12f, 0.5f}, {0.15f, 0.5f},
+                                      {0.2f, 0.5f},  {0.1f, 0.0f},  {0.1f, 0.25f}, {0.1f, 0.75f}};
+  std::printf("| threshold k (1/mm) | roundness | polyp-head pixels marked | other wall pixels marked |\n|---|---|---|---|\n");
+  for (const auto [k, roundness] : settings) {
     constexpr int n = 64;
     const float range = 4 * k;
-    const std::vector<std::uint8_t> lookup = viewer::polyp_lookup(n, range, k);
+    const std::vector<std::uint8_t> lookup = viewer::polyp_lookup(n, range, k, roundness);
     auto weight = [&](float k1, float k2) {  // bilinear, as the GPU samples it
       const float x = std::clamp(k1 / (2 * range) + 0.5f, 0.0f, 1.0f) * n - 0.5f;
       const float y = std::clamp(k2 / (2 * range) + 0.5f, 0.0f, 1.0f) * n - 0.5f;
@@ -81,11 +87,11 @@ int main(int argc, char** argv) {
         (on_head ? head : wall) += 1;
         (on_head ? head_marked : wall_marked) += marked;
       }
-    per_polyp.push_back({k, seen, marked_of});
-    std::printf("| %.2f | %.1f %% of %zu | %.2f %% of %zu |\n", double(k), 100.0 * double(head_marked) / double(std::max<std::size_t>(head, 1)),
+    per_polyp.push_back({k, roundness, seen, marked_of});
+    std::printf("| %.2f | %.2f | %.1f %% of %zu | %.2f %% of %zu |\n", double(k), double(roundness), 100.0 * double(head_marked) / double(std::max<std::size_t>(head, 1)),
                 head, 100.0 * double(wall_marked) / double(std::max<std::size_t>(wall, 1)), wall);
   }
-  std::printf("\nper polyp (diameter mm, where): head pixels seen over all poses, marked at each threshold\n");
+  std::printf("\nper polyp (diameter mm, where): head pixels seen over all poses, marked at each setting above\n");
   for (std::size_t j = 0; j < phantom.polyps().size(); ++j) {
     const Polyp& p = phantom.polyps()[j];
     const char* where[] = {"air", "fluid", "level"};

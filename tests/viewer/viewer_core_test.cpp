@@ -179,7 +179,7 @@ TEST(ProceduralTextures, VesselsAreDeterministicTileableAndSparse) {
 TEST(ProceduralTextures, PolypLookupMarksCapsOnly) {
   const int n = 64;
   const float range = 0.4f, kmin = 0.1f;
-  const auto lut = polyp_lookup(n, range, kmin);
+  const auto lut = polyp_lookup(n, range, kmin, 0.5f);
   auto at = [&](float k1, float k2) {
     const int x = std::clamp(int((k1 / range + 1) * 0.5f * n), 0, n - 1), y = std::clamp(int((k2 / range + 1) * 0.5f * n), 0, n - 1);
     return int(lut[std::size_t(y * n + x)]);
@@ -189,6 +189,8 @@ TEST(ProceduralTextures, PolypLookupMarksCapsOnly) {
   EXPECT_EQ(at(-0.1f, -0.2f), 0);   // a cup (the lumen wall seen from inside)
   EXPECT_EQ(at(0.3f, 0.02f), 0);    // a ridge (a fold)
   EXPECT_EQ(at(0.1f, 0.3f), 0);     // k1 < k2 does not occur
+  EXPECT_EQ(at(0.38f, 0.11f), 0);   // an elongated cap, k2 / k1 below 0.3: a fold crest's bump
+  EXPECT_EQ(polyp_lookup(n, range, kmin, 0.0f)[std::size_t((int((0.11f / range + 1) * 0.5f * n)) * n + int((0.38f / range + 1) * 0.5f * n))], 255);
 }
 
 TEST(ShadingSource, SwitchedOffEffectsAreAbsent) {
