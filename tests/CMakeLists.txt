@@ -43,7 +43,8 @@ if(ENDOCAST_HAVE_GL)
     target_link_libraries(test_gpu_window PRIVATE endocast::gl glfw endocast_dev_flags GTest::gtest_main Threads::Threads)
     add_test(NAME gpu.window_context COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_gpu_window>)
     # Mesa's GLX driver keeps strdup'ed strings until exit: not our leak
-    set_tests_properties(gpu.window_context PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    # xvfb-run -a picks a free display by a lock file: two starting at once can race for it
+    set_tests_properties(gpu.window_context PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" RESOURCE_LOCK xvfb)
   endif()
 endif()
 

@@ -38,7 +38,8 @@ if(ENDOCAST_XVFB_RUN)
   add_dependencies(test_viewer_effects endocast_viewer)
   add_test(NAME viewer.effects_in_a_window
            COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_viewer_effects>)
-  set_tests_properties(viewer.effects_in_a_window PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
+  set_tests_properties(viewer.effects_in_a_window PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600
+                       RESOURCE_LOCK xvfb)
 endif()
 # real CT that is no colon (the head), and a tiny volume of NaN voxels: defined pictures, exit 0
 viewer_test(real_file 0 "wrote .*head.png" ${viewer} ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --no-settings --size 96x96
