@@ -112,9 +112,10 @@ void FrameRenderer::upload_polyp_lookup(float min_curvature, float min_roundness
 }
 
 GLuint FrameRenderer::program_for(const Settings& s, bool ambient_occlusion_pass) {
-  const std::string source = shading_source(s, ambient_occlusion_pass);
-  const auto it = programs_.find(source);
+  const std::string key = shading_key(s, ambient_occlusion_pass);
+  const auto it = programs_.find(key);
   if (it != programs_.end()) return it->second;
+  const std::string source = shading_source(s, ambient_occlusion_pass);
   const GLuint vs = compile_stage(GL_VERTEX_SHADER, fullscreen_vertex_source());
   GLuint fs = 0;
   try {
@@ -135,7 +136,7 @@ GLuint FrameRenderer::program_for(const Settings& s, bool ambient_occlusion_pass
     glDeleteProgram(program);
     throw Error("GLSL", "a viewer shading program does not link");
   }
-  return programs_[source] = program;
+  return programs_[key] = program;
 }
 
 void FrameRenderer::resize(std::uint32_t w, std::uint32_t h, std::uint32_t gw, std::uint32_t gh) {
