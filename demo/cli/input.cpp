@@ -6,7 +6,7 @@
 namespace endocast::cli {
 
 const std::set<std::string>& input_options() {
-  static const std::set<std::string> o{"size", "spacing", "seed", "noise", "psf", "fluid-hu",
+  static const std::set<std::string> o{"preset", "size", "spacing", "seed", "noise", "psf", "fluid-hu",
                                        "fluid-depth", "polyps", "stool", "threads", "raw-size",
                                        "raw-type", "raw-endian", "raw-spacing", "raw-header-bytes"};
   return o;
@@ -25,6 +25,9 @@ const char* input_help() {
   --raw-spacing a,b,c       raw only: spacing in mm (default 1)
   --raw-header-bytes N      raw only: bytes to skip before the voxels
   --phantom                 the synthetic CT colonography phantom instead of a file
+  --preset NAME             phantom preset: paper (default), clinical, low-tag, thin-pools,
+                            coated, anisotropic, prone (docs/phantom.md); the options below
+                            change it
   --size N|XxYxZ            phantom voxels (default 256)
   --spacing a|a,b,c         phantom spacing in mm (default 0.7,0.7,1.0)
   --seed S                  phantom seed (default 1)
@@ -41,9 +44,14 @@ const char* input_help() {
 
 PhantomParams phantom_params(const Arguments& args) {
   PhantomParams p;
+  try {
+    p = phantom_preset(args.text("preset", "paper"));
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
   p.size = args.size("size", p.size);
   p.spacing = args.vec3("spacing", p.spacing);
-  p.seed = static_cast<std::uint64_t>(args.integer("seed", 1, 0, INT64_MAX));
+  p.seed = static_cast<std::uint64_t>(args.integer("seed", static_cast<std::int64_t>(p.seed), 0, INT64_MAX));
   p.noise_sigma_hu = args.number("noise", p.noise_sigma_hu);
   p.psf_sigma_voxels = args.number("psf", p.psf_sigma_voxels);
   p.fluid_hu = args.number("fluid-hu", p.fluid_hu);

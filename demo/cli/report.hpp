@@ -9,7 +9,8 @@ namespace endocast::cli {
 
 int report_command(int argc, char** argv);
 int report_kernels(const std::filesystem::path& out_dir, unsigned threads);
-int report_cleansing(const std::filesystem::path& out_dir, unsigned threads);
+int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets,
+                     bool quick);
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads);
 
 /// Writes text through a temporary file and a rename.

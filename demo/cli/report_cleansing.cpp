@@ -1,12 +1,15 @@
-// endocast report cleansing: the cleansing ray program against the plain iso-surface on every
-// evaluation pose of the phantom, measured against the phantom's ground truth.
+// endocast report cleansing: the cleansing ray program against the plain iso-surface and the
+// paper's classifier on every evaluation pose of every phantom preset, both lenses, measured
+// against the phantom's ground truth.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,11 +25,6 @@
 namespace endocast::cli {
 
 namespace {
-
-struct Stats {
-  std::vector<double> air, fluid, level;  // surface errors, mm
-  std::size_t fluid_pixels = 0, false_surfaces = 0;
-};
 
 struct Summary {
   double median = 0, p95 = 0, max = 0;
@@ -48,17 +46,46 @@ double seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Camera camera_of(const CameraPose& pose) {
-  Camera c;
-  c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
-  c.model = Camera::Model::Fisheye;
-  c.fov_degrees = 120;
-  return c;
+std::string fmt(const char* f, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+// What one configuration (preset, lens, method) measured over the poses.
+struct Stats {
+  std::vector<double> air, fluid, level;  // surface errors, mm
+  std::vector<double> junction_normal;    // degrees, closest mucosa point within 2 mm of the fluid line
+  std::size_t level_pixels = 0, false_surfaces = 0, residual_level = 0, wall_in_fluid = 0;
+  std::size_t reconstructed = 0, false_cleansing = 0, left_volume = 0, wall_in_fluid_ct = 0, wall_in_fluid_truth = 0;
+  std::map<std::size_t, std::size_t> polyp_pixels;
+  double ms = 0;
+  void merge(const Stats& o) {
+    air.insert(air.end(), o.air.begin(), o.air.end());
+    fluid.insert(fluid.end(), o.fluid.begin(), o.fluid.end());
+    level.insert(level.end(), o.level.begin(), o.level.end());
+    junction_normal.insert(junction_normal.end(), o.junction_normal.begin(), o.junction_normal.end());
+    level_pixels += o.level_pixels, false_surfaces += o.false_surfaces, residual_level += o.residual_level;
+    wall_in_fluid_ct += o.wall_in_fluid_ct, wall_in_fluid_truth += o.wall_in_fluid_truth;
+    wall_in_fluid += o.wall_in_fluid, reconstructed += o.reconstructed, false_cleansing += o.false_cleansing;
+    left_volume += o.left_volume;
+    for (const auto& [k, v] : o.polyp_pixels) polyp_pixels[k] += v;
+    ms += o.ms;
+  }
+};
+
+double share(std::size_t a, std::size_t b) { return b ? double(a) / double(b) : 0.0; }
+
+bool tagged_in_lumen(const Phantom& ph, const glm::dvec3& x) {
+  const Material m = ph.material(x);
+  return m == Material::Fluid || (m == Material::Stool && ph.lumen_function(x) < 0);
 }
 
 // Measures one frame against the ground truth, every `stride`-th pixel on both axes.
-void measure(const Phantom& ph, const Camera& cam, const RenderBuffers& b, const RenderBuffers& baseline, int stride,
-             Stats& st, unsigned threads) {
+// `baseline` tells which rays can see the fluid level (the plain iso-surface lies beyond it).
+template <class T>
+Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Camera& cam, const RenderBuffers& b,
+              const RenderBuffers& baseline, int stride, unsigned threads, Image8* error_map = nullptr) {
   const double level = ph.fluid_level();
   const glm::dvec3 up = -ph.gravity();
   std::vector<std::size_t> pixels;
@@ -66,8 +93,10 @@ void measure(const Phantom& ph, const Camera& cam, const RenderBuffers& b, const
     for (std::uint32_t x = 0; x < b.width; x += std::uint32_t(stride)) pixels.push_back(std::size_t(y) * b.width + x);
   struct Result {
     int category = -1;  // 0 air, 1 fluid, 2 level
-    double error = 0;
-    bool fluid_pixel = false, false_surface = false;
+    double error = 0, normal_deg = -1;
+    bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
+    bool reconstructed = false, false_cleansing = false, left = false;
+    int polyp = -1;
   };
   std::vector<Result> results(pixels.size());
   detail::parallel_for(pixels.size(), threads, [&](std::uint64_t k) {
@@ -75,329 +104,354 @@ void measure(const Phantom& ph, const Camera& cam, const RenderBuffers& b, const
     Result& r = results[k];
     if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) return;
     const glm::dvec3 x(b.position[i]);
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(b.position[i]) - cam.eye);
+    r.left = b.transition[i] == std::uint8_t(Transition::LeftVolume);
+    r.reconstructed = b.reconstructed[i] > 0;
+    if (r.reconstructed && !r.left) {
+      // tagged material within 3 mm behind the first surface (or just in front of it, where the
+      // iso-surface sits in the layer's upper half)
+      const glm::dvec3 x0 = cam.eye + dir * double(b.initial_depth[i]);
+      bool tagged = false;
+      for (double s = -0.5; s <= 3.0 && !tagged; s += 0.25) tagged = tagged_in_lumen(ph, x0 + dir * s);
+      r.false_cleansing = !tagged;
+    }
+    // rays that meet the air-fluid interface inside the lumen before the plain iso-surface
+    const double he = ph.height(cam.eye), rate = glm::dot(dir, up);
+    double t_level = -1;
+    if (he > level && rate < -1e-6 && std::isfinite(baseline.depth[i])) {
+      t_level = (level - he) / rate;
+      const glm::dvec3 xl = cam.eye + dir * t_level;
+      if (ph.lumen_function(xl) < 0 && ph.material(xl + dir * 0.3) == Material::Fluid && baseline.depth[i] >= t_level - 1.0)
+        r.level_pixel = true;
+    }
+    if (r.left) return;
     const glm::dvec3 q = ph.closest_mucosa_point(x);
     r.error = glm::length(x - q);
     const double hq = ph.height(q);
     r.category = std::abs(hq - level) <= 2.0 ? 2 : (hq < level ? 1 : 0);
-    // a ray that meets the fluid surface inside the lumen before the baseline's first surface
-    const glm::dvec3 dir = glm::normalize(x - cam.eye);
-    const double he = ph.height(cam.eye), rate = glm::dot(dir, up);
-    if (he > level && rate < -1e-6 && std::isfinite(baseline.depth[i])) {
-      const double t_level = (level - he) / rate;
-      const glm::dvec3 xl = cam.eye + dir * t_level;
-      if (ph.lumen_function(xl) < 0 && baseline.depth[i] >= t_level - 1.0) {
-        r.fluid_pixel = true;
-        r.false_surface = std::abs(double(b.depth[i]) - t_level) < 1.0 && r.error > 1.0;
+    if (r.level_pixel) {
+      const bool on_interface = std::abs(double(b.depth[i]) - t_level) < 1.0;
+      r.false_surface = on_interface && r.error > 1.0;
+      r.residual = on_interface && ph.material(x + dir * 1.0) == Material::Fluid;
+      r.in_fluid_ct = renderer.hu(x) > 450.0;
+      r.in_fluid_truth = ph.material(x - dir * 1.0) == Material::Fluid && ph.material(x + dir * 1.0) == Material::Fluid;
+      r.in_fluid = r.in_fluid_ct || r.in_fluid_truth;
+    }
+    if (r.category == 2) {
+      constexpr double h = 1e-3;
+      glm::dvec3 g;
+      for (int a = 0; a < 3; ++a) {
+        glm::dvec3 d(0.0);
+        d[a] = h;
+        g[a] = ph.lumen_function(q + d) - ph.lumen_function(q - d);
+      }
+      if (glm::length(g) > 0) {
+        const glm::dvec3 truth = -glm::normalize(g);  // into the lumen, towards the eye
+        const double c = std::clamp(glm::dot(truth, glm::dvec3(b.normal[i])), -1.0, 1.0);
+        r.normal_deg = std::acos(c) * 57.29577951308232;
       }
     }
+    for (std::size_t j = 0; j < ph.polyps().size(); ++j) {
+      const Polyp& p = ph.polyps()[j];
+      if (glm::length(x - p.centre) < 0.5 * p.diameter + 0.5 && r.error < 1.0) r.polyp = int(j);
+    }
   });
+  Stats st;
   for (const Result& r : results) {
     if (r.category == 0) st.air.push_back(r.error);
     if (r.category == 1) st.fluid.push_back(r.error);
     if (r.category == 2) st.level.push_back(r.error);
-    st.fluid_pixels += r.fluid_pixel;
-    st.false_surfaces += r.false_surface;
+    if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
+    st.level_pixels += r.level_pixel, st.false_surfaces += r.false_surface, st.residual_level += r.residual;
+    st.wall_in_fluid_ct += r.in_fluid_ct, st.wall_in_fluid_truth += r.in_fluid_truth;
+    st.wall_in_fluid += r.in_fluid, st.reconstructed += r.reconstructed, st.false_cleansing += r.false_cleansing;
+    st.left_volume += r.left;
+    if (r.polyp >= 0) ++st.polyp_pixels[std::size_t(r.polyp)];
   }
-}
-
-// pixels whose surface lies on a polyp (within half a millimetre of its surface's extent)
-std::vector<int> polyp_pixels(const Phantom& ph, const RenderBuffers& b) {
-  std::vector<int> counts(ph.polyps().size(), 0);
-  for (std::size_t i = 0; i < b.depth.size(); ++i) {
-    if (!std::isfinite(b.depth[i])) continue;
-    const glm::dvec3 x(b.position[i]);
-    for (std::size_t k = 0; k < ph.polyps().size(); ++k) {
-      const Polyp& p = ph.polyps()[k];
-      const double reach = 0.5 * p.diameter + 0.5;
-      if (glm::length(x - p.centre) < reach && ph.distance_to_mucosa(x) < 1.0) ++counts[k];
+  if (error_map) {  // level pixels: grey on the wall, red in fluid, yellow on the interface; blue false cleansing
+    *error_map = Image8{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+      const Result& r = results[k];
+      glm::u8vec3 c(0);
+      if (r.level_pixel) c = r.residual ? glm::u8vec3(255, 220, 0) : r.in_fluid_truth ? glm::u8vec3(255, 0, 0) : r.in_fluid_ct ? glm::u8vec3(255, 120, 0) : glm::u8vec3(150);
+      else if (r.false_cleansing) c = glm::u8vec3(0, 120, 255);
+      else if (r.category >= 0) c = glm::u8vec3(60);
+      for (int dy = 0; dy < stride; ++dy)
+        for (int dx = 0; dx < stride; ++dx) {
+          const std::size_t x = pixels[k] % b.width + std::size_t(dx), y = pixels[k] / b.width + std::size_t(dy);
+          if (x >= b.width || y >= b.height) continue;
+          for (int a = 0; a < 3; ++a) error_map->pixels[3 * (y * b.width + x) + std::size_t(a)] = c[a];
+        }
     }
   }
-  return counts;
+  return st;
 }
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
+Camera camera_of(const CameraPose& pose, Camera::Model lens) {
+  Camera c;
+  c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
+  c.model = lens;
+  c.fov_degrees = lens == Camera::Model::Fisheye ? 120 : 90;
+  return c;
 }
+
+struct Config {
+  std::string lens, method;
+  Stats st;
+  double baseline_ms = 0, cleansing_ms = 0;  // 512 x 512, summed over the poses
+  double baseline_ms_eye_in_air = 0, cleansing_ms_eye_in_air = 0;
+  std::size_t poses = 0;
+};
+
+struct PresetResult {
+  std::string preset;
+  std::vector<Config> configs;  // fisheye levels, pinhole levels, fisheye paper, fisheye baseline
+  std::size_t fluid_polyps = 0, fluid_polyps_seen = 0;
+  std::string derived;
+};
 
 }  // namespace
 
-int report_cleansing(const std::filesystem::path& out_dir, unsigned threads) {
+int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets,
+                     bool quick) {
   std::filesystem::create_directories(out_dir / "images" / "cleansing");
+  const int stride = quick ? 4 : 2;
+  std::vector<PresetResult> all;
   detail::JsonWriter j;
   j.object_begin();
   j.key("command");
   j.string("endocast report cleansing");
-  j.key("phantoms");
+  j.key("presets");
   j.array_begin();
-  std::string md =
-      "# Cleansing: measured on the phantom\n\nMade by `endocast report cleansing` (Release build, the project's "
-      "2-core Debian 12 machine, 2 threads). Every evaluation pose of the phantom, fisheye 120 degrees, rendered "
-      "with the plain first iso-surface (baseline) and with cleansing, default parameters. Surface error: distance "
-      "from each pixel's surface point to the true mucosa (every 2nd pixel of a 256 x 256 frame), split by where "
-      "the closest mucosa point lies: wall in air, wall under fluid, or within 2 mm of the fluid level (the "
-      "three-material region). False surfaces: of the pixels whose ray meets the air-fluid interface inside the "
-      "lumen, the share whose surface lies on that interface (within 1 mm) and more than 1 mm from the wall. "
-      "Times: 512 x 512 frames.\n";
-  struct Goals {
-    std::string tag;
-    double false_share = 0, median_air = 0, median_fluid = 0, ms = 0, ratio = 0, ratio_eye_in_air = 0;
-  };
-  std::vector<Goals> goals;
-  for (const glm::u64vec3 size : {glm::u64vec3(256, 256, 256), glm::u64vec3(512, 512, 400)}) {
-    PhantomParams params;
-    params.size = size;
-    const Phantom ph(params);
+  for (const std::string& name : presets) {
+    const Phantom ph(phantom_preset(name));
     const auto tg = std::chrono::steady_clock::now();
     const Volume<std::uint16_t> ct = ph.generate(threads);
-    std::printf("phantom %llux%llux%llu generated in %.2f s\n", (unsigned long long)size.x, (unsigned long long)size.y,
-                (unsigned long long)size.z, seconds(tg));
     const CleansingRenderer<std::uint16_t> renderer(ct, threads);
-    RenderParams q;
-    q.gravity = ph.gravity();
+    std::printf("%-12s generated in %.2f s\n", name.c_str(), seconds(tg));
+    std::fflush(stdout);
     const RenderPlan plan = plan_from_histogram(ct);
-    const std::string tag = std::to_string(size.x) + "x" + std::to_string(size.y) + "x" + std::to_string(size.z);
-    md += "\n## Phantom " + tag + "\n\n| pose | baseline ms | cleansing ms | ratio | false surfaces baseline | cleansing |"
-          " median error air baseline / cleansing (mm) | under fluid | at the level |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-    Stats all_base, all_clean;
-    double time_base = 0, time_clean = 0, air_base = 0, air_clean = 0;
-    std::map<std::size_t, std::pair<int, int>> polyp_seen;  // polyp -> (baseline pixels, cleansing pixels)
+    RenderParams levels;
+    levels.gravity = ph.gravity();
+    RenderParams paper = RenderParams::paper();
+    paper.gravity = ph.gravity();
+    const RenderParams resolved = renderer.resolve(levels);
+    PresetResult pr;
+    pr.preset = name;
+    {
+      std::ostringstream d;
+      d << "iso " << resolved.iso_hu << ", second iso " << resolved.second_iso_hu << ", MIP " << resolved.classifier.mip_lo_hu
+        << ".." << resolved.classifier.mip_hi_hu << " HU, gradient " << resolved.classifier.gradient_lo << ".."
+        << resolved.classifier.gradient_hi << " HU/mm, levels " << renderer.tagging(ph.gravity()).levels.size();
+      pr.derived = d.str();
+    }
+    struct Run {
+      const char* lens;
+      Camera::Model model;
+      const char* method;
+      const RenderParams* q;
+    };
+    std::vector<Run> runs{{"fisheye", Camera::Model::Fisheye, "levels", &levels}};
+    if (!quick) runs.push_back({"pinhole", Camera::Model::Pinhole, "levels", &levels});
+    runs.push_back({"fisheye", Camera::Model::Fisheye, "paper", &paper});
+    for (const Run& run : runs) {
+      Config c;
+      c.lens = run.lens, c.method = run.method;
+      c.poses = ph.poses().size();
+      for (const CameraPose& pose : ph.poses()) {
+        const Camera cam = camera_of(pose, run.model);
+        if (!quick) {
+          auto t0 = std::chrono::steady_clock::now();
+          (void)renderer.render(cam, 512, 512, *run.q, plan, true, threads);
+          const double tb = seconds(t0) * 1000;
+          t0 = std::chrono::steady_clock::now();
+          (void)renderer.render(cam, 512, 512, *run.q, plan, false, threads);
+          const double tc = seconds(t0) * 1000;
+          c.baseline_ms += tb, c.cleansing_ms += tc;
+          if (ph.height(pose.position) > ph.fluid_level()) c.baseline_ms_eye_in_air += tb, c.cleansing_ms_eye_in_air += tc;
+        }
+        const RenderBuffers base = renderer.render(cam, 256, 256, paper, plan, true, threads);
+        const RenderBuffers clean = renderer.render(cam, 256, 256, *run.q, plan, false, threads);
+        const bool picture = pose.name == "grazing" || (pose.name == "fluid_pool" && !quick) || std::getenv("ENDOCAST_REPORT_ALL_PICTURES");
+        Image8 map;
+        c.st.merge(measure(ph, renderer, cam, clean, base, stride, threads, picture ? &map : nullptr));
+        if (picture && run.model == Camera::Model::Fisheye) {
+          const std::string stem = name + "_" + pose.name + "_";
+          if (std::string(run.method) == "levels") {
+            const Image8 a = shade(base, cam), b = shade(clean, cam);
+            write_png(out_dir / "images" / "cleansing" / (stem + "baseline.png"), a.width, a.height, 3, a.pixels.data());
+            write_png(out_dir / "images" / "cleansing" / (stem + "cleansing.png"), b.width, b.height, 3, b.pixels.data());
+            write_png(out_dir / "images" / "cleansing" / (stem + "errors.png"), map.width, map.height, 3, map.pixels.data());
+            if (std::getenv("ENDOCAST_REPORT_ALL_PICTURES")) {
+              const Image8 pi = buffer_image(clean.p, clean.width, clean.height, 0, 1);
+              write_png(out_dir / "images" / "cleansing" / (stem + "p.png"), pi.width, pi.height, 1, pi.pixels.data());
+              std::vector<float> tr(clean.transition.begin(), clean.transition.end());
+              const Image8 ti = buffer_image(tr, clean.width, clean.height, 0, 6);
+              write_png(out_dir / "images" / "cleansing" / (stem + "transition.png"), ti.width, ti.height, 1, ti.pixels.data());
+            }
+          } else {
+            const Image8 b = shade(clean, cam);
+            write_png(out_dir / "images" / "cleansing" / (stem + "paper.png"), b.width, b.height, 3, b.pixels.data());
+          }
+        }
+      }
+      const auto& s = c.st;
+      std::printf("  %-7s %-6s level px %6zu: false %5.2f%% residual %5.2f%% in fluid %5.2f%% (CT %.2f%%, truth %.2f%%); false cleansing %5.2f%% of %zu; "
+                  "error air %.3f fluid %.3f/%.2f level %.3f mm; junction normal p95 %.1f deg%s\n",
+                  c.lens.c_str(), c.method.c_str(), s.level_pixels, 100 * share(s.false_surfaces, s.level_pixels),
+                  100 * share(s.residual_level, s.level_pixels), 100 * share(s.wall_in_fluid, s.level_pixels),
+                  100 * share(s.wall_in_fluid_ct, s.level_pixels), 100 * share(s.wall_in_fluid_truth, s.level_pixels),
+                  100 * share(s.false_cleansing, s.reconstructed), s.reconstructed, summarise(s.air).median,
+                  summarise(s.fluid).median, summarise(s.fluid).p95, summarise(s.level).median,
+                  summarise(s.junction_normal).p95,
+                  quick ? "" : fmt("; %.0f ms/frame", c.cleansing_ms / double(ph.poses().size())).c_str());
+      std::fflush(stdout);
+      pr.configs.push_back(std::move(c));
+    }
+    for (std::size_t k = 0; k < ph.polyps().size(); ++k)
+      if (ph.polyps()[k].location == Polyp::Location::Fluid) {
+        ++pr.fluid_polyps;
+        pr.fluid_polyps_seen += pr.configs[0].st.polyp_pixels[k] > 0;
+      }
+    // JSON
     j.object_begin();
-    j.key("size");
-    j.string(tag);
-    j.key("poses");
+    j.key("preset");
+    j.string(name);
+    j.key("derived");
+    j.string(pr.derived);
+    j.key("configs");
     j.array_begin();
-    for (const CameraPose& pose : ph.poses()) {
-      const Camera cam = camera_of(pose);
-      auto t0 = std::chrono::steady_clock::now();
-      (void)renderer.render(cam, 512, 512, q, plan, true, threads);
-      const double tb = seconds(t0) * 1000;
-      t0 = std::chrono::steady_clock::now();
-      (void)renderer.render(cam, 512, 512, q, plan, false, threads);
-      const double tc = seconds(t0) * 1000;
-      time_base += tb, time_clean += tc;
-      if (ph.height(pose.position) > ph.fluid_level()) air_base += tb, air_clean += tc;  // the baseline can see from here
-      const RenderBuffers base = renderer.render(cam, 256, 256, q, plan, true, threads);
-      const RenderBuffers clean = renderer.render(cam, 256, 256, q, plan, false, threads);
-      Stats sb, sc;
-      measure(ph, cam, base, base, 2, sb, threads);
-      measure(ph, cam, clean, base, 2, sc, threads);
-      const auto pb = polyp_pixels(ph, base), pc = polyp_pixels(ph, clean);
-      for (std::size_t k = 0; k < pb.size(); ++k) polyp_seen[k].first += pb[k], polyp_seen[k].second += pc[k];
-      const std::pair<Stats*, Stats*> merges[] = {{&sb, &all_base}, {&sc, &all_clean}};
-      for (const auto& [from, to] : merges) {
-        to->air.insert(to->air.end(), from->air.begin(), from->air.end());
-        to->fluid.insert(to->fluid.end(), from->fluid.begin(), from->fluid.end());
-        to->level.insert(to->level.end(), from->level.begin(), from->level.end());
-        to->fluid_pixels += from->fluid_pixels, to->false_surfaces += from->false_surfaces;
-      }
-      if (size.x == 256) {
-        const Image8 a = shade(base, cam), b = shade(clean, cam);
-        write_png(out_dir / "images" / "cleansing" / (pose.name + "_baseline.png"), a.width, a.height, 3, a.pixels.data());
-        write_png(out_dir / "images" / "cleansing" / (pose.name + "_cleansing.png"), b.width, b.height, 3, b.pixels.data());
-      }
-      auto share = [](const Stats& s) { return s.fluid_pixels ? double(s.false_surfaces) / double(s.fluid_pixels) : 0.0; };
-      const Summary ab = summarise(sb.air), ac = summarise(sc.air), fb = summarise(sb.fluid), fc = summarise(sc.fluid),
-                    lb = summarise(sb.level), lc = summarise(sc.level);
-      md += "| " + pose.name + " | " + fmt("%.0f", tb) + " | " + fmt("%.0f", tc) + " | " + fmt("%.2f", tc / tb) + " | " +
-            (sb.fluid_pixels ? fmt("%.1f %%", 100 * share(sb)) : std::string("-")) + " | " +
-            (sc.fluid_pixels ? fmt("%.1f %%", 100 * share(sc)) : std::string("-")) + " | " + fmt("%.3f", ab.median) +
-            " / " + fmt("%.3f", ac.median) + " | " + (fb.count ? fmt("%.3f", fb.median) : "-") + " / " +
-            (fc.count ? fmt("%.3f", fc.median) : "-") + " | " + (lb.count ? fmt("%.3f", lb.median) : "-") + " / " +
-            (lc.count ? fmt("%.3f", lc.median) : "-") + " |\n";
-      std::printf("  %-14s baseline %6.0f ms, cleansing %6.0f ms; false surfaces %5.1f%% -> %5.1f%% of %zu fluid pixels\n",
-                  pose.name.c_str(), tb, tc, 100 * share(sb), 100 * share(sc), sb.fluid_pixels);
+    for (const Config& c : pr.configs) {
+      const auto& s = c.st;
       j.object_begin();
-      j.key("name");
-      j.string(pose.name);
-      j.key("baseline_ms");
-      j.number(tb);
-      j.key("cleansing_ms");
-      j.number(tc);
-      j.key("fluid_pixels");
-      j.number(double(sb.fluid_pixels));
-      j.key("false_surface_share_baseline");
-      j.number(share(sb));
-      j.key("false_surface_share_cleansing");
-      j.number(share(sc));
-      const std::pair<const char*, const Summary*> summaries[] = {{"air", &ac}, {"fluid", &fc}, {"level", &lc},
-                                                                  {"air_baseline", &ab}, {"fluid_baseline", &fb},
-                                                                  {"level_baseline", &lb}};
-      for (const auto& [name, s] : summaries) {
-        j.key(std::string("error_mm_") + name);
+      j.key("lens"), j.string(c.lens);
+      j.key("method"), j.string(c.method);
+      j.key("level_pixels"), j.number(double(s.level_pixels));
+      j.key("false_surface_share"), j.number(share(s.false_surfaces, s.level_pixels));
+      j.key("residual_level_share"), j.number(share(s.residual_level, s.level_pixels));
+      j.key("wall_in_fluid_share"), j.number(share(s.wall_in_fluid, s.level_pixels));
+      j.key("reconstructed_pixels"), j.number(double(s.reconstructed));
+      j.key("false_cleansing_share"), j.number(share(s.false_cleansing, s.reconstructed));
+      j.key("left_volume_pixels"), j.number(double(s.left_volume));
+      const std::pair<const char*, const std::vector<double>*> sums[] = {
+          {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal}};
+      for (const auto& [key, v] : sums) {
+        const Summary m = summarise(*v);
+        j.key(key);
         j.object_begin();
-        j.key("median");
-      j.number(s->median);
-        j.key("p95"), j.number(s->p95);
-        j.key("max");
-      j.number(s->max);
-        j.key("pixels");
-      j.number(double(s->count));
+        j.key("median"), j.number(m.median);
+        j.key("p95"), j.number(m.p95);
+        j.key("max"), j.number(m.max);
+        j.key("pixels"), j.number(double(m.count));
         j.object_end();
       }
+      if (!quick) {
+        j.key("baseline_ms_per_frame"), j.number(c.baseline_ms / double(ph.poses().size()));
+        j.key("cleansing_ms_per_frame"), j.number(c.cleansing_ms / double(ph.poses().size()));
+      }
       j.object_end();
     }
     j.array_end();
-    // totals
-    auto share = [](const Stats& s) { return s.fluid_pixels ? double(s.false_surfaces) / double(s.fluid_pixels) : 0.0; };
-    md += "\nAll poses: time " + fmt("%.0f", time_base / double(ph.poses().size())) + " ms (baseline) and " +
-          fmt("%.0f", time_clean / double(ph.poses().size())) + " ms (cleansing) per 512 x 512 frame, ratio " +
-          fmt("%.2f", time_clean / time_base) + "; false surfaces " + fmt("%.1f %%", 100 * share(all_base)) + " -> " +
-          fmt("%.2f %%", 100 * share(all_clean)) + " of " + std::to_string(all_base.fluid_pixels) + " fluid pixels.\n\n";
-    md += "| surface error (mm) | pixels | median | 95th percentile | max |\n| --- | --- | --- | --- | --- |\n";
-    j.key("totals");
-    j.object_begin();
-    j.key("baseline_ms_per_frame");
-      j.number(time_base / double(ph.poses().size()));
-    j.key("cleansing_ms_per_frame");
-      j.number(time_clean / double(ph.poses().size()));
-    j.key("ratio");
-      j.number(time_clean / time_base);
-    j.key("false_surface_share_baseline");
-      j.number(share(all_base));
-    j.key("false_surface_share_cleansing");
-      j.number(share(all_clean));
-    const std::pair<const char*, const std::vector<double>*> totals[] = {
-        {"wall in air, baseline", &all_base.air},           {"wall in air, cleansing", &all_clean.air},
-        {"wall under fluid, baseline", &all_base.fluid},    {"wall under fluid, cleansing", &all_clean.fluid},
-        {"at the level, baseline", &all_base.level},        {"at the level, cleansing", &all_clean.level}};
-    for (const auto& [name, v] : totals) {
-      const Summary s = summarise(*v);
-      md += std::string("| ") + name + " | " + std::to_string(s.count) + " | " + fmt("%.3f", s.median) + " | " +
-            fmt("%.3f", s.p95) + " | " + fmt("%.2f", s.max) + " |\n";
-      j.key(name);
-      j.object_begin();
-      j.key("median");
-      j.number(s.median);
-      j.key("p95"), j.number(s.p95);
-      j.key("max");
-      j.number(s.max);
-      j.object_end();
-    }
+    j.key("fluid_polyps"), j.number(double(pr.fluid_polyps));
+    j.key("fluid_polyps_seen"), j.number(double(pr.fluid_polyps_seen));
     j.object_end();
-    md += "\n| polyp | kind | diameter (mm) | lies | pixels on it, baseline | cleansing |\n| --- | --- | --- | --- | --- | --- |\n";
-    j.key("polyps");
-    j.array_begin();
-    for (std::size_t k = 0; k < ph.polyps().size(); ++k) {
-      const Polyp& p = ph.polyps()[k];
-      const char* where = p.location == Polyp::Location::Air ? "in air" : p.location == Polyp::Location::Fluid ? "under fluid" : "at the level";
-      md += "| " + std::to_string(k) + " | " + (p.kind == Polyp::Kind::Sessile ? "sessile" : "pedunculated") + " | " +
-            fmt("%.1f", p.diameter) + " | " + where + " | " + std::to_string(polyp_seen[k].first) + " | " +
-            std::to_string(polyp_seen[k].second) + " |\n";
-      j.object_begin();
-      j.key("index");
-      j.number(double(k));
-      j.key("lies");
-      j.string(where);
-      j.key("pixels_baseline");
-      j.number(polyp_seen[k].first);
-      j.key("pixels_cleansing");
-      j.number(polyp_seen[k].second);
-      j.object_end();
-    }
-    j.array_end();
-    j.object_end();
-    goals.push_back({tag, share(all_clean), summarise(all_clean.air).median, summarise(all_clean.fluid).median,
-                     time_clean / double(ph.poses().size()), time_clean / time_base, air_clean / air_base});
-    std::printf("phantom %s: %.0f / %.0f ms per frame, false surfaces %.1f%% -> %.2f%%\n", tag.c_str(),
-                time_base / double(ph.poses().size()), time_clean / double(ph.poses().size()), 100 * share(all_base),
-                100 * share(all_clean));
+    all.push_back(std::move(pr));
   }
   j.array_end();
-
-  md += "\n## Goals\n\n| goal | " + goals[0].tag + " | " + goals[1].tag + " |\n| --- | --- | --- |\n";
-  auto row = [&](const std::string& name, double a, double b, const char* f, double limit) {
-    auto cell = [&](double v) { return fmt(f, v) + (v <= limit ? " (met)" : " (not met)"); };
-    md += "| " + name + " | " + cell(a) + " | " + cell(b) + " |\n";
-  };
-  row("false surfaces in fluid regions < 1 %", 100 * goals[0].false_share, 100 * goals[1].false_share, "%.2f %%", 1.0);
-  row("median surface error in air < 0.2 mm", goals[0].median_air, goals[1].median_air, "%.3f mm", 0.2);
-  row("median surface error under fluid < 0.4 mm", goals[0].median_fluid, goals[1].median_fluid, "%.3f mm", 0.4);
-  row("512 x 512 frame on 2 threads < 250 ms (cleansing, mean over poses)", goals[0].ms, goals[1].ms, "%.0f ms", 250);
-  row("cleansing / baseline time <= 1.5 (all poses)", goals[0].ratio, goals[1].ratio, "%.2f", 1.5);
-  row("the same over the poses with the eye in air", goals[0].ratio_eye_in_air, goals[1].ratio_eye_in_air, "%.2f", 1.5);
-  md += "\nWhy the unmet goals are not met: under fluid on the 512 x 512 x 400 phantom the median error is "
-        "raised by the rule-2 blend where p lies between 0 and 1 (soft or tilted edges near the folds put the surface "
-        "between the false and the true one; the mask marks those pixels); the frame time is spent in the march's "
-        "tricubic samples near the wall (about 100 ns each on one core, docs/kernels.md), and cleansing adds a "
-        "second march through the fluid and the partial-volume samples. With the eye in fluid the baseline stops at "
-        "once (it takes the fluid for tissue), so those poses inflate the all-poses ratio.\n";
-
-  // error against run time over the knobs, on the 256^3 phantom's fluid_pool pose
-  {
-    const Phantom ph(PhantomParams{});
-    const Volume<std::uint16_t> ct = ph.generate(threads);
-    const CleansingRenderer<std::uint16_t> renderer(ct, threads);
-    const RenderPlan plan = plan_from_histogram(ct);
-    const CameraPose* pose = &ph.poses()[0];
-    for (const auto& p : ph.poses())
-      if (p.name == "fluid_pool") pose = &p;
-    const Camera cam = camera_of(*pose);
-    struct Knob {
-      std::string name;
-      RenderParams q;
-    };
-    std::vector<Knob> knobs;
-    RenderParams base;
-    base.gravity = ph.gravity();
-    knobs.push_back({"defaults", base});
-    for (double s : {0.25, 1.0}) knobs.push_back({"step " + fmt("%.2f", s), base}), knobs.back().q.step_voxels = s;
-    for (int r : {0, 4}) knobs.push_back({"refine steps " + std::to_string(r), base}), knobs.back().q.refine_steps = r;
-    knobs.push_back({"Illinois 3", base}), knobs.back().q.refinement = Refinement::Illinois, knobs.back().q.refine_steps = 3;
-    for (int n : {3, 7}) knobs.push_back({"n " + std::to_string(n), base}), knobs.back().q.classifier.mip_samples = n;
-    for (int k : {6, 24}) knobs.push_back({"k " + std::to_string(k), base}), knobs.back().q.k = k;
-    for (int s : {0, 8}) knobs.push_back({"sub-samples " + std::to_string(s), base}), knobs.back().q.subsamples = s;
-    md += "\n## Error against run time over the knobs\n\nPose `fluid_pool` of the 256^3 phantom, 256 x 256, every 2nd pixel "
-          "measured; each row changes one knob from the defaults (step 0.5 voxel, bisection 10 steps, n 5, k 12, 4 "
-          "sub-samples).\n\n| knob | ms | median error air (mm) | under fluid | at the level | false surfaces |\n| --- | --- | --- | --- | --- | --- |\n";
-    std::vector<PlotSeries> series(1);
-    series[0].name = "cleansing, fluid_pool (median error under fluid, mm)";
-    j.key("knobs");
-    j.array_begin();
-    const RenderBuffers reference_base = renderer.render(cam, 256, 256, base, plan, true, threads);
-    for (const Knob& k : knobs) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const RenderBuffers b = renderer.render(cam, 256, 256, k.q, plan, false, threads);
-      const double ms = seconds(t0) * 1000;
-      Stats st;
-      measure(ph, cam, b, reference_base, 2, st, threads);
-      const Summary a = summarise(st.air), f = summarise(st.fluid), l = summarise(st.level);
-      const double share = st.fluid_pixels ? double(st.false_surfaces) / double(st.fluid_pixels) : 0.0;
-      md += "| " + k.name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", a.median) + " | " + fmt("%.3f", f.median) + " | " +
-            fmt("%.3f", l.median) + " | " + fmt("%.2f %%", 100 * share) + " |\n";
-      series[0].points.push_back({ms, f.median, k.name});
-      j.object_begin();
-      j.key("knob");
-      j.string(k.name);
-      j.key("ms");
-      j.number(ms);
-      j.key("median_error_air_mm");
-      j.number(a.median);
-      j.key("median_error_fluid_mm");
-      j.number(f.median);
-      j.key("median_error_level_mm");
-      j.number(l.median);
-      j.key("false_surface_share");
-      j.number(share);
-      j.object_end();
-      std::printf("  knob %-16s %5.0f ms, median error air %.3f, fluid %.3f, level %.3f mm\n", k.name.c_str(), ms, a.median,
-                  f.median, l.median);
-    }
-    j.array_end();
-    write_text(out_dir / "images" / "cleansing-knobs.svg",
-               svg_plot("cleansing: error against run time", "time per 256 x 256 frame (ms)", "median surface error under fluid (mm)", series));
-    md += "\n![knobs](images/cleansing-knobs.svg)\n";
-    md += "\n## Pictures (256^3 phantom; left baseline, right cleansing; brown: reconstructed areas)\n\n";
-    for (const auto& p : ph.poses())
-      md += "`" + p.name + "`\n\n![](images/cleansing/" + p.name + "_baseline.png) ![](images/cleansing/" + p.name +
-            "_cleansing.png)\n\n";
-  }
   j.object_end();
-  write_text(out_dir / "cleansing-report.json", j.str() + "\n");
-  write_text(out_dir / "cleansing-report.md", md);
-  std::printf("wrote %s and %s\n", (out_dir / "cleansing-report.md").string().c_str(),
-              (out_dir / "cleansing-report.json").string().c_str());
+
+  // Markdown
+  std::string md =
+      "# Cleansing: measured on the phantom presets\n\n"
+      "Made by `endocast report cleansing` (Release build, the project's 2-core Debian 12 machine, 2 threads). Every "
+      "evaluation pose of every preset (docs/phantom.md), rendered 256 x 256 with the plain first iso-surface "
+      "(baseline), with cleansing by the default classifier (`levels`: defaults derived from the volume, fluid levels "
+      "found once per volume, decided rather than blended) and by the paper's classifier with its fixed values "
+      "(`paper`, fisheye only). One set of defaults for every preset; nothing is tuned per preset. Every " +
+      std::to_string(stride) + "nd pixel on both axes is measured against the ground truth:\n\n"
+      "- *level pixels*: rays that meet the air-fluid interface inside the lumen before the plain iso-surface;\n"
+      "- *false surfaces*: level pixels whose final surface lies on that interface (within 1 mm) and more than 1 mm "
+      "from the wall (the measure of the earlier reports);\n"
+      "- *residual level*: level pixels whose final surface stays on the interface (within 1 mm, fluid behind it);\n"
+      "- *wall inside fluid*: level pixels whose final surface lies in fluid (the field above +450 HU there, or fluid "
+      "1 mm in front of it and 1 mm behind);\n"
+      "- *false cleansing*: reconstructed pixels with no tagged material in the lumen from 0.5 mm in front of to 3 mm "
+      "behind the first surface (share of the reconstructed pixels);\n"
+      "- *surface error*: distance from the surface point to the true mucosa, split by where the closest mucosa point "
+      "lies (in air, under fluid, within 2 mm of the fluid line); rays that left the volume in fluid (their own "
+      "transition, `LeftVolume`) are not surfaces and are counted apart;\n"
+      "- *junction normal*: angle between the buffer's normal and the true one where the closest mucosa point lies "
+      "within 2 mm of the fluid line.\n\n";
+  md += "| preset | lens | method | level px | false surfaces | residual level | wall inside fluid | false cleansing | "
+        "left volume px | error air median / p95 / max (mm) | under fluid | at the level | junction normal median / p95 (deg) "
+        "| ms per 512^2 frame (cleansing / baseline) |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const PresetResult& pr : all)
+    for (const Config& c : pr.configs) {
+      const auto& s = c.st;
+      auto sum3 = [](const std::vector<double>& v) {
+        const Summary m = summarise(v);
+        return m.count ? fmt("%.3f", m.median) + " / " + fmt("%.2f", m.p95) + " / " + fmt("%.1f", m.max) : std::string("-");
+      };
+      const Summary jn = summarise(s.junction_normal);
+      md += "| " + pr.preset + " | " + c.lens + " | " + c.method + " | " + std::to_string(s.level_pixels) + " | " +
+            fmt("%.2f %%", 100 * share(s.false_surfaces, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.residual_level, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.wall_in_fluid, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.false_cleansing, s.reconstructed)) + " | " + std::to_string(s.left_volume) + " | " +
+            sum3(s.air) + " | " + sum3(s.fluid) + " | " + sum3(s.level) + " | " +
+            (jn.count ? fmt("%.1f", jn.median) + " / " + fmt("%.1f", jn.p95) : std::string("-")) + " | " +
+            (c.baseline_ms > 0 ? fmt("%.0f", c.cleansing_ms / double(c.poses)) + " / " + fmt("%.0f", c.baseline_ms / double(c.poses))
+                              : std::string("-")) + " |\n";
+    }
+  // goals on the default (levels, both lenses merged)
+  md += "\n## Goals (default classifier, both lenses)\n\n| goal |";
+  for (const PresetResult& pr : all) md += " " + pr.preset + " |";
+  md += "\n| --- |";
+  for (std::size_t k = 0; k < all.size(); ++k) md += " --- |";
+  md += "\n";
+  auto goal_row = [&](const std::string& title, auto value, const char* f, double limit, double scale) {
+    md += "| " + title + " |";
+    for (const PresetResult& pr : all) {
+      Stats s;
+      for (const Config& c : pr.configs)
+        if (c.method == "levels") s.merge(c.st);
+      const double v = value(pr, s);
+      md += " " + fmt(f, scale * v) + (v <= limit ? " (met)" : " (not met)") + " |";
+    }
+    md += "\n";
+  };
+  goal_row("residual level < 1 %", [](const PresetResult&, const Stats& s) { return share(s.residual_level, s.level_pixels); },
+           "%.2f %%", 0.01, 100);
+  goal_row("wall inside fluid < 2 %", [](const PresetResult&, const Stats& s) { return share(s.wall_in_fluid, s.level_pixels); },
+           "%.2f %%", 0.02, 100);
+  goal_row("false cleansing < 1 %", [](const PresetResult&, const Stats& s) { return share(s.false_cleansing, s.reconstructed); },
+           "%.2f %%", 0.01, 100);
+  goal_row("median error under fluid < 0.3 mm", [](const PresetResult&, const Stats& s) { return summarise(s.fluid).median; },
+           "%.3f mm", 0.3, 1);
+  goal_row("95th percentile under fluid < 1.5 mm", [](const PresetResult&, const Stats& s) { return summarise(s.fluid).p95; },
+           "%.2f mm", 1.5, 1);
+  goal_row("junction normal 95th percentile < 25 deg",
+           [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).p95; }, "%.1f deg", 25, 1);
+  goal_row("polyps under fluid unseen = 0",
+           [](const PresetResult& pr, const Stats&) { return double(pr.fluid_polyps - pr.fluid_polyps_seen); }, "%.0f", 0, 1);
+  if (!quick)
+    goal_row("cleansing / baseline time <= 1.5 (eye in air)",
+             [](const PresetResult& pr, const Stats&) {
+               return pr.configs[0].cleansing_ms_eye_in_air / std::max(pr.configs[0].baseline_ms_eye_in_air, 1e-9);
+             },
+             "%.2f", 1.5, 1);
+  md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
+  for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
+  md += "\n## Pictures at the fluid line (pose `grazing`, fisheye; baseline, paper's classifier, default)\n\n";
+  for (const PresetResult& pr : all) {
+    const std::string stem = "images/cleansing/" + pr.preset + "_grazing_";
+    if (!std::filesystem::exists(out_dir / (stem + "baseline.png"))) continue;
+    md += "`" + pr.preset + "`\n\n![](" + stem + "baseline.png) ![](" + stem + "paper.png) ![](" + stem + "cleansing.png)\n\n";
+  }
+  write_text(out_dir / (quick ? "cleansing-report-quick.json" : "cleansing-report.json"), j.str() + "\n");
+  write_text(out_dir / (quick ? "cleansing-report-quick.md" : "cleansing-report.md"), md);
+  std::printf("wrote %s\n", (out_dir / (quick ? "cleansing-report-quick.md" : "cleansing-report.md")).string().c_str());
   return 0;
 }
 

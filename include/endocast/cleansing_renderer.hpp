@@ -25,6 +25,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,7 @@
 #include "detail/parallel.hpp"
 #include "error.hpp"
 #include "hit_search.hpp"
+#include "tagging.hpp"
 #include "transition_classifier.hpp"
 #include "volume.hpp"
 
@@ -49,7 +52,9 @@ enum class Transition : std::uint8_t {
   AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
   Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
   FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
-  EyeInTissue = 5      ///< the eye is inside tissue
+  EyeInTissue = 5,     ///< the eye is inside tissue
+  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
+                       ///< within the data (depth and position at the exit, marked reconstructed)
 };
 
 /// What a scene needs; unused parts are compiled out.
@@ -58,10 +63,20 @@ struct RenderPlan {
   bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
 };
 
-/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm.
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
+/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
+/// `paper()` gives the paper's method with its fixed values.
 struct RenderParams {
-  double iso_hu = -500.0;         ///< first surface: air -> soft tissue
-  double second_iso_hu = 300.0;   ///< second surface: fluid -> soft tissue (falling)
+  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
+  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
+  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
+                                  ///< from the tissue peak to the pools' 10th percentile)
+  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
+                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
+  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
+                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
+  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
   double step_voxels = 0.5;       ///< march step
   Refinement refinement = Refinement::Bisection;
   int refine_steps = 10;
@@ -72,21 +87,53 @@ struct RenderParams {
   int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
   double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
   double tf_half_width_hu = 250.0;
-  double tf_gradient_lo = 150.0;  ///< ... fading out between these gradient magnitudes (HU/mm)
-  double tf_gradient_hi = 400.0;
+  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = derive;
   double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
   double full_opacity = 0.95;
   glm::dvec3 gravity{0.0, -1.0, 0.0};
 
+  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
+  static RenderParams paper() {
+    RenderParams q;
+    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
+    q.half_maximum_wall = false;
+    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
+    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
+    q.classifier = TransitionParams::paper();
+    return q;
+  }
+
+  /// True when every derivable field is set (nothing left to derive from the volume).
+  [[nodiscard]] bool resolved() const noexcept {
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
+                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm})
+      if (std::isnan(v)) return false;
+    return true;
+  }
+
+  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
   void validate() const {
     auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
+                     classifier.gradient_lo, classifier.gradient_hi})
+      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
+    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
+    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
+      bad("MIP step must be in (0, 100) mm");
+    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
+    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
+    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
+      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
+    for (double w : {classifier.w_gradient, classifier.w_gravity})
+      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
     if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
     if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
     if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
     if (k < 0 || k > 256) bad("k must be 0..256");
     if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
     if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
-    if (!std::isfinite(iso_hu) || !std::isfinite(second_iso_hu)) bad("thresholds must be finite");
     if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
   }
 };
@@ -115,13 +162,47 @@ struct RenderBuffers {
   }
 };
 
+/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
+/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
+/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
+/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
+/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), MIP step
+/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
+/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
+inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
+  const RenderParams paper = RenderParams::paper();
+  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
+  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
+  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
+  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
+  auto set = [](double& field, double value) {
+    if (std::isnan(field)) field = value;
+  };
+  set(q.iso_hu, std::round(0.5 * (air + tissue)));
+  set(q.tissue_hu, tissue);
+  set(q.edge_width_mm, width);
+  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
+  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
+  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
+  set(q.classifier.gradient_lo, std::round(0.45 * slope));
+  set(q.classifier.gradient_hi, std::round(0.75 * slope));
+  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
+  set(q.tf_gradient_lo, std::round(0.15 * slope));
+  set(q.tf_gradient_hi, std::round(0.4 * slope));
+  return q;
+}
+
 /// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
-/// voxels reach the classifier's upper MIP edge (tagged material), curvature as asked.
+/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
+/// still to be derived), curvature as asked.
 template <class V>
 RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
                                double min_fraction = 1e-4) {
   const auto v = const_view(volume);
-  const double stored = v.rescale().from_hu(classifier.mip_hi_hu);
+  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
   std::uint64_t count = 0;
   for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
   return {double(count) > min_fraction * double(v.voxel_count()), curvature};
@@ -150,12 +231,30 @@ public:
     params.validate();
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
       throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    const RenderParams q = resolve(params);
+    const TaggingMeasurement* levels =
+        plan.fluid && !baseline && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
     RenderBuffers out;
     out.resize(width, height);
-    if (baseline) render_all<false, false>(camera, params, out, threads, plan.curvature);
-    else if (plan.fluid) render_all<true, true>(camera, params, out, threads, plan.curvature);
-    else render_all<false, true>(camera, params, out, threads, plan.curvature);
+    if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
+    else if (plan.fluid) render_all<true, true>(camera, q, out, threads, plan.curvature, levels);
+    else render_all<false, true>(camera, q, out, threads, plan.curvature, nullptr);
     return out;
+  }
+
+  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
+  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const glm::dvec3 g = glm::normalize(gravity);
+    for (const auto& entry : cache_->entries)
+      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
+    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
+    return *cache_->entries.back().second;
+  }
+  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
+  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
+    if (params.resolved()) return params;
+    return resolve_render_params(params, tagging(params.gravity), geometry_);
   }
 
   /// Field in HU at a world point (approximating tricubic B-spline).
@@ -177,6 +276,10 @@ private:
     bool found = false;
     double t = 0;
     bool from_air = false;  // a second search that left the fluid into air found tissue from there
+  };
+  struct TaggingCache {
+    std::mutex mutex;
+    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
   };
 
   [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
@@ -275,6 +378,37 @@ private:
   /// or through a thin layer of it), the search continues in air for the air-tissue wall.
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                                const RenderParams& q) const {
+    if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
+      // still in the air-fluid layer (a grazing ray leaves the partial-volume pass early): walk
+      // on until the ray enters the fluid, goes back to air, or stays at tissue intensities
+      // (the wall at the fluid line, met before the fluid)
+      const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
+      const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
+      double t = t0, t_tissue = -1, prev_t = t0;
+      float prev = field(eye + dir * t0);
+      while (t < t1) {
+        t = std::min(t + step, t1);
+        const float f = field(eye + dir * t);
+        if (f >= q.second_iso_hu) break;  // in the fluid: its wall follows
+        if (f < q.iso_hu) {                // back in air: the wall seen from there
+          Hit a = march(eye, dir, t, t1, q.iso_hu, Crossing::Rising, q);
+          a.from_air = true;
+          return a;
+        }
+        if (f >= near_tissue && t_tissue < 0) {
+          t_tissue = t;
+          if (prev < near_tissue) {  // refine where the field reached tissue
+            const Bracket<double> b{true, prev_t, t, double(prev - float(near_tissue)), double(f - float(near_tissue))};
+            t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
+          }
+        }
+        if (f < near_tissue) t_tissue = -1;
+        if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
+        prev = f, prev_t = t;
+      }
+      t0 = t;
+      if (!(t0 < t1)) return {};
+    }
     for (int layer = 0; layer < 4; ++layer) {
       const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
       if (!h.found) return {};
@@ -289,6 +423,28 @@ private:
       t0 = a.t;  // back into fluid (a pool further on): look for its wall again
     }
     return {};
+  }
+
+  /// Moves a fluid-tissue hit at t (falling through second_iso_hu) back to the half maximum
+  /// between the fluid in front of it and the tissue: the wall's true place whatever the
+  /// fluid's local HU. Looks up to 3 edge widths back along the ray for the fluid's level; keeps
+  /// t where the fluid in front is not above the threshold (nothing to move to).
+  [[nodiscard]] double half_maximum(const glm::dvec3& eye, const glm::dvec3& dir, double t, double t_min,
+                                    const RenderParams& q) const {
+    const double w = q.edge_width_mm;
+    double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min) break;
+      const double v = field(eye + dir * tj);
+      if (v > fluid) fluid = v, t_fluid = tj;
+    }
+    const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+    if (!(level > q.second_iso_hu)) return t;
+    // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
+    const double g_lo = level - double(field(eye + dir * t_fluid)), g_hi = level - double(field(eye + dir * t));
+    if (!(g_lo < 0) || !(g_hi > 0)) return t;
+    return refine(eye, dir, float(level), Crossing::Falling, {true, t_fluid, t, g_lo, g_hi}, q).t;
   }
 
   /// World-frame derivatives at a point.
@@ -312,7 +468,7 @@ private:
 
   template <bool Fluid, bool Cleansing>
   void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    RenderBuffers& out) const {
+                    const TaggingMeasurement* levels, RenderBuffers& out) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
@@ -331,6 +487,29 @@ private:
       t0 = std::max(t0, ta), t1 = std::min(t1, tb);
     }
     if (!(t1 > t0)) return;
+    const bool exits_box = t1 < q.max_distance_mm;
+    // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
+    // at the exit with its own transition (no fake floor at the border)
+    auto left_volume = [&](double t_initial_hit, double p_hit) {
+      const glm::dvec3 exit = eye + dir * t1;
+      const float exit_hu = field(exit);
+      bool in_layer = false;
+      if (levels && exit_hu >= q.iso_hu) {
+        const float level = level_at_index(*levels, index_of(exit));
+        in_layer = !std::isnan(level) && std::abs(glm::dot(exit, up) - double(level)) <
+                                             2.0 * q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+      }
+      if (!exits_box || !(exit_hu >= q.second_iso_hu || in_layer)) return false;
+      out.depth[i] = float(t1);
+      out.initial_depth[i] = float(t_initial_hit);
+      out.fluid_depth[i] = float(t1 - t_initial_hit);
+      out.position[i] = glm::vec3(eye + dir * t1);
+      out.normal[i] = glm::vec3(-dir);
+      out.p[i] = float(p_hit);
+      out.reconstructed[i] = 1.0f;
+      out.transition[i] = std::uint8_t(Transition::LeftVolume);
+      return true;
+    };
     const float eye_hu = field(eye + dir * t0);
     Transition kind = Transition::AirTissue;
     double t_initial = 0, t_final = 0, p = 0;
@@ -354,8 +533,12 @@ private:
     bool eye_in_fluid = false;
     if constexpr (Fluid && Cleansing) {
       if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
-        const Hit h = second_hit(eye, dir, 0.0, t1, q);
-        if (!h.found) return;
+        Hit h = second_hit(eye, dir, 0.0, t1, q);
+        if (!h.found) {
+          left_volume(0.0, 1.0);
+          return;
+        }
+        if (!h.from_air && q.half_maximum_wall) h.t = half_maximum(eye, dir, h.t, 0.0, q);
         t_initial = t_final = h.t;
         const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
         if (h.from_air) {  // up through the fluid level, then the wall in air
@@ -380,11 +563,20 @@ private:
       if constexpr (Fluid && Cleansing) {
         const double glen = glm::length(glm::dvec3(d.gradient));
         auto f = [&](const glm::dvec3& x) { return double(field(x)); };
-        p = classify_transition(f, x1, n_first, glen, up, q.classifier);
+        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        bool level_hit = false;
+        p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
+        if (levels) {
+          const float level = level_at_index(*levels, index_of(x1));
+          const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
+          const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+          p = level_probability(p, mip, distance, tolerance, q.classifier);
+          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.mip_lo_hu, q.classifier.mip_hi_hu) >= 0.5;
+        }
         out.high_intensity[i] = float(p);
         if (p > 0) {
           // partial-volume pass: s tricubic steps, linear sub-samples between them
-          const int s = int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
+          const int s = level_hit ? 0 : int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
           const double step = q.pv_step_voxels * mean_spacing_;
           double alpha = 0, t_acc = 0, t_last = h.t;
           glm::dvec3 n_acc(0.0);
@@ -415,7 +607,9 @@ private:
           glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
           bool second = false;
           if (alpha < q.full_opacity) {
-            const Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            if (!h2.found && p >= 0.5 && left_volume(h.t, p)) return;
+            if (h2.found && !h2.from_air && q.half_maximum_wall) h2.t = half_maximum(eye, dir, h2.t, t_last, q);
             if (h2.found) {
               second = true;
               t_second_surface = h2.t;
@@ -452,8 +646,19 @@ private:
     }
   }
 
+  [[nodiscard]] static double ramp01(double x, double lo, double hi) noexcept {
+    detail::shared::SharedKernels<double, void> k{};
+    return k.endocast_ramp(lo, hi, x);
+  }
+
+  /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
+  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
+    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
+  }
+
   template <bool Fluid, bool Cleansing>
-  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature) const {
+  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature,
+                  const TaggingMeasurement* levels) const {
     constexpr std::uint32_t tile = 16;
     const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
     detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
@@ -466,13 +671,14 @@ private:
             out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
             continue;
           }
-          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, out);
+          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, levels, out);
         }
     });
   }
 
   VolumeView<const T> view_;
   CubicBSplineSampler<T, float> sampler_;
+  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
   Geometry geometry_;
   glm::dmat3 m_{1.0};
   double mean_spacing_ = 1.0;

@@ -67,6 +67,17 @@ struct PhantomParams {
   bool vertebra = true;                  ///< add a bone cylinder where it fits away from the colon
   double min_radius_mm = 10.0;           ///< lumen radius range
   double max_radius_mm = 25.0;
+  // What makes a scan hard (docs/phantom.md, "Presets"); the defaults leave each out.
+  double fluid_hu_spread = 0.0;          ///< half the 10-90 % range of the fluid's HU in a pool (smooth, uneven)
+  glm::dvec3 posterior{0.0};             ///< towards the patient's back: the spine's side and the way the
+                                         ///< colon dips; zero: along gravity (supine)
+  int pool_dips = 1;                     ///< how often the centreline dips along `posterior` (1 or 2)
+  bool open_ends = false;                ///< the colon runs out of the volume's z faces, its low points
+                                         ///< on them (pools cut by the border)
+  double coating_mm = 0.0;               ///< tagged coating on the folds above the level (0: none)
+  double coating_hu = 700.0;
+  int residue_count = 0;                 ///< bright residue blobs inside folds above the level
+  double residue_hu = 700.0;
 
   /// Throws `Error` for values outside their documented ranges.
   void validate() const;
@@ -87,6 +98,59 @@ struct Polyp {
   double stalk_radius = 0;  ///< pedunculated only
   double t = 0.0;           ///< centreline parameter at its base
 };
+
+/// The named phantoms of docs/phantom.md: "paper" (the defaults), "clinical" (edges, fluid
+/// spread, noise and pool depths as measured on real CT colonography), "low-tag" (fluid 350-600
+/// HU), "thin-pools" (2-5 mm pools, two cut by the volume's border), "coated" (a tagged coating
+/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm) and "prone"
+/// (clinical with gravity reversed). Throws `Error` naming the known presets for another name.
+inline PhantomParams phantom_preset(const std::string& name) {
+  PhantomParams p;
+  if (name == "paper") return p;
+  // the clinical figures (docs/phantom.md): 10-90 % edge of about 2.7 voxels, fluid spread,
+  // air noise about 34 HU, pools a few millimetres deep
+  p.spacing = {0.75, 0.75, 1.0};
+  p.psf_sigma_voxels = 1.0;
+  p.noise_sigma_hu = 34.0;
+  p.fluid_hu = 800.0;
+  p.fluid_hu_spread = 300.0;
+  p.fluid_depth_mm = 7.0;
+  if (name == "clinical") return p;
+  if (name == "low-tag") {
+    p.fluid_hu = 475.0;
+    p.fluid_hu_spread = 110.0;
+    return p;
+  }
+  if (name == "thin-pools") {
+    p.fluid_depth_mm = 3.5;
+    p.pool_dips = 2;
+    p.open_ends = true;
+    return p;
+  }
+  if (name == "coated") {
+    p.coating_mm = 0.75;
+    p.residue_count = 4;
+    return p;
+  }
+  if (name == "anisotropic") {
+    p.spacing = {0.78, 0.78, 1.25};
+    p.size = {256, 256, 208};
+    return p;
+  }
+  if (name == "prone") {
+    p.gravity = {0.0, 1.0, 0.0};
+    p.posterior = {0.0, -1.0, 0.0};
+    return p;
+  }
+  throw Error("phantom", "unknown preset '" + name +
+                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone)");
+}
+
+/// The preset names, in the order the reports list them.
+inline const std::vector<std::string>& phantom_preset_names() {
+  static const std::vector<std::string> names{"paper", "clinical", "low-tag", "thin-pools", "coated", "anisotropic", "prone"};
+  return names;
+}
 
 /// A blob of tagged stool lying on the wall.
 struct Stool {
@@ -182,6 +246,12 @@ public:
   /// Height of the air-fluid interface plane, in mm.
   [[nodiscard]] double fluid_level() const noexcept { return level_; }
   [[nodiscard]] const glm::dvec3& gravity() const noexcept { return gravity_; }
+  /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
+  [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept;
+  /// True where the lumen's tagged coating lies (within coating_mm of a fold's mucosa, above the level).
+  [[nodiscard]] bool in_coating(const glm::dvec3& p, double lumen, double t) const noexcept;
+  /// Residue blobs inside the folds (centre, radius mm).
+  [[nodiscard]] const std::vector<Stool>& residues() const noexcept { return residues_; }
 
   /// Centreline point, tangent (unit) and lumen radius at parameter t in [0, 1].
   [[nodiscard]] glm::dvec3 centreline(double t) const noexcept;
@@ -232,6 +302,8 @@ private:
   void build_geometry();
   void place_polyps(detail::Random& rng);
   void place_stools(detail::Random& rng);
+  void place_residues();
+  [[nodiscard]] bool inside_volume(const glm::dvec3& p, double margin_mm) const noexcept;
   void make_poses();
 
   PhantomParams params_;
@@ -249,6 +321,10 @@ private:
   std::vector<double> fold_sigma_t_;
   std::vector<Polyp> polyps_;
   std::vector<Stool> stools_;
+  std::vector<Stool> residues_;
+  struct Wave { glm::dvec3 k; double phase; };
+  std::vector<Wave> fluid_waves_;       // the fluid's smooth spread
+  double t_in_lo_ = 0.0, t_in_hi_ = 1.0;  // centreline parameters inside the volume
   std::vector<CameraPose> poses_;
   glm::dvec3 body_centre_{0.0}, body_axes_{0.0};
   glm::dvec3 vertebra_centre_{0.0};

@@ -18,8 +18,8 @@
 
 namespace endocast {
 
-/// Shades a frame: mucosa pink, reconstructed pixels brown, tagged-material pixels reddish where
-/// `show_mask`, background black.
+/// Shades a frame: mucosa pink, reconstructed pixels brown where `show_mask`, rays that left the
+/// volume in fluid slate blue, background black.
 inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask = true) {
   Image8 img{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
   for (std::size_t i = 0; i < std::size_t(b.width) * b.height; ++i) {
@@ -32,6 +32,10 @@ inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask
     const float attenuation = 1.0f / (1.0f + 0.0004f * dist * dist);
     glm::vec3 albedo(0.85f, 0.55f, 0.5f);
     if (show_mask && b.reconstructed[i] > 0) albedo = glm::vec3(0.6f, 0.42f, 0.25f);
+    if (b.transition[i] == std::uint8_t(Transition::LeftVolume)) {  // no wall within the data: flat slate, never tissue
+      for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(k == 2 ? 120 : 70);
+      continue;
+    }
     const glm::vec3 c = (albedo * (0.12f + 0.88f * diffuse) + glm::vec3(0.35f * specular)) * attenuation;
     for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
   }

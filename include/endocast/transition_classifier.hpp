@@ -11,6 +11,9 @@
 /// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
 /// no evidence (a NaN MIP gives p = 0).
 
+#include <cstdint>
+#include <limits>
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -19,19 +22,43 @@
 
 namespace endocast {
 
-/// Parameters of the classifier; the defaults suit 12-bit CT with tagged fluid at +500..+1200
-/// HU, soft tissue near +40 HU and voxels near 0.7 mm.
+/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
+/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
+/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
+/// through [decide_lo, decide_hi] rather than blended.
+enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
+
+/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
+/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
+/// the MIP edges from the tissue peak and the pools' 10th percentile, the gradient edges from
+/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
+/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
+/// voxels near 0.7 mm).
 struct TransitionParams {
-  double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
-  double mip_hi_hu = 450.0;        ///< above: tagged material for sure
-  double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
-  double gradient_hi = 900.0;      ///< HU/mm; an air-fluid edge is steeper (about 950 on the phantom)
+  ClassifierMode mode = ClassifierMode::Levels;
+  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
+  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
+  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
+  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
   double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
   double align_hi = 0.9;           ///< ... and above which it is 1
   double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
   double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
   int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
-  double mip_step_mm = 0.8;        ///< spacing of the MIP samples (about one voxel)
+  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
+  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
+  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
+  double decide_hi = 0.65;         ///< ... above this 1, linear between
+
+  /// The paper's classifier with its fixed cue edges.
+  static TransitionParams paper() {
+    TransitionParams q;
+    q.mode = ClassifierMode::Paper;
+    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
+    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
+    q.mip_step_mm = 0.8;
+    return q;
+  }
 };
 
 /// p from the three cues.
@@ -50,6 +77,23 @@ real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, 
                          real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
   const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
   return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
+}
+
+/// The level cue: 1 within `tolerance_mm` of the level plane, falling to 0 at twice that; 0
+/// where there is no level (a negative or NaN distance).
+template <class real>
+real level_cue(real level_distance_mm, real tolerance_mm) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_cue(level_distance_mm, tolerance_mm);
+}
+
+/// The level-aware p (ClassifierMode::Levels) from the MIP, the cues' p and the distance in mm
+/// from the hit to the level plane of its brick (negative or NaN: no level there).
+template <class real>
+real level_probability(real p_cues, real mip_hu, real level_distance_mm, real tolerance_mm, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, mip_hu, real(q.mip_lo_hu), real(q.mip_hi_hu), level_distance_mm, tolerance_mm,
+                                      real(q.decide_lo), real(q.decide_hi));
 }
 
 }  // namespace endocast

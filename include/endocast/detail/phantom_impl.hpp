@@ -40,6 +40,14 @@ inline void PhantomParams::validate() const {
   if (stool_count < 0 || stool_count > 32) bad("stool count must be 0..32");
   if (!(min_radius_mm >= 3 && max_radius_mm >= min_radius_mm + 2 && max_radius_mm <= 60))
     bad("radius range must satisfy 3 <= min, min + 2 <= max <= 60 mm");
+  if (!(fluid_hu_spread >= 0 && fluid_hu_spread <= 1000)) bad("fluid spread must be 0..1000 HU");
+  if (!std::isfinite(glm::length(posterior)) || (glm::length(posterior) > 0 && glm::length(posterior) < 0.5))
+    bad("posterior must be zero (along gravity) or a non-zero vector");
+  if (pool_dips < 1 || pool_dips > 2) bad("pool dips must be 1 or 2");
+  if (!(coating_mm >= 0 && coating_mm <= 3)) bad("coating must be 0..3 mm");
+  if (residue_count < 0 || residue_count > 32) bad("residue count must be 0..32");
+  for (double hu : {coating_hu, residue_hu})
+    if (!(hu >= -1024 && hu <= 3071)) bad("intensities must lie in -1024..3071 HU (12 bit)");
 }
 
 inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
@@ -229,8 +237,11 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   if (e.lumen < 0) {
     for (const auto& s : stools_)
       if (glm::length(p - s.centre) < s.radius) return Material::Stool;
-    return height(p) < level_ ? Material::Fluid : Material::Air;
+    if (height(p) < level_) return Material::Fluid;
+    return in_coating(p, e.lumen, e.t) ? Material::Stool : Material::Air;
   }
+  for (const auto& r : residues_)
+    if (glm::length(p - r.centre) < r.radius) return Material::Stool;
   if (vertebra_radius_ > 0 &&
       std::hypot(p.x - vertebra_centre_.x, p.y - vertebra_centre_.y) < vertebra_radius_)
     return Material::Bone;
@@ -240,6 +251,48 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   if (e.outer < fat_) return Material::Fat;
   const glm::dvec3 q = (p - body_centre_) / body_axes_;
   return q.x * q.x + q.y * q.y < 1.0 ? Material::Tissue : Material::Air;
+}
+
+inline double Phantom::fluid_hu_at(const glm::dvec3& p) const noexcept {
+  double s = 0;
+  for (const Wave& w : fluid_waves_) s += std::sin(glm::dot(w.k, p) + w.phase);
+  // six waves of amplitude 1/sqrt(3) sum to unit variance; 10-90 % of a normal is +-1.2816 sd
+  return params_.fluid_hu + params_.fluid_hu_spread / 1.2816 * s / std::sqrt(3.0);
+}
+
+inline bool Phantom::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+  return params_.coating_mm > 0 && lumen < 0 && -lumen < params_.coating_mm && fold_bump(t) > 1.5 &&
+         height(p) > level_ + 1.0;
+}
+
+inline bool Phantom::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] >= margin_mm && p[a] <= extent_[a] - margin_mm)) return false;
+  return true;
+}
+
+inline void Phantom::place_residues() {
+  // in the base of the tallest folds above the level, where the fold is widest: bright spots
+  // that a classifier must not take for fluid (the wall in front of them is tissue)
+  residues_.clear();
+  std::vector<std::size_t> order(folds_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return folds_[a].height > folds_[b].height; });
+  for (std::size_t i : order) {
+    if (int(residues_.size()) >= params_.residue_count) break;
+    const Fold& f = folds_[i];
+    if (f.t < t_in_lo_ || f.t > t_in_hi_ || f.height < 4.0) continue;
+    const glm::dvec3 T = tangent(f.t), e1 = radial_frame_e1(f.t), e2 = glm::cross(T, e1);
+    for (double theta : {3.14159, 2.4, 3.9, 1.9, 4.4}) {  // away from the fluid side first
+      const glm::dvec3 u = e1 * std::cos(theta) + e2 * std::sin(theta);
+      Stool r;
+      r.centre = curve(f.t) + u * (radius(f.t) - 0.35 * f.height);
+      r.radius = std::clamp(0.22 * f.thickness, 0.5, 0.9);
+      if (height(r.centre) < level_ + r.radius + 3.0 || !inside_volume(r.centre, 5.0)) continue;
+      residues_.push_back(r);
+      break;
+    }
+  }
 }
 
 // ---- construction ------------------------------------------------------------------------
@@ -264,7 +317,7 @@ inline void Phantom::build_geometry() {
   fat_ = 6.0;
   const double r_top = radius_mean_ + radius_amp_;
   const double reach = r_top + wall_ + fat_ + 3.0;
-  const double need_xy = 2 * reach + 8, need_z = 2 * reach + 40;
+  const double need_xy = 2 * reach + 8, need_z = P.open_ends ? 40.0 : 2 * reach + 40;
   if (extent_.x < need_xy || extent_.y < need_xy || extent_.z < need_z)
     throw Error("phantom", "volume of " + std::to_string(int(extent_.x)) + " x " +
                                std::to_string(int(extent_.y)) + " x " + std::to_string(int(extent_.z)) +
@@ -274,7 +327,9 @@ inline void Phantom::build_geometry() {
 
   const glm::dvec3 mid = extent_ * 0.5;
   const double z_wave = 2.0;
-  const double z0 = reach + z_wave + 1, z1 = extent_.z - reach - z_wave - 1;
+  // open ends: the tube runs out through both z faces, its end caps well outside
+  const double z_out = reach + z_wave + 2;
+  const double z0 = P.open_ends ? -z_out : reach + z_wave + 1, z1 = P.open_ends ? extent_.z + z_out : extent_.z - reach - z_wave - 1;
   const double length = z1 - z0;
   const double rho_min = 1.2 * reach;  // radius of curvature that keeps the wall from folding
   const double ax = std::max(0.0, extent_.x * 0.5 - reach - 3), ay = std::max(0.0, extent_.y * 0.5 - reach - 3);
@@ -285,9 +340,18 @@ inline void Phantom::build_geometry() {
   };
   // Across gravity the centreline dips once near the middle (t_low), where the fluid pools,
   // and bends sideways independently.
-  const glm::dvec3 down = gravity_;
-  const double fx = rng.uniform(0.7, 1.3), fy = rng.uniform(0.8, 1.2);
-  const double t_low = rng.uniform(0.4, 0.6);
+  // the anatomy dips towards the back; supine, that is along gravity
+  const glm::dvec3 down = glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_;
+  const double fx = rng.uniform(0.7, 1.3);
+  double fy = rng.uniform(0.8, 1.2);
+  double t_low = rng.uniform(0.4, 0.6);
+  if (P.open_ends) {  // the low points on the z faces (and, with two dips, one in the middle)
+    const double ta = z_out / length, tb = 1.0 - ta;
+    fy = double(P.pool_dips) / (tb - ta);
+    t_low = ta;
+  } else if (P.pool_dips == 2) {
+    fy *= 2.0;
+  }
   waves_ = {};
   const double a_side = amplitude(ax, fx), a_down = amplitude(ay, fy);
   const double side_phase = rng.uniform(0.0, detail::two_pi);
@@ -301,6 +365,9 @@ inline void Phantom::build_geometry() {
   waves_[2] = {detail::Sinusoid{z_wave, rng.uniform(1.0, 2.0), rng.uniform(0.0, detail::two_pi)}};
   line_start_ = {mid.x, mid.y, z0};
   line_end_ = {mid.x, mid.y, z1};
+  // where the centreline is inside the volume, 10 mm clear of the z faces
+  t_in_lo_ = P.open_ends ? (z_out + 10.0) / length : 0.0;
+  t_in_hi_ = P.open_ends ? 1.0 - t_in_lo_ : 1.0;
 
   arc_.assign(4097, 0.0);
   for (std::size_t i = 1; i < arc_.size(); ++i) {
@@ -340,7 +407,7 @@ inline void Phantom::build_geometry() {
     // position, centred across, that keeps clear of the colon and its fat.
     const double rv = 12.0;
     for (double along = rv + 4; along < extent_.y - rv - 4; along += 1.0) {
-      const glm::dvec3 v = mid + gravity_ * (0.5 * extent_.y - along);
+      const glm::dvec3 v = mid + down * (0.5 * extent_.y - along);
       double clear = std::numeric_limits<double>::max();
       for (const auto& q : coarse_) clear = std::min(clear, std::hypot(q.x - v.x, q.y - v.y));
       if (clear - rv - reach > 4.0) {
@@ -352,8 +419,21 @@ inline void Phantom::build_geometry() {
   }
   block_reach_ = reach;
 
+  // the fluid's smooth spread: six plane waves of 15-40 mm, unit variance in sum, from their
+  // own stream so that the rest of the phantom does not change with it
+  fluid_waves_.clear();
+  if (P.fluid_hu_spread > 0) {
+    detail::Random waves(detail::splitmix64(P.seed ^ 0x666c756964ull));
+    for (int i = 0; i < 6; ++i) {
+      const double zc = waves.uniform(-1.0, 1.0), phi = waves.uniform(0.0, detail::two_pi);
+      const glm::dvec3 u{std::sqrt(1 - zc * zc) * std::cos(phi), std::sqrt(1 - zc * zc) * std::sin(phi), zc};
+      fluid_waves_.push_back({u * (detail::two_pi / waves.uniform(15.0, 40.0)), waves.uniform(0.0, detail::two_pi)});
+    }
+  }
+
   place_polyps(rng);
   place_stools(rng);
+  place_residues();
   make_poses();
 }
 
@@ -391,7 +471,7 @@ inline void Phantom::place_polyps(detail::Random& rng) {
       if (attempt == 300) want = Polyp::Location::Air;  // fall back where the wish cannot be met
       Polyp p;
       p.kind = (i % 2 == 0) ? Polyp::Kind::Sessile : Polyp::Kind::Pedunculated;
-      p.t = rng.uniform(0.08, 0.92);
+      p.t = rng.uniform(t_in_lo_ + 0.08 * (t_in_hi_ - t_in_lo_), t_in_hi_ - 0.08 * (t_in_hi_ - t_in_lo_));
       const double r = radius(p.t);
       const double stalk = rng.uniform(1.5, 4.0);
       const double d_max = p.kind == Polyp::Kind::Sessile ? 12.0 : std::min(12.0, 0.7 * r - stalk);
@@ -460,7 +540,7 @@ inline void Phantom::place_stools(detail::Random& rng) {
       Stool st;
       st.radius = rng.uniform(2.0, 7.5);
       const bool want_fluid = has_fluid && i % 2 == 1 && attempt < 200;
-      const double t = rng.uniform(0.06, 0.94);
+      const double t = rng.uniform(t_in_lo_ + 0.06 * (t_in_hi_ - t_in_lo_), t_in_hi_ - 0.06 * (t_in_hi_ - t_in_lo_));
       const double r = radius(t);
       if (st.radius > 0.4 * r) continue;
       const glm::dvec3 T = tangent(t);
@@ -489,7 +569,7 @@ inline void Phantom::make_poses() {
   poses_.clear();
   const glm::dvec3 up = -gravity_;
   auto add = [&](const std::string& name, const glm::dvec3& pos, glm::dvec3 dir) {
-    if (!(lumen_function(pos) < -1.5)) return;
+    if (!(lumen_function(pos) < -1.5) || !inside_volume(pos, 3.0)) return;
     dir = glm::normalize(dir);
     glm::dvec3 u = up - dir * glm::dot(up, dir);
     if (glm::length(u) < 1e-3) u = detail::any_perpendicular(dir);
@@ -497,8 +577,9 @@ inline void Phantom::make_poses() {
   };
   // looking along the lumen from centreline points in air
   int n_air = 0;
-  for (double t : {0.2, 0.5, 0.8, 0.35, 0.65, 0.12, 0.88}) {
+  for (double u : {0.2, 0.5, 0.8, 0.35, 0.65, 0.12, 0.88}) {
     if (n_air == 3) break;
+    const double t = t_in_lo_ + u * (t_in_hi_ - t_in_lo_);
     const glm::dvec3 c = curve(t);
     if (height(c) > level_ + 3.0 && lumen_function(c) < -4.0) {
       add("air_" + std::to_string(n_air++), c, tangent(t));
@@ -508,7 +589,7 @@ inline void Phantom::make_poses() {
   if (params_.fluid_depth_mm > 0) {
     double best_depth = -1, tb = 0.5;
     for (int i = 0; i <= 400; ++i) {
-      const double t = 0.08 + 0.84 * i / 400.0;
+      const double t = t_in_lo_ + (0.08 + 0.84 * i / 400.0) * (t_in_hi_ - t_in_lo_);
       const double depth = level_ - (height(curve(t)) - radius(t));
       if (depth > best_depth) best_depth = depth, tb = t;
     }
@@ -625,7 +706,11 @@ inline Volume<float> Phantom::ideal_image(unsigned threads) const {
           const double cl = cov(d_lumen);
           double lumen_value = 0, outside_value = 0;
           if (cl > 0) {
-            lumen_value = P.air_hu + (P.fluid_hu - P.air_hu) * cov(height(p) - level_);
+            lumen_value = P.air_hu + (fluid_hu_at(p) - P.air_hu) * cov(height(p) - level_);
+            if (P.coating_mm > 0 && height(p) > level_ + 1.0) {
+              const double fold = std::clamp(fold_bump(t) - 1.0, 0.0, 1.0);  // on the folds only
+              if (fold > 0) lumen_value += (P.coating_hu - lumen_value) * fold * cov(-d_lumen - P.coating_mm);
+            }
             for (int i : stools) {
               const Stool& s = stools_[static_cast<std::size_t>(i)];
               lumen_value += (P.stool_hu - lumen_value) * cov(glm::length(p - s.centre) - s.radius);
@@ -635,6 +720,8 @@ inline Volume<float> Phantom::ideal_image(unsigned threads) const {
             const double t1 = cov(e.outer), t2 = cov(e.outer - fat_);
             const double far = t2 < 1 ? beyond(p) : 0.0;
             outside_value = t1 * P.tissue_hu + (1 - t1) * (t2 * P.fat_hu + (1 - t2) * far);
+            for (const Stool& r : residues_)
+              outside_value += (P.residue_hu - outside_value) * cov(glm::length(p - r.centre) - r.radius);
           }
           out(x, y, z) = static_cast<float>(cl * lumen_value + (1 - cl) * outside_value);
         }
@@ -749,6 +836,14 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("vertebra"); j.boolean(P.vertebra);
   j.key("min_radius_mm"); j.number(P.min_radius_mm);
   j.key("max_radius_mm"); j.number(P.max_radius_mm);
+  j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
+  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_);
+  j.key("pool_dips"); j.number(P.pool_dips);
+  j.key("open_ends"); j.boolean(P.open_ends);
+  j.key("coating_mm"); j.number(P.coating_mm);
+  j.key("coating_hu"); j.number(P.coating_hu);
+  j.key("residue_count"); j.number(P.residue_count);
+  j.key("residue_hu"); j.number(P.residue_hu);
   j.object_end();
   j.key("gravity"); vec(gravity_);
   j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(level_); else j.null();
@@ -786,6 +881,14 @@ inline std::string Phantom::ground_truth_json() const {
     j.key("centre"); vec(s.centre);
     j.key("radius_mm"); j.number(s.radius);
     j.key("in_fluid"); j.boolean(s.in_fluid);
+    j.object_end();
+  }
+  j.array_end();
+  j.key("residue"); j.array_begin();
+  for (const auto& r : residues_) {
+    j.object_begin();
+    j.key("centre"); vec(r.centre);
+    j.key("radius_mm"); j.number(r.radius);
     j.object_end();
   }
   j.array_end();
