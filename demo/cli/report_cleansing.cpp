@@ -108,11 +108,13 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     r.left = b.transition[i] == std::uint8_t(Transition::LeftVolume);
     r.reconstructed = b.reconstructed[i] > 0;
     if (r.reconstructed && !r.left) {
-      // tagged material within 3 mm behind the first surface (or just in front of it, where the
+      // tagged material within 3 mm behind the first surface, along the ray or below it (a
+      // grazing ray runs above the fluid it looks across), or just in front of it (the
       // iso-surface sits in the layer's upper half)
       const glm::dvec3 x0 = cam.eye + dir * double(b.initial_depth[i]);
       bool tagged = false;
-      for (double s = -0.5; s <= 3.0 && !tagged; s += 0.25) tagged = tagged_in_lumen(ph, x0 + dir * s);
+      for (double s = -0.5; s <= 3.0 && !tagged; s += 0.25)
+        tagged = tagged_in_lumen(ph, x0 + dir * s) || (s >= 0 && tagged_in_lumen(ph, x0 + ph.gravity() * s));
       r.false_cleansing = !tagged;
     }
     // rays that meet the air-fluid interface inside the lumen before the plain iso-surface
@@ -376,7 +378,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       "- *wall inside fluid*: level pixels whose final surface lies in fluid (the field above +450 HU there, or fluid "
       "1 mm in front of it and 1 mm behind);\n"
       "- *false cleansing*: reconstructed pixels with no tagged material in the lumen from 0.5 mm in front of to 3 mm "
-      "behind the first surface (share of the reconstructed pixels);\n"
+      "behind the first surface, along the ray or along gravity below it (share of the reconstructed pixels);\n"
       "- *surface error*: distance from the surface point to the true mucosa, split by where the closest mucosa point "
       "lies (in air, under fluid, within 2 mm of the fluid line); rays that left the volume in fluid (their own "
       "transition, `LeftVolume`) are not surfaces and are counted apart;\n"

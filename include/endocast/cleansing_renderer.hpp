@@ -107,7 +107,8 @@ struct RenderParams {
   /// True when every derivable field is set (nothing left to derive from the volume).
   [[nodiscard]] bool resolved() const noexcept {
     for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
-                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm})
+                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
+                     classifier.film_lo_hu, classifier.film_hi_hu})
       if (std::isnan(v)) return false;
     return true;
   }
@@ -117,7 +118,7 @@ struct RenderParams {
     auto bad = [](const std::string& what) { throw Error("render parameters", what); };
     auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
     for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
-                     classifier.gradient_lo, classifier.gradient_hi})
+                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
       if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
     if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
     if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
@@ -166,7 +167,8 @@ struct RenderBuffers {
 /// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
 /// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
 /// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
-/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), MIP step
+/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
+/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
 /// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
 /// 0.15 / 0.4 of (F50 - A) / W HU/mm.
 inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
@@ -190,6 +192,9 @@ inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasureme
   set(q.classifier.gradient_lo, std::round(0.45 * slope));
   set(q.classifier.gradient_hi, std::round(0.75 * slope));
   set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
+  const double mip_lo = q.classifier.mip_lo_hu;
+  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
+  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
   set(q.tf_gradient_lo, std::round(0.15 * slope));
   set(q.tf_gradient_hi, std::round(0.4 * slope));
   return q;
@@ -379,12 +384,15 @@ private:
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                                const RenderParams& q) const {
     if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
-      // still in the air-fluid layer (a grazing ray leaves the partial-volume pass early): walk
-      // on until the ray enters the fluid, goes back to air, or stays at tissue intensities
-      // (the wall at the fluid line, met before the fluid)
+      // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
+      // leaves it early): walk on until the ray enters the fluid (then march to its wall),
+      // passes a shallow pool (its wall at the half maximum of the pool's peak and tissue),
+      // goes back to air (the wall seen from there), or dwells at tissue intensities (the wall
+      // at the fluid line, met before any fluid)
       const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
       const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
-      double t = t0, t_tissue = -1, prev_t = t0;
+      const double enter = q.classifier.film_hi_hu;  // a peak above this is fluid, however shallow
+      double t = t0, t_tissue = -1, prev_t = t0, peak = -std::numeric_limits<double>::infinity();
       float prev = field(eye + dir * t0);
       while (t < t1) {
         t = std::min(t + step, t1);
@@ -395,15 +403,24 @@ private:
           a.from_air = true;
           return a;
         }
-        if (f >= near_tissue && t_tissue < 0) {
-          t_tissue = t;
-          if (prev < near_tissue) {  // refine where the field reached tissue
-            const Bracket<double> b{true, prev_t, t, double(prev - float(near_tissue)), double(f - float(near_tissue))};
-            t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
+        peak = std::max(peak, double(f));
+        if (peak >= enter) {
+          const double level = std::min(0.5 * (peak + q.tissue_hu), q.wall_cap_hu);
+          if (f < level && prev >= level) {
+            const Bracket<double> b{true, prev_t, t, level - double(prev), level - double(f)};
+            return refine(eye, dir, float(level), Crossing::Falling, b, q);
           }
+        } else {
+          if (f >= near_tissue && t_tissue < 0) {
+            t_tissue = t;
+            if (prev < near_tissue) {  // refine where the field reached tissue
+              const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
+              t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
+            }
+          }
+          if (f < near_tissue) t_tissue = -1;
+          if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
         }
-        if (f < near_tissue) t_tissue = -1;
-        if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
         prev = f, prev_t = t;
       }
       t0 = t;
@@ -571,7 +588,7 @@ private:
           const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
           const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
           p = level_probability(p, mip, distance, tolerance, q.classifier);
-          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.mip_lo_hu, q.classifier.mip_hi_hu) >= 0.5;
+          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.film_lo_hu, q.classifier.film_hi_hu) >= 0.5;
         }
         out.high_intensity[i] = float(p);
         if (p > 0) {

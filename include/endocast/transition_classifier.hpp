@@ -30,7 +30,7 @@ enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
 
 /// Parameters of the classifier. A NaN field is derived from the volume when a renderer
 /// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
-/// the MIP edges from the tissue peak and the pools' 10th percentile, the gradient edges from
+/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
 /// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
 /// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
 /// voxels near 0.7 mm).
@@ -47,6 +47,8 @@ struct TransitionParams {
   int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
   double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
   double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
+  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
+  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
   double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
   double decide_hi = 0.65;         ///< ... above this 1, linear between
 
@@ -57,6 +59,7 @@ struct TransitionParams {
     q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
     q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
     q.mip_step_mm = 0.8;
+    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
     return q;
   }
 };
@@ -92,7 +95,7 @@ real level_cue(real level_distance_mm, real tolerance_mm) {
 template <class real>
 real level_probability(real p_cues, real mip_hu, real level_distance_mm, real tolerance_mm, const TransitionParams& q) {
   detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_probability(p_cues, mip_hu, real(q.mip_lo_hu), real(q.mip_hi_hu), level_distance_mm, tolerance_mm,
+  return k.endocast_level_probability(p_cues, mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm,
                                       real(q.decide_lo), real(q.decide_hi));
 }
 

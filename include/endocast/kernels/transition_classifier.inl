@@ -24,7 +24,8 @@ ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, rea
   return p >= real(0) ? min(p, real(1)) : real(0);
 }
 // The level-aware decision (ClassifierMode::Levels): a hit within `tolerance` mm of a measured
-// pool's level plane, with tagged material behind it, is the air-fluid layer for sure
+// pool's level plane, with anything brighter than tissue behind it (the MIP above the film
+// edges, low enough for a film of fluid thinner than the blur), is the air-fluid layer for sure
 // (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
 // of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
 // only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
@@ -33,9 +34,9 @@ ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, rea
 ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
   return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
 }
-ENDOCAST_FN real endocast_level_probability(real p_cues, real mip_hu, real mip_lo, real mip_hi, real level_distance,
+ENDOCAST_FN real endocast_level_probability(real p_cues, real mip_hu, real film_lo, real film_hi, real level_distance,
                                             real tolerance, real decide_lo, real decide_hi) {
-  real p = max(endocast_level_cue(level_distance, tolerance) * endocast_ramp(mip_lo, mip_hi, mip_hu), p_cues);
+  real p = max(endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu), p_cues);
   return endocast_ramp(decide_lo, decide_hi, p);
 }
 )
