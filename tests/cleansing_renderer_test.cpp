@@ -173,9 +173,17 @@ TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
     expect_no_nan(b);
     EXPECT_TRUE(std::isfinite(b.depth[12 * 24 + 12]));
     // one voxel of tissue between air and fluid cannot be told from the air-fluid partial-volume
-    // layer: the ray passes it and ends in the fluid just behind, flagged as reconstructed
-    EXPECT_GT(b.depth[12 * 24 + 12], 11.0f);
-    EXPECT_LT(b.depth[12 * 24 + 12], 16.0f);
+    // layer: the ray passes it into fluid that runs out of the volume (x = 31) with no wall, so
+    // it ends at the exit as LeftVolume, marked reconstructed, not on a fake floor
+    EXPECT_NEAR(b.depth[12 * 24 + 12], 23.0f, 0.05f);
+    EXPECT_EQ(b.transition[12 * 24 + 12], std::uint8_t(Transition::LeftVolume));
+    EXPECT_EQ(b.reconstructed[12 * 24 + 12], 1.0f);
+    // the paper's method, kept selectable, ends in the fluid just behind the layer
+    RenderParams paper = RenderParams::paper();
+    paper.gravity = q.gravity;
+    const RenderBuffers bp = rw.render(cam, 24, 24, paper, plan);
+    EXPECT_GT(bp.depth[12 * 24 + 12], 11.0f);
+    EXPECT_LT(bp.depth[12 * 24 + 12], 16.0f);
   }
   // a fluid level exactly at a voxel plane (y = 15 holds the mean of air and fluid) over a
   // tissue floor at y < 4, seen from above: cleansing reaches the floor

@@ -35,9 +35,12 @@ struct GpuPlan {
   int refine_steps = 10;
   int mip_samples = 5;
   int subsamples = 4;
+  bool levels = true;  ///< ClassifierMode::Levels: the level map, the film cue, the layer walk, the half maximum
+  bool half_maximum = true;  ///< the second surface at the half maximum (RenderParams::half_maximum_wall)
 
   [[nodiscard]] std::string key() const {
-    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) +
+    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) + std::to_string(levels) +
+           std::to_string(half_maximum) +
            std::to_string(int(camera)) + std::to_string(int(refinement)) + "_" + std::to_string(refine_steps) + "_" +
            std::to_string(mip_samples) + "_" + std::to_string(subsamples);
   }
@@ -87,6 +90,8 @@ inline std::string emit_ray_program(const GpuPlan& plan) {
   k.transition_classifier = cleansing;
   k.field = GlslField::CubicBSpline;
  const std::map<std::string, bool> features = {{"ENDOCAST_CLEANSING", cleansing},
+                                                 {"ENDOCAST_LEVELS", cleansing && plan.levels},
+                                                 {"ENDOCAST_HALF_MAXIMUM", cleansing && plan.half_maximum},
                                                  {"ENDOCAST_CURVATURE", plan.curvature},
                                                  {"ENDOCAST_FISHEYE", plan.camera == Camera::Model::Fisheye},
                                                  {"ENDOCAST_ILLINOIS", plan.refinement == Refinement::Illinois}};
@@ -122,6 +127,17 @@ uniform vec4 u_tf;           // centre, half width, gradient lo, gradient hi
 uniform float u_tf_opacity;
 uniform float u_full_opacity;
 uniform vec3 u_gravity_up;
+#if ENDOCAST_LEVELS
+uniform sampler3D endocast_levels;  // level height (mm) per brick; below -1e29 where none
+uniform float u_level_tolerance;    // mm
+uniform vec2 u_film;                // film edges, HU
+uniform vec2 u_decide;
+#endif
+#if ENDOCAST_CLEANSING
+uniform float u_tissue;
+uniform float u_edge_width;
+uniform float u_wall_cap;
+#endif
 layout(std430, binding = 0) writeonly buffer EndocastPixels { float endocast_pixels[]; };
 
 float endocast_inf() { return uintBitsToFloat(0x7f800000u); }
@@ -189,7 +205,51 @@ EndocastHit endocast_march(vec3 eye, vec3 dir, float t0, float t1, float iso, fl
 }
 
 #if ENDOCAST_CLEANSING
+// mirrors CleansingRenderer::refine for a bracket of signed values
+EndocastHit endocast_refine_bracket(vec3 eye, vec3 dir, float level, float sign, float tlo, float thi, float glo, float ghi) {
+  return endocast_refine_w(eye, dir, level, sign, tlo, thi, glo, ghi);
+}
+
 EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
+#if ENDOCAST_LEVELS
+  if (endocast_field_w(eye + dir * t0) < u_second_iso) {
+    float step = u_step;
+    float dwell = 2.0 * u_edge_width;
+    float near_tissue = u_tissue - 0.25 * (u_tissue - u_iso);
+    float enter = u_film.y;
+    float t = t0;
+    float t_tissue = -1.0;
+    float prev_t = t0;
+    float peak = -endocast_inf();
+    float prev = endocast_field_w(eye + dir * t0);
+    for (int guard = 0; guard < 1048576 && t < t1; ++guard) {
+      t = min(t + step, t1);
+      float f = endocast_field_w(eye + dir * t);
+      if (f >= u_second_iso) break;
+      if (f < u_iso) {
+        EndocastHit a = endocast_march(eye, dir, t, t1, u_iso, 1.0);
+        a.from_air = true;
+        return a;
+      }
+      peak = max(peak, f);
+      if (peak >= enter) {
+        float level = min(0.5 * (peak + u_tissue), u_wall_cap);
+        if (f < level && prev >= level) return endocast_refine_bracket(eye, dir, level, -1.0, prev_t, t, level - prev, level - f);
+      } else {
+        if (f >= near_tissue && t_tissue < 0.0) {
+          t_tissue = t;
+          if (prev < near_tissue) t_tissue = endocast_refine_bracket(eye, dir, near_tissue, 1.0, prev_t, t, prev - near_tissue, f - near_tissue).t;
+        }
+        if (f < near_tissue) t_tissue = -1.0;
+        if (t_tissue >= 0.0 && t - t_tissue > dwell) return EndocastHit(true, t_tissue, true);
+      }
+      prev = f;
+      prev_t = t;
+    }
+    t0 = t;
+    if (!(t0 < t1)) return EndocastHit(false, 0.0, false);
+  }
+#endif
   for (int layer = 0; layer < 4; ++layer) {
     EndocastHit h = endocast_march(eye, dir, t0, t1, u_second_iso, -1.0);
     if (!h.found) return EndocastHit(false, 0.0, false);
@@ -206,6 +266,39 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
   return EndocastHit(false, 0.0, false);
 }
 
+#if ENDOCAST_HALF_MAXIMUM
+// mirrors CleansingRenderer::half_maximum
+float endocast_half_maximum(vec3 eye, vec3 dir, float t, float t_min) {
+  float w = u_edge_width;
+  float fluid = -endocast_inf();
+  float t_fluid = t;
+  for (int j = 1; j <= 12; ++j) {
+    float tj = t - 0.25 * w * float(j);
+    if (tj < t_min) break;
+    float v = endocast_field_w(eye + dir * tj);
+    if (v > fluid) {
+      fluid = v;
+      t_fluid = tj;
+    }
+  }
+  float level = min(0.5 * (fluid + u_tissue), u_wall_cap);
+  if (!(level > u_second_iso)) return t;
+  float g_lo = level - endocast_field_w(eye + dir * t_fluid);
+  float g_hi = level - endocast_field_w(eye + dir * t);
+  if (!(g_lo < 0.0) || !(g_hi > 0.0)) return t;
+  return endocast_refine_bracket(eye, dir, level, -1.0, t_fluid, t, g_lo, g_hi).t;
+}
+#endif
+
+#if ENDOCAST_LEVELS
+float endocast_level_height(vec3 w) {
+  vec3 b = floor(endocast_index_of(w) / ENDOCAST_BRICK);
+  ivec3 nb = textureSize(endocast_levels, 0);
+  if (!(all(greaterThanEqual(b, vec3(0.0))) && all(lessThan(b, vec3(nb))))) return -3.0e38;
+  return texelFetch(endocast_levels, ivec3(b), 0).r;
+}
+#endif
+
 float endocast_tf_density(float hu, float gradient) {
   float tent = max(0.0, 1.0 - abs(hu - u_tf.x) / u_tf.y);
   float g = clamp((gradient - u_tf.z) / max(u_tf.w - u_tf.z, 1e-9), 0.0, 1.0);
@@ -220,6 +313,34 @@ vec3 endocast_unit_normal(vec3 g, float side, vec3 dir) {
 }
 
 void endocast_put(uint i, int k, float v) { endocast_pixels[i * 20u + uint(k)] = v; }
+
+#if ENDOCAST_CLEANSING
+// mirrors the left_volume rule of CleansingRenderer::render_pixel: the ray ran out of the data in
+// fluid or in a level's layer, with no wall; it ends at the exit as LeftVolume (6)
+bool endocast_left_volume(uint i, vec3 eye, vec3 dir, float t1, bool exits_box, float t_initial_hit, float p_hit) {
+  vec3 exit_w = eye + dir * t1;
+  float exit_hu = endocast_field_w(exit_w);
+  bool in_layer = false;
+#if ENDOCAST_LEVELS
+  if (exit_hu >= u_iso) {
+    float level = endocast_level_height(exit_w);
+    in_layer = level > -1.0e29 && abs(dot(exit_w, u_gravity_up) - level) < 2.0 * u_level_tolerance;
+  }
+#endif
+  if (!exits_box || !(exit_hu >= u_second_iso || in_layer)) return false;
+  endocast_put(i, 0, t1);
+  endocast_put(i, 1, t_initial_hit);
+  endocast_put(i, 2, t1 - t_initial_hit);
+  endocast_put(i, 3, p_hit);
+  endocast_put(i, 7, 1.0);
+  endocast_put(i, 8, 6.0);
+  for (int c = 0; c < 3; ++c) {
+    endocast_put(i, 9 + c, -dir[c]);
+    endocast_put(i, 12 + c, exit_w[c]);
+  }
+  return true;
+}
+#endif
 
 void main() {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
@@ -259,6 +380,7 @@ void main() {
     t1 = min(t1, max(ta, tb));
   }
   if (!(t1 > t0)) return;
+  bool exits_box = t1 < u_max_distance;
   float eye_hu = endocast_field_w(eye + dir * t0);
   int kind = 1;
   float t_initial = 0.0;
@@ -286,7 +408,13 @@ void main() {
 #if ENDOCAST_CLEANSING
   if (eye_hu >= u_second_iso && t0 == 0.0) {
     EndocastHit h = endocast_second_hit(eye, dir, 0.0, t1);
-    if (!h.found) return;
+    if (!h.found) {
+      endocast_left_volume(i, eye, dir, t1, exits_box, 0.0, 1.0);
+      return;
+    }
+#if ENDOCAST_HALF_MAXIMUM
+    if (!h.from_air) h.t = endocast_half_maximum(eye, dir, h.t, 0.0);
+#endif
     t_initial = h.t;
     t_final = h.t;
     vec3 g = endocast_gradient_w(eye + dir * h.t);
@@ -320,9 +448,16 @@ void main() {
     p = endocast_transition_probability(mip, glen, dot(n_first, u_gravity_up), u_classifier0.x, u_classifier0.y,
                                         u_classifier0.z, u_classifier0.w, u_classifier1.x, u_classifier1.y,
                                         u_classifier1.z, u_classifier1.w);
+    bool level_hit = false;
+#if ENDOCAST_LEVELS
+    float level = endocast_level_height(x1);
+    float distance = level < -1.0e29 ? -1.0 : abs(dot(x1, u_gravity_up) - level);
+    p = endocast_level_probability(p, mip, u_film.x, u_film.y, distance, u_level_tolerance, u_decide.x, u_decide.y);
+    level_hit = endocast_level_cue(distance, u_level_tolerance) * endocast_ramp(u_film.x, u_film.y, mip) >= 0.5;
+#endif
     endocast_put(i, 6, p);
     if (p > 0.0) {
-      int s = int(floor(float(u_k) * abs(dot(n_first, dir))));
+      int s = level_hit ? 0 : int(floor(float(u_k) * abs(dot(n_first, dir))));
       float step = u_pv_step;
       float alpha = 0.0;
       float t_acc = 0.0;
@@ -361,6 +496,10 @@ void main() {
       bool second = false;
       if (alpha < u_full_opacity) {
         EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+        if (!h2.found && p >= 0.5 && endocast_left_volume(i, eye, dir, t1, exits_box, h.t, p)) return;
+#if ENDOCAST_HALF_MAXIMUM
+        if (h2.found && !h2.from_air) h2.t = endocast_half_maximum(eye, dir, h2.t, t_last);
+#endif
         if (h2.found) {
           second = true;
           t_second_surface = h2.t;

@@ -93,12 +93,55 @@ TEST(GpuRayProgram, MatchesTheCpuReferenceOnThePhantom) {
   }
 }
 
+// The same on the harder presets (docs/phantom.md), with the default classifier (levels, film
+// cue, layer walk, half maximum, rays that leave the volume) and with the paper's.
+TEST(GpuRayProgram, MatchesTheCpuReferenceOnThePresets) {
+  gl::HeadlessContext context;
+  for (const char* preset : {"clinical", "thin-pools", "low-tag", "prone"}) {
+    const Phantom phantom(phantom_preset(preset));
+    const Volume<std::uint16_t> ct = phantom.generate();
+    gl::GpuRenderer<std::uint16_t> gpu(ct);
+    const RenderPlan plan = plan_from_histogram(ct);
+    RenderParams levels, paper = RenderParams::paper();
+    levels.gravity = paper.gravity = phantom.gravity();
+    const double voxel = gpu.cpu().mean_spacing();
+    for (const char* name : {"fluid_pool", "grazing"}) {
+      const CameraPose* pose = nullptr;
+      for (const auto& p : phantom.poses())
+        if (p.name == name) pose = &p;
+      ASSERT_NE(pose, nullptr) << preset << " " << name;
+      for (const RenderParams* q : {&levels, &paper}) {
+        if (q == &paper && std::string(name) == "grazing") continue;
+        const Camera cam = camera_at(*pose);
+        const RenderBuffers c = gpu.cpu().render(cam, 192, 192, *q, plan);
+        const RenderBuffers g = gpu.render(cam, 192, 192, *q, plan);
+        const Agreement a = compare(c, g, voxel);
+        const double surface = double(a.surface_ok) / double(a.pixels), cls = double(a.class_ok) / double(a.pixels),
+                     pk = double(a.p_ok) / double(a.pixels);
+        std::size_t left = 0;
+        for (std::uint8_t t : c.transition) left += t == std::uint8_t(Transition::LeftVolume);
+        std::printf("  %-10s %-10s %-6s surface %.4f, class %.4f, p %.4f; worst position %.3g voxel, normal %.3g deg; %zu left the volume\n",
+                    preset, name, q == &levels ? "levels" : "paper", surface, cls, pk, a.worst_position, a.worst_angle, left);
+        EXPECT_GE(surface, 0.998) << preset << " " << name;
+        EXPECT_GE(cls, 0.995) << preset << " " << name;
+        EXPECT_GE(pk, 0.995) << preset << " " << name;
+      }
+    }
+  }
+}
+
 TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
   GpuPlan dry;
   dry.fluid = false;
   const std::string no_fluid = emit_ray_program(dry);
-  for (const char* absent : {"endocast_transition_probability", "endocast_tf_density", "endocast_second_hit"})
+  for (const char* absent : {"endocast_transition_probability", "endocast_tf_density", "endocast_second_hit",
+                             "endocast_levels", "endocast_half_maximum", "endocast_level_probability"})
     EXPECT_EQ(no_fluid.find(absent), std::string::npos) << absent;
+  GpuPlan paper;
+  paper.levels = paper.half_maximum = false;
+  const std::string paper_source = emit_ray_program(paper);
+  for (const char* absent : {"endocast_levels", "endocast_half_maximum(", "endocast_level_probability(p"})
+    EXPECT_EQ(paper_source.find(absent), std::string::npos) << absent;
   GpuPlan flat;
   flat.curvature = false;
   const std::string no_curvature = emit_ray_program(flat);
@@ -114,8 +157,11 @@ TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
     for (bool curvature : {false, true})
       for (bool baseline : {false, true})
         for (auto model : {Camera::Model::Pinhole, Camera::Model::Fisheye})
-          for (auto refinement : {Refinement::Bisection, Refinement::Illinois}) {
+          for (auto refinement : {Refinement::Bisection, Refinement::Illinois})
+            for (int levels = 0; levels < (fluid && !baseline ? 3 : 1); ++levels) {
             GpuPlan p{fluid, curvature, baseline, model, refinement, 10, 5, 4};
+            p.levels = levels != 1;           // 0: the default, 1: the paper's classifier,
+            p.half_maximum = levels != 2;     // 2: levels without the half maximum
             const auto file = dir / ("p" + std::to_string(n++) + ".comp");
             std::ofstream(file) << emit_ray_program(p);
             const std::string cmd = "glslangValidator " + file.string() + " > " + file.string() + ".log 2>&1";

@@ -173,7 +173,7 @@ TEST_P(GlKernels, EmittedKernelsMatchTheCpuOnThePhantom) {
     }
     const float m = max_along(field, p, d, 1.0f, 5);
     mip.add(std::abs(o[25] - m), i);
-    prob.add(std::abs(o[26] - transition_probability(m, glm::length(c.gradient), d.y, TransitionParams{})), i);
+    prob.add(std::abs(o[26] - transition_probability(m, glm::length(c.gradient), d.y, TransitionParams::paper())), i);
   }
   auto report = [&](const char* name, const Worst& w, double tolerance) {
     std::printf("  %-24s worst %.3g (point %d), tolerance %.3g\n", name, w.error, w.index, tolerance);

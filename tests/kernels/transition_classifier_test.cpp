@@ -21,23 +21,23 @@ const dvec3 up{0, 1, 0};
 TEST(TransitionClassifier, AirToTissueIsNotFluid) {
   // the wall: air, 3 mm of tissue, fat; seen from above
   auto f = [](dvec3 p) { const double d = -p.y; return edge(d, 0, -1000, 40) + edge(d, 3, 0, -140); };
-  const double p = classify_transition(f, hit, up, 700.0, up, TransitionParams{});
+  const double p = classify_transition(f, hit, up, 700.0, up, TransitionParams::paper());
   EXPECT_LT(p, 0.02);
 }
 
 TEST(TransitionClassifier, AirToFluidLevelIsFluid) {
   auto f = [](dvec3 p) { return edge(-p.y, 0.3, -1000, 800); };
-  EXPECT_GT(classify_transition(f, hit, up, 1300.0, up, TransitionParams{}), 0.98);
+  EXPECT_GT(classify_transition(f, hit, up, 1300.0, up, TransitionParams::paper()), 0.98);
   // tagged stool (+600 HU) counts as tagged material too
   auto stool = [](dvec3 p) { return edge(-p.y, 0.3, -1000, 600); };
-  EXPECT_GT(classify_transition(stool, hit, up, 1100.0, up, TransitionParams{}), 0.9);
+  EXPECT_GT(classify_transition(stool, hit, up, 1100.0, up, TransitionParams::paper()), 0.9);
 }
 
 TEST(TransitionClassifier, ThinTissueOverFluidIsDoubtful) {
   // a fold's flank in air: 1.5 mm of tissue, then fluid behind it, the normal sideways
   const dvec3 side{1, 0, 0};
   auto f = [](dvec3 p) { const double d = -p.x; return edge(d, 0, -1000, 40) + edge(d, 1.5, 0, 760); };
-  const double p = classify_transition(f, hit, side, 700.0, up, TransitionParams{});
+  const double p = classify_transition(f, hit, side, 700.0, up, TransitionParams::paper());
   EXPECT_GT(p, 0.0);   // fluid lies behind it: the partial-volume pass will look
   EXPECT_LT(p, 0.5);   // but the soft edge and the sideways normal keep p low
 }
@@ -46,13 +46,13 @@ TEST(TransitionClassifier, FluidLevelTouchingAFoldStaysLikely) {
   // the level meets a fold: the normal tilts by 40 degrees and the edge softens a little
   const dvec3 tilted = glm::normalize(dvec3(std::sin(0.7), std::cos(0.7), 0));
   auto f = [](dvec3 p) { return edge(-p.y, 0.3, -1000, 800); };
-  const double p = classify_transition(f, hit, tilted, 1000.0, up, TransitionParams{});
+  const double p = classify_transition(f, hit, tilted, 1000.0, up, TransitionParams::paper());
   EXPECT_GT(p, 0.5);
   EXPECT_LT(p, 1.0);
 }
 
 TEST(TransitionClassifier, PureFunctionOfItsCuesWithNanAsNoEvidence) {
-  const TransitionParams q;
+  const TransitionParams q = TransitionParams::paper();
   EXPECT_EQ(transition_probability(100.0, 2000.0, 1.0, q), 0.0);
   EXPECT_EQ(transition_probability(900.0, 2000.0, 1.0, q), 1.0);
   EXPECT_DOUBLE_EQ(transition_probability(350.0, 2000.0, 1.0, q), 0.5);

@@ -117,6 +117,7 @@ public:
   }
   ~GpuRenderer() {
     for (auto& [key, program] : programs_) glDeleteProgram(program);
+    if (levels_) glDeleteTextures(1, &levels_);
     glDeleteTextures(1, &volume_);
     glDeleteTextures(1, &brick_max_);
     glDeleteTextures(1, &brick_min_);
@@ -129,14 +130,19 @@ public:
   /// Runs the ray program and leaves the G-buffers on the GPU, in `pixel_buffer()`:
   /// `gpu_pixel_floats` floats per pixel (layout: gpu_ray_program.hpp), rows from the top.
   /// This is what a renderer that shades on the GPU (the viewer) calls; `render` reads back.
-  void dispatch(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& q,
+  void dispatch(const Camera& camera, std::uint32_t width, std::uint32_t height, const RenderParams& params,
                 const RenderPlan& plan, bool baseline = false) {
     camera.validate();
-    q.validate();
+    params.validate();
+    const RenderParams q = cpu_.resolve(params);  // the derived defaults, exactly as the CPU takes them
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
       throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
     GpuPlan gp{plan.fluid, plan.curvature, baseline, camera.model, q.refinement, q.refine_steps, q.classifier.mip_samples,
                q.subsamples};
+    gp.levels = q.classifier.mode == ClassifierMode::Levels;
+    gp.half_maximum = q.half_maximum_wall;
+    const bool levels = plan.fluid && !baseline && gp.levels;
+    if (levels) upload_levels(q.gravity);
     const GLuint program = program_for(gp);
     const std::size_t n = std::size_t(width) * height;
     if (n != buffer_pixels_) {
@@ -148,10 +154,22 @@ public:
     glBindTextureUnit(0, volume_);
     glBindTextureUnit(1, brick_max_);
     glBindTextureUnit(2, brick_min_);
+    if (levels) glBindTextureUnit(3, levels_);
     auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
     glUniform1i(loc("endocast_volume"), 0);
     glUniform1i(loc("endocast_brick_max"), 1);
     glUniform1i(loc("endocast_brick_min"), 2);
+    if (levels) {
+      const TaggingMeasurement& m = cpu_.tagging(q.gravity);
+      glUniform1i(loc("endocast_levels"), 3);
+      const double along = m.axis >= 0 ? cpu_.geometry().spacing[m.axis] : cpu_.mean_spacing();
+      glUniform1f(loc("u_level_tolerance"), float(q.classifier.level_tolerance_voxels * along));
+      glUniform2f(loc("u_film"), float(q.classifier.film_lo_hu), float(q.classifier.film_hi_hu));
+      glUniform2f(loc("u_decide"), float(q.classifier.decide_lo), float(q.classifier.decide_hi));
+    }
+    glUniform1f(loc("u_tissue"), float(q.tissue_hu));
+    glUniform1f(loc("u_edge_width"), float(q.edge_width_mm));
+    glUniform1f(loc("u_wall_cap"), float(q.wall_cap_hu));
     glUniform1f(loc("endocast_value_scale"), value_scale_);
     glUniform1f(loc("endocast_value_offset"), value_offset_);
     const glm::vec3 f(glm::normalize(camera.direction));
@@ -237,6 +255,25 @@ public:
   [[nodiscard]] const CleansingRenderer<T>& cpu() const noexcept { return cpu_; }
 
 private:
+  // the level map of the CPU renderer's tagging along `gravity`, uploaded once per gravity
+  void upload_levels(const glm::dvec3& gravity) {
+    const glm::dvec3 g = glm::normalize(gravity);
+    if (levels_ && glm::length(g - levels_gravity_) < 1e-9) return;
+    const TaggingMeasurement& m = cpu_.tagging(g);
+    std::vector<float> heights(m.brick_level_mm.size());
+    for (std::size_t i = 0; i < heights.size(); ++i)
+      heights[i] = std::isnan(m.brick_level_mm[i]) ? -3.0e38f : m.brick_level_mm[i];  // the program's "none"
+    if (levels_) glDeleteTextures(1, &levels_);
+    glCreateTextures(GL_TEXTURE_3D, 1, &levels_);
+    const glm::u64vec3 nb = m.brick_grid;
+    glTextureStorage3D(levels_, 1, GL_R32F, GLsizei(nb.x), GLsizei(nb.y), GLsizei(nb.z));
+    glTextureSubImage3D(levels_, 0, 0, 0, 0, GLsizei(nb.x), GLsizei(nb.y), GLsizei(nb.z), GL_RED, GL_FLOAT, heights.data());
+    glTextureParameteri(levels_, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(levels_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    levels_gravity_ = g;
+    if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "uploading the fluid level map failed");
+  }
+
   GLuint program_for(const GpuPlan& plan) {
     const auto it = programs_.find(plan.key());
     if (it != programs_.end()) return it->second;
@@ -244,7 +281,8 @@ private:
   }
 
   CleansingRenderer<T> cpu_;  // geometry and skipping bricks, shared with the CPU reference
-  GLuint volume_ = 0, brick_max_ = 0, brick_min_ = 0, pixels_ = 0, query_ = 0;
+  GLuint volume_ = 0, brick_max_ = 0, brick_min_ = 0, pixels_ = 0, query_ = 0, levels_ = 0;
+  glm::dvec3 levels_gravity_{0.0};
   float value_scale_ = 1, value_offset_ = 0;
   std::size_t buffer_pixels_ = 0;
   std::map<std::string, GLuint> programs_;
