@@ -175,7 +175,8 @@ TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
     // one voxel of tissue between air and fluid cannot be told from the air-fluid partial-volume
     // layer: the ray passes it into fluid that runs out of the volume (x = 31) with no wall, so
     // it ends at the exit as LeftVolume, marked reconstructed, not on a fake floor
-    EXPECT_NEAR(b.depth[12 * 24 + 12], 23.0f, 0.05f);
+    const glm::dvec3 centre = *cam.ray(12, 12, 24, 24);
+    EXPECT_NEAR(b.depth[12 * 24 + 12], (31.0 - 8.0) / centre.x, 0.01);  // the exit at x = 31
     EXPECT_EQ(b.transition[12 * 24 + 12], std::uint8_t(Transition::LeftVolume));
     EXPECT_EQ(b.reconstructed[12 * 24 + 12], 1.0f);
     // the paper's method, kept selectable, ends in the fluid just behind the layer

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "input.hpp"
+#include "render_options.hpp"
 
 namespace endocast::cli {
 
@@ -29,13 +30,14 @@ Options:
 
 int export_mesh_command(int argc, char** argv) {
   if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
+    std::cout << help << "\n" << classifier_options_help() << "\n" << input_help();
     return 0;
   }
   auto options = input_options();
-  options.insert({"seed", "iso", "second-iso"});
+  options.insert("seed");
+  for (const auto& o : classifier_option_names()) options.insert(o);
   auto flags = input_flags();
-  flags.insert("binary");
+  flags.insert({"binary", "no-half-maximum"});
   const Arguments args(argc, argv, 2, options, flags);
   std::vector<std::string> positional = args.positional();
   if (positional.empty()) throw UsageError("give the output mesh file");
@@ -43,11 +45,20 @@ int export_mesh_command(int argc, char** argv) {
   positional.pop_back();
   const Input in = load_input(args.with_positional(positional));
   ExtractionParams q;
-  q.iso_hu = args.number("iso", q.iso_hu);
-  q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
+  RenderParams r;  // the renderer's options, the same classifier
+  if (in.phantom) r.gravity = in.phantom->gravity();
+  apply_classifier_options(args, r);
+  try {
+    r.validate();
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+  q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.classifier = r.classifier, q.gravity = r.gravity;
+  q.half_maximum_wall = r.half_maximum_wall, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
+  q.wall_cap_hu = r.wall_cap_hu;
   q.threads = thread_count(args);
   if (args.has("seed")) q.seed = args.vec3("seed", {0, 0, 0});
-  else if (in.phantom) q.seed = in.phantom->poses().front().position, q.gravity = in.phantom->gravity();
+  else if (in.phantom) q.seed = in.phantom->poses().front().position;
   else throw UsageError("give a point in the lumen with --seed X,Y,Z (world mm)");
   const auto t0 = std::chrono::steady_clock::now();
   const WallMesh mesh = std::visit([&](const auto& v) { return extract_wall(v, q); }, in.volume);

@@ -2,7 +2,10 @@
 #include <iostream>
 #include <variant>
 
+#include <optional>
+
 #include <endocast/statistics.hpp>
+#include <endocast/tagging.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -13,6 +16,13 @@ namespace {
 const char* help = R"(Usage: endocast info FILE|--phantom [options]
 
 Prints the geometry, voxel type and intensity statistics of a volume.
+
+Options:
+  --tagging        also measure how the volume is tagged (tagging.hpp, docs/phantom.md): the
+                   air and tissue peaks, the noise in open air, the air-over-fluid edges along
+                   gravity (10-90 % rise), the fluid in the pools, their depths and levels
+  --gravity X,Y,Z  gravity for --tagging (default: the phantom's; for a file, the index-axis
+                   direction whose edges make the most level area)
 )";
 }  // namespace
 
@@ -21,7 +31,12 @@ int info_command(int argc, char** argv) {
     std::cout << help << "\n" << input_help();
     return 0;
   }
-  const Arguments args(argc, argv, 2, input_options(), input_flags());
+  auto options = input_options();
+  options.insert("gravity");
+  auto flags = input_flags();
+  flags.insert("tagging");
+  const Arguments args(argc, argv, 2, options, flags);
+  if (args.has("gravity") && !args.has("tagging")) throw UsageError("--gravity is for --tagging");
   const Input in = load_input(args);
   const Geometry& g = geometry(in.volume);
   const Rescale& r = rescale(in.volume);
@@ -45,6 +60,27 @@ int info_command(int argc, char** argv) {
   std::printf("hash       %016llx (FNV-1a of the voxel bytes in memory)\n",
               static_cast<unsigned long long>(std::visit([](const auto& v) { return hash_voxels(v); }, in.volume)));
   if (s.non_finite) std::printf("non-finite %llu voxels (NaN or infinite)\n", static_cast<unsigned long long>(s.non_finite));
+  if (args.has("tagging")) {
+    std::optional<glm::dvec3> gravity;
+    if (args.has("gravity")) gravity = args.vec3("gravity", {0, -1, 0});
+    else if (in.phantom) gravity = in.phantom->gravity();
+    const TaggingMeasurement m = std::visit([&](const auto& v) { return measure_tagging(v, gravity); }, in.volume);
+    std::printf("gravity    (%.3g, %.3g, %.3g)%s, walked along index axis %d\n", m.gravity.x, m.gravity.y, m.gravity.z,
+                m.gravity_found ? " (found: the direction with the most level area)" : "", m.axis);
+    std::printf("peaks      air %.0f HU, soft tissue %.0f HU\n", m.air_hu, m.tissue_hu);
+    std::printf("air noise  SD %.1f HU (robust, over %llu voxels in open air)\n", m.air_noise_sd_hu,
+                static_cast<unsigned long long>(m.air_voxels));
+    std::printf("edges      %zu air-over-fluid edges in levels; 10-90 %% rise median %.2f voxels (p10 %.2f, p90 %.2f), %.2f mm\n",
+                m.edges, m.edge_width_voxels, m.edge_width_voxels_p10, m.edge_width_voxels_p90, m.edge_width_mm);
+    std::printf("fluid      median %.0f HU, p10 %.0f, p90 %.0f (%llu voxels inside the pools)\n", m.fluid_hu, m.fluid_hu_p10,
+                m.fluid_hu_p90, static_cast<unsigned long long>(m.fluid_voxels));
+    std::printf("pools      depth median %.1f mm, max %.1f mm; %zu levels:", m.pool_depth_mm, m.pool_depth_mm_max, m.levels.size());
+    for (const FluidLevel& l : m.levels)
+      std::printf(" [height %.2f mm, %.0f mm^2, %.0f %% flat%s]", l.height_mm, l.area_mm2, 100 * l.flat_share,
+                  l.cut_by_border ? ", cut by the border" : "");
+    std::printf("\n");
+    if (!m.note.empty()) std::printf("note       %s\n", m.note.c_str());
+  }
   return 0;
 }
 

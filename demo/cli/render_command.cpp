@@ -37,14 +37,14 @@ Options:
 
 int render_command(int argc, char** argv) {
   if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << render_options_help() << "\n" << input_help();
+    std::cout << help << "\n" << render_options_help() << "\n" << classifier_options_help() << "\n" << input_help();
     return 0;
   }
   auto options = input_options();
   for (const auto& o : render_option_names()) options.insert(o);
   options.insert({"out-dir", "mesh"});
   auto flags = input_flags();
-  flags.insert({"baseline", "pinhole", "no-curvature"});
+  flags.insert({"baseline", "pinhole", "no-curvature", "no-half-maximum"});
   const Arguments args(argc, argv, 2, options, flags);
   const std::filesystem::path dir = args.required("out-dir");
   const Input in = load_input(args);
@@ -55,6 +55,7 @@ int render_command(int argc, char** argv) {
         using T = typename std::decay_t<decltype(volume)>::value_type;
         const CleansingRenderer<T> renderer(volume, thread_count(args));
         RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, !args.has("no-curvature"));
+        if (!args.has("baseline")) std::printf("parameters: %s\n", describe_params(renderer.resolve(setup.params)).c_str());
         const auto t0 = std::chrono::steady_clock::now();
         const RenderBuffers b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan,
                                                 args.has("baseline"), thread_count(args));
@@ -69,11 +70,15 @@ int render_command(int argc, char** argv) {
           throw Error("render", "--mesh needs OpenMesh (install libopenmesh-dev and rebuild)");
 #endif
         }
-        std::size_t surface = 0, reconstructed = 0;
-        for (std::size_t i = 0; i < b.depth.size(); ++i) surface += std::isfinite(b.depth[i]), reconstructed += b.reconstructed[i] > 0;
-        std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed; plan: fluid %s, curvature %s\n",
+        std::size_t surface = 0, reconstructed = 0, left = 0;
+        for (std::size_t i = 0; i < b.depth.size(); ++i) {
+          const bool out = b.transition[i] == std::uint8_t(Transition::LeftVolume);
+          surface += std::isfinite(b.depth[i]) && !out, reconstructed += b.reconstructed[i] > 0, left += out;
+        }
+        std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed, %zu left the volume in fluid; "
+                    "plan: fluid %s, curvature %s\n",
                     b.width, b.height, args.has("baseline") ? "baseline" : "cleansing",
-                    setup.camera.model == Camera::Model::Fisheye ? "fisheye" : "pinhole", ms, surface, reconstructed,
+                    setup.camera.model == Camera::Model::Fisheye ? "fisheye" : "pinhole", ms, surface, reconstructed, left,
                     plan.fluid ? "yes" : "no", plan.curvature ? "yes" : "no");
         std::printf("wrote %s/shaded.png and the buffers\n", dir.string().c_str());
         return 0;

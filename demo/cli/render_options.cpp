@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
@@ -9,10 +11,120 @@
 
 namespace endocast::cli {
 
-const std::set<std::string>& render_option_names() {
-  static const std::set<std::string> o{"pose", "eye", "look", "up", "fov", "size-px", "iso", "second-iso", "step",
-                                       "refine", "refine-steps", "n", "k", "subsamples"};
+namespace {
+// Every classifier and partial-volume knob: option name, help, and the field it sets.
+struct Knob {
+  const char* name;
+  const char* help;
+  double RenderParams::*field = nullptr;
+  double TransitionParams::*classifier_field = nullptr;
+};
+const std::vector<Knob>& knobs() {
+  static const std::vector<Knob> k{
+      {"tissue-hu", "soft tissue HU for the half maximum (derived: histogram peak)", &RenderParams::tissue_hu},
+      {"edge-width", "air-fluid edge 10-90 % rise, mm (derived: measured)", &RenderParams::edge_width_mm},
+      {"wall-cap", "cap of the half maximum, HU (default 440)", &RenderParams::wall_cap_hu},
+      {"pv-step", "partial-volume step, voxels (default 0.5)", &RenderParams::pv_step_voxels},
+      {"tf-centre", "transfer function centre, HU (default 40)", &RenderParams::tf_centre_hu},
+      {"tf-half-width", "transfer function half width, HU (default 250)", &RenderParams::tf_half_width_hu},
+      {"tf-gradient-lo", "transfer function fades out from this gradient, HU/mm (derived)", &RenderParams::tf_gradient_lo},
+      {"tf-gradient-hi", "... to this one (derived)", &RenderParams::tf_gradient_hi},
+      {"tf-opacity", "opacity per mm at the transfer function's peak (default 2)", &RenderParams::tf_opacity_per_mm},
+      {"full-opacity", "opacity that ends the partial-volume pass (default 0.95)", &RenderParams::full_opacity},
+      {"mip-lo", "MIP cue low edge, HU (derived)", nullptr, &TransitionParams::mip_lo_hu},
+      {"mip-hi", "MIP cue high edge, HU (derived)", nullptr, &TransitionParams::mip_hi_hu},
+      {"mip-step", "spacing of the MIP samples, mm (derived: half the mean spacing)", nullptr, &TransitionParams::mip_step_mm},
+      {"gradient-lo", "gradient cue low edge, HU/mm (derived)", nullptr, &TransitionParams::gradient_lo},
+      {"gradient-hi", "gradient cue high edge, HU/mm (derived)", nullptr, &TransitionParams::gradient_hi},
+      {"align-lo", "gravity cue low edge, dot(normal, up) (default 0.3)", nullptr, &TransitionParams::align_lo},
+      {"align-hi", "gravity cue high edge (default 0.9)", nullptr, &TransitionParams::align_hi},
+      {"w-gradient", "weight of the gradient cue, 0..1 (default 0.5)", nullptr, &TransitionParams::w_gradient},
+      {"w-gravity", "weight of the gravity cue, 0..1 (default 0.5)", nullptr, &TransitionParams::w_gravity},
+      {"level-tolerance", "levels: a hit this close to a level plane lies on it, voxels (default 1.5)", nullptr,
+       &TransitionParams::level_tolerance_voxels},
+      {"film-lo", "levels: on a level, fluid from a MIP above this, HU (derived)", nullptr, &TransitionParams::film_lo_hu},
+      {"film-hi", "levels: ... ramping to this (derived)", nullptr, &TransitionParams::film_hi_hu},
+      {"decide-lo", "levels: p below this becomes 0 (default 0.35)", nullptr, &TransitionParams::decide_lo},
+      {"decide-hi", "levels: p above this becomes 1 (default 0.65)", nullptr, &TransitionParams::decide_hi}};
+  return k;
+}
+}  // namespace
+
+const std::set<std::string>& classifier_option_names() {
+  static const std::set<std::string> o = [] {
+    std::set<std::string> names{"iso", "second-iso", "n", "k", "subsamples", "classifier", "gravity"};
+    for (const Knob& k : knobs()) names.insert(k.name);
+    return names;
+  }();
   return o;
+}
+
+const std::set<std::string>& render_option_names() {
+  static const std::set<std::string> o = [] {
+    std::set<std::string> names{"pose", "eye", "look", "up", "fov", "size-px", "step", "refine", "refine-steps"};
+    for (const auto& n : classifier_option_names()) names.insert(n);
+    return names;
+  }();
+  return o;
+}
+
+std::string classifier_options_help() {
+  std::string h = R"(Cleansing (defaults derived from the volume where marked; docs/cleansing.md):
+  --classifier C       levels (default: fluid levels found once per volume, decided) or paper
+                       (the paper's fixed cues and thresholds, blended)
+  --gravity X,Y,Z      gravity in the world frame (default: the phantom's, else 0,-1,0)
+  --iso HU             first surface threshold (derived: half way from air to tissue)
+  --second-iso HU      fluid-tissue threshold (derived from the pools' 10th percentile)
+  --no-half-maximum    keep the second surface at --second-iso (no half-maximum refinement)
+  --n N                MIP samples behind the surface (default 5)
+  --k K                partial-volume steps at normal incidence (default 12)
+  --subsamples N       linear sub-samples between tricubic ones (default 4)
+)";
+  for (const Knob& k : knobs()) {
+    std::string line = std::string("  --") + k.name + " V";
+    line.resize(std::max<std::size_t>(line.size() + 1, 23), ' ');
+    h += line + k.help + "\n";
+  }
+  return h;
+}
+
+void apply_classifier_options(const Arguments& args, RenderParams& q) {
+  const std::string mode = args.text("classifier", "levels");
+  if (mode != "levels" && mode != "paper") throw UsageError("--classifier must be levels or paper, got '" + mode + "'");
+  if (mode == "paper") {
+    const glm::dvec3 g = q.gravity;
+    q = RenderParams::paper();
+    q.gravity = g;
+  }
+  q.gravity = args.vec3("gravity", q.gravity);
+  q.iso_hu = args.number("iso", q.iso_hu);
+  q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
+  if (args.has("no-half-maximum")) q.half_maximum_wall = false;
+  q.classifier.mip_samples = static_cast<int>(args.integer("n", q.classifier.mip_samples, 1, 64));
+  q.k = static_cast<int>(args.integer("k", q.k, 0, 256));
+  q.subsamples = static_cast<int>(args.integer("subsamples", q.subsamples, 0, 64));
+  for (const Knob& k : knobs()) {
+    if (!args.has(k.name)) continue;
+    double& field = k.field ? q.*(k.field) : q.classifier.*(k.classifier_field);
+    field = args.number(k.name, field);
+  }
+}
+
+std::string describe_params(const RenderParams& q) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "classifier %s; iso %.0f HU, second iso %.0f HU%s, tissue %.0f HU, edge width %.2f mm; MIP %d x %.2f mm, "
+                "edges %.0f..%.0f HU; gradient edges %.0f..%.0f HU/mm; gravity cue %.2f..%.2f; weights %.2f, %.2f; "
+                "level tolerance %.2f voxels, film %.0f..%.0f HU, decided over %.2f..%.2f; transfer function %.0f +- %.0f HU, "
+                "gradient %.0f..%.0f HU/mm; k %d, %d sub-samples",
+                q.classifier.mode == ClassifierMode::Levels ? "levels" : "paper", q.iso_hu, q.second_iso_hu,
+                q.half_maximum_wall ? " (then the half maximum)" : "", q.tissue_hu, q.edge_width_mm,
+                q.classifier.mip_samples, q.classifier.mip_step_mm, q.classifier.mip_lo_hu, q.classifier.mip_hi_hu,
+                q.classifier.gradient_lo, q.classifier.gradient_hi, q.classifier.align_lo, q.classifier.align_hi,
+                q.classifier.w_gradient, q.classifier.w_gravity, q.classifier.level_tolerance_voxels, q.classifier.film_lo_hu,
+                q.classifier.film_hi_hu, q.classifier.decide_lo, q.classifier.decide_hi, q.tf_centre_hu, q.tf_half_width_hu,
+                q.tf_gradient_lo, q.tf_gradient_hi, q.k, q.subsamples);
+  return buf;
 }
 
 const char* render_options_help() {
@@ -24,14 +136,9 @@ const char* render_options_help() {
   --pinhole            pinhole instead of the fisheye (equidistant) lens
   --fov DEG            field of view (default 120)
   --size-px WxH        image size (default 512x512)
-  --iso HU             first surface threshold (default -500)
-  --second-iso HU      fluid-tissue threshold (default 300)
   --step VOXELS        march step (default 0.5)
   --refine M           bisection (default) or illinois
   --refine-steps N     refinement steps (default 10)
-  --n N                MIP samples behind the surface (default 5)
-  --k K                partial-volume steps at normal incidence (default 12)
-  --subsamples N       linear sub-samples between tricubic ones (default 4)
   --no-curvature       leave out k1, k2 (no Hessian)
 )";
 }
@@ -77,17 +184,13 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     throw Error("camera", "the eye (" + std::to_string(c.eye.x) + ", " + std::to_string(c.eye.y) + ", " +
                               std::to_string(c.eye.z) + ") mm lies outside the volume; put it inside the colon");
   RenderParams& q = s.params;
-  q.iso_hu = args.number("iso", q.iso_hu);
-  q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
+  if (in.phantom) q.gravity = in.phantom->gravity();
+  apply_classifier_options(args, q);
   q.step_voxels = args.number("step", q.step_voxels);
   const std::string refine = args.text("refine", "bisection");
   if (refine != "bisection" && refine != "illinois") throw UsageError("--refine must be bisection or illinois");
   q.refinement = refine == "illinois" ? Refinement::Illinois : Refinement::Bisection;
   q.refine_steps = static_cast<int>(args.integer("refine-steps", q.refine_steps, 0, 60));
-  q.classifier.mip_samples = static_cast<int>(args.integer("n", q.classifier.mip_samples, 1, 64));
-  q.k = static_cast<int>(args.integer("k", q.k, 0, 256));
-  q.subsamples = static_cast<int>(args.integer("subsamples", q.subsamples, 0, 64));
-  if (in.phantom) q.gravity = in.phantom->gravity();
   try {
     q.validate();
   } catch (const Error& e) {
@@ -130,7 +233,7 @@ void write_buffers(const std::filesystem::path& dir, const RenderBuffers& b, con
     if (std::isfinite(b.depth[i])) lo = glm::min(lo, b.position[i]), hi = glm::max(hi, b.position[i]);
   png("position", buffer_image(b.position, w, h, lo, glm::max(hi, lo + 1.0f)));
   std::vector<float> transition(b.transition.begin(), b.transition.end());
-  png("transition", buffer_image(transition, w, h, 0, 5));
+  png("transition", buffer_image(transition, w, h, 0, 6));
   for (const auto& [name, v] : {std::pair{"high_intensity", &b.high_intensity}, {"reconstructed", &b.reconstructed},
                                 {"initial_depth", &b.initial_depth}, {"depth", &b.depth}, {"fluid_depth", &b.fluid_depth},
                                 {"p", &b.p}, {"k1", &b.k1}, {"k2", &b.k2}})

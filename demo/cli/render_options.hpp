@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <endocast/camera.hpp>
 #include <endocast/cleansing_renderer.hpp>
@@ -16,6 +17,15 @@ namespace endocast::cli {
 
 const std::set<std::string>& render_option_names();
 const char* render_options_help();
+
+/// The cleansing options (classifier, thresholds, partial-volume pass, gravity) that `render`
+/// and `export-mesh` share, their help, and how they set RenderParams (NaN fields stay to be
+/// derived from the volume).
+const std::set<std::string>& classifier_option_names();
+std::string classifier_options_help();
+void apply_classifier_options(const Arguments& args, RenderParams& q);
+/// One line with every value of resolved parameters (what `render` prints).
+std::string describe_params(const RenderParams& q);
 
 struct RenderSetup {
   Camera camera;

@@ -37,6 +37,7 @@ public:
   float hu(const glm::dvec3& world) const override { return gpu_.cpu().hu(world); }
   RenderBuffers read_back(std::uint32_t w, std::uint32_t h) const override { return gpu_.read_back(w, h); }
   RenderPlan plan(bool curvature) const override { return {fluid_, curvature}; }
+  RenderParams resolve(const RenderParams& q) const override { return gpu_.cpu().resolve(q); }
 
 private:
   gl::GpuRenderer<T> gpu_;

@@ -38,6 +38,8 @@ public:
   /// Field in HU at a world point (for collisions).
   [[nodiscard]] virtual float hu(const glm::dvec3& world) const = 0;
   [[nodiscard]] virtual RenderPlan plan(bool curvature) const = 0;
+  /// The parameters with what is derived from the volume filled in (as the ray program takes them).
+  [[nodiscard]] virtual RenderParams resolve(const RenderParams& q) const = 0;
   [[nodiscard]] virtual RenderBuffers read_back(std::uint32_t w, std::uint32_t h) const = 0;
 };
 std::unique_ptr<RayPass> make_ray_pass(const AnyVolume& volume);

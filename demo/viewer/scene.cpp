@@ -53,7 +53,7 @@ Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s)
       throw Error("camera", "there is no pose " + std::to_string(n) + " (the phantom has 0.." + std::to_string(pose_count() - 1) + ")");
   } else {
     if (start.pose) throw Error("camera", "--pose needs the phantom; give a file's camera with --eye and --look");
-    camera = find_start(*rays, settings.iso_hu);
+    camera = find_start(*rays, float(rays->resolve(settings.render_params()).iso_hu));
   }
 }
 
@@ -70,7 +70,8 @@ bool Scene::is_wall(const glm::dvec3& p) const {
   if (!g.contains_index(g.world_to_index(p))) return true;  // the volume's box is a wall too
   glm::dvec3 down(settings.gravity_x, settings.gravity_y, settings.gravity_z);
   down = glm::length(down) > 0 ? glm::normalize(down) : down;
-  const WallRule rule{settings.iso_hu, settings.second_iso_hu, settings.cleansing};
+  const RenderParams q = rays->resolve(settings.render_params());  // the thresholds the ray program uses
+  const WallRule rule{float(q.iso_hu), float(q.second_iso_hu), settings.cleansing};
   return is_wall_hu(rays->hu(p), rays->hu(p + down * (1.5 * rays->geometry().spacing.y)), rule);
 }
 

@@ -1,5 +1,6 @@
 #include "viewer_settings.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +14,17 @@
 namespace endocast::viewer {
 
 RenderParams Settings::render_params() const {
-  RenderParams q;
-  q.iso_hu = iso_hu;
-  q.second_iso_hu = second_iso_hu;
+  RenderParams q = paper_classifier ? RenderParams::paper() : RenderParams{};
+  if (!derive_thresholds || paper_classifier) {
+    q.iso_hu = iso_hu;
+    q.second_iso_hu = second_iso_hu;
+    q.classifier.mip_lo_hu = mip_lo_hu, q.classifier.mip_hi_hu = mip_hi_hu;
+    q.classifier.gradient_lo = gradient_lo, q.classifier.gradient_hi = gradient_hi;
+  }
+  q.classifier.level_tolerance_voxels = level_tolerance_voxels;
+  q.classifier.decide_lo = std::min(decide_lo, decide_hi), q.classifier.decide_hi = std::max(decide_lo, decide_hi);
+  q.classifier.w_gradient = w_gradient, q.classifier.w_gravity = w_gravity;
+  q.classifier.align_lo = align_lo, q.classifier.align_hi = align_hi;
   q.step_voxels = step_voxels;
   q.refine_steps = refine_steps;
   q.classifier.mip_samples = mip_samples;
@@ -42,8 +51,21 @@ const std::vector<SettingInfo>& setting_table() {
       {"clearance_mm", "Camera", "The camera keeps this distance from the wall when flying", &S::clearance_mm, 0, 20},
       {"flight_speed_mm_s", "Camera", "Speed of the automatic flight along the centreline, mm per second", &S::flight_speed_mm_s, 0.5, 200},
       {"cleansing", "Ray program", "Cleansing of tagged fluid (off: the plain first iso-surface, the baseline)", &S::cleansing},
-      {"iso_hu", "Ray program", "First surface threshold (air to soft tissue), HU", &S::iso_hu, -1000, 200},
-      {"second_iso_hu", "Ray program", "Second, inverted surface threshold (tagged fluid to soft tissue), HU", &S::second_iso_hu, 0, 2000},
+      {"paper_classifier", "Ray program", "The paper's classifier with its fixed thresholds and cue edges, blended (off: levels found once per volume, decided)", &S::paper_classifier},
+      {"derive_thresholds", "Ray program", "Thresholds and cue edges derived from the volume (its histogram, fluid and edges); off: the values below", &S::derive_thresholds},
+      {"iso_hu", "Ray program", "First surface threshold (air to soft tissue), HU (when not derived)", &S::iso_hu, -1000, 200},
+      {"second_iso_hu", "Ray program", "Second, inverted surface threshold (tagged fluid to soft tissue), HU (when not derived)", &S::second_iso_hu, 0, 2000},
+      {"mip_lo_hu", "Ray program", "Classifier: MIP behind the surface below this is no tagged material, HU (when not derived)", &S::mip_lo_hu, 0, 2000},
+      {"mip_hi_hu", "Ray program", "Classifier: MIP above this is tagged material for sure, HU (when not derived)", &S::mip_hi_hu, 0, 2000},
+      {"gradient_lo", "Ray program", "Classifier: gradient below this lowers p, HU/mm (when not derived)", &S::gradient_lo, 0, 5000},
+      {"gradient_hi", "Ray program", "Classifier: gradient of an air-fluid edge, HU/mm (when not derived)", &S::gradient_hi, 0, 5000},
+      {"level_tolerance_voxels", "Ray program", "Classifier: a hit this close to a measured fluid level lies on it, voxels", &S::level_tolerance_voxels, 0.1, 8},
+      {"decide_lo", "Ray program", "Classifier: p below this becomes 0 (decided)", &S::decide_lo, 0, 1},
+      {"decide_hi", "Ray program", "Classifier: p above this becomes 1 (decided); between, blended", &S::decide_hi, 0, 1},
+      {"w_gradient", "Ray program", "Classifier: how much a soft edge lowers p", &S::w_gradient, 0, 1},
+      {"w_gravity", "Ray program", "Classifier: how much a normal tilted from gravity lowers p", &S::w_gravity, 0, 1},
+      {"align_lo", "Ray program", "Classifier: dot(normal, up) below which the gravity cue is 0", &S::align_lo, -1, 1},
+      {"align_hi", "Ray program", "Classifier: dot(normal, up) above which the gravity cue is 1", &S::align_hi, -1, 1},
       {"step_voxels", "Ray program", "March step of the first search, voxels", &S::step_voxels, 0.05, 2},
       {"refine_steps", "Ray program", "Hitpoint refinement (bisection) steps; each halves the error", &S::refine_steps, 0, 30},
       {"mip_samples", "Ray program", "n: samples of the maximum intensity behind the surface (the classifier)", &S::mip_samples, 1, 16},

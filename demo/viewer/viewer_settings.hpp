@@ -24,8 +24,16 @@ struct Settings {
   float flight_speed_mm_s = 12;
   // ray program
   bool cleansing = true;
+  bool paper_classifier = false;   // the paper's classifier and fixed values instead of the default
+  bool derive_thresholds = true;   // thresholds and cue edges from the volume (off: the values below)
   float iso_hu = -500;
   float second_iso_hu = 300;
+  float mip_lo_hu = 250, mip_hi_hu = 450;
+  float gradient_lo = 500, gradient_hi = 900;
+  float level_tolerance_voxels = 1.5f;
+  float decide_lo = 0.35f, decide_hi = 0.65f;
+  float w_gradient = 0.5f, w_gravity = 0.5f;
+  float align_lo = 0.3f, align_hi = 0.9f;
   float step_voxels = 0.5f;
   int refine_steps = 10;
   int mip_samples = 5;

@@ -36,6 +36,8 @@
 #include "curvature.hpp"
 #include "detail/parallel.hpp"
 #include "error.hpp"
+#include "cleansing_renderer.hpp"
+#include "tagging.hpp"
 #include "transition_classifier.hpp"
 #include "volume.hpp"
 
@@ -57,9 +59,15 @@ struct WallMesh {
 };
 
 /// Parameters of the extraction (thresholds as the renderer's).
+/// NaN fields are derived from the volume by the renderer's rules (resolve_render_params in
+/// cleansing_renderer.hpp), so that the mesh and the rendered frames follow one classifier.
 struct ExtractionParams {
-  double iso_hu = -500.0;
-  double second_iso_hu = 300.0;
+  double iso_hu = std::numeric_limits<double>::quiet_NaN();
+  double second_iso_hu = std::numeric_limits<double>::quiet_NaN();
+  bool half_maximum_wall = true;  ///< the wall under fluid at the half maximum of the local fluid and tissue
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
+  double wall_cap_hu = 440.0;
   glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
   glm::dvec3 gravity{0.0, -1.0, 0.0};  ///< for the classifier's alignment cue
   TransitionParams classifier;
@@ -70,10 +78,28 @@ struct ExtractionParams {
 /// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
 /// the lumen, or when no wall is found.
 template <class V>
-WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
+WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   const auto v = const_view(volume);
   using T = typename decltype(v)::value_type;
   const Geometry& g = v.geometry();
+  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
+    throw Error("mesh", "gravity must be a finite non-zero vector");
+  // the renderer's derived defaults and level map, from one tagging measurement
+  ExtractionParams q = params;
+  TaggingMeasurement tagging;
+  {
+    RenderParams r;
+    r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
+    r.classifier = q.classifier, r.gravity = q.gravity;
+    if (!r.resolved() || q.classifier.mode == ClassifierMode::Levels) {
+      tagging = measure_tagging(v, glm::normalize(q.gravity));
+      r = resolve_render_params(r, tagging, g);
+    }
+    q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
+    q.classifier = r.classifier;
+  }
+  const double level_tolerance =
+      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
   const glm::u64vec3 n = v.size();
   if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
   const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
@@ -261,9 +287,24 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
       const std::size_t vi = first_vertex + k;
       const glm::dvec3 start(mesh.positions[vi]);
       glm::dvec3 p = start;
+      double target = level;
+      if (surface == 1 && q.half_maximum_wall) {
+        // the renderer's half maximum: the local fluid's peak up the gradient, within 3 edge widths
+        const auto d0 = sampler.template sample<NeedValue | NeedGradient>(start);
+        const glm::dvec3 gi(d0.gradient);
+        const glm::dvec3 gw = glm::transpose(m) * gi;
+        if (glm::length(gw) > 0) {
+          const glm::dvec3 up_w = gw / glm::length(gw);
+          double fluid = -1e300;
+          const glm::dvec3 w0 = g.index_to_world(start);
+          for (int j = 1; j <= 12; ++j) fluid = std::max(fluid, hu(g.world_to_index(w0 + up_w * (0.25 * q.edge_width_mm * j))));
+          const double half = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+          if (half > level) target = half;
+        }
+      }
       for (int it = 0; it < q.newton_steps; ++it) {
         const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
-        const double r = slope * d.value + intercept - level;
+        const double r = slope * d.value + intercept - target;
         const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
         const double gg = glm::dot(gr, gr);
         if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
@@ -272,7 +313,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
         p = next;
       }
       const auto d = sampler.template sample<NeedAll>(p);
-      errors[k] = std::abs(slope * d.value + intercept - level);
+      errors[k] = std::abs(slope * d.value + intercept - target);
       // world frame
       const glm::dvec3 w = g.index_to_world(p);
       const glm::dvec3 gw = glm::transpose(m) * glm::dvec3(d.gradient) * slope;
@@ -286,10 +327,20 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
       mesh.k1[vi] = float(c.k1), mesh.k2[vi] = float(c.k2);
       auto field = [&](const glm::dvec3& x) { return hu(g.world_to_index(x)); };
       if (surface == 0) {
-        const double pr = classify_transition(field, w, into_lumen, gl, -glm::normalize(q.gravity), q.classifier);
+        const glm::dvec3 up = -glm::normalize(q.gravity);
+        double pr = classify_transition(field, w, into_lumen, gl, up, q.classifier);
         const double mip = max_along(field, w, -into_lumen, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        if (q.classifier.mode == ClassifierMode::Levels) {
+          // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
+          const float lv = level_at_index(tagging, p);
+          const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
+          pr = level_probability(pr, mip, distance, level_tolerance, q.classifier);
+          // tagged material behind (stool, coating) goes too: the mesh is the wall alone
+          drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
+        } else {
+          drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
+        }
         mesh.p[vi] = float(pr);
-        drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
       } else {
         mesh.p[vi] = 1.0f;
         double lowest = 1e300;

@@ -314,7 +314,7 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
       if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
       for (std::uint32_t i : grp) {
         const auto& c = cands[i];
-        level.cut_by_border = level.cut_by_border || c.at_border;
+        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
         widths.push_back(c.width);
         depths.push_back(c.depth_mm);
         for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
