@@ -26,7 +26,7 @@ endfunction()
 endocast_test(test_volume volume_test.cpp)
 endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/raw_test.cpp io/bad_input_test.cpp
               io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp)
-endocast_test(test_phantom phantom_test.cpp)
+endocast_test(test_phantom phantom_test.cpp tagging_test.cpp)
 endocast_test(test_cleansing cleansing_renderer_test.cpp)
 endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
               kernels/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)

@@ -292,3 +292,49 @@ TEST(Camera, FisheyeIsEquidistantAndPinholeKeepsStraightLines) {
   ASSERT_TRUE(top);
   EXPECT_NEAR(top->y / top->z, (1 - 1.0 / 101), 1e-9);
 }
+
+// The default classifier on the presets that break the paper's (docs/cleansing-report.md):
+// of the rays that meet the air-fluid level, few end on it (residual level) or inside the fluid
+// (wall inside fluid, by the ground truth); the paper's method on the same frames fails both.
+TEST(CleansingRenderer, LevelsHoldOnTheClinicalPresets) {
+  for (const char* preset : {"clinical", "low-tag"}) {
+    const Phantom ph(phantom_preset(preset));
+    const Volume<std::uint16_t> ct = ph.generate();
+    const CleansingRenderer<std::uint16_t> r(ct);
+    const RenderPlan plan = plan_from_histogram(ct);
+    RenderParams levels, paper = RenderParams::paper();
+    levels.gravity = paper.gravity = ph.gravity();
+    const CameraPose* pose = nullptr;
+    for (const auto& p : ph.poses())
+      if (p.name == "fluid_pool") pose = &p;
+    ASSERT_NE(pose, nullptr);
+    Camera cam;
+    cam.eye = pose->position, cam.direction = pose->direction, cam.up = pose->up;
+    const glm::dvec3 up = -ph.gravity();
+    auto shares = [&](const RenderParams& q) {
+      const RenderBuffers b = r.render(cam, 96, 96, q, plan);
+      std::size_t level = 0, residual = 0, in_fluid = 0;
+      for (std::uint32_t y = 0; y < b.height; ++y)
+        for (std::uint32_t x = 0; x < b.width; ++x) {
+          const auto dir = cam.ray(x, y, b.width, b.height);
+          const std::size_t i = std::size_t(y) * b.width + x;
+          if (!dir || !std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::LeftVolume)) continue;
+          const double rate = glm::dot(*dir, up);
+          if (!(rate < -1e-6)) continue;
+          const double t_level = (ph.fluid_level() - ph.height(cam.eye)) / rate;
+          const glm::dvec3 xl = cam.eye + *dir * t_level;
+          if (!(ph.lumen_function(xl) < 0) || ph.material(xl + *dir * 0.3) != Material::Fluid) continue;
+          ++level;
+          const glm::dvec3 x0(b.position[i]);
+          residual += std::abs(double(b.depth[i]) - t_level) < 1.0 && ph.material(x0 + *dir * 1.0) == Material::Fluid;
+          in_fluid += ph.material(x0 - *dir * 1.0) == Material::Fluid && ph.material(x0 + *dir * 1.0) == Material::Fluid;
+        }
+      return std::pair<double, double>{double(residual) / double(level), double(in_fluid) / double(level)};
+    };
+    const auto [residual, in_fluid] = shares(levels);
+    const auto [paper_residual, paper_in_fluid] = shares(paper);
+    EXPECT_LT(residual, 0.03) << preset;
+    EXPECT_LT(in_fluid, 0.02) << preset;
+    EXPECT_GT(paper_residual + paper_in_fluid, 0.2) << preset;  // the case this classifier exists for
+  }
+}

@@ -258,3 +258,75 @@ TEST(Phantom, GroundTruthJsonCarriesTheEssentials) {
                           "\"poses\":[{", "\"location\":\"level\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
 }
+
+// docs/phantom.md, "Presets": each preset has the property it is named for, in its ground truth.
+TEST(PhantomPresets, EachHasWhatItIsNamedFor) {
+  // paper is today's phantom, byte for byte (its recorded hash is checked above)
+  EXPECT_EQ(hash_voxels(Phantom(phantom_preset("paper")).generate()), hash_voxels(Phantom(PhantomParams{}).generate()));
+  EXPECT_THROW((void)phantom_preset("banana"), Error);
+  for (const std::string& name : phantom_preset_names()) {
+    const Phantom ph(phantom_preset(name));
+    EXPECT_GE(ph.poses().size(), 5u) << name;
+    for (const CameraPose& pose : ph.poses()) {
+      EXPECT_LT(ph.lumen_function(pose.position), 0.0) << name << " " << pose.name;
+      EXPECT_TRUE(ph.geometry().contains_index(ph.geometry().world_to_index(pose.position))) << name << " " << pose.name;
+    }
+  }
+  // low-tag: fluid 350-600 HU, uneven within the pool
+  {
+    const Phantom ph(phantom_preset("low-tag"));
+    double lo = 1e9, hi = -1e9;
+    for (int i = 0; i < 2000; ++i) {
+      const glm::dvec3 p(0.37 * i, 0.23 * i, 0.11 * i);
+      lo = std::min(lo, ph.fluid_hu_at(p)), hi = std::max(hi, ph.fluid_hu_at(p));
+    }
+    EXPECT_LT(lo, 380.0);
+    EXPECT_GT(hi, 570.0);
+  }
+  // thin-pools: the fluid runs into both z faces of the volume
+  {
+    const Phantom ph(phantom_preset("thin-pools"));
+    const Geometry g = ph.geometry();
+    int at_start = 0, at_end = 0;
+    for (std::uint64_t x = 0; x < g.size.x; x += 2)
+      for (std::uint64_t y = 0; y < g.size.y; y += 2) {
+        at_start += ph.material(g.index_to_world({double(x), double(y), 0.0})) == Material::Fluid;
+        at_end += ph.material(g.index_to_world({double(x), double(y), double(g.size.z - 1)})) == Material::Fluid;
+      }
+    EXPECT_GT(at_start, 0);
+    EXPECT_GT(at_end, 0);
+  }
+  // coated: residue blobs inside the folds' tissue, above the level, and a coating in the lumen
+  {
+    const Phantom ph(phantom_preset("coated"));
+    ASSERT_EQ(ph.residues().size(), 4u);
+    for (const Stool& r : ph.residues()) {
+      EXPECT_GT(ph.lumen_function(r.centre), 0.0);  // inside the wall, not in the lumen
+      EXPECT_GT(ph.height(r.centre), ph.fluid_level());
+      EXPECT_EQ(ph.material(r.centre), Material::Stool);
+    }
+    int coating = 0;
+    for (const Fold& f : ph.folds()) {
+      const glm::dvec3 c = ph.centreline(f.t);
+      for (double a = 0; a < 6.28; a += 0.05) {
+        const glm::dvec3 u = glm::normalize(glm::dvec3(std::cos(a), std::sin(a), 0.0));
+        const glm::dvec3 p = c + u * (ph.radius(f.t) - f.height - 0.3);  // just inside the lumen at the crest
+        coating += ph.material(p) == Material::Stool && ph.lumen_function(p) < 0;
+      }
+    }
+    EXPECT_GT(coating, 0);
+  }
+  // prone: gravity reversed in the volume's frame, the spine still at the back (-y)
+  {
+    const Phantom supine(phantom_preset("clinical")), prone(phantom_preset("prone"));
+    EXPECT_EQ(prone.gravity(), glm::dvec3(0, 1, 0));
+    EXPECT_EQ(supine.gravity(), glm::dvec3(0, -1, 0));
+    EXPECT_TRUE(prone.has_vertebra());
+    EXPECT_TRUE(supine.has_vertebra());
+    // the same colon: the centrelines agree
+    EXPECT_LT(glm::length(prone.centreline(0.5) - supine.centreline(0.5)), 1e-9);
+    EXPECT_GT(prone.fluid_level(), -1e29);
+  }
+  // anisotropic spacing
+  EXPECT_EQ(phantom_preset("anisotropic").spacing, glm::dvec3(0.78, 0.78, 1.25));
+}

@@ -182,6 +182,7 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
     double level_area = -1;
   };
   Result best;
+  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
   for (const glm::dvec3& down : directions) {
     Result r;
     r.m = m;
