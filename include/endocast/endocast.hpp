@@ -33,6 +33,7 @@
 #include "slice.hpp"
 #include "statistics.hpp"
 #include "surface_extraction.hpp"
+#include "tagging.hpp"
 #include "transition_classifier.hpp"
 #include "trilinear.hpp"
 #include "volume.hpp"

@@ -55,7 +55,8 @@ struct WallMesh {
   std::vector<std::uint8_t> wall;  ///< Wall
   std::vector<std::uint8_t> reconstructed;  ///< 1 on the wall under tagged material
   std::vector<glm::uvec3> triangles;
-  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices
+  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices (iso: the threshold, or the
+                                   ///< vertex's half maximum under fluid)
 };
 
 /// Parameters of the extraction (thresholds as the renderer's).
@@ -302,16 +303,23 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           if (half > level) target = half;
         }
       }
-      for (int it = 0; it < q.newton_steps; ++it) {
-        const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
-        const double r = slope * d.value + intercept - target;
-        const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
-        const double gg = glm::dot(gr, gr);
-        if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
-        glm::dvec3 next = p - gr * (r / gg);
-        next = glm::clamp(next, start - 0.5, start + 0.5);
-        p = next;
-      }
+      auto newton = [&](double to) {
+        p = start;
+        for (int it = 0; it < q.newton_steps; ++it) {
+          const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
+          const double r = slope * d.value + intercept - to;
+          const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
+          const double gg = glm::dot(gr, gr);
+          if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
+          glm::dvec3 next = p - gr * (r / gg);
+          next = glm::clamp(next, start - 0.5, start + 0.5);
+          p = next;
+        }
+        return std::abs(slope * sampler.template sample<NeedValue>(p).value + intercept - to);
+      };
+      // where the half maximum is out of the cell's reach (the field never rises to it there,
+      // as at the fluid line), the vertex stays on the threshold, as the renderer's bracket does
+      if (newton(target) > 1.0 && target != level) target = level, newton(target);
       const auto d = sampler.template sample<NeedAll>(p);
       errors[k] = std::abs(slope * d.value + intercept - target);
       // world frame

@@ -605,6 +605,8 @@ struct Camera {
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -1324,6 +1326,22 @@ ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, rea
   real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
   return p >= real(0) ? min(p, real(1)) : real(0);
 }
+// The level-aware decision (ClassifierMode::Levels): a hit within `tolerance` mm of a measured
+// pool's level plane, with anything brighter than tissue behind it (the MIP above the film
+// edges, low enough for a film of fluid thinner than the blur), is the air-fluid layer for sure
+// (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
+// of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
+// only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
+// level cue is at least one half is a level hit: the ray program passes its layer without the
+// transfer function (it is air over fluid, not thin tissue).
+ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
+  return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
+}
+ENDOCAST_FN real endocast_level_probability(real p_cues, real mip_hu, real film_lo, real film_hi, real level_distance,
+                                            real tolerance, real decide_lo, real decide_hi) {
+  real p = max(endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu), p_cues);
+  return endocast_ramp(decide_lo, decide_hi, p);
+}
 )
 // ---- end endocast/kernels/transition_classifier.inl ----
 };
@@ -1454,6 +1472,385 @@ real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3,
 
 }  // namespace endocast
 // ---- end endocast/hit_search.hpp ----
+// ---- begin endocast/tagging.hpp ----
+/// @file tagging.hpp
+/// @brief How a CT colonography volume is tagged, measured from its voxels alone: the air and
+/// soft-tissue peaks, the noise in air, the air-over-fluid edges along gravity (their 10-90 %
+/// rise), the tagged fluid's intensities, the pools' depths, and the fluid levels themselves
+/// (one horizontal plane per pool) with a brick map that tells the ray program where a level
+/// lies. `endocast info --tagging FILE` prints it; the cleansing derives its defaults from it.
+///
+/// Frames: heights are world mm against gravity (height = -dot(x, gravity)); edge widths are in
+/// voxels of the index axis closest to gravity and in mm. The scan walks voxel columns along
+/// that axis, so gravity must lie within 25 degrees of an index axis (true for supine, prone and
+/// decubitus scans); otherwise no edge is measured and `note` says why.
+///
+/// Degenerate input: a volume without air, tissue or fluid gets NaN for what it lacks (never a
+/// throw); NaN voxels count as neither air nor fluid.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// One pool's air-fluid level.
+struct FluidLevel {
+  double height_mm = 0;    ///< of the plane, against gravity (the 50 % point of the edge)
+  double area_mm2 = 0;     ///< of the level's columns, across gravity
+  std::size_t columns = 0;
+  double flat_share = 0;   ///< share of its columns within one voxel of the plane
+  bool cut_by_border = false;  ///< some of its fluid runs to the volume's border
+};
+
+/// The measurement (see the file comment).
+struct TaggingMeasurement {
+  glm::dvec3 gravity{0.0};  ///< unit, world; given or found (the axis direction with most levels)
+  bool gravity_found = false;
+  int axis = -1;            ///< index axis walked along gravity (-1: none fits)
+  std::string note;         ///< why something could not be measured
+  double air_hu = std::numeric_limits<double>::quiet_NaN();     ///< histogram peak below -600 HU
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();  ///< histogram peak in -30..150 HU
+  double air_noise_sd_hu = std::numeric_limits<double>::quiet_NaN();  ///< robust SD in open air
+  std::uint64_t air_voxels = 0;
+  std::size_t edges = 0;           ///< air-over-bright edges along gravity, in levels
+  double edge_width_voxels_p10 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_voxels = std::numeric_limits<double>::quiet_NaN();  ///< median 10-90 % rise
+  double edge_width_voxels_p90 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();      ///< median, mm
+  double fluid_hu_p10 = std::numeric_limits<double>::quiet_NaN();
+  double fluid_hu = std::numeric_limits<double>::quiet_NaN();  ///< median inside the pools
+  double fluid_hu_p90 = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t fluid_voxels = 0;
+  double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
+  double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
+  std::vector<FluidLevel> levels;
+  /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
+  /// its neighbours, NaN where none.
+  std::uint64_t brick = 4;
+  glm::u64vec3 brick_grid{0};
+  std::vector<float> brick_level_mm;
+
+  [[nodiscard]] bool has_levels() const noexcept { return !levels.empty(); }
+};
+
+namespace detail {
+
+struct LevelCandidate {
+  std::uint64_t u = 0, v = 0;  // column
+  double x50 = 0;              // index along the walked axis
+  double height = 0, width = 0;
+  std::uint32_t fluid_begin = 0, fluid_end = 0;  // into the shared fluid sample list
+  double depth_mm = 0;
+  bool at_border = false;
+};
+
+inline double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+struct UnionFind {
+  std::vector<std::uint32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace detail
+
+/// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
+/// walks along it; without, tries the six index-axis directions and keeps the one whose edges
+/// form the most level area.
+template <class V>
+TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt) {
+  const auto view = const_view(volume);
+  const Geometry& g = view.geometry();
+  const glm::u64vec3 n = view.size();
+  const Rescale rs = view.rescale();
+  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
+  };
+  TaggingMeasurement m;
+
+  // histogram peaks, 10 HU bins over -1100..3100
+  {
+    std::vector<std::uint64_t> h(420, 0);
+    const std::uint64_t count = view.voxel_count();
+    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
+    for (std::uint64_t i = 0; i < count; i += stride) {
+      const double v = rs.to_hu(double(view.data()[i]));
+      if (!(v >= -1100 && v < 3100)) continue;
+      ++h[std::size_t((v + 1100) / 10)];
+    }
+    auto peak = [&](double lo, double hi) {
+      std::size_t best = 0;
+      std::uint64_t most = 0;
+      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
+        if (h[b] > most) most = h[b], best = b;
+      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
+    };
+    m.air_hu = peak(-1100, -600);
+    m.tissue_hu = peak(-30, 150);
+  }
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+
+  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
+  {
+    std::vector<double> values;
+    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
+    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
+      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
+        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
+          bool open = true;
+          for (int dz = -1; dz <= 1 && open; ++dz)
+            for (int dy = -1; dy <= 1 && open; ++dy)
+              for (int dx = -1; dx <= 1 && open; ++dx)
+                open = std::abs(hu(x + dx, y + dy, z + dz) - air) < 250.0;
+          if (open) values.push_back(hu(x, y, z));
+        }
+    m.air_voxels = values.size();
+    if (values.size() >= 100) {
+      const double med = detail::quantile(values, 0.5);
+      for (double& v : values) v = std::abs(v - med);
+      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
+    }
+  }
+
+  // candidate directions: the index axes' world directions, both ways
+  std::vector<glm::dvec3> directions;
+  if (gravity) {
+    const double l = glm::length(*gravity);
+    if (!(l > 0) || !std::isfinite(l)) {
+      m.note = "gravity is not a finite non-zero vector";
+      return m;
+    }
+    directions.push_back(*gravity / l);
+  } else {
+    for (int a = 0; a < 3; ++a)
+      for (double s : {1.0, -1.0}) directions.push_back(g.direction[a] * s);
+  }
+
+  const double air_edge = air + 0.25 * (tissue - air);  // below: air
+  const double bright = tissue + 150.0;                 // above: tagged material
+  struct Result {
+    TaggingMeasurement m;
+    double level_area = -1;
+  };
+  Result best;
+  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
+  for (const glm::dvec3& down : directions) {
+    Result r;
+    r.m = m;
+    r.m.gravity = down;
+    r.m.gravity_found = !gravity;
+    // the index axis closest to gravity, walked in the direction of gravity
+    int axis = 0;
+    double best_cos = 0;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(glm::dot(g.direction[a], down)) > std::abs(best_cos)) best_cos = glm::dot(g.direction[a], down), axis = a;
+    if (std::abs(best_cos) < std::cos(25.0 * 3.14159265358979 / 180.0)) {
+      r.m.note = "gravity lies more than 25 degrees from every index axis; no edges measured";
+      if (r.level_area > best.level_area) best = r;
+      continue;
+    }
+    r.m.axis = axis;
+    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
+    const bool forward = best_cos > 0;
+    std::vector<detail::LevelCandidate> cands;
+    std::vector<float> fluid_samples;
+    std::vector<double> column(na);
+    for (std::uint64_t v = 0; v < nv; ++v)
+      for (std::uint64_t u = 0; u < nu; ++u) {
+        for (std::uint64_t k = 0; k < na; ++k) {
+          glm::u64vec3 idx;
+          idx[axis] = forward ? k : na - 1 - k;
+          idx[ua] = u, idx[va] = v;
+          column[k] = hu(idx.x, idx.y, idx.z);
+        }
+        std::int64_t last_air = -1000;
+        bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+        for (std::uint64_t k = 0; k < na; ++k) {
+          const double c = column[k];
+          if (c < air_edge) {
+            if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+            last_air = std::int64_t(k);
+            continue;
+          }
+          if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+          if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+          // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+          // a wall with tagged material behind it (or bone under skin) dwells there
+          int in_band = 0;
+          for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+          if (in_band > 1) continue;
+          // an edge from air into at least three voxels of tagged material
+          const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+          std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+          std::vector<double> hi;
+          for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+          const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+          auto crossing = [&](double level) {
+            for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+              if (column[j] >= level) {
+                const double d = column[j] - column[j - 1];
+                return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+              }
+            return double(k);
+          };
+          detail::LevelCandidate cand;
+          cand.u = u, cand.v = v;
+          const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+          cand.x50 = crossing(A + 0.5 * (F - A));
+          cand.width = x90 - x10;
+          glm::dvec3 ci;
+          ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+          ci[ua] = double(u), ci[va] = double(v);
+          cand.height = -glm::dot(g.index_to_world(ci), down);
+          // the pool below: from past the edge to where the fluid gives way to tissue
+          const double fall = 0.5 * (tissue + F);
+          std::uint64_t j = k;
+          while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+          while (j < na && column[j] > fall) ++j;
+          cand.at_border = j >= na;
+          double end = double(j);
+          if (j < na && j > 0) {
+            const double d = column[j - 1] - column[j];
+            end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+          }
+          cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+          cand.fluid_begin = std::uint32_t(fluid_samples.size());
+          for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+          cand.fluid_end = std::uint32_t(fluid_samples.size());
+          cands.push_back(cand);
+          k = j;  // on past the pool
+          last_air = -1000;
+        }
+      }
+
+    // pools: candidates of neighbouring columns at nearly the same height
+    detail::UnionFind uf(cands.size());
+    {
+      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
+      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
+      const double tol = 1.5 * g.spacing[axis];
+      for (std::uint32_t i = 0; i < cands.size(); ++i) {
+        const auto& c = cands[i];
+        for (int dv = -1; dv <= 0; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            if (dv == 0 && du >= 0) continue;
+            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
+            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
+            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
+              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
+          }
+      }
+    }
+    std::vector<std::vector<std::uint32_t>> groups(cands.size());
+    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
+    const double column_area = g.spacing[ua] * g.spacing[va];
+    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
+    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
+    std::vector<double> widths, fluid, depths;
+    std::vector<std::uint64_t> marked;
+    double area_sum = 0;
+    for (const auto& grp : groups) {
+      if (grp.empty()) continue;
+      std::vector<double> heights;
+      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
+      const double h50 = detail::quantile(heights, 0.5);
+      std::size_t flat = 0;
+      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
+      FluidLevel level;
+      level.height_mm = h50;
+      level.columns = grp.size();
+      level.area_mm2 = double(grp.size()) * column_area;
+      level.flat_share = double(flat) / double(grp.size());
+      // a level is a wide, flat plane: stool tops are domes, coatings are thin
+      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
+      for (std::uint32_t i : grp) {
+        const auto& c = cands[i];
+        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
+        widths.push_back(c.width);
+        depths.push_back(c.depth_mm);
+        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
+        glm::dvec3 ci;
+        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
+        ci[ua] = double(c.u), ci[va] = double(c.v);
+        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
+        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
+        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
+        r.m.brick_level_mm[bi] = float(h50);
+      }
+      area_sum += level.area_mm2;
+      r.m.levels.push_back(level);
+    }
+    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
+    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
+    const std::vector<float> core = r.m.brick_level_mm;
+    const glm::i64vec3 nb(r.m.brick_grid);
+    glm::i64vec3 reach(2);
+    reach[axis] = 1;
+    for (std::uint64_t bi : marked) {
+      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
+                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
+      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
+        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
+          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
+            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
+            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
+            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
+            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
+          }
+    }
+    r.m.edges = widths.size();
+    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
+    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
+    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
+    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
+    r.m.fluid_voxels = fluid.size();
+    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
+    r.m.fluid_hu = detail::quantile(fluid, 0.5);
+    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
+    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
+    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
+    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
+    r.level_area = area_sum;
+    if (r.level_area > best.level_area) best = std::move(r);
+  }
+  return best.m;
+}
+
+/// The level height at a continuous index point of the measured volume (NaN where none).
+inline float level_at_index(const TaggingMeasurement& m, const glm::dvec3& index) noexcept {
+  if (m.brick_level_mm.empty()) return std::numeric_limits<float>::quiet_NaN();
+  const glm::dvec3 b = glm::floor(index / double(m.brick));
+  if (!(b.x >= 0 && b.y >= 0 && b.z >= 0 && b.x < double(m.brick_grid.x) && b.y < double(m.brick_grid.y) &&
+        b.z < double(m.brick_grid.z)))
+    return std::numeric_limits<float>::quiet_NaN();
+  return m.brick_level_mm[std::uint64_t(b.x) + m.brick_grid.x * (std::uint64_t(b.y) + m.brick_grid.y * std::uint64_t(b.z))];
+}
+
+}  // namespace endocast
+// ---- end endocast/tagging.hpp ----
 // ---- begin endocast/transition_classifier.hpp ----
 /// @file transition_classifier.hpp
 /// @brief The probability that a first hit is the partial-volume layer between air and tagged
@@ -1467,25 +1864,55 @@ real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3,
 /// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
 /// no evidence (a NaN MIP gives p = 0).
 
+#include <cstdint>
+#include <limits>
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 
 namespace endocast {
 
-/// Parameters of the classifier; the defaults suit 12-bit CT with tagged fluid at +500..+1200
-/// HU, soft tissue near +40 HU and voxels near 0.7 mm.
+/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
+/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
+/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
+/// through [decide_lo, decide_hi] rather than blended.
+enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
+
+/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
+/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
+/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
+/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
+/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
+/// voxels near 0.7 mm).
 struct TransitionParams {
-  double mip_lo_hu = 250.0;        ///< below: no tagged material behind the surface
-  double mip_hi_hu = 450.0;        ///< above: tagged material for sure
-  double gradient_lo = 500.0;      ///< HU/mm; an air-tissue edge at the iso-surface is about 700
-  double gradient_hi = 900.0;      ///< HU/mm; an air-fluid edge is steeper (about 950 on the phantom)
+  ClassifierMode mode = ClassifierMode::Levels;
+  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
+  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
+  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
+  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
   double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
   double align_hi = 0.9;           ///< ... and above which it is 1
   double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
   double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
   int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
-  double mip_step_mm = 0.8;        ///< spacing of the MIP samples (about one voxel)
+  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
+  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
+  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
+  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
+  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
+  double decide_hi = 0.65;         ///< ... above this 1, linear between
+
+  /// The paper's classifier with its fixed cue edges.
+  static TransitionParams paper() {
+    TransitionParams q;
+    q.mode = ClassifierMode::Paper;
+    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
+    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
+    q.mip_step_mm = 0.8;
+    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
+    return q;
+  }
 };
 
 /// p from the three cues.
@@ -1506,6 +1933,23 @@ real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, 
   return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
 }
 
+/// The level cue: 1 within `tolerance_mm` of the level plane, falling to 0 at twice that; 0
+/// where there is no level (a negative or NaN distance).
+template <class real>
+real level_cue(real level_distance_mm, real tolerance_mm) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_cue(level_distance_mm, tolerance_mm);
+}
+
+/// The level-aware p (ClassifierMode::Levels) from the MIP, the cues' p and the distance in mm
+/// from the hit to the level plane of its brick (negative or NaN: no level there).
+template <class real>
+real level_probability(real p_cues, real mip_hu, real level_distance_mm, real tolerance_mm, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm,
+                                      real(q.decide_lo), real(q.decide_hi));
+}
+
 }  // namespace endocast
 // ---- end endocast/transition_classifier.hpp ----
 
@@ -1518,7 +1962,9 @@ enum class Transition : std::uint8_t {
   AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
   Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
   FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
-  EyeInTissue = 5      ///< the eye is inside tissue
+  EyeInTissue = 5,     ///< the eye is inside tissue
+  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
+                       ///< within the data (depth and position at the exit, marked reconstructed)
 };
 
 /// What a scene needs; unused parts are compiled out.
@@ -1527,10 +1973,20 @@ struct RenderPlan {
   bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
 };
 
-/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm.
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
+/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
+/// `paper()` gives the paper's method with its fixed values.
 struct RenderParams {
-  double iso_hu = -500.0;         ///< first surface: air -> soft tissue
-  double second_iso_hu = 300.0;   ///< second surface: fluid -> soft tissue (falling)
+  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
+  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
+  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
+                                  ///< from the tissue peak to the pools' 10th percentile)
+  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
+                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
+  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
+                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
+  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
   double step_voxels = 0.5;       ///< march step
   Refinement refinement = Refinement::Bisection;
   int refine_steps = 10;
@@ -1541,21 +1997,54 @@ struct RenderParams {
   int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
   double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
   double tf_half_width_hu = 250.0;
-  double tf_gradient_lo = 150.0;  ///< ... fading out between these gradient magnitudes (HU/mm)
-  double tf_gradient_hi = 400.0;
+  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = derive;
   double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
   double full_opacity = 0.95;
   glm::dvec3 gravity{0.0, -1.0, 0.0};
 
+  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
+  static RenderParams paper() {
+    RenderParams q;
+    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
+    q.half_maximum_wall = false;
+    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
+    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
+    q.classifier = TransitionParams::paper();
+    return q;
+  }
+
+  /// True when every derivable field is set (nothing left to derive from the volume).
+  [[nodiscard]] bool resolved() const noexcept {
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
+                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
+                     classifier.film_lo_hu, classifier.film_hi_hu})
+      if (std::isnan(v)) return false;
+    return true;
+  }
+
+  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
   void validate() const {
     auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
+                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
+      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
+    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
+    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
+      bad("MIP step must be in (0, 100) mm");
+    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
+    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
+    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
+      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
+    for (double w : {classifier.w_gradient, classifier.w_gravity})
+      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
     if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
     if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
     if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
     if (k < 0 || k > 256) bad("k must be 0..256");
     if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
     if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
-    if (!std::isfinite(iso_hu) || !std::isfinite(second_iso_hu)) bad("thresholds must be finite");
     if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
   }
 };
@@ -1584,13 +2073,51 @@ struct RenderBuffers {
   }
 };
 
+/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
+/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
+/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
+/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
+/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
+/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
+/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
+/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
+inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
+  const RenderParams paper = RenderParams::paper();
+  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
+  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
+  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
+  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
+  auto set = [](double& field, double value) {
+    if (std::isnan(field)) field = value;
+  };
+  set(q.iso_hu, std::round(0.5 * (air + tissue)));
+  set(q.tissue_hu, tissue);
+  set(q.edge_width_mm, width);
+  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
+  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
+  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
+  set(q.classifier.gradient_lo, std::round(0.45 * slope));
+  set(q.classifier.gradient_hi, std::round(0.75 * slope));
+  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
+  const double mip_lo = q.classifier.mip_lo_hu;
+  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
+  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
+  set(q.tf_gradient_lo, std::round(0.15 * slope));
+  set(q.tf_gradient_hi, std::round(0.4 * slope));
+  return q;
+}
+
 /// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
-/// voxels reach the classifier's upper MIP edge (tagged material), curvature as asked.
+/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
+/// still to be derived), curvature as asked.
 template <class V>
 RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
                                double min_fraction = 1e-4) {
   const auto v = const_view(volume);
-  const double stored = v.rescale().from_hu(classifier.mip_hi_hu);
+  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
   std::uint64_t count = 0;
   for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
   return {double(count) > min_fraction * double(v.voxel_count()), curvature};
@@ -1619,12 +2146,30 @@ public:
     params.validate();
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
       throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    const RenderParams q = resolve(params);
+    const TaggingMeasurement* levels =
+        plan.fluid && !baseline && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
     RenderBuffers out;
     out.resize(width, height);
-    if (baseline) render_all<false, false>(camera, params, out, threads, plan.curvature);
-    else if (plan.fluid) render_all<true, true>(camera, params, out, threads, plan.curvature);
-    else render_all<false, true>(camera, params, out, threads, plan.curvature);
+    if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
+    else if (plan.fluid) render_all<true, true>(camera, q, out, threads, plan.curvature, levels);
+    else render_all<false, true>(camera, q, out, threads, plan.curvature, nullptr);
     return out;
+  }
+
+  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
+  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const glm::dvec3 g = glm::normalize(gravity);
+    for (const auto& entry : cache_->entries)
+      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
+    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
+    return *cache_->entries.back().second;
+  }
+  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
+  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
+    if (params.resolved()) return params;
+    return resolve_render_params(params, tagging(params.gravity), geometry_);
   }
 
   /// Field in HU at a world point (approximating tricubic B-spline).
@@ -1646,6 +2191,10 @@ private:
     bool found = false;
     double t = 0;
     bool from_air = false;  // a second search that left the fluid into air found tissue from there
+  };
+  struct TaggingCache {
+    std::mutex mutex;
+    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
   };
 
   [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
@@ -1744,6 +2293,49 @@ private:
   /// or through a thin layer of it), the search continues in air for the air-tissue wall.
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                                const RenderParams& q) const {
+    if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
+      // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
+      // leaves it early): walk on until the ray enters the fluid (then march to its wall),
+      // passes a shallow pool (its wall at the half maximum of the pool's peak and tissue),
+      // goes back to air (the wall seen from there), or dwells at tissue intensities (the wall
+      // at the fluid line, met before any fluid)
+      const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
+      const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
+      const double enter = q.classifier.film_hi_hu;  // a peak above this is fluid, however shallow
+      double t = t0, t_tissue = -1, prev_t = t0, peak = -std::numeric_limits<double>::infinity();
+      float prev = field(eye + dir * t0);
+      while (t < t1) {
+        t = std::min(t + step, t1);
+        const float f = field(eye + dir * t);
+        if (f >= q.second_iso_hu) break;  // in the fluid: its wall follows
+        if (f < q.iso_hu) {                // back in air: the wall seen from there
+          Hit a = march(eye, dir, t, t1, q.iso_hu, Crossing::Rising, q);
+          a.from_air = true;
+          return a;
+        }
+        peak = std::max(peak, double(f));
+        if (peak >= enter) {
+          const double level = std::min(0.5 * (peak + q.tissue_hu), q.wall_cap_hu);
+          if (f < level && prev >= level) {
+            const Bracket<double> b{true, prev_t, t, level - double(prev), level - double(f)};
+            return refine(eye, dir, float(level), Crossing::Falling, b, q);
+          }
+        } else {
+          if (f >= near_tissue && t_tissue < 0) {
+            t_tissue = t;
+            if (prev < near_tissue) {  // refine where the field reached tissue
+              const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
+              t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
+            }
+          }
+          if (f < near_tissue) t_tissue = -1;
+          if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
+        }
+        prev = f, prev_t = t;
+      }
+      t0 = t;
+      if (!(t0 < t1)) return {};
+    }
     for (int layer = 0; layer < 4; ++layer) {
       const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
       if (!h.found) return {};
@@ -1758,6 +2350,28 @@ private:
       t0 = a.t;  // back into fluid (a pool further on): look for its wall again
     }
     return {};
+  }
+
+  /// Moves a fluid-tissue hit at t (falling through second_iso_hu) back to the half maximum
+  /// between the fluid in front of it and the tissue: the wall's true place whatever the
+  /// fluid's local HU. Looks up to 3 edge widths back along the ray for the fluid's level; keeps
+  /// t where the fluid in front is not above the threshold (nothing to move to).
+  [[nodiscard]] double half_maximum(const glm::dvec3& eye, const glm::dvec3& dir, double t, double t_min,
+                                    const RenderParams& q) const {
+    const double w = q.edge_width_mm;
+    double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min) break;
+      const double v = field(eye + dir * tj);
+      if (v > fluid) fluid = v, t_fluid = tj;
+    }
+    const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+    if (!(level > q.second_iso_hu)) return t;
+    // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
+    const double g_lo = level - double(field(eye + dir * t_fluid)), g_hi = level - double(field(eye + dir * t));
+    if (!(g_lo < 0) || !(g_hi > 0)) return t;
+    return refine(eye, dir, float(level), Crossing::Falling, {true, t_fluid, t, g_lo, g_hi}, q).t;
   }
 
   /// World-frame derivatives at a point.
@@ -1781,7 +2395,7 @@ private:
 
   template <bool Fluid, bool Cleansing>
   void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    RenderBuffers& out) const {
+                    const TaggingMeasurement* levels, RenderBuffers& out) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
@@ -1800,6 +2414,29 @@ private:
       t0 = std::max(t0, ta), t1 = std::min(t1, tb);
     }
     if (!(t1 > t0)) return;
+    const bool exits_box = t1 < q.max_distance_mm;
+    // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
+    // at the exit with its own transition (no fake floor at the border)
+    auto left_volume = [&](double t_initial_hit, double p_hit) {
+      const glm::dvec3 exit = eye + dir * t1;
+      const float exit_hu = field(exit);
+      bool in_layer = false;
+      if (levels && exit_hu >= q.iso_hu) {
+        const float level = level_at_index(*levels, index_of(exit));
+        in_layer = !std::isnan(level) && std::abs(glm::dot(exit, up) - double(level)) <
+                                             2.0 * q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+      }
+      if (!exits_box || !(exit_hu >= q.second_iso_hu || in_layer)) return false;
+      out.depth[i] = float(t1);
+      out.initial_depth[i] = float(t_initial_hit);
+      out.fluid_depth[i] = float(t1 - t_initial_hit);
+      out.position[i] = glm::vec3(eye + dir * t1);
+      out.normal[i] = glm::vec3(-dir);
+      out.p[i] = float(p_hit);
+      out.reconstructed[i] = 1.0f;
+      out.transition[i] = std::uint8_t(Transition::LeftVolume);
+      return true;
+    };
     const float eye_hu = field(eye + dir * t0);
     Transition kind = Transition::AirTissue;
     double t_initial = 0, t_final = 0, p = 0;
@@ -1823,8 +2460,12 @@ private:
     bool eye_in_fluid = false;
     if constexpr (Fluid && Cleansing) {
       if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
-        const Hit h = second_hit(eye, dir, 0.0, t1, q);
-        if (!h.found) return;
+        Hit h = second_hit(eye, dir, 0.0, t1, q);
+        if (!h.found) {
+          left_volume(0.0, 1.0);
+          return;
+        }
+        if (!h.from_air && q.half_maximum_wall) h.t = half_maximum(eye, dir, h.t, 0.0, q);
         t_initial = t_final = h.t;
         const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
         if (h.from_air) {  // up through the fluid level, then the wall in air
@@ -1849,11 +2490,20 @@ private:
       if constexpr (Fluid && Cleansing) {
         const double glen = glm::length(glm::dvec3(d.gradient));
         auto f = [&](const glm::dvec3& x) { return double(field(x)); };
-        p = classify_transition(f, x1, n_first, glen, up, q.classifier);
+        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        bool level_hit = false;
+        p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
+        if (levels) {
+          const float level = level_at_index(*levels, index_of(x1));
+          const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
+          const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+          p = level_probability(p, mip, distance, tolerance, q.classifier);
+          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.film_lo_hu, q.classifier.film_hi_hu) >= 0.5;
+        }
         out.high_intensity[i] = float(p);
         if (p > 0) {
           // partial-volume pass: s tricubic steps, linear sub-samples between them
-          const int s = int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
+          const int s = level_hit ? 0 : int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
           const double step = q.pv_step_voxels * mean_spacing_;
           double alpha = 0, t_acc = 0, t_last = h.t;
           glm::dvec3 n_acc(0.0);
@@ -1884,7 +2534,9 @@ private:
           glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
           bool second = false;
           if (alpha < q.full_opacity) {
-            const Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            if (!h2.found && p >= 0.5 && left_volume(h.t, p)) return;
+            if (h2.found && !h2.from_air && q.half_maximum_wall) h2.t = half_maximum(eye, dir, h2.t, t_last, q);
             if (h2.found) {
               second = true;
               t_second_surface = h2.t;
@@ -1921,8 +2573,19 @@ private:
     }
   }
 
+  [[nodiscard]] static double ramp01(double x, double lo, double hi) noexcept {
+    detail::shared::SharedKernels<double, void> k{};
+    return k.endocast_ramp(lo, hi, x);
+  }
+
+  /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
+  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
+    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
+  }
+
   template <bool Fluid, bool Cleansing>
-  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature) const {
+  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature,
+                  const TaggingMeasurement* levels) const {
     constexpr std::uint32_t tile = 16;
     const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
     detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
@@ -1935,13 +2598,14 @@ private:
             out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
             continue;
           }
-          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, out);
+          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, levels, out);
         }
     });
   }
 
   VolumeView<const T> view_;
   CubicBSplineSampler<T, float> sampler_;
+  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
   Geometry geometry_;
   glm::dmat3 m_{1.0};
   double mean_spacing_ = 1.0;
@@ -2299,9 +2963,12 @@ struct GpuPlan {
   int refine_steps = 10;
   int mip_samples = 5;
   int subsamples = 4;
+  bool levels = true;  ///< ClassifierMode::Levels: the level map, the film cue, the layer walk, the half maximum
+  bool half_maximum = true;  ///< the second surface at the half maximum (RenderParams::half_maximum_wall)
 
   [[nodiscard]] std::string key() const {
-    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) +
+    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) + std::to_string(levels) +
+           std::to_string(half_maximum) +
            std::to_string(int(camera)) + std::to_string(int(refinement)) + "_" + std::to_string(refine_steps) + "_" +
            std::to_string(mip_samples) + "_" + std::to_string(subsamples);
   }
@@ -2351,6 +3018,8 @@ inline std::string emit_ray_program(const GpuPlan& plan) {
   k.transition_classifier = cleansing;
   k.field = GlslField::CubicBSpline;
  const std::map<std::string, bool> features = {{"ENDOCAST_CLEANSING", cleansing},
+                                                 {"ENDOCAST_LEVELS", cleansing && plan.levels},
+                                                 {"ENDOCAST_HALF_MAXIMUM", cleansing && plan.half_maximum},
                                                  {"ENDOCAST_CURVATURE", plan.curvature},
                                                  {"ENDOCAST_FISHEYE", plan.camera == Camera::Model::Fisheye},
                                                  {"ENDOCAST_ILLINOIS", plan.refinement == Refinement::Illinois}};
@@ -2386,6 +3055,17 @@ uniform vec4 u_tf;           // centre, half width, gradient lo, gradient hi
 uniform float u_tf_opacity;
 uniform float u_full_opacity;
 uniform vec3 u_gravity_up;
+#if ENDOCAST_LEVELS
+uniform sampler3D endocast_levels;  // level height (mm) per brick; below -1e29 where none
+uniform float u_level_tolerance;    // mm
+uniform vec2 u_film;                // film edges, HU
+uniform vec2 u_decide;
+#endif
+#if ENDOCAST_CLEANSING
+uniform float u_tissue;
+uniform float u_edge_width;
+uniform float u_wall_cap;
+#endif
 layout(std430, binding = 0) writeonly buffer EndocastPixels { float endocast_pixels[]; };
 
 float endocast_inf() { return uintBitsToFloat(0x7f800000u); }
@@ -2453,7 +3133,51 @@ EndocastHit endocast_march(vec3 eye, vec3 dir, float t0, float t1, float iso, fl
 }
 
 #if ENDOCAST_CLEANSING
+// mirrors CleansingRenderer::refine for a bracket of signed values
+EndocastHit endocast_refine_bracket(vec3 eye, vec3 dir, float level, float sign, float tlo, float thi, float glo, float ghi) {
+  return endocast_refine_w(eye, dir, level, sign, tlo, thi, glo, ghi);
+}
+
 EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
+#if ENDOCAST_LEVELS
+  if (endocast_field_w(eye + dir * t0) < u_second_iso) {
+    float step = u_step;
+    float dwell = 2.0 * u_edge_width;
+    float near_tissue = u_tissue - 0.25 * (u_tissue - u_iso);
+    float enter = u_film.y;
+    float t = t0;
+    float t_tissue = -1.0;
+    float prev_t = t0;
+    float peak = -endocast_inf();
+    float prev = endocast_field_w(eye + dir * t0);
+    for (int guard = 0; guard < 1048576 && t < t1; ++guard) {
+      t = min(t + step, t1);
+      float f = endocast_field_w(eye + dir * t);
+      if (f >= u_second_iso) break;
+      if (f < u_iso) {
+        EndocastHit a = endocast_march(eye, dir, t, t1, u_iso, 1.0);
+        a.from_air = true;
+        return a;
+      }
+      peak = max(peak, f);
+      if (peak >= enter) {
+        float level = min(0.5 * (peak + u_tissue), u_wall_cap);
+        if (f < level && prev >= level) return endocast_refine_bracket(eye, dir, level, -1.0, prev_t, t, level - prev, level - f);
+      } else {
+        if (f >= near_tissue && t_tissue < 0.0) {
+          t_tissue = t;
+          if (prev < near_tissue) t_tissue = endocast_refine_bracket(eye, dir, near_tissue, 1.0, prev_t, t, prev - near_tissue, f - near_tissue).t;
+        }
+        if (f < near_tissue) t_tissue = -1.0;
+        if (t_tissue >= 0.0 && t - t_tissue > dwell) return EndocastHit(true, t_tissue, true);
+      }
+      prev = f;
+      prev_t = t;
+    }
+    t0 = t;
+    if (!(t0 < t1)) return EndocastHit(false, 0.0, false);
+  }
+#endif
   for (int layer = 0; layer < 4; ++layer) {
     EndocastHit h = endocast_march(eye, dir, t0, t1, u_second_iso, -1.0);
     if (!h.found) return EndocastHit(false, 0.0, false);
@@ -2470,6 +3194,39 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
   return EndocastHit(false, 0.0, false);
 }
 
+#if ENDOCAST_HALF_MAXIMUM
+// mirrors CleansingRenderer::half_maximum
+float endocast_half_maximum(vec3 eye, vec3 dir, float t, float t_min) {
+  float w = u_edge_width;
+  float fluid = -endocast_inf();
+  float t_fluid = t;
+  for (int j = 1; j <= 12; ++j) {
+    float tj = t - 0.25 * w * float(j);
+    if (tj < t_min) break;
+    float v = endocast_field_w(eye + dir * tj);
+    if (v > fluid) {
+      fluid = v;
+      t_fluid = tj;
+    }
+  }
+  float level = min(0.5 * (fluid + u_tissue), u_wall_cap);
+  if (!(level > u_second_iso)) return t;
+  float g_lo = level - endocast_field_w(eye + dir * t_fluid);
+  float g_hi = level - endocast_field_w(eye + dir * t);
+  if (!(g_lo < 0.0) || !(g_hi > 0.0)) return t;
+  return endocast_refine_bracket(eye, dir, level, -1.0, t_fluid, t, g_lo, g_hi).t;
+}
+#endif
+
+#if ENDOCAST_LEVELS
+float endocast_level_height(vec3 w) {
+  vec3 b = floor(endocast_index_of(w) / ENDOCAST_BRICK);
+  ivec3 nb = textureSize(endocast_levels, 0);
+  if (!(all(greaterThanEqual(b, vec3(0.0))) && all(lessThan(b, vec3(nb))))) return -3.0e38;
+  return texelFetch(endocast_levels, ivec3(b), 0).r;
+}
+#endif
+
 float endocast_tf_density(float hu, float gradient) {
   float tent = max(0.0, 1.0 - abs(hu - u_tf.x) / u_tf.y);
   float g = clamp((gradient - u_tf.z) / max(u_tf.w - u_tf.z, 1e-9), 0.0, 1.0);
@@ -2484,6 +3241,34 @@ vec3 endocast_unit_normal(vec3 g, float side, vec3 dir) {
 }
 
 void endocast_put(uint i, int k, float v) { endocast_pixels[i * 20u + uint(k)] = v; }
+
+#if ENDOCAST_CLEANSING
+// mirrors the left_volume rule of CleansingRenderer::render_pixel: the ray ran out of the data in
+// fluid or in a level's layer, with no wall; it ends at the exit as LeftVolume (6)
+bool endocast_left_volume(uint i, vec3 eye, vec3 dir, float t1, bool exits_box, float t_initial_hit, float p_hit) {
+  vec3 exit_w = eye + dir * t1;
+  float exit_hu = endocast_field_w(exit_w);
+  bool in_layer = false;
+#if ENDOCAST_LEVELS
+  if (exit_hu >= u_iso) {
+    float level = endocast_level_height(exit_w);
+    in_layer = level > -1.0e29 && abs(dot(exit_w, u_gravity_up) - level) < 2.0 * u_level_tolerance;
+  }
+#endif
+  if (!exits_box || !(exit_hu >= u_second_iso || in_layer)) return false;
+  endocast_put(i, 0, t1);
+  endocast_put(i, 1, t_initial_hit);
+  endocast_put(i, 2, t1 - t_initial_hit);
+  endocast_put(i, 3, p_hit);
+  endocast_put(i, 7, 1.0);
+  endocast_put(i, 8, 6.0);
+  for (int c = 0; c < 3; ++c) {
+    endocast_put(i, 9 + c, -dir[c]);
+    endocast_put(i, 12 + c, exit_w[c]);
+  }
+  return true;
+}
+#endif
 
 void main() {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
@@ -2523,6 +3308,7 @@ void main() {
     t1 = min(t1, max(ta, tb));
   }
   if (!(t1 > t0)) return;
+  bool exits_box = t1 < u_max_distance;
   float eye_hu = endocast_field_w(eye + dir * t0);
   int kind = 1;
   float t_initial = 0.0;
@@ -2550,7 +3336,13 @@ void main() {
 #if ENDOCAST_CLEANSING
   if (eye_hu >= u_second_iso && t0 == 0.0) {
     EndocastHit h = endocast_second_hit(eye, dir, 0.0, t1);
-    if (!h.found) return;
+    if (!h.found) {
+      endocast_left_volume(i, eye, dir, t1, exits_box, 0.0, 1.0);
+      return;
+    }
+#if ENDOCAST_HALF_MAXIMUM
+    if (!h.from_air) h.t = endocast_half_maximum(eye, dir, h.t, 0.0);
+#endif
     t_initial = h.t;
     t_final = h.t;
     vec3 g = endocast_gradient_w(eye + dir * h.t);
@@ -2584,9 +3376,16 @@ void main() {
     p = endocast_transition_probability(mip, glen, dot(n_first, u_gravity_up), u_classifier0.x, u_classifier0.y,
                                         u_classifier0.z, u_classifier0.w, u_classifier1.x, u_classifier1.y,
                                         u_classifier1.z, u_classifier1.w);
+    bool level_hit = false;
+#if ENDOCAST_LEVELS
+    float level = endocast_level_height(x1);
+    float distance = level < -1.0e29 ? -1.0 : abs(dot(x1, u_gravity_up) - level);
+    p = endocast_level_probability(p, mip, u_film.x, u_film.y, distance, u_level_tolerance, u_decide.x, u_decide.y);
+    level_hit = endocast_level_cue(distance, u_level_tolerance) * endocast_ramp(u_film.x, u_film.y, mip) >= 0.5;
+#endif
     endocast_put(i, 6, p);
     if (p > 0.0) {
-      int s = int(floor(float(u_k) * abs(dot(n_first, dir))));
+      int s = level_hit ? 0 : int(floor(float(u_k) * abs(dot(n_first, dir))));
       float step = u_pv_step;
       float alpha = 0.0;
       float t_acc = 0.0;
@@ -2625,6 +3424,10 @@ void main() {
       bool second = false;
       if (alpha < u_full_opacity) {
         EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+        if (!h2.found && p >= 0.5 && endocast_left_volume(i, eye, dir, t1, exits_box, h.t, p)) return;
+#if ENDOCAST_HALF_MAXIMUM
+        if (h2.found && !h2.from_air) h2.t = endocast_half_maximum(eye, dir, h2.t, t_last);
+#endif
         if (h2.found) {
           second = true;
           t_second_surface = h2.t;
@@ -4450,6 +5253,17 @@ struct PhantomParams {
   bool vertebra = true;                  ///< add a bone cylinder where it fits away from the colon
   double min_radius_mm = 10.0;           ///< lumen radius range
   double max_radius_mm = 25.0;
+  // What makes a scan hard (docs/phantom.md, "Presets"); the defaults leave each out.
+  double fluid_hu_spread = 0.0;          ///< half the 10-90 % range of the fluid's HU in a pool (smooth, uneven)
+  glm::dvec3 posterior{0.0};             ///< towards the patient's back: the spine's side and the way the
+                                         ///< colon dips; zero: along gravity (supine)
+  int pool_dips = 1;                     ///< how often the centreline dips along `posterior` (1 or 2)
+  bool open_ends = false;                ///< the colon runs out of the volume's z faces, its low points
+                                         ///< on them (pools cut by the border)
+  double coating_mm = 0.0;               ///< tagged coating on the folds above the level (0: none)
+  double coating_hu = 700.0;
+  int residue_count = 0;                 ///< bright residue blobs inside folds above the level
+  double residue_hu = 700.0;
 
   /// Throws `Error` for values outside their documented ranges.
   void validate() const;
@@ -4470,6 +5284,59 @@ struct Polyp {
   double stalk_radius = 0;  ///< pedunculated only
   double t = 0.0;           ///< centreline parameter at its base
 };
+
+/// The named phantoms of docs/phantom.md: "paper" (the defaults), "clinical" (edges, fluid
+/// spread, noise and pool depths as measured on real CT colonography), "low-tag" (fluid 350-600
+/// HU), "thin-pools" (2-5 mm pools, two cut by the volume's border), "coated" (a tagged coating
+/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm) and "prone"
+/// (clinical with gravity reversed). Throws `Error` naming the known presets for another name.
+inline PhantomParams phantom_preset(const std::string& name) {
+  PhantomParams p;
+  if (name == "paper") return p;
+  // the clinical figures (docs/phantom.md): 10-90 % edge of about 2.7 voxels, fluid spread,
+  // air noise about 34 HU, pools a few millimetres deep
+  p.spacing = {0.75, 0.75, 1.0};
+  p.psf_sigma_voxels = 1.0;
+  p.noise_sigma_hu = 34.0;
+  p.fluid_hu = 800.0;
+  p.fluid_hu_spread = 300.0;
+  p.fluid_depth_mm = 7.0;
+  if (name == "clinical") return p;
+  if (name == "low-tag") {
+    p.fluid_hu = 475.0;
+    p.fluid_hu_spread = 110.0;
+    return p;
+  }
+  if (name == "thin-pools") {
+    p.fluid_depth_mm = 3.5;
+    p.pool_dips = 2;
+    p.open_ends = true;
+    return p;
+  }
+  if (name == "coated") {
+    p.coating_mm = 0.75;
+    p.residue_count = 4;
+    return p;
+  }
+  if (name == "anisotropic") {
+    p.spacing = {0.78, 0.78, 1.25};
+    p.size = {256, 256, 208};
+    return p;
+  }
+  if (name == "prone") {
+    p.gravity = {0.0, 1.0, 0.0};
+    p.posterior = {0.0, -1.0, 0.0};
+    return p;
+  }
+  throw Error("phantom", "unknown preset '" + name +
+                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone)");
+}
+
+/// The preset names, in the order the reports list them.
+inline const std::vector<std::string>& phantom_preset_names() {
+  static const std::vector<std::string> names{"paper", "clinical", "low-tag", "thin-pools", "coated", "anisotropic", "prone"};
+  return names;
+}
 
 /// A blob of tagged stool lying on the wall.
 struct Stool {
@@ -4565,6 +5432,12 @@ public:
   /// Height of the air-fluid interface plane, in mm.
   [[nodiscard]] double fluid_level() const noexcept { return level_; }
   [[nodiscard]] const glm::dvec3& gravity() const noexcept { return gravity_; }
+  /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
+  [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept;
+  /// True where the lumen's tagged coating lies (within coating_mm of a fold's mucosa, above the level).
+  [[nodiscard]] bool in_coating(const glm::dvec3& p, double lumen, double t) const noexcept;
+  /// Residue blobs inside the folds (centre, radius mm).
+  [[nodiscard]] const std::vector<Stool>& residues() const noexcept { return residues_; }
 
   /// Centreline point, tangent (unit) and lumen radius at parameter t in [0, 1].
   [[nodiscard]] glm::dvec3 centreline(double t) const noexcept;
@@ -4615,6 +5488,8 @@ private:
   void build_geometry();
   void place_polyps(detail::Random& rng);
   void place_stools(detail::Random& rng);
+  void place_residues();
+  [[nodiscard]] bool inside_volume(const glm::dvec3& p, double margin_mm) const noexcept;
   void make_poses();
 
   PhantomParams params_;
@@ -4632,6 +5507,10 @@ private:
   std::vector<double> fold_sigma_t_;
   std::vector<Polyp> polyps_;
   std::vector<Stool> stools_;
+  std::vector<Stool> residues_;
+  struct Wave { glm::dvec3 k; double phase; };
+  std::vector<Wave> fluid_waves_;       // the fluid's smooth spread
+  double t_in_lo_ = 0.0, t_in_hi_ = 1.0;  // centreline parameters inside the volume
   std::vector<CameraPose> poses_;
   glm::dvec3 body_centre_{0.0}, body_axes_{0.0};
   glm::dvec3 vertebra_centre_{0.0};
@@ -4750,6 +5629,14 @@ inline void PhantomParams::validate() const {
   if (stool_count < 0 || stool_count > 32) bad("stool count must be 0..32");
   if (!(min_radius_mm >= 3 && max_radius_mm >= min_radius_mm + 2 && max_radius_mm <= 60))
     bad("radius range must satisfy 3 <= min, min + 2 <= max <= 60 mm");
+  if (!(fluid_hu_spread >= 0 && fluid_hu_spread <= 1000)) bad("fluid spread must be 0..1000 HU");
+  if (!std::isfinite(glm::length(posterior)) || (glm::length(posterior) > 0 && glm::length(posterior) < 0.5))
+    bad("posterior must be zero (along gravity) or a non-zero vector");
+  if (pool_dips < 1 || pool_dips > 2) bad("pool dips must be 1 or 2");
+  if (!(coating_mm >= 0 && coating_mm <= 3)) bad("coating must be 0..3 mm");
+  if (residue_count < 0 || residue_count > 32) bad("residue count must be 0..32");
+  for (double hu : {coating_hu, residue_hu})
+    if (!(hu >= -1024 && hu <= 3071)) bad("intensities must lie in -1024..3071 HU (12 bit)");
 }
 
 inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
@@ -4939,8 +5826,11 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   if (e.lumen < 0) {
     for (const auto& s : stools_)
       if (glm::length(p - s.centre) < s.radius) return Material::Stool;
-    return height(p) < level_ ? Material::Fluid : Material::Air;
+    if (height(p) < level_) return Material::Fluid;
+    return in_coating(p, e.lumen, e.t) ? Material::Stool : Material::Air;
   }
+  for (const auto& r : residues_)
+    if (glm::length(p - r.centre) < r.radius) return Material::Stool;
   if (vertebra_radius_ > 0 &&
       std::hypot(p.x - vertebra_centre_.x, p.y - vertebra_centre_.y) < vertebra_radius_)
     return Material::Bone;
@@ -4950,6 +5840,48 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   if (e.outer < fat_) return Material::Fat;
   const glm::dvec3 q = (p - body_centre_) / body_axes_;
   return q.x * q.x + q.y * q.y < 1.0 ? Material::Tissue : Material::Air;
+}
+
+inline double Phantom::fluid_hu_at(const glm::dvec3& p) const noexcept {
+  double s = 0;
+  for (const Wave& w : fluid_waves_) s += std::sin(glm::dot(w.k, p) + w.phase);
+  // six waves of amplitude 1/sqrt(3) sum to unit variance; 10-90 % of a normal is +-1.2816 sd
+  return params_.fluid_hu + params_.fluid_hu_spread / 1.2816 * s / std::sqrt(3.0);
+}
+
+inline bool Phantom::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+  return params_.coating_mm > 0 && lumen < 0 && -lumen < params_.coating_mm && fold_bump(t) > 1.5 &&
+         height(p) > level_ + 1.0;
+}
+
+inline bool Phantom::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] >= margin_mm && p[a] <= extent_[a] - margin_mm)) return false;
+  return true;
+}
+
+inline void Phantom::place_residues() {
+  // in the base of the tallest folds above the level, where the fold is widest: bright spots
+  // that a classifier must not take for fluid (the wall in front of them is tissue)
+  residues_.clear();
+  std::vector<std::size_t> order(folds_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return folds_[a].height > folds_[b].height; });
+  for (std::size_t i : order) {
+    if (int(residues_.size()) >= params_.residue_count) break;
+    const Fold& f = folds_[i];
+    if (f.t < t_in_lo_ || f.t > t_in_hi_ || f.height < 4.0) continue;
+    const glm::dvec3 T = tangent(f.t), e1 = radial_frame_e1(f.t), e2 = glm::cross(T, e1);
+    for (double theta : {3.14159, 2.4, 3.9, 1.9, 4.4}) {  // away from the fluid side first
+      const glm::dvec3 u = e1 * std::cos(theta) + e2 * std::sin(theta);
+      Stool r;
+      r.centre = curve(f.t) + u * (radius(f.t) - 0.35 * f.height);
+      r.radius = std::clamp(0.22 * f.thickness, 0.5, 0.9);
+      if (height(r.centre) < level_ + r.radius + 3.0 || !inside_volume(r.centre, 5.0)) continue;
+      residues_.push_back(r);
+      break;
+    }
+  }
 }
 
 // ---- construction ------------------------------------------------------------------------
@@ -4974,7 +5906,7 @@ inline void Phantom::build_geometry() {
   fat_ = 6.0;
   const double r_top = radius_mean_ + radius_amp_;
   const double reach = r_top + wall_ + fat_ + 3.0;
-  const double need_xy = 2 * reach + 8, need_z = 2 * reach + 40;
+  const double need_xy = 2 * reach + 8, need_z = P.open_ends ? 40.0 : 2 * reach + 40;
   if (extent_.x < need_xy || extent_.y < need_xy || extent_.z < need_z)
     throw Error("phantom", "volume of " + std::to_string(int(extent_.x)) + " x " +
                                std::to_string(int(extent_.y)) + " x " + std::to_string(int(extent_.z)) +
@@ -4984,7 +5916,9 @@ inline void Phantom::build_geometry() {
 
   const glm::dvec3 mid = extent_ * 0.5;
   const double z_wave = 2.0;
-  const double z0 = reach + z_wave + 1, z1 = extent_.z - reach - z_wave - 1;
+  // open ends: the tube runs out through both z faces, its end caps well outside
+  const double z_out = reach + z_wave + 2;
+  const double z0 = P.open_ends ? -z_out : reach + z_wave + 1, z1 = P.open_ends ? extent_.z + z_out : extent_.z - reach - z_wave - 1;
   const double length = z1 - z0;
   const double rho_min = 1.2 * reach;  // radius of curvature that keeps the wall from folding
   const double ax = std::max(0.0, extent_.x * 0.5 - reach - 3), ay = std::max(0.0, extent_.y * 0.5 - reach - 3);
@@ -4995,9 +5929,18 @@ inline void Phantom::build_geometry() {
   };
   // Across gravity the centreline dips once near the middle (t_low), where the fluid pools,
   // and bends sideways independently.
-  const glm::dvec3 down = gravity_;
-  const double fx = rng.uniform(0.7, 1.3), fy = rng.uniform(0.8, 1.2);
-  const double t_low = rng.uniform(0.4, 0.6);
+  // the anatomy dips towards the back; supine, that is along gravity
+  const glm::dvec3 down = glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_;
+  const double fx = rng.uniform(0.7, 1.3);
+  double fy = rng.uniform(0.8, 1.2);
+  double t_low = rng.uniform(0.4, 0.6);
+  if (P.open_ends) {  // the low points on the z faces (and, with two dips, one in the middle)
+    const double ta = z_out / length, tb = 1.0 - ta;
+    fy = double(P.pool_dips) / (tb - ta);
+    t_low = ta;
+  } else if (P.pool_dips == 2) {
+    fy *= 2.0;
+  }
   waves_ = {};
   const double a_side = amplitude(ax, fx), a_down = amplitude(ay, fy);
   const double side_phase = rng.uniform(0.0, detail::two_pi);
@@ -5011,6 +5954,9 @@ inline void Phantom::build_geometry() {
   waves_[2] = {detail::Sinusoid{z_wave, rng.uniform(1.0, 2.0), rng.uniform(0.0, detail::two_pi)}};
   line_start_ = {mid.x, mid.y, z0};
   line_end_ = {mid.x, mid.y, z1};
+  // where the centreline is inside the volume, 10 mm clear of the z faces
+  t_in_lo_ = P.open_ends ? (z_out + 10.0) / length : 0.0;
+  t_in_hi_ = P.open_ends ? 1.0 - t_in_lo_ : 1.0;
 
   arc_.assign(4097, 0.0);
   for (std::size_t i = 1; i < arc_.size(); ++i) {
@@ -5050,7 +5996,7 @@ inline void Phantom::build_geometry() {
     // position, centred across, that keeps clear of the colon and its fat.
     const double rv = 12.0;
     for (double along = rv + 4; along < extent_.y - rv - 4; along += 1.0) {
-      const glm::dvec3 v = mid + gravity_ * (0.5 * extent_.y - along);
+      const glm::dvec3 v = mid + down * (0.5 * extent_.y - along);
       double clear = std::numeric_limits<double>::max();
       for (const auto& q : coarse_) clear = std::min(clear, std::hypot(q.x - v.x, q.y - v.y));
       if (clear - rv - reach > 4.0) {
@@ -5062,8 +6008,21 @@ inline void Phantom::build_geometry() {
   }
   block_reach_ = reach;
 
+  // the fluid's smooth spread: six plane waves of 15-40 mm, unit variance in sum, from their
+  // own stream so that the rest of the phantom does not change with it
+  fluid_waves_.clear();
+  if (P.fluid_hu_spread > 0) {
+    detail::Random waves(detail::splitmix64(P.seed ^ 0x666c756964ull));
+    for (int i = 0; i < 6; ++i) {
+      const double zc = waves.uniform(-1.0, 1.0), phi = waves.uniform(0.0, detail::two_pi);
+      const glm::dvec3 u{std::sqrt(1 - zc * zc) * std::cos(phi), std::sqrt(1 - zc * zc) * std::sin(phi), zc};
+      fluid_waves_.push_back({u * (detail::two_pi / waves.uniform(15.0, 40.0)), waves.uniform(0.0, detail::two_pi)});
+    }
+  }
+
   place_polyps(rng);
   place_stools(rng);
+  place_residues();
   make_poses();
 }
 
@@ -5101,7 +6060,7 @@ inline void Phantom::place_polyps(detail::Random& rng) {
       if (attempt == 300) want = Polyp::Location::Air;  // fall back where the wish cannot be met
       Polyp p;
       p.kind = (i % 2 == 0) ? Polyp::Kind::Sessile : Polyp::Kind::Pedunculated;
-      p.t = rng.uniform(0.08, 0.92);
+      p.t = rng.uniform(t_in_lo_ + 0.08 * (t_in_hi_ - t_in_lo_), t_in_hi_ - 0.08 * (t_in_hi_ - t_in_lo_));
       const double r = radius(p.t);
       const double stalk = rng.uniform(1.5, 4.0);
       const double d_max = p.kind == Polyp::Kind::Sessile ? 12.0 : std::min(12.0, 0.7 * r - stalk);
@@ -5170,7 +6129,7 @@ inline void Phantom::place_stools(detail::Random& rng) {
       Stool st;
       st.radius = rng.uniform(2.0, 7.5);
       const bool want_fluid = has_fluid && i % 2 == 1 && attempt < 200;
-      const double t = rng.uniform(0.06, 0.94);
+      const double t = rng.uniform(t_in_lo_ + 0.06 * (t_in_hi_ - t_in_lo_), t_in_hi_ - 0.06 * (t_in_hi_ - t_in_lo_));
       const double r = radius(t);
       if (st.radius > 0.4 * r) continue;
       const glm::dvec3 T = tangent(t);
@@ -5199,7 +6158,7 @@ inline void Phantom::make_poses() {
   poses_.clear();
   const glm::dvec3 up = -gravity_;
   auto add = [&](const std::string& name, const glm::dvec3& pos, glm::dvec3 dir) {
-    if (!(lumen_function(pos) < -1.5)) return;
+    if (!(lumen_function(pos) < -1.5) || !inside_volume(pos, 3.0)) return;
     dir = glm::normalize(dir);
     glm::dvec3 u = up - dir * glm::dot(up, dir);
     if (glm::length(u) < 1e-3) u = detail::any_perpendicular(dir);
@@ -5207,8 +6166,9 @@ inline void Phantom::make_poses() {
   };
   // looking along the lumen from centreline points in air
   int n_air = 0;
-  for (double t : {0.2, 0.5, 0.8, 0.35, 0.65, 0.12, 0.88}) {
+  for (double u : {0.2, 0.5, 0.8, 0.35, 0.65, 0.12, 0.88}) {
     if (n_air == 3) break;
+    const double t = t_in_lo_ + u * (t_in_hi_ - t_in_lo_);
     const glm::dvec3 c = curve(t);
     if (height(c) > level_ + 3.0 && lumen_function(c) < -4.0) {
       add("air_" + std::to_string(n_air++), c, tangent(t));
@@ -5218,7 +6178,7 @@ inline void Phantom::make_poses() {
   if (params_.fluid_depth_mm > 0) {
     double best_depth = -1, tb = 0.5;
     for (int i = 0; i <= 400; ++i) {
-      const double t = 0.08 + 0.84 * i / 400.0;
+      const double t = t_in_lo_ + (0.08 + 0.84 * i / 400.0) * (t_in_hi_ - t_in_lo_);
       const double depth = level_ - (height(curve(t)) - radius(t));
       if (depth > best_depth) best_depth = depth, tb = t;
     }
@@ -5335,7 +6295,11 @@ inline Volume<float> Phantom::ideal_image(unsigned threads) const {
           const double cl = cov(d_lumen);
           double lumen_value = 0, outside_value = 0;
           if (cl > 0) {
-            lumen_value = P.air_hu + (P.fluid_hu - P.air_hu) * cov(height(p) - level_);
+            lumen_value = P.air_hu + (fluid_hu_at(p) - P.air_hu) * cov(height(p) - level_);
+            if (P.coating_mm > 0 && height(p) > level_ + 1.0) {
+              const double fold = std::clamp(fold_bump(t) - 1.0, 0.0, 1.0);  // on the folds only
+              if (fold > 0) lumen_value += (P.coating_hu - lumen_value) * fold * cov(-d_lumen - P.coating_mm);
+            }
             for (int i : stools) {
               const Stool& s = stools_[static_cast<std::size_t>(i)];
               lumen_value += (P.stool_hu - lumen_value) * cov(glm::length(p - s.centre) - s.radius);
@@ -5345,6 +6309,8 @@ inline Volume<float> Phantom::ideal_image(unsigned threads) const {
             const double t1 = cov(e.outer), t2 = cov(e.outer - fat_);
             const double far = t2 < 1 ? beyond(p) : 0.0;
             outside_value = t1 * P.tissue_hu + (1 - t1) * (t2 * P.fat_hu + (1 - t2) * far);
+            for (const Stool& r : residues_)
+              outside_value += (P.residue_hu - outside_value) * cov(glm::length(p - r.centre) - r.radius);
           }
           out(x, y, z) = static_cast<float>(cl * lumen_value + (1 - cl) * outside_value);
         }
@@ -5459,6 +6425,14 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("vertebra"); j.boolean(P.vertebra);
   j.key("min_radius_mm"); j.number(P.min_radius_mm);
   j.key("max_radius_mm"); j.number(P.max_radius_mm);
+  j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
+  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_);
+  j.key("pool_dips"); j.number(P.pool_dips);
+  j.key("open_ends"); j.boolean(P.open_ends);
+  j.key("coating_mm"); j.number(P.coating_mm);
+  j.key("coating_hu"); j.number(P.coating_hu);
+  j.key("residue_count"); j.number(P.residue_count);
+  j.key("residue_hu"); j.number(P.residue_hu);
   j.object_end();
   j.key("gravity"); vec(gravity_);
   j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(level_); else j.null();
@@ -5496,6 +6470,14 @@ inline std::string Phantom::ground_truth_json() const {
     j.key("centre"); vec(s.centre);
     j.key("radius_mm"); j.number(s.radius);
     j.key("in_fluid"); j.boolean(s.in_fluid);
+    j.object_end();
+  }
+  j.array_end();
+  j.key("residue"); j.array_begin();
+  for (const auto& r : residues_) {
+    j.object_begin();
+    j.key("centre"); vec(r.centre);
+    j.key("radius_mm"); j.number(r.radius);
     j.object_end();
   }
   j.array_end();
@@ -5624,8 +6606,8 @@ Image8 slice_image(const V& volume, Axis axis, std::uint64_t index, double windo
 
 namespace endocast {
 
-/// Shades a frame: mucosa pink, reconstructed pixels brown, tagged-material pixels reddish where
-/// `show_mask`, background black.
+/// Shades a frame: mucosa pink, reconstructed pixels brown where `show_mask`, rays that left the
+/// volume in fluid slate blue, background black.
 inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask = true) {
   Image8 img{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
   for (std::size_t i = 0; i < std::size_t(b.width) * b.height; ++i) {
@@ -5638,6 +6620,10 @@ inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask
     const float attenuation = 1.0f / (1.0f + 0.0004f * dist * dist);
     glm::vec3 albedo(0.85f, 0.55f, 0.5f);
     if (show_mask && b.reconstructed[i] > 0) albedo = glm::vec3(0.6f, 0.42f, 0.25f);
+    if (b.transition[i] == std::uint8_t(Transition::LeftVolume)) {  // no wall within the data: flat slate, never tissue
+      for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(k == 2 ? 120 : 70);
+      continue;
+    }
     const glm::vec3 c = (albedo * (0.12f + 0.88f * diffuse) + glm::vec3(0.35f * specular)) * attenuation;
     for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
   }
@@ -5796,13 +6782,20 @@ struct WallMesh {
   std::vector<std::uint8_t> wall;  ///< Wall
   std::vector<std::uint8_t> reconstructed;  ///< 1 on the wall under tagged material
   std::vector<glm::uvec3> triangles;
-  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices
+  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices (iso: the threshold, or the
+                                   ///< vertex's half maximum under fluid)
 };
 
 /// Parameters of the extraction (thresholds as the renderer's).
+/// NaN fields are derived from the volume by the renderer's rules (resolve_render_params in
+/// cleansing_renderer.hpp), so that the mesh and the rendered frames follow one classifier.
 struct ExtractionParams {
-  double iso_hu = -500.0;
-  double second_iso_hu = 300.0;
+  double iso_hu = std::numeric_limits<double>::quiet_NaN();
+  double second_iso_hu = std::numeric_limits<double>::quiet_NaN();
+  bool half_maximum_wall = true;  ///< the wall under fluid at the half maximum of the local fluid and tissue
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
+  double wall_cap_hu = 440.0;
   glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
   glm::dvec3 gravity{0.0, -1.0, 0.0};  ///< for the classifier's alignment cue
   TransitionParams classifier;
@@ -5813,10 +6806,28 @@ struct ExtractionParams {
 /// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
 /// the lumen, or when no wall is found.
 template <class V>
-WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
+WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   const auto v = const_view(volume);
   using T = typename decltype(v)::value_type;
   const Geometry& g = v.geometry();
+  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
+    throw Error("mesh", "gravity must be a finite non-zero vector");
+  // the renderer's derived defaults and level map, from one tagging measurement
+  ExtractionParams q = params;
+  TaggingMeasurement tagging;
+  {
+    RenderParams r;
+    r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
+    r.classifier = q.classifier, r.gravity = q.gravity;
+    if (!r.resolved() || q.classifier.mode == ClassifierMode::Levels) {
+      tagging = measure_tagging(v, glm::normalize(q.gravity));
+      r = resolve_render_params(r, tagging, g);
+    }
+    q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
+    q.classifier = r.classifier;
+  }
+  const double level_tolerance =
+      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
   const glm::u64vec3 n = v.size();
   if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
   const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
@@ -6004,18 +7015,40 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
       const std::size_t vi = first_vertex + k;
       const glm::dvec3 start(mesh.positions[vi]);
       glm::dvec3 p = start;
-      for (int it = 0; it < q.newton_steps; ++it) {
-        const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
-        const double r = slope * d.value + intercept - level;
-        const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
-        const double gg = glm::dot(gr, gr);
-        if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
-        glm::dvec3 next = p - gr * (r / gg);
-        next = glm::clamp(next, start - 0.5, start + 0.5);
-        p = next;
+      double target = level;
+      if (surface == 1 && q.half_maximum_wall) {
+        // the renderer's half maximum: the local fluid's peak up the gradient, within 3 edge widths
+        const auto d0 = sampler.template sample<NeedValue | NeedGradient>(start);
+        const glm::dvec3 gi(d0.gradient);
+        const glm::dvec3 gw = glm::transpose(m) * gi;
+        if (glm::length(gw) > 0) {
+          const glm::dvec3 up_w = gw / glm::length(gw);
+          double fluid = -1e300;
+          const glm::dvec3 w0 = g.index_to_world(start);
+          for (int j = 1; j <= 12; ++j) fluid = std::max(fluid, hu(g.world_to_index(w0 + up_w * (0.25 * q.edge_width_mm * j))));
+          const double half = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+          if (half > level) target = half;
+        }
       }
+      auto newton = [&](double to) {
+        p = start;
+        for (int it = 0; it < q.newton_steps; ++it) {
+          const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
+          const double r = slope * d.value + intercept - to;
+          const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
+          const double gg = glm::dot(gr, gr);
+          if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
+          glm::dvec3 next = p - gr * (r / gg);
+          next = glm::clamp(next, start - 0.5, start + 0.5);
+          p = next;
+        }
+        return std::abs(slope * sampler.template sample<NeedValue>(p).value + intercept - to);
+      };
+      // where the half maximum is out of the cell's reach (the field never rises to it there,
+      // as at the fluid line), the vertex stays on the threshold, as the renderer's bracket does
+      if (newton(target) > 1.0 && target != level) target = level, newton(target);
       const auto d = sampler.template sample<NeedAll>(p);
-      errors[k] = std::abs(slope * d.value + intercept - level);
+      errors[k] = std::abs(slope * d.value + intercept - target);
       // world frame
       const glm::dvec3 w = g.index_to_world(p);
       const glm::dvec3 gw = glm::transpose(m) * glm::dvec3(d.gradient) * slope;
@@ -6029,10 +7062,20 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& q) {
       mesh.k1[vi] = float(c.k1), mesh.k2[vi] = float(c.k2);
       auto field = [&](const glm::dvec3& x) { return hu(g.world_to_index(x)); };
       if (surface == 0) {
-        const double pr = classify_transition(field, w, into_lumen, gl, -glm::normalize(q.gravity), q.classifier);
+        const glm::dvec3 up = -glm::normalize(q.gravity);
+        double pr = classify_transition(field, w, into_lumen, gl, up, q.classifier);
         const double mip = max_along(field, w, -into_lumen, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        if (q.classifier.mode == ClassifierMode::Levels) {
+          // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
+          const float lv = level_at_index(tagging, p);
+          const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
+          pr = level_probability(pr, mip, distance, level_tolerance, q.classifier);
+          // tagged material behind (stool, coating) goes too: the mesh is the wall alone
+          drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
+        } else {
+          drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
+        }
         mesh.p[vi] = float(pr);
-        drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
       } else {
         mesh.p[vi] = 1.0f;
         double lowest = 1e300;
