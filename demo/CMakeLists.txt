@@ -12,7 +12,9 @@ add_executable(endocast_cli
   cli/render_command.cpp
   cli/render_options.cpp
   cli/report_kernels.cpp
-  cli/report_cleansing.cpp)
+  cli/report_cleansing.cpp
+  viewer/procedural_textures.cpp)  # the viewer's polyp lookup, measured by report cleansing
+target_include_directories(endocast_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)
   target_sources(endocast_cli PRIVATE cli/export_mesh_command.cpp cli/report_mesh.cpp)

@@ -20,7 +20,9 @@
 #include <endocast/phantom.hpp>
 #include <endocast/simple_shading.hpp>
 
+#include "procedural_textures.hpp"
 #include "report.hpp"
+#include "viewer_settings.hpp"
 
 namespace endocast::cli {
 
@@ -58,7 +60,8 @@ struct Stats {
   std::vector<double> junction_normal;    // degrees, closest mucosa point within 2 mm of the fluid line
   std::size_t level_pixels = 0, false_surfaces = 0, residual_level = 0, wall_in_fluid = 0;
   std::size_t reconstructed = 0, false_cleansing = 0, left_volume = 0, wall_in_fluid_ct = 0, wall_in_fluid_truth = 0;
-  std::map<std::size_t, std::size_t> polyp_pixels;
+  std::map<std::size_t, std::size_t> polyp_pixels, polyp_marked;
+  std::size_t head_pixels = 0, head_marked = 0, wall_pixels = 0, wall_marked = 0;
   double ms = 0;
   void merge(const Stats& o) {
     air.insert(air.end(), o.air.begin(), o.air.end());
@@ -70,11 +73,41 @@ struct Stats {
     wall_in_fluid += o.wall_in_fluid, reconstructed += o.reconstructed, false_cleansing += o.false_cleansing;
     left_volume += o.left_volume;
     for (const auto& [k, v] : o.polyp_pixels) polyp_pixels[k] += v;
+    for (const auto& [k, v] : o.polyp_marked) polyp_marked[k] += v;
+    head_pixels += o.head_pixels, head_marked += o.head_marked, wall_pixels += o.wall_pixels, wall_marked += o.wall_marked;
     ms += o.ms;
   }
 };
 
 double share(std::size_t a, std::size_t b) { return b ? double(a) / double(b) : 0.0; }
+
+// The viewer's polyp enhancement at its default settings: the k1-k2 lookup, sampled bilinearly
+// as the GPU samples it; a pixel is marked at weight 0.5 or more.
+class PolypMark {
+public:
+  PolypMark() {
+    const viewer::Settings s{};
+    k_ = s.polyp_curvature_per_mm;
+    lookup_ = viewer::polyp_lookup(n_, 4 * k_, k_, s.polyp_roundness);
+  }
+  [[nodiscard]] bool operator()(float k1, float k2) const {
+    const float range = 4 * k_;
+    const float x = std::clamp(k1 / (2 * range) + 0.5f, 0.0f, 1.0f) * float(n_) - 0.5f;
+    const float y = std::clamp(k2 / (2 * range) + 0.5f, 0.0f, 1.0f) * float(n_) - 0.5f;
+    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    const float fx = x - float(x0), fy = y - float(y0);
+    auto at = [&](int i, int j) {
+      return float(lookup_[std::size_t(std::clamp(j, 0, n_ - 1) * n_ + std::clamp(i, 0, n_ - 1))]) / 255.0f;
+    };
+    const float w = (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+    return w >= 0.5f;
+  }
+
+private:
+  int n_ = 64;
+  float k_ = 0.1f;
+  std::vector<std::uint8_t> lookup_;
+};
 
 bool tagged_in_lumen(const Phantom& ph, const glm::dvec3& x) {
   const Material m = ph.material(x);
@@ -95,8 +128,8 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     int category = -1;  // 0 air, 1 fluid, 2 level
     double error = 0, normal_deg = -1;
     bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
-    bool reconstructed = false, false_cleansing = false, left = false;
-    int polyp = -1;
+    bool reconstructed = false, false_cleansing = false, left = false, marked = false;
+    int polyp = -1, head = -1;
   };
   std::vector<Result> results(pixels.size());
   detail::parallel_for(pixels.size(), threads, [&](std::uint64_t k) {
@@ -156,7 +189,11 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     for (std::size_t j = 0; j < ph.polyps().size(); ++j) {
       const Polyp& p = ph.polyps()[j];
       if (glm::length(x - p.centre) < 0.5 * p.diameter + 0.5 && r.error < 1.0) r.polyp = int(j);
+      // a polyp's head, as polyp_enhancement_report counts it: within 1.2 largest semi-axes
+      if (glm::length(x - p.centre) < 1.2 * std::max(p.axes.x, std::max(p.axes.y, p.axes.z))) r.head = int(j);
     }
+    static const PolypMark mark;
+    r.marked = mark(b.k1[i], b.k2[i]);
   });
   Stats st;
   for (const Result& r : results) {
@@ -169,6 +206,13 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     st.wall_in_fluid += r.in_fluid, st.reconstructed += r.reconstructed, st.false_cleansing += r.false_cleansing;
     st.left_volume += r.left;
     if (r.polyp >= 0) ++st.polyp_pixels[std::size_t(r.polyp)];
+    if (r.category < 0) continue;
+    if (r.head >= 0) {
+      ++st.head_pixels, st.head_marked += r.marked;
+      st.polyp_marked[std::size_t(r.head)] += r.marked;
+    } else {
+      ++st.wall_pixels, st.wall_marked += r.marked;
+    }
   }
   if (error_map) {  // level pixels: grey on the wall, red in fluid, yellow on the interface; blue false cleansing
     *error_map = Image8{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
@@ -335,6 +379,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       j.key("reconstructed_pixels"), j.number(double(s.reconstructed));
       j.key("false_cleansing_share"), j.number(share(s.false_cleansing, s.reconstructed));
       j.key("left_volume_pixels"), j.number(double(s.left_volume));
+      j.key("polyp_head_marked_share"), j.number(share(s.head_marked, s.head_pixels));
+      j.key("other_wall_marked_share"), j.number(share(s.wall_marked, s.wall_pixels));
       const std::pair<const char*, const std::vector<double>*> sums[] = {
           {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal}};
       for (const auto& [key, v] : sums) {
@@ -383,11 +429,17 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       "lies (in air, under fluid, within 2 mm of the fluid line); rays that left the volume in fluid (their own "
       "transition, `LeftVolume`) are not surfaces and are counted apart;\n"
       "- *junction normal*: angle between the buffer's normal and the true one where the closest mucosa point lies "
-      "within 2 mm of the fluid line.\n\n";
+      "within 2 mm of the fluid line;\n"
+      "- *polyp enhancement*: the viewer's polyp lookup over (k1, k2) at its default settings marks a pixel at "
+      "weight 0.5; polyp heads are surface pixels within 1.2 largest semi-axes of a polyp's centre (as "
+      "`polyp_enhancement_report` counts them), the other wall is every other measured surface pixel; a polyp counts "
+      "as marked when any of its head pixels is;\n"
+      "- *error maps* (`images/cleansing/PRESET_grazing_errors.png`): the level pixels grey on the wall, red in "
+      "fluid, orange above +450 HU, yellow on the interface; false cleansing blue.\n\n";
   md += "| preset | lens | method | level px | false surfaces | residual level | wall inside fluid | false cleansing | "
         "left volume px | error air median / p95 / max (mm) | under fluid | at the level | junction normal median / p95 (deg) "
-        "| ms per 512^2 frame (cleansing / baseline) |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+        "| polyp heads marked / other wall marked | ms per 512^2 frame (cleansing / baseline) |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const PresetResult& pr : all)
     for (const Config& c : pr.configs) {
       const auto& s = c.st;
@@ -403,6 +455,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
             fmt("%.2f %%", 100 * share(s.false_cleansing, s.reconstructed)) + " | " + std::to_string(s.left_volume) + " | " +
             sum3(s.air) + " | " + sum3(s.fluid) + " | " + sum3(s.level) + " | " +
             (jn.count ? fmt("%.1f", jn.median) + " / " + fmt("%.1f", jn.p95) : std::string("-")) + " | " +
+            fmt("%.1f %%", 100 * share(s.head_marked, s.head_pixels)) + " / " + fmt("%.2f %%", 100 * share(s.wall_marked, s.wall_pixels)) + " | " +
             (c.baseline_ms > 0 ? fmt("%.0f", c.cleansing_ms / double(c.poses)) + " / " + fmt("%.0f", c.baseline_ms / double(c.poses))
                               : std::string("-")) + " |\n";
     }
@@ -435,6 +488,19 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
            "%.2f mm", 1.5, 1);
   goal_row("junction normal 95th percentile < 25 deg",
            [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).p95; }, "%.1f deg", 25, 1);
+  goal_row("polyps seen but never marked = 0",
+           [](const PresetResult& pr, const Stats& s) {
+             (void)pr;
+             std::size_t unmarked = 0;
+             for (const auto& [k, v] : s.polyp_pixels) {
+               const auto it = s.polyp_marked.find(k);
+               if (v > 0 && (it == s.polyp_marked.end() || it->second == 0)) ++unmarked;
+             }
+             return double(unmarked);
+           },
+           "%.0f", 0, 1);
+  goal_row("other wall marked < 1 %", [](const PresetResult&, const Stats& s) { return share(s.wall_marked, s.wall_pixels); },
+           "%.2f %%", 0.01, 100);
   goal_row("polyps under fluid unseen = 0",
            [](const PresetResult& pr, const Stats&) { return double(pr.fluid_polyps - pr.fluid_polyps_seen); }, "%.0f", 0, 1);
   if (!quick)

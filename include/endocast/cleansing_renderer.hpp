@@ -411,14 +411,18 @@ private:
             return refine(eye, dir, float(level), Crossing::Falling, b, q);
           }
         } else {
-          if (f >= near_tissue && t_tissue < 0) {
+          // tissue is a plateau: a grazing ray crossing the layer slowly sees tissue
+          // intensities too, but on the layer's steep gradient
+          const bool plateau = f >= near_tissue && glm::length(glm::dvec3(world_derivatives(eye + dir * t, false).gradient)) <
+                                                       q.tf_gradient_hi;
+          if (!plateau) t_tissue = -1;
+          if (plateau && t_tissue < 0) {
             t_tissue = t;
             if (prev < near_tissue) {  // refine where the field reached tissue
               const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
               t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
             }
           }
-          if (f < near_tissue) t_tissue = -1;
           if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
         }
         prev = f, prev_t = t;
@@ -426,14 +430,18 @@ private:
       t0 = t;
       if (!(t0 < t1)) return {};
     }
+    // how far past a crossing the field has settled: two voxels, or (levels) one and a half
+    // measured edge widths, since a blurred scan's fluid-air edge is wider than two voxels
+    const double settle = q.classifier.mode == ClassifierMode::Levels ? std::max(2.0 * mean_spacing_, 1.5 * q.edge_width_mm)
+                                                                      : 2.0 * mean_spacing_;
     for (int layer = 0; layer < 4; ++layer) {
       const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
       if (!h.found) return {};
-      const double probe = h.t + 2.0 * mean_spacing_;
+      const double probe = h.t + settle;
       if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
       Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
       if (!a.found) return {};
-      if (!(field(eye + dir * (a.t + 2.0 * mean_spacing_)) >= q.second_iso_hu)) {
+      if (!(field(eye + dir * (a.t + settle)) >= q.second_iso_hu)) {
         a.from_air = true;  // tissue seen from air
         return a;
       }
@@ -458,10 +466,22 @@ private:
     }
     const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
     if (!(level > q.second_iso_hu)) return t;
-    // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-    const double g_lo = level - double(field(eye + dir * t_fluid)), g_hi = level - double(field(eye + dir * t));
-    if (!(g_lo < 0) || !(g_hi > 0)) return t;
-    return refine(eye, dir, float(level), Crossing::Falling, {true, t_fluid, t, g_lo, g_hi}, q).t;
+    // the crossing next to the wall: back from t to the first sample above the level (a brighter
+    // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
+    double t_hi = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min || tj < t_fluid - 1e-9) break;
+      const double v = field(eye + dir * tj);
+      if (v >= level) {
+        // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
+        const double g_lo = level - v, g_hi = level - double(field(eye + dir * t_hi));
+        if (!(g_hi > 0)) return t;
+        return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
+      }
+      t_hi = tj;
+    }
+    return t;
   }
 
   /// World-frame derivatives at a point.

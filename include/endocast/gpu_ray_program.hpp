@@ -236,11 +236,12 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
         float level = min(0.5 * (peak + u_tissue), u_wall_cap);
         if (f < level && prev >= level) return endocast_refine_bracket(eye, dir, level, -1.0, prev_t, t, level - prev, level - f);
       } else {
-        if (f >= near_tissue && t_tissue < 0.0) {
+        bool plateau = f >= near_tissue && length(endocast_gradient_w(eye + dir * t)) < u_tf.w;
+        if (!plateau) t_tissue = -1.0;
+        if (plateau && t_tissue < 0.0) {
           t_tissue = t;
           if (prev < near_tissue) t_tissue = endocast_refine_bracket(eye, dir, near_tissue, 1.0, prev_t, t, prev - near_tissue, f - near_tissue).t;
         }
-        if (f < near_tissue) t_tissue = -1.0;
         if (t_tissue >= 0.0 && t - t_tissue > dwell) return EndocastHit(true, t_tissue, true);
       }
       prev = f;
@@ -250,14 +251,19 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
     if (!(t0 < t1)) return EndocastHit(false, 0.0, false);
   }
 #endif
+#if ENDOCAST_LEVELS
+  float settle = max(2.0 * u_mean_spacing, 1.5 * u_edge_width);
+#else
+  float settle = 2.0 * u_mean_spacing;
+#endif
   for (int layer = 0; layer < 4; ++layer) {
     EndocastHit h = endocast_march(eye, dir, t0, t1, u_second_iso, -1.0);
     if (!h.found) return EndocastHit(false, 0.0, false);
-    float probe = h.t + 2.0 * u_mean_spacing;
+    float probe = h.t + settle;
     if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < u_iso)) return h;
     EndocastHit a = endocast_march(eye, dir, probe, t1, u_iso, 1.0);
     if (!a.found) return EndocastHit(false, 0.0, false);
-    if (!(endocast_field_w(eye + dir * (a.t + 2.0 * u_mean_spacing)) >= u_second_iso)) {
+    if (!(endocast_field_w(eye + dir * (a.t + settle)) >= u_second_iso)) {
       a.from_air = true;
       return a;
     }
@@ -283,10 +289,20 @@ float endocast_half_maximum(vec3 eye, vec3 dir, float t, float t_min) {
   }
   float level = min(0.5 * (fluid + u_tissue), u_wall_cap);
   if (!(level > u_second_iso)) return t;
-  float g_lo = level - endocast_field_w(eye + dir * t_fluid);
-  float g_hi = level - endocast_field_w(eye + dir * t);
-  if (!(g_lo < 0.0) || !(g_hi > 0.0)) return t;
-  return endocast_refine_bracket(eye, dir, level, -1.0, t_fluid, t, g_lo, g_hi).t;
+  float t_hi = t;
+  for (int j = 1; j <= 12; ++j) {
+    float tj = t - 0.25 * w * float(j);
+    if (tj < t_min || tj < t_fluid - 1e-9) break;
+    float v = endocast_field_w(eye + dir * tj);
+    if (v >= level) {
+      float g_lo = level - v;
+      float g_hi = level - endocast_field_w(eye + dir * t_hi);
+      if (!(g_hi > 0.0)) return t;
+      return endocast_refine_bracket(eye, dir, level, -1.0, tj, t_hi, g_lo, g_hi).t;
+    }
+    t_hi = tj;
+  }
+  return t;
 }
 #endif
 

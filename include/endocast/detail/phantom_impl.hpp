@@ -624,8 +624,9 @@ inline void Phantom::make_poses() {
       const double want = p.location == Polyp::Location::Fluid ? std::min(height(p.centre), level_ - 2.0)
                                                                : std::max(height(p.centre), level_ + 2.5);
       cam += up * (want - height(cam)) * 0.7;
-      const bool in_air = height(cam) > level_ + 1.0;
-      if ((p.location == Polyp::Location::Fluid) == in_air) continue;
+      // in the fluid or in the air by more than a millimetre, never in the layer between
+      const bool in_air = height(cam) > level_ + 1.0, in_fluid = height(cam) < level_ - 1.0;
+      if (p.location == Polyp::Location::Fluid ? !in_fluid : !in_air) continue;
       const std::size_t before = poses_.size();
       add(name, cam, p.centre - cam);
       if (poses_.size() > before) break;
