@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -36,6 +37,8 @@ namespace endocast {
 inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
 /// Largest accepted volume in bytes (64 GiB); larger sizes are treated as corrupt headers.
 inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
+/// Accepted voxel spacing, mm: anything outside is a corrupt header, not a scanner.
+inline constexpr double min_spacing_mm = 1e-6, max_spacing_mm = 1e6;
 
 /// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
 /// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
@@ -52,6 +55,24 @@ struct Rescale {
     return a.slope == b.slope && a.intercept == b.intercept;
   }
 };
+
+/// Throws `Error` naming `file` unless the rescale maps every value `type` can hold to a finite
+/// HU: slope finite and non-zero, intercept finite, slope * stored + intercept finite at the
+/// type's extremes (a header's rescale of 1e308 would make a uint16 volume's HU infinite).
+inline void validate_rescale(const Rescale& r, VoxelType type, const std::string& file) {
+  if (!std::isfinite(r.slope) || r.slope == 0 || !std::isfinite(r.intercept))
+    throw Error(file, "rescale slope or intercept is invalid (slope must be finite and non-zero, intercept finite)");
+  double lo = 0, hi = 255;
+  switch (type) {
+    case VoxelType::UInt8: break;
+    case VoxelType::Int16: lo = -32768, hi = 32767; break;
+    case VoxelType::UInt16: hi = 65535; break;
+    case VoxelType::Float32: lo = -3.4028234663852886e38, hi = 3.4028234663852886e38; break;
+  }
+  if (!std::isfinite(r.to_hu(lo)) || !std::isfinite(r.to_hu(hi)))
+    throw Error(file, "rescale slope " + std::to_string(r.slope) + " and intercept " + std::to_string(r.intercept) +
+                          " map the voxel type's range to infinite HU");
+}
 
 /// Sizes, spacing, origin and direction of a volume; see the file comment for the frames.
 struct Geometry {
@@ -85,7 +106,8 @@ struct Geometry {
   }
 
   /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
-  /// `type` fits `max_volume_bytes`, spacing is finite and > 0, origin is finite and the
+  /// `type` fits `max_volume_bytes`, spacing lies in [min_spacing_mm, max_spacing_mm] (a
+  /// spacing of 1e-320 would stall a ray march), origin is finite and the
   /// direction matrix is finite with unit columns and |det| > 1e-6.
   void validate(const std::string& file, VoxelType type) const {
     for (int a = 0; a < 3; ++a) {
@@ -96,6 +118,11 @@ struct Geometry {
       if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
         throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
                               std::to_string(spacing[a]) + ", not a finite positive number");
+      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm)) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%g", spacing[a]);
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + buf + " mm, outside the physical range 1e-6 to 1e6 mm");
+      }
       if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
       for (int b = 0; b < 3; ++b)
         if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");

@@ -5,6 +5,8 @@
 #include <endocast/io/volume_file.hpp>
 
 #include <gtest/gtest.h>
+
+#include <chrono>
 #include <sys/stat.h>
 
 #include "io_test_util.hpp"
@@ -188,4 +190,62 @@ TEST(BadInput, ExistingFileIsReplacedOnlyWhenTheNewOneIsComplete) {
   EXPECT_THROW(write_nrrd(dir / "v.nrrd", broken), Error);
   EXPECT_EQ(read_file(dir / "v.nrrd"), before);
   EXPECT_EQ(files_in(dir), std::vector<std::string>{"v.nrrd"});
+}
+
+// issue 15: limits checked before any work, and no arithmetic that can overflow
+TEST(BadInput, DataFilePatternsAndListsCannotNameMoreFilesThanRows) {
+  const auto dir = temp_dir();
+  // a billion names for a volume of a million rows: refused before a single name is built
+  write_file(dir / "many.nhdr", nrrd_head + "sizes: 1024 1024 1000\ndata file: s%d.raw 1 1000000000 1\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_read_error(dir / "many.nhdr", "more than the 1024000 rows");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  write_file(dir / "many.mhd", "NDims = 3\nDimSize = 1024 1024 1000\nElementType = MET_USHORT\n"
+                               "ElementDataFile = s%d.raw 1 1000000000 1\n");
+  expect_read_error(dir / "many.mhd", "more than the 1024000 rows");
+  // the whole int64 range (its span overflows int64; UBSan checks that it is not computed so)
+  write_file(dir / "range.nhdr", nrrd_head + "sizes: 4 4 4\ndata file: s%d.raw -9223372036854775808 9223372036854775807 1\n");
+  expect_read_error(dir / "range.nhdr", "2^64 files");
+  // extreme but short ranges name their few files exactly; the first is missing here
+  auto missing = [](const std::filesystem::path& path, const std::string& first) {
+    try {
+      (void)read_volume(path);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(first), std::string::npos) << "got: " << e.what();
+    }
+  };
+  write_file(dir / "range.mhd", "NDims = 3\nDimSize = 4 4 4\nElementType = MET_USHORT\n"
+                                "ElementDataFile = s%d.raw -9223372036854775808 9223372036854775807 9223372036854775807\n");
+  expect_read_error(dir / "range.mhd", "do not divide evenly into 3 data files");
+  write_file(dir / "down.nhdr", nrrd_head + "sizes: 4 4 4\ndata file: s%d.raw 9223372036854775807 -9223372036854775808 -9223372036854775808\n");
+  missing(dir / "down.nhdr", "s9223372036854775807.raw");
+  // a LIST longer than the rows
+  std::string list = nrrd_head + "sizes: 2 2 2\ndata file: LIST\n";
+  for (int i = 0; i < 5; ++i) list += "f" + std::to_string(i) + ".raw\n";
+  write_file(dir / "list.nhdr", list);
+  expect_read_error(dir / "list.nhdr", "names 5 files, more than the 4 rows");
+}
+
+TEST(BadInput, SpacingAndRescaleOutsidePhysicalRanges) {
+  const auto dir = temp_dir();
+  // a spacing this small would stall a ray march (the step is a fraction of it)
+  write_file(dir / "tiny.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1e-320 1e-320 1e-320\n\n\x01\x02");
+  expect_read_error(dir / "tiny.nrrd", "outside the physical range 1e-6 to 1e6 mm");
+  write_file(dir / "huge.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1e308 1 1\n\n\x01\x02");
+  expect_read_error(dir / "huge.nrrd", "outside the physical range");
+  write_file(dir / "tiny.mha", "NDims = 3\nDimSize = 1 1 1\nElementSpacing = 1e-9 1 1\nElementType = MET_UCHAR\n"
+                               "ElementDataFile = LOCAL\n\x01");
+  expect_read_error(dir / "tiny.mha", "outside the physical range");
+  // a rescale that makes the type's HU infinite
+  write_file(dir / "scale.nrrd", nrrd_head + "sizes: 1 1 1\nendocast_rescale_slope:=1e308\n\n\x01\x02");
+  expect_read_error(dir / "scale.nrrd", "infinite HU");
+  write_file(dir / "scale.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_FLOAT\nEndocastRescaleSlope = 1e300\n"
+                                "ElementDataFile = LOCAL\n" + std::string(4, '\0'));
+  expect_read_error(dir / "scale.mha", "infinite HU");
+  // a volume made in memory with such a spacing is refused by the renderer too
+  Geometry g;
+  g.size = {4, 4, 4};
+  g.spacing = {1e-320, 1e-320, 1e-320};
+  EXPECT_THROW(g.validate("memory", VoxelType::Float32), Error);
 }

@@ -119,4 +119,31 @@ inline std::string expand_index_pattern(std::string_view pattern, std::int64_t v
   return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
 }
 
+/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
+/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
+/// against `max_files` before any name is built: a header may not name more files than its
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
+inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
+                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
+                                                   const std::string& field) {
+  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
+                          std::to_string(step) + " is empty or endless");
+  // in unsigned arithmetic, where the span and the step's size always fit
+  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
+  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
+  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
+  if (steps >= max_files)
+    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
+                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  std::vector<std::string> names;
+  names.reserve(std::size_t(steps + 1));
+  for (std::uint64_t i = 0; i <= steps; ++i) {
+    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
+    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
+    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
+  }
+  return names;
+}
+
 }  // namespace endocast::detail

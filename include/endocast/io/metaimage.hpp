@@ -181,8 +181,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   if (const auto* s = get({"EndocastRescaleSlope"})) h.rescale.slope = parse_double(*s, name, "EndocastRescaleSlope");
   if (const auto* s = get({"EndocastRescaleIntercept"}))
     h.rescale.intercept = parse_double(*s, name, "EndocastRescaleIntercept");
-  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
-    throw Error(name, "rescale slope or intercept is invalid");
+  validate_rescale(h.rescale, h.type, name);
   h.geometry.validate(name, h.type);
 
   std::int64_t header_size = 0;
@@ -194,22 +193,20 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   auto add = [&](const std::string& file) {
     h.data.push_back({resolve_beside(path, file), 0, 0, header_size});
   };
+  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {
     h.data.push_back({path, pos, 0, 0});
   } else if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
+    if (list_files.size() > rows)
+      throw Error(name, "ElementDataFile = LIST names " + std::to_string(list_files.size()) + " files, more than the " +
+                            std::to_string(rows) + " rows of voxels could fill");
     for (const auto& file : list_files) add(file);
   } else if (tokens.size() >= 3 && value.find('%') != std::string::npos) {
     const auto lo = parse_int(tokens[1], name, "ElementDataFile");
     const auto hi = parse_int(tokens[2], name, "ElementDataFile");
     const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, "ElementDataFile") : 1;
-    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-      throw Error(name, "ElementDataFile pattern range is empty or endless");
-    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
-    if (count > h.geometry.voxel_count())
-      throw Error(name, "ElementDataFile pattern names more files than there are voxels");
-    for (std::uint64_t i = 0; i < count; ++i)
-      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+    for (const std::string& file : pattern_file_names(tokens[0], lo, hi, step, rows, name, "ElementDataFile")) add(file);
   } else {
     add(value);
   }

@@ -232,8 +232,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   if (h.key_values.count("endocast_rescale_intercept"))
     h.rescale.intercept =
         parse_double(h.key_values["endocast_rescale_intercept"], name, "endocast_rescale_intercept");
-  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
-    throw Error(name, "rescale slope or intercept is invalid");
+  validate_rescale(h.rescale, h.type, name);
   h.geometry.validate(name, h.type);
 
   const std::uint64_t line_skip =
@@ -256,20 +255,17 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   auto add = [&](const std::string& f) {
     h.data.push_back({resolve_beside(path, f), 0, line_skip, byte_skip});
   };
+  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "'data file: LIST' names no files");
+    if (list_files.size() > rows)
+      throw Error(name, "'data file: LIST' names " + std::to_string(list_files.size()) + " files, more than the " +
+                            std::to_string(rows) + " rows of voxels could fill");
     for (const auto& f : list_files) add(f);
   } else if (tokens.size() >= 4 && value.find('%') != std::string::npos) {
     const auto lo = parse_int(tokens[1], name, "data file"), hi = parse_int(tokens[2], name, "data file"),
                step = parse_int(tokens[3], name, "data file");
-    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-      throw Error(name, "data file pattern range " + std::string(tokens[1]) + " " +
-                            std::string(tokens[2]) + " " + std::string(tokens[3]) + " is empty or endless");
-    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
-    if (count > h.geometry.voxel_count())
-      throw Error(name, "data file pattern names more files than there are voxels");
-    for (std::uint64_t i = 0; i < count; ++i)
-      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+    for (const std::string& f : pattern_file_names(tokens[0], lo, hi, step, rows, name, "data file")) add(f);
   } else {
     add(value);
   }
