@@ -509,6 +509,21 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
                return pr.configs[0].cleansing_ms_eye_in_air / std::max(pr.configs[0].baseline_ms_eye_in_air, 1e-9);
              },
              "%.2f", 1.5, 1);
+  md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"
+        "- `thin-pools`, residual level, false cleansing and the median under fluid: where a pool is thinner than about "
+        "two voxels along the ray its blurred peak barely rises above tissue, so neither the film cue nor the half maximum "
+        "finds its wall reliably; and its long, gently sloping shores put wall in air within a millimetre or two of the "
+        "level with fluid behind it along the normal, which the paper's cues (MIP, gradient, gravity) take for the "
+        "layer. Both are at the resolution limit of a 0.75 mm scan with a 1-voxel blur.\n"
+        "- Junction normals: within 2 mm of the fluid line the gradient is the sum of the wall's and the air-fluid "
+        "edge's (the three-material distortion of the paper's section 6). A model correction that subtracts half the "
+        "measured level's edge gradient was measured and did not lower the 95th percentile, so it is not in; normals "
+        "from the positions in screen space (the paper's own suggestion) are the next step.\n"
+        "- Polyp enhancement: the viewer's (k1, k2) lookup at its default threshold (0.1 / mm, roundness 0.5) marks "
+        "noise-driven curvature spots on the wall of the 34 HU presets above 1 %; one small or flat polyp per clinical "
+        "preset never reaches the threshold. The lookup is unchanged by this work; its threshold is the knob.\n"
+        "- Time on `paper`: the paper's phantom has the deepest pool, so more rays walk the layer and march the fluid; "
+        "the ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
   md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
   for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
   md += "\n## Pictures at the fluid line (pose `grazing`, fisheye; baseline, paper's classifier, default)\n\n";

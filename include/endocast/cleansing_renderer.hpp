@@ -607,8 +607,9 @@ private:
           const float level = level_at_index(*levels, index_of(x1));
           const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
           const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-          p = level_probability(p, mip, distance, tolerance, q.classifier);
-          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.film_lo_hu, q.classifier.film_hi_hu) >= 0.5;
+          const double evidence = level_evidence(mip, distance, tolerance, glm::dot(n_first, up), q.classifier);
+          p = level_probability(p, evidence, q.classifier);
+          level_hit = evidence >= 0.5;
         }
         out.high_intensity[i] = float(p);
         if (p > 0) {
@@ -681,11 +682,6 @@ private:
       const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
-  }
-
-  [[nodiscard]] static double ramp01(double x, double lo, double hi) noexcept {
-    detail::shared::SharedKernels<double, void> k{};
-    return k.endocast_ramp(lo, hi, x);
   }
 
   /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)

@@ -468,8 +468,10 @@ void main() {
 #if ENDOCAST_LEVELS
     float level = endocast_level_height(x1);
     float distance = level < -1.0e29 ? -1.0 : abs(dot(x1, u_gravity_up) - level);
-    p = endocast_level_probability(p, mip, u_film.x, u_film.y, distance, u_level_tolerance, u_decide.x, u_decide.y);
-    level_hit = endocast_level_cue(distance, u_level_tolerance) * endocast_ramp(u_film.x, u_film.y, mip) >= 0.5;
+    float evidence = endocast_level_evidence(mip, u_film.x, u_film.y, distance, u_level_tolerance, dot(n_first, u_gravity_up),
+                                             u_classifier1.x, u_classifier1.y);
+    p = endocast_level_probability(p, evidence, u_decide.x, u_decide.y);
+    level_hit = evidence >= 0.5;
 #endif
     endocast_put(i, 6, p);
     if (p > 0.0) {

@@ -342,7 +342,8 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
           const float lv = level_at_index(tagging, p);
           const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
-          pr = level_probability(pr, mip, distance, level_tolerance, q.classifier);
+          pr = level_probability(pr, level_evidence(mip, distance, level_tolerance, glm::dot(into_lumen, up), q.classifier),
+                                 q.classifier);
           // tagged material behind (stool, coating) goes too: the mesh is the wall alone
           drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
         } else {

@@ -90,13 +90,22 @@ real level_cue(real level_distance_mm, real tolerance_mm) {
   return k.endocast_level_cue(level_distance_mm, tolerance_mm);
 }
 
-/// The level-aware p (ClassifierMode::Levels) from the MIP, the cues' p and the distance in mm
-/// from the hit to the level plane of its brick (negative or NaN: no level there).
+/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
+/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
+/// (negative or NaN: no level there) and dot(normal, up).
 template <class real>
-real level_probability(real p_cues, real mip_hu, real level_distance_mm, real tolerance_mm, const TransitionParams& q) {
+real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
   detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_probability(p_cues, mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm,
-                                      real(q.decide_lo), real(q.decide_hi));
+  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
+                                   real(q.align_lo), real(q.align_hi));
+}
+
+/// The level-aware p: the larger of the level evidence and the cues' p, decided through
+/// [decide_lo, decide_hi].
+template <class real>
+real level_probability(real p_cues, real evidence, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
 }
 
 }  // namespace endocast

@@ -29,14 +29,18 @@ ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, rea
 // (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
 // of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
 // only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
-// level cue is at least one half is a level hit: the ray program passes its layer without the
+// level evidence is at least one half is a level hit: the ray program passes its layer without the
 // transfer function (it is air over fluid, not thin tissue).
 ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
   return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
 }
-ENDOCAST_FN real endocast_level_probability(real p_cues, real mip_hu, real film_lo, real film_hi, real level_distance,
-                                            real tolerance, real decide_lo, real decide_hi) {
-  real p = max(endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu), p_cues);
+ENDOCAST_FN real endocast_level_evidence(real mip_hu, real film_lo, real film_hi, real level_distance, real tolerance,
+                                         real up_alignment, real align_lo, real align_hi) {
+  return endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu) *
+         endocast_ramp(align_lo, align_hi, up_alignment);
+}
+ENDOCAST_FN real endocast_level_probability(real p_cues, real level_evidence, real decide_lo, real decide_hi) {
+  real p = max(level_evidence, p_cues);
   return endocast_ramp(decide_lo, decide_hi, p);
 }
 )
