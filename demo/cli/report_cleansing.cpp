@@ -526,6 +526,60 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "the ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
   md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
   for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
+  // error against run time over the knobs, on the clinical preset's fluid_pool pose
+  if (!quick) {
+    const Phantom ph(phantom_preset("clinical"));
+    const Volume<std::uint16_t> ct = ph.generate(threads);
+    const CleansingRenderer<std::uint16_t> renderer(ct, threads);
+    const RenderPlan plan = plan_from_histogram(ct);
+    const CameraPose* pose = &ph.poses()[0];
+    for (const auto& p : ph.poses())
+      if (p.name == "fluid_pool") pose = &p;
+    const Camera cam = camera_of(*pose, Camera::Model::Fisheye);
+    struct Knob {
+      std::string name;
+      RenderParams q;
+    };
+    RenderParams base;
+    base.gravity = ph.gravity();
+    std::vector<Knob> knobs{{"defaults", base}};
+    for (double st : {0.25, 1.0}) knobs.push_back({"step " + fmt("%.2f", st), base}), knobs.back().q.step_voxels = st;
+    for (int r : {0, 4}) knobs.push_back({"refine " + std::to_string(r), base}), knobs.back().q.refine_steps = r;
+    knobs.push_back({"Illinois 3", base}), knobs.back().q.refinement = Refinement::Illinois, knobs.back().q.refine_steps = 3;
+    for (int n : {3, 7}) knobs.push_back({"n " + std::to_string(n), base}), knobs.back().q.classifier.mip_samples = n;
+    for (int k : {6, 24}) knobs.push_back({"k " + std::to_string(k), base}), knobs.back().q.k = k;
+    for (double t : {0.75, 3.0}) knobs.push_back({"tolerance " + fmt("%.2f", t), base}), knobs.back().q.classifier.level_tolerance_voxels = t;
+    knobs.push_back({"no half max", base}), knobs.back().q.half_maximum_wall = false;
+    RenderParams paper = RenderParams::paper();
+    paper.gravity = ph.gravity();
+    knobs.push_back({"paper", paper});
+    md += "\n## Error against run time over the knobs\n\nPreset `clinical`, pose `fluid_pool`, fisheye 256 x 256 on 2 threads, "
+          "every 2nd pixel measured; each row changes one knob from the defaults (step 0.5 voxel, bisection 10 steps, n 5, "
+          "k 12, level tolerance 1.5 voxels, half maximum on), the last is the paper's classifier.\n\n"
+          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid |\n"
+          "| --- | --- | --- | --- | --- | --- |\n";
+    const RenderBuffers reference_base = renderer.render(cam, 256, 256, paper, plan, true, threads);
+    std::vector<PlotSeries> series(1);
+    series[0].name = "clinical, fluid_pool";
+    for (const Knob& k : knobs) {
+      (void)renderer.render(cam, 256, 256, k.q, plan, false, threads);  // warm the level cache and the caches
+      const auto t0 = std::chrono::steady_clock::now();
+      const RenderBuffers b = renderer.render(cam, 256, 256, k.q, plan, false, threads);
+      const double ms = seconds(t0) * 1000;
+      const Stats st = measure(ph, renderer, cam, b, reference_base, 2, threads);
+      const double fluid = summarise(st.fluid).median;
+      md += "| " + k.name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
+            " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(st.wall_in_fluid, st.level_pixels)) + " |\n";
+      series[0].points.push_back({ms, fluid, k.name});
+      std::printf("  knob %-14s %5.0f ms, median error under fluid %.3f mm\n", k.name.c_str(), ms, fluid);
+      std::fflush(stdout);
+    }
+    write_text(out_dir / "images" / "cleansing-knobs.svg",
+               svg_plot("cleansing on clinical: error against run time", "time per 256 x 256 frame (ms)",
+                        "median surface error under fluid (mm)", series));
+    md += "\n![knobs](images/cleansing-knobs.svg)\n";
+  }
   md += "\n## Pictures at the fluid line (pose `grazing`, fisheye; baseline, paper's classifier, default)\n\n";
   for (const PresetResult& pr : all) {
     const std::string stem = "images/cleansing/" + pr.preset + "_grazing_";
