@@ -102,6 +102,7 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -237,6 +238,8 @@ namespace endocast {
 inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
 /// Largest accepted volume in bytes (64 GiB); larger sizes are treated as corrupt headers.
 inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
+/// Accepted voxel spacing, mm: anything outside is a corrupt header, not a scanner.
+inline constexpr double min_spacing_mm = 1e-6, max_spacing_mm = 1e6;
 
 /// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
 /// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
@@ -253,6 +256,24 @@ struct Rescale {
     return a.slope == b.slope && a.intercept == b.intercept;
   }
 };
+
+/// Throws `Error` naming `file` unless the rescale maps every value `type` can hold to a finite
+/// HU: slope finite and non-zero, intercept finite, slope * stored + intercept finite at the
+/// type's extremes (a header's rescale of 1e308 would make a uint16 volume's HU infinite).
+inline void validate_rescale(const Rescale& r, VoxelType type, const std::string& file) {
+  if (!std::isfinite(r.slope) || r.slope == 0 || !std::isfinite(r.intercept))
+    throw Error(file, "rescale slope or intercept is invalid (slope must be finite and non-zero, intercept finite)");
+  double lo = 0, hi = 255;
+  switch (type) {
+    case VoxelType::UInt8: break;
+    case VoxelType::Int16: lo = -32768, hi = 32767; break;
+    case VoxelType::UInt16: hi = 65535; break;
+    case VoxelType::Float32: lo = -3.4028234663852886e38, hi = 3.4028234663852886e38; break;
+  }
+  if (!std::isfinite(r.to_hu(lo)) || !std::isfinite(r.to_hu(hi)))
+    throw Error(file, "rescale slope " + std::to_string(r.slope) + " and intercept " + std::to_string(r.intercept) +
+                          " map the voxel type's range to infinite HU");
+}
 
 /// Sizes, spacing, origin and direction of a volume; see the file comment for the frames.
 struct Geometry {
@@ -286,7 +307,8 @@ struct Geometry {
   }
 
   /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
-  /// `type` fits `max_volume_bytes`, spacing is finite and > 0, origin is finite and the
+  /// `type` fits `max_volume_bytes`, spacing lies in [min_spacing_mm, max_spacing_mm] (a
+  /// spacing of 1e-320 would stall a ray march), origin is finite and the
   /// direction matrix is finite with unit columns and |det| > 1e-6.
   void validate(const std::string& file, VoxelType type) const {
     for (int a = 0; a < 3; ++a) {
@@ -297,6 +319,11 @@ struct Geometry {
       if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
         throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
                               std::to_string(spacing[a]) + ", not a finite positive number");
+      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm)) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%g", spacing[a]);
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + buf + " mm, outside the physical range 1e-6 to 1e6 mm");
+      }
       if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
       for (int b = 0; b < 3; ++b)
         if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
@@ -1332,14 +1359,18 @@ ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, rea
 // (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
 // of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
 // only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
-// level cue is at least one half is a level hit: the ray program passes its layer without the
+// level evidence is at least one half is a level hit: the ray program passes its layer without the
 // transfer function (it is air over fluid, not thin tissue).
 ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
   return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
 }
-ENDOCAST_FN real endocast_level_probability(real p_cues, real mip_hu, real film_lo, real film_hi, real level_distance,
-                                            real tolerance, real decide_lo, real decide_hi) {
-  real p = max(endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu), p_cues);
+ENDOCAST_FN real endocast_level_evidence(real mip_hu, real film_lo, real film_hi, real level_distance, real tolerance,
+                                         real up_alignment, real align_lo, real align_hi) {
+  return endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu) *
+         endocast_ramp(align_lo, align_hi, up_alignment);
+}
+ENDOCAST_FN real endocast_level_probability(real p_cues, real level_evidence, real decide_lo, real decide_hi) {
+  real p = max(level_evidence, p_cues);
   return endocast_ramp(decide_lo, decide_hi, p);
 }
 )
@@ -1941,13 +1972,22 @@ real level_cue(real level_distance_mm, real tolerance_mm) {
   return k.endocast_level_cue(level_distance_mm, tolerance_mm);
 }
 
-/// The level-aware p (ClassifierMode::Levels) from the MIP, the cues' p and the distance in mm
-/// from the hit to the level plane of its brick (negative or NaN: no level there).
+/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
+/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
+/// (negative or NaN: no level there) and dot(normal, up).
 template <class real>
-real level_probability(real p_cues, real mip_hu, real level_distance_mm, real tolerance_mm, const TransitionParams& q) {
+real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
   detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_probability(p_cues, mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm,
-                                      real(q.decide_lo), real(q.decide_hi));
+  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
+                                   real(q.align_lo), real(q.align_hi));
+}
+
+/// The level-aware p: the larger of the level evidence and the cues' p, decided through
+/// [decide_lo, decide_hi].
+template <class real>
+real level_probability(real p_cues, real evidence, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
 }
 
 }  // namespace endocast
@@ -2321,14 +2361,18 @@ private:
             return refine(eye, dir, float(level), Crossing::Falling, b, q);
           }
         } else {
-          if (f >= near_tissue && t_tissue < 0) {
+          // tissue is a plateau: a grazing ray crossing the layer slowly sees tissue
+          // intensities too, but on the layer's steep gradient
+          const bool plateau = f >= near_tissue && glm::length(glm::dvec3(world_derivatives(eye + dir * t, false).gradient)) <
+                                                       q.tf_gradient_hi;
+          if (!plateau) t_tissue = -1;
+          if (plateau && t_tissue < 0) {
             t_tissue = t;
             if (prev < near_tissue) {  // refine where the field reached tissue
               const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
               t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
             }
           }
-          if (f < near_tissue) t_tissue = -1;
           if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
         }
         prev = f, prev_t = t;
@@ -2336,14 +2380,18 @@ private:
       t0 = t;
       if (!(t0 < t1)) return {};
     }
+    // how far past a crossing the field has settled: two voxels, or (levels) one and a half
+    // measured edge widths, since a blurred scan's fluid-air edge is wider than two voxels
+    const double settle = q.classifier.mode == ClassifierMode::Levels ? std::max(2.0 * mean_spacing_, 1.5 * q.edge_width_mm)
+                                                                      : 2.0 * mean_spacing_;
     for (int layer = 0; layer < 4; ++layer) {
       const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
       if (!h.found) return {};
-      const double probe = h.t + 2.0 * mean_spacing_;
+      const double probe = h.t + settle;
       if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
       Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
       if (!a.found) return {};
-      if (!(field(eye + dir * (a.t + 2.0 * mean_spacing_)) >= q.second_iso_hu)) {
+      if (!(field(eye + dir * (a.t + settle)) >= q.second_iso_hu)) {
         a.from_air = true;  // tissue seen from air
         return a;
       }
@@ -2368,10 +2416,22 @@ private:
     }
     const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
     if (!(level > q.second_iso_hu)) return t;
-    // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-    const double g_lo = level - double(field(eye + dir * t_fluid)), g_hi = level - double(field(eye + dir * t));
-    if (!(g_lo < 0) || !(g_hi > 0)) return t;
-    return refine(eye, dir, float(level), Crossing::Falling, {true, t_fluid, t, g_lo, g_hi}, q).t;
+    // the crossing next to the wall: back from t to the first sample above the level (a brighter
+    // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
+    double t_hi = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min || tj < t_fluid - 1e-9) break;
+      const double v = field(eye + dir * tj);
+      if (v >= level) {
+        // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
+        const double g_lo = level - v, g_hi = level - double(field(eye + dir * t_hi));
+        if (!(g_hi > 0)) return t;
+        return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
+      }
+      t_hi = tj;
+    }
+    return t;
   }
 
   /// World-frame derivatives at a point.
@@ -2497,8 +2557,9 @@ private:
           const float level = level_at_index(*levels, index_of(x1));
           const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
           const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-          p = level_probability(p, mip, distance, tolerance, q.classifier);
-          level_hit = level_cue(distance, tolerance) * ramp01(mip, q.classifier.film_lo_hu, q.classifier.film_hi_hu) >= 0.5;
+          const double evidence = level_evidence(mip, distance, tolerance, glm::dot(n_first, up), q.classifier);
+          p = level_probability(p, evidence, q.classifier);
+          level_hit = evidence >= 0.5;
         }
         out.high_intensity[i] = float(p);
         if (p > 0) {
@@ -2571,11 +2632,6 @@ private:
       const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
-  }
-
-  [[nodiscard]] static double ramp01(double x, double lo, double hi) noexcept {
-    detail::shared::SharedKernels<double, void> k{};
-    return k.endocast_ramp(lo, hi, x);
   }
 
   /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
@@ -3164,11 +3220,12 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
         float level = min(0.5 * (peak + u_tissue), u_wall_cap);
         if (f < level && prev >= level) return endocast_refine_bracket(eye, dir, level, -1.0, prev_t, t, level - prev, level - f);
       } else {
-        if (f >= near_tissue && t_tissue < 0.0) {
+        bool plateau = f >= near_tissue && length(endocast_gradient_w(eye + dir * t)) < u_tf.w;
+        if (!plateau) t_tissue = -1.0;
+        if (plateau && t_tissue < 0.0) {
           t_tissue = t;
           if (prev < near_tissue) t_tissue = endocast_refine_bracket(eye, dir, near_tissue, 1.0, prev_t, t, prev - near_tissue, f - near_tissue).t;
         }
-        if (f < near_tissue) t_tissue = -1.0;
         if (t_tissue >= 0.0 && t - t_tissue > dwell) return EndocastHit(true, t_tissue, true);
       }
       prev = f;
@@ -3178,14 +3235,19 @@ EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
     if (!(t0 < t1)) return EndocastHit(false, 0.0, false);
   }
 #endif
+#if ENDOCAST_LEVELS
+  float settle = max(2.0 * u_mean_spacing, 1.5 * u_edge_width);
+#else
+  float settle = 2.0 * u_mean_spacing;
+#endif
   for (int layer = 0; layer < 4; ++layer) {
     EndocastHit h = endocast_march(eye, dir, t0, t1, u_second_iso, -1.0);
     if (!h.found) return EndocastHit(false, 0.0, false);
-    float probe = h.t + 2.0 * u_mean_spacing;
+    float probe = h.t + settle;
     if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < u_iso)) return h;
     EndocastHit a = endocast_march(eye, dir, probe, t1, u_iso, 1.0);
     if (!a.found) return EndocastHit(false, 0.0, false);
-    if (!(endocast_field_w(eye + dir * (a.t + 2.0 * u_mean_spacing)) >= u_second_iso)) {
+    if (!(endocast_field_w(eye + dir * (a.t + settle)) >= u_second_iso)) {
       a.from_air = true;
       return a;
     }
@@ -3211,10 +3273,20 @@ float endocast_half_maximum(vec3 eye, vec3 dir, float t, float t_min) {
   }
   float level = min(0.5 * (fluid + u_tissue), u_wall_cap);
   if (!(level > u_second_iso)) return t;
-  float g_lo = level - endocast_field_w(eye + dir * t_fluid);
-  float g_hi = level - endocast_field_w(eye + dir * t);
-  if (!(g_lo < 0.0) || !(g_hi > 0.0)) return t;
-  return endocast_refine_bracket(eye, dir, level, -1.0, t_fluid, t, g_lo, g_hi).t;
+  float t_hi = t;
+  for (int j = 1; j <= 12; ++j) {
+    float tj = t - 0.25 * w * float(j);
+    if (tj < t_min || tj < t_fluid - 1e-9) break;
+    float v = endocast_field_w(eye + dir * tj);
+    if (v >= level) {
+      float g_lo = level - v;
+      float g_hi = level - endocast_field_w(eye + dir * t_hi);
+      if (!(g_hi > 0.0)) return t;
+      return endocast_refine_bracket(eye, dir, level, -1.0, tj, t_hi, g_lo, g_hi).t;
+    }
+    t_hi = tj;
+  }
+  return t;
 }
 #endif
 
@@ -3380,8 +3452,10 @@ void main() {
 #if ENDOCAST_LEVELS
     float level = endocast_level_height(x1);
     float distance = level < -1.0e29 ? -1.0 : abs(dot(x1, u_gravity_up) - level);
-    p = endocast_level_probability(p, mip, u_film.x, u_film.y, distance, u_level_tolerance, u_decide.x, u_decide.y);
-    level_hit = endocast_level_cue(distance, u_level_tolerance) * endocast_ramp(u_film.x, u_film.y, mip) >= 0.5;
+    float evidence = endocast_level_evidence(mip, u_film.x, u_film.y, distance, u_level_tolerance, dot(n_first, u_gravity_up),
+                                             u_classifier1.x, u_classifier1.y);
+    p = endocast_level_probability(p, evidence, u_decide.x, u_decide.y);
+    level_hit = evidence >= 0.5;
 #endif
     endocast_put(i, 6, p);
     if (p > 0.0) {
@@ -3902,6 +3976,33 @@ inline std::string expand_index_pattern(std::string_view pattern, std::int64_t v
     number = std::string(sign, '-') + digits;
   }
   return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
+}
+
+/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
+/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
+/// against `max_files` before any name is built: a header may not name more files than its
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
+inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
+                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
+                                                   const std::string& field) {
+  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
+                          std::to_string(step) + " is empty or endless");
+  // in unsigned arithmetic, where the span and the step's size always fit
+  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
+  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
+  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
+  if (steps >= max_files)
+    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
+                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  std::vector<std::string> names;
+  names.reserve(std::size_t(steps + 1));
+  for (std::uint64_t i = 0; i <= steps; ++i) {
+    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
+    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
+    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
+  }
+  return names;
 }
 
 }  // namespace endocast::detail
@@ -4430,8 +4531,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   if (const auto* s = get({"EndocastRescaleSlope"})) h.rescale.slope = parse_double(*s, name, "EndocastRescaleSlope");
   if (const auto* s = get({"EndocastRescaleIntercept"}))
     h.rescale.intercept = parse_double(*s, name, "EndocastRescaleIntercept");
-  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
-    throw Error(name, "rescale slope or intercept is invalid");
+  validate_rescale(h.rescale, h.type, name);
   h.geometry.validate(name, h.type);
 
   std::int64_t header_size = 0;
@@ -4443,22 +4543,20 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   auto add = [&](const std::string& file) {
     h.data.push_back({resolve_beside(path, file), 0, 0, header_size});
   };
+  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {
     h.data.push_back({path, pos, 0, 0});
   } else if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
+    if (list_files.size() > rows)
+      throw Error(name, "ElementDataFile = LIST names " + std::to_string(list_files.size()) + " files, more than the " +
+                            std::to_string(rows) + " rows of voxels could fill");
     for (const auto& file : list_files) add(file);
   } else if (tokens.size() >= 3 && value.find('%') != std::string::npos) {
     const auto lo = parse_int(tokens[1], name, "ElementDataFile");
     const auto hi = parse_int(tokens[2], name, "ElementDataFile");
     const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, "ElementDataFile") : 1;
-    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-      throw Error(name, "ElementDataFile pattern range is empty or endless");
-    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
-    if (count > h.geometry.voxel_count())
-      throw Error(name, "ElementDataFile pattern names more files than there are voxels");
-    for (std::uint64_t i = 0; i < count; ++i)
-      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+    for (const std::string& file : pattern_file_names(tokens[0], lo, hi, step, rows, name, "ElementDataFile")) add(file);
   } else {
     add(value);
   }
@@ -4781,8 +4879,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   if (h.key_values.count("endocast_rescale_intercept"))
     h.rescale.intercept =
         parse_double(h.key_values["endocast_rescale_intercept"], name, "endocast_rescale_intercept");
-  if (!std::isfinite(h.rescale.slope) || h.rescale.slope == 0 || !std::isfinite(h.rescale.intercept))
-    throw Error(name, "rescale slope or intercept is invalid");
+  validate_rescale(h.rescale, h.type, name);
   h.geometry.validate(name, h.type);
 
   const std::uint64_t line_skip =
@@ -4805,20 +4902,17 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   auto add = [&](const std::string& f) {
     h.data.push_back({resolve_beside(path, f), 0, line_skip, byte_skip});
   };
+  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "'data file: LIST' names no files");
+    if (list_files.size() > rows)
+      throw Error(name, "'data file: LIST' names " + std::to_string(list_files.size()) + " files, more than the " +
+                            std::to_string(rows) + " rows of voxels could fill");
     for (const auto& f : list_files) add(f);
   } else if (tokens.size() >= 4 && value.find('%') != std::string::npos) {
     const auto lo = parse_int(tokens[1], name, "data file"), hi = parse_int(tokens[2], name, "data file"),
                step = parse_int(tokens[3], name, "data file");
-    if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-      throw Error(name, "data file pattern range " + std::string(tokens[1]) + " " +
-                            std::string(tokens[2]) + " " + std::string(tokens[3]) + " is empty or endless");
-    const std::uint64_t count = static_cast<std::uint64_t>((hi - lo) / step) + 1;
-    if (count > h.geometry.voxel_count())
-      throw Error(name, "data file pattern names more files than there are voxels");
-    for (std::uint64_t i = 0; i < count; ++i)
-      add(expand_index_pattern(tokens[0], lo + static_cast<std::int64_t>(i) * step, name));
+    for (const std::string& f : pattern_file_names(tokens[0], lo, hi, step, rows, name, "data file")) add(f);
   } else {
     add(value);
   }
@@ -6213,8 +6307,9 @@ inline void Phantom::make_poses() {
       const double want = p.location == Polyp::Location::Fluid ? std::min(height(p.centre), level_ - 2.0)
                                                                : std::max(height(p.centre), level_ + 2.5);
       cam += up * (want - height(cam)) * 0.7;
-      const bool in_air = height(cam) > level_ + 1.0;
-      if ((p.location == Polyp::Location::Fluid) == in_air) continue;
+      // in the fluid or in the air by more than a millimetre, never in the layer between
+      const bool in_air = height(cam) > level_ + 1.0, in_fluid = height(cam) < level_ - 1.0;
+      if (p.location == Polyp::Location::Fluid ? !in_fluid : !in_air) continue;
       const std::size_t before = poses_.size();
       add(name, cam, p.centre - cam);
       if (poses_.size() > before) break;
@@ -7069,7 +7164,8 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
           const float lv = level_at_index(tagging, p);
           const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
-          pr = level_probability(pr, mip, distance, level_tolerance, q.classifier);
+          pr = level_probability(pr, level_evidence(mip, distance, level_tolerance, glm::dot(into_lumen, up), q.classifier),
+                                 q.classifier);
           // tagged material behind (stool, coating) goes too: the mesh is the wall alone
           drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
         } else {
