@@ -142,9 +142,12 @@ namespace endocast {
 /// they throw.
 class Error : public std::runtime_error {
 public:
+  /// Control bytes (a NUL, a terminal escape, ...) in either part are written as \\xNN, so
+  /// that a message about a hostile file neither stops short nor reaches the terminal raw;
+  /// newlines and tabs stay (compiler logs span lines).
   Error(std::string file, std::string reason)
-      : std::runtime_error(file.empty() ? reason : file + ": " + reason),
-        file_(std::move(file)), reason_(std::move(reason)) {}
+      : std::runtime_error(file.empty() ? escaped(reason) : escaped(file) + ": " + escaped(reason)),
+        file_(escaped(file)), reason_(escaped(reason)) {}
 
   /// The file (or argument) the error is about; empty when none.
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
@@ -152,6 +155,23 @@ public:
   [[nodiscard]] const std::string& reason() const noexcept { return reason_; }
 
 private:
+  static std::string escaped(const std::string& s) {
+    std::string out;
+    out.reserve(s.size());
+    for (const char c : s) {
+      const auto u = static_cast<unsigned char>(c);
+      if ((u < 0x20 && c != '\n' && c != '\t') || u == 0x7f) {
+        static const char hex[] = "0123456789abcdef";
+        out += "\\x";
+        out += hex[u >> 4];
+        out += hex[u & 15];
+      } else {
+        out += c;
+      }
+    }
+    return out;
+  }
+
   std::string file_;
   std::string reason_;
 };
@@ -4541,7 +4561,11 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   const std::string& value = need("ElementDataFile");
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
-    h.data.push_back({resolve_beside(path, file), 0, 0, header_size});
+    const std::filesystem::path data = resolve_beside(path, file);
+    std::error_code ec;
+    if (std::filesystem::equivalent(data, path, ec) && !ec)
+      throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
+    h.data.push_back({data, 0, 0, header_size});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {
@@ -4851,7 +4875,23 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
     throw Error(name, "required field 'endian' is missing");
   }
 
-  if (has("space")) h.geometry.space = fields["space"];
+  if (has("space")) {
+    if (!is_nrrd_space_name(fields["space"]))
+      throw Error(name, "unknown space '" + fields["space"] +
+                            "' (NRRD's: right-anterior-superior, left-anterior-superior, left-posterior-superior, "
+                            "scanner-xyz, 3D-right-handed, 3D-left-handed, or their abbreviations)");
+    h.geometry.space = fields["space"];
+  }
+  if (has("kinds")) {
+    // three spatial axes: a colour, vector or list axis would be read as space
+    const auto kinds = split_ws(fields["kinds"]);
+    for (std::size_t a = 0; a < kinds.size(); ++a) {
+      const std::string k = lower(std::string(kinds[a]));
+      if (k != "domain" && k != "space" && k != "none" && k != "???")
+        throw Error(name, "kinds: axis " + std::to_string(a) + " is '" + std::string(kinds[a]) +
+                              "', not a spatial axis (endocast reads scalar volumes of three domain axes)");
+    }
+  }
   if (has("space directions")) {
     const auto dirs = nrrd_vectors(fields["space directions"], 3, name, "space directions");
     for (int a = 0; a < 3; ++a) {
@@ -4900,7 +4940,11 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
-    h.data.push_back({resolve_beside(path, f), 0, line_skip, byte_skip});
+    const std::filesystem::path data = resolve_beside(path, f);
+    std::error_code ec;
+    if (std::filesystem::equivalent(data, path, ec) && !ec)
+      throw Error(name, "the data file '" + f + "' is this header itself");
+    h.data.push_back({data, 0, line_skip, byte_skip});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {

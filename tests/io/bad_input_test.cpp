@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
 #include <sys/stat.h>
 
 #include "io_test_util.hpp"
@@ -248,4 +249,35 @@ TEST(BadInput, SpacingAndRescaleOutsidePhysicalRanges) {
   g.size = {4, 4, 4};
   g.spacing = {1e-320, 1e-320, 1e-320};
   EXPECT_THROW(g.validate("memory", VoxelType::Float32), Error);
+}
+
+TEST(BadInput, UnknownSpaceAndKindsAndTheHeaderAsItsOwnData) {
+  const auto dir = temp_dir();
+  write_file(dir / "space.nrrd", nrrd_head + "sizes: 1 1 1\nspace: banana\n\n\x01\x02");
+  expect_read_error(dir / "space.nrrd", "unknown space 'banana'");
+  write_file(dir / "rgb.nrrd", nrrd_head + "sizes: 3 4 4\nkinds: RGB-color domain domain\n\n" + std::string(96, '\x01'));
+  expect_read_error(dir / "rgb.nrrd", "axis 0 is 'RGB-color', not a spatial axis");
+  write_file(dir / "kinds.nrrd", nrrd_head + "sizes: 1 1 1\nkinds: domain space ???\n\n\x01\x02");
+  EXPECT_NO_THROW((void)read_volume(dir / "kinds.nrrd"));
+  write_file(dir / "self.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: self.nhdr\n");
+  expect_read_error(dir / "self.nhdr", "is this header itself");
+  write_file(dir / "self.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = self.mhd\n");
+  expect_read_error(dir / "self.mhd", "is this header itself");
+}
+
+TEST(BadInput, ControlBytesInMessagesAreEscaped) {
+  const auto dir = temp_dir();
+  // a NUL and a terminal escape in a header line: the message names them and goes on past them
+  write_file(dir / "nul.nrrd", nrrd_head + "sizes: 1 1 1\nspace: bad" + std::string(1, '\0') + "name\x1b[31m\n\n\x01\x02");
+  try {
+    (void)read_volume(dir / "nul.nrrd");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad\\x00name\\x1b[31m"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\x1b'), std::string::npos);
+    EXPECT_EQ(std::strlen(e.what()), what.size());  // nothing cut at a NUL
+  }
+  const Error multi("f", "line one\nline two\tand a tab");
+  EXPECT_STREQ(multi.what(), "f: line one\nline two\tand a tab");
 }

@@ -191,7 +191,11 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   const std::string& value = need("ElementDataFile");
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
-    h.data.push_back({resolve_beside(path, file), 0, 0, header_size});
+    const std::filesystem::path data = resolve_beside(path, file);
+    std::error_code ec;
+    if (std::filesystem::equivalent(data, path, ec) && !ec)
+      throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
+    h.data.push_back({data, 0, 0, header_size});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {

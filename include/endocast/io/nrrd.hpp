@@ -204,7 +204,23 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
     throw Error(name, "required field 'endian' is missing");
   }
 
-  if (has("space")) h.geometry.space = fields["space"];
+  if (has("space")) {
+    if (!is_nrrd_space_name(fields["space"]))
+      throw Error(name, "unknown space '" + fields["space"] +
+                            "' (NRRD's: right-anterior-superior, left-anterior-superior, left-posterior-superior, "
+                            "scanner-xyz, 3D-right-handed, 3D-left-handed, or their abbreviations)");
+    h.geometry.space = fields["space"];
+  }
+  if (has("kinds")) {
+    // three spatial axes: a colour, vector or list axis would be read as space
+    const auto kinds = split_ws(fields["kinds"]);
+    for (std::size_t a = 0; a < kinds.size(); ++a) {
+      const std::string k = lower(std::string(kinds[a]));
+      if (k != "domain" && k != "space" && k != "none" && k != "???")
+        throw Error(name, "kinds: axis " + std::to_string(a) + " is '" + std::string(kinds[a]) +
+                              "', not a spatial axis (endocast reads scalar volumes of three domain axes)");
+    }
+  }
   if (has("space directions")) {
     const auto dirs = nrrd_vectors(fields["space directions"], 3, name, "space directions");
     for (int a = 0; a < 3; ++a) {
@@ -253,7 +269,11 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
-    h.data.push_back({resolve_beside(path, f), 0, line_skip, byte_skip});
+    const std::filesystem::path data = resolve_beside(path, f);
+    std::error_code ec;
+    if (std::filesystem::equivalent(data, path, ec) && !ec)
+      throw Error(name, "the data file '" + f + "' is this header itself");
+    h.data.push_back({data, 0, line_skip, byte_skip});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {
