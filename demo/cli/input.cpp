@@ -12,7 +12,7 @@ const std::set<std::string>& input_options() {
   return o;
 }
 const std::set<std::string>& input_flags() {
-  static const std::set<std::string> f{"phantom", "no-vertebra"};
+  static const std::set<std::string> f{"phantom", "no-vertebra", "allow-external-data"};
   return f;
 }
 
@@ -24,6 +24,8 @@ const char* input_help() {
   --raw-endian E            raw only: little (default) or big
   --raw-spacing a,b,c       raw only: spacing in mm (default 1)
   --raw-header-bytes N      raw only: bytes to skip before the voxels
+  --allow-external-data     a detached header may name data files outside its folder
+                            (absolute, .., or a link out of it; refused by default)
   --phantom                 the synthetic CT colonography phantom instead of a file
   --preset NAME             phantom preset: paper (default), clinical, low-tag, thin-pools,
                             coated, anisotropic, prone (docs/phantom.md); the options below
@@ -102,7 +104,9 @@ Input load_input(const Arguments& args) {
     layout.header_bytes = static_cast<std::uint64_t>(args.integer("raw-header-bytes", 0, 0, INT64_MAX));
     in.volume = read_raw(in.name, layout);
   } else {
-    in.volume = read_volume(in.name);
+    ReadOptions options;
+    options.allow_external_data = args.has("allow-external-data");
+    in.volume = read_volume(in.name, options);
   }
   return in;
 }

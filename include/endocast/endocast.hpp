@@ -26,6 +26,7 @@
 #include "io/nrrd.hpp"
 #include "io/png.hpp"
 #include "io/raw.hpp"
+#include "io/read_options.hpp"
 #include "io/read_progress.hpp"
 #include "io/volume_file.hpp"
 #include "phantom.hpp"

@@ -4053,11 +4053,33 @@ inline bool next_line(const std::string& text, std::size_t& pos, std::string& li
   return true;
 }
 
-/// Resolves a data file name against the folder of the header that names it.
-inline std::filesystem::path resolve_beside(const std::filesystem::path& header,
-                                            const std::string& name) {
-  std::filesystem::path p(name);
-  return p.is_absolute() ? p : header.parent_path() / p;
+/// Resolves a data file name against the folder of the header that names it. Unless
+/// `allow_external` is set, a name that leaves that folder (absolute, `..` out of it, or a
+/// symbolic link out of it) is an `Error` naming the header (`file`) and the data file: an
+/// untrusted header must not make a reader copy /etc/passwd into a volume.
+inline std::filesystem::path resolve_beside(const std::filesystem::path& header, const std::string& name,
+                                            bool allow_external = true, const std::string& file = {}) {
+  namespace fs = std::filesystem;
+  const fs::path p(name);
+  const fs::path folder = header.parent_path();
+  const fs::path resolved = p.is_absolute() ? p : folder / p;
+  if (allow_external) return resolved;
+  auto refuse = [&] {
+    throw Error(file.empty() ? header.string() : file,
+                "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
+                "(ReadOptions::allow_external_data) if that is meant");
+  };
+  if (p.is_absolute()) refuse();
+  const fs::path rel = p.lexically_normal();
+  if (!rel.empty() && *rel.begin() == "..") refuse();
+  // a symbolic link (the file or a folder on its way) that points out of the folder
+  std::error_code ec;
+  const fs::path real = fs::weakly_canonical(resolved, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  if (!ec) {
+    const fs::path inside = real.lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") refuse();
+  }
+  return resolved;
 }
 
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {
@@ -4066,6 +4088,23 @@ inline bool has_extension(const std::filesystem::path& p, const char* ext) {
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/header_text.hpp ----
+// ---- begin endocast/io/read_options.hpp ----
+/// @file io/read_options.hpp
+/// @brief What a reader may do beyond reading the file it is given.
+
+namespace endocast {
+
+/// Options of `read_volume`, `read_nrrd` and `read_metaimage`.
+struct ReadOptions {
+  /// A detached header may name data files outside its own folder (absolute paths, `..`, a
+  /// symbolic link out of it). Off by default: an untrusted header must not make the reader copy
+  /// a file the user did not name (such as /etc/passwd) into a volume. The command-line tools
+  /// and the viewer turn it on with `--allow-external-data`.
+  bool allow_external_data = false;
+};
+
+}  // namespace endocast
+// ---- end endocast/io/read_options.hpp ----
 // ---- begin endocast/detail/voxel_reader.hpp ----
 // Reads the voxels of a volume from one or more data files (NRRD and MetaImage share this):
 // every file is checked before the volume is allocated, so a header that promises more data
@@ -4451,7 +4490,7 @@ inline bool metaimage_bool(const std::string& v, const std::string& file, const 
 inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.mha` or `.mhd` file; reads no voxels.
-inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) {
+inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
   const std::string text = read_header_prefix(path);
@@ -4561,7 +4600,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   const std::string& value = need("ElementDataFile");
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
-    const std::filesystem::path data = resolve_beside(path, file);
+    const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
     std::error_code ec;
     if (std::filesystem::equivalent(data, path, ec) && !ec)
       throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
@@ -4588,8 +4627,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
 }
 
 /// Reads a `.mha` or `.mhd` volume.
-inline AnyVolume read_metaimage(const std::filesystem::path& path) {
-  const MetaImageHeader h = read_metaimage_header(path);
+inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  const MetaImageHeader h = read_metaimage_header(path, options);
   return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
                                  path.string());
 }
@@ -4800,7 +4839,7 @@ inline bool is_nrrd_space_name(const std::string& s) {
 inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.nrrd` or `.nhdr` file; reads no voxels.
-inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
+inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
   const std::string text = read_header_prefix(path);
@@ -4940,7 +4979,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
-    const std::filesystem::path data = resolve_beside(path, f);
+    const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
     std::error_code ec;
     if (std::filesystem::equivalent(data, path, ec) && !ec)
       throw Error(name, "the data file '" + f + "' is this header itself");
@@ -4964,8 +5003,8 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
 }
 
 /// Reads a `.nrrd` or `.nhdr` volume.
-inline AnyVolume read_nrrd(const std::filesystem::path& path) {
-  const NrrdHeader h = read_nrrd_header(path);
+inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  const NrrdHeader h = read_nrrd_header(path, options);
   return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
                                  path.string());
 }
@@ -5240,11 +5279,11 @@ struct WriteOptions {
 };
 
 /// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
-inline AnyVolume read_volume(const std::filesystem::path& path) {
+inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOptions& options = {}) {
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
-    return read_nrrd(path);
+    return read_nrrd(path, options);
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
-    return read_metaimage(path);
+    return read_metaimage(path, options);
   throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd "
                              "(raw files need an explicit layout)");
 }

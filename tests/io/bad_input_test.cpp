@@ -281,3 +281,35 @@ TEST(BadInput, ControlBytesInMessagesAreEscaped) {
   const Error multi("f", "line one\nline two\tand a tab");
   EXPECT_STREQ(multi.what(), "f: line one\nline two\tand a tab");
 }
+
+TEST(BadInput, DataFilesOutsideTheHeadersFolderNeedPermission) {
+  const auto dir = temp_dir();
+  std::filesystem::create_directories(dir / "in");
+  write_file(dir / "outside.raw", std::string(16, '\x01'));
+  const std::string head = nrrd_head + "sizes: 2 2 2\n";
+  write_file(dir / "in" / "abs.nhdr", head + "data file: " + (dir / "outside.raw").string() + "\n");
+  write_file(dir / "in" / "up.nhdr", head + "data file: ../outside.raw\n");
+  write_file(dir / "in" / "list.nhdr", head + "data file: LIST\n../outside.raw\n");
+  write_file(dir / "in" / "pattern.nhdr", head + "data file: ../outside%d.raw 1 2 1\n");
+  std::filesystem::create_symlink(dir / "outside.raw", dir / "in" / "link.raw");
+  write_file(dir / "in" / "link.nhdr", head + "data file: link.raw\n");
+  write_file(dir / "in" / "etc.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_USHORT\nElementDataFile = /etc/passwd\n");
+  for (const char* h : {"abs.nhdr", "up.nhdr", "list.nhdr", "pattern.nhdr", "link.nhdr", "etc.mhd"}) {
+    try {
+      (void)read_volume(dir / "in" / h);
+      ADD_FAILURE() << h << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.reason()).find("outside the header's folder"), std::string::npos) << h << ": " << e.what();
+      EXPECT_NE(e.file().find(h), std::string::npos) << "the message names the header: " << e.what();
+    }
+  }
+  // with permission, the same headers read (the pattern's files are missing, so it still fails)
+  ReadOptions allow;
+  allow.allow_external_data = true;
+  for (const char* h : {"abs.nhdr", "up.nhdr", "list.nhdr", "link.nhdr"}) EXPECT_NO_THROW((void)read_volume(dir / "in" / h, allow)) << h;
+  // a data file in a sub-folder of the header's is inside
+  std::filesystem::create_directories(dir / "in" / "data");
+  write_file(dir / "in" / "data" / "v.raw", std::string(16, '\x02'));
+  write_file(dir / "in" / "sub.nhdr", head + "data file: data/./v.raw\n");
+  EXPECT_NO_THROW((void)read_volume(dir / "in" / "sub.nhdr"));
+}

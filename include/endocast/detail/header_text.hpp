@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../error.hpp"
 #include "file_io.hpp"
 #include "text.hpp"
 
@@ -34,11 +35,33 @@ inline bool next_line(const std::string& text, std::size_t& pos, std::string& li
   return true;
 }
 
-/// Resolves a data file name against the folder of the header that names it.
-inline std::filesystem::path resolve_beside(const std::filesystem::path& header,
-                                            const std::string& name) {
-  std::filesystem::path p(name);
-  return p.is_absolute() ? p : header.parent_path() / p;
+/// Resolves a data file name against the folder of the header that names it. Unless
+/// `allow_external` is set, a name that leaves that folder (absolute, `..` out of it, or a
+/// symbolic link out of it) is an `Error` naming the header (`file`) and the data file: an
+/// untrusted header must not make a reader copy /etc/passwd into a volume.
+inline std::filesystem::path resolve_beside(const std::filesystem::path& header, const std::string& name,
+                                            bool allow_external = true, const std::string& file = {}) {
+  namespace fs = std::filesystem;
+  const fs::path p(name);
+  const fs::path folder = header.parent_path();
+  const fs::path resolved = p.is_absolute() ? p : folder / p;
+  if (allow_external) return resolved;
+  auto refuse = [&] {
+    throw Error(file.empty() ? header.string() : file,
+                "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
+                "(ReadOptions::allow_external_data) if that is meant");
+  };
+  if (p.is_absolute()) refuse();
+  const fs::path rel = p.lexically_normal();
+  if (!rel.empty() && *rel.begin() == "..") refuse();
+  // a symbolic link (the file or a folder on its way) that points out of the folder
+  std::error_code ec;
+  const fs::path real = fs::weakly_canonical(resolved, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  if (!ec) {
+    const fs::path inside = real.lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") refuse();
+  }
+  return resolved;
 }
 
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {

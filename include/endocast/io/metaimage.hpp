@@ -24,6 +24,7 @@
 
 #include "../detail/config.hpp"
 #include "../detail/header_text.hpp"
+#include "read_options.hpp"
 #include "../detail/text.hpp"
 #include "../detail/voxel_reader.hpp"
 #include "../error.hpp"
@@ -81,7 +82,7 @@ inline bool metaimage_bool(const std::string& v, const std::string& file, const 
 inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.mha` or `.mhd` file; reads no voxels.
-inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) {
+inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
   const std::string text = read_header_prefix(path);
@@ -191,7 +192,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
   const std::string& value = need("ElementDataFile");
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
-    const std::filesystem::path data = resolve_beside(path, file);
+    const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
     std::error_code ec;
     if (std::filesystem::equivalent(data, path, ec) && !ec)
       throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
@@ -218,8 +219,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path) 
 }
 
 /// Reads a `.mha` or `.mhd` volume.
-inline AnyVolume read_metaimage(const std::filesystem::path& path) {
-  const MetaImageHeader h = read_metaimage_header(path);
+inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  const MetaImageHeader h = read_metaimage_header(path, options);
   return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
                                  path.string());
 }

@@ -24,6 +24,7 @@
 
 #include "../detail/config.hpp"
 #include "../detail/header_text.hpp"
+#include "read_options.hpp"
 #include "../detail/text.hpp"
 #include "../detail/voxel_reader.hpp"
 #include "../error.hpp"
@@ -129,7 +130,7 @@ inline bool is_nrrd_space_name(const std::string& s) {
 inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.nrrd` or `.nhdr` file; reads no voxels.
-inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
+inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
   const std::string text = read_header_prefix(path);
@@ -269,7 +270,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
-    const std::filesystem::path data = resolve_beside(path, f);
+    const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
     std::error_code ec;
     if (std::filesystem::equivalent(data, path, ec) && !ec)
       throw Error(name, "the data file '" + f + "' is this header itself");
@@ -293,8 +294,8 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path) {
 }
 
 /// Reads a `.nrrd` or `.nhdr` volume.
-inline AnyVolume read_nrrd(const std::filesystem::path& path) {
-  const NrrdHeader h = read_nrrd_header(path);
+inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  const NrrdHeader h = read_nrrd_header(path, options);
   return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
                                  path.string());
 }

@@ -22,11 +22,11 @@ struct WriteOptions {
 };
 
 /// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
-inline AnyVolume read_volume(const std::filesystem::path& path) {
+inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOptions& options = {}) {
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
-    return read_nrrd(path);
+    return read_nrrd(path, options);
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
-    return read_metaimage(path);
+    return read_metaimage(path, options);
   throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd "
                              "(raw files need an explicit layout)");
 }
