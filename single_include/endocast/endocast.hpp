@@ -4182,6 +4182,33 @@ inline void inflate_exact(const unsigned char* src, std::uint64_t src_size, unsi
       throw Error(file, "compressed data is corrupt (" + msg + ")");
     }
   }
+  if (out_left == 0) {
+    // the voxels are filled: the stream must end here, with nothing after it (more data would
+    // mean the sizes or a skip are wrong and the voxels read are not the file's)
+    if (rc != Z_STREAM_END) {
+      unsigned char probe[64];
+      if (zs.avail_in == 0 && in_left > 0) {
+        zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
+        in_left -= zs.avail_in;
+      }
+      zs.next_out = probe;
+      zs.avail_out = sizeof probe;
+      rc = inflate(&zs, Z_NO_FLUSH);
+      if (zs.avail_out < sizeof probe) {
+        inflateEnd(&zs);
+        throw Error(file, "compressed data inflates to more than the " + std::to_string(out_size) +
+                              " bytes the sizes need: the sizes, the type or a byte skip is wrong");
+      }
+    }
+    const std::uint64_t rest = zs.avail_in + in_left;
+    if (rc == Z_STREAM_END && rest > 0) {
+      const bool member = zs.avail_in >= 2 && zs.next_in[0] == 0x1f && zs.next_in[1] == 0x8b;
+      inflateEnd(&zs);
+      throw Error(file, member ? "compressed data holds another gzip member after the " + std::to_string(out_size) +
+                                     " bytes the sizes need"
+                               : std::to_string(rest) + " bytes of trailing garbage follow the compressed stream");
+    }
+  }
   inflateEnd(&zs);
   if (out_left > 0)
     throw Error(file, "compressed data is truncated: it inflates to " +

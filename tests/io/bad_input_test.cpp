@@ -313,3 +313,30 @@ TEST(BadInput, DataFilesOutsideTheHeadersFolderNeedPermission) {
   write_file(dir / "in" / "sub.nhdr", head + "data file: data/./v.raw\n");
   EXPECT_NO_THROW((void)read_volume(dir / "in" / "sub.nhdr"));
 }
+
+TEST(BadInput, CompressedDataMustEndWithTheVoxels) {
+  const auto dir = temp_dir();
+  // a detached gzip data file that inflates to more than the sizes: the voxels would be read
+  // from the stream's start, which is not where they are
+  const Volume<std::uint16_t> v = sample_volume<std::uint16_t>();
+  write_nrrd(dir / "big.nhdr", v, {Encoding::Gzip, Endian::Little});
+  std::string header = read_file(dir / "big.nhdr");
+  const auto at = header.find("sizes: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto end = header.find('\n', at);
+  const Geometry& g = v.geometry();
+  // the same data under smaller sizes: one slice fewer
+  header.replace(at, end - at, "sizes: " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
+                                   std::to_string(g.size.z - 1));
+  write_file(dir / "small.nhdr", header);
+  expect_read_error(dir / "small.nhdr", "inflates to more than");
+  // trailing garbage after a complete stream; another gzip member after the voxels
+  write_nrrd(dir / "ok.nrrd", v, {Encoding::Gzip, Endian::Little});
+  const std::string ok = read_file(dir / "ok.nrrd");
+  write_file(dir / "trail.nrrd", ok + "garbage");
+  expect_read_error(dir / "trail.nrrd", "7 bytes of trailing garbage");
+  const std::string body = ok.substr(ok.find("\n\n") + 2);
+  write_file(dir / "member.nrrd", ok + body);
+  expect_read_error(dir / "member.nrrd", "another gzip member");
+  EXPECT_NO_THROW((void)read_volume(dir / "ok.nrrd"));
+}
