@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
+
+#include <sys/resource.h>
+#include <sys/stat.h>
 
 #include "test_util.hpp"
 
@@ -128,4 +132,46 @@ TEST(MeshExport, BadInputsAreClearErrors) {
   EXPECT_THROW((void)write_mesh(dir / "m.vtk", m), Error);
   EXPECT_THROW((void)write_mesh(dir / "empty.ply", WallMesh{}), Error);
   EXPECT_TRUE(files_in(dir).empty());
+}
+
+// issue 15: a failed write (here: the file size limit, as a full disk) keeps the old file and
+// leaves nothing behind; only regular files are replaced; the replaced file's mode is kept.
+TEST(MeshExport, FailedWritesKeepTheOldFile) {
+  const auto dir = temp_dir();
+  const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });
+  ExtractionParams q;
+  q.seed = {1, 1, 1};
+  const WallMesh m = extract_wall(v, q);
+  for (const char* name : {"m.ply", "m.obj", "m.off", "m.stl"}) {
+    write_file(dir / name, "the old mesh");
+    std::filesystem::permissions(dir / name, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    struct rlimit old {};
+    getrlimit(RLIMIT_FSIZE, &old);
+    struct rlimit small = old;
+    small.rlim_cur = 2000;
+    auto previous = std::signal(SIGXFSZ, SIG_IGN);
+    setrlimit(RLIMIT_FSIZE, &small);
+    bool threw = false;
+    try {
+      (void)write_mesh(dir / name, m);
+    } catch (const Error& e) {
+      threw = true;
+      EXPECT_NE(std::string(e.what()).find("the old file"), std::string::npos) << e.what();
+    }
+    setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, previous);
+    EXPECT_TRUE(threw) << name;
+    EXPECT_EQ(read_file(dir / name), "the old mesh") << name;
+    EXPECT_EQ(files_in(dir).size(), 1u) << name;  // no temporary left
+    // a complete write replaces it and keeps its mode (0600)
+    (void)write_mesh(dir / name, m);
+    EXPECT_GT(std::filesystem::file_size(dir / name), 2000u);
+    EXPECT_EQ(std::filesystem::status(dir / name).permissions() & std::filesystem::perms::all,
+              std::filesystem::perms::owner_read | std::filesystem::perms::owner_write) << name;
+    std::filesystem::remove(dir / name);
+  }
+  // a FIFO is not replaced by a regular file
+  ASSERT_EQ(mkfifo((dir / "pipe.ply").c_str(), 0600), 0);
+  EXPECT_THROW((void)write_mesh(dir / "pipe.ply", m), Error);
+  EXPECT_EQ(std::filesystem::status(dir / "pipe.ply").type(), std::filesystem::file_type::fifo);
 }

@@ -7,6 +7,7 @@
 #include <new>
 #include <string>
 
+#include <endocast/detail/file_io.hpp>
 #include <endocast/error.hpp>
 
 #include "arguments.hpp"
@@ -41,6 +42,7 @@ Exit status: 0 success, 1 the work failed, 2 the command line was wrong.
 
 int main(int argc, char** argv) {
   using namespace endocast::cli;
+  endocast::remove_temporaries_on_signals();  // an interrupted write leaves no temporary behind
   if (argc < 2) {
     std::cerr << usage;
     return 2;

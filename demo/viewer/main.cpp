@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include <endocast/detail/file_io.hpp>
 #include <endocast/error.hpp>
 #include <endocast/gl/headless_context.hpp>
 #include <endocast/io/png.hpp>
@@ -84,6 +85,7 @@ void write_outputs(Scene& scene, const Options& o) {
 }  // namespace endocast::viewer
 
 int main(int argc, char** argv) {
+  endocast::remove_temporaries_on_signals();  // an interrupted screenshot or settings save leaves no temporary
   try {
     const Options o = parse_options(argc, argv);
     if (o.help) {

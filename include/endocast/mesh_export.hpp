@@ -13,11 +13,14 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <random>
+#include <fstream>
 #include <string>
 
+#include "detail/file_io.hpp"
 #include "detail/text.hpp"
 #include "error.hpp"
 #include "surface_extraction.hpp"
@@ -87,10 +90,7 @@ inline MeshStatistics write_mesh(const std::filesystem::path& path, const WallMe
   const std::string ext = detail::lower(path.extension().string());
   if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".stl")
     throw Error(name, "unknown mesh format: expected .ply, .obj, .off or .stl");
-  const auto parent = path.parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-    throw Error(name, "cannot write: folder " + parent.string() + " does not exist");
+  detail::check_replaceable(path);
   if (w.triangles.empty()) throw Error(name, "the mesh is empty");
   MeshStatistics stats;
   OpenMeshWall mesh = to_openmesh(w, &stats);
@@ -98,19 +98,37 @@ inline MeshStatistics write_mesh(const std::filesystem::path& path, const WallMe
   if (ext != ".stl") opt += OpenMesh::IO::Options::VertexNormal;  // STL has face normals only
   if (ext == ".ply") opt += OpenMesh::IO::Options::Custom;
   if (options.binary && (ext == ".ply" || ext == ".stl")) opt += OpenMesh::IO::Options::Binary;
-  std::random_device rd;
-  std::filesystem::path temp = path;
-  temp.replace_extension(".endocast-tmp-" + std::to_string(rd()) + ext);
-  // OpenMesh's writers talk on stdout; keep the tool's own output clean
-  std::fflush(stdout);
-  omlog().disable();
-  const bool ok = OpenMesh::IO::write_mesh(mesh, temp.string(), opt);
-  omlog().enable();
-  std::filesystem::rename(temp, path, ec);
-  if (!ok || ec) {
+  const std::filesystem::path temp = detail::temp_beside(path);
+  const int slot = detail::register_temp(temp);
+  auto fail = [&](const std::string& why) {
+    std::error_code ec;
     std::filesystem::remove(temp, ec);
-    throw Error(name, ok ? "cannot rename the finished file into place" : "OpenMesh could not write the file (full disk or no permission?)");
+    detail::unregister_temp(slot);
+    throw Error(name, why);
+  };
+  bool ok = false;
+  {
+    // through a stream of ours, so that every byte's fate is known before the rename: OpenMesh's
+    // own answer does not see a full disk
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) fail("cannot open for writing: " + std::string(std::strerror(errno)));
+    // OpenMesh's writers talk on stdout; keep the tool's own output clean
+    std::fflush(stdout);
+    omlog().disable();
+    ok = OpenMesh::IO::write_mesh(mesh, out, ext.substr(1), opt);
+    omlog().enable();
+    out.flush();
+    ok = ok && out.good();
+    out.close();
+    ok = ok && !out.fail();
   }
+  if (!ok) fail("writing the mesh failed (full disk, file size limit or no permission?); the old file, if any, is kept");
+  try {
+    detail::commit_temp(temp, path);
+  } catch (const Error& e) {
+    fail(e.reason());
+  }
+  detail::unregister_temp(slot);
   return stats;
 }
 

@@ -147,10 +147,10 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
       for (std::uint64_t y = 1; y + 1 < n.y; y += step)
         for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
           bool open = true;
-          for (int dz = -1; dz <= 1 && open; ++dz)
-            for (int dy = -1; dy <= 1 && open; ++dy)
-              for (int dx = -1; dx <= 1 && open; ++dx)
-                open = std::abs(hu(x + dx, y + dy, z + dz) - air) < 250.0;
+          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
+            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
+              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
+                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
           if (open) values.push_back(hu(x, y, z));
         }
     m.air_voxels = values.size();

@@ -1,6 +1,7 @@
 // Every kind of bad input gets one Error that names the file and the reason, and nothing is
 // written where a write fails.
 
+#include <endocast/detail/file_io.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/volume_file.hpp>
 
@@ -23,6 +24,16 @@ void expect_read_error(const std::filesystem::path& path, const std::string& nee
     ADD_FAILURE() << "no error for " << path << " (expected '" << needle << "')";
   } catch (const Error& e) {
     EXPECT_FALSE(e.file().empty()) << e.what();
+    EXPECT_NE(e.reason().find(needle), std::string::npos) << "got: " << e.what();
+  }
+}
+
+template <class F>
+void expect_write_error(F&& write, const std::string& needle) {
+  try {
+    write();
+    ADD_FAILURE() << "no error (expected '" << needle << "')";
+  } catch (const Error& e) {
     EXPECT_NE(e.reason().find(needle), std::string::npos) << "got: " << e.what();
   }
 }
@@ -339,4 +350,34 @@ TEST(BadInput, CompressedDataMustEndWithTheVoxels) {
   write_file(dir / "member.nrrd", ok + body);
   expect_read_error(dir / "member.nrrd", "another gzip member");
   EXPECT_NO_THROW((void)read_volume(dir / "ok.nrrd"));
+}
+
+TEST(BadInput, WritesReplaceOnlyRegularFilesKeepTheirModeAndCleanUp) {
+  const auto dir = temp_dir();
+  const Volume<std::uint16_t> v = sample_volume<std::uint16_t>();
+  // a FIFO or a device is an error, never replaced by a regular file
+  ASSERT_EQ(mkfifo((dir / "pipe.nrrd").c_str(), 0600), 0);
+  expect_write_error([&] { write_volume(dir / "pipe.nrrd", v); }, "not a regular file");
+  EXPECT_EQ(std::filesystem::status(dir / "pipe.nrrd").type(), std::filesystem::file_type::fifo);
+  // a 0600 file stays 0600 when replaced
+  write_file(dir / "private.nrrd", "old");
+  std::filesystem::permissions(dir / "private.nrrd", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  write_volume(dir / "private.nrrd", v);
+  EXPECT_EQ(std::filesystem::status(dir / "private.nrrd").permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  // a legal 240-character name: the temporary beside it must not be longer than the limit
+  const std::string long_name = std::string(235, 'n') + ".nrrd";
+  write_volume(dir / long_name, v);
+  EXPECT_TRUE(std::filesystem::exists(dir / long_name));
+  // what a signal handler removes: every unfinished temporary
+  {
+    detail::AtomicOutputFile out(dir / "interrupted.nrrd");
+    out.write("partial");
+    std::size_t temporaries = 0;
+    for (const auto& name : files_in(dir)) temporaries += name.find(".endocast-") == 0;
+    EXPECT_EQ(temporaries, 1u);
+    detail::remove_registered_temps();
+    for (const auto& name : files_in(dir)) EXPECT_NE(name.find(".endocast-"), 0u) << name;
+  }
+  for (const auto& name : files_in(dir)) EXPECT_NE(name.find(".endocast-"), 0u) << name;
 }
