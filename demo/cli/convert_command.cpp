@@ -3,6 +3,9 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
+#include <endocast/detail/text.hpp>
 #include <endocast/io/volume_file.hpp>
 
 #include "commands.hpp"
@@ -35,6 +38,36 @@ int convert_command(int argc, char** argv) {
   const std::string out = positional.back();
   positional.pop_back();
   const Input in = load_input(args.with_positional(positional));
+  // never write over a file this command reads (the input header or a data file it names):
+  // the writer would replace it before the reading is over
+  {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> inputs;
+    if (!in.phantom) {
+      const fs::path src(in.name);
+      inputs.push_back(src);
+      ReadOptions ro;
+      ro.allow_external_data = args.has("allow-external-data");
+      const std::string ext = detail::lower(src.extension().string());
+      if (ext == ".nhdr" || ext == ".nrrd")
+        for (const auto& d : read_nrrd_header(src, ro).data) inputs.push_back(d.file);
+      if (ext == ".mhd" || ext == ".mha")
+        for (const auto& d : read_metaimage_header(src, ro).data) inputs.push_back(d.file);
+    }
+    const fs::path target(out);
+    const bool compress = args.has("compress");
+    std::vector<fs::path> outputs{target};
+    const std::string oext = detail::lower(target.extension().string());
+    if (oext == ".nhdr") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".raw.gz" : ".raw")));
+    if (oext == ".mhd") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".zraw" : ".raw")));
+    for (const fs::path& o : outputs)
+      for (const fs::path& i : inputs) {
+        std::error_code ec;
+        if (fs::equivalent(o, i, ec) && !ec)
+          throw Error(out, "writing it would overwrite " + o.string() + ", which this command reads (" + i.string() +
+                               "); write elsewhere");
+      }
+  }
   write_volume(out, in.volume, WriteOptions{args.has("compress"), args.has("big-endian") ? Endian::Big : Endian::Little});
   std::printf("wrote %s from %s\n", out.c_str(), in.name.c_str());
   return 0;

@@ -68,3 +68,17 @@ if(ENDOCAST_HAVE_OPENMESH)
   cli_test(render_view_mesh 0 "wrote .*view.ply: [0-9]+ vertices"
            ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 48x48 --out-dir ${out}/render_mesh --mesh ${out}/view.ply)
 endif()
+
+# issue 12: presets, the tagging measurement, the derived parameters
+cli_test(phantom_preset 0 "spacing 1.5 x 1.5 x 1.5 mm" ${tool} phantom --preset clinical --size 96x96x128 --spacing 1.5)
+cli_test(phantom_bad_preset 2 "unknown preset 'banana'" ${tool} phantom --preset banana)
+cli_test(info_tagging 0 "air noise +SD [0-9.]+ HU.*" ${tool} info --phantom --preset clinical --tagging)
+cli_test(render_prints_parameters 0 "parameters: classifier levels. iso -?[0-9]+ HU, second iso [0-9]+ HU"
+         ${tool} render --phantom --preset clinical --pose 3 --size-px 32x32 --out-dir ${out}/render_preset)
+cli_test(render_paper_classifier 0 "parameters: classifier paper. iso -500 HU, second iso 300 HU"
+         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 32x32 --classifier paper --out-dir ${out}/render_paper)
+cli_test(render_bad_classifier 2 "--classifier must be levels or paper" ${tool} render --phantom --classifier banana --out-dir ${out}/render_bad)
+# issue 15: a command never writes over a file it reads
+cli_test(convert_input_kept 1 "which this command reads"
+         ${tool} convert ${out}/p.nhdr ${out}/p.nhdr)
+set_tests_properties(cli.convert_input_kept PROPERTIES FIXTURES_REQUIRED phantom_files)
