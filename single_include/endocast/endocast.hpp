@@ -1671,10 +1671,10 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
       for (std::uint64_t y = 1; y + 1 < n.y; y += step)
         for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
           bool open = true;
-          for (int dz = -1; dz <= 1 && open; ++dz)
-            for (int dy = -1; dy <= 1 && open; ++dy)
-              for (int dx = -1; dx <= 1 && open; ++dx)
-                open = std::abs(hu(x + dx, y + dy, z + dz) - air) < 250.0;
+          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
+            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
+              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
+                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
           if (open) values.push_back(hu(x, y, z));
         }
     m.air_voxels = values.size();
@@ -3651,6 +3651,8 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 // straight into the destination buffer, byte order, and atomic writes (temporary + rename).
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -3661,6 +3663,8 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 #include <system_error>
 #include <utility>
 #include <vector>
+
+#include <unistd.h>
 
 // ---- begin endocast/io/read_progress.hpp ----
 /// @file io/read_progress.hpp
@@ -3802,20 +3806,84 @@ inline void swap_bytes(void* data, std::uint64_t count, std::size_t width) noexc
 
 /// A file written to a temporary name beside the target and renamed on `commit()`. Destroyed
 /// without commit, it removes the temporary: a failed write leaves no half file.
+/// Unfinished temporary files, for removal when a signal ends the process: fixed slots of
+/// plain characters, so that a signal handler may walk them (async-signal-safe).
+struct TempRegistry {
+  static constexpr int slots = 64;
+  std::atomic<bool> used[slots] = {};
+  char path[slots][4096] = {};
+};
+inline TempRegistry& temp_registry() noexcept {
+  static TempRegistry registry;
+  return registry;
+}
+inline int register_temp(const fs::path& p) noexcept {
+  const std::string s = p.string();
+  if (s.size() >= sizeof(TempRegistry::path[0])) return -1;
+  TempRegistry& r = temp_registry();
+  for (int i = 0; i < TempRegistry::slots; ++i) {
+    bool expected = false;
+    if (r.used[i].compare_exchange_strong(expected, true)) {
+      std::memcpy(r.path[i], s.c_str(), s.size() + 1);
+      return i;
+    }
+  }
+  return -1;
+}
+inline void unregister_temp(int slot) noexcept {
+  if (slot >= 0) temp_registry().used[slot].store(false);
+}
+inline void remove_registered_temps() noexcept {
+  TempRegistry& r = temp_registry();
+  for (int i = 0; i < TempRegistry::slots; ++i)
+    if (r.used[i].load()) ::unlink(r.path[i]);
+}
+
+/// Throws unless `target` may be replaced by a write: absent, or a regular file in an existing
+/// folder (a device, FIFO, socket or folder there is an error, never replaced).
+inline void check_replaceable(const fs::path& target) {
+  const auto parent = target.parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw Error(target.string(), "cannot write: folder " + parent.string() + " does not exist");
+  const fs::file_status st = fs::status(target, ec);
+  if (ec || st.type() == fs::file_type::not_found) return;
+  if (st.type() == fs::file_type::directory) throw Error(target.string(), "cannot write: is a folder");
+  if (st.type() != fs::file_type::regular)
+    throw Error(target.string(), "cannot write: not a regular file (a device, FIFO or socket); endocast replaces only regular files");
+}
+
+/// A temporary name beside `target` whose length does not grow with the target's (a legal
+/// 250-character name must not become an illegal temporary).
+inline fs::path temp_beside(const fs::path& target) {
+  std::random_device rd;
+  char tag[32];
+  std::snprintf(tag, sizeof tag, ".endocast-%08x%08x.tmp", unsigned(rd()), unsigned(rd()));
+  return target.parent_path() / tag;
+}
+
+/// Gives the finished temporary the replaced file's permissions (a 0600 file stays 0600) and
+/// renames it onto the target.
+inline void commit_temp(const fs::path& temp, const fs::path& target) {
+  std::error_code ec;
+  const fs::file_status old = fs::status(target, ec);
+  if (!ec && old.type() == fs::file_type::regular) fs::permissions(temp, old.permissions(), fs::perm_options::replace, ec);
+  ec.clear();
+  fs::rename(temp, target, ec);
+  if (ec) throw Error(target.string(), "cannot rename the finished file into place: " + ec.message());
+}
+
 class AtomicOutputFile {
 public:
   explicit AtomicOutputFile(fs::path target) : target_(std::move(target)) {
-    std::random_device rd;
-    const auto tag = std::to_string(rd()) + std::to_string(rd());
-    temp_ = target_;
-    temp_ += ".endocast-tmp-" + tag;
-    const auto parent = target_.parent_path();
-    std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec))
-      throw Error(target_.string(), "cannot write: folder " + parent.string() + " does not exist");
-    if (fs::is_directory(target_, ec)) throw Error(target_.string(), "cannot write: is a folder");
+    check_replaceable(target_);
+    temp_ = temp_beside(target_);
+    slot_ = register_temp(temp_);
     file_ = std::fopen(temp_.string().c_str(), "wb");
-    if (!file_) throw Error(target_.string(), "cannot open for writing: " + errno_text(errno));
+    if (!file_) {
+      unregister_temp(slot_);
+      throw Error(target_.string(), "cannot open for writing: " + errno_text(errno));
+    }
   }
   ~AtomicOutputFile() { abandon(); }
   AtomicOutputFile(const AtomicOutputFile&) = delete;
@@ -3848,13 +3916,14 @@ public:
   /// Closes and renames the temporary onto the target.
   void commit() {
     close();
-    std::error_code ec;
-    fs::rename(temp_, target_, ec);
-    if (ec) {
+    try {
+      commit_temp(temp_, target_);
+    } catch (...) {
       abandon();
-      throw Error(target_.string(), "cannot rename the finished file into place: " + ec.message());
+      throw;
     }
     committed_ = true;
+    unregister_temp(slot_);
   }
   [[nodiscard]] const fs::path& target() const noexcept { return target_; }
 
@@ -3867,15 +3936,30 @@ private:
     if (!committed_) {
       std::error_code ec;
       fs::remove(temp_, ec);
+      unregister_temp(slot_);
+      slot_ = -1;
     }
   }
   fs::path target_;
   fs::path temp_;
   std::FILE* file_ = nullptr;
   bool committed_ = false;
+  int slot_ = -1;
 };
 
 }  // namespace detail
+
+/// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove endocast's unfinished temporary
+/// files and then end the process as the signal would have. For programs: the command-line
+/// tool and the viewer call it; the library never installs handlers by itself.
+inline void remove_temporaries_on_signals() {
+  static const auto handler = +[](int sig) {
+    detail::remove_registered_temps();
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  };
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, handler);
+}
 }  // namespace endocast
 // ---- end endocast/detail/file_io.hpp ----
 // ---- begin endocast/detail/text.hpp ----
@@ -3985,7 +4069,8 @@ inline std::string expand_index_pattern(std::string_view pattern, std::int64_t v
     width = std::min(width * 10 + (pattern[i++] - '0'), 64);
   if (i >= pattern.size() || pattern[i] != 'd')
     throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
-  std::string digits = std::to_string(value < 0 ? -value : value);
+  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
+  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
   const std::size_t sign = value < 0 ? 1 : 0;
   std::string number;
   if (digits.size() + sign < static_cast<std::size_t>(width)) {

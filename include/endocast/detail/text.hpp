@@ -106,7 +106,8 @@ inline std::string expand_index_pattern(std::string_view pattern, std::int64_t v
     width = std::min(width * 10 + (pattern[i++] - '0'), 64);
   if (i >= pattern.size() || pattern[i] != 'd')
     throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
-  std::string digits = std::to_string(value < 0 ? -value : value);
+  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
+  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
   const std::size_t sign = value < 0 ? 1 : 0;
   std::string number;
   if (digits.size() + sign < static_cast<std::size_t>(width)) {
