@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <variant>
+#include <vector>
 
 #include <endocast/cleansing_renderer.hpp>
 #include <endocast/io/nrrd.hpp>
@@ -35,6 +37,8 @@ Options:
 )";
 }  // namespace
 
+int render_into(const std::filesystem::path& dir, const Arguments& args, const Input& in, const RenderSetup& setup);
+
 int render_command(int argc, char** argv) {
   if (wants_help(argc, argv)) {
     std::cout << help << "\n" << render_options_help() << "\n" << classifier_options_help() << "\n" << input_help();
@@ -49,7 +53,32 @@ int render_command(int argc, char** argv) {
   const std::filesystem::path dir = args.required("out-dir");
   const Input in = load_input(args);
   const RenderSetup setup = render_setup(args, in);
-  std::filesystem::create_directories(dir);
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(dir, ec);
+  if (existed && !std::filesystem::is_directory(dir, ec))
+    throw Error(dir.string(), "--out-dir names a file, not a folder");
+  if (!existed && !std::filesystem::create_directories(dir, ec))
+    throw Error(dir.string(), "cannot create the --out-dir folder: " + ec.message());
+  // a render that fails removes what it wrote: the folder it made, or the files it put there
+  const auto before = [&] {
+    std::vector<std::filesystem::path> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) names.push_back(e.path());
+    return names;
+  }();
+  try {
+    return render_into(dir, args, in, setup);
+  } catch (...) {
+    if (!existed) {
+      std::filesystem::remove_all(dir, ec);
+    } else {
+      for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+        if (std::find(before.begin(), before.end(), e.path()) == before.end()) std::filesystem::remove(e.path(), ec);
+    }
+    throw;
+  }
+}
+
+int render_into(const std::filesystem::path& dir, const Arguments& args, const Input& in, const RenderSetup& setup) {
   return std::visit(
       [&](const auto& volume) {
         using T = typename std::decay_t<decltype(volume)>::value_type;
