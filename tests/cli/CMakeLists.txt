@@ -85,4 +85,4 @@ set_tests_properties(cli.convert_input_kept PROPERTIES FIXTURES_REQUIRED phantom
 cli_test(render_out_dir_is_a_file 1 "--out-dir names a file, not a folder"
          ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 16x16 --out-dir ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 cli_test(render_failure_leaves_no_folder 0 "^none"
-         sh -c "${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_never >/dev/null 2>&1; test -e ${out}/render_never && echo exists || echo none")
+         sh -c "${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_never >/dev/null 2>&1 || (test -e ${out}/render_never && echo exists || echo none)")
