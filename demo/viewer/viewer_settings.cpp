@@ -206,7 +206,17 @@ std::filesystem::path default_settings_path() {
 
 Settings load_settings(const std::filesystem::path& path, std::vector<std::string>& warnings) {
   std::error_code ec;
-  if (path.empty() || !std::filesystem::exists(path, ec)) return {};
+  if (path.empty()) return {};
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) {  // a symbolic link loop, a folder without permission, ...: say so, use the defaults
+    warnings.push_back(path.string() + ": cannot be read (" + ec.message() + "): the defaults apply");
+    return {};
+  }
+  if (!exists) {
+    if (std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec)))
+      warnings.push_back(path.string() + ": a symbolic link to nothing: the defaults apply");
+    return {};
+  }
   if (std::filesystem::file_size(path, ec) > (1u << 20) || ec) {
     warnings.push_back(path.string() + ": larger than 1 MiB or unreadable: ignored");
     return {};

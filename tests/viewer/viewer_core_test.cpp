@@ -78,6 +78,17 @@ TEST(ViewerSettings, FileSaveIsAtomicAndLoadsBack) {
   EXPECT_TRUE(warnings.empty());
   std::filesystem::create_directories(dir / "blocked");
   EXPECT_THROW(save_settings(dir / "blocked", s), Error);  // a directory is in the way
+  // a symbolic link loop and a dangling link: the defaults, with a warning that names the file
+  std::filesystem::create_symlink(dir / "loop_b.conf", dir / "loop_a.conf");
+  std::filesystem::create_symlink(dir / "loop_a.conf", dir / "loop_b.conf");
+  EXPECT_EQ(load_settings(dir / "loop_a.conf", warnings).render_scale, 1.0f);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("loop_a.conf: cannot be read"), std::string::npos) << warnings[0];
+  warnings.clear();
+  std::filesystem::create_symlink(dir / "nothing.conf", dir / "dangling.conf");
+  EXPECT_EQ(load_settings(dir / "dangling.conf", warnings).render_scale, 1.0f);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("a symbolic link to nothing"), std::string::npos) << warnings[0];
 }
 
 TEST(ViewerSettings, EveryTableEntryHasHelpAndARange) {
