@@ -22,6 +22,8 @@ voxel for voxel.
 Options:
   --compress       gzip (NRRD) or zlib (MetaImage) compression
   --big-endian     store multi-byte voxels big endian
+  --force          replace an existing data file beside OUT that the header being replaced
+                   does not name
 )";
 }  // namespace
 
@@ -31,7 +33,7 @@ int convert_command(int argc, char** argv) {
     return 0;
   }
   auto flags = input_flags();
-  flags.insert({"compress", "big-endian"});
+  flags.insert({"compress", "big-endian", "force"});
   Arguments args(argc, argv, 2, input_options(), flags);
   std::vector<std::string> positional = args.positional();
   if (positional.empty()) throw UsageError("give the output file");
@@ -68,7 +70,8 @@ int convert_command(int argc, char** argv) {
                                "); write elsewhere");
       }
   }
-  write_volume(out, in.volume, WriteOptions{args.has("compress"), args.has("big-endian") ? Endian::Big : Endian::Little});
+  write_volume(out, in.volume,
+               WriteOptions{args.has("compress"), args.has("big-endian") ? Endian::Big : Endian::Little, args.has("force")});
   std::printf("wrote %s from %s\n", out.c_str(), in.name.c_str());
   return 0;
 }

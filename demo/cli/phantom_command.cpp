@@ -25,6 +25,8 @@ a polyp.
 Options:
   --out FILE       write the volume (.nrrd, .nhdr, .mha, .mhd) and FILE's stem + .json
   --compress       gzip/zlib-compress the volume
+  --force          replace an existing data file beside a detached --out that the header
+                   being replaced does not name
   --slice PNG      write a sagittal slice through the first polyp under fluid
 )";
 
@@ -46,7 +48,7 @@ int phantom_command(int argc, char** argv) {
   auto options = input_options();
   options.insert({"out", "slice"});
   auto flags = input_flags();
-  flags.insert("compress");
+  flags.insert({"compress", "force"});
   const Arguments args(argc, argv, 2, options, flags);
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
 
@@ -82,7 +84,7 @@ int phantom_command(int argc, char** argv) {
 
   if (args.has("out")) {
     const std::filesystem::path out = args.text("out");
-    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little});
+    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little, args.has("force")});
     std::filesystem::path json = out;
     json.replace_extension(".json");
     phantom.write_ground_truth_json(json);

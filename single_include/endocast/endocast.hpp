@@ -4167,6 +4167,27 @@ inline std::filesystem::path resolve_beside(const std::filesystem::path& header,
   return resolved;
 }
 
+/// A detached write may replace an existing data file only when the header it replaces names
+/// that file (`header_names_it`, called only when both exist): otherwise the file is another
+/// volume's, and the write stops with an error naming it (the caller's `force` skips this).
+template <class NamesIt>
+void check_data_file_is_ours(const std::filesystem::path& header, const std::filesystem::path& data, NamesIt&& header_names_it) {
+  std::error_code ec;
+  if (!std::filesystem::exists(data, ec)) return;
+  bool ours = false;
+  if (std::filesystem::exists(header, ec)) {
+    try {
+      ours = header_names_it();
+    } catch (const Error&) {
+      ours = false;  // an unreadable old header names nothing we can trust
+    }
+  }
+  if (!ours)
+    throw Error(header.string(), "writing it would replace " + data.string() +
+                                     ", which no header being replaced names (another volume's data?); remove it, or "
+                                     "force the write (--force)");
+}
+
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {
   return lower(p.extension().string()) == ext;
 }
@@ -4749,6 +4770,7 @@ inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOpt
 struct MetaImageWriteOptions {
   bool compress = false;  ///< zlib CompressedData (needs endocast::zlib)
   Endian endian = Endian::Little;
+  bool force = false;  ///< `.mhd`: replace an existing data file that the header being replaced does not name
 };
 
 /// Writes a volume as MetaImage: `.mha` with LOCAL data, `.mhd` with `<stem>.raw` (or `.zraw`).
@@ -4794,6 +4816,12 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
     if (options.compress) out.write(packed.data(), packed.size());
     else write_voxels(out, volume.data(), volume.voxel_count(), options.endian);
   };
+  if (detached && !options.force)
+    check_data_file_is_ours(path, data_path, [&] {
+      for (const auto& d : read_metaimage_header(path, ReadOptions{true}).data)
+        if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
+      return false;
+    });
   AtomicOutputFile head(path);
   head.write(header);
   if (!detached) {
@@ -5125,6 +5153,7 @@ inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions&
 struct NrrdWriteOptions {
   Encoding encoding = Encoding::Raw;  ///< Raw or Gzip (Gzip needs endocast::zlib)
   Endian endian = Endian::Little;
+  bool force = false;  ///< `.nhdr`: replace an existing data file that the header being replaced does not name
 };
 
 /// Writes a volume as NRRD0004: attached for `.nrrd`, detached for `.nhdr` (data beside the
@@ -5171,6 +5200,12 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   std::vector<unsigned char> packed;
   if (gz) packed = deflate_voxels(volume.data(), volume.voxel_count(), options.endian, true, name);
 
+  if (detached && !options.force)
+    check_data_file_is_ours(path, data_path, [&] {
+      for (const auto& d : read_nrrd_header(path, ReadOptions{true}).data)
+        if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
+      return false;
+    });
   AtomicOutputFile head(path);
   head.write(header);
   if (detached) {
@@ -5388,6 +5423,7 @@ inline namespace ENDOCAST_IO_ABI {
 struct WriteOptions {
   bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
   Endian endian = Endian::Little;
+  bool force = false;     ///< detached: replace a data file that the header being replaced does not name
 };
 
 /// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
@@ -5406,9 +5442,9 @@ void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                   const WriteOptions& options = {}) {
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
     return write_nrrd(path, volume,
-                      {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian});
+                      {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian, options.force});
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
-    return write_metaimage(path, volume, {options.compress, options.endian});
+    return write_metaimage(path, volume, {options.compress, options.endian, options.force});
   throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd");
 }
 

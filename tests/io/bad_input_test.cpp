@@ -381,3 +381,26 @@ TEST(BadInput, WritesReplaceOnlyRegularFilesKeepTheirModeAndCleanUp) {
   }
   for (const auto& name : files_in(dir)) EXPECT_NE(name.find(".endocast-"), 0u) << name;
 }
+
+TEST(BadInput, DetachedWritesReplaceOnlyTheirOwnDataFile) {
+  const auto dir = temp_dir();
+  const Volume<std::uint16_t> v = sample_volume<std::uint16_t>();
+  // scan.raw belongs to someone else (no header names it): writing scan.nhdr beside it stops
+  write_file(dir / "scan.raw", "someone else's voxels");
+  expect_write_error([&] { write_volume(dir / "scan.nhdr", v); }, "which no header being replaced names");
+  EXPECT_EQ(read_file(dir / "scan.raw"), "someone else's voxels");
+  EXPECT_FALSE(std::filesystem::exists(dir / "scan.nhdr"));
+  // forced, it is replaced
+  WriteOptions force;
+  force.force = true;
+  write_volume(dir / "scan.nhdr", v, force);
+  EXPECT_NO_THROW((void)read_volume(dir / "scan.nhdr"));
+  // a header that names its data file may be rewritten, data and all
+  write_volume(dir / "scan.nhdr", v);
+  write_volume(dir / "own.mhd", v);
+  write_volume(dir / "own.mhd", v);
+  // MetaImage too: another's .raw beside a new .mhd
+  write_file(dir / "other.raw", "not ours");
+  expect_write_error([&] { write_volume(dir / "other.mhd", v); }, "which no header being replaced names");
+  EXPECT_EQ(read_file(dir / "other.raw"), "not ours");
+}

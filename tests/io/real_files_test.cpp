@@ -62,7 +62,8 @@ TEST(RealFiles, RealFilesSurviveRewritingInEveryFormat) {
   const auto dir = temp_dir();
   const auto any = read_volume(data_dir() / "vtk-headsq" / "quarter.nhdr");
   const auto& v = std::get<Volume<std::int16_t>>(any);
-  for (const char* name : {"h.nrrd", "h.nhdr", "h.mha", "h.mhd"})
+  // distinct stems: h.nhdr and h.mhd would share h.raw, which the second write must not take
+  for (const char* name : {"h.nrrd", "hn.nhdr", "h.mha", "hm.mhd"})
     for (bool compress : {false, true}) {
       write_volume(dir / name, v, {compress, Endian::Big});
       expect_same_volume(v, read_volume(dir / name));

@@ -64,6 +64,27 @@ inline std::filesystem::path resolve_beside(const std::filesystem::path& header,
   return resolved;
 }
 
+/// A detached write may replace an existing data file only when the header it replaces names
+/// that file (`header_names_it`, called only when both exist): otherwise the file is another
+/// volume's, and the write stops with an error naming it (the caller's `force` skips this).
+template <class NamesIt>
+void check_data_file_is_ours(const std::filesystem::path& header, const std::filesystem::path& data, NamesIt&& header_names_it) {
+  std::error_code ec;
+  if (!std::filesystem::exists(data, ec)) return;
+  bool ours = false;
+  if (std::filesystem::exists(header, ec)) {
+    try {
+      ours = header_names_it();
+    } catch (const Error&) {
+      ours = false;  // an unreadable old header names nothing we can trust
+    }
+  }
+  if (!ours)
+    throw Error(header.string(), "writing it would replace " + data.string() +
+                                     ", which no header being replaced names (another volume's data?); remove it, or "
+                                     "force the write (--force)");
+}
+
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {
   return lower(p.extension().string()) == ext;
 }

@@ -229,6 +229,7 @@ inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOpt
 struct MetaImageWriteOptions {
   bool compress = false;  ///< zlib CompressedData (needs endocast::zlib)
   Endian endian = Endian::Little;
+  bool force = false;  ///< `.mhd`: replace an existing data file that the header being replaced does not name
 };
 
 /// Writes a volume as MetaImage: `.mha` with LOCAL data, `.mhd` with `<stem>.raw` (or `.zraw`).
@@ -274,6 +275,12 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
     if (options.compress) out.write(packed.data(), packed.size());
     else write_voxels(out, volume.data(), volume.voxel_count(), options.endian);
   };
+  if (detached && !options.force)
+    check_data_file_is_ours(path, data_path, [&] {
+      for (const auto& d : read_metaimage_header(path, ReadOptions{true}).data)
+        if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
+      return false;
+    });
   AtomicOutputFile head(path);
   head.write(header);
   if (!detached) {

@@ -304,6 +304,7 @@ inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions&
 struct NrrdWriteOptions {
   Encoding encoding = Encoding::Raw;  ///< Raw or Gzip (Gzip needs endocast::zlib)
   Endian endian = Endian::Little;
+  bool force = false;  ///< `.nhdr`: replace an existing data file that the header being replaced does not name
 };
 
 /// Writes a volume as NRRD0004: attached for `.nrrd`, detached for `.nhdr` (data beside the
@@ -350,6 +351,12 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   std::vector<unsigned char> packed;
   if (gz) packed = deflate_voxels(volume.data(), volume.voxel_count(), options.endian, true, name);
 
+  if (detached && !options.force)
+    check_data_file_is_ours(path, data_path, [&] {
+      for (const auto& d : read_nrrd_header(path, ReadOptions{true}).data)
+        if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
+      return false;
+    });
   AtomicOutputFile head(path);
   head.write(header);
   if (detached) {

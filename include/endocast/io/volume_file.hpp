@@ -19,6 +19,7 @@ inline namespace ENDOCAST_IO_ABI {
 struct WriteOptions {
   bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
   Endian endian = Endian::Little;
+  bool force = false;     ///< detached: replace a data file that the header being replaced does not name
 };
 
 /// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
@@ -37,9 +38,9 @@ void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                   const WriteOptions& options = {}) {
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
     return write_nrrd(path, volume,
-                      {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian});
+                      {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian, options.force});
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
-    return write_metaimage(path, volume, {options.compress, options.endian});
+    return write_metaimage(path, volume, {options.compress, options.endian, options.force});
   throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd");
 }
 
