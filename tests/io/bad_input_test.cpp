@@ -404,3 +404,17 @@ TEST(BadInput, DetachedWritesReplaceOnlyTheirOwnDataFile) {
   expect_write_error([&] { write_volume(dir / "other.mhd", v); }, "which no header being replaced names");
   EXPECT_EQ(read_file(dir / "other.raw"), "not ours");
 }
+
+TEST(BadInput, DataFileFaultsNameTheHeaderToo) {
+  const auto dir = temp_dir();
+  write_file(dir / "d.raw", std::string(10, '\x01'));
+  write_file(dir / "h.nhdr", nrrd_head + "sizes: 4 4 4\ndata file: d.raw\n");
+  try {
+    (void)read_volume(dir / "h.nhdr");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(e.file().find("h.nhdr"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("d.raw"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("truncated"), std::string::npos) << e.what();
+  }
+}

@@ -221,8 +221,13 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
 /// Reads a `.mha` or `.mhd` volume.
 inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const MetaImageHeader h = read_metaimage_header(path, options);
-  return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
-                                 path.string());
+  try {
+    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+  } catch (const Error& e) {
+    // a fault in a data file names the header the user opened as well
+    if (e.file().empty() || e.file() == path.string()) throw;
+    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
+  }
 }
 
 /// How `write_metaimage` stores the voxels.

@@ -296,8 +296,13 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
 /// Reads a `.nrrd` or `.nhdr` volume.
 inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const NrrdHeader h = read_nrrd_header(path, options);
-  return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian,
-                                 path.string());
+  try {
+    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+  } catch (const Error& e) {
+    // a fault in a data file names the header the user opened as well
+    if (e.file().empty() || e.file() == path.string()) throw;
+    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
+  }
 }
 
 /// How `write_nrrd` stores the voxels.
