@@ -1,6 +1,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <endocast/io/png.hpp>
@@ -84,10 +85,25 @@ int phantom_command(int argc, char** argv) {
 
   if (args.has("out")) {
     const std::filesystem::path out = args.text("out");
-    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little, args.has("force")});
     std::filesystem::path json = out;
     json.replace_extension(".json");
-    phantom.write_ground_truth_json(json);
+    std::error_code ec;
+    const bool volume_existed = std::filesystem::exists(out, ec);
+    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little, args.has("force")});
+    try {
+      phantom.write_ground_truth_json(json);
+    } catch (...) {
+      // the command fails as a whole: a volume it created goes again (a replaced one cannot come back)
+      if (!volume_existed) {
+        std::filesystem::remove(out, ec);
+        for (const char* data : {".raw", ".raw.gz", ".zraw"}) {
+          std::filesystem::path d = out;
+          d.replace_extension(data);
+          if (out.extension() == ".nhdr" || out.extension() == ".mhd") std::filesystem::remove(d, ec);
+        }
+      }
+      throw;
+    }
     std::printf("wrote    %s and %s\n", out.string().c_str(), json.string().c_str());
   }
   if (args.has("slice")) {
