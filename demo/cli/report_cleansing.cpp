@@ -62,7 +62,6 @@ struct Stats {
   std::size_t reconstructed = 0, false_cleansing = 0, left_volume = 0, wall_in_fluid_ct = 0, wall_in_fluid_truth = 0;
   std::map<std::size_t, std::size_t> polyp_pixels, polyp_marked;
   std::size_t head_pixels = 0, head_marked = 0, wall_pixels = 0, wall_marked = 0;
-  double ms = 0;
   void merge(const Stats& o) {
     air.insert(air.end(), o.air.begin(), o.air.end());
     fluid.insert(fluid.end(), o.fluid.begin(), o.fluid.end());
@@ -75,7 +74,6 @@ struct Stats {
     for (const auto& [k, v] : o.polyp_pixels) polyp_pixels[k] += v;
     for (const auto& [k, v] : o.polyp_marked) polyp_marked[k] += v;
     head_pixels += o.head_pixels, head_marked += o.head_marked, wall_pixels += o.wall_pixels, wall_marked += o.wall_marked;
-    ms += o.ms;
   }
 };
 

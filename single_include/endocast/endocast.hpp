@@ -1984,14 +1984,6 @@ real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, 
   return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
 }
 
-/// The level cue: 1 within `tolerance_mm` of the level plane, falling to 0 at twice that; 0
-/// where there is no level (a negative or NaN distance).
-template <class real>
-real level_cue(real level_distance_mm, real tolerance_mm) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_cue(level_distance_mm, tolerance_mm);
-}
-
 /// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
 /// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
 /// (negative or NaN: no level there) and dot(normal, up).
