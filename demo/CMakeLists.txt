@@ -1,6 +1,9 @@
 # argument parsing and input loading, shared by the command-line tool and the viewer
 add_library(endocast_cli_input STATIC cli/arguments.cpp cli/input.cpp)
-target_link_libraries(endocast_cli_input PUBLIC endocast::zlib endocast_dev_flags Threads::Threads)
+target_link_libraries(endocast_cli_input PUBLIC ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
+if(ENDOCAST_HAVE_DICOM)
+  target_link_libraries(endocast_cli_input PUBLIC endocast::dicom)
+endif()
 
 add_executable(endocast_cli
   cli/main.cpp
@@ -11,6 +14,7 @@ add_executable(endocast_cli
   cli/report.cpp
   cli/render_command.cpp
   cli/render_options.cpp
+  cli/centreline_command.cpp
   cli/report_kernels.cpp
   cli/report_cleansing.cpp
   viewer/procedural_textures.cpp)  # the viewer's polyp lookup, measured by report cleansing
@@ -22,7 +26,7 @@ if(ENDOCAST_HAVE_OPENMESH)
   target_compile_definitions(endocast_cli PRIVATE ENDOCAST_CLI_WITH_OPENMESH=1)
 endif()
 target_compile_definitions(endocast_cli PRIVATE ENDOCAST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(endocast_cli PRIVATE endocast_cli_input endocast::zlib endocast_dev_flags Threads::Threads)
+target_link_libraries(endocast_cli PRIVATE endocast_cli_input ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
 install(TARGETS endocast_cli RUNTIME DESTINATION bin)
 
 # The viewer: GLFW window, Dear ImGui (Debian's libimgui-dev, through pkg-config), the GPU path.

@@ -16,7 +16,7 @@ endif()
 
 function(endocast_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE endocast::zlib endocast_dev_flags GTest::gtest_main Threads::Threads)
+  target_link_libraries(${name} PRIVATE ${ENDOCAST_CODECS} endocast_dev_flags GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE
     ENDOCAST_TEST_DATA="${ENDOCAST_SHARED_DATA}"
     ENDOCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
@@ -25,8 +25,8 @@ endfunction()
 
 endocast_test(test_volume volume_test.cpp)
 endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/raw_test.cpp io/bad_input_test.cpp
-              io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp)
-endocast_test(test_phantom phantom_test.cpp tagging_test.cpp)
+              io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp io/nifti_test.cpp)
+endocast_test(test_phantom phantom_test.cpp tagging_test.cpp centreline_test.cpp)
 endocast_test(test_cleansing cleansing_renderer_test.cpp)
 endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
               kernels/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
@@ -51,6 +51,26 @@ endif()
 if(ENDOCAST_HAVE_OPENMESH)
   endocast_test(test_mesh mesh_export_test.cpp)
   target_link_libraries(test_mesh PRIVATE endocast::openmesh)
+endif()
+
+# DICOM series through GDCM, written by pydicom (tools/write-dicom-series) from the phantom.
+if(ENDOCAST_HAVE_DICOM)
+  set(ENDOCAST_TEST_PYTHON "")
+  foreach(_python /usr/bin/python3 python3)
+    execute_process(COMMAND ${_python} -c "import pydicom" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+    if(_rc EQUAL 0)
+      set(ENDOCAST_TEST_PYTHON ${_python})
+      break()
+    endif()
+  endforeach()
+  if(ENDOCAST_TEST_PYTHON)
+    endocast_test(test_dicom io/dicom_test.cpp)
+    target_link_libraries(test_dicom PRIVATE endocast::dicom)
+    target_compile_definitions(test_dicom PRIVATE ENDOCAST_TEST_PYTHON="${ENDOCAST_TEST_PYTHON}"
+                                                  ENDOCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  else()
+    message(WARNING "no python3 with pydicom (python3-pydicom): the DICOM tests are left out")
+  endif()
 endif()
 
 # The same reader built without zlib must refuse compressed data with a clear error.

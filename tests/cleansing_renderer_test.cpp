@@ -200,9 +200,11 @@ TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {
   down.up = {0, 0, 1};
   down.model = Camera::Model::Pinhole;
   down.fov_degrees = 40;
-  const RenderBuffers pb = rp.render(down, 16, 16, RenderParams{}, plan);
+  RenderParams pool_params;
+  pool_params.gravity = {0, -1, 0};  // this pool lies towards -y
+  const RenderBuffers pb = rp.render(down, 16, 16, pool_params, plan);
   expect_no_nan(pb);
-  const RenderBuffers pbase = rp.render(down, 16, 16, RenderParams{}, plan, true);
+  const RenderBuffers pbase = rp.render(down, 16, 16, pool_params, plan, true);
   EXPECT_NEAR(pbase.depth[8 * 16 + 8], 26.0f - 15.0f, 1.0f);  // the baseline stops at the level
   // cleansing reaches the floor; rule 1 blends in the little opacity the partial-volume pass
   // gathered at the level, which lifts the surface by about a voxel on this hard step

@@ -60,6 +60,30 @@ TEST(MeshExport, SphereAndTorusVerticesLieOnTheSurface) {
   }
 }
 
+// Triangles wind so that their face normals point into the lumen, as the vertex normals do,
+// also when the index-to-world map mirrors (det < 0: the phantom's frame, many DICOM series).
+TEST(MeshExport, TrianglesWindWithTheNormalsInAMirroredFrameToo) {
+  const glm::dvec3 c{23.7, 24.2, 23.9};
+  Volume<float> v = shape_volume([c](glm::dvec3 p) { return glm::length(p - c) - 11.0; });
+  for (bool mirror : {false, true}) {
+    if (mirror) {
+      v.geometry().direction[1] = glm::dvec3(0, -1, 0);
+      v.geometry().origin = glm::dvec3(0, 47, 0);
+    }
+    ExtractionParams q;
+    q.seed = v.geometry().index_to_world({2, 2, 2});
+    const WallMesh m = extract_wall(v, q);
+    ASSERT_GT(m.triangles.size(), 1000u);
+    std::size_t agree = 0;
+    for (const glm::uvec3& t : m.triangles) {
+      const glm::dvec3 a(m.positions[t.x]), b(m.positions[t.y]), d(m.positions[t.z]);
+      const glm::dvec3 n = glm::cross(b - a, d - a);
+      agree += glm::dot(n, glm::dvec3(m.normals[t.x] + m.normals[t.y] + m.normals[t.z])) > 0;
+    }
+    EXPECT_GT(double(agree), 0.99 * double(m.triangles.size())) << (mirror ? "mirrored" : "identity");
+  }
+}
+
 TEST(MeshExport, FormatsRoundTripThroughOpenMeshAndPlyKeepsTheProperties) {
   const auto dir = temp_dir();
   const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });

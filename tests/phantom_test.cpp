@@ -316,11 +316,11 @@ TEST(PhantomPresets, EachHasWhatItIsNamedFor) {
     }
     EXPECT_GT(coating, 0);
   }
-  // prone: gravity reversed in the volume's frame, the spine still at the back (-y)
+  // prone: gravity anterior (-y in LPS), the spine still at the back (+y)
   {
     const Phantom supine(phantom_preset("clinical")), prone(phantom_preset("prone"));
-    EXPECT_EQ(prone.gravity(), glm::dvec3(0, 1, 0));
-    EXPECT_EQ(supine.gravity(), glm::dvec3(0, -1, 0));
+    EXPECT_EQ(prone.gravity(), glm::dvec3(0, -1, 0));
+    EXPECT_EQ(supine.gravity(), glm::dvec3(0, 1, 0));
     EXPECT_TRUE(prone.has_vertebra());
     EXPECT_TRUE(supine.has_vertebra());
     // the same colon: the centrelines agree
@@ -329,4 +329,35 @@ TEST(PhantomPresets, EachHasWhatItIsNamedFor) {
   }
   // anisotropic spacing
   EXPECT_EQ(phantom_preset("anisotropic").spacing, glm::dvec3(0.78, 0.78, 1.25));
+}
+
+// The phantom is stated in a true LPS frame: the spine lies posterior (+y) of the colon, supine
+// (gravity +y) and prone (gravity -y) alike, and the fluid pools on the gravity side.
+TEST(Phantom, StatesATrueLpsFrameWhoseAnatomyMatchesItsGravity) {
+  for (const char* preset : {"clinical", "prone"}) {
+    PhantomParams p = phantom_preset(preset);
+    p.size = {160, 160, 160}, p.spacing = {1.2, 1.2, 1.5};
+    const Phantom ph(p);
+    const Geometry g = ph.geometry();
+    EXPECT_EQ(g.space, "left-posterior-superior");
+    EXPECT_EQ(g.direction[1], glm::dvec3(0, -1, 0));
+    EXPECT_LT(glm::determinant(g.direction), 0.0);  // index y runs anterior
+    double bone_y = 0, colon_y = 0, fluid_h = 0, air_h = 0;
+    int bone = 0, colon = 0, fluid = 0, air = 0;
+    for (std::uint64_t k = 0; k < p.size.z; k += 4)
+      for (std::uint64_t j = 0; j < p.size.y; j += 4)
+        for (std::uint64_t i = 0; i < p.size.x; i += 4) {
+          const glm::dvec3 w = g.index_to_world(glm::dvec3(i, j, k));
+          const Material m = ph.material(w);
+          if (m == Material::Bone) bone_y += w.y, ++bone;
+          if (ph.lumen_function(w) < 0) colon_y += w.y, ++colon;
+          if (m == Material::Fluid) fluid_h += glm::dot(w, ph.gravity()), ++fluid;
+          if (m == Material::Air && ph.lumen_function(w) < 0) air_h += glm::dot(w, ph.gravity()), ++air;
+        }
+    ASSERT_GT(bone, 10) << preset;
+    ASSERT_GT(fluid, 10) << preset;
+    EXPECT_GT(bone_y / bone, colon_y / colon + 20.0) << preset << ": the spine is posterior";
+    EXPECT_GT(fluid_h / fluid, air_h / air) << preset << ": fluid lies further along gravity than the air";
+    EXPECT_NEAR(glm::dot(ph.gravity(), glm::dvec3(0, 1, 0)), std::string(preset) == "prone" ? -1.0 : 1.0, 1e-12);
+  }
 }

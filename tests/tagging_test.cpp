@@ -1,6 +1,8 @@
 // The tagging measurement (tagging.hpp): exact on analytic volumes, defined on degenerate ones,
 // and the phantom presets land where docs/phantom.md says real CT colonography lies.
 #include <endocast/cleansing_renderer.hpp>
+#include <endocast/intensity_check.hpp>
+#include <endocast/io/volume_file.hpp>
 #include <endocast/phantom.hpp>
 #include <endocast/tagging.hpp>
 
@@ -8,6 +10,8 @@
 
 #include <cmath>
 #include <limits>
+
+#include "test_util.hpp"
 
 using namespace endocast;
 
@@ -128,7 +132,7 @@ TEST(Tagging, PresetsLandWhereRealScansAre) {
   // prone: gravity is found the other way round from the voxels alone
   const Phantom prone(phantom_preset("prone"));
   const TaggingMeasurement found = measure_tagging(prone.generate());
-  EXPECT_NEAR(found.gravity.y, 1.0, 1e-12);
+  EXPECT_NEAR(found.gravity.y, -1.0, 1e-12);  // anterior, LPS
   // thin pools: shallow, and some run into the volume's border
   const Phantom thin(phantom_preset("thin-pools"));
   const TaggingMeasurement t = measure_tagging(thin.generate(), thin.gravity());
@@ -137,4 +141,43 @@ TEST(Tagging, PresetsLandWhereRealScansAre) {
   bool cut = false;
   for (const FluidLevel& l : t.levels) cut = cut || l.cut_by_border;
   EXPECT_TRUE(cut);
+}
+
+// A scan that does not look like CT in HU says so, and what to do.
+TEST(IntensityCheck, FindsTheOffsetOfAScanStoredWithoutRescale) {
+  // the phantom: air at -1000 HU
+  PhantomParams p = phantom_preset("clinical");
+  p.size = {96, 96, 128}, p.spacing = {1.5, 1.5, 1.5};
+  const Phantom ph(p);
+  Volume<std::uint16_t> v = ph.generate();
+  const IntensityCheck ok = check_ct_intensities(v);
+  EXPECT_TRUE(ok.looks_like_ct()) << (ok.warnings.empty() ? "" : ok.warnings.front());
+  EXPECT_NEAR(ok.air_peak_hu, -1000, 20);
+  // the same voxels stored as HU + 1024 with no rescale: air at +24, and the fix is named
+  v.rescale() = Rescale{};
+  const IntensityCheck off = check_ct_intensities(v);
+  ASSERT_EQ(off.warnings.size(), 1u);
+  EXPECT_NEAR(off.air_peak_hu, 24, 20);
+  EXPECT_NE(off.warnings[0].find("--rescale-intercept -1024"), std::string::npos) << off.warnings[0];
+  // VTK's head CT (stored HU + 1024, no rescale): the same warning
+  const AnyVolume head = read_volume(test::data_dir() / "vtk-headsq" / "quarter.nhdr");
+  const IntensityCheck h = std::visit([](const auto& x) { return check_ct_intensities(x); }, head);
+  ASSERT_FALSE(h.looks_like_ct());
+  EXPECT_NE(h.warnings[0].find("not near -1000 HU"), std::string::npos) << h.warnings[0];
+  // soft tissue only: no air lumen; all NaN: nothing to look at
+  Geometry g;
+  g.size = {20, 20, 20};
+  Volume<float> tissue(g, 40.0f);
+  for (std::uint64_t i = 0; i < 20; ++i) tissue.data()[i] = -1000.0f;  // a few air voxels, 0.25 %
+  const IntensityCheck t = check_ct_intensities(tissue);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(t.warnings[0].find("no air lumen found"), std::string::npos) << "the darkest 5 % are tissue: " << t.warnings[0];
+  const IntensityCheck nan = check_ct_intensities(Volume<float>(g, std::numeric_limits<float>::quiet_NaN()));
+  ASSERT_EQ(nan.warnings.size(), 1u);
+  EXPECT_NE(nan.warnings[0].find("NaN"), std::string::npos);
+  // a measurement without fluid: nothing to cleanse
+  TaggingMeasurement dry;
+  const IntensityCheck d = check_ct_intensities(ph.generate(), &dry);
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_NE(d.warnings[0].find("no tagged fluid found"), std::string::npos);
 }

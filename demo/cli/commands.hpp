@@ -10,5 +10,6 @@ int slice_command(int argc, char** argv);
 int convert_command(int argc, char** argv);
 int render_command(int argc, char** argv);
 int export_mesh_command(int argc, char** argv);
+int centreline_command(int argc, char** argv);
 
 }  // namespace endocast::cli

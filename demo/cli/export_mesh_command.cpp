@@ -46,7 +46,7 @@ int export_mesh_command(int argc, char** argv) {
   const Input in = load_input(args.with_positional(positional));
   ExtractionParams q;
   RenderParams r;  // the renderer's options, the same classifier
-  if (in.phantom) r.gravity = in.phantom->gravity();
+  r.gravity = input_gravity(args, in);
   apply_classifier_options(args, r);
   try {
     r.validate();

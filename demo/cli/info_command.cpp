@@ -4,6 +4,12 @@
 
 #include <optional>
 
+#include <filesystem>
+
+#if ENDOCAST_WITH_DICOM
+#include <endocast/io/dicom.hpp>
+#endif
+#include <endocast/intensity_check.hpp>
 #include <endocast/statistics.hpp>
 #include <endocast/tagging.hpp>
 
@@ -37,6 +43,17 @@ int info_command(int argc, char** argv) {
   flags.insert("tagging");
   const Arguments args(argc, argv, 2, options, flags);
   if (args.has("gravity") && !args.has("tagging")) throw UsageError("--gravity is for --tagging");
+#if ENDOCAST_WITH_DICOM
+  if (std::error_code ec; args.positional().size() == 1 && std::filesystem::is_directory(args.positional()[0], ec)) {
+    const std::vector<DicomSeries> all = list_dicom_series(args.positional()[0]);
+    std::printf("series     %zu in %s (the CT series with the most slices is read; --series UID picks another)\n", all.size(),
+                args.positional()[0].c_str());
+    for (const DicomSeries& s : all)
+      std::printf("  %s  %s, %zu slices of %u x %u, number %s, position %s, \"%s\"\n", s.uid.c_str(),
+                  s.modality.empty() ? "?" : s.modality.c_str(), s.files.size(), s.columns, s.rows,
+                  s.number.empty() ? "-" : s.number.c_str(), s.position.empty() ? "-" : s.position.c_str(), s.description.c_str());
+  }
+#endif
   const Input in = load_input(args);
   const Geometry& g = geometry(in.volume);
   const Rescale& r = rescale(in.volume);
@@ -53,7 +70,12 @@ int info_command(int argc, char** argv) {
   std::printf("direction  (%g, %g, %g) (%g, %g, %g) (%g, %g, %g)\n", g.direction[0].x, g.direction[0].y,
               g.direction[0].z, g.direction[1].x, g.direction[1].y, g.direction[1].z, g.direction[2].x,
               g.direction[2].y, g.direction[2].z);
-  std::printf("space      %s\n", g.space.empty() ? "(not stated)" : g.space.c_str());
+  std::printf("space      %s\n", g.has_patient_frame() ? "LPS (patient frame stated by the file)"
+                                  : g.space.empty() ? "(not stated: coordinates taken as LPS)"
+                                                    : (g.space + " (no patient orientation: coordinates taken as LPS)").c_str());
+  std::printf("position   %s\n", g.patient_position ? patient_position_name(*g.patient_position)
+                                                      : in.phantom ? (in.phantom->gravity().y > 0 ? "supine (phantom)" : "prone (phantom)")
+                                                                   : "(not stated)");
   std::printf("rescale    HU = %g * stored + %g\n", r.slope, r.intercept);
   std::printf("stored     min %g, p1 %g, median %g, p99 %g, max %g, mean %.4g, stddev %.4g\n", s.min, s.p1,
               s.p50, s.p99, s.max, s.mean, s.stddev);
@@ -62,7 +84,7 @@ int info_command(int argc, char** argv) {
   if (s.non_finite) std::printf("non-finite %llu voxels (NaN or infinite)\n", static_cast<unsigned long long>(s.non_finite));
   if (args.has("tagging")) {
     std::optional<glm::dvec3> gravity;
-    if (args.has("gravity")) gravity = args.vec3("gravity", {0, -1, 0});
+    if (args.has("gravity")) gravity = args.vec3("gravity", {0, 1, 0});
     else if (in.phantom) gravity = in.phantom->gravity();
     const TaggingMeasurement m = std::visit([&](const auto& v) { return measure_tagging(v, gravity); }, in.volume);
     std::printf("gravity    (%.3g, %.3g, %.3g)%s, walked along index axis %d\n", m.gravity.x, m.gravity.y, m.gravity.z,
@@ -80,6 +102,13 @@ int info_command(int argc, char** argv) {
                   l.cut_by_border ? ", cut by the border" : "");
     std::printf("\n");
     if (!m.note.empty()) std::printf("note       %s\n", m.note.c_str());
+    if (m.fluid_voxels == 0 && m.levels.empty())
+      std::printf("warning    no tagged fluid found: nothing is cleansed, the picture is the plain first surface\n");
+  } else {
+    const IntensityCheck check = std::visit([&](const auto& v) { return check_ct_intensities(v); }, in.volume);
+    std::printf("HU check   air at %.0f HU, %.1f %% of the voxels below -400 HU, %.1f %% above +200 HU%s\n", check.air_peak_hu,
+                100 * check.air_share, 100 * check.bright_share,
+                check.looks_like_ct() ? ": looks like CT in HU" : ": does not look like CT in HU (the warning above says why)");
   }
   return 0;
 }

@@ -1,5 +1,14 @@
 #include "input.hpp"
 
+#include <cstdio>
+
+#include <filesystem>
+
+#if ENDOCAST_WITH_DICOM
+#include <endocast/io/dicom.hpp>
+#endif
+#include <endocast/centreline.hpp>
+#include <endocast/intensity_check.hpp>
 #include <endocast/io/raw.hpp>
 #include <endocast/io/volume_file.hpp>
 
@@ -8,7 +17,8 @@ namespace endocast::cli {
 const std::set<std::string>& input_options() {
   static const std::set<std::string> o{"preset", "size", "spacing", "seed", "noise", "psf", "fluid-hu",
                                        "fluid-depth", "polyps", "stool", "threads", "raw-size",
-                                       "raw-type", "raw-endian", "raw-spacing", "raw-header-bytes"};
+                                       "raw-type", "raw-endian", "raw-spacing", "raw-header-bytes", "series",
+                                       "rescale-slope", "rescale-intercept"};
   return o;
 }
 const std::set<std::string>& input_flags() {
@@ -18,12 +28,18 @@ const std::set<std::string>& input_flags() {
 
 const char* input_help() {
   return R"(Input (a file, or the built-in phantom):
-  FILE                      .nrrd, .nhdr, .mha, .mhd, or .raw with --raw-size and --raw-type
+  FILE                      .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, a DICOM folder, or .raw
+                            with --raw-size and --raw-type
+  --series UID              DICOM folder: the series to read (default: the CT series with the
+                            most slices; `endocast info FOLDER` lists them)
   --raw-size XxYxZ          raw only: voxels per axis
   --raw-type T              raw only: uint8, int16, uint16 or float
   --raw-endian E            raw only: little (default) or big
   --raw-spacing a,b,c       raw only: spacing in mm (default 1)
   --raw-header-bytes N      raw only: bytes to skip before the voxels
+  --rescale-intercept HU    HU at stored value 0, replacing the file's (e.g. -1024 for a scan
+                            stored as HU + 1024 without a rescale)
+  --rescale-slope S         HU per stored unit, replacing the file's
   --allow-external-data     a detached header may name data files outside its folder
                             (absolute, .., or a link out of it; refused by default)
   --phantom                 the synthetic CT colonography phantom instead of a file
@@ -69,6 +85,71 @@ PhantomParams phantom_params(const Arguments& args) {
   return p;
 }
 
+const std::set<std::string>& gravity_option_names() {
+  static const std::set<std::string> o{"gravity", "patient-position"};
+  return o;
+}
+const char* gravity_options_help() {
+  return R"(Gravity (world frame LPS: +x left, +y posterior, +z superior; docs/volumes-and-files.md):
+  --patient-position P supine, prone, left-decubitus, right-decubitus, or DICOM's HFS, FFS,
+                       HFP, FFP, HFDL, HFDR, FFDL, FFDR (default: what the file states, else
+                       supine with a warning)
+  --gravity X,Y,Z      gravity itself, LPS (overrides --patient-position)
+)";
+}
+
+glm::dvec3 input_gravity(const Arguments& args, const Input& in) {
+  const Geometry& g = geometry(in.volume);
+  if (!in.phantom && !g.has_patient_frame())
+    std::fprintf(stderr, "warning: %s states no patient orientation; its coordinates are taken as LPS\n", in.name.c_str());
+  std::optional<glm::dvec3> explicit_gravity;
+  if (args.has("gravity")) explicit_gravity = args.vec3("gravity", {0, 1, 0});
+  std::optional<PatientPosition> position;
+  if (args.has("patient-position")) {
+    position = parse_patient_position(args.required("patient-position"));
+    if (!position)
+      throw UsageError("--patient-position must be supine, prone, left-decubitus, right-decubitus or a DICOM code "
+                       "(HFS, FFS, HFP, FFP, HFDL, HFDR, FFDL, FFDR), got '" + args.required("patient-position") + "'");
+  }
+  try {
+    if (explicit_gravity || position) return gravity_for(explicit_gravity, position);
+  } catch (const Error& e) {
+    throw UsageError(std::string("--gravity: ") + e.reason());
+  }
+  if (in.phantom) return in.phantom->gravity();
+  if (g.patient_position) return gravity_lps(*g.patient_position);
+  std::fprintf(stderr, "warning: %s states no patient position; gravity is taken as supine (0,1,0 LPS): give "
+               "--patient-position or --gravity if the patient lay otherwise\n", in.name.c_str());
+  return gravity_lps(PatientPosition::Supine);
+}
+
+CentrelineParams centreline_params(const Arguments& args) {
+  CentrelineParams p;
+  p.air_hu = args.number("air", p.air_hu);
+  p.fluid_hu = args.number("fluid", p.fluid_hu);
+  p.cell_mm = args.number("cell", p.cell_mm);
+  p.min_volume_ml = args.number("min-volume", p.min_volume_ml);
+  p.point_spacing_mm = args.number("point-spacing", p.point_spacing_mm);
+  if (args.has("lumen-seed")) p.seed = args.vec3("lumen-seed", {0, 0, 0});
+  p.threads = thread_count(args);
+  return p;
+}
+
+const std::set<std::string>& centreline_option_names() {
+  static const std::set<std::string> o{"lumen-seed", "air", "fluid", "cell", "min-volume", "point-spacing"};
+  return o;
+}
+
+Centreline input_centreline(const Arguments& args, const Input& in) {
+  const CentrelineParams p = centreline_params(args);
+  try {
+    return std::visit([&](const auto& v) { return find_centreline(v, p); }, in.volume);
+  } catch (const Error& e) {
+    if (e.file() == "centreline") throw UsageError(e.what());
+    throw;
+  }
+}
+
 unsigned thread_count(const Arguments& args) {
   return static_cast<unsigned>(args.integer("threads", 0, 0, 1024));
 }
@@ -103,11 +184,31 @@ Input load_input(const Arguments& args) {
     layout.geometry.spacing = args.vec3("raw-spacing", {1, 1, 1});
     layout.header_bytes = static_cast<std::uint64_t>(args.integer("raw-header-bytes", 0, 0, INT64_MAX));
     in.volume = read_raw(in.name, layout);
+  } else if (std::error_code ec; std::filesystem::is_directory(in.name, ec)) {
+#if ENDOCAST_WITH_DICOM
+    DicomReadOptions options;
+    options.series_uid = args.text("series", "");
+    in.volume = read_dicom_series(in.name, options);
+#else
+    throw Error(in.name, "is a folder: reading DICOM series needs GDCM (install libgdcm-dev and rebuild)");
+#endif
   } else {
+    if (args.has("series")) throw UsageError("--series picks a series of a DICOM folder; " + in.name + " is a file");
     ReadOptions options;
     options.allow_external_data = args.has("allow-external-data");
     in.volume = read_volume(in.name, options);
   }
+  if (args.has("rescale-slope") || args.has("rescale-intercept")) {
+    Rescale r = rescale(in.volume);
+    r.slope = args.number("rescale-slope", r.slope);
+    r.intercept = args.number("rescale-intercept", r.intercept);
+    std::visit([&](auto& v) {
+      validate_rescale(r, v.type(), in.name);
+      v.rescale() = r;
+    }, in.volume);
+  }
+  const IntensityCheck check = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
+  for (const std::string& w : check.warnings) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), w.c_str());
   return in;
 }
 

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include <endocast/centreline.hpp>
 #include <endocast/phantom.hpp>
 #include <endocast/volume.hpp>
 
@@ -28,10 +29,25 @@ struct Input {
   std::string name;                  // file path or "phantom"
   AnyVolume volume;
   std::unique_ptr<Phantom> phantom;  // set for --phantom
+  std::optional<glm::dvec3> gravity; // set by a caller that resolved it (the viewer: input_gravity)
 };
 
 /// Loads the positional file or, with --phantom, generates the phantom.
 Input load_input(const Arguments& args);
+
+/// Gravity (world, LPS): --gravity X,Y,Z, else --patient-position P, else the phantom's, else the
+/// position the file states, else supine with a warning on stderr that names the file. Warns
+/// too when the file states no patient orientation (its coordinates are taken as LPS).
+glm::dvec3 input_gravity(const Arguments& args, const Input& in);
+/// The options `input_gravity` reads, and their help.
+const std::set<std::string>& gravity_option_names();
+const char* gravity_options_help();
+
+/// The centreline of the input from --lumen-seed, --air, --fluid, --cell, --min-volume,
+/// --point-spacing (centreline.hpp), and those option names.
+CentrelineParams centreline_params(const Arguments& args);
+const std::set<std::string>& centreline_option_names();
+Centreline input_centreline(const Arguments& args, const Input& in);
 
 /// Threads from --threads (0: all cores).
 unsigned thread_count(const Arguments& args);

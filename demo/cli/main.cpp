@@ -31,6 +31,7 @@ Commands:
   convert   rewrite a volume as NRRD or MetaImage, compressed or not
   render    render a frame with tagged-material cleansing (or --baseline) to PNG and buffers
   export-mesh  the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL) through OpenMesh
+  centreline   the colon lumen's centreline per segment, as JSON (and VTK PolyData)
   report    measure error against run time and write tables and plots into docs/
 
 Run 'endocast COMMAND --help' for the options of a command.
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
     if (command == "convert") return convert_command(argc, argv);
     if (command == "report") return report_command(argc, argv);
     if (command == "render") return render_command(argc, argv);
+    if (command == "centreline") return centreline_command(argc, argv);
 #if ENDOCAST_CLI_WITH_OPENMESH
     if (command == "export-mesh") return export_mesh_command(argc, argv);
 #else

@@ -52,7 +52,8 @@ const std::vector<Knob>& knobs() {
 
 const std::set<std::string>& classifier_option_names() {
   static const std::set<std::string> o = [] {
-    std::set<std::string> names{"iso", "second-iso", "n", "k", "subsamples", "classifier", "gravity"};
+    std::set<std::string> names{"iso", "second-iso", "n", "k", "subsamples", "classifier"};
+    for (const auto& n : gravity_option_names()) names.insert(n);
     for (const Knob& k : knobs()) names.insert(k.name);
     return names;
   }();
@@ -61,7 +62,9 @@ const std::set<std::string>& classifier_option_names() {
 
 const std::set<std::string>& render_option_names() {
   static const std::set<std::string> o = [] {
-    std::set<std::string> names{"pose", "eye", "look", "up", "fov", "size-px", "step", "refine", "refine-steps"};
+    std::set<std::string> names{"pose", "eye", "look", "up", "fov", "size-px", "step", "refine", "refine-steps",
+                                "on-centreline"};
+    for (const auto& n : centreline_option_names()) names.insert(n);
     for (const auto& n : classifier_option_names()) names.insert(n);
     return names;
   }();
@@ -72,7 +75,6 @@ std::string classifier_options_help() {
   std::string h = R"(Cleansing (defaults derived from the volume where marked; docs/cleansing.md):
   --classifier C       levels (default: fluid levels found once per volume, decided) or paper
                        (the paper's fixed cues and thresholds, blended)
-  --gravity X,Y,Z      gravity in the world frame (default: the phantom's, else 0,-1,0)
   --iso HU             first surface threshold (derived: half way from air to tissue)
   --second-iso HU      fluid-tissue threshold (derived from the pools' 10th percentile)
   --no-half-maximum    keep the second surface at --second-iso (no half-maximum refinement)
@@ -80,6 +82,7 @@ std::string classifier_options_help() {
   --k K                partial-volume steps at normal incidence (default 12)
   --subsamples N       linear sub-samples between tricubic ones (default 4)
 )";
+  h += gravity_options_help();
   for (const Knob& k : knobs()) {
     std::string line = std::string("  --") + k.name + " V";
     line.resize(std::max<std::size_t>(line.size() + 1, 23), ' ');
@@ -96,7 +99,6 @@ void apply_classifier_options(const Arguments& args, RenderParams& q) {
     q = RenderParams::paper();
     q.gravity = g;
   }
-  q.gravity = args.vec3("gravity", q.gravity);
   q.iso_hu = args.number("iso", q.iso_hu);
   q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
   if (args.has("no-half-maximum")) q.half_maximum_wall = false;
@@ -133,6 +135,9 @@ const char* render_options_help() {
   --eye X,Y,Z          or: the eye in world mm ...
   --look X,Y,Z         ... the view direction ...
   --up X,Y,Z           ... and up (default 0,1,0)
+  --on-centreline F    or: on the lumen's centreline (any volume), at fraction F (0..1) of its
+                       longest segment, looking along it, up against gravity (the centreline
+                       options of `endocast centreline --help` apply)
   --pinhole            pinhole instead of the fisheye (equidistant) lens
   --fov DEG            field of view (default 120)
   --size-px WxH        image size (default 512x512)
@@ -162,13 +167,28 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
   Camera& c = s.camera;
   c.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;
   c.fov_degrees = args.number("fov", 120.0);
-  if (args.has("eye")) {
+  const glm::dvec3 gravity = input_gravity(args, in);
+  if (args.has("on-centreline")) {
+    if (args.has("eye") || args.has("pose")) throw UsageError("give one of --on-centreline, --eye/--look and --pose");
+    const double f = args.number("on-centreline", 0.5);
+    if (!(f >= 0 && f <= 1)) throw UsageError("--on-centreline takes a fraction 0..1 of the longest segment");
+    const Centreline line = input_centreline(args, in);
+    if (line.segments.empty()) throw Error(in.name, "no colon lumen found for --on-centreline: " + line.note);
+    const auto [eye, along] = line.segments.front().at(f);
+    c.eye = eye, c.direction = along;
+    c.up = -gravity - along * glm::dot(-gravity, along);
+    if (glm::length(c.up) < 1e-6) c.up = std::abs(along.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    c.up = glm::normalize(c.up);
+    std::printf("camera: on the centreline at %.2f of %.1f mm: eye (%.1f, %.1f, %.1f), looking (%.3f, %.3f, %.3f)\n", f,
+                line.segments.front().length_mm, eye.x, eye.y, eye.z, along.x, along.y, along.z);
+  } else if (args.has("eye")) {
     if (!args.has("look")) throw UsageError("--eye needs --look");
     c.eye = args.vec3("eye", {0, 0, 0});
     c.direction = args.vec3("look", {0, 0, 1});
     c.up = args.vec3("up", {0, 1, 0});
   } else {
-    if (!in.phantom) throw UsageError("give the camera with --eye X,Y,Z --look X,Y,Z (or use --phantom and --pose N)");
+    if (!in.phantom)
+      throw UsageError("give the camera with --on-centreline F, or --eye X,Y,Z --look X,Y,Z (or use --phantom and --pose N)");
     const auto& poses = in.phantom->poses();
     const auto n = args.integer("pose", 0, 0, static_cast<std::int64_t>(poses.size()) - 1);
     const CameraPose& pose = poses[static_cast<std::size_t>(n)];
@@ -184,7 +204,7 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     throw Error("camera", "the eye (" + std::to_string(c.eye.x) + ", " + std::to_string(c.eye.y) + ", " +
                               std::to_string(c.eye.z) + ") mm lies outside the volume; put it inside the colon");
   RenderParams& q = s.params;
-  if (in.phantom) q.gravity = in.phantom->gravity();
+  q.gravity = gravity;
   apply_classifier_options(args, q);
   q.step_voxels = args.number("step", q.step_voxels);
   const std::string refine = args.text("refine", "bisection");

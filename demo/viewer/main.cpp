@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <set>
 
 #include <endocast/detail/file_io.hpp>
 #include <endocast/error.hpp>
@@ -27,9 +28,13 @@ cli::Input load(const Options& o) {
   words.insert(words.end(), o.input_args.begin(), o.input_args.end());
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
-  const cli::Arguments args(int(argv.size()), argv.data(), 2, cli::input_options(), cli::input_flags());
+  std::set<std::string> options = cli::input_options();
+  for (const auto& n : cli::gravity_option_names()) options.insert(n);
+  const cli::Arguments args(int(argv.size()), argv.data(), 2, options, cli::input_flags());
   if (args.positional().size() > 1) throw cli::UsageError("give one volume file");
-  return cli::load_input(args);
+  cli::Input in = cli::load_input(args);
+  in.gravity = cli::input_gravity(args, in);
+  return in;
 }
 
 }  // namespace

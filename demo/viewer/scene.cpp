@@ -1,8 +1,10 @@
 #include "scene.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
+#include <endocast/centreline.hpp>
 #include <endocast/error.hpp>
 
 namespace endocast::viewer {
@@ -38,7 +40,9 @@ Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s)
   if (input_.phantom) {
     centreline_ = input_.phantom->centreline_polyline();
     centreline_length_ = input_.phantom->centreline_length();
-    const glm::dvec3 g = input_.phantom->gravity();
+  }
+  if (input_.gravity) {  // a property of the scan, not a preference: it wins over the settings file
+    const glm::dvec3 g = *input_.gravity;
     settings.gravity_x = float(g.x), settings.gravity_y = float(g.y), settings.gravity_z = float(g.z);
   }
   if (start.eye) {
@@ -53,7 +57,21 @@ Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s)
       throw Error("camera", "there is no pose " + std::to_string(n) + " (the phantom has 0.." + std::to_string(pose_count() - 1) + ")");
   } else {
     if (start.pose) throw Error("camera", "--pose needs the phantom; give a file's camera with --eye and --look");
-    camera = find_start(*rays, float(rays->resolve(settings.render_params()).iso_hu));
+    // a file: start on its lumen's centreline, near one end, looking along it
+    const Centreline line = std::visit([](const auto& v) { return find_centreline(v); }, input_.volume);
+    if (!line.segments.empty() && line.segments.front().points_mm.size() >= 2) {
+      centreline_ = line.segments.front().points_mm;
+      centreline_length_ = line.segments.front().length_mm;
+      const auto [eye, along] = line.segments.front().at(0.05);
+      glm::dvec3 up = -glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+      up -= along * glm::dot(up, along);
+      if (glm::length(up) < 1e-6) up = std::abs(along.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+      camera.set(eye, along, glm::normalize(up));
+    } else {
+      std::fprintf(stderr, "warning: %s: no colon lumen found for a centreline (%s); starting at the widest open air\n",
+                   input_.name.c_str(), line.note.c_str());
+      camera = find_start(*rays, float(rays->resolve(settings.render_params()).iso_hu));
+    }
   }
 }
 

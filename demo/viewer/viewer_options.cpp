@@ -23,11 +23,15 @@ Options:
   --screenshot FILE.png  render --frames N frames, write the picture (no GUI) and exit
   --frames N             frames before the screenshot (default 1)
   --with-gui             the screenshot shows the GUI and the timings too
-  --fly                  start the automatic flight along the centreline (phantom)
+  --fly                  start the automatic flight along the centreline (the phantom's, or the
+                         one found in a file's lumen)
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
                          polyp.png and mpr.png, masks of where each effect may change the picture
   --headless             no window: render through EGL (needs --screenshot)
   --phantom-size N|XxYxZ the phantom's voxels (the phantom's --size)
+  --patient-position P   supine, prone, left-decubitus, right-decubitus or DICOM's HFS, FFS,
+                         HFP, ... (default: what the file states, else supine with a warning)
+  --gravity X,Y,Z        gravity itself, world frame LPS (overrides --patient-position)
   The phantom options of `endocast phantom --help` (--spacing, --seed, --noise, ...) apply.
 
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
@@ -88,7 +92,7 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--fly") o.fly = true;
     else if (a == "--buffers") o.buffers_dir = value(i);
     else if (a == "--phantom-size") o.input_args.insert(o.input_args.end(), {"--size", value(i)});
-    else if (a.rfind("--", 0) == 0 && cli::input_options().count(a.substr(2))) {
+    else if (a.rfind("--", 0) == 0 && (cli::input_options().count(a.substr(2)) || cli::gravity_option_names().count(a.substr(2)))) {
       if (a == "--size") throw cli::UsageError("--size is the window's WxH here; the phantom's is --phantom-size");
       o.input_args.insert(o.input_args.end(), {a, value(i)});
     } else if (a.rfind("--", 0) == 0 && !cli::input_flags().count(a.substr(2))) {

@@ -39,7 +39,7 @@ struct Settings {
   int mip_samples = 5;
   int k = 12;
   int subsamples = 4;
-  float gravity_x = 0, gravity_y = -1, gravity_z = 0;
+  float gravity_x = 0, gravity_y = 1, gravity_z = 0;  // LPS: supine
   float render_scale = 1;
   float motion_scale = 0.5f;
   // lighting

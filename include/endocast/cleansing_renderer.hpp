@@ -91,7 +91,7 @@ struct RenderParams {
   double tf_gradient_hi = derive;
   double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
   double full_opacity = 0.95;
-  glm::dvec3 gravity{0.0, -1.0, 0.0};
+  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
 
   /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
   static RenderParams paper() {

@@ -60,7 +60,7 @@ struct PhantomParams {
   double fluid_hu = 800.0;               ///< tagged fluid, +500..+1200 in practice
   double stool_hu = 600.0;               ///< tagged stool
   double bone_hu = 1100.0;
-  glm::dvec3 gravity{0.0, -1.0, 0.0};    ///< unit; fluid pools towards it (default supine: -y)
+  glm::dvec3 gravity{0.0, 1.0, 0.0};     ///< unit, LPS; fluid pools towards it (+y posterior: supine; -y: prone)
   double fluid_depth_mm = 14.0;          ///< fluid depth at the lowest point of the lumen (0: dry)
   int polyp_count = 8;                   ///< 6..12 in the specification; at least 2 at the level
   int stool_count = 4;
@@ -138,8 +138,8 @@ inline PhantomParams phantom_preset(const std::string& name) {
     return p;
   }
   if (name == "prone") {
-    p.gravity = {0.0, 1.0, 0.0};
-    p.posterior = {0.0, -1.0, 0.0};
+    p.gravity = {0.0, -1.0, 0.0};   // anterior: the patient lies on the belly
+    p.posterior = {0.0, 1.0, 0.0};
     return p;
   }
   throw Error("phantom", "unknown preset '" + name +
@@ -204,24 +204,24 @@ struct Sinusoid {
 
 }  // namespace detail
 
-/// The phantom: geometry built from the parameters, queries, and the CT volume.
-class Phantom {
+namespace detail {
+
+// The phantom in its model frame: world = index * spacing, origin 0, identity direction (a
+// right-handed frame in which the default anatomy has its back at -y). `Phantom` states it in
+// LPS by mirroring y; every query here takes and returns model coordinates.
+class PhantomModel {
 public:
-  explicit Phantom(PhantomParams params);
+  explicit PhantomModel(PhantomParams params);
 
   [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
-  /// Geometry of the generated volume (origin 0, identity direction, world = index * spacing).
-  [[nodiscard]] Geometry geometry() const {
+  [[nodiscard]] Geometry model_geometry() const {
     Geometry g;
     g.size = params_.size;
     g.spacing = params_.spacing;
-    g.space = "left-posterior-superior";
     return g;
   }
-  /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
-  /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
   [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const;
   /// The ideal image before blur and noise, in HU, as float.
   [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const;
@@ -268,12 +268,9 @@ public:
   [[nodiscard]] const std::vector<CameraPose>& poses() const noexcept { return poses_; }
   [[nodiscard]] double wall_thickness() const noexcept { return wall_; }
   [[nodiscard]] bool has_vertebra() const noexcept { return vertebra_radius_ > 0; }
-
-  /// The ground truth as JSON (parameters, seed, centreline, gravity, level, polyps, stool,
-  /// folds, poses).
-  [[nodiscard]] std::string ground_truth_json() const;
-  /// Writes `ground_truth_json()` to a file (temporary name, then renamed).
-  void write_ground_truth_json(const std::filesystem::path& path) const;
+  [[nodiscard]] const glm::dvec3& vertebra_centre() const noexcept { return vertebra_centre_; }
+  [[nodiscard]] double vertebra_radius() const noexcept { return vertebra_radius_; }
+  [[nodiscard]] const glm::dvec3& extent() const noexcept { return extent_; }
 
   /// Closest centreline parameter to p, refined by Newton from `t0`.
   [[nodiscard]] double closest_t(const glm::dvec3& p, double t0) const noexcept;
@@ -329,6 +326,127 @@ private:
   glm::dvec3 body_centre_{0.0}, body_axes_{0.0};
   glm::dvec3 vertebra_centre_{0.0};
   double vertebra_radius_ = 0.0;
+};
+
+}  // namespace detail
+
+/// The phantom: geometry built from the parameters, queries, and the CT volume.
+///
+/// Frame: world is LPS millimetres (x towards the patient's left, y posterior, z superior), as
+/// DICOM, ITK and Slicer use. The volume's index y axis runs anterior (`geometry()` has
+/// direction diag(1, -1, 1) and its origin at the posterior face), so `PhantomParams` gravity
+/// +y (posterior) is a supine patient and -y a prone one. Every point, direction and pose here
+/// is in that world frame.
+class Phantom {
+public:
+  explicit Phantom(PhantomParams params);
+
+  /// The parameters as given (world frame).
+  [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
+  /// Geometry of the generated volume: LPS, spacing from the parameters, direction
+  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz).
+  [[nodiscard]] Geometry geometry() const {
+    Geometry g;
+    g.size = params_.size;
+    g.spacing = params_.spacing;
+    g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
+    g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
+    g.space = "left-posterior-superior";
+    return g;
+  }
+  /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
+  static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
+
+  /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const { return with_geometry(model_.generate(threads)); }
+  /// The ideal image before blur and noise, in HU, as float.
+  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const { return with_geometry(model_.ideal_image(threads)); }
+
+  /// Material at a world point before blurring.
+  [[nodiscard]] Material material(const glm::dvec3& p) const noexcept { return model_.material(mirror(p)); }
+  /// Implicit function of the mucosa: negative in the lumen, zero on the true wall surface,
+  /// about the distance in mm near it (exactly so on straight, fold-free parts).
+  [[nodiscard]] double lumen_function(const glm::dvec3& p) const noexcept { return model_.lumen_function(mirror(p)); }
+  /// The point of the true mucosa closest to p (foot-point iteration on `lumen_function`;
+  /// |lumen_function(result)| < 1e-6 mm, and p - result is normal to the surface there).
+  [[nodiscard]] glm::dvec3 closest_mucosa_point(const glm::dvec3& p) const noexcept {
+    return mirror(model_.closest_mucosa_point(mirror(p)));
+  }
+  /// Distance in mm from p to the true mucosa, negative inside the lumen. Accurate to
+  /// 1e-4 mm within 10 mm of the wall; farther away it is the distance to the nearest foot
+  /// point the iteration finds.
+  [[nodiscard]] double signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
+    return model_.signed_distance_to_mucosa(mirror(p));
+  }
+  [[nodiscard]] double distance_to_mucosa(const glm::dvec3& p) const noexcept {
+    return std::abs(signed_distance_to_mucosa(p));
+  }
+  /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
+  [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity()); }
+  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror).
+  [[nodiscard]] double fluid_level() const noexcept { return model_.fluid_level() - model_.extent().y * gravity().y; }
+  /// Unit gravity, world (LPS).
+  [[nodiscard]] glm::dvec3 gravity() const noexcept { return mirror_direction(model_.gravity()); }
+  /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
+  [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept { return model_.fluid_hu_at(mirror(p)); }
+  /// True where the lumen's tagged coating lies (within coating_mm of a fold's mucosa, above the level).
+  [[nodiscard]] bool in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+    return model_.in_coating(mirror(p), lumen, t);
+  }
+  /// Residue blobs inside the folds (centre, radius mm).
+  [[nodiscard]] const std::vector<Stool>& residues() const noexcept { return residues_; }
+
+  /// Centreline point, tangent (unit) and lumen radius at parameter t in [0, 1].
+  [[nodiscard]] glm::dvec3 centreline(double t) const noexcept { return mirror(model_.centreline(t)); }
+  [[nodiscard]] glm::dvec3 tangent(double t) const noexcept { return mirror_direction(model_.tangent(t)); }
+  [[nodiscard]] double radius(double t) const noexcept { return model_.radius(t); }
+  /// The centreline sampled every ~2 mm, world mm.
+  [[nodiscard]] std::vector<glm::dvec3> centreline_polyline() const {
+    std::vector<glm::dvec3> line = model_.centreline_polyline();
+    for (auto& p : line) p = mirror(p);
+    return line;
+  }
+  /// Arc length of the centreline, mm.
+  [[nodiscard]] double centreline_length() const noexcept { return model_.centreline_length(); }
+
+  [[nodiscard]] const std::vector<Polyp>& polyps() const noexcept { return polyps_; }
+  [[nodiscard]] const std::vector<Stool>& stools() const noexcept { return stools_; }
+  [[nodiscard]] const std::vector<Fold>& folds() const noexcept { return model_.folds(); }
+  [[nodiscard]] const std::vector<CameraPose>& poses() const noexcept { return poses_; }
+  [[nodiscard]] double wall_thickness() const noexcept { return model_.wall_thickness(); }
+  [[nodiscard]] bool has_vertebra() const noexcept { return model_.has_vertebra(); }
+
+  /// The ground truth as JSON (parameters, seed, centreline, gravity, level, polyps, stool,
+  /// folds, poses), world frame.
+  [[nodiscard]] std::string ground_truth_json() const;
+  /// Writes `ground_truth_json()` to a file (temporary name, then renamed).
+  void write_ground_truth_json(const std::filesystem::path& path) const;
+
+  /// Closest centreline parameter to p, refined by Newton from `t0`.
+  [[nodiscard]] double closest_t(const glm::dvec3& p, double t0) const noexcept { return model_.closest_t(mirror(p), t0); }
+  /// Closest centreline parameter to p by a coarse search and Newton.
+  [[nodiscard]] double closest_t(const glm::dvec3& p) const noexcept { return model_.closest_t(mirror(p)); }
+
+private:
+  static PhantomParams to_model(PhantomParams p) {
+    p.gravity.y = -p.gravity.y;
+    p.posterior.y = -p.posterior.y;
+    return p;
+  }
+  // world <-> model: y mirrored about the volume's mid-plane (its own inverse)
+  [[nodiscard]] glm::dvec3 mirror(const glm::dvec3& p) const noexcept { return {p.x, model_.extent().y - p.y, p.z}; }
+  [[nodiscard]] static glm::dvec3 mirror_direction(const glm::dvec3& d) noexcept { return {d.x, -d.y, d.z}; }
+  template <class T>
+  [[nodiscard]] Volume<T> with_geometry(Volume<T> v) const {
+    v.geometry() = geometry();
+    return v;
+  }
+
+  PhantomParams params_;
+  detail::PhantomModel model_;
+  std::vector<Polyp> polyps_;
+  std::vector<Stool> stools_, residues_;
+  std::vector<CameraPose> poses_;
 };
 
 }  // namespace endocast

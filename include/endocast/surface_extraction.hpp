@@ -70,7 +70,7 @@ struct ExtractionParams {
   double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
   double wall_cap_hu = 440.0;
   glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
-  glm::dvec3 gravity{0.0, -1.0, 0.0};  ///< for the classifier's alignment cue
+  glm::dvec3 gravity{0.0, 1.0, 0.0};   ///< world (LPS) unit; +y posterior: supine (see patient_frame.hpp)
   TransitionParams classifier;
   int newton_steps = 8;
   unsigned threads = 0;
@@ -239,6 +239,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
           mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
         }
+    const bool mirrored = glm::determinant(g.direction) < 0;
     // faces: one quad per crossing grid edge, between the four cells that share it
     for (std::int64_t z = std::max<std::int64_t>(lo[2], 1); z + 1 < nz && z <= hi[2]; ++z)
       for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
@@ -263,8 +264,10 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
               q4[k] = id;
             }
             if (!ok) continue;
-            // wind so that the normal points from above the level to below it
-            const bool flip = (here >= level) != (surface == 0);
+            // wind so that the normal points from above the level to below it, in world: an
+            // index-to-world map that mirrors (a DICOM series sorted against its normal, the
+            // phantom's anterior-running y) turns the winding over
+            const bool flip = ((here >= level) != (surface == 0)) != mirrored;
             const auto a0 = static_cast<std::uint32_t>(q4[0]), a1 = static_cast<std::uint32_t>(q4[1]),
                        a2 = static_cast<std::uint32_t>(q4[2]), a3 = static_cast<std::uint32_t>(q4[3]);
             glm::uvec3 t1{a0, a1, a3};

@@ -7,8 +7,8 @@
 /// varies fastest in memory. *World space* is the file's patient frame in millimetres:
 ///   world = origin + direction * (spacing ⊙ index),
 /// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
-/// convention). The frame name ("left-posterior-superior", ...) is kept in `Geometry::space` but
-/// never converted: world coordinates are those the file states.
+/// convention). World is LPS millimetres (patient_frame.hpp): the readers convert what a file
+/// states into it, and `Geometry::space` says whether the file stated a patient orientation.
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -29,6 +30,7 @@
 
 #include "detail/checked.hpp"
 #include "error.hpp"
+#include "patient_frame.hpp"
 #include "voxel_type.hpp"
 
 namespace endocast {
@@ -80,7 +82,13 @@ struct Geometry {
   glm::dvec3 spacing{1.0, 1.0, 1.0};  ///< mm between voxel centres along each index axis
   glm::dvec3 origin{0.0, 0.0, 0.0};   ///< world mm of the centre of voxel (0,0,0)
   glm::dmat3 direction{1.0};          ///< column a: unit world direction of index axis a
-  std::string space;                  ///< the file's name of the world frame; may be empty
+  std::string space;                  ///< "left-posterior-superior" (the world frame, LPS) when the file
+                                      ///< stated a patient orientation; otherwise empty or the file's
+                                      ///< non-anatomical frame ("3D-left-handed", ...)
+  std::optional<PatientPosition> patient_position;  ///< as the file states it (DICOM, NRRD key); may be empty
+
+  /// True when the world coordinates are patient LPS (the file stated an orientation).
+  [[nodiscard]] bool has_patient_frame() const noexcept { return space == lps_space; }
 
   /// Number of voxels; throws `Error` if it overflows.
   [[nodiscard]] std::uint64_t voxel_count() const {

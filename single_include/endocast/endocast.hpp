@@ -97,8 +97,8 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
 /// varies fastest in memory. *World space* is the file's patient frame in millimetres:
 ///   world = origin + direction * (spacing ⊙ index),
 /// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
-/// convention). The frame name ("left-posterior-superior", ...) is kept in `Geometry::space` but
-/// never converted: world coordinates are those the file states.
+/// convention). World is LPS millimetres (patient_frame.hpp): the readers convert what a file
+/// states into it, and `Geometry::space` says whether the file stated a patient orientation.
 
 #include <algorithm>
 #include <cmath>
@@ -107,6 +107,7 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -197,6 +198,99 @@ inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::st
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/checked.hpp ----
+// ---- begin endocast/patient_frame.hpp ----
+/// @file patient_frame.hpp
+/// @brief The world frame (LPS millimetres) and gravity from the patient's position.
+///
+/// endocast has one world frame: LPS, as DICOM, ITK and 3D Slicer use it: +x towards the
+/// patient's left, +y posterior (towards the back), +z superior (towards the head). The readers
+/// convert what a file states (NRRD `space`, MetaImage's ITK convention, DICOM, NIfTI's
+/// qform/sform) into it, and `Geometry::space` then reads "left-posterior-superior"; an empty
+/// `space` means the file stated no patient orientation, and its coordinates are taken as LPS
+/// as they stand.
+///
+/// On the CT table gravity points to the side the patient lies on: supine (on the back) +y,
+/// prone (on the belly) -y, left lateral decubitus (on the left side) +x, right decubitus -x.
+/// The position does not depend on head-first or feet-first (HFS and FFS are both supine).
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// The name `Geometry::space` carries once a reader has put a volume into the world frame.
+inline constexpr const char* lps_space = "left-posterior-superior";
+
+/// How the patient lies on the table.
+enum class PatientPosition : unsigned char { Supine, Prone, LeftDecubitus, RightDecubitus };
+
+/// "supine", "prone", "left-decubitus", "right-decubitus".
+constexpr const char* patient_position_name(PatientPosition p) noexcept {
+  switch (p) {
+    case PatientPosition::Supine: return "supine";
+    case PatientPosition::Prone: return "prone";
+    case PatientPosition::LeftDecubitus: return "left-decubitus";
+    case PatientPosition::RightDecubitus: return "right-decubitus";
+  }
+  return "?";
+}
+
+/// Parses a position: the names above, or DICOM's Patient Position (0018,5100) codes HFS, FFS
+/// (supine), HFP, FFP (prone), HFDL, FFDL (left decubitus), HFDR, FFDR (right decubitus);
+/// case-insensitive, surrounding blanks ignored. Returns nothing for anything else.
+inline std::optional<PatientPosition> parse_patient_position(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\0')) text.remove_suffix(1);
+  std::string t(text);
+  for (char& c : t) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  if (t == "supine" || t == "hfs" || t == "ffs") return PatientPosition::Supine;
+  if (t == "prone" || t == "hfp" || t == "ffp") return PatientPosition::Prone;
+  if (t == "left-decubitus" || t == "hfdl" || t == "ffdl") return PatientPosition::LeftDecubitus;
+  if (t == "right-decubitus" || t == "hfdr" || t == "ffdr") return PatientPosition::RightDecubitus;
+  return std::nullopt;
+}
+
+/// Like `parse_patient_position`, but throws `Error` naming `source` and the accepted values.
+inline PatientPosition patient_position_or_throw(std::string_view text, const std::string& source) {
+  if (const auto p = parse_patient_position(text)) return *p;
+  throw Error(source, "unknown patient position '" + std::string(text) +
+                          "' (supine, prone, left-decubitus, right-decubitus, or DICOM's HFS, FFS, HFP, FFP, HFDL, "
+                          "HFDR, FFDL, FFDR)");
+}
+
+/// Unit gravity in the world frame (LPS) for a patient position: supine (0, 1, 0), prone
+/// (0, -1, 0), left decubitus (1, 0, 0), right decubitus (-1, 0, 0).
+constexpr glm::dvec3 gravity_lps(PatientPosition p) noexcept {
+  switch (p) {
+    case PatientPosition::Supine: return {0.0, 1.0, 0.0};
+    case PatientPosition::Prone: return {0.0, -1.0, 0.0};
+    case PatientPosition::LeftDecubitus: return {1.0, 0.0, 0.0};
+    case PatientPosition::RightDecubitus: return {-1.0, 0.0, 0.0};
+  }
+  return {0.0, 1.0, 0.0};
+}
+
+/// Gravity for a volume: an explicit vector (normalised; must be finite and non-zero) wins,
+/// then the position, else supine. World frame (LPS). Throws `Error` for a zero or non-finite
+/// explicit vector.
+inline glm::dvec3 gravity_for(const std::optional<glm::dvec3>& explicit_gravity,
+                              const std::optional<PatientPosition>& position) {
+  if (explicit_gravity) {
+    const double l = glm::length(*explicit_gravity);
+    if (!std::isfinite(l) || l < 1e-9) throw Error("gravity", "the gravity vector must be finite and non-zero");
+    return *explicit_gravity / l;
+  }
+  return gravity_lps(position.value_or(PatientPosition::Supine));
+}
+
+}  // namespace endocast
+// ---- end endocast/patient_frame.hpp ----
 // ---- begin endocast/voxel_type.hpp ----
 /// @file voxel_type.hpp
 /// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
@@ -248,6 +342,53 @@ constexpr std::string_view voxel_type_name(VoxelType t) noexcept {
   }
   return "?";
 }
+
+/// The element types a file may store. The first four are read as they are; the others are
+/// converted on read into the type that holds them exactly or nearly so (`memory_type`):
+/// int8 to int16 (exact), int32 and uint32 to float (exact up to 2^24 in magnitude, which
+/// covers any CT; larger values round to 24 bits), double to float (rounded to nearest;
+/// a finite value beyond float's range is an error).
+enum class StoredType : std::uint8_t { UInt8, Int16, UInt16, Float32, Int8, Int32, UInt32, Float64 };
+
+/// The stored type of a voxel type (read without conversion).
+constexpr StoredType stored_type_of(VoxelType t) noexcept { return static_cast<StoredType>(t); }
+
+/// The type a stored type is held in after reading.
+constexpr VoxelType memory_type(StoredType t) noexcept {
+  switch (t) {
+    case StoredType::UInt8: return VoxelType::UInt8;
+    case StoredType::Int16:
+    case StoredType::Int8: return VoxelType::Int16;
+    case StoredType::UInt16: return VoxelType::UInt16;
+    default: return VoxelType::Float32;
+  }
+}
+
+/// Bytes per stored element.
+constexpr std::size_t stored_bytes(StoredType t) noexcept {
+  switch (t) {
+    case StoredType::UInt8:
+    case StoredType::Int8: return 1;
+    case StoredType::Int16:
+    case StoredType::UInt16: return 2;
+    case StoredType::Float64: return 8;
+    default: return 4;
+  }
+}
+
+/// "uint8", "int16", "uint16", "float", "int8", "int32", "uint32", "double".
+constexpr std::string_view stored_type_name(StoredType t) noexcept {
+  switch (t) {
+    case StoredType::Int8: return "int8";
+    case StoredType::Int32: return "int32";
+    case StoredType::UInt32: return "uint32";
+    case StoredType::Float64: return "double";
+    default: return voxel_type_name(memory_type(t));
+  }
+}
+
+/// True when reading `t` converts its values (see `StoredType`).
+constexpr bool is_converted(StoredType t) noexcept { return static_cast<int>(t) >= static_cast<int>(StoredType::Int8); }
 
 }  // namespace endocast
 // ---- end endocast/voxel_type.hpp ----
@@ -301,7 +442,13 @@ struct Geometry {
   glm::dvec3 spacing{1.0, 1.0, 1.0};  ///< mm between voxel centres along each index axis
   glm::dvec3 origin{0.0, 0.0, 0.0};   ///< world mm of the centre of voxel (0,0,0)
   glm::dmat3 direction{1.0};          ///< column a: unit world direction of index axis a
-  std::string space;                  ///< the file's name of the world frame; may be empty
+  std::string space;                  ///< "left-posterior-superior" (the world frame, LPS) when the file
+                                      ///< stated a patient orientation; otherwise empty or the file's
+                                      ///< non-anatomical frame ("3D-left-handed", ...)
+  std::optional<PatientPosition> patient_position;  ///< as the file states it (DICOM, NRRD key); may be empty
+
+  /// True when the world coordinates are patient LPS (the file stated an orientation).
+  [[nodiscard]] bool has_patient_frame() const noexcept { return space == lps_space; }
 
   /// Number of voxels; throws `Error` if it overflows.
   [[nodiscard]] std::uint64_t voxel_count() const {
@@ -2053,7 +2200,7 @@ struct RenderParams {
   double tf_gradient_hi = derive;
   double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
   double full_opacity = 0.95;
-  glm::dvec3 gravity{0.0, -1.0, 0.0};
+  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
 
   /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
   static RenderParams paper() {
@@ -3582,9 +3729,9 @@ inline Endian native_endian() noexcept {
 }
 
 /// How voxel bytes are stored in a file. `Gzip` covers NRRD's gzip and MetaImage's zlib
-/// `CompressedData`; it needs the endocast::zlib target. `Ascii` is read (NRRD only), never
-/// written.
-enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
+/// `CompressedData`; it needs the endocast::zlib target. `Ascii` and `Bzip2` (NRRD's bzip2,
+/// needs the endocast::bzip2 target) are read (NRRD only), never written.
+enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 
 }  // namespace endocast
 // ---- end endocast/io/encoding.hpp ----
@@ -3598,15 +3745,23 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 /// direction of index axis 0, then 1, then 2, as ITK reads them), `AnatomicalOrientation`,
 /// `ElementByteOrderMSB` / `BinaryDataByteOrderMSB`, `CompressedData` (zlib, needs
 /// endocast::zlib), `HeaderSize` (including -1), `ElementNumberOfChannels = 1` and
+/// `ElementType` MET_CHAR, MET_INT, MET_UINT and MET_DOUBLE converted on read (`StoredType`);
 /// `ElementDataFile` as `LOCAL`, one file name, `LIST [subdim]` followed by names, or a pattern
 /// `name%03d.raw min max step`. The field `ElementDataFile` must come last, as MetaIO demands.
 /// Keys `EndocastRescaleSlope` and `EndocastRescaleIntercept` set the `Rescale`.
+///
+/// Frame: ITK's MetaImage world is LPS, so a file with a `TransformMatrix` or an
+/// `AnatomicalOrientation` is read as LPS (`Geometry::space` "left-posterior-superior"); with only
+/// `AnatomicalOrientation` (ITK's codes: the side each index axis comes from, "RAI" = identity)
+/// the direction is built from it. A file with neither states no patient orientation. The writer
+/// states `AnatomicalOrientation` from the direction.
 ///
 /// Write: `.mha` with the data after the header (LOCAL), or `.mhd` with `<stem>.raw`
 /// (or `<stem>.zraw` compressed) beside it. Files are written under temporary names and renamed
 /// when complete. Every failure raises `endocast::Error` naming the file and the reason.
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -3616,7 +3771,7 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 // Build configuration shared by all endocast headers.
 //
 // ENDOCAST_WITH_ZLIB (set by the endocast::zlib CMake target) switches on gzip/zlib support in
-// the readers and writers. The functions whose behaviour depends on it live in an inline
+// the readers and writers, ENDOCAST_WITH_BZIP2 (endocast::bzip2) NRRD's bzip2 encoding on read. The functions whose behaviour depends on it live in an inline
 // namespace named after the setting, so translation units built with and without zlib never
 // violate the one-definition rule when linked together.
 
@@ -3624,8 +3779,16 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
 #define ENDOCAST_WITH_ZLIB 0
 #endif
 
-#if ENDOCAST_WITH_ZLIB
+#ifndef ENDOCAST_WITH_BZIP2
+#define ENDOCAST_WITH_BZIP2 0
+#endif
+
+#if ENDOCAST_WITH_ZLIB && ENDOCAST_WITH_BZIP2
+#define ENDOCAST_IO_ABI io_zlib_bzip2
+#elif ENDOCAST_WITH_ZLIB
 #define ENDOCAST_IO_ABI io_zlib
+#elif ENDOCAST_WITH_BZIP2
+#define ENDOCAST_IO_ABI io_bzip2
 #else
 #define ENDOCAST_IO_ABI io_plain
 #endif
@@ -3793,6 +3956,9 @@ inline void swap_bytes(void* data, std::uint64_t count, std::size_t width) noexc
       std::swap(p[0], p[3]);
       std::swap(p[1], p[2]);
     }
+  } else if (width == 8) {
+    for (std::uint64_t i = 0; i < count; ++i, p += 8)
+      for (int k = 0; k < 4; ++k) std::swap(p[k], p[7 - k]);
   }
 }
 
@@ -4183,6 +4349,11 @@ void check_data_file_is_ours(const std::filesystem::path& header, const std::fil
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {
   return lower(p.extension().string()) == ext;
 }
+/// The file name ends with `suffix` (lower case, e.g. ".nii.gz"), ignoring case.
+inline bool has_suffix(const std::filesystem::path& p, const std::string& suffix) {
+  const std::string n = lower(p.filename().string());
+  return n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/header_text.hpp ----
@@ -4212,9 +4383,85 @@ struct ReadOptions {
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
+#include <type_traits>
 #include <string>
 #include <vector>
 
+// ---- begin endocast/detail/bzip2_codec.hpp ----
+// bzip2 streams for NRRD's bzip2 encoding (read only). Without libbz2 (ENDOCAST_WITH_BZIP2 == 0)
+// every call throws an Error that says how to enable it.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+
+#if ENDOCAST_WITH_BZIP2
+#include <bzlib.h>
+#endif
+
+namespace endocast::detail {
+inline namespace ENDOCAST_IO_ABI {
+
+inline constexpr bool bzip2_available = ENDOCAST_WITH_BZIP2 != 0;
+
+[[noreturn]] inline void no_bzip2(const std::string& file) {
+  throw Error(file, "bzip2 data needs libbz2: link the endocast::bzip2 CMake target "
+                    "(or define ENDOCAST_WITH_BZIP2=1 and link -lbz2)");
+}
+
+/// Decompresses one or more concatenated bzip2 streams into exactly `out_size` bytes; throws
+/// `Error` naming `file` for corrupt, short or over-long data.
+inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsigned char* dst, std::uint64_t out_size,
+                          const std::string& file) {
+#if ENDOCAST_WITH_BZIP2
+  std::uint64_t in_pos = 0, out_pos = 0;
+  constexpr std::uint64_t chunk = std::numeric_limits<unsigned int>::max() / 2;
+  while (true) {
+    bz_stream s{};
+    if (BZ2_bzDecompressInit(&s, 0, 0) != BZ_OK) throw Error(file, "bzip2: cannot start decompression");
+    int rc = BZ_OK;
+    while (rc == BZ_OK) {
+      const std::uint64_t in_n = std::min(chunk, src_size - in_pos), out_n = std::min(chunk, out_size - out_pos);
+      // bzlib's pointers are not const-qualified; it never writes through next_in
+      s.next_in = const_cast<char*>(reinterpret_cast<const char*>(src + in_pos));  // NOLINT
+      s.avail_in = static_cast<unsigned int>(in_n);
+      s.next_out = reinterpret_cast<char*>(dst + out_pos);
+      s.avail_out = static_cast<unsigned int>(out_n);
+      char probe = 0;
+      if (out_n == 0) s.next_out = &probe, s.avail_out = 1;  // detect data beyond the voxels
+      rc = BZ2_bzDecompress(&s);
+      in_pos += in_n - s.avail_in;
+      if (out_n == 0) {
+        if (s.avail_out == 0) {
+          BZ2_bzDecompressEnd(&s);
+          throw Error(file, "bzip2 data holds more than the " + std::to_string(out_size) + " bytes the sizes need");
+        }
+      } else {
+        out_pos += out_n - s.avail_out;
+      }
+      if (rc == BZ_OK && in_n - s.avail_in == 0 && out_n - s.avail_out == 0 && in_pos >= src_size) break;
+    }
+    BZ2_bzDecompressEnd(&s);
+    if (rc != BZ_STREAM_END && rc != BZ_OK) throw Error(file, "bzip2 data is corrupt (error " + std::to_string(rc) + ")");
+    if (rc == BZ_OK)
+      throw Error(file, "bzip2 data is truncated: " + std::to_string(out_pos) + " of " + std::to_string(out_size) + " bytes");
+    if (in_pos >= src_size) break;  // the last stream ended
+    if (out_pos == out_size)
+      throw Error(file, "bzip2 data holds another stream after the " + std::to_string(out_size) + " bytes the sizes need");
+  }
+  if (out_pos != out_size)
+    throw Error(file, "bzip2 data is truncated: " + std::to_string(out_pos) + " of " + std::to_string(out_size) + " bytes");
+#else
+  (void)src, (void)src_size, (void)dst, (void)out_size;
+  no_bzip2(file);
+#endif
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast::detail
+// ---- end endocast/detail/bzip2_codec.hpp ----
 // ---- begin endocast/detail/zlib_codec.hpp ----
 // gzip / zlib streams for the NRRD and MetaImage readers and writers. Without zlib
 // (ENDOCAST_WITH_ZLIB == 0) every call throws an Error that says how to enable it.
@@ -4424,6 +4671,11 @@ inline DataPlan plan_source(InputFile& in, const DataSource& src, std::uint64_t 
                                    " bytes cannot hold the " + std::to_string(need) +
                                    " bytes the sizes need");
       break;
+    case Encoding::Bzip2:
+      // bzip2 compresses runs past any useful bound (200 MB of zeros: 178 bytes); the
+      // decompression stops at the exact size instead
+      if (!bzip2_available) no_bzip2(in.name());
+      break;
     case Encoding::Ascii:
       // each value takes a digit and a separator
       if (values > available / 2 + 1)
@@ -4464,20 +4716,18 @@ void decode_ascii(InputFile& in, const DataPlan& plan, T* dst, std::uint64_t cou
   }
 }
 
-/// Reads a volume of `geometry` from `sources` (each holding an equal share of the voxels, in
-/// order), decoding `enc` and swapping bytes when `endian` differs from the machine's.
-template <class T>
-Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
-                      const std::vector<DataSource>& sources, Encoding enc, Endian endian,
-                      const std::string& header) {
-  geometry.validate(header, voxel_type_of<T>());
+/// Reads `total` elements of type S from `sources` (each holding an equal share, in order) into
+/// `dst`, decoding `enc` and swapping bytes when `endian` differs from the machine's. Every file
+/// is planned (sizes checked) before `allocate` is called for the destination.
+template <class S, class Allocate>
+void read_elements(std::uint64_t total, const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                   const std::string& header, Allocate&& allocate) {
   if (sources.empty()) throw Error(header, "no data file");
-  const std::uint64_t total = geometry.voxel_count();
   if (total % sources.size() != 0)
     throw Error(header, std::to_string(total) + " voxels do not divide evenly into " +
                             std::to_string(sources.size()) + " data files");
   const std::uint64_t per_file = total / sources.size();
-  const std::uint64_t per_file_bytes = per_file * sizeof(T);
+  const std::uint64_t per_file_bytes = checked_mul(per_file, sizeof(S), header, "data size");
 
   std::vector<DataPlan> plans;
   plans.reserve(sources.size());
@@ -4486,24 +4736,28 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
     plans.push_back(plan_source(in, src, per_file_bytes, per_file, enc));
   }
 
-  Volume<T> volume(geometry, rescale);
+  S* const out = allocate();
   std::uint64_t moved = 0;  // what the progress counts: bytes read, and bytes decompressed
-  for (const auto& plan : plans) moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Gzip ? per_file_bytes : 0);
+  for (const auto& plan : plans)
+    moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Ascii ? 0 : per_file_bytes);
   begin_read_progress(moved);
   for (std::size_t f = 0; f < sources.size(); ++f) {
     InputFile in(sources[f].file);
-    T* dst = volume.data() + f * per_file;
+    S* dst = out + f * per_file;
     switch (enc) {
       case Encoding::Raw:
         in.seek(plans[f].offset);
         in.read(dst, per_file_bytes);
         break;
-      case Encoding::Gzip: {
+      case Encoding::Gzip:
+      case Encoding::Bzip2: {
         std::vector<unsigned char> packed(static_cast<std::size_t>(plans[f].available));
         in.seek(plans[f].offset);
         in.read(packed.data(), packed.size());
-        inflate_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst),
-                      per_file_bytes, in.name());
+        if (enc == Encoding::Gzip)
+          inflate_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst), per_file_bytes, in.name());
+        else
+          bunzip2_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst), per_file_bytes, in.name());
         break;
       }
       case Encoding::Ascii:
@@ -4511,23 +4765,106 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
         break;
     }
   }
-  if (enc != Encoding::Ascii && sizeof(T) > 1 && endian != native_endian())
-    swap_bytes(volume.data(), total, sizeof(T));
+  if (enc != Encoding::Ascii && sizeof(S) > 1 && endian != native_endian()) swap_bytes(out, total, sizeof(S));
   end_read_progress();
+}
+
+/// Reads a volume of `geometry` from `sources` (each holding an equal share of the voxels, in
+/// order), decoding `enc` and swapping bytes when `endian` differs from the machine's.
+template <class T>
+Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
+                      const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                      const std::string& header) {
+  geometry.validate(header, voxel_type_of<T>());
+  Volume<T> volume;
+  read_elements<T>(geometry.voxel_count(), sources, enc, endian, header, [&] {
+    volume = Volume<T>(geometry, rescale);
+    return volume.data();
+  });
   return volume;
 }
 
-/// Dispatches `read_voxels` on a runtime voxel type.
-inline AnyVolume read_any_voxels(VoxelType type, const Geometry& geometry, const Rescale& rescale,
+/// A volume of memory type T from `total` values of stored type S (native byte order).
+template <class S, class T>
+Volume<T> converted_volume(const Geometry& geometry, const Rescale& rescale, const S* stored, const std::string& header) {
+  Volume<T> volume(geometry, rescale);
+  T* dst = volume.data();
+  for (std::uint64_t i = 0; i < volume.voxel_count(); ++i) {
+    if constexpr (std::is_same_v<S, double>) {
+      const double v = stored[i];
+      if (std::isfinite(v) && std::abs(v) > double(std::numeric_limits<float>::max()))
+        throw Error(header, "voxel " + std::to_string(i) + " holds the value " + format_double(v) +
+                                ", beyond the range of float (endocast holds double volumes as float)");
+    }
+    dst[i] = static_cast<T>(stored[i]);
+  }
+  return volume;
+}
+
+/// The volume held by `bytes` (stored type `type`, byte order `endian`, already in memory:
+/// swapped in place when it differs from the machine's).
+inline AnyVolume volume_from_bytes(StoredType type, const Geometry& geometry, const Rescale& rescale,
+                                   unsigned char* bytes, Endian endian, const std::string& header) {
+  geometry.validate(header, memory_type(type));
+  const std::uint64_t n = geometry.voxel_count();
+  if (stored_bytes(type) > 1 && endian != native_endian()) swap_bytes(bytes, n, stored_bytes(type));
+  auto as = [&](auto tag_s, auto tag_t) -> AnyVolume {
+    using S = decltype(tag_s);
+    using T = decltype(tag_t);
+    std::vector<S> values(static_cast<std::size_t>(n));
+    std::memcpy(values.data(), bytes, static_cast<std::size_t>(n * sizeof(S)));
+    return converted_volume<S, T>(geometry, rescale, values.data(), header);
+  };
+  switch (type) {
+    case StoredType::UInt8: return as(std::uint8_t{}, std::uint8_t{});
+    case StoredType::Int16: return as(std::int16_t{}, std::int16_t{});
+    case StoredType::UInt16: return as(std::uint16_t{}, std::uint16_t{});
+    case StoredType::Float32: return as(float{}, float{});
+    case StoredType::Int8: return as(std::int8_t{}, std::int16_t{});
+    case StoredType::Int32: return as(std::int32_t{}, float{});
+    case StoredType::UInt32: return as(std::uint32_t{}, float{});
+    case StoredType::Float64: return as(double{}, float{});
+  }
+  throw Error(header, "unknown voxel type");
+}
+
+/// Reads elements of a converted stored type S (int8, int32, uint32, double) and converts them
+/// into the memory type T (see `StoredType`).
+template <class S, class T>
+Volume<T> read_converted(const Geometry& geometry, const Rescale& rescale, const std::vector<DataSource>& sources,
+                         Encoding enc, Endian endian, const std::string& header) {
+  geometry.validate(header, voxel_type_of<T>());
+  const std::uint64_t total = geometry.voxel_count();
+  if (checked_mul(total, sizeof(S), header, "data size") > max_volume_bytes)
+    throw Error(header, "volume of " + std::to_string(total * sizeof(S)) + " stored bytes is absurd");
+  std::unique_ptr<S[]> stored;
+  read_elements<S>(total, sources, enc, endian, header, [&] {
+    stored.reset(new S[static_cast<std::size_t>(total)]);
+    return stored.get();
+  });
+  return converted_volume<S, T>(geometry, rescale, stored.get(), header);
+}
+
+/// Dispatches `read_voxels` (or `read_converted`) on a runtime stored type.
+inline AnyVolume read_any_voxels(StoredType type, const Geometry& geometry, const Rescale& rescale,
                                  const std::vector<DataSource>& sources, Encoding enc,
                                  Endian endian, const std::string& header) {
   switch (type) {
-    case VoxelType::UInt8: return read_voxels<std::uint8_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::Int16: return read_voxels<std::int16_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::UInt16: return read_voxels<std::uint16_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::Float32: return read_voxels<float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt8: return read_voxels<std::uint8_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int16: return read_voxels<std::int16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt16: return read_voxels<std::uint16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Float32: return read_voxels<float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int8: return read_converted<std::int8_t, std::int16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int32: return read_converted<std::int32_t, float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt32: return read_converted<std::uint32_t, float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Float64: return read_converted<double, float>(geometry, rescale, sources, enc, endian, header);
   }
   throw Error(header, "unknown voxel type");
+}
+inline AnyVolume read_any_voxels(VoxelType type, const Geometry& geometry, const Rescale& rescale,
+                                 const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                                 const std::string& header) {
+  return read_any_voxels(stored_type_of(type), geometry, rescale, sources, enc, endian, header);
 }
 
 /// Writes voxels (swapped to `endian`, optionally deflated) to an open output file. Swapping
@@ -4568,7 +4905,8 @@ namespace endocast {
 
 /// What a MetaImage header says, before any voxel is read.
 struct MetaImageHeader {
-  VoxelType type = VoxelType::UInt8;
+  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
+  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
   Geometry geometry;
@@ -4579,17 +4917,21 @@ struct MetaImageHeader {
 
 namespace detail {
 
-inline VoxelType metaimage_type(const std::string& v, const std::string& file) {
-  if (v == "MET_UCHAR") return VoxelType::UInt8;
-  if (v == "MET_SHORT") return VoxelType::Int16;
-  if (v == "MET_USHORT") return VoxelType::UInt16;
-  if (v == "MET_FLOAT") return VoxelType::Float32;
-  static const char* known[] = {"MET_CHAR", "MET_INT", "MET_UINT", "MET_LONG", "MET_ULONG",
-                                "MET_LONG_LONG", "MET_ULONG_LONG", "MET_DOUBLE"};
+inline StoredType metaimage_type(const std::string& v, const std::string& file) {
+  if (v == "MET_UCHAR") return StoredType::UInt8;
+  if (v == "MET_SHORT") return StoredType::Int16;
+  if (v == "MET_USHORT") return StoredType::UInt16;
+  if (v == "MET_FLOAT") return StoredType::Float32;
+  if (v == "MET_CHAR") return StoredType::Int8;
+  if (v == "MET_INT") return StoredType::Int32;
+  if (v == "MET_UINT") return StoredType::UInt32;
+  if (v == "MET_DOUBLE") return StoredType::Float64;
+  static const char* known[] = {"MET_LONG", "MET_ULONG", "MET_LONG_LONG", "MET_ULONG_LONG"};
   for (const char* k : known)
     if (v == k)
       throw Error(file, "ElementType " + v +
-                            " is not supported (endocast reads MET_UCHAR, MET_SHORT, MET_USHORT, MET_FLOAT)");
+                            " is not supported (endocast reads MET_UCHAR, MET_CHAR, MET_SHORT, MET_USHORT, MET_INT, "
+                            "MET_UINT, MET_FLOAT, MET_DOUBLE)");
   throw Error(file, "unknown ElementType '" + v + "'");
 }
 
@@ -4608,6 +4950,39 @@ inline bool metaimage_bool(const std::string& v, const std::string& file, const 
   if (l == "true" || l == "1") return true;
   if (l == "false" || l == "0") return false;
   throw Error(file, std::string(key) + " = '" + v + "' is neither True nor False");
+}
+
+// ITK's orientation codes name, per index axis, the side it comes from: +x (towards the left)
+// is R, +y (posterior) A, +z (superior) I; identity is "RAI".
+inline glm::dmat3 metaimage_orientation(const std::string& code, const std::string& file) {
+  std::string c;
+  for (char ch : code)
+    if (ch != ' ' && ch != '\t' && ch != '\r') c += static_cast<char>(ch >= 'a' && ch <= 'z' ? ch - 'a' + 'A' : ch);
+  glm::dmat3 d(0.0);
+  bool used[3] = {false, false, false};
+  if (c.size() != 3) throw Error(file, "AnatomicalOrientation '" + code + "' is not three letters of R, L, A, P, I, S");
+  for (int a = 0; a < 3; ++a) {
+    const char letter = c[static_cast<std::size_t>(a)];
+    const char* letters = "RLAPIS";
+    const char* at = std::strchr(letters, letter);
+    if (!letter || !at) throw Error(file, "AnatomicalOrientation '" + code + "' is not three letters of R, L, A, P, I, S");
+    const auto k = static_cast<int>(at - letters);
+    const int axis = k / 2;
+    if (used[axis]) throw Error(file, "AnatomicalOrientation '" + code + "' names one anatomical axis twice");
+    used[axis] = true;
+    d[a][axis] = k % 2 == 0 ? 1.0 : -1.0;
+  }
+  return d;
+}
+inline std::string metaimage_orientation_code(const glm::dmat3& direction) {
+  std::string code;
+  for (int a = 0; a < 3; ++a) {
+    int axis = 0;
+    for (int b = 1; b < 3; ++b)
+      if (std::abs(direction[a][b]) > std::abs(direction[a][axis])) axis = b;
+    code += "RLAPIS"[2 * axis + (direction[a][axis] >= 0 ? 0 : 1)];
+  }
+  return code;
 }
 
 }  // namespace detail
@@ -4682,7 +5057,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       throw Error(name, "size " + std::to_string(s) + " of axis " + std::to_string(a) + " is not positive");
     h.geometry.size[a] = static_cast<std::uint64_t>(s);
   }
-  h.type = metaimage_type(need("ElementType"), name);
+  h.stored = metaimage_type(need("ElementType"), name);
+  h.type = memory_type(h.stored);
   if (const auto* s = get({"ElementSpacing", "ElementSize"})) {
     const auto sp = parse_doubles(*s, 3, name, "ElementSpacing");
     for (int a = 0; a < 3; ++a) {
@@ -4695,7 +5071,10 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
     const auto v = parse_doubles(*o, 3, name, "Offset");
     h.geometry.origin = {v[0], v[1], v[2]};
   }
-  if (const auto* m = get({"TransformMatrix", "Rotation", "Orientation"})) {
+  const auto* matrix = get({"TransformMatrix", "Rotation", "Orientation"});
+  if (const auto* ao = get({"AnatomicalOrientation"}); ao && !matrix) h.geometry.direction = metaimage_orientation(*ao, name);
+  if (matrix || get({"AnatomicalOrientation"})) h.geometry.space = lps_space;  // ITK's MetaImage world is LPS
+  if (const auto* m = matrix) {
     const auto v = parse_doubles(*m, 9, name, "TransformMatrix");
     for (int a = 0; a < 3; ++a) {
       glm::dvec3 axis(v[static_cast<std::size_t>(3 * a)], v[static_cast<std::size_t>(3 * a + 1)],
@@ -4706,8 +5085,6 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       h.geometry.direction[a] = axis / len;
     }
   }
-  if (const auto* ao = get({"AnatomicalOrientation"}))
-    h.geometry.space = *ao == "RAI" ? "left-posterior-superior" : *ao;
   if (const auto* msb = get({"ElementByteOrderMSB", "BinaryDataByteOrderMSB"}))
     h.endian = metaimage_bool(*msb, name, "ElementByteOrderMSB") ? Endian::Big : Endian::Little;
   if (const auto* c = get({"CompressedData"}); c && metaimage_bool(*c, name, "CompressedData"))
@@ -4755,7 +5132,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
 inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const MetaImageHeader h = read_metaimage_header(path, options);
   try {
-    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
   } catch (const Error& e) {
     // a fault in a data file names the header the user opened as well
     if (e.file().empty() || e.file() == path.string()) throw;
@@ -4794,8 +5171,9 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
   header += "TransformMatrix = " + vec(g.direction[0]) + " " + vec(g.direction[1]) + " " +
             vec(g.direction[2]) + "\n";
   header += "Offset = " + vec(g.origin) + "\n";
-  if (lower(g.space) == "left-posterior-superior" || lower(g.space) == "lps")
-    header += "AnatomicalOrientation = RAI\n";
+  if (g.has_patient_frame()) header += "AnatomicalOrientation = " + metaimage_orientation_code(g.direction) + "\n";
+  else if (!g.space.empty() && lower(g.space) != "3d-right-handed" && lower(g.space) != "3d-left-handed")
+    throw Error(name, "space '" + g.space + "' is not endocast's world frame (LPS); the readers convert to it");
   header += "ElementSpacing = " + vec(g.spacing) + "\n";
   header += "DimSize = " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
             std::to_string(g.size.z) + "\n";
@@ -4860,7 +5238,13 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, co
 /// raw, gzip (needs endocast::zlib) and ascii, both endiannesses, `sizes`, `spacings`,
 /// `space`, `space directions`, `space origin`, `byte skip` (including -1), `line skip`, and
 /// `data file` as one name, as `LIST` (names on the following lines) or as a pattern
-/// `name.%d min max step [subdim]`. Voxel types uint8, int16, uint16 and float in 3 dimensions.
+/// `name.%d min max step [subdim]`, encodings raw, gzip, bzip2 (needs endocast::bzip2) and ascii.
+/// Voxel types uint8, int16, uint16 and float in 3 dimensions, and int8, int32, uint32 and double
+/// converted on read (int8 to int16 exactly, the others to float; see `StoredType`).
+/// Frames: `space` RAS, LAS, LPS and scanner-xyz are converted into the world frame (LPS; see
+/// patient_frame.hpp); 3D-right-handed, 3D-left-handed or no space keep their coordinates with
+/// no patient orientation. The key/value `PatientPosition:=` (supine, prone, ..., or DICOM's
+/// HFS, ...) sets `Geometry::patient_position`; the writer states both.
 /// Other fields (kinds, units, centers, ...) are accepted and ignored; the key/value pairs
 /// `endocast_rescale_slope:=` and `endocast_rescale_intercept:=` set the `Rescale`.
 ///
@@ -4881,7 +5265,8 @@ namespace endocast {
 
 /// What a NRRD header says, before any voxel is read.
 struct NrrdHeader {
-  VoxelType type = VoxelType::UInt8;
+  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
+  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
   Geometry geometry;
@@ -4892,24 +5277,25 @@ struct NrrdHeader {
 
 namespace detail {
 
-inline VoxelType nrrd_type(const std::string& value, const std::string& file) {
+inline StoredType nrrd_type(const std::string& value, const std::string& file) {
   const std::string t = lower(trim(value));
-  if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t") return VoxelType::UInt8;
-  if (t == "short" || t == "short int" || t == "signed short" || t == "signed short int" ||
-      t == "int16" || t == "int16_t")
-    return VoxelType::Int16;
-  if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" ||
-      t == "uint16_t")
-    return VoxelType::UInt16;
-  if (t == "float") return VoxelType::Float32;
-  static const char* known[] = {"signed char", "int8", "int8_t", "int", "signed int", "int32",
-                                "int32_t", "uint", "unsigned int", "uint32", "uint32_t",
-                                "longlong", "long long", "int64", "int64_t", "ulonglong",
-                                "unsigned long long", "uint64", "uint64_t", "double", "block"};
-  for (const char* k : known)
-    if (t == k)
-      throw Error(file, "voxel type '" + t +
-                            "' is not supported (endocast reads uint8, int16, uint16 and float)");
+  auto is = [&](std::initializer_list<const char*> names) {
+    for (const char* n : names)
+      if (t == n) return true;
+    return false;
+  };
+  if (is({"uchar", "unsigned char", "uint8", "uint8_t"})) return StoredType::UInt8;
+  if (is({"short", "short int", "signed short", "signed short int", "int16", "int16_t"})) return StoredType::Int16;
+  if (is({"ushort", "unsigned short", "unsigned short int", "uint16", "uint16_t"})) return StoredType::UInt16;
+  if (t == "float") return StoredType::Float32;
+  if (is({"signed char", "int8", "int8_t"})) return StoredType::Int8;
+  if (is({"int", "signed int", "int32", "int32_t"})) return StoredType::Int32;
+  if (is({"uint", "unsigned int", "uint32", "uint32_t"})) return StoredType::UInt32;
+  if (t == "double") return StoredType::Float64;
+  if (is({"longlong", "long long", "long long int", "signed long long", "signed long long int", "int64", "int64_t",
+          "ulonglong", "unsigned long long", "unsigned long long int", "uint64", "uint64_t", "block"}))
+    throw Error(file, "voxel type '" + t +
+                          "' is not supported (endocast reads uint8, int8, int16, uint16, int32, uint32, float and double)");
   throw Error(file, "unknown voxel type '" + std::string(trim(value)) + "'");
 }
 
@@ -4928,8 +5314,9 @@ inline Encoding nrrd_encoding(const std::string& value, const std::string& file)
   if (e == "raw") return Encoding::Raw;
   if (e == "gzip" || e == "gz") return Encoding::Gzip;
   if (e == "ascii" || e == "text" || e == "txt") return Encoding::Ascii;
-  if (e == "hex" || e == "bzip2" || e == "bz2" || e == "zrl")
-    throw Error(file, "encoding '" + e + "' is not supported (endocast reads raw, gzip, ascii)");
+  if (e == "bzip2" || e == "bz2") return Encoding::Bzip2;
+  if (e == "hex" || e == "zrl")
+    throw Error(file, "encoding '" + e + "' is not supported (endocast reads raw, gzip, bzip2, ascii)");
   throw Error(file, "unknown encoding '" + std::string(trim(value)) + "'");
 }
 
@@ -4959,6 +5346,22 @@ inline std::vector<glm::dvec3> nrrd_vectors(const std::string& value, std::size_
     throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
                           " vectors, has " + std::to_string(out.size()));
   return out;
+}
+
+/// Puts a geometry whose `space` is a NRRD space name into the world frame (LPS): RAS negates
+/// x and y, LAS negates y, LPS and scanner-xyz (DICOM's patient-based frame, which is LPS) stay;
+/// `space` then reads "left-posterior-superior". 3D-right-handed, 3D-left-handed and no space
+/// have no patient orientation: coordinates are kept and `space` says so.
+inline void to_world_frame(Geometry& g, const std::string& file) {
+  const std::string s = lower(g.space);
+  glm::dvec3 flip(1.0);
+  if (s == "right-anterior-superior" || s == "ras") flip = {-1.0, -1.0, 1.0};
+  else if (s == "left-anterior-superior" || s == "las") flip = {1.0, -1.0, 1.0};
+  else if (!(s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz")) return;
+  for (int a = 0; a < 3; ++a) g.direction[a] *= flip;
+  g.origin *= flip;
+  g.space = lps_space;
+  (void)file;
 }
 
 inline bool is_nrrd_space_name(const std::string& s) {
@@ -5028,7 +5431,8 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
   };
   auto has = [&](const char* f) { return fields.count(f) != 0; };
 
-  h.type = nrrd_type(need("type"), name);
+  h.stored = nrrd_type(need("type"), name);
+  h.type = memory_type(h.stored);
   const auto dimension = parse_int(need("dimension"), name, "dimension");
   if (dimension != 3)
     throw Error(name, "dimension is " + std::to_string(dimension) + "; endocast reads 3D volumes");
@@ -5047,7 +5451,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     if (e == "little") h.endian = Endian::Little;
     else if (e == "big") h.endian = Endian::Big;
     else throw Error(name, "endian '" + e + "' is neither little nor big");
-  } else if (voxel_bytes(h.type) > 1 && h.encoding != Encoding::Ascii) {
+  } else if (stored_bytes(h.stored) > 1 && h.encoding != Encoding::Ascii) {
     throw Error(name, "required field 'endian' is missing");
   }
 
@@ -5090,6 +5494,9 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     const auto o = nrrd_vectors(fields["space origin"], 1, name, "space origin");
     h.geometry.origin = o[0];
   }
+  to_world_frame(h.geometry, name);
+  if (h.key_values.count("PatientPosition"))
+    h.geometry.patient_position = patient_position_or_throw(h.key_values["PatientPosition"], name);
   if (h.key_values.count("endocast_rescale_slope"))
     h.rescale.slope = parse_double(h.key_values["endocast_rescale_slope"], name, "endocast_rescale_slope");
   if (h.key_values.count("endocast_rescale_intercept"))
@@ -5143,7 +5550,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
 inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const NrrdHeader h = read_nrrd_header(path, options);
   try {
-    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
   } catch (const Error& e) {
     // a fault in a data file names the header the user opened as well
     if (e.file().empty() || e.file() == path.string()) throw;
@@ -5176,7 +5583,9 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   std::string header = "NRRD0004\n# written by endocast\n";
   header += std::string("type: ") + nrrd_type_name(volume.type()) + "\n";
   header += "dimension: 3\n";
-  if (is_nrrd_space_name(g.space)) header += "space: " + g.space + "\n";
+  if (g.has_patient_frame()) header += std::string("space: ") + lps_space + "\n";
+  else if (lower(g.space) == "3d-right-handed" || lower(g.space) == "3d-left-handed") header += "space: " + g.space + "\n";
+  else if (!g.space.empty()) throw Error(name, "space '" + g.space + "' is not endocast's world frame (LPS); the readers convert to it");
   else header += "space dimension: 3\n";
   header += "sizes: " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
             std::to_string(g.size.z) + "\n";
@@ -5197,6 +5606,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   if (!(r == Rescale{}))
     header += "endocast_rescale_slope:=" + format_double(r.slope) +
               "\nendocast_rescale_intercept:=" + format_double(r.intercept) + "\n";
+  if (g.patient_position) header += std::string("PatientPosition:=") + patient_position_name(*g.patient_position) + "\n";
   if (!detached) header += "\n";
 
   std::vector<unsigned char> packed;
@@ -5417,6 +5827,490 @@ void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const En
 #include <string>
 #include <variant>
 
+// ---- begin endocast/io/nifti.hpp ----
+/// @file io/nifti.hpp
+/// @brief NIfTI-1 and NIfTI-2 reader (`.nii`, and `.nii.gz` gzipped whole), as FSL, SPM, ANTs,
+/// nibabel, dcm2niix and ITK write them.
+///
+/// Read: single-file NIfTI-1 (348-byte header, magic `n+1`) and NIfTI-2 (540-byte header, magic
+/// `n+2\0\r\n\032\n`), either byte order (told by `sizeof_hdr`), a file gzipped whole (told by
+/// its gzip magic, not its name; needs endocast::zlib), header extensions (skipped: the voxels
+/// start at `vox_offset`). Three dimensions, or four to seven whose extra dimensions are all 1.
+///
+/// Voxel types: uint8, int16, uint16 and float32 are kept as stored; int8 becomes int16
+/// (exactly); int32, uint32 and float64 become float (`StoredType`: int32 and uint32 exact up to
+/// 2^24, float64 rounded to the nearest float, NaN and infinity kept, and a finite value beyond
+/// float's range an `Error`). Other datatypes (binary, complex, RGB, int64,
+/// uint64, float128) are refused.
+///
+/// `.hdr`/`.img` pairs (magic `ni1` / `ni2`) and Analyze 7.5 files are refused.
+///
+/// Every failure raises `endocast::Error` naming the file and the reason.
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+
+#if ENDOCAST_WITH_ZLIB
+#include <zlib.h>
+#endif
+
+namespace endocast {
+
+/// What a NIfTI header says, before any voxel is read.
+struct NiftiHeader {
+  int version = 1;                    ///< 1 (348-byte header) or 2 (540-byte header)
+  bool compressed = false;            ///< the whole file is gzipped (`.nii.gz`)
+  int datatype = 0;                   ///< NIfTI datatype code as stored (2 uint8, 4 int16, ...)
+  VoxelType type = VoxelType::UInt8;  ///< voxel type of the volume `read_nifti` returns
+  Geometry geometry;                  ///< LPS millimetres (see `read_nifti`)
+  Rescale rescale;                    ///< from scl_slope and scl_inter
+  std::uint64_t vox_offset = 0;       ///< byte offset of the voxels in the (inflated) file
+  Endian endian = Endian::Little;     ///< byte order of header and voxels
+  int qform_code = 0;
+  int sform_code = 0;
+  std::string transform;              ///< where the geometry comes from: "sform", "qform" or "pixdim"
+  int intent_code = 0;
+  std::string intent_name;
+  std::string description;            ///< the `descrip` field
+};
+
+namespace detail {
+
+/// A NIfTI datatype: bytes per stored value and how endocast holds it (voxel_type.hpp).
+struct NiftiDatatype {
+  int code = 0;
+  std::size_t bytes = 0;
+  VoxelType type = VoxelType::UInt8;
+  StoredType stored = StoredType::UInt8;
+};
+
+inline NiftiDatatype nifti_datatype(int code, const std::string& file) {
+  switch (code) {
+    case 2: return {code, 1, VoxelType::UInt8, StoredType::UInt8};
+    case 4: return {code, 2, VoxelType::Int16, StoredType::Int16};
+    case 512: return {code, 2, VoxelType::UInt16, StoredType::UInt16};
+    case 16: return {code, 4, VoxelType::Float32, StoredType::Float32};
+    case 256: return {code, 1, VoxelType::Int16, StoredType::Int8};
+    case 8: return {code, 4, VoxelType::Float32, StoredType::Int32};
+    case 768: return {code, 4, VoxelType::Float32, StoredType::UInt32};
+    case 64: return {code, 8, VoxelType::Float32, StoredType::Float64};
+    default: break;
+  }
+  const char* name = nullptr;
+  switch (code) {
+    case 0: name = "unknown"; break;
+    case 1: name = "binary"; break;
+    case 32: name = "complex64"; break;
+    case 128: name = "rgb24"; break;
+    case 1024: name = "int64"; break;
+    case 1280: name = "uint64"; break;
+    case 1536: name = "float128"; break;
+    case 1792: name = "complex128"; break;
+    case 2048: name = "complex256"; break;
+    case 2304: name = "rgba32"; break;
+    default: break;
+  }
+  if (!name) throw Error(file, "datatype " + std::to_string(code) + " is not a NIfTI datatype code");
+  throw Error(file, "datatype " + std::to_string(code) + " (" + name +
+                        ") is not supported (endocast reads uint8, int16, uint16 and float32, and "
+                        "int8, int32, uint32 and float64 converted on read)");
+}
+
+/// Header fields in the file's byte order.
+struct NiftiBytes {
+  const unsigned char* p = nullptr;
+  bool swap = false;
+  template <class T>
+  [[nodiscard]] T get(std::size_t offset) const {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, p + offset, sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+  }
+  /// A character field up to its first NUL.
+  [[nodiscard]] std::string text(std::size_t offset, std::size_t n) const {
+    const auto* c = reinterpret_cast<const char*>(p + offset);
+    return std::string(c, static_cast<std::size_t>(std::find(c, c + n, '\0') - c));
+  }
+};
+
+inline bool is_gzip(const unsigned char* p, std::size_t n) { return n >= 2 && p[0] == 0x1f && p[1] == 0x8b; }
+
+/// Parses a NIfTI-1 or NIfTI-2 header from the first `n` bytes of the (inflated) file.
+inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, const std::string& name,
+                                      bool compressed) {
+  const std::string holds = compressed ? "inflates to only " : "holds only ";
+  if (n < 4)
+    throw Error(name, "not a NIfTI file: it " + holds + std::to_string(n) + " bytes");
+  const std::uint32_t le = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
+                           std::uint32_t(p[3]) << 24;
+  const std::uint32_t be = std::uint32_t(p[3]) | std::uint32_t(p[2]) << 8 | std::uint32_t(p[1]) << 16 |
+                           std::uint32_t(p[0]) << 24;
+  NiftiHeader h;
+  std::uint32_t sizeof_hdr = 0;
+  if (le == 348 || le == 540) {
+    h.endian = Endian::Little;
+    sizeof_hdr = le;
+  } else if (be == 348 || be == 540) {
+    h.endian = Endian::Big;
+    sizeof_hdr = be;
+  } else {
+    throw Error(name, "not a NIfTI file: sizeof_hdr is " + std::to_string(le) +
+                          " (NIfTI-1 has 348, NIfTI-2 540, in either byte order)");
+  }
+  h.version = sizeof_hdr == 348 ? 1 : 2;
+  const bool v1 = h.version == 1;
+  if (n < sizeof_hdr)
+    throw Error(name, "file is truncated: it " + holds + std::to_string(n) + " bytes, the NIfTI-" +
+                          std::to_string(h.version) + " header needs " + std::to_string(sizeof_hdr));
+  const NiftiBytes b{p, h.endian != native_endian()};
+
+  // magic: "n+1\0" at 344, or "n+2\0\r\n\032\n" at 4
+  const char* magic = reinterpret_cast<const char*>(p + (v1 ? 344 : 4));
+  const std::size_t magic_len = v1 ? 4 : 8;
+  const char* single = v1 ? "n+1\0" : "n+2\0\r\n\032\n";
+  const char* pair = v1 ? "ni1\0" : "ni2\0\r\n\032\n";
+  if (std::memcmp(magic, pair, magic_len) == 0)
+    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
+  if (std::memcmp(magic, single, magic_len) != 0) {
+    if (!v1 && std::memcmp(magic, single, 4) == 0)
+      throw Error(name, "NIfTI-2 magic is damaged (its \\r\\n\\032\\n bytes changed: a text-mode transfer?)");
+    throw Error(name, std::string("not a NIfTI-") + (v1 ? "1" : "2") + " file: bad magic" +
+                          (v1 ? " (an Analyze 7.5 header?)" : ""));
+  }
+
+  // field offsets and widths of the two versions
+  auto real = [&](std::size_t off1, std::size_t off2, std::size_t k = 0) -> double {
+    return v1 ? double(b.get<float>(off1 + 4 * k)) : b.get<double>(off2 + 8 * k);
+  };
+  auto dim = [&](std::size_t k) -> std::int64_t {
+    return v1 ? std::int64_t(b.get<std::int16_t>(40 + 2 * k)) : b.get<std::int64_t>(16 + 8 * k);
+  };
+  auto code = [&](std::size_t off1, std::size_t off2) -> int {
+    return v1 ? int(b.get<std::int16_t>(off1)) : int(b.get<std::int32_t>(off2));
+  };
+
+  // dimensions
+  const std::int64_t ndim = dim(0);
+  if (ndim < 1 || ndim > 7)
+    throw Error(name, "dim[0] is " + std::to_string(ndim) + ", not 1 to 7: a corrupt header");
+  if (ndim < 3)
+    throw Error(name, "dim[0] is " + std::to_string(ndim) + ": a " + std::to_string(ndim) +
+                          "D image; endocast reads 3D volumes");
+  for (std::size_t k = 4; k <= static_cast<std::size_t>(ndim); ++k)
+    if (dim(k) != 1)
+      throw Error(name, "dim[" + std::to_string(k) + "] is " + std::to_string(dim(k)) + " (dim[0] is " +
+                            std::to_string(ndim) + "): a series of volumes; endocast reads one 3D volume");
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t s = dim(static_cast<std::size_t>(a) + 1);
+    if (s <= 0)
+      throw Error(name, "dim[" + std::to_string(a + 1) + "] is " + std::to_string(s) + ": size of axis " +
+                            std::to_string(a) + " is not positive");
+    h.geometry.size[a] = static_cast<std::uint64_t>(s);
+  }
+
+  h.datatype = b.get<std::int16_t>(v1 ? 70 : 12);  // int16 in both versions
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  h.type = dt.type;
+
+  // vox_offset: a float in NIfTI-1, an int64 in NIfTI-2
+  if (v1) {
+    const double off = double(b.get<float>(108));
+    if (!std::isfinite(off) || off < 0 || off != std::floor(off) || off > 1e15)
+      throw Error(name, "vox_offset " + format_double(off) + " is not a byte offset");
+    h.vox_offset = static_cast<std::uint64_t>(off);
+  } else {
+    const std::int64_t off = b.get<std::int64_t>(168);
+    if (off < 0) throw Error(name, "vox_offset " + std::to_string(off) + " is negative");
+    h.vox_offset = static_cast<std::uint64_t>(off);
+  }
+  if (h.vox_offset < sizeof_hdr)
+    throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies inside the " +
+                          std::to_string(sizeof_hdr) + "-byte header");
+
+  // rescale: slope 0 (or NaN) means none
+  const double slope = real(112, 176), inter = real(116, 184);
+  if (slope != 0 && !std::isnan(slope)) h.rescale = {slope, std::isnan(inter) ? 0.0 : inter};
+  validate_rescale(h.rescale, h.type, name);
+
+  // spatial units
+  const int units = (v1 ? int(p[123]) : int(b.get<std::int32_t>(500))) & 0x07;
+  double unit_mm = 1.0;
+  switch (units) {
+    case 0: unit_mm = 1.0; break;    // unknown: millimetres, as ITK assumes
+    case 1: unit_mm = 1000.0; break;  // metre
+    case 2: unit_mm = 1.0; break;     // millimetre
+    case 3: unit_mm = 0.001; break;   // micron
+    default: throw Error(name, "xyzt_units has the unknown spatial unit code " + std::to_string(units));
+  }
+
+  double pixdim[4];
+  for (std::size_t k = 0; k < 4; ++k) pixdim[k] = real(76, 104, k);
+  for (int a = 1; a <= 3; ++a)
+    if (!std::isfinite(pixdim[a]))
+      throw Error(name, "pixdim[" + std::to_string(a) + "] is " + format_double(pixdim[a]) + ", not finite");
+
+  h.qform_code = code(252, 344);
+  h.sform_code = code(254, 348);
+  h.intent_code = code(68, 504);
+  h.intent_name = b.text(v1 ? 328 : 508, 16);
+  h.description = b.text(v1 ? 148 : 240, 80);
+
+  // the transform: sform, else qform, else pixdim alone (as ITK and nibabel choose)
+  Geometry& g = h.geometry;
+  if (h.sform_code > 0) {
+    h.transform = "sform";
+    glm::dmat3 m(1.0);  // m[column][row]
+    glm::dvec3 offset(0.0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        const double v = real(280, 400, static_cast<std::size_t>(4 * r + c));
+        if (!std::isfinite(v))
+          throw Error(name, std::string("sform srow_") + "xyz"[r] + "[" + std::to_string(c) + "] is " +
+                                format_double(v) + ", not finite");
+        if (c < 3) m[c][r] = v;
+        else offset[r] = v;
+      }
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 col = m[a] * unit_mm;
+      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
+      const double len = glm::length(col);
+      if (!(len > 0) || !std::isfinite(len))
+        throw Error(name, "sform column " + std::to_string(a) + " is zero: the matrix is singular");
+      g.spacing[a] = len;
+      g.direction[a] = col / len;
+    }
+    g.origin = glm::dvec3(-offset.x, -offset.y, offset.z) * unit_mm;
+  } else if (h.qform_code > 0) {
+    h.transform = "qform";
+    double q[6];
+    for (std::size_t k = 0; k < 6; ++k) {
+      q[k] = real(256, 352, k);
+      if (!std::isfinite(q[k]))
+        throw Error(name, std::string(k < 3 ? "quatern_" : "qoffset_") + "bcdxyz"[k] + " is " +
+                              format_double(q[k]) + ", not finite");
+    }
+    if (!std::isfinite(pixdim[0])) throw Error(name, "pixdim[0] (qfac) is not finite");
+    double qb = q[0], qc = q[1], qd = q[2];
+    double qa = 1.0 - (qb * qb + qc * qc + qd * qd);
+    if (qa < 1e-7) {  // (b,c,d) of length 1 or more: a 180-degree rotation (nifti1_io's rule)
+      const double s = 1.0 / std::sqrt(qb * qb + qc * qc + qd * qd);
+      qb *= s, qc *= s, qd *= s;
+      qa = 0.0;
+    } else {
+      qa = std::sqrt(qa);
+    }
+    const double qfac = pixdim[0] < 0 ? -1.0 : 1.0;
+    // columns of the rotation (RAS), nifti_quatern_to_mat44
+    glm::dmat3 r;
+    r[0] = {qa * qa + qb * qb - qc * qc - qd * qd, 2 * qb * qc + 2 * qa * qd, 2 * qb * qd - 2 * qa * qc};
+    r[1] = {2 * qb * qc - 2 * qa * qd, qa * qa + qc * qc - qb * qb - qd * qd, 2 * qc * qd + 2 * qa * qb};
+    r[2] = {2 * qb * qd + 2 * qa * qc, 2 * qc * qd - 2 * qa * qb, qa * qa + qd * qd - qc * qc - qb * qb};
+    r[2] *= qfac;
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 col = r[a];
+      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
+      g.direction[a] = col / glm::length(col);
+      g.spacing[a] = pixdim[a + 1] * unit_mm;
+    }
+    g.origin = glm::dvec3(-q[3], -q[4], q[5]) * unit_mm;
+  } else {
+    h.transform = "pixdim";
+    for (int a = 0; a < 3; ++a) g.spacing[a] = pixdim[a + 1] * unit_mm;
+  }
+  if (h.transform != "pixdim") {
+    if (std::abs(glm::determinant(g.direction)) < 1e-6)
+      throw Error(name, h.transform + " matrix is singular");
+    g.space = "left-posterior-superior";
+  }
+  g.validate(name, h.type);
+  return h;
+}
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Inflates the gzip stream at `src` into `dst`, up to `want` bytes; returns how many it
+/// produced (fewer when the stream ends first). With `whole`, the rest of the stream is inflated
+/// too (and dropped), so that a corrupt or truncated stream is an `Error` even past the bytes
+/// wanted, and progress is reported; bytes past `want` are allowed, as they are in a `.nii`.
+inline std::uint64_t inflate_up_to(const unsigned char* src, std::uint64_t src_size, unsigned char* dst,
+                                   std::uint64_t want, const std::string& file, bool whole) {
+#if ENDOCAST_WITH_ZLIB
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(file, "zlib cannot start inflating");
+  constexpr std::uint64_t chunk = std::numeric_limits<uInt>::max() / 2;
+  constexpr std::uint64_t report_every = 1u << 23;  // output bytes between progress reports
+  unsigned char probe[4096];
+  std::uint64_t in_left = src_size, out_left = want;
+  zs.next_in = const_cast<Bytef*>(src);
+  bool ended = false;
+  while (out_left > 0 || whole) {
+    if (zs.avail_in == 0 && in_left > 0) {
+      zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
+      in_left -= zs.avail_in;
+    }
+    const bool filling = out_left > 0;
+    zs.next_out = filling ? dst + (want - out_left) : probe;
+    zs.avail_out = static_cast<uInt>(filling ? std::min(out_left, report_every) : sizeof probe);
+    const uInt before = zs.avail_out;
+    const int rc = inflate(&zs, Z_NO_FLUSH);
+    if (filling) {
+      out_left -= before - zs.avail_out;
+      if (whole) advance_read_progress(before - zs.avail_out);
+    }
+    if (rc == Z_STREAM_END) {
+      if (zs.avail_in == 0 && in_left == 0) {
+        ended = true;
+        break;
+      }
+      if (inflateReset(&zs) != Z_OK) break;  // next gzip member
+      continue;
+    }
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && in_left == 0) break;  // the input ends inside the stream
+    if (rc != Z_OK) {
+      const std::string msg = zs.msg ? zs.msg : "corrupt stream";
+      inflateEnd(&zs);
+      throw Error(file, "compressed data is corrupt (" + msg + ")");
+    }
+  }
+  inflateEnd(&zs);
+  if (whole && !ended) throw Error(file, "compressed data is truncated: the gzip stream ends early");
+  return want - out_left;
+#else
+  (void)src, (void)src_size, (void)dst, (void)want, (void)whole;
+  no_zlib(file);
+#endif
+}
+
+/// Reads the header bytes of a `.nii` or `.nii.gz` file and parses them.
+inline NiftiHeader read_nifti_header_bytes(const std::filesystem::path& path, std::uint64_t& file_size) {
+  const std::string name = path.string();
+  InputFile in(path);
+  file_size = in.size();
+  constexpr std::uint64_t first = std::uint64_t{1} << 20;  // enough compressed bytes for any header
+  std::vector<unsigned char> raw(static_cast<std::size_t>(std::min(file_size, first)));
+  in.read(raw.data(), raw.size());
+  if (!is_gzip(raw.data(), raw.size())) return parse_nifti_header(raw.data(), raw.size(), name, false);
+  if (!zlib_available) no_zlib(name);
+  unsigned char head[540];
+  std::uint64_t got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
+  if (got < sizeof head && raw.size() < file_size) {  // a header spread over more than 1 MiB
+    raw.resize(static_cast<std::size_t>(file_size));
+    in.read(raw.data() + first, file_size - first);
+    got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
+  }
+  NiftiHeader h = parse_nifti_header(head, static_cast<std::size_t>(got), name, true);
+  h.compressed = true;
+  return h;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Parses the header of a `.nii` or `.nii.gz` file (NIfTI-1 or NIfTI-2); reads no voxels.
+///
+/// The geometry is that `read_nifti` gives (see there). For an uncompressed file it also checks
+/// that the file holds every voxel the header promises; for a gzipped one, that the compressed
+/// size could hold them (the inflated size is checked when the voxels are read).
+/// Throws `Error` naming the file for every malformed or unsupported header.
+inline NiftiHeader read_nifti_header(const std::filesystem::path& path) {
+  using namespace detail;
+  const std::string name = path.string();
+  std::string ext = lower(path.extension().string());
+  if (ext == ".gz") ext = lower(path.stem().extension().string());
+  if (ext == ".hdr" || ext == ".img")
+    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
+  std::uint64_t file_size = 0;
+  NiftiHeader h = read_nifti_header_bytes(path, file_size);
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  const std::uint64_t data_bytes = checked_mul(h.geometry.voxel_count(), dt.bytes, name, "data byte count");
+  const std::uint64_t end = checked_add(h.vox_offset, data_bytes, name, "vox_offset + data byte count");
+  if (!h.compressed) {
+    if (h.vox_offset > file_size)
+      throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies beyond the end of the file (" +
+                            std::to_string(file_size) + " bytes)");
+    if (file_size < end)
+      throw Error(name, "file is truncated: it holds " + std::to_string(file_size - h.vox_offset) +
+                            " data bytes after vox_offset, the header needs " + std::to_string(data_bytes));
+  } else if (end > checked_mul(file_size, max_deflate_ratio, name, "size bound") + 1024) {
+    throw Error(name, "compressed file of " + std::to_string(file_size) + " bytes cannot hold the " +
+                          std::to_string(end) + " bytes the header needs");
+  }
+  return h;
+}
+
+/// Reads a NIfTI-1 or NIfTI-2 volume: `.nii`, or `.nii.gz` (the whole file gzipped; needs
+/// endocast::zlib).
+///
+/// Voxels: uint8, int16, uint16 and float32 come back as stored; int8 as int16 (exact), int32,
+/// uint32 and float64 as float (see `StoredType`; a finite float64 beyond float's range is an
+/// `Error`, NaN and infinity stay). `scl_slope` and
+/// `scl_inter` become the `Rescale` (a slope of 0 or NaN means none: 1 and 0).
+///
+/// Frame: endocast's world is LPS millimetres (DICOM, ITK, Slicer), NIfTI's is RAS+. The
+/// geometry comes from the sform when `sform_code` > 0, else the qform when `qform_code` > 0
+/// (quaternion, qfac = sign of pixdim[0], voxel sizes pixdim[1..3]), as ITK and nibabel choose;
+/// x and y are negated into LPS and `Geometry::space` is "left-posterior-superior". Spacing is
+/// the length of each sform column (or pixdim), direction the unit columns, origin the offset.
+/// With neither transform the spacing is pixdim[1..3], the direction identity, the origin 0 and
+/// `space` empty (orientation unknown). Lengths in metres or microns (`xyzt_units`) are
+/// converted to millimetres; an unknown unit is taken as millimetres. A sheared sform keeps its
+/// shear (the direction columns are then not orthogonal). `bitpix` is not checked: the datatype
+/// decides.
+///
+/// Throws `Error` naming the file for every malformed header (short file, bad magic or
+/// sizeof_hdr, sizes not positive, more than one volume, vox_offset outside the file, truncated
+/// or corrupt data, non-finite pixdim, sform or quaternion, singular matrix) and for
+/// unsupported datatypes and `.hdr`/`.img` pairs; it never returns part of a volume.
+/// `options` is accepted for symmetry with the other readers (a `.nii` names no other file).
+inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  using namespace detail;
+  (void)options;
+  const std::string name = path.string();
+  const NiftiHeader h = read_nifti_header(path);
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  const std::uint64_t data_bytes = h.geometry.voxel_count() * dt.bytes;  // checked by read_nifti_header
+  if (!h.compressed)
+    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0}}, Encoding::Raw, h.endian, name);
+
+  if (!zlib_available) no_zlib(name);
+  InputFile in(path);
+  const std::uint64_t end = h.vox_offset + data_bytes;
+  begin_read_progress(in.size() + end);
+  std::vector<unsigned char> packed(static_cast<std::size_t>(in.size()));
+  in.read(packed.data(), packed.size());
+  std::vector<unsigned char> file(static_cast<std::size_t>(end));
+  const std::uint64_t got = inflate_up_to(packed.data(), packed.size(), file.data(), end, name, true);
+  if (got < end)
+    throw Error(name, "compressed data is truncated: it inflates to " + std::to_string(got) +
+                          " bytes, the header needs " + std::to_string(end));
+  std::vector<unsigned char>().swap(packed);
+  NiftiHeader again = parse_nifti_header(file.data(), file.size(), name, true);  // the bytes read now
+  if (again.datatype != h.datatype || again.geometry.size != h.geometry.size || again.vox_offset != h.vox_offset)
+    throw Error(name, "file changed while read");
+  AnyVolume out = volume_from_bytes(dt.stored, h.geometry, h.rescale, file.data() + h.vox_offset, h.endian, name);
+  end_read_progress();
+  return out;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast
+// ---- end endocast/io/nifti.hpp ----
 
 namespace endocast {
 inline namespace ENDOCAST_IO_ABI {
@@ -5428,14 +6322,16 @@ struct WriteOptions {
   bool force = false;     ///< detached: replace a data file that the header being replaced does not name
 };
 
-/// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
+/// Reads `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension); throws `Error`
+/// for others.
 inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  if (detail::has_suffix(path, ".nii") || detail::has_suffix(path, ".nii.gz")) return read_nifti(path, options);
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
     return read_nrrd(path, options);
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
     return read_metaimage(path, options);
-  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd "
-                             "(raw files need an explicit layout)");
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha, .mhd, .nii or .nii.gz "
+                             "(raw files need an explicit layout, DICOM a folder)");
 }
 
 /// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
@@ -5573,7 +6469,7 @@ struct PhantomParams {
   double fluid_hu = 800.0;               ///< tagged fluid, +500..+1200 in practice
   double stool_hu = 600.0;               ///< tagged stool
   double bone_hu = 1100.0;
-  glm::dvec3 gravity{0.0, -1.0, 0.0};    ///< unit; fluid pools towards it (default supine: -y)
+  glm::dvec3 gravity{0.0, 1.0, 0.0};     ///< unit, LPS; fluid pools towards it (+y posterior: supine; -y: prone)
   double fluid_depth_mm = 14.0;          ///< fluid depth at the lowest point of the lumen (0: dry)
   int polyp_count = 8;                   ///< 6..12 in the specification; at least 2 at the level
   int stool_count = 4;
@@ -5651,8 +6547,8 @@ inline PhantomParams phantom_preset(const std::string& name) {
     return p;
   }
   if (name == "prone") {
-    p.gravity = {0.0, 1.0, 0.0};
-    p.posterior = {0.0, -1.0, 0.0};
+    p.gravity = {0.0, -1.0, 0.0};   // anterior: the patient lies on the belly
+    p.posterior = {0.0, 1.0, 0.0};
     return p;
   }
   throw Error("phantom", "unknown preset '" + name +
@@ -5717,24 +6613,24 @@ struct Sinusoid {
 
 }  // namespace detail
 
-/// The phantom: geometry built from the parameters, queries, and the CT volume.
-class Phantom {
+namespace detail {
+
+// The phantom in its model frame: world = index * spacing, origin 0, identity direction (a
+// right-handed frame in which the default anatomy has its back at -y). `Phantom` states it in
+// LPS by mirroring y; every query here takes and returns model coordinates.
+class PhantomModel {
 public:
-  explicit Phantom(PhantomParams params);
+  explicit PhantomModel(PhantomParams params);
 
   [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
-  /// Geometry of the generated volume (origin 0, identity direction, world = index * spacing).
-  [[nodiscard]] Geometry geometry() const {
+  [[nodiscard]] Geometry model_geometry() const {
     Geometry g;
     g.size = params_.size;
     g.spacing = params_.spacing;
-    g.space = "left-posterior-superior";
     return g;
   }
-  /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
-  /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
   [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const;
   /// The ideal image before blur and noise, in HU, as float.
   [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const;
@@ -5781,12 +6677,9 @@ public:
   [[nodiscard]] const std::vector<CameraPose>& poses() const noexcept { return poses_; }
   [[nodiscard]] double wall_thickness() const noexcept { return wall_; }
   [[nodiscard]] bool has_vertebra() const noexcept { return vertebra_radius_ > 0; }
-
-  /// The ground truth as JSON (parameters, seed, centreline, gravity, level, polyps, stool,
-  /// folds, poses).
-  [[nodiscard]] std::string ground_truth_json() const;
-  /// Writes `ground_truth_json()` to a file (temporary name, then renamed).
-  void write_ground_truth_json(const std::filesystem::path& path) const;
+  [[nodiscard]] const glm::dvec3& vertebra_centre() const noexcept { return vertebra_centre_; }
+  [[nodiscard]] double vertebra_radius() const noexcept { return vertebra_radius_; }
+  [[nodiscard]] const glm::dvec3& extent() const noexcept { return extent_; }
 
   /// Closest centreline parameter to p, refined by Newton from `t0`.
   [[nodiscard]] double closest_t(const glm::dvec3& p, double t0) const noexcept;
@@ -5842,6 +6735,127 @@ private:
   glm::dvec3 body_centre_{0.0}, body_axes_{0.0};
   glm::dvec3 vertebra_centre_{0.0};
   double vertebra_radius_ = 0.0;
+};
+
+}  // namespace detail
+
+/// The phantom: geometry built from the parameters, queries, and the CT volume.
+///
+/// Frame: world is LPS millimetres (x towards the patient's left, y posterior, z superior), as
+/// DICOM, ITK and Slicer use. The volume's index y axis runs anterior (`geometry()` has
+/// direction diag(1, -1, 1) and its origin at the posterior face), so `PhantomParams` gravity
+/// +y (posterior) is a supine patient and -y a prone one. Every point, direction and pose here
+/// is in that world frame.
+class Phantom {
+public:
+  explicit Phantom(PhantomParams params);
+
+  /// The parameters as given (world frame).
+  [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
+  /// Geometry of the generated volume: LPS, spacing from the parameters, direction
+  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz).
+  [[nodiscard]] Geometry geometry() const {
+    Geometry g;
+    g.size = params_.size;
+    g.spacing = params_.spacing;
+    g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
+    g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
+    g.space = "left-posterior-superior";
+    return g;
+  }
+  /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
+  static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
+
+  /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const { return with_geometry(model_.generate(threads)); }
+  /// The ideal image before blur and noise, in HU, as float.
+  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const { return with_geometry(model_.ideal_image(threads)); }
+
+  /// Material at a world point before blurring.
+  [[nodiscard]] Material material(const glm::dvec3& p) const noexcept { return model_.material(mirror(p)); }
+  /// Implicit function of the mucosa: negative in the lumen, zero on the true wall surface,
+  /// about the distance in mm near it (exactly so on straight, fold-free parts).
+  [[nodiscard]] double lumen_function(const glm::dvec3& p) const noexcept { return model_.lumen_function(mirror(p)); }
+  /// The point of the true mucosa closest to p (foot-point iteration on `lumen_function`;
+  /// |lumen_function(result)| < 1e-6 mm, and p - result is normal to the surface there).
+  [[nodiscard]] glm::dvec3 closest_mucosa_point(const glm::dvec3& p) const noexcept {
+    return mirror(model_.closest_mucosa_point(mirror(p)));
+  }
+  /// Distance in mm from p to the true mucosa, negative inside the lumen. Accurate to
+  /// 1e-4 mm within 10 mm of the wall; farther away it is the distance to the nearest foot
+  /// point the iteration finds.
+  [[nodiscard]] double signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
+    return model_.signed_distance_to_mucosa(mirror(p));
+  }
+  [[nodiscard]] double distance_to_mucosa(const glm::dvec3& p) const noexcept {
+    return std::abs(signed_distance_to_mucosa(p));
+  }
+  /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
+  [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity()); }
+  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror).
+  [[nodiscard]] double fluid_level() const noexcept { return model_.fluid_level() - model_.extent().y * gravity().y; }
+  /// Unit gravity, world (LPS).
+  [[nodiscard]] glm::dvec3 gravity() const noexcept { return mirror_direction(model_.gravity()); }
+  /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
+  [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept { return model_.fluid_hu_at(mirror(p)); }
+  /// True where the lumen's tagged coating lies (within coating_mm of a fold's mucosa, above the level).
+  [[nodiscard]] bool in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+    return model_.in_coating(mirror(p), lumen, t);
+  }
+  /// Residue blobs inside the folds (centre, radius mm).
+  [[nodiscard]] const std::vector<Stool>& residues() const noexcept { return residues_; }
+
+  /// Centreline point, tangent (unit) and lumen radius at parameter t in [0, 1].
+  [[nodiscard]] glm::dvec3 centreline(double t) const noexcept { return mirror(model_.centreline(t)); }
+  [[nodiscard]] glm::dvec3 tangent(double t) const noexcept { return mirror_direction(model_.tangent(t)); }
+  [[nodiscard]] double radius(double t) const noexcept { return model_.radius(t); }
+  /// The centreline sampled every ~2 mm, world mm.
+  [[nodiscard]] std::vector<glm::dvec3> centreline_polyline() const {
+    std::vector<glm::dvec3> line = model_.centreline_polyline();
+    for (auto& p : line) p = mirror(p);
+    return line;
+  }
+  /// Arc length of the centreline, mm.
+  [[nodiscard]] double centreline_length() const noexcept { return model_.centreline_length(); }
+
+  [[nodiscard]] const std::vector<Polyp>& polyps() const noexcept { return polyps_; }
+  [[nodiscard]] const std::vector<Stool>& stools() const noexcept { return stools_; }
+  [[nodiscard]] const std::vector<Fold>& folds() const noexcept { return model_.folds(); }
+  [[nodiscard]] const std::vector<CameraPose>& poses() const noexcept { return poses_; }
+  [[nodiscard]] double wall_thickness() const noexcept { return model_.wall_thickness(); }
+  [[nodiscard]] bool has_vertebra() const noexcept { return model_.has_vertebra(); }
+
+  /// The ground truth as JSON (parameters, seed, centreline, gravity, level, polyps, stool,
+  /// folds, poses), world frame.
+  [[nodiscard]] std::string ground_truth_json() const;
+  /// Writes `ground_truth_json()` to a file (temporary name, then renamed).
+  void write_ground_truth_json(const std::filesystem::path& path) const;
+
+  /// Closest centreline parameter to p, refined by Newton from `t0`.
+  [[nodiscard]] double closest_t(const glm::dvec3& p, double t0) const noexcept { return model_.closest_t(mirror(p), t0); }
+  /// Closest centreline parameter to p by a coarse search and Newton.
+  [[nodiscard]] double closest_t(const glm::dvec3& p) const noexcept { return model_.closest_t(mirror(p)); }
+
+private:
+  static PhantomParams to_model(PhantomParams p) {
+    p.gravity.y = -p.gravity.y;
+    p.posterior.y = -p.posterior.y;
+    return p;
+  }
+  // world <-> model: y mirrored about the volume's mid-plane (its own inverse)
+  [[nodiscard]] glm::dvec3 mirror(const glm::dvec3& p) const noexcept { return {p.x, model_.extent().y - p.y, p.z}; }
+  [[nodiscard]] static glm::dvec3 mirror_direction(const glm::dvec3& d) noexcept { return {d.x, -d.y, d.z}; }
+  template <class T>
+  [[nodiscard]] Volume<T> with_geometry(Volume<T> v) const {
+    v.geometry() = geometry();
+    return v;
+  }
+
+  PhantomParams params_;
+  detail::PhantomModel model_;
+  std::vector<Polyp> polyps_;
+  std::vector<Stool> stools_, residues_;
+  std::vector<CameraPose> poses_;
 };
 
 }  // namespace endocast
@@ -5966,7 +6980,7 @@ inline void PhantomParams::validate() const {
     if (!(hu >= -1024 && hu <= 3071)) bad("intensities must lie in -1024..3071 HU (12 bit)");
 }
 
-inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
+inline detail::PhantomModel::PhantomModel(PhantomParams params) : params_(std::move(params)) {
   params_.validate();
   gravity_ = glm::normalize(params_.gravity);
   build_geometry();
@@ -5974,14 +6988,14 @@ inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
 
 // ---- centreline --------------------------------------------------------------------------
 
-inline glm::dvec3 Phantom::curve(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve(double t) const noexcept {
   glm::dvec3 c = line_start_ + (line_end_ - line_start_) * t;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)])
       c[a] += w.amplitude * std::sin(detail::two_pi * w.frequency * t + w.phase);
   return c;
 }
-inline glm::dvec3 Phantom::curve_d1(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve_d1(double t) const noexcept {
   glm::dvec3 c = line_end_ - line_start_;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -5990,7 +7004,7 @@ inline glm::dvec3 Phantom::curve_d1(double t) const noexcept {
     }
   return c;
 }
-inline glm::dvec3 Phantom::curve_d2(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve_d2(double t) const noexcept {
   glm::dvec3 c(0.0);
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -5999,17 +7013,17 @@ inline glm::dvec3 Phantom::curve_d2(double t) const noexcept {
     }
   return c;
 }
-inline glm::dvec3 Phantom::centreline(double t) const noexcept { return curve(t); }
+inline glm::dvec3 detail::PhantomModel::centreline(double t) const noexcept { return curve(t); }
 
-inline double Phantom::radius(double t) const noexcept {
+inline double detail::PhantomModel::radius(double t) const noexcept {
   return radius_mean_ + radius_amp_ * std::sin(detail::two_pi * radius_freq_ * t + radius_phase_);
 }
-inline double Phantom::radius_d1(double t) const noexcept {
+inline double detail::PhantomModel::radius_d1(double t) const noexcept {
   const double k = detail::two_pi * radius_freq_;
   return radius_amp_ * k * std::cos(k * t + radius_phase_);
 }
 
-inline double Phantom::fold_bump(double t) const noexcept {
+inline double detail::PhantomModel::fold_bump(double t) const noexcept {
   double bump = 0.0;
   for (std::size_t i = 0; i < folds_.size(); ++i) {
     const double u = (t - folds_[i].t) / fold_sigma_t_[i];
@@ -6018,12 +7032,12 @@ inline double Phantom::fold_bump(double t) const noexcept {
   return bump;
 }
 
-inline double Phantom::arc_at_t(double t) const noexcept {
+inline double detail::PhantomModel::arc_at_t(double t) const noexcept {
   const double x = std::clamp(t, 0.0, 1.0) * double(arc_.size() - 1);
   const std::size_t i = std::min(static_cast<std::size_t>(x), arc_.size() - 2);
   return arc_[i] + (arc_[i + 1] - arc_[i]) * (x - double(i));
 }
-inline double Phantom::t_at_arc(double s) const noexcept {
+inline double detail::PhantomModel::t_at_arc(double s) const noexcept {
   s = std::clamp(s, 0.0, arc_.back());
   const auto it = std::upper_bound(arc_.begin(), arc_.end(), s);
   const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - arc_.begin() - 1, 0)), arc_.size() - 2);
@@ -6031,7 +7045,7 @@ inline double Phantom::t_at_arc(double s) const noexcept {
   return (double(i) + f) / double(arc_.size() - 1);
 }
 
-inline double Phantom::closest_t(const glm::dvec3& p, double t) const noexcept {
+inline double detail::PhantomModel::closest_t(const glm::dvec3& p, double t) const noexcept {
   for (int it = 0; it < 8; ++it) {
     const glm::dvec3 c = curve(t), d1 = curve_d1(t), d2 = curve_d2(t);
     const glm::dvec3 r = c - p;
@@ -6045,7 +7059,7 @@ inline double Phantom::closest_t(const glm::dvec3& p, double t) const noexcept {
   }
   return t;
 }
-inline double Phantom::closest_t(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::closest_t(const glm::dvec3& p) const noexcept {
   double best = std::numeric_limits<double>::max();
   std::size_t bi = 0;
   for (std::size_t i = 0; i < coarse_.size(); ++i) {
@@ -6056,7 +7070,7 @@ inline double Phantom::closest_t(const glm::dvec3& p) const noexcept {
   return closest_t(p, double(bi) / double(coarse_.size() - 1));
 }
 
-inline std::vector<glm::dvec3> Phantom::centreline_polyline() const {
+inline std::vector<glm::dvec3> detail::PhantomModel::centreline_polyline() const {
   const int n = std::max(2, static_cast<int>(std::ceil(centreline_length() / 2.0)) + 1);
   std::vector<glm::dvec3> out;
   for (int i = 0; i < n; ++i) out.push_back(curve(t_at_arc(centreline_length() * i / (n - 1))));
@@ -6065,11 +7079,11 @@ inline std::vector<glm::dvec3> Phantom::centreline_polyline() const {
 
 // ---- implicit functions ------------------------------------------------------------------
 
-inline double Phantom::tube_function(const glm::dvec3& p, double t) const noexcept {
+inline double detail::PhantomModel::tube_function(const glm::dvec3& p, double t) const noexcept {
   return glm::length(p - curve(t)) - (radius(t) - fold_bump(t));
 }
 
-inline double Phantom::polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept {
   if (polyp.kind == Polyp::Kind::Sessile) {
     const glm::dvec3 e1 = detail::any_perpendicular(polyp.normal);
     const glm::dvec3 e2 = glm::cross(polyp.normal, e1);
@@ -6083,7 +7097,7 @@ inline double Phantom::polyp_function(const Polyp& polyp, const glm::dvec3& p) c
   return -detail::smooth_max(-head, -stalk, 1.0);
 }
 
-inline Phantom::Eval Phantom::evaluate(const glm::dvec3& p, double t0,
+inline detail::PhantomModel::Eval detail::PhantomModel::evaluate(const glm::dvec3& p, double t0,
                                        const std::vector<int>* candidates) const noexcept {
   const double t = closest_t(p, t0);
   const glm::dvec3 c = curve(t);
@@ -6099,11 +7113,11 @@ inline Phantom::Eval Phantom::evaluate(const glm::dvec3& p, double t0,
   return e;
 }
 
-inline double Phantom::lumen_function(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::lumen_function(const glm::dvec3& p) const noexcept {
   return evaluate(p, closest_t(p), nullptr).lumen;
 }
 
-inline glm::dvec3 Phantom::lumen_gradient(const glm::dvec3& p, double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, double t) const noexcept {
   constexpr double h = 1e-4;
   glm::dvec3 g;
   for (int a = 0; a < 3; ++a) {
@@ -6114,7 +7128,7 @@ inline glm::dvec3 Phantom::lumen_gradient(const glm::dvec3& p, double t) const n
   return g;
 }
 
-inline glm::dvec3 Phantom::closest_mucosa_point(const glm::dvec3& p) const noexcept {
+inline glm::dvec3 detail::PhantomModel::closest_mucosa_point(const glm::dvec3& p) const noexcept {
   double t = closest_t(p);
   glm::dvec3 q = p;
   auto project = [&] {  // Newton along the gradient onto the zero set
@@ -6142,13 +7156,13 @@ inline glm::dvec3 Phantom::closest_mucosa_point(const glm::dvec3& p) const noexc
   return q;
 }
 
-inline double Phantom::signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
   const double f = lumen_function(p);
   const double d = glm::length(p - closest_mucosa_point(p));
   return f < 0 ? -d : d;
 }
 
-inline Material Phantom::material(const glm::dvec3& p) const noexcept {
+inline Material detail::PhantomModel::material(const glm::dvec3& p) const noexcept {
   const Eval e = evaluate(p, closest_t(p), nullptr);
   if (e.lumen < 0) {
     for (const auto& s : stools_)
@@ -6169,25 +7183,25 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   return q.x * q.x + q.y * q.y < 1.0 ? Material::Tissue : Material::Air;
 }
 
-inline double Phantom::fluid_hu_at(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::fluid_hu_at(const glm::dvec3& p) const noexcept {
   double s = 0;
   for (const Wave& w : fluid_waves_) s += std::sin(glm::dot(w.k, p) + w.phase);
   // six waves of amplitude 1/sqrt(3) sum to unit variance; 10-90 % of a normal is +-1.2816 sd
   return params_.fluid_hu + params_.fluid_hu_spread / 1.2816 * s / std::sqrt(3.0);
 }
 
-inline bool Phantom::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+inline bool detail::PhantomModel::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
   return params_.coating_mm > 0 && lumen < 0 && -lumen < params_.coating_mm && fold_bump(t) > 1.5 &&
          height(p) > level_ + 1.0;
 }
 
-inline bool Phantom::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
+inline bool detail::PhantomModel::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
   for (int a = 0; a < 3; ++a)
     if (!(p[a] >= margin_mm && p[a] <= extent_[a] - margin_mm)) return false;
   return true;
 }
 
-inline void Phantom::place_residues() {
+inline void detail::PhantomModel::place_residues() {
   // in the base of the tallest folds above the level, where the fold is widest: bright spots
   // that a classifier must not take for fluid (the wall in front of them is tissue)
   residues_.clear();
@@ -6213,14 +7227,14 @@ inline void Phantom::place_residues() {
 
 // ---- construction ------------------------------------------------------------------------
 
-inline glm::dvec3 Phantom::radial_frame_e1(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::radial_frame_e1(double t) const noexcept {
   // unit direction across the centreline pointing down (along gravity), or any if vertical
   const glm::dvec3 T = tangent(t);
   const glm::dvec3 down = gravity_ - T * glm::dot(gravity_, T);
   return glm::length(down) > 1e-6 ? glm::normalize(down) : detail::any_perpendicular(T);
 }
 
-inline void Phantom::build_geometry() {
+inline void detail::PhantomModel::build_geometry() {
   detail::Random rng(params_.seed);
   const auto& P = params_;
   extent_ = P.spacing * (glm::dvec3(P.size) - glm::dvec3(1.0));
@@ -6353,7 +7367,7 @@ inline void Phantom::build_geometry() {
   make_poses();
 }
 
-inline Polyp::Location Phantom::classify_polyp(const Polyp& polyp) const {
+inline Polyp::Location detail::PhantomModel::classify_polyp(const Polyp& polyp) const {
   const double extent = std::max(polyp.axes.x, polyp.axes.z) + polyp.stalk_length + 1.0;
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   const double step = std::max(0.3, extent / 12.0);
@@ -6374,7 +7388,7 @@ inline Polyp::Location Phantom::classify_polyp(const Polyp& polyp) const {
   return Polyp::Location::Level;
 }
 
-inline void Phantom::place_polyps(detail::Random& rng) {
+inline void detail::PhantomModel::place_polyps(detail::Random& rng) {
   polyps_.clear();
   const bool has_fluid = params_.fluid_depth_mm > 0;
   for (int i = 0; i < params_.polyp_count; ++i) {
@@ -6448,7 +7462,7 @@ inline void Phantom::place_polyps(detail::Random& rng) {
   }
 }
 
-inline void Phantom::place_stools(detail::Random& rng) {
+inline void detail::PhantomModel::place_stools(detail::Random& rng) {
   stools_.clear();
   const bool has_fluid = params_.fluid_depth_mm > 0;
   for (int i = 0; i < params_.stool_count; ++i) {
@@ -6481,7 +7495,7 @@ inline void Phantom::place_stools(detail::Random& rng) {
   }
 }
 
-inline void Phantom::make_poses() {
+inline void detail::PhantomModel::make_poses() {
   poses_.clear();
   const glm::dvec3 up = -gravity_;
   auto add = [&](const std::string& name, const glm::dvec3& pos, glm::dvec3 dir) {
@@ -6552,9 +7566,9 @@ inline void Phantom::make_poses() {
 
 // ---- the volume --------------------------------------------------------------------------
 
-inline Volume<float> Phantom::ideal_image(unsigned threads) const {
+inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
   const auto& P = params_;
-  Volume<float> out(geometry(), Rescale{});
+  Volume<float> out(model_geometry(), Rescale{});
   const glm::u64vec3 n = P.size;
   constexpr std::uint64_t B = 8;
   const glm::u64vec3 nb = (n + glm::u64vec3(B - 1)) / glm::u64vec3(B);
@@ -6705,10 +7719,10 @@ inline void gaussian_blur(Volume<float>& v, double sigma, unsigned threads) {
 
 }  // namespace detail
 
-inline Volume<std::uint16_t> Phantom::generate(unsigned threads) const {
+inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) const {
   Volume<float> ideal = ideal_image(threads);
   detail::gaussian_blur(ideal, params_.psf_sigma_voxels, threads);
-  Volume<std::uint16_t> out(geometry(), rescale());
+  Volume<std::uint16_t> out(model_geometry(), rescale());
   const std::uint64_t plane = params_.size.x * params_.size.y;
   const std::uint64_t noise_seed = detail::splitmix64(params_.seed ^ 0x6e6f697365ull);
   const double sigma = params_.noise_sigma_hu;
@@ -6727,6 +7741,18 @@ inline Volume<std::uint16_t> Phantom::generate(unsigned threads) const {
 
 // ---- ground truth ------------------------------------------------------------------------
 
+inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)), model_(to_model(params_)) {
+  polyps_ = model_.polyps();
+  for (Polyp& p : polyps_) p.base = mirror(p.base), p.centre = mirror(p.centre), p.normal = mirror_direction(p.normal);
+  stools_ = model_.stools();
+  for (Stool& st : stools_) st.centre = mirror(st.centre);
+  residues_ = model_.residues();
+  for (Stool& r : residues_) r.centre = mirror(r.centre);
+  poses_ = model_.poses();
+  for (CameraPose& c : poses_)
+    c.position = mirror(c.position), c.direction = mirror_direction(c.direction), c.up = mirror_direction(c.up);
+}
+
 inline std::string Phantom::ground_truth_json() const {
   detail::JsonWriter j;
   const auto& P = params_;
@@ -6734,7 +7760,7 @@ inline std::string Phantom::ground_truth_json() const {
   j.object_begin();
   j.key("format"); j.string("endocast-phantom-ground-truth");
   j.key("version"); j.number(1);
-  j.key("units"); j.string("mm, HU; world = index * spacing; stored uint16 = HU + 1024");
+  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); stored uint16 = HU + 1024");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
   j.key("spacing"); vec(P.spacing);
@@ -6754,7 +7780,7 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("min_radius_mm"); j.number(P.min_radius_mm);
   j.key("max_radius_mm"); j.number(P.max_radius_mm);
   j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
-  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_);
+  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
   j.key("pool_dips"); j.number(P.pool_dips);
   j.key("open_ends"); j.boolean(P.open_ends);
   j.key("coating_mm"); j.number(P.coating_mm);
@@ -6762,17 +7788,17 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("residue_count"); j.number(P.residue_count);
   j.key("residue_hu"); j.number(P.residue_hu);
   j.object_end();
-  j.key("gravity"); vec(gravity_);
-  j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(level_); else j.null();
-  j.key("wall_thickness_mm"); j.number(wall_);
+  j.key("gravity"); vec(gravity());
+  j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(fluid_level()); else j.null();
+  j.key("wall_thickness_mm"); j.number(wall_thickness());
   j.key("centreline_length_mm"); j.number(centreline_length());
   j.key("centreline"); j.array_begin();
   for (const auto& p : centreline_polyline()) vec(p);
   j.array_end();
   j.key("folds"); j.array_begin();
-  for (const auto& f : folds_) {
+  for (const auto& f : folds()) {
     j.object_begin();
-    j.key("centre"); vec(curve(f.t));
+    j.key("centre"); vec(centreline(f.t));
     j.key("height_mm"); j.number(f.height);
     j.key("thickness_mm"); j.number(f.thickness);
     j.object_end();
@@ -6810,11 +7836,11 @@ inline std::string Phantom::ground_truth_json() const {
   }
   j.array_end();
   j.key("vertebra");
-  if (vertebra_radius_ > 0) {
+  if (model_.has_vertebra()) {
     j.object_begin();
-    j.key("axis_point"); vec(vertebra_centre_);
+    j.key("axis_point"); vec(mirror(model_.vertebra_centre()));
     j.key("axis_direction"); vec({0, 0, 1});
-    j.key("radius_mm"); j.number(vertebra_radius_);
+    j.key("radius_mm"); j.number(model_.vertebra_radius());
     j.object_end();
   } else {
     j.null();
@@ -7125,7 +8151,7 @@ struct ExtractionParams {
   double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
   double wall_cap_hu = 440.0;
   glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
-  glm::dvec3 gravity{0.0, -1.0, 0.0};  ///< for the classifier's alignment cue
+  glm::dvec3 gravity{0.0, 1.0, 0.0};   ///< world (LPS) unit; +y posterior: supine (see patient_frame.hpp)
   TransitionParams classifier;
   int newton_steps = 8;
   unsigned threads = 0;
@@ -7294,6 +8320,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
           mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
         }
+    const bool mirrored = glm::determinant(g.direction) < 0;
     // faces: one quad per crossing grid edge, between the four cells that share it
     for (std::int64_t z = std::max<std::int64_t>(lo[2], 1); z + 1 < nz && z <= hi[2]; ++z)
       for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
@@ -7318,8 +8345,10 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
               q4[k] = id;
             }
             if (!ok) continue;
-            // wind so that the normal points from above the level to below it
-            const bool flip = (here >= level) != (surface == 0);
+            // wind so that the normal points from above the level to below it, in world: an
+            // index-to-world map that mirrors (a DICOM series sorted against its normal, the
+            // phantom's anterior-running y) turns the winding over
+            const bool flip = ((here >= level) != (surface == 0)) != mirrored;
             const auto a0 = static_cast<std::uint32_t>(q4[0]), a1 = static_cast<std::uint32_t>(q4[1]),
                        a2 = static_cast<std::uint32_t>(q4[2]), a3 = static_cast<std::uint32_t>(q4[3]);
             glm::uvec3 t1{a0, a1, a3};

@@ -10,6 +10,10 @@ else()
   message(STATUS "endocast: Google Benchmark not found: bench_phantom and bench_kernels are left out")
 endif()
 
+# the centreline on 512 x 512 x 400 (docs/centreline.md); prints a table
+add_executable(bench_centreline centreline_benchmark.cpp)
+target_link_libraries(bench_centreline PRIVATE endocast::endocast endocast_dev_flags Threads::Threads)
+
 if(ENDOCAST_HAVE_GL)
   add_executable(bench_gpu gpu_benchmark.cpp)
   target_link_libraries(bench_gpu PRIVATE endocast::gl endocast_dev_flags Threads::Threads)

@@ -18,15 +18,6 @@ using namespace endocast::test;
 
 namespace {
 
-void expect_read_error(const std::filesystem::path& path, const std::string& needle) {
-  try {
-    (void)read_volume(path);
-    ADD_FAILURE() << "no error for " << path << " (expected '" << needle << "')";
-  } catch (const Error& e) {
-    EXPECT_FALSE(e.file().empty()) << e.what();
-    EXPECT_NE(e.reason().find(needle), std::string::npos) << "got: " << e.what();
-  }
-}
 
 template <class F>
 void expect_write_error(F&& write, const std::string& needle) {
@@ -102,13 +93,15 @@ TEST(BadInput, UnknownAndUnsupportedTypesAndEncodings) {
   const std::string base = "NRRD0004\ndimension: 3\nsizes: 1 1 1\nendian: little\n";
   write_file(dir / "t1.nrrd", base + "type: quaternion\nencoding: raw\n\n");
   expect_read_error(dir / "t1.nrrd", "unknown voxel type");
-  write_file(dir / "t2.nrrd", base + "type: double\nencoding: raw\n\n");
+  write_file(dir / "t2.nrrd", base + "type: int64\nencoding: raw\n\n");
   expect_read_error(dir / "t2.nrrd", "not supported");
   write_file(dir / "e1.nrrd", base + "type: uint8\nencoding: lz4\n\n");
   expect_read_error(dir / "e1.nrrd", "unknown encoding");
-  write_file(dir / "e2.nrrd", base + "type: uint8\nencoding: bzip2\n\n");
+  write_file(dir / "e2.nrrd", base + "type: uint8\nencoding: hex\n\n");
   expect_read_error(dir / "e2.nrrd", "not supported");
-  write_file(dir / "m1.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n");
+  write_file(dir / "e3.nrrd", base + "type: uint8\nencoding: bzip2\n\nBZh9");
+  expect_read_error(dir / "e3.nrrd", "bzip2 data");
+  write_file(dir / "m1.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\nElementDataFile = LOCAL\n");
   expect_read_error(dir / "m1.mha", "not supported");
   write_file(dir / "m2.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_BANANA\nElementDataFile = LOCAL\n");
   expect_read_error(dir / "m2.mha", "unknown ElementType");

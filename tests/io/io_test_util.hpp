@@ -1,7 +1,10 @@
 #pragma once
 // Volumes with awkward geometry and varied voxel values for round-trip tests.
 
+#include <endocast/io/volume_file.hpp>
 #include <endocast/volume.hpp>
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
@@ -12,6 +15,17 @@
 #include "../test_util.hpp"
 
 namespace endocast::test {
+
+/// Reading `path` throws one Error that names a file and whose reason contains `needle`.
+inline void expect_read_error(const std::filesystem::path& path, const std::string& needle) {
+  try {
+    (void)read_volume(path);
+    ADD_FAILURE() << "no error for " << path << " (expected '" << needle << "')";
+  } catch (const Error& e) {
+    EXPECT_FALSE(e.file().empty()) << e.what();
+    EXPECT_NE(e.reason().find(needle), std::string::npos) << "got: " << e.what();
+  }
+}
 
 inline Geometry awkward_geometry() {
   Geometry g;

@@ -56,6 +56,29 @@ TEST(MetaImage, TransformMatrixListsAxisDirectionsInOrder) {
   EXPECT_EQ(std::get<Volume<std::uint8_t>>(any).data()[1], 6);
 }
 
+// ITK's MetaImage world is LPS; the orientation code names the side each axis comes from.
+TEST(MetaImage, AnatomicalOrientationAloneGivesTheDirection) {
+  const auto dir = temp_dir();
+  write_file(dir / "o.mha", std::string("ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+                                        "AnatomicalOrientation = LPS\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
+                                        "ElementDataFile = LOCAL\n") + std::string("\x05", 1));
+  const Geometry g = geometry(read_metaimage(dir / "o.mha"));
+  EXPECT_TRUE(g.has_patient_frame());
+  EXPECT_EQ(g.direction[0], glm::dvec3(-1, 0, 0));  // from the left: towards the right, -x
+  EXPECT_EQ(g.direction[1], glm::dvec3(0, -1, 0));
+  EXPECT_EQ(g.direction[2], glm::dvec3(0, 0, -1));
+  write_metaimage(dir / "w.mha", std::get<Volume<std::uint8_t>>(read_metaimage(dir / "o.mha")));
+  EXPECT_NE(read_file(dir / "w.mha").find("AnatomicalOrientation = LPS\n"), std::string::npos);
+  write_file(dir / "b.mha", std::string("ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+                                        "AnatomicalOrientation = RRS\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
+                                        "ElementDataFile = LOCAL\n") + std::string("\x05", 1));
+  expect_read_error(dir / "b.mha", "names one anatomical axis twice");
+  write_file(dir / "n.mha", std::string("ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+                                        "DimSize = 1 1 1\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n") +
+                                std::string("\x05", 1));
+  EXPECT_FALSE(geometry(read_metaimage(dir / "n.mha")).has_patient_frame());
+}
+
 TEST(MetaImage, ReadsListPatternHeaderSizeAndBigEndian) {
   const auto dir = temp_dir();
   // two slices of 1 x 2 MET_USHORT, big endian, each file with a 4-byte header

@@ -79,13 +79,26 @@ ref_hash = None
 for line in run(tool, "info", path("ref.nhdr")).splitlines():
     if line.startswith("hash"):
         ref_hash = line.split()[1]
-for encoding, endian, ext in [("gzip", "big", ".nrrd"), ("raw", "big", ".nhdr"), ("ascii", "little", ".nrrd")]:
+for encoding, endian, ext in [("gzip", "big", ".nrrd"), ("raw", "big", ".nhdr"), ("ascii", "little", ".nrrd"),
+                              ("bzip2", "little", ".nrrd"), ("bzip2", "big", ".nhdr")]:
     name = f"from_unu_{encoding}_{endian}{ext}"
     run(unu, "save", "-f", "nrrd", "-e", encoding, "-en", endian, "-i", path("ref.nhdr"), "-o", path(name))
     info = run(tool, "info", path(name))
     if f"hash       {ref_hash}" not in info:
         failures.append(f"endocast reads unu's {name} differently:\n{info}")
 
+# the types endocast converts on read: unu writes them, endocast reads them (as float) and
+# writes float, unu turns that back into the phantom's uint16, byte for byte
+for unu_type in ["int", "uint", "double"]:
+    name = f"from_unu_{unu_type}.nrrd"
+    run(unu, "convert", "-t", unu_type, "-i", path("ref.nhdr"), "-o", path(name))
+    run(tool, "convert", path(name), path(f"back_{unu_type}.nrrd"))
+    run(unu, "convert", "-t", "ushort", "-i", path(f"back_{unu_type}.nrrd"), "-o", path(f"back_{unu_type}_u16.nhdr"))
+    run(unu, "save", "-f", "nrrd", "-e", "raw", "-en", "little", "-i", path(f"back_{unu_type}_u16.nhdr"),
+        "-o", path(f"back_{unu_type}_raw.nhdr"))
+    if open(path(f"back_{unu_type}_raw.raw"), "rb").read() != reference:
+        failures.append(f"endocast reads unu's {unu_type} volume with other values")
+
 if failures:
     sys.exit("\n".join(failures))
-print("ok: unu and VTK agree with endocast on", len(variants), "variants; endocast reads unu's 3")
+print("ok: unu and VTK agree with endocast on", len(variants), "variants; endocast reads unu's 5 encodings and 3 converted types")

@@ -98,6 +98,9 @@ inline void swap_bytes(void* data, std::uint64_t count, std::size_t width) noexc
       std::swap(p[0], p[3]);
       std::swap(p[1], p[2]);
     }
+  } else if (width == 8) {
+    for (std::uint64_t i = 0; i < count; ++i, p += 8)
+      for (int k = 0; k < 4; ++k) std::swap(p[k], p[7 - k]);
   }
 }
 

@@ -88,5 +88,10 @@ void check_data_file_is_ours(const std::filesystem::path& header, const std::fil
 inline bool has_extension(const std::filesystem::path& p, const char* ext) {
   return lower(p.extension().string()) == ext;
 }
+/// The file name ends with `suffix` (lower case, e.g. ".nii.gz"), ignoring case.
+inline bool has_suffix(const std::filesystem::path& p, const std::string& suffix) {
+  const std::string n = lower(p.filename().string());
+  return n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
 
 }  // namespace endocast::detail

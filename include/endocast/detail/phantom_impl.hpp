@@ -50,7 +50,7 @@ inline void PhantomParams::validate() const {
     if (!(hu >= -1024 && hu <= 3071)) bad("intensities must lie in -1024..3071 HU (12 bit)");
 }
 
-inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
+inline detail::PhantomModel::PhantomModel(PhantomParams params) : params_(std::move(params)) {
   params_.validate();
   gravity_ = glm::normalize(params_.gravity);
   build_geometry();
@@ -58,14 +58,14 @@ inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)) {
 
 // ---- centreline --------------------------------------------------------------------------
 
-inline glm::dvec3 Phantom::curve(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve(double t) const noexcept {
   glm::dvec3 c = line_start_ + (line_end_ - line_start_) * t;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)])
       c[a] += w.amplitude * std::sin(detail::two_pi * w.frequency * t + w.phase);
   return c;
 }
-inline glm::dvec3 Phantom::curve_d1(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve_d1(double t) const noexcept {
   glm::dvec3 c = line_end_ - line_start_;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -74,7 +74,7 @@ inline glm::dvec3 Phantom::curve_d1(double t) const noexcept {
     }
   return c;
 }
-inline glm::dvec3 Phantom::curve_d2(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::curve_d2(double t) const noexcept {
   glm::dvec3 c(0.0);
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -83,17 +83,17 @@ inline glm::dvec3 Phantom::curve_d2(double t) const noexcept {
     }
   return c;
 }
-inline glm::dvec3 Phantom::centreline(double t) const noexcept { return curve(t); }
+inline glm::dvec3 detail::PhantomModel::centreline(double t) const noexcept { return curve(t); }
 
-inline double Phantom::radius(double t) const noexcept {
+inline double detail::PhantomModel::radius(double t) const noexcept {
   return radius_mean_ + radius_amp_ * std::sin(detail::two_pi * radius_freq_ * t + radius_phase_);
 }
-inline double Phantom::radius_d1(double t) const noexcept {
+inline double detail::PhantomModel::radius_d1(double t) const noexcept {
   const double k = detail::two_pi * radius_freq_;
   return radius_amp_ * k * std::cos(k * t + radius_phase_);
 }
 
-inline double Phantom::fold_bump(double t) const noexcept {
+inline double detail::PhantomModel::fold_bump(double t) const noexcept {
   double bump = 0.0;
   for (std::size_t i = 0; i < folds_.size(); ++i) {
     const double u = (t - folds_[i].t) / fold_sigma_t_[i];
@@ -102,12 +102,12 @@ inline double Phantom::fold_bump(double t) const noexcept {
   return bump;
 }
 
-inline double Phantom::arc_at_t(double t) const noexcept {
+inline double detail::PhantomModel::arc_at_t(double t) const noexcept {
   const double x = std::clamp(t, 0.0, 1.0) * double(arc_.size() - 1);
   const std::size_t i = std::min(static_cast<std::size_t>(x), arc_.size() - 2);
   return arc_[i] + (arc_[i + 1] - arc_[i]) * (x - double(i));
 }
-inline double Phantom::t_at_arc(double s) const noexcept {
+inline double detail::PhantomModel::t_at_arc(double s) const noexcept {
   s = std::clamp(s, 0.0, arc_.back());
   const auto it = std::upper_bound(arc_.begin(), arc_.end(), s);
   const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - arc_.begin() - 1, 0)), arc_.size() - 2);
@@ -115,7 +115,7 @@ inline double Phantom::t_at_arc(double s) const noexcept {
   return (double(i) + f) / double(arc_.size() - 1);
 }
 
-inline double Phantom::closest_t(const glm::dvec3& p, double t) const noexcept {
+inline double detail::PhantomModel::closest_t(const glm::dvec3& p, double t) const noexcept {
   for (int it = 0; it < 8; ++it) {
     const glm::dvec3 c = curve(t), d1 = curve_d1(t), d2 = curve_d2(t);
     const glm::dvec3 r = c - p;
@@ -129,7 +129,7 @@ inline double Phantom::closest_t(const glm::dvec3& p, double t) const noexcept {
   }
   return t;
 }
-inline double Phantom::closest_t(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::closest_t(const glm::dvec3& p) const noexcept {
   double best = std::numeric_limits<double>::max();
   std::size_t bi = 0;
   for (std::size_t i = 0; i < coarse_.size(); ++i) {
@@ -140,7 +140,7 @@ inline double Phantom::closest_t(const glm::dvec3& p) const noexcept {
   return closest_t(p, double(bi) / double(coarse_.size() - 1));
 }
 
-inline std::vector<glm::dvec3> Phantom::centreline_polyline() const {
+inline std::vector<glm::dvec3> detail::PhantomModel::centreline_polyline() const {
   const int n = std::max(2, static_cast<int>(std::ceil(centreline_length() / 2.0)) + 1);
   std::vector<glm::dvec3> out;
   for (int i = 0; i < n; ++i) out.push_back(curve(t_at_arc(centreline_length() * i / (n - 1))));
@@ -149,11 +149,11 @@ inline std::vector<glm::dvec3> Phantom::centreline_polyline() const {
 
 // ---- implicit functions ------------------------------------------------------------------
 
-inline double Phantom::tube_function(const glm::dvec3& p, double t) const noexcept {
+inline double detail::PhantomModel::tube_function(const glm::dvec3& p, double t) const noexcept {
   return glm::length(p - curve(t)) - (radius(t) - fold_bump(t));
 }
 
-inline double Phantom::polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept {
   if (polyp.kind == Polyp::Kind::Sessile) {
     const glm::dvec3 e1 = detail::any_perpendicular(polyp.normal);
     const glm::dvec3 e2 = glm::cross(polyp.normal, e1);
@@ -167,7 +167,7 @@ inline double Phantom::polyp_function(const Polyp& polyp, const glm::dvec3& p) c
   return -detail::smooth_max(-head, -stalk, 1.0);
 }
 
-inline Phantom::Eval Phantom::evaluate(const glm::dvec3& p, double t0,
+inline detail::PhantomModel::Eval detail::PhantomModel::evaluate(const glm::dvec3& p, double t0,
                                        const std::vector<int>* candidates) const noexcept {
   const double t = closest_t(p, t0);
   const glm::dvec3 c = curve(t);
@@ -183,11 +183,11 @@ inline Phantom::Eval Phantom::evaluate(const glm::dvec3& p, double t0,
   return e;
 }
 
-inline double Phantom::lumen_function(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::lumen_function(const glm::dvec3& p) const noexcept {
   return evaluate(p, closest_t(p), nullptr).lumen;
 }
 
-inline glm::dvec3 Phantom::lumen_gradient(const glm::dvec3& p, double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, double t) const noexcept {
   constexpr double h = 1e-4;
   glm::dvec3 g;
   for (int a = 0; a < 3; ++a) {
@@ -198,7 +198,7 @@ inline glm::dvec3 Phantom::lumen_gradient(const glm::dvec3& p, double t) const n
   return g;
 }
 
-inline glm::dvec3 Phantom::closest_mucosa_point(const glm::dvec3& p) const noexcept {
+inline glm::dvec3 detail::PhantomModel::closest_mucosa_point(const glm::dvec3& p) const noexcept {
   double t = closest_t(p);
   glm::dvec3 q = p;
   auto project = [&] {  // Newton along the gradient onto the zero set
@@ -226,13 +226,13 @@ inline glm::dvec3 Phantom::closest_mucosa_point(const glm::dvec3& p) const noexc
   return q;
 }
 
-inline double Phantom::signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::signed_distance_to_mucosa(const glm::dvec3& p) const noexcept {
   const double f = lumen_function(p);
   const double d = glm::length(p - closest_mucosa_point(p));
   return f < 0 ? -d : d;
 }
 
-inline Material Phantom::material(const glm::dvec3& p) const noexcept {
+inline Material detail::PhantomModel::material(const glm::dvec3& p) const noexcept {
   const Eval e = evaluate(p, closest_t(p), nullptr);
   if (e.lumen < 0) {
     for (const auto& s : stools_)
@@ -253,25 +253,25 @@ inline Material Phantom::material(const glm::dvec3& p) const noexcept {
   return q.x * q.x + q.y * q.y < 1.0 ? Material::Tissue : Material::Air;
 }
 
-inline double Phantom::fluid_hu_at(const glm::dvec3& p) const noexcept {
+inline double detail::PhantomModel::fluid_hu_at(const glm::dvec3& p) const noexcept {
   double s = 0;
   for (const Wave& w : fluid_waves_) s += std::sin(glm::dot(w.k, p) + w.phase);
   // six waves of amplitude 1/sqrt(3) sum to unit variance; 10-90 % of a normal is +-1.2816 sd
   return params_.fluid_hu + params_.fluid_hu_spread / 1.2816 * s / std::sqrt(3.0);
 }
 
-inline bool Phantom::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
+inline bool detail::PhantomModel::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
   return params_.coating_mm > 0 && lumen < 0 && -lumen < params_.coating_mm && fold_bump(t) > 1.5 &&
          height(p) > level_ + 1.0;
 }
 
-inline bool Phantom::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
+inline bool detail::PhantomModel::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
   for (int a = 0; a < 3; ++a)
     if (!(p[a] >= margin_mm && p[a] <= extent_[a] - margin_mm)) return false;
   return true;
 }
 
-inline void Phantom::place_residues() {
+inline void detail::PhantomModel::place_residues() {
   // in the base of the tallest folds above the level, where the fold is widest: bright spots
   // that a classifier must not take for fluid (the wall in front of them is tissue)
   residues_.clear();
@@ -297,14 +297,14 @@ inline void Phantom::place_residues() {
 
 // ---- construction ------------------------------------------------------------------------
 
-inline glm::dvec3 Phantom::radial_frame_e1(double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::radial_frame_e1(double t) const noexcept {
   // unit direction across the centreline pointing down (along gravity), or any if vertical
   const glm::dvec3 T = tangent(t);
   const glm::dvec3 down = gravity_ - T * glm::dot(gravity_, T);
   return glm::length(down) > 1e-6 ? glm::normalize(down) : detail::any_perpendicular(T);
 }
 
-inline void Phantom::build_geometry() {
+inline void detail::PhantomModel::build_geometry() {
   detail::Random rng(params_.seed);
   const auto& P = params_;
   extent_ = P.spacing * (glm::dvec3(P.size) - glm::dvec3(1.0));
@@ -437,7 +437,7 @@ inline void Phantom::build_geometry() {
   make_poses();
 }
 
-inline Polyp::Location Phantom::classify_polyp(const Polyp& polyp) const {
+inline Polyp::Location detail::PhantomModel::classify_polyp(const Polyp& polyp) const {
   const double extent = std::max(polyp.axes.x, polyp.axes.z) + polyp.stalk_length + 1.0;
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   const double step = std::max(0.3, extent / 12.0);
@@ -458,7 +458,7 @@ inline Polyp::Location Phantom::classify_polyp(const Polyp& polyp) const {
   return Polyp::Location::Level;
 }
 
-inline void Phantom::place_polyps(detail::Random& rng) {
+inline void detail::PhantomModel::place_polyps(detail::Random& rng) {
   polyps_.clear();
   const bool has_fluid = params_.fluid_depth_mm > 0;
   for (int i = 0; i < params_.polyp_count; ++i) {
@@ -532,7 +532,7 @@ inline void Phantom::place_polyps(detail::Random& rng) {
   }
 }
 
-inline void Phantom::place_stools(detail::Random& rng) {
+inline void detail::PhantomModel::place_stools(detail::Random& rng) {
   stools_.clear();
   const bool has_fluid = params_.fluid_depth_mm > 0;
   for (int i = 0; i < params_.stool_count; ++i) {
@@ -565,7 +565,7 @@ inline void Phantom::place_stools(detail::Random& rng) {
   }
 }
 
-inline void Phantom::make_poses() {
+inline void detail::PhantomModel::make_poses() {
   poses_.clear();
   const glm::dvec3 up = -gravity_;
   auto add = [&](const std::string& name, const glm::dvec3& pos, glm::dvec3 dir) {
@@ -636,9 +636,9 @@ inline void Phantom::make_poses() {
 
 // ---- the volume --------------------------------------------------------------------------
 
-inline Volume<float> Phantom::ideal_image(unsigned threads) const {
+inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
   const auto& P = params_;
-  Volume<float> out(geometry(), Rescale{});
+  Volume<float> out(model_geometry(), Rescale{});
   const glm::u64vec3 n = P.size;
   constexpr std::uint64_t B = 8;
   const glm::u64vec3 nb = (n + glm::u64vec3(B - 1)) / glm::u64vec3(B);
@@ -789,10 +789,10 @@ inline void gaussian_blur(Volume<float>& v, double sigma, unsigned threads) {
 
 }  // namespace detail
 
-inline Volume<std::uint16_t> Phantom::generate(unsigned threads) const {
+inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) const {
   Volume<float> ideal = ideal_image(threads);
   detail::gaussian_blur(ideal, params_.psf_sigma_voxels, threads);
-  Volume<std::uint16_t> out(geometry(), rescale());
+  Volume<std::uint16_t> out(model_geometry(), rescale());
   const std::uint64_t plane = params_.size.x * params_.size.y;
   const std::uint64_t noise_seed = detail::splitmix64(params_.seed ^ 0x6e6f697365ull);
   const double sigma = params_.noise_sigma_hu;
@@ -811,6 +811,18 @@ inline Volume<std::uint16_t> Phantom::generate(unsigned threads) const {
 
 // ---- ground truth ------------------------------------------------------------------------
 
+inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)), model_(to_model(params_)) {
+  polyps_ = model_.polyps();
+  for (Polyp& p : polyps_) p.base = mirror(p.base), p.centre = mirror(p.centre), p.normal = mirror_direction(p.normal);
+  stools_ = model_.stools();
+  for (Stool& st : stools_) st.centre = mirror(st.centre);
+  residues_ = model_.residues();
+  for (Stool& r : residues_) r.centre = mirror(r.centre);
+  poses_ = model_.poses();
+  for (CameraPose& c : poses_)
+    c.position = mirror(c.position), c.direction = mirror_direction(c.direction), c.up = mirror_direction(c.up);
+}
+
 inline std::string Phantom::ground_truth_json() const {
   detail::JsonWriter j;
   const auto& P = params_;
@@ -818,7 +830,7 @@ inline std::string Phantom::ground_truth_json() const {
   j.object_begin();
   j.key("format"); j.string("endocast-phantom-ground-truth");
   j.key("version"); j.number(1);
-  j.key("units"); j.string("mm, HU; world = index * spacing; stored uint16 = HU + 1024");
+  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); stored uint16 = HU + 1024");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
   j.key("spacing"); vec(P.spacing);
@@ -838,7 +850,7 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("min_radius_mm"); j.number(P.min_radius_mm);
   j.key("max_radius_mm"); j.number(P.max_radius_mm);
   j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
-  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_);
+  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
   j.key("pool_dips"); j.number(P.pool_dips);
   j.key("open_ends"); j.boolean(P.open_ends);
   j.key("coating_mm"); j.number(P.coating_mm);
@@ -846,17 +858,17 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("residue_count"); j.number(P.residue_count);
   j.key("residue_hu"); j.number(P.residue_hu);
   j.object_end();
-  j.key("gravity"); vec(gravity_);
-  j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(level_); else j.null();
-  j.key("wall_thickness_mm"); j.number(wall_);
+  j.key("gravity"); vec(gravity());
+  j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(fluid_level()); else j.null();
+  j.key("wall_thickness_mm"); j.number(wall_thickness());
   j.key("centreline_length_mm"); j.number(centreline_length());
   j.key("centreline"); j.array_begin();
   for (const auto& p : centreline_polyline()) vec(p);
   j.array_end();
   j.key("folds"); j.array_begin();
-  for (const auto& f : folds_) {
+  for (const auto& f : folds()) {
     j.object_begin();
-    j.key("centre"); vec(curve(f.t));
+    j.key("centre"); vec(centreline(f.t));
     j.key("height_mm"); j.number(f.height);
     j.key("thickness_mm"); j.number(f.thickness);
     j.object_end();
@@ -894,11 +906,11 @@ inline std::string Phantom::ground_truth_json() const {
   }
   j.array_end();
   j.key("vertebra");
-  if (vertebra_radius_ > 0) {
+  if (model_.has_vertebra()) {
     j.object_begin();
-    j.key("axis_point"); vec(vertebra_centre_);
+    j.key("axis_point"); vec(mirror(model_.vertebra_centre()));
     j.key("axis_direction"); vec({0, 0, 1});
-    j.key("radius_mm"); j.number(vertebra_radius_);
+    j.key("radius_mm"); j.number(model_.vertebra_radius());
     j.object_end();
   } else {
     j.null();

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "config.hpp"
 #include "file_io.hpp"
 #include "text.hpp"
+#include "bzip2_codec.hpp"
 #include "zlib_codec.hpp"
 
 namespace endocast::detail {
@@ -83,6 +86,11 @@ inline DataPlan plan_source(InputFile& in, const DataSource& src, std::uint64_t 
                                    " bytes cannot hold the " + std::to_string(need) +
                                    " bytes the sizes need");
       break;
+    case Encoding::Bzip2:
+      // bzip2 compresses runs past any useful bound (200 MB of zeros: 178 bytes); the
+      // decompression stops at the exact size instead
+      if (!bzip2_available) no_bzip2(in.name());
+      break;
     case Encoding::Ascii:
       // each value takes a digit and a separator
       if (values > available / 2 + 1)
@@ -123,20 +131,18 @@ void decode_ascii(InputFile& in, const DataPlan& plan, T* dst, std::uint64_t cou
   }
 }
 
-/// Reads a volume of `geometry` from `sources` (each holding an equal share of the voxels, in
-/// order), decoding `enc` and swapping bytes when `endian` differs from the machine's.
-template <class T>
-Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
-                      const std::vector<DataSource>& sources, Encoding enc, Endian endian,
-                      const std::string& header) {
-  geometry.validate(header, voxel_type_of<T>());
+/// Reads `total` elements of type S from `sources` (each holding an equal share, in order) into
+/// `dst`, decoding `enc` and swapping bytes when `endian` differs from the machine's. Every file
+/// is planned (sizes checked) before `allocate` is called for the destination.
+template <class S, class Allocate>
+void read_elements(std::uint64_t total, const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                   const std::string& header, Allocate&& allocate) {
   if (sources.empty()) throw Error(header, "no data file");
-  const std::uint64_t total = geometry.voxel_count();
   if (total % sources.size() != 0)
     throw Error(header, std::to_string(total) + " voxels do not divide evenly into " +
                             std::to_string(sources.size()) + " data files");
   const std::uint64_t per_file = total / sources.size();
-  const std::uint64_t per_file_bytes = per_file * sizeof(T);
+  const std::uint64_t per_file_bytes = checked_mul(per_file, sizeof(S), header, "data size");
 
   std::vector<DataPlan> plans;
   plans.reserve(sources.size());
@@ -145,24 +151,28 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
     plans.push_back(plan_source(in, src, per_file_bytes, per_file, enc));
   }
 
-  Volume<T> volume(geometry, rescale);
+  S* const out = allocate();
   std::uint64_t moved = 0;  // what the progress counts: bytes read, and bytes decompressed
-  for (const auto& plan : plans) moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Gzip ? per_file_bytes : 0);
+  for (const auto& plan : plans)
+    moved += enc == Encoding::Raw ? per_file_bytes : plan.available + (enc == Encoding::Ascii ? 0 : per_file_bytes);
   begin_read_progress(moved);
   for (std::size_t f = 0; f < sources.size(); ++f) {
     InputFile in(sources[f].file);
-    T* dst = volume.data() + f * per_file;
+    S* dst = out + f * per_file;
     switch (enc) {
       case Encoding::Raw:
         in.seek(plans[f].offset);
         in.read(dst, per_file_bytes);
         break;
-      case Encoding::Gzip: {
+      case Encoding::Gzip:
+      case Encoding::Bzip2: {
         std::vector<unsigned char> packed(static_cast<std::size_t>(plans[f].available));
         in.seek(plans[f].offset);
         in.read(packed.data(), packed.size());
-        inflate_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst),
-                      per_file_bytes, in.name());
+        if (enc == Encoding::Gzip)
+          inflate_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst), per_file_bytes, in.name());
+        else
+          bunzip2_exact(packed.data(), packed.size(), reinterpret_cast<unsigned char*>(dst), per_file_bytes, in.name());
         break;
       }
       case Encoding::Ascii:
@@ -170,23 +180,106 @@ Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
         break;
     }
   }
-  if (enc != Encoding::Ascii && sizeof(T) > 1 && endian != native_endian())
-    swap_bytes(volume.data(), total, sizeof(T));
+  if (enc != Encoding::Ascii && sizeof(S) > 1 && endian != native_endian()) swap_bytes(out, total, sizeof(S));
   end_read_progress();
+}
+
+/// Reads a volume of `geometry` from `sources` (each holding an equal share of the voxels, in
+/// order), decoding `enc` and swapping bytes when `endian` differs from the machine's.
+template <class T>
+Volume<T> read_voxels(const Geometry& geometry, const Rescale& rescale,
+                      const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                      const std::string& header) {
+  geometry.validate(header, voxel_type_of<T>());
+  Volume<T> volume;
+  read_elements<T>(geometry.voxel_count(), sources, enc, endian, header, [&] {
+    volume = Volume<T>(geometry, rescale);
+    return volume.data();
+  });
   return volume;
 }
 
-/// Dispatches `read_voxels` on a runtime voxel type.
-inline AnyVolume read_any_voxels(VoxelType type, const Geometry& geometry, const Rescale& rescale,
+/// A volume of memory type T from `total` values of stored type S (native byte order).
+template <class S, class T>
+Volume<T> converted_volume(const Geometry& geometry, const Rescale& rescale, const S* stored, const std::string& header) {
+  Volume<T> volume(geometry, rescale);
+  T* dst = volume.data();
+  for (std::uint64_t i = 0; i < volume.voxel_count(); ++i) {
+    if constexpr (std::is_same_v<S, double>) {
+      const double v = stored[i];
+      if (std::isfinite(v) && std::abs(v) > double(std::numeric_limits<float>::max()))
+        throw Error(header, "voxel " + std::to_string(i) + " holds the value " + format_double(v) +
+                                ", beyond the range of float (endocast holds double volumes as float)");
+    }
+    dst[i] = static_cast<T>(stored[i]);
+  }
+  return volume;
+}
+
+/// The volume held by `bytes` (stored type `type`, byte order `endian`, already in memory:
+/// swapped in place when it differs from the machine's).
+inline AnyVolume volume_from_bytes(StoredType type, const Geometry& geometry, const Rescale& rescale,
+                                   unsigned char* bytes, Endian endian, const std::string& header) {
+  geometry.validate(header, memory_type(type));
+  const std::uint64_t n = geometry.voxel_count();
+  if (stored_bytes(type) > 1 && endian != native_endian()) swap_bytes(bytes, n, stored_bytes(type));
+  auto as = [&](auto tag_s, auto tag_t) -> AnyVolume {
+    using S = decltype(tag_s);
+    using T = decltype(tag_t);
+    std::vector<S> values(static_cast<std::size_t>(n));
+    std::memcpy(values.data(), bytes, static_cast<std::size_t>(n * sizeof(S)));
+    return converted_volume<S, T>(geometry, rescale, values.data(), header);
+  };
+  switch (type) {
+    case StoredType::UInt8: return as(std::uint8_t{}, std::uint8_t{});
+    case StoredType::Int16: return as(std::int16_t{}, std::int16_t{});
+    case StoredType::UInt16: return as(std::uint16_t{}, std::uint16_t{});
+    case StoredType::Float32: return as(float{}, float{});
+    case StoredType::Int8: return as(std::int8_t{}, std::int16_t{});
+    case StoredType::Int32: return as(std::int32_t{}, float{});
+    case StoredType::UInt32: return as(std::uint32_t{}, float{});
+    case StoredType::Float64: return as(double{}, float{});
+  }
+  throw Error(header, "unknown voxel type");
+}
+
+/// Reads elements of a converted stored type S (int8, int32, uint32, double) and converts them
+/// into the memory type T (see `StoredType`).
+template <class S, class T>
+Volume<T> read_converted(const Geometry& geometry, const Rescale& rescale, const std::vector<DataSource>& sources,
+                         Encoding enc, Endian endian, const std::string& header) {
+  geometry.validate(header, voxel_type_of<T>());
+  const std::uint64_t total = geometry.voxel_count();
+  if (checked_mul(total, sizeof(S), header, "data size") > max_volume_bytes)
+    throw Error(header, "volume of " + std::to_string(total * sizeof(S)) + " stored bytes is absurd");
+  std::unique_ptr<S[]> stored;
+  read_elements<S>(total, sources, enc, endian, header, [&] {
+    stored.reset(new S[static_cast<std::size_t>(total)]);
+    return stored.get();
+  });
+  return converted_volume<S, T>(geometry, rescale, stored.get(), header);
+}
+
+/// Dispatches `read_voxels` (or `read_converted`) on a runtime stored type.
+inline AnyVolume read_any_voxels(StoredType type, const Geometry& geometry, const Rescale& rescale,
                                  const std::vector<DataSource>& sources, Encoding enc,
                                  Endian endian, const std::string& header) {
   switch (type) {
-    case VoxelType::UInt8: return read_voxels<std::uint8_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::Int16: return read_voxels<std::int16_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::UInt16: return read_voxels<std::uint16_t>(geometry, rescale, sources, enc, endian, header);
-    case VoxelType::Float32: return read_voxels<float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt8: return read_voxels<std::uint8_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int16: return read_voxels<std::int16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt16: return read_voxels<std::uint16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Float32: return read_voxels<float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int8: return read_converted<std::int8_t, std::int16_t>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Int32: return read_converted<std::int32_t, float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::UInt32: return read_converted<std::uint32_t, float>(geometry, rescale, sources, enc, endian, header);
+    case StoredType::Float64: return read_converted<double, float>(geometry, rescale, sources, enc, endian, header);
   }
   throw Error(header, "unknown voxel type");
+}
+inline AnyVolume read_any_voxels(VoxelType type, const Geometry& geometry, const Rescale& rescale,
+                                 const std::vector<DataSource>& sources, Encoding enc, Endian endian,
+                                 const std::string& header) {
+  return read_any_voxels(stored_type_of(type), geometry, rescale, sources, enc, endian, header);
 }
 
 /// Writes voxels (swapped to `endian`, optionally deflated) to an open output file. Swapping

@@ -19,8 +19,8 @@ inline Endian native_endian() noexcept {
 }
 
 /// How voxel bytes are stored in a file. `Gzip` covers NRRD's gzip and MetaImage's zlib
-/// `CompressedData`; it needs the endocast::zlib target. `Ascii` is read (NRRD only), never
-/// written.
-enum class Encoding : std::uint8_t { Raw, Gzip, Ascii };
+/// `CompressedData`; it needs the endocast::zlib target. `Ascii` and `Bzip2` (NRRD's bzip2,
+/// needs the endocast::bzip2 target) are read (NRRD only), never written.
+enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 
 }  // namespace endocast

@@ -8,15 +8,23 @@
 /// direction of index axis 0, then 1, then 2, as ITK reads them), `AnatomicalOrientation`,
 /// `ElementByteOrderMSB` / `BinaryDataByteOrderMSB`, `CompressedData` (zlib, needs
 /// endocast::zlib), `HeaderSize` (including -1), `ElementNumberOfChannels = 1` and
+/// `ElementType` MET_CHAR, MET_INT, MET_UINT and MET_DOUBLE converted on read (`StoredType`);
 /// `ElementDataFile` as `LOCAL`, one file name, `LIST [subdim]` followed by names, or a pattern
 /// `name%03d.raw min max step`. The field `ElementDataFile` must come last, as MetaIO demands.
 /// Keys `EndocastRescaleSlope` and `EndocastRescaleIntercept` set the `Rescale`.
+///
+/// Frame: ITK's MetaImage world is LPS, so a file with a `TransformMatrix` or an
+/// `AnatomicalOrientation` is read as LPS (`Geometry::space` "left-posterior-superior"); with only
+/// `AnatomicalOrientation` (ITK's codes: the side each index axis comes from, "RAI" = identity)
+/// the direction is built from it. A file with neither states no patient orientation. The writer
+/// states `AnatomicalOrientation` from the direction.
 ///
 /// Write: `.mha` with the data after the header (LOCAL), or `.mhd` with `<stem>.raw`
 /// (or `<stem>.zraw` compressed) beside it. Files are written under temporary names and renamed
 /// when complete. Every failure raises `endocast::Error` naming the file and the reason.
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -28,6 +36,7 @@
 #include "../detail/text.hpp"
 #include "../detail/voxel_reader.hpp"
 #include "../error.hpp"
+#include "../patient_frame.hpp"
 #include "../volume.hpp"
 #include "encoding.hpp"
 
@@ -35,7 +44,8 @@ namespace endocast {
 
 /// What a MetaImage header says, before any voxel is read.
 struct MetaImageHeader {
-  VoxelType type = VoxelType::UInt8;
+  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
+  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
   Geometry geometry;
@@ -46,17 +56,21 @@ struct MetaImageHeader {
 
 namespace detail {
 
-inline VoxelType metaimage_type(const std::string& v, const std::string& file) {
-  if (v == "MET_UCHAR") return VoxelType::UInt8;
-  if (v == "MET_SHORT") return VoxelType::Int16;
-  if (v == "MET_USHORT") return VoxelType::UInt16;
-  if (v == "MET_FLOAT") return VoxelType::Float32;
-  static const char* known[] = {"MET_CHAR", "MET_INT", "MET_UINT", "MET_LONG", "MET_ULONG",
-                                "MET_LONG_LONG", "MET_ULONG_LONG", "MET_DOUBLE"};
+inline StoredType metaimage_type(const std::string& v, const std::string& file) {
+  if (v == "MET_UCHAR") return StoredType::UInt8;
+  if (v == "MET_SHORT") return StoredType::Int16;
+  if (v == "MET_USHORT") return StoredType::UInt16;
+  if (v == "MET_FLOAT") return StoredType::Float32;
+  if (v == "MET_CHAR") return StoredType::Int8;
+  if (v == "MET_INT") return StoredType::Int32;
+  if (v == "MET_UINT") return StoredType::UInt32;
+  if (v == "MET_DOUBLE") return StoredType::Float64;
+  static const char* known[] = {"MET_LONG", "MET_ULONG", "MET_LONG_LONG", "MET_ULONG_LONG"};
   for (const char* k : known)
     if (v == k)
       throw Error(file, "ElementType " + v +
-                            " is not supported (endocast reads MET_UCHAR, MET_SHORT, MET_USHORT, MET_FLOAT)");
+                            " is not supported (endocast reads MET_UCHAR, MET_CHAR, MET_SHORT, MET_USHORT, MET_INT, "
+                            "MET_UINT, MET_FLOAT, MET_DOUBLE)");
   throw Error(file, "unknown ElementType '" + v + "'");
 }
 
@@ -75,6 +89,39 @@ inline bool metaimage_bool(const std::string& v, const std::string& file, const 
   if (l == "true" || l == "1") return true;
   if (l == "false" || l == "0") return false;
   throw Error(file, std::string(key) + " = '" + v + "' is neither True nor False");
+}
+
+// ITK's orientation codes name, per index axis, the side it comes from: +x (towards the left)
+// is R, +y (posterior) A, +z (superior) I; identity is "RAI".
+inline glm::dmat3 metaimage_orientation(const std::string& code, const std::string& file) {
+  std::string c;
+  for (char ch : code)
+    if (ch != ' ' && ch != '\t' && ch != '\r') c += static_cast<char>(ch >= 'a' && ch <= 'z' ? ch - 'a' + 'A' : ch);
+  glm::dmat3 d(0.0);
+  bool used[3] = {false, false, false};
+  if (c.size() != 3) throw Error(file, "AnatomicalOrientation '" + code + "' is not three letters of R, L, A, P, I, S");
+  for (int a = 0; a < 3; ++a) {
+    const char letter = c[static_cast<std::size_t>(a)];
+    const char* letters = "RLAPIS";
+    const char* at = std::strchr(letters, letter);
+    if (!letter || !at) throw Error(file, "AnatomicalOrientation '" + code + "' is not three letters of R, L, A, P, I, S");
+    const auto k = static_cast<int>(at - letters);
+    const int axis = k / 2;
+    if (used[axis]) throw Error(file, "AnatomicalOrientation '" + code + "' names one anatomical axis twice");
+    used[axis] = true;
+    d[a][axis] = k % 2 == 0 ? 1.0 : -1.0;
+  }
+  return d;
+}
+inline std::string metaimage_orientation_code(const glm::dmat3& direction) {
+  std::string code;
+  for (int a = 0; a < 3; ++a) {
+    int axis = 0;
+    for (int b = 1; b < 3; ++b)
+      if (std::abs(direction[a][b]) > std::abs(direction[a][axis])) axis = b;
+    code += "RLAPIS"[2 * axis + (direction[a][axis] >= 0 ? 0 : 1)];
+  }
+  return code;
 }
 
 }  // namespace detail
@@ -149,7 +196,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       throw Error(name, "size " + std::to_string(s) + " of axis " + std::to_string(a) + " is not positive");
     h.geometry.size[a] = static_cast<std::uint64_t>(s);
   }
-  h.type = metaimage_type(need("ElementType"), name);
+  h.stored = metaimage_type(need("ElementType"), name);
+  h.type = memory_type(h.stored);
   if (const auto* s = get({"ElementSpacing", "ElementSize"})) {
     const auto sp = parse_doubles(*s, 3, name, "ElementSpacing");
     for (int a = 0; a < 3; ++a) {
@@ -162,7 +210,10 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
     const auto v = parse_doubles(*o, 3, name, "Offset");
     h.geometry.origin = {v[0], v[1], v[2]};
   }
-  if (const auto* m = get({"TransformMatrix", "Rotation", "Orientation"})) {
+  const auto* matrix = get({"TransformMatrix", "Rotation", "Orientation"});
+  if (const auto* ao = get({"AnatomicalOrientation"}); ao && !matrix) h.geometry.direction = metaimage_orientation(*ao, name);
+  if (matrix || get({"AnatomicalOrientation"})) h.geometry.space = lps_space;  // ITK's MetaImage world is LPS
+  if (const auto* m = matrix) {
     const auto v = parse_doubles(*m, 9, name, "TransformMatrix");
     for (int a = 0; a < 3; ++a) {
       glm::dvec3 axis(v[static_cast<std::size_t>(3 * a)], v[static_cast<std::size_t>(3 * a + 1)],
@@ -173,8 +224,6 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       h.geometry.direction[a] = axis / len;
     }
   }
-  if (const auto* ao = get({"AnatomicalOrientation"}))
-    h.geometry.space = *ao == "RAI" ? "left-posterior-superior" : *ao;
   if (const auto* msb = get({"ElementByteOrderMSB", "BinaryDataByteOrderMSB"}))
     h.endian = metaimage_bool(*msb, name, "ElementByteOrderMSB") ? Endian::Big : Endian::Little;
   if (const auto* c = get({"CompressedData"}); c && metaimage_bool(*c, name, "CompressedData"))
@@ -222,7 +271,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
 inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const MetaImageHeader h = read_metaimage_header(path, options);
   try {
-    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
   } catch (const Error& e) {
     // a fault in a data file names the header the user opened as well
     if (e.file().empty() || e.file() == path.string()) throw;
@@ -261,8 +310,9 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
   header += "TransformMatrix = " + vec(g.direction[0]) + " " + vec(g.direction[1]) + " " +
             vec(g.direction[2]) + "\n";
   header += "Offset = " + vec(g.origin) + "\n";
-  if (lower(g.space) == "left-posterior-superior" || lower(g.space) == "lps")
-    header += "AnatomicalOrientation = RAI\n";
+  if (g.has_patient_frame()) header += "AnatomicalOrientation = " + metaimage_orientation_code(g.direction) + "\n";
+  else if (!g.space.empty() && lower(g.space) != "3d-right-handed" && lower(g.space) != "3d-left-handed")
+    throw Error(name, "space '" + g.space + "' is not endocast's world frame (LPS); the readers convert to it");
   header += "ElementSpacing = " + vec(g.spacing) + "\n";
   header += "DimSize = " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
             std::to_string(g.size.z) + "\n";

@@ -6,7 +6,13 @@
 /// raw, gzip (needs endocast::zlib) and ascii, both endiannesses, `sizes`, `spacings`,
 /// `space`, `space directions`, `space origin`, `byte skip` (including -1), `line skip`, and
 /// `data file` as one name, as `LIST` (names on the following lines) or as a pattern
-/// `name.%d min max step [subdim]`. Voxel types uint8, int16, uint16 and float in 3 dimensions.
+/// `name.%d min max step [subdim]`, encodings raw, gzip, bzip2 (needs endocast::bzip2) and ascii.
+/// Voxel types uint8, int16, uint16 and float in 3 dimensions, and int8, int32, uint32 and double
+/// converted on read (int8 to int16 exactly, the others to float; see `StoredType`).
+/// Frames: `space` RAS, LAS, LPS and scanner-xyz are converted into the world frame (LPS; see
+/// patient_frame.hpp); 3D-right-handed, 3D-left-handed or no space keep their coordinates with
+/// no patient orientation. The key/value `PatientPosition:=` (supine, prone, ..., or DICOM's
+/// HFS, ...) sets `Geometry::patient_position`; the writer states both.
 /// Other fields (kinds, units, centers, ...) are accepted and ignored; the key/value pairs
 /// `endocast_rescale_slope:=` and `endocast_rescale_intercept:=` set the `Rescale`.
 ///
@@ -28,6 +34,7 @@
 #include "../detail/text.hpp"
 #include "../detail/voxel_reader.hpp"
 #include "../error.hpp"
+#include "../patient_frame.hpp"
 #include "../volume.hpp"
 #include "encoding.hpp"
 
@@ -35,7 +42,8 @@ namespace endocast {
 
 /// What a NRRD header says, before any voxel is read.
 struct NrrdHeader {
-  VoxelType type = VoxelType::UInt8;
+  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
+  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
   Geometry geometry;
@@ -46,24 +54,25 @@ struct NrrdHeader {
 
 namespace detail {
 
-inline VoxelType nrrd_type(const std::string& value, const std::string& file) {
+inline StoredType nrrd_type(const std::string& value, const std::string& file) {
   const std::string t = lower(trim(value));
-  if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t") return VoxelType::UInt8;
-  if (t == "short" || t == "short int" || t == "signed short" || t == "signed short int" ||
-      t == "int16" || t == "int16_t")
-    return VoxelType::Int16;
-  if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" ||
-      t == "uint16_t")
-    return VoxelType::UInt16;
-  if (t == "float") return VoxelType::Float32;
-  static const char* known[] = {"signed char", "int8", "int8_t", "int", "signed int", "int32",
-                                "int32_t", "uint", "unsigned int", "uint32", "uint32_t",
-                                "longlong", "long long", "int64", "int64_t", "ulonglong",
-                                "unsigned long long", "uint64", "uint64_t", "double", "block"};
-  for (const char* k : known)
-    if (t == k)
-      throw Error(file, "voxel type '" + t +
-                            "' is not supported (endocast reads uint8, int16, uint16 and float)");
+  auto is = [&](std::initializer_list<const char*> names) {
+    for (const char* n : names)
+      if (t == n) return true;
+    return false;
+  };
+  if (is({"uchar", "unsigned char", "uint8", "uint8_t"})) return StoredType::UInt8;
+  if (is({"short", "short int", "signed short", "signed short int", "int16", "int16_t"})) return StoredType::Int16;
+  if (is({"ushort", "unsigned short", "unsigned short int", "uint16", "uint16_t"})) return StoredType::UInt16;
+  if (t == "float") return StoredType::Float32;
+  if (is({"signed char", "int8", "int8_t"})) return StoredType::Int8;
+  if (is({"int", "signed int", "int32", "int32_t"})) return StoredType::Int32;
+  if (is({"uint", "unsigned int", "uint32", "uint32_t"})) return StoredType::UInt32;
+  if (t == "double") return StoredType::Float64;
+  if (is({"longlong", "long long", "long long int", "signed long long", "signed long long int", "int64", "int64_t",
+          "ulonglong", "unsigned long long", "unsigned long long int", "uint64", "uint64_t", "block"}))
+    throw Error(file, "voxel type '" + t +
+                          "' is not supported (endocast reads uint8, int8, int16, uint16, int32, uint32, float and double)");
   throw Error(file, "unknown voxel type '" + std::string(trim(value)) + "'");
 }
 
@@ -82,8 +91,9 @@ inline Encoding nrrd_encoding(const std::string& value, const std::string& file)
   if (e == "raw") return Encoding::Raw;
   if (e == "gzip" || e == "gz") return Encoding::Gzip;
   if (e == "ascii" || e == "text" || e == "txt") return Encoding::Ascii;
-  if (e == "hex" || e == "bzip2" || e == "bz2" || e == "zrl")
-    throw Error(file, "encoding '" + e + "' is not supported (endocast reads raw, gzip, ascii)");
+  if (e == "bzip2" || e == "bz2") return Encoding::Bzip2;
+  if (e == "hex" || e == "zrl")
+    throw Error(file, "encoding '" + e + "' is not supported (endocast reads raw, gzip, bzip2, ascii)");
   throw Error(file, "unknown encoding '" + std::string(trim(value)) + "'");
 }
 
@@ -113,6 +123,22 @@ inline std::vector<glm::dvec3> nrrd_vectors(const std::string& value, std::size_
     throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
                           " vectors, has " + std::to_string(out.size()));
   return out;
+}
+
+/// Puts a geometry whose `space` is a NRRD space name into the world frame (LPS): RAS negates
+/// x and y, LAS negates y, LPS and scanner-xyz (DICOM's patient-based frame, which is LPS) stay;
+/// `space` then reads "left-posterior-superior". 3D-right-handed, 3D-left-handed and no space
+/// have no patient orientation: coordinates are kept and `space` says so.
+inline void to_world_frame(Geometry& g, const std::string& file) {
+  const std::string s = lower(g.space);
+  glm::dvec3 flip(1.0);
+  if (s == "right-anterior-superior" || s == "ras") flip = {-1.0, -1.0, 1.0};
+  else if (s == "left-anterior-superior" || s == "las") flip = {1.0, -1.0, 1.0};
+  else if (!(s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz")) return;
+  for (int a = 0; a < 3; ++a) g.direction[a] *= flip;
+  g.origin *= flip;
+  g.space = lps_space;
+  (void)file;
 }
 
 inline bool is_nrrd_space_name(const std::string& s) {
@@ -182,7 +208,8 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
   };
   auto has = [&](const char* f) { return fields.count(f) != 0; };
 
-  h.type = nrrd_type(need("type"), name);
+  h.stored = nrrd_type(need("type"), name);
+  h.type = memory_type(h.stored);
   const auto dimension = parse_int(need("dimension"), name, "dimension");
   if (dimension != 3)
     throw Error(name, "dimension is " + std::to_string(dimension) + "; endocast reads 3D volumes");
@@ -201,7 +228,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     if (e == "little") h.endian = Endian::Little;
     else if (e == "big") h.endian = Endian::Big;
     else throw Error(name, "endian '" + e + "' is neither little nor big");
-  } else if (voxel_bytes(h.type) > 1 && h.encoding != Encoding::Ascii) {
+  } else if (stored_bytes(h.stored) > 1 && h.encoding != Encoding::Ascii) {
     throw Error(name, "required field 'endian' is missing");
   }
 
@@ -244,6 +271,9 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     const auto o = nrrd_vectors(fields["space origin"], 1, name, "space origin");
     h.geometry.origin = o[0];
   }
+  to_world_frame(h.geometry, name);
+  if (h.key_values.count("PatientPosition"))
+    h.geometry.patient_position = patient_position_or_throw(h.key_values["PatientPosition"], name);
   if (h.key_values.count("endocast_rescale_slope"))
     h.rescale.slope = parse_double(h.key_values["endocast_rescale_slope"], name, "endocast_rescale_slope");
   if (h.key_values.count("endocast_rescale_intercept"))
@@ -297,7 +327,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
 inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const NrrdHeader h = read_nrrd_header(path, options);
   try {
-    return detail::read_any_voxels(h.type, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
   } catch (const Error& e) {
     // a fault in a data file names the header the user opened as well
     if (e.file().empty() || e.file() == path.string()) throw;
@@ -330,7 +360,9 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   std::string header = "NRRD0004\n# written by endocast\n";
   header += std::string("type: ") + nrrd_type_name(volume.type()) + "\n";
   header += "dimension: 3\n";
-  if (is_nrrd_space_name(g.space)) header += "space: " + g.space + "\n";
+  if (g.has_patient_frame()) header += std::string("space: ") + lps_space + "\n";
+  else if (lower(g.space) == "3d-right-handed" || lower(g.space) == "3d-left-handed") header += "space: " + g.space + "\n";
+  else if (!g.space.empty()) throw Error(name, "space '" + g.space + "' is not endocast's world frame (LPS); the readers convert to it");
   else header += "space dimension: 3\n";
   header += "sizes: " + std::to_string(g.size.x) + " " + std::to_string(g.size.y) + " " +
             std::to_string(g.size.z) + "\n";
@@ -351,6 +383,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   if (!(r == Rescale{}))
     header += "endocast_rescale_slope:=" + format_double(r.slope) +
               "\nendocast_rescale_intercept:=" + format_double(r.intercept) + "\n";
+  if (g.patient_position) header += std::string("PatientPosition:=") + patient_position_name(*g.patient_position) + "\n";
   if (!detached) header += "\n";
 
   std::vector<unsigned char> packed;

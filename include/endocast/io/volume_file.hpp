@@ -9,6 +9,7 @@
 #include "../detail/config.hpp"
 #include "../detail/header_text.hpp"
 #include "metaimage.hpp"
+#include "nifti.hpp"
 #include "nrrd.hpp"
 #include "raw.hpp"
 
@@ -22,14 +23,16 @@ struct WriteOptions {
   bool force = false;     ///< detached: replace a data file that the header being replaced does not name
 };
 
-/// Reads `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension); throws `Error` for others.
+/// Reads `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension); throws `Error`
+/// for others.
 inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  if (detail::has_suffix(path, ".nii") || detail::has_suffix(path, ".nii.gz")) return read_nifti(path, options);
   if (detail::has_extension(path, ".nrrd") || detail::has_extension(path, ".nhdr"))
     return read_nrrd(path, options);
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
     return read_metaimage(path, options);
-  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd "
-                             "(raw files need an explicit layout)");
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha, .mhd, .nii or .nii.gz "
+                             "(raw files need an explicit layout, DICOM a folder)");
 }
 
 /// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
