@@ -24,7 +24,7 @@ struct IntensityCheck {
   double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
   double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
   /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
-  /// there); snapped to the usual stored offset (intercept -1024) when within 50 HU of it.
+  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
   double suggested_intercept_shift = 0;
   std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
   [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
@@ -81,7 +81,7 @@ IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* t
   if (!(c.air_peak_hu >= -1100 && c.air_peak_hu <= -850) && dark_population) {
     // the usual stored offsets are 1024 and 1000 (air is -1000 +- noise): snap to them when near
     double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
-    if (std::abs(intercept + 1024) <= 50) intercept = -1024;
+    if (std::abs(intercept + 1024) <= 100) intercept = -1024;
     else intercept = std::round(intercept / 10) * 10;
     c.suggested_intercept_shift = intercept - v.rescale().intercept;
     std::snprintf(buf, sizeof buf,

@@ -86,3 +86,17 @@ cli_test(render_out_dir_is_a_file 1 "--out-dir names a file, not a folder"
          ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 16x16 --out-dir ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 cli_test(render_failure_leaves_no_folder 0 "^none"
          sh -c "${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_never >/dev/null 2>&1 || (test -e ${out}/render_never && echo exists || echo none)")
+
+# issue 13: real scans in (DICOM series supine and prone, frames, gravity, centreline, HU check)
+if(ENDOCAST_HAVE_DICOM)
+  add_test(NAME cli.real_scans COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/real_scans.py
+           ${tool} ${PROJECT_SOURCE_DIR} ${ENDOCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/real_scans)
+  set_tests_properties(cli.real_scans PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+cli_test(centreline_phantom 0 "wrote .*cl.json and .*cl.vtp"
+         ${tool} centreline --phantom --size 96x96x128 --spacing 1.5 --out ${out}/cl.json --vtp ${out}/cl.vtp)
+cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phantom --size 96x96x128 --spacing 1.5
+         --air -2000 --fluid 5000 --out ${out}/none.json)
+cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --size 96x96x128
+         --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
+cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
