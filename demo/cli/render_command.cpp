@@ -85,6 +85,9 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
         const CleansingRenderer<T> renderer(volume, thread_count(args));
         RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, !args.has("no-curvature"));
         std::printf("gravity (%g, %g, %g) in LPS\n", setup.params.gravity.x, setup.params.gravity.y, setup.params.gravity.z);
+        if (!plan.fluid && !args.has("baseline"))
+          std::fprintf(stderr, "warning: %s: no tagged fluid found: nothing is cleansed, the picture is the plain first "
+                       "surface (what --baseline renders)\n", in.name.c_str());
         if (!args.has("baseline")) std::printf("parameters: %s\n", describe_params(renderer.resolve(setup.params)).c_str());
         const auto t0 = std::chrono::steady_clock::now();
         const RenderBuffers b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan,

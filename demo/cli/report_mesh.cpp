@@ -87,7 +87,7 @@ int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
     }
     const glm::dvec3 extent = ph.geometry().extent_mm();
     const glm::dvec3 up = -ph.gravity();
-    // the level plane is perpendicular to gravity (the default -y): sample x and z
+    // the level plane is perpendicular to gravity (the default, supine, +y): sample x and z
     double interface = 0;
     for (double x = 0; x <= extent.x; x += 0.5)
       for (double z = 0; z <= extent.z; z += 0.5) {

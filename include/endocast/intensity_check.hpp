@@ -5,6 +5,7 @@
 /// looks wrong and what to do: air far from -1000 HU (an offset stored without rescale, such as
 /// HU + 1024), no air lumen, no tagged fluid (from a `TaggingMeasurement` when one is given).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -63,7 +64,8 @@ IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* t
   // the darkest 5 %: its mode is the air of the lumen and around the body in any CT
   std::uint64_t acc = 0;
   std::size_t p5 = 0;
-  while (p5 + 1 < bins && (acc += hist[p5]) < seen / 20) ++p5;
+  const std::uint64_t five = std::max<std::uint64_t>(1, seen / 20);
+  while (p5 + 1 < bins && (acc += hist[p5]) < five) ++p5;
   c.dark_p5_hu = lo + bin * (double(p5) + 0.5);
   // the dark population: up to 250 HU above the 5th percentile (its median, not its mode: many
   // scanners clamp air at -1024, which piles the lower tail of the noise into one bin)
@@ -74,7 +76,7 @@ IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* t
   while (median + 1 < dark_end && (half += hist[median]) < dark / 2) ++median;
   c.air_peak_hu = lo + bin * (double(median) + 0.5);
   std::size_t p95 = p5;
-  while (p95 + 1 < bins && (acc += hist[p95 + 1]) < seen - seen / 20) ++p95;
+  while (p95 + 1 < bins && acc + hist[p95 + 1] <= seen - five) acc += hist[++p95];
   c.bright_p95_hu = lo + bin * (double(p95) + 0.5);
   char buf[512];
   const bool dark_population = c.bright_p95_hu - c.air_peak_hu > 500;  // air apart from the body's tissue

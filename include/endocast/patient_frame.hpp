@@ -31,6 +31,9 @@ inline constexpr const char* lps_space = "left-posterior-superior";
 /// How the patient lies on the table.
 enum class PatientPosition : unsigned char { Supine, Prone, LeftDecubitus, RightDecubitus };
 
+/// A RAS vector or point in LPS: x and y negated (no negative zeros, which would print as -0).
+constexpr glm::dvec3 ras_to_lps(const glm::dvec3& v) noexcept { return {0.0 - v.x, 0.0 - v.y, v.z}; }
+
 /// "supine", "prone", "left-decubitus", "right-decubitus".
 constexpr const char* patient_position_name(PatientPosition p) noexcept {
   switch (p) {

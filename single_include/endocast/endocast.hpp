@@ -230,6 +230,9 @@ inline constexpr const char* lps_space = "left-posterior-superior";
 /// How the patient lies on the table.
 enum class PatientPosition : unsigned char { Supine, Prone, LeftDecubitus, RightDecubitus };
 
+/// A RAS vector or point in LPS: x and y negated (no negative zeros, which would print as -0).
+constexpr glm::dvec3 ras_to_lps(const glm::dvec3& v) noexcept { return {0.0 - v.x, 0.0 - v.y, v.z}; }
+
 /// "supine", "prone", "left-decubitus", "right-decubitus".
 constexpr const char* patient_position_name(PatientPosition p) noexcept {
   switch (p) {
@@ -772,6 +775,881 @@ struct Camera {
 
 }  // namespace endocast
 // ---- end endocast/camera.hpp ----
+// ---- begin endocast/centreline.hpp ----
+/// @file centreline.hpp
+/// @brief The colon lumen of any CT colonography volume and its centreline, per connected segment.
+///
+/// `find_centreline(volume, params)` works on a grid of cells about `cell_mm` wide (blocks of
+/// voxels averaged in HU):
+///  1. lumen cells: air (mean below `air_hu`) and tagged fluid (mean above `fluid_hu`) that is
+///     connected to air, 6-connected;
+///  2. components: those touching the volume's side faces (x or y of the index grid: the air
+///     around the body) are left out, so are lung bases (touching the superior face with most of
+///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
+///     `seed` only the component nearest to it is kept;
+///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
+///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
+///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
+///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
+///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
+///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
+///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
+/// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
+/// of the true centreline (docs/centreline.md has the measured figures and the command).
+/// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
+/// neither air nor fluid.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/detail/json_writer.hpp ----
+// A small streaming JSON writer (objects, arrays, strings, numbers) for reports and ground
+// truth. Numbers are written with the shortest round-trip form; NaN and infinities as null.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+// ---- begin endocast/detail/text.hpp ----
+// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+
+namespace endocast::detail {
+
+inline std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+inline std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) out.push_back(s.substr(start, i - start));
+  }
+  return out;
+}
+
+/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
+/// with a specific message.
+inline double parse_double(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double v = 0;
+  const auto lt = lower(token);
+  if (lt == "nan" || lt == "-nan") return std::nan("");
+  if (lt == "inf" || lt == "+inf") return INFINITY;
+  if (lt == "-inf") return -INFINITY;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not a number");
+  return v;
+}
+
+inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec == std::errc::result_out_of_range)
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is out of range");
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not an integer");
+  return v;
+}
+
+/// Parses exactly `n` whitespace-separated doubles.
+inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
+                                         const char* field) {
+  const auto tokens = split_ws(s);
+  if (tokens.size() != n)
+    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
+                          " numbers, has " + std::to_string(tokens.size()));
+  std::vector<double> out;
+  for (auto t : tokens) out.push_back(parse_double(t, file, field));
+  return out;
+}
+
+/// Shortest text that reads back to the same double.
+inline std::string format_double(double v) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  return std::string(buf, end);
+}
+
+/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
+/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
+inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
+                                        const std::string& file) {
+  const auto pct = pattern.find('%');
+  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
+  std::size_t i = pct + 1;
+  bool zero = false;
+  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
+  int width = 0;
+  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
+    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
+  if (i >= pattern.size() || pattern[i] != 'd')
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
+  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
+  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
+  const std::size_t sign = value < 0 ? 1 : 0;
+  std::string number;
+  if (digits.size() + sign < static_cast<std::size_t>(width)) {
+    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
+    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
+                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
+  } else {
+    number = std::string(sign, '-') + digits;
+  }
+  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
+}
+
+/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
+/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
+/// against `max_files` before any name is built: a header may not name more files than its
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
+inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
+                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
+                                                   const std::string& field) {
+  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
+                          std::to_string(step) + " is empty or endless");
+  // in unsigned arithmetic, where the span and the step's size always fit
+  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
+  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
+  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
+  if (steps >= max_files)
+    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
+                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  std::vector<std::string> names;
+  names.reserve(std::size_t(steps + 1));
+  for (std::uint64_t i = 0; i <= steps; ++i) {
+    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
+    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
+    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
+  }
+  return names;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/text.hpp ----
+
+namespace endocast::detail {
+
+class JsonWriter {
+public:
+  void object_begin() { value_prefix(); out_ += '{'; first_.push_back(true); }
+  void object_end() { close('}'); }
+  void array_begin() { value_prefix(); out_ += '['; first_.push_back(true); }
+  void array_end() { close(']'); }
+  void key(const std::string& k) {
+    separator();
+    quote(k);
+    out_ += ':';
+    after_key_ = true;
+  }
+  void string(const std::string& s) { value_prefix(); quote(s); }
+  void number(double v) {
+    value_prefix();
+    out_ += std::isfinite(v) ? format_double(v) : std::string("null");
+  }
+  void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
+  void null() { value_prefix(); out_ += "null"; }
+  [[nodiscard]] const std::string& str() const noexcept { return out_; }
+
+private:
+  void separator() {
+    if (!first_.empty()) {
+      if (!first_.back()) out_ += ',';
+      first_.back() = false;
+    }
+  }
+  void value_prefix() {
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    separator();
+  }
+  void close(char c) {
+    first_.pop_back();
+    out_ += c;
+  }
+  void quote(const std::string& s) {
+    out_ += '"';
+    for (const char ch : s) {
+      const auto c = static_cast<unsigned char>(ch);
+      if (c == '"' || c == '\\') out_ += '\\', out_ += ch;
+      else if (c == '\n') out_ += "\\n";
+      else if (c < 0x20) {
+        const char* hex = "0123456789abcdef";
+        out_ += "\\u00";
+        out_ += hex[c >> 4];
+        out_ += hex[c & 15];
+      } else out_ += ch;
+    }
+    out_ += '"';
+  }
+  std::string out_;
+  std::vector<bool> first_;
+  bool after_key_ = false;
+};
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/json_writer.hpp ----
+// ---- begin endocast/trilinear.hpp ----
+/// @file trilinear.hpp
+/// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
+///
+/// Frame: index space (voxel centres at integers). Border rule: clamp to edge, as the cubic
+/// samplers and GL_CLAMP_TO_EDGE. Value: exact trilinear interpolation (reproduces affine data;
+/// C0 only). Gradient: central differences of the interpolated field one voxel apart,
+/// (f(p + e) - f(p - e)) / 2 per axis, the "central difference of surrounding samples" of the
+/// paper; exact for affine data, O(h^2) for smooth data. No Hessian: curvature needs the cubic
+/// B-spline. A non-finite point gives NaN.
+/// `weight_bits` > 0 rounds the interpolation weights to that many fractional bits, as GPU
+/// texture units do (8 on current NVIDIA hardware); 0 keeps them exact.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/derivatives.hpp ----
+/// @file derivatives.hpp
+/// @brief Value, gradient and Hessian of a filtered field at a point, and their change of
+/// frame from index space to world millimetres.
+
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// What a sampler computes. Combine with |.
+enum Needs : unsigned { NeedValue = 1u, NeedGradient = 2u, NeedHessian = 4u, NeedAll = 7u };
+
+/// Value, gradient and Hessian at one point, in one frame. Units: stored units; per index step
+/// (index frame) or per mm (world frame), and per step^2 or mm^2 for the Hessian. Entries not
+/// asked for are zero.
+template <class real>
+struct Derivatives {
+  real value = real(0);
+  glm::vec<3, real> gradient{real(0)};
+  glm::mat<3, 3, real> hessian{real(0)};
+};
+
+/// The matrix M = d(index)/d(world) = diag(1/spacing) * direction^-1 of a geometry.
+template <class real>
+glm::mat<3, 3, real> index_per_world(const Geometry& g) {
+  const glm::dmat3 inv = glm::inverse(g.direction);
+  glm::dmat3 m;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) m[c][r] = inv[c][r] / g.spacing[r];
+  return glm::mat<3, 3, real>(m);
+}
+
+/// Index-frame derivatives to world millimetres: g_w = M^T g, H_w = M^T H M with
+/// M = index_per_world(geometry). The value is unchanged.
+template <class real>
+Derivatives<real> to_world(const Derivatives<real>& d, const glm::mat<3, 3, real>& m) {
+  const glm::mat<3, 3, real> mt = glm::transpose(m);
+  return {d.value, mt * d.gradient, mt * d.hessian * m};
+}
+
+}  // namespace endocast
+// ---- end endocast/derivatives.hpp ----
+
+namespace endocast {
+
+/// Trilinear sampler over a volume view; cheap to copy, the caller keeps the voxels alive.
+template <class T, class real = float>
+class TrilinearSampler {
+  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
+
+public:
+  using vec3 = glm::vec<3, real>;
+
+  TrilinearSampler() = default;
+  template <class V>
+  explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
+
+  /// Interpolated value at index position p.
+  [[nodiscard]] real value(const vec3& p) const noexcept {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
+    const glm::u64vec3& n = view_.size();
+    std::int64_t i0[3], i1[3];
+    real a[3];
+    for (int k = 0; k < 3; ++k) {
+      const real last = real(n[k] - 1);
+      const real q = std::min(std::max(p[k], real(0)), last);
+      const real f = std::floor(q);
+      i0[k] = static_cast<std::int64_t>(f);
+      i1[k] = std::min<std::int64_t>(i0[k] + 1, static_cast<std::int64_t>(n[k]) - 1);
+      a[k] = q - f;
+      if (bits_ > 0) {
+        const real scale = real(std::int64_t{1} << bits_);
+        a[k] = std::round(a[k] * scale) / scale;
+      }
+    }
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const T* d = view_.data();
+    auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<real>(d[x + y * nx + z * nxy]); };
+    const real c00 = at(i0[0], i0[1], i0[2]) + a[0] * (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2]));
+    const real c10 = at(i0[0], i1[1], i0[2]) + a[0] * (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2]));
+    const real c01 = at(i0[0], i0[1], i1[2]) + a[0] * (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2]));
+    const real c11 = at(i0[0], i1[1], i1[2]) + a[0] * (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2]));
+    const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
+    return c0 + a[2] * (c1 - c0);
+  }
+
+  /// Central-difference gradient (per index step).
+  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept {
+    vec3 g;
+    for (int k = 0; k < 3; ++k) {
+      vec3 e(real(0));
+      e[k] = real(1);
+      g[k] = real(0.5) * (value(p + e) - value(p - e));
+    }
+    return g;
+  }
+
+  template <unsigned needs = NeedValue | NeedGradient>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    static_assert((needs & NeedHessian) == 0, "the trilinear filter has no Hessian; use the cubic B-spline");
+    Derivatives<real> d;
+    if constexpr ((needs & NeedValue) != 0) d.value = value(p);
+    if constexpr ((needs & NeedGradient) != 0) d.gradient = gradient(p);
+    return d;
+  }
+
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+  [[nodiscard]] int weight_bits() const noexcept { return bits_; }
+
+private:
+  VolumeView<const T> view_;
+  int bits_ = 0;
+};
+
+}  // namespace endocast
+// ---- end endocast/trilinear.hpp ----
+
+namespace endocast {
+
+/// Knobs of `find_centreline`.
+struct CentrelineParams {
+  double air_hu = -500;            ///< cells darker than this are air
+  double fluid_hu = 200;           ///< cells brighter than this, connected to air, are tagged fluid
+  double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
+  double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
+  double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
+  std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
+  unsigned threads = 0;            ///< 0: all cores
+};
+
+/// One connected segment of the lumen and its centreline.
+struct CentrelineSegment {
+  std::vector<glm::dvec3> points_mm;  ///< world (LPS), ordered along the segment
+  double length_mm = 0;
+  double volume_ml = 0;               ///< of the lumen component
+  /// Point and unit tangent at fraction f (0..1) of the length.
+  [[nodiscard]] std::pair<glm::dvec3, glm::dvec3> at(double f) const {
+    if (points_mm.size() < 2) return {points_mm.empty() ? glm::dvec3(0.0) : points_mm.front(), glm::dvec3(0, 0, 1)};
+    const double want = std::clamp(f, 0.0, 1.0) * length_mm;
+    double s = 0;
+    for (std::size_t i = 1; i < points_mm.size(); ++i) {
+      const double l = glm::length(points_mm[i] - points_mm[i - 1]);
+      if (s + l >= want || i + 1 == points_mm.size()) {
+        const double u = l > 0 ? std::clamp((want - s) / l, 0.0, 1.0) : 0.0;
+        const std::size_t a = i >= 3 ? i - 3 : 0, b = std::min(points_mm.size() - 1, i + 2);
+        return {points_mm[i - 1] + (points_mm[i] - points_mm[i - 1]) * u, glm::normalize(points_mm[b] - points_mm[a])};
+      }
+      s += l;
+    }
+    return {points_mm.back(), glm::dvec3(0, 0, 1)};
+  }
+};
+
+/// The result: segments longest first.
+struct Centreline {
+  std::vector<CentrelineSegment> segments;
+  std::string note;  ///< why nothing was found, or what was left out
+};
+
+namespace detail {
+
+struct CentrelineGrid {
+  glm::u64vec3 block{1}, size{0};
+  glm::dvec3 cell_mm{1.0};
+  std::vector<float> hu;  // mean HU per cell (NaN where every voxel was NaN)
+  [[nodiscard]] std::uint64_t at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const { return x + size.x * (y + size.y * z); }
+  [[nodiscard]] glm::u64vec3 cell(std::uint64_t i) const { return {i % size.x, (i / size.x) % size.y, i / (size.x * size.y)}; }
+  [[nodiscard]] glm::dvec3 index_of(std::uint64_t i) const {  // continuous voxel index of the cell's centre
+    const glm::u64vec3 c = cell(i);
+    return (glm::dvec3(c) + 0.5) * glm::dvec3(block) - 0.5;
+  }
+};
+
+template <class T>
+CentrelineGrid centreline_grid(const VolumeView<const T>& v, double cell_mm, unsigned threads) {
+  CentrelineGrid g;
+  const Geometry& geo = v.geometry();
+  for (int a = 0; a < 3; ++a) {
+    g.block[a] = std::max<std::uint64_t>(1, std::uint64_t(std::llround(cell_mm / geo.spacing[a])));
+    g.block[a] = std::min(g.block[a], geo.size[a]);
+    g.size[a] = geo.size[a] / g.block[a];  // whole blocks only: the last partial one is dropped
+    g.cell_mm[a] = double(g.block[a]) * geo.spacing[a];
+  }
+  g.hu.assign(g.size.x * g.size.y * g.size.z, 0.0f);
+  const Rescale r = v.rescale();
+  parallel_for(g.size.z, threads, [&](std::uint64_t cz) {
+    std::vector<double> sum(g.size.x * g.size.y, 0.0);
+    std::vector<std::uint32_t> count(sum.size(), 0);
+    for (std::uint64_t z = cz * g.block.z; z < (cz + 1) * g.block.z; ++z)
+      for (std::uint64_t y = 0; y < g.size.y * g.block.y; ++y) {
+        const T* row = v.data() + v.offset(0, y, z);
+        const std::uint64_t cy = y / g.block.y;
+        for (std::uint64_t x = 0; x < g.size.x * g.block.x; ++x) {
+          const double value = double(row[x]);
+          if (std::isnan(value)) continue;
+          const std::uint64_t c = x / g.block.x + g.size.x * cy;
+          sum[c] += value, ++count[c];
+        }
+      }
+    for (std::uint64_t c = 0; c < sum.size(); ++c)
+      g.hu[c + sum.size() * cz] =
+          count[c] ? float(r.to_hu(sum[c] / count[c])) : std::numeric_limits<float>::quiet_NaN();
+  });
+  return g;
+}
+
+// 26-neighbourhood offsets with their lengths in mm
+struct Neighbours {
+  std::vector<std::int64_t> offset;
+  std::vector<glm::i64vec3> step;
+  std::vector<float> length;
+  explicit Neighbours(const CentrelineGrid& g) {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy && !dz) continue;
+          step.push_back({dx, dy, dz});
+          offset.push_back(dx + std::int64_t(g.size.x) * (dy + std::int64_t(g.size.y) * dz));
+          length.push_back(float(glm::length(glm::dvec3(dx, dy, dz) * g.cell_mm)));
+        }
+  }
+};
+
+inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const glm::i64vec3& d) {
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t v = std::int64_t(c[a]) + d[a];
+    if (v < 0 || v >= std::int64_t(g.size[a])) return false;
+  }
+  return true;
+}
+
+// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
+template <class Weight>
+std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
+                            const std::vector<std::uint64_t>& sources, const Weight& weight,
+                            std::vector<std::uint32_t>* parent = nullptr) {
+  const Neighbours nb(g);
+  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
+  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
+  using Item = std::pair<float, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[i]) continue;
+    const glm::u64vec3 c = g.cell(i);
+    for (std::size_t k = 0; k < nb.offset.size(); ++k) {
+      if (!inside_grid(g, c, nb.step[k])) continue;
+      const auto j = std::uint32_t(std::int64_t(i) + nb.offset[k]);
+      if (labels[j] != label) continue;
+      const float nd = d + nb.length[k] * weight(j);
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        if (parent) (*parent)[j] = i;
+        queue.push({nd, j});
+      }
+    }
+  }
+  return dist;
+}
+
+inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& p, double spacing) {
+  if (p.size() < 2) return p;
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + glm::length(p[i] - p[i - 1]);
+  const auto n = std::size_t(std::max(1.0, std::ceil(s.back() / spacing)));
+  std::vector<glm::dvec3> out;
+  std::size_t j = 1;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double want = s.back() * double(k) / double(n);
+    while (j + 1 < p.size() && s[j] < want) ++j;
+    const double l = s[j] - s[j - 1];
+    const double u = l > 0 ? std::clamp((want - s[j - 1]) / l, 0.0, 1.0) : 0.0;
+    out.push_back(p[j - 1] + (p[j] - p[j - 1]) * u);
+  }
+  return out;
+}
+
+// Moves each point to the centre of the lumen's cross-section: 24 rays in the plane normal to
+// the path find the wall in the voxels (trilinear): the first point of a run of at least
+// `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
+// thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
+// `reach_mm`, or that would move by more than half their radius, stay.
+template <class T>
+void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
+              double reach_mm, double wall_run_mm) {
+  if (points.size() < 3) return;
+  const TrilinearSampler<T, double> s(v);
+  const Geometry& geo = v.geometry();
+  const Rescale r = v.rescale();
+  const double step = 0.25 * std::min({geo.spacing.x, geo.spacing.y, geo.spacing.z});
+  const std::vector<glm::dvec3> before = points;
+  parallel_for(points.size(), p.threads, [&](std::uint64_t i) {
+    const glm::dvec3 t = glm::normalize(before[std::min<std::size_t>(i + 2, before.size() - 1)] - before[i >= 2 ? i - 2 : 0]);
+    glm::dvec3 e1 = glm::cross(t, std::abs(t.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+    e1 = glm::normalize(e1);
+    const glm::dvec3 e2 = glm::cross(t, e1);
+    glm::dvec3 c = before[i];
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      glm::dvec3 sum(0.0);
+      double shortest = reach_mm;
+      constexpr int rays = 24;
+      for (int k = 0; k < rays; ++k) {
+        const double a = 6.283185307179586 * k / rays;
+        const glm::dvec3 u = e1 * std::cos(a) + e2 * std::sin(a);
+        double run_start = -1, hit = -1;
+        for (double d = 0; d <= reach_mm; d += step) {
+          const glm::dvec3 x = geo.world_to_index(c + u * d);
+          if (!geo.contains_index(x)) {
+            hit = run_start >= 0 ? run_start : d;  // the volume's border bounds the lumen too
+            break;
+          }
+          const double hu = r.to_hu(s.value(x));
+          const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
+          if (lumen) run_start = -1;
+          else if (run_start < 0) run_start = d;
+          if (run_start >= 0 && d - run_start >= wall_run_mm) {
+            hit = run_start;
+            break;
+          }
+        }
+        if (hit < 0) return;  // open to the side: leave the point
+        sum += c + u * hit;
+        shortest = std::min(shortest, hit);
+      }
+      const glm::dvec3 centre = sum / double(rays);
+      if (glm::length(centre - before[i]) > 0.5 * (shortest + glm::length(centre - c))) return;
+      c = centre;
+    }
+    points[i] = c;
+  });
+}
+
+}  // namespace detail
+
+/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+template <class V>
+Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
+  using namespace detail;
+  const auto v = const_view(volume);
+  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
+  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
+    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
+  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  const Geometry& geo = v.geometry();
+  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  Centreline result;
+  const std::uint64_t n = g.hu.size();
+  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
+    result.note = "the volume is too small for a lumen at this cell size";
+    return result;
+  }
+
+  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
+  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
+  std::vector<std::uint8_t> kind(n, Other);
+  for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
+  {
+    std::vector<std::uint32_t> stack;
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (kind[i] == Air) stack.push_back(std::uint32_t(i));
+    const std::int64_t face[6] = {1, -1, std::int64_t(g.size.x), -std::int64_t(g.size.x),
+                                  std::int64_t(g.size.x * g.size.y), -std::int64_t(g.size.x * g.size.y)};
+    const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      const glm::u64vec3 c = g.cell(i);
+      for (int k = 0; k < 6; ++k) {
+        if (!inside_grid(g, c, step[k])) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + face[k]);
+        if (kind[j] == Other && g.hu[j] > params.fluid_hu) kind[j] = Fluid, stack.push_back(j);
+      }
+    }
+  }
+  // 2. components (6-connected), and which to keep
+  std::vector<std::int32_t> label(n, -1);
+  struct Component {
+    std::vector<std::uint32_t> cells;
+    bool side = false, superior = false;
+    std::uint64_t top = 0;
+  };
+  std::vector<Component> comps;
+  double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
+  for (std::uint64_t c = 0; c < 8; ++c) {
+    const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
+                            (c & 4) ? double(geo.size.z - 1) : 0.0);
+    const double z = geo.index_to_world(corner).z;
+    z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+  }
+  const bool patient = geo.has_patient_frame();
+  for (std::uint64_t s = 0; s < n; ++s) {
+    if (kind[s] == Other || label[s] >= 0) continue;
+    Component comp;
+    std::vector<std::uint32_t> stack{std::uint32_t(s)};
+    label[s] = std::int32_t(comps.size());
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      comp.cells.push_back(i);
+      const glm::u64vec3 c = g.cell(i);
+      if (c.x == 0 || c.y == 0 || c.x + 1 == g.size.x || c.y + 1 == g.size.y) comp.side = true;
+      const glm::dvec3 w = geo.index_to_world(g.index_of(i));
+      if (w.z > z_hi - 0.3 * (z_hi - z_lo)) ++comp.top;
+      if (w.z > z_hi - 1.5 * g.cell_mm.z - 1e-9 * std::abs(z_hi)) comp.superior = true;
+      const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+      for (const auto& d : step) {
+        if (!inside_grid(g, c, d)) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + d.x + std::int64_t(g.size.x) * (d.y + std::int64_t(g.size.y) * d.z));
+        if (kind[j] != Other && label[j] < 0) label[j] = label[s], stack.push_back(j);
+      }
+    }
+    comps.push_back(std::move(comp));
+  }
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  std::vector<std::int32_t> keep;
+  int left_side = 0, left_lung = 0, left_small = 0;
+  if (params.seed) {
+    const glm::dvec3 si = geo.world_to_index(*params.seed);
+    double best = std::numeric_limits<double>::max();
+    std::int32_t pick = -1;
+    for (std::size_t c = 0; c < comps.size(); ++c)
+      for (std::uint32_t i : comps[c].cells) {
+        const double d = glm::length((g.index_of(i) - si) * geo.spacing);
+        if (d < best) best = d, pick = std::int32_t(c);
+      }
+    if (pick >= 0) keep.push_back(pick);
+  } else {
+    for (std::size_t c = 0; c < comps.size(); ++c) {
+      const Component& comp = comps[c];
+      if (comp.side) { ++left_side; continue; }
+      if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
+      if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
+      keep.push_back(std::int32_t(c));
+    }
+  }
+  if (keep.empty()) {
+    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
+                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
+                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
+                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
+    return result;
+  }
+
+  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+  std::vector<float> wall(n, 0.0f);
+  for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
+  {
+    const Neighbours nb(g);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const std::uint64_t i = pass == 0 ? k : n - 1 - k;
+        if (wall[i] == 0.0f) continue;
+        const glm::u64vec3 c = g.cell(i);
+        float best = wall[i];
+        for (std::size_t m = 0; m < nb.offset.size(); ++m) {
+          if ((pass == 0) != (nb.offset[m] < 0)) continue;  // forward pass looks back, backward looks ahead
+          if (!inside_grid(g, c, nb.step[m])) continue;  // a lumen cut by the border runs on beyond it
+          best = std::min(best, wall[std::uint64_t(std::int64_t(i) + nb.offset[m])] + nb.length[m]);
+        }
+        wall[i] = best;
+      }
+    }
+  }
+
+  for (std::int32_t c : keep) {
+    const Component& comp = comps[std::size_t(c)];
+    auto unit = [](std::uint32_t) { return 1.0f; };
+    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
+    // puts it at the centre of a closed end's cap or of the face that cuts an open one
+    const auto far_from = [&](std::uint64_t from) {
+      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+      std::uint64_t best = from;
+      for (std::uint32_t i : comp.cells)
+        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
+      return best;
+    };
+    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
+    std::vector<std::uint32_t> parent;
+    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+      path.push_back(geo.index_to_world(g.index_of(i)));
+      radius.push_back(wall[i]);
+      if (i == a) break;
+    }
+    if (path.size() < 3) continue;
+    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
+    // nearer the wall than half the segment's median radius
+    std::vector<float> sorted_radius = radius;
+    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
+    const float median_radius = sorted_radius[sorted_radius.size() / 2];
+    std::size_t lo = 0, hi = path.size() - 1;
+    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
+    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
+    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
+    // smooth over about two cells either side (the staircase of the grid), ends pinned
+    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
+                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
+    std::vector<glm::dvec3> smooth(fine.size());
+    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
+      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
+      glm::dvec3 s(0.0);
+      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
+      smooth[std::size_t(i)] = s / double(2 * w + 1);
+    }
+    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
+    recentre(centred, v, params, 60.0, 2.5);
+    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
+    std::vector<glm::dvec3> evened = centred;
+    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
+      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
+    CentrelineSegment seg;
+    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
+    for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
+    seg.volume_ml = double(comp.cells.size()) * cell_ml;
+    result.segments.push_back(std::move(seg));
+  }
+  std::sort(result.segments.begin(), result.segments.end(),
+            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  if (left_side + left_lung + left_small > 0)
+    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
+                  std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
+                  std::to_string(int(params.min_volume_ml)) + " ml";
+  return result;
+}
+
+/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
+/// "volume_ml": V}], "frame": "LPS"}.
+inline std::string centreline_json(const Centreline& c) {
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("frame"); j.string("LPS");
+  j.key("segments"); j.array_begin();
+  for (const CentrelineSegment& s : c.segments) {
+    j.object_begin();
+    j.key("length_mm"); j.number(s.length_mm);
+    j.key("volume_ml"); j.number(s.volume_ml);
+    j.key("points_mm"); j.array_begin();
+    for (const glm::dvec3& p : s.points_mm) {
+      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
+    }
+    j.array_end();
+    j.object_end();
+  }
+  j.array_end();
+  j.object_end();
+  return j.str();
+}
+
+/// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
+/// "arc_length_mm"), for ParaView and 3D Slicer.
+inline std::string centreline_vtp(const Centreline& c) {
+  std::size_t points = 0;
+  for (const auto& s : c.segments) points += s.points_mm.size();
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
+  out += "<Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
+         std::to_string(c.segments.size()) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
+  char buf[96];
+  std::string xyz, seg, arc, conn, offsets;
+  std::size_t id = 0;
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    double s = 0;
+    const auto& p = c.segments[k].points_mm;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (i) s += glm::length(p[i] - p[i - 1]);
+      std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f\n", p[i].x, p[i].y, p[i].z);
+      xyz += buf;
+      seg += std::to_string(k) + " ";
+      std::snprintf(buf, sizeof buf, "%.4f ", s);
+      arc += buf;
+      conn += std::to_string(id++) + " ";
+    }
+    offsets += std::to_string(id) + " ";
+  }
+  out += "<PointData Scalars=\"segment\">\n<DataArray type=\"Int32\" Name=\"segment\" format=\"ascii\">\n" + seg +
+         "\n</DataArray>\n<DataArray type=\"Float64\" Name=\"arc_length_mm\" format=\"ascii\">\n" + arc +
+         "\n</DataArray>\n</PointData>\n";
+  out += "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n" + xyz + "</DataArray>\n</Points>\n";
+  out += "<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" + conn +
+         "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n</Lines>\n";
+  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/centreline.hpp ----
 // ---- begin endocast/cleansing_renderer.hpp ----
 /// @file cleansing_renderer.hpp
 /// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
@@ -837,51 +1715,6 @@ struct Camera {
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-// ---- begin endocast/derivatives.hpp ----
-/// @file derivatives.hpp
-/// @brief Value, gradient and Hessian of a filtered field at a point, and their change of
-/// frame from index space to world millimetres.
-
-#include <glm/mat3x3.hpp>
-#include <glm/matrix.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// What a sampler computes. Combine with |.
-enum Needs : unsigned { NeedValue = 1u, NeedGradient = 2u, NeedHessian = 4u, NeedAll = 7u };
-
-/// Value, gradient and Hessian at one point, in one frame. Units: stored units; per index step
-/// (index frame) or per mm (world frame), and per step^2 or mm^2 for the Hessian. Entries not
-/// asked for are zero.
-template <class real>
-struct Derivatives {
-  real value = real(0);
-  glm::vec<3, real> gradient{real(0)};
-  glm::mat<3, 3, real> hessian{real(0)};
-};
-
-/// The matrix M = d(index)/d(world) = diag(1/spacing) * direction^-1 of a geometry.
-template <class real>
-glm::mat<3, 3, real> index_per_world(const Geometry& g) {
-  const glm::dmat3 inv = glm::inverse(g.direction);
-  glm::dmat3 m;
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) m[c][r] = inv[c][r] / g.spacing[r];
-  return glm::mat<3, 3, real>(m);
-}
-
-/// Index-frame derivatives to world millimetres: g_w = M^T g, H_w = M^T H M with
-/// M = index_per_world(geometry). The value is unchanged.
-template <class real>
-Derivatives<real> to_world(const Derivatives<real>& d, const glm::mat<3, 3, real>& m) {
-  const glm::mat<3, 3, real> mt = glm::transpose(m);
-  return {d.value, mt * d.gradient, mt * d.hessian * m};
-}
-
-}  // namespace endocast
-// ---- end endocast/derivatives.hpp ----
 
 namespace endocast {
 
@@ -2982,100 +3815,6 @@ inline std::string emit_glsl(const GlslRequest& r) {
 
 #include <glm/vec3.hpp>
 
-// ---- begin endocast/trilinear.hpp ----
-/// @file trilinear.hpp
-/// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
-///
-/// Frame: index space (voxel centres at integers). Border rule: clamp to edge, as the cubic
-/// samplers and GL_CLAMP_TO_EDGE. Value: exact trilinear interpolation (reproduces affine data;
-/// C0 only). Gradient: central differences of the interpolated field one voxel apart,
-/// (f(p + e) - f(p - e)) / 2 per axis, the "central difference of surrounding samples" of the
-/// paper; exact for affine data, O(h^2) for smooth data. No Hessian: curvature needs the cubic
-/// B-spline. A non-finite point gives NaN.
-/// `weight_bits` > 0 rounds the interpolation weights to that many fractional bits, as GPU
-/// texture units do (8 on current NVIDIA hardware); 0 keeps them exact.
-
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <type_traits>
-
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Trilinear sampler over a volume view; cheap to copy, the caller keeps the voxels alive.
-template <class T, class real = float>
-class TrilinearSampler {
-  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
-
-public:
-  using vec3 = glm::vec<3, real>;
-
-  TrilinearSampler() = default;
-  template <class V>
-  explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
-
-  /// Interpolated value at index position p.
-  [[nodiscard]] real value(const vec3& p) const noexcept {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
-    const glm::u64vec3& n = view_.size();
-    std::int64_t i0[3], i1[3];
-    real a[3];
-    for (int k = 0; k < 3; ++k) {
-      const real last = real(n[k] - 1);
-      const real q = std::min(std::max(p[k], real(0)), last);
-      const real f = std::floor(q);
-      i0[k] = static_cast<std::int64_t>(f);
-      i1[k] = std::min<std::int64_t>(i0[k] + 1, static_cast<std::int64_t>(n[k]) - 1);
-      a[k] = q - f;
-      if (bits_ > 0) {
-        const real scale = real(std::int64_t{1} << bits_);
-        a[k] = std::round(a[k] * scale) / scale;
-      }
-    }
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
-    const T* d = view_.data();
-    auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<real>(d[x + y * nx + z * nxy]); };
-    const real c00 = at(i0[0], i0[1], i0[2]) + a[0] * (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2]));
-    const real c10 = at(i0[0], i1[1], i0[2]) + a[0] * (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2]));
-    const real c01 = at(i0[0], i0[1], i1[2]) + a[0] * (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2]));
-    const real c11 = at(i0[0], i1[1], i1[2]) + a[0] * (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2]));
-    const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
-    return c0 + a[2] * (c1 - c0);
-  }
-
-  /// Central-difference gradient (per index step).
-  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept {
-    vec3 g;
-    for (int k = 0; k < 3; ++k) {
-      vec3 e(real(0));
-      e[k] = real(1);
-      g[k] = real(0.5) * (value(p + e) - value(p - e));
-    }
-    return g;
-  }
-
-  template <unsigned needs = NeedValue | NeedGradient>
-  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
-    static_assert((needs & NeedHessian) == 0, "the trilinear filter has no Hessian; use the cubic B-spline");
-    Derivatives<real> d;
-    if constexpr ((needs & NeedValue) != 0) d.value = value(p);
-    if constexpr ((needs & NeedGradient) != 0) d.gradient = gradient(p);
-    return d;
-  }
-
-  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
-  [[nodiscard]] int weight_bits() const noexcept { return bits_; }
-
-private:
-  VolumeView<const T> view_;
-  int bits_ = 0;
-};
-
-}  // namespace endocast
-// ---- end endocast/trilinear.hpp ----
 
 namespace endocast {
 
@@ -3708,6 +4447,111 @@ void main() {
 
 }  // namespace endocast
 // ---- end endocast/gpu_ray_program.hpp ----
+// ---- begin endocast/intensity_check.hpp ----
+/// @file intensity_check.hpp
+/// @brief Does a volume look like CT in Hounsfield units? `check_ct_intensities` finds the air
+/// peak and the share of air and bright voxels from the HU histogram and says, in words, what
+/// looks wrong and what to do: air far from -1000 HU (an offset stored without rescale, such as
+/// HU + 1024), no air lumen, no tagged fluid (from a `TaggingMeasurement` when one is given).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+
+namespace endocast {
+
+/// What `check_ct_intensities` found.
+struct IntensityCheck {
+  double air_peak_hu = std::numeric_limits<double>::quiet_NaN();  ///< median of the voxels within 250 HU of the 5th percentile (10 HU bins)
+  double air_share = 0;     ///< voxels below -400 HU
+  double bright_share = 0;  ///< voxels above +200 HU (tagged fluid, bone, contrast)
+  double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
+  double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
+  /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
+  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
+  double suggested_intercept_shift = 0;
+  std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
+  [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
+};
+
+/// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
+/// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
+/// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
+/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
+/// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
+/// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
+template <class V>
+IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* tagging = nullptr) {
+  const auto v = const_view(volume);
+  IntensityCheck c;
+  constexpr double lo = -4096, bin = 10;
+  constexpr std::size_t bins = 1024;  // -4096 .. +6144 HU, the ends collect the rest
+  std::vector<std::uint64_t> hist(bins, 0);
+  const std::uint64_t n = v.voxel_count(), stride = n > (std::uint64_t{1} << 24) ? 4 : 1;
+  std::uint64_t seen = 0, air = 0, bright = 0;
+  for (std::uint64_t i = 0; i < n; i += stride) {
+    const double hu = v.rescale().to_hu(double(v.data()[i]));
+    if (std::isnan(hu)) continue;
+    ++seen;
+    air += hu < -400;
+    bright += hu > 200;
+    const double b = std::floor((hu - lo) / bin);
+    ++hist[b < 0 ? 0 : b >= double(bins) ? bins - 1 : static_cast<std::size_t>(b)];
+  }
+  if (seen == 0) {
+    c.warnings.push_back("every voxel is NaN: there is nothing to look at");
+    return c;
+  }
+  c.air_share = double(air) / double(seen);
+  c.bright_share = double(bright) / double(seen);
+  // the darkest 5 %: its mode is the air of the lumen and around the body in any CT
+  std::uint64_t acc = 0;
+  std::size_t p5 = 0;
+  const std::uint64_t five = std::max<std::uint64_t>(1, seen / 20);
+  while (p5 + 1 < bins && (acc += hist[p5]) < five) ++p5;
+  c.dark_p5_hu = lo + bin * (double(p5) + 0.5);
+  // the dark population: up to 250 HU above the 5th percentile (its median, not its mode: many
+  // scanners clamp air at -1024, which piles the lower tail of the noise into one bin)
+  const std::size_t dark_end = std::min(bins, p5 + 26);
+  std::uint64_t dark = 0, half = 0;
+  for (std::size_t b = 0; b < dark_end; ++b) dark += hist[b];
+  std::size_t median = 0;
+  while (median + 1 < dark_end && (half += hist[median]) < dark / 2) ++median;
+  c.air_peak_hu = lo + bin * (double(median) + 0.5);
+  std::size_t p95 = p5;
+  while (p95 + 1 < bins && acc + hist[p95 + 1] <= seen - five) acc += hist[++p95];
+  c.bright_p95_hu = lo + bin * (double(p95) + 0.5);
+  char buf[512];
+  const bool dark_population = c.bright_p95_hu - c.air_peak_hu > 500;  // air apart from the body's tissue
+  if (!(c.air_peak_hu >= -1100 && c.air_peak_hu <= -850) && dark_population) {
+    // the usual stored offsets are 1024 and 1000 (air is -1000 +- noise): snap to them when near
+    double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
+    if (std::abs(intercept + 1024) <= 100) intercept = -1024;
+    else intercept = std::round(intercept / 10) * 10;
+    c.suggested_intercept_shift = intercept - v.rescale().intercept;
+    std::snprintf(buf, sizeof buf,
+                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
+                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
+                  c.air_peak_hu, intercept);
+    c.warnings.emplace_back(buf);
+  } else if (!dark_population || c.air_share < 0.002) {
+    std::snprintf(buf, sizeof buf,
+                  "no air lumen found: the darkest voxels lie at %.0f HU, %.3f %% of them below -400 HU (a distended "
+                  "colon holds several percent); is this a CT colonography scan in HU?", c.air_peak_hu, 100.0 * c.air_share);
+    c.warnings.emplace_back(buf);
+  }
+  if (tagging && tagging->fluid_voxels == 0 && tagging->levels.empty())
+    c.warnings.emplace_back("no tagged fluid found: nothing is cleansed, the picture is the plain first surface "
+                            "(what --baseline renders)");
+  return c;
+}
+
+}  // namespace endocast
+// ---- end endocast/intensity_check.hpp ----
 // ---- begin endocast/io/encoding.hpp ----
 /// @file io/encoding.hpp
 /// @brief Byte order and encodings of stored voxel data.
@@ -4120,156 +4964,6 @@ inline void remove_temporaries_on_signals() {
 }
 }  // namespace endocast
 // ---- end endocast/detail/file_io.hpp ----
-// ---- begin endocast/detail/text.hpp ----
-// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
-
-#include <algorithm>
-#include <cctype>
-#include <charconv>
-#include <cmath>
-#include <cstdint>
-#include <string>
-#include <string_view>
-#include <system_error>
-#include <vector>
-
-
-namespace endocast::detail {
-
-inline std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-inline std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-inline std::vector<std::string_view> split_ws(std::string_view s) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    const std::size_t start = i;
-    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    if (i > start) out.push_back(s.substr(start, i - start));
-  }
-  return out;
-}
-
-/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
-/// with a specific message.
-inline double parse_double(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  double v = 0;
-  const auto lt = lower(token);
-  if (lt == "nan" || lt == "-nan") return std::nan("");
-  if (lt == "inf" || lt == "+inf") return INFINITY;
-  if (lt == "-inf") return -INFINITY;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not a number");
-  return v;
-}
-
-inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  std::int64_t v = 0;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec == std::errc::result_out_of_range)
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is out of range");
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not an integer");
-  return v;
-}
-
-/// Parses exactly `n` whitespace-separated doubles.
-inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
-                                         const char* field) {
-  const auto tokens = split_ws(s);
-  if (tokens.size() != n)
-    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
-                          " numbers, has " + std::to_string(tokens.size()));
-  std::vector<double> out;
-  for (auto t : tokens) out.push_back(parse_double(t, file, field));
-  return out;
-}
-
-/// Shortest text that reads back to the same double.
-inline std::string format_double(double v) {
-  char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  (void)ec;
-  return std::string(buf, end);
-}
-
-/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
-/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
-inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
-                                        const std::string& file) {
-  const auto pct = pattern.find('%');
-  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
-  std::size_t i = pct + 1;
-  bool zero = false;
-  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
-  int width = 0;
-  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
-    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
-  if (i >= pattern.size() || pattern[i] != 'd')
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
-  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
-  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
-  const std::size_t sign = value < 0 ? 1 : 0;
-  std::string number;
-  if (digits.size() + sign < static_cast<std::size_t>(width)) {
-    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
-    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
-                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
-  } else {
-    number = std::string(sign, '-') + digits;
-  }
-  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
-}
-
-/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
-/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
-/// against `max_files` before any name is built: a header may not name more files than its
-/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
-inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
-                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
-                                                   const std::string& field) {
-  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
-                          std::to_string(step) + " is empty or endless");
-  // in unsigned arithmetic, where the span and the step's size always fit
-  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
-  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
-  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
-  if (steps >= max_files)
-    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
-                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
-  std::vector<std::string> names;
-  names.reserve(std::size_t(steps + 1));
-  for (std::uint64_t i = 0; i <= steps; ++i) {
-    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
-    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
-    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
-  }
-  return names;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/text.hpp ----
 
 namespace endocast::detail {
 
@@ -5230,6 +5924,488 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, co
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
 // ---- end endocast/io/metaimage.hpp ----
+// ---- begin endocast/io/nifti.hpp ----
+/// @file io/nifti.hpp
+/// @brief NIfTI-1 and NIfTI-2 reader (`.nii`, and `.nii.gz` gzipped whole), as FSL, SPM, ANTs,
+/// nibabel, dcm2niix and ITK write them.
+///
+/// Read: single-file NIfTI-1 (348-byte header, magic `n+1`) and NIfTI-2 (540-byte header, magic
+/// `n+2\0\r\n\032\n`), either byte order (told by `sizeof_hdr`), a file gzipped whole (told by
+/// its gzip magic, not its name; needs endocast::zlib), header extensions (skipped: the voxels
+/// start at `vox_offset`). Three dimensions, or four to seven whose extra dimensions are all 1.
+///
+/// Voxel types: uint8, int16, uint16 and float32 are kept as stored; int8 becomes int16
+/// (exactly); int32, uint32 and float64 become float (`StoredType`: int32 and uint32 exact up to
+/// 2^24, float64 rounded to the nearest float, NaN and infinity kept, and a finite value beyond
+/// float's range an `Error`). Other datatypes (binary, complex, RGB, int64,
+/// uint64, float128) are refused.
+///
+/// `.hdr`/`.img` pairs (magic `ni1` / `ni2`) and Analyze 7.5 files are refused.
+///
+/// Every failure raises `endocast::Error` naming the file and the reason.
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+
+#if ENDOCAST_WITH_ZLIB
+#include <zlib.h>
+#endif
+
+namespace endocast {
+
+/// What a NIfTI header says, before any voxel is read.
+struct NiftiHeader {
+  int version = 1;                    ///< 1 (348-byte header) or 2 (540-byte header)
+  bool compressed = false;            ///< the whole file is gzipped (`.nii.gz`)
+  int datatype = 0;                   ///< NIfTI datatype code as stored (2 uint8, 4 int16, ...)
+  VoxelType type = VoxelType::UInt8;  ///< voxel type of the volume `read_nifti` returns
+  Geometry geometry;                  ///< LPS millimetres (see `read_nifti`)
+  Rescale rescale;                    ///< from scl_slope and scl_inter
+  std::uint64_t vox_offset = 0;       ///< byte offset of the voxels in the (inflated) file
+  Endian endian = Endian::Little;     ///< byte order of header and voxels
+  int qform_code = 0;
+  int sform_code = 0;
+  std::string transform;              ///< where the geometry comes from: "sform", "qform" or "pixdim"
+  int intent_code = 0;
+  std::string intent_name;
+  std::string description;            ///< the `descrip` field
+};
+
+namespace detail {
+
+/// A NIfTI datatype: bytes per stored value and how endocast holds it (voxel_type.hpp).
+struct NiftiDatatype {
+  int code = 0;
+  std::size_t bytes = 0;
+  VoxelType type = VoxelType::UInt8;
+  StoredType stored = StoredType::UInt8;
+};
+
+inline NiftiDatatype nifti_datatype(int code, const std::string& file) {
+  switch (code) {
+    case 2: return {code, 1, VoxelType::UInt8, StoredType::UInt8};
+    case 4: return {code, 2, VoxelType::Int16, StoredType::Int16};
+    case 512: return {code, 2, VoxelType::UInt16, StoredType::UInt16};
+    case 16: return {code, 4, VoxelType::Float32, StoredType::Float32};
+    case 256: return {code, 1, VoxelType::Int16, StoredType::Int8};
+    case 8: return {code, 4, VoxelType::Float32, StoredType::Int32};
+    case 768: return {code, 4, VoxelType::Float32, StoredType::UInt32};
+    case 64: return {code, 8, VoxelType::Float32, StoredType::Float64};
+    default: break;
+  }
+  const char* name = nullptr;
+  switch (code) {
+    case 0: name = "unknown"; break;
+    case 1: name = "binary"; break;
+    case 32: name = "complex64"; break;
+    case 128: name = "rgb24"; break;
+    case 1024: name = "int64"; break;
+    case 1280: name = "uint64"; break;
+    case 1536: name = "float128"; break;
+    case 1792: name = "complex128"; break;
+    case 2048: name = "complex256"; break;
+    case 2304: name = "rgba32"; break;
+    default: break;
+  }
+  if (!name) throw Error(file, "datatype " + std::to_string(code) + " is not a NIfTI datatype code");
+  throw Error(file, "datatype " + std::to_string(code) + " (" + name +
+                        ") is not supported (endocast reads uint8, int16, uint16 and float32, and "
+                        "int8, int32, uint32 and float64 converted on read)");
+}
+
+/// Header fields in the file's byte order.
+struct NiftiBytes {
+  const unsigned char* p = nullptr;
+  bool swap = false;
+  template <class T>
+  [[nodiscard]] T get(std::size_t offset) const {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, p + offset, sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+  }
+  /// A character field up to its first NUL.
+  [[nodiscard]] std::string text(std::size_t offset, std::size_t n) const {
+    const auto* c = reinterpret_cast<const char*>(p + offset);
+    return std::string(c, static_cast<std::size_t>(std::find(c, c + n, '\0') - c));
+  }
+};
+
+inline bool is_gzip(const unsigned char* p, std::size_t n) { return n >= 2 && p[0] == 0x1f && p[1] == 0x8b; }
+
+/// Parses a NIfTI-1 or NIfTI-2 header from the first `n` bytes of the (inflated) file.
+inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, const std::string& name,
+                                      bool compressed) {
+  const std::string holds = compressed ? "inflates to only " : "holds only ";
+  if (n < 4)
+    throw Error(name, "not a NIfTI file: it " + holds + std::to_string(n) + " bytes");
+  const std::uint32_t le = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
+                           std::uint32_t(p[3]) << 24;
+  const std::uint32_t be = std::uint32_t(p[3]) | std::uint32_t(p[2]) << 8 | std::uint32_t(p[1]) << 16 |
+                           std::uint32_t(p[0]) << 24;
+  NiftiHeader h;
+  std::uint32_t sizeof_hdr = 0;
+  if (le == 348 || le == 540) {
+    h.endian = Endian::Little;
+    sizeof_hdr = le;
+  } else if (be == 348 || be == 540) {
+    h.endian = Endian::Big;
+    sizeof_hdr = be;
+  } else {
+    throw Error(name, "not a NIfTI file: sizeof_hdr is " + std::to_string(le) +
+                          " (NIfTI-1 has 348, NIfTI-2 540, in either byte order)");
+  }
+  h.version = sizeof_hdr == 348 ? 1 : 2;
+  const bool v1 = h.version == 1;
+  if (n < sizeof_hdr)
+    throw Error(name, "file is truncated: it " + holds + std::to_string(n) + " bytes, the NIfTI-" +
+                          std::to_string(h.version) + " header needs " + std::to_string(sizeof_hdr));
+  const NiftiBytes b{p, h.endian != native_endian()};
+
+  // magic: "n+1\0" at 344, or "n+2\0\r\n\032\n" at 4
+  const char* magic = reinterpret_cast<const char*>(p + (v1 ? 344 : 4));
+  const std::size_t magic_len = v1 ? 4 : 8;
+  const char* single = v1 ? "n+1\0" : "n+2\0\r\n\032\n";
+  const char* pair = v1 ? "ni1\0" : "ni2\0\r\n\032\n";
+  if (std::memcmp(magic, pair, magic_len) == 0)
+    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
+  if (std::memcmp(magic, single, magic_len) != 0) {
+    if (!v1 && std::memcmp(magic, single, 4) == 0)
+      throw Error(name, "NIfTI-2 magic is damaged (its \\r\\n\\032\\n bytes changed: a text-mode transfer?)");
+    throw Error(name, std::string("not a NIfTI-") + (v1 ? "1" : "2") + " file: bad magic" +
+                          (v1 ? " (an Analyze 7.5 header?)" : ""));
+  }
+
+  // field offsets and widths of the two versions
+  auto real = [&](std::size_t off1, std::size_t off2, std::size_t k = 0) -> double {
+    return v1 ? double(b.get<float>(off1 + 4 * k)) : b.get<double>(off2 + 8 * k);
+  };
+  auto dim = [&](std::size_t k) -> std::int64_t {
+    return v1 ? std::int64_t(b.get<std::int16_t>(40 + 2 * k)) : b.get<std::int64_t>(16 + 8 * k);
+  };
+  auto code = [&](std::size_t off1, std::size_t off2) -> int {
+    return v1 ? int(b.get<std::int16_t>(off1)) : int(b.get<std::int32_t>(off2));
+  };
+
+  // dimensions
+  const std::int64_t ndim = dim(0);
+  if (ndim < 1 || ndim > 7)
+    throw Error(name, "dim[0] is " + std::to_string(ndim) + ", not 1 to 7: a corrupt header");
+  if (ndim < 3)
+    throw Error(name, "dim[0] is " + std::to_string(ndim) + ": a " + std::to_string(ndim) +
+                          "D image; endocast reads 3D volumes");
+  for (std::size_t k = 4; k <= static_cast<std::size_t>(ndim); ++k)
+    if (dim(k) != 1)
+      throw Error(name, "dim[" + std::to_string(k) + "] is " + std::to_string(dim(k)) + " (dim[0] is " +
+                            std::to_string(ndim) + "): a series of volumes; endocast reads one 3D volume");
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t s = dim(static_cast<std::size_t>(a) + 1);
+    if (s <= 0)
+      throw Error(name, "dim[" + std::to_string(a + 1) + "] is " + std::to_string(s) + ": size of axis " +
+                            std::to_string(a) + " is not positive");
+    h.geometry.size[a] = static_cast<std::uint64_t>(s);
+  }
+
+  h.datatype = b.get<std::int16_t>(v1 ? 70 : 12);  // int16 in both versions
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  h.type = dt.type;
+
+  // vox_offset: a float in NIfTI-1, an int64 in NIfTI-2
+  if (v1) {
+    const double off = double(b.get<float>(108));
+    if (!std::isfinite(off) || off < 0 || off != std::floor(off) || off > 1e15)
+      throw Error(name, "vox_offset " + format_double(off) + " is not a byte offset");
+    h.vox_offset = static_cast<std::uint64_t>(off);
+  } else {
+    const std::int64_t off = b.get<std::int64_t>(168);
+    if (off < 0) throw Error(name, "vox_offset " + std::to_string(off) + " is negative");
+    h.vox_offset = static_cast<std::uint64_t>(off);
+  }
+  if (h.vox_offset < sizeof_hdr)
+    throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies inside the " +
+                          std::to_string(sizeof_hdr) + "-byte header");
+
+  // rescale: slope 0 (or NaN) means none
+  const double slope = real(112, 176), inter = real(116, 184);
+  if (slope != 0 && !std::isnan(slope)) h.rescale = {slope, std::isnan(inter) ? 0.0 : inter};
+  validate_rescale(h.rescale, h.type, name);
+
+  // spatial units
+  const int units = (v1 ? int(p[123]) : int(b.get<std::int32_t>(500))) & 0x07;
+  double unit_mm = 1.0;
+  switch (units) {
+    case 0: unit_mm = 1.0; break;    // unknown: millimetres, as ITK assumes
+    case 1: unit_mm = 1000.0; break;  // metre
+    case 2: unit_mm = 1.0; break;     // millimetre
+    case 3: unit_mm = 0.001; break;   // micron
+    default: throw Error(name, "xyzt_units has the unknown spatial unit code " + std::to_string(units));
+  }
+
+  double pixdim[4];
+  for (std::size_t k = 0; k < 4; ++k) pixdim[k] = real(76, 104, k);
+  for (int a = 1; a <= 3; ++a)
+    if (!std::isfinite(pixdim[a]))
+      throw Error(name, "pixdim[" + std::to_string(a) + "] is " + format_double(pixdim[a]) + ", not finite");
+
+  h.qform_code = code(252, 344);
+  h.sform_code = code(254, 348);
+  h.intent_code = code(68, 504);
+  h.intent_name = b.text(v1 ? 328 : 508, 16);
+  h.description = b.text(v1 ? 148 : 240, 80);
+
+  // the transform: sform, else qform, else pixdim alone (as ITK and nibabel choose)
+  Geometry& g = h.geometry;
+  if (h.sform_code > 0) {
+    h.transform = "sform";
+    glm::dmat3 m(1.0);  // m[column][row]
+    glm::dvec3 offset(0.0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        const double v = real(280, 400, static_cast<std::size_t>(4 * r + c));
+        if (!std::isfinite(v))
+          throw Error(name, std::string("sform srow_") + "xyz"[r] + "[" + std::to_string(c) + "] is " +
+                                format_double(v) + ", not finite");
+        if (c < 3) m[c][r] = v;
+        else offset[r] = v;
+      }
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3 col = ras_to_lps(m[a] * unit_mm);
+      const double len = glm::length(col);
+      if (!(len > 0) || !std::isfinite(len))
+        throw Error(name, "sform column " + std::to_string(a) + " is zero: the matrix is singular");
+      g.spacing[a] = len;
+      g.direction[a] = col / len;
+    }
+    g.origin = ras_to_lps(offset * unit_mm);
+  } else if (h.qform_code > 0) {
+    h.transform = "qform";
+    double q[6];
+    for (std::size_t k = 0; k < 6; ++k) {
+      q[k] = real(256, 352, k);
+      if (!std::isfinite(q[k]))
+        throw Error(name, std::string(k < 3 ? "quatern_" : "qoffset_") + "bcdxyz"[k] + " is " +
+                              format_double(q[k]) + ", not finite");
+    }
+    if (!std::isfinite(pixdim[0])) throw Error(name, "pixdim[0] (qfac) is not finite");
+    double qb = q[0], qc = q[1], qd = q[2];
+    double qa = 1.0 - (qb * qb + qc * qc + qd * qd);
+    if (qa < 1e-7) {  // (b,c,d) of length 1 or more: a 180-degree rotation (nifti1_io's rule)
+      const double s = 1.0 / std::sqrt(qb * qb + qc * qc + qd * qd);
+      qb *= s, qc *= s, qd *= s;
+      qa = 0.0;
+    } else {
+      qa = std::sqrt(qa);
+    }
+    const double qfac = pixdim[0] < 0 ? -1.0 : 1.0;
+    // columns of the rotation (RAS), nifti_quatern_to_mat44
+    glm::dmat3 r;
+    r[0] = {qa * qa + qb * qb - qc * qc - qd * qd, 2 * qb * qc + 2 * qa * qd, 2 * qb * qd - 2 * qa * qc};
+    r[1] = {2 * qb * qc - 2 * qa * qd, qa * qa + qc * qc - qb * qb - qd * qd, 2 * qc * qd + 2 * qa * qb};
+    r[2] = {2 * qb * qd + 2 * qa * qc, 2 * qc * qd - 2 * qa * qb, qa * qa + qd * qd - qc * qc - qb * qb};
+    r[2] *= qfac;
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3 col = ras_to_lps(r[a]);
+      g.direction[a] = col / glm::length(col);
+      g.spacing[a] = pixdim[a + 1] * unit_mm;
+    }
+    g.origin = ras_to_lps(glm::dvec3(q[3], q[4], q[5]) * unit_mm);
+  } else {
+    h.transform = "pixdim";
+    for (int a = 0; a < 3; ++a) g.spacing[a] = pixdim[a + 1] * unit_mm;
+  }
+  if (h.transform != "pixdim") {
+    if (std::abs(glm::determinant(g.direction)) < 1e-6)
+      throw Error(name, h.transform + " matrix is singular");
+    g.space = lps_space;
+  }
+  g.validate(name, h.type);
+  return h;
+}
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Inflates the gzip stream at `src` into `dst`, up to `want` bytes; returns how many it
+/// produced (fewer when the stream ends first). With `whole`, the rest of the stream is inflated
+/// too (and dropped), so that a corrupt or truncated stream is an `Error` even past the bytes
+/// wanted, and progress is reported; bytes past `want` are allowed, as they are in a `.nii`.
+inline std::uint64_t inflate_up_to(const unsigned char* src, std::uint64_t src_size, unsigned char* dst,
+                                   std::uint64_t want, const std::string& file, bool whole) {
+#if ENDOCAST_WITH_ZLIB
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(file, "zlib cannot start inflating");
+  constexpr std::uint64_t chunk = std::numeric_limits<uInt>::max() / 2;
+  constexpr std::uint64_t report_every = 1u << 23;  // output bytes between progress reports
+  unsigned char probe[4096];
+  std::uint64_t in_left = src_size, out_left = want;
+  zs.next_in = const_cast<Bytef*>(src);
+  bool ended = false;
+  while (out_left > 0 || whole) {
+    if (zs.avail_in == 0 && in_left > 0) {
+      zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
+      in_left -= zs.avail_in;
+    }
+    const bool filling = out_left > 0;
+    zs.next_out = filling ? dst + (want - out_left) : probe;
+    zs.avail_out = static_cast<uInt>(filling ? std::min(out_left, report_every) : sizeof probe);
+    const uInt before = zs.avail_out;
+    const int rc = inflate(&zs, Z_NO_FLUSH);
+    if (filling) {
+      out_left -= before - zs.avail_out;
+      if (whole) advance_read_progress(before - zs.avail_out);
+    }
+    if (rc == Z_STREAM_END) {
+      if (zs.avail_in == 0 && in_left == 0) {
+        ended = true;
+        break;
+      }
+      if (inflateReset(&zs) != Z_OK) break;  // next gzip member
+      continue;
+    }
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && in_left == 0) break;  // the input ends inside the stream
+    if (rc != Z_OK) {
+      const std::string msg = zs.msg ? zs.msg : "corrupt stream";
+      inflateEnd(&zs);
+      throw Error(file, "compressed data is corrupt (" + msg + ")");
+    }
+  }
+  inflateEnd(&zs);
+  if (whole && !ended) throw Error(file, "compressed data is truncated: the gzip stream ends early");
+  return want - out_left;
+#else
+  (void)src, (void)src_size, (void)dst, (void)want, (void)whole;
+  no_zlib(file);
+#endif
+}
+
+/// Reads the header bytes of a `.nii` or `.nii.gz` file and parses them.
+inline NiftiHeader read_nifti_header_bytes(const std::filesystem::path& path, std::uint64_t& file_size) {
+  const std::string name = path.string();
+  InputFile in(path);
+  file_size = in.size();
+  constexpr std::uint64_t first = std::uint64_t{1} << 20;  // enough compressed bytes for any header
+  std::vector<unsigned char> raw(static_cast<std::size_t>(std::min(file_size, first)));
+  in.read(raw.data(), raw.size());
+  if (!is_gzip(raw.data(), raw.size())) return parse_nifti_header(raw.data(), raw.size(), name, false);
+  if (!zlib_available) no_zlib(name);
+  unsigned char head[540];
+  std::uint64_t got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
+  if (got < sizeof head && raw.size() < file_size) {  // a header spread over more than 1 MiB
+    raw.resize(static_cast<std::size_t>(file_size));
+    in.read(raw.data() + first, file_size - first);
+    got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
+  }
+  NiftiHeader h = parse_nifti_header(head, static_cast<std::size_t>(got), name, true);
+  h.compressed = true;
+  return h;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Parses the header of a `.nii` or `.nii.gz` file (NIfTI-1 or NIfTI-2); reads no voxels.
+///
+/// The geometry is that `read_nifti` gives (see there). For an uncompressed file it also checks
+/// that the file holds every voxel the header promises; for a gzipped one, that the compressed
+/// size could hold them (the inflated size is checked when the voxels are read).
+/// Throws `Error` naming the file for every malformed or unsupported header.
+inline NiftiHeader read_nifti_header(const std::filesystem::path& path) {
+  using namespace detail;
+  const std::string name = path.string();
+  std::string ext = lower(path.extension().string());
+  if (ext == ".gz") ext = lower(path.stem().extension().string());
+  if (ext == ".hdr" || ext == ".img")
+    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
+  std::uint64_t file_size = 0;
+  NiftiHeader h = read_nifti_header_bytes(path, file_size);
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  const std::uint64_t data_bytes = checked_mul(h.geometry.voxel_count(), dt.bytes, name, "data byte count");
+  const std::uint64_t end = checked_add(h.vox_offset, data_bytes, name, "vox_offset + data byte count");
+  if (!h.compressed) {
+    if (h.vox_offset > file_size)
+      throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies beyond the end of the file (" +
+                            std::to_string(file_size) + " bytes)");
+    if (file_size < end)
+      throw Error(name, "file is truncated: it holds " + std::to_string(file_size - h.vox_offset) +
+                            " data bytes after vox_offset, the header needs " + std::to_string(data_bytes));
+  } else if (end > checked_mul(file_size, max_deflate_ratio, name, "size bound") + 1024) {
+    throw Error(name, "compressed file of " + std::to_string(file_size) + " bytes cannot hold the " +
+                          std::to_string(end) + " bytes the header needs");
+  }
+  return h;
+}
+
+/// Reads a NIfTI-1 or NIfTI-2 volume: `.nii`, or `.nii.gz` (the whole file gzipped; needs
+/// endocast::zlib).
+///
+/// Voxels: uint8, int16, uint16 and float32 come back as stored; int8 as int16 (exact), int32,
+/// uint32 and float64 as float (see `StoredType`; a finite float64 beyond float's range is an
+/// `Error`, NaN and infinity stay). `scl_slope` and
+/// `scl_inter` become the `Rescale` (a slope of 0 or NaN means none: 1 and 0).
+///
+/// Frame: endocast's world is LPS millimetres (DICOM, ITK, Slicer), NIfTI's is RAS+. The
+/// geometry comes from the sform when `sform_code` > 0, else the qform when `qform_code` > 0
+/// (quaternion, qfac = sign of pixdim[0], voxel sizes pixdim[1..3]), as ITK and nibabel choose;
+/// x and y are negated into LPS and `Geometry::space` is "left-posterior-superior". Spacing is
+/// the length of each sform column (or pixdim), direction the unit columns, origin the offset.
+/// With neither transform the spacing is pixdim[1..3], the direction identity, the origin 0 and
+/// `space` empty (orientation unknown). Lengths in metres or microns (`xyzt_units`) are
+/// converted to millimetres; an unknown unit is taken as millimetres. A sheared sform keeps its
+/// shear (the direction columns are then not orthogonal). `bitpix` is not checked: the datatype
+/// decides.
+///
+/// Throws `Error` naming the file for every malformed header (short file, bad magic or
+/// sizeof_hdr, sizes not positive, more than one volume, vox_offset outside the file, truncated
+/// or corrupt data, non-finite pixdim, sform or quaternion, singular matrix) and for
+/// unsupported datatypes and `.hdr`/`.img` pairs; it never returns part of a volume.
+/// `options` is accepted for symmetry with the other readers (a `.nii` names no other file).
+inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  using namespace detail;
+  (void)options;
+  const std::string name = path.string();
+  const NiftiHeader h = read_nifti_header(path);
+  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
+  const std::uint64_t data_bytes = h.geometry.voxel_count() * dt.bytes;  // checked by read_nifti_header
+  if (!h.compressed)
+    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0}}, Encoding::Raw, h.endian, name);
+
+  if (!zlib_available) no_zlib(name);
+  InputFile in(path);
+  const std::uint64_t end = h.vox_offset + data_bytes;
+  begin_read_progress(in.size() + end);
+  std::vector<unsigned char> packed(static_cast<std::size_t>(in.size()));
+  in.read(packed.data(), packed.size());
+  std::vector<unsigned char> file(static_cast<std::size_t>(end));
+  const std::uint64_t got = inflate_up_to(packed.data(), packed.size(), file.data(), end, name, true);
+  if (got < end)
+    throw Error(name, "compressed data is truncated: it inflates to " + std::to_string(got) +
+                          " bytes, the header needs " + std::to_string(end));
+  std::vector<unsigned char>().swap(packed);
+  NiftiHeader again = parse_nifti_header(file.data(), file.size(), name, true);  // the bytes read now
+  if (again.datatype != h.datatype || again.geometry.size != h.geometry.size || again.vox_offset != h.vox_offset)
+    throw Error(name, "file changed while read");
+  AnyVolume out = volume_from_bytes(dt.stored, h.geometry, h.rescale, file.data() + h.vox_offset, h.endian, name);
+  end_read_progress();
+  return out;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+}  // namespace endocast
+// ---- end endocast/io/nifti.hpp ----
 // ---- begin endocast/io/nrrd.hpp ----
 /// @file io/nrrd.hpp
 /// @brief NRRD reader and writer (teem's format, as 3D Slicer, ITK and VTK write it).
@@ -5358,8 +6534,8 @@ inline void to_world_frame(Geometry& g, const std::string& file) {
   if (s == "right-anterior-superior" || s == "ras") flip = {-1.0, -1.0, 1.0};
   else if (s == "left-anterior-superior" || s == "las") flip = {1.0, -1.0, 1.0};
   else if (!(s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz")) return;
-  for (int a = 0; a < 3; ++a) g.direction[a] *= flip;
-  g.origin *= flip;
+  for (int a = 0; a < 3; ++a) g.direction[a] = g.direction[a] * flip + 0.0;  // + 0.0: no negative zeros
+  g.origin = g.origin * flip + 0.0;
   g.space = lps_space;
   (void)file;
 }
@@ -5827,490 +7003,6 @@ void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const En
 #include <string>
 #include <variant>
 
-// ---- begin endocast/io/nifti.hpp ----
-/// @file io/nifti.hpp
-/// @brief NIfTI-1 and NIfTI-2 reader (`.nii`, and `.nii.gz` gzipped whole), as FSL, SPM, ANTs,
-/// nibabel, dcm2niix and ITK write them.
-///
-/// Read: single-file NIfTI-1 (348-byte header, magic `n+1`) and NIfTI-2 (540-byte header, magic
-/// `n+2\0\r\n\032\n`), either byte order (told by `sizeof_hdr`), a file gzipped whole (told by
-/// its gzip magic, not its name; needs endocast::zlib), header extensions (skipped: the voxels
-/// start at `vox_offset`). Three dimensions, or four to seven whose extra dimensions are all 1.
-///
-/// Voxel types: uint8, int16, uint16 and float32 are kept as stored; int8 becomes int16
-/// (exactly); int32, uint32 and float64 become float (`StoredType`: int32 and uint32 exact up to
-/// 2^24, float64 rounded to the nearest float, NaN and infinity kept, and a finite value beyond
-/// float's range an `Error`). Other datatypes (binary, complex, RGB, int64,
-/// uint64, float128) are refused.
-///
-/// `.hdr`/`.img` pairs (magic `ni1` / `ni2`) and Analyze 7.5 files are refused.
-///
-/// Every failure raises `endocast::Error` naming the file and the reason.
-
-#include <algorithm>
-#include <cfloat>
-#include <cmath>
-#include <cstdint>
-#include <cstring>
-#include <filesystem>
-#include <limits>
-#include <string>
-#include <type_traits>
-#include <utility>
-#include <vector>
-
-
-#if ENDOCAST_WITH_ZLIB
-#include <zlib.h>
-#endif
-
-namespace endocast {
-
-/// What a NIfTI header says, before any voxel is read.
-struct NiftiHeader {
-  int version = 1;                    ///< 1 (348-byte header) or 2 (540-byte header)
-  bool compressed = false;            ///< the whole file is gzipped (`.nii.gz`)
-  int datatype = 0;                   ///< NIfTI datatype code as stored (2 uint8, 4 int16, ...)
-  VoxelType type = VoxelType::UInt8;  ///< voxel type of the volume `read_nifti` returns
-  Geometry geometry;                  ///< LPS millimetres (see `read_nifti`)
-  Rescale rescale;                    ///< from scl_slope and scl_inter
-  std::uint64_t vox_offset = 0;       ///< byte offset of the voxels in the (inflated) file
-  Endian endian = Endian::Little;     ///< byte order of header and voxels
-  int qform_code = 0;
-  int sform_code = 0;
-  std::string transform;              ///< where the geometry comes from: "sform", "qform" or "pixdim"
-  int intent_code = 0;
-  std::string intent_name;
-  std::string description;            ///< the `descrip` field
-};
-
-namespace detail {
-
-/// A NIfTI datatype: bytes per stored value and how endocast holds it (voxel_type.hpp).
-struct NiftiDatatype {
-  int code = 0;
-  std::size_t bytes = 0;
-  VoxelType type = VoxelType::UInt8;
-  StoredType stored = StoredType::UInt8;
-};
-
-inline NiftiDatatype nifti_datatype(int code, const std::string& file) {
-  switch (code) {
-    case 2: return {code, 1, VoxelType::UInt8, StoredType::UInt8};
-    case 4: return {code, 2, VoxelType::Int16, StoredType::Int16};
-    case 512: return {code, 2, VoxelType::UInt16, StoredType::UInt16};
-    case 16: return {code, 4, VoxelType::Float32, StoredType::Float32};
-    case 256: return {code, 1, VoxelType::Int16, StoredType::Int8};
-    case 8: return {code, 4, VoxelType::Float32, StoredType::Int32};
-    case 768: return {code, 4, VoxelType::Float32, StoredType::UInt32};
-    case 64: return {code, 8, VoxelType::Float32, StoredType::Float64};
-    default: break;
-  }
-  const char* name = nullptr;
-  switch (code) {
-    case 0: name = "unknown"; break;
-    case 1: name = "binary"; break;
-    case 32: name = "complex64"; break;
-    case 128: name = "rgb24"; break;
-    case 1024: name = "int64"; break;
-    case 1280: name = "uint64"; break;
-    case 1536: name = "float128"; break;
-    case 1792: name = "complex128"; break;
-    case 2048: name = "complex256"; break;
-    case 2304: name = "rgba32"; break;
-    default: break;
-  }
-  if (!name) throw Error(file, "datatype " + std::to_string(code) + " is not a NIfTI datatype code");
-  throw Error(file, "datatype " + std::to_string(code) + " (" + name +
-                        ") is not supported (endocast reads uint8, int16, uint16 and float32, and "
-                        "int8, int32, uint32 and float64 converted on read)");
-}
-
-/// Header fields in the file's byte order.
-struct NiftiBytes {
-  const unsigned char* p = nullptr;
-  bool swap = false;
-  template <class T>
-  [[nodiscard]] T get(std::size_t offset) const {
-    unsigned char b[sizeof(T)];
-    std::memcpy(b, p + offset, sizeof(T));
-    if (swap) std::reverse(b, b + sizeof(T));
-    T v;
-    std::memcpy(&v, b, sizeof(T));
-    return v;
-  }
-  /// A character field up to its first NUL.
-  [[nodiscard]] std::string text(std::size_t offset, std::size_t n) const {
-    const auto* c = reinterpret_cast<const char*>(p + offset);
-    return std::string(c, static_cast<std::size_t>(std::find(c, c + n, '\0') - c));
-  }
-};
-
-inline bool is_gzip(const unsigned char* p, std::size_t n) { return n >= 2 && p[0] == 0x1f && p[1] == 0x8b; }
-
-/// Parses a NIfTI-1 or NIfTI-2 header from the first `n` bytes of the (inflated) file.
-inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, const std::string& name,
-                                      bool compressed) {
-  const std::string holds = compressed ? "inflates to only " : "holds only ";
-  if (n < 4)
-    throw Error(name, "not a NIfTI file: it " + holds + std::to_string(n) + " bytes");
-  const std::uint32_t le = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
-                           std::uint32_t(p[3]) << 24;
-  const std::uint32_t be = std::uint32_t(p[3]) | std::uint32_t(p[2]) << 8 | std::uint32_t(p[1]) << 16 |
-                           std::uint32_t(p[0]) << 24;
-  NiftiHeader h;
-  std::uint32_t sizeof_hdr = 0;
-  if (le == 348 || le == 540) {
-    h.endian = Endian::Little;
-    sizeof_hdr = le;
-  } else if (be == 348 || be == 540) {
-    h.endian = Endian::Big;
-    sizeof_hdr = be;
-  } else {
-    throw Error(name, "not a NIfTI file: sizeof_hdr is " + std::to_string(le) +
-                          " (NIfTI-1 has 348, NIfTI-2 540, in either byte order)");
-  }
-  h.version = sizeof_hdr == 348 ? 1 : 2;
-  const bool v1 = h.version == 1;
-  if (n < sizeof_hdr)
-    throw Error(name, "file is truncated: it " + holds + std::to_string(n) + " bytes, the NIfTI-" +
-                          std::to_string(h.version) + " header needs " + std::to_string(sizeof_hdr));
-  const NiftiBytes b{p, h.endian != native_endian()};
-
-  // magic: "n+1\0" at 344, or "n+2\0\r\n\032\n" at 4
-  const char* magic = reinterpret_cast<const char*>(p + (v1 ? 344 : 4));
-  const std::size_t magic_len = v1 ? 4 : 8;
-  const char* single = v1 ? "n+1\0" : "n+2\0\r\n\032\n";
-  const char* pair = v1 ? "ni1\0" : "ni2\0\r\n\032\n";
-  if (std::memcmp(magic, pair, magic_len) == 0)
-    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
-  if (std::memcmp(magic, single, magic_len) != 0) {
-    if (!v1 && std::memcmp(magic, single, 4) == 0)
-      throw Error(name, "NIfTI-2 magic is damaged (its \\r\\n\\032\\n bytes changed: a text-mode transfer?)");
-    throw Error(name, std::string("not a NIfTI-") + (v1 ? "1" : "2") + " file: bad magic" +
-                          (v1 ? " (an Analyze 7.5 header?)" : ""));
-  }
-
-  // field offsets and widths of the two versions
-  auto real = [&](std::size_t off1, std::size_t off2, std::size_t k = 0) -> double {
-    return v1 ? double(b.get<float>(off1 + 4 * k)) : b.get<double>(off2 + 8 * k);
-  };
-  auto dim = [&](std::size_t k) -> std::int64_t {
-    return v1 ? std::int64_t(b.get<std::int16_t>(40 + 2 * k)) : b.get<std::int64_t>(16 + 8 * k);
-  };
-  auto code = [&](std::size_t off1, std::size_t off2) -> int {
-    return v1 ? int(b.get<std::int16_t>(off1)) : int(b.get<std::int32_t>(off2));
-  };
-
-  // dimensions
-  const std::int64_t ndim = dim(0);
-  if (ndim < 1 || ndim > 7)
-    throw Error(name, "dim[0] is " + std::to_string(ndim) + ", not 1 to 7: a corrupt header");
-  if (ndim < 3)
-    throw Error(name, "dim[0] is " + std::to_string(ndim) + ": a " + std::to_string(ndim) +
-                          "D image; endocast reads 3D volumes");
-  for (std::size_t k = 4; k <= static_cast<std::size_t>(ndim); ++k)
-    if (dim(k) != 1)
-      throw Error(name, "dim[" + std::to_string(k) + "] is " + std::to_string(dim(k)) + " (dim[0] is " +
-                            std::to_string(ndim) + "): a series of volumes; endocast reads one 3D volume");
-  for (int a = 0; a < 3; ++a) {
-    const std::int64_t s = dim(static_cast<std::size_t>(a) + 1);
-    if (s <= 0)
-      throw Error(name, "dim[" + std::to_string(a + 1) + "] is " + std::to_string(s) + ": size of axis " +
-                            std::to_string(a) + " is not positive");
-    h.geometry.size[a] = static_cast<std::uint64_t>(s);
-  }
-
-  h.datatype = b.get<std::int16_t>(v1 ? 70 : 12);  // int16 in both versions
-  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
-  h.type = dt.type;
-
-  // vox_offset: a float in NIfTI-1, an int64 in NIfTI-2
-  if (v1) {
-    const double off = double(b.get<float>(108));
-    if (!std::isfinite(off) || off < 0 || off != std::floor(off) || off > 1e15)
-      throw Error(name, "vox_offset " + format_double(off) + " is not a byte offset");
-    h.vox_offset = static_cast<std::uint64_t>(off);
-  } else {
-    const std::int64_t off = b.get<std::int64_t>(168);
-    if (off < 0) throw Error(name, "vox_offset " + std::to_string(off) + " is negative");
-    h.vox_offset = static_cast<std::uint64_t>(off);
-  }
-  if (h.vox_offset < sizeof_hdr)
-    throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies inside the " +
-                          std::to_string(sizeof_hdr) + "-byte header");
-
-  // rescale: slope 0 (or NaN) means none
-  const double slope = real(112, 176), inter = real(116, 184);
-  if (slope != 0 && !std::isnan(slope)) h.rescale = {slope, std::isnan(inter) ? 0.0 : inter};
-  validate_rescale(h.rescale, h.type, name);
-
-  // spatial units
-  const int units = (v1 ? int(p[123]) : int(b.get<std::int32_t>(500))) & 0x07;
-  double unit_mm = 1.0;
-  switch (units) {
-    case 0: unit_mm = 1.0; break;    // unknown: millimetres, as ITK assumes
-    case 1: unit_mm = 1000.0; break;  // metre
-    case 2: unit_mm = 1.0; break;     // millimetre
-    case 3: unit_mm = 0.001; break;   // micron
-    default: throw Error(name, "xyzt_units has the unknown spatial unit code " + std::to_string(units));
-  }
-
-  double pixdim[4];
-  for (std::size_t k = 0; k < 4; ++k) pixdim[k] = real(76, 104, k);
-  for (int a = 1; a <= 3; ++a)
-    if (!std::isfinite(pixdim[a]))
-      throw Error(name, "pixdim[" + std::to_string(a) + "] is " + format_double(pixdim[a]) + ", not finite");
-
-  h.qform_code = code(252, 344);
-  h.sform_code = code(254, 348);
-  h.intent_code = code(68, 504);
-  h.intent_name = b.text(v1 ? 328 : 508, 16);
-  h.description = b.text(v1 ? 148 : 240, 80);
-
-  // the transform: sform, else qform, else pixdim alone (as ITK and nibabel choose)
-  Geometry& g = h.geometry;
-  if (h.sform_code > 0) {
-    h.transform = "sform";
-    glm::dmat3 m(1.0);  // m[column][row]
-    glm::dvec3 offset(0.0);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) {
-        const double v = real(280, 400, static_cast<std::size_t>(4 * r + c));
-        if (!std::isfinite(v))
-          throw Error(name, std::string("sform srow_") + "xyz"[r] + "[" + std::to_string(c) + "] is " +
-                                format_double(v) + ", not finite");
-        if (c < 3) m[c][r] = v;
-        else offset[r] = v;
-      }
-    for (int a = 0; a < 3; ++a) {
-      glm::dvec3 col = m[a] * unit_mm;
-      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
-      const double len = glm::length(col);
-      if (!(len > 0) || !std::isfinite(len))
-        throw Error(name, "sform column " + std::to_string(a) + " is zero: the matrix is singular");
-      g.spacing[a] = len;
-      g.direction[a] = col / len;
-    }
-    g.origin = glm::dvec3(-offset.x, -offset.y, offset.z) * unit_mm;
-  } else if (h.qform_code > 0) {
-    h.transform = "qform";
-    double q[6];
-    for (std::size_t k = 0; k < 6; ++k) {
-      q[k] = real(256, 352, k);
-      if (!std::isfinite(q[k]))
-        throw Error(name, std::string(k < 3 ? "quatern_" : "qoffset_") + "bcdxyz"[k] + " is " +
-                              format_double(q[k]) + ", not finite");
-    }
-    if (!std::isfinite(pixdim[0])) throw Error(name, "pixdim[0] (qfac) is not finite");
-    double qb = q[0], qc = q[1], qd = q[2];
-    double qa = 1.0 - (qb * qb + qc * qc + qd * qd);
-    if (qa < 1e-7) {  // (b,c,d) of length 1 or more: a 180-degree rotation (nifti1_io's rule)
-      const double s = 1.0 / std::sqrt(qb * qb + qc * qc + qd * qd);
-      qb *= s, qc *= s, qd *= s;
-      qa = 0.0;
-    } else {
-      qa = std::sqrt(qa);
-    }
-    const double qfac = pixdim[0] < 0 ? -1.0 : 1.0;
-    // columns of the rotation (RAS), nifti_quatern_to_mat44
-    glm::dmat3 r;
-    r[0] = {qa * qa + qb * qb - qc * qc - qd * qd, 2 * qb * qc + 2 * qa * qd, 2 * qb * qd - 2 * qa * qc};
-    r[1] = {2 * qb * qc - 2 * qa * qd, qa * qa + qc * qc - qb * qb - qd * qd, 2 * qc * qd + 2 * qa * qb};
-    r[2] = {2 * qb * qd + 2 * qa * qc, 2 * qc * qd - 2 * qa * qb, qa * qa + qd * qd - qc * qc - qb * qb};
-    r[2] *= qfac;
-    for (int a = 0; a < 3; ++a) {
-      glm::dvec3 col = r[a];
-      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
-      g.direction[a] = col / glm::length(col);
-      g.spacing[a] = pixdim[a + 1] * unit_mm;
-    }
-    g.origin = glm::dvec3(-q[3], -q[4], q[5]) * unit_mm;
-  } else {
-    h.transform = "pixdim";
-    for (int a = 0; a < 3; ++a) g.spacing[a] = pixdim[a + 1] * unit_mm;
-  }
-  if (h.transform != "pixdim") {
-    if (std::abs(glm::determinant(g.direction)) < 1e-6)
-      throw Error(name, h.transform + " matrix is singular");
-    g.space = "left-posterior-superior";
-  }
-  g.validate(name, h.type);
-  return h;
-}
-
-inline namespace ENDOCAST_IO_ABI {
-
-/// Inflates the gzip stream at `src` into `dst`, up to `want` bytes; returns how many it
-/// produced (fewer when the stream ends first). With `whole`, the rest of the stream is inflated
-/// too (and dropped), so that a corrupt or truncated stream is an `Error` even past the bytes
-/// wanted, and progress is reported; bytes past `want` are allowed, as they are in a `.nii`.
-inline std::uint64_t inflate_up_to(const unsigned char* src, std::uint64_t src_size, unsigned char* dst,
-                                   std::uint64_t want, const std::string& file, bool whole) {
-#if ENDOCAST_WITH_ZLIB
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(file, "zlib cannot start inflating");
-  constexpr std::uint64_t chunk = std::numeric_limits<uInt>::max() / 2;
-  constexpr std::uint64_t report_every = 1u << 23;  // output bytes between progress reports
-  unsigned char probe[4096];
-  std::uint64_t in_left = src_size, out_left = want;
-  zs.next_in = const_cast<Bytef*>(src);
-  bool ended = false;
-  while (out_left > 0 || whole) {
-    if (zs.avail_in == 0 && in_left > 0) {
-      zs.avail_in = static_cast<uInt>(std::min(in_left, chunk));
-      in_left -= zs.avail_in;
-    }
-    const bool filling = out_left > 0;
-    zs.next_out = filling ? dst + (want - out_left) : probe;
-    zs.avail_out = static_cast<uInt>(filling ? std::min(out_left, report_every) : sizeof probe);
-    const uInt before = zs.avail_out;
-    const int rc = inflate(&zs, Z_NO_FLUSH);
-    if (filling) {
-      out_left -= before - zs.avail_out;
-      if (whole) advance_read_progress(before - zs.avail_out);
-    }
-    if (rc == Z_STREAM_END) {
-      if (zs.avail_in == 0 && in_left == 0) {
-        ended = true;
-        break;
-      }
-      if (inflateReset(&zs) != Z_OK) break;  // next gzip member
-      continue;
-    }
-    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && in_left == 0) break;  // the input ends inside the stream
-    if (rc != Z_OK) {
-      const std::string msg = zs.msg ? zs.msg : "corrupt stream";
-      inflateEnd(&zs);
-      throw Error(file, "compressed data is corrupt (" + msg + ")");
-    }
-  }
-  inflateEnd(&zs);
-  if (whole && !ended) throw Error(file, "compressed data is truncated: the gzip stream ends early");
-  return want - out_left;
-#else
-  (void)src, (void)src_size, (void)dst, (void)want, (void)whole;
-  no_zlib(file);
-#endif
-}
-
-/// Reads the header bytes of a `.nii` or `.nii.gz` file and parses them.
-inline NiftiHeader read_nifti_header_bytes(const std::filesystem::path& path, std::uint64_t& file_size) {
-  const std::string name = path.string();
-  InputFile in(path);
-  file_size = in.size();
-  constexpr std::uint64_t first = std::uint64_t{1} << 20;  // enough compressed bytes for any header
-  std::vector<unsigned char> raw(static_cast<std::size_t>(std::min(file_size, first)));
-  in.read(raw.data(), raw.size());
-  if (!is_gzip(raw.data(), raw.size())) return parse_nifti_header(raw.data(), raw.size(), name, false);
-  if (!zlib_available) no_zlib(name);
-  unsigned char head[540];
-  std::uint64_t got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
-  if (got < sizeof head && raw.size() < file_size) {  // a header spread over more than 1 MiB
-    raw.resize(static_cast<std::size_t>(file_size));
-    in.read(raw.data() + first, file_size - first);
-    got = inflate_up_to(raw.data(), raw.size(), head, sizeof head, name, false);
-  }
-  NiftiHeader h = parse_nifti_header(head, static_cast<std::size_t>(got), name, true);
-  h.compressed = true;
-  return h;
-}
-
-}  // namespace ENDOCAST_IO_ABI
-
-}  // namespace detail
-
-inline namespace ENDOCAST_IO_ABI {
-
-/// Parses the header of a `.nii` or `.nii.gz` file (NIfTI-1 or NIfTI-2); reads no voxels.
-///
-/// The geometry is that `read_nifti` gives (see there). For an uncompressed file it also checks
-/// that the file holds every voxel the header promises; for a gzipped one, that the compressed
-/// size could hold them (the inflated size is checked when the voxels are read).
-/// Throws `Error` naming the file for every malformed or unsupported header.
-inline NiftiHeader read_nifti_header(const std::filesystem::path& path) {
-  using namespace detail;
-  const std::string name = path.string();
-  std::string ext = lower(path.extension().string());
-  if (ext == ".gz") ext = lower(path.stem().extension().string());
-  if (ext == ".hdr" || ext == ".img")
-    throw Error(name, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
-  std::uint64_t file_size = 0;
-  NiftiHeader h = read_nifti_header_bytes(path, file_size);
-  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
-  const std::uint64_t data_bytes = checked_mul(h.geometry.voxel_count(), dt.bytes, name, "data byte count");
-  const std::uint64_t end = checked_add(h.vox_offset, data_bytes, name, "vox_offset + data byte count");
-  if (!h.compressed) {
-    if (h.vox_offset > file_size)
-      throw Error(name, "vox_offset " + std::to_string(h.vox_offset) + " lies beyond the end of the file (" +
-                            std::to_string(file_size) + " bytes)");
-    if (file_size < end)
-      throw Error(name, "file is truncated: it holds " + std::to_string(file_size - h.vox_offset) +
-                            " data bytes after vox_offset, the header needs " + std::to_string(data_bytes));
-  } else if (end > checked_mul(file_size, max_deflate_ratio, name, "size bound") + 1024) {
-    throw Error(name, "compressed file of " + std::to_string(file_size) + " bytes cannot hold the " +
-                          std::to_string(end) + " bytes the header needs");
-  }
-  return h;
-}
-
-/// Reads a NIfTI-1 or NIfTI-2 volume: `.nii`, or `.nii.gz` (the whole file gzipped; needs
-/// endocast::zlib).
-///
-/// Voxels: uint8, int16, uint16 and float32 come back as stored; int8 as int16 (exact), int32,
-/// uint32 and float64 as float (see `StoredType`; a finite float64 beyond float's range is an
-/// `Error`, NaN and infinity stay). `scl_slope` and
-/// `scl_inter` become the `Rescale` (a slope of 0 or NaN means none: 1 and 0).
-///
-/// Frame: endocast's world is LPS millimetres (DICOM, ITK, Slicer), NIfTI's is RAS+. The
-/// geometry comes from the sform when `sform_code` > 0, else the qform when `qform_code` > 0
-/// (quaternion, qfac = sign of pixdim[0], voxel sizes pixdim[1..3]), as ITK and nibabel choose;
-/// x and y are negated into LPS and `Geometry::space` is "left-posterior-superior". Spacing is
-/// the length of each sform column (or pixdim), direction the unit columns, origin the offset.
-/// With neither transform the spacing is pixdim[1..3], the direction identity, the origin 0 and
-/// `space` empty (orientation unknown). Lengths in metres or microns (`xyzt_units`) are
-/// converted to millimetres; an unknown unit is taken as millimetres. A sheared sform keeps its
-/// shear (the direction columns are then not orthogonal). `bitpix` is not checked: the datatype
-/// decides.
-///
-/// Throws `Error` naming the file for every malformed header (short file, bad magic or
-/// sizeof_hdr, sizes not positive, more than one volume, vox_offset outside the file, truncated
-/// or corrupt data, non-finite pixdim, sform or quaternion, singular matrix) and for
-/// unsupported datatypes and `.hdr`/`.img` pairs; it never returns part of a volume.
-/// `options` is accepted for symmetry with the other readers (a `.nii` names no other file).
-inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions& options = {}) {
-  using namespace detail;
-  (void)options;
-  const std::string name = path.string();
-  const NiftiHeader h = read_nifti_header(path);
-  const NiftiDatatype dt = nifti_datatype(h.datatype, name);
-  const std::uint64_t data_bytes = h.geometry.voxel_count() * dt.bytes;  // checked by read_nifti_header
-  if (!h.compressed)
-    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0}}, Encoding::Raw, h.endian, name);
-
-  if (!zlib_available) no_zlib(name);
-  InputFile in(path);
-  const std::uint64_t end = h.vox_offset + data_bytes;
-  begin_read_progress(in.size() + end);
-  std::vector<unsigned char> packed(static_cast<std::size_t>(in.size()));
-  in.read(packed.data(), packed.size());
-  std::vector<unsigned char> file(static_cast<std::size_t>(end));
-  const std::uint64_t got = inflate_up_to(packed.data(), packed.size(), file.data(), end, name, true);
-  if (got < end)
-    throw Error(name, "compressed data is truncated: it inflates to " + std::to_string(got) +
-                          " bytes, the header needs " + std::to_string(end));
-  std::vector<unsigned char>().swap(packed);
-  NiftiHeader again = parse_nifti_header(file.data(), file.size(), name, true);  // the bytes read now
-  if (again.datatype != h.datatype || again.geometry.size != h.geometry.size || again.vox_offset != h.vox_offset)
-    throw Error(name, "file changed while read");
-  AnyVolume out = volume_from_bytes(dt.stored, h.geometry, h.rescale, file.data() + h.vox_offset, h.endian, name);
-  end_read_progress();
-  return out;
-}
-
-}  // namespace ENDOCAST_IO_ABI
-}  // namespace endocast
-// ---- end endocast/io/nifti.hpp ----
 
 namespace endocast {
 inline namespace ENDOCAST_IO_ABI {
@@ -6870,78 +7562,6 @@ private:
 #include <string>
 #include <vector>
 
-// ---- begin endocast/detail/json_writer.hpp ----
-// A small streaming JSON writer (objects, arrays, strings, numbers) for reports and ground
-// truth. Numbers are written with the shortest round-trip form; NaN and infinities as null.
-
-#include <cmath>
-#include <string>
-#include <vector>
-
-
-namespace endocast::detail {
-
-class JsonWriter {
-public:
-  void object_begin() { value_prefix(); out_ += '{'; first_.push_back(true); }
-  void object_end() { close('}'); }
-  void array_begin() { value_prefix(); out_ += '['; first_.push_back(true); }
-  void array_end() { close(']'); }
-  void key(const std::string& k) {
-    separator();
-    quote(k);
-    out_ += ':';
-    after_key_ = true;
-  }
-  void string(const std::string& s) { value_prefix(); quote(s); }
-  void number(double v) {
-    value_prefix();
-    out_ += std::isfinite(v) ? format_double(v) : std::string("null");
-  }
-  void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
-  void null() { value_prefix(); out_ += "null"; }
-  [[nodiscard]] const std::string& str() const noexcept { return out_; }
-
-private:
-  void separator() {
-    if (!first_.empty()) {
-      if (!first_.back()) out_ += ',';
-      first_.back() = false;
-    }
-  }
-  void value_prefix() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    separator();
-  }
-  void close(char c) {
-    first_.pop_back();
-    out_ += c;
-  }
-  void quote(const std::string& s) {
-    out_ += '"';
-    for (const char ch : s) {
-      const auto c = static_cast<unsigned char>(ch);
-      if (c == '"' || c == '\\') out_ += '\\', out_ += ch;
-      else if (c == '\n') out_ += "\\n";
-      else if (c < 0x20) {
-        const char* hex = "0123456789abcdef";
-        out_ += "\\u00";
-        out_ += hex[c >> 4];
-        out_ += hex[c & 15];
-      } else out_ += ch;
-    }
-    out_ += '"';
-  }
-  std::string out_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
-};
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/json_writer.hpp ----
 
 namespace endocast {
 

@@ -90,7 +90,8 @@ cli_test(render_failure_leaves_no_folder 0 "^none"
 # issue 13: real scans in (DICOM series supine and prone, frames, gravity, centreline, HU check)
 if(ENDOCAST_HAVE_DICOM)
   add_test(NAME cli.real_scans COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/real_scans.py
-           ${tool} ${PROJECT_SOURCE_DIR} ${ENDOCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/real_scans)
+           ${tool} ${PROJECT_SOURCE_DIR} ${ENDOCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/real_scans
+           $<$<TARGET_EXISTS:endocast_viewer>:$<TARGET_FILE:endocast_viewer>>)
   set_tests_properties(cli.real_scans PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 cli_test(centreline_phantom 0 "wrote .*cl.json and .*cl.vtp"

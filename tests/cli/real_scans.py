@@ -3,7 +3,7 @@ line: list the series, convert them, find the centreline, render on it, export t
 gravity from the Patient Position the series state. And the HU check on a scan stored without
 a rescale. Exits 77 (skipped) without pydicom or VTK's python module.
 
-usage: real_scans.py ENDOCAST_TOOL SOURCE_DIR SHARED_DATA OUT_DIR
+usage: real_scans.py ENDOCAST_TOOL SOURCE_DIR SHARED_DATA OUT_DIR [VIEWER]
 """
 import json
 import os
@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 tool, source, shared, out = sys.argv[1:5]
+viewer = sys.argv[5] if len(sys.argv) > 5 else None
 shutil.rmtree(out, ignore_errors=True)
 os.makedirs(out)
 try:
@@ -84,10 +85,20 @@ for preset, position, want_gravity in [("clinical", "HFS", "(0, 1, 0)"), ("prone
         text = run(tool, "export-mesh", series, path(f"{preset}.ply"), "--seed", f"{p[0]},{p[1]},{p[2]}")
         expect(text, r"wrote .*\.ply", "export-mesh")
 
+    # the viewer takes the folder, starts on its centreline and flies along it
+    if viewer:
+        text = run(viewer, series, "--headless", "--no-settings", "--fly", "--frames", "3", "--size", "96x72",
+                   "--screenshot", path(f"{preset}_viewer.png"))
+        expect(text, r"wrote .*_viewer.png \(96 x 72\)", "viewer on a DICOM folder")
+
 # a file that states no position: supine, with a warning naming it
 run(tool, "convert", path("clinical.nrrd"), path("plain.mha"))
 text = run(tool, "render", path("plain.mha"), "--on-centreline", "0.5", "--size-px", "16x16", "--out-dir", path("plain_render"))
 expect(text, r"plain.mha states no patient position; gravity is taken as supine", "no-position warning")
+# a volume without tagged fluid: render says nothing is cleansed
+run(tool, "phantom", *size, "--fluid-depth", "0", "--stool", "0", "--no-vertebra", "--out", path("dry.nrrd"))
+text = run(tool, "render", path("dry.nrrd"), "--on-centreline", "0.5", "--size-px", "16x16", "--out-dir", path("dry_render"))
+expect(text, r"no tagged fluid found: nothing is cleansed", "render without fluid")
 # a head CT stored as HU + 1024 without a rescale: the warning names the fix, which silences it
 head = os.path.join(shared, "vtk-headsq", "quarter.nhdr")
 expect(run(tool, "info", head), r"not near -1000 HU.*--rescale-intercept -1024", "HU check on an offset scan")

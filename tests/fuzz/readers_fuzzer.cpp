@@ -1,4 +1,4 @@
-// libFuzzer target: any bytes as a .nrrd file and as a .mha file.
+// libFuzzer target: any bytes as a .nrrd, a .mha and a .nii file.
 // The reader must answer with a volume or an endocast::Error, never crash, hang or over-allocate.
 #include <endocast/io/volume_file.hpp>
 
@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::filesystem::create_directories(d);
     return d;
   }();
-  for (const char* name : {"f.nrrd", "f.mha"}) {
+  for (const char* name : {"f.nrrd", "f.mha", "f.nii"}) {
     const auto path = dir / name;
     if (std::FILE* f = std::fopen(path.c_str(), "wb")) {
       std::fwrite(data, 1, size, f);

@@ -143,7 +143,7 @@ void expect_vec_near(const glm::dvec3& a, const glm::dvec3& b, double tol, const
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], tol) << what << "[" << i << "]";
 }
 
-glm::dvec3 ras_to_lps(const glm::dvec3& ras) { return {-ras.x, -ras.y, ras.z}; }
+glm::dvec3 lps_of(const glm::dvec3& ras) { return {-ras.x, -ras.y, ras.z}; }
 
 /// Reading `path` throws an Error that names it and says `needle`.
 void expect_nifti_error(const std::filesystem::path& path, const std::string& needle) {
@@ -189,14 +189,14 @@ TEST(Nifti, SformWithRotationAndOffsetIsReadInLps) {
     EXPECT_EQ(g.size, glm::u64vec3(2, 3, 4));
     EXPECT_EQ(g.space, "left-posterior-superior");
     expect_vec_near(g.spacing, spacing, tol, "spacing");
-    for (int a = 0; a < 3; ++a) expect_vec_near(g.direction[a], ras_to_lps(r[a]), tol, "direction");
+    for (int a = 0; a < 3; ++a) expect_vec_near(g.direction[a], lps_of(r[a]), tol, "direction");
     expect_vec_near(g.origin, glm::dvec3(-10.5, 20.25, 30.0), tol, "origin");
     // any voxel: LPS world = flip(sform * index)
     const glm::dvec3 index(1, 2, 3);
     const glm::dvec3 ras(rows[0][0] * 1 + rows[0][1] * 2 + rows[0][2] * 3 + rows[0][3],
                          rows[1][0] * 1 + rows[1][1] * 2 + rows[1][2] * 3 + rows[1][3],
                          rows[2][0] * 1 + rows[2][1] * 2 + rows[2][2] * 3 + rows[2][3]);
-    expect_vec_near(g.index_to_world(index), ras_to_lps(ras), 10 * tol, "world");
+    expect_vec_near(g.index_to_world(index), lps_of(ras), 10 * tol, "world");
     const auto& v = std::get<Volume<std::uint8_t>>(any);
     EXPECT_EQ(v(1, 2, 3), 1 + 2 * (2 + 3 * 3));
   }
@@ -231,7 +231,7 @@ TEST(Nifti, QformNinetyDegreeQuaternionAndNegativeQfac) {
     expect_vec_near(g.direction[2], glm::dvec3(0, 0, -1), tol, "k");
     expect_vec_near(g.origin, glm::dvec3(-5, -6, 7), tol, "origin");
     // RAS of voxel (1,1,1): (0,0.5,0) + (-0.8,0,0) + (0,0,-2.5) + (5,6,7)
-    expect_vec_near(g.index_to_world({1, 1, 1}), ras_to_lps({4.2, 6.5, 4.5}), 10 * tol, "world");
+    expect_vec_near(g.index_to_world({1, 1, 1}), lps_of({4.2, 6.5, 4.5}), 10 * tol, "world");
     EXPECT_EQ(geometry(read_nifti(path)).direction, g.direction);
   }
   // (b, c, d) = (1, 0, 0): a = 0, 180 degrees about x: RAS diag(1, -1, -1); qfac 0 counts as 1
@@ -705,7 +705,7 @@ void expect_same_world(const std::filesystem::path& path, bool use_sform) {
         for (int r = 0; r < 3; ++r)
           ras[r] = m[std::size_t(4 * r)] * p.x + m[std::size_t(4 * r + 1)] * p.y + m[std::size_t(4 * r + 2)] * p.z +
                    m[std::size_t(4 * r + 3)];
-        expect_vec_near(g.index_to_world(glm::dvec3(double(i), double(j), double(k))), ras_to_lps(ras), 1e-4,
+        expect_vec_near(g.index_to_world(glm::dvec3(double(i), double(j), double(k))), lps_of(ras), 1e-4,
                         "world");
       }
 }

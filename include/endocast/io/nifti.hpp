@@ -38,6 +38,7 @@
 #include "../detail/voxel_reader.hpp"
 #include "../detail/zlib_codec.hpp"
 #include "../error.hpp"
+#include "../patient_frame.hpp"
 #include "../volume.hpp"
 #include "encoding.hpp"
 #include "read_options.hpp"
@@ -266,15 +267,14 @@ inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, con
         else offset[r] = v;
       }
     for (int a = 0; a < 3; ++a) {
-      glm::dvec3 col = m[a] * unit_mm;
-      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
+      const glm::dvec3 col = ras_to_lps(m[a] * unit_mm);
       const double len = glm::length(col);
       if (!(len > 0) || !std::isfinite(len))
         throw Error(name, "sform column " + std::to_string(a) + " is zero: the matrix is singular");
       g.spacing[a] = len;
       g.direction[a] = col / len;
     }
-    g.origin = glm::dvec3(-offset.x, -offset.y, offset.z) * unit_mm;
+    g.origin = ras_to_lps(offset * unit_mm);
   } else if (h.qform_code > 0) {
     h.transform = "qform";
     double q[6];
@@ -302,12 +302,11 @@ inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, con
     r[2] = {2 * qb * qd + 2 * qa * qc, 2 * qc * qd - 2 * qa * qb, qa * qa + qd * qd - qc * qc - qb * qb};
     r[2] *= qfac;
     for (int a = 0; a < 3; ++a) {
-      glm::dvec3 col = r[a];
-      col.x = -col.x, col.y = -col.y;  // RAS -> LPS
+      const glm::dvec3 col = ras_to_lps(r[a]);
       g.direction[a] = col / glm::length(col);
       g.spacing[a] = pixdim[a + 1] * unit_mm;
     }
-    g.origin = glm::dvec3(-q[3], -q[4], q[5]) * unit_mm;
+    g.origin = ras_to_lps(glm::dvec3(q[3], q[4], q[5]) * unit_mm);
   } else {
     h.transform = "pixdim";
     for (int a = 0; a < 3; ++a) g.spacing[a] = pixdim[a + 1] * unit_mm;
@@ -315,7 +314,7 @@ inline NiftiHeader parse_nifti_header(const unsigned char* p, std::size_t n, con
   if (h.transform != "pixdim") {
     if (std::abs(glm::determinant(g.direction)) < 1e-6)
       throw Error(name, h.transform + " matrix is singular");
-    g.space = "left-posterior-superior";
+    g.space = lps_space;
   }
   g.validate(name, h.type);
   return h;

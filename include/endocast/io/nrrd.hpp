@@ -135,8 +135,8 @@ inline void to_world_frame(Geometry& g, const std::string& file) {
   if (s == "right-anterior-superior" || s == "ras") flip = {-1.0, -1.0, 1.0};
   else if (s == "left-anterior-superior" || s == "las") flip = {1.0, -1.0, 1.0};
   else if (!(s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz")) return;
-  for (int a = 0; a < 3; ++a) g.direction[a] *= flip;
-  g.origin *= flip;
+  for (int a = 0; a < 3; ++a) g.direction[a] = g.direction[a] * flip + 0.0;  // + 0.0: no negative zeros
+  g.origin = g.origin * flip + 0.0;
   g.space = lps_space;
   (void)file;
 }
