@@ -208,7 +208,7 @@ inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& 
 // the path find the wall in the voxels (trilinear): the first point of a run of at least
 // `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
 // thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
-// `reach_mm`, or that would move by more than half their radius, stay.
+// `reach_mm` and the volume, or that would move by more than half their radius, stay.
 template <class T>
 void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
               double reach_mm, double wall_run_mm) {
@@ -235,8 +235,8 @@ void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, con
         for (double d = 0; d <= reach_mm; d += step) {
           const glm::dvec3 x = geo.world_to_index(c + u * d);
           if (!geo.contains_index(x)) {
-            hit = run_start >= 0 ? run_start : d;  // the volume's border bounds the lumen too
-            break;
+            if (run_start >= 0) hit = run_start;
+            break;  // a section cut by the volume's border has no centre to find: the point stays
           }
           const double hu = r.to_hu(s.value(x));
           const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
