@@ -113,6 +113,17 @@ if(ENDOCAST_DOXYGEN)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
+# A class that keeps a view of a volume refuses a temporary one at compile time.
+get_target_property(_glm_include glm::glm INTERFACE_INCLUDE_DIRECTORIES)
+if(NOT _glm_include)
+  set(_glm_include /usr/include)
+endif()
+list(GET _glm_include 0 _glm_include)
+add_test(NAME packaging.temporaries_refused
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/temporaries_refused.sh ${CMAKE_CXX_COMPILER}
+                 ${PROJECT_SOURCE_DIR}/include ${_glm_include})
+set_tests_properties(packaging.temporaries_refused PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
+
 # The core must not pull in OpenMesh, zlib or GL headers (tools/compile-time also times it).
 add_test(NAME packaging.core_is_light
          COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")

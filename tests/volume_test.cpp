@@ -144,3 +144,27 @@ TEST(Statistics, ExactPercentilesForIntegersAndNonFiniteCount) {
   EXPECT_EQ(fs.count, 98u);
   EXPECT_EQ(fs.max, 1.0);
 }
+
+TEST(Volume, VolumeAsConvertsExactlyOrNamesTheVoxel) {
+  Geometry g;
+  g.size = {3, 1, 1};
+  Volume<std::int16_t> v(g, Rescale{1, -1024});
+  v.data()[0] = -5, v.data()[1] = 0, v.data()[2] = 3071;
+  const Volume<float> f = volume_as<float>(AnyVolume(v.clone()));
+  EXPECT_EQ(f.data()[0], -5.0f);
+  EXPECT_EQ(f.data()[2], 3071.0f);
+  EXPECT_EQ(f.rescale(), (Rescale{1, -1024}));
+  const Volume<std::int16_t> same = volume_as<std::int16_t>(AnyVolume(v.clone()));
+  EXPECT_EQ(same.data()[2], 3071);
+  try {
+    (void)volume_as<std::uint16_t>(AnyVolume(v.clone()), "ct.nrrd");
+    ADD_FAILURE() << "-5 fits no uint16";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "ct.nrrd");
+    EXPECT_NE(e.reason().find("voxel 0 holds -5"), std::string::npos) << e.what();
+  }
+  Volume<float> fraction(g, 0.5f);
+  EXPECT_THROW((void)volume_as<std::int16_t>(AnyVolume(std::move(fraction))), Error);
+  Volume<float> nan(g, std::numeric_limits<float>::quiet_NaN());
+  EXPECT_THROW((void)volume_as<std::uint8_t>(AnyVolume(std::move(nan))), Error);
+}

@@ -13,7 +13,7 @@
 namespace endocast::cli {
 
 namespace {
-const char* help = R"(Usage: endocast export-mesh FILE|--phantom OUT.{ply,obj,off,stl} [options]
+const char* help = R"(Usage: endocast export-mesh FILE|--phantom OUT.{ply,obj,off,stl,vtp} [options]
 
 Extracts the colon wall as the cleansing sees it (the wall in air and the wall under tagged
 fluid, without the air-fluid surface between them), vertices refined onto the tricubic

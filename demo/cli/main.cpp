@@ -30,7 +30,7 @@ Commands:
   slice     write an axis-aligned slice as a PNG, with a window/level in HU
   convert   rewrite a volume as NRRD or MetaImage, compressed or not
   render    render a frame with tagged-material cleansing (or --baseline) to PNG and buffers
-  export-mesh  the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL) through OpenMesh
+  export-mesh  the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL, VTK .vtp) through OpenMesh
   centreline   the colon lumen's centreline per segment, as JSON (and VTK PolyData)
   report    measure error against run time and write tables and plots into docs/
 

@@ -1,5 +1,7 @@
 #include "render_options.hpp"
 
+#include <limits>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -222,19 +224,20 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
 void write_buffers(const std::filesystem::path& dir, const RenderBuffers& b, const Camera& camera) {
   const std::uint32_t w = b.width, h = b.height;
   auto png = [&](const std::string& name, const Image8& img) { write_png(dir / (name + ".png"), img.width, img.height, img.channels, img.pixels.data()); };
-  auto nrrd = [&](const std::string& name, const std::vector<float>& v) {
-    Geometry g;
-    g.size = {w, h, 1};
-    Volume<float> out(g);
-    std::copy(v.begin(), v.end(), out.data());
-    write_nrrd(dir / (name + ".nrrd"), out);
+  // the raw buffers in pixel units; NaN where the ray met no surface (docs/cli.md lists them)
+  constexpr float none = std::numeric_limits<float>::quiet_NaN();
+  auto hit = [&](std::size_t i) { return std::isfinite(b.depth[i]) && b.depth[i] > 0; };
+  auto nrrd = [&](const std::string& name, const std::vector<float>& v, const std::string& content) {
+    std::vector<float> out(v);
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (!hit(i)) out[i] = none;
+    write_nrrd_image(dir / (name + ".nrrd"), w, h, 1, out.data(), content);
   };
-  auto nrrd3 = [&](const std::string& name, const std::vector<glm::vec3>& v) {
-    for (int k = 0; k < 3; ++k) {
-      std::vector<float> c(v.size());
-      for (std::size_t i = 0; i < v.size(); ++i) c[i] = v[i][k];
-      nrrd(name + "_" + "xyz"[k], c);
-    }
+  auto nrrd3 = [&](const std::string& name, const std::vector<glm::vec3>& v, const std::string& content) {
+    std::vector<float> out(3 * v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      for (int k = 0; k < 3; ++k) out[3 * i + std::size_t(k)] = hit(i) ? v[i][k] : none;
+    write_nrrd_image(dir / (name + ".nrrd"), w, h, 3, out.data(), content);
   };
   float dmax = 1;
   for (float d : b.depth) if (std::isfinite(d)) dmax = std::max(dmax, d);
@@ -254,13 +257,18 @@ void write_buffers(const std::filesystem::path& dir, const RenderBuffers& b, con
   png("position", buffer_image(b.position, w, h, lo, glm::max(hi, lo + 1.0f)));
   std::vector<float> transition(b.transition.begin(), b.transition.end());
   png("transition", buffer_image(transition, w, h, 0, 6));
-  for (const auto& [name, v] : {std::pair{"high_intensity", &b.high_intensity}, {"reconstructed", &b.reconstructed},
-                                {"initial_depth", &b.initial_depth}, {"depth", &b.depth}, {"fluid_depth", &b.fluid_depth},
-                                {"p", &b.p}, {"k1", &b.k1}, {"k2", &b.k2}})
-    nrrd(name, *v);
-  nrrd("transition", transition);
-  nrrd3("normal", b.normal);
-  nrrd3("position", b.position);
+  nrrd("high_intensity", b.high_intensity, "1 where the first surface was taken for a partial-volume layer");
+  nrrd("reconstructed", b.reconstructed, "1 where the wall shown lies under tagged material");
+  nrrd("initial_depth", b.initial_depth, "mm from the eye to the first iso-surface");
+  nrrd("depth", b.depth, "mm from the eye to the surface shown");
+  nrrd("fluid_depth", b.fluid_depth, "mm of tagged material passed");
+  nrrd("p", b.p, "probability that the first hit is a partial-volume layer");
+  nrrd("k1", b.k1, "first principal curvature, 1/mm");
+  nrrd("k2", b.k2, "second principal curvature, 1/mm");
+  // the transition code is defined for every pixel (0: the ray met no surface)
+  write_nrrd_image(dir / "transition.nrrd", w, h, 1, transition.data(), "transition code (cleansing_renderer.hpp), 0 no surface");
+  nrrd3("normal", b.normal, "unit surface normal, world (LPS)");
+  nrrd3("position", b.position, "surface point, world mm (LPS)");
 }
 
 }  // namespace endocast::cli

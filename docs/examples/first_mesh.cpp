@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
               under_fluid, wall.triangles.size(), wall.max_iso_error_hu);
   try {
     const endocast::MeshStatistics s = endocast::write_mesh(argv[1], wall);
-    std::printf("wrote %s: area %.0f mm^2, %zu boundary edges\n", std::filesystem::path(argv[1]).filename().c_str(), s.area_mm2,
-                s.boundary_edges);
+    std::printf("wrote %s: %zu triangles (%zu non-manifold left out), area %.0f mm^2, %zu boundary edges\n",
+                std::filesystem::path(argv[1]).filename().c_str(), s.faces, s.non_manifold_faces, s.area_mm2, s.boundary_edges);
   } catch (const endocast::Error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

@@ -38,6 +38,7 @@
 
 #include "detail/json_writer.hpp"
 #include "detail/parallel.hpp"
+#include "detail/vtk_xml.hpp"
 #include "error.hpp"
 #include "trilinear.hpp"
 #include "volume.hpp"
@@ -483,36 +484,23 @@ inline std::string centreline_json(const Centreline& c) {
 /// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
 /// "arc_length_mm"), for ParaView and 3D Slicer.
 inline std::string centreline_vtp(const Centreline& c) {
-  std::size_t points = 0;
-  for (const auto& s : c.segments) points += s.points_mm.size();
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
-  out += "<Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
-         std::to_string(c.segments.size()) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
-  char buf[96];
-  std::string xyz, seg, arc, conn, offsets;
-  std::size_t id = 0;
+  std::vector<glm::dvec3> points;
+  std::vector<std::vector<std::uint32_t>> lines;
+  detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    double s = 0;
     const auto& p = c.segments[k].points_mm;
+    std::vector<std::uint32_t> line;
+    double s = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (i) s += glm::length(p[i] - p[i - 1]);
-      std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f\n", p[i].x, p[i].y, p[i].z);
-      xyz += buf;
-      seg += std::to_string(k) + " ";
-      std::snprintf(buf, sizeof buf, "%.4f ", s);
-      arc += buf;
-      conn += std::to_string(id++) + " ";
+      line.push_back(std::uint32_t(points.size()));
+      points.push_back(p[i]);
+      segment.values.push_back(double(k));
+      arc.values.push_back(s);
     }
-    offsets += std::to_string(id) + " ";
+    lines.push_back(std::move(line));
   }
-  out += "<PointData Scalars=\"segment\">\n<DataArray type=\"Int32\" Name=\"segment\" format=\"ascii\">\n" + seg +
-         "\n</DataArray>\n<DataArray type=\"Float64\" Name=\"arc_length_mm\" format=\"ascii\">\n" + arc +
-         "\n</DataArray>\n</PointData>\n";
-  out += "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n" + xyz + "</DataArray>\n</Points>\n";
-  out += "<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" + conn +
-         "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n</Lines>\n";
-  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
-  return out;
+  return detail::vtp_document(points, lines, true, {segment, arc});
 }
 
 }  // namespace endocast

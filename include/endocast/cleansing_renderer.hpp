@@ -227,6 +227,12 @@ public:
     mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
     build_bricks(threads);
   }
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
+  template <class U>
+  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
 
   /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
   [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,

@@ -34,6 +34,12 @@ public:
   GpuBSplineSampler() = default;
   template <class V>
   explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
+  template <class U>
+  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
 
   template <unsigned needs = NeedAll>
   [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
@@ -63,6 +69,12 @@ public:
   SharedTapsSampler() = default;
   template <class V>
   explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit SharedTapsSampler(Volume<U>&&) = delete;
+  template <class U>
+  explicit SharedTapsSampler(const Volume<U>&&) = delete;
 
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {

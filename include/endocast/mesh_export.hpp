@@ -1,12 +1,14 @@
 #pragma once
 /// @file mesh_export.hpp
-/// @brief Writes a `WallMesh` through OpenMesh as PLY (ASCII or binary), OBJ, OFF or STL, and
-/// counts its boundary edges and non-manifold elements. Needs the endocast::openmesh CMake
+/// @brief Writes a `WallMesh` through OpenMesh as PLY (ASCII or binary), OBJ, OFF or STL, or as
+/// VTK XML PolyData (.vtp), and counts its boundary edges and the non-manifold faces it leaves out. Needs the endocast::openmesh CMake
 /// target (Debian's libopenmesh-dev); the core never includes OpenMesh.
 ///
 /// PLY keeps per-vertex normals and the float properties k1, k2, p, wall (0 in air, 1 under
 /// fluid) and reconstructed (0 or 1), which MeshLab, ParaView and Blender read as vertex
-/// attributes; OBJ and OFF keep positions and normals; STL positions only. The file is written
+/// attributes; vtkPLYReader (ParaView, 3D Slicer) reads only the normals of a PLY, so `.vtp`
+/// carries the same as point arrays (Normals, k1, k2, p, wall, reconstructed) that VTK reads;
+/// OBJ and OFF keep positions and normals; STL positions only. The file is written
 /// under a temporary name with the same extension and renamed when complete.
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -23,6 +25,7 @@
 #include "detail/file_io.hpp"
 #include "detail/text.hpp"
 #include "error.hpp"
+#include "detail/vtk_xml.hpp"
 #include "surface_extraction.hpp"
 
 namespace endocast {
@@ -84,16 +87,46 @@ struct MeshWriteOptions {
   bool binary = false;  ///< PLY and STL
 };
 
-/// Writes the mesh; the format comes from the extension (.ply, .obj, .off, .stl).
+/// The mesh as VTK XML PolyData: the faces OpenMesh keeps (the same as the other formats), with
+/// point arrays Normals (3), k1, k2 (1/mm), p, wall and reconstructed, as ParaView and 3D Slicer
+/// read them.
+inline std::string wall_mesh_vtp(const WallMesh& w, const OpenMeshWall& kept) {
+  std::vector<glm::dvec3> points(w.positions.begin(), w.positions.end());
+  std::vector<std::vector<std::uint32_t>> polys;
+  polys.reserve(kept.n_faces());
+  for (const auto& f : kept.faces()) {
+    std::vector<std::uint32_t> ids;
+    for (const auto& v : f.vertices()) ids.push_back(std::uint32_t(v.idx()));
+    polys.push_back(std::move(ids));
+  }
+  detail::VtpArray normals{"Normals", "Float32", 3, {}}, k1{"k1", "Float32", 1, {}}, k2{"k2", "Float32", 1, {}},
+      p{"p", "Float32", 1, {}}, wall{"wall", "UInt8", 1, {}}, reconstructed{"reconstructed", "UInt8", 1, {}};
+  for (std::size_t i = 0; i < w.positions.size(); ++i) {
+    for (int a = 0; a < 3; ++a) normals.values.push_back(double(w.normals[i][a]));
+    k1.values.push_back(double(w.k1[i])), k2.values.push_back(double(w.k2[i])), p.values.push_back(double(w.p[i]));
+    wall.values.push_back(double(w.wall[i])), reconstructed.values.push_back(double(w.reconstructed[i]));
+  }
+  return detail::vtp_document(points, polys, false, {normals, k1, k2, p, wall, reconstructed});
+}
+
+/// Writes the mesh; the format comes from the extension (.ply, .obj, .off, .stl, .vtp). Returns
+/// what was written and what was left out (`MeshStatistics::non_manifold_faces`, faces that
+/// would make a complex edge or vertex; `boundary_edges` of the rest).
 inline MeshStatistics write_mesh(const std::filesystem::path& path, const WallMesh& w, const MeshWriteOptions& options = {}) {
   const std::string name = path.string();
   const std::string ext = detail::lower(path.extension().string());
-  if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".stl")
-    throw Error(name, "unknown mesh format: expected .ply, .obj, .off or .stl");
+  if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".stl" && ext != ".vtp")
+    throw Error(name, "unknown mesh format: expected .ply, .obj, .off, .stl or .vtp");
   detail::check_replaceable(path);
   if (w.triangles.empty()) throw Error(name, "the mesh is empty");
   MeshStatistics stats;
   OpenMeshWall mesh = to_openmesh(w, &stats);
+  if (ext == ".vtp") {
+    detail::AtomicOutputFile out(path);
+    out.write(wall_mesh_vtp(w, mesh));
+    out.commit();
+    return stats;
+  }
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::Default;
   if (ext != ".stl") opt += OpenMesh::IO::Options::VertexNormal;  // STL has face normals only
   if (ext == ".ply") opt += OpenMesh::IO::Options::Custom;

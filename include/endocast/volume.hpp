@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -283,6 +284,32 @@ inline const Geometry& geometry(const AnyVolume& v) noexcept {
 /// Rescale of an `AnyVolume`.
 inline const Rescale& rescale(const AnyVolume& v) noexcept {
   return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
+}
+
+/// The volume as voxel type T, same geometry and rescale: moved when it already is T, else
+/// every stored value converted exactly. Throws `Error` naming `name` and the first voxel whose
+/// value T cannot hold exactly (a fraction or an out-of-range value into an integer type; NaN
+/// into an integer type). Anything into float, and uint8 into int16 or uint16, always fits.
+template <class T>
+Volume<T> volume_as(AnyVolume&& any, const std::string& name = "") {
+  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+  if (auto* same = std::get_if<Volume<T>>(&any)) return std::move(*same);
+  return std::visit(
+      [&](const auto& v) -> Volume<T> {
+        Volume<T> out(v.geometry(), v.rescale());
+        for (std::uint64_t i = 0; i < v.voxel_count(); ++i) {
+          const double x = double(v.data()[i]);
+          if constexpr (!std::is_floating_point_v<T>) {
+            if (!(x >= double(std::numeric_limits<T>::lowest()) && x <= double(std::numeric_limits<T>::max())) ||
+                x != std::floor(x))
+              throw Error(name, "voxel " + std::to_string(i) + " holds " + std::to_string(x) + ", which " +
+                                    std::string(voxel_type_name(voxel_type_of<T>())) + " cannot hold");
+          }
+          out.data()[i] = static_cast<T>(x);
+        }
+        return out;
+      },
+      any);
 }
 
 }  // namespace endocast

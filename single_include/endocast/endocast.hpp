@@ -106,6 +106,7 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -648,6 +649,32 @@ inline const Rescale& rescale(const AnyVolume& v) noexcept {
   return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
 }
 
+/// The volume as voxel type T, same geometry and rescale: moved when it already is T, else
+/// every stored value converted exactly. Throws `Error` naming `name` and the first voxel whose
+/// value T cannot hold exactly (a fraction or an out-of-range value into an integer type; NaN
+/// into an integer type). Anything into float, and uint8 into int16 or uint16, always fits.
+template <class T>
+Volume<T> volume_as(AnyVolume&& any, const std::string& name = "") {
+  static_assert(is_voxel_type_v<T>, "endocast volumes hold uint8_t, int16_t, uint16_t or float");
+  if (auto* same = std::get_if<Volume<T>>(&any)) return std::move(*same);
+  return std::visit(
+      [&](const auto& v) -> Volume<T> {
+        Volume<T> out(v.geometry(), v.rescale());
+        for (std::uint64_t i = 0; i < v.voxel_count(); ++i) {
+          const double x = double(v.data()[i]);
+          if constexpr (!std::is_floating_point_v<T>) {
+            if (!(x >= double(std::numeric_limits<T>::lowest()) && x <= double(std::numeric_limits<T>::max())) ||
+                x != std::floor(x))
+              throw Error(name, "voxel " + std::to_string(i) + " holds " + std::to_string(x) + ", which " +
+                                    std::string(voxel_type_name(voxel_type_of<T>())) + " cannot hold");
+          }
+          out.data()[i] = static_cast<T>(x);
+        }
+        return out;
+      },
+      any);
+}
+
 }  // namespace endocast
 // ---- end endocast/volume.hpp ----
 
@@ -1035,6 +1062,77 @@ private:
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/json_writer.hpp ----
+// ---- begin endocast/detail/vtk_xml.hpp ----
+// VTK XML PolyData (.vtp), ASCII: points, polylines or triangles, and named point arrays. What
+// ParaView, 3D Slicer and vtkXMLPolyDataReader read; shared by the mesh and centreline writers.
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace endocast::detail {
+
+struct VtpArray {
+  std::string name;
+  std::string type = "Float32";  // VTK's type name: Float32, Float64, UInt8, Int32
+  int components = 1;
+  std::vector<double> values;  // components per point, points in order
+};
+
+// `cells` lists each cell's point ids; `lines` picks <Lines> (polylines) over <Polys>.
+inline std::string vtp_document(const std::vector<glm::dvec3>& points, const std::vector<std::vector<std::uint32_t>>& cells,
+                                bool lines, const std::vector<VtpArray>& arrays) {
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
+  out += "<Piece NumberOfPoints=\"" + std::to_string(points.size()) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
+         std::to_string(lines ? cells.size() : 0) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"" +
+         std::to_string(lines ? 0 : cells.size()) + "\">\n";
+  char buf[128];
+  auto number = [&](double v, bool integer) {
+    if (integer) std::snprintf(buf, sizeof buf, "%lld ", static_cast<long long>(v));
+    else std::snprintf(buf, sizeof buf, "%.9g ", v);
+    out += buf;
+  };
+  out += "<PointData";
+  for (const VtpArray& a : arrays)
+    if (a.components == 3 && a.name == "Normals") out += " Normals=\"Normals\"";
+  out += ">\n";
+  for (const VtpArray& a : arrays) {
+    out += "<DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) +
+           "\" format=\"ascii\">\n";
+    const bool integer = a.type.find("Int") != std::string::npos;
+    for (std::size_t i = 0; i < a.values.size(); ++i) {
+      number(a.values[i], integer);
+      if ((i + 1) % 12 == 0) out += "\n";
+    }
+    out += "\n</DataArray>\n";
+  }
+  out += "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const glm::dvec3& p : points) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
+    out += buf;
+  }
+  out += "</DataArray>\n</Points>\n";
+  out += lines ? "<Lines>\n" : "<Polys>\n";
+  out += "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  std::uint64_t offset = 0;
+  std::string offsets;
+  for (const auto& cell : cells) {
+    for (std::uint32_t id : cell) out += std::to_string(id) + " ";
+    out += "\n";
+    offset += cell.size();
+    offsets += std::to_string(offset) + " ";
+  }
+  out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n";
+  out += lines ? "</Lines>\n" : "</Polys>\n";
+  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
+  return out;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/vtk_xml.hpp ----
 // ---- begin endocast/trilinear.hpp ----
 /// @file trilinear.hpp
 /// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
@@ -1114,6 +1212,12 @@ public:
   TrilinearSampler() = default;
   template <class V>
   explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit TrilinearSampler(Volume<U>&&, int = 0) = delete;
+  template <class U>
+  explicit TrilinearSampler(const Volume<U>&&, int = 0) = delete;
 
   /// Interpolated value at index position p.
   [[nodiscard]] real value(const vec3& p) const noexcept {
@@ -1341,7 +1445,7 @@ inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& 
 // the path find the wall in the voxels (trilinear): the first point of a run of at least
 // `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
 // thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
-// `reach_mm`, or that would move by more than half their radius, stay.
+// `reach_mm` and the volume, or that would move by more than half their radius, stay.
 template <class T>
 void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
               double reach_mm, double wall_run_mm) {
@@ -1368,8 +1472,8 @@ void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, con
         for (double d = 0; d <= reach_mm; d += step) {
           const glm::dvec3 x = geo.world_to_index(c + u * d);
           if (!geo.contains_index(x)) {
-            hit = run_start >= 0 ? run_start : d;  // the volume's border bounds the lumen too
-            break;
+            if (run_start >= 0) hit = run_start;
+            break;  // a section cut by the volume's border has no centre to find: the point stays
           }
           const double hu = r.to_hu(s.value(x));
           const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
@@ -1616,36 +1720,23 @@ inline std::string centreline_json(const Centreline& c) {
 /// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
 /// "arc_length_mm"), for ParaView and 3D Slicer.
 inline std::string centreline_vtp(const Centreline& c) {
-  std::size_t points = 0;
-  for (const auto& s : c.segments) points += s.points_mm.size();
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
-  out += "<Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
-         std::to_string(c.segments.size()) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
-  char buf[96];
-  std::string xyz, seg, arc, conn, offsets;
-  std::size_t id = 0;
+  std::vector<glm::dvec3> points;
+  std::vector<std::vector<std::uint32_t>> lines;
+  detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    double s = 0;
     const auto& p = c.segments[k].points_mm;
+    std::vector<std::uint32_t> line;
+    double s = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (i) s += glm::length(p[i] - p[i - 1]);
-      std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f\n", p[i].x, p[i].y, p[i].z);
-      xyz += buf;
-      seg += std::to_string(k) + " ";
-      std::snprintf(buf, sizeof buf, "%.4f ", s);
-      arc += buf;
-      conn += std::to_string(id++) + " ";
+      line.push_back(std::uint32_t(points.size()));
+      points.push_back(p[i]);
+      segment.values.push_back(double(k));
+      arc.values.push_back(s);
     }
-    offsets += std::to_string(id) + " ";
+    lines.push_back(std::move(line));
   }
-  out += "<PointData Scalars=\"segment\">\n<DataArray type=\"Int32\" Name=\"segment\" format=\"ascii\">\n" + seg +
-         "\n</DataArray>\n<DataArray type=\"Float64\" Name=\"arc_length_mm\" format=\"ascii\">\n" + arc +
-         "\n</DataArray>\n</PointData>\n";
-  out += "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n" + xyz + "</DataArray>\n</Points>\n";
-  out += "<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" + conn +
-         "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n</Lines>\n";
-  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
-  return out;
+  return detail::vtp_document(points, lines, true, {segment, arc});
 }
 
 }  // namespace endocast
@@ -1767,6 +1858,12 @@ public:
   CubicBSplineSampler() = default;
   template <class V>
   explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CubicBSplineSampler(Volume<U>&&) = delete;
+  template <class U>
+  explicit CubicBSplineSampler(const Volume<U>&&) = delete;
 
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 
@@ -3169,6 +3266,12 @@ public:
     mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
     build_bricks(threads);
   }
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
+  template <class U>
+  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
 
   /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
   [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
@@ -3828,6 +3931,12 @@ public:
   GpuBSplineSampler() = default;
   template <class V>
   explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
+  template <class U>
+  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
 
   template <unsigned needs = NeedAll>
   [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
@@ -3857,6 +3966,12 @@ public:
   SharedTapsSampler() = default;
   template <class V>
   explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit SharedTapsSampler(Volume<U>&&) = delete;
+  template <class U>
+  explicit SharedTapsSampler(const Volume<U>&&) = delete;
 
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
@@ -6816,6 +6931,32 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   head.commit();
 }
 
+/// Writes a 2D float image (a screen buffer, not a volume) as an attached raw little-endian NRRD
+/// in pixel units: `dimension: 2` with kinds `domain domain`, or, with 3 `components` per pixel,
+/// `dimension: 3`, `kinds: 3-vector domain domain` (one file, components fastest). No space, no
+/// spacing and no origin are stated: the pixels are not millimetres. `content` goes into the
+/// header's `content:` field. `data` holds width * height * components floats, x fastest, row 0
+/// first. Written under a temporary name and renamed when complete.
+inline void write_nrrd_image(const std::filesystem::path& path, std::uint32_t width, std::uint32_t height,
+                             unsigned components, const float* data, const std::string& content = "") {
+  using namespace detail;
+  const std::string name = path.string();
+  if (width == 0 || height == 0) throw Error(name, "cannot write an empty image");
+  if (components != 1 && components != 3) throw Error(name, "an image has 1 or 3 components per pixel");
+  for (char c : content)
+    if (c == '\n' || c == '\r') throw Error(name, "the content line holds a line break");
+  std::string header = "NRRD0004\n# written by endocast: a screen buffer in pixels\ntype: float\n";
+  header += components == 3 ? "dimension: 3\n" : "dimension: 2\n";
+  if (!content.empty()) header += "content: " + content + "\n";
+  header += std::string("sizes: ") + (components == 3 ? "3 " : "") + std::to_string(width) + " " + std::to_string(height) + "\n";
+  header += components == 3 ? "kinds: 3-vector domain domain\n" : "kinds: domain domain\n";
+  header += "endian: little\nencoding: raw\n\n";
+  AtomicOutputFile out(path);
+  out.write(header);
+  write_voxels(out, data, std::uint64_t{width} * height * components, Endian::Little);
+  out.commit();
+}
+
 /// Convenience overloads: an owning volume, or a mutable view.
 template <class T>
 void write_nrrd(const std::filesystem::path& path, const Volume<T>& volume, const NrrdWriteOptions& options = {}) {
@@ -7024,6 +7165,13 @@ inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOption
     return read_metaimage(path, options);
   throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha, .mhd, .nii or .nii.gz "
                              "(raw files need an explicit layout, DICOM a folder)");
+}
+
+/// Reads a volume like `read_volume` and returns it as voxel type T (`volume_as`): whatever the
+/// file holds, converted exactly, or an `Error` naming the file and the first voxel T cannot hold.
+template <class T>
+Volume<T> read_volume_as(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  return volume_as<T>(read_volume(path, options), path.string());
 }
 
 /// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).

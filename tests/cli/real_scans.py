@@ -5,7 +5,9 @@ a rescale. Exits 77 (skipped) without pydicom or VTK's python module.
 
 usage: real_scans.py ENDOCAST_TOOL SOURCE_DIR SHARED_DATA OUT_DIR [VIEWER]
 """
+import array
 import json
+import math
 import os
 import re
 import shutil
@@ -76,6 +78,17 @@ for preset, position, want_gravity in [("clinical", "HFS", "(0, 1, 0)"), ("prone
     expect(text, r"gravity " + re.escape(want_gravity), "render gravity")
     if "states no patient position" in text:
         failures.append(f"{preset}: render warned about a position the series states:\n{text}")
+    # the raw buffers: 2D images in pixels (no millimetres), vectors in one file, NaN off the surface
+    for name, sizes, kinds in [("depth", "48 48", "domain domain"), ("normal", "3 48 48", "3-vector domain domain")]:
+        raw = open(path(f"{preset}_render/{name}.nrrd"), "rb").read()
+        head, data = raw.split(b"\n\n", 1)
+        head = head.decode()
+        if f"sizes: {sizes}" not in head or f"kinds: {kinds}" not in head or "space" in head or "spacing" in head:
+            failures.append(f"{name}.nrrd header:\n{head}")
+        values = array.array("f")
+        values.frombytes(data)
+        if not any(math.isnan(v) for v in values) or math.isnan(values[len(values) // 2]):
+            failures.append(f"{name}.nrrd: NaN must mark the fisheye's corners and only them")
     # the position can be overridden
     text = run(tool, "render", series, "--on-centreline", "0.4", "--size-px", "16x16", "--patient-position", "left-decubitus",
                "--out-dir", path(f"{preset}_render_lld"))

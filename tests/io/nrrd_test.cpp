@@ -253,3 +253,17 @@ TEST(Nrrd, Bzip2EncodingReadsAndItsFaultsAreNamed) {
   expect_read_error(dir / "junk.nrrd", "bzip2 data is corrupt");
 }
 #endif
+
+TEST(ReadVolumeAs, ConvertsWhateverTheFileHolds) {
+  const auto dir = temp_dir();
+  write_file(dir / "i.nrrd", "NRRD0004\ntype: int16\ndimension: 3\nsizes: 2 1 1\nencoding: ascii\n\n-1000 40\n");
+  const Volume<float> f = read_volume_as<float>(dir / "i.nrrd");
+  EXPECT_EQ(f.data()[0], -1000.0f);
+  EXPECT_EQ(f.data()[1], 40.0f);
+  try {
+    (void)read_volume_as<std::uint8_t>(dir / "i.nrrd");
+    ADD_FAILURE() << "-1000 fits no uint8";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), (dir / "i.nrrd").string());
+  }
+}

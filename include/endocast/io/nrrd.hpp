@@ -417,6 +417,32 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   head.commit();
 }
 
+/// Writes a 2D float image (a screen buffer, not a volume) as an attached raw little-endian NRRD
+/// in pixel units: `dimension: 2` with kinds `domain domain`, or, with 3 `components` per pixel,
+/// `dimension: 3`, `kinds: 3-vector domain domain` (one file, components fastest). No space, no
+/// spacing and no origin are stated: the pixels are not millimetres. `content` goes into the
+/// header's `content:` field. `data` holds width * height * components floats, x fastest, row 0
+/// first. Written under a temporary name and renamed when complete.
+inline void write_nrrd_image(const std::filesystem::path& path, std::uint32_t width, std::uint32_t height,
+                             unsigned components, const float* data, const std::string& content = "") {
+  using namespace detail;
+  const std::string name = path.string();
+  if (width == 0 || height == 0) throw Error(name, "cannot write an empty image");
+  if (components != 1 && components != 3) throw Error(name, "an image has 1 or 3 components per pixel");
+  for (char c : content)
+    if (c == '\n' || c == '\r') throw Error(name, "the content line holds a line break");
+  std::string header = "NRRD0004\n# written by endocast: a screen buffer in pixels\ntype: float\n";
+  header += components == 3 ? "dimension: 3\n" : "dimension: 2\n";
+  if (!content.empty()) header += "content: " + content + "\n";
+  header += std::string("sizes: ") + (components == 3 ? "3 " : "") + std::to_string(width) + " " + std::to_string(height) + "\n";
+  header += components == 3 ? "kinds: 3-vector domain domain\n" : "kinds: domain domain\n";
+  header += "endian: little\nencoding: raw\n\n";
+  AtomicOutputFile out(path);
+  out.write(header);
+  write_voxels(out, data, std::uint64_t{width} * height * components, Endian::Little);
+  out.commit();
+}
+
 /// Convenience overloads: an owning volume, or a mutable view.
 template <class T>
 void write_nrrd(const std::filesystem::path& path, const Volume<T>& volume, const NrrdWriteOptions& options = {}) {

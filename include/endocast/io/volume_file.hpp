@@ -35,6 +35,13 @@ inline AnyVolume read_volume(const std::filesystem::path& path, const ReadOption
                              "(raw files need an explicit layout, DICOM a folder)");
 }
 
+/// Reads a volume like `read_volume` and returns it as voxel type T (`volume_as`): whatever the
+/// file holds, converted exactly, or an `Error` naming the file and the first voxel T cannot hold.
+template <class T>
+Volume<T> read_volume_as(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  return volume_as<T>(read_volume(path, options), path.string());
+}
+
 /// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
 template <class T>
 void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
