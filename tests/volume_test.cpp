@@ -168,3 +168,27 @@ TEST(Volume, VolumeAsConvertsExactlyOrNamesTheVoxel) {
   Volume<float> nan(g, std::numeric_limits<float>::quiet_NaN());
   EXPECT_THROW((void)volume_as<std::uint8_t>(AnyVolume(std::move(nan))), Error);
 }
+
+TEST(Volume, HuVolumeIsInt16WhenExactElseFloat) {
+  Geometry g;
+  g.size = {3, 1, 1};
+  Volume<std::uint16_t> v(g, Rescale{1, -1024});
+  v.data()[0] = 0, v.data()[1] = 1064, v.data()[2] = 4095;
+  const AnyVolume hu = hu_volume(AnyVolume(v.clone()));
+  ASSERT_TRUE(std::holds_alternative<Volume<std::int16_t>>(hu));
+  const auto& h = std::get<Volume<std::int16_t>>(hu);
+  EXPECT_EQ(h.rescale(), Rescale{});
+  EXPECT_EQ(h.data()[0], -1024);
+  EXPECT_EQ(h.data()[1], 40);
+  EXPECT_EQ(h.data()[2], 3071);
+  Volume<std::uint16_t> half(g, Rescale{0.5, -1024});
+  half.data()[0] = 1, half.data()[1] = 2, half.data()[2] = 3;
+  const AnyVolume f = hu_volume(AnyVolume(std::move(half)));
+  ASSERT_TRUE(std::holds_alternative<Volume<float>>(f));
+  EXPECT_EQ(std::get<Volume<float>>(f).data()[0], -1023.5f);
+  Volume<std::uint16_t> wide(g, std::uint16_t{0}, Rescale{10, 0});
+  wide.data()[0] = 4000;  // 40000 HU: beyond int16
+  EXPECT_TRUE(std::holds_alternative<Volume<float>>(hu_volume(AnyVolume(std::move(wide)))));
+  Volume<float> plain(g, 1.5f);
+  EXPECT_TRUE(std::holds_alternative<Volume<float>>(hu_volume(AnyVolume(std::move(plain)))));  // identity: kept
+}

@@ -16,10 +16,14 @@ namespace endocast::cli {
 namespace {
 const char* help = R"(Usage: endocast convert FILE|--phantom OUT [options]
 
-Rewrites a volume in another format, chosen by OUT's extension (.nrrd, .nhdr, .mha, .mhd),
-voxel for voxel.
+Rewrites a volume in another format, chosen by OUT's extension (.nrrd, .nhdr, .mha, .mhd), in
+the LPS frame with the patient position. The voxels are written in HU with the standard fields
+only (int16 when every HU is an integer in its range, else float), so that unu, VTK and 3D
+Slicer show HU.
 
 Options:
+  --keep-stored    keep the stored values and write the rescale in endocast's own fields
+                   (endocast_rescale_slope/intercept), which other tools ignore
   --compress       gzip (NRRD) or zlib (MetaImage) compression
   --big-endian     store multi-byte voxels big endian
   --force          replace an existing data file beside OUT that the header being replaced
@@ -33,13 +37,13 @@ int convert_command(int argc, char** argv) {
     return 0;
   }
   auto flags = input_flags();
-  flags.insert({"compress", "big-endian", "force"});
+  flags.insert({"compress", "big-endian", "force", "keep-stored"});
   Arguments args(argc, argv, 2, input_options(), flags);
   std::vector<std::string> positional = args.positional();
   if (positional.empty()) throw UsageError("give the output file");
   const std::string out = positional.back();
   positional.pop_back();
-  const Input in = load_input(args.with_positional(positional));
+  Input in = load_input(args.with_positional(positional));
   // never write over a file this command reads (the input header or a data file it names):
   // the writer would replace it before the reading is over
   {
@@ -70,9 +74,13 @@ int convert_command(int argc, char** argv) {
                                "); write elsewhere");
       }
   }
-  write_volume(out, in.volume,
+  // in HU with the standard fields only (int16 when exact, else float): other tools read HU
+  const std::string name = in.name;
+  const AnyVolume volume = args.has("keep-stored") ? std::move(in.volume) : hu_volume(std::move(in.volume));
+  write_volume(out, volume,
                WriteOptions{args.has("compress"), args.has("big-endian") ? Endian::Big : Endian::Little, args.has("force")});
-  std::printf("wrote %s from %s\n", out.c_str(), in.name.c_str());
+  std::printf("wrote %s from %s (%s%s)\n", out.c_str(), name.c_str(), std::string(voxel_type_name(voxel_type(volume))).c_str(),
+              rescale(volume) == Rescale{} ? " HU" : ", stored values with the rescale in endocast's own fields");
   return 0;
 }
 

@@ -1,8 +1,11 @@
 #include "input.hpp"
 
+#include "progress.hpp"
+
 #include <cstdio>
 
 #include <filesystem>
+#include <optional>
 
 #if ENDOCAST_WITH_DICOM
 #include <endocast/io/dicom.hpp>
@@ -10,6 +13,7 @@
 #include <endocast/centreline.hpp>
 #include <endocast/intensity_check.hpp>
 #include <endocast/io/raw.hpp>
+#include <endocast/io/read_progress.hpp>
 #include <endocast/io/volume_file.hpp>
 
 namespace endocast::cli {
@@ -168,7 +172,8 @@ Input load_input(const Arguments& args) {
     if (!args.positional().empty()) throw UsageError("give either a FILE or --phantom, not both");
     in.name = "phantom";
     in.phantom = std::make_unique<Phantom>(phantom_params(args));
-    in.volume = in.phantom->generate(thread_count(args));
+    ProgressLine progress("generating the phantom");
+    in.volume = in.phantom->generate(thread_count(args), [&](double f) { progress(f); });
     return in;
   }
   if (args.positional().size() != 1) throw UsageError("give one volume FILE, or --phantom");
@@ -188,6 +193,9 @@ Input load_input(const Arguments& args) {
 #if ENDOCAST_WITH_DICOM
     DicomReadOptions options;
     options.series_uid = args.text("series", "");
+    ProgressLine progress("reading " + in.name);
+    std::optional<ReadProgress> hook;  // a caller's own (the viewer's) stays in charge
+    if (!detail::read_progress_state) hook.emplace([&](double f) { progress(f); });
     in.volume = read_dicom_series(in.name, options);
 #else
     throw Error(in.name, "is a folder: reading DICOM series needs GDCM (install libgdcm-dev and rebuild)");
@@ -196,6 +204,9 @@ Input load_input(const Arguments& args) {
     if (args.has("series")) throw UsageError("--series picks a series of a DICOM folder; " + in.name + " is a file");
     ReadOptions options;
     options.allow_external_data = args.has("allow-external-data");
+    ProgressLine progress("reading " + in.name);
+    std::optional<ReadProgress> hook;  // a caller's own (the viewer's) stays in charge
+    if (!detail::read_progress_state) hook.emplace([&](double f) { progress(f); });
     in.volume = read_volume(in.name, options);
   }
   if (args.has("rescale-slope") || args.has("rescale-intercept")) {

@@ -44,6 +44,7 @@ Exit status: 0 success, 1 the work failed, 2 the command line was wrong.
 int main(int argc, char** argv) {
   using namespace endocast::cli;
   endocast::remove_temporaries_on_signals();  // an interrupted write leaves no temporary behind
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);   // lines go out as they are printed, into a pipe or a log too
   if (argc < 2) {
     std::cerr << usage;
     return 2;

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "input.hpp"
+#include "progress.hpp"
 
 namespace endocast::cli {
 
@@ -55,7 +56,10 @@ int phantom_command(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   const Phantom phantom(phantom_params(args));
-  const Volume<std::uint16_t> volume = phantom.generate(thread_count(args));
+  const Volume<std::uint16_t> volume = [&] {
+    ProgressLine progress("generating the phantom");
+    return phantom.generate(thread_count(args), [&](double f) { progress(f); });
+  }();
   const double generate_s = seconds_since(t0);
   const PhantomParams& p = phantom.params();
   const auto stats = compute_statistics(volume);
@@ -89,7 +93,8 @@ int phantom_command(int argc, char** argv) {
     json.replace_extension(".json");
     std::error_code ec;
     const bool volume_existed = std::filesystem::exists(out, ec);
-    write_volume(out, volume, WriteOptions{args.has("compress"), Endian::Little, args.has("force")});
+    // int16 HU with the standard fields only: unu, VTK and Slicer show HU as they read it
+    write_volume(out, hu_volume(AnyVolume(volume.clone())), WriteOptions{args.has("compress"), Endian::Little, args.has("force")});
     try {
       phantom.write_ground_truth_json(json);
     } catch (...) {

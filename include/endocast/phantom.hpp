@@ -16,7 +16,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <atomic>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <limits>
 #include <string>
 #include <vector>
@@ -222,9 +225,9 @@ public:
   }
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
-  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const;
-  /// The ideal image before blur and noise, in HU, as float.
-  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const;
+  using Progress = std::function<void(double)>;
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0, const Progress& progress = {}) const;
+  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0, const Progress& progress = {}) const;
 
   /// Material at a world point before blurring.
   [[nodiscard]] Material material(const glm::dvec3& p) const noexcept;
@@ -357,8 +360,14 @@ public:
   /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
+  /// Called with the fraction done (0 to 1, never decreasing), from any of the worker threads but
+  /// never from two at once; must not throw.
+  using Progress = std::function<void(double)>;
   /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
-  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const { return with_geometry(model_.generate(threads)); }
+  /// `progress`, when given, hears the fraction done as the work goes.
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0, const Progress& progress = {}) const {
+    return with_geometry(model_.generate(threads, progress));
+  }
   /// The ideal image before blur and noise, in HU, as float.
   [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const { return with_geometry(model_.ideal_image(threads)); }
 

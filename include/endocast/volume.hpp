@@ -286,6 +286,32 @@ inline const Rescale& rescale(const AnyVolume& v) noexcept {
   return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
 }
 
+/// The volume in HU with the identity rescale, as other tools read a CT without a private
+/// field: int16 HU when every voxel's HU is an integer within int16 (exact), else float HU
+/// (float's rounding, below 2^-24 relative). A volume whose rescale is already the identity is
+/// returned as it is. NaN voxels make the volume float.
+inline AnyVolume hu_volume(AnyVolume&& any) {
+  const Rescale r = rescale(any);
+  if (r == Rescale{}) return std::move(any);
+  return std::visit(
+      [&](const auto& v) -> AnyVolume {
+        bool integer = true;
+        for (std::uint64_t i = 0; i < v.voxel_count() && integer; ++i) {
+          const double hu = r.to_hu(double(v.data()[i]));
+          integer = hu == std::floor(hu) && hu >= -32768.0 && hu <= 32767.0;
+        }
+        if (integer) {
+          Volume<std::int16_t> out(v.geometry());
+          for (std::uint64_t i = 0; i < v.voxel_count(); ++i) out.data()[i] = static_cast<std::int16_t>(r.to_hu(double(v.data()[i])));
+          return out;
+        }
+        Volume<float> out(v.geometry());
+        for (std::uint64_t i = 0; i < v.voxel_count(); ++i) out.data()[i] = static_cast<float>(r.to_hu(double(v.data()[i])));
+        return out;
+      },
+      any);
+}
+
 /// The volume as voxel type T, same geometry and rescale: moved when it already is T, else
 /// every stored value converted exactly. Throws `Error` naming `name` and the first voxel whose
 /// value T cannot hold exactly (a fraction or an out-of-range value into an integer type; NaN

@@ -105,3 +105,10 @@ cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phant
 cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --size 96x96x128
          --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
 cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
+# long work reports progress on stderr: plain lines when piped (after 0 s here, 2 s normally)
+add_test(NAME cli.progress_when_piped COMMAND ${expect} 0 "generating the phantom: 100 % after" ${tool} phantom
+         --size 96x96x128 --spacing 1.5)
+set_tests_properties(cli.progress_when_piped PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
+add_test(NAME cli.progress_reading COMMAND ${expect} 0 "reading .*quarter.nhdr: 100 % after" ${tool} info
+         ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
+set_tests_properties(cli.progress_reading PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")

@@ -36,9 +36,13 @@ def path(name):
 
 run(tool, "phantom", "--size", "96x96x128", "--spacing", "1.5,1.5,1.5", "--out", path("ref.nhdr"))
 reference = open(path("ref.raw"), "rb").read()
-values = array.array("H")
+values = array.array("h")
 values.frombytes(reference)
 failures = []
+# the phantom is written as int16 HU with the standard fields only: air near -1000 as any tool reads it
+header = open(path("ref.nhdr")).read()
+if "type: int16" not in header or "endocast_rescale" in header or not -1024 <= min(values) <= -950:
+    failures.append(f"the phantom is not written as plain int16 HU (min {min(values)}):\n{header}")
 
 variants = {
     "a.nrrd": [], "b.nrrd": ["--compress"], "c.nhdr": ["--compress", "--big-endian"],
@@ -88,12 +92,12 @@ for encoding, endian, ext in [("gzip", "big", ".nrrd"), ("raw", "big", ".nhdr"),
         failures.append(f"endocast reads unu's {name} differently:\n{info}")
 
 # the types endocast converts on read: unu writes them, endocast reads them (as float) and
-# writes float, unu turns that back into the phantom's uint16, byte for byte
-for unu_type in ["int", "uint", "double"]:
+# writes float, unu turns that back into the phantom's int16, byte for byte
+for unu_type in ["int", "double"]:  # (uint32 cannot hold HU below 0; the C++ tests read it)
     name = f"from_unu_{unu_type}.nrrd"
     run(unu, "convert", "-t", unu_type, "-i", path("ref.nhdr"), "-o", path(name))
     run(tool, "convert", path(name), path(f"back_{unu_type}.nrrd"))
-    run(unu, "convert", "-t", "ushort", "-i", path(f"back_{unu_type}.nrrd"), "-o", path(f"back_{unu_type}_u16.nhdr"))
+    run(unu, "convert", "-t", "short", "-i", path(f"back_{unu_type}.nrrd"), "-o", path(f"back_{unu_type}_u16.nhdr"))
     run(unu, "save", "-f", "nrrd", "-e", "raw", "-en", "little", "-i", path(f"back_{unu_type}_u16.nhdr"),
         "-o", path(f"back_{unu_type}_raw.nhdr"))
     if open(path(f"back_{unu_type}_raw.raw"), "rb").read() != reference:
@@ -101,4 +105,4 @@ for unu_type in ["int", "uint", "double"]:
 
 if failures:
     sys.exit("\n".join(failures))
-print("ok: unu and VTK agree with endocast on", len(variants), "variants; endocast reads unu's 5 encodings and 3 converted types")
+print("ok: unu and VTK agree with endocast on", len(variants), "variants; endocast reads unu's 5 encodings and 2 converted types")

@@ -636,7 +636,7 @@ inline void detail::PhantomModel::make_poses() {
 
 // ---- the volume --------------------------------------------------------------------------
 
-inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
+inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const Progress& progress) const {
   const auto& P = params_;
   Volume<float> out(model_geometry(), Rescale{});
   const glm::u64vec3 n = P.size;
@@ -661,6 +661,9 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
     return P.air_hu + (inner - P.air_hu) * cov(d_body);
   };
 
+  std::atomic<std::uint64_t> bricks_done{0};
+  std::mutex report;
+  const std::uint64_t bricks = nb.x * nb.y * nb.z;
   detail::parallel_for(nb.x * nb.y * nb.z, threads, [&](std::uint64_t b) {
     const glm::u64vec3 bi{b % nb.x, (b / nb.x) % nb.y, b / (nb.x * nb.y)};
     const glm::u64vec3 lo = bi * B, hi = glm::min(lo + glm::u64vec3(B), n);
@@ -726,6 +729,11 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
           }
           out(x, y, z) = static_cast<float>(cl * lumen_value + (1 - cl) * outside_value);
         }
+    const std::uint64_t done = ++bricks_done;
+    if (progress && (done % 64 == 0 || done == bricks) && report.try_lock()) {  // from any worker, one at a time
+      progress(0.7 * double(bricks_done.load()) / double(bricks));  // read under the lock: never decreasing
+      report.unlock();
+    }
   });
   return out;
 }
@@ -789,9 +797,10 @@ inline void gaussian_blur(Volume<float>& v, double sigma, unsigned threads) {
 
 }  // namespace detail
 
-inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) const {
-  Volume<float> ideal = ideal_image(threads);
+inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads, const Progress& progress) const {
+  Volume<float> ideal = ideal_image(threads, progress);
   detail::gaussian_blur(ideal, params_.psf_sigma_voxels, threads);
+  if (progress) progress(0.9);
   Volume<std::uint16_t> out(model_geometry(), rescale());
   const std::uint64_t plane = params_.size.x * params_.size.y;
   const std::uint64_t noise_seed = detail::splitmix64(params_.seed ^ 0x6e6f697365ull);
@@ -806,6 +815,7 @@ inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) co
       dst[i] = static_cast<std::uint16_t>(stored);
     }
   });
+  if (progress) progress(1.0);
   return out;
 }
 
