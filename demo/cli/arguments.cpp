@@ -10,12 +10,24 @@ Arguments::Arguments(int argc, char** argv, int first, const std::set<std::strin
   for (int i = first; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg.size() > 2 && arg.compare(0, 2, "--") == 0) {
-      const std::string name = arg.substr(2);
+      const auto eq = arg.find('=');
+      const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
       if (flags.count(name)) {
+        if (eq != std::string::npos) throw UsageError("option --" + name + " takes no value");
         flags_.insert(name);
       } else if (options.count(name)) {
-        if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
-        values_[name] = argv[++i];
+        if (values_.count(name)) throw UsageError("option --" + name + " is given twice");
+        if (eq != std::string::npos) {
+          values_[name] = arg.substr(eq + 1);
+        } else {
+          if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
+          values_[name] = argv[++i];
+        }
+      } else if (name == "size" && options.count("phantom-size")) {
+        throw UsageError("unknown option --size: the phantom's voxels are --phantom-size (see --help)");
+      } else if (name == "seed" && options.count("phantom-seed")) {
+        throw UsageError("unknown option --seed: the phantom's random seed is --phantom-seed; a lumen point is "
+                         "--seed X,Y,Z where a command takes one (see --help)");
       } else {
         throw UsageError("unknown option " + arg + " (see --help)");
       }

@@ -23,7 +23,7 @@ longest segment first, points at most 1 mm apart.
 Options:
   --out PATH.json      where to write the JSON (required)
   --vtp PATH.vtp       also a VTK XML PolyData polyline (ParaView, 3D Slicer)
-  --lumen-seed X,Y,Z   keep only the lumen component nearest to this world point (mm)
+  --seed X,Y,Z         keep only the lumen component nearest to this world point (mm)
   --air HU             air below this (default -500)
   --fluid HU           tagged fluid above this, when connected to air (default 200)
   --cell MM            working grid (default 1.5)

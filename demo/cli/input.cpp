@@ -18,11 +18,18 @@
 
 namespace endocast::cli {
 
+const std::set<std::string>& phantom_options() {
+  static const std::set<std::string> o{"preset", "phantom-size", "spacing", "phantom-seed", "noise", "psf", "fluid-hu",
+                                       "fluid-depth", "polyps", "stool", "threads"};
+  return o;
+}
 const std::set<std::string>& input_options() {
-  static const std::set<std::string> o{"preset", "size", "spacing", "seed", "noise", "psf", "fluid-hu",
-                                       "fluid-depth", "polyps", "stool", "threads", "raw-size",
-                                       "raw-type", "raw-endian", "raw-spacing", "raw-header-bytes", "series",
-                                       "rescale-slope", "rescale-intercept"};
+  static const std::set<std::string> o = [] {
+    std::set<std::string> names = phantom_options();
+    names.insert({"raw-size", "raw-type", "raw-endian", "raw-spacing", "raw-header-bytes", "series", "rescale-slope",
+                  "rescale-intercept"});
+    return names;
+  }();
   return o;
 }
 const std::set<std::string>& input_flags() {
@@ -50,9 +57,9 @@ const char* input_help() {
   --preset NAME             phantom preset: paper (default), clinical, low-tag, thin-pools,
                             coated, anisotropic, prone (docs/phantom.md); the options below
                             change it
-  --size N|XxYxZ            phantom voxels (default 256)
+  --phantom-size N|XxYxZ    phantom voxels (default 256)
   --spacing a|a,b,c         phantom spacing in mm (default 0.7,0.7,1.0)
-  --seed S                  phantom seed (default 1)
+  --phantom-seed S          the phantom's random seed (default 1)
   --noise HU                noise sigma (default 15)
   --psf SIGMA               point spread function sigma in voxels (default 0.7)
   --fluid-hu HU             tagged fluid intensity (default 800)
@@ -71,9 +78,9 @@ PhantomParams phantom_params(const Arguments& args) {
   } catch (const Error& e) {
     throw UsageError(e.what());
   }
-  p.size = args.size("size", p.size);
+  p.size = args.size("phantom-size", p.size);
   p.spacing = args.vec3("spacing", p.spacing);
-  p.seed = static_cast<std::uint64_t>(args.integer("seed", static_cast<std::int64_t>(p.seed), 0, INT64_MAX));
+  p.seed = static_cast<std::uint64_t>(args.integer("phantom-seed", static_cast<std::int64_t>(p.seed), 0, INT64_MAX));
   p.noise_sigma_hu = args.number("noise", p.noise_sigma_hu);
   p.psf_sigma_voxels = args.number("psf", p.psf_sigma_voxels);
   p.fluid_hu = args.number("fluid-hu", p.fluid_hu);
@@ -134,13 +141,13 @@ CentrelineParams centreline_params(const Arguments& args) {
   p.cell_mm = args.number("cell", p.cell_mm);
   p.min_volume_ml = args.number("min-volume", p.min_volume_ml);
   p.point_spacing_mm = args.number("point-spacing", p.point_spacing_mm);
-  if (args.has("lumen-seed")) p.seed = args.vec3("lumen-seed", {0, 0, 0});
+  if (args.has("seed")) p.seed = args.vec3("seed", {0, 0, 0});
   p.threads = thread_count(args);
   return p;
 }
 
 const std::set<std::string>& centreline_option_names() {
-  static const std::set<std::string> o{"lumen-seed", "air", "fluid", "cell", "min-volume", "point-spacing"};
+  static const std::set<std::string> o{"seed", "air", "fluid", "cell", "min-volume", "point-spacing"};
   return o;
 }
 

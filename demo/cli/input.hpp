@@ -15,7 +15,9 @@
 
 namespace endocast::cli {
 
-/// Options that select and shape the input, for a command's option set.
+/// Options that select and shape the input, for a command's option set: the phantom's (and
+/// --threads), and those for files as well.
+const std::set<std::string>& phantom_options();
 const std::set<std::string>& input_options();
 const std::set<std::string>& input_flags();
 /// Help text for those options.
@@ -43,7 +45,7 @@ glm::dvec3 input_gravity(const Arguments& args, const Input& in);
 const std::set<std::string>& gravity_option_names();
 const char* gravity_options_help();
 
-/// The centreline of the input from --lumen-seed, --air, --fluid, --cell, --min-volume,
+/// The centreline of the input from --seed (a lumen point), --air, --fluid, --cell, --min-volume,
 /// --point-spacing (centreline.hpp), and those option names.
 CentrelineParams centreline_params(const Arguments& args);
 const std::set<std::string>& centreline_option_names();

@@ -47,10 +47,9 @@ int phantom_command(int argc, char** argv) {
     std::cout << help << "\n" << input_help();
     return 0;
   }
-  auto options = input_options();
+  auto options = phantom_options();  // the phantom's own: no file options it would ignore
   options.insert({"out", "slice"});
-  auto flags = input_flags();
-  flags.insert({"compress", "force"});
+  const std::set<std::string> flags{"no-vertebra", "compress", "force"};
   const Arguments args(argc, argv, 2, options, flags);
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
 

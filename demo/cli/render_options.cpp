@@ -64,8 +64,8 @@ const std::set<std::string>& classifier_option_names() {
 
 const std::set<std::string>& render_option_names() {
   static const std::set<std::string> o = [] {
-    std::set<std::string> names{"pose", "eye", "look", "up", "fov", "size-px", "step", "refine", "refine-steps",
-                                "on-centreline"};
+    std::set<std::string> names{"pose", "eye", "look", "look-at", "up", "fov", "size-px", "step", "refine",
+                                "refine-steps", "on-centreline"};
     for (const auto& n : centreline_option_names()) names.insert(n);
     for (const auto& n : classifier_option_names()) names.insert(n);
     return names;
@@ -135,7 +135,7 @@ const char* render_options_help() {
   return R"(Camera and ray program:
   --pose N             the phantom's evaluation pose N (default 0); needs --phantom
   --eye X,Y,Z          or: the eye in world mm ...
-  --look X,Y,Z         ... the view direction ...
+  --look X,Y,Z         ... the view direction (or --look-at X,Y,Z: a point to look at) ...
   --up X,Y,Z           ... and up (default 0,1,0)
   --on-centreline F    or: on the lumen's centreline (any volume), at fraction F (0..1) of its
                        longest segment, looking along it, up against gravity (the centreline
@@ -184,9 +184,10 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     std::printf("camera: on the centreline at %.2f of %.1f mm: eye (%.1f, %.1f, %.1f), looking (%.3f, %.3f, %.3f)\n", f,
                 line.segments.front().length_mm, eye.x, eye.y, eye.z, along.x, along.y, along.z);
   } else if (args.has("eye")) {
-    if (!args.has("look")) throw UsageError("--eye needs --look");
+    if (args.has("pose")) throw UsageError("give either --pose or --eye, not both");
+    if (args.has("look") == args.has("look-at")) throw UsageError("--eye needs --look (a direction) or --look-at (a point)");
     c.eye = args.vec3("eye", {0, 0, 0});
-    c.direction = args.vec3("look", {0, 0, 1});
+    c.direction = args.has("look") ? args.vec3("look", {0, 0, 1}) : args.vec3("look-at", {0, 0, 1}) - c.eye;
     c.up = args.vec3("up", {0, 1, 0});
   } else {
     if (!in.phantom)

@@ -18,7 +18,8 @@ namespace endocast::viewer {
 
 struct StartPose {
   std::optional<int> pose;                  // a phantom pose
-  std::optional<glm::dvec3> eye, look, up;  // or an explicit camera
+  std::optional<glm::dvec3> eye, look, up;  // or an explicit camera: a direction to look along ...
+  std::optional<glm::dvec3> look_at;         // ... or a point to look at
 };
 
 class Scene {

@@ -14,7 +14,8 @@ deferred shading). Without FILE it opens the built-in phantom at evaluation pose
 
 Options:
   --pose N               start at the phantom's evaluation pose N
-  --eye X,Y,Z --look X,Y,Z [--up X,Y,Z]   or start here (world mm)
+  --eye X,Y,Z --look X,Y,Z [--up X,Y,Z]   or start here (world mm), looking along --look
+  --look-at X,Y,Z        ... or towards this point (world mm), as VTK's and Slicer's focal point
   --size WxH             window (or picture) size in pixels (default 1024x768)
   --settings FILE        settings file (default $XDG_CONFIG_HOME/endocast/viewer.conf or
                          ~/.config/endocast/viewer.conf); saved on exit in interactive use
@@ -28,11 +29,11 @@ Options:
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
                          polyp.png and mpr.png, masks of where each effect may change the picture
   --headless             no window: render through EGL (needs --screenshot)
-  --phantom-size N|XxYxZ the phantom's voxels (the phantom's --size)
+  --phantom-size N|XxYxZ the phantom's voxels
   --patient-position P   supine, prone, left-decubitus, right-decubitus or DICOM's HFS, FFS,
                          HFP, ... (default: what the file states, else supine with a warning)
   --gravity X,Y,Z        gravity itself, world frame LPS (overrides --patient-position)
-  The phantom options of `endocast phantom --help` (--spacing, --seed, --noise, ...) apply.
+  The phantom options of `endocast phantom --help` (--spacing, --phantom-seed, --noise, ...) apply.
 
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
 speed, Space starts or stops the flight along the centreline, N next pose, Home back to the
@@ -75,6 +76,7 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--pose") o.start.pose = int(integer("pose", value(i), 0, 1000));
     else if (a == "--eye") o.start.eye = parse_vec3("eye", value(i));
     else if (a == "--look") o.start.look = parse_vec3("look", value(i));
+    else if (a == "--look-at") o.start.look_at = parse_vec3("look-at", value(i));
     else if (a == "--up") o.start.up = parse_vec3("up", value(i));
     else if (a == "--size") {
       const std::string t = value(i);
@@ -91,9 +93,7 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--with-gui") o.with_gui = true;
     else if (a == "--fly") o.fly = true;
     else if (a == "--buffers") o.buffers_dir = value(i);
-    else if (a == "--phantom-size") o.input_args.insert(o.input_args.end(), {"--size", value(i)});
     else if (a.rfind("--", 0) == 0 && (cli::input_options().count(a.substr(2)) || cli::gravity_option_names().count(a.substr(2)))) {
-      if (a == "--size") throw cli::UsageError("--size is the window's WxH here; the phantom's is --phantom-size");
       o.input_args.insert(o.input_args.end(), {a, value(i)});
     } else if (a.rfind("--", 0) == 0 && !cli::input_flags().count(a.substr(2))) {
       throw cli::UsageError("unknown option " + a);
@@ -106,7 +106,9 @@ Options parse_options(int argc, char** argv) {
   if (o.headless && o.screenshot.empty()) throw cli::UsageError("--headless needs --screenshot FILE.png (there is no window to look at)");
   if (!o.buffers_dir.empty() && o.screenshot.empty()) throw cli::UsageError("--buffers needs --screenshot");
   if (o.with_gui && (o.screenshot.empty() || o.headless)) throw cli::UsageError("--with-gui needs --screenshot and a window");
-  if (o.start.eye.has_value() != o.start.look.has_value()) throw cli::UsageError("--eye and --look go together");
+  if (o.start.look && o.start.look_at) throw cli::UsageError("give either --look (a direction) or --look-at (a point)");
+  if (o.start.eye.has_value() != (o.start.look.has_value() || o.start.look_at.has_value()))
+    throw cli::UsageError("--eye and --look (or --look-at) go together");
   if (o.start.eye && o.start.pose) throw cli::UsageError("give either --pose or --eye/--look");
   return o;
 }

@@ -16,8 +16,8 @@ endforeach()
 cli_test(no_arguments 2 "Usage: endocast COMMAND" ${tool})
 cli_test(unknown_command 2 "unknown command 'frobnicate'" ${tool} frobnicate)
 cli_test(unknown_option 2 "unknown option --colour" ${tool} info --phantom --colour red)
-cli_test(bad_size 2 "--size expects N or XxYxZ" ${tool} phantom --size 12x12)
-cli_test(small_phantom 2 "too small|16..2048" ${tool} phantom --size 8)
+cli_test(bad_size 2 "--phantom-size expects N or XxYxZ" ${tool} phantom --phantom-size 12x12)
+cli_test(small_phantom 2 "too small|16..2048" ${tool} phantom --phantom-size 8)
 cli_test(missing_value 2 "--out needs a value" ${tool} slice --phantom --out)
 cli_test(missing_file 1 "nowhere.nrrd: file does not exist" ${tool} info nowhere.nrrd)
 cli_test(raw_needs_type 2 "--raw-type is required" ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.1 --raw-size 64x64x1)
@@ -28,7 +28,7 @@ cli_test(raw_slice 0 "64 x 64 x 1 voxels"
 cli_test(info_real 0 "64 x 64 x 93 voxels.*" ${tool} info ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
 
 cli_test(phantom_write 0 "wrote +.*p.nhdr"
-         ${tool} phantom --size 96x96x128 --spacing 1.5 --out ${out}/p.nhdr --compress --slice ${out}/p.png)
+         ${tool} phantom --phantom-size 96x96x128 --spacing 1.5 --out ${out}/p.nhdr --compress --slice ${out}/p.png)
 cli_test(phantom_info 0 "96 x 96 x 128 voxels.*" ${tool} info ${out}/p.nhdr)
 cli_test(phantom_json 0 "^ok" python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ground_truth.py ${out}/p.json 8)
 cli_test(slice_file 0 "wrote .*s.png: y slice" ${tool} slice ${out}/p.nhdr --axis y --at 70,60,90 --out ${out}/s.png)
@@ -44,14 +44,14 @@ set_tests_properties(io.reference_tools PROPERTIES SKIP_RETURN_CODE 77)
 
 # rendering
 cli_test(render_phantom 0 "rendered 64 x 48 \\(cleansing, fisheye\\)"
-         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 64x48 --out-dir ${out}/render)
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 64x48 --out-dir ${out}/render)
 cli_test(render_baseline 0 "rendered 32 x 32 \\(baseline, pinhole\\)"
-         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --baseline --pinhole --fov 90 --size-px 32x32 --out-dir ${out}/render_base)
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --pinhole --fov 90 --size-px 32x32 --out-dir ${out}/render_base)
 cli_test(render_eye_outside 1 "lies outside the volume"
-         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_bad)
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_bad)
 cli_test(render_needs_camera 2 "give the camera" ${tool} render ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --out-dir ${out}/render_bad)
-cli_test(render_bad_pose 2 "--pose must be in" ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 99 --out-dir ${out}/render_bad)
-cli_test(render_parallel_up 2 "parallel" ${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye 70,60,90 --look 0,1,0 --up 0,2,0 --out-dir ${out}/render_bad)
+cli_test(render_bad_pose 2 "--pose must be in" ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 99 --out-dir ${out}/render_bad)
+cli_test(render_parallel_up 2 "parallel" ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 70,60,90 --look 0,1,0 --up 0,2,0 --out-dir ${out}/render_bad)
 add_test(NAME cli.render_files COMMAND ${CMAKE_COMMAND} -E cat ${out}/render/shaded.png ${out}/render/depth.nrrd ${out}/render/normal.nrrd)
 set_tests_properties(cli.render_phantom PROPERTIES FIXTURES_SETUP render_files)
 set_tests_properties(cli.render_files PROPERTIES FIXTURES_REQUIRED render_files)
@@ -59,9 +59,9 @@ set_tests_properties(cli.render_files PROPERTIES FIXTURES_REQUIRED render_files)
 # mesh export
 if(ENDOCAST_HAVE_OPENMESH)
   cli_test(export_mesh 0 "wrote .*wall.ply"
-           ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.ply --binary)
-  cli_test(export_mesh_obj 0 "wrote .*wall.obj" ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.obj)
-  cli_test(export_mesh_bad_format 1 "unknown mesh format" ${tool} export-mesh --phantom --size 96x96x128 --spacing 1.5 ${out}/wall.vtk)
+           ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.ply --binary)
+  cli_test(export_mesh_obj 0 "wrote .*wall.obj" ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.obj)
+  cli_test(export_mesh_bad_format 1 "unknown mesh format" ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.vtk)
   cli_test(export_mesh_needs_seed 2 "--seed" ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply)
   cli_test(export_mesh_seed_in_tissue 1 "seed point lies in tissue"
            ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply --seed 100,100,70 --iso 500 --second-iso 3000)
@@ -69,26 +69,26 @@ if(ENDOCAST_HAVE_OPENMESH)
            ${tool} ${CMAKE_CURRENT_BINARY_DIR}/vtk_meshes)
   set_tests_properties(cli.vtk_reads_meshes PROPERTIES SKIP_RETURN_CODE 77)
   cli_test(render_view_mesh 0 "wrote .*view.ply: [0-9]+ vertices"
-           ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 48x48 --out-dir ${out}/render_mesh --mesh ${out}/view.ply)
+           ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 48x48 --out-dir ${out}/render_mesh --mesh ${out}/view.ply)
 endif()
 
 # issue 12: presets, the tagging measurement, the derived parameters
-cli_test(phantom_preset 0 "spacing 1.5 x 1.5 x 1.5 mm" ${tool} phantom --preset clinical --size 96x96x128 --spacing 1.5)
+cli_test(phantom_preset 0 "spacing 1.5 x 1.5 x 1.5 mm" ${tool} phantom --preset clinical --phantom-size 96x96x128 --spacing 1.5)
 cli_test(phantom_bad_preset 2 "unknown preset 'banana'" ${tool} phantom --preset banana)
 cli_test(info_tagging 0 "air noise +SD [0-9.]+ HU.*" ${tool} info --phantom --preset clinical --tagging)
 cli_test(render_prints_parameters 0 "parameters: classifier levels. iso -?[0-9]+ HU, second iso [0-9]+ HU"
          ${tool} render --phantom --preset clinical --pose 3 --size-px 32x32 --out-dir ${out}/render_preset)
 cli_test(render_paper_classifier 0 "parameters: classifier paper. iso -500 HU, second iso 300 HU"
-         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 32x32 --classifier paper --out-dir ${out}/render_paper)
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 32x32 --classifier paper --out-dir ${out}/render_paper)
 cli_test(render_bad_classifier 2 "--classifier must be levels or paper" ${tool} render --phantom --classifier banana --out-dir ${out}/render_bad)
 # issue 15: a command never writes over a file it reads
 cli_test(convert_input_kept 1 "which this command reads"
          ${tool} convert ${out}/p.nhdr ${out}/p.nhdr)
 set_tests_properties(cli.convert_input_kept PROPERTIES FIXTURES_REQUIRED phantom_files)
 cli_test(render_out_dir_is_a_file 1 "--out-dir names a file, not a folder"
-         ${tool} render --phantom --size 96x96x128 --spacing 1.5 --pose 3 --size-px 16x16 --out-dir ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 16x16 --out-dir ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 cli_test(render_failure_leaves_no_folder 0 "^none"
-         sh -c "${tool} render --phantom --size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_never >/dev/null 2>&1 || (test -e ${out}/render_never && echo exists || echo none)")
+         sh -c "${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_never >/dev/null 2>&1 || (test -e ${out}/render_never && echo exists || echo none)")
 
 # issue 13: real scans in (DICOM series supine and prone, frames, gravity, centreline, HU check)
 if(ENDOCAST_HAVE_DICOM)
@@ -99,16 +99,27 @@ if(ENDOCAST_HAVE_DICOM)
   set_tests_properties(cli.real_scans PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
 cli_test(centreline_phantom 0 "wrote .*cl.json and .*cl.vtp"
-         ${tool} centreline --phantom --size 96x96x128 --spacing 1.5 --out ${out}/cl.json --vtp ${out}/cl.vtp)
-cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phantom --size 96x96x128 --spacing 1.5
+         ${tool} centreline --phantom --phantom-size 96x96x128 --spacing 1.5 --out ${out}/cl.json --vtp ${out}/cl.vtp)
+cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phantom --phantom-size 96x96x128 --spacing 1.5
          --air -2000 --fluid 5000 --out ${out}/none.json)
-cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --size 96x96x128
+cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --phantom-size 96x96x128
          --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
 cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
 # long work reports progress on stderr: plain lines when piped (after 0 s here, 2 s normally)
 add_test(NAME cli.progress_when_piped COMMAND ${expect} 0 "generating the phantom: 100 % after" ${tool} phantom
-         --size 96x96x128 --spacing 1.5)
+         --phantom-size 96x96x128 --spacing 1.5)
 set_tests_properties(cli.progress_when_piped PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
 add_test(NAME cli.progress_reading COMMAND ${expect} 0 "reading .*quarter.nhdr: 100 % after" ${tool} info
          ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
 set_tests_properties(cli.progress_reading PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
+# options: --opt=value, names of their own for the phantom's size and seed, --look-at
+cli_test(option_equals_value 0 "phantom  96 x 96 x 128 voxels" ${tool} phantom --phantom-size=96x96x128 --spacing=1.5)
+cli_test(flag_takes_no_value 2 "option --compress takes no value" ${tool} phantom --compress=yes)
+cli_test(option_given_twice 2 "option --spacing is given twice" ${tool} phantom --spacing 1.5 --spacing 2)
+cli_test(old_size_name 2 "the phantom's voxels are --phantom-size" ${tool} render --phantom --size 96 --out-dir ${out}/render_bad)
+cli_test(old_seed_name 2 "the phantom's random seed is --phantom-seed" ${tool} info --phantom --seed 3)
+cli_test(phantom_refuses_file_options 2 "unknown option --raw-size" ${tool} phantom --raw-size 4x4x4)
+cli_test(render_look_at 0 "rendered 16 x 16" ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5
+         --size-px 16x16 --out-dir ${out}/render_look_at --eye 60,60,60 --look-at 60,60,90)
+cli_test(render_look_and_look_at 2 "--look \\(a direction\\) or --look-at \\(a point\\)" ${tool} render --phantom --phantom-size 96x96x128
+         --spacing 1.5 --eye 60,60,60 --look 0,0,1 --look-at 60,60,90 --out-dir ${out}/render_bad)

@@ -44,7 +44,7 @@ def expect(text, pattern, what):
         failures.append(f"{what}: no match for {pattern!r} in:\n{text}")
 
 
-size = ["--size", "128x128x120", "--spacing", "1.0,1.0,1.2"]
+size = ["--phantom-size", "128x128x120", "--spacing", "1.0,1.0,1.2"]
 for preset, position, want_gravity in [("clinical", "HFS", "(0, 1, 0)"), ("prone", "HFP", "(0, -1, 0)")]:
     run(tool, "phantom", "--preset", preset, *size, "--out", path(f"{preset}.nrrd"))
     series = path(f"{preset}_dicom")

@@ -19,7 +19,7 @@ except ImportError:
 
 failures = []
 mesh = os.path.join(out, "wall.vtp")
-result = subprocess.run([tool, "export-mesh", "--phantom", "--size", "96x96x128", "--spacing", "1.5", mesh],
+result = subprocess.run([tool, "export-mesh", "--phantom", "--phantom-size", "96x96x128", "--spacing", "1.5", mesh],
                         capture_output=True, text=True)
 if result.returncode != 0:
     sys.exit(f"export-mesh failed:\n{result.stdout}{result.stderr}")

@@ -34,7 +34,7 @@ def path(name):
     return os.path.join(out, name)
 
 
-run(tool, "phantom", "--size", "96x96x128", "--spacing", "1.5,1.5,1.5", "--out", path("ref.nhdr"))
+run(tool, "phantom", "--phantom-size", "96x96x128", "--spacing", "1.5,1.5,1.5", "--out", path("ref.nhdr"))
 reference = open(path("ref.raw"), "rb").read()
 values = array.array("h")
 values.frombytes(reference)
