@@ -245,7 +245,8 @@ int report_kernels(const std::filesystem::path& out_dir, unsigned threads) {
 
   std::string md = "# Kernels: error against run time\n\nMade by `endocast report kernels` (single thread, Release build); "
                    "the figures of the run that wrote this file. Machine: the project's 2-core Debian 12 machine.\n\n";
-  md += "![error against run time](images/kernels-error-vs-time.svg)\n\n";
+  md += "![filters: error against run time](images/kernels-filters-error-vs-time.svg)\n\n"
+        "![hit refinement: error against run time](images/kernels-refinement-error-vs-time.svg)\n\n";
   for (const char* group : {"filter", "refinement"}) {
     md += std::string("\n## ") + (std::string(group) == "filter" ? "Filters (value + gradient + Hessian + k1, k2 per sample; trilinear: value + gradient)"
                                                                    : "Hit refinement (time per ray for the refinement alone; the march is in the details)") +
@@ -260,16 +261,22 @@ int report_kernels(const std::filesystem::path& out_dir, unsigned threads) {
   }
   write_text(out_dir / "kernels-report.md", md);
 
-  std::vector<PlotSeries> series(2);
-  series[0].name = "filters (gradient angle, degrees)";
-  series[1].name = "refinement (95th percentile, voxel)";
+  // one quantity per plot: the filters' gradient angle in degrees, the refinement's error in voxels
+  std::vector<PlotSeries> filters(1), refinement(1);
+  filters[0].name = "filters";
+  refinement[0].name = "hit refinement";
   for (const Row& r : rows)
-    if (r.error > 0) series[r.group == "filter" ? 0 : 1].points.push_back({r.time_ns, r.error, r.name});
-  write_text(out_dir / "images" / "kernels-error-vs-time.svg",
-             svg_plot("error against run time", "time per sample or ray (ns)", "error", series));
-  std::printf("wrote %s, %s and %s\n", (out_dir / "kernels-report.md").string().c_str(),
+    if (r.error > 0) (r.group == "filter" ? filters : refinement)[0].points.push_back({r.time_ns, r.error, r.name});
+  write_text(out_dir / "images" / "kernels-filters-error-vs-time.svg",
+             svg_plot("filters: gradient direction error against run time", "time per sample (ns)",
+                      "largest gradient direction error (degrees)", filters));
+  write_text(out_dir / "images" / "kernels-refinement-error-vs-time.svg",
+             svg_plot("hit refinement: position error against run time", "time per ray (ns)",
+                      "hit position error, 95th percentile (voxels)", refinement));
+  std::printf("wrote %s, %s and the plots %s, %s\n", (out_dir / "kernels-report.md").string().c_str(),
               (out_dir / "kernels-report.json").string().c_str(),
-              (out_dir / "images" / "kernels-error-vs-time.svg").string().c_str());
+              (out_dir / "images" / "kernels-filters-error-vs-time.svg").string().c_str(),
+              (out_dir / "images" / "kernels-refinement-error-vs-time.svg").string().c_str());
   return 0;
 }
 
