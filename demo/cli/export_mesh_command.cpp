@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "input.hpp"
+#include "progress.hpp"
 #include "render_options.hpp"
 
 namespace endocast::cli {
@@ -61,7 +62,11 @@ int export_mesh_command(int argc, char** argv) {
   else if (in.phantom) q.seed = in.phantom->poses().front().position;
   else throw UsageError("give a point in the lumen with --seed X,Y,Z (world mm)");
   const auto t0 = std::chrono::steady_clock::now();
+  ProgressLine progress("extracting the wall");
+  q.progress = [&](double f) { progress(f); };
   const WallMesh mesh = std::visit([&](const auto& v) { return extract_wall(v, q); }, in.volume);
+  progress(1.0);
+  progress.finish();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const MeshStatistics st = write_mesh(out, mesh, {args.has("binary")});
   std::size_t fluid = 0;

@@ -1,6 +1,6 @@
 // Getting started, step 1: read a CT volume, sample it with the tricubic B-spline (value,
 // gradient and Hessian in world mm) and take the surface's curvature there.
-// Usage: first_sample FILE.nhdr
+// Usage: first_sample FILE (docs/examples/data/colon-small.nrrd: a small phantom, in the repository)
 #include <endocast/cubic_bspline.hpp>
 #include <endocast/curvature.hpp>
 #include <endocast/io/volume_file.hpp>
@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     std::visit([&](const auto& volume) {
       using T = typename std::decay_t<decltype(volume)>::value_type;
       const endocast::WorldSampler sampler(endocast::CubicBSplineSampler<T, double>(volume), g);
-      const glm::dvec3 p = g.index_to_world({32.0, 20.5, 46.0});  // index -> world mm
+      const glm::dvec3 p = g.index_to_world({31.0, 24.0, 32.0});  // index -> world mm: on the colon wall
       const auto d = sampler.sample(p);                          // value, gradient /mm, Hessian /mm^2
       const auto c = endocast::curvature(d.gradient, d.hessian);
       std::printf("at (%.1f, %.1f, %.1f) mm: value %.1f, |gradient| %.1f per mm\n", p.x, p.y, p.z, d.value,

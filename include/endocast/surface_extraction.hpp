@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -74,6 +75,9 @@ struct ExtractionParams {
   TransitionParams classifier;
   int newton_steps = 8;
   unsigned threads = 0;
+  /// Hears the fraction done (0 to 1, never decreasing) after each stage, on the calling
+  /// thread; must not throw. Empty: nothing is reported.
+  std::function<void(double)> progress;
 };
 
 /// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
@@ -135,6 +139,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       }
   });
   auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
+  if (q.progress) q.progress(0.15);
   // 2. the lumen: air from the seed, then tagged material next to that air
   const glm::dvec3 si = g.world_to_index(q.seed);
   if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
@@ -195,6 +200,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
         }
     fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
   }
+  if (q.progress) q.progress(0.35);
   // 3. surface nets over the cells that touch the lumen, once per threshold, within the
   //    lumen's bounding box
   std::int64_t lo[3] = {nx, ny, nz}, hi[3] = {-1, -1, -1};
@@ -371,6 +377,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       if (!bad) kept.push_back(t);
     }
     mesh.triangles.swap(kept);
+    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
   }
   // drop vertices no face uses
   std::vector<std::int64_t> remap(mesh.positions.size(), -1);

@@ -649,6 +649,32 @@ inline const Rescale& rescale(const AnyVolume& v) noexcept {
   return std::visit([](const auto& vol) -> const Rescale& { return vol.rescale(); }, v);
 }
 
+/// The volume in HU with the identity rescale, as other tools read a CT without a private
+/// field: int16 HU when every voxel's HU is an integer within int16 (exact), else float HU
+/// (float's rounding, below 2^-24 relative). A volume whose rescale is already the identity is
+/// returned as it is. NaN voxels make the volume float.
+inline AnyVolume hu_volume(AnyVolume&& any) {
+  const Rescale r = rescale(any);
+  if (r == Rescale{}) return std::move(any);
+  return std::visit(
+      [&](const auto& v) -> AnyVolume {
+        bool integer = true;
+        for (std::uint64_t i = 0; i < v.voxel_count() && integer; ++i) {
+          const double hu = r.to_hu(double(v.data()[i]));
+          integer = hu == std::floor(hu) && hu >= -32768.0 && hu <= 32767.0;
+        }
+        if (integer) {
+          Volume<std::int16_t> out(v.geometry());
+          for (std::uint64_t i = 0; i < v.voxel_count(); ++i) out.data()[i] = static_cast<std::int16_t>(r.to_hu(double(v.data()[i])));
+          return out;
+        }
+        Volume<float> out(v.geometry());
+        for (std::uint64_t i = 0; i < v.voxel_count(); ++i) out.data()[i] = static_cast<float>(r.to_hu(double(v.data()[i])));
+        return out;
+      },
+      any);
+}
+
 /// The volume as voxel type T, same geometry and rescale: moved when it already is T, else
 /// every stored value converted exactly. Throws `Error` naming `name` and the first voxel whose
 /// value T cannot hold exactly (a fraction or an out-of-range value into an integer type; NaN
@@ -7223,7 +7249,10 @@ void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <atomic>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <limits>
 #include <string>
 #include <vector>
@@ -7471,9 +7500,9 @@ public:
   }
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
-  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const;
-  /// The ideal image before blur and noise, in HU, as float.
-  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const;
+  using Progress = std::function<void(double)>;
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0, const Progress& progress = {}) const;
+  [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0, const Progress& progress = {}) const;
 
   /// Material at a world point before blurring.
   [[nodiscard]] Material material(const glm::dvec3& p) const noexcept;
@@ -7606,8 +7635,14 @@ public:
   /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).
   static constexpr Rescale rescale() noexcept { return {1.0, -1024.0}; }
 
+  /// Called with the fraction done (0 to 1, never decreasing), from any of the worker threads but
+  /// never from two at once; must not throw.
+  using Progress = std::function<void(double)>;
   /// Renders the CT volume on `threads` threads (0: all cores); the bytes do not depend on it.
-  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0) const { return with_geometry(model_.generate(threads)); }
+  /// `progress`, when given, hears the fraction done as the work goes.
+  [[nodiscard]] Volume<std::uint16_t> generate(unsigned threads = 0, const Progress& progress = {}) const {
+    return with_geometry(model_.generate(threads, progress));
+  }
   /// The ideal image before blur and noise, in HU, as float.
   [[nodiscard]] Volume<float> ideal_image(unsigned threads = 0) const { return with_geometry(model_.ideal_image(threads)); }
 
@@ -8334,7 +8369,7 @@ inline void detail::PhantomModel::make_poses() {
 
 // ---- the volume --------------------------------------------------------------------------
 
-inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
+inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const Progress& progress) const {
   const auto& P = params_;
   Volume<float> out(model_geometry(), Rescale{});
   const glm::u64vec3 n = P.size;
@@ -8359,6 +8394,9 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
     return P.air_hu + (inner - P.air_hu) * cov(d_body);
   };
 
+  std::atomic<std::uint64_t> bricks_done{0};
+  std::mutex report;
+  const std::uint64_t bricks = nb.x * nb.y * nb.z;
   detail::parallel_for(nb.x * nb.y * nb.z, threads, [&](std::uint64_t b) {
     const glm::u64vec3 bi{b % nb.x, (b / nb.x) % nb.y, b / (nb.x * nb.y)};
     const glm::u64vec3 lo = bi * B, hi = glm::min(lo + glm::u64vec3(B), n);
@@ -8424,6 +8462,11 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads) const {
           }
           out(x, y, z) = static_cast<float>(cl * lumen_value + (1 - cl) * outside_value);
         }
+    const std::uint64_t done = ++bricks_done;
+    if (progress && (done % 64 == 0 || done == bricks) && report.try_lock()) {  // from any worker, one at a time
+      progress(0.7 * double(bricks_done.load()) / double(bricks));  // read under the lock: never decreasing
+      report.unlock();
+    }
   });
   return out;
 }
@@ -8487,9 +8530,10 @@ inline void gaussian_blur(Volume<float>& v, double sigma, unsigned threads) {
 
 }  // namespace detail
 
-inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) const {
-  Volume<float> ideal = ideal_image(threads);
+inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads, const Progress& progress) const {
+  Volume<float> ideal = ideal_image(threads, progress);
   detail::gaussian_blur(ideal, params_.psf_sigma_voxels, threads);
+  if (progress) progress(0.9);
   Volume<std::uint16_t> out(model_geometry(), rescale());
   const std::uint64_t plane = params_.size.x * params_.size.y;
   const std::uint64_t noise_seed = detail::splitmix64(params_.seed ^ 0x6e6f697365ull);
@@ -8504,6 +8548,7 @@ inline Volume<std::uint16_t> detail::PhantomModel::generate(unsigned threads) co
       dst[i] = static_cast<std::uint16_t>(stored);
     }
   });
+  if (progress) progress(1.0);
   return out;
 }
 
@@ -8879,6 +8924,7 @@ std::uint64_t hash_voxels(const V& volume) noexcept {
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -8923,6 +8969,9 @@ struct ExtractionParams {
   TransitionParams classifier;
   int newton_steps = 8;
   unsigned threads = 0;
+  /// Hears the fraction done (0 to 1, never decreasing) after each stage, on the calling
+  /// thread; must not throw. Empty: nothing is reported.
+  std::function<void(double)> progress;
 };
 
 /// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
@@ -8984,6 +9033,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       }
   });
   auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
+  if (q.progress) q.progress(0.15);
   // 2. the lumen: air from the seed, then tagged material next to that air
   const glm::dvec3 si = g.world_to_index(q.seed);
   if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
@@ -9044,6 +9094,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
         }
     fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
   }
+  if (q.progress) q.progress(0.35);
   // 3. surface nets over the cells that touch the lumen, once per threshold, within the
   //    lumen's bounding box
   std::int64_t lo[3] = {nx, ny, nz}, hi[3] = {-1, -1, -1};
@@ -9220,6 +9271,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       if (!bad) kept.push_back(t);
     }
     mesh.triangles.swap(kept);
+    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
   }
   // drop vertices no face uses
   std::vector<std::int64_t> remap(mesh.positions.size(), -1);

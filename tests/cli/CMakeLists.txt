@@ -109,6 +109,11 @@ cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --hel
 add_test(NAME cli.progress_when_piped COMMAND ${expect} 0 "generating the phantom: 100 % after" ${tool} phantom
          --phantom-size 96x96x128 --spacing 1.5)
 set_tests_properties(cli.progress_when_piped PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
+if(ENDOCAST_HAVE_OPENMESH)
+  add_test(NAME cli.progress_mesh COMMAND ${expect} 0 "extracting the wall: 100 % after" ${tool} export-mesh --phantom
+           --phantom-size 96x96x128 --spacing 1.5 ${out}/progress.ply)
+  set_tests_properties(cli.progress_mesh PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
+endif()
 add_test(NAME cli.progress_reading COMMAND ${expect} 0 "reading .*quarter.nhdr: 100 % after" ${tool} info
          ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
 set_tests_properties(cli.progress_reading PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
