@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 using namespace endocast;
 
@@ -360,4 +364,26 @@ TEST(Phantom, StatesATrueLpsFrameWhoseAnatomyMatchesItsGravity) {
     EXPECT_GT(fluid_h / fluid, air_h / air) << preset << ": fluid lies further along gravity than the air";
     EXPECT_NEAR(glm::dot(ph.gravity(), glm::dvec3(0, 1, 0)), std::string(preset) == "prone" ? -1.0 : 1.0, 1e-12);
   }
+}
+
+// The progress of generation: never decreasing, ending at 1, heard from the workers one at a
+// time, and the bytes the same as without it.
+TEST(Phantom, GenerationReportsProgressWithoutChangingTheBytes) {
+  PhantomParams p = small_params();
+  const Phantom ph(p);
+  std::vector<double> heard;
+  std::atomic<int> inside{0};
+  bool overlapped = false;
+  const Volume<std::uint16_t> with = ph.generate(2, [&](double f) {
+    overlapped = overlapped || inside.fetch_add(1) != 0;
+    heard.push_back(f);
+    inside.fetch_sub(1);
+  });
+  const Volume<std::uint16_t> without = ph.generate(2);
+  EXPECT_EQ(std::memcmp(with.data(), without.data(), with.voxel_count() * 2), 0);
+  ASSERT_GE(heard.size(), 3u);
+  EXPECT_FALSE(overlapped);
+  EXPECT_TRUE(std::is_sorted(heard.begin(), heard.end()));
+  EXPECT_EQ(heard.back(), 1.0);
+  EXPECT_GE(heard.front(), 0.0);
 }
