@@ -105,7 +105,7 @@ int info_command(int argc, char** argv) {
     if (m.fluid_voxels == 0 && m.levels.empty())
       std::printf("warning    no tagged fluid found: nothing is cleansed, the picture is the plain first surface\n");
   } else {
-    const IntensityCheck check = std::visit([&](const auto& v) { return check_ct_intensities(v); }, in.volume);
+    const IntensityCheck& check = in.intensity;  // run by load_input, which printed its warnings
     std::printf("HU check   air at %.0f HU, %.1f %% of the voxels below -400 HU, %.1f %% above +200 HU%s\n", check.air_peak_hu,
                 100 * check.air_share, 100 * check.bright_share,
                 check.looks_like_ct() ? ": looks like CT in HU" : ": does not look like CT in HU (the warning above says why)");

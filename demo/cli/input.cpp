@@ -181,6 +181,7 @@ Input load_input(const Arguments& args) {
     in.phantom = std::make_unique<Phantom>(phantom_params(args));
     ProgressLine progress("generating the phantom");
     in.volume = in.phantom->generate(thread_count(args), [&](double f) { progress(f); });
+    in.intensity = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
     return in;
   }
   if (args.positional().size() != 1) throw UsageError("give one volume FILE, or --phantom");
@@ -225,8 +226,8 @@ Input load_input(const Arguments& args) {
       v.rescale() = r;
     }, in.volume);
   }
-  const IntensityCheck check = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
-  for (const std::string& w : check.warnings) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), w.c_str());
+  in.intensity = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
+  for (const std::string& w : in.intensity.warnings) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), w.c_str());
   return in;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <endocast/centreline.hpp>
+#include <endocast/intensity_check.hpp>
 #include <endocast/phantom.hpp>
 #include <endocast/volume.hpp>
 
@@ -32,6 +33,7 @@ struct Input {
   AnyVolume volume;
   std::unique_ptr<Phantom> phantom;  // set for --phantom
   std::optional<glm::dvec3> gravity; // set by a caller that resolved it (the viewer: input_gravity)
+  IntensityCheck intensity;          // the HU check load_input ran (and warned about)
 };
 
 /// Loads the positional file or, with --phantom, generates the phantom.

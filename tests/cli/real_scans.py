@@ -93,7 +93,7 @@ for preset, position, want_gravity in [("clinical", "HFS", "(0, 1, 0)"), ("prone
     text = run(tool, "render", series, "--on-centreline", "0.4", "--size-px", "16x16", "--patient-position", "left-decubitus",
                "--out-dir", path(f"{preset}_render_lld"))
     expect(text, r"gravity \(1, 0, 0\)", "render --patient-position")
-    if shutil.which("true") and "export-mesh" in run(tool, "--help"):
+    if "export-mesh" in run(tool, "--help"):
         p = line["segments"][0]["points_mm"][len(line["segments"][0]["points_mm"]) // 2]
         text = run(tool, "export-mesh", series, path(f"{preset}.ply"), "--seed", f"{p[0]},{p[1]},{p[2]}")
         expect(text, r"wrote .*\.ply", "export-mesh")
