@@ -1,6 +1,13 @@
-# argument parsing and input loading, shared by the command-line tool and the viewer
+# argument parsing (CLI11, for the tools only: the headers never include it) and input loading,
+# shared by the command-line tool and the viewer
+find_package(CLI11 2.1 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  message(FATAL_ERROR "The endocast tools parse their command lines with CLI11, which was not found. "
+                      "Install it (Debian: apt-get install libcli11-dev, or run tools/install-deps), "
+                      "or configure with -DENDOCAST_BUILD_DEMO=OFF for the headers, tests and benchmarks only.")
+endif()
 add_library(endocast_cli_input STATIC cli/arguments.cpp cli/input.cpp)
-target_link_libraries(endocast_cli_input PUBLIC ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
+target_link_libraries(endocast_cli_input PUBLIC ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads PRIVATE CLI11::CLI11)
 if(ENDOCAST_HAVE_DICOM)
   target_link_libraries(endocast_cli_input PUBLIC endocast::dicom)
 endif()

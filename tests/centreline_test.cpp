@@ -126,3 +126,16 @@ TEST(Centreline, SegmentsSeedOutsideAirAndDegenerateVolumes) {
   EXPECT_NE(json.find("\"frame\":\"LPS\""), std::string::npos);
   EXPECT_NE(centreline_vtp(both).find("NumberOfLines=\"2\""), std::string::npos);
 }
+
+TEST(Centreline, ReportsProgressThatNeverDecreasesAndEndsAtOne) {
+  const Volume<float> two = tubes({{{20, 20, 5}, {20, 20, 75}}, {{55, 55, 20}, {55, 55, 60}}}, 6.0);
+  CentrelineParams p;
+  p.min_volume_ml = 1;
+  std::vector<double> heard;
+  p.progress = [&](double f) { heard.push_back(f); };
+  ASSERT_EQ(find_centreline(two, p).segments.size(), 2u);
+  ASSERT_GE(heard.size(), 4u);  // the grid, each of the two segments, the end
+  for (std::size_t i = 1; i < heard.size(); ++i) EXPECT_GE(heard[i], heard[i - 1]);
+  EXPECT_GE(heard.front(), 0.0);
+  EXPECT_EQ(heard.back(), 1.0);
+}

@@ -337,6 +337,14 @@ TEST(PhantomPresets, EachHasWhatItIsNamedFor) {
 
 // The phantom is stated in a true LPS frame: the spine lies posterior (+y) of the colon, supine
 // (gravity +y) and prone (gravity -y) alike, and the fluid pools on the gravity side.
+TEST(Phantom, StatesNoPatientPositionForAGravityBetweenThePositions) {
+  PhantomParams p;  // the geometry is built, no voxel
+  p.gravity = glm::normalize(glm::dvec3(0.3, 1.0, 0.0));
+  EXPECT_FALSE(Phantom(p).geometry().patient_position.has_value());
+  p.gravity = {-1.0, 0.0, 0.0};
+  EXPECT_EQ(Phantom(p).geometry().patient_position, PatientPosition::RightDecubitus);
+}
+
 TEST(Phantom, StatesATrueLpsFrameWhoseAnatomyMatchesItsGravity) {
   for (const char* preset : {"clinical", "prone"}) {
     PhantomParams p = phantom_preset(preset);
@@ -346,6 +354,8 @@ TEST(Phantom, StatesATrueLpsFrameWhoseAnatomyMatchesItsGravity) {
     EXPECT_EQ(g.space, "left-posterior-superior");
     EXPECT_EQ(g.direction[1], glm::dvec3(0, -1, 0));
     EXPECT_LT(glm::determinant(g.direction), 0.0);  // index y runs anterior
+    ASSERT_TRUE(g.patient_position.has_value()) << preset << ": a written phantom carries its gravity";
+    EXPECT_EQ(*g.patient_position, std::string(preset) == "prone" ? PatientPosition::Prone : PatientPosition::Supine);
     double bone_y = 0, colon_y = 0, fluid_h = 0, air_h = 0;
     int bone = 0, colon = 0, fluid = 0, air = 0;
     for (std::uint64_t k = 0; k < p.size.z; k += 4)

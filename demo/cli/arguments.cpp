@@ -3,40 +3,67 @@
 #include <charconv>
 #include <cmath>
 
+#include <CLI/CLI.hpp>
+
 namespace endocast::cli {
+
+namespace {
+
+// Our names for the old phantom options, which other commands also spelled differently.
+std::string unknown_option_message(const std::string& arg, const std::set<std::string>& options) {
+  const std::string name = arg.substr(0, arg.find('='));
+  if (name == "--size" && options.count("phantom-size"))
+    return "unknown option --size: the phantom's voxels are --phantom-size (see --help)";
+  if (name == "--seed" && options.count("phantom-seed"))
+    return "unknown option --seed: the phantom's random seed is --phantom-seed; a lumen point is "
+           "--seed X,Y,Z where a command takes one (see --help)";
+  return "unknown option " + arg + " (see --help)";
+}
+
+// CLI11 words its mismatches per option ("--out: 1 required TEXT missing"); ours name the fix.
+std::string mismatch_message(const CLI::ParseError& e, const std::vector<std::pair<std::string, CLI::Option*>>& registered) {
+  const std::string what = e.what();
+  for (const auto& [name, option] : registered) {
+    if (option->count() > 1 && option->get_expected_min() > 0) return "option --" + name + " is given twice";
+    if (what.rfind(name + " was given a disallowed flag override", 0) == 0) return "option --" + name + " takes no value";
+    if (what.rfind("--" + name + ":", 0) == 0 && option->count() == 0) return "option --" + name + " needs a value";
+  }
+  return what;
+}
+
+}  // namespace
 
 Arguments::Arguments(int argc, char** argv, int first, const std::set<std::string>& options,
                      const std::set<std::string>& flags) {
-  for (int i = first; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg.size() > 2 && arg.compare(0, 2, "--") == 0) {
-      const auto eq = arg.find('=');
-      const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
-      if (flags.count(name)) {
-        if (eq != std::string::npos) throw UsageError("option --" + name + " takes no value");
-        flags_.insert(name);
-      } else if (options.count(name)) {
-        if (values_.count(name)) throw UsageError("option --" + name + " is given twice");
-        if (eq != std::string::npos) {
-          values_[name] = arg.substr(eq + 1);
-        } else {
-          if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
-          values_[name] = argv[++i];
-        }
-      } else if (name == "size" && options.count("phantom-size")) {
-        throw UsageError("unknown option --size: the phantom's voxels are --phantom-size (see --help)");
-      } else if (name == "seed" && options.count("phantom-seed")) {
-        throw UsageError("unknown option --seed: the phantom's random seed is --phantom-seed; a lumen point is "
-                         "--seed X,Y,Z where a command takes one (see --help)");
-      } else {
-        throw UsageError("unknown option " + arg + " (see --help)");
-      }
-    } else {
-      positional_.push_back(arg);
-    }
+  CLI::App app;
+  app.set_help_flag();  // each command prints its own help before parsing
+  app.allow_extras(false);
+  app.positionals_at_end(false);
+  std::map<std::string, std::string> values;
+  std::vector<std::pair<std::string, CLI::Option*>> registered;
+  for (const auto& name : options)
+    registered.emplace_back(name, app.add_option("--" + name, values[name])->multi_option_policy(CLI::MultiOptionPolicy::Throw));
+  for (const auto& name : flags) registered.emplace_back(name, app.add_flag("--" + name)->disable_flag_override());
+  app.add_option("positional", positional_);
+
+  std::vector<std::string> args;
+  for (int i = argc - 1; i >= first; --i) args.emplace_back(argv[i]);  // CLI11 takes them last first
+  try {
+    app.parse(args);
+  } catch (const CLI::ExtrasError&) {
+    const auto rest = app.remaining();
+    throw UsageError(rest.empty() ? "unexpected arguments (see --help)" : unknown_option_message(rest.front(), options));
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(mismatch_message(e, registered));
+  }
+  for (const auto& [name, option] : registered) {
+    if (!option->count()) continue;
+    if (options.count(name))
+      values_[name] = values[name];
+    else
+      flags_.insert(name);
   }
 }
-
 std::string Arguments::text(const std::string& name, const std::string& fallback) const {
   const auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second;

@@ -1,6 +1,7 @@
 #pragma once
-// Command-line parsing for the endocast tool: `--name value` options, `--flag` switches and
-// positional arguments, with usage errors (exit status 2) that say what to do.
+// Command-line parsing for the endocast tools, on CLI11: `--name value` and `--name=value`
+// options, `--flag` switches and positional arguments, scoped per command, with usage errors
+// (exit status 2) that say what to do.
 
 #include <cstdint>
 #include <map>

@@ -152,7 +152,9 @@ const std::set<std::string>& centreline_option_names() {
 }
 
 Centreline input_centreline(const Arguments& args, const Input& in) {
-  const CentrelineParams p = centreline_params(args);
+  CentrelineParams p = centreline_params(args);
+  ProgressLine line("centreline");
+  p.progress = [&line](double f) { line(f); };
   try {
     return std::visit([&](const auto& v) { return find_centreline(v, p); }, in.volume);
   } catch (const Error& e) {

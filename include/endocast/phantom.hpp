@@ -347,7 +347,9 @@ public:
   /// The parameters as given (world frame).
   [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
   /// Geometry of the generated volume: LPS, spacing from the parameters, direction
-  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz).
+  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz). The
+  /// patient position is the one whose gravity (`gravity_lps`) the phantom's is, so a file
+  /// written from it carries its gravity; none for a gravity between the four positions.
   [[nodiscard]] Geometry geometry() const {
     Geometry g;
     g.size = params_.size;
@@ -355,6 +357,9 @@ public:
     g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
     g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
     g.space = "left-posterior-superior";
+    for (const PatientPosition p : {PatientPosition::Supine, PatientPosition::Prone, PatientPosition::LeftDecubitus,
+                                    PatientPosition::RightDecubitus})
+      if (glm::length(gravity() - gravity_lps(p)) < 1e-9) g.patient_position = p;
     return g;
   }
   /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).

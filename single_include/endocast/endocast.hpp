@@ -855,6 +855,7 @@ struct Camera {
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -1316,6 +1317,8 @@ struct CentrelineParams {
   double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
   std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
   unsigned threads = 0;            ///< 0: all cores
+  /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
+  std::function<void(double)> progress;
 };
 
 /// One connected segment of the lumen and its centreline.
@@ -1535,7 +1538,11 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
   if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
   const Geometry& geo = v.geometry();
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
   const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  report(0.3);  // the pass over every voxel; what follows works on cells
   Centreline result;
   const std::uint64_t n = g.hu.size();
   if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
@@ -1655,8 +1662,12 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     }
   }
 
+  double cells_done = 0, cells_kept = 0;
+  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
   for (std::int32_t c : keep) {
     const Component& comp = comps[std::size_t(c)];
+    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
+    cells_done += double(comp.cells.size());
     auto unit = [](std::uint32_t) { return 1.0f; };
     // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
     // puts it at the centre of a closed end's cap or of the face that cuts an open one
@@ -1713,6 +1724,7 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   }
   std::sort(result.segments.begin(), result.segments.end(),
             [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  report(1.0);
   if (left_side + left_lung + left_small > 0)
     result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
@@ -7622,7 +7634,9 @@ public:
   /// The parameters as given (world frame).
   [[nodiscard]] const PhantomParams& params() const noexcept { return params_; }
   /// Geometry of the generated volume: LPS, spacing from the parameters, direction
-  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz).
+  /// diag(1, -1, 1), origin (0, extent y, 0), so world = (i sx, (ny - 1 - j) sy, k sz). The
+  /// patient position is the one whose gravity (`gravity_lps`) the phantom's is, so a file
+  /// written from it carries its gravity; none for a gravity between the four positions.
   [[nodiscard]] Geometry geometry() const {
     Geometry g;
     g.size = params_.size;
@@ -7630,6 +7644,9 @@ public:
     g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
     g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
     g.space = "left-posterior-superior";
+    for (const PatientPosition p : {PatientPosition::Supine, PatientPosition::Prone, PatientPosition::LeftDecubitus,
+                                    PatientPosition::RightDecubitus})
+      if (glm::length(gravity() - gravity_lps(p)) < 1e-9) g.patient_position = p;
     return g;
   }
   /// The stored-value to HU mapping of generated volumes (HU = stored - 1024).

@@ -114,6 +114,9 @@ if(ENDOCAST_HAVE_OPENMESH)
            --phantom-size 96x96x128 --spacing 1.5 ${out}/progress.ply)
   set_tests_properties(cli.progress_mesh PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
 endif()
+add_test(NAME cli.progress_centreline COMMAND ${expect} 0 "centreline: 100 % after" ${tool} centreline --phantom
+         --phantom-size 96x96x128 --spacing 1.5 --out ${out}/progress-centreline.json)
+set_tests_properties(cli.progress_centreline PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
 add_test(NAME cli.progress_reading COMMAND ${expect} 0 "reading .*quarter.nhdr: 100 % after" ${tool} info
          ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr)
 set_tests_properties(cli.progress_reading PROPERTIES ENVIRONMENT "ENDOCAST_PROGRESS_AFTER_S=0")
@@ -128,3 +131,9 @@ cli_test(render_look_at 0 "rendered 16 x 16" ${tool} render --phantom --phantom-
          --size-px 16x16 --out-dir ${out}/render_look_at --eye 60,60,60 --look-at 60,60,90)
 cli_test(render_look_and_look_at 2 "--look \\(a direction\\) or --look-at \\(a point\\)" ${tool} render --phantom --phantom-size 96x96x128
          --spacing 1.5 --eye 60,60,60 --look 0,0,1 --look-at 60,60,90 --out-dir ${out}/render_bad)
+
+# every command line the README and docs/ show runs as written (synopses: their options exist)
+add_test(NAME docs.command_lines COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/documented_commands.py
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/documented_commands ${tool}
+         $<$<TARGET_EXISTS:endocast_viewer>:$<TARGET_FILE:endocast_viewer>>)
+set_tests_properties(docs.command_lines PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 1200)
