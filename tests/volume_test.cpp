@@ -1,9 +1,13 @@
 #include <endocast/volume.hpp>
 #include <endocast/statistics.hpp>
+#include <endocast/detail/parallel.hpp>
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <stdexcept>
+#include <thread>
 #include <limits>
 
 using namespace endocast;
@@ -191,4 +195,27 @@ TEST(Volume, HuVolumeIsInt16WhenExactElseFloat) {
   EXPECT_TRUE(std::holds_alternative<Volume<float>>(hu_volume(AnyVolume(std::move(wide)))));
   Volume<float> plain(g, 1.5f);
   EXPECT_TRUE(std::holds_alternative<Volume<float>>(hu_volume(AnyVolume(std::move(plain)))));  // identity: kept
+}
+
+TEST(ParallelFor, CallsEveryIndexOnceInContiguousChunksAndRethrows) {
+  for (const std::uint64_t n : {0ull, 1ull, 7ull, 31ull, 32ull, 33ull, 1000ull, 100003ull})
+    for (const unsigned threads : {1u, 2u, 3u, 8u}) {
+      std::vector<std::atomic<int>> calls(n);
+      std::vector<std::thread::id> by(n);
+      detail::parallel_for(n, threads, [&](std::uint64_t i) {
+        ++calls[i];
+        by[i] = std::this_thread::get_id();
+      });
+      for (std::uint64_t i = 0; i < n; ++i) ASSERT_EQ(calls[i].load(), 1) << n << " " << threads << " " << i;
+      // contiguous: the thread changes at most once per chunk, about 16 chunks per thread
+      std::uint64_t changes = 0;
+      for (std::uint64_t i = 1; i < n; ++i) changes += by[i] != by[i - 1];
+      if (n >= 1000) {
+        EXPECT_LE(changes, 16u * threads + 1) << n << " " << threads;
+      }
+    }
+  EXPECT_THROW(detail::parallel_for(1000, 2, [](std::uint64_t i) {
+                 if (i == 500) throw std::runtime_error("500");
+               }),
+               std::runtime_error);
 }

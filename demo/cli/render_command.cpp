@@ -31,7 +31,8 @@ float NRRD images (DIR/<buffer>.nrrd).
 
 Options:
   --out-dir DIR        where to write (required)
-  --baseline           the first iso-surface only, no cleansing
+  --baseline           the first iso-surface only, no cleansing (and no curvature unless
+                       --curvature asks for it)
   --mesh OUT.ply       also export the surface seen (the buffers' positions as a grid mesh,
                        split at depth jumps, with the same vertex properties as export-mesh)
 )";
@@ -48,8 +49,9 @@ int render_command(int argc, char** argv) {
   for (const auto& o : render_option_names()) options.insert(o);
   options.insert({"out-dir", "mesh"});
   auto flags = input_flags();
-  flags.insert({"baseline", "pinhole", "no-curvature", "no-half-maximum"});
+  flags.insert({"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"});
   const Arguments args(argc, argv, 2, options, flags);
+  if (args.has("curvature") && args.has("no-curvature")) throw UsageError("--curvature and --no-curvature contradict each other");
   const std::filesystem::path dir = args.required("out-dir");
   const Input in = load_input(args);
   const RenderSetup setup = render_setup(args, in);
@@ -83,7 +85,9 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
       [&](const auto& volume) {
         using T = typename std::decay_t<decltype(volume)>::value_type;
         const CleansingRenderer<T> renderer(volume, thread_count(args));
-        RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, !args.has("no-curvature"));
+        // the baseline is the plain first surface: its Hessian only when curvature is asked for
+        const bool curvature = args.has("baseline") ? args.has("curvature") : !args.has("no-curvature");
+        RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, curvature);
         std::printf("gravity (%g, %g, %g) in LPS\n", setup.params.gravity.x, setup.params.gravity.y, setup.params.gravity.z);
         if (!plan.fluid && !args.has("baseline"))
           std::fprintf(stderr, "warning: %s: no tagged fluid found: nothing is cleansed, the picture is the plain first "

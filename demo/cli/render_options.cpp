@@ -146,7 +146,8 @@ const char* render_options_help() {
   --step VOXELS        march step (default 0.5)
   --refine M           bisection (default) or illinois
   --refine-steps N     refinement steps (default 10)
-  --no-curvature       leave out k1, k2 (no Hessian)
+  --no-curvature       leave out k1, k2 (no Hessian); --baseline leaves them out unless
+                       --curvature is given
 )";
 }
 

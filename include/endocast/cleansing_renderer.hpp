@@ -270,7 +270,7 @@ public:
 
   /// Field in HU at a world point (approximating tricubic B-spline).
   [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
-    return to_hu(sampler_.template sample<NeedValue>(glm::vec3(index_of(world))).value);
+    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
   }
   [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
   /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
@@ -492,7 +492,7 @@ private:
 
   /// World-frame derivatives at a point.
   [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
-    const glm::vec3 pi(index_of(world));
+    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
     const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
     Derivatives<float> w = to_world(d, glm::mat3(m_));
     const float s = float(view_.rescale().slope);
@@ -685,7 +685,7 @@ private:
       const bool use_second = p >= 0.5 && t_second_surface >= 0;
       const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
       const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
-      const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
+      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
   }

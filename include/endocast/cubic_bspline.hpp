@@ -14,11 +14,16 @@
 ///
 /// Error: exact up to rounding for the convolution it defines: it reproduces affine data
 /// exactly, maps x^2 to x^2 + 1/3 with gradient 2x and second derivative 2. Rounding: about
-/// 1e-7 relative in float, 1e-16 in double, of the largest voxel magnitude in the 4^3 stencil.
-/// NaN or infinite voxels in the stencil propagate to the outputs they touch.
+/// 1e-7 relative in float, 1e-16 in double, of the largest difference between voxels of the
+/// 4^3 stencil (the sums run relative to one of its voxels), and the value's own last bit; a
+/// point given in double has its fraction taken in double (a float sampler then keeps k1, k2
+/// of a smooth field within 1e-5 relative of the double sampler; tested). NaN or infinite
+/// voxels in the stencil make every output NaN or infinite.
 ///
 /// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
-/// 328 for value, gradient and Hessian together; the voxel loads dominate out of cache.
+/// 328 for value, gradient and Hessian together; inside the volume (the stencil clear of the
+/// border) 16 contiguous rows of 4 voxels are read with no clamping. The voxel loads dominate
+/// out of cache.
 
 #include <cmath>
 #include <cstdint>
@@ -92,75 +97,45 @@ public:
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 
   /// Value, gradient and/or Hessian at index position p (`needs`: NeedValue | NeedGradient |
-  /// NeedHessian, known at compile time for the fastest code).
-  template <unsigned needs = NeedAll>
-  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
-    Derivatives<real> out;
+  /// NeedHessian, known at compile time for the fastest code). The point may be given in float
+  /// or double whatever `real` is: the fraction within the voxel is taken in the point's own
+  /// precision (a double point keeps a float sampler's k1, k2 within 1e-5 of the double
+  /// sampler's), the weights and sums in `real`.
+  template <unsigned needs = NeedAll, class P = real>
+  [[nodiscard]] Derivatives<real> sample(const glm::vec<3, P>& p) const noexcept {
+    static_assert(std::is_floating_point_v<P>, "a point of float or double");
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
       const real nan = std::numeric_limits<real>::quiet_NaN();
       return {nan, vec3(nan), mat3(nan)};
     }
     const glm::u64vec3& n = view_.size();
-    real wx[4], dwx[4], d2wx[4], wy[4], dwy[4], d2wy[4], wz[4], dwz[4], d2wz[4];
-    std::int64_t xs[4], ys[4], zs[4];
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), ny = static_cast<std::int64_t>(n.y),
-                       nz = static_cast<std::int64_t>(n.z);
-    auto axis = [&](real q, std::uint64_t size, std::int64_t stride, real* w, real* dw, real* d2w, std::int64_t* idx,
-                    unsigned axis_needs) {
-      q = detail::clamp_position(q, size);
-      // floor without a libm call: q is clamped, so the truncation fits and is exact
-      auto i = static_cast<std::int64_t>(q);
-      if (real(i) > q) --i;
-      detail::bspline_weights(q - real(i), w, dw, d2w, axis_needs);
-      const std::int64_t last = static_cast<std::int64_t>(size) - 1;
-      for (int k = 0; k < 4; ++k) idx[k] = std::min(std::max(i - 1 + k, std::int64_t{0}), last) * stride;
-    };
-    axis(p.x, n.x, 1, wx, dwx, d2wx, xs, needs);
-    axis(p.y, n.y, nx, wy, dwy, d2wy, ys, needs);
-    axis(p.z, n.z, nx * ny, wz, dwz, d2wz, zs, needs);
-    (void)nz;
+    Weights wx, wy, wz;
+    const std::int64_t ix = axis_weights<needs>(p.x, n.x, wx), iy = axis_weights<needs>(p.y, n.y, wy),
+                       iz = axis_weights<needs>(p.z, n.z, wz);
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
     const T* data = view_.data();
-    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
-    for (int k = 0; k < 4; ++k) {
-      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
-      for (int j = 0; j < 4; ++j) {
-        const T* row = data + zs[k] + ys[j];
-        const real r0 = static_cast<real>(row[xs[0]]), r1 = static_cast<real>(row[xs[1]]),
-                   r2 = static_cast<real>(row[xs[2]]), r3 = static_cast<real>(row[xs[3]]);
-        const real s0 = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
-        t00 += wy[j] * s0;
-        if constexpr (grad || hess) {
-          const real s1 = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
-          t10 += wy[j] * s1;
-          t01 += dwy[j] * s0;
-          if constexpr (hess) {
-            const real s2 = d2wx[0] * r0 + d2wx[1] * r1 + d2wx[2] * r2 + d2wx[3] * r3;
-            t20 += wy[j] * s2;
-            t11 += dwy[j] * s1;
-            t02 += d2wy[j] * s0;
-          }
-        }
-      }
-      v += wz[k] * t00;
-      if constexpr (grad || hess) {
-        gx += wz[k] * t10;
-        gy += wz[k] * t01;
-        gz += dwz[k] * t00;
-      }
-      if constexpr (hess) {
-        hxx += wz[k] * t20;
-        hxy += wz[k] * t11;
-        hyy += wz[k] * t02;
-        hxz += dwz[k] * t10;
-        hyz += dwz[k] * t01;
-        hzz += d2wz[k] * t00;
-      }
+    // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
+    // the same sums in the same order as the clamped path below
+    if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
+        iz + 2 < static_cast<std::int64_t>(n.z)) {
+      const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
+      return combine<needs>(wx, wy, wz, static_cast<real>(base[1 + nx + nxy]), [&](int j, int k, real r[4]) {
+        const T* row = base + j * nx + k * nxy;
+        r[0] = static_cast<real>(row[0]), r[1] = static_cast<real>(row[1]), r[2] = static_cast<real>(row[2]),
+        r[3] = static_cast<real>(row[3]);
+      });
     }
-    out.value = v;
-    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
-    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
-    return out;
+    std::int64_t xs[4], ys[4], zs[4];
+    for (int k = 0; k < 4; ++k) {
+      xs[k] = std::min(std::max(ix - 1 + k, std::int64_t{0}), nx - 1);
+      ys[k] = std::min(std::max(iy - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.y) - 1) * nx;
+      zs[k] = std::min(std::max(iz - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.z) - 1) * nxy;
+    }
+    return combine<needs>(wx, wy, wz, static_cast<real>(data[zs[1] + ys[1] + xs[1]]), [&](int j, int k, real r[4]) {
+      const T* row = data + zs[k] + ys[j];
+      r[0] = static_cast<real>(row[xs[0]]), r[1] = static_cast<real>(row[xs[1]]), r[2] = static_cast<real>(row[xs[2]]),
+      r[3] = static_cast<real>(row[xs[3]]);
+    });
   }
 
   [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
@@ -169,6 +144,72 @@ public:
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept { return sample<NeedAll>(p); }
 
 private:
+  struct Weights {
+    real w[4], dw[4], d2w[4];
+  };
+
+  // Clamps, floors and weighs one axis; returns the voxel below q (tap 1 of 0..3).
+  template <unsigned needs, class P>
+  static std::int64_t axis_weights(P q, std::uint64_t size, Weights& out) noexcept {
+    q = detail::clamp_position(q, size);
+    // floor without a libm call: q is clamped, so the truncation fits and is exact
+    auto i = static_cast<std::int64_t>(q);
+    if (P(i) > q) --i;
+    detail::bspline_weights(static_cast<real>(q - P(i)), out.w, out.dw, out.d2w, needs);
+    return i;
+  }
+
+  // The separable sums over the stencil; row(j, k, r) loads the 4 voxels of row j of slab k.
+  // The sums run over the voxels less `ref`, one of them: the derivative weights sum to zero,
+  // so this changes no result but the rounding, which then scales with the variation within
+  // the stencil instead of the voxels' magnitude (a float Hessian of a smooth field keeps its
+  // digits; the value gets ref back at the end).
+  template <unsigned needs, class Row>
+  static Derivatives<real> combine(const Weights& x, const Weights& y, const Weights& z, real ref, Row&& row) noexcept {
+    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
+    for (int k = 0; k < 4; ++k) {
+      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
+      for (int j = 0; j < 4; ++j) {
+        real r[4];
+        row(j, k, r);
+        r[0] -= ref, r[1] -= ref, r[2] -= ref, r[3] -= ref;
+        const real s0 = x.w[0] * r[0] + x.w[1] * r[1] + x.w[2] * r[2] + x.w[3] * r[3];
+        t00 += y.w[j] * s0;
+        if constexpr (grad || hess) {
+          const real s1 = x.dw[0] * r[0] + x.dw[1] * r[1] + x.dw[2] * r[2] + x.dw[3] * r[3];
+          t10 += y.w[j] * s1;
+          t01 += y.dw[j] * s0;
+          if constexpr (hess) {
+            const real s2 = x.d2w[0] * r[0] + x.d2w[1] * r[1] + x.d2w[2] * r[2] + x.d2w[3] * r[3];
+            t20 += y.w[j] * s2;
+            t11 += y.dw[j] * s1;
+            t02 += y.d2w[j] * s0;
+          }
+        }
+      }
+      v += z.w[k] * t00;
+      if constexpr (grad || hess) {
+        gx += z.w[k] * t10;
+        gy += z.w[k] * t01;
+        gz += z.dw[k] * t00;
+      }
+      if constexpr (hess) {
+        hxx += z.w[k] * t20;
+        hxy += z.w[k] * t11;
+        hyy += z.w[k] * t02;
+        hxz += z.dw[k] * t10;
+        hyz += z.dw[k] * t01;
+        hzz += z.d2w[k] * t00;
+      }
+    }
+    Derivatives<real> out;
+    out.value = v + ref;
+    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
+    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
+    return out;
+  }
+
   VolumeView<const T> view_;
 };
 

@@ -58,4 +58,23 @@ Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>
   return Curvature<real>{valid, n, k1, k2, e1, e2};
 }
 
+/// Principal curvatures alone.
+template <class real>
+struct PrincipalCurvatures {
+  bool valid = false;  ///< false at degenerate points (then k1 = k2 = 0)
+  real k1 = 0, k2 = 0; ///< k1 >= k2 (1 / frame unit)
+};
+
+/// k1, k2 from gradient g and Hessian H without the normal and the principal directions: the
+/// same values as `curvature()` (bit for bit), for less work. Degenerate points as there.
+template <class real>
+PrincipalCurvatures<real> principal_curvatures(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
+                                               Orientation orientation = Orientation::FromLow,
+                                               real min_gradient = real(1e-6)) {
+  detail::shared::SharedKernels<real, void> k{};
+  real k1, k2;
+  const bool valid = k.endocast_principal_curvatures(g, H, real(static_cast<int>(orientation)), min_gradient, k1, k2);
+  return {valid, k1, k2};
+}
+
 }  // namespace endocast

@@ -45,27 +45,28 @@ public:
   [[nodiscard]] real value(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
     const glm::u64vec3& n = view_.size();
-    std::int64_t i0[3], i1[3];
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const std::int64_t stride[3] = {1, nx, nxy};
+    std::int64_t offset = 0, step[3];
     real a[3];
     for (int k = 0; k < 3; ++k) {
-      const real last = real(n[k] - 1);
-      const real q = std::min(std::max(p[k], real(0)), last);
-      const real f = std::floor(q);
-      i0[k] = static_cast<std::int64_t>(f);
-      i1[k] = std::min<std::int64_t>(i0[k] + 1, static_cast<std::int64_t>(n[k]) - 1);
-      a[k] = q - f;
+      const real q = std::min(std::max(p[k], real(0)), real(n[k] - 1));
+      const auto i = static_cast<std::int64_t>(q);  // the floor: q >= 0, and no libm call
+      offset += i * stride[k];
+      step[k] = i + 1 < static_cast<std::int64_t>(n[k]) ? stride[k] : 0;  // the far corner clamped at the edge
+      a[k] = q - static_cast<real>(i);
       if (bits_ > 0) {
         const real scale = real(std::int64_t{1} << bits_);
         a[k] = std::round(a[k] * scale) / scale;
       }
     }
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
-    const T* d = view_.data();
-    auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<real>(d[x + y * nx + z * nxy]); };
-    const real c00 = at(i0[0], i0[1], i0[2]) + a[0] * (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2]));
-    const real c10 = at(i0[0], i1[1], i0[2]) + a[0] * (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2]));
-    const real c01 = at(i0[0], i0[1], i1[2]) + a[0] * (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2]));
-    const real c11 = at(i0[0], i1[1], i1[2]) + a[0] * (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2]));
+    const T* d = view_.data() + offset;
+    const std::int64_t sx = step[0], sy = step[1], sz = step[2];
+    auto at = [&](std::int64_t o) { return static_cast<real>(d[o]); };
+    const real c00 = at(0) + a[0] * (at(sx) - at(0));
+    const real c10 = at(sy) + a[0] * (at(sx + sy) - at(sy));
+    const real c01 = at(sz) + a[0] * (at(sx + sz) - at(sz));
+    const real c11 = at(sy + sz) + a[0] * (at(sx + sy + sz) - at(sy + sz));
     const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
     return c0 + a[2] * (c1 - c0);
   }

@@ -57,8 +57,10 @@ inline unsigned resolve_threads(unsigned requested) noexcept {
   return hw == 0 ? 1 : hw;
 }
 
-/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores), handing out indices
-/// dynamically; rethrows the first exception a body throws.
+/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores); rethrows the first
+/// exception a body throws. Threads take contiguous chunks of indices (about 16 per thread, so
+/// uneven work still evens out): neighbouring items, such as lines of voxels next to each other
+/// in memory, stay on one thread instead of sharing cache lines between two.
 template <class Body>
 void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
   threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
@@ -66,12 +68,17 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
     for (std::uint64_t i = 0; i < n; ++i) body(i);
     return;
   }
+  constexpr std::uint64_t chunks_per_thread = 16;
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, n / (std::uint64_t(threads) * chunks_per_thread));
   std::atomic<std::uint64_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto worker = [&] {
     try {
-      for (std::uint64_t i; (i = next.fetch_add(1)) < n;) body(i);
+      for (std::uint64_t first; (first = next.fetch_add(chunk)) < n;) {
+        const std::uint64_t last = std::min(n, first + chunk);
+        for (std::uint64_t i = first; i < last; ++i) body(i);
+      }
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!error) error = std::current_exception();
@@ -1250,27 +1257,28 @@ public:
   [[nodiscard]] real value(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
     const glm::u64vec3& n = view_.size();
-    std::int64_t i0[3], i1[3];
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const std::int64_t stride[3] = {1, nx, nxy};
+    std::int64_t offset = 0, step[3];
     real a[3];
     for (int k = 0; k < 3; ++k) {
-      const real last = real(n[k] - 1);
-      const real q = std::min(std::max(p[k], real(0)), last);
-      const real f = std::floor(q);
-      i0[k] = static_cast<std::int64_t>(f);
-      i1[k] = std::min<std::int64_t>(i0[k] + 1, static_cast<std::int64_t>(n[k]) - 1);
-      a[k] = q - f;
+      const real q = std::min(std::max(p[k], real(0)), real(n[k] - 1));
+      const auto i = static_cast<std::int64_t>(q);  // the floor: q >= 0, and no libm call
+      offset += i * stride[k];
+      step[k] = i + 1 < static_cast<std::int64_t>(n[k]) ? stride[k] : 0;  // the far corner clamped at the edge
+      a[k] = q - static_cast<real>(i);
       if (bits_ > 0) {
         const real scale = real(std::int64_t{1} << bits_);
         a[k] = std::round(a[k] * scale) / scale;
       }
     }
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
-    const T* d = view_.data();
-    auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<real>(d[x + y * nx + z * nxy]); };
-    const real c00 = at(i0[0], i0[1], i0[2]) + a[0] * (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2]));
-    const real c10 = at(i0[0], i1[1], i0[2]) + a[0] * (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2]));
-    const real c01 = at(i0[0], i0[1], i1[2]) + a[0] * (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2]));
-    const real c11 = at(i0[0], i1[1], i1[2]) + a[0] * (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2]));
+    const T* d = view_.data() + offset;
+    const std::int64_t sx = step[0], sy = step[1], sz = step[2];
+    auto at = [&](std::int64_t o) { return static_cast<real>(d[o]); };
+    const real c00 = at(0) + a[0] * (at(sx) - at(0));
+    const real c10 = at(sy) + a[0] * (at(sx + sy) - at(sy));
+    const real c01 = at(sz) + a[0] * (at(sx + sz) - at(sz));
+    const real c11 = at(sy + sz) + a[0] * (at(sx + sy + sz) - at(sy + sz));
     const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
     return c0 + a[2] * (c1 - c0);
   }
@@ -1830,11 +1838,16 @@ inline std::string centreline_vtp(const Centreline& c) {
 ///
 /// Error: exact up to rounding for the convolution it defines: it reproduces affine data
 /// exactly, maps x^2 to x^2 + 1/3 with gradient 2x and second derivative 2. Rounding: about
-/// 1e-7 relative in float, 1e-16 in double, of the largest voxel magnitude in the 4^3 stencil.
-/// NaN or infinite voxels in the stencil propagate to the outputs they touch.
+/// 1e-7 relative in float, 1e-16 in double, of the largest difference between voxels of the
+/// 4^3 stencil (the sums run relative to one of its voxels), and the value's own last bit; a
+/// point given in double has its fraction taken in double (a float sampler then keeps k1, k2
+/// of a smooth field within 1e-5 relative of the double sampler; tested). NaN or infinite
+/// voxels in the stencil make every output NaN or infinite.
 ///
 /// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
-/// 328 for value, gradient and Hessian together; the voxel loads dominate out of cache.
+/// 328 for value, gradient and Hessian together; inside the volume (the stencil clear of the
+/// border) 16 contiguous rows of 4 voxels are read with no clamping. The voxel loads dominate
+/// out of cache.
 
 #include <cmath>
 #include <cstdint>
@@ -1906,75 +1919,45 @@ public:
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 
   /// Value, gradient and/or Hessian at index position p (`needs`: NeedValue | NeedGradient |
-  /// NeedHessian, known at compile time for the fastest code).
-  template <unsigned needs = NeedAll>
-  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
-    Derivatives<real> out;
+  /// NeedHessian, known at compile time for the fastest code). The point may be given in float
+  /// or double whatever `real` is: the fraction within the voxel is taken in the point's own
+  /// precision (a double point keeps a float sampler's k1, k2 within 1e-5 of the double
+  /// sampler's), the weights and sums in `real`.
+  template <unsigned needs = NeedAll, class P = real>
+  [[nodiscard]] Derivatives<real> sample(const glm::vec<3, P>& p) const noexcept {
+    static_assert(std::is_floating_point_v<P>, "a point of float or double");
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
       const real nan = std::numeric_limits<real>::quiet_NaN();
       return {nan, vec3(nan), mat3(nan)};
     }
     const glm::u64vec3& n = view_.size();
-    real wx[4], dwx[4], d2wx[4], wy[4], dwy[4], d2wy[4], wz[4], dwz[4], d2wz[4];
-    std::int64_t xs[4], ys[4], zs[4];
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), ny = static_cast<std::int64_t>(n.y),
-                       nz = static_cast<std::int64_t>(n.z);
-    auto axis = [&](real q, std::uint64_t size, std::int64_t stride, real* w, real* dw, real* d2w, std::int64_t* idx,
-                    unsigned axis_needs) {
-      q = detail::clamp_position(q, size);
-      // floor without a libm call: q is clamped, so the truncation fits and is exact
-      auto i = static_cast<std::int64_t>(q);
-      if (real(i) > q) --i;
-      detail::bspline_weights(q - real(i), w, dw, d2w, axis_needs);
-      const std::int64_t last = static_cast<std::int64_t>(size) - 1;
-      for (int k = 0; k < 4; ++k) idx[k] = std::min(std::max(i - 1 + k, std::int64_t{0}), last) * stride;
-    };
-    axis(p.x, n.x, 1, wx, dwx, d2wx, xs, needs);
-    axis(p.y, n.y, nx, wy, dwy, d2wy, ys, needs);
-    axis(p.z, n.z, nx * ny, wz, dwz, d2wz, zs, needs);
-    (void)nz;
+    Weights wx, wy, wz;
+    const std::int64_t ix = axis_weights<needs>(p.x, n.x, wx), iy = axis_weights<needs>(p.y, n.y, wy),
+                       iz = axis_weights<needs>(p.z, n.z, wz);
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
     const T* data = view_.data();
-    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
-    for (int k = 0; k < 4; ++k) {
-      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
-      for (int j = 0; j < 4; ++j) {
-        const T* row = data + zs[k] + ys[j];
-        const real r0 = static_cast<real>(row[xs[0]]), r1 = static_cast<real>(row[xs[1]]),
-                   r2 = static_cast<real>(row[xs[2]]), r3 = static_cast<real>(row[xs[3]]);
-        const real s0 = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
-        t00 += wy[j] * s0;
-        if constexpr (grad || hess) {
-          const real s1 = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
-          t10 += wy[j] * s1;
-          t01 += dwy[j] * s0;
-          if constexpr (hess) {
-            const real s2 = d2wx[0] * r0 + d2wx[1] * r1 + d2wx[2] * r2 + d2wx[3] * r3;
-            t20 += wy[j] * s2;
-            t11 += dwy[j] * s1;
-            t02 += d2wy[j] * s0;
-          }
-        }
-      }
-      v += wz[k] * t00;
-      if constexpr (grad || hess) {
-        gx += wz[k] * t10;
-        gy += wz[k] * t01;
-        gz += dwz[k] * t00;
-      }
-      if constexpr (hess) {
-        hxx += wz[k] * t20;
-        hxy += wz[k] * t11;
-        hyy += wz[k] * t02;
-        hxz += dwz[k] * t10;
-        hyz += dwz[k] * t01;
-        hzz += d2wz[k] * t00;
-      }
+    // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
+    // the same sums in the same order as the clamped path below
+    if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
+        iz + 2 < static_cast<std::int64_t>(n.z)) {
+      const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
+      return combine<needs>(wx, wy, wz, static_cast<real>(base[1 + nx + nxy]), [&](int j, int k, real r[4]) {
+        const T* row = base + j * nx + k * nxy;
+        r[0] = static_cast<real>(row[0]), r[1] = static_cast<real>(row[1]), r[2] = static_cast<real>(row[2]),
+        r[3] = static_cast<real>(row[3]);
+      });
     }
-    out.value = v;
-    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
-    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
-    return out;
+    std::int64_t xs[4], ys[4], zs[4];
+    for (int k = 0; k < 4; ++k) {
+      xs[k] = std::min(std::max(ix - 1 + k, std::int64_t{0}), nx - 1);
+      ys[k] = std::min(std::max(iy - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.y) - 1) * nx;
+      zs[k] = std::min(std::max(iz - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.z) - 1) * nxy;
+    }
+    return combine<needs>(wx, wy, wz, static_cast<real>(data[zs[1] + ys[1] + xs[1]]), [&](int j, int k, real r[4]) {
+      const T* row = data + zs[k] + ys[j];
+      r[0] = static_cast<real>(row[xs[0]]), r[1] = static_cast<real>(row[xs[1]]), r[2] = static_cast<real>(row[xs[2]]),
+      r[3] = static_cast<real>(row[xs[3]]);
+    });
   }
 
   [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
@@ -1983,6 +1966,72 @@ public:
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept { return sample<NeedAll>(p); }
 
 private:
+  struct Weights {
+    real w[4], dw[4], d2w[4];
+  };
+
+  // Clamps, floors and weighs one axis; returns the voxel below q (tap 1 of 0..3).
+  template <unsigned needs, class P>
+  static std::int64_t axis_weights(P q, std::uint64_t size, Weights& out) noexcept {
+    q = detail::clamp_position(q, size);
+    // floor without a libm call: q is clamped, so the truncation fits and is exact
+    auto i = static_cast<std::int64_t>(q);
+    if (P(i) > q) --i;
+    detail::bspline_weights(static_cast<real>(q - P(i)), out.w, out.dw, out.d2w, needs);
+    return i;
+  }
+
+  // The separable sums over the stencil; row(j, k, r) loads the 4 voxels of row j of slab k.
+  // The sums run over the voxels less `ref`, one of them: the derivative weights sum to zero,
+  // so this changes no result but the rounding, which then scales with the variation within
+  // the stencil instead of the voxels' magnitude (a float Hessian of a smooth field keeps its
+  // digits; the value gets ref back at the end).
+  template <unsigned needs, class Row>
+  static Derivatives<real> combine(const Weights& x, const Weights& y, const Weights& z, real ref, Row&& row) noexcept {
+    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
+    for (int k = 0; k < 4; ++k) {
+      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
+      for (int j = 0; j < 4; ++j) {
+        real r[4];
+        row(j, k, r);
+        r[0] -= ref, r[1] -= ref, r[2] -= ref, r[3] -= ref;
+        const real s0 = x.w[0] * r[0] + x.w[1] * r[1] + x.w[2] * r[2] + x.w[3] * r[3];
+        t00 += y.w[j] * s0;
+        if constexpr (grad || hess) {
+          const real s1 = x.dw[0] * r[0] + x.dw[1] * r[1] + x.dw[2] * r[2] + x.dw[3] * r[3];
+          t10 += y.w[j] * s1;
+          t01 += y.dw[j] * s0;
+          if constexpr (hess) {
+            const real s2 = x.d2w[0] * r[0] + x.d2w[1] * r[1] + x.d2w[2] * r[2] + x.d2w[3] * r[3];
+            t20 += y.w[j] * s2;
+            t11 += y.dw[j] * s1;
+            t02 += y.d2w[j] * s0;
+          }
+        }
+      }
+      v += z.w[k] * t00;
+      if constexpr (grad || hess) {
+        gx += z.w[k] * t10;
+        gy += z.w[k] * t01;
+        gz += z.dw[k] * t00;
+      }
+      if constexpr (hess) {
+        hxx += z.w[k] * t20;
+        hxy += z.w[k] * t11;
+        hyy += z.w[k] * t02;
+        hxz += z.dw[k] * t10;
+        hyz += z.dw[k] * t01;
+        hzz += z.d2w[k] * t00;
+      }
+    }
+    Derivatives<real> out;
+    out.value = v + ref;
+    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
+    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
+    return out;
+  }
+
   VolumeView<const T> view_;
 };
 
@@ -2303,33 +2352,61 @@ ENDOCAST_FN mat3 endocast_gpu_hessian(vec3 p) {
 // Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
 ENDOCAST_SHARED_SOURCE(curvature,
 ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
-ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
-                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
-                                    ENDOCAST_OUT(vec3) e2) {
+// The shape operator [a b; b d] (as abd) in the tangent frame (u, v) of the normal n; false,
+// with zero outputs, at a degenerate point.
+ENDOCAST_FN bool endocast_shape_operator(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                         ENDOCAST_OUT(vec3) u, ENDOCAST_OUT(vec3) v, ENDOCAST_OUT(vec3) abd) {
   n = vec3(real(0));
-  e1 = vec3(real(0));
-  e2 = vec3(real(0));
-  k1 = real(0);
-  k2 = real(0);
+  u = vec3(real(0));
+  v = vec3(real(0));
+  abd = vec3(real(0));
   real len = length(g);
   real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
   if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
     return false;
   }
-  vec3 nn = g * (-orientation / len);
-  vec3 u = abs(nn.x) < real(0.6) ? vec3(real(0), nn.z, -nn.y) : vec3(-nn.z, real(0), nn.x);
+  n = g * (-orientation / len);
+  u = abs(n.x) < real(0.6) ? vec3(real(0), n.z, -n.y) : vec3(-n.z, real(0), n.x);
   u = u / length(u);
-  vec3 v = cross(nn, u);
+  v = cross(n, u);
   vec3 hu = H * u;
   vec3 hv = H * v;
   real scale = -orientation / len;
-  real a = scale * dot(u, hu);
-  real b = scale * dot(u, hv);
-  real d = scale * dot(v, hv);
-  real half_trace = real(0.5) * (a + d);
-  real half_diff = real(0.5) * (a - d);
+  abd = vec3(scale * dot(u, hu), scale * dot(u, hv), scale * dot(v, hv));
+  return true;
+}
+// k1 >= k2 alone, without the normal and the principal directions.
+ENDOCAST_FN bool endocast_principal_curvatures(vec3 g, mat3 H, real orientation, real min_gradient,
+                                               ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2) {
+  vec3 n;
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  bool valid = endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd);
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real disc = sqrt(max(real(0), half_diff * half_diff + abd.y * abd.y));
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  return valid;
+}
+ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
+                                    ENDOCAST_OUT(vec3) e2) {
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  e1 = vec3(real(0));
+  e2 = vec3(real(0));
+  k1 = real(0);
+  k2 = real(0);
+  if (!endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd)) {
+    return false;
+  }
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real b = abd.y;
   real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
-  n = nn;
   k1 = half_trace + disc;
   k2 = half_trace - disc;
   // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
@@ -2340,7 +2417,7 @@ ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_g
     wl = real(1);
   }
   e1 = (u * w.x + v * w.y) / wl;
-  e2 = cross(nn, e1);
+  e2 = cross(n, e1);
   return true;
 }
 ENDOCAST_FN real endocast_shape_index(real k1, real k2) {
@@ -2552,6 +2629,25 @@ Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>
   real k1, k2;
   const bool valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, n, k1, k2, e1, e2);
   return Curvature<real>{valid, n, k1, k2, e1, e2};
+}
+
+/// Principal curvatures alone.
+template <class real>
+struct PrincipalCurvatures {
+  bool valid = false;  ///< false at degenerate points (then k1 = k2 = 0)
+  real k1 = 0, k2 = 0; ///< k1 >= k2 (1 / frame unit)
+};
+
+/// k1, k2 from gradient g and Hessian H without the normal and the principal directions: the
+/// same values as `curvature()` (bit for bit), for less work. Degenerate points as there.
+template <class real>
+PrincipalCurvatures<real> principal_curvatures(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
+                                               Orientation orientation = Orientation::FromLow,
+                                               real min_gradient = real(1e-6)) {
+  detail::shared::SharedKernels<real, void> k{};
+  real k1, k2;
+  const bool valid = k.endocast_principal_curvatures(g, H, real(static_cast<int>(orientation)), min_gradient, k1, k2);
+  return {valid, k1, k2};
 }
 
 }  // namespace endocast
@@ -3347,7 +3443,7 @@ public:
 
   /// Field in HU at a world point (approximating tricubic B-spline).
   [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
-    return to_hu(sampler_.template sample<NeedValue>(glm::vec3(index_of(world))).value);
+    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
   }
   [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
   /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
@@ -3569,7 +3665,7 @@ private:
 
   /// World-frame derivatives at a point.
   [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
-    const glm::vec3 pi(index_of(world));
+    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
     const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
     Derivatives<float> w = to_world(d, glm::mat3(m_));
     const float s = float(view_.rescale().slope);
@@ -3762,7 +3858,7 @@ private:
       const bool use_second = p >= 0.5 && t_second_surface >= 0;
       const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
       const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
-      const auto c = endocast::curvature(d.gradient, d.hessian, side, 1e-3f);
+      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
       out.k1[i] = c.k1, out.k2[i] = c.k2;
     }
   }

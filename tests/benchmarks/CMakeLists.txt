@@ -28,6 +28,20 @@ else()
   message(STATUS "endocast: VTK not found: bench_mesh (against vtkFlyingEdges3D) is left out")
 endif()
 
+# CPU frames per pose, baseline and cleansing (docs/performance.md); with VTK's rendering
+# modules, side by side with vtkFixedPointVolumeRayCastMapper on the same views
+add_executable(bench_cleansing cleansing_benchmark.cpp)
+target_link_libraries(bench_cleansing PRIVATE endocast::endocast endocast_dev_flags Threads::Threads)
+find_package(VTK QUIET COMPONENTS RenderingVolume RenderingOpenGL2 RenderingCore CommonCore CommonDataModel)
+if(VTK_FOUND)
+  target_link_libraries(bench_cleansing PRIVATE ${VTK_LIBRARIES})
+  target_compile_definitions(bench_cleansing PRIVATE ENDOCAST_BENCH_WITH_VTK=1)
+  vtk_module_autoinit(TARGETS bench_cleansing MODULES ${VTK_LIBRARIES})
+else()
+  target_compile_definitions(bench_cleansing PRIVATE ENDOCAST_BENCH_WITH_VTK=0)
+  message(STATUS "endocast: VTK's rendering modules not found: bench_cleansing runs without vtkFixedPointVolumeRayCastMapper")
+endif()
+
 # the viewer's polyp lookup against the phantom's polyps (docs/viewer.md)
 if(TARGET endocast_viewer_core)
   add_executable(polyp_enhancement_report polyp_enhancement_report.cpp)

@@ -47,6 +47,12 @@ cli_test(render_phantom 0 "rendered 64 x 48 \\(cleansing, fisheye\\)"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 64x48 --out-dir ${out}/render)
 cli_test(render_baseline 0 "rendered 32 x 32 \\(baseline, pinhole\\)"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --pinhole --fov 90 --size-px 32x32 --out-dir ${out}/render_base)
+cli_test(render_baseline_plans_no_curvature 0 "curvature no"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --size-px 16x16 --out-dir ${out}/render_base_flat)
+cli_test(render_baseline_curvature_asked 0 "curvature yes"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --curvature --size-px 16x16 --out-dir ${out}/render_base_curv)
+cli_test(render_curvature_contradiction 2 "contradict"
+         ${tool} render --phantom --phantom-size 96x96x128 --curvature --no-curvature --out-dir ${out}/render_bad)
 cli_test(render_eye_outside 1 "lies outside the volume"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye -50,0,0 --look 1,0,0 --out-dir ${out}/render_bad)
 cli_test(render_needs_camera 2 "give the camera" ${tool} render ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --out-dir ${out}/render_bad)

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "kernel_test_util.hpp"
 
 using namespace endocast;
@@ -153,4 +155,56 @@ TEST(Curvature, SampledDistanceFieldsThroughTheSplines) {
       }
     }
   }
+}
+
+TEST(Curvature, PrincipalCurvaturesAloneEqualTheFullResultBitForBit) {
+  detail::Random rng(7);
+  for (int i = 0; i < 5000; ++i) {
+    const glm::vec3 g(float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)));
+    glm::mat3 H;
+    for (int c = 0; c < 3; ++c)
+      for (int r = c; r < 3; ++r) H[c][r] = H[r][c] = float(rng.uniform(-1, 1));
+    for (const Orientation o : {Orientation::FromLow, Orientation::FromHigh}) {
+      const auto full = curvature(g, H, o, 1e-3f);
+      const auto k = principal_curvatures(g, H, o, 1e-3f);
+      ASSERT_EQ(k.valid, full.valid);
+      ASSERT_EQ(k.k1, full.k1) << i;
+      ASSERT_EQ(k.k2, full.k2) << i;
+    }
+  }
+  // degenerate points: invalid zeros, as curvature()
+  for (const dvec3 g : {dvec3(0), dvec3(std::nan(""), 1, 0), dvec3(INFINITY, 0, 0)}) {
+    const auto k = principal_curvatures(g, dmat3(1.0));
+    EXPECT_FALSE(k.valid);
+    EXPECT_EQ(k.k1, 0.0);
+    EXPECT_EQ(k.k2, 0.0);
+  }
+}
+
+TEST(Curvature, FloatSamplerAtDoublePointsKeepsK1K2WithinTenToTheMinusFiveOfDouble) {
+  // a sphere's distance field far from the index origin, where a float point is rounded by
+  // about 1e-5 voxel: fractions taken in double keep the float sampler close to the double one
+  Geometry geo;
+  geo.size = {48, 48, 48};
+  Volume<float> v(geo);
+  const dvec3 c(24.3, 23.8, 24.1);
+  for (std::uint64_t z = 0; z < 48; ++z)
+    for (std::uint64_t y = 0; y < 48; ++y)
+      for (std::uint64_t x = 0; x < 48; ++x) v(x, y, z) = float(glm::length(dvec3(x, y, z) - c));
+  const CubicBSplineSampler<float, float> fs(v);
+  const CubicBSplineSampler<float, double> ds(v);
+  detail::Random rng(3);
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const dvec3 dir = glm::normalize(dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)));
+    const dvec3 p = c + dir * 12.0 + dvec3(rng.uniform(-0.3, 0.3));
+    const auto a = ds.sample<NeedAll>(p);
+    const auto b = fs.sample<NeedAll>(p);
+    const auto ka = principal_curvatures(a.gradient, a.hessian);
+    const auto kb = principal_curvatures(b.gradient, b.hessian);
+    ASSERT_TRUE(ka.valid && kb.valid);
+    worst = std::max({worst, std::abs(double(kb.k1) - ka.k1) / std::abs(ka.k1), std::abs(double(kb.k2) - ka.k2) / std::abs(ka.k1)});
+  }
+  EXPECT_LT(worst, 1e-5);
+  std::printf("float sampler at double points: k1, k2 within %.2g relative of the double sampler\n", worst);
 }

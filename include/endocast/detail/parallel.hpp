@@ -18,8 +18,10 @@ inline unsigned resolve_threads(unsigned requested) noexcept {
   return hw == 0 ? 1 : hw;
 }
 
-/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores), handing out indices
-/// dynamically; rethrows the first exception a body throws.
+/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores); rethrows the first
+/// exception a body throws. Threads take contiguous chunks of indices (about 16 per thread, so
+/// uneven work still evens out): neighbouring items, such as lines of voxels next to each other
+/// in memory, stay on one thread instead of sharing cache lines between two.
 template <class Body>
 void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
   threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
@@ -27,12 +29,17 @@ void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
     for (std::uint64_t i = 0; i < n; ++i) body(i);
     return;
   }
+  constexpr std::uint64_t chunks_per_thread = 16;
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, n / (std::uint64_t(threads) * chunks_per_thread));
   std::atomic<std::uint64_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto worker = [&] {
     try {
-      for (std::uint64_t i; (i = next.fetch_add(1)) < n;) body(i);
+      for (std::uint64_t first; (first = next.fetch_add(chunk)) < n;) {
+        const std::uint64_t last = std::min(n, first + chunk);
+        for (std::uint64_t i = first; i < last; ++i) body(i);
+      }
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!error) error = std::current_exception();

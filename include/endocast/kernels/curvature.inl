@@ -14,33 +14,61 @@
 // Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
 ENDOCAST_SHARED_SOURCE(curvature,
 ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
-ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
-                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
-                                    ENDOCAST_OUT(vec3) e2) {
+// The shape operator [a b; b d] (as abd) in the tangent frame (u, v) of the normal n; false,
+// with zero outputs, at a degenerate point.
+ENDOCAST_FN bool endocast_shape_operator(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                         ENDOCAST_OUT(vec3) u, ENDOCAST_OUT(vec3) v, ENDOCAST_OUT(vec3) abd) {
   n = vec3(real(0));
-  e1 = vec3(real(0));
-  e2 = vec3(real(0));
-  k1 = real(0);
-  k2 = real(0);
+  u = vec3(real(0));
+  v = vec3(real(0));
+  abd = vec3(real(0));
   real len = length(g);
   real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
   if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
     return false;
   }
-  vec3 nn = g * (-orientation / len);
-  vec3 u = abs(nn.x) < real(0.6) ? vec3(real(0), nn.z, -nn.y) : vec3(-nn.z, real(0), nn.x);
+  n = g * (-orientation / len);
+  u = abs(n.x) < real(0.6) ? vec3(real(0), n.z, -n.y) : vec3(-n.z, real(0), n.x);
   u = u / length(u);
-  vec3 v = cross(nn, u);
+  v = cross(n, u);
   vec3 hu = H * u;
   vec3 hv = H * v;
   real scale = -orientation / len;
-  real a = scale * dot(u, hu);
-  real b = scale * dot(u, hv);
-  real d = scale * dot(v, hv);
-  real half_trace = real(0.5) * (a + d);
-  real half_diff = real(0.5) * (a - d);
+  abd = vec3(scale * dot(u, hu), scale * dot(u, hv), scale * dot(v, hv));
+  return true;
+}
+// k1 >= k2 alone, without the normal and the principal directions.
+ENDOCAST_FN bool endocast_principal_curvatures(vec3 g, mat3 H, real orientation, real min_gradient,
+                                               ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2) {
+  vec3 n;
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  bool valid = endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd);
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real disc = sqrt(max(real(0), half_diff * half_diff + abd.y * abd.y));
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  return valid;
+}
+ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
+                                    ENDOCAST_OUT(vec3) e2) {
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  e1 = vec3(real(0));
+  e2 = vec3(real(0));
+  k1 = real(0);
+  k2 = real(0);
+  if (!endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd)) {
+    return false;
+  }
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real b = abd.y;
   real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
-  n = nn;
   k1 = half_trace + disc;
   k2 = half_trace - disc;
   // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
@@ -51,7 +79,7 @@ ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_g
     wl = real(1);
   }
   e1 = (u * w.x + v * w.y) / wl;
-  e2 = cross(nn, e1);
+  e2 = cross(n, e1);
   return true;
 }
 ENDOCAST_FN real endocast_shape_index(real k1, real k2) {
