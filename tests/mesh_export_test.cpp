@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <csignal>
 
@@ -134,6 +136,30 @@ TEST(MeshExport, ThePhantomsAirFluidInterfaceDoesNotBecomeMesh) {
     on_interface += on;
   }
   EXPECT_LE(on_interface, m.triangles.size() / 1000) << on_interface << " of " << m.triangles.size();
+}
+
+TEST(MeshExport, TheMeshDoesNotDependOnTheNumberOfThreads) {
+  PhantomParams p;
+  p.size = {96, 96, 128};
+  p.spacing = {1.5, 1.5, 1.5};
+  const Phantom ph(p);
+  const Volume<std::uint16_t> v = ph.generate();
+  ExtractionParams q;
+  q.seed = ph.poses().front().position;
+  q.gravity = ph.gravity();
+  q.threads = 1;
+  const WallMesh one = extract_wall(v, q);
+  ASSERT_GT(one.triangles.size(), 1000u);
+  for (const unsigned threads : {2u, 5u}) {
+    q.threads = threads;
+    const WallMesh m = extract_wall(v, q);
+    ASSERT_EQ(m.positions.size(), one.positions.size()) << threads;
+    ASSERT_EQ(m.triangles.size(), one.triangles.size()) << threads;
+    EXPECT_EQ(0, std::memcmp(m.positions.data(), one.positions.data(), m.positions.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(0, std::memcmp(m.triangles.data(), one.triangles.data(), m.triangles.size() * sizeof(glm::uvec3)));
+    EXPECT_EQ(0, std::memcmp(m.k1.data(), one.k1.data(), m.k1.size() * sizeof(float)));
+    EXPECT_EQ(m.reconstructed, one.reconstructed);
+  }
 }
 
 TEST(MeshExport, BadInputsAreClearErrors) {

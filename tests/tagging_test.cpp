@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <optional>
 #include <limits>
 
 #include "test_util.hpp"
@@ -180,4 +182,31 @@ TEST(IntensityCheck, FindsTheOffsetOfAScanStoredWithoutRescale) {
   const IntensityCheck d = check_ct_intensities(ph.generate(), &dry);
   ASSERT_EQ(d.warnings.size(), 1u);
   EXPECT_NE(d.warnings[0].find("no tagged fluid found"), std::string::npos);
+}
+
+TEST(Tagging, TheMeasurementDoesNotDependOnTheNumberOfThreads) {
+  PhantomParams p = phantom_preset("clinical");
+  p.size = {96, 96, 128}, p.spacing = {1.5, 1.5, 1.5};
+  const Phantom ph(p);
+  const Volume<std::uint16_t> ct = ph.generate();
+  for (const std::optional<glm::dvec3> gravity : {std::optional<glm::dvec3>(ph.gravity()), std::optional<glm::dvec3>()}) {
+    const TaggingMeasurement one = measure_tagging(ct, gravity, 1);
+    ASSERT_FALSE(one.levels.empty());
+    for (const unsigned threads : {2u, 3u, 7u}) {
+      const TaggingMeasurement m = measure_tagging(ct, gravity, threads);
+      ASSERT_EQ(m.levels.size(), one.levels.size());
+      for (std::size_t i = 0; i < m.levels.size(); ++i) {
+        EXPECT_EQ(m.levels[i].height_mm, one.levels[i].height_mm);
+        EXPECT_EQ(m.levels[i].area_mm2, one.levels[i].area_mm2);
+        EXPECT_EQ(m.levels[i].columns, one.levels[i].columns);
+      }
+      EXPECT_EQ(m.gravity, one.gravity);
+      EXPECT_EQ(m.fluid_voxels, one.fluid_voxels);
+      EXPECT_EQ(m.fluid_hu_p10, one.fluid_hu_p10);
+      EXPECT_EQ(m.edge_width_voxels_p90, one.edge_width_voxels_p90);
+      EXPECT_EQ(m.pool_depth_mm_max, one.pool_depth_mm_max);
+      ASSERT_EQ(m.brick_level_mm.size(), one.brick_level_mm.size());
+      EXPECT_EQ(0, std::memcmp(m.brick_level_mm.data(), one.brick_level_mm.data(), m.brick_level_mm.size() * sizeof(float)));
+    }
+  }
 }

@@ -27,6 +27,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "detail/parallel.hpp"
 #include "volume.hpp"
 
 namespace endocast {
@@ -104,9 +105,9 @@ struct UnionFind {
 
 /// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
 /// walks along it; without, tries the six index-axis directions and keeps the one whose edges
-/// form the most level area.
+/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
 template <class V>
-TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt) {
+TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
   const auto view = const_view(volume);
   const Geometry& g = view.geometry();
   const glm::u64vec3 n = view.size();
@@ -202,76 +203,102 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
     const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
     const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
     const bool forward = best_cos > 0;
-    std::vector<detail::LevelCandidate> cands;
-    std::vector<float> fluid_samples;
-    std::vector<double> column(na);
-    for (std::uint64_t v = 0; v < nv; ++v)
+    // the columns of each v in parallel, each into its own lists, joined in v order below: the
+    // same candidates in the same order as one pass over (v, u), on any number of threads
+    struct Slab {
+      std::vector<detail::LevelCandidate> cands;
+      std::vector<float> fluid;
+    };
+    std::vector<Slab> slabs(nv);
+    // columns gathered `block` values of v at a time: along x (gravity along y) those are
+    // neighbours in memory, so each cache line is read once instead of once per column
+    constexpr std::uint64_t block = 16;
+    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
+      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
+      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
       for (std::uint64_t u = 0; u < nu; ++u) {
-        for (std::uint64_t k = 0; k < na; ++k) {
-          glm::u64vec3 idx;
-          idx[axis] = forward ? k : na - 1 - k;
-          idx[ua] = u, idx[va] = v;
-          column[k] = hu(idx.x, idx.y, idx.z);
-        }
-        std::int64_t last_air = -1000;
-        bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
-        for (std::uint64_t k = 0; k < na; ++k) {
-          const double c = column[k];
-          if (c < air_edge) {
-            if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
-            last_air = std::int64_t(k);
-            continue;
+        for (std::uint64_t k = 0; k < na; ++k)
+          for (std::uint64_t b = 0; b < vcount; ++b) {
+            glm::u64vec3 idx;
+            idx[axis] = forward ? k : na - 1 - k;
+            idx[ua] = u, idx[va] = v0 + b;
+            gathered[b][k] = hu(idx.x, idx.y, idx.z);
           }
-          if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
-          if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
-          // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
-          // a wall with tagged material behind it (or bone under skin) dwells there
-          int in_band = 0;
-          for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
-          if (in_band > 1) continue;
-          // an edge from air into at least three voxels of tagged material
-          const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
-          std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
-          std::vector<double> hi;
-          for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
-          const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
-          auto crossing = [&](double level) {
-            for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
-              if (column[j] >= level) {
-                const double d = column[j] - column[j - 1];
-                return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
-              }
-            return double(k);
-          };
-          detail::LevelCandidate cand;
-          cand.u = u, cand.v = v;
-          const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-          cand.x50 = crossing(A + 0.5 * (F - A));
-          cand.width = x90 - x10;
-          glm::dvec3 ci;
-          ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
-          ci[ua] = double(u), ci[va] = double(v);
-          cand.height = -glm::dot(g.index_to_world(ci), down);
-          // the pool below: from past the edge to where the fluid gives way to tissue
-          const double fall = 0.5 * (tissue + F);
-          std::uint64_t j = k;
-          while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
-          while (j < na && column[j] > fall) ++j;
-          cand.at_border = j >= na;
-          double end = double(j);
-          if (j < na && j > 0) {
-            const double d = column[j - 1] - column[j];
-            end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+        for (std::uint64_t b = 0; b < vcount; ++b) {
+          const std::uint64_t v = v0 + b;
+          const std::vector<double>& column = gathered[b];
+          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
+          std::vector<float>& fluid_samples = slabs[v].fluid;
+          std::int64_t last_air = -1000;
+          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+          for (std::uint64_t k = 0; k < na; ++k) {
+            const double c = column[k];
+            if (c < air_edge) {
+              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+              last_air = std::int64_t(k);
+              continue;
+            }
+            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+            // a wall with tagged material behind it (or bone under skin) dwells there
+            int in_band = 0;
+            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+            if (in_band > 1) continue;
+            // an edge from air into at least three voxels of tagged material
+            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+            std::vector<double> hi;
+            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+            auto crossing = [&](double level) {
+              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+                if (column[j] >= level) {
+                  const double d = column[j] - column[j - 1];
+                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+                }
+              return double(k);
+            };
+            detail::LevelCandidate cand;
+            cand.u = u, cand.v = v;
+            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+            cand.x50 = crossing(A + 0.5 * (F - A));
+            cand.width = x90 - x10;
+            glm::dvec3 ci;
+            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+            ci[ua] = double(u), ci[va] = double(v);
+            cand.height = -glm::dot(g.index_to_world(ci), down);
+            // the pool below: from past the edge to where the fluid gives way to tissue
+            const double fall = 0.5 * (tissue + F);
+            std::uint64_t j = k;
+            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+            while (j < na && column[j] > fall) ++j;
+            cand.at_border = j >= na;
+            double end = double(j);
+            if (j < na && j > 0) {
+              const double d = column[j - 1] - column[j];
+              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+            }
+            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+            cand.fluid_begin = std::uint32_t(fluid_samples.size());
+            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+            cand.fluid_end = std::uint32_t(fluid_samples.size());
+            cands.push_back(cand);
+            k = j;  // on past the pool
+            last_air = -1000;
           }
-          cand.depth_mm = (end - cand.x50) * g.spacing[axis];
-          cand.fluid_begin = std::uint32_t(fluid_samples.size());
-          for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
-          cand.fluid_end = std::uint32_t(fluid_samples.size());
-          cands.push_back(cand);
-          k = j;  // on past the pool
-          last_air = -1000;
         }
       }
+    });
+    std::vector<detail::LevelCandidate> cands;
+    std::vector<float> fluid_samples;
+    for (Slab& slab : slabs) {
+      const auto offset = std::uint32_t(fluid_samples.size());
+      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
+      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
+      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
+      slab = {};
+    }
 
     // pools: candidates of neighbouring columns at nearly the same height
     detail::UnionFind uf(cands.size());

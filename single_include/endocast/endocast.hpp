@@ -2839,9 +2839,9 @@ struct UnionFind {
 
 /// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
 /// walks along it; without, tries the six index-axis directions and keeps the one whose edges
-/// form the most level area.
+/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
 template <class V>
-TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt) {
+TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
   const auto view = const_view(volume);
   const Geometry& g = view.geometry();
   const glm::u64vec3 n = view.size();
@@ -2937,76 +2937,102 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
     const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
     const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
     const bool forward = best_cos > 0;
-    std::vector<detail::LevelCandidate> cands;
-    std::vector<float> fluid_samples;
-    std::vector<double> column(na);
-    for (std::uint64_t v = 0; v < nv; ++v)
+    // the columns of each v in parallel, each into its own lists, joined in v order below: the
+    // same candidates in the same order as one pass over (v, u), on any number of threads
+    struct Slab {
+      std::vector<detail::LevelCandidate> cands;
+      std::vector<float> fluid;
+    };
+    std::vector<Slab> slabs(nv);
+    // columns gathered `block` values of v at a time: along x (gravity along y) those are
+    // neighbours in memory, so each cache line is read once instead of once per column
+    constexpr std::uint64_t block = 16;
+    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
+      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
+      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
       for (std::uint64_t u = 0; u < nu; ++u) {
-        for (std::uint64_t k = 0; k < na; ++k) {
-          glm::u64vec3 idx;
-          idx[axis] = forward ? k : na - 1 - k;
-          idx[ua] = u, idx[va] = v;
-          column[k] = hu(idx.x, idx.y, idx.z);
-        }
-        std::int64_t last_air = -1000;
-        bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
-        for (std::uint64_t k = 0; k < na; ++k) {
-          const double c = column[k];
-          if (c < air_edge) {
-            if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
-            last_air = std::int64_t(k);
-            continue;
+        for (std::uint64_t k = 0; k < na; ++k)
+          for (std::uint64_t b = 0; b < vcount; ++b) {
+            glm::u64vec3 idx;
+            idx[axis] = forward ? k : na - 1 - k;
+            idx[ua] = u, idx[va] = v0 + b;
+            gathered[b][k] = hu(idx.x, idx.y, idx.z);
           }
-          if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
-          if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
-          // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
-          // a wall with tagged material behind it (or bone under skin) dwells there
-          int in_band = 0;
-          for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
-          if (in_band > 1) continue;
-          // an edge from air into at least three voxels of tagged material
-          const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
-          std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
-          std::vector<double> hi;
-          for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
-          const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
-          auto crossing = [&](double level) {
-            for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
-              if (column[j] >= level) {
-                const double d = column[j] - column[j - 1];
-                return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
-              }
-            return double(k);
-          };
-          detail::LevelCandidate cand;
-          cand.u = u, cand.v = v;
-          const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-          cand.x50 = crossing(A + 0.5 * (F - A));
-          cand.width = x90 - x10;
-          glm::dvec3 ci;
-          ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
-          ci[ua] = double(u), ci[va] = double(v);
-          cand.height = -glm::dot(g.index_to_world(ci), down);
-          // the pool below: from past the edge to where the fluid gives way to tissue
-          const double fall = 0.5 * (tissue + F);
-          std::uint64_t j = k;
-          while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
-          while (j < na && column[j] > fall) ++j;
-          cand.at_border = j >= na;
-          double end = double(j);
-          if (j < na && j > 0) {
-            const double d = column[j - 1] - column[j];
-            end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+        for (std::uint64_t b = 0; b < vcount; ++b) {
+          const std::uint64_t v = v0 + b;
+          const std::vector<double>& column = gathered[b];
+          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
+          std::vector<float>& fluid_samples = slabs[v].fluid;
+          std::int64_t last_air = -1000;
+          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+          for (std::uint64_t k = 0; k < na; ++k) {
+            const double c = column[k];
+            if (c < air_edge) {
+              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+              last_air = std::int64_t(k);
+              continue;
+            }
+            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+            // a wall with tagged material behind it (or bone under skin) dwells there
+            int in_band = 0;
+            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+            if (in_band > 1) continue;
+            // an edge from air into at least three voxels of tagged material
+            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+            std::vector<double> hi;
+            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+            auto crossing = [&](double level) {
+              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+                if (column[j] >= level) {
+                  const double d = column[j] - column[j - 1];
+                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+                }
+              return double(k);
+            };
+            detail::LevelCandidate cand;
+            cand.u = u, cand.v = v;
+            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+            cand.x50 = crossing(A + 0.5 * (F - A));
+            cand.width = x90 - x10;
+            glm::dvec3 ci;
+            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+            ci[ua] = double(u), ci[va] = double(v);
+            cand.height = -glm::dot(g.index_to_world(ci), down);
+            // the pool below: from past the edge to where the fluid gives way to tissue
+            const double fall = 0.5 * (tissue + F);
+            std::uint64_t j = k;
+            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+            while (j < na && column[j] > fall) ++j;
+            cand.at_border = j >= na;
+            double end = double(j);
+            if (j < na && j > 0) {
+              const double d = column[j - 1] - column[j];
+              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+            }
+            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+            cand.fluid_begin = std::uint32_t(fluid_samples.size());
+            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+            cand.fluid_end = std::uint32_t(fluid_samples.size());
+            cands.push_back(cand);
+            k = j;  // on past the pool
+            last_air = -1000;
           }
-          cand.depth_mm = (end - cand.x50) * g.spacing[axis];
-          cand.fluid_begin = std::uint32_t(fluid_samples.size());
-          for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
-          cand.fluid_end = std::uint32_t(fluid_samples.size());
-          cands.push_back(cand);
-          k = j;  // on past the pool
-          last_air = -1000;
         }
       }
+    });
+    std::vector<detail::LevelCandidate> cands;
+    std::vector<float> fluid_samples;
+    for (Slab& slab : slabs) {
+      const auto offset = std::uint32_t(fluid_samples.size());
+      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
+      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
+      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
+      slab = {};
+    }
 
     // pools: candidates of neighbouring columns at nearly the same height
     detail::UnionFind uf(cands.size());
@@ -9104,7 +9130,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
     r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
     r.classifier = q.classifier, r.gravity = q.gravity;
     if (!r.resolved() || q.classifier.mode == ClassifierMode::Levels) {
-      tagging = measure_tagging(v, glm::normalize(q.gravity));
+      tagging = measure_tagging(v, glm::normalize(q.gravity), q.threads);
       r = resolve_render_params(r, tagging, g);
     }
     q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
@@ -9118,33 +9144,42 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   const CubicBSplineSampler<T, double> sampler(v);
   const double slope = v.rescale().slope, intercept = v.rescale().intercept;
   auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
-  // Runs fn(first voxel, stride, length) over every line of voxels along each axis in turn.
-  const std::int64_t strides[3] = {1, nx, nx * ny}, sizes[3] = {nx, ny, nz};
-  auto for_each_line = [&](auto&& fn) {
-    for (int axis = 0; axis < 3; ++axis) {
-      const std::int64_t st = strides[axis], len = sizes[axis];
-      detail::parallel_for(std::uint64_t(nx * ny * nz / len), q.threads, [&](std::uint64_t l) {
-        std::int64_t base;
-        if (axis == 0) base = std::int64_t(l) * nx;
-        else if (axis == 1) base = (std::int64_t(l) / nx) * nx * ny + std::int64_t(l) % nx;
-        else base = std::int64_t(l);
-        fn(base, st, len);
-      });
-    }
+  // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
+  // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
+  // load is contiguous. row_pass(data, rows, count, row_stride) gets `count` rows of nx values,
+  // row i at data + i * row_stride, to filter along the rows' order (in place).
+  const std::int64_t sizes[3] = {nx, ny, nz};
+  auto for_each_axis = [&](auto* data, auto&& line_pass, auto&& row_pass) {
+    detail::parallel_for(std::uint64_t(ny * nz), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * nx, nx); });
+    detail::parallel_for(std::uint64_t(nz), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * nx * ny, ny, nx); });
+    detail::parallel_for(std::uint64_t(ny), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * nx, nz, nx * ny); });
   };
   // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
   //    with clamped borders, so three short passes give it exactly
   std::vector<float> f(std::size_t(n.x * n.y * n.z));
   for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
-  for_each_line([&](std::int64_t base, std::int64_t st, std::int64_t len) {
-      std::vector<float> line(static_cast<std::size_t>(len));
-      for (std::int64_t k = 0; k < len; ++k) line[std::size_t(k)] = f[std::size_t(base + k * st)];
-      for (std::int64_t k = 0; k < len; ++k) {
-        const float a = line[std::size_t(std::max<std::int64_t>(k - 1, 0))], b = line[std::size_t(k)],
-                    c = line[std::size_t(std::min<std::int64_t>(k + 1, len - 1))];
-        f[std::size_t(base + k * st)] = (a + 4.0f * b + c) * (1.0f / 6.0f);
-      }
-  });
+  auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
+  for_each_axis(
+      f.data(),
+      [&](float* line, std::int64_t len) {
+        float prev = line[0], cur = line[0];
+        for (std::int64_t k = 0; k < len; ++k) {
+          const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
+          line[k] = smooth(prev, cur, next);
+          prev = cur, cur = next;
+        }
+      },
+      [&](float* rows, std::int64_t count, std::int64_t stride) {
+        // the rows before and at k as they were, since row k - 1 is overwritten by then
+        std::vector<float> prev(rows, rows + nx), cur(prev);
+        for (std::int64_t k = 0; k < count; ++k) {
+          float* out = rows + k * stride;
+          const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
+          for (std::int64_t x = 0; x < nx; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
+          prev.swap(cur);
+          std::copy(next, next + nx, cur.begin());
+        }
+      });
   auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
   if (q.progress) q.progress(0.15);
   // 2. the lumen: air from the seed, then tagged material next to that air
@@ -9179,17 +9214,40 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   auto dilate = [&](std::uint8_t have) {
     std::vector<std::uint8_t> d(lumen.size());
     for (std::size_t i = 0; i < d.size(); ++i) d[i] = lumen[i] == have;
-    for_each_line([&](std::int64_t base, std::int64_t st, std::int64_t len) {
-        std::vector<std::uint8_t> in(static_cast<std::size_t>(len));
-        for (std::int64_t k = 0; k < len; ++k) in[std::size_t(k)] = d[std::size_t(base + k * st)];
-        int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
-        for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
-        for (std::int64_t k = 0; k < len; ++k) {
-          if (k + 3 < len) count += in[std::size_t(k + 3)];
-          if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
-          d[std::size_t(base + k * st)] = count > 0;
-        }
-    });
+    for_each_axis(
+        d.data(),
+        [&](std::uint8_t* line, std::int64_t len) {
+          std::vector<std::uint8_t> in(line, line + len);
+          int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
+          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+          for (std::int64_t k = 0; k < len; ++k) {
+            if (k + 3 < len) count += in[std::size_t(k + 3)];
+            if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
+            line[k] = count > 0;
+          }
+        },
+        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride) {
+          // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
+          // they were in a ring of 4, since they are overwritten by then
+          std::vector<std::uint16_t> count(std::size_t(nx), 0);
+          std::vector<std::uint8_t> ring(std::size_t(4 * nx));
+          auto row = [&](std::int64_t k) { return rows + k * stride; };
+          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
+            for (std::int64_t x = 0; x < nx; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
+          for (std::int64_t k = 0; k < count_rows; ++k) {
+            std::uint8_t* out = row(k);
+            std::uint8_t* kept = ring.data() + (k % 4) * nx;  // row k as it was, which leaves at k + 4
+            const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
+            for (std::int64_t x = 0; x < nx; ++x) {
+              int c = count[std::size_t(x)];
+              if (k + 3 < count_rows) c += row(k + 3)[x];
+              if (leaving) c -= leaving[x];
+              count[std::size_t(x)] = std::uint16_t(c);
+              kept[x] = out[x];
+              out[x] = c > 0;
+            }
+          }
+        });
     return d;
   };
   for (int pass = 0; pass < 2; ++pass) {

@@ -32,7 +32,7 @@ endif()
 # modules, side by side with vtkFixedPointVolumeRayCastMapper on the same views
 add_executable(bench_cleansing cleansing_benchmark.cpp)
 target_link_libraries(bench_cleansing PRIVATE endocast::endocast endocast_dev_flags Threads::Threads)
-find_package(VTK QUIET COMPONENTS RenderingVolume RenderingOpenGL2 RenderingCore CommonCore CommonDataModel)
+find_package(VTK QUIET COMPONENTS RenderingVolume RenderingVolumeOpenGL2 RenderingOpenGL2 RenderingCore CommonCore CommonDataModel)
 if(VTK_FOUND)
   target_link_libraries(bench_cleansing PRIVATE ${VTK_LIBRARIES})
   target_compile_definitions(bench_cleansing PRIVATE ENDOCAST_BENCH_WITH_VTK=1)
