@@ -113,15 +113,30 @@ TEST(MeshExport, FormatsRoundTripThroughOpenMeshAndPlyKeepsTheProperties) {
   EXPECT_EQ(files_in(dir).size(), 5u);  // no temporaries left
 }
 
+namespace {
+// the 96 x 96 x 128 phantom at 1.5 mm and extraction parameters seeded in its lumen
+struct SmallPhantom {
+  Phantom ph{[] {
+    PhantomParams p;
+    p.size = {96, 96, 128};
+    p.spacing = {1.5, 1.5, 1.5};
+    return p;
+  }()};
+  Volume<std::uint16_t> v = ph.generate();
+  ExtractionParams q = [this] {
+    ExtractionParams e;
+    e.seed = ph.poses().front().position;
+    e.gravity = ph.gravity();
+    return e;
+  }();
+};
+}  // namespace
+
 TEST(MeshExport, ThePhantomsAirFluidInterfaceDoesNotBecomeMesh) {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
-  const Phantom ph(p);
-  const Volume<std::uint16_t> v = ph.generate();
-  ExtractionParams q;
-  q.seed = ph.poses().front().position;
-  q.gravity = ph.gravity();
+  SmallPhantom small;
+  const Phantom& ph = small.ph;
+  const Volume<std::uint16_t>& v = small.v;
+  ExtractionParams q = small.q;
   q.classifier.mip_step_mm = 1.5;
   const WallMesh m = extract_wall(v, q);
   std::size_t under_fluid = 0, on_interface = 0;
@@ -139,14 +154,9 @@ TEST(MeshExport, ThePhantomsAirFluidInterfaceDoesNotBecomeMesh) {
 }
 
 TEST(MeshExport, TheMeshDoesNotDependOnTheNumberOfThreads) {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
-  const Phantom ph(p);
-  const Volume<std::uint16_t> v = ph.generate();
-  ExtractionParams q;
-  q.seed = ph.poses().front().position;
-  q.gravity = ph.gravity();
+  SmallPhantom small;
+  const Volume<std::uint16_t>& v = small.v;
+  ExtractionParams q = small.q;
   q.threads = 1;
   const WallMesh one = extract_wall(v, q);
   ASSERT_GT(one.triangles.size(), 1000u);
