@@ -9281,10 +9281,17 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   const glm::dmat3 m = index_per_world<double>(g);
   for (int surface = 0; surface < 2; ++surface) {
     const float level = surface == 0 ? iso : second;
-    std::vector<std::int32_t> vertex_of(std::size_t((nx - 1) * (ny - 1) * (nz - 1)), -1);
-    auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return std::size_t(x + (nx - 1) * (y + (ny - 1) * z)); };
+    // the vertex of each cell, kept for two slabs of cells: the faces at z join cells of z and
+    // z - 1, so slab by slab, vertices then faces, needs no more (and lists both in z order)
+    const std::size_t slab = std::size_t((nx - 1) * (ny - 1));
+    std::vector<std::int32_t> vertex_of(2 * slab, -1);
+    auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return std::size_t(z & 1) * slab + std::size_t(x + (nx - 1) * y);
+    };
     const std::size_t first_vertex = mesh.positions.size();
-    for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z)
+    const bool mirrored = glm::determinant(g.direction) < 0;
+    for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z) {
+      std::fill_n(vertex_of.begin() + std::ptrdiff_t(std::size_t(z & 1) * slab), slab, -1);
       for (std::int64_t y = lo[1]; y + 1 < ny && y <= hi[1]; ++y)
         for (std::int64_t x = lo[0]; x + 1 < nx && x <= hi[0]; ++x) {
           bool touches = false, above = false, below = false;
@@ -9310,9 +9317,8 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
           mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
         }
-    const bool mirrored = glm::determinant(g.direction) < 0;
-    // faces: one quad per crossing grid edge, between the four cells that share it
-    for (std::int64_t z = std::max<std::int64_t>(lo[2], 1); z + 1 < nz && z <= hi[2]; ++z)
+      // faces: one quad per crossing grid edge, between the four cells that share it
+      if (z < 1) continue;
       for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
         for (std::int64_t x = std::max<std::int64_t>(lo[0], 1); x + 1 < nx && x <= hi[0]; ++x) {
           const float here = at(x, y, z);
@@ -9348,6 +9354,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
             mesh.triangles.push_back(t2);
           }
         }
+    }
     // 4. refine the new vertices onto the iso-surface, and 5. classify them
     const std::size_t count = mesh.positions.size() - first_vertex;
     mesh.normals.resize(mesh.positions.size());
