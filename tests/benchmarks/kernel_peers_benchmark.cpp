@@ -1,0 +1,206 @@
+// The B-spline point kernels side by side with Teem's gage (the uniform cubic B-spline, BC
+// cubic with B = 1, C = 0, and its derivatives) and with the plain separable loop, on a 128^3
+// float volume of random values at 65536 random interior points, 1 thread: million samples per
+// second, best of 5 rounds (this machine's timings vary by tens of percent between runs), and
+// how far gage's answers lie from endocast's double sampler. Built when Debian's libteem-dev is
+// found. Run: build/release/tests/benchmarks/bench_kernel_peers
+#include <endocast/cubic_bspline.hpp>
+#include <endocast/curvature.hpp>
+#include <endocast/detail/random.hpp>
+
+#include <teem/gage.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+using namespace endocast;
+
+namespace {
+
+double best_msamples(std::size_t n, const std::function<float()>& run) {
+  double best = 0;
+  volatile float sink = 0;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sink = sink + run();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::max(best, double(n) / s / 1e6);
+  }
+  return best;
+}
+
+// the plain loop: floor, the weights per axis, 64 clamped taps, separable sums
+struct Plain {
+  const float* d;
+  std::int64_t n;
+  float at(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    auto c = [&](std::int64_t i) { return std::min(std::max(i, std::int64_t(0)), n - 1); };
+    return d[c(x) + n * (c(y) + n * c(z))];
+  }
+  template <int order>
+  float sample(const glm::vec3& p) const {
+    float w[3][4], dw[3][4], ddw[3][4];
+    std::int64_t i[3];
+    for (int a = 0; a < 3; ++a) {
+      const float f = std::floor(p[a]), t = p[a] - f, s = 1 - t;
+      i[a] = std::int64_t(f);
+      w[a][0] = s * s * s / 6, w[a][1] = (3 * t * t * t - 6 * t * t + 4) / 6,
+      w[a][2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6, w[a][3] = t * t * t / 6;
+      dw[a][0] = -s * s / 2, dw[a][1] = (3 * t * t - 4 * t) / 2, dw[a][2] = (-3 * t * t + 2 * t + 1) / 2, dw[a][3] = t * t / 2;
+      ddw[a][0] = 1 - t, ddw[a][1] = 3 * t - 2, ddw[a][2] = 1 - 3 * t, ddw[a][3] = t;
+    }
+    float out[10] = {};
+    for (int z = 0; z < 4; ++z) {
+      float yz[6] = {};
+      for (int y = 0; y < 4; ++y) {
+        float x0 = 0, x1 = 0, x2 = 0;
+        for (int x = 0; x < 4; ++x) {
+          const float r = at(i[0] - 1 + x, i[1] - 1 + y, i[2] - 1 + z);
+          x0 += w[0][x] * r;
+          if constexpr (order > 0) x1 += dw[0][x] * r;
+          if constexpr (order > 1) x2 += ddw[0][x] * r;
+        }
+        yz[0] += w[1][y] * x0;
+        if constexpr (order > 0) yz[1] += w[1][y] * x1, yz[2] += dw[1][y] * x0;
+        if constexpr (order > 1) yz[3] += w[1][y] * x2, yz[4] += dw[1][y] * x1, yz[5] += ddw[1][y] * x0;
+      }
+      out[0] += w[2][z] * yz[0];
+      if constexpr (order > 0) out[1] += w[2][z] * yz[1], out[2] += w[2][z] * yz[2], out[3] += dw[2][z] * yz[0];
+      if constexpr (order > 1)
+        out[4] += w[2][z] * yz[3], out[5] += w[2][z] * yz[4], out[6] += w[2][z] * yz[5], out[7] += dw[2][z] * yz[1],
+            out[8] += dw[2][z] * yz[2], out[9] += ddw[2][z] * yz[0];
+    }
+    return out[0] + out[1] + out[9];
+  }
+};
+
+}  // namespace
+
+int main() {
+  constexpr std::uint64_t n = 128;
+  Geometry geo;
+  geo.size = {n, n, n};
+  Volume<float> v(geo);
+  detail::Random rng(1);
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) v.data()[i] = float(rng.uniform(-1000, 1000));
+  std::vector<glm::dvec3> pts(1 << 16);
+  for (auto& p : pts) p = {rng.uniform(3, n - 4), rng.uniform(3, n - 4), rng.uniform(3, n - 4)};
+  std::vector<glm::vec3> ptsf(pts.begin(), pts.end());
+
+  Nrrd* nin = nrrdNew();
+  if (nrrdWrap_va(nin, v.data(), nrrdTypeFloat, 3, std::size_t(n), std::size_t(n), std::size_t(n))) {
+    std::fprintf(stderr, "nrrdWrap failed\n");
+    return 1;
+  }
+  nrrdAxisInfoSet_va(nin, nrrdAxisInfoSpacing, 1.0, 1.0, 1.0);  // index frame: gage probes in index space
+  gageContext* ctx = gageContextNew();
+  double kparm[NRRD_KERNEL_PARMS_NUM] = {1.0, 1.0, 0.0};  // scale, B, C: the uniform cubic B-spline
+  gageParmSet(ctx, gageParmRenormalize, AIR_FALSE);
+  gageParmSet(ctx, gageParmCheckIntegrals, AIR_TRUE);
+  gageParmSet(ctx, gageParmOrientationFromSpacing, AIR_TRUE);  // else the volume is scaled into the bi-unit cube
+  gagePerVolume* pvl = gagePerVolumeNew(ctx, nin, gageKindScl);
+  if (!pvl || gagePerVolumeAttach(ctx, pvl) || gageKernelSet(ctx, gageKernel00, nrrdKernelBCCubic, kparm) ||
+      gageKernelSet(ctx, gageKernel11, nrrdKernelBCCubicD, kparm) || gageKernelSet(ctx, gageKernel22, nrrdKernelBCCubicDD, kparm)) {
+    std::fprintf(stderr, "gage set-up failed: %s\n", biffGetDone(GAGE));
+    return 1;
+  }
+  const double* gv = gageAnswerPointer(ctx, pvl, gageSclValue);
+  const double* gg = gageAnswerPointer(ctx, pvl, gageSclGradVec);
+  const double* gh = gageAnswerPointer(ctx, pvl, gageSclHessian);
+  const double* gk1 = gageAnswerPointer(ctx, pvl, gageSclK1);
+  const double* gk2 = gageAnswerPointer(ctx, pvl, gageSclK2);
+  auto gage_with = [&](std::vector<int> items) {
+    gageQueryReset(ctx, pvl);
+    for (int item : items) gageQueryItemOn(ctx, pvl, item);
+    if (gageUpdate(ctx)) {
+      std::fprintf(stderr, "gageUpdate failed: %s\n", biffGetDone(GAGE));
+      std::exit(1);
+    }
+  };
+  auto gage_run = [&](const double* answer) {
+    return [&, answer] {
+      float acc = 0;
+      for (const auto& p : pts) {
+        gageProbe(ctx, p.x, p.y, p.z);
+        acc += float(*answer);
+      }
+      return acc;
+    };
+  };
+
+  const CubicBSplineSampler<float, float> fs(v);
+  const CubicBSplineSampler<float, double> ds(v);
+  const Plain plain{v.data(), std::int64_t(n)};
+  auto ours = [&](auto kind) {
+    return [&, kind] {
+      float acc = 0;
+      for (const auto& p : ptsf) acc += kind(p);
+      return acc;
+    };
+  };
+  const std::size_t count = pts.size();
+  std::printf("128^3 float, 65536 random points, 1 thread, M samples/s (best of 5); ratio = endocast / peer\n");
+  std::printf("| request | endocast | plain separable loop | ratio | Teem gage | ratio |\n| --- | --- | --- | --- | --- | --- |\n");
+  struct Request {
+    const char* name;
+    std::function<float()> ours, plain;
+    std::vector<int> items;
+    const double* answer;
+  };
+  const std::vector<Request> requests = {
+      {"value", ours([&](const glm::vec3& p) { return fs.sample<NeedValue>(p).value; }),
+       ours([&](const glm::vec3& p) { return plain.sample<0>(p); }), {gageSclValue}, gv},
+      {"value + gradient", ours([&](const glm::vec3& p) { return fs.sample<NeedValue | NeedGradient>(p).gradient.x; }),
+       ours([&](const glm::vec3& p) { return plain.sample<1>(p); }), {gageSclValue, gageSclGradVec}, gg},
+      {"+ Hessian", ours([&](const glm::vec3& p) { return fs.sample<NeedAll>(p).hessian[1][2]; }),
+       ours([&](const glm::vec3& p) { return plain.sample<2>(p); }), {gageSclValue, gageSclGradVec, gageSclHessian}, gh},
+      {"+ k1, k2", ours([&](const glm::vec3& p) {
+         const auto d = fs.sample<NeedAll>(p);
+         return principal_curvatures(d.gradient, d.hessian).k1;
+       }),
+       nullptr, {gageSclValue, gageSclGradVec, gageSclHessian, gageSclK1, gageSclK2}, gk1},
+  };
+  for (const Request& r : requests) {
+    gage_with(r.items);
+    const double a = best_msamples(count, r.ours), b = r.plain ? best_msamples(count, r.plain) : 0.0;
+    const double c = best_msamples(count, gage_run(r.answer));
+    if (r.plain)
+      std::printf("| %s | %.2f | %.2f | %.2fx | %.2f | %.2fx |\n", r.name, a, b, a / b, c, a / c);
+    else
+      std::printf("| %s | %.2f | - | - | %.2f | %.2fx |\n", r.name, a, c, a / c);
+  }
+  // agreement: gage against the double sampler (same kernel, same index frame)
+  gage_with({gageSclValue, gageSclGradVec, gageSclHessian, gageSclK1, gageSclK2});
+  double dv = 0, dg = 0, dh = 0, dk = 0, fk = 0, fkf = 0;
+  for (std::size_t i = 0; i < 4096; ++i) {
+    const auto& p = pts[i];
+    gageProbe(ctx, p.x, p.y, p.z);
+    const auto d = ds.sample<NeedAll>(p);
+    dv = std::max(dv, std::abs(d.value - gv[0]) / 1000.0);
+    for (int a = 0; a < 3; ++a) {
+      dg = std::max(dg, std::abs(d.gradient[a] - gg[a]) / 1000.0);
+      for (int b = 0; b < 3; ++b) dh = std::max(dh, std::abs(d.hessian[a][b] - gh[3 * a + b]) / 1000.0);
+    }
+    // gage's sign convention is ours seen from the low side (normal against the gradient)
+    const auto k = principal_curvatures(d.gradient, d.hessian, Orientation::FromLow, 1e-9);
+    if (!k.valid) continue;
+    const double scale = std::max(1.0, std::abs(k.k1));
+    dk = std::max(dk, std::max(std::abs(k.k1 - gk1[0]), std::abs(k.k2 - gk2[0])) / scale);
+    // the float sampler, at the double point and at the point rounded to float
+    for (int rounded = 0; rounded < 2; ++rounded) {
+      const auto f = rounded ? fs.sample<NeedAll>(glm::vec3(p)) : fs.sample<NeedAll>(p);
+      const auto kf = principal_curvatures(f.gradient, f.hessian, Orientation::FromLow, 1e-9f);
+      (rounded ? fkf : fk) = std::max(rounded ? fkf : fk, std::max(std::abs(kf.k1 - gk1[0]), std::abs(kf.k2 - gk2[0])) / scale);
+    }
+  }
+  std::printf("gage vs endocast double, relative to the data range 1000: value %.2g, gradient %.2g, Hessian %.2g; k1, k2 %.2g "
+              "(relative to max(1, |k1|))\n", dv, dg, dh, dk);
+  std::printf("gage vs endocast float: k1, k2 %.2g at double points, %.2g at points rounded to float\n", fk, fkf);
+  gageContextNix(ctx);
+  nrrdNix(nin);
+  return 0;
+}
