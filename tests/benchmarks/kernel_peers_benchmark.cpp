@@ -10,6 +10,8 @@
 
 #include <teem/gage.h>
 
+#include "plain_loops.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -32,51 +34,6 @@ double best_msamples(std::size_t n, const std::function<float()>& run) {
   }
   return best;
 }
-
-// the plain loop: floor, the weights per axis, 64 clamped taps, separable sums
-struct Plain {
-  const float* d;
-  std::int64_t n;
-  float at(std::int64_t x, std::int64_t y, std::int64_t z) const {
-    auto c = [&](std::int64_t i) { return std::min(std::max(i, std::int64_t(0)), n - 1); };
-    return d[c(x) + n * (c(y) + n * c(z))];
-  }
-  template <int order>
-  float sample(const glm::vec3& p) const {
-    float w[3][4], dw[3][4], ddw[3][4];
-    std::int64_t i[3];
-    for (int a = 0; a < 3; ++a) {
-      const float f = std::floor(p[a]), t = p[a] - f, s = 1 - t;
-      i[a] = std::int64_t(f);
-      w[a][0] = s * s * s / 6, w[a][1] = (3 * t * t * t - 6 * t * t + 4) / 6,
-      w[a][2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6, w[a][3] = t * t * t / 6;
-      dw[a][0] = -s * s / 2, dw[a][1] = (3 * t * t - 4 * t) / 2, dw[a][2] = (-3 * t * t + 2 * t + 1) / 2, dw[a][3] = t * t / 2;
-      ddw[a][0] = 1 - t, ddw[a][1] = 3 * t - 2, ddw[a][2] = 1 - 3 * t, ddw[a][3] = t;
-    }
-    float out[10] = {};
-    for (int z = 0; z < 4; ++z) {
-      float yz[6] = {};
-      for (int y = 0; y < 4; ++y) {
-        float x0 = 0, x1 = 0, x2 = 0;
-        for (int x = 0; x < 4; ++x) {
-          const float r = at(i[0] - 1 + x, i[1] - 1 + y, i[2] - 1 + z);
-          x0 += w[0][x] * r;
-          if constexpr (order > 0) x1 += dw[0][x] * r;
-          if constexpr (order > 1) x2 += ddw[0][x] * r;
-        }
-        yz[0] += w[1][y] * x0;
-        if constexpr (order > 0) yz[1] += w[1][y] * x1, yz[2] += dw[1][y] * x0;
-        if constexpr (order > 1) yz[3] += w[1][y] * x2, yz[4] += dw[1][y] * x1, yz[5] += ddw[1][y] * x0;
-      }
-      out[0] += w[2][z] * yz[0];
-      if constexpr (order > 0) out[1] += w[2][z] * yz[1], out[2] += w[2][z] * yz[2], out[3] += dw[2][z] * yz[0];
-      if constexpr (order > 1)
-        out[4] += w[2][z] * yz[3], out[5] += w[2][z] * yz[4], out[6] += w[2][z] * yz[5], out[7] += dw[2][z] * yz[1],
-            out[8] += dw[2][z] * yz[2], out[9] += ddw[2][z] * yz[0];
-    }
-    return out[0] + out[1] + out[9];
-  }
-};
 
 }  // namespace
 
@@ -134,7 +91,7 @@ int main() {
 
   const CubicBSplineSampler<float, float> fs(v);
   const CubicBSplineSampler<float, double> ds(v);
-  const Plain plain{v.data(), std::int64_t(n)};
+  const PlainLoops<float> plain(v.view());
   auto ours = [&](auto kind) {
     return [&, kind] {
       float acc = 0;
@@ -153,11 +110,11 @@ int main() {
   };
   const std::vector<Request> requests = {
       {"value", ours([&](const glm::vec3& p) { return fs.sample<NeedValue>(p).value; }),
-       ours([&](const glm::vec3& p) { return plain.sample<0>(p); }), {gageSclValue}, gv},
+       ours([&](const glm::vec3& p) { return plain.bspline<0>(p); }), {gageSclValue}, gv},
       {"value + gradient", ours([&](const glm::vec3& p) { return fs.sample<NeedValue | NeedGradient>(p).gradient.x; }),
-       ours([&](const glm::vec3& p) { return plain.sample<1>(p); }), {gageSclValue, gageSclGradVec}, gg},
+       ours([&](const glm::vec3& p) { return plain.bspline<1>(p); }), {gageSclValue, gageSclGradVec}, gg},
       {"+ Hessian", ours([&](const glm::vec3& p) { return fs.sample<NeedAll>(p).hessian[1][2]; }),
-       ours([&](const glm::vec3& p) { return plain.sample<2>(p); }), {gageSclValue, gageSclGradVec, gageSclHessian}, gh},
+       ours([&](const glm::vec3& p) { return plain.bspline<2>(p); }), {gageSclValue, gageSclGradVec, gageSclHessian}, gh},
       {"+ k1, k2", ours([&](const glm::vec3& p) {
          const auto d = fs.sample<NeedAll>(p);
          return principal_curvatures(d.gradient, d.hessian).k1;
