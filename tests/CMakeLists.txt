@@ -28,7 +28,7 @@ endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/raw_test.cpp io/
               io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp io/nifti_test.cpp)
 endocast_test(test_phantom phantom_test.cpp tagging_test.cpp centreline_test.cpp)
 endocast_test(test_cleansing cleansing_renderer_test.cpp)
-endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
+endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/cubic_bspline_batch_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
               kernels/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
 
 if(ENDOCAST_HAVE_GL)

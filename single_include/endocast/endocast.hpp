@@ -3927,6 +3927,714 @@ private:
 
 }  // namespace endocast
 // ---- end endocast/cleansing_renderer.hpp ----
+// ---- begin endocast/cubic_bspline_batch.hpp ----
+/// @file cubic_bspline_batch.hpp
+/// @brief The tricubic B-spline at many points per call, vectorised over the points.
+///
+/// `sample_many()` fills one `Derivatives` per point, `sample_values()` (the ray-packet form:
+/// coordinates as separate columns, values out) one value per point; `sample_many()` with a
+/// curvature array adds k1, k2 through `principal_curvatures()`. Each gives what
+/// `CubicBSplineSampler::sample()` gives at the same point (frame: index space; borders,
+/// non-finite points and NaN voxels as there), computed 16 points at a time with AVX-512 or 8
+/// with AVX2 and FMA, chosen at run time (simd_path.hpp); `SimdPath::Scalar` is the plain loop
+/// over sample().
+///
+/// Vectorised: samplers of `float` (`CubicBSplineSampler<T, float>`) over volumes of fewer than
+/// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
+/// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
+/// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
+/// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
+/// sampler, or a volume outside those limits, runs the scalar path.
+///
+/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
+/// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
+/// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
+/// of the stencil's range). The scalar path gives sample()'s bits.
+
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+// ---- begin endocast/simd_path.hpp ----
+/// @file simd_path.hpp
+/// @brief Which vector instructions the batched kernels run with, chosen once at run time.
+///
+/// The batched kernels (cubic_bspline_batch.hpp) are compiled for AVX-512, for AVX2 with FMA
+/// and as plain scalar code in every translation unit that uses them, whatever the compiler's
+/// -m flags; the widest that the CPU running the program has is picked at the first call. The
+/// environment variable ENDOCAST_SIMD (`scalar`, `avx2` or `avx512`) caps that choice, for
+/// comparing the paths on one machine. Off x86 (or with a compiler other than GCC or clang)
+/// only the scalar path exists.
+
+#include <cstdlib>
+#include <cstring>
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define ENDOCAST_SIMD_X86 1
+#include <immintrin.h>
+#else
+#define ENDOCAST_SIMD_X86 0
+#endif
+
+namespace endocast {
+
+/// The instruction set of a batched call: `Best` is the widest the CPU has (capped by
+/// ENDOCAST_SIMD); a named path the CPU lacks falls back to the widest narrower one.
+enum class SimdPath { Best, Scalar, Avx2, Avx512 };
+
+/// Whether this CPU (and this build) can run `path`.
+inline bool simd_path_available(SimdPath path) noexcept {
+  if (path == SimdPath::Best || path == SimdPath::Scalar) return true;
+#if ENDOCAST_SIMD_X86
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (path == SimdPath::Avx2) return avx2;
+  return avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+/// The path a call asking for `path` runs (never `Best`).
+inline SimdPath resolved_simd_path(SimdPath path = SimdPath::Best) noexcept {
+  static const SimdPath cap = [] {
+    const char* env = std::getenv("ENDOCAST_SIMD");
+    if (env && std::strcmp(env, "scalar") == 0) return SimdPath::Scalar;
+    if (env && std::strcmp(env, "avx2") == 0) return SimdPath::Avx2;
+    return SimdPath::Avx512;
+  }();
+  SimdPath p = path == SimdPath::Best ? cap : path;
+  if (p == SimdPath::Avx512 && !simd_path_available(SimdPath::Avx512)) p = SimdPath::Avx2;
+  if (p == SimdPath::Avx2 && !simd_path_available(SimdPath::Avx2)) p = SimdPath::Scalar;
+  return p;
+}
+
+/// The path's name: "scalar", "avx2" or "avx512" ("best" for `Best`).
+inline const char* simd_path_name(SimdPath path) noexcept {
+  switch (path) {
+    case SimdPath::Scalar: return "scalar";
+    case SimdPath::Avx2: return "avx2";
+    case SimdPath::Avx512: return "avx512";
+    default: return "best";
+  }
+}
+
+}  // namespace endocast
+
+// A region of functions compiled for one instruction set, whatever the command line says. Every
+// function in it has that target, so the vector ABI warning (-Wpsabi) cannot apply; GCC 12's own
+// gather intrinsics start from an "undefined" register that -Wuninitialized reports.
+#if ENDOCAST_SIMD_X86 && defined(__clang__)
+#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)") \
+      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
+#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                                      \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\"))), apply_to = function)") \
+      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
+#define ENDOCAST_DETAIL_TARGET_END _Pragma("clang diagnostic pop") _Pragma("clang attribute pop")
+#elif ENDOCAST_SIMD_X86
+#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                              \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")") _Pragma("GCC diagnostic push") \
+      _Pragma("GCC diagnostic ignored \"-Wpsabi\"") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                         \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\")") \
+      _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpsabi\"")                   \
+          _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define ENDOCAST_DETAIL_TARGET_END _Pragma("GCC diagnostic pop") _Pragma("GCC pop_options")
+#endif
+// ---- end endocast/simd_path.hpp ----
+
+namespace endocast {
+namespace detail {
+
+// What a lane kernel reads and writes; coordinates of point i at x[i * stride] etc.
+template <class T, class P>
+struct BatchArgs {
+  const T* data;
+  std::int32_t nx, ny, nz, voxels;
+  const P *x, *y, *z;
+  std::size_t stride;
+  Derivatives<float>* out;  // or null
+  float* values;            // or null
+  PrincipalCurvatures<float>* curvatures;  // with needs & batch_curvatures
+  float orientation, min_gradient;
+  const std::uint32_t* order;  // the points in the order they are sampled, or null for 0, 1, ...
+};
+
+// Added to `needs` inside the batch: k1, k2 as well.
+constexpr unsigned batch_curvatures = 8u;
+
+}  // namespace detail
+}  // namespace endocast
+
+#if ENDOCAST_SIMD_X86
+ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
+namespace endocast::detail::simd_avx512 {
+constexpr int lanes = 16;
+typedef float vf __attribute__((vector_size(64)));
+typedef std::int32_t vi __attribute__((vector_size(64)));
+typedef double vd __attribute__((vector_size(128)));
+inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
+inline vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
+inline vf gather(const std::uint16_t* d, vi i) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  return (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
+}
+inline vf gather(const std::int16_t* d, vi i) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
+}
+template <class T>
+inline vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+// ---- begin endocast/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), gather(const T*, vi) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+
+template <class P>
+struct LanesOf;
+template <>
+struct LanesOf<float> {
+  using type = vf;
+};
+template <>
+struct LanesOf<double> {
+  using type = vd;
+};
+
+struct AxisLanes {
+  vf w[4], dw[4], d2w[4];
+  vi i;  // the voxel below the point (tap 1 of 0..3)
+};
+
+// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
+template <unsigned needs, class P>
+inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type q, std::int32_t size, AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;
+  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
+  q = q < lo ? lo : q;
+  q = q > hi ? hi : q;
+  vi i = __builtin_convertvector(q, vi);
+  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
+  out.i = i;
+  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  out.w[0] = b * b * b * sixth;
+  out.w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  out.w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  out.w[3] = a3 * sixth;
+  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
+    out.dw[0] = -b * b * 0.5f;
+    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
+    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
+    out.dw[3] = a2 * 0.5f;
+  }
+  if constexpr ((needs & NeedHessian) != 0) {
+    out.d2w[0] = 1.0f - a;
+    out.d2w[1] = 3.0f * a - 2.0f;
+    out.d2w[2] = 1.0f - 3.0f * a;
+    out.d2w[3] = a;
+  }
+}
+
+inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
+
+// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
+// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
+// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
+// valid where |g| <= min_gradient or g or H is not finite.
+inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
+                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
+                                                                     vf& k1, vf& k2, vi& valid) {
+  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
+  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
+                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
+  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
+  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
+  const vf inv = -orientation / safe_len;
+  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
+  const vi first = abs_lanes(nx) < 0.6f;
+  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
+  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
+  ux = ux / ul, uy = uy / ul, uz = uz / ul;
+  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
+  // H u and H v with H's columns as glm stores them (symmetric)
+  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
+  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
+  const vf scale = -orientation / safe_len;
+  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
+           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
+  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
+  vf q = half_diff * half_diff + sb * sb;
+  q = q > 0.0f ? q : vf{};
+  const vf disc = sqrt_lanes(q);
+  k1 = valid != 0 ? half_trace + disc : vf{};
+  k2 = valid != 0 ? half_trace - disc : vf{};
+}
+
+// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
+// the first point).
+template <class P>
+inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
+                                                                            const std::uint32_t* order, std::size_t first,
+                                                                            std::size_t count) {
+  typename LanesOf<P>::type v;
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
+    v[l] = column[(order ? order[i] : i) * stride];
+  }
+  return v;
+}
+
+// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
+// returns the lanes whose
+// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
+// those with the scalar path. Nothing is written for them.
+template <unsigned needs, class T, class P>
+std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
+  using vp = typename LanesOf<P>::type;
+  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
+     pz = load_lanes(a.z, a.stride, a.order, first, count);
+  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
+  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
+                    __builtin_convertvector(pz - pz == 0, vi);
+  const vp zero = vp{};
+  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
+  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
+  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
+  AxisLanes wx, wy, wz;
+  axis_lanes<needs, P>(px, a.nx, wx);
+  axis_lanes<needs, P>(py, a.ny, wy);
+  axis_lanes<needs, P>(pz, a.nz, wz);
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
+  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
+  // a voxel narrower than the 4 bytes a gather reads: the last voxel of the volume is read by
+  // the scalar path, so that no gather reads past the end
+  if constexpr (sizeof(T) < 4) ok &= (base + (3 + 3 * nx + 3 * nxy) < a.voxels - 1);
+  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
+  for (int k = 0; k < 4; ++k) {
+    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      const vf r0 = gather(a.data, row) - ref, r1 = gather(a.data, row + 1) - ref, r2 = gather(a.data, row + 2) - ref,
+               r3 = gather(a.data, row + 3) - ref;
+      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
+      t00 += wy.w[j] * s0;
+      if constexpr (grad || hess) {
+        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
+        t10 += wy.w[j] * s1;
+        t01 += wy.dw[j] * s0;
+        if constexpr (hess) {
+          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
+          t20 += wy.w[j] * s2;
+          t11 += wy.dw[j] * s1;
+          t02 += wy.d2w[j] * s0;
+        }
+      }
+    }
+    v += wz.w[k] * t00;
+    if constexpr (grad || hess) {
+      gx += wz.w[k] * t10;
+      gy += wz.w[k] * t01;
+      gz += wz.dw[k] * t00;
+    }
+    if constexpr (hess) {
+      hxx += wz.w[k] * t20;
+      hxy += wz.w[k] * t11;
+      hyy += wz.w[k] * t02;
+      hxz += wz.dw[k] * t10;
+      hyz += wz.dw[k] * t01;
+      hzz += wz.d2w[k] * t00;
+    }
+  }
+  v += ref;
+  [[maybe_unused]] vf k1{}, k2{};
+  [[maybe_unused]] vi valid{};
+  if constexpr ((needs & batch_curvatures) != 0)
+    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
+  std::uint32_t scalar = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (std::size_t(l) >= count) break;
+    if (ok[l] == 0) {
+      scalar |= 1u << l;
+      continue;
+    }
+    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
+    if (a.values) a.values[i] = v[l];
+    if (a.out) {
+      Derivatives<float>& d = a.out[i];
+      d.value = v[l];
+      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
+      else d.gradient = glm::vec3(0.0f);
+      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
+      else d.hessian = glm::mat3(0.0f);
+    }
+    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
+  }
+  return scalar;
+}
+// ---- end endocast/detail/bspline_lanes.inl ----
+}  // namespace endocast::detail::simd_avx512
+ENDOCAST_DETAIL_TARGET_END
+
+ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
+namespace endocast::detail::simd_avx2 {
+constexpr int lanes = 8;
+typedef float vf __attribute__((vector_size(32)));
+typedef std::int32_t vi __attribute__((vector_size(32)));
+typedef double vd __attribute__((vector_size(64)));
+inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
+inline vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
+inline vf gather(const std::uint16_t* d, vi i) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  return (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+}
+inline vf gather(const std::int16_t* d, vi i) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
+}
+template <class T>
+inline vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+// ---- begin endocast/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), gather(const T*, vi) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+
+template <class P>
+struct LanesOf;
+template <>
+struct LanesOf<float> {
+  using type = vf;
+};
+template <>
+struct LanesOf<double> {
+  using type = vd;
+};
+
+struct AxisLanes {
+  vf w[4], dw[4], d2w[4];
+  vi i;  // the voxel below the point (tap 1 of 0..3)
+};
+
+// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
+template <unsigned needs, class P>
+inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type q, std::int32_t size, AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;
+  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
+  q = q < lo ? lo : q;
+  q = q > hi ? hi : q;
+  vi i = __builtin_convertvector(q, vi);
+  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
+  out.i = i;
+  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  out.w[0] = b * b * b * sixth;
+  out.w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  out.w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  out.w[3] = a3 * sixth;
+  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
+    out.dw[0] = -b * b * 0.5f;
+    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
+    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
+    out.dw[3] = a2 * 0.5f;
+  }
+  if constexpr ((needs & NeedHessian) != 0) {
+    out.d2w[0] = 1.0f - a;
+    out.d2w[1] = 3.0f * a - 2.0f;
+    out.d2w[2] = 1.0f - 3.0f * a;
+    out.d2w[3] = a;
+  }
+}
+
+inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
+
+// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
+// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
+// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
+// valid where |g| <= min_gradient or g or H is not finite.
+inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
+                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
+                                                                     vf& k1, vf& k2, vi& valid) {
+  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
+  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
+                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
+  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
+  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
+  const vf inv = -orientation / safe_len;
+  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
+  const vi first = abs_lanes(nx) < 0.6f;
+  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
+  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
+  ux = ux / ul, uy = uy / ul, uz = uz / ul;
+  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
+  // H u and H v with H's columns as glm stores them (symmetric)
+  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
+  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
+  const vf scale = -orientation / safe_len;
+  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
+           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
+  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
+  vf q = half_diff * half_diff + sb * sb;
+  q = q > 0.0f ? q : vf{};
+  const vf disc = sqrt_lanes(q);
+  k1 = valid != 0 ? half_trace + disc : vf{};
+  k2 = valid != 0 ? half_trace - disc : vf{};
+}
+
+// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
+// the first point).
+template <class P>
+inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
+                                                                            const std::uint32_t* order, std::size_t first,
+                                                                            std::size_t count) {
+  typename LanesOf<P>::type v;
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
+    v[l] = column[(order ? order[i] : i) * stride];
+  }
+  return v;
+}
+
+// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
+// returns the lanes whose
+// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
+// those with the scalar path. Nothing is written for them.
+template <unsigned needs, class T, class P>
+std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
+  using vp = typename LanesOf<P>::type;
+  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
+     pz = load_lanes(a.z, a.stride, a.order, first, count);
+  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
+  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
+                    __builtin_convertvector(pz - pz == 0, vi);
+  const vp zero = vp{};
+  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
+  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
+  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
+  AxisLanes wx, wy, wz;
+  axis_lanes<needs, P>(px, a.nx, wx);
+  axis_lanes<needs, P>(py, a.ny, wy);
+  axis_lanes<needs, P>(pz, a.nz, wz);
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
+  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
+  // a voxel narrower than the 4 bytes a gather reads: the last voxel of the volume is read by
+  // the scalar path, so that no gather reads past the end
+  if constexpr (sizeof(T) < 4) ok &= (base + (3 + 3 * nx + 3 * nxy) < a.voxels - 1);
+  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
+  for (int k = 0; k < 4; ++k) {
+    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      const vf r0 = gather(a.data, row) - ref, r1 = gather(a.data, row + 1) - ref, r2 = gather(a.data, row + 2) - ref,
+               r3 = gather(a.data, row + 3) - ref;
+      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
+      t00 += wy.w[j] * s0;
+      if constexpr (grad || hess) {
+        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
+        t10 += wy.w[j] * s1;
+        t01 += wy.dw[j] * s0;
+        if constexpr (hess) {
+          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
+          t20 += wy.w[j] * s2;
+          t11 += wy.dw[j] * s1;
+          t02 += wy.d2w[j] * s0;
+        }
+      }
+    }
+    v += wz.w[k] * t00;
+    if constexpr (grad || hess) {
+      gx += wz.w[k] * t10;
+      gy += wz.w[k] * t01;
+      gz += wz.dw[k] * t00;
+    }
+    if constexpr (hess) {
+      hxx += wz.w[k] * t20;
+      hxy += wz.w[k] * t11;
+      hyy += wz.w[k] * t02;
+      hxz += wz.dw[k] * t10;
+      hyz += wz.dw[k] * t01;
+      hzz += wz.d2w[k] * t00;
+    }
+  }
+  v += ref;
+  [[maybe_unused]] vf k1{}, k2{};
+  [[maybe_unused]] vi valid{};
+  if constexpr ((needs & batch_curvatures) != 0)
+    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
+  std::uint32_t scalar = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (std::size_t(l) >= count) break;
+    if (ok[l] == 0) {
+      scalar |= 1u << l;
+      continue;
+    }
+    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
+    if (a.values) a.values[i] = v[l];
+    if (a.out) {
+      Derivatives<float>& d = a.out[i];
+      d.value = v[l];
+      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
+      else d.gradient = glm::vec3(0.0f);
+      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
+      else d.hessian = glm::mat3(0.0f);
+    }
+    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
+  }
+  return scalar;
+}
+// ---- end endocast/detail/bspline_lanes.inl ----
+}  // namespace endocast::detail::simd_avx2
+ENDOCAST_DETAIL_TARGET_END
+#endif
+
+namespace endocast {
+namespace detail {
+
+template <class T, class real>
+bool batch_vectorisable(const CubicBSplineSampler<T, real>& s) noexcept {
+  const glm::u64vec3& n = s.volume().size();
+  return std::is_same_v<real, float> && n.x >= 5 && n.y >= 4 && n.z >= 4 &&
+         s.volume().voxel_count() < (std::uint64_t(1) << 31) - 1;
+}
+
+// The points ordered by the 4 x 4 column of voxel rows (y, z) they fall in, by a counting sort:
+// neighbours in that order share stencil rows, so a batch of scattered points reads the volume
+// through the caches (scattered points in a volume larger than the caches gain most).
+template <class T, class P>
+std::vector<std::uint32_t> slab_order(const glm::u64vec3& n, const detail::BatchArgs<T, P>& a, std::size_t count) {
+  const std::uint32_t by = std::uint32_t(n.y / 4 + 1), bz = std::uint32_t(n.z / 4 + 1);
+  auto key = [&](std::size_t i) {
+    const P y = a.y[i * a.stride], z = a.z[i * a.stride];
+    const std::uint32_t ky = y > P(0) ? std::min(std::uint32_t(std::min(y, P(n.y))) / 4, by - 1) : 0u;  // NaN: 0
+    const std::uint32_t kz = z > P(0) ? std::min(std::uint32_t(std::min(z, P(n.z))) / 4, bz - 1) : 0u;
+    return kz * by + ky;
+  };
+  std::vector<std::uint32_t> start(std::size_t(by) * bz + 1, 0u), order(count);
+  for (std::size_t i = 0; i < count; ++i) ++start[key(i) + 1];
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  for (std::size_t i = 0; i < count; ++i) order[start[key(i)]++] = std::uint32_t(i);
+  return order;
+}
+
+// Runs the lane kernel of `path` over all points, then sample() for the lanes it left.
+template <unsigned needs, class T, class real, class P, class Scalar>
+void run_batch(const CubicBSplineSampler<T, real>& s, const detail::BatchArgs<T, P>& a, std::size_t count, SimdPath path,
+               Scalar&& scalar) {
+  path = resolved_simd_path(path);
+  if constexpr (ENDOCAST_SIMD_X86 && std::is_same_v<real, float>) {
+    if (path != SimdPath::Scalar && batch_vectorisable(s)) {
+#if ENDOCAST_SIMD_X86
+      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
+      std::vector<std::uint32_t> order;
+      detail::BatchArgs<T, P> sorted = a;
+      if (count >= 4096 && count < 0xffffffffu && s.volume().voxel_count() * sizeof(T) > (std::uint64_t(1) << 21)) {
+        order = slab_order(s.volume().size(), a, count);
+        sorted.order = order.data();
+      }
+      for (std::size_t first = 0; first < count; first += w) {
+        const std::size_t m = std::min(w, count - first);
+        std::uint32_t left = path == SimdPath::Avx512 ? simd_avx512::bspline_block<needs, T, P>(sorted, first, m)
+                                                      : simd_avx2::bspline_block<needs, T, P>(sorted, first, m);
+        for (; left; left &= left - 1) {
+          const std::size_t i = first + std::size_t(__builtin_ctz(left));
+          scalar(sorted.order ? sorted.order[i] : i);
+        }
+      }
+      return;
+#endif
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i) scalar(i);
+}
+
+template <class T, class real, class P>
+detail::BatchArgs<T, P> batch_args(const CubicBSplineSampler<T, real>& s, const P* x, const P* y, const P* z,
+                                   std::size_t stride) noexcept {
+  const glm::u64vec3& n = s.volume().size();
+  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z),
+          std::int32_t(std::min<std::uint64_t>(s.volume().voxel_count(), 0x7fffffff)), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
+}
+
+}  // namespace detail
+
+/// Value, gradient and/or Hessian (`needs`) at `count` index points: out[i] is what
+/// `sampler.sample<needs>(points[i])` gives, within the file comment's bound.
+template <unsigned needs = NeedAll, class T, class real, class P>
+void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
+                 Derivatives<real>* out, SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
+  if constexpr (std::is_same_v<real, float>) a.out = out;
+  detail::run_batch<needs>(sampler, a, count, path, [&](std::size_t i) { out[i] = sampler.template sample<needs>(points[i]); });
+}
+
+/// As above, and the principal curvatures k1 >= k2 of the iso-surface through each point
+/// (`principal_curvatures()` of the sampled gradient and Hessian, seen from `orientation`).
+template <class T, class real, class P>
+void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
+                 Derivatives<real>* out, PrincipalCurvatures<real>* curvatures,
+                 Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6),
+                 SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
+  if constexpr (std::is_same_v<real, float>) {
+    a.out = out, a.curvatures = curvatures;
+    a.orientation = float(static_cast<int>(orientation)), a.min_gradient = min_gradient;
+  }
+  detail::run_batch<NeedAll | detail::batch_curvatures>(sampler, a, count, path, [&](std::size_t i) {
+    out[i] = sampler.template sample<NeedAll>(points[i]);
+    curvatures[i] = principal_curvatures(out[i].gradient, out[i].hessian, orientation, min_gradient);
+  });
+}
+
+/// The ray-packet form: the value at the `count` index points (x[i], y[i], z[i]).
+template <class T, class real, class P>
+void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, const P* y, const P* z, std::size_t count,
+                   real* values, SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, x, y, z, 1);
+  if constexpr (std::is_same_v<real, float>) a.values = values;
+  detail::run_batch<NeedValue>(sampler, a, count, path, [&](std::size_t i) {
+    values[i] = sampler.template sample<NeedValue>(glm::vec<3, P>(x[i], y[i], z[i])).value;
+  });
+}
+
+}  // namespace endocast
+// ---- end endocast/cubic_bspline_batch.hpp ----
 // ---- begin endocast/glsl_emitter.hpp ----
 /// @file glsl_emitter.hpp
 /// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via

@@ -5,6 +5,7 @@
 // how far gage's answers lie from endocast's double sampler. Built when Debian's libteem-dev is
 // found. Run: build/release/tests/benchmarks/bench_kernel_peers
 #include <endocast/cubic_bspline.hpp>
+#include <endocast/cubic_bspline_batch.hpp>
 #include <endocast/curvature.hpp>
 #include <endocast/detail/random.hpp>
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 using namespace endocast;
@@ -129,6 +131,35 @@ int main() {
       std::printf("| %s | %.2f | %.2f | %.2fx | %.2f | %.2fx |\n", r.name, a, b, a / b, c, a / c);
     else
       std::printf("| %s | %.2f | - | - | %.2f | %.2fx |\n", r.name, a, c, a / c);
+  }
+  // the batched API over the same points, per SIMD path, with the plain loop again in this run
+  std::vector<Derivatives<float>> outs(count);
+  std::vector<PrincipalCurvatures<float>> ks(count);
+  auto batched = [&](unsigned request, SimdPath path) {
+    return [&, request, path] {
+      if (request == 0) sample_many<NeedValue>(fs, ptsf.data(), count, outs.data(), path);
+      else if (request == 1) sample_many<NeedValue | NeedGradient>(fs, ptsf.data(), count, outs.data(), path);
+      else if (request == 2) sample_many<NeedAll>(fs, ptsf.data(), count, outs.data(), path);
+      else sample_many(fs, ptsf.data(), count, outs.data(), ks.data(), Orientation::FromLow, 1e-6f, path);
+      return outs[count / 2].value + ks[count / 2].k1;
+    };
+  };
+  std::printf("\nbatched (sample_many, %zu points per call), M samples/s; ratio = best path / plain loop\n", count);
+  std::printf("| request | scalar | avx2 | avx512 | plain separable loop | ratio |\n| --- | --- | --- | --- | --- | --- |\n");
+  for (unsigned r = 0; r < requests.size(); ++r) {
+    double rate[3] = {0, 0, 0};
+    const SimdPath paths[3] = {SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512};
+    for (int k = 0; k < 3; ++k)
+      if (resolved_simd_path(paths[k]) == paths[k]) rate[k] = best_msamples(count, batched(r, paths[k]));
+    const double b = requests[r].plain ? best_msamples(count, requests[r].plain) : 0.0;
+    const double best = std::max({rate[0], rate[1], rate[2]});
+    auto cell = [](double x) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.2f", x);
+      return x > 0 ? std::string(text) : std::string("-");
+    };
+    std::printf("| %s | %s | %s | %s | %s | %s |\n", requests[r].name, cell(rate[0]).c_str(), cell(rate[1]).c_str(),
+                cell(rate[2]).c_str(), cell(b).c_str(), b > 0 ? (cell(best / b) + "x").c_str() : "-");
   }
   // agreement: gage against the double sampler (same kernel, same index frame)
   gage_with({gageSclValue, gageSclGradVec, gageSclHessian, gageSclK1, gageSclK2});
