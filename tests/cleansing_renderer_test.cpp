@@ -98,6 +98,51 @@ TEST(CleansingRenderer, OutputDoesNotDependOnThreadCount) {
   EXPECT_EQ(std::memcmp(a.k1.data(), b.k1.data(), a.k1.size() * sizeof(float)), 0);
 }
 
+TEST(CleansingRenderer, EmptySpaceSkippingLeavesTheImageUnchanged) {
+  // the bricks leave out only grid samples they prove to lie before the crossing: the same
+  // brackets, so the same buffers bit for bit, with cleansing and without
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  const RenderPlan plan = plan_from_histogram(small_volume());
+  for (const char* pose : {"air_0", "polyp_level_0", "grazing"}) {
+    SCOPED_TRACE(pose);
+    const Camera cam = camera_at(pose_named(small_phantom(), pose));
+    RenderParams every;
+    every.skip_empty_space = false;
+    for (bool baseline : {true, false}) {
+      const RenderBuffers a = r.render(cam, 40, 32, RenderParams{}, plan, baseline, 2);
+      const RenderBuffers b = r.render(cam, 40, 32, every, plan, baseline, 2);
+      EXPECT_EQ(std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)), 0);
+      EXPECT_EQ(std::memcmp(a.normal.data(), b.normal.data(), a.normal.size() * sizeof(glm::vec3)), 0);
+      EXPECT_EQ(a.transition, b.transition);
+    }
+  }
+}
+
+TEST(CleansingRenderer, PacketMarchFindsTheCrossingsOfAPlainFixedStepSearch) {
+  // the first hits, marched as packets in float index space, against find_crossing over the
+  // renderer's own field in double world coordinates, on the same grid, refined the same way
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  const RenderParams q = r.resolve(RenderParams{});
+  const double step = q.step_voxels * r.mean_spacing();
+  std::size_t compared = 0;
+  for (const char* pose : {"air_0", "air_1", "grazing"}) {
+    const Camera cam = camera_at(pose_named(small_phantom(), pose));
+    const RenderBuffers b = r.render(cam, 32, 32, q, RenderPlan{false, false}, true, 1);
+    auto field = [&](const glm::dvec3& p) { return double(r.hu(p)); };
+    for (std::uint32_t y = 0; y < 32; ++y)
+      for (std::uint32_t x = 0; x < 32; ++x) {
+        const glm::dvec3 dir = *cam.ray(x, y, 32, 32);
+        const auto bracket = find_crossing(field, cam.eye, dir, 0.0, q.max_distance_mm, step, q.iso_hu, Crossing::Rising);
+        const float depth = b.initial_depth[std::size_t(y) * 32 + x];
+        if (!bracket.found || !std::isfinite(depth)) continue;  // the box exit comes first: checked elsewhere
+        const double t = refine_crossing(field, cam.eye, dir, q.iso_hu, Crossing::Rising, bracket);
+        EXPECT_NEAR(depth, t, 2e-3) << pose << " pixel " << x << ", " << y;
+        ++compared;
+      }
+  }
+  EXPECT_GT(compared, 2000u);
+}
+
 TEST(CleansingRenderer, PlanWithoutFluidIsTheBaselineAndComesFromTheHistogram) {
   PhantomParams p;
   p.size = {96, 96, 128};

@@ -35,6 +35,7 @@
 
 #include "camera.hpp"
 #include "cubic_bspline.hpp"
+#include "cubic_bspline_batch.hpp"
 #include "curvature.hpp"
 #include "detail/parallel.hpp"
 #include "error.hpp"
@@ -78,6 +79,8 @@ struct RenderParams {
                                   ///< surface stays below the intensity that marks tagged fluid (+450 HU)
   double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
   double step_voxels = 0.5;       ///< march step
+  bool skip_empty_space = true;   ///< leave out the march samples the bricks prove cannot hold the
+                                  ///< crossing (the same brackets either way; off: every grid sample)
   Refinement refinement = Refinement::Bisection;
   int refine_steps = 10;
   double max_distance_mm = 250.0;
@@ -304,73 +307,187 @@ private:
     nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
     bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
     brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
-    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped)
+    brick_slope_.assign(nb_.x * nb_.y * nb_.z, glm::vec3(0.0f));
+    const float hu_per_stored = float(std::abs(view_.rescale().slope));
+    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
+    // derivative along an axis is a convex combination of the differences of neighbouring voxels
+    // there along that axis, so the largest of those bounds it
     detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
       const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
       float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
+      glm::vec3 slope(0.0f);
+      auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
       for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
         for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
           for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
-            auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
-            const float v = float(view_(c(x, n.x), c(y, n.y), c(z, n.z)));
+            const std::uint64_t cx = c(x, n.x), cy = c(y, n.y), cz = c(z, n.z);
+            const float v = float(view_(cx, cy, cz));
             m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
             lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
+            const float dx = v - float(view_(c(x + 1, n.x), cy, cz)), dy = v - float(view_(cx, c(y + 1, n.y), cz)),
+                        dz = v - float(view_(cx, cy, c(z + 1, n.z)));
+            slope = glm::vec3(std::isnan(dx) ? std::numeric_limits<float>::infinity() : std::max(slope.x, std::abs(dx)),
+                              std::isnan(dy) ? std::numeric_limits<float>::infinity() : std::max(slope.y, std::abs(dy)),
+                              std::isnan(dz) ? std::numeric_limits<float>::infinity() : std::max(slope.z, std::abs(dz)));
           }
       bricks_[b] = to_hu(m);
       brick_min_[b] = to_hu(lo);
+      brick_slope_[b] = slope * hu_per_stored;
     });
   }
 
+  /// The samples of a march along eye + t dir, t in [t0, t1] mm: the grid t0 + k step (the
+  /// last clamped to t1). A grid sample is left out only where the bricks prove the field is
+  /// still on the near side of iso there: the whole brick cannot hold the crossing (dilated
+  /// maximum below a rising threshold, dilated minimum above a falling one), or the last
+  /// sample's distance from iso exceeds what the brick's bound on the slope along the ray allows
+  /// before that point. So the bracket found is the one every grid sample would give.
+  struct Walk {
+    glm::dvec3 oi, di, adi;  // index-space origin and direction (per mm)
+    double t0, t1, step;
+    float iso, sign;
+    const std::vector<float>* bound;
+    bool skip;
+
+    [[nodiscard]] double grid_t(std::int64_t k) const noexcept { return std::min(t0 + step * double(k), t1); }
+    [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
+    // the first grid index at or past t
+    [[nodiscard]] std::int64_t grid_after(double t) const noexcept {
+      return std::int64_t(std::ceil((t - t0) / step - 1e-9));
+    }
+    [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
+    /// The sample after k, whose signed distance from iso (negative: the near side) is g.
+    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) const noexcept {
+      std::int64_t n = k + 1;
+      const double t = grid_t(k);
+      const glm::dvec3 bf = glm::floor(index_at(t) / double(brick));
+      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
+                          bf.z < double(r.nb_.z);
+      if (skip && inside && !(g >= 0.0f)) {
+        const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
+        double exit = std::numeric_limits<double>::infinity();
+        for (int a = 0; a < 3; ++a) {
+          if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
+          else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
+        }
+        exit = std::max(exit, t);
+        double safe = t;  // the field is proven on the near side of iso before this
+        if (sign * ((*bound)[b] - iso) < 0.0f) {
+          safe = exit + 1e-9 * step;  // the brick, its exit face included, cannot hold the crossing
+        } else if (g < 0.0f) {
+          const glm::vec3& s = r.brick_slope_[b];
+          const double slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);  // |dHU/dt| at most
+          if (slope > 0 && std::isfinite(slope)) safe = std::min(exit, t - double(g) / slope);
+        }
+        n = std::max(n, grid_after(safe));
+      }
+      if (grid_t(n) >= t1) n = std::max(k + 1, grid_after(t1));
+      return n;
+    }
+  };
+  [[nodiscard]] Walk walk(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const RenderParams& q) const noexcept {
+    const glm::dvec3 di = m_ * dir;
+    const bool rising = crossing == Crossing::Rising;
+    return {index_of(eye), di, glm::abs(di), t0, t1, q.step_voxels * mean_spacing_, float(iso_hu), rising ? 1.0f : -1.0f,
+            rising ? &bricks_ : &brick_min_, q.skip_empty_space};
+  }
+
   /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
-  /// falling (fluid -> tissue); bricks that cannot hold the crossing (dilated maximum below a
-  /// rising threshold, dilated minimum above a falling one) are skipped; refined.
+  /// falling (fluid -> tissue), refined; sampled as `Walk` says.
   [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
                           Crossing crossing, const RenderParams& q) const {
-    const double step = q.step_voxels * mean_spacing_;
-    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    const float iso = float(iso_hu);
-    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
-    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
-    auto g_at = [&](double t) { return sign * (field(eye + dir * t) - iso); };
-    double prev_t = t0;
-    float prev = g_at(t0);
-    bool prev_known = true;
-    double t = t0;
-    while (t < t1) {
-      // empty-space skipping: jump to the exit of a brick that cannot hold the crossing
-      const glm::dvec3 p = oi + di * t;
-      const glm::dvec3 bf = glm::floor(p / double(brick));
-      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(nb_.x) && bf.y < double(nb_.y) && bf.z < double(nb_.z);
-      if (inside && !(prev >= 0.0f)) {
-        const std::uint64_t b = std::uint64_t(bf.x) + nb_.x * (std::uint64_t(bf.y) + nb_.y * std::uint64_t(bf.z));
-        if (sign * (bound[b] - iso) < 0.0f) {
-          double exit = std::numeric_limits<double>::infinity();
-          for (int a = 0; a < 3; ++a) {
-            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
-            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
-          }
-          const double next = std::min(t1, std::max(exit, t) + 1e-6);
-          if (next > t + 0.5 * step) {
-            // the brick's bound says the field stays on this side up to its exit: no sample
-            // needed there until a crossing needs the bracket's value
-            t = next;
-            prev_t = t;
-            prev = -1.0f;
-            prev_known = false;
-            continue;
-          }
-        }
+    const Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
+    auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
+    std::int64_t k = 0;  // the last sample, g at grid_t(k)
+    float g = g_at(t0);
+    while (!w.done(k)) {
+      const std::int64_t next = w.next(k, g, *this);
+      const float g_next = g_at(w.grid_t(next));
+      if (g_next >= 0.0f && !(g >= 0.0f)) {
+        // the grid sample before `next` is on the near side: sampled, or proven so
+        const float g_prev = next == k + 1 ? g : std::min(g_at(w.grid_t(next - 1)), -1e-6f);
+        if (g_prev < 0.0f)
+          return refine(eye, dir, w.iso, crossing, {true, w.grid_t(next - 1), w.grid_t(next), double(g_prev), double(g_next)}, q);
       }
-      const double tn = std::min(t + step, t1);
-      const float g = g_at(tn);
-      if (prev < 0.0f && g >= 0.0f) {
-        if (!prev_known) prev = std::min(g_at(prev_t), -1e-6f);
-        return refine(eye, dir, iso, crossing, {true, prev_t, tn, double(prev), double(g)}, q);
-      }
-      prev = g, prev_t = tn, t = tn;
-      prev_known = true;
+      g = g_next;
+      k = next;
     }
     return {};
+  }
+
+  /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
+  /// `packet` rays advance together, their samples taken by one batched call
+  /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
+  /// The samples and brackets are march()'s (Walk); only the sample's rounding differs (float
+  /// index points against march()'s double world points, a few 1e-5 voxels).
+  void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
+                  const RenderParams& q, std::vector<Hit>& hits) const {
+    constexpr std::size_t packet = 64;
+    struct Slot {
+      std::size_t ray;
+      Walk w;
+      std::int64_t k, next;
+      float g, g_next;
+      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip
+    };
+    std::vector<Slot> slots;
+    slots.reserve(packet);
+    float xs[packet], ys[packet], zs[packet], values[packet];
+    std::size_t next_ray = 0;
+    auto fill = [&] {
+      while (slots.size() < packet && next_ray < dirs.size()) {
+        const std::size_t r = next_ray++;
+        if (!(spans[r].y > spans[r].x)) continue;  // not marched
+        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0});
+      }
+    };
+    fill();
+    while (!slots.empty()) {
+      for (std::size_t j = 0; j < slots.size(); ++j) {
+        Slot& sl = slots[j];
+        double t = sl.w.t0;
+        if (sl.phase == 1) sl.next = sl.w.next(sl.k, sl.g, *this), t = sl.w.grid_t(sl.next);
+        else if (sl.phase == 2) t = sl.w.grid_t(sl.next - 1);
+        const glm::dvec3 p = sl.w.index_at(t);
+        xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
+      }
+      sample_values(sampler_, xs, ys, zs, slots.size(), values);
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < slots.size(); ++j) {
+        Slot sl = slots[j];
+        const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
+        bool ended = false;
+        if (sl.phase == 0) {
+          sl.g = g, sl.k = 0, sl.phase = 1;
+        } else if (sl.phase == 1) {
+          if (g >= 0.0f && !(sl.g >= 0.0f)) {
+            if (sl.next == sl.k + 1) {
+              hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
+                                    {true, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), double(sl.g), double(g)}, q);
+              ended = true;
+            } else {
+              sl.g_next = g, sl.phase = 2;
+            }
+          } else {
+            sl.g = g, sl.k = sl.next;
+          }
+        } else {
+          const float g_prev = std::min(g, -1e-6f);
+          if (g_prev < 0.0f) {
+            hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
+                                  {true, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), double(g_prev), double(sl.g_next)}, q);
+            ended = true;
+          } else {
+            sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
+          }
+        }
+        if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
+        if (!ended) slots[kept++] = sl;
+      }
+      slots.resize(kept);
+      fill();
+    }
   }
   [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
                               const RenderParams& q) const {
@@ -509,16 +626,11 @@ private:
     return q.tf_opacity_per_mm * tent * (1.0 - g);
   }
 
-  template <bool Fluid, bool Cleansing>
-  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    const TaggingMeasurement* levels, RenderBuffers& out) const {
-    const glm::dvec3 eye = cam.eye;
-    const glm::dvec3 up = -glm::normalize(q.gravity);
-    out.depth[i] = std::numeric_limits<float>::infinity();
-    out.initial_depth[i] = std::numeric_limits<float>::infinity();
-    // clip the ray to the volume's box (index space, voxel centres 0..n-1)
+  /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
+  /// and max_distance_mm; empty (t1 <= t0) where it misses.
+  void clip(const glm::dvec3& eye, const glm::dvec3& dir, const RenderParams& q, double& t0, double& t1) const noexcept {
     const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    double t0 = 0, t1 = q.max_distance_mm;
+    t0 = 0, t1 = q.max_distance_mm;
     for (int a = 0; a < 3; ++a) {
       const double lo = 0.0, hi = double(geometry_.size[a] - 1);
       if (std::abs(di[a]) < 1e-15) {
@@ -529,6 +641,26 @@ private:
       if (ta > tb) std::swap(ta, tb);
       t0 = std::max(t0, ta), t1 = std::min(t1, tb);
     }
+  }
+  /// Where the ray starts, by the field there (eye_hu at t0): in tissue, in fluid (cleansing
+  /// only: the inverted wall alone), or in air (the first hit is searched).
+  enum class Start { Air, Tissue, Fluid };
+  template <bool Fluid, bool Cleansing>
+  [[nodiscard]] static Start start_of(float eye_hu, double t0, const RenderParams& q) noexcept {
+    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) return Start::Tissue;
+    if (Fluid && Cleansing && eye_hu >= q.second_iso_hu && t0 == 0.0) return Start::Fluid;
+    return Start::Air;
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
+                    const TaggingMeasurement* levels, RenderBuffers& out, const Hit* first = nullptr) const {
+    const glm::dvec3 eye = cam.eye;
+    const glm::dvec3 up = -glm::normalize(q.gravity);
+    out.depth[i] = std::numeric_limits<float>::infinity();
+    out.initial_depth[i] = std::numeric_limits<float>::infinity();
+    double t0 = 0, t1 = 0;
+    clip(eye, dir, q, t0, t1);
     if (!(t1 > t0)) return;
     const bool exits_box = t1 < q.max_distance_mm;
     // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
@@ -561,7 +693,8 @@ private:
     glm::dvec3 n_first(0.0), n_second(0.0);
     double t_second_surface = -1;
     bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
-    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
+    const Start start = start_of<Fluid, Cleansing>(eye_hu, t0, q);
+    if (start == Start::Tissue) {
       out.depth[i] = out.initial_depth[i] = 0.0f;
       out.position[i] = glm::vec3(eye);
       out.normal[i] = glm::vec3(-dir);
@@ -575,7 +708,7 @@ private:
     };
     bool eye_in_fluid = false;
     if constexpr (Fluid && Cleansing) {
-      if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
+      if (start == Start::Fluid) {  // the eye is in fluid: only the inverted wall
         Hit h = second_hit(eye, dir, 0.0, t1, q);
         if (!h.found) {
           left_volume(0.0, 1.0);
@@ -597,7 +730,7 @@ private:
       }
     }
     if (!eye_in_fluid) {
-      const Hit h = first_hit(eye, dir, t0, t1, q);
+      const Hit h = first ? *first : first_hit(eye, dir, t0, t1, q);
       if (!h.found) return;
       t_initial = t_final = h.t;
       const glm::dvec3 x1 = eye + dir * h.t;
@@ -702,6 +835,9 @@ private:
     const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
     detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
       const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
+      std::vector<std::size_t> pixels;
+      std::vector<glm::dvec3> dirs;
+      std::vector<glm::dvec2> spans;  // of the rays whose first hit is searched, else empty
       for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
         for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
           const auto dir = cam.ray(x, y, out.width, out.height);
@@ -710,8 +846,17 @@ private:
             out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
             continue;
           }
-          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, levels, out);
+          double t0 = 0, t1 = 0;
+          clip(cam.eye, *dir, q, t0, t1);
+          const bool air = t1 > t0 && start_of<Fluid, Cleansing>(field(cam.eye + *dir * t0), t0, q) == Start::Air;
+          pixels.push_back(i);
+          dirs.push_back(*dir);
+          spans.emplace_back(t0, air ? t1 : t0);
         }
+      std::vector<Hit> hits(pixels.size());
+      first_hits(cam.eye, dirs, spans, q, hits);
+      for (std::size_t r = 0; r < pixels.size(); ++r)
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, &hits[r]);
     });
   }
 
@@ -724,6 +869,7 @@ private:
   glm::u64vec3 nb_{0};
   std::vector<float> bricks_;     // dilated maximum per brick, HU
   std::vector<float> brick_min_;  // dilated minimum per brick, HU
+  std::vector<glm::vec3> brick_slope_;  // per brick, the largest difference of neighbouring voxels along x, y, z there, HU
 };
 
 }  // namespace endocast

@@ -2060,6 +2060,35 @@ private:
 
 }  // namespace endocast
 // ---- end endocast/cubic_bspline.hpp ----
+// ---- begin endocast/cubic_bspline_batch.hpp ----
+/// @file cubic_bspline_batch.hpp
+/// @brief The tricubic B-spline at many points per call, vectorised over the points.
+///
+/// `sample_many()` fills one `Derivatives` per point, `sample_values()` (the ray-packet form:
+/// coordinates as separate columns, values out) one value per point; `sample_many()` with a
+/// curvature array adds k1, k2 through `principal_curvatures()`. Each gives what
+/// `CubicBSplineSampler::sample()` gives at the same point (frame: index space; borders,
+/// non-finite points and NaN voxels as there), computed 16 points at a time with AVX-512 or 8
+/// with AVX2 and FMA, chosen at run time (simd_path.hpp); `SimdPath::Scalar` is the plain loop
+/// over sample().
+///
+/// Vectorised: samplers of `float` (`CubicBSplineSampler<T, float>`) over volumes of fewer than
+/// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
+/// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
+/// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
+/// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
+/// sampler, or a volume outside those limits, runs the scalar path.
+///
+/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
+/// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
+/// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
+/// of the stencil's range). The scalar path gives sample()'s bits.
+
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
 // ---- begin endocast/curvature.hpp ----
 /// @file curvature.hpp
 /// @brief Surface normal, principal curvatures and directions, mean and Gaussian curvature,
@@ -2652,1310 +2681,6 @@ PrincipalCurvatures<real> principal_curvatures(const glm::vec<3, real>& g, const
 
 }  // namespace endocast
 // ---- end endocast/curvature.hpp ----
-// ---- begin endocast/hit_search.hpp ----
-/// @file hit_search.hpp
-/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
-/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
-/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
-///
-/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
-/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
-/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
-/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
-/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
-/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
-/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
-/// never worse than bisection by more than a factor 2 in steps.
-
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Direction of a threshold crossing along the ray.
-enum class Crossing : int { Rising = 1, Falling = -1 };
-/// Hitpoint refinement method.
-enum class Refinement : int { Bisection, Illinois };
-
-/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
-template <class real>
-struct Bracket {
-  bool found = false;
-  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
-};
-
-/// Most samples one search takes (guards against a step that is tiny against the range).
-inline constexpr int max_march_steps = 1048576;
-
-namespace detail {
-template <class real, class Field>
-struct FieldSource {
-  const Field* f;
-  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
-};
-template <class real, class Field>
-auto field_kernels(const FieldSource<real, Field>& source) {
-  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
-}
-}  // namespace detail
-
-/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
-template <class real, class Field>
-Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
-                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  Bracket<real> b;
-  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
-                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
-  return b;
-}
-
-/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
-template <class real, class Field>
-real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
-                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
-                     int steps = 10) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  const real sign = real(static_cast<int>(crossing));
-  if (method == Refinement::Bisection)
-    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
-  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
-}
-
-/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
-/// are skipped; -3e38 if all are NaN).
-template <class real, class Field>
-real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
-  const detail::FieldSource<real, Field> source{&field};
-  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
-}
-
-}  // namespace endocast
-// ---- end endocast/hit_search.hpp ----
-// ---- begin endocast/tagging.hpp ----
-/// @file tagging.hpp
-/// @brief How a CT colonography volume is tagged, measured from its voxels alone: the air and
-/// soft-tissue peaks, the noise in air, the air-over-fluid edges along gravity (their 10-90 %
-/// rise), the tagged fluid's intensities, the pools' depths, and the fluid levels themselves
-/// (one horizontal plane per pool) with a brick map that tells the ray program where a level
-/// lies. `endocast info --tagging FILE` prints it; the cleansing derives its defaults from it.
-///
-/// Frames: heights are world mm against gravity (height = -dot(x, gravity)); edge widths are in
-/// voxels of the index axis closest to gravity and in mm. The scan walks voxel columns along
-/// that axis, so gravity must lie within 25 degrees of an index axis (true for supine, prone and
-/// decubitus scans); otherwise no edge is measured and `note` says why.
-///
-/// Degenerate input: a volume without air, tissue or fluid gets NaN for what it lacks (never a
-/// throw); NaN voxels count as neither air nor fluid.
-
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <numeric>
-#include <optional>
-#include <string>
-#include <vector>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// One pool's air-fluid level.
-struct FluidLevel {
-  double height_mm = 0;    ///< of the plane, against gravity (the 50 % point of the edge)
-  double area_mm2 = 0;     ///< of the level's columns, across gravity
-  std::size_t columns = 0;
-  double flat_share = 0;   ///< share of its columns within one voxel of the plane
-  bool cut_by_border = false;  ///< some of its fluid runs to the volume's border
-};
-
-/// The measurement (see the file comment).
-struct TaggingMeasurement {
-  glm::dvec3 gravity{0.0};  ///< unit, world; given or found (the axis direction with most levels)
-  bool gravity_found = false;
-  int axis = -1;            ///< index axis walked along gravity (-1: none fits)
-  std::string note;         ///< why something could not be measured
-  double air_hu = std::numeric_limits<double>::quiet_NaN();     ///< histogram peak below -600 HU
-  double tissue_hu = std::numeric_limits<double>::quiet_NaN();  ///< histogram peak in -30..150 HU
-  double air_noise_sd_hu = std::numeric_limits<double>::quiet_NaN();  ///< robust SD in open air
-  std::uint64_t air_voxels = 0;
-  std::size_t edges = 0;           ///< air-over-bright edges along gravity, in levels
-  double edge_width_voxels_p10 = std::numeric_limits<double>::quiet_NaN();
-  double edge_width_voxels = std::numeric_limits<double>::quiet_NaN();  ///< median 10-90 % rise
-  double edge_width_voxels_p90 = std::numeric_limits<double>::quiet_NaN();
-  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();      ///< median, mm
-  double fluid_hu_p10 = std::numeric_limits<double>::quiet_NaN();
-  double fluid_hu = std::numeric_limits<double>::quiet_NaN();  ///< median inside the pools
-  double fluid_hu_p90 = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t fluid_voxels = 0;
-  double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
-  double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
-  std::vector<FluidLevel> levels;
-  /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
-  /// its neighbours, NaN where none.
-  std::uint64_t brick = 4;
-  glm::u64vec3 brick_grid{0};
-  std::vector<float> brick_level_mm;
-
-  [[nodiscard]] bool has_levels() const noexcept { return !levels.empty(); }
-};
-
-namespace detail {
-
-struct LevelCandidate {
-  std::uint64_t u = 0, v = 0;  // column
-  double x50 = 0;              // index along the walked axis
-  double height = 0, width = 0;
-  std::uint32_t fluid_begin = 0, fluid_end = 0;  // into the shared fluid sample list
-  double depth_mm = 0;
-  bool at_border = false;
-};
-
-inline double quantile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size())));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
-};
-
-}  // namespace detail
-
-/// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
-/// walks along it; without, tries the six index-axis directions and keeps the one whose edges
-/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
-template <class V>
-TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
-  const auto view = const_view(volume);
-  const Geometry& g = view.geometry();
-  const glm::u64vec3 n = view.size();
-  const Rescale rs = view.rescale();
-  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
-  };
-  TaggingMeasurement m;
-
-  // histogram peaks, 10 HU bins over -1100..3100
-  {
-    std::vector<std::uint64_t> h(420, 0);
-    const std::uint64_t count = view.voxel_count();
-    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
-    for (std::uint64_t i = 0; i < count; i += stride) {
-      const double v = rs.to_hu(double(view.data()[i]));
-      if (!(v >= -1100 && v < 3100)) continue;
-      ++h[std::size_t((v + 1100) / 10)];
-    }
-    auto peak = [&](double lo, double hi) {
-      std::size_t best = 0;
-      std::uint64_t most = 0;
-      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
-        if (h[b] > most) most = h[b], best = b;
-      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
-    };
-    m.air_hu = peak(-1100, -600);
-    m.tissue_hu = peak(-30, 150);
-  }
-  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
-  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
-
-  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
-  {
-    std::vector<double> values;
-    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
-    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
-      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
-        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
-          bool open = true;
-          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
-            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
-              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
-                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
-          if (open) values.push_back(hu(x, y, z));
-        }
-    m.air_voxels = values.size();
-    if (values.size() >= 100) {
-      const double med = detail::quantile(values, 0.5);
-      for (double& v : values) v = std::abs(v - med);
-      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
-    }
-  }
-
-  // candidate directions: the index axes' world directions, both ways
-  std::vector<glm::dvec3> directions;
-  if (gravity) {
-    const double l = glm::length(*gravity);
-    if (!(l > 0) || !std::isfinite(l)) {
-      m.note = "gravity is not a finite non-zero vector";
-      return m;
-    }
-    directions.push_back(*gravity / l);
-  } else {
-    for (int a = 0; a < 3; ++a)
-      for (double s : {1.0, -1.0}) directions.push_back(g.direction[a] * s);
-  }
-
-  const double air_edge = air + 0.25 * (tissue - air);  // below: air
-  const double bright = tissue + 150.0;                 // above: tagged material
-  struct Result {
-    TaggingMeasurement m;
-    double level_area = -1;
-  };
-  Result best;
-  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
-  for (const glm::dvec3& down : directions) {
-    Result r;
-    r.m = m;
-    r.m.gravity = down;
-    r.m.gravity_found = !gravity;
-    // the index axis closest to gravity, walked in the direction of gravity
-    int axis = 0;
-    double best_cos = 0;
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(glm::dot(g.direction[a], down)) > std::abs(best_cos)) best_cos = glm::dot(g.direction[a], down), axis = a;
-    if (std::abs(best_cos) < std::cos(25.0 * 3.14159265358979 / 180.0)) {
-      r.m.note = "gravity lies more than 25 degrees from every index axis; no edges measured";
-      if (r.level_area > best.level_area) best = r;
-      continue;
-    }
-    r.m.axis = axis;
-    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
-    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
-    const bool forward = best_cos > 0;
-    // the columns of each v in parallel, each into its own lists, joined in v order below: the
-    // same candidates in the same order as one pass over (v, u), on any number of threads
-    struct Slab {
-      std::vector<detail::LevelCandidate> cands;
-      std::vector<float> fluid;
-    };
-    std::vector<Slab> slabs(nv);
-    // columns gathered `block` values of v at a time: along x (gravity along y) those are
-    // neighbours in memory, so each cache line is read once instead of once per column
-    constexpr std::uint64_t block = 16;
-    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
-      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
-      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
-      for (std::uint64_t u = 0; u < nu; ++u) {
-        for (std::uint64_t k = 0; k < na; ++k)
-          for (std::uint64_t b = 0; b < vcount; ++b) {
-            glm::u64vec3 idx;
-            idx[axis] = forward ? k : na - 1 - k;
-            idx[ua] = u, idx[va] = v0 + b;
-            gathered[b][k] = hu(idx.x, idx.y, idx.z);
-          }
-        for (std::uint64_t b = 0; b < vcount; ++b) {
-          const std::uint64_t v = v0 + b;
-          const std::vector<double>& column = gathered[b];
-          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
-          std::vector<float>& fluid_samples = slabs[v].fluid;
-          std::int64_t last_air = -1000;
-          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
-          for (std::uint64_t k = 0; k < na; ++k) {
-            const double c = column[k];
-            if (c < air_edge) {
-              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
-              last_air = std::int64_t(k);
-              continue;
-            }
-            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
-            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
-            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
-            // a wall with tagged material behind it (or bone under skin) dwells there
-            int in_band = 0;
-            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
-            if (in_band > 1) continue;
-            // an edge from air into at least three voxels of tagged material
-            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
-            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
-            std::vector<double> hi;
-            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
-            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
-            auto crossing = [&](double level) {
-              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
-                if (column[j] >= level) {
-                  const double d = column[j] - column[j - 1];
-                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
-                }
-              return double(k);
-            };
-            detail::LevelCandidate cand;
-            cand.u = u, cand.v = v;
-            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-            cand.x50 = crossing(A + 0.5 * (F - A));
-            cand.width = x90 - x10;
-            glm::dvec3 ci;
-            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
-            ci[ua] = double(u), ci[va] = double(v);
-            cand.height = -glm::dot(g.index_to_world(ci), down);
-            // the pool below: from past the edge to where the fluid gives way to tissue
-            const double fall = 0.5 * (tissue + F);
-            std::uint64_t j = k;
-            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
-            while (j < na && column[j] > fall) ++j;
-            cand.at_border = j >= na;
-            double end = double(j);
-            if (j < na && j > 0) {
-              const double d = column[j - 1] - column[j];
-              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
-            }
-            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
-            cand.fluid_begin = std::uint32_t(fluid_samples.size());
-            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
-            cand.fluid_end = std::uint32_t(fluid_samples.size());
-            cands.push_back(cand);
-            k = j;  // on past the pool
-            last_air = -1000;
-          }
-        }
-      }
-    });
-    std::vector<detail::LevelCandidate> cands;
-    std::vector<float> fluid_samples;
-    for (Slab& slab : slabs) {
-      const auto offset = std::uint32_t(fluid_samples.size());
-      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
-      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
-      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
-      slab = {};
-    }
-
-    // pools: candidates of neighbouring columns at nearly the same height
-    detail::UnionFind uf(cands.size());
-    {
-      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
-      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
-      const double tol = 1.5 * g.spacing[axis];
-      for (std::uint32_t i = 0; i < cands.size(); ++i) {
-        const auto& c = cands[i];
-        for (int dv = -1; dv <= 0; ++dv)
-          for (int du = -1; du <= 1; ++du) {
-            if (dv == 0 && du >= 0) continue;
-            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
-            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
-            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
-              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
-          }
-      }
-    }
-    std::vector<std::vector<std::uint32_t>> groups(cands.size());
-    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
-    const double column_area = g.spacing[ua] * g.spacing[va];
-    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
-    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
-    std::vector<double> widths, fluid, depths;
-    std::vector<std::uint64_t> marked;
-    double area_sum = 0;
-    for (const auto& grp : groups) {
-      if (grp.empty()) continue;
-      std::vector<double> heights;
-      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
-      const double h50 = detail::quantile(heights, 0.5);
-      std::size_t flat = 0;
-      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
-      FluidLevel level;
-      level.height_mm = h50;
-      level.columns = grp.size();
-      level.area_mm2 = double(grp.size()) * column_area;
-      level.flat_share = double(flat) / double(grp.size());
-      // a level is a wide, flat plane: stool tops are domes, coatings are thin
-      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
-      for (std::uint32_t i : grp) {
-        const auto& c = cands[i];
-        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
-        widths.push_back(c.width);
-        depths.push_back(c.depth_mm);
-        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
-        glm::dvec3 ci;
-        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
-        ci[ua] = double(c.u), ci[va] = double(c.v);
-        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
-        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
-        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
-        r.m.brick_level_mm[bi] = float(h50);
-      }
-      area_sum += level.area_mm2;
-      r.m.levels.push_back(level);
-    }
-    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
-    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
-    const std::vector<float> core = r.m.brick_level_mm;
-    const glm::i64vec3 nb(r.m.brick_grid);
-    glm::i64vec3 reach(2);
-    reach[axis] = 1;
-    for (std::uint64_t bi : marked) {
-      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
-                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
-      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
-        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
-          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
-            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
-            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
-            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
-            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
-          }
-    }
-    r.m.edges = widths.size();
-    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
-    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
-    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
-    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
-    r.m.fluid_voxels = fluid.size();
-    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
-    r.m.fluid_hu = detail::quantile(fluid, 0.5);
-    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
-    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
-    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
-    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
-    r.level_area = area_sum;
-    if (r.level_area > best.level_area) best = std::move(r);
-  }
-  return best.m;
-}
-
-/// The level height at a continuous index point of the measured volume (NaN where none).
-inline float level_at_index(const TaggingMeasurement& m, const glm::dvec3& index) noexcept {
-  if (m.brick_level_mm.empty()) return std::numeric_limits<float>::quiet_NaN();
-  const glm::dvec3 b = glm::floor(index / double(m.brick));
-  if (!(b.x >= 0 && b.y >= 0 && b.z >= 0 && b.x < double(m.brick_grid.x) && b.y < double(m.brick_grid.y) &&
-        b.z < double(m.brick_grid.z)))
-    return std::numeric_limits<float>::quiet_NaN();
-  return m.brick_level_mm[std::uint64_t(b.x) + m.brick_grid.x * (std::uint64_t(b.y) + m.brick_grid.y * std::uint64_t(b.z))];
-}
-
-}  // namespace endocast
-// ---- end endocast/tagging.hpp ----
-// ---- begin endocast/transition_classifier.hpp ----
-/// @file transition_classifier.hpp
-/// @brief The probability that a first hit is the partial-volume layer between air and tagged
-/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
-/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
-/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
-///
-/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
-/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
-/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
-/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
-/// no evidence (a NaN MIP gives p = 0).
-
-#include <cstdint>
-#include <limits>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
-/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
-/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
-/// through [decide_lo, decide_hi] rather than blended.
-enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
-
-/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
-/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
-/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
-/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
-/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
-/// voxels near 0.7 mm).
-struct TransitionParams {
-  ClassifierMode mode = ClassifierMode::Levels;
-  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
-  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
-  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
-  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
-  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
-  double align_hi = 0.9;           ///< ... and above which it is 1
-  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
-  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
-  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
-  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
-  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
-  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
-  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
-  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
-  double decide_hi = 0.65;         ///< ... above this 1, linear between
-
-  /// The paper's classifier with its fixed cue edges.
-  static TransitionParams paper() {
-    TransitionParams q;
-    q.mode = ClassifierMode::Paper;
-    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
-    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
-    q.mip_step_mm = 0.8;
-    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
-    return q;
-  }
-};
-
-/// p from the three cues.
-template <class real>
-real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
-                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
-                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
-}
-
-/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
-/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
-template <class real, class Field>
-real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
-                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
-  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
-  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
-}
-
-/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
-/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
-/// (negative or NaN: no level there) and dot(normal, up).
-template <class real>
-real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
-                                   real(q.align_lo), real(q.align_hi));
-}
-
-/// The level-aware p: the larger of the level evidence and the cues' p, decided through
-/// [decide_lo, decide_hi].
-template <class real>
-real level_probability(real p_cues, real evidence, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
-}
-
-}  // namespace endocast
-// ---- end endocast/transition_classifier.hpp ----
-
-namespace endocast {
-
-/// Which material transition a pixel's final surface is.
-enum class Transition : std::uint8_t {
-  None = 0,            ///< the ray met no surface
-  AirTissue = 1,       ///< the first surface, kept
-  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
-  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
-  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
-  EyeInTissue = 5,     ///< the eye is inside tissue
-  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
-                       ///< within the data (depth and position at the exit, marked reconstructed)
-};
-
-/// What a scene needs; unused parts are compiled out.
-struct RenderPlan {
-  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
-  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
-};
-
-/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
-/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
-/// `paper()` gives the paper's method with its fixed values.
-struct RenderParams {
-  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
-  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
-  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
-                                  ///< from the tissue peak to the pools' 10th percentile)
-  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
-                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
-  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
-  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
-                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
-  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
-  double step_voxels = 0.5;       ///< march step
-  Refinement refinement = Refinement::Bisection;
-  int refine_steps = 10;
-  double max_distance_mm = 250.0;
-  TransitionParams classifier;
-  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
-  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
-  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
-  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
-  double tf_half_width_hu = 250.0;
-  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
-  double tf_gradient_hi = derive;
-  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
-  double full_opacity = 0.95;
-  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
-
-  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
-  static RenderParams paper() {
-    RenderParams q;
-    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
-    q.half_maximum_wall = false;
-    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
-    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
-    q.classifier = TransitionParams::paper();
-    return q;
-  }
-
-  /// True when every derivable field is set (nothing left to derive from the volume).
-  [[nodiscard]] bool resolved() const noexcept {
-    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
-                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
-                     classifier.film_lo_hu, classifier.film_hi_hu})
-      if (std::isnan(v)) return false;
-    return true;
-  }
-
-  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
-  void validate() const {
-    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
-    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
-    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
-                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
-      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
-    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
-    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
-      bad("MIP step must be in (0, 100) mm");
-    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
-    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
-    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
-      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
-    for (double w : {classifier.w_gradient, classifier.w_gravity})
-      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
-    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
-    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
-    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
-    if (k < 0 || k > 256) bad("k must be 0..256");
-    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
-    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
-    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
-  }
-};
-
-/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
-struct RenderBuffers {
-  std::uint32_t width = 0, height = 0;
-  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
-  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
-  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
-  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
-  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
-  std::vector<glm::vec3> position;     ///< world mm (8f)
-  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
-  std::vector<float> p;                ///< transition probability
-  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
-  std::vector<std::uint8_t> transition;
-  void resize(std::uint32_t w, std::uint32_t h) {
-    width = w, height = h;
-    const std::size_t n = std::size_t(w) * h;
-    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
-      b->assign(n, 0.0f);
-    normal.assign(n, glm::vec3(0.0f));
-    position.assign(n, glm::vec3(0.0f));
-    transition.assign(n, 0);
-  }
-};
-
-/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
-/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
-/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
-/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
-/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
-/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
-/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
-/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
-inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
-  const RenderParams paper = RenderParams::paper();
-  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
-  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
-  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
-  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
-  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
-  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
-  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
-  auto set = [](double& field, double value) {
-    if (std::isnan(field)) field = value;
-  };
-  set(q.iso_hu, std::round(0.5 * (air + tissue)));
-  set(q.tissue_hu, tissue);
-  set(q.edge_width_mm, width);
-  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
-  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
-  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
-  set(q.classifier.gradient_lo, std::round(0.45 * slope));
-  set(q.classifier.gradient_hi, std::round(0.75 * slope));
-  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
-  const double mip_lo = q.classifier.mip_lo_hu;
-  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
-  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
-  set(q.tf_gradient_lo, std::round(0.15 * slope));
-  set(q.tf_gradient_hi, std::round(0.4 * slope));
-  return q;
-}
-
-/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
-/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
-/// still to be derived), curvature as asked.
-template <class V>
-RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
-                               double min_fraction = 1e-4) {
-  const auto v = const_view(volume);
-  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
-  std::uint64_t count = 0;
-  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
-  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
-}
-
-/// The CPU cleansing renderer over a volume (see the file comment).
-template <class T>
-class CleansingRenderer {
-public:
-  static constexpr std::uint64_t brick = 4;
-
-  template <class V>
-  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
-    view_.geometry().validate("volume", view_.type());
-    geometry_ = view_.geometry();
-    m_ = index_per_world<double>(geometry_);
-    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
-    build_bricks(threads);
-  }
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
-
-  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
-  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
-                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
-                                     unsigned threads = 0) const {
-    camera.validate();
-    params.validate();
-    if (width == 0 || height == 0 || width > 16384 || height > 16384)
-      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
-    const RenderParams q = resolve(params);
-    const TaggingMeasurement* levels =
-        plan.fluid && !baseline && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
-    RenderBuffers out;
-    out.resize(width, height);
-    if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
-    else if (plan.fluid) render_all<true, true>(camera, q, out, threads, plan.curvature, levels);
-    else render_all<false, true>(camera, q, out, threads, plan.curvature, nullptr);
-    return out;
-  }
-
-  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
-  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    const glm::dvec3 g = glm::normalize(gravity);
-    for (const auto& entry : cache_->entries)
-      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
-    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
-    return *cache_->entries.back().second;
-  }
-  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
-  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
-    if (params.resolved()) return params;
-    return resolve_render_params(params, tagging(params.gravity), geometry_);
-  }
-
-  /// Field in HU at a world point (approximating tricubic B-spline).
-  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
-    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
-  }
-  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
-  /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
-  /// order, the maximum and minimum of the field over the brick's B-spline support, in HU.
-  [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return nb_; }
-  [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks_; }
-  [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return brick_min_; }
-  [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
-  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
-  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
-
-private:
-  struct Hit {
-    bool found = false;
-    double t = 0;
-    bool from_air = false;  // a second search that left the fluid into air found tissue from there
-  };
-  struct TaggingCache {
-    std::mutex mutex;
-    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
-  };
-
-  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
-  [[nodiscard]] float to_hu(float stored) const noexcept {
-    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
-  }
-  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
-
-  void build_bricks(unsigned threads) {
-    const glm::u64vec3 n = view_.size();
-    nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
-    bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
-    brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
-    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped)
-    detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
-      const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
-      float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
-      for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
-        for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
-          for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
-            auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
-            const float v = float(view_(c(x, n.x), c(y, n.y), c(z, n.z)));
-            m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
-            lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
-          }
-      bricks_[b] = to_hu(m);
-      brick_min_[b] = to_hu(lo);
-    });
-  }
-
-  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
-  /// falling (fluid -> tissue); bricks that cannot hold the crossing (dilated maximum below a
-  /// rising threshold, dilated minimum above a falling one) are skipped; refined.
-  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
-                          Crossing crossing, const RenderParams& q) const {
-    const double step = q.step_voxels * mean_spacing_;
-    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    const float iso = float(iso_hu);
-    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
-    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
-    auto g_at = [&](double t) { return sign * (field(eye + dir * t) - iso); };
-    double prev_t = t0;
-    float prev = g_at(t0);
-    bool prev_known = true;
-    double t = t0;
-    while (t < t1) {
-      // empty-space skipping: jump to the exit of a brick that cannot hold the crossing
-      const glm::dvec3 p = oi + di * t;
-      const glm::dvec3 bf = glm::floor(p / double(brick));
-      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(nb_.x) && bf.y < double(nb_.y) && bf.z < double(nb_.z);
-      if (inside && !(prev >= 0.0f)) {
-        const std::uint64_t b = std::uint64_t(bf.x) + nb_.x * (std::uint64_t(bf.y) + nb_.y * std::uint64_t(bf.z));
-        if (sign * (bound[b] - iso) < 0.0f) {
-          double exit = std::numeric_limits<double>::infinity();
-          for (int a = 0; a < 3; ++a) {
-            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
-            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
-          }
-          const double next = std::min(t1, std::max(exit, t) + 1e-6);
-          if (next > t + 0.5 * step) {
-            // the brick's bound says the field stays on this side up to its exit: no sample
-            // needed there until a crossing needs the bracket's value
-            t = next;
-            prev_t = t;
-            prev = -1.0f;
-            prev_known = false;
-            continue;
-          }
-        }
-      }
-      const double tn = std::min(t + step, t1);
-      const float g = g_at(tn);
-      if (prev < 0.0f && g >= 0.0f) {
-        if (!prev_known) prev = std::min(g_at(prev_t), -1e-6f);
-        return refine(eye, dir, iso, crossing, {true, prev_t, tn, double(prev), double(g)}, q);
-      }
-      prev = g, prev_t = tn, t = tn;
-      prev_known = true;
-    }
-    return {};
-  }
-  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                              const RenderParams& q) const {
-    return march(eye, dir, t0, t1, q.iso_hu, Crossing::Rising, q);
-  }
-
-  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
-                           const Bracket<double>& b, const RenderParams& q) const {
-    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
-    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
-                                  q.refine_steps)};
-  }
-
-  /// The fluid-tissue wall beyond t0: the first falling crossing of `second_iso_hu`. If the
-  /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
-  /// or through a thin layer of it), the search continues in air for the air-tissue wall.
-  [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                               const RenderParams& q) const {
-    if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
-      // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
-      // leaves it early): walk on until the ray enters the fluid (then march to its wall),
-      // passes a shallow pool (its wall at the half maximum of the pool's peak and tissue),
-      // goes back to air (the wall seen from there), or dwells at tissue intensities (the wall
-      // at the fluid line, met before any fluid)
-      const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
-      const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
-      const double enter = q.classifier.film_hi_hu;  // a peak above this is fluid, however shallow
-      double t = t0, t_tissue = -1, prev_t = t0, peak = -std::numeric_limits<double>::infinity();
-      float prev = field(eye + dir * t0);
-      while (t < t1) {
-        t = std::min(t + step, t1);
-        const float f = field(eye + dir * t);
-        if (f >= q.second_iso_hu) break;  // in the fluid: its wall follows
-        if (f < q.iso_hu) {                // back in air: the wall seen from there
-          Hit a = march(eye, dir, t, t1, q.iso_hu, Crossing::Rising, q);
-          a.from_air = true;
-          return a;
-        }
-        peak = std::max(peak, double(f));
-        if (peak >= enter) {
-          const double level = std::min(0.5 * (peak + q.tissue_hu), q.wall_cap_hu);
-          if (f < level && prev >= level) {
-            const Bracket<double> b{true, prev_t, t, level - double(prev), level - double(f)};
-            return refine(eye, dir, float(level), Crossing::Falling, b, q);
-          }
-        } else {
-          // tissue is a plateau: a grazing ray crossing the layer slowly sees tissue
-          // intensities too, but on the layer's steep gradient
-          const bool plateau = f >= near_tissue && glm::length(glm::dvec3(world_derivatives(eye + dir * t, false).gradient)) <
-                                                       q.tf_gradient_hi;
-          if (!plateau) t_tissue = -1;
-          if (plateau && t_tissue < 0) {
-            t_tissue = t;
-            if (prev < near_tissue) {  // refine where the field reached tissue
-              const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
-              t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
-            }
-          }
-          if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
-        }
-        prev = f, prev_t = t;
-      }
-      t0 = t;
-      if (!(t0 < t1)) return {};
-    }
-    // how far past a crossing the field has settled: two voxels, or (levels) one and a half
-    // measured edge widths, since a blurred scan's fluid-air edge is wider than two voxels
-    const double settle = q.classifier.mode == ClassifierMode::Levels ? std::max(2.0 * mean_spacing_, 1.5 * q.edge_width_mm)
-                                                                      : 2.0 * mean_spacing_;
-    for (int layer = 0; layer < 4; ++layer) {
-      const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
-      if (!h.found) return {};
-      const double probe = h.t + settle;
-      if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
-      Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
-      if (!a.found) return {};
-      if (!(field(eye + dir * (a.t + settle)) >= q.second_iso_hu)) {
-        a.from_air = true;  // tissue seen from air
-        return a;
-      }
-      t0 = a.t;  // back into fluid (a pool further on): look for its wall again
-    }
-    return {};
-  }
-
-  /// Moves a fluid-tissue hit at t (falling through second_iso_hu) back to the half maximum
-  /// between the fluid in front of it and the tissue: the wall's true place whatever the
-  /// fluid's local HU. Looks up to 3 edge widths back along the ray for the fluid's level; keeps
-  /// t where the fluid in front is not above the threshold (nothing to move to).
-  [[nodiscard]] double half_maximum(const glm::dvec3& eye, const glm::dvec3& dir, double t, double t_min,
-                                    const RenderParams& q) const {
-    const double w = q.edge_width_mm;
-    double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
-    for (int j = 1; j <= 12; ++j) {
-      const double tj = t - 0.25 * w * j;
-      if (tj < t_min) break;
-      const double v = field(eye + dir * tj);
-      if (v > fluid) fluid = v, t_fluid = tj;
-    }
-    const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
-    if (!(level > q.second_iso_hu)) return t;
-    // the crossing next to the wall: back from t to the first sample above the level (a brighter
-    // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
-    double t_hi = t;
-    for (int j = 1; j <= 12; ++j) {
-      const double tj = t - 0.25 * w * j;
-      if (tj < t_min || tj < t_fluid - 1e-9) break;
-      const double v = field(eye + dir * tj);
-      if (v >= level) {
-        // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-        const double g_lo = level - v, g_hi = level - double(field(eye + dir * t_hi));
-        if (!(g_hi > 0)) return t;
-        return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
-      }
-      t_hi = tj;
-    }
-    return t;
-  }
-
-  /// World-frame derivatives at a point.
-  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
-    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
-    const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
-    Derivatives<float> w = to_world(d, glm::mat3(m_));
-    const float s = float(view_.rescale().slope);
-    w.value = to_hu(d.value);
-    w.gradient *= s;
-    w.hessian *= s;
-    return w;
-  }
-
-  /// Opacity per mm of the 2D transfer function at (intensity, gradient magnitude).
-  [[nodiscard]] static double tf_density(double hu, double gradient, const RenderParams& q) noexcept {
-    const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
-    const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
-    return q.tf_opacity_per_mm * tent * (1.0 - g);
-  }
-
-  template <bool Fluid, bool Cleansing>
-  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    const TaggingMeasurement* levels, RenderBuffers& out) const {
-    const glm::dvec3 eye = cam.eye;
-    const glm::dvec3 up = -glm::normalize(q.gravity);
-    out.depth[i] = std::numeric_limits<float>::infinity();
-    out.initial_depth[i] = std::numeric_limits<float>::infinity();
-    // clip the ray to the volume's box (index space, voxel centres 0..n-1)
-    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    double t0 = 0, t1 = q.max_distance_mm;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = 0.0, hi = double(geometry_.size[a] - 1);
-      if (std::abs(di[a]) < 1e-15) {
-        if (oi[a] < lo || oi[a] > hi) t1 = -1;
-        continue;
-      }
-      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-    }
-    if (!(t1 > t0)) return;
-    const bool exits_box = t1 < q.max_distance_mm;
-    // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
-    // at the exit with its own transition (no fake floor at the border)
-    auto left_volume = [&](double t_initial_hit, double p_hit) {
-      const glm::dvec3 exit = eye + dir * t1;
-      const float exit_hu = field(exit);
-      bool in_layer = false;
-      if (levels && exit_hu >= q.iso_hu) {
-        const float level = level_at_index(*levels, index_of(exit));
-        in_layer = !std::isnan(level) && std::abs(glm::dot(exit, up) - double(level)) <
-                                             2.0 * q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-      }
-      if (!exits_box || !(exit_hu >= q.second_iso_hu || in_layer)) return false;
-      out.depth[i] = float(t1);
-      out.initial_depth[i] = float(t_initial_hit);
-      out.fluid_depth[i] = float(t1 - t_initial_hit);
-      out.position[i] = glm::vec3(eye + dir * t1);
-      out.normal[i] = glm::vec3(-dir);
-      out.p[i] = float(p_hit);
-      out.reconstructed[i] = 1.0f;
-      out.transition[i] = std::uint8_t(Transition::LeftVolume);
-      return true;
-    };
-    const float eye_hu = field(eye + dir * t0);
-    Transition kind = Transition::AirTissue;
-    double t_initial = 0, t_final = 0, p = 0;
-    // the surfaces the final one is made of: the first (seen from its low side) and, under
-    // fluid, the second (seen from its high side) or the partial-volume reconstruction
-    glm::dvec3 n_first(0.0), n_second(0.0);
-    double t_second_surface = -1;
-    bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
-    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) {
-      out.depth[i] = out.initial_depth[i] = 0.0f;
-      out.position[i] = glm::vec3(eye);
-      out.normal[i] = glm::vec3(-dir);
-      out.transition[i] = std::uint8_t(Transition::EyeInTissue);
-      return;
-    }
-    auto unit_normal = [&](const glm::dvec3& g, double side) {
-      const double l = glm::length(g);
-      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
-      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
-    };
-    bool eye_in_fluid = false;
-    if constexpr (Fluid && Cleansing) {
-      if (eye_hu >= q.second_iso_hu && t0 == 0.0) {  // the eye is in fluid: only the inverted wall
-        Hit h = second_hit(eye, dir, 0.0, t1, q);
-        if (!h.found) {
-          left_volume(0.0, 1.0);
-          return;
-        }
-        if (!h.from_air && q.half_maximum_wall) h.t = half_maximum(eye, dir, h.t, 0.0, q);
-        t_initial = t_final = h.t;
-        const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
-        if (h.from_air) {  // up through the fluid level, then the wall in air
-          n_first = unit_normal(g, -1.0);
-          kind = Transition::AirTissue;
-        } else {
-          t_second_surface = h.t;
-          n_second = unit_normal(g, 1.0);
-          kind = Transition::FluidTissue;
-          p = 1;
-        }
-        eye_in_fluid = true;
-      }
-    }
-    if (!eye_in_fluid) {
-      const Hit h = first_hit(eye, dir, t0, t1, q);
-      if (!h.found) return;
-      t_initial = t_final = h.t;
-      const glm::dvec3 x1 = eye + dir * h.t;
-      const Derivatives<float> d = world_derivatives(x1, false);
-      n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
-      if constexpr (Fluid && Cleansing) {
-        const double glen = glm::length(glm::dvec3(d.gradient));
-        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
-        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
-        bool level_hit = false;
-        p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
-        if (levels) {
-          const float level = level_at_index(*levels, index_of(x1));
-          const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
-          const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-          const double evidence = level_evidence(mip, distance, tolerance, glm::dot(n_first, up), q.classifier);
-          p = level_probability(p, evidence, q.classifier);
-          level_hit = evidence >= 0.5;
-        }
-        out.high_intensity[i] = float(p);
-        if (p > 0) {
-          // partial-volume pass: s tricubic steps, linear sub-samples between them
-          const int s = level_hit ? 0 : int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
-          const double step = q.pv_step_voxels * mean_spacing_;
-          double alpha = 0, t_acc = 0, t_last = h.t;
-          glm::dvec3 n_acc(0.0);
-          Derivatives<float> prev = d;
-          for (int j = 1; j <= s && alpha < q.full_opacity; ++j) {
-            const double tj = h.t + step * j;
-            if (tj > t1) break;
-            const Derivatives<float> cur = world_derivatives(eye + dir * tj, false);
-            const double g0 = glm::length(glm::dvec3(prev.gradient)), g1 = glm::length(glm::dvec3(cur.gradient));
-            const int subs = q.subsamples + 1;
-            for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
-              const double u = double(k) / subs;
-              const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
-              double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
-              if (!(a >= 0.0)) a = 0.0;  // NaN voxels add no opacity
-              const double w = (1 - alpha) * a;
-              t_acc += w * (tj - step * (1 - u));
-              n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
-              alpha += w;
-            }
-            prev = cur;
-            t_last = tj;
-          }
-          const double t_dvr = alpha > 0 ? t_acc / alpha : t_last;
-          // second, inverted surface from the last sample (rule 1 blends it with the DVR result)
-          double t_c = t_dvr;
-          const double a = std::min(alpha / q.full_opacity, 1.0);
-          glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
-          bool second = false;
-          if (alpha < q.full_opacity) {
-            Hit h2 = second_hit(eye, dir, t_last, t1, q);
-            if (!h2.found && p >= 0.5 && left_volume(h.t, p)) return;
-            if (h2.found && !h2.from_air && q.half_maximum_wall) h2.t = half_maximum(eye, dir, h2.t, t_last, q);
-            if (h2.found) {
-              second = true;
-              t_second_surface = h2.t;
-              second_from_air = h2.from_air;
-              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
-              t_c = a * t_dvr + (1 - a) * h2.t;
-              n_c = glm::normalize(a * n_c + (1 - a) * n_second);
-            }
-          }
-          t_final = p * t_c + (1 - p) * h.t;  // rule 2
-          n_second = n_c;
-          kind = second && a < 0.5 ? Transition::AirFluidTissue : (alpha > 0.05 ? Transition::Reconstructed : Transition::AirTissue);
-          if (std::abs(t_final - h.t) > 0.25 * mean_spacing_) out.reconstructed[i] = 1.0f;  // rule 3
-        }
-      }
-    }
-    const glm::dvec3 x = eye + dir * t_final;
-    glm::dvec3 n = p > 0 && glm::length(n_second) > 0 ? p * n_second + (1 - p) * n_first : n_first;
-    n = glm::length(n) > 0 ? glm::normalize(n) : -dir;
-    out.depth[i] = float(t_final);
-    out.initial_depth[i] = float(t_initial);
-    out.fluid_depth[i] = float(t_final - t_initial);
-    out.position[i] = glm::vec3(x);
-    out.normal[i] = glm::vec3(n);
-    out.p[i] = float(p);
-    out.transition[i] = std::uint8_t(kind);
-    if (curvature) {
-      // at the true surface that dominates the pixel, seen from its side
-      const bool use_second = p >= 0.5 && t_second_surface >= 0;
-      const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
-      const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
-      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
-      out.k1[i] = c.k1, out.k2[i] = c.k2;
-    }
-  }
-
-  /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
-  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
-    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
-  }
-
-  template <bool Fluid, bool Cleansing>
-  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature,
-                  const TaggingMeasurement* levels) const {
-    constexpr std::uint32_t tile = 16;
-    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
-    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
-      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
-      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
-        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
-          const auto dir = cam.ray(x, y, out.width, out.height);
-          const std::size_t i = std::size_t(y) * out.width + x;
-          if (!dir) {
-            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
-            continue;
-          }
-          render_pixel<Fluid, Cleansing>(cam, *dir, i, q, curvature, levels, out);
-        }
-    });
-  }
-
-  VolumeView<const T> view_;
-  CubicBSplineSampler<T, float> sampler_;
-  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
-  Geometry geometry_;
-  glm::dmat3 m_{1.0};
-  double mean_spacing_ = 1.0;
-  glm::u64vec3 nb_{0};
-  std::vector<float> bricks_;     // dilated maximum per brick, HU
-  std::vector<float> brick_min_;  // dilated minimum per brick, HU
-};
-
-}  // namespace endocast
-// ---- end endocast/cleansing_renderer.hpp ----
-// ---- begin endocast/cubic_bspline_batch.hpp ----
-/// @file cubic_bspline_batch.hpp
-/// @brief The tricubic B-spline at many points per call, vectorised over the points.
-///
-/// `sample_many()` fills one `Derivatives` per point, `sample_values()` (the ray-packet form:
-/// coordinates as separate columns, values out) one value per point; `sample_many()` with a
-/// curvature array adds k1, k2 through `principal_curvatures()`. Each gives what
-/// `CubicBSplineSampler::sample()` gives at the same point (frame: index space; borders,
-/// non-finite points and NaN voxels as there), computed 16 points at a time with AVX-512 or 8
-/// with AVX2 and FMA, chosen at run time (simd_path.hpp); `SimdPath::Scalar` is the plain loop
-/// over sample().
-///
-/// Vectorised: samplers of `float` (`CubicBSplineSampler<T, float>`) over volumes of fewer than
-/// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
-/// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
-/// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
-/// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
-/// sampler, or a volume outside those limits, runs the scalar path.
-///
-/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
-/// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
-/// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
-/// of the stencil's range). The scalar path gives sample()'s bits.
-
-#include <cstddef>
-#include <cstdint>
-#include <type_traits>
-#include <vector>
-
 // ---- begin endocast/simd_path.hpp ----
 /// @file simd_path.hpp
 /// @brief Which vector instructions the batched kernels run with, chosen once at run time.
@@ -4635,6 +3360,1426 @@ void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, cons
 
 }  // namespace endocast
 // ---- end endocast/cubic_bspline_batch.hpp ----
+// ---- begin endocast/hit_search.hpp ----
+/// @file hit_search.hpp
+/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
+/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
+/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
+///
+/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
+/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
+/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
+/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
+/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
+/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
+/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
+/// never worse than bisection by more than a factor 2 in steps.
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Direction of a threshold crossing along the ray.
+enum class Crossing : int { Rising = 1, Falling = -1 };
+/// Hitpoint refinement method.
+enum class Refinement : int { Bisection, Illinois };
+
+/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
+template <class real>
+struct Bracket {
+  bool found = false;
+  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
+};
+
+/// Most samples one search takes (guards against a step that is tiny against the range).
+inline constexpr int max_march_steps = 1048576;
+
+namespace detail {
+template <class real, class Field>
+struct FieldSource {
+  const Field* f;
+  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
+};
+template <class real, class Field>
+auto field_kernels(const FieldSource<real, Field>& source) {
+  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
+}
+}  // namespace detail
+
+/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
+template <class real, class Field>
+Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
+                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  Bracket<real> b;
+  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
+                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
+  return b;
+}
+
+/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
+template <class real, class Field>
+real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
+                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
+                     int steps = 10) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  const real sign = real(static_cast<int>(crossing));
+  if (method == Refinement::Bisection)
+    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
+  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
+}
+
+/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
+/// are skipped; -3e38 if all are NaN).
+template <class real, class Field>
+real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
+  const detail::FieldSource<real, Field> source{&field};
+  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
+}
+
+}  // namespace endocast
+// ---- end endocast/hit_search.hpp ----
+// ---- begin endocast/tagging.hpp ----
+/// @file tagging.hpp
+/// @brief How a CT colonography volume is tagged, measured from its voxels alone: the air and
+/// soft-tissue peaks, the noise in air, the air-over-fluid edges along gravity (their 10-90 %
+/// rise), the tagged fluid's intensities, the pools' depths, and the fluid levels themselves
+/// (one horizontal plane per pool) with a brick map that tells the ray program where a level
+/// lies. `endocast info --tagging FILE` prints it; the cleansing derives its defaults from it.
+///
+/// Frames: heights are world mm against gravity (height = -dot(x, gravity)); edge widths are in
+/// voxels of the index axis closest to gravity and in mm. The scan walks voxel columns along
+/// that axis, so gravity must lie within 25 degrees of an index axis (true for supine, prone and
+/// decubitus scans); otherwise no edge is measured and `note` says why.
+///
+/// Degenerate input: a volume without air, tissue or fluid gets NaN for what it lacks (never a
+/// throw); NaN voxels count as neither air nor fluid.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// One pool's air-fluid level.
+struct FluidLevel {
+  double height_mm = 0;    ///< of the plane, against gravity (the 50 % point of the edge)
+  double area_mm2 = 0;     ///< of the level's columns, across gravity
+  std::size_t columns = 0;
+  double flat_share = 0;   ///< share of its columns within one voxel of the plane
+  bool cut_by_border = false;  ///< some of its fluid runs to the volume's border
+};
+
+/// The measurement (see the file comment).
+struct TaggingMeasurement {
+  glm::dvec3 gravity{0.0};  ///< unit, world; given or found (the axis direction with most levels)
+  bool gravity_found = false;
+  int axis = -1;            ///< index axis walked along gravity (-1: none fits)
+  std::string note;         ///< why something could not be measured
+  double air_hu = std::numeric_limits<double>::quiet_NaN();     ///< histogram peak below -600 HU
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();  ///< histogram peak in -30..150 HU
+  double air_noise_sd_hu = std::numeric_limits<double>::quiet_NaN();  ///< robust SD in open air
+  std::uint64_t air_voxels = 0;
+  std::size_t edges = 0;           ///< air-over-bright edges along gravity, in levels
+  double edge_width_voxels_p10 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_voxels = std::numeric_limits<double>::quiet_NaN();  ///< median 10-90 % rise
+  double edge_width_voxels_p90 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();      ///< median, mm
+  double fluid_hu_p10 = std::numeric_limits<double>::quiet_NaN();
+  double fluid_hu = std::numeric_limits<double>::quiet_NaN();  ///< median inside the pools
+  double fluid_hu_p90 = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t fluid_voxels = 0;
+  double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
+  double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
+  std::vector<FluidLevel> levels;
+  /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
+  /// its neighbours, NaN where none.
+  std::uint64_t brick = 4;
+  glm::u64vec3 brick_grid{0};
+  std::vector<float> brick_level_mm;
+
+  [[nodiscard]] bool has_levels() const noexcept { return !levels.empty(); }
+};
+
+namespace detail {
+
+struct LevelCandidate {
+  std::uint64_t u = 0, v = 0;  // column
+  double x50 = 0;              // index along the walked axis
+  double height = 0, width = 0;
+  std::uint32_t fluid_begin = 0, fluid_end = 0;  // into the shared fluid sample list
+  double depth_mm = 0;
+  bool at_border = false;
+};
+
+inline double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+struct UnionFind {
+  std::vector<std::uint32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace detail
+
+/// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
+/// walks along it; without, tries the six index-axis directions and keeps the one whose edges
+/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
+template <class V>
+TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
+  const auto view = const_view(volume);
+  const Geometry& g = view.geometry();
+  const glm::u64vec3 n = view.size();
+  const Rescale rs = view.rescale();
+  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
+  };
+  TaggingMeasurement m;
+
+  // histogram peaks, 10 HU bins over -1100..3100
+  {
+    std::vector<std::uint64_t> h(420, 0);
+    const std::uint64_t count = view.voxel_count();
+    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
+    for (std::uint64_t i = 0; i < count; i += stride) {
+      const double v = rs.to_hu(double(view.data()[i]));
+      if (!(v >= -1100 && v < 3100)) continue;
+      ++h[std::size_t((v + 1100) / 10)];
+    }
+    auto peak = [&](double lo, double hi) {
+      std::size_t best = 0;
+      std::uint64_t most = 0;
+      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
+        if (h[b] > most) most = h[b], best = b;
+      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
+    };
+    m.air_hu = peak(-1100, -600);
+    m.tissue_hu = peak(-30, 150);
+  }
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+
+  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
+  {
+    std::vector<double> values;
+    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
+    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
+      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
+        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
+          bool open = true;
+          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
+            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
+              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
+                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
+          if (open) values.push_back(hu(x, y, z));
+        }
+    m.air_voxels = values.size();
+    if (values.size() >= 100) {
+      const double med = detail::quantile(values, 0.5);
+      for (double& v : values) v = std::abs(v - med);
+      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
+    }
+  }
+
+  // candidate directions: the index axes' world directions, both ways
+  std::vector<glm::dvec3> directions;
+  if (gravity) {
+    const double l = glm::length(*gravity);
+    if (!(l > 0) || !std::isfinite(l)) {
+      m.note = "gravity is not a finite non-zero vector";
+      return m;
+    }
+    directions.push_back(*gravity / l);
+  } else {
+    for (int a = 0; a < 3; ++a)
+      for (double s : {1.0, -1.0}) directions.push_back(g.direction[a] * s);
+  }
+
+  const double air_edge = air + 0.25 * (tissue - air);  // below: air
+  const double bright = tissue + 150.0;                 // above: tagged material
+  struct Result {
+    TaggingMeasurement m;
+    double level_area = -1;
+  };
+  Result best;
+  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
+  for (const glm::dvec3& down : directions) {
+    Result r;
+    r.m = m;
+    r.m.gravity = down;
+    r.m.gravity_found = !gravity;
+    // the index axis closest to gravity, walked in the direction of gravity
+    int axis = 0;
+    double best_cos = 0;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(glm::dot(g.direction[a], down)) > std::abs(best_cos)) best_cos = glm::dot(g.direction[a], down), axis = a;
+    if (std::abs(best_cos) < std::cos(25.0 * 3.14159265358979 / 180.0)) {
+      r.m.note = "gravity lies more than 25 degrees from every index axis; no edges measured";
+      if (r.level_area > best.level_area) best = r;
+      continue;
+    }
+    r.m.axis = axis;
+    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
+    const bool forward = best_cos > 0;
+    // the columns of each v in parallel, each into its own lists, joined in v order below: the
+    // same candidates in the same order as one pass over (v, u), on any number of threads
+    struct Slab {
+      std::vector<detail::LevelCandidate> cands;
+      std::vector<float> fluid;
+    };
+    std::vector<Slab> slabs(nv);
+    // columns gathered `block` values of v at a time: along x (gravity along y) those are
+    // neighbours in memory, so each cache line is read once instead of once per column
+    constexpr std::uint64_t block = 16;
+    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
+      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
+      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
+      for (std::uint64_t u = 0; u < nu; ++u) {
+        for (std::uint64_t k = 0; k < na; ++k)
+          for (std::uint64_t b = 0; b < vcount; ++b) {
+            glm::u64vec3 idx;
+            idx[axis] = forward ? k : na - 1 - k;
+            idx[ua] = u, idx[va] = v0 + b;
+            gathered[b][k] = hu(idx.x, idx.y, idx.z);
+          }
+        for (std::uint64_t b = 0; b < vcount; ++b) {
+          const std::uint64_t v = v0 + b;
+          const std::vector<double>& column = gathered[b];
+          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
+          std::vector<float>& fluid_samples = slabs[v].fluid;
+          std::int64_t last_air = -1000;
+          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+          for (std::uint64_t k = 0; k < na; ++k) {
+            const double c = column[k];
+            if (c < air_edge) {
+              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+              last_air = std::int64_t(k);
+              continue;
+            }
+            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+            // a wall with tagged material behind it (or bone under skin) dwells there
+            int in_band = 0;
+            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+            if (in_band > 1) continue;
+            // an edge from air into at least three voxels of tagged material
+            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+            std::vector<double> hi;
+            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+            auto crossing = [&](double level) {
+              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+                if (column[j] >= level) {
+                  const double d = column[j] - column[j - 1];
+                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+                }
+              return double(k);
+            };
+            detail::LevelCandidate cand;
+            cand.u = u, cand.v = v;
+            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+            cand.x50 = crossing(A + 0.5 * (F - A));
+            cand.width = x90 - x10;
+            glm::dvec3 ci;
+            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+            ci[ua] = double(u), ci[va] = double(v);
+            cand.height = -glm::dot(g.index_to_world(ci), down);
+            // the pool below: from past the edge to where the fluid gives way to tissue
+            const double fall = 0.5 * (tissue + F);
+            std::uint64_t j = k;
+            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+            while (j < na && column[j] > fall) ++j;
+            cand.at_border = j >= na;
+            double end = double(j);
+            if (j < na && j > 0) {
+              const double d = column[j - 1] - column[j];
+              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+            }
+            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+            cand.fluid_begin = std::uint32_t(fluid_samples.size());
+            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+            cand.fluid_end = std::uint32_t(fluid_samples.size());
+            cands.push_back(cand);
+            k = j;  // on past the pool
+            last_air = -1000;
+          }
+        }
+      }
+    });
+    std::vector<detail::LevelCandidate> cands;
+    std::vector<float> fluid_samples;
+    for (Slab& slab : slabs) {
+      const auto offset = std::uint32_t(fluid_samples.size());
+      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
+      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
+      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
+      slab = {};
+    }
+
+    // pools: candidates of neighbouring columns at nearly the same height
+    detail::UnionFind uf(cands.size());
+    {
+      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
+      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
+      const double tol = 1.5 * g.spacing[axis];
+      for (std::uint32_t i = 0; i < cands.size(); ++i) {
+        const auto& c = cands[i];
+        for (int dv = -1; dv <= 0; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            if (dv == 0 && du >= 0) continue;
+            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
+            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
+            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
+              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
+          }
+      }
+    }
+    std::vector<std::vector<std::uint32_t>> groups(cands.size());
+    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
+    const double column_area = g.spacing[ua] * g.spacing[va];
+    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
+    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
+    std::vector<double> widths, fluid, depths;
+    std::vector<std::uint64_t> marked;
+    double area_sum = 0;
+    for (const auto& grp : groups) {
+      if (grp.empty()) continue;
+      std::vector<double> heights;
+      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
+      const double h50 = detail::quantile(heights, 0.5);
+      std::size_t flat = 0;
+      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
+      FluidLevel level;
+      level.height_mm = h50;
+      level.columns = grp.size();
+      level.area_mm2 = double(grp.size()) * column_area;
+      level.flat_share = double(flat) / double(grp.size());
+      // a level is a wide, flat plane: stool tops are domes, coatings are thin
+      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
+      for (std::uint32_t i : grp) {
+        const auto& c = cands[i];
+        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
+        widths.push_back(c.width);
+        depths.push_back(c.depth_mm);
+        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
+        glm::dvec3 ci;
+        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
+        ci[ua] = double(c.u), ci[va] = double(c.v);
+        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
+        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
+        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
+        r.m.brick_level_mm[bi] = float(h50);
+      }
+      area_sum += level.area_mm2;
+      r.m.levels.push_back(level);
+    }
+    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
+    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
+    const std::vector<float> core = r.m.brick_level_mm;
+    const glm::i64vec3 nb(r.m.brick_grid);
+    glm::i64vec3 reach(2);
+    reach[axis] = 1;
+    for (std::uint64_t bi : marked) {
+      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
+                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
+      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
+        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
+          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
+            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
+            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
+            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
+            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
+          }
+    }
+    r.m.edges = widths.size();
+    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
+    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
+    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
+    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
+    r.m.fluid_voxels = fluid.size();
+    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
+    r.m.fluid_hu = detail::quantile(fluid, 0.5);
+    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
+    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
+    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
+    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
+    r.level_area = area_sum;
+    if (r.level_area > best.level_area) best = std::move(r);
+  }
+  return best.m;
+}
+
+/// The level height at a continuous index point of the measured volume (NaN where none).
+inline float level_at_index(const TaggingMeasurement& m, const glm::dvec3& index) noexcept {
+  if (m.brick_level_mm.empty()) return std::numeric_limits<float>::quiet_NaN();
+  const glm::dvec3 b = glm::floor(index / double(m.brick));
+  if (!(b.x >= 0 && b.y >= 0 && b.z >= 0 && b.x < double(m.brick_grid.x) && b.y < double(m.brick_grid.y) &&
+        b.z < double(m.brick_grid.z)))
+    return std::numeric_limits<float>::quiet_NaN();
+  return m.brick_level_mm[std::uint64_t(b.x) + m.brick_grid.x * (std::uint64_t(b.y) + m.brick_grid.y * std::uint64_t(b.z))];
+}
+
+}  // namespace endocast
+// ---- end endocast/tagging.hpp ----
+// ---- begin endocast/transition_classifier.hpp ----
+/// @file transition_classifier.hpp
+/// @brief The probability that a first hit is the partial-volume layer between air and tagged
+/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
+/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
+/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
+///
+/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
+/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
+/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
+/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
+/// no evidence (a NaN MIP gives p = 0).
+
+#include <cstdint>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
+/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
+/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
+/// through [decide_lo, decide_hi] rather than blended.
+enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
+
+/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
+/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
+/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
+/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
+/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
+/// voxels near 0.7 mm).
+struct TransitionParams {
+  ClassifierMode mode = ClassifierMode::Levels;
+  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
+  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
+  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
+  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
+  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
+  double align_hi = 0.9;           ///< ... and above which it is 1
+  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
+  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
+  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
+  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
+  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
+  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
+  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
+  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
+  double decide_hi = 0.65;         ///< ... above this 1, linear between
+
+  /// The paper's classifier with its fixed cue edges.
+  static TransitionParams paper() {
+    TransitionParams q;
+    q.mode = ClassifierMode::Paper;
+    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
+    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
+    q.mip_step_mm = 0.8;
+    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
+    return q;
+  }
+};
+
+/// p from the three cues.
+template <class real>
+real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
+                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
+                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
+}
+
+/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
+/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
+template <class real, class Field>
+real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
+                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
+  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
+  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
+}
+
+/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
+/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
+/// (negative or NaN: no level there) and dot(normal, up).
+template <class real>
+real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
+                                   real(q.align_lo), real(q.align_hi));
+}
+
+/// The level-aware p: the larger of the level evidence and the cues' p, decided through
+/// [decide_lo, decide_hi].
+template <class real>
+real level_probability(real p_cues, real evidence, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
+}
+
+}  // namespace endocast
+// ---- end endocast/transition_classifier.hpp ----
+
+namespace endocast {
+
+/// Which material transition a pixel's final surface is.
+enum class Transition : std::uint8_t {
+  None = 0,            ///< the ray met no surface
+  AirTissue = 1,       ///< the first surface, kept
+  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
+  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
+  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
+  EyeInTissue = 5,     ///< the eye is inside tissue
+  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
+                       ///< within the data (depth and position at the exit, marked reconstructed)
+};
+
+/// What a scene needs; unused parts are compiled out.
+struct RenderPlan {
+  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
+  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
+};
+
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
+/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
+/// `paper()` gives the paper's method with its fixed values.
+struct RenderParams {
+  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
+  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
+  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
+                                  ///< from the tissue peak to the pools' 10th percentile)
+  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
+                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
+  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
+                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
+  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
+  double step_voxels = 0.5;       ///< march step
+  bool skip_empty_space = true;   ///< leave out the march samples the bricks prove cannot hold the
+                                  ///< crossing (the same brackets either way; off: every grid sample)
+  Refinement refinement = Refinement::Bisection;
+  int refine_steps = 10;
+  double max_distance_mm = 250.0;
+  TransitionParams classifier;
+  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
+  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
+  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
+  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
+  double tf_half_width_hu = 250.0;
+  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = derive;
+  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
+  double full_opacity = 0.95;
+  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
+
+  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
+  static RenderParams paper() {
+    RenderParams q;
+    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
+    q.half_maximum_wall = false;
+    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
+    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
+    q.classifier = TransitionParams::paper();
+    return q;
+  }
+
+  /// True when every derivable field is set (nothing left to derive from the volume).
+  [[nodiscard]] bool resolved() const noexcept {
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
+                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
+                     classifier.film_lo_hu, classifier.film_hi_hu})
+      if (std::isnan(v)) return false;
+    return true;
+  }
+
+  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
+  void validate() const {
+    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
+                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
+      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
+    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
+    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
+      bad("MIP step must be in (0, 100) mm");
+    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
+    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
+    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
+      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
+    for (double w : {classifier.w_gradient, classifier.w_gravity})
+      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
+    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
+    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
+    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
+    if (k < 0 || k > 256) bad("k must be 0..256");
+    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
+    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
+    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
+  }
+};
+
+/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
+struct RenderBuffers {
+  std::uint32_t width = 0, height = 0;
+  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
+  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
+  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
+  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
+  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
+  std::vector<glm::vec3> position;     ///< world mm (8f)
+  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
+  std::vector<float> p;                ///< transition probability
+  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
+  std::vector<std::uint8_t> transition;
+  void resize(std::uint32_t w, std::uint32_t h) {
+    width = w, height = h;
+    const std::size_t n = std::size_t(w) * h;
+    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
+      b->assign(n, 0.0f);
+    normal.assign(n, glm::vec3(0.0f));
+    position.assign(n, glm::vec3(0.0f));
+    transition.assign(n, 0);
+  }
+};
+
+/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
+/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
+/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
+/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
+/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
+/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
+/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
+/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
+inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
+  const RenderParams paper = RenderParams::paper();
+  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
+  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
+  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
+  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
+  auto set = [](double& field, double value) {
+    if (std::isnan(field)) field = value;
+  };
+  set(q.iso_hu, std::round(0.5 * (air + tissue)));
+  set(q.tissue_hu, tissue);
+  set(q.edge_width_mm, width);
+  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
+  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
+  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
+  set(q.classifier.gradient_lo, std::round(0.45 * slope));
+  set(q.classifier.gradient_hi, std::round(0.75 * slope));
+  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
+  const double mip_lo = q.classifier.mip_lo_hu;
+  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
+  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
+  set(q.tf_gradient_lo, std::round(0.15 * slope));
+  set(q.tf_gradient_hi, std::round(0.4 * slope));
+  return q;
+}
+
+/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
+/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
+/// still to be derived), curvature as asked.
+template <class V>
+RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
+                               double min_fraction = 1e-4) {
+  const auto v = const_view(volume);
+  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
+  std::uint64_t count = 0;
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
+  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
+}
+
+/// The CPU cleansing renderer over a volume (see the file comment).
+template <class T>
+class CleansingRenderer {
+public:
+  static constexpr std::uint64_t brick = 4;
+
+  template <class V>
+  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
+    view_.geometry().validate("volume", view_.type());
+    geometry_ = view_.geometry();
+    m_ = index_per_world<double>(geometry_);
+    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
+    build_bricks(threads);
+  }
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
+  template <class U>
+  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
+
+  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
+  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
+                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
+                                     unsigned threads = 0) const {
+    camera.validate();
+    params.validate();
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    const RenderParams q = resolve(params);
+    const TaggingMeasurement* levels =
+        plan.fluid && !baseline && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
+    RenderBuffers out;
+    out.resize(width, height);
+    if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
+    else if (plan.fluid) render_all<true, true>(camera, q, out, threads, plan.curvature, levels);
+    else render_all<false, true>(camera, q, out, threads, plan.curvature, nullptr);
+    return out;
+  }
+
+  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
+  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const glm::dvec3 g = glm::normalize(gravity);
+    for (const auto& entry : cache_->entries)
+      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
+    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
+    return *cache_->entries.back().second;
+  }
+  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
+  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
+    if (params.resolved()) return params;
+    return resolve_render_params(params, tagging(params.gravity), geometry_);
+  }
+
+  /// Field in HU at a world point (approximating tricubic B-spline).
+  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
+    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
+  }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
+  /// order, the maximum and minimum of the field over the brick's B-spline support, in HU.
+  [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return nb_; }
+  [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks_; }
+  [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return brick_min_; }
+  [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
+  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+
+private:
+  struct Hit {
+    bool found = false;
+    double t = 0;
+    bool from_air = false;  // a second search that left the fluid into air found tissue from there
+  };
+  struct TaggingCache {
+    std::mutex mutex;
+    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
+  };
+
+  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
+  [[nodiscard]] float to_hu(float stored) const noexcept {
+    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
+  }
+  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+
+  void build_bricks(unsigned threads) {
+    const glm::u64vec3 n = view_.size();
+    nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
+    bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
+    brick_slope_.assign(nb_.x * nb_.y * nb_.z, glm::vec3(0.0f));
+    const float hu_per_stored = float(std::abs(view_.rescale().slope));
+    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
+    // derivative along an axis is a convex combination of the differences of neighbouring voxels
+    // there along that axis, so the largest of those bounds it
+    detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
+      const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
+      float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
+      glm::vec3 slope(0.0f);
+      auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
+      for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
+        for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
+          for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
+            const std::uint64_t cx = c(x, n.x), cy = c(y, n.y), cz = c(z, n.z);
+            const float v = float(view_(cx, cy, cz));
+            m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
+            lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
+            const float dx = v - float(view_(c(x + 1, n.x), cy, cz)), dy = v - float(view_(cx, c(y + 1, n.y), cz)),
+                        dz = v - float(view_(cx, cy, c(z + 1, n.z)));
+            slope = glm::vec3(std::isnan(dx) ? std::numeric_limits<float>::infinity() : std::max(slope.x, std::abs(dx)),
+                              std::isnan(dy) ? std::numeric_limits<float>::infinity() : std::max(slope.y, std::abs(dy)),
+                              std::isnan(dz) ? std::numeric_limits<float>::infinity() : std::max(slope.z, std::abs(dz)));
+          }
+      bricks_[b] = to_hu(m);
+      brick_min_[b] = to_hu(lo);
+      brick_slope_[b] = slope * hu_per_stored;
+    });
+  }
+
+  /// The samples of a march along eye + t dir, t in [t0, t1] mm: the grid t0 + k step (the
+  /// last clamped to t1). A grid sample is left out only where the bricks prove the field is
+  /// still on the near side of iso there: the whole brick cannot hold the crossing (dilated
+  /// maximum below a rising threshold, dilated minimum above a falling one), or the last
+  /// sample's distance from iso exceeds what the brick's bound on the slope along the ray allows
+  /// before that point. So the bracket found is the one every grid sample would give.
+  struct Walk {
+    glm::dvec3 oi, di, adi;  // index-space origin and direction (per mm)
+    double t0, t1, step;
+    float iso, sign;
+    const std::vector<float>* bound;
+    bool skip;
+
+    [[nodiscard]] double grid_t(std::int64_t k) const noexcept { return std::min(t0 + step * double(k), t1); }
+    [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
+    // the first grid index at or past t
+    [[nodiscard]] std::int64_t grid_after(double t) const noexcept {
+      return std::int64_t(std::ceil((t - t0) / step - 1e-9));
+    }
+    [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
+    /// The sample after k, whose signed distance from iso (negative: the near side) is g.
+    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) const noexcept {
+      std::int64_t n = k + 1;
+      const double t = grid_t(k);
+      const glm::dvec3 bf = glm::floor(index_at(t) / double(brick));
+      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
+                          bf.z < double(r.nb_.z);
+      if (skip && inside && !(g >= 0.0f)) {
+        const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
+        double exit = std::numeric_limits<double>::infinity();
+        for (int a = 0; a < 3; ++a) {
+          if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
+          else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
+        }
+        exit = std::max(exit, t);
+        double safe = t;  // the field is proven on the near side of iso before this
+        if (sign * ((*bound)[b] - iso) < 0.0f) {
+          safe = exit + 1e-9 * step;  // the brick, its exit face included, cannot hold the crossing
+        } else if (g < 0.0f) {
+          const glm::vec3& s = r.brick_slope_[b];
+          const double slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);  // |dHU/dt| at most
+          if (slope > 0 && std::isfinite(slope)) safe = std::min(exit, t - double(g) / slope);
+        }
+        n = std::max(n, grid_after(safe));
+      }
+      if (grid_t(n) >= t1) n = std::max(k + 1, grid_after(t1));
+      return n;
+    }
+  };
+  [[nodiscard]] Walk walk(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const RenderParams& q) const noexcept {
+    const glm::dvec3 di = m_ * dir;
+    const bool rising = crossing == Crossing::Rising;
+    return {index_of(eye), di, glm::abs(di), t0, t1, q.step_voxels * mean_spacing_, float(iso_hu), rising ? 1.0f : -1.0f,
+            rising ? &bricks_ : &brick_min_, q.skip_empty_space};
+  }
+
+  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
+  /// falling (fluid -> tissue), refined; sampled as `Walk` says.
+  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const RenderParams& q) const {
+    const Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
+    auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
+    std::int64_t k = 0;  // the last sample, g at grid_t(k)
+    float g = g_at(t0);
+    while (!w.done(k)) {
+      const std::int64_t next = w.next(k, g, *this);
+      const float g_next = g_at(w.grid_t(next));
+      if (g_next >= 0.0f && !(g >= 0.0f)) {
+        // the grid sample before `next` is on the near side: sampled, or proven so
+        const float g_prev = next == k + 1 ? g : std::min(g_at(w.grid_t(next - 1)), -1e-6f);
+        if (g_prev < 0.0f)
+          return refine(eye, dir, w.iso, crossing, {true, w.grid_t(next - 1), w.grid_t(next), double(g_prev), double(g_next)}, q);
+      }
+      g = g_next;
+      k = next;
+    }
+    return {};
+  }
+
+  /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
+  /// `packet` rays advance together, their samples taken by one batched call
+  /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
+  /// The samples and brackets are march()'s (Walk); only the sample's rounding differs (float
+  /// index points against march()'s double world points, a few 1e-5 voxels).
+  void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
+                  const RenderParams& q, std::vector<Hit>& hits) const {
+    constexpr std::size_t packet = 64;
+    struct Slot {
+      std::size_t ray;
+      Walk w;
+      std::int64_t k, next;
+      float g, g_next;
+      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip
+    };
+    std::vector<Slot> slots;
+    slots.reserve(packet);
+    float xs[packet], ys[packet], zs[packet], values[packet];
+    std::size_t next_ray = 0;
+    auto fill = [&] {
+      while (slots.size() < packet && next_ray < dirs.size()) {
+        const std::size_t r = next_ray++;
+        if (!(spans[r].y > spans[r].x)) continue;  // not marched
+        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0});
+      }
+    };
+    fill();
+    while (!slots.empty()) {
+      for (std::size_t j = 0; j < slots.size(); ++j) {
+        Slot& sl = slots[j];
+        double t = sl.w.t0;
+        if (sl.phase == 1) sl.next = sl.w.next(sl.k, sl.g, *this), t = sl.w.grid_t(sl.next);
+        else if (sl.phase == 2) t = sl.w.grid_t(sl.next - 1);
+        const glm::dvec3 p = sl.w.index_at(t);
+        xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
+      }
+      sample_values(sampler_, xs, ys, zs, slots.size(), values);
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < slots.size(); ++j) {
+        Slot sl = slots[j];
+        const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
+        bool ended = false;
+        if (sl.phase == 0) {
+          sl.g = g, sl.k = 0, sl.phase = 1;
+        } else if (sl.phase == 1) {
+          if (g >= 0.0f && !(sl.g >= 0.0f)) {
+            if (sl.next == sl.k + 1) {
+              hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
+                                    {true, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), double(sl.g), double(g)}, q);
+              ended = true;
+            } else {
+              sl.g_next = g, sl.phase = 2;
+            }
+          } else {
+            sl.g = g, sl.k = sl.next;
+          }
+        } else {
+          const float g_prev = std::min(g, -1e-6f);
+          if (g_prev < 0.0f) {
+            hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
+                                  {true, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), double(g_prev), double(sl.g_next)}, q);
+            ended = true;
+          } else {
+            sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
+          }
+        }
+        if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
+        if (!ended) slots[kept++] = sl;
+      }
+      slots.resize(kept);
+      fill();
+    }
+  }
+  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                              const RenderParams& q) const {
+    return march(eye, dir, t0, t1, q.iso_hu, Crossing::Rising, q);
+  }
+
+  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
+                           const Bracket<double>& b, const RenderParams& q) const {
+    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
+    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
+                                  q.refine_steps)};
+  }
+
+  /// The fluid-tissue wall beyond t0: the first falling crossing of `second_iso_hu`. If the
+  /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
+  /// or through a thin layer of it), the search continues in air for the air-tissue wall.
+  [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
+                               const RenderParams& q) const {
+    if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
+      // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
+      // leaves it early): walk on until the ray enters the fluid (then march to its wall),
+      // passes a shallow pool (its wall at the half maximum of the pool's peak and tissue),
+      // goes back to air (the wall seen from there), or dwells at tissue intensities (the wall
+      // at the fluid line, met before any fluid)
+      const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
+      const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
+      const double enter = q.classifier.film_hi_hu;  // a peak above this is fluid, however shallow
+      double t = t0, t_tissue = -1, prev_t = t0, peak = -std::numeric_limits<double>::infinity();
+      float prev = field(eye + dir * t0);
+      while (t < t1) {
+        t = std::min(t + step, t1);
+        const float f = field(eye + dir * t);
+        if (f >= q.second_iso_hu) break;  // in the fluid: its wall follows
+        if (f < q.iso_hu) {                // back in air: the wall seen from there
+          Hit a = march(eye, dir, t, t1, q.iso_hu, Crossing::Rising, q);
+          a.from_air = true;
+          return a;
+        }
+        peak = std::max(peak, double(f));
+        if (peak >= enter) {
+          const double level = std::min(0.5 * (peak + q.tissue_hu), q.wall_cap_hu);
+          if (f < level && prev >= level) {
+            const Bracket<double> b{true, prev_t, t, level - double(prev), level - double(f)};
+            return refine(eye, dir, float(level), Crossing::Falling, b, q);
+          }
+        } else {
+          // tissue is a plateau: a grazing ray crossing the layer slowly sees tissue
+          // intensities too, but on the layer's steep gradient
+          const bool plateau = f >= near_tissue && glm::length(glm::dvec3(world_derivatives(eye + dir * t, false).gradient)) <
+                                                       q.tf_gradient_hi;
+          if (!plateau) t_tissue = -1;
+          if (plateau && t_tissue < 0) {
+            t_tissue = t;
+            if (prev < near_tissue) {  // refine where the field reached tissue
+              const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
+              t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
+            }
+          }
+          if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
+        }
+        prev = f, prev_t = t;
+      }
+      t0 = t;
+      if (!(t0 < t1)) return {};
+    }
+    // how far past a crossing the field has settled: two voxels, or (levels) one and a half
+    // measured edge widths, since a blurred scan's fluid-air edge is wider than two voxels
+    const double settle = q.classifier.mode == ClassifierMode::Levels ? std::max(2.0 * mean_spacing_, 1.5 * q.edge_width_mm)
+                                                                      : 2.0 * mean_spacing_;
+    for (int layer = 0; layer < 4; ++layer) {
+      const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
+      if (!h.found) return {};
+      const double probe = h.t + settle;
+      if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
+      Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
+      if (!a.found) return {};
+      if (!(field(eye + dir * (a.t + settle)) >= q.second_iso_hu)) {
+        a.from_air = true;  // tissue seen from air
+        return a;
+      }
+      t0 = a.t;  // back into fluid (a pool further on): look for its wall again
+    }
+    return {};
+  }
+
+  /// Moves a fluid-tissue hit at t (falling through second_iso_hu) back to the half maximum
+  /// between the fluid in front of it and the tissue: the wall's true place whatever the
+  /// fluid's local HU. Looks up to 3 edge widths back along the ray for the fluid's level; keeps
+  /// t where the fluid in front is not above the threshold (nothing to move to).
+  [[nodiscard]] double half_maximum(const glm::dvec3& eye, const glm::dvec3& dir, double t, double t_min,
+                                    const RenderParams& q) const {
+    const double w = q.edge_width_mm;
+    double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min) break;
+      const double v = field(eye + dir * tj);
+      if (v > fluid) fluid = v, t_fluid = tj;
+    }
+    const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+    if (!(level > q.second_iso_hu)) return t;
+    // the crossing next to the wall: back from t to the first sample above the level (a brighter
+    // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
+    double t_hi = t;
+    for (int j = 1; j <= 12; ++j) {
+      const double tj = t - 0.25 * w * j;
+      if (tj < t_min || tj < t_fluid - 1e-9) break;
+      const double v = field(eye + dir * tj);
+      if (v >= level) {
+        // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
+        const double g_lo = level - v, g_hi = level - double(field(eye + dir * t_hi));
+        if (!(g_hi > 0)) return t;
+        return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
+      }
+      t_hi = tj;
+    }
+    return t;
+  }
+
+  /// World-frame derivatives at a point.
+  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
+    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
+    const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
+    Derivatives<float> w = to_world(d, glm::mat3(m_));
+    const float s = float(view_.rescale().slope);
+    w.value = to_hu(d.value);
+    w.gradient *= s;
+    w.hessian *= s;
+    return w;
+  }
+
+  /// Opacity per mm of the 2D transfer function at (intensity, gradient magnitude).
+  [[nodiscard]] static double tf_density(double hu, double gradient, const RenderParams& q) noexcept {
+    const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
+    const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
+    return q.tf_opacity_per_mm * tent * (1.0 - g);
+  }
+
+  /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
+  /// and max_distance_mm; empty (t1 <= t0) where it misses.
+  void clip(const glm::dvec3& eye, const glm::dvec3& dir, const RenderParams& q, double& t0, double& t1) const noexcept {
+    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
+    t0 = 0, t1 = q.max_distance_mm;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = 0.0, hi = double(geometry_.size[a] - 1);
+      if (std::abs(di[a]) < 1e-15) {
+        if (oi[a] < lo || oi[a] > hi) t1 = -1;
+        continue;
+      }
+      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+  }
+  /// Where the ray starts, by the field there (eye_hu at t0): in tissue, in fluid (cleansing
+  /// only: the inverted wall alone), or in air (the first hit is searched).
+  enum class Start { Air, Tissue, Fluid };
+  template <bool Fluid, bool Cleansing>
+  [[nodiscard]] static Start start_of(float eye_hu, double t0, const RenderParams& q) noexcept {
+    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) return Start::Tissue;
+    if (Fluid && Cleansing && eye_hu >= q.second_iso_hu && t0 == 0.0) return Start::Fluid;
+    return Start::Air;
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
+                    const TaggingMeasurement* levels, RenderBuffers& out, const Hit* first = nullptr) const {
+    const glm::dvec3 eye = cam.eye;
+    const glm::dvec3 up = -glm::normalize(q.gravity);
+    out.depth[i] = std::numeric_limits<float>::infinity();
+    out.initial_depth[i] = std::numeric_limits<float>::infinity();
+    double t0 = 0, t1 = 0;
+    clip(eye, dir, q, t0, t1);
+    if (!(t1 > t0)) return;
+    const bool exits_box = t1 < q.max_distance_mm;
+    // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
+    // at the exit with its own transition (no fake floor at the border)
+    auto left_volume = [&](double t_initial_hit, double p_hit) {
+      const glm::dvec3 exit = eye + dir * t1;
+      const float exit_hu = field(exit);
+      bool in_layer = false;
+      if (levels && exit_hu >= q.iso_hu) {
+        const float level = level_at_index(*levels, index_of(exit));
+        in_layer = !std::isnan(level) && std::abs(glm::dot(exit, up) - double(level)) <
+                                             2.0 * q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+      }
+      if (!exits_box || !(exit_hu >= q.second_iso_hu || in_layer)) return false;
+      out.depth[i] = float(t1);
+      out.initial_depth[i] = float(t_initial_hit);
+      out.fluid_depth[i] = float(t1 - t_initial_hit);
+      out.position[i] = glm::vec3(eye + dir * t1);
+      out.normal[i] = glm::vec3(-dir);
+      out.p[i] = float(p_hit);
+      out.reconstructed[i] = 1.0f;
+      out.transition[i] = std::uint8_t(Transition::LeftVolume);
+      return true;
+    };
+    const float eye_hu = field(eye + dir * t0);
+    Transition kind = Transition::AirTissue;
+    double t_initial = 0, t_final = 0, p = 0;
+    // the surfaces the final one is made of: the first (seen from its low side) and, under
+    // fluid, the second (seen from its high side) or the partial-volume reconstruction
+    glm::dvec3 n_first(0.0), n_second(0.0);
+    double t_second_surface = -1;
+    bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
+    const Start start = start_of<Fluid, Cleansing>(eye_hu, t0, q);
+    if (start == Start::Tissue) {
+      out.depth[i] = out.initial_depth[i] = 0.0f;
+      out.position[i] = glm::vec3(eye);
+      out.normal[i] = glm::vec3(-dir);
+      out.transition[i] = std::uint8_t(Transition::EyeInTissue);
+      return;
+    }
+    auto unit_normal = [&](const glm::dvec3& g, double side) {
+      const double l = glm::length(g);
+      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
+      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
+    };
+    bool eye_in_fluid = false;
+    if constexpr (Fluid && Cleansing) {
+      if (start == Start::Fluid) {  // the eye is in fluid: only the inverted wall
+        Hit h = second_hit(eye, dir, 0.0, t1, q);
+        if (!h.found) {
+          left_volume(0.0, 1.0);
+          return;
+        }
+        if (!h.from_air && q.half_maximum_wall) h.t = half_maximum(eye, dir, h.t, 0.0, q);
+        t_initial = t_final = h.t;
+        const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
+        if (h.from_air) {  // up through the fluid level, then the wall in air
+          n_first = unit_normal(g, -1.0);
+          kind = Transition::AirTissue;
+        } else {
+          t_second_surface = h.t;
+          n_second = unit_normal(g, 1.0);
+          kind = Transition::FluidTissue;
+          p = 1;
+        }
+        eye_in_fluid = true;
+      }
+    }
+    if (!eye_in_fluid) {
+      const Hit h = first ? *first : first_hit(eye, dir, t0, t1, q);
+      if (!h.found) return;
+      t_initial = t_final = h.t;
+      const glm::dvec3 x1 = eye + dir * h.t;
+      const Derivatives<float> d = world_derivatives(x1, false);
+      n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
+      if constexpr (Fluid && Cleansing) {
+        const double glen = glm::length(glm::dvec3(d.gradient));
+        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
+        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        bool level_hit = false;
+        p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
+        if (levels) {
+          const float level = level_at_index(*levels, index_of(x1));
+          const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
+          const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
+          const double evidence = level_evidence(mip, distance, tolerance, glm::dot(n_first, up), q.classifier);
+          p = level_probability(p, evidence, q.classifier);
+          level_hit = evidence >= 0.5;
+        }
+        out.high_intensity[i] = float(p);
+        if (p > 0) {
+          // partial-volume pass: s tricubic steps, linear sub-samples between them
+          const int s = level_hit ? 0 : int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
+          const double step = q.pv_step_voxels * mean_spacing_;
+          double alpha = 0, t_acc = 0, t_last = h.t;
+          glm::dvec3 n_acc(0.0);
+          Derivatives<float> prev = d;
+          for (int j = 1; j <= s && alpha < q.full_opacity; ++j) {
+            const double tj = h.t + step * j;
+            if (tj > t1) break;
+            const Derivatives<float> cur = world_derivatives(eye + dir * tj, false);
+            const double g0 = glm::length(glm::dvec3(prev.gradient)), g1 = glm::length(glm::dvec3(cur.gradient));
+            const int subs = q.subsamples + 1;
+            for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
+              const double u = double(k) / subs;
+              const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
+              double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
+              if (!(a >= 0.0)) a = 0.0;  // NaN voxels add no opacity
+              const double w = (1 - alpha) * a;
+              t_acc += w * (tj - step * (1 - u));
+              n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
+              alpha += w;
+            }
+            prev = cur;
+            t_last = tj;
+          }
+          const double t_dvr = alpha > 0 ? t_acc / alpha : t_last;
+          // second, inverted surface from the last sample (rule 1 blends it with the DVR result)
+          double t_c = t_dvr;
+          const double a = std::min(alpha / q.full_opacity, 1.0);
+          glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
+          bool second = false;
+          if (alpha < q.full_opacity) {
+            Hit h2 = second_hit(eye, dir, t_last, t1, q);
+            if (!h2.found && p >= 0.5 && left_volume(h.t, p)) return;
+            if (h2.found && !h2.from_air && q.half_maximum_wall) h2.t = half_maximum(eye, dir, h2.t, t_last, q);
+            if (h2.found) {
+              second = true;
+              t_second_surface = h2.t;
+              second_from_air = h2.from_air;
+              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
+              t_c = a * t_dvr + (1 - a) * h2.t;
+              n_c = glm::normalize(a * n_c + (1 - a) * n_second);
+            }
+          }
+          t_final = p * t_c + (1 - p) * h.t;  // rule 2
+          n_second = n_c;
+          kind = second && a < 0.5 ? Transition::AirFluidTissue : (alpha > 0.05 ? Transition::Reconstructed : Transition::AirTissue);
+          if (std::abs(t_final - h.t) > 0.25 * mean_spacing_) out.reconstructed[i] = 1.0f;  // rule 3
+        }
+      }
+    }
+    const glm::dvec3 x = eye + dir * t_final;
+    glm::dvec3 n = p > 0 && glm::length(n_second) > 0 ? p * n_second + (1 - p) * n_first : n_first;
+    n = glm::length(n) > 0 ? glm::normalize(n) : -dir;
+    out.depth[i] = float(t_final);
+    out.initial_depth[i] = float(t_initial);
+    out.fluid_depth[i] = float(t_final - t_initial);
+    out.position[i] = glm::vec3(x);
+    out.normal[i] = glm::vec3(n);
+    out.p[i] = float(p);
+    out.transition[i] = std::uint8_t(kind);
+    if (curvature) {
+      // at the true surface that dominates the pixel, seen from its side
+      const bool use_second = p >= 0.5 && t_second_surface >= 0;
+      const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
+      const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
+      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
+      out.k1[i] = c.k1, out.k2[i] = c.k2;
+    }
+  }
+
+  /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
+  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
+    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
+  }
+
+  template <bool Fluid, bool Cleansing>
+  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature,
+                  const TaggingMeasurement* levels) const {
+    constexpr std::uint32_t tile = 16;
+    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
+      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
+      std::vector<std::size_t> pixels;
+      std::vector<glm::dvec3> dirs;
+      std::vector<glm::dvec2> spans;  // of the rays whose first hit is searched, else empty
+      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
+        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
+          const auto dir = cam.ray(x, y, out.width, out.height);
+          const std::size_t i = std::size_t(y) * out.width + x;
+          if (!dir) {
+            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
+            continue;
+          }
+          double t0 = 0, t1 = 0;
+          clip(cam.eye, *dir, q, t0, t1);
+          const bool air = t1 > t0 && start_of<Fluid, Cleansing>(field(cam.eye + *dir * t0), t0, q) == Start::Air;
+          pixels.push_back(i);
+          dirs.push_back(*dir);
+          spans.emplace_back(t0, air ? t1 : t0);
+        }
+      std::vector<Hit> hits(pixels.size());
+      first_hits(cam.eye, dirs, spans, q, hits);
+      for (std::size_t r = 0; r < pixels.size(); ++r)
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, &hits[r]);
+    });
+  }
+
+  VolumeView<const T> view_;
+  CubicBSplineSampler<T, float> sampler_;
+  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
+  Geometry geometry_;
+  glm::dmat3 m_{1.0};
+  double mean_spacing_ = 1.0;
+  glm::u64vec3 nb_{0};
+  std::vector<float> bricks_;     // dilated maximum per brick, HU
+  std::vector<float> brick_min_;  // dilated minimum per brick, HU
+  std::vector<glm::vec3> brick_slope_;  // per brick, the largest difference of neighbouring voxels along x, y, z there, HU
+};
+
+}  // namespace endocast
+// ---- end endocast/cleansing_renderer.hpp ----
 // ---- begin endocast/glsl_emitter.hpp ----
 /// @file glsl_emitter.hpp
 /// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via
