@@ -345,6 +345,8 @@ private:
   struct Walk {
     glm::dvec3 oi, di, adi;  // index-space origin and direction (per mm)
     double t0, t1, step;
+    glm::dvec3 inv_di;  // 1 / di, 0 where di is 0 (that axis has no exit)
+    double inv_step;
     float iso, sign;
     const std::vector<float>* bound;
     bool skip;
@@ -353,22 +355,22 @@ private:
     [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
     // the first grid index at or past t
     [[nodiscard]] std::int64_t grid_after(double t) const noexcept {
-      return std::int64_t(std::ceil((t - t0) / step - 1e-9));
+      return std::int64_t(std::ceil((t - t0) * inv_step - 1e-9));
     }
     [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
     /// The sample after k, whose signed distance from iso (negative: the near side) is g.
     [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) const noexcept {
       std::int64_t n = k + 1;
       const double t = grid_t(k);
-      const glm::dvec3 bf = glm::floor(index_at(t) / double(brick));
+      const glm::dvec3 bf = glm::floor(index_at(t) * (1.0 / double(brick)));
       const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
                           bf.z < double(r.nb_.z);
       if (skip && inside && !(g >= 0.0f)) {
         const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
         double exit = std::numeric_limits<double>::infinity();
         for (int a = 0; a < 3; ++a) {
-          if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) / di[a]);
-          else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) / di[a]);
+          if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) * inv_di[a]);
+          else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) * inv_di[a]);
         }
         exit = std::max(exit, t);
         double safe = t;  // the field is proven on the near side of iso before this
@@ -389,7 +391,10 @@ private:
                           Crossing crossing, const RenderParams& q) const noexcept {
     const glm::dvec3 di = m_ * dir;
     const bool rising = crossing == Crossing::Rising;
-    return {index_of(eye), di, glm::abs(di), t0, t1, q.step_voxels * mean_spacing_, float(iso_hu), rising ? 1.0f : -1.0f,
+    const double step = q.step_voxels * mean_spacing_;
+    glm::dvec3 inv(0.0);
+    for (int a = 0; a < 3; ++a) inv[a] = std::abs(di[a]) > 1e-12 ? 1.0 / di[a] : 0.0;
+    return {index_of(eye), di, glm::abs(di), t0, t1, step, inv, 1.0 / step, float(iso_hu), rising ? 1.0f : -1.0f,
             rising ? &bricks_ : &brick_min_, q.skip_empty_space};
   }
 
@@ -429,7 +434,20 @@ private:
       Walk w;
       std::int64_t k, next;
       float g, g_next;
-      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip
+      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip;
+                  // 3: bisecting [lo, hi] (`left` steps to go)
+      double lo, hi;
+      int left;
+    };
+    // a bracket found: bisected in the packet too (hit_search.inl's endocast_refine_bisection,
+    // step for step), or refined on its own (Illinois)
+    auto bracketed = [&](Slot& sl, double lo, double hi, float g_lo, float g_hi) {
+      if (q.refinement == Refinement::Bisection && q.refine_steps > 0) {
+        sl.phase = 3, sl.lo = lo, sl.hi = hi, sl.left = q.refine_steps;
+        return false;
+      }
+      hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, lo, hi, double(g_lo), double(g_hi)}, q);
+      return true;
     };
     std::vector<Slot> slots;
     slots.reserve(packet);
@@ -439,7 +457,7 @@ private:
       while (slots.size() < packet && next_ray < dirs.size()) {
         const std::size_t r = next_ray++;
         if (!(spans[r].y > spans[r].x)) continue;  // not marched
-        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0});
+        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0, 0.0, 0.0, 0});
       }
     };
     fill();
@@ -449,6 +467,7 @@ private:
         double t = sl.w.t0;
         if (sl.phase == 1) sl.next = sl.w.next(sl.k, sl.g, *this), t = sl.w.grid_t(sl.next);
         else if (sl.phase == 2) t = sl.w.grid_t(sl.next - 1);
+        else if (sl.phase == 3) t = 0.5 * (sl.lo + sl.hi);
         const glm::dvec3 p = sl.w.index_at(t);
         xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
       }
@@ -462,24 +481,20 @@ private:
           sl.g = g, sl.k = 0, sl.phase = 1;
         } else if (sl.phase == 1) {
           if (g >= 0.0f && !(sl.g >= 0.0f)) {
-            if (sl.next == sl.k + 1) {
-              hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
-                                    {true, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), double(sl.g), double(g)}, q);
-              ended = true;
-            } else {
-              sl.g_next = g, sl.phase = 2;
-            }
+            if (sl.next == sl.k + 1) ended = bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g);
+            else sl.g_next = g, sl.phase = 2;
           } else {
             sl.g = g, sl.k = sl.next;
           }
-        } else {
+        } else if (sl.phase == 2) {
           const float g_prev = std::min(g, -1e-6f);
-          if (g_prev < 0.0f) {
-            hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising,
-                                  {true, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), double(g_prev), double(sl.g_next)}, q);
+          if (g_prev < 0.0f) ended = bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next);
+          else sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
+        } else {
+          (g >= 0.0f ? sl.hi : sl.lo) = 0.5 * (sl.lo + sl.hi);
+          if (--sl.left == 0) {
+            hits[sl.ray] = {true, 0.5 * (sl.lo + sl.hi)};
             ended = true;
-          } else {
-            sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
           }
         }
         if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
