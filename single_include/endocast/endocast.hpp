@@ -4410,10 +4410,6 @@ private:
       fill();
     }
   }
-  [[nodiscard]] Hit first_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                              const RenderParams& q) const {
-    return march(eye, dir, t0, t1, q.iso_hu, Crossing::Rising, q);
-  }
 
   [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
                            const Bracket<double>& b, const RenderParams& q) const {
@@ -4573,15 +4569,22 @@ private:
     return Start::Air;
   }
 
+  /// A ray's span in the volume (`clip`) and the field where it starts.
+  struct RaySpan {
+    double t0 = 0, t1 = 0;
+    float eye_hu = 0;
+  };
+
+  /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
+  /// in air; not found for the others).
   template <bool Fluid, bool Cleansing>
   void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    const TaggingMeasurement* levels, RenderBuffers& out, const Hit* first = nullptr) const {
+                    const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
     out.initial_depth[i] = std::numeric_limits<float>::infinity();
-    double t0 = 0, t1 = 0;
-    clip(eye, dir, q, t0, t1);
+    const double t0 = span.t0, t1 = span.t1;
     if (!(t1 > t0)) return;
     const bool exits_box = t1 < q.max_distance_mm;
     // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
@@ -4606,7 +4609,7 @@ private:
       out.transition[i] = std::uint8_t(Transition::LeftVolume);
       return true;
     };
-    const float eye_hu = field(eye + dir * t0);
+    const float eye_hu = span.eye_hu;
     Transition kind = Transition::AirTissue;
     double t_initial = 0, t_final = 0, p = 0;
     // the surfaces the final one is made of: the first (seen from its low side) and, under
@@ -4651,7 +4654,7 @@ private:
       }
     }
     if (!eye_in_fluid) {
-      const Hit h = first ? *first : first_hit(eye, dir, t0, t1, q);
+      const Hit& h = first;
       if (!h.found) return;
       t_initial = t_final = h.t;
       const glm::dvec3 x1 = eye + dir * h.t;
@@ -4758,7 +4761,8 @@ private:
       const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
       std::vector<std::size_t> pixels;
       std::vector<glm::dvec3> dirs;
-      std::vector<glm::dvec2> spans;  // of the rays whose first hit is searched, else empty
+      std::vector<RaySpan> spans;
+      std::vector<glm::dvec2> marched;  // the spans of the rays that start in air, else empty
       for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
         for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
           const auto dir = cam.ray(x, y, out.width, out.height);
@@ -4767,17 +4771,19 @@ private:
             out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
             continue;
           }
-          double t0 = 0, t1 = 0;
-          clip(cam.eye, *dir, q, t0, t1);
-          const bool air = t1 > t0 && start_of<Fluid, Cleansing>(field(cam.eye + *dir * t0), t0, q) == Start::Air;
+          RaySpan span;
+          clip(cam.eye, *dir, q, span.t0, span.t1);
+          if (span.t1 > span.t0) span.eye_hu = field(cam.eye + *dir * span.t0);
+          const bool air = span.t1 > span.t0 && start_of<Fluid, Cleansing>(span.eye_hu, span.t0, q) == Start::Air;
           pixels.push_back(i);
           dirs.push_back(*dir);
-          spans.emplace_back(t0, air ? t1 : t0);
+          spans.push_back(span);
+          marched.emplace_back(span.t0, air ? span.t1 : span.t0);
         }
       std::vector<Hit> hits(pixels.size());
-      first_hits(cam.eye, dirs, spans, q, hits);
+      first_hits(cam.eye, dirs, marched, q, hits);
       for (std::size_t r = 0; r < pixels.size(); ++r)
-        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, &hits[r]);
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r]);
     });
   }
 
