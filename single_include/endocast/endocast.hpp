@@ -4215,30 +4215,58 @@ private:
     brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
     brick_slope_.assign(nb_.x * nb_.y * nb_.z, glm::vec3(0.0f));
     const float hu_per_stored = float(std::abs(view_.rescale().slope));
-    // the field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
+    constexpr float inf = std::numeric_limits<float>::infinity();
+    // The field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
     // derivative along an axis is a convex combination of the differences of neighbouring voxels
-    // there along that axis, so the largest of those bounds it
-    detail::parallel_for(nb_.x * nb_.y * nb_.z, threads, [&](std::uint64_t b) {
-      const glm::u64vec3 bi{b % nb_.x, (b / nb_.x) % nb_.y, b / (nb_.x * nb_.y)};
-      float m = -std::numeric_limits<float>::infinity(), lo = std::numeric_limits<float>::infinity();
-      glm::vec3 slope(0.0f);
-      auto c = [](std::int64_t i, std::uint64_t s) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(s) - 1)); };
-      for (std::int64_t z = std::int64_t(bi.z * brick) - 2; z <= std::int64_t(bi.z * brick + brick) + 2; ++z)
-        for (std::int64_t y = std::int64_t(bi.y * brick) - 2; y <= std::int64_t(bi.y * brick + brick) + 2; ++y)
-          for (std::int64_t x = std::int64_t(bi.x * brick) - 2; x <= std::int64_t(bi.x * brick + brick) + 2; ++x) {
-            const std::uint64_t cx = c(x, n.x), cy = c(y, n.y), cz = c(z, n.z);
-            const float v = float(view_(cx, cy, cz));
-            m = std::isnan(v) ? std::numeric_limits<float>::infinity() : std::max(m, v);  // NaN: never skip
-            lo = std::isnan(v) ? -std::numeric_limits<float>::infinity() : std::min(lo, v);
-            const float dx = v - float(view_(c(x + 1, n.x), cy, cz)), dy = v - float(view_(cx, c(y + 1, n.y), cz)),
-                        dz = v - float(view_(cx, cy, c(z + 1, n.z)));
-            slope = glm::vec3(std::isnan(dx) ? std::numeric_limits<float>::infinity() : std::max(slope.x, std::abs(dx)),
-                              std::isnan(dy) ? std::numeric_limits<float>::infinity() : std::max(slope.y, std::abs(dy)),
-                              std::isnan(dz) ? std::numeric_limits<float>::infinity() : std::max(slope.z, std::abs(dz)));
+    // there along that axis, so the largest of those bounds it. Each brick's window of 9 voxels
+    // per axis is reduced along x for every row, then along z into one plane per brick slab,
+    // then along y: the same maxima and minima as visiting every window, for a fraction of the
+    // loads. NaN: the maximum and slopes are infinite, the minimum minus infinite (never skipped).
+    auto c = [](std::int64_t i, std::uint64_t size) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(size) - 1)); };
+    enum { Max, Min, Sx, Sy, Sz, Quantities };
+    detail::parallel_for(nb_.z, threads, [&](std::uint64_t bz) {
+      // per quantity, a plane of (bx, y): the window's reduction over x and this slab's z
+      std::vector<float> plane(std::size_t(Quantities) * nb_.x * n.y);
+      for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = (i / (nb_.x * n.y)) == Min ? inf : (i / (nb_.x * n.y)) == Max ? -inf : 0.0f;
+      auto at = [&](int quantity, std::uint64_t bx, std::uint64_t y) -> float& {
+        return plane[(std::size_t(quantity) * n.y + y) * nb_.x + bx];
+      };
+      for (std::int64_t z = std::int64_t(bz * brick) - 2; z <= std::int64_t(bz * brick + brick) + 2; ++z) {
+        const std::uint64_t cz = c(z, n.z), cz1 = c(z + 1, n.z);
+        for (std::uint64_t y = 0; y < n.y; ++y) {
+          const std::uint64_t cy1 = c(std::int64_t(y) + 1, n.y);
+          for (std::uint64_t bx = 0; bx < nb_.x; ++bx) {
+            float m = at(Max, bx, y), lo = at(Min, bx, y), sx = at(Sx, bx, y), sy = at(Sy, bx, y), sz = at(Sz, bx, y);
+            for (std::int64_t x = std::int64_t(bx * brick) - 2; x <= std::int64_t(bx * brick + brick) + 2; ++x) {
+              const std::uint64_t cx = c(x, n.x);
+              const float v = float(view_(cx, y, cz));
+              m = std::isnan(v) ? inf : std::max(m, v);
+              lo = std::isnan(v) ? -inf : std::min(lo, v);
+              const float dx = v - float(view_(c(x + 1, n.x), y, cz)), dy = v - float(view_(cx, cy1, cz)),
+                          dz = v - float(view_(cx, y, cz1));
+              sx = std::isnan(dx) ? inf : std::max(sx, std::abs(dx));
+              sy = std::isnan(dy) ? inf : std::max(sy, std::abs(dy));
+              sz = std::isnan(dz) ? inf : std::max(sz, std::abs(dz));
+            }
+            at(Max, bx, y) = m, at(Min, bx, y) = lo, at(Sx, bx, y) = sx, at(Sy, bx, y) = sy, at(Sz, bx, y) = sz;
           }
-      bricks_[b] = to_hu(m);
-      brick_min_[b] = to_hu(lo);
-      brick_slope_[b] = slope * hu_per_stored;
+        }
+      }
+      for (std::uint64_t by = 0; by < nb_.y; ++by)
+        for (std::uint64_t bx = 0; bx < nb_.x; ++bx) {
+          float m = -inf, lo = inf;
+          glm::vec3 slope(0.0f);
+          for (std::int64_t y = std::int64_t(by * brick) - 2; y <= std::int64_t(by * brick + brick) + 2; ++y) {
+            const std::uint64_t cy = c(y, n.y);
+            m = std::max(m, at(Max, bx, cy));
+            lo = std::min(lo, at(Min, bx, cy));
+            slope = glm::max(slope, glm::vec3(at(Sx, bx, cy), at(Sy, bx, cy), at(Sz, bx, cy)));
+          }
+          const std::uint64_t b = bx + nb_.x * (by + nb_.y * bz);
+          bricks_[b] = to_hu(m);
+          brick_min_[b] = to_hu(lo);
+          brick_slope_[b] = slope * hu_per_stored;
+        }
     });
   }
 
