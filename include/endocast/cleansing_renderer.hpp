@@ -386,29 +386,37 @@ private:
       return std::int64_t(std::ceil((t - t0) * inv_step - 1e-9));
     }
     [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
+    // the brick of the last sample, kept while the walk stays before its exit
+    double brick_exit = -1.0;
+    bool brick_empty = false;  // it cannot hold the crossing
+    double brick_slope = 0;    // |dHU/dt| along the ray there, at most
+
     /// The sample after k, whose signed distance from iso (negative: the near side) is g.
-    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) const noexcept {
+    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) noexcept {
       std::int64_t n = k + 1;
       const double t = grid_t(k);
-      const glm::dvec3 bf = glm::floor(index_at(t) * (1.0 / double(brick)));
-      const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
-                          bf.z < double(r.nb_.z);
-      if (skip && inside && !(g >= 0.0f)) {
-        const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
-        double exit = std::numeric_limits<double>::infinity();
-        for (int a = 0; a < 3; ++a) {
-          if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) * inv_di[a]);
-          else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) * inv_di[a]);
-        }
-        exit = std::max(exit, t);
-        double safe = t;  // the field is proven on the near side of iso before this
-        if (sign * ((*bound)[b] - iso) < 0.0f) {
-          safe = exit + 1e-9 * step;  // the brick, its exit face included, cannot hold the crossing
-        } else if (g < 0.0f) {
+      if (skip && !(g >= 0.0f) && !(t < brick_exit)) {
+        const glm::dvec3 bf = glm::floor(index_at(t) * (1.0 / double(brick)));
+        const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
+                            bf.z < double(r.nb_.z);
+        brick_exit = -1.0;
+        if (inside) {
+          const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
+          double exit = std::numeric_limits<double>::infinity();
+          for (int a = 0; a < 3; ++a) {
+            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) * inv_di[a]);
+            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) * inv_di[a]);
+          }
+          brick_exit = std::max(exit, t);
+          brick_empty = sign * ((*bound)[b] - iso) < 0.0f;
           const glm::vec3& s = r.brick_slope_[b];
-          const double slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);  // |dHU/dt| at most
-          if (slope > 0 && std::isfinite(slope)) safe = std::min(exit, t - double(g) / slope);
+          brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
         }
+      }
+      if (skip && !(g >= 0.0f) && t < brick_exit) {
+        double safe = t;  // the field is proven on the near side of iso before this
+        if (brick_empty) safe = brick_exit + 1e-9 * step;  // the brick, its exit face included, cannot hold it
+        else if (g < 0.0f && brick_slope > 0 && std::isfinite(brick_slope)) safe = std::min(brick_exit, t - double(g) / brick_slope);
         n = std::max(n, grid_after(safe));
       }
       if (grid_t(n) >= t1) n = std::max(k + 1, grid_after(t1));
@@ -430,7 +438,7 @@ private:
   /// falling (fluid -> tissue), refined; sampled as `Walk` says.
   [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
                           Crossing crossing, const RenderParams& q) const {
-    const Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
+    Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
     auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
     std::int64_t k = 0;  // the last sample, g at grid_t(k)
     float g = g_at(t0);
@@ -502,7 +510,7 @@ private:
       sample_values(sampler_, xs, ys, zs, slots.size(), values);
       std::size_t kept = 0;
       for (std::size_t j = 0; j < slots.size(); ++j) {
-        Slot sl = slots[j];
+        Slot& sl = slots[j];
         const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
         bool ended = false;
         if (sl.phase == 0) {
@@ -526,7 +534,10 @@ private:
           }
         }
         if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
-        if (!ended) slots[kept++] = sl;
+        if (!ended) {
+          if (kept != j) slots[kept] = sl;
+          ++kept;
+        }
       }
       slots.resize(kept);
       fill();
