@@ -631,10 +631,13 @@ private:
                                     const RenderParams& q) const {
     const double w = q.edge_width_mm;
     double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
+    double back[13];  // the field at t - 0.25 w j, sampled once for both passes
+    int sampled = 0;
     for (int j = 1; j <= 12; ++j) {
       const double tj = t - 0.25 * w * j;
       if (tj < t_min) break;
       const double v = field(eye + dir * tj);
+      back[j] = v, sampled = j;
       if (v > fluid) fluid = v, t_fluid = tj;
     }
     const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
@@ -642,13 +645,13 @@ private:
     // the crossing next to the wall: back from t to the first sample above the level (a brighter
     // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
     double t_hi = t;
-    for (int j = 1; j <= 12; ++j) {
+    for (int j = 1; j <= sampled; ++j) {
       const double tj = t - 0.25 * w * j;
-      if (tj < t_min || tj < t_fluid - 1e-9) break;
-      const double v = field(eye + dir * tj);
+      if (tj < t_fluid - 1e-9) break;
+      const double v = back[j];
       if (v >= level) {
         // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-        const double g_lo = level - v, g_hi = level - double(field(eye + dir * t_hi));
+        const double g_lo = level - v, g_hi = level - (j == 1 ? double(field(eye + dir * t_hi)) : back[j - 1]);
         if (!(g_hi > 0)) return t;
         return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
       }
