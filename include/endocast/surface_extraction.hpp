@@ -24,7 +24,6 @@
 #include <cmath>
 #include <functional>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <string>
 #include <vector>
@@ -116,10 +115,12 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   // load is contiguous. row_pass(data, rows, count, row_stride) gets `count` rows of nx values,
   // row i at data + i * row_stride, to filter along the rows' order (in place).
   const std::int64_t sizes[3] = {nx, ny, nz};
-  auto for_each_axis = [&](auto* data, auto&& line_pass, auto&& row_pass) {
-    detail::parallel_for(std::uint64_t(ny * nz), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * nx, nx); });
-    detail::parallel_for(std::uint64_t(nz), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * nx * ny, ny, nx); });
-    detail::parallel_for(std::uint64_t(ny), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * nx, nz, nx * ny); });
+  // `dim` is the array's size (the volume's, or a box of it); rows are dim[0] long.
+  auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
+    const std::int64_t w = dim[0], h = dim[1], d = dim[2];
+    detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
+    detail::parallel_for(std::uint64_t(d), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * w * h, h, w, w); });
+    detail::parallel_for(std::uint64_t(h), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * w, d, w * h, w); });
   };
   // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
   //    with clamped borders, so three short passes give it exactly
@@ -127,7 +128,7 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
   auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
   for_each_axis(
-      f.data(),
+      f.data(), sizes,
       [&](float* line, std::int64_t len) {
         float prev = line[0], cur = line[0];
         for (std::int64_t k = 0; k < len; ++k) {
@@ -136,15 +137,15 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           prev = cur, cur = next;
         }
       },
-      [&](float* rows, std::int64_t count, std::int64_t stride) {
+      [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
         // the rows before and at k as they were, since row k - 1 is overwritten by then
-        std::vector<float> prev(rows, rows + nx), cur(prev);
+        std::vector<float> prev(rows, rows + width), cur(prev);
         for (std::int64_t k = 0; k < count; ++k) {
           float* out = rows + k * stride;
           const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
-          for (std::int64_t x = 0; x < nx; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
+          for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
           prev.swap(cur);
-          std::copy(next, next + nx, cur.begin());
+          std::copy(next, next + width, cur.begin());
         }
       });
   auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
@@ -154,35 +155,58 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
   const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
   std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
+  // the bounding box of the voxels of each mark, inclusive
+  std::int64_t box_lo[3][3] = {{nx, ny, nz}, {nx, ny, nz}, {nx, ny, nz}}, box_hi[3][3] = {{-1, -1, -1}, {-1, -1, -1}, {-1, -1, -1}};
   const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
-  auto fill = [&](std::deque<glm::i64vec3>& queue, std::uint8_t mark, auto&& accept) {
-    while (!queue.empty()) {
-      const glm::i64vec3 c = queue.front();
-      queue.pop_front();
-      static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-      for (const auto& o : d) {
-        const glm::i64vec3 m(c.x + o[0], c.y + o[1], c.z + o[2]);
-        if (m.x < 0 || m.y < 0 || m.z < 0 || m.x >= nx || m.y >= ny || m.z >= nz) continue;
-        const std::size_t k = std::size_t(m.x + nx * (m.y + ny * m.z));
-        if (lumen[k] || !accept(f[k])) continue;
-        lumen[k] = mark;
-        queue.push_back(m);
-      }
+  // The connected set does not depend on the order of the visits: a stack of voxel indices
+  // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
+  auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
+    const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
+    auto visit = [&](std::size_t k) {
+      if (lumen[k] || !accept(f[k])) return;
+      lumen[k] = mark;
+      stack.push_back(k);
+    };
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
+      const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
+      for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
+      if (x > 0) visit(k - sx);
+      if (x + 1 < std::size_t(nx)) visit(k + sx);
+      if (y > 0) visit(k - sy);
+      if (y + 1 < std::size_t(ny)) visit(k + sy);
+      if (z > 0) visit(k - sz);
+      if (z + 1 < std::size_t(nz)) visit(k + sz);
     }
   };
   const float seed_value = at(s0.x, s0.y, s0.z);
   if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
-  std::deque<glm::i64vec3> queue{s0};
-  lumen[std::size_t(s0.x + nx * (s0.y + ny * s0.z))] = seed_value < iso ? 1 : 2;
+  std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
+  lumen[queue.front()] = seed_value < iso ? 1 : 2;
   if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
   else fill(queue, 2, [&](float x) { return x > second; });
   // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
-  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches
-  auto dilate = [&](std::uint8_t have) {
-    std::vector<std::uint8_t> d(lumen.size());
-    for (std::size_t i = 0; i < d.size(); ++i) d[i] = lumen[i] == have;
+  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
+  // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
+    if (box_hi[have][0] < 0) continue;  // none of it yet
+    std::int64_t lo[3], dim[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
+      dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - lo[a] + 1;
+    }
+    auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return std::size_t(x + lo[0] + nx * (y + lo[1] + ny * (z + lo[2])));
+    };
+    std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
+    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+      for (std::int64_t y = 0; y < dim[1]; ++y)
+        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
     for_each_axis(
-        d.data(),
+        near.data(), dim,
         [&](std::uint8_t* line, std::int64_t len) {
           std::vector<std::uint8_t> in(line, line + len);
           int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
@@ -193,19 +217,19 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
             line[k] = count > 0;
           }
         },
-        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride) {
+        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
           // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
           // they were in a ring of 4, since they are overwritten by then
-          std::vector<std::uint16_t> count(std::size_t(nx), 0);
-          std::vector<std::uint8_t> ring(std::size_t(4 * nx));
+          std::vector<std::uint16_t> count(std::size_t(width), 0);
+          std::vector<std::uint8_t> ring(std::size_t(4 * width));
           auto row = [&](std::int64_t k) { return rows + k * stride; };
           for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
-            for (std::int64_t x = 0; x < nx; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
+            for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
           for (std::int64_t k = 0; k < count_rows; ++k) {
             std::uint8_t* out = row(k);
-            std::uint8_t* kept = ring.data() + (k % 4) * nx;  // row k as it was, which leaves at k + 4
+            std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
             const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
-            for (std::int64_t x = 0; x < nx; ++x) {
+            for (std::int64_t x = 0; x < width; ++x) {
               int c = count[std::size_t(x)];
               if (k + 3 < count_rows) c += row(k + 3)[x];
               if (leaving) c -= leaving[x];
@@ -215,34 +239,23 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
             }
           }
         });
-    return d;
-  };
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
-    const std::vector<std::uint8_t> near = dilate(have);
-    std::deque<glm::i64vec3> next;
-    for (std::int64_t z = 0; z < nz; ++z)
-      for (std::int64_t y = 0; y < ny; ++y)
-        for (std::int64_t x = 0; x < nx; ++x) {
-          const std::size_t k = std::size_t(x + nx * (y + ny * z));
+    std::vector<std::size_t> next;
+    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+      for (std::int64_t y = 0; y < dim[1]; ++y)
+        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
+          const std::size_t k = global(x, y, z);
           const float fv = f[k];
-          if (lumen[k] || !near[k] || !(want == 2 ? fv > second : fv < iso)) continue;
+          if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
           lumen[k] = want;
-          next.emplace_back(x, y, z);
+          next.push_back(k);
         }
     fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
   }
   if (q.progress) q.progress(0.35);
   // 3. surface nets over the cells that touch the lumen, once per threshold, within the
   //    lumen's bounding box
-  std::int64_t lo[3] = {nx, ny, nz}, hi[3] = {-1, -1, -1};
-  for (std::int64_t z = 0; z < nz; ++z)
-    for (std::int64_t y = 0; y < ny; ++y)
-      for (std::int64_t x = 0; x < nx; ++x)
-        if (lumen[std::size_t(x + nx * (y + ny * z))]) {
-          const std::int64_t c[3] = {x, y, z};
-          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
-        }
+  std::int64_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
   for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
   WallMesh mesh;
   const glm::dmat3 m = index_per_world<double>(g);
