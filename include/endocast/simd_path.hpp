@@ -70,11 +70,14 @@ inline const char* simd_path_name(SimdPath path) noexcept {
 #if ENDOCAST_SIMD_X86 && defined(__clang__)
 #define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
       _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
 #define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                                      \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
       _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
-#define ENDOCAST_DETAIL_TARGET_END _Pragma("clang diagnostic pop") _Pragma("clang attribute pop")
+#define ENDOCAST_DETAIL_TARGET_END \
+  _Pragma("clang diagnostic pop") _Pragma("clang attribute pop") _Pragma("clang attribute pop")
 #elif ENDOCAST_SIMD_X86
 #define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                              \
   _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")") _Pragma("GCC diagnostic push") \

@@ -2753,11 +2753,14 @@ inline const char* simd_path_name(SimdPath path) noexcept {
 #if ENDOCAST_SIMD_X86 && defined(__clang__)
 #define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
       _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
 #define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                                      \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
       _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
-#define ENDOCAST_DETAIL_TARGET_END _Pragma("clang diagnostic pop") _Pragma("clang attribute pop")
+#define ENDOCAST_DETAIL_TARGET_END \
+  _Pragma("clang diagnostic pop") _Pragma("clang attribute pop") _Pragma("clang attribute pop")
 #elif ENDOCAST_SIMD_X86
 #define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                              \
   _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")") _Pragma("GCC diagnostic push") \
@@ -10061,10 +10064,10 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
   auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
   // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
   // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
-  // load is contiguous. row_pass(data, rows, count, row_stride) gets `count` rows of nx values,
-  // row i at data + i * row_stride, to filter along the rows' order (in place).
+  // load is contiguous. row_pass(rows, count, row_stride, width) gets `count` rows of `width`
+  // values, row i at rows + i * row_stride, to filter along the rows' order (in place). `dim`
+  // is the array's size: the volume's, or a box of it.
   const std::int64_t sizes[3] = {nx, ny, nz};
-  // `dim` is the array's size (the volume's, or a box of it); rows are dim[0] long.
   auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
     const std::int64_t w = dim[0], h = dim[1], d = dim[2];
     detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
