@@ -15,7 +15,8 @@
 /// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
 /// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
 /// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
-/// sampler, or a volume outside those limits, runs the scalar path.
+/// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
+/// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
 ///
 /// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
 /// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
