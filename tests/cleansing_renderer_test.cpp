@@ -118,6 +118,44 @@ TEST(CleansingRenderer, EmptySpaceSkippingLeavesTheImageUnchanged) {
   }
 }
 
+TEST(CleansingRenderer, BrickDistancesAreTheChessboardDistancesToTheBricksThatMayHoldTheCrossing) {
+  // against a brute-force search over every brick, for both crossings; and the map is cached
+  const CleansingRenderer<std::uint16_t> r(small_volume());
+  const RenderParams q = r.resolve(RenderParams{});
+  const glm::i64vec3 n(r.brick_grid());
+  for (const Crossing crossing : {Crossing::Rising, Crossing::Falling}) {
+    const float iso = float(crossing == Crossing::Rising ? q.iso_hu : q.second_iso_hu);
+    const auto d = r.brick_distances(iso, crossing);
+    ASSERT_EQ(d->size(), std::size_t(n.x * n.y * n.z));
+    EXPECT_EQ(d.get(), r.brick_distances(iso, crossing).get());
+    std::vector<glm::i64vec3> may_hold;
+    for (std::int64_t z = 0; z < n.z; ++z)
+      for (std::int64_t y = 0; y < n.y; ++y)
+        for (std::int64_t x = 0; x < n.x; ++x) {
+          const std::size_t b = std::size_t(x + n.x * (y + n.y * z));
+          const bool holds = crossing == Crossing::Rising ? r.brick_max()[b] >= iso : r.brick_min()[b] <= iso;
+          if (holds) may_hold.emplace_back(x, y, z);
+        }
+    ASSERT_FALSE(may_hold.empty());
+    std::size_t far = 0;
+    for (std::int64_t b = 0; b < n.x * n.y * n.z; b += 5) {
+      const glm::i64vec3 p(b % n.x, (b / n.x) % n.y, b / (n.x * n.y));
+      std::int64_t best = 255;
+      for (const auto& o : may_hold) {
+        const glm::i64vec3 e = glm::abs(o - p);
+        best = std::min(best, std::max(e.x, std::max(e.y, e.z)));
+      }
+      ASSERT_EQ(int((*d)[std::size_t(b)]), int(best)) << "brick " << p.x << ", " << p.y << ", " << p.z;
+      far += best >= 3;
+    }
+    // in air the map jumps farther than a brick (the falling crossing's empty bricks lie deep in
+    // fluid, which this phantom's 1.5 mm voxels leave few of)
+    if (crossing == Crossing::Rising) {
+      EXPECT_GT(far, 0u);
+    }
+  }
+}
+
 TEST(CleansingRenderer, PacketMarchFindsTheCrossingsOfAPlainFixedStepSearch) {
   // the first hits, marched as packets in float index space, against find_crossing over the
   // renderer's own field in double world coordinates, on the same grid, refined the same way

@@ -14,7 +14,7 @@
 /// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
 /// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
 /// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
-/// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
+/// and non-finite points go through sample(). A double
 /// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
 /// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
 ///
@@ -39,7 +39,7 @@ namespace detail {
 template <class T, class P>
 struct BatchArgs {
   const T* data;
-  std::int32_t nx, ny, nz, voxels;
+  std::int32_t nx, ny, nz;
   const P *x, *y, *z;
   std::size_t stride;
   Derivatives<float>* out;  // or null
@@ -72,11 +72,26 @@ inline vf gather(const std::int16_t* d, vi i) {
   const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
   return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
 }
+// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
+inline void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
+}
+inline void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
+}
 template <class T>
 inline vf gather(const T* d, vi i) {
   vf r;
   for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
   return r;
+}
+template <class T>
+inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
 }
 #include "detail/bspline_lanes.inl"
 }  // namespace endocast::detail::simd_avx512
@@ -98,11 +113,25 @@ inline vf gather(const std::int16_t* d, vi i) {
   const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
   return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
 }
+inline void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
+}
+inline void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
+}
 template <class T>
 inline vf gather(const T* d, vi i) {
   vf r;
   for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
   return r;
+}
+template <class T>
+inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
 }
 #include "detail/bspline_lanes.inl"
 }  // namespace endocast::detail::simd_avx2
@@ -173,8 +202,7 @@ template <class T, class real, class P>
 detail::BatchArgs<T, P> batch_args(const CubicBSplineSampler<T, real>& s, const P* x, const P* y, const P* z,
                                    std::size_t stride) noexcept {
   const glm::u64vec3& n = s.volume().size();
-  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z),
-          std::int32_t(std::min<std::uint64_t>(s.volume().voxel_count(), 0x7fffffff)), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
+  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
 }
 
 }  // namespace detail

@@ -2076,7 +2076,7 @@ private:
 /// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
 /// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
 /// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
-/// non-finite points and the last voxel of a 16-bit volume go through sample(). A double
+/// and non-finite points go through sample(). A double
 /// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
 /// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
 ///
@@ -2781,7 +2781,7 @@ namespace detail {
 template <class T, class P>
 struct BatchArgs {
   const T* data;
-  std::int32_t nx, ny, nz, voxels;
+  std::int32_t nx, ny, nz;
   const P *x, *y, *z;
   std::size_t stride;
   Derivatives<float>* out;  // or null
@@ -2814,17 +2814,33 @@ inline vf gather(const std::int16_t* d, vi i) {
   const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
   return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
 }
+// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
+inline void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
+}
+inline void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
+}
 template <class T>
 inline vf gather(const T* d, vi i) {
   vf r;
   for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
   return r;
 }
+template <class T>
+inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
 // ---- begin endocast/detail/bspline_lanes.inl ----
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi) and sqrt_lanes(vf); no header is included here, so that nothing
+// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
 // The sums are sample()'s, in the same order: the results differ from the scalar path only where
@@ -2951,9 +2967,8 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
   const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
   vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
   vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // a voxel narrower than the 4 bytes a gather reads: the last voxel of the volume is read by
-  // the scalar path, so that no gather reads past the end
-  if constexpr (sizeof(T) < 4) ok &= (base + (3 + 3 * nx + 3 * nxy) < a.voxels - 1);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
   base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
   const vf ref = gather(a.data, base + (1 + nx + nxy));
   vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
@@ -2961,8 +2976,10 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
     vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
     for (int j = 0; j < 4; ++j) {
       const vi row = base + (j * nx + k * nxy);
-      const vf r0 = gather(a.data, row) - ref, r1 = gather(a.data, row + 1) - ref, r2 = gather(a.data, row + 2) - ref,
-               r3 = gather(a.data, row + 3) - ref;
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
       const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
       t00 += wy.w[j] * s0;
       if constexpr (grad || hess) {
@@ -3038,17 +3055,32 @@ inline vf gather(const std::int16_t* d, vi i) {
   const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
   return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
 }
+inline void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
+}
+inline void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
+}
 template <class T>
 inline vf gather(const T* d, vi i) {
   vf r;
   for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
   return r;
 }
+template <class T>
+inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
 // ---- begin endocast/detail/bspline_lanes.inl ----
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi) and sqrt_lanes(vf); no header is included here, so that nothing
+// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
 // The sums are sample()'s, in the same order: the results differ from the scalar path only where
@@ -3175,9 +3207,8 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
   const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
   vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
   vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // a voxel narrower than the 4 bytes a gather reads: the last voxel of the volume is read by
-  // the scalar path, so that no gather reads past the end
-  if constexpr (sizeof(T) < 4) ok &= (base + (3 + 3 * nx + 3 * nxy) < a.voxels - 1);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
   base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
   const vf ref = gather(a.data, base + (1 + nx + nxy));
   vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
@@ -3185,8 +3216,10 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
     vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
     for (int j = 0; j < 4; ++j) {
       const vi row = base + (j * nx + k * nxy);
-      const vf r0 = gather(a.data, row) - ref, r1 = gather(a.data, row + 1) - ref, r2 = gather(a.data, row + 2) - ref,
-               r3 = gather(a.data, row + 3) - ref;
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
       const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
       t00 += wy.w[j] * s0;
       if constexpr (grad || hess) {
@@ -3311,8 +3344,7 @@ template <class T, class real, class P>
 detail::BatchArgs<T, P> batch_args(const CubicBSplineSampler<T, real>& s, const P* x, const P* y, const P* z,
                                    std::size_t stride) noexcept {
   const glm::u64vec3& n = s.volume().size();
-  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z),
-          std::int32_t(std::min<std::uint64_t>(s.volume().voxel_count(), 0x7fffffff)), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
+  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
 }
 
 }  // namespace detail
@@ -4155,9 +4187,14 @@ public:
     params.validate();
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
       throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
-    const RenderParams q = resolve(params);
-    const TaggingMeasurement* levels =
-        plan.fluid && !baseline && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
+    Frame q;
+    static_cast<RenderParams&>(q) = resolve(params);
+    const bool second = plan.fluid && !baseline;
+    if (q.skip_empty_space) {
+      q.rising = brick_distances(float(q.iso_hu), Crossing::Rising);
+      if (second) q.falling = brick_distances(float(q.second_iso_hu), Crossing::Falling);
+    }
+    const TaggingMeasurement* levels = second && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
     RenderBuffers out;
     out.resize(width, height);
     if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
@@ -4191,6 +4228,20 @@ public:
   [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return nb_; }
   [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks_; }
   [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return brick_min_; }
+  /// Per brick (x fastest), the chessboard distance in bricks, capped at 255, to the nearest
+  /// brick that may hold a crossing of `iso_hu` (rising: its dilated maximum reaches iso; falling:
+  /// its dilated minimum does; a NaN voxel in its support: it may): 0 for those bricks. Every
+  /// brick closer than that to an empty one is empty too, so a ray in an empty brick at distance
+  /// d passes the cube of 2d - 1 bricks around it unsampled. Computed once per threshold and
+  /// crossing (the last 8 are kept; thread-safe).
+  [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>> brick_distances(float iso_hu, Crossing crossing) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    for (const auto& entry : cache_->distances)
+      if (entry.iso == iso_hu && entry.crossing == crossing) return entry.distances;
+    if (cache_->distances.size() >= 8) cache_->distances.erase(cache_->distances.begin());
+    cache_->distances.push_back({iso_hu, crossing, std::make_shared<const std::vector<std::uint8_t>>(chessboard_distances(iso_hu, crossing))});
+    return cache_->distances.back().distances;
+  }
   [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
   [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
@@ -4201,10 +4252,57 @@ private:
     double t = 0;
     bool from_air = false;  // a second search that left the fluid into air found tissue from there
   };
+  struct DistanceEntry {
+    float iso;
+    Crossing crossing;
+    std::shared_ptr<const std::vector<std::uint8_t>> distances;
+  };
   struct TaggingCache {
     std::mutex mutex;
     std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
+    std::vector<DistanceEntry> distances;
   };
+  /// A frame's resolved parameters and its bricks' distance maps (null: brick by brick).
+  struct Frame : RenderParams {
+    std::shared_ptr<const std::vector<std::uint8_t>> rising, falling;  // at iso_hu, second_iso_hu
+    [[nodiscard]] const std::uint8_t* distances(double iso, Crossing crossing) const noexcept {
+      if (crossing == Crossing::Rising) return rising && iso == iso_hu ? rising->data() : nullptr;
+      return falling && iso == second_iso_hu ? falling->data() : nullptr;
+    }
+  };
+
+  // brick_distances(): two raster passes of the 26-neighbour chamfer with unit weights, which
+  // is exactly the chessboard distance
+  [[nodiscard]] std::vector<std::uint8_t> chessboard_distances(float iso, Crossing crossing) const {
+    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
+    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
+    std::vector<std::uint8_t> d(bound.size());
+    for (std::size_t b = 0; b < d.size(); ++b) d[b] = sign * (bound[b] - iso) < 0.0f ? 255 : 0;
+    const auto nx = std::int64_t(nb_.x), ny = std::int64_t(nb_.y), nz = std::int64_t(nb_.z);
+    auto pass = [&](int dir) {
+      for (std::int64_t zi = 0; zi < nz; ++zi)
+        for (std::int64_t yi = 0; yi < ny; ++yi)
+          for (std::int64_t xi = 0; xi < nx; ++xi) {
+            const std::int64_t z = dir > 0 ? zi : nz - 1 - zi, y = dir > 0 ? yi : ny - 1 - yi, x = dir > 0 ? xi : nx - 1 - xi;
+            std::uint8_t& m = d[std::size_t(x + nx * (y + ny * z))];
+            if (m == 0) continue;
+            int best = m;
+            // the 13 neighbours this pass has already visited
+            for (std::int64_t dz = -1; dz <= 0; ++dz)
+              for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                  if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                  const std::int64_t u = x + dir * dx, v = y + dir * dy, w = z + dir * dz;
+                  if (u < 0 || v < 0 || w < 0 || u >= nx || v >= ny || w >= nz) continue;
+                  best = std::min(best, int(d[std::size_t(u + nx * (v + ny * w))]) + 1);
+                }
+            m = std::uint8_t(std::min(best, 255));
+          }
+    };
+    pass(1);
+    pass(-1);
+    return d;
+  }
 
   [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
   [[nodiscard]] float to_hu(float stored) const noexcept {
@@ -4288,6 +4386,7 @@ private:
     float iso, sign;
     const std::vector<float>* bound;
     bool skip;
+    const std::uint8_t* distance;  // per brick, brick_distances() for this iso and crossing; null: brick by brick
 
     [[nodiscard]] double grid_t(std::int64_t k) const noexcept { return std::min(t0 + step * double(k), t1); }
     [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
@@ -4312,20 +4411,22 @@ private:
         brick_exit = -1.0;
         if (inside) {
           const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
+          brick_empty = sign * ((*bound)[b] - iso) < 0.0f;
+          // an empty brick at distance d: the cube of bricks within d - 1 of it is empty too
+          const double reach = brick_empty && distance ? double(std::max<std::uint8_t>(distance[b], 1)) : 1.0;
           double exit = std::numeric_limits<double>::infinity();
           for (int a = 0; a < 3; ++a) {
-            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + 1) * double(brick) - oi[a]) * inv_di[a]);
-            else if (di[a] < -1e-12) exit = std::min(exit, (bf[a] * double(brick) - oi[a]) * inv_di[a]);
+            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + reach) * double(brick) - oi[a]) * inv_di[a]);
+            else if (di[a] < -1e-12) exit = std::min(exit, ((bf[a] + 1 - reach) * double(brick) - oi[a]) * inv_di[a]);
           }
           brick_exit = std::max(exit, t);
-          brick_empty = sign * ((*bound)[b] - iso) < 0.0f;
           const glm::vec3& s = r.brick_slope_[b];
           brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
         }
       }
       if (skip && !(g >= 0.0f) && t < brick_exit) {
         double safe = t;  // the field is proven on the near side of iso before this
-        if (brick_empty) safe = brick_exit + 1e-9 * step;  // the brick, its exit face included, cannot hold it
+        if (brick_empty) safe = brick_exit + 1e-9 * step;  // the bricks, their exit faces included, cannot hold it
         else if (g < 0.0f && brick_slope > 0 && std::isfinite(brick_slope)) safe = std::min(brick_exit, t - double(g) / brick_slope);
         n = std::max(n, grid_after(safe));
       }
@@ -4334,20 +4435,20 @@ private:
     }
   };
   [[nodiscard]] Walk walk(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
-                          Crossing crossing, const RenderParams& q) const noexcept {
+                          Crossing crossing, const Frame& q) const noexcept {
     const glm::dvec3 di = m_ * dir;
     const bool rising = crossing == Crossing::Rising;
     const double step = q.step_voxels * mean_spacing_;
     glm::dvec3 inv(0.0);
     for (int a = 0; a < 3; ++a) inv[a] = std::abs(di[a]) > 1e-12 ? 1.0 / di[a] : 0.0;
     return {index_of(eye), di, glm::abs(di), t0, t1, step, inv, 1.0 / step, float(iso_hu), rising ? 1.0f : -1.0f,
-            rising ? &bricks_ : &brick_min_, q.skip_empty_space};
+            rising ? &bricks_ : &brick_min_, q.skip_empty_space, q.distances(iso_hu, crossing)};
   }
 
   /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
   /// falling (fluid -> tissue), refined; sampled as `Walk` says.
   [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
-                          Crossing crossing, const RenderParams& q) const {
+                          Crossing crossing, const Frame& q) const {
     Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
     auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
     std::int64_t k = 0;  // the last sample, g at grid_t(k)
@@ -4373,7 +4474,7 @@ private:
   /// The samples and brackets are march()'s (Walk); only the sample's rounding differs (float
   /// index points against march()'s double world points, a few 1e-5 voxels).
   void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
-                  const RenderParams& q, std::vector<Hit>& hits) const {
+                  const Frame& q, std::vector<Hit>& hits) const {
     constexpr std::size_t packet = 64;
     struct Slot {
       std::size_t ray;
@@ -4418,8 +4519,8 @@ private:
         xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
       }
       sample_values(sampler_, xs, ys, zs, slots.size(), values);
-      std::size_t kept = 0;
-      for (std::size_t j = 0; j < slots.size(); ++j) {
+      // backwards, so that a ray that ends takes the last slot, already updated, in its place
+      for (std::size_t j = slots.size(); j-- > 0;) {
         Slot& sl = slots[j];
         const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
         bool ended = false;
@@ -4444,12 +4545,11 @@ private:
           }
         }
         if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
-        if (!ended) {
-          if (kept != j) slots[kept] = sl;
-          ++kept;
+        if (ended) {
+          if (j + 1 != slots.size()) sl = slots.back();
+          slots.pop_back();
         }
       }
-      slots.resize(kept);
       fill();
     }
   }
@@ -4465,7 +4565,7 @@ private:
   /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
   /// or through a thin layer of it), the search continues in air for the air-tissue wall.
   [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                               const RenderParams& q) const {
+                               const Frame& q) const {
     if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
       // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
       // leaves it early): walk on until the ray enters the fluid (then march to its wall),
@@ -4573,7 +4673,10 @@ private:
   /// World-frame derivatives at a point.
   [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
     const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
-    const auto d = hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi);
+    return world_of(hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi));
+  }
+  /// Index-space derivatives in the world frame, in HU.
+  [[nodiscard]] Derivatives<float> world_of(const Derivatives<float>& d) const noexcept {
     Derivatives<float> w = to_world(d, glm::mat3(m_));
     const float s = float(view_.rescale().slope);
     w.value = to_hu(d.value);
@@ -4622,10 +4725,11 @@ private:
   };
 
   /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
-  /// in air; not found for the others).
+  /// in air; not found for the others) with the field's world derivatives there.
   template <bool Fluid, bool Cleansing>
-  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const RenderParams& q, bool curvature,
-                    const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first) const {
+  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const Frame& q, bool curvature,
+                    const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first,
+                    const Derivatives<float>& at_first) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
@@ -4704,7 +4808,7 @@ private:
       if (!h.found) return;
       t_initial = t_final = h.t;
       const glm::dvec3 x1 = eye + dir * h.t;
-      const Derivatives<float> d = world_derivatives(x1, false);
+      const Derivatives<float>& d = at_first;
       n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
       if constexpr (Fluid && Cleansing) {
         const double glen = glm::length(glm::dvec3(d.gradient));
@@ -4799,10 +4903,11 @@ private:
   }
 
   template <bool Fluid, bool Cleansing>
-  void render_all(const Camera& cam, const RenderParams& q, RenderBuffers& out, unsigned threads, bool curvature,
+  void render_all(const Camera& cam, const Frame& q, RenderBuffers& out, unsigned threads, bool curvature,
                   const TaggingMeasurement* levels) const {
     constexpr std::uint32_t tile = 16;
     const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+    const float eye_hu = field(cam.eye);  // where every ray that starts at the eye starts (t0 = 0)
     detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
       const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
       std::vector<std::size_t> pixels;
@@ -4819,7 +4924,7 @@ private:
           }
           RaySpan span;
           clip(cam.eye, *dir, q, span.t0, span.t1);
-          if (span.t1 > span.t0) span.eye_hu = field(cam.eye + *dir * span.t0);
+          if (span.t1 > span.t0) span.eye_hu = span.t0 == 0.0 ? eye_hu : field(cam.eye + *dir * span.t0);
           const bool air = span.t1 > span.t0 && start_of<Fluid, Cleansing>(span.eye_hu, span.t0, q) == Start::Air;
           pixels.push_back(i);
           dirs.push_back(*dir);
@@ -4828,8 +4933,17 @@ private:
         }
       std::vector<Hit> hits(pixels.size());
       first_hits(cam.eye, dirs, marched, q, hits);
-      for (std::size_t r = 0; r < pixels.size(); ++r)
-        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r]);
+      // the value and gradient at the hits, in one batched call
+      std::vector<glm::dvec3> at;
+      at.reserve(hits.size());
+      for (std::size_t r = 0; r < hits.size(); ++r)
+        if (hits[r].found) at.push_back(index_of(cam.eye + dirs[r] * hits[r].t));
+      std::vector<Derivatives<float>> first(at.size());
+      sample_many<NeedValue | NeedGradient>(sampler_, at.data(), at.size(), first.data());
+      for (std::size_t r = 0, j = 0; r < pixels.size(); ++r) {
+        const Derivatives<float> d = hits[r].found ? world_of(first[j++]) : Derivatives<float>{};
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r], d);
+      }
     });
   }
 

@@ -1,6 +1,6 @@
 // The batched B-spline (cubic_bspline_batch.hpp) against the point sampler, on every SIMD path
 // this CPU has: the same results within a few float roundings of the stencil's range, the
-// border, non-finite points and the last voxel of a 16-bit volume through the point sampler,
+// border and non-finite points through the point sampler, the last voxel read in bounds,
 // the sorted order of large batches invisible, curvature lanes equal to principal_curvatures().
 #include <endocast/cubic_bspline_batch.hpp>
 #include <endocast/detail/random.hpp>
@@ -145,8 +145,8 @@ TEST(CubicBSplineBatch, ReproducesAffineDataAndItsZeroHessian) {
 }
 
 TEST(CubicBSplineBatch, TheLastVoxelOfASixteenBitVolumeIsReadInBounds) {
-  // the stencil of a point just inside the far corner ends at the last voxel: a 4-byte gather
-  // there would read past the end, so that point goes through sample()
+  // the stencil of a point just inside the far corner ends at the last voxel: the lanes' 4-byte
+  // gathers of voxel pairs must end there (ASan in the asan preset)
   const auto v = random_volume<std::uint16_t>({6, 5, 5}, 0, 60000, 9);
   const CubicBSplineSampler<std::uint16_t, float> s(v);
   const glm::vec3 corner(3.5f, 2.5f, 2.5f);  // taps 2..5, 1..4, 1..4: the last is voxel (5, 4, 4)

@@ -1,7 +1,8 @@
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi) and sqrt_lanes(vf); no header is included here, so that nothing
+// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
 // The sums are sample()'s, in the same order: the results differ from the scalar path only where
@@ -128,9 +129,8 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
   const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
   vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
   vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // a voxel narrower than the 4 bytes a gather reads: the last voxel of the volume is read by
-  // the scalar path, so that no gather reads past the end
-  if constexpr (sizeof(T) < 4) ok &= (base + (3 + 3 * nx + 3 * nxy) < a.voxels - 1);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
   base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
   const vf ref = gather(a.data, base + (1 + nx + nxy));
   vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
@@ -138,8 +138,10 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
     vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
     for (int j = 0; j < 4; ++j) {
       const vi row = base + (j * nx + k * nxy);
-      const vf r0 = gather(a.data, row) - ref, r1 = gather(a.data, row + 1) - ref, r2 = gather(a.data, row + 2) - ref,
-               r3 = gather(a.data, row + 3) - ref;
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
       const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
       t00 += wy.w[j] * s0;
       if constexpr (grad || hess) {
