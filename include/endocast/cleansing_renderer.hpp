@@ -367,6 +367,10 @@ private:
     return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
   }
   [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+  // which side of iso a stored value is on, in HU as to_hu() has it
+  [[nodiscard]] CrossingTest crossing_test(float iso, Crossing crossing) const noexcept {
+    return {float(view_.rescale().slope), float(view_.rescale().intercept), iso, float(static_cast<int>(crossing))};
+  }
 
   void build_bricks(unsigned threads) {
     const glm::u64vec3 n = view_.size();
@@ -469,17 +473,20 @@ private:
         brick_exit = -1.0;
         if (inside) {
           const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
-          brick_empty = sign * ((*bound)[b] - iso) < 0.0f;
           // an empty brick at distance d: the cube of bricks within d - 1 of it is empty too
-          const double reach = brick_empty && distance ? double(std::max<std::uint8_t>(distance[b], 1)) : 1.0;
+          const std::uint8_t d = distance ? distance[b] : std::uint8_t(sign * ((*bound)[b] - iso) < 0.0f);
+          brick_empty = d > 0;
+          const double reach = brick_empty ? double(d) : 1.0;
           double exit = std::numeric_limits<double>::infinity();
           for (int a = 0; a < 3; ++a) {
             if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + reach) * double(brick) - oi[a]) * inv_di[a]);
             else if (di[a] < -1e-12) exit = std::min(exit, ((bf[a] + 1 - reach) * double(brick) - oi[a]) * inv_di[a]);
           }
           brick_exit = std::max(exit, t);
-          const glm::vec3& s = r.brick_slope_[b];
-          brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
+          if (!brick_empty) {
+            const glm::vec3& s = r.brick_slope_[b];
+            brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
+          }
         }
       }
       if (skip && !(g >= 0.0f) && t < brick_exit) {
@@ -529,30 +536,32 @@ private:
   /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
   /// `packet` rays advance together, their samples taken by one batched call
   /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
-  /// The samples and brackets are march()'s (Walk); only the sample's rounding differs (float
-  /// index points against march()'s double world points, a few 1e-5 voxels).
+  /// The samples and brackets are march()'s (Walk), from the field at each ray's start
+  /// (`start_hu`); only the sample's rounding differs (float index points against march()'s
+  /// double world points, a few 1e-5 voxels). The brackets are bisected together at the end
+  /// (`bisect_crossings()`, hit_search.inl's endocast_refine_bisection step for step).
   void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
-                  const Frame& q, std::vector<Hit>& hits) const {
+                  const std::vector<float>& start_hu, const Frame& q, std::vector<Hit>& hits) const {
     constexpr std::size_t packet = 64;
     struct Slot {
       std::size_t ray;
       Walk w;
       std::int64_t k, next;
       float g, g_next;
-      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip;
-                  // 3: bisecting [lo, hi] (`left` steps to go)
-      double lo, hi;
-      int left;
+      bool before_crossing;  // sampling the grid point before a crossing found after a skip
     };
-    // a bracket found: bisected in the packet too (hit_search.inl's endocast_refine_bisection,
-    // step for step), or refined on its own (Illinois)
-    auto bracketed = [&](Slot& sl, double lo, double hi, float g_lo, float g_hi) {
-      if (q.refinement == Refinement::Bisection && q.refine_steps > 0) {
-        sl.phase = 3, sl.lo = lo, sl.hi = hi, sl.left = q.refine_steps;
-        return false;
+    const bool bisect = q.refinement == Refinement::Bisection && q.refine_steps > 0;
+    std::vector<glm::dvec3> origins, directions;
+    std::vector<double> lo, hi;
+    std::vector<std::uint32_t> bracketed_rays;
+    // a bracket found: queued for the bisection, or refined on its own (Illinois)
+    auto bracketed = [&](const Slot& sl, double t_lo, double t_hi, float g_lo, float g_hi) {
+      if (bisect) {
+        origins.push_back(sl.w.oi), directions.push_back(sl.w.di), lo.push_back(t_lo), hi.push_back(t_hi);
+        bracketed_rays.push_back(std::uint32_t(sl.ray));
+      } else {
+        hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, t_lo, t_hi, double(g_lo), double(g_hi)}, q);
       }
-      hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, lo, hi, double(g_lo), double(g_hi)}, q);
-      return true;
     };
     std::vector<Slot> slots;
     slots.reserve(packet);
@@ -562,17 +571,22 @@ private:
       while (slots.size() < packet && next_ray < dirs.size()) {
         const std::size_t r = next_ray++;
         if (!(spans[r].y > spans[r].x)) continue;  // not marched
-        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0, 0.0, 0.0, 0});
+        Slot sl{r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, false};
+        sl.g = sl.w.sign * (start_hu[r] - sl.w.iso);
+        if (!sl.w.done(0)) slots.push_back(sl);
       }
     };
     fill();
     while (!slots.empty()) {
       for (std::size_t j = 0; j < slots.size(); ++j) {
         Slot& sl = slots[j];
-        double t = sl.w.t0;
-        if (sl.phase == 1) sl.next = sl.w.next(sl.k, sl.g, *this), t = sl.w.grid_t(sl.next);
-        else if (sl.phase == 2) t = sl.w.grid_t(sl.next - 1);
-        else if (sl.phase == 3) t = 0.5 * (sl.lo + sl.hi);
+        double t;
+        if (sl.before_crossing) {
+          t = sl.w.grid_t(sl.next - 1);
+        } else {
+          sl.next = sl.w.next(sl.k, sl.g, *this);
+          t = sl.w.grid_t(sl.next);
+        }
         const glm::dvec3 p = sl.w.index_at(t);
         xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
       }
@@ -582,27 +596,19 @@ private:
         Slot& sl = slots[j];
         const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
         bool ended = false;
-        if (sl.phase == 0) {
-          sl.g = g, sl.k = 0, sl.phase = 1;
-        } else if (sl.phase == 1) {
+        if (!sl.before_crossing) {
           if (g >= 0.0f && !(sl.g >= 0.0f)) {
-            if (sl.next == sl.k + 1) ended = bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g);
-            else sl.g_next = g, sl.phase = 2;
+            if (sl.next == sl.k + 1) bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g), ended = true;
+            else sl.g_next = g, sl.before_crossing = true;
           } else {
             sl.g = g, sl.k = sl.next;
           }
-        } else if (sl.phase == 2) {
-          const float g_prev = std::min(g, -1e-6f);
-          if (g_prev < 0.0f) ended = bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next);
-          else sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
         } else {
-          (g >= 0.0f ? sl.hi : sl.lo) = 0.5 * (sl.lo + sl.hi);
-          if (--sl.left == 0) {
-            hits[sl.ray] = {true, 0.5 * (sl.lo + sl.hi)};
-            ended = true;
-          }
+          const float g_prev = std::min(g, -1e-6f);
+          if (g_prev < 0.0f) bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next), ended = true;
+          else sl.g = sl.g_next, sl.k = sl.next, sl.before_crossing = false;
         }
-        if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
+        if (!ended && !sl.before_crossing && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
         if (ended) {
           if (j + 1 != slots.size()) sl = slots.back();
           slots.pop_back();
@@ -610,6 +616,11 @@ private:
       }
       fill();
     }
+    if (bracketed_rays.empty()) return;
+    const std::vector<int> steps(bracketed_rays.size(), q.refine_steps);
+    bisect_crossings(sampler_, origins.data(), directions.data(), lo.data(), hi.data(), steps.data(), steps.size(),
+                     crossing_test(float(q.iso_hu), Crossing::Rising));
+    for (std::size_t i = 0; i < bracketed_rays.size(); ++i) hits[bracketed_rays[i]] = {true, 0.5 * (lo[i] + hi[i])};
   }
 
   [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
@@ -699,15 +710,22 @@ private:
                                     const RenderParams& q) const {
     const double w = q.edge_width_mm;
     double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
-    double back[13];  // the field at t - 0.25 w j, sampled once for both passes
+    double back[13];  // the field at t - 0.25 w j (j = 0: at t), sampled once, in one batched call
     int sampled = 0;
-    for (int j = 1; j <= 12; ++j) {
-      const double tj = t - 0.25 * w * j;
-      if (tj < t_min) break;
-      const double v = field(eye + dir * tj);
-      back[j] = v, sampled = j;
-      if (v > fluid) fluid = v, t_fluid = tj;
+    {
+      double xs[13], ys[13], zs[13];
+      float values[13];
+      for (int j = 0; j <= 12; ++j) {
+        const double tj = t - 0.25 * w * j;
+        if (j > 0 && tj < t_min) break;
+        const glm::dvec3 p = index_of(eye + dir * tj);
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z, sampled = j;
+      }
+      sample_values(sampler_, xs, ys, zs, std::size_t(sampled + 1), values);
+      for (int j = 0; j <= sampled; ++j) back[j] = to_hu(values[j]);
     }
+    for (int j = 1; j <= sampled; ++j)
+      if (back[j] > fluid) fluid = back[j], t_fluid = t - 0.25 * w * j;
     const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
     if (!(level > q.second_iso_hu)) return t;
     // the crossing next to the wall: back from t to the first sample above the level (a brighter
@@ -719,7 +737,7 @@ private:
       const double v = back[j];
       if (v >= level) {
         // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-        const double g_lo = level - v, g_hi = level - (j == 1 ? double(field(eye + dir * t_hi)) : back[j - 1]);
+        const double g_lo = level - v, g_hi = level - back[j - 1];
         if (!(g_hi > 0)) return t;
         return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
       }
@@ -748,6 +766,13 @@ private:
     const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
     const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
     return q.tf_opacity_per_mm * tent * (1.0 - g);
+  }
+
+  /// The unit normal side * g / |g| turned towards the eye of a ray along `dir`; -dir where g is 0.
+  [[nodiscard]] static glm::dvec3 facing_normal(const glm::dvec3& g, double side, const glm::dvec3& dir) noexcept {
+    const double l = glm::length(g);
+    const glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
+    return glm::dot(n, dir) > 0 ? -n : n;
   }
 
   /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
@@ -783,11 +808,12 @@ private:
   };
 
   /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
-  /// in air; not found for the others) with the field's world derivatives there.
+  /// in air; not found for the others) with the field's world derivatives there and (cleansing)
+  /// the MIP behind it (`mips`).
   template <bool Fluid, bool Cleansing>
   void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const Frame& q, bool curvature,
                     const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first,
-                    const Derivatives<float>& at_first) const {
+                    const Derivatives<float>& at_first, double mip_first) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
@@ -833,11 +859,7 @@ private:
       out.transition[i] = std::uint8_t(Transition::EyeInTissue);
       return;
     }
-    auto unit_normal = [&](const glm::dvec3& g, double side) {
-      const double l = glm::length(g);
-      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
-      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
-    };
+    auto unit_normal = [&](const glm::dvec3& g, double side) { return facing_normal(g, side, dir); };
     bool eye_in_fluid = false;
     if constexpr (Fluid && Cleansing) {
       if (start == Start::Fluid) {  // the eye is in fluid: only the inverted wall
@@ -870,8 +892,7 @@ private:
       n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
       if constexpr (Fluid && Cleansing) {
         const double glen = glm::length(glm::dvec3(d.gradient));
-        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
-        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        const double mip = mip_first;
         bool level_hit = false;
         p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
         if (levels) {
@@ -955,6 +976,32 @@ private:
     }
   }
 
+  /// Per first hit (in `hits` order), the classifier's MIP: the maximum of mip_samples samples
+  /// mip_step_mm apart into the wall along the normal (hit_search.hpp's max_along: NaN samples
+  /// skipped, -3e38 if all are NaN), every hit's samples in one batched call.
+  [[nodiscard]] std::vector<double> mips(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<Hit>& hits,
+                                         const std::vector<Derivatives<float>>& at_hits, const RenderParams& q) const {
+    const auto n = std::size_t(std::max(q.classifier.mip_samples, 0));
+    std::vector<double> xs, ys, zs;
+    for (std::size_t r = 0, j = 0; r < hits.size(); ++r) {
+      if (!hits[r].found) continue;
+      const glm::dvec3 x1 = eye + dirs[r] * hits[r].t, inward = -facing_normal(glm::dvec3(at_hits[j++].gradient), -1.0, dirs[r]);
+      for (std::size_t i = 1; i <= n; ++i) {
+        const glm::dvec3 p = index_of(x1 + inward * (double(i) * q.classifier.mip_step_mm));
+        xs.push_back(p.x), ys.push_back(p.y), zs.push_back(p.z);
+      }
+    }
+    std::vector<float> values(xs.size());
+    sample_values(sampler_, xs.data(), ys.data(), zs.data(), xs.size(), values.data());
+    std::vector<double> out(at_hits.size(), -3.0e38);
+    for (std::size_t j = 0; j < out.size(); ++j)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double f = to_hu(values[j * n + i]);
+        if (f > out[j]) out[j] = f;
+      }
+    return out;
+  }
+
   /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
   [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
     return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
@@ -990,7 +1037,9 @@ private:
           marched.emplace_back(span.t0, air ? span.t1 : span.t0);
         }
       std::vector<Hit> hits(pixels.size());
-      first_hits(cam.eye, dirs, marched, q, hits);
+      std::vector<float> start_hu(spans.size());
+      for (std::size_t r = 0; r < spans.size(); ++r) start_hu[r] = spans[r].eye_hu;
+      first_hits(cam.eye, dirs, marched, start_hu, q, hits);
       // the value and gradient at the hits, in one batched call
       std::vector<glm::dvec3> at;
       at.reserve(hits.size());
@@ -998,9 +1047,14 @@ private:
         if (hits[r].found) at.push_back(index_of(cam.eye + dirs[r] * hits[r].t));
       std::vector<Derivatives<float>> first(at.size());
       sample_many<NeedValue | NeedGradient>(sampler_, at.data(), at.size(), first.data());
+      for (auto& d : first) d = world_of(d);
+      std::vector<double> mip;
+      if constexpr (Fluid && Cleansing) mip = mips(cam.eye, dirs, hits, first, q);
       for (std::size_t r = 0, j = 0; r < pixels.size(); ++r) {
-        const Derivatives<float> d = hits[r].found ? world_of(first[j++]) : Derivatives<float>{};
-        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r], d);
+        const bool hit = hits[r].found;
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r],
+                                       hit ? first[j] : Derivatives<float>{}, hit && !mip.empty() ? mip[j] : 0.0);
+        j += hit;
       }
     });
   }

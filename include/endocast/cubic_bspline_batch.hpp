@@ -23,10 +23,15 @@
 /// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
 /// of the stencil's range). The scalar path gives sample()'s bits.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
 
 #include "cubic_bspline.hpp"
 #include "curvature.hpp"
@@ -53,6 +58,30 @@ struct BatchArgs {
 constexpr unsigned batch_curvatures = 8u;
 
 }  // namespace detail
+
+/// Which side of a crossing a sampled value lies on, for `bisect_crossings()`: g = sign *
+/// ((scale * value + offset) - iso), the far side where g >= 0 (a NaN value: the near side).
+/// scale and offset map stored values to the threshold's units (a volume's rescale, for HU).
+struct CrossingTest {
+  float scale = 1.0f, offset = 0.0f, iso = 0.0f, sign = 1.0f;
+};
+
+namespace detail {
+
+// What the bisection lane kernel reads and writes, per ray r = rays[i].
+template <class T>
+struct BisectArgs {
+  const T* data;
+  std::int32_t nx, ny;
+  const glm::dvec3 *origins, *directions;
+  double *lo, *hi;
+  const glm::ivec3* cells;  // the cell that holds the ray's bracket
+  const int* steps;
+  const std::uint32_t* rays;
+  CrossingTest test;
+};
+
+}  // namespace detail
 }  // namespace endocast
 
 #if ENDOCAST_SIMD_X86
@@ -62,6 +91,7 @@ constexpr int lanes = 16;
 typedef float vf __attribute__((vector_size(64)));
 typedef std::int32_t vi __attribute__((vector_size(64)));
 typedef double vd __attribute__((vector_size(128)));
+typedef std::int64_t vl __attribute__((vector_size(128)));
 inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
 inline vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
 inline vf gather(const std::uint16_t* d, vi i) {
@@ -103,6 +133,7 @@ constexpr int lanes = 8;
 typedef float vf __attribute__((vector_size(32)));
 typedef std::int32_t vi __attribute__((vector_size(32)));
 typedef double vd __attribute__((vector_size(64)));
+typedef std::int64_t vl __attribute__((vector_size(64)));
 inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
 inline vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
 inline vf gather(const std::uint16_t* d, vi i) {
@@ -250,6 +281,92 @@ void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, cons
   detail::run_batch<NeedValue>(sampler, a, count, path, [&](std::size_t i) {
     values[i] = sampler.template sample<NeedValue>(glm::vec<3, P>(x[i], y[i], z[i])).value;
   });
+}
+
+/// Bisection of crossings along many rays (the ray-packet form of hit_search.hpp's
+/// Refinement::Bisection): ray i runs through the index points origins[i] + directions[i] t,
+/// its bracket [lo[i], hi[i]] (t) has the near side of `test` at lo and the far side at hi;
+/// each of its steps[i] halvings samples the midpoint, rounded to float index coordinates as
+/// `sample_values()` takes them, and keeps the half that holds the crossing. lo and hi are
+/// updated in place; the refined crossing is their midpoint.
+///
+/// A bracket inside one voxel cell (the fraction's floor the same at both ends, the stencil
+/// inside the volume) has its 4^3 stencil gathered once for all its steps; the others take
+/// batched steps (`sample_values()`) until theirs is. Error: the samples are sample_values()'s
+/// (within its bound of sample(), in the same sums); a point rounded to float may leave the
+/// cell by an ulp, where the cell's polynomial, continued, differs from its neighbour's by
+/// O(ulp^3) (the B-spline is C2). Degenerate: steps <= 0 leaves a ray alone; a NaN value
+/// counts as the near side; non-finite rays go through sample().
+template <class T>
+void bisect_crossings(const CubicBSplineSampler<T, float>& sampler, const glm::dvec3* origins, const glm::dvec3* directions,
+                      double* lo, double* hi, const int* steps, std::size_t count, const CrossingTest& test,
+                      SimdPath path = SimdPath::Best) {
+  const glm::vec<3, std::int64_t> n(sampler.volume().size());
+  path = resolved_simd_path(path);
+  const bool lanes = ENDOCAST_SIMD_X86 && path != SimdPath::Scalar && detail::batch_vectorisable(sampler);
+  auto far = [&](float v) { return test.sign * ((test.scale * v + test.offset) - test.iso) >= 0.0f; };
+  constexpr std::size_t chunk = 64;  // rays at a time, on the stack: a call for one ray allocates nothing
+  for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
+    const std::size_t m = std::min(chunk, count - c0);
+    const glm::dvec3 *o = origins + c0, *d = directions + c0;
+    double *l = lo + c0, *h = hi + c0;
+    auto point = [&](std::size_t i, double t) { return glm::vec3(o[i] + d[i] * t); };
+    int left[chunk];
+    glm::ivec3 cells[chunk];
+    std::uint32_t local[chunk], stepping[chunk];
+    float xs[chunk], ys[chunk], zs[chunk], values[chunk];
+    std::size_t locals = 0, stepped = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      left[i] = steps[c0 + i];
+      if (left[i] > 0) stepping[stepped++] = std::uint32_t(i);
+    }
+    while (stepped > 0) {
+      // the rays whose bracket has come to lie in one inner cell leave for the cell kernel
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < stepped; ++j) {
+        const std::uint32_t i = stepping[j];
+        if (lanes) {
+          const glm::vec3 a = point(i, l[i]), b = point(i, h[i]);
+          const glm::vec<3, std::int64_t> ca(glm::floor(a)), cb(glm::floor(b));
+          const bool finite = std::isfinite(a.x + a.y + a.z) && std::isfinite(b.x + b.y + b.z);
+          if (finite && ca == cb && glm::all(glm::greaterThanEqual(ca, glm::vec<3, std::int64_t>(1))) &&
+              glm::all(glm::lessThan(ca + std::int64_t(2), n))) {
+            cells[i] = glm::ivec3(ca);
+            local[locals++] = i;
+            continue;
+          }
+        }
+        stepping[kept++] = i;
+      }
+      if (kept == 0) break;
+      // one batched step for the others
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        const glm::vec3 p = point(i, 0.5 * (l[i] + h[i]));
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z;
+      }
+      sample_values(sampler, xs, ys, zs, kept, values, path);
+      stepped = 0;
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        (far(values[j]) ? h[i] : l[i]) = 0.5 * (l[i] + h[i]);
+        if (--left[i] > 0) stepping[stepped++] = i;
+      }
+    }
+#if ENDOCAST_SIMD_X86
+    if (locals > 0) {
+      const auto size = sampler.volume().size();
+      const detail::BisectArgs<T> a{sampler.volume().data(), std::int32_t(size.x), std::int32_t(size.y), o, d, l, h,
+                                    cells, left, local, test};
+      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
+      for (std::size_t first = 0; first < locals; first += w) {
+        const std::size_t k = std::min(w, locals - first);
+        if (path == SimdPath::Avx512) detail::simd_avx512::bisect_block<T>(a, first, k);
+        else detail::simd_avx2::bisect_block<T>(a, first, k);
+      }
+    }
+#endif
+  }
 }
 
 }  // namespace endocast

@@ -2085,10 +2085,15 @@ private:
 /// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
 /// of the stencil's range). The scalar path gives sample()'s bits.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
 
 // ---- begin endocast/curvature.hpp ----
 /// @file curvature.hpp
@@ -2795,6 +2800,30 @@ struct BatchArgs {
 constexpr unsigned batch_curvatures = 8u;
 
 }  // namespace detail
+
+/// Which side of a crossing a sampled value lies on, for `bisect_crossings()`: g = sign *
+/// ((scale * value + offset) - iso), the far side where g >= 0 (a NaN value: the near side).
+/// scale and offset map stored values to the threshold's units (a volume's rescale, for HU).
+struct CrossingTest {
+  float scale = 1.0f, offset = 0.0f, iso = 0.0f, sign = 1.0f;
+};
+
+namespace detail {
+
+// What the bisection lane kernel reads and writes, per ray r = rays[i].
+template <class T>
+struct BisectArgs {
+  const T* data;
+  std::int32_t nx, ny;
+  const glm::dvec3 *origins, *directions;
+  double *lo, *hi;
+  const glm::ivec3* cells;  // the cell that holds the ray's bracket
+  const int* steps;
+  const std::uint32_t* rays;
+  CrossingTest test;
+};
+
+}  // namespace detail
 }  // namespace endocast
 
 #if ENDOCAST_SIMD_X86
@@ -2804,6 +2833,7 @@ constexpr int lanes = 16;
 typedef float vf __attribute__((vector_size(64)));
 typedef std::int32_t vi __attribute__((vector_size(64)));
 typedef double vd __attribute__((vector_size(128)));
+typedef std::int64_t vl __attribute__((vector_size(128)));
 inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
 inline vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
 inline vf gather(const std::uint16_t* d, vi i) {
@@ -2839,7 +2869,7 @@ inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
 // i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
@@ -2863,10 +2893,22 @@ struct AxisLanes {
   vi i;  // the voxel below the point (tap 1 of 0..3)
 };
 
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
 // sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
 template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type q, std::int32_t size, AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
   const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
   q = q < lo ? lo : q;
   q = q > hi ? hi : q;
@@ -2874,12 +2916,8 @@ inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type 
   i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
   out.i = i;
   const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  out.w[0] = b * b * b * sixth;
-  out.w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  out.w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  out.w[3] = a3 * sixth;
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
   if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
     out.dw[0] = -b * b * 0.5f;
     out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
@@ -3035,6 +3073,68 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
   }
   return scalar;
 }
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.test.sign * ((a.test.scale * v + a.test.offset) - a.test.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
+}
 // ---- end endocast/detail/bspline_lanes.inl ----
 }  // namespace endocast::detail::simd_avx512
 ENDOCAST_DETAIL_TARGET_END
@@ -3045,6 +3145,7 @@ constexpr int lanes = 8;
 typedef float vf __attribute__((vector_size(32)));
 typedef std::int32_t vi __attribute__((vector_size(32)));
 typedef double vd __attribute__((vector_size(64)));
+typedef std::int64_t vl __attribute__((vector_size(64)));
 inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
 inline vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
 inline vf gather(const std::uint16_t* d, vi i) {
@@ -3079,7 +3180,7 @@ inline void gather_pair(const T* d, vi i, vf& first, vf& second) {
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
 // i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
@@ -3103,10 +3204,22 @@ struct AxisLanes {
   vi i;  // the voxel below the point (tap 1 of 0..3)
 };
 
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
 // sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
 template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type q, std::int32_t size, AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
   const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
   q = q < lo ? lo : q;
   q = q > hi ? hi : q;
@@ -3114,12 +3227,8 @@ inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type 
   i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
   out.i = i;
   const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  out.w[0] = b * b * b * sixth;
-  out.w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  out.w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  out.w[3] = a3 * sixth;
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
   if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
     out.dw[0] = -b * b * 0.5f;
     out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
@@ -3274,6 +3383,68 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
     if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
   }
   return scalar;
+}
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.test.sign * ((a.test.scale * v + a.test.offset) - a.test.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
 }
 // ---- end endocast/detail/bspline_lanes.inl ----
 }  // namespace endocast::detail::simd_avx2
@@ -3392,6 +3563,92 @@ void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, cons
   detail::run_batch<NeedValue>(sampler, a, count, path, [&](std::size_t i) {
     values[i] = sampler.template sample<NeedValue>(glm::vec<3, P>(x[i], y[i], z[i])).value;
   });
+}
+
+/// Bisection of crossings along many rays (the ray-packet form of hit_search.hpp's
+/// Refinement::Bisection): ray i runs through the index points origins[i] + directions[i] t,
+/// its bracket [lo[i], hi[i]] (t) has the near side of `test` at lo and the far side at hi;
+/// each of its steps[i] halvings samples the midpoint, rounded to float index coordinates as
+/// `sample_values()` takes them, and keeps the half that holds the crossing. lo and hi are
+/// updated in place; the refined crossing is their midpoint.
+///
+/// A bracket inside one voxel cell (the fraction's floor the same at both ends, the stencil
+/// inside the volume) has its 4^3 stencil gathered once for all its steps; the others take
+/// batched steps (`sample_values()`) until theirs is. Error: the samples are sample_values()'s
+/// (within its bound of sample(), in the same sums); a point rounded to float may leave the
+/// cell by an ulp, where the cell's polynomial, continued, differs from its neighbour's by
+/// O(ulp^3) (the B-spline is C2). Degenerate: steps <= 0 leaves a ray alone; a NaN value
+/// counts as the near side; non-finite rays go through sample().
+template <class T>
+void bisect_crossings(const CubicBSplineSampler<T, float>& sampler, const glm::dvec3* origins, const glm::dvec3* directions,
+                      double* lo, double* hi, const int* steps, std::size_t count, const CrossingTest& test,
+                      SimdPath path = SimdPath::Best) {
+  const glm::vec<3, std::int64_t> n(sampler.volume().size());
+  path = resolved_simd_path(path);
+  const bool lanes = ENDOCAST_SIMD_X86 && path != SimdPath::Scalar && detail::batch_vectorisable(sampler);
+  auto far = [&](float v) { return test.sign * ((test.scale * v + test.offset) - test.iso) >= 0.0f; };
+  constexpr std::size_t chunk = 64;  // rays at a time, on the stack: a call for one ray allocates nothing
+  for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
+    const std::size_t m = std::min(chunk, count - c0);
+    const glm::dvec3 *o = origins + c0, *d = directions + c0;
+    double *l = lo + c0, *h = hi + c0;
+    auto point = [&](std::size_t i, double t) { return glm::vec3(o[i] + d[i] * t); };
+    int left[chunk];
+    glm::ivec3 cells[chunk];
+    std::uint32_t local[chunk], stepping[chunk];
+    float xs[chunk], ys[chunk], zs[chunk], values[chunk];
+    std::size_t locals = 0, stepped = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      left[i] = steps[c0 + i];
+      if (left[i] > 0) stepping[stepped++] = std::uint32_t(i);
+    }
+    while (stepped > 0) {
+      // the rays whose bracket has come to lie in one inner cell leave for the cell kernel
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < stepped; ++j) {
+        const std::uint32_t i = stepping[j];
+        if (lanes) {
+          const glm::vec3 a = point(i, l[i]), b = point(i, h[i]);
+          const glm::vec<3, std::int64_t> ca(glm::floor(a)), cb(glm::floor(b));
+          const bool finite = std::isfinite(a.x + a.y + a.z) && std::isfinite(b.x + b.y + b.z);
+          if (finite && ca == cb && glm::all(glm::greaterThanEqual(ca, glm::vec<3, std::int64_t>(1))) &&
+              glm::all(glm::lessThan(ca + std::int64_t(2), n))) {
+            cells[i] = glm::ivec3(ca);
+            local[locals++] = i;
+            continue;
+          }
+        }
+        stepping[kept++] = i;
+      }
+      if (kept == 0) break;
+      // one batched step for the others
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        const glm::vec3 p = point(i, 0.5 * (l[i] + h[i]));
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z;
+      }
+      sample_values(sampler, xs, ys, zs, kept, values, path);
+      stepped = 0;
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        (far(values[j]) ? h[i] : l[i]) = 0.5 * (l[i] + h[i]);
+        if (--left[i] > 0) stepping[stepped++] = i;
+      }
+    }
+#if ENDOCAST_SIMD_X86
+    if (locals > 0) {
+      const auto size = sampler.volume().size();
+      const detail::BisectArgs<T> a{sampler.volume().data(), std::int32_t(size.x), std::int32_t(size.y), o, d, l, h,
+                                    cells, left, local, test};
+      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
+      for (std::size_t first = 0; first < locals; first += w) {
+        const std::size_t k = std::min(w, locals - first);
+        if (path == SimdPath::Avx512) detail::simd_avx512::bisect_block<T>(a, first, k);
+        else detail::simd_avx2::bisect_block<T>(a, first, k);
+      }
+    }
+#endif
+  }
 }
 
 }  // namespace endocast
@@ -4309,6 +4566,10 @@ private:
     return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
   }
   [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+  // which side of iso a stored value is on, in HU as to_hu() has it
+  [[nodiscard]] CrossingTest crossing_test(float iso, Crossing crossing) const noexcept {
+    return {float(view_.rescale().slope), float(view_.rescale().intercept), iso, float(static_cast<int>(crossing))};
+  }
 
   void build_bricks(unsigned threads) {
     const glm::u64vec3 n = view_.size();
@@ -4411,17 +4672,20 @@ private:
         brick_exit = -1.0;
         if (inside) {
           const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
-          brick_empty = sign * ((*bound)[b] - iso) < 0.0f;
           // an empty brick at distance d: the cube of bricks within d - 1 of it is empty too
-          const double reach = brick_empty && distance ? double(std::max<std::uint8_t>(distance[b], 1)) : 1.0;
+          const std::uint8_t d = distance ? distance[b] : std::uint8_t(sign * ((*bound)[b] - iso) < 0.0f);
+          brick_empty = d > 0;
+          const double reach = brick_empty ? double(d) : 1.0;
           double exit = std::numeric_limits<double>::infinity();
           for (int a = 0; a < 3; ++a) {
             if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + reach) * double(brick) - oi[a]) * inv_di[a]);
             else if (di[a] < -1e-12) exit = std::min(exit, ((bf[a] + 1 - reach) * double(brick) - oi[a]) * inv_di[a]);
           }
           brick_exit = std::max(exit, t);
-          const glm::vec3& s = r.brick_slope_[b];
-          brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
+          if (!brick_empty) {
+            const glm::vec3& s = r.brick_slope_[b];
+            brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
+          }
         }
       }
       if (skip && !(g >= 0.0f) && t < brick_exit) {
@@ -4471,30 +4735,32 @@ private:
   /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
   /// `packet` rays advance together, their samples taken by one batched call
   /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
-  /// The samples and brackets are march()'s (Walk); only the sample's rounding differs (float
-  /// index points against march()'s double world points, a few 1e-5 voxels).
+  /// The samples and brackets are march()'s (Walk), from the field at each ray's start
+  /// (`start_hu`); only the sample's rounding differs (float index points against march()'s
+  /// double world points, a few 1e-5 voxels). The brackets are bisected together at the end
+  /// (`bisect_crossings()`, hit_search.inl's endocast_refine_bisection step for step).
   void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
-                  const Frame& q, std::vector<Hit>& hits) const {
+                  const std::vector<float>& start_hu, const Frame& q, std::vector<Hit>& hits) const {
     constexpr std::size_t packet = 64;
     struct Slot {
       std::size_t ray;
       Walk w;
       std::int64_t k, next;
       float g, g_next;
-      int phase;  // 0: the first sample; 1: marching; 2: the sample before a crossing after a skip;
-                  // 3: bisecting [lo, hi] (`left` steps to go)
-      double lo, hi;
-      int left;
+      bool before_crossing;  // sampling the grid point before a crossing found after a skip
     };
-    // a bracket found: bisected in the packet too (hit_search.inl's endocast_refine_bisection,
-    // step for step), or refined on its own (Illinois)
-    auto bracketed = [&](Slot& sl, double lo, double hi, float g_lo, float g_hi) {
-      if (q.refinement == Refinement::Bisection && q.refine_steps > 0) {
-        sl.phase = 3, sl.lo = lo, sl.hi = hi, sl.left = q.refine_steps;
-        return false;
+    const bool bisect = q.refinement == Refinement::Bisection && q.refine_steps > 0;
+    std::vector<glm::dvec3> origins, directions;
+    std::vector<double> lo, hi;
+    std::vector<std::uint32_t> bracketed_rays;
+    // a bracket found: queued for the bisection, or refined on its own (Illinois)
+    auto bracketed = [&](const Slot& sl, double t_lo, double t_hi, float g_lo, float g_hi) {
+      if (bisect) {
+        origins.push_back(sl.w.oi), directions.push_back(sl.w.di), lo.push_back(t_lo), hi.push_back(t_hi);
+        bracketed_rays.push_back(std::uint32_t(sl.ray));
+      } else {
+        hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, t_lo, t_hi, double(g_lo), double(g_hi)}, q);
       }
-      hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, lo, hi, double(g_lo), double(g_hi)}, q);
-      return true;
     };
     std::vector<Slot> slots;
     slots.reserve(packet);
@@ -4504,17 +4770,22 @@ private:
       while (slots.size() < packet && next_ray < dirs.size()) {
         const std::size_t r = next_ray++;
         if (!(spans[r].y > spans[r].x)) continue;  // not marched
-        slots.push_back({r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, 0, 0.0, 0.0, 0});
+        Slot sl{r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, false};
+        sl.g = sl.w.sign * (start_hu[r] - sl.w.iso);
+        if (!sl.w.done(0)) slots.push_back(sl);
       }
     };
     fill();
     while (!slots.empty()) {
       for (std::size_t j = 0; j < slots.size(); ++j) {
         Slot& sl = slots[j];
-        double t = sl.w.t0;
-        if (sl.phase == 1) sl.next = sl.w.next(sl.k, sl.g, *this), t = sl.w.grid_t(sl.next);
-        else if (sl.phase == 2) t = sl.w.grid_t(sl.next - 1);
-        else if (sl.phase == 3) t = 0.5 * (sl.lo + sl.hi);
+        double t;
+        if (sl.before_crossing) {
+          t = sl.w.grid_t(sl.next - 1);
+        } else {
+          sl.next = sl.w.next(sl.k, sl.g, *this);
+          t = sl.w.grid_t(sl.next);
+        }
         const glm::dvec3 p = sl.w.index_at(t);
         xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
       }
@@ -4524,27 +4795,19 @@ private:
         Slot& sl = slots[j];
         const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
         bool ended = false;
-        if (sl.phase == 0) {
-          sl.g = g, sl.k = 0, sl.phase = 1;
-        } else if (sl.phase == 1) {
+        if (!sl.before_crossing) {
           if (g >= 0.0f && !(sl.g >= 0.0f)) {
-            if (sl.next == sl.k + 1) ended = bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g);
-            else sl.g_next = g, sl.phase = 2;
+            if (sl.next == sl.k + 1) bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g), ended = true;
+            else sl.g_next = g, sl.before_crossing = true;
           } else {
             sl.g = g, sl.k = sl.next;
           }
-        } else if (sl.phase == 2) {
-          const float g_prev = std::min(g, -1e-6f);
-          if (g_prev < 0.0f) ended = bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next);
-          else sl.g = sl.g_next, sl.k = sl.next, sl.phase = 1;
         } else {
-          (g >= 0.0f ? sl.hi : sl.lo) = 0.5 * (sl.lo + sl.hi);
-          if (--sl.left == 0) {
-            hits[sl.ray] = {true, 0.5 * (sl.lo + sl.hi)};
-            ended = true;
-          }
+          const float g_prev = std::min(g, -1e-6f);
+          if (g_prev < 0.0f) bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next), ended = true;
+          else sl.g = sl.g_next, sl.k = sl.next, sl.before_crossing = false;
         }
-        if (!ended && sl.phase == 1 && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
+        if (!ended && !sl.before_crossing && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
         if (ended) {
           if (j + 1 != slots.size()) sl = slots.back();
           slots.pop_back();
@@ -4552,6 +4815,11 @@ private:
       }
       fill();
     }
+    if (bracketed_rays.empty()) return;
+    const std::vector<int> steps(bracketed_rays.size(), q.refine_steps);
+    bisect_crossings(sampler_, origins.data(), directions.data(), lo.data(), hi.data(), steps.data(), steps.size(),
+                     crossing_test(float(q.iso_hu), Crossing::Rising));
+    for (std::size_t i = 0; i < bracketed_rays.size(); ++i) hits[bracketed_rays[i]] = {true, 0.5 * (lo[i] + hi[i])};
   }
 
   [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
@@ -4641,15 +4909,22 @@ private:
                                     const RenderParams& q) const {
     const double w = q.edge_width_mm;
     double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
-    double back[13];  // the field at t - 0.25 w j, sampled once for both passes
+    double back[13];  // the field at t - 0.25 w j (j = 0: at t), sampled once, in one batched call
     int sampled = 0;
-    for (int j = 1; j <= 12; ++j) {
-      const double tj = t - 0.25 * w * j;
-      if (tj < t_min) break;
-      const double v = field(eye + dir * tj);
-      back[j] = v, sampled = j;
-      if (v > fluid) fluid = v, t_fluid = tj;
+    {
+      double xs[13], ys[13], zs[13];
+      float values[13];
+      for (int j = 0; j <= 12; ++j) {
+        const double tj = t - 0.25 * w * j;
+        if (j > 0 && tj < t_min) break;
+        const glm::dvec3 p = index_of(eye + dir * tj);
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z, sampled = j;
+      }
+      sample_values(sampler_, xs, ys, zs, std::size_t(sampled + 1), values);
+      for (int j = 0; j <= sampled; ++j) back[j] = to_hu(values[j]);
     }
+    for (int j = 1; j <= sampled; ++j)
+      if (back[j] > fluid) fluid = back[j], t_fluid = t - 0.25 * w * j;
     const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
     if (!(level > q.second_iso_hu)) return t;
     // the crossing next to the wall: back from t to the first sample above the level (a brighter
@@ -4661,7 +4936,7 @@ private:
       const double v = back[j];
       if (v >= level) {
         // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-        const double g_lo = level - v, g_hi = level - (j == 1 ? double(field(eye + dir * t_hi)) : back[j - 1]);
+        const double g_lo = level - v, g_hi = level - back[j - 1];
         if (!(g_hi > 0)) return t;
         return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
       }
@@ -4690,6 +4965,13 @@ private:
     const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
     const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
     return q.tf_opacity_per_mm * tent * (1.0 - g);
+  }
+
+  /// The unit normal side * g / |g| turned towards the eye of a ray along `dir`; -dir where g is 0.
+  [[nodiscard]] static glm::dvec3 facing_normal(const glm::dvec3& g, double side, const glm::dvec3& dir) noexcept {
+    const double l = glm::length(g);
+    const glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
+    return glm::dot(n, dir) > 0 ? -n : n;
   }
 
   /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
@@ -4725,11 +5007,12 @@ private:
   };
 
   /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
-  /// in air; not found for the others) with the field's world derivatives there.
+  /// in air; not found for the others) with the field's world derivatives there and (cleansing)
+  /// the MIP behind it (`mips`).
   template <bool Fluid, bool Cleansing>
   void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const Frame& q, bool curvature,
                     const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first,
-                    const Derivatives<float>& at_first) const {
+                    const Derivatives<float>& at_first, double mip_first) const {
     const glm::dvec3 eye = cam.eye;
     const glm::dvec3 up = -glm::normalize(q.gravity);
     out.depth[i] = std::numeric_limits<float>::infinity();
@@ -4775,11 +5058,7 @@ private:
       out.transition[i] = std::uint8_t(Transition::EyeInTissue);
       return;
     }
-    auto unit_normal = [&](const glm::dvec3& g, double side) {
-      const double l = glm::length(g);
-      glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
-      return glm::dot(n, dir) > 0 ? -n : n;  // towards the eye
-    };
+    auto unit_normal = [&](const glm::dvec3& g, double side) { return facing_normal(g, side, dir); };
     bool eye_in_fluid = false;
     if constexpr (Fluid && Cleansing) {
       if (start == Start::Fluid) {  // the eye is in fluid: only the inverted wall
@@ -4812,8 +5091,7 @@ private:
       n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
       if constexpr (Fluid && Cleansing) {
         const double glen = glm::length(glm::dvec3(d.gradient));
-        auto f = [&](const glm::dvec3& x) { return double(field(x)); };
-        const double mip = max_along(f, x1, -n_first, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        const double mip = mip_first;
         bool level_hit = false;
         p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
         if (levels) {
@@ -4897,6 +5175,32 @@ private:
     }
   }
 
+  /// Per first hit (in `hits` order), the classifier's MIP: the maximum of mip_samples samples
+  /// mip_step_mm apart into the wall along the normal (hit_search.hpp's max_along: NaN samples
+  /// skipped, -3e38 if all are NaN), every hit's samples in one batched call.
+  [[nodiscard]] std::vector<double> mips(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<Hit>& hits,
+                                         const std::vector<Derivatives<float>>& at_hits, const RenderParams& q) const {
+    const auto n = std::size_t(std::max(q.classifier.mip_samples, 0));
+    std::vector<double> xs, ys, zs;
+    for (std::size_t r = 0, j = 0; r < hits.size(); ++r) {
+      if (!hits[r].found) continue;
+      const glm::dvec3 x1 = eye + dirs[r] * hits[r].t, inward = -facing_normal(glm::dvec3(at_hits[j++].gradient), -1.0, dirs[r]);
+      for (std::size_t i = 1; i <= n; ++i) {
+        const glm::dvec3 p = index_of(x1 + inward * (double(i) * q.classifier.mip_step_mm));
+        xs.push_back(p.x), ys.push_back(p.y), zs.push_back(p.z);
+      }
+    }
+    std::vector<float> values(xs.size());
+    sample_values(sampler_, xs.data(), ys.data(), zs.data(), xs.size(), values.data());
+    std::vector<double> out(at_hits.size(), -3.0e38);
+    for (std::size_t j = 0; j < out.size(); ++j)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double f = to_hu(values[j * n + i]);
+        if (f > out[j]) out[j] = f;
+      }
+    return out;
+  }
+
   /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
   [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
     return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
@@ -4932,7 +5236,9 @@ private:
           marched.emplace_back(span.t0, air ? span.t1 : span.t0);
         }
       std::vector<Hit> hits(pixels.size());
-      first_hits(cam.eye, dirs, marched, q, hits);
+      std::vector<float> start_hu(spans.size());
+      for (std::size_t r = 0; r < spans.size(); ++r) start_hu[r] = spans[r].eye_hu;
+      first_hits(cam.eye, dirs, marched, start_hu, q, hits);
       // the value and gradient at the hits, in one batched call
       std::vector<glm::dvec3> at;
       at.reserve(hits.size());
@@ -4940,9 +5246,14 @@ private:
         if (hits[r].found) at.push_back(index_of(cam.eye + dirs[r] * hits[r].t));
       std::vector<Derivatives<float>> first(at.size());
       sample_many<NeedValue | NeedGradient>(sampler_, at.data(), at.size(), first.data());
+      for (auto& d : first) d = world_of(d);
+      std::vector<double> mip;
+      if constexpr (Fluid && Cleansing) mip = mips(cam.eye, dirs, hits, first, q);
       for (std::size_t r = 0, j = 0; r < pixels.size(); ++r) {
-        const Derivatives<float> d = hits[r].found ? world_of(first[j++]) : Derivatives<float>{};
-        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r], d);
+        const bool hit = hits[r].found;
+        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r],
+                                       hit ? first[j] : Derivatives<float>{}, hit && !mip.empty() ? mip[j] : 0.0);
+        j += hit;
       }
     });
   }

@@ -1,7 +1,7 @@
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
 // i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
@@ -25,10 +25,22 @@ struct AxisLanes {
   vi i;  // the voxel below the point (tap 1 of 0..3)
 };
 
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
 // sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
 template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type q, std::int32_t size, AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
   const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
   q = q < lo ? lo : q;
   q = q > hi ? hi : q;
@@ -36,12 +48,8 @@ inline __attribute__((always_inline)) void axis_lanes(typename LanesOf<P>::type 
   i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
   out.i = i;
   const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  out.w[0] = b * b * b * sixth;
-  out.w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  out.w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  out.w[3] = a3 * sixth;
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
   if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
     out.dw[0] = -b * b * 0.5f;
     out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
@@ -196,4 +204,66 @@ std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::si
     if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
   }
   return scalar;
+}
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.test.sign * ((a.test.scale * v + a.test.offset) - a.test.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
 }
