@@ -14,8 +14,24 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <string>
 
 using namespace endocast;
+
+namespace {
+
+// The process's peak resident memory (VmHWM, MiB); reset_peak() makes it the current size
+// (Linux: 5 written to /proc/self/clear_refs). -1 where /proc has neither.
+double peak_mib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1.0;
+}
+bool reset_peak() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const unsigned threads = argc > 1 ? unsigned(std::atoi(argv[1])) : 1u;
@@ -27,9 +43,12 @@ int main(int argc, char** argv) {
   q.seed = phantom.poses().front().position;
   q.gravity = phantom.gravity();
   q.threads = threads;
+  const bool peak_reset = reset_peak();
+  const double resident_before = peak_mib();
   auto t0 = std::chrono::steady_clock::now();
   const WallMesh wall = extract_wall(ct, q);
   const double ours = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double extra = peak_mib() - resident_before, volume_mib = double(ct.voxel_count() * sizeof(std::uint16_t)) / 1048576.0;
 
   vtkSMPTools::Initialize(int(threads));
   vtkNew<vtkImageData> image;
@@ -51,5 +70,8 @@ int main(int argc, char** argv) {
   std::printf("  endocast extract_wall:       %.3f s, %zu triangles (the colon wall only, refined, cleansed)\n", ours,
               wall.triangles.size());
   std::printf("  ratio %.2f (goal <= 2)\n", ours / vtk);
+  if (peak_reset && resident_before > 0)
+    std::printf("  extract_wall's memory: %.0f MiB at its peak beyond the %.0f MiB already resident (the %.0f MiB volume "
+                "among it): %.2fx the volume (goal <= 3)\n", extra, resident_before, volume_mib, extra / volume_mib);
   return 0;
 }
