@@ -22,7 +22,7 @@ if(ENDOCAST_TEST_SINGLE_HEADER)
   file(GLOB_RECURSE _endocast_headers RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/endocast/*.hpp)
   foreach(_h IN LISTS _endocast_headers)
-    if(_h MATCHES "^endocast/(gl/|mesh_export\\.hpp|io/dicom\\.hpp)")
+    if(_h MATCHES "^endocast/(render/gl/|mesh/mesh_export\\.hpp|io/dicom\\.hpp)")
       # the optional parts (OpenGL, OpenMesh, GDCM) are not in the single header: copied as they are,
       # so their own includes reach the single header through the shims
       configure_file(${PROJECT_SOURCE_DIR}/include/${_h} ${CMAKE_CURRENT_BINARY_DIR}/single_shim/${_h} COPYONLY)

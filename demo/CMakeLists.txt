@@ -1,39 +1,50 @@
-# argument parsing (CLI11, for the tools only: the headers never include it) and input loading,
-# shared by the command-line tool and the viewer
+# argument parsing on CLI11, for the tools only: the headers never include it
 find_package(CLI11 2.1 CONFIG QUIET)
 if(NOT CLI11_FOUND)
   message(FATAL_ERROR "The endocast tools parse their command lines with CLI11, which was not found. "
                       "Install it (Debian: apt-get install libcli11-dev, or run tools/install-deps), "
                       "or configure with -DENDOCAST_BUILD_DEMO=OFF for the headers, tests and benchmarks only.")
 endif()
-add_library(endocast_cli_input STATIC cli/arguments.cpp cli/input.cpp)
-target_link_libraries(endocast_cli_input PUBLIC ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads PRIVATE CLI11::CLI11)
+# What the command-line tool, the reports and the viewer share (demo/common/): argument
+# parsing, input loading (a file, a DICOM folder or the phantom), progress lines, and the
+# procedural textures (the viewer draws the polyp lookup that the cleansing report measures).
+add_library(endocast_tool_common STATIC common/arguments.cpp common/input.cpp common/procedural_textures.cpp)
+target_include_directories(endocast_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(endocast_tool_common PUBLIC ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads PRIVATE CLI11::CLI11)
 if(ENDOCAST_HAVE_DICOM)
-  target_link_libraries(endocast_cli_input PUBLIC endocast::dicom)
+  target_link_libraries(endocast_tool_common PUBLIC endocast::dicom)
 endif()
 
+# The report generators of `endocast report` (demo/report/): a library beside the tool's core.
+add_library(endocast_reports STATIC report/report.cpp report/report_kernels.cpp report/report_cleansing.cpp)
+target_include_directories(endocast_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/report)
+target_link_libraries(endocast_reports PUBLIC endocast_tool_common ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
+if(ENDOCAST_HAVE_OPENMESH)
+  target_sources(endocast_reports PRIVATE report/report_mesh.cpp)
+  target_link_libraries(endocast_reports PUBLIC endocast::openmesh)
+  target_compile_definitions(endocast_reports PUBLIC ENDOCAST_CLI_WITH_OPENMESH=1)
+endif()
+
+# The command-line tool (demo/cli/): one file per command, a table of them (commands.cpp).
 add_executable(endocast_cli
   cli/main.cpp
+  cli/commands.cpp
   cli/phantom_command.cpp
   cli/info_command.cpp
   cli/slice_command.cpp
   cli/convert_command.cpp
-  cli/report.cpp
   cli/render_command.cpp
   cli/render_options.cpp
   cli/centreline_command.cpp
-  cli/report_kernels.cpp
-  cli/report_cleansing.cpp
-  viewer/procedural_textures.cpp)  # the viewer's polyp lookup, measured by report cleansing
-target_include_directories(endocast_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+  cli/report_command.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)
-  target_sources(endocast_cli PRIVATE cli/export_mesh_command.cpp cli/report_mesh.cpp)
+  target_sources(endocast_cli PRIVATE cli/export_mesh_command.cpp)
   target_link_libraries(endocast_cli PRIVATE endocast::openmesh)
   target_compile_definitions(endocast_cli PRIVATE ENDOCAST_CLI_WITH_OPENMESH=1)
 endif()
 target_compile_definitions(endocast_cli PRIVATE ENDOCAST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(endocast_cli PRIVATE endocast_cli_input ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
+target_link_libraries(endocast_cli PRIVATE endocast_reports endocast_tool_common ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
 install(TARGETS endocast_cli RUNTIME DESTINATION bin)
 
 # The viewer: GLFW window, Dear ImGui (Debian's libimgui-dev, through pkg-config), the GPU path.
@@ -61,9 +72,8 @@ if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
   add_library(endocast_viewer_core STATIC
     viewer/viewer_settings.cpp
     viewer/fly_camera.cpp
-    viewer/procedural_textures.cpp
     viewer/shading_source.cpp)
-  target_link_libraries(endocast_viewer_core PUBLIC endocast::endocast endocast_dev_flags)
+  target_link_libraries(endocast_viewer_core PUBLIC endocast::endocast endocast_tool_common endocast_dev_flags)
   target_include_directories(endocast_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
   target_include_directories(endocast_viewer_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
@@ -74,7 +84,7 @@ if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
     viewer/scene.cpp
     viewer/frame_renderer.cpp)
   set_target_properties(endocast_viewer PROPERTIES OUTPUT_NAME endocast-viewer)
-  target_link_libraries(endocast_viewer PRIVATE endocast_viewer_core endocast_cli_input endocast::gl glfw PkgConfig::IMGUI
+  target_link_libraries(endocast_viewer PRIVATE endocast_viewer_core endocast_tool_common endocast::gl glfw PkgConfig::IMGUI
                         endocast_dev_flags Threads::Threads)
   install(TARGETS endocast_viewer RUNTIME DESTINATION bin)
   set(ENDOCAST_HAVE_VIEWER ON PARENT_SCOPE)

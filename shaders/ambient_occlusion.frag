@@ -6,7 +6,7 @@ uniform float u_strength;
 uniform float u_px_per_radian;  // image scale at the centre of the view
 layout(location = 0) out vec4 o_ao;
 
-float endocast_depth(ivec2 p) { return endocast_gbuffer(endocast_pixel_index(p), 0); }
+float endocast_depth(ivec2 p) { return endocast_gbuffer(endocast_pixel_index(p), ENDOCAST_SLOT_DEPTH); }
 
 void main() {
   ivec2 px = endocast_gbuffer_pixel(u_size);

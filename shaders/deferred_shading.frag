@@ -47,20 +47,20 @@ float endocast_ambient(ivec2 px) {
 }
 
 vec3 endocast_buffer_view(int i, ivec2 px) {
-  float depth = endocast_gbuffer(i, 0);
+  float depth = endocast_gbuffer(i, ENDOCAST_SLOT_DEPTH);
   bool hit = !isinf(depth);
   if (u_view_mode == 1) return hit ? vec3(1.0 - clamp(depth / 80.0, 0.0, 1.0)) : vec3(0.0);
   if (u_view_mode == 2) {
-    float d0 = endocast_gbuffer(i, 1);
+    float d0 = endocast_gbuffer(i, ENDOCAST_SLOT_INITIAL_DEPTH);
     return isinf(d0) ? vec3(0.0) : vec3(1.0 - clamp(d0 / 80.0, 0.0, 1.0));
   }
-  if (u_view_mode == 3) return vec3(clamp(endocast_gbuffer(i, 2) / 20.0, 0.0, 1.0));
-  if (u_view_mode == 4) return hit ? endocast_gbuffer3(i, 9) * 0.5 + 0.5 : vec3(0.0);
-  if (u_view_mode == 5) return hit ? fract(endocast_gbuffer3(i, 12) / 40.0) : vec3(0.0);
-  if (u_view_mode == 6) return vec3(endocast_gbuffer(i, 6), 0.0, 0.0);
-  if (u_view_mode == 7) return vec3(endocast_gbuffer(i, 7));
+  if (u_view_mode == 3) return vec3(clamp(endocast_gbuffer(i, ENDOCAST_SLOT_FLUID_DEPTH) / 20.0, 0.0, 1.0));
+  if (u_view_mode == 4) return hit ? endocast_gbuffer3(i, ENDOCAST_SLOT_NORMAL) * 0.5 + 0.5 : vec3(0.0);
+  if (u_view_mode == 5) return hit ? fract(endocast_gbuffer3(i, ENDOCAST_SLOT_POSITION) / 40.0) : vec3(0.0);
+  if (u_view_mode == 6) return vec3(endocast_gbuffer(i, ENDOCAST_SLOT_HIGH_INTENSITY), 0.0, 0.0);
+  if (u_view_mode == 7) return vec3(endocast_gbuffer(i, ENDOCAST_SLOT_RECONSTRUCTED));
   if (u_view_mode == 8)
-    return hit ? vec3(clamp(0.5 + endocast_gbuffer(i, 4) * 2.5, 0.0, 1.0), clamp(0.5 + endocast_gbuffer(i, 5) * 2.5, 0.0, 1.0), 0.5)
+    return hit ? vec3(clamp(0.5 + endocast_gbuffer(i, ENDOCAST_SLOT_K1) * 2.5, 0.0, 1.0), clamp(0.5 + endocast_gbuffer(i, ENDOCAST_SLOT_K2) * 2.5, 0.0, 1.0), 0.5)
                : vec3(0.0);
   return vec3(texelFetch(u_ao, ivec2(px.x, u_size.y - 1 - px.y), 0).r);
 }
@@ -73,12 +73,12 @@ void main() {
     o_colour = vec4(endocast_buffer_view(i, px), 1.0);
     return;
   }
-  float depth = endocast_gbuffer(i, 0);
-  vec3 dir = endocast_gbuffer3(i, 15);
+  float depth = endocast_gbuffer(i, ENDOCAST_SLOT_DEPTH);
+  vec3 dir = endocast_gbuffer3(i, ENDOCAST_SLOT_RAY_DIRECTION);
   vec3 colour = vec3(0.0);
   if (!isinf(depth) && depth > 0.0) {
-    vec3 n = endocast_gbuffer3(i, 9);
-    vec3 x = endocast_gbuffer3(i, 12);
+    vec3 n = endocast_gbuffer3(i, ENDOCAST_SLOT_NORMAL);
+    vec3 x = endocast_gbuffer3(i, ENDOCAST_SLOT_POSITION);
     vec3 to_light = -dir;  // the headlight: light and eye coincide, so the half vector is -dir
     vec3 albedo = endocast_mucosa;
 #if ENDOCAST_PERLIN_COLOUR
@@ -94,11 +94,11 @@ void main() {
     albedo = mix(albedo, endocast_vessel, 0.75 * vessel);
 #endif
 #if ENDOCAST_POLYPS
-    vec2 kk = clamp(vec2(endocast_gbuffer(i, 4), endocast_gbuffer(i, 5)) / (2.0 * u_polyp_range) + 0.5, 0.0, 1.0);
+    vec2 kk = clamp(vec2(endocast_gbuffer(i, ENDOCAST_SLOT_K1), endocast_gbuffer(i, ENDOCAST_SLOT_K2)) / (2.0 * u_polyp_range) + 0.5, 0.0, 1.0);
     albedo = mix(albedo, endocast_polyp, 0.6 * texture(u_polyp_lookup, kk).r);
 #endif
 #if ENDOCAST_MASK
-    if (endocast_gbuffer(i, 7) > 0.0) albedo = mix(albedo, endocast_mask, 0.45);
+    if (endocast_gbuffer(i, ENDOCAST_SLOT_RECONSTRUCTED) > 0.0) albedo = mix(albedo, endocast_mask, 0.45);
 #endif
 #if ENDOCAST_PERLIN_NORMALS
     vec3 q = x / u_noise_scale;
@@ -115,9 +115,9 @@ void main() {
     float highlight = pow(max(dot(n, to_light), 0.0), u_shininess);
     colour = (albedo * (0.18 + 0.82 * diffuse) * ambient_light + vec3(u_specular * highlight)) * attenuation;
 #if ENDOCAST_FLUID
-    float fluid_depth = endocast_gbuffer(i, 2);
+    float fluid_depth = endocast_gbuffer(i, ENDOCAST_SLOT_FLUID_DEPTH);
     if (fluid_depth > 0.05) {
-      float initial = endocast_gbuffer(i, 1);
+      float initial = endocast_gbuffer(i, ENDOCAST_SLOT_INITIAL_DEPTH);
       float ai = u_attenuation * initial;
       vec3 fluid = endocast_fluid * (0.35 + 0.65 * max(-dir.y, 0.3)) / (1.0 + ai + 0.25 * ai * ai);
       colour = mix(fluid, colour, exp(-u_fluid_density * fluid_depth));

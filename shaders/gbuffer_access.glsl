@@ -1,5 +1,6 @@
-// The G-buffers of the ray program (include/endocast/gpu_ray_program.hpp), read in place from
-// its storage buffer: ENDOCAST_PIXEL_FLOATS floats per pixel, rows from the top.
+// The G-buffers of the ray program (include/endocast/render/gpu_ray_program.hpp), read in place
+// from its storage buffer: ENDOCAST_PIXEL_FLOATS floats per pixel, rows from the top, in the
+// slots ENDOCAST_SLOT_* (include/endocast/render/gbuffers.hpp writes the defines).
 layout(std430, binding = 0) readonly buffer EndocastPixels { float endocast_pixels[]; };
 uniform ivec2 u_size;  // G-buffer size in pixels
 

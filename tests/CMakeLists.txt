@@ -26,20 +26,21 @@ endfunction()
 endocast_test(test_volume volume_test.cpp)
 endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/raw_test.cpp io/bad_input_test.cpp
               io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp io/nifti_test.cpp)
-endocast_test(test_phantom phantom_test.cpp tagging_test.cpp centreline_test.cpp)
-endocast_test(test_cleansing cleansing_renderer_test.cpp)
-endocast_test(test_kernels kernels/cubic_bspline_test.cpp kernels/cubic_bspline_batch_test.cpp kernels/curvature_test.cpp kernels/hit_search_test.cpp
-              kernels/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
+# The tests mirror include/endocast/: one folder per stage (docs/architecture.md).
+endocast_test(test_phantom phantom/phantom_test.cpp analysis/tagging_test.cpp analysis/centreline_test.cpp)
+endocast_test(test_cleansing render/cleansing_renderer_test.cpp)
+endocast_test(test_kernels sampling/cubic_bspline_test.cpp sampling/cubic_bspline_batch_test.cpp sampling/curvature_test.cpp
+              ray/hit_search_test.cpp ray/bisect_crossings_test.cpp ray/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
 
 if(ENDOCAST_HAVE_GL)
   endocast_test(test_gl_kernels kernels/gl_kernels_test.cpp)
   target_link_libraries(test_gl_kernels PRIVATE endocast::gl)
-  endocast_test(test_gpu gpu/gpu_ray_program_test.cpp)
+  endocast_test(test_gpu render/gl/gpu_ray_program_test.cpp)
   target_link_libraries(test_gpu PRIVATE endocast::gl)
   find_package(glfw3 QUIET)
   find_program(ENDOCAST_XVFB_RUN xvfb-run)
   if(glfw3_FOUND AND ENDOCAST_XVFB_RUN)
-    add_executable(test_gpu_window gpu/window_context_test.cpp)
+    add_executable(test_gpu_window render/gl/window_context_test.cpp)
     target_link_libraries(test_gpu_window PRIVATE endocast::gl glfw endocast_dev_flags GTest::gtest_main Threads::Threads)
     add_test(NAME gpu.window_context COMMAND ${ENDOCAST_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:test_gpu_window>)
     # Mesa's GLX driver keeps strdup'ed strings until exit: not our leak
@@ -49,7 +50,7 @@ if(ENDOCAST_HAVE_GL)
 endif()
 
 if(ENDOCAST_HAVE_OPENMESH)
-  endocast_test(test_mesh mesh_export_test.cpp)
+  endocast_test(test_mesh mesh/mesh_export_test.cpp)
   target_link_libraries(test_mesh PRIVATE endocast::openmesh)
 endif()
 
@@ -126,4 +127,11 @@ set_tests_properties(packaging.temporaries_refused PROPERTIES PASS_REGULAR_EXPRE
 
 # The core must not pull in OpenMesh, zlib or GL headers (tools/compile-time also times it).
 add_test(NAME packaging.core_is_light
-         COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")
+         COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/sampling/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")
+
+# The include graph: no cycles, no include from a lower layer into a higher one, the CPU
+# renderer included by nothing but the umbrella header (docs/architecture.md).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME packaging.layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers)
+endif()

@@ -1,5 +1,5 @@
 #include <endocast/volume.hpp>
-#include <endocast/statistics.hpp>
+#include <endocast/analysis/statistics.hpp>
 #include <endocast/detail/parallel.hpp>
 
 #include <gtest/gtest.h>

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <variant>
 
-#include <endocast/centreline.hpp>
-#include <endocast/detail/file_io.hpp>
+#include <endocast/analysis/centreline.hpp>
+#include <endocast/io/detail/file_io.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -32,15 +32,7 @@ Options:
 )";
 }  // namespace
 
-int centreline_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
-    return 0;
-  }
-  auto options = input_options();
-  for (const auto& o : centreline_option_names()) options.insert(o);
-  options.insert({"out", "vtp"});
-  const Arguments args(argc, argv, 2, options, input_flags());
+int run_centreline(const Arguments& args) {
   const std::string out = args.required("out");
   const Input in = load_input(args);
   const auto t0 = std::chrono::steady_clock::now();
@@ -66,6 +58,10 @@ int centreline_command(int argc, char** argv) {
   }
   std::printf("wrote %s%s%s\n", out.c_str(), args.has("vtp") ? " and " : "", args.has("vtp") ? args.required("vtp").c_str() : "");
   return 0;
+}
+
+Command centreline_command() {
+  return {"centreline", "the colon lumen's centreline per segment, as JSON (and VTK PolyData)", help, true, names(centreline_option_names(), {"out", "vtp"}), {}, run_centreline};
 }
 
 }  // namespace endocast::cli

@@ -1,15 +1,43 @@
 #pragma once
-// The subcommands of the endocast tool. Each returns the exit status: 0 success, 1 the work
-// failed; usage mistakes throw UsageError (status 2).
+// The subcommands of the endocast tool, as one table (commands.cpp): main.cpp dispatches by
+// name and runs the prologue they share (--help, then the command line parsed with the input's
+// options added for a command that reads a volume), then the command itself. A command returns
+// the exit status: 0 success, 1 the work failed; usage mistakes throw UsageError (status 2).
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "arguments.hpp"
 
 namespace endocast::cli {
 
-int phantom_command(int argc, char** argv);
-int info_command(int argc, char** argv);
-int slice_command(int argc, char** argv);
-int convert_command(int argc, char** argv);
-int render_command(int argc, char** argv);
-int export_mesh_command(int argc, char** argv);
-int centreline_command(int argc, char** argv);
+struct Command {
+  std::string name;
+  std::string summary;            ///< one line of the tool's usage
+  std::string help;               ///< `--help`, before the input's part (input_help()) when it reads one
+  bool reads_input = false;       ///< takes FILE|DICOM folder|--phantom: input_options() and input_flags() too
+  std::set<std::string> options;  ///< its own options that take a value
+  std::set<std::string> flags;    ///< its own switches
+  int (*run)(const Arguments& args) = nullptr;
+};
+
+/// The commands in the order the usage lists them.
+const std::vector<Command>& command_table();
+
+/// `a` with the names of `b` added.
+inline std::set<std::string> names(std::set<std::string> a, const std::set<std::string>& b) {
+  a.insert(b.begin(), b.end());
+  return a;
+}
+
+Command phantom_command();
+Command info_command();
+Command slice_command();
+Command convert_command();
+Command render_command();
+Command export_mesh_command();
+Command centreline_command();
+Command report_command();
 
 }  // namespace endocast::cli

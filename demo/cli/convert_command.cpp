@@ -31,14 +31,7 @@ Options:
 )";
 }  // namespace
 
-int convert_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
-    return 0;
-  }
-  auto flags = input_flags();
-  flags.insert({"compress", "big-endian", "force", "keep-stored"});
-  Arguments args(argc, argv, 2, input_options(), flags);
+int run_convert(const Arguments& args) {
   std::vector<std::string> positional = args.positional();
   if (positional.empty()) throw UsageError("give the output file");
   const std::string out = positional.back();
@@ -82,6 +75,10 @@ int convert_command(int argc, char** argv) {
   std::printf("wrote %s from %s (%s%s)\n", out.c_str(), name.c_str(), std::string(voxel_type_name(voxel_type(volume))).c_str(),
               rescale(volume) == Rescale{} ? " HU" : ", stored values with the rescale in endocast's own fields");
   return 0;
+}
+
+Command convert_command() {
+  return {"convert", "rewrite a volume as NRRD or MetaImage, compressed or not", help, true, {}, {"compress", "big-endian", "force", "keep-stored"}, run_convert};
 }
 
 }  // namespace endocast::cli

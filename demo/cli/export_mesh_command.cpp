@@ -3,8 +3,8 @@
 #include <iostream>
 #include <variant>
 
-#include <endocast/mesh_export.hpp>
-#include <endocast/surface_extraction.hpp>
+#include <endocast/mesh/mesh_export.hpp>
+#include <endocast/mesh/surface_extraction.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -29,17 +29,7 @@ Options:
 )";
 }  // namespace
 
-int export_mesh_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << classifier_options_help() << "\n" << input_help();
-    return 0;
-  }
-  auto options = input_options();
-  options.insert("seed");
-  for (const auto& o : classifier_option_names()) options.insert(o);
-  auto flags = input_flags();
-  flags.insert({"binary", "no-half-maximum"});
-  const Arguments args(argc, argv, 2, options, flags);
+int run_export_mesh(const Arguments& args) {
   std::vector<std::string> positional = args.positional();
   if (positional.empty()) throw UsageError("give the output mesh file");
   const std::string out = positional.back();
@@ -76,6 +66,10 @@ int export_mesh_command(int argc, char** argv) {
               s, st.vertices, fluid, st.faces, st.area_mm2, st.boundary_edges, st.non_manifold_faces, mesh.max_iso_error_hu);
   std::printf("wrote %s\n", out.c_str());
   return 0;
+}
+
+Command export_mesh_command() {
+  return {"export-mesh", "the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL, VTK .vtp) through OpenMesh", std::string(help) + "\n" + classifier_options_help(), true, names(classifier_option_names(), {"seed"}), {"binary", "no-half-maximum"}, run_export_mesh};
 }
 
 }  // namespace endocast::cli

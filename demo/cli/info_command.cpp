@@ -9,9 +9,9 @@
 #if ENDOCAST_WITH_DICOM
 #include <endocast/io/dicom.hpp>
 #endif
-#include <endocast/intensity_check.hpp>
-#include <endocast/statistics.hpp>
-#include <endocast/tagging.hpp>
+#include <endocast/analysis/intensity_check.hpp>
+#include <endocast/analysis/statistics.hpp>
+#include <endocast/analysis/tagging.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -32,16 +32,7 @@ Options:
 )";
 }  // namespace
 
-int info_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
-    return 0;
-  }
-  auto options = input_options();
-  options.insert("gravity");
-  auto flags = input_flags();
-  flags.insert("tagging");
-  const Arguments args(argc, argv, 2, options, flags);
+int run_info(const Arguments& args) {
   if (args.has("gravity") && !args.has("tagging")) throw UsageError("--gravity is for --tagging");
 #if ENDOCAST_WITH_DICOM
   if (std::error_code ec; args.positional().size() == 1 && std::filesystem::is_directory(args.positional()[0], ec)) {
@@ -111,6 +102,10 @@ int info_command(int argc, char** argv) {
                 check.looks_like_ct() ? ": looks like CT in HU" : ": does not look like CT in HU (the warning above says why)");
   }
   return 0;
+}
+
+Command info_command() {
+  return {"info", "describe a volume file (or the phantom): geometry, type, intensities", help, true, {"gravity"}, {"tagging"}, run_info};
 }
 
 }  // namespace endocast::cli

@@ -1,18 +1,19 @@
-// endocast: the command-line tool (phantom, info, slice).
+// endocast: the command-line tool. The commands are a table (commands.cpp); this file runs the
+// prologue they share and turns errors into messages and exit statuses.
 
+#include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <iostream>
 #include <new>
 #include <string>
 
-#include <endocast/detail/file_io.hpp>
 #include <endocast/error.hpp>
+#include <endocast/io/detail/file_io.hpp>
 
 #include "arguments.hpp"
 #include "commands.hpp"
-#include "report.hpp"
+#include "input.hpp"
 
 #ifndef ENDOCAST_VERSION
 #define ENDOCAST_VERSION "unknown"
@@ -20,24 +21,34 @@
 
 namespace {
 
-const char* usage = R"(endocast: tagged-material cleansing for virtual colonoscopy
+std::string usage() {
+  std::string s =
+      "endocast: tagged-material cleansing for virtual colonoscopy\n\n"
+      "Usage: endocast COMMAND [options]\n\n"
+      "Commands:\n";
+  for (const auto& c : endocast::cli::command_table()) {
+    std::string name = "  " + c.name;
+    name.resize(std::max<std::size_t>(name.size() + 2, 12), ' ');
+    s += name + c.summary + "\n";
+  }
+  return s +
+         "\nRun 'endocast COMMAND --help' for the options of a command.\n"
+         "Options: --help, --version\n"
+         "Exit status: 0 success, 1 the work failed, 2 the command line was wrong.\n";
+}
 
-Usage: endocast COMMAND [options]
-
-Commands:
-  phantom   make the synthetic CT colonography phantom, write it and its ground truth
-  info      describe a volume file (or the phantom): geometry, type, intensities
-  slice     write an axis-aligned slice as a PNG, with a window/level in HU
-  convert   rewrite a volume as NRRD or MetaImage, compressed or not
-  render    render a frame with tagged-material cleansing (or --baseline) to PNG and buffers
-  export-mesh  the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL, VTK .vtp) through OpenMesh
-  centreline   the colon lumen's centreline per segment, as JSON (and VTK PolyData)
-  report    measure error against run time and write tables and plots into docs/
-
-Run 'endocast COMMAND --help' for the options of a command.
-Options: --help, --version
-Exit status: 0 success, 1 the work failed, 2 the command line was wrong.
-)";
+// The prologue every command shares: its help, or its command line parsed (the input's options
+// added for a command that reads a volume), then the command.
+int run(const endocast::cli::Command& c, int argc, char** argv) {
+  using namespace endocast::cli;
+  if (wants_help(argc, argv)) {
+    std::cout << c.help << (c.reads_input ? "\n" + std::string(input_help()) : std::string());
+    return 0;
+  }
+  const auto options = c.reads_input ? names(input_options(), c.options) : c.options;
+  const auto flags = c.reads_input ? names(input_flags(), c.flags) : c.flags;
+  return c.run(Arguments(argc, argv, 2, options, flags));
+}
 
 }  // namespace
 
@@ -46,32 +57,22 @@ int main(int argc, char** argv) {
   endocast::remove_temporaries_on_signals();  // an interrupted write leaves no temporary behind
   std::setvbuf(stdout, nullptr, _IOLBF, 0);   // lines go out as they are printed, into a pipe or a log too
   if (argc < 2) {
-    std::cerr << usage;
+    std::cerr << usage();
     return 2;
   }
   const std::string command = argv[1];
   try {
     if (command == "--help" || command == "-h" || command == "help") {
-      std::cout << usage;
+      std::cout << usage();
       return 0;
     }
     if (command == "--version") {
       std::cout << "endocast " << ENDOCAST_VERSION << "\n";
       return 0;
     }
-    if (command == "phantom") return phantom_command(argc, argv);
-    if (command == "info") return info_command(argc, argv);
-    if (command == "slice") return slice_command(argc, argv);
-    if (command == "convert") return convert_command(argc, argv);
-    if (command == "report") return report_command(argc, argv);
-    if (command == "render") return render_command(argc, argv);
-    if (command == "centreline") return centreline_command(argc, argv);
-#if ENDOCAST_CLI_WITH_OPENMESH
-    if (command == "export-mesh") return export_mesh_command(argc, argv);
-#else
-    if (command == "export-mesh") throw endocast::Error("export-mesh", "this endocast was built without OpenMesh (install libopenmesh-dev)");
-#endif
-    std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage;
+    for (const Command& c : command_table())
+      if (c.name == command) return run(c, argc, argv);
+    std::cerr << "endocast: unknown command '" << command << "'\n\n" << usage();
     return 2;
   } catch (const UsageError& e) {
     std::cerr << "endocast " << command << ": " << e.what() << "\nRun 'endocast " << command

@@ -6,9 +6,9 @@
 
 #include <endocast/io/png.hpp>
 #include <endocast/io/volume_file.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/slice.hpp>
-#include <endocast/statistics.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/render/slice.hpp>
+#include <endocast/analysis/statistics.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -42,15 +42,7 @@ const char* location_name(Polyp::Location l) {
 
 }  // namespace
 
-int phantom_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
-    return 0;
-  }
-  auto options = phantom_options();  // the phantom's own: no file options it would ignore
-  options.insert({"out", "slice"});
-  const std::set<std::string> flags{"no-vertebra", "compress", "force"};
-  const Arguments args(argc, argv, 2, options, flags);
+int run_phantom(const Arguments& args) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -125,6 +117,13 @@ int phantom_command(int argc, char** argv) {
                 args.text("slice").c_str(), static_cast<unsigned long long>(x));
   }
   return 0;
+}
+
+Command phantom_command() {
+  // the phantom's own options: no file options it would ignore
+  return {"phantom", "make the synthetic CT colonography phantom, write it and its ground truth",
+          std::string(help) + "\n" + input_help(), false, names(phantom_options(), {"out", "slice"}),
+          {"no-vertebra", "compress", "force"}, run_phantom};
 }
 
 }  // namespace endocast::cli

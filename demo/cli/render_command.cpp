@@ -7,13 +7,13 @@
 #include <variant>
 #include <vector>
 
-#include <endocast/cleansing_renderer.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
-#include <endocast/simple_shading.hpp>
-#include <endocast/view_mesh.hpp>
+#include <endocast/render/simple_shading.hpp>
+#include <endocast/mesh/view_mesh.hpp>
 #if ENDOCAST_CLI_WITH_OPENMESH
-#include <endocast/mesh_export.hpp>
+#include <endocast/mesh/mesh_export.hpp>
 #endif
 
 #include "commands.hpp"
@@ -40,17 +40,7 @@ Options:
 
 int render_into(const std::filesystem::path& dir, const Arguments& args, const Input& in, const RenderSetup& setup);
 
-int render_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << render_options_help() << "\n" << classifier_options_help() << "\n" << input_help();
-    return 0;
-  }
-  auto options = input_options();
-  for (const auto& o : render_option_names()) options.insert(o);
-  options.insert({"out-dir", "mesh"});
-  auto flags = input_flags();
-  flags.insert({"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"});
-  const Arguments args(argc, argv, 2, options, flags);
+int run_render(const Arguments& args) {
   if (args.has("curvature") && args.has("no-curvature")) throw UsageError("--curvature and --no-curvature contradict each other");
   const std::filesystem::path dir = args.required("out-dir");
   const Input in = load_input(args);
@@ -121,6 +111,10 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
         return 0;
       },
       in.volume);
+}
+
+Command render_command() {
+  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh"}), {"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
 }
 
 }  // namespace endocast::cli

@@ -9,7 +9,7 @@
 
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
-#include <endocast/simple_shading.hpp>
+#include <endocast/render/simple_shading.hpp>
 
 namespace endocast::cli {
 

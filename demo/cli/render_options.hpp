@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
-#include <endocast/camera.hpp>
-#include <endocast/cleansing_renderer.hpp>
+#include <endocast/render/camera.hpp>
+#include <endocast/render/camera.hpp>
+#include <endocast/render/gbuffers.hpp>
+#include <endocast/render/params.hpp>
 
 #include "arguments.hpp"
 #include "input.hpp"

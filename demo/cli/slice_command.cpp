@@ -4,7 +4,7 @@
 #include <variant>
 
 #include <endocast/io/png.hpp>
-#include <endocast/slice.hpp>
+#include <endocast/render/slice.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -26,14 +26,7 @@ Options:
 )";
 }  // namespace
 
-int slice_command(int argc, char** argv) {
-  if (wants_help(argc, argv)) {
-    std::cout << help << "\n" << input_help();
-    return 0;
-  }
-  auto options = input_options();
-  options.insert({"out", "axis", "index", "at", "window", "level"});
-  const Arguments args(argc, argv, 2, options, input_flags());
+int run_slice(const Arguments& args) {
   const std::string out = args.required("out");
   const std::string axis_name = args.text("axis", "z");
   if (axis_name != "x" && axis_name != "y" && axis_name != "z") throw UsageError("--axis must be x, y or z");
@@ -60,6 +53,10 @@ int slice_command(int argc, char** argv) {
               axis_name.c_str(), static_cast<unsigned long long>(index), in.name.c_str(), img.width, img.height,
               window, level);
   return 0;
+}
+
+Command slice_command() {
+  return {"slice", "write an axis-aligned slice as a PNG, with a window/level in HU", help, true, {"out", "axis", "index", "at", "window", "level"}, {}, run_slice};
 }
 
 }  // namespace endocast::cli

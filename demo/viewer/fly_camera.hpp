@@ -8,7 +8,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <endocast/camera.hpp>
+#include <endocast/render/camera.hpp>
 
 namespace endocast::viewer {
 

@@ -8,8 +8,8 @@
 #include <glm/geometric.hpp>
 
 #include <endocast/error.hpp>
-#include <endocast/gl/gpu_renderer.hpp>
-#include <endocast/gpu_ray_program.hpp>
+#include <endocast/render/gl/gpu_renderer.hpp>
+#include <endocast/render/gpu_ray_program.hpp>
 
 #include "procedural_textures.hpp"
 #include "shading_source.hpp"
@@ -32,12 +32,12 @@ public:
   float value_offset() const override { return gpu_.value_offset(); }
   double milliseconds() const override { return gpu_.last_timing().milliseconds; }
   bool timer_query() const override { return gpu_.last_timing().timer_query; }
-  const Geometry& geometry() const override { return gpu_.cpu().geometry(); }
-  glm::mat3 index_per_world() const override { return glm::mat3(gpu_.cpu().index_per_world_matrix()); }
-  float hu(const glm::dvec3& world) const override { return gpu_.cpu().hu(world); }
+  const Geometry& geometry() const override { return gpu_.render_volume().geometry(); }
+  glm::mat3 index_per_world() const override { return glm::mat3(gpu_.render_volume().index_per_world_matrix()); }
+  float hu(const glm::dvec3& world) const override { return gpu_.render_volume().hu(world); }
   RenderBuffers read_back(std::uint32_t w, std::uint32_t h) const override { return gpu_.read_back(w, h); }
   RenderPlan plan(bool curvature) const override { return {fluid_, curvature}; }
-  RenderParams resolve(const RenderParams& q) const override { return gpu_.cpu().resolve(q); }
+  RenderParams resolve(const RenderParams& q) const override { return gpu_.render_volume().resolve(q); }
 
 private:
   gl::GpuRenderer<T> gpu_;

@@ -13,8 +13,9 @@
 #include <string>
 #include <vector>
 
-#include <endocast/camera.hpp>
-#include <endocast/cleansing_renderer.hpp>
+#include <endocast/render/camera.hpp>
+#include <endocast/render/gbuffers.hpp>
+#include <endocast/render/params.hpp>
 #include <endocast/volume.hpp>
 
 #include "viewer_settings.hpp"

@@ -9,9 +9,9 @@
 #include <iostream>
 #include <set>
 
-#include <endocast/detail/file_io.hpp>
+#include <endocast/io/detail/file_io.hpp>
 #include <endocast/error.hpp>
-#include <endocast/gl/headless_context.hpp>
+#include <endocast/render/gl/headless_context.hpp>
 #include <endocast/io/png.hpp>
 
 #include "procedural_textures.hpp"

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <limits>
 
-#include <endocast/centreline.hpp>
+#include <endocast/analysis/centreline.hpp>
 #include <endocast/error.hpp>
 
 namespace endocast::viewer {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include <endocast/phantom.hpp>
+#include <endocast/phantom/phantom.hpp>
 
-#include "../cli/input.hpp"
+#include "input.hpp"
 #include "fly_camera.hpp"
 #include "frame_renderer.hpp"
 #include "viewer_settings.hpp"

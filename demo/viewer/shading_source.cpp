@@ -1,6 +1,7 @@
 #include "shading_source.hpp"
 
-#include <endocast/gpu_ray_program.hpp>
+#include <endocast/render/gbuffers.hpp>
+#include <endocast/kernels/glsl_emitter.hpp>
 
 #include "viewer_shaders.hpp"
 
@@ -21,7 +22,7 @@ std::string shading_key(const Settings& s, bool ambient_occlusion_pass) {
 }
 
 std::string shading_source(const Settings& s, bool ambient_occlusion_pass) {
-  std::string text = "#version 450\n#define ENDOCAST_PIXEL_FLOATS " + std::to_string(gpu_pixel_floats) + "\n";
+  std::string text = "#version 450\n" + gbuffer_glsl_defines();
   text += shader_sources::gbuffer_access;
   const auto features = shading_features(s, ambient_occlusion_pass);
   if (ambient_occlusion_pass) return text + detail::resolve_features(shader_sources::ambient_occlusion, features);

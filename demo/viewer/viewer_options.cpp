@@ -1,6 +1,6 @@
 #include "viewer_options.hpp"
 
-#include "../cli/input.hpp"
+#include "input.hpp"
 
 #include <charconv>
 

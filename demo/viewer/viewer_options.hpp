@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "../cli/arguments.hpp"
+#include "arguments.hpp"
 #include "scene.hpp"
 
 namespace endocast::viewer {

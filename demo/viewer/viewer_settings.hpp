@@ -9,8 +9,10 @@
 #include <variant>
 #include <vector>
 
-#include <endocast/camera.hpp>
-#include <endocast/cleansing_renderer.hpp>
+#include <endocast/render/camera.hpp>
+#include <endocast/render/params.hpp>
+
+#include "procedural_textures.hpp"
 
 namespace endocast::viewer {
 
@@ -63,8 +65,8 @@ struct Settings {
   float fluid_density_per_mm = 0.05f;
   bool mask_colouring = true;
   bool polyp_enhancement = true;
-  float polyp_curvature_per_mm = 0.1f;
-  float polyp_roundness = 0.5f;
+  float polyp_curvature_per_mm = PolypLookupDefaults::curvature_per_mm;
+  float polyp_roundness = PolypLookupDefaults::roundness;
   // MPR plane
   bool mpr_plane = false;
   float mpr_distance_mm = 18;

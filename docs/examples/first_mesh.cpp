@@ -1,9 +1,9 @@
 // Getting started, step 3: extract the cleansed colon wall of a small phantom as a mesh with
 // per-vertex curvature and write it through OpenMesh (PLY keeps k1, k2, p and the masks).
 // Usage: first_mesh OUT.ply
-#include <endocast/mesh_export.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/surface_extraction.hpp>
+#include <endocast/mesh/mesh_export.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/mesh/surface_extraction.hpp>
 
 #include <cstdio>
 #include <filesystem>

@@ -1,10 +1,10 @@
 // Getting started, step 2: make a small phantom and render one frame with tagged-material
 // cleansing on the CPU, from its fluid-pool pose; write the shaded picture.
 // Usage: first_render OUT.png
-#include <endocast/cleansing_renderer.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/io/png.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/simple_shading.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/render/simple_shading.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -1,8 +1,8 @@
 // Getting started, step 1: read a CT volume, sample it with the tricubic B-spline (value,
 // gradient and Hessian in world mm) and take the surface's curvature there.
 // Usage: first_sample FILE (docs/examples/data/colon-small.nrrd: a small phantom, in the repository)
-#include <endocast/cubic_bspline.hpp>
-#include <endocast/curvature.hpp>
+#include <endocast/sampling/cubic_bspline.hpp>
+#include <endocast/sampling/curvature.hpp>
 #include <endocast/io/volume_file.hpp>
 
 #include <cstdio>

@@ -1,8 +1,9 @@
 // The GPU path without a window: an EGL context, the emitted ray program, and the agreement of
 // its G-buffers with the CPU reference.
-#include <endocast/gl/gpu_renderer.hpp>
-#include <endocast/gl/headless_context.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
+#include <endocast/render/gl/gpu_renderer.hpp>
+#include <endocast/render/gl/headless_context.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@ int main() {
     const endocast::Phantom phantom(params);
     const endocast::Volume<std::uint16_t> ct = phantom.generate();
     endocast::gl::GpuRenderer<std::uint16_t> gpu(ct);
+    const endocast::CleansingRenderer<std::uint16_t> cpu(ct);  // the CPU reference, for comparison
 
     const endocast::CameraPose& pose = phantom.poses()[3];
     endocast::Camera camera;
@@ -24,7 +26,7 @@ int main() {
     q.gravity = phantom.gravity();
     const endocast::RenderPlan plan = endocast::plan_from_histogram(ct);
     const endocast::RenderBuffers g = gpu.render(camera, 128, 128, q, plan);
-    const endocast::RenderBuffers c = gpu.cpu().render(camera, 128, 128, q, plan);
+    const endocast::RenderBuffers c = cpu.render(camera, 128, 128, q, plan);
     std::size_t same = 0;
     for (std::size_t i = 0; i < c.depth.size(); ++i)
       same += (std::isinf(c.depth[i]) && std::isinf(g.depth[i])) || glm::length(c.position[i] - g.position[i]) < 0.05f * 1.5f;

@@ -1,6 +1,6 @@
 // The phantom's ground truth: what it contains, and the exact answers that accuracy figures are
 // measured against (material at a point, distance to the true mucosa).
-#include <endocast/phantom.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <cstdio>
 

@@ -6,133 +6,14 @@
 /// @brief Everything in endocast: volumes, readers and writers, the phantom, slices, the
 /// filtering, curvature, hit-search and classifier kernels and their GLSL emitter, and the
 /// CPU cleansing renderer and the GLSL of the GPU ray program. The GL runner
-/// (endocast/gl/*.hpp) needs OpenGL and is not included here.
+/// (endocast/render/gl/*.hpp) needs OpenGL and is not included here.
 ///
 /// Include single headers instead to keep compile times short: `endocast/volume.hpp` for the
-/// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom.hpp` for the
+/// core, `endocast/io/volume_file.hpp` for reading and writing, `endocast/phantom/phantom.hpp` for the
 /// synthetic CT colonography phantom. Compressed files need the endocast::zlib CMake target
 /// (or ENDOCAST_WITH_ZLIB=1 and -lz).
 
-// ---- begin endocast/bspline_prefilter.hpp ----
-/// @file bspline_prefilter.hpp
-/// @brief The recursive prefilter that turns samples into cubic B-spline coefficients, so
-/// that sampling the coefficients with `CubicBSplineSampler` (CPU) or the GPU formulation
-/// interpolates the original samples (Unser, Aldroubi and Eden 1991).
-///
-/// Per axis: gain 6, one causal and one anticausal first-order recursion with the pole
-/// z = sqrt(3) - 2. Boundary: the samples are extended half-sample symmetrically
-/// (f[-1 - k] = f[k], f[n + k] = f[n - 1 - k]), which gives coefficients with the same symmetry;
-/// for every position inside [0, n - 1] the sampler then reads at most one coefficient beyond
-/// each border, where that symmetry and the sampler's clamp-to-edge rule agree. So prefilter,
-/// CPU sampler and GPU sampler use one boundary rule, and the interpolating spline reproduces
-/// every sample, borders included.
-///
-/// Error: the causal initialisation sums the reflected sequence until |z|^k < 1e-17 (29 terms,
-/// or the whole period for short axes, where it is exact), computed in double; coefficients are
-/// stored as float (relative rounding 6e-8 of the largest coefficient). Axes of one voxel are
-/// left unchanged (the constant is its own interpolant). NaN or infinite voxels spread along
-/// their lines, as an IIR filter must.
-
-#include <cmath>
-#include <cstdint>
-#include <vector>
-
-// ---- begin endocast/detail/parallel.hpp ----
-// A minimal parallel loop over [0, n) with static chunks: results never depend on the number
-// of threads, since every index is computed by the same code whichever thread runs it.
-
-#include <algorithm>
-#include <atomic>
-#include <cstdint>
-#include <exception>
-#include <mutex>
-#include <thread>
-#include <vector>
-
-namespace endocast::detail {
-
-inline unsigned resolve_threads(unsigned requested) noexcept {
-  if (requested != 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : hw;
-}
-
-/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores); rethrows the first
-/// exception a body throws. Threads take contiguous chunks of indices (about 16 per thread, so
-/// uneven work still evens out): neighbouring items, such as lines of voxels next to each other
-/// in memory, stay on one thread instead of sharing cache lines between two.
-template <class Body>
-void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
-  threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
-  if (threads <= 1) {
-    for (std::uint64_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  constexpr std::uint64_t chunks_per_thread = 16;
-  const std::uint64_t chunk = std::max<std::uint64_t>(1, n / (std::uint64_t(threads) * chunks_per_thread));
-  std::atomic<std::uint64_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    try {
-      for (std::uint64_t first; (first = next.fetch_add(chunk)) < n;) {
-        const std::uint64_t last = std::min(n, first + chunk);
-        for (std::uint64_t i = first; i < last; ++i) body(i);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next.store(n);
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/parallel.hpp ----
-// ---- begin endocast/volume.hpp ----
-/// @file volume.hpp
-/// @brief Owning `Volume<T>` and non-owning `VolumeView<T>` of 3D scalar images with their
-/// geometry (sizes, anisotropic spacing in mm, origin, direction cosines).
-///
-/// Frames. *Index space* is continuous: index (0,0,0) is the centre of the first voxel and x
-/// varies fastest in memory. *World space* is the file's patient frame in millimetres:
-///   world = origin + direction * (spacing ⊙ index),
-/// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
-/// convention). World is LPS millimetres (patient_frame.hpp): the readers convert what a file
-/// states into it, and `Geometry::space` says whether the file stated a patient orientation.
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <cstddef>
-#include <cstdint>
-#include <cstring>
-#include <limits>
-#include <memory>
-#include <optional>
-#include <string>
-#include <type_traits>
-#include <utility>
-#include <variant>
-
-#include <glm/ext/vector_uint3_sized.hpp>
-#include <glm/mat3x3.hpp>
-#include <glm/matrix.hpp>
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/detail/checked.hpp ----
-// Overflow-checked size arithmetic shared by volumes and readers.
-
-#include <cstdint>
-#include <limits>
-#include <string>
-
+// foundation: errors, voxel types, volumes and the patient frame
 // ---- begin endocast/error.hpp ----
 /// @file error.hpp
 /// @brief The one error type of endocast.
@@ -187,25 +68,6 @@ private:
 
 }  // namespace endocast
 // ---- end endocast/error.hpp ----
-
-namespace endocast::detail {
-
-inline std::uint64_t checked_mul(std::uint64_t a, std::uint64_t b, const std::string& file,
-                                 const char* what) {
-  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a)
-    throw Error(file, std::string(what) + " overflows 64 bits");
-  return a * b;
-}
-
-inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::string& file,
-                                 const char* what) {
-  if (b > std::numeric_limits<std::uint64_t>::max() - a)
-    throw Error(file, std::string(what) + " overflows 64 bits");
-  return a + b;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/checked.hpp ----
 // ---- begin endocast/patient_frame.hpp ----
 /// @file patient_frame.hpp
 /// @brief The world frame (LPS millimetres) and gravity from the patient's position.
@@ -302,6 +164,63 @@ inline glm::dvec3 gravity_for(const std::optional<glm::dvec3>& explicit_gravity,
 
 }  // namespace endocast
 // ---- end endocast/patient_frame.hpp ----
+// ---- begin endocast/volume.hpp ----
+/// @file volume.hpp
+/// @brief Owning `Volume<T>` and non-owning `VolumeView<T>` of 3D scalar images with their
+/// geometry (sizes, anisotropic spacing in mm, origin, direction cosines).
+///
+/// Frames. *Index space* is continuous: index (0,0,0) is the centre of the first voxel and x
+/// varies fastest in memory. *World space* is the file's patient frame in millimetres:
+///   world = origin + direction * (spacing ⊙ index),
+/// where column a of `direction` is the unit world direction of index axis a (ITK's and NRRD's
+/// convention). World is LPS millimetres (patient_frame.hpp): the readers convert what a file
+/// states into it, and `Geometry::space` says whether the file stated a patient orientation.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include <glm/ext/vector_uint3_sized.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/detail/checked.hpp ----
+// Overflow-checked size arithmetic shared by volumes and readers.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+
+namespace endocast::detail {
+
+inline std::uint64_t checked_mul(std::uint64_t a, std::uint64_t b, const std::string& file,
+                                 const char* what) {
+  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a)
+    throw Error(file, std::string(what) + " overflows 64 bits");
+  return a * b;
+}
+
+inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::string& file,
+                                 const char* what) {
+  if (b > std::numeric_limits<std::uint64_t>::max() - a)
+    throw Error(file, std::string(what) + " overflows 64 bits");
+  return a + b;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/checked.hpp ----
 // ---- begin endocast/voxel_type.hpp ----
 /// @file voxel_type.hpp
 /// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
@@ -710,5468 +629,7 @@ Volume<T> volume_as(AnyVolume&& any, const std::string& name = "") {
 
 }  // namespace endocast
 // ---- end endocast/volume.hpp ----
-
-namespace endocast {
-
-namespace detail {
-
-/// Prefilters one line of n values in place (stride apart), in double.
-inline void bspline_prefilter_line(double* line, std::int64_t n) {
-  if (n < 2) return;
-  const double z = std::sqrt(3.0) - 2.0;
-  const double lambda = (1.0 - z) * (1.0 - 1.0 / z);  // = 6
-  for (std::int64_t k = 0; k < n; ++k) line[k] *= lambda;
-  // causal initialisation: sum_k z^k f[-k] over the half-sample symmetric extension
-  auto reflect = [n](std::int64_t k) {  // index of f[-k] for k >= 0
-    std::int64_t m = (-k) % (2 * n);
-    if (m < 0) m += 2 * n;
-    return m < n ? m : 2 * n - 1 - m;
-  };
-  const std::int64_t horizon = std::min<std::int64_t>(2 * n, 29);
-  double sum = 0.0, zk = 1.0;
-  for (std::int64_t k = 0; k < horizon; ++k, zk *= z) sum += zk * line[reflect(k)];
-  if (horizon == 2 * n) sum /= 1.0 - zk;  // the extension is 2n-periodic: the full geometric sum
-  line[0] = sum;
-  for (std::int64_t k = 1; k < n; ++k) line[k] += z * line[k - 1];
-  // anticausal initialisation for the half-sample symmetric extension
-  line[n - 1] = (z / (z - 1.0)) * line[n - 1];
-  for (std::int64_t k = n - 2; k >= 0; --k) line[k] = z * (line[k + 1] - line[k]);
-}
-
-}  // namespace detail
-
-/// Cubic B-spline coefficients of a volume (float), same geometry and rescale.
-template <class V>
-Volume<float> bspline_prefilter(const V& volume, unsigned threads = 0) {
-  const auto v = const_view(volume);
-  Volume<float> out(v.geometry(), v.rescale());
-  const auto nx = static_cast<std::int64_t>(v.size().x), ny = static_cast<std::int64_t>(v.size().y),
-             nz = static_cast<std::int64_t>(v.size().z);
-  std::vector<double> buffer;
-  // x lines: from the voxels into the output
-  detail::parallel_for(static_cast<std::uint64_t>(ny * nz), threads, [&](std::uint64_t row) {
-    std::vector<double> line(static_cast<std::size_t>(nx));
-    const auto base = static_cast<std::int64_t>(row) * nx;
-    for (std::int64_t x = 0; x < nx; ++x) line[static_cast<std::size_t>(x)] = static_cast<double>(v.data()[base + x]);
-    detail::bspline_prefilter_line(line.data(), nx);
-    for (std::int64_t x = 0; x < nx; ++x) out.data()[base + x] = static_cast<float>(line[static_cast<std::size_t>(x)]);
-  });
-  // y and z lines, in place
-  auto pass = [&](std::int64_t n, std::int64_t stride, std::uint64_t lines, auto&& start_of) {
-    detail::parallel_for(lines, threads, [&](std::uint64_t l) {
-      std::vector<double> line(static_cast<std::size_t>(n));
-      float* p = out.data() + start_of(static_cast<std::int64_t>(l));
-      for (std::int64_t k = 0; k < n; ++k) line[static_cast<std::size_t>(k)] = p[k * stride];
-      detail::bspline_prefilter_line(line.data(), n);
-      for (std::int64_t k = 0; k < n; ++k) p[k * stride] = static_cast<float>(line[static_cast<std::size_t>(k)]);
-    });
-  };
-  pass(ny, nx, static_cast<std::uint64_t>(nx * nz), [&](std::int64_t l) { return (l / nx) * nx * ny + l % nx; });
-  pass(nz, nx * ny, static_cast<std::uint64_t>(nx * ny), [&](std::int64_t l) { return l; });
-  return out;
-}
-
-}  // namespace endocast
-// ---- end endocast/bspline_prefilter.hpp ----
-// ---- begin endocast/camera.hpp ----
-/// @file camera.hpp
-/// @brief Cameras inside the volume: pinhole and equidistant fisheye (up to 180 degrees, as an
-/// endoscope). World frame, mm. Rays start at the eye.
-
-#include <cmath>
-#include <cstdint>
-#include <optional>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// A camera: eye position, view direction and up (world mm, unit vectors), projection model and
-/// field of view across the image height (pinhole) or the image circle (fisheye).
-struct Camera {
-  enum class Model : std::uint8_t { Pinhole, Fisheye };
-  glm::dvec3 eye{0.0};
-  glm::dvec3 direction{0.0, 0.0, 1.0};
-  glm::dvec3 up{0.0, 1.0, 0.0};
-  Model model = Model::Fisheye;
-  double fov_degrees = 120.0;  ///< pinhole: vertical, < 179; fisheye: diameter of the circle, <= 180
-
-  /// Throws `Error` for non-finite or degenerate values.
-  void validate() const {
-    auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
-    if (!finite(eye) || !finite(direction) || !finite(up)) throw Error("camera", "eye, direction and up must be finite");
-    if (glm::length(direction) < 1e-9) throw Error("camera", "view direction is zero");
-    if (glm::length(glm::cross(direction, up)) < 1e-9 * glm::length(direction) * glm::length(up))
-      throw Error("camera", "up is parallel to the view direction");
-    const double max_fov = model == Model::Pinhole ? 179.0 : 180.0;
-    if (!(fov_degrees > 0 && fov_degrees <= max_fov))
-      throw Error("camera", "field of view must be in (0, " + std::to_string(int(max_fov)) + "] degrees");
-  }
-
-  /// Unit world direction of the ray through pixel centre (x + 0.5, y + 0.5) of a width x height
-  /// image (row 0 at the top), or nothing outside a fisheye's image circle.
-  [[nodiscard]] std::optional<glm::dvec3> ray(std::uint32_t x, std::uint32_t y, std::uint32_t width,
-                                              std::uint32_t height) const noexcept {
-    const glm::dvec3 f = glm::normalize(direction);
-    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
-    const glm::dvec3 u = glm::cross(r, f);
-    const double aspect = double(width) / double(height);
-    const double sx = (2.0 * (x + 0.5) / width - 1.0) * aspect;  // square pixels
-    const double sy = 1.0 - 2.0 * (y + 0.5) / height;
-    const double half = 0.5 * fov_degrees * 3.14159265358979323846 / 180.0;
-    if (model == Model::Pinhole) {
-      const double s = std::tan(half);
-      return glm::normalize(f + r * (sx * s) + u * (sy * s));
-    }
-    const double rho = std::sqrt(sx * sx + sy * sy);
-    if (rho > 1.0) return std::nullopt;
-    const double theta = rho * half;  // equidistant: angle proportional to the radius
-    if (rho < 1e-12) return f;
-    return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
-  }
-};
-
-}  // namespace endocast
-// ---- end endocast/camera.hpp ----
-// ---- begin endocast/centreline.hpp ----
-/// @file centreline.hpp
-/// @brief The colon lumen of any CT colonography volume and its centreline, per connected segment.
-///
-/// `find_centreline(volume, params)` works on a grid of cells about `cell_mm` wide (blocks of
-/// voxels averaged in HU):
-///  1. lumen cells: air (mean below `air_hu`) and tagged fluid (mean above `fluid_hu`) that is
-///     connected to air, 6-connected;
-///  2. components: those touching the volume's side faces (x or y of the index grid: the air
-///     around the body) are left out, so are lung bases (touching the superior face with most of
-///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
-///     `seed` only the component nearest to it is kept;
-///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
-///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
-///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
-///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
-///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
-///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
-///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
-/// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
-/// of the true centreline (docs/centreline.md has the measured figures and the command).
-/// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
-/// neither air nor fluid.
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <functional>
-#include <limits>
-#include <numeric>
-#include <optional>
-#include <queue>
-#include <string>
-#include <utility>
-#include <vector>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/detail/json_writer.hpp ----
-// A small streaming JSON writer (objects, arrays, strings, numbers) for reports and ground
-// truth. Numbers are written with the shortest round-trip form; NaN and infinities as null.
-
-#include <cmath>
-#include <string>
-#include <vector>
-
-// ---- begin endocast/detail/text.hpp ----
-// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
-
-#include <algorithm>
-#include <cctype>
-#include <charconv>
-#include <cmath>
-#include <cstdint>
-#include <string>
-#include <string_view>
-#include <system_error>
-#include <vector>
-
-
-namespace endocast::detail {
-
-inline std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-inline std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-inline std::vector<std::string_view> split_ws(std::string_view s) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    const std::size_t start = i;
-    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    if (i > start) out.push_back(s.substr(start, i - start));
-  }
-  return out;
-}
-
-/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
-/// with a specific message.
-inline double parse_double(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  double v = 0;
-  const auto lt = lower(token);
-  if (lt == "nan" || lt == "-nan") return std::nan("");
-  if (lt == "inf" || lt == "+inf") return INFINITY;
-  if (lt == "-inf") return -INFINITY;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not a number");
-  return v;
-}
-
-inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  std::int64_t v = 0;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec == std::errc::result_out_of_range)
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is out of range");
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not an integer");
-  return v;
-}
-
-/// Parses exactly `n` whitespace-separated doubles.
-inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
-                                         const char* field) {
-  const auto tokens = split_ws(s);
-  if (tokens.size() != n)
-    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
-                          " numbers, has " + std::to_string(tokens.size()));
-  std::vector<double> out;
-  for (auto t : tokens) out.push_back(parse_double(t, file, field));
-  return out;
-}
-
-/// Shortest text that reads back to the same double.
-inline std::string format_double(double v) {
-  char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  (void)ec;
-  return std::string(buf, end);
-}
-
-/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
-/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
-inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
-                                        const std::string& file) {
-  const auto pct = pattern.find('%');
-  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
-  std::size_t i = pct + 1;
-  bool zero = false;
-  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
-  int width = 0;
-  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
-    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
-  if (i >= pattern.size() || pattern[i] != 'd')
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
-  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
-  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
-  const std::size_t sign = value < 0 ? 1 : 0;
-  std::string number;
-  if (digits.size() + sign < static_cast<std::size_t>(width)) {
-    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
-    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
-                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
-  } else {
-    number = std::string(sign, '-') + digits;
-  }
-  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
-}
-
-/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
-/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
-/// against `max_files` before any name is built: a header may not name more files than its
-/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
-inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
-                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
-                                                   const std::string& field) {
-  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
-                          std::to_string(step) + " is empty or endless");
-  // in unsigned arithmetic, where the span and the step's size always fit
-  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
-  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
-  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
-  if (steps >= max_files)
-    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
-                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
-  std::vector<std::string> names;
-  names.reserve(std::size_t(steps + 1));
-  for (std::uint64_t i = 0; i <= steps; ++i) {
-    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
-    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
-    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
-  }
-  return names;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/text.hpp ----
-
-namespace endocast::detail {
-
-class JsonWriter {
-public:
-  void object_begin() { value_prefix(); out_ += '{'; first_.push_back(true); }
-  void object_end() { close('}'); }
-  void array_begin() { value_prefix(); out_ += '['; first_.push_back(true); }
-  void array_end() { close(']'); }
-  void key(const std::string& k) {
-    separator();
-    quote(k);
-    out_ += ':';
-    after_key_ = true;
-  }
-  void string(const std::string& s) { value_prefix(); quote(s); }
-  void number(double v) {
-    value_prefix();
-    out_ += std::isfinite(v) ? format_double(v) : std::string("null");
-  }
-  void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
-  void null() { value_prefix(); out_ += "null"; }
-  [[nodiscard]] const std::string& str() const noexcept { return out_; }
-
-private:
-  void separator() {
-    if (!first_.empty()) {
-      if (!first_.back()) out_ += ',';
-      first_.back() = false;
-    }
-  }
-  void value_prefix() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    separator();
-  }
-  void close(char c) {
-    first_.pop_back();
-    out_ += c;
-  }
-  void quote(const std::string& s) {
-    out_ += '"';
-    for (const char ch : s) {
-      const auto c = static_cast<unsigned char>(ch);
-      if (c == '"' || c == '\\') out_ += '\\', out_ += ch;
-      else if (c == '\n') out_ += "\\n";
-      else if (c < 0x20) {
-        const char* hex = "0123456789abcdef";
-        out_ += "\\u00";
-        out_ += hex[c >> 4];
-        out_ += hex[c & 15];
-      } else out_ += ch;
-    }
-    out_ += '"';
-  }
-  std::string out_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
-};
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/json_writer.hpp ----
-// ---- begin endocast/detail/vtk_xml.hpp ----
-// VTK XML PolyData (.vtp), ASCII: points, polylines or triangles, and named point arrays. What
-// ParaView, 3D Slicer and vtkXMLPolyDataReader read; shared by the mesh and centreline writers.
-
-#include <cstdint>
-#include <cstdio>
-#include <string>
-#include <vector>
-
-#include <glm/vec3.hpp>
-
-namespace endocast::detail {
-
-struct VtpArray {
-  std::string name;
-  std::string type = "Float32";  // VTK's type name: Float32, Float64, UInt8, Int32
-  int components = 1;
-  std::vector<double> values;  // components per point, points in order
-};
-
-// `cells` lists each cell's point ids; `lines` picks <Lines> (polylines) over <Polys>.
-inline std::string vtp_document(const std::vector<glm::dvec3>& points, const std::vector<std::vector<std::uint32_t>>& cells,
-                                bool lines, const std::vector<VtpArray>& arrays) {
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
-  out += "<Piece NumberOfPoints=\"" + std::to_string(points.size()) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
-         std::to_string(lines ? cells.size() : 0) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"" +
-         std::to_string(lines ? 0 : cells.size()) + "\">\n";
-  char buf[128];
-  auto number = [&](double v, bool integer) {
-    if (integer) std::snprintf(buf, sizeof buf, "%lld ", static_cast<long long>(v));
-    else std::snprintf(buf, sizeof buf, "%.9g ", v);
-    out += buf;
-  };
-  out += "<PointData";
-  for (const VtpArray& a : arrays)
-    if (a.components == 3 && a.name == "Normals") out += " Normals=\"Normals\"";
-  out += ">\n";
-  for (const VtpArray& a : arrays) {
-    out += "<DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) +
-           "\" format=\"ascii\">\n";
-    const bool integer = a.type.find("Int") != std::string::npos;
-    for (std::size_t i = 0; i < a.values.size(); ++i) {
-      number(a.values[i], integer);
-      if ((i + 1) % 12 == 0) out += "\n";
-    }
-    out += "\n</DataArray>\n";
-  }
-  out += "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const glm::dvec3& p : points) {
-    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
-    out += buf;
-  }
-  out += "</DataArray>\n</Points>\n";
-  out += lines ? "<Lines>\n" : "<Polys>\n";
-  out += "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  std::uint64_t offset = 0;
-  std::string offsets;
-  for (const auto& cell : cells) {
-    for (std::uint32_t id : cell) out += std::to_string(id) + " ";
-    out += "\n";
-    offset += cell.size();
-    offsets += std::to_string(offset) + " ";
-  }
-  out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n";
-  out += lines ? "</Lines>\n" : "</Polys>\n";
-  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
-  return out;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/vtk_xml.hpp ----
-// ---- begin endocast/trilinear.hpp ----
-/// @file trilinear.hpp
-/// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
-///
-/// Frame: index space (voxel centres at integers). Border rule: clamp to edge, as the cubic
-/// samplers and GL_CLAMP_TO_EDGE. Value: exact trilinear interpolation (reproduces affine data;
-/// C0 only). Gradient: central differences of the interpolated field one voxel apart,
-/// (f(p + e) - f(p - e)) / 2 per axis, the "central difference of surrounding samples" of the
-/// paper; exact for affine data, O(h^2) for smooth data. No Hessian: curvature needs the cubic
-/// B-spline. A non-finite point gives NaN.
-/// `weight_bits` > 0 rounds the interpolation weights to that many fractional bits, as GPU
-/// texture units do (8 on current NVIDIA hardware); 0 keeps them exact.
-
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <type_traits>
-
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/derivatives.hpp ----
-/// @file derivatives.hpp
-/// @brief Value, gradient and Hessian of a filtered field at a point, and their change of
-/// frame from index space to world millimetres.
-
-#include <glm/mat3x3.hpp>
-#include <glm/matrix.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// What a sampler computes. Combine with |.
-enum Needs : unsigned { NeedValue = 1u, NeedGradient = 2u, NeedHessian = 4u, NeedAll = 7u };
-
-/// Value, gradient and Hessian at one point, in one frame. Units: stored units; per index step
-/// (index frame) or per mm (world frame), and per step^2 or mm^2 for the Hessian. Entries not
-/// asked for are zero.
-template <class real>
-struct Derivatives {
-  real value = real(0);
-  glm::vec<3, real> gradient{real(0)};
-  glm::mat<3, 3, real> hessian{real(0)};
-};
-
-/// The matrix M = d(index)/d(world) = diag(1/spacing) * direction^-1 of a geometry.
-template <class real>
-glm::mat<3, 3, real> index_per_world(const Geometry& g) {
-  const glm::dmat3 inv = glm::inverse(g.direction);
-  glm::dmat3 m;
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) m[c][r] = inv[c][r] / g.spacing[r];
-  return glm::mat<3, 3, real>(m);
-}
-
-/// Index-frame derivatives to world millimetres: g_w = M^T g, H_w = M^T H M with
-/// M = index_per_world(geometry). The value is unchanged.
-template <class real>
-Derivatives<real> to_world(const Derivatives<real>& d, const glm::mat<3, 3, real>& m) {
-  const glm::mat<3, 3, real> mt = glm::transpose(m);
-  return {d.value, mt * d.gradient, mt * d.hessian * m};
-}
-
-}  // namespace endocast
-// ---- end endocast/derivatives.hpp ----
-
-namespace endocast {
-
-/// Trilinear sampler over a volume view; cheap to copy, the caller keeps the voxels alive.
-template <class T, class real = float>
-class TrilinearSampler {
-  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
-
-public:
-  using vec3 = glm::vec<3, real>;
-
-  TrilinearSampler() = default;
-  template <class V>
-  explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit TrilinearSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit TrilinearSampler(const Volume<U>&&, int = 0) = delete;
-
-  /// Interpolated value at index position p.
-  [[nodiscard]] real value(const vec3& p) const noexcept {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
-    const glm::u64vec3& n = view_.size();
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
-    const std::int64_t stride[3] = {1, nx, nxy};
-    std::int64_t offset = 0, step[3];
-    real a[3];
-    for (int k = 0; k < 3; ++k) {
-      const real q = std::min(std::max(p[k], real(0)), real(n[k] - 1));
-      const auto i = static_cast<std::int64_t>(q);  // the floor: q >= 0, and no libm call
-      offset += i * stride[k];
-      step[k] = i + 1 < static_cast<std::int64_t>(n[k]) ? stride[k] : 0;  // the far corner clamped at the edge
-      a[k] = q - static_cast<real>(i);
-      if (bits_ > 0) {
-        const real scale = real(std::int64_t{1} << bits_);
-        a[k] = std::round(a[k] * scale) / scale;
-      }
-    }
-    const T* d = view_.data() + offset;
-    const std::int64_t sx = step[0], sy = step[1], sz = step[2];
-    auto at = [&](std::int64_t o) { return static_cast<real>(d[o]); };
-    const real c00 = at(0) + a[0] * (at(sx) - at(0));
-    const real c10 = at(sy) + a[0] * (at(sx + sy) - at(sy));
-    const real c01 = at(sz) + a[0] * (at(sx + sz) - at(sz));
-    const real c11 = at(sy + sz) + a[0] * (at(sx + sy + sz) - at(sy + sz));
-    const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
-    return c0 + a[2] * (c1 - c0);
-  }
-
-  /// Central-difference gradient (per index step).
-  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept {
-    vec3 g;
-    for (int k = 0; k < 3; ++k) {
-      vec3 e(real(0));
-      e[k] = real(1);
-      g[k] = real(0.5) * (value(p + e) - value(p - e));
-    }
-    return g;
-  }
-
-  template <unsigned needs = NeedValue | NeedGradient>
-  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
-    static_assert((needs & NeedHessian) == 0, "the trilinear filter has no Hessian; use the cubic B-spline");
-    Derivatives<real> d;
-    if constexpr ((needs & NeedValue) != 0) d.value = value(p);
-    if constexpr ((needs & NeedGradient) != 0) d.gradient = gradient(p);
-    return d;
-  }
-
-  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
-  [[nodiscard]] int weight_bits() const noexcept { return bits_; }
-
-private:
-  VolumeView<const T> view_;
-  int bits_ = 0;
-};
-
-}  // namespace endocast
-// ---- end endocast/trilinear.hpp ----
-
-namespace endocast {
-
-/// Knobs of `find_centreline`.
-struct CentrelineParams {
-  double air_hu = -500;            ///< cells darker than this are air
-  double fluid_hu = 200;           ///< cells brighter than this, connected to air, are tagged fluid
-  double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
-  double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
-  double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
-  std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
-  unsigned threads = 0;            ///< 0: all cores
-  /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
-  std::function<void(double)> progress;
-};
-
-/// One connected segment of the lumen and its centreline.
-struct CentrelineSegment {
-  std::vector<glm::dvec3> points_mm;  ///< world (LPS), ordered along the segment
-  double length_mm = 0;
-  double volume_ml = 0;               ///< of the lumen component
-  /// Point and unit tangent at fraction f (0..1) of the length.
-  [[nodiscard]] std::pair<glm::dvec3, glm::dvec3> at(double f) const {
-    if (points_mm.size() < 2) return {points_mm.empty() ? glm::dvec3(0.0) : points_mm.front(), glm::dvec3(0, 0, 1)};
-    const double want = std::clamp(f, 0.0, 1.0) * length_mm;
-    double s = 0;
-    for (std::size_t i = 1; i < points_mm.size(); ++i) {
-      const double l = glm::length(points_mm[i] - points_mm[i - 1]);
-      if (s + l >= want || i + 1 == points_mm.size()) {
-        const double u = l > 0 ? std::clamp((want - s) / l, 0.0, 1.0) : 0.0;
-        const std::size_t a = i >= 3 ? i - 3 : 0, b = std::min(points_mm.size() - 1, i + 2);
-        return {points_mm[i - 1] + (points_mm[i] - points_mm[i - 1]) * u, glm::normalize(points_mm[b] - points_mm[a])};
-      }
-      s += l;
-    }
-    return {points_mm.back(), glm::dvec3(0, 0, 1)};
-  }
-};
-
-/// The result: segments longest first.
-struct Centreline {
-  std::vector<CentrelineSegment> segments;
-  std::string note;  ///< why nothing was found, or what was left out
-};
-
-namespace detail {
-
-struct CentrelineGrid {
-  glm::u64vec3 block{1}, size{0};
-  glm::dvec3 cell_mm{1.0};
-  std::vector<float> hu;  // mean HU per cell (NaN where every voxel was NaN)
-  [[nodiscard]] std::uint64_t at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const { return x + size.x * (y + size.y * z); }
-  [[nodiscard]] glm::u64vec3 cell(std::uint64_t i) const { return {i % size.x, (i / size.x) % size.y, i / (size.x * size.y)}; }
-  [[nodiscard]] glm::dvec3 index_of(std::uint64_t i) const {  // continuous voxel index of the cell's centre
-    const glm::u64vec3 c = cell(i);
-    return (glm::dvec3(c) + 0.5) * glm::dvec3(block) - 0.5;
-  }
-};
-
-template <class T>
-CentrelineGrid centreline_grid(const VolumeView<const T>& v, double cell_mm, unsigned threads) {
-  CentrelineGrid g;
-  const Geometry& geo = v.geometry();
-  for (int a = 0; a < 3; ++a) {
-    g.block[a] = std::max<std::uint64_t>(1, std::uint64_t(std::llround(cell_mm / geo.spacing[a])));
-    g.block[a] = std::min(g.block[a], geo.size[a]);
-    g.size[a] = geo.size[a] / g.block[a];  // whole blocks only: the last partial one is dropped
-    g.cell_mm[a] = double(g.block[a]) * geo.spacing[a];
-  }
-  g.hu.assign(g.size.x * g.size.y * g.size.z, 0.0f);
-  const Rescale r = v.rescale();
-  parallel_for(g.size.z, threads, [&](std::uint64_t cz) {
-    std::vector<double> sum(g.size.x * g.size.y, 0.0);
-    std::vector<std::uint32_t> count(sum.size(), 0);
-    for (std::uint64_t z = cz * g.block.z; z < (cz + 1) * g.block.z; ++z)
-      for (std::uint64_t y = 0; y < g.size.y * g.block.y; ++y) {
-        const T* row = v.data() + v.offset(0, y, z);
-        const std::uint64_t cy = y / g.block.y;
-        for (std::uint64_t x = 0; x < g.size.x * g.block.x; ++x) {
-          const double value = double(row[x]);
-          if (std::isnan(value)) continue;
-          const std::uint64_t c = x / g.block.x + g.size.x * cy;
-          sum[c] += value, ++count[c];
-        }
-      }
-    for (std::uint64_t c = 0; c < sum.size(); ++c)
-      g.hu[c + sum.size() * cz] =
-          count[c] ? float(r.to_hu(sum[c] / count[c])) : std::numeric_limits<float>::quiet_NaN();
-  });
-  return g;
-}
-
-// 26-neighbourhood offsets with their lengths in mm
-struct Neighbours {
-  std::vector<std::int64_t> offset;
-  std::vector<glm::i64vec3> step;
-  std::vector<float> length;
-  explicit Neighbours(const CentrelineGrid& g) {
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!dx && !dy && !dz) continue;
-          step.push_back({dx, dy, dz});
-          offset.push_back(dx + std::int64_t(g.size.x) * (dy + std::int64_t(g.size.y) * dz));
-          length.push_back(float(glm::length(glm::dvec3(dx, dy, dz) * g.cell_mm)));
-        }
-  }
-};
-
-inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const glm::i64vec3& d) {
-  for (int a = 0; a < 3; ++a) {
-    const std::int64_t v = std::int64_t(c[a]) + d[a];
-    if (v < 0 || v >= std::int64_t(g.size[a])) return false;
-  }
-  return true;
-}
-
-// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
-template <class Weight>
-std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
-                            const std::vector<std::uint64_t>& sources, const Weight& weight,
-                            std::vector<std::uint32_t>* parent = nullptr) {
-  const Neighbours nb(g);
-  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
-  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
-  using Item = std::pair<float, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
-  while (!queue.empty()) {
-    const auto [d, i] = queue.top();
-    queue.pop();
-    if (d > dist[i]) continue;
-    const glm::u64vec3 c = g.cell(i);
-    for (std::size_t k = 0; k < nb.offset.size(); ++k) {
-      if (!inside_grid(g, c, nb.step[k])) continue;
-      const auto j = std::uint32_t(std::int64_t(i) + nb.offset[k]);
-      if (labels[j] != label) continue;
-      const float nd = d + nb.length[k] * weight(j);
-      if (nd < dist[j]) {
-        dist[j] = nd;
-        if (parent) (*parent)[j] = i;
-        queue.push({nd, j});
-      }
-    }
-  }
-  return dist;
-}
-
-inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& p, double spacing) {
-  if (p.size() < 2) return p;
-  std::vector<double> s(p.size(), 0.0);
-  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + glm::length(p[i] - p[i - 1]);
-  const auto n = std::size_t(std::max(1.0, std::ceil(s.back() / spacing)));
-  std::vector<glm::dvec3> out;
-  std::size_t j = 1;
-  for (std::size_t k = 0; k <= n; ++k) {
-    const double want = s.back() * double(k) / double(n);
-    while (j + 1 < p.size() && s[j] < want) ++j;
-    const double l = s[j] - s[j - 1];
-    const double u = l > 0 ? std::clamp((want - s[j - 1]) / l, 0.0, 1.0) : 0.0;
-    out.push_back(p[j - 1] + (p[j] - p[j - 1]) * u);
-  }
-  return out;
-}
-
-// Moves each point to the centre of the lumen's cross-section: 24 rays in the plane normal to
-// the path find the wall in the voxels (trilinear): the first point of a run of at least
-// `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
-// thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
-// `reach_mm` and the volume, or that would move by more than half their radius, stay.
-template <class T>
-void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
-              double reach_mm, double wall_run_mm) {
-  if (points.size() < 3) return;
-  const TrilinearSampler<T, double> s(v);
-  const Geometry& geo = v.geometry();
-  const Rescale r = v.rescale();
-  const double step = 0.25 * std::min({geo.spacing.x, geo.spacing.y, geo.spacing.z});
-  const std::vector<glm::dvec3> before = points;
-  parallel_for(points.size(), p.threads, [&](std::uint64_t i) {
-    const glm::dvec3 t = glm::normalize(before[std::min<std::size_t>(i + 2, before.size() - 1)] - before[i >= 2 ? i - 2 : 0]);
-    glm::dvec3 e1 = glm::cross(t, std::abs(t.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
-    e1 = glm::normalize(e1);
-    const glm::dvec3 e2 = glm::cross(t, e1);
-    glm::dvec3 c = before[i];
-    for (int iteration = 0; iteration < 2; ++iteration) {
-      glm::dvec3 sum(0.0);
-      double shortest = reach_mm;
-      constexpr int rays = 24;
-      for (int k = 0; k < rays; ++k) {
-        const double a = 6.283185307179586 * k / rays;
-        const glm::dvec3 u = e1 * std::cos(a) + e2 * std::sin(a);
-        double run_start = -1, hit = -1;
-        for (double d = 0; d <= reach_mm; d += step) {
-          const glm::dvec3 x = geo.world_to_index(c + u * d);
-          if (!geo.contains_index(x)) {
-            if (run_start >= 0) hit = run_start;
-            break;  // a section cut by the volume's border has no centre to find: the point stays
-          }
-          const double hu = r.to_hu(s.value(x));
-          const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
-          if (lumen) run_start = -1;
-          else if (run_start < 0) run_start = d;
-          if (run_start >= 0 && d - run_start >= wall_run_mm) {
-            hit = run_start;
-            break;
-          }
-        }
-        if (hit < 0) return;  // open to the side: leave the point
-        sum += c + u * hit;
-        shortest = std::min(shortest, hit);
-      }
-      const glm::dvec3 centre = sum / double(rays);
-      if (glm::length(centre - before[i]) > 0.5 * (shortest + glm::length(centre - c))) return;
-      c = centre;
-    }
-    points[i] = c;
-  });
-}
-
-}  // namespace detail
-
-/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
-/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
-template <class V>
-Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
-  using namespace detail;
-  const auto v = const_view(volume);
-  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
-  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
-    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
-  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
-  const Geometry& geo = v.geometry();
-  const auto report = [&](double fraction) {
-    if (params.progress) params.progress(fraction);
-  };
-  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
-  report(0.3);  // the pass over every voxel; what follows works on cells
-  Centreline result;
-  const std::uint64_t n = g.hu.size();
-  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
-    result.note = "the volume is too small for a lumen at this cell size";
-    return result;
-  }
-
-  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
-  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
-  std::vector<std::uint8_t> kind(n, Other);
-  for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
-  {
-    std::vector<std::uint32_t> stack;
-    for (std::uint64_t i = 0; i < n; ++i)
-      if (kind[i] == Air) stack.push_back(std::uint32_t(i));
-    const std::int64_t face[6] = {1, -1, std::int64_t(g.size.x), -std::int64_t(g.size.x),
-                                  std::int64_t(g.size.x * g.size.y), -std::int64_t(g.size.x * g.size.y)};
-    const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    while (!stack.empty()) {
-      const std::uint32_t i = stack.back();
-      stack.pop_back();
-      const glm::u64vec3 c = g.cell(i);
-      for (int k = 0; k < 6; ++k) {
-        if (!inside_grid(g, c, step[k])) continue;
-        const auto j = std::uint32_t(std::int64_t(i) + face[k]);
-        if (kind[j] == Other && g.hu[j] > params.fluid_hu) kind[j] = Fluid, stack.push_back(j);
-      }
-    }
-  }
-  // 2. components (6-connected), and which to keep
-  std::vector<std::int32_t> label(n, -1);
-  struct Component {
-    std::vector<std::uint32_t> cells;
-    bool side = false, superior = false;
-    std::uint64_t top = 0;
-  };
-  std::vector<Component> comps;
-  double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
-  for (std::uint64_t c = 0; c < 8; ++c) {
-    const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
-                            (c & 4) ? double(geo.size.z - 1) : 0.0);
-    const double z = geo.index_to_world(corner).z;
-    z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
-  }
-  const bool patient = geo.has_patient_frame();
-  for (std::uint64_t s = 0; s < n; ++s) {
-    if (kind[s] == Other || label[s] >= 0) continue;
-    Component comp;
-    std::vector<std::uint32_t> stack{std::uint32_t(s)};
-    label[s] = std::int32_t(comps.size());
-    while (!stack.empty()) {
-      const std::uint32_t i = stack.back();
-      stack.pop_back();
-      comp.cells.push_back(i);
-      const glm::u64vec3 c = g.cell(i);
-      if (c.x == 0 || c.y == 0 || c.x + 1 == g.size.x || c.y + 1 == g.size.y) comp.side = true;
-      const glm::dvec3 w = geo.index_to_world(g.index_of(i));
-      if (w.z > z_hi - 0.3 * (z_hi - z_lo)) ++comp.top;
-      if (w.z > z_hi - 1.5 * g.cell_mm.z - 1e-9 * std::abs(z_hi)) comp.superior = true;
-      const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-      for (const auto& d : step) {
-        if (!inside_grid(g, c, d)) continue;
-        const auto j = std::uint32_t(std::int64_t(i) + d.x + std::int64_t(g.size.x) * (d.y + std::int64_t(g.size.y) * d.z));
-        if (kind[j] != Other && label[j] < 0) label[j] = label[s], stack.push_back(j);
-      }
-    }
-    comps.push_back(std::move(comp));
-  }
-  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
-  std::vector<std::int32_t> keep;
-  int left_side = 0, left_lung = 0, left_small = 0;
-  if (params.seed) {
-    const glm::dvec3 si = geo.world_to_index(*params.seed);
-    double best = std::numeric_limits<double>::max();
-    std::int32_t pick = -1;
-    for (std::size_t c = 0; c < comps.size(); ++c)
-      for (std::uint32_t i : comps[c].cells) {
-        const double d = glm::length((g.index_of(i) - si) * geo.spacing);
-        if (d < best) best = d, pick = std::int32_t(c);
-      }
-    if (pick >= 0) keep.push_back(pick);
-  } else {
-    for (std::size_t c = 0; c < comps.size(); ++c) {
-      const Component& comp = comps[c];
-      if (comp.side) { ++left_side; continue; }
-      if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
-      if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
-      keep.push_back(std::int32_t(c));
-    }
-  }
-  if (keep.empty()) {
-    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
-                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
-                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
-                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
-    return result;
-  }
-
-  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
-  std::vector<float> wall(n, 0.0f);
-  for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
-  {
-    const Neighbours nb(g);
-    for (int pass = 0; pass < 2; ++pass) {
-      for (std::uint64_t k = 0; k < n; ++k) {
-        const std::uint64_t i = pass == 0 ? k : n - 1 - k;
-        if (wall[i] == 0.0f) continue;
-        const glm::u64vec3 c = g.cell(i);
-        float best = wall[i];
-        for (std::size_t m = 0; m < nb.offset.size(); ++m) {
-          if ((pass == 0) != (nb.offset[m] < 0)) continue;  // forward pass looks back, backward looks ahead
-          if (!inside_grid(g, c, nb.step[m])) continue;  // a lumen cut by the border runs on beyond it
-          best = std::min(best, wall[std::uint64_t(std::int64_t(i) + nb.offset[m])] + nb.length[m]);
-        }
-        wall[i] = best;
-      }
-    }
-  }
-
-  double cells_done = 0, cells_kept = 0;
-  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
-  for (std::int32_t c : keep) {
-    const Component& comp = comps[std::size_t(c)];
-    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
-    cells_done += double(comp.cells.size());
-    auto unit = [](std::uint32_t) { return 1.0f; };
-    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
-    // puts it at the centre of a closed end's cap or of the face that cuts an open one
-    const auto far_from = [&](std::uint64_t from) {
-      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
-      std::uint64_t best = from;
-      for (std::uint32_t i : comp.cells)
-        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
-      return best;
-    };
-    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
-    std::vector<std::uint32_t> parent;
-    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
-    std::vector<glm::dvec3> path;
-    std::vector<float> radius;
-    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-      path.push_back(geo.index_to_world(g.index_of(i)));
-      radius.push_back(wall[i]);
-      if (i == a) break;
-    }
-    if (path.size() < 3) continue;
-    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
-    // nearer the wall than half the segment's median radius
-    std::vector<float> sorted_radius = radius;
-    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
-    const float median_radius = sorted_radius[sorted_radius.size() / 2];
-    std::size_t lo = 0, hi = path.size() - 1;
-    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
-    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
-    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
-    // smooth over about two cells either side (the staircase of the grid), ends pinned
-    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
-                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
-    std::vector<glm::dvec3> smooth(fine.size());
-    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
-      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
-      glm::dvec3 s(0.0);
-      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
-      smooth[std::size_t(i)] = s / double(2 * w + 1);
-    }
-    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
-    recentre(centred, v, params, 60.0, 2.5);
-    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
-    std::vector<glm::dvec3> evened = centred;
-    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
-      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
-    CentrelineSegment seg;
-    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
-    for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
-    seg.volume_ml = double(comp.cells.size()) * cell_ml;
-    result.segments.push_back(std::move(seg));
-  }
-  std::sort(result.segments.begin(), result.segments.end(),
-            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
-  report(1.0);
-  if (left_side + left_lung + left_small > 0)
-    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
-                  std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
-                  std::to_string(int(params.min_volume_ml)) + " ml";
-  return result;
-}
-
-/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
-/// "volume_ml": V}], "frame": "LPS"}.
-inline std::string centreline_json(const Centreline& c) {
-  detail::JsonWriter j;
-  j.object_begin();
-  j.key("frame"); j.string("LPS");
-  j.key("segments"); j.array_begin();
-  for (const CentrelineSegment& s : c.segments) {
-    j.object_begin();
-    j.key("length_mm"); j.number(s.length_mm);
-    j.key("volume_ml"); j.number(s.volume_ml);
-    j.key("points_mm"); j.array_begin();
-    for (const glm::dvec3& p : s.points_mm) {
-      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
-    }
-    j.array_end();
-    j.object_end();
-  }
-  j.array_end();
-  j.object_end();
-  return j.str();
-}
-
-/// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
-/// "arc_length_mm"), for ParaView and 3D Slicer.
-inline std::string centreline_vtp(const Centreline& c) {
-  std::vector<glm::dvec3> points;
-  std::vector<std::vector<std::uint32_t>> lines;
-  detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
-  for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    const auto& p = c.segments[k].points_mm;
-    std::vector<std::uint32_t> line;
-    double s = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (i) s += glm::length(p[i] - p[i - 1]);
-      line.push_back(std::uint32_t(points.size()));
-      points.push_back(p[i]);
-      segment.values.push_back(double(k));
-      arc.values.push_back(s);
-    }
-    lines.push_back(std::move(line));
-  }
-  return detail::vtp_document(points, lines, true, {segment, arc});
-}
-
-}  // namespace endocast
-// ---- end endocast/centreline.hpp ----
-// ---- begin endocast/cleansing_renderer.hpp ----
-/// @file cleansing_renderer.hpp
-/// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
-/// the reference renderer with G-buffers.
-///
-/// Per ray, in world mm from the eye:
-///  1. the first iso-surface at `iso_hu` (air -> soft tissue): a fixed-step march over the
-///     approximating tricubic B-spline, skipping bricks whose dilated maximum is below the
-///     threshold, then hitpoint refinement (bisection, 10 steps, by default);
-///  2. the air/fluid transition probability p at the hit (MIP of n samples behind the surface,
-///     gradient magnitude, alignment with gravity; transition_classifier.hpp);
-///  3. where p > 0, the partial-volume pass: direct volume rendering through a parametric 2D
-///     transfer function on intensity and gradient magnitude, s = floor(k |N.D|) tricubic
-///     samples with `subsamples` linear sub-samples between successive ones, ending at full
-///     opacity or after s steps;
-///  4. then the second, inverted iso-surface (fluid -> tissue, falling through
-///     `second_iso_hu`) from the last sample, with refinement;
-///  5. composition: depth_c = A * depth_dvr + (1 - A) * depth_second (rule 1), final = p *
-///     depth_c + (1 - p) * depth_initial (rule 2), and the reconstructed-area mask (rule 3).
-/// An eye in fluid starts with step 4; an eye in tissue gives depth 0 and `EyeInTissue`.
-/// A plan without fluid (`RenderPlan::fluid == false`) compiles steps 2-4 out.
-/// Outputs do not depend on the number of threads: every pixel is computed by the same code.
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <memory>
-#include <mutex>
-#include <string>
-#include <vector>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/cubic_bspline.hpp ----
-/// @file cubic_bspline.hpp
-/// @brief Tricubic B-spline filtering on the CPU: value, gradient and Hessian, alone or together.
-///
-/// `CubicBSplineSampler<T, real>` convolves the voxels with the cubic B-spline (the paper's
-/// smoothing filter: *approximating*, it does not pass through the samples). For the
-/// *interpolating* spline, sample the coefficients from `bspline_prefilter()` instead.
-///
-/// Frame: index space (voxel centres at integers); world mm through `to_world()` or
-/// `WorldSampler`. Border rule: tap k reads voxel clamp(k, 0, n - 1) on every axis, the same
-/// rule as the GPU formulation (GL_CLAMP_TO_EDGE) and as the prefilter's boundary (see
-/// bspline_prefilter.hpp). Points beyond the border are valid: the field continues as the
-/// clamped extension (constant beyond two voxels). A non-finite point gives NaN outputs.
-///
-/// Error: exact up to rounding for the convolution it defines: it reproduces affine data
-/// exactly, maps x^2 to x^2 + 1/3 with gradient 2x and second derivative 2. Rounding: about
-/// 1e-7 relative in float, 1e-16 in double, of the largest difference between voxels of the
-/// 4^3 stencil (the sums run relative to one of its voxels), and the value's own last bit; a
-/// point given in double has its fraction taken in double (a float sampler then keeps k1, k2
-/// of a smooth field within 1e-5 relative of the double sampler; tested). NaN or infinite
-/// voxels in the stencil make every output NaN or infinite.
-///
-/// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
-/// 328 for value, gradient and Hessian together; inside the volume (the stencil clear of the
-/// border) 16 contiguous rows of 4 voxels are read with no clamping. The voxel loads dominate
-/// out of cache.
-
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <type_traits>
-
-#include <glm/vec3.hpp>
-#include <glm/vec4.hpp>
-
-
-namespace endocast {
-
-namespace detail {
-
-/// Weights of taps i-1..i+2 at fraction a (same formulas as kernels/bspline_weights.inl, which a
-/// test proves equal): value, first and second derivative.
-template <class real>
-inline void bspline_weights(real a, real w[4], real dw[4], real d2w[4], unsigned needs) noexcept {
-  const real b = real(1) - a, a2 = a * a, a3 = a2 * a;
-  constexpr real sixth = real(1.0 / 6.0);
-  w[0] = b * b * b * sixth;
-  w[1] = (real(3) * a3 - real(6) * a2 + real(4)) * sixth;
-  w[2] = (real(-3) * a3 + real(3) * a2 + real(3) * a + real(1)) * sixth;
-  w[3] = a3 * sixth;
-  if (needs & (NeedGradient | NeedHessian)) {
-    dw[0] = -b * b * real(0.5);
-    dw[1] = (real(3) * a2 - real(4) * a) * real(0.5);
-    dw[2] = (real(-3) * a2 + real(2) * a + real(1)) * real(0.5);
-    dw[3] = a2 * real(0.5);
-  }
-  if (needs & NeedHessian) {
-    d2w[0] = real(1) - a;
-    d2w[1] = real(3) * a - real(2);
-    d2w[2] = real(1) - real(3) * a;
-    d2w[3] = a;
-  }
-}
-
-/// Clamps an index position to where the clamp-to-edge extension is still exact and the floor
-/// fits an int: beyond two voxels outside, every tap reads the edge voxel anyway.
-template <class real>
-inline real clamp_position(real p, std::uint64_t n) noexcept {
-  return std::min(std::max(p, real(-2)), real(n) + real(1));
-}
-
-}  // namespace detail
-
-/// Tricubic B-spline sampler over a volume view (see the file comment for frame, borders,
-/// error and cost). `T` is the voxel type, `real` float or double. Cheap to copy; the caller
-/// keeps the voxels alive.
-template <class T, class real = float>
-class CubicBSplineSampler {
-  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
-
-public:
-  using vec3 = glm::vec<3, real>;
-  using mat3 = glm::mat<3, 3, real>;
-
-  CubicBSplineSampler() = default;
-  template <class V>
-  explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CubicBSplineSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit CubicBSplineSampler(const Volume<U>&&) = delete;
-
-  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
-
-  /// Value, gradient and/or Hessian at index position p (`needs`: NeedValue | NeedGradient |
-  /// NeedHessian, known at compile time for the fastest code). The point may be given in float
-  /// or double whatever `real` is: the fraction within the voxel is taken in the point's own
-  /// precision (a double point keeps a float sampler's k1, k2 within 1e-5 of the double
-  /// sampler's), the weights and sums in `real`.
-  template <unsigned needs = NeedAll, class P = real>
-  [[nodiscard]] Derivatives<real> sample(const glm::vec<3, P>& p) const noexcept {
-    static_assert(std::is_floating_point_v<P>, "a point of float or double");
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
-      const real nan = std::numeric_limits<real>::quiet_NaN();
-      return {nan, vec3(nan), mat3(nan)};
-    }
-    const glm::u64vec3& n = view_.size();
-    Weights wx, wy, wz;
-    const std::int64_t ix = axis_weights<needs>(p.x, n.x, wx), iy = axis_weights<needs>(p.y, n.y, wy),
-                       iz = axis_weights<needs>(p.z, n.z, wz);
-    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
-    const T* data = view_.data();
-    // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
-    // the same sums in the same order as the clamped path below
-    if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
-        iz + 2 < static_cast<std::int64_t>(n.z)) {
-      const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
-      return combine<needs>(wx, wy, wz, static_cast<real>(base[1 + nx + nxy]), [&](int j, int k, real r[4]) {
-        const T* row = base + j * nx + k * nxy;
-        r[0] = static_cast<real>(row[0]), r[1] = static_cast<real>(row[1]), r[2] = static_cast<real>(row[2]),
-        r[3] = static_cast<real>(row[3]);
-      });
-    }
-    std::int64_t xs[4], ys[4], zs[4];
-    for (int k = 0; k < 4; ++k) {
-      xs[k] = std::min(std::max(ix - 1 + k, std::int64_t{0}), nx - 1);
-      ys[k] = std::min(std::max(iy - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.y) - 1) * nx;
-      zs[k] = std::min(std::max(iz - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.z) - 1) * nxy;
-    }
-    return combine<needs>(wx, wy, wz, static_cast<real>(data[zs[1] + ys[1] + xs[1]]), [&](int j, int k, real r[4]) {
-      const T* row = data + zs[k] + ys[j];
-      r[0] = static_cast<real>(row[xs[0]]), r[1] = static_cast<real>(row[xs[1]]), r[2] = static_cast<real>(row[xs[2]]),
-      r[3] = static_cast<real>(row[xs[3]]);
-    });
-  }
-
-  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
-  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept { return sample<NeedGradient>(p).gradient; }
-  [[nodiscard]] mat3 hessian(const vec3& p) const noexcept { return sample<NeedHessian>(p).hessian; }
-  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept { return sample<NeedAll>(p); }
-
-private:
-  struct Weights {
-    real w[4], dw[4], d2w[4];
-  };
-
-  // Clamps, floors and weighs one axis; returns the voxel below q (tap 1 of 0..3).
-  template <unsigned needs, class P>
-  static std::int64_t axis_weights(P q, std::uint64_t size, Weights& out) noexcept {
-    q = detail::clamp_position(q, size);
-    // floor without a libm call: q is clamped, so the truncation fits and is exact
-    auto i = static_cast<std::int64_t>(q);
-    if (P(i) > q) --i;
-    detail::bspline_weights(static_cast<real>(q - P(i)), out.w, out.dw, out.d2w, needs);
-    return i;
-  }
-
-  // The separable sums over the stencil; row(j, k, r) loads the 4 voxels of row j of slab k.
-  // The sums run over the voxels less `ref`, one of them: the derivative weights sum to zero,
-  // so this changes no result but the rounding, which then scales with the variation within
-  // the stencil instead of the voxels' magnitude (a float Hessian of a smooth field keeps its
-  // digits; the value gets ref back at the end).
-  template <unsigned needs, class Row>
-  static Derivatives<real> combine(const Weights& x, const Weights& y, const Weights& z, real ref, Row&& row) noexcept {
-    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
-    for (int k = 0; k < 4; ++k) {
-      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
-      for (int j = 0; j < 4; ++j) {
-        real r[4];
-        row(j, k, r);
-        r[0] -= ref, r[1] -= ref, r[2] -= ref, r[3] -= ref;
-        const real s0 = x.w[0] * r[0] + x.w[1] * r[1] + x.w[2] * r[2] + x.w[3] * r[3];
-        t00 += y.w[j] * s0;
-        if constexpr (grad || hess) {
-          const real s1 = x.dw[0] * r[0] + x.dw[1] * r[1] + x.dw[2] * r[2] + x.dw[3] * r[3];
-          t10 += y.w[j] * s1;
-          t01 += y.dw[j] * s0;
-          if constexpr (hess) {
-            const real s2 = x.d2w[0] * r[0] + x.d2w[1] * r[1] + x.d2w[2] * r[2] + x.d2w[3] * r[3];
-            t20 += y.w[j] * s2;
-            t11 += y.dw[j] * s1;
-            t02 += y.d2w[j] * s0;
-          }
-        }
-      }
-      v += z.w[k] * t00;
-      if constexpr (grad || hess) {
-        gx += z.w[k] * t10;
-        gy += z.w[k] * t01;
-        gz += z.dw[k] * t00;
-      }
-      if constexpr (hess) {
-        hxx += z.w[k] * t20;
-        hxy += z.w[k] * t11;
-        hyy += z.w[k] * t02;
-        hxz += z.dw[k] * t10;
-        hyz += z.dw[k] * t01;
-        hzz += z.d2w[k] * t00;
-      }
-    }
-    Derivatives<real> out;
-    out.value = v + ref;
-    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
-    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
-    return out;
-  }
-
-  VolumeView<const T> view_;
-};
-
-/// Any index-space sampler, queried at world points in mm with world-frame derivatives.
-template <class Sampler>
-class WorldSampler {
-public:
-  using real = typename Sampler::vec3::value_type;
-  using vec3 = glm::vec<3, real>;
-
-  WorldSampler(Sampler sampler, const Geometry& geometry)
-      : sampler_(std::move(sampler)), geometry_(geometry), m_(index_per_world<real>(geometry)) {}
-
-  /// Derivatives at world point p (mm): gradient per mm, Hessian per mm^2.
-  template <unsigned needs = NeedAll>
-  [[nodiscard]] Derivatives<real> sample(const glm::dvec3& p) const noexcept {
-    return to_world(sampler_.template sample<needs>(vec3(geometry_.world_to_index(p))), m_);
-  }
-  [[nodiscard]] const Sampler& index_sampler() const noexcept { return sampler_; }
-
-private:
-  Sampler sampler_;
-  Geometry geometry_;
-  glm::mat<3, 3, real> m_;
-};
-
-}  // namespace endocast
-// ---- end endocast/cubic_bspline.hpp ----
-// ---- begin endocast/cubic_bspline_batch.hpp ----
-/// @file cubic_bspline_batch.hpp
-/// @brief The tricubic B-spline at many points per call, vectorised over the points.
-///
-/// `sample_many()` fills one `Derivatives` per point, `sample_values()` (the ray-packet form:
-/// coordinates as separate columns, values out) one value per point; `sample_many()` with a
-/// curvature array adds k1, k2 through `principal_curvatures()`. Each gives what
-/// `CubicBSplineSampler::sample()` gives at the same point (frame: index space; borders,
-/// non-finite points and NaN voxels as there), computed 16 points at a time with AVX-512 or 8
-/// with AVX2 and FMA, chosen at run time (simd_path.hpp); `SimdPath::Scalar` is the plain loop
-/// over sample().
-///
-/// Vectorised: samplers of `float` (`CubicBSplineSampler<T, float>`) over volumes of fewer than
-/// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
-/// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
-/// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
-/// and non-finite points go through sample(). A double
-/// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
-/// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
-///
-/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
-/// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
-/// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
-/// of the stencil's range). The scalar path gives sample()'s bits.
-
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <cstdint>
-#include <type_traits>
-#include <vector>
-
-#include <glm/common.hpp>
-#include <glm/vector_relational.hpp>
-
-// ---- begin endocast/curvature.hpp ----
-/// @file curvature.hpp
-/// @brief Surface normal, principal curvatures and directions, mean and Gaussian curvature,
-/// shape index and curvedness of an iso-surface from the field's gradient and Hessian
-/// (Kindlmann et al. 2003). Computed by the shared kernel kernels/curvature.inl, the same
-/// source the GLSL emitter writes.
-///
-/// Frame: the frame of the inputs (pass world-frame derivatives for curvatures in 1/mm).
-/// Sign: positive where the surface bulges towards the viewer: polyp caps have k1, k2 > 0,
-/// the lumen wall seen from inside k2 < 0. `Orientation::FromLow` is a surface seen from its
-/// low-intensity side (air -> tissue), `FromHigh` from the high side (fluid -> tissue).
-/// Degenerate points: |gradient| <= min_gradient, or any NaN or infinity in the inputs, gives
-/// `valid == false` and every output zero. The discriminant k1 - k2 comes from the traceless
-/// part of the shape operator (never negative, accurate to rounding near umbilics), clamped at
-/// zero; at umbilics the principal directions are an arbitrary tangent frame.
-/// Error: exact up to rounding for exact derivatives; with B-spline derivatives the error is
-/// that of the Hessian divided by |gradient| (docs/kernels.md measures it on spheres, a cylinder
-/// and a torus).
-
-#include <glm/mat3x3.hpp>
-#include <glm/vec3.hpp>
-
-// ---- begin endocast/detail/shared_kernels.hpp ----
-// The kernels written once for C++ and GLSL (kernels/*.inl), compiled as members of
-// SharedKernels<real, Source>. `Source` supplies what differs per use:
-//   real fetch_texel(glm::ivec3)          voxel at an integer index, clamped to the edge
-//   real fetch_linear(glm::vec<3, real>)  trilinear interpolation at an index position
-//   real field(glm::vec<3, real>)         the scalar field that hit search and MIP sample
-// Only the members a caller uses are instantiated, so a Source provides only what it needs.
-
-#include <cmath>
-
-#include <glm/common.hpp>
-#include <glm/exponential.hpp>
-#include <glm/geometric.hpp>
-#include <glm/mat3x3.hpp>
-#include <glm/matrix.hpp>
-#include <glm/trigonometric.hpp>
-#include <glm/vec2.hpp>
-#include <glm/vec3.hpp>
-#include <glm/vec4.hpp>
-
-// ---- begin endocast/detail/shared_source.hpp ----
-// One source for each kernel, compiled as C++ and emitted as GLSL.
-//
-// A kernel is written once, in the common subset of C++ and GLSL, inside
-// ENDOCAST_SHARED_SOURCE(name, code). In C++ the code is compiled as member functions of the
-// kernel struct `endocast::detail::SharedKernels<real, Field>` (see kernels/shared_kernels.hpp),
-// and the same text, stringified by the preprocessor before any macro in it is expanded,
-// becomes the static string `name_glsl` that the GLSL emitter writes out. The macros below are
-// the only words that differ between the languages; the GLSL emitter defines their GLSL
-// meaning in the shader's preamble:
-//
-//   word                 C++ (in the kernel struct)    GLSL
-//   ENDOCAST_FN          (nothing)                     (nothing)
-//   ENDOCAST_CONST       static constexpr              const
-//   ENDOCAST_OUT(T)      T&                            out T
-//   ENDOCAST_INOUT(T)    T&                            inout T
-//   real                 the scalar type (float/double) float
-//   vec3, mat3, ...      glm::vec<3, real>, ...         vec3, mat3, ...
-//
-// Rules for shared code: literals as real(0.5); no arrays (use vec4); no structs; functions
-// declared before use; `out` parameters instead of returned aggregates.
-
-#define ENDOCAST_FN
-#define ENDOCAST_CONST static constexpr
-#define ENDOCAST_OUT(T) T&
-#define ENDOCAST_INOUT(T) T&
-
-#define ENDOCAST_SHARED_SOURCE(name, ...) \
-  __VA_ARGS__                             \
-  static constexpr const char* name##_glsl = #__VA_ARGS__;
-// ---- end endocast/detail/shared_source.hpp ----
-
-namespace endocast::detail::shared {
-
-// The shared code calls GLSL's built-ins unqualified; GLM provides them under the same names.
-using namespace glm;  // NOLINT(google-build-using-namespace): confined to this namespace
-
-template <class real_t, class Source>
-struct SharedKernels {
-  using real = real_t;
-  using vec2 = glm::vec<2, real>;
-  using vec3 = glm::vec<3, real>;
-  using vec4 = glm::vec<4, real>;
-  using mat3 = glm::mat<3, 3, real>;
-  using ivec3 = glm::ivec3;
-
-  const Source* source = nullptr;
-
-  real endocast_fetch_texel(ivec3 i) { return source->fetch_texel(i); }
-  real endocast_fetch_linear(vec3 p) { return source->fetch_linear(p); }
-  real endocast_field(vec3 p) { return source->field(p); }
-
-// ---- begin endocast/kernels/bspline_weights.inl ----
-// Cubic B-spline weights of the taps i-1, i, i+1, i+2 at fractional position a = p - floor(p)
-// in [0, 1): the value weights, their first and their second derivatives (per voxel).
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
-ENDOCAST_SHARED_SOURCE(bspline_weights,
-ENDOCAST_FN vec4 endocast_bspline_w(real a) {
-  real b = real(1) - a;
-  real a2 = a * a;
-  real a3 = a2 * a;
-  return vec4(b * b * b, real(3) * a3 - real(6) * a2 + real(4),
-              real(-3) * a3 + real(3) * a2 + real(3) * a + real(1), a3) * real(1.0 / 6.0);
-}
-ENDOCAST_FN vec4 endocast_bspline_dw(real a) {
-  real b = real(1) - a;
-  return vec4(-b * b, real(3) * a * a - real(4) * a, real(-3) * a * a + real(2) * a + real(1), a * a) *
-         real(0.5);
-}
-)
-ENDOCAST_SHARED_SOURCE(bspline_second_weights,
-ENDOCAST_FN vec4 endocast_bspline_d2w(real a) {
-  return vec4(real(1) - a, real(3) * a - real(2), real(1) - real(3) * a, a);
-}
-)
-// ---- end endocast/kernels/bspline_weights.inl ----
-// ---- begin endocast/kernels/bspline_taps.inl ----
-// The 64-tap cubic B-spline: value, gradient and Hessian in index space from texel fetches,
-// borders clamped to the edge voxel. The reference for every faster formulation.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
-ENDOCAST_SHARED_SOURCE(bspline_taps,
-ENDOCAST_FN void endocast_bspline_taps(vec3 p, ENDOCAST_OUT(real) value, ENDOCAST_OUT(vec3) gradient,
-                                       ENDOCAST_OUT(mat3) hessian) {
-  vec3 fl = floor(p);
-  vec3 a = p - fl;
-  ivec3 base = ivec3(fl) - ivec3(1);
-  vec4 wx = endocast_bspline_w(a.x);
-  vec4 wy = endocast_bspline_w(a.y);
-  vec4 wz = endocast_bspline_w(a.z);
-  vec4 dx = endocast_bspline_dw(a.x);
-  vec4 dy = endocast_bspline_dw(a.y);
-  vec4 dz = endocast_bspline_dw(a.z);
-  vec4 sx = endocast_bspline_d2w(a.x);
-  vec4 sy = endocast_bspline_d2w(a.y);
-  vec4 sz = endocast_bspline_d2w(a.z);
-  value = real(0);
-  gradient = vec3(real(0));
-  vec3 second = vec3(real(0));
-  vec3 mixed = vec3(real(0));
-  for (int k = 0; k < 4; ++k) {
-    for (int j = 0; j < 4; ++j) {
-      for (int i = 0; i < 4; ++i) {
-        real f = endocast_fetch_texel(base + ivec3(i, j, k));
-        value += wx[i] * wy[j] * wz[k] * f;
-        gradient += vec3(dx[i] * wy[j] * wz[k], wx[i] * dy[j] * wz[k], wx[i] * wy[j] * dz[k]) * f;
-        second += vec3(sx[i] * wy[j] * wz[k], wx[i] * sy[j] * wz[k], wx[i] * wy[j] * sz[k]) * f;
-        mixed += vec3(dx[i] * dy[j] * wz[k], dx[i] * wy[j] * dz[k], wx[i] * dy[j] * dz[k]) * f;
-      }
-    }
-  }
-  hessian = mat3(second.x, mixed.x, mixed.y, mixed.x, second.y, mixed.z, mixed.y, mixed.z, second.z);
-}
-)
-// ---- end endocast/kernels/bspline_taps.inl ----
-// ---- begin endocast/kernels/gpu_bspline.inl ----
-// The GPU formulation of the cubic B-spline (Sigg and Hadwiger, GPU Gems 2, ch. 20): per axis
-// the four taps become two linear fetches at h0 = i - 1 + w1 / g0 and h1 = i + 1 + w3 / g1 with
-// weights g0 = w0 + w1, g1 = w2 + w3, so a value costs 8 trilinear fetches and a gradient
-// component 8 more. Second derivatives cannot use that trick (their weights give g0 = 2a - 1,
-// zero at a = 0.5); instead f'' along an axis is exactly L(x - 1) - 2 L(x) + L(x + 1), where L is
-// the linear interpolation along that axis: 12 fetches per diagonal entry, no division, finite
-// everywhere. Mixed entries use derivative pairs on two axes: 8 fetches each.
-// endocast_fetch_linear(p) is the hardware trilinear fetch at index position p (voxel centres
-// at integers, clamp to edge). Shared C++/GLSL source: see detail/shared_source.hpp.
-ENDOCAST_SHARED_SOURCE(gpu_bspline_common,
-ENDOCAST_FN void endocast_gpu_pairs(vec3 p, int order, ENDOCAST_OUT(vec3) ga, ENDOCAST_OUT(vec3) gb,
-                                    ENDOCAST_OUT(vec3) ha, ENDOCAST_OUT(vec3) hb) {
-  vec3 fl = floor(p);
-  vec3 a = p - fl;
-  for (int axis = 0; axis < 3; ++axis) {
-    vec4 w = order == 0 ? endocast_bspline_w(a[axis]) : endocast_bspline_dw(a[axis]);
-    ga[axis] = w.x + w.y;
-    gb[axis] = w.z + w.w;
-    ha[axis] = fl[axis] - real(1) + w.y / ga[axis];
-    hb[axis] = fl[axis] + real(1) + w.w / gb[axis];
-  }
-}
-ENDOCAST_FN real endocast_gpu_combine8(vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
-  real sum = real(0);
-  for (int k = 0; k < 2; ++k) {
-    for (int j = 0; j < 2; ++j) {
-      for (int i = 0; i < 2; ++i) {
-        vec3 q = vec3(i == 0 ? ha.x : hb.x, j == 0 ? ha.y : hb.y, k == 0 ? ha.z : hb.z);
-        real w = (i == 0 ? ga.x : gb.x) * (j == 0 ? ga.y : gb.y) * (k == 0 ? ga.z : gb.z);
-        sum += w * endocast_fetch_linear(q);
-      }
-    }
-  }
-  return sum;
-}
-ENDOCAST_FN real endocast_gpu_combine4(vec3 q, int axis, vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
-  int u = axis == 0 ? 1 : 0;
-  int v = axis == 2 ? 1 : 2;
-  real sum = real(0);
-  for (int j = 0; j < 2; ++j) {
-    for (int i = 0; i < 2; ++i) {
-      vec3 pos = q;
-      pos[u] = i == 0 ? ha[u] : hb[u];
-      pos[v] = j == 0 ? ha[v] : hb[v];
-      sum += (i == 0 ? ga[u] : gb[u]) * (j == 0 ? ga[v] : gb[v]) * endocast_fetch_linear(pos);
-    }
-  }
-  return sum;
-}
-ENDOCAST_FN vec3 endocast_gpu_pick(vec3 v, vec3 d, int axis_a, int axis_b) {
-  vec3 r = v;
-  r[axis_a] = d[axis_a];
-  r[axis_b] = d[axis_b];
-  return r;
-}
-)
-ENDOCAST_SHARED_SOURCE(gpu_bspline_value,
-ENDOCAST_FN real endocast_gpu_value(vec3 p) {
-  vec3 ga;
-  vec3 gb;
-  vec3 ha;
-  vec3 hb;
-  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
-  return endocast_gpu_combine8(ga, gb, ha, hb);
-}
-)
-ENDOCAST_SHARED_SOURCE(gpu_bspline_gradient,
-ENDOCAST_FN vec3 endocast_gpu_gradient(vec3 p) {
-  vec3 ga;
-  vec3 gb;
-  vec3 ha;
-  vec3 hb;
-  vec3 da;
-  vec3 db;
-  vec3 ka;
-  vec3 kb;
-  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
-  endocast_gpu_pairs(p, 1, da, db, ka, kb);
-  vec3 g;
-  for (int axis = 0; axis < 3; ++axis) {
-    g[axis] = endocast_gpu_combine8(endocast_gpu_pick(ga, da, axis, axis), endocast_gpu_pick(gb, db, axis, axis),
-                                    endocast_gpu_pick(ha, ka, axis, axis), endocast_gpu_pick(hb, kb, axis, axis));
-  }
-  return g;
-}
-)
-ENDOCAST_SHARED_SOURCE(gpu_bspline_hessian,
-ENDOCAST_FN mat3 endocast_gpu_hessian(vec3 p) {
-  vec3 ga;
-  vec3 gb;
-  vec3 ha;
-  vec3 hb;
-  vec3 da;
-  vec3 db;
-  vec3 ka;
-  vec3 kb;
-  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
-  endocast_gpu_pairs(p, 1, da, db, ka, kb);
-  vec3 diagonal;
-  for (int axis = 0; axis < 3; ++axis) {
-    vec3 q = p;
-    real sum = real(0);
-    for (int s = -1; s <= 1; ++s) {
-      q[axis] = p[axis] + real(s);
-      sum += (s == 0 ? real(-2) : real(1)) * endocast_gpu_combine4(q, axis, ga, gb, ha, hb);
-    }
-    diagonal[axis] = sum;
-  }
-  real xy = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 1), endocast_gpu_pick(gb, db, 0, 1),
-                                  endocast_gpu_pick(ha, ka, 0, 1), endocast_gpu_pick(hb, kb, 0, 1));
-  real xz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 2), endocast_gpu_pick(gb, db, 0, 2),
-                                  endocast_gpu_pick(ha, ka, 0, 2), endocast_gpu_pick(hb, kb, 0, 2));
-  real yz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 1, 2), endocast_gpu_pick(gb, db, 1, 2),
-                                  endocast_gpu_pick(ha, ka, 1, 2), endocast_gpu_pick(hb, kb, 1, 2));
-  return mat3(diagonal.x, xy, xz, xy, diagonal.y, yz, xz, yz, diagonal.z);
-}
-)
-// ---- end endocast/kernels/gpu_bspline.inl ----
-// ---- begin endocast/kernels/curvature.inl ----
-// Principal curvatures from the gradient g and Hessian H of a scalar field (Kindlmann et al.,
-// "Curvature-based transfer functions for direct volume rendering", 2003):
-//   n = -s g / |g|, and in a tangent frame (u, v) of n the shape operator
-//   S = -s / |g| [u.Hu  u.Hv; v.Hu  v.Hv]  (the 2 x 2 restriction of Kindlmann's -s P H P / |g|),
-//   k1,2 = (a + d) / 2 +- sqrt(((a - d) / 2)^2 + b^2)  for S = [a b; b d],
-// with s = +1 for a surface seen from the low side (air -> tissue) and s = -1 from the high
-// side (fluid -> tissue). Curvature is positive where the surface bulges towards the viewer
-// (a polyp cap: k1, k2 > 0; the lumen wall seen from inside: k2 < 0). Units: 1 / (the unit of
-// the frame of g and H). Degenerate points: |g| <= min_gradient (or any NaN or infinity in g
-// or H) returns false and sets every output to zero. The discriminant is a sum of squares,
-// >= 0 by construction and accurate near umbilics (the textbook 2|G|^2 - trace(G)^2 loses half
-// the digits there); it is still clamped at zero, and at umbilics (k1 = k2) e1 is any unit
-// tangent.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
-ENDOCAST_SHARED_SOURCE(curvature,
-ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
-// The shape operator [a b; b d] (as abd) in the tangent frame (u, v) of the normal n; false,
-// with zero outputs, at a degenerate point.
-ENDOCAST_FN bool endocast_shape_operator(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
-                                         ENDOCAST_OUT(vec3) u, ENDOCAST_OUT(vec3) v, ENDOCAST_OUT(vec3) abd) {
-  n = vec3(real(0));
-  u = vec3(real(0));
-  v = vec3(real(0));
-  abd = vec3(real(0));
-  real len = length(g);
-  real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
-  if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
-    return false;
-  }
-  n = g * (-orientation / len);
-  u = abs(n.x) < real(0.6) ? vec3(real(0), n.z, -n.y) : vec3(-n.z, real(0), n.x);
-  u = u / length(u);
-  v = cross(n, u);
-  vec3 hu = H * u;
-  vec3 hv = H * v;
-  real scale = -orientation / len;
-  abd = vec3(scale * dot(u, hu), scale * dot(u, hv), scale * dot(v, hv));
-  return true;
-}
-// k1 >= k2 alone, without the normal and the principal directions.
-ENDOCAST_FN bool endocast_principal_curvatures(vec3 g, mat3 H, real orientation, real min_gradient,
-                                               ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2) {
-  vec3 n;
-  vec3 u;
-  vec3 v;
-  vec3 abd;
-  bool valid = endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd);
-  real half_trace = real(0.5) * (abd.x + abd.z);
-  real half_diff = real(0.5) * (abd.x - abd.z);
-  real disc = sqrt(max(real(0), half_diff * half_diff + abd.y * abd.y));
-  k1 = half_trace + disc;
-  k2 = half_trace - disc;
-  return valid;
-}
-ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
-                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
-                                    ENDOCAST_OUT(vec3) e2) {
-  vec3 u;
-  vec3 v;
-  vec3 abd;
-  e1 = vec3(real(0));
-  e2 = vec3(real(0));
-  k1 = real(0);
-  k2 = real(0);
-  if (!endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd)) {
-    return false;
-  }
-  real half_trace = real(0.5) * (abd.x + abd.z);
-  real half_diff = real(0.5) * (abd.x - abd.z);
-  real b = abd.y;
-  real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
-  k1 = half_trace + disc;
-  k2 = half_trace - disc;
-  // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
-  vec2 w = half_diff >= real(0) ? vec2(half_diff + disc, b) : vec2(b, disc - half_diff);
-  real wl = length(w);
-  if (!(wl > real(0))) {
-    w = vec2(real(1), real(0));
-    wl = real(1);
-  }
-  e1 = (u * w.x + v * w.y) / wl;
-  e2 = cross(n, e1);
-  return true;
-}
-ENDOCAST_FN real endocast_shape_index(real k1, real k2) {
-  if (k1 - k2 <= real(0)) {
-    return k1 > real(0) ? real(1) : (k1 < real(0) ? real(-1) : real(0));
-  }
-  return real(2) / endocast_pi * atan((k1 + k2) / (k1 - k2));
-}
-ENDOCAST_FN real endocast_curvedness(real k1, real k2) {
-  return sqrt(real(0.5) * (k1 * k1 + k2 * k2));
-}
-)
-// ---- end endocast/kernels/curvature.inl ----
-// ---- begin endocast/kernels/hit_search.inl ----
-// First crossing of a threshold along a ray, with a fixed step, and its refinement inside the
-// bracket. The field is endocast_field(p); sign = +1 looks for a rising crossing (air ->
-// tissue: f goes from below the threshold to at or above it), sign = -1 for a falling one
-// (fluid -> tissue, the paper's inverted second surface). Ray parameter t in the units of
-// origin and dir.
-//  - endocast_find_crossing samples t_start, t_start + step, ... up to t_end (at most
-//    endocast_max_march_steps samples) and returns the first bracket [t_lo, t_hi] with
-//    g(t_lo) < 0 <= g(t_hi), g = sign * (f - threshold). A start at or above the threshold is
-//    no crossing; NaN samples never open or close a bracket.
-//  - endocast_refine_bisection halves the bracket `steps` times and returns its midpoint:
-//    error <= (t_hi - t_lo) / 2^(steps + 1) for any field, steps and plateaus included.
-//  - endocast_refine_illinois runs regula falsi with the Illinois fix (the retained end's value
-//    is halved when the same end is kept twice), falling back to bisection for a step that
-//    would leave the bracket or meets NaN; returns the secant estimate of the final bracket.
-// Neither leaves its bracket; both stop after `steps` field evaluations.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
-ENDOCAST_SHARED_SOURCE(hit_search,
-ENDOCAST_CONST int endocast_max_march_steps = 1048576;
-ENDOCAST_FN bool endocast_find_crossing(vec3 origin, vec3 dir, real t_start, real t_end, real step, real threshold,
-                                        real sign, ENDOCAST_OUT(real) t_lo, ENDOCAST_OUT(real) t_hi,
-                                        ENDOCAST_OUT(real) g_lo, ENDOCAST_OUT(real) g_hi) {
-  t_lo = t_start;
-  t_hi = t_start;
-  g_lo = real(0);
-  g_hi = real(0);
-  if (!(step > real(0)) || !(t_end >= t_start)) {
-    return false;
-  }
-  real count = ceil((t_end - t_start) / step);
-  if (!(count <= real(endocast_max_march_steps))) {
-    count = real(endocast_max_march_steps);
-  }
-  int n = int(count);
-  real prev_t = t_start;
-  real prev = sign * (endocast_field(origin + dir * t_start) - threshold);
-  for (int i = 1; i <= n; ++i) {
-    real t = min(t_start + real(i) * step, t_end);
-    real g = sign * (endocast_field(origin + dir * t) - threshold);
-    if (prev < real(0) && g >= real(0)) {
-      t_lo = prev_t;
-      t_hi = t;
-      g_lo = prev;
-      g_hi = g;
-      return true;
-    }
-    prev = g;
-    prev_t = t;
-  }
-  return false;
-}
-ENDOCAST_FN real endocast_refine_bisection(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
-                                           int steps) {
-  for (int i = 0; i < steps; ++i) {
-    real t = real(0.5) * (t_lo + t_hi);
-    real g = sign * (endocast_field(origin + dir * t) - threshold);
-    if (g >= real(0)) {
-      t_hi = t;
-    } else {
-      t_lo = t;
-    }
-  }
-  return real(0.5) * (t_lo + t_hi);
-}
-ENDOCAST_FN real endocast_refine_illinois(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
-                                          real g_lo, real g_hi, int steps) {
-  int kept = 0;
-  for (int i = 0; i < steps; ++i) {
-    real denom = g_hi - g_lo;
-    real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
-    if (!(t > t_lo && t < t_hi)) {
-      t = real(0.5) * (t_lo + t_hi);
-    }
-    real g = sign * (endocast_field(origin + dir * t) - threshold);
-    if (g >= real(0)) {
-      t_hi = t;
-      g_hi = g;
-      if (kept == 1) {
-        g_lo *= real(0.5);
-      }
-      kept = 1;
-    } else {
-      t_lo = t;
-      if (g < real(0)) {
-        g_lo = g;
-      }
-      if (kept == -1) {
-        g_hi *= real(0.5);
-      }
-      kept = -1;
-    }
-  }
-  real denom = g_hi - g_lo;
-  real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
-  return clamp(t, t_lo, t_hi);
-}
-ENDOCAST_FN real endocast_max_along(vec3 p, vec3 dir, real step, int count) {
-  real m = real(-3.0e38);
-  for (int i = 1; i <= count; ++i) {
-    real f = endocast_field(p + dir * (real(i) * step));
-    if (f > m) {
-      m = f;
-    }
-  }
-  return m;
-}
-)
-// ---- end endocast/kernels/hit_search.inl ----
-// ---- begin endocast/kernels/transition_classifier.inl ----
-// The air/fluid transition probability at a first hit (section 3.2 of the paper), a pure
-// function of three cues:
-//   mip_hu       maximum intensity of n samples along the normal into the wall (HU);
-//   gradient     the gradient magnitude at the hit (HU / mm);
-//   up_alignment dot(normal towards the viewer, -gravity), in [-1, 1].
-// Each cue is a linear ramp between its two edges, clamped to [0, 1]; then
-//   p = c_mip * (1 - w_gradient * (1 - c_gradient)) * (1 - w_gravity * (1 - c_gravity)).
-// The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
-// only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
-// alignment gives its cue 0. Edges with hi <= lo make a step at lo.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
-ENDOCAST_SHARED_SOURCE(transition_classifier,
-ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
-  real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));
-  return r >= real(0) ? min(r, real(1)) : real(0);
-}
-ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, real up_alignment, real mip_lo,
-                                                 real mip_hi, real gradient_lo, real gradient_hi, real align_lo,
-                                                 real align_hi, real w_gradient, real w_gravity) {
-  real c_mip = endocast_ramp(mip_lo, mip_hi, mip_hu);
-  real c_gradient = endocast_ramp(gradient_lo, gradient_hi, gradient);
-  real c_gravity = endocast_ramp(align_lo, align_hi, up_alignment);
-  real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
-  return p >= real(0) ? min(p, real(1)) : real(0);
-}
-// The level-aware decision (ClassifierMode::Levels): a hit within `tolerance` mm of a measured
-// pool's level plane, with anything brighter than tissue behind it (the MIP above the film
-// edges, low enough for a film of fluid thinner than the blur), is the air-fluid layer for sure
-// (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
-// of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
-// only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
-// level evidence is at least one half is a level hit: the ray program passes its layer without the
-// transfer function (it is air over fluid, not thin tissue).
-ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
-  return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
-}
-ENDOCAST_FN real endocast_level_evidence(real mip_hu, real film_lo, real film_hi, real level_distance, real tolerance,
-                                         real up_alignment, real align_lo, real align_hi) {
-  return endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu) *
-         endocast_ramp(align_lo, align_hi, up_alignment);
-}
-ENDOCAST_FN real endocast_level_probability(real p_cues, real level_evidence, real decide_lo, real decide_hi) {
-  real p = max(level_evidence, p_cues);
-  return endocast_ramp(decide_lo, decide_hi, p);
-}
-)
-// ---- end endocast/kernels/transition_classifier.inl ----
-};
-
-/// The GLSL text of every shared unit, independent of the scalar type.
-using Sources = SharedKernels<float, void>;
-
-}  // namespace endocast::detail::shared
-// ---- end endocast/detail/shared_kernels.hpp ----
-
-namespace endocast {
-
-/// From which side the surface is seen.
-enum class Orientation : int { FromLow = 1, FromHigh = -1 };
-
-/// Curvature of an iso-surface at a point.
-template <class real>
-struct Curvature {
-  bool valid = false;                 ///< false at degenerate points (then all below are zero)
-  glm::vec<3, real> normal{real(0)};  ///< unit, pointing towards the viewer's side
-  real k1 = 0, k2 = 0;                ///< principal curvatures, k1 >= k2 (1 / frame unit)
-  glm::vec<3, real> e1{real(0)}, e2{real(0)};  ///< unit principal directions (tangent)
-  [[nodiscard]] real mean() const noexcept { return real(0.5) * (k1 + k2); }
-  [[nodiscard]] real gaussian() const noexcept { return k1 * k2; }
-  /// Koenderink's shape index in [-1, 1]: +1 cap, 0.5 ridge, 0 saddle, -0.5 rut, -1 cup;
-  /// +1 or -1 at umbilics by the sign of k1, 0 where flat.
-  [[nodiscard]] real shape_index() const noexcept {
-    return detail::shared::SharedKernels<real, void>{}.endocast_shape_index(k1, k2);
-  }
-  /// sqrt((k1^2 + k2^2) / 2).
-  [[nodiscard]] real curvedness() const noexcept {
-    return detail::shared::SharedKernels<real, void>{}.endocast_curvedness(k1, k2);
-  }
-};
-
-/// Curvature from gradient g and Hessian H (same frame); see the file comment.
-template <class real>
-Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
-                          Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6)) {
-  detail::shared::SharedKernels<real, void> k{};
-  glm::vec<3, real> n, e1, e2;
-  real k1, k2;
-  const bool valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, n, k1, k2, e1, e2);
-  return Curvature<real>{valid, n, k1, k2, e1, e2};
-}
-
-/// Principal curvatures alone.
-template <class real>
-struct PrincipalCurvatures {
-  bool valid = false;  ///< false at degenerate points (then k1 = k2 = 0)
-  real k1 = 0, k2 = 0; ///< k1 >= k2 (1 / frame unit)
-};
-
-/// k1, k2 from gradient g and Hessian H without the normal and the principal directions: the
-/// same values as `curvature()` (bit for bit), for less work. Degenerate points as there.
-template <class real>
-PrincipalCurvatures<real> principal_curvatures(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
-                                               Orientation orientation = Orientation::FromLow,
-                                               real min_gradient = real(1e-6)) {
-  detail::shared::SharedKernels<real, void> k{};
-  real k1, k2;
-  const bool valid = k.endocast_principal_curvatures(g, H, real(static_cast<int>(orientation)), min_gradient, k1, k2);
-  return {valid, k1, k2};
-}
-
-}  // namespace endocast
-// ---- end endocast/curvature.hpp ----
-// ---- begin endocast/simd_path.hpp ----
-/// @file simd_path.hpp
-/// @brief Which vector instructions the batched kernels run with, chosen once at run time.
-///
-/// The batched kernels (cubic_bspline_batch.hpp) are compiled for AVX-512, for AVX2 with FMA
-/// and as plain scalar code in every translation unit that uses them, whatever the compiler's
-/// -m flags; the widest that the CPU running the program has is picked at the first call. The
-/// environment variable ENDOCAST_SIMD (`scalar`, `avx2` or `avx512`) caps that choice, for
-/// comparing the paths on one machine. Off x86 (or with a compiler other than GCC or clang)
-/// only the scalar path exists.
-
-#include <cstdlib>
-#include <cstring>
-
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
-#define ENDOCAST_SIMD_X86 1
-#include <immintrin.h>
-#else
-#define ENDOCAST_SIMD_X86 0
-#endif
-
-namespace endocast {
-
-/// The instruction set of a batched call: `Best` is the widest the CPU has (capped by
-/// ENDOCAST_SIMD); a named path the CPU lacks falls back to the widest narrower one.
-enum class SimdPath { Best, Scalar, Avx2, Avx512 };
-
-/// Whether this CPU (and this build) can run `path`.
-inline bool simd_path_available(SimdPath path) noexcept {
-  if (path == SimdPath::Best || path == SimdPath::Scalar) return true;
-#if ENDOCAST_SIMD_X86
-  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  if (path == SimdPath::Avx2) return avx2;
-  return avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-#else
-  return false;
-#endif
-}
-
-/// The path a call asking for `path` runs (never `Best`).
-inline SimdPath resolved_simd_path(SimdPath path = SimdPath::Best) noexcept {
-  static const SimdPath cap = [] {
-    const char* env = std::getenv("ENDOCAST_SIMD");
-    if (env && std::strcmp(env, "scalar") == 0) return SimdPath::Scalar;
-    if (env && std::strcmp(env, "avx2") == 0) return SimdPath::Avx2;
-    return SimdPath::Avx512;
-  }();
-  SimdPath p = path == SimdPath::Best ? cap : path;
-  if (p == SimdPath::Avx512 && !simd_path_available(SimdPath::Avx512)) p = SimdPath::Avx2;
-  if (p == SimdPath::Avx2 && !simd_path_available(SimdPath::Avx2)) p = SimdPath::Scalar;
-  return p;
-}
-
-/// The path's name: "scalar", "avx2" or "avx512" ("best" for `Best`).
-inline const char* simd_path_name(SimdPath path) noexcept {
-  switch (path) {
-    case SimdPath::Scalar: return "scalar";
-    case SimdPath::Avx2: return "avx2";
-    case SimdPath::Avx512: return "avx512";
-    default: return "best";
-  }
-}
-
-}  // namespace endocast
-
-// A region of functions compiled for one instruction set, whatever the command line says. Every
-// function in it has that target, so the vector ABI warning (-Wpsabi) cannot apply; GCC 12's own
-// gather intrinsics start from an "undefined" register that -Wuninitialized reports.
-#if ENDOCAST_SIMD_X86 && defined(__clang__)
-#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                \
-  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)") \
-      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
-      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
-#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                                      \
-  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\"))), apply_to = function)") \
-      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
-      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
-#define ENDOCAST_DETAIL_TARGET_END \
-  _Pragma("clang diagnostic pop") _Pragma("clang attribute pop") _Pragma("clang attribute pop")
-#elif ENDOCAST_SIMD_X86
-#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                              \
-  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")") _Pragma("GCC diagnostic push") \
-      _Pragma("GCC diagnostic ignored \"-Wpsabi\"") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
-#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                         \
-  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\")") \
-      _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpsabi\"")                   \
-          _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
-#define ENDOCAST_DETAIL_TARGET_END _Pragma("GCC diagnostic pop") _Pragma("GCC pop_options")
-#endif
-// ---- end endocast/simd_path.hpp ----
-
-namespace endocast {
-namespace detail {
-
-// What a lane kernel reads and writes; coordinates of point i at x[i * stride] etc.
-template <class T, class P>
-struct BatchArgs {
-  const T* data;
-  std::int32_t nx, ny, nz;
-  const P *x, *y, *z;
-  std::size_t stride;
-  Derivatives<float>* out;  // or null
-  float* values;            // or null
-  PrincipalCurvatures<float>* curvatures;  // with needs & batch_curvatures
-  float orientation, min_gradient;
-  const std::uint32_t* order;  // the points in the order they are sampled, or null for 0, 1, ...
-};
-
-// Added to `needs` inside the batch: k1, k2 as well.
-constexpr unsigned batch_curvatures = 8u;
-
-}  // namespace detail
-
-/// Which side of a crossing a sampled value lies on, for `bisect_crossings()`: g = sign *
-/// ((scale * value + offset) - iso), the far side where g >= 0 (a NaN value: the near side).
-/// scale and offset map stored values to the threshold's units (a volume's rescale, for HU).
-struct CrossingTest {
-  float scale = 1.0f, offset = 0.0f, iso = 0.0f, sign = 1.0f;
-};
-
-namespace detail {
-
-// What the bisection lane kernel reads and writes, per ray r = rays[i].
-template <class T>
-struct BisectArgs {
-  const T* data;
-  std::int32_t nx, ny;
-  const glm::dvec3 *origins, *directions;
-  double *lo, *hi;
-  const glm::ivec3* cells;  // the cell that holds the ray's bracket
-  const int* steps;
-  const std::uint32_t* rays;
-  CrossingTest test;
-};
-
-}  // namespace detail
-}  // namespace endocast
-
-#if ENDOCAST_SIMD_X86
-ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
-namespace endocast::detail::simd_avx512 {
-constexpr int lanes = 16;
-typedef float vf __attribute__((vector_size(64)));
-typedef std::int32_t vi __attribute__((vector_size(64)));
-typedef double vd __attribute__((vector_size(128)));
-typedef std::int64_t vl __attribute__((vector_size(128)));
-inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
-inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-}
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-}
-// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
-}
-template <class T>
-inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
-  vf r;
-  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
-  return r;
-}
-template <class T>
-inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
-  first = gather(d, i), second = gather(d, i + 1);
-}
-// ---- begin endocast/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-
-template <class P>
-struct LanesOf;
-template <>
-struct LanesOf<float> {
-  using type = vf;
-};
-template <>
-struct LanesOf<double> {
-  using type = vd;
-};
-
-struct AxisLanes {
-  vf w[4], dw[4], d2w[4];
-  vi i;  // the voxel below the point (tap 1 of 0..3)
-};
-
-// sample()'s B-spline weights of the taps 0..3 at fraction a.
-inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  w[0] = b * b * b * sixth;
-  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  w[3] = a3 * sixth;
-}
-
-// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
-template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
-                                                      AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
-  vp q = point;
-  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
-  q = q < lo ? lo : q;
-  q = q > hi ? hi : q;
-  vi i = __builtin_convertvector(q, vi);
-  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
-  out.i = i;
-  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a;
-  cubic_weight_lanes(a, out.w);
-  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
-    out.dw[0] = -b * b * 0.5f;
-    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
-    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
-    out.dw[3] = a2 * 0.5f;
-  }
-  if constexpr ((needs & NeedHessian) != 0) {
-    out.d2w[0] = 1.0f - a;
-    out.d2w[1] = 3.0f * a - 2.0f;
-    out.d2w[2] = 1.0f - 3.0f * a;
-    out.d2w[3] = a;
-  }
-}
-
-inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
-
-// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
-// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
-// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
-// valid where |g| <= min_gradient or g or H is not finite.
-inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
-                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
-                                                                     vf& k1, vf& k2, vi& valid) {
-  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
-  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
-                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
-  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
-  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
-  const vf inv = -orientation / safe_len;
-  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
-  const vi first = abs_lanes(nx) < 0.6f;
-  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
-  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
-  ux = ux / ul, uy = uy / ul, uz = uz / ul;
-  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
-  // H u and H v with H's columns as glm stores them (symmetric)
-  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
-  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
-  const vf scale = -orientation / safe_len;
-  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
-           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
-  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
-  vf q = half_diff * half_diff + sb * sb;
-  q = q > 0.0f ? q : vf{};
-  const vf disc = sqrt_lanes(q);
-  k1 = valid != 0 ? half_trace + disc : vf{};
-  k2 = valid != 0 ? half_trace - disc : vf{};
-}
-
-// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
-// the first point).
-template <class P>
-inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
-                                                                            const std::uint32_t* order, std::size_t first,
-                                                                            std::size_t count) {
-  typename LanesOf<P>::type v;
-  for (int l = 0; l < lanes; ++l) {
-    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
-    v[l] = column[(order ? order[i] : i) * stride];
-  }
-  return v;
-}
-
-// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
-// returns the lanes whose
-// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
-// those with the scalar path. Nothing is written for them.
-template <unsigned needs, class T, class P>
-std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
-  using vp = typename LanesOf<P>::type;
-  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
-     pz = load_lanes(a.z, a.stride, a.order, first, count);
-  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
-  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
-                    __builtin_convertvector(pz - pz == 0, vi);
-  const vp zero = vp{};
-  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
-  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
-  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
-  AxisLanes wx, wy, wz;
-  axis_lanes<needs, P>(px, a.nx, wx);
-  axis_lanes<needs, P>(py, a.ny, wy);
-  axis_lanes<needs, P>(pz, a.nz, wz);
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
-  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
-  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
-  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
-  for (int k = 0; k < 4; ++k) {
-    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf r0, r1, r2, r3;
-      gather_pair(a.data, row, r0, r1);
-      gather_pair(a.data, row + 2, r2, r3);
-      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
-      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
-      t00 += wy.w[j] * s0;
-      if constexpr (grad || hess) {
-        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
-        t10 += wy.w[j] * s1;
-        t01 += wy.dw[j] * s0;
-        if constexpr (hess) {
-          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
-          t20 += wy.w[j] * s2;
-          t11 += wy.dw[j] * s1;
-          t02 += wy.d2w[j] * s0;
-        }
-      }
-    }
-    v += wz.w[k] * t00;
-    if constexpr (grad || hess) {
-      gx += wz.w[k] * t10;
-      gy += wz.w[k] * t01;
-      gz += wz.dw[k] * t00;
-    }
-    if constexpr (hess) {
-      hxx += wz.w[k] * t20;
-      hxy += wz.w[k] * t11;
-      hyy += wz.w[k] * t02;
-      hxz += wz.dw[k] * t10;
-      hyz += wz.dw[k] * t01;
-      hzz += wz.d2w[k] * t00;
-    }
-  }
-  v += ref;
-  [[maybe_unused]] vf k1{}, k2{};
-  [[maybe_unused]] vi valid{};
-  if constexpr ((needs & batch_curvatures) != 0)
-    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
-  std::uint32_t scalar = 0;
-  for (int l = 0; l < lanes; ++l) {
-    if (std::size_t(l) >= count) break;
-    if (ok[l] == 0) {
-      scalar |= 1u << l;
-      continue;
-    }
-    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
-    if (a.values) a.values[i] = v[l];
-    if (a.out) {
-      Derivatives<float>& d = a.out[i];
-      d.value = v[l];
-      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
-      else d.gradient = glm::vec3(0.0f);
-      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
-      else d.hessian = glm::mat3(0.0f);
-    }
-    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
-  }
-  return scalar;
-}
-
-// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
-// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
-// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
-// bspline_block()'s sums and order, and keeps the half that holds the crossing.
-template <class T>
-void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
-  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
-  vd ox, oy, oz, dx, dy, dz, lo, hi;
-  vi cx, cy, cz, steps;
-  for (int l = 0; l < lanes; ++l) {
-    const std::uint32_t r = lane(l);
-    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
-    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
-    lo[l] = a.lo[r], hi[l] = a.hi[r];
-    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
-    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
-  }
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf r[64];
-  for (int k = 0; k < 4; ++k)
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf* t = r + 16 * k + 4 * j;
-      gather_pair(a.data, row, t[0], t[1]);
-      gather_pair(a.data, row + 2, t[2], t[3]);
-      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
-    }
-  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
-  int most = 0;
-  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
-  for (int s = 0; s < most; ++s) {
-    const vd mid = 0.5 * (lo + hi);
-    vf wx[4], wy[4], wz[4];
-    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
-    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
-    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
-    vf v{};
-    for (int k = 0; k < 4; ++k) {
-      vf t00{};
-      for (int j = 0; j < 4; ++j) {
-        const vf* t = r + 16 * k + 4 * j;
-        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
-      }
-      v += wz[k] * t00;
-    }
-    v += ref;
-    const vf g = a.test.sign * ((a.test.scale * v + a.test.offset) - a.test.iso);
-    const vi active = vi{} + s < steps;
-    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
-    const auto past = __builtin_convertvector(far & active, vl) != 0;
-    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
-    hi = past ? mid : hi;
-    lo = before ? mid : lo;
-  }
-  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
-    const std::uint32_t i = lane(l);
-    a.lo[i] = lo[l], a.hi[i] = hi[l];
-  }
-}
-// ---- end endocast/detail/bspline_lanes.inl ----
-}  // namespace endocast::detail::simd_avx512
-ENDOCAST_DETAIL_TARGET_END
-
-ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
-namespace endocast::detail::simd_avx2 {
-constexpr int lanes = 8;
-typedef float vf __attribute__((vector_size(32)));
-typedef std::int32_t vi __attribute__((vector_size(32)));
-typedef double vd __attribute__((vector_size(64)));
-typedef std::int64_t vl __attribute__((vector_size(64)));
-inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
-inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
-}
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
-}
-template <class T>
-inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
-  vf r;
-  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
-  return r;
-}
-template <class T>
-inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
-  first = gather(d, i), second = gather(d, i + 1);
-}
-// ---- begin endocast/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-
-template <class P>
-struct LanesOf;
-template <>
-struct LanesOf<float> {
-  using type = vf;
-};
-template <>
-struct LanesOf<double> {
-  using type = vd;
-};
-
-struct AxisLanes {
-  vf w[4], dw[4], d2w[4];
-  vi i;  // the voxel below the point (tap 1 of 0..3)
-};
-
-// sample()'s B-spline weights of the taps 0..3 at fraction a.
-inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  w[0] = b * b * b * sixth;
-  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  w[3] = a3 * sixth;
-}
-
-// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
-template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
-                                                      AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
-  vp q = point;
-  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
-  q = q < lo ? lo : q;
-  q = q > hi ? hi : q;
-  vi i = __builtin_convertvector(q, vi);
-  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
-  out.i = i;
-  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a;
-  cubic_weight_lanes(a, out.w);
-  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
-    out.dw[0] = -b * b * 0.5f;
-    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
-    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
-    out.dw[3] = a2 * 0.5f;
-  }
-  if constexpr ((needs & NeedHessian) != 0) {
-    out.d2w[0] = 1.0f - a;
-    out.d2w[1] = 3.0f * a - 2.0f;
-    out.d2w[2] = 1.0f - 3.0f * a;
-    out.d2w[3] = a;
-  }
-}
-
-inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
-
-// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
-// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
-// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
-// valid where |g| <= min_gradient or g or H is not finite.
-inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
-                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
-                                                                     vf& k1, vf& k2, vi& valid) {
-  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
-  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
-                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
-  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
-  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
-  const vf inv = -orientation / safe_len;
-  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
-  const vi first = abs_lanes(nx) < 0.6f;
-  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
-  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
-  ux = ux / ul, uy = uy / ul, uz = uz / ul;
-  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
-  // H u and H v with H's columns as glm stores them (symmetric)
-  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
-  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
-  const vf scale = -orientation / safe_len;
-  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
-           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
-  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
-  vf q = half_diff * half_diff + sb * sb;
-  q = q > 0.0f ? q : vf{};
-  const vf disc = sqrt_lanes(q);
-  k1 = valid != 0 ? half_trace + disc : vf{};
-  k2 = valid != 0 ? half_trace - disc : vf{};
-}
-
-// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
-// the first point).
-template <class P>
-inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
-                                                                            const std::uint32_t* order, std::size_t first,
-                                                                            std::size_t count) {
-  typename LanesOf<P>::type v;
-  for (int l = 0; l < lanes; ++l) {
-    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
-    v[l] = column[(order ? order[i] : i) * stride];
-  }
-  return v;
-}
-
-// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
-// returns the lanes whose
-// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
-// those with the scalar path. Nothing is written for them.
-template <unsigned needs, class T, class P>
-std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
-  using vp = typename LanesOf<P>::type;
-  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
-     pz = load_lanes(a.z, a.stride, a.order, first, count);
-  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
-  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
-                    __builtin_convertvector(pz - pz == 0, vi);
-  const vp zero = vp{};
-  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
-  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
-  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
-  AxisLanes wx, wy, wz;
-  axis_lanes<needs, P>(px, a.nx, wx);
-  axis_lanes<needs, P>(py, a.ny, wy);
-  axis_lanes<needs, P>(pz, a.nz, wz);
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
-  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
-  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
-  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
-  for (int k = 0; k < 4; ++k) {
-    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf r0, r1, r2, r3;
-      gather_pair(a.data, row, r0, r1);
-      gather_pair(a.data, row + 2, r2, r3);
-      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
-      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
-      t00 += wy.w[j] * s0;
-      if constexpr (grad || hess) {
-        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
-        t10 += wy.w[j] * s1;
-        t01 += wy.dw[j] * s0;
-        if constexpr (hess) {
-          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
-          t20 += wy.w[j] * s2;
-          t11 += wy.dw[j] * s1;
-          t02 += wy.d2w[j] * s0;
-        }
-      }
-    }
-    v += wz.w[k] * t00;
-    if constexpr (grad || hess) {
-      gx += wz.w[k] * t10;
-      gy += wz.w[k] * t01;
-      gz += wz.dw[k] * t00;
-    }
-    if constexpr (hess) {
-      hxx += wz.w[k] * t20;
-      hxy += wz.w[k] * t11;
-      hyy += wz.w[k] * t02;
-      hxz += wz.dw[k] * t10;
-      hyz += wz.dw[k] * t01;
-      hzz += wz.d2w[k] * t00;
-    }
-  }
-  v += ref;
-  [[maybe_unused]] vf k1{}, k2{};
-  [[maybe_unused]] vi valid{};
-  if constexpr ((needs & batch_curvatures) != 0)
-    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
-  std::uint32_t scalar = 0;
-  for (int l = 0; l < lanes; ++l) {
-    if (std::size_t(l) >= count) break;
-    if (ok[l] == 0) {
-      scalar |= 1u << l;
-      continue;
-    }
-    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
-    if (a.values) a.values[i] = v[l];
-    if (a.out) {
-      Derivatives<float>& d = a.out[i];
-      d.value = v[l];
-      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
-      else d.gradient = glm::vec3(0.0f);
-      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
-      else d.hessian = glm::mat3(0.0f);
-    }
-    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
-  }
-  return scalar;
-}
-
-// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
-// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
-// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
-// bspline_block()'s sums and order, and keeps the half that holds the crossing.
-template <class T>
-void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
-  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
-  vd ox, oy, oz, dx, dy, dz, lo, hi;
-  vi cx, cy, cz, steps;
-  for (int l = 0; l < lanes; ++l) {
-    const std::uint32_t r = lane(l);
-    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
-    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
-    lo[l] = a.lo[r], hi[l] = a.hi[r];
-    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
-    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
-  }
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf r[64];
-  for (int k = 0; k < 4; ++k)
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf* t = r + 16 * k + 4 * j;
-      gather_pair(a.data, row, t[0], t[1]);
-      gather_pair(a.data, row + 2, t[2], t[3]);
-      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
-    }
-  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
-  int most = 0;
-  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
-  for (int s = 0; s < most; ++s) {
-    const vd mid = 0.5 * (lo + hi);
-    vf wx[4], wy[4], wz[4];
-    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
-    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
-    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
-    vf v{};
-    for (int k = 0; k < 4; ++k) {
-      vf t00{};
-      for (int j = 0; j < 4; ++j) {
-        const vf* t = r + 16 * k + 4 * j;
-        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
-      }
-      v += wz[k] * t00;
-    }
-    v += ref;
-    const vf g = a.test.sign * ((a.test.scale * v + a.test.offset) - a.test.iso);
-    const vi active = vi{} + s < steps;
-    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
-    const auto past = __builtin_convertvector(far & active, vl) != 0;
-    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
-    hi = past ? mid : hi;
-    lo = before ? mid : lo;
-  }
-  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
-    const std::uint32_t i = lane(l);
-    a.lo[i] = lo[l], a.hi[i] = hi[l];
-  }
-}
-// ---- end endocast/detail/bspline_lanes.inl ----
-}  // namespace endocast::detail::simd_avx2
-ENDOCAST_DETAIL_TARGET_END
-#endif
-
-namespace endocast {
-namespace detail {
-
-template <class T, class real>
-bool batch_vectorisable(const CubicBSplineSampler<T, real>& s) noexcept {
-  const glm::u64vec3& n = s.volume().size();
-  return std::is_same_v<real, float> && n.x >= 5 && n.y >= 4 && n.z >= 4 &&
-         s.volume().voxel_count() < (std::uint64_t(1) << 31) - 1;
-}
-
-// The points ordered by the 4 x 4 column of voxel rows (y, z) they fall in, by a counting sort:
-// neighbours in that order share stencil rows, so a batch of scattered points reads the volume
-// through the caches (scattered points in a volume larger than the caches gain most).
-template <class T, class P>
-std::vector<std::uint32_t> slab_order(const glm::u64vec3& n, const detail::BatchArgs<T, P>& a, std::size_t count) {
-  const std::uint32_t by = std::uint32_t(n.y / 4 + 1), bz = std::uint32_t(n.z / 4 + 1);
-  auto key = [&](std::size_t i) {
-    const P y = a.y[i * a.stride], z = a.z[i * a.stride];
-    const std::uint32_t ky = y > P(0) ? std::min(std::uint32_t(std::min(y, P(n.y))) / 4, by - 1) : 0u;  // NaN: 0
-    const std::uint32_t kz = z > P(0) ? std::min(std::uint32_t(std::min(z, P(n.z))) / 4, bz - 1) : 0u;
-    return kz * by + ky;
-  };
-  std::vector<std::uint32_t> start(std::size_t(by) * bz + 1, 0u), order(count);
-  for (std::size_t i = 0; i < count; ++i) ++start[key(i) + 1];
-  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-  for (std::size_t i = 0; i < count; ++i) order[start[key(i)]++] = std::uint32_t(i);
-  return order;
-}
-
-// Runs the lane kernel of `path` over all points, then sample() for the lanes it left.
-template <unsigned needs, class T, class real, class P, class Scalar>
-void run_batch(const CubicBSplineSampler<T, real>& s, const detail::BatchArgs<T, P>& a, std::size_t count, SimdPath path,
-               Scalar&& scalar) {
-  path = resolved_simd_path(path);
-  if constexpr (ENDOCAST_SIMD_X86 && std::is_same_v<real, float>) {
-    if (path != SimdPath::Scalar && batch_vectorisable(s)) {
-#if ENDOCAST_SIMD_X86
-      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
-      std::vector<std::uint32_t> order;
-      detail::BatchArgs<T, P> sorted = a;
-      if (count >= 4096 && count < 0xffffffffu && s.volume().voxel_count() * sizeof(T) > (std::uint64_t(1) << 21)) {
-        order = slab_order(s.volume().size(), a, count);
-        sorted.order = order.data();
-      }
-      for (std::size_t first = 0; first < count; first += w) {
-        const std::size_t m = std::min(w, count - first);
-        std::uint32_t left = path == SimdPath::Avx512 ? simd_avx512::bspline_block<needs, T, P>(sorted, first, m)
-                                                      : simd_avx2::bspline_block<needs, T, P>(sorted, first, m);
-        for (; left; left &= left - 1) {
-          const std::size_t i = first + std::size_t(__builtin_ctz(left));
-          scalar(sorted.order ? sorted.order[i] : i);
-        }
-      }
-      return;
-#endif
-    }
-  }
-  for (std::size_t i = 0; i < count; ++i) scalar(i);
-}
-
-template <class T, class real, class P>
-detail::BatchArgs<T, P> batch_args(const CubicBSplineSampler<T, real>& s, const P* x, const P* y, const P* z,
-                                   std::size_t stride) noexcept {
-  const glm::u64vec3& n = s.volume().size();
-  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
-}
-
-}  // namespace detail
-
-/// Value, gradient and/or Hessian (`needs`) at `count` index points: out[i] is what
-/// `sampler.sample<needs>(points[i])` gives, within the file comment's bound.
-template <unsigned needs = NeedAll, class T, class real, class P>
-void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
-                 Derivatives<real>* out, SimdPath path = SimdPath::Best) {
-  static_assert(std::is_floating_point_v<P>, "points of float or double");
-  if (count == 0) return;
-  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
-  if constexpr (std::is_same_v<real, float>) a.out = out;
-  detail::run_batch<needs>(sampler, a, count, path, [&](std::size_t i) { out[i] = sampler.template sample<needs>(points[i]); });
-}
-
-/// As above, and the principal curvatures k1 >= k2 of the iso-surface through each point
-/// (`principal_curvatures()` of the sampled gradient and Hessian, seen from `orientation`).
-template <class T, class real, class P>
-void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
-                 Derivatives<real>* out, PrincipalCurvatures<real>* curvatures,
-                 Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6),
-                 SimdPath path = SimdPath::Best) {
-  static_assert(std::is_floating_point_v<P>, "points of float or double");
-  if (count == 0) return;
-  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
-  if constexpr (std::is_same_v<real, float>) {
-    a.out = out, a.curvatures = curvatures;
-    a.orientation = float(static_cast<int>(orientation)), a.min_gradient = min_gradient;
-  }
-  detail::run_batch<NeedAll | detail::batch_curvatures>(sampler, a, count, path, [&](std::size_t i) {
-    out[i] = sampler.template sample<NeedAll>(points[i]);
-    curvatures[i] = principal_curvatures(out[i].gradient, out[i].hessian, orientation, min_gradient);
-  });
-}
-
-/// The ray-packet form: the value at the `count` index points (x[i], y[i], z[i]).
-template <class T, class real, class P>
-void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, const P* y, const P* z, std::size_t count,
-                   real* values, SimdPath path = SimdPath::Best) {
-  static_assert(std::is_floating_point_v<P>, "points of float or double");
-  if (count == 0) return;
-  auto a = detail::batch_args(sampler, x, y, z, 1);
-  if constexpr (std::is_same_v<real, float>) a.values = values;
-  detail::run_batch<NeedValue>(sampler, a, count, path, [&](std::size_t i) {
-    values[i] = sampler.template sample<NeedValue>(glm::vec<3, P>(x[i], y[i], z[i])).value;
-  });
-}
-
-/// Bisection of crossings along many rays (the ray-packet form of hit_search.hpp's
-/// Refinement::Bisection): ray i runs through the index points origins[i] + directions[i] t,
-/// its bracket [lo[i], hi[i]] (t) has the near side of `test` at lo and the far side at hi;
-/// each of its steps[i] halvings samples the midpoint, rounded to float index coordinates as
-/// `sample_values()` takes them, and keeps the half that holds the crossing. lo and hi are
-/// updated in place; the refined crossing is their midpoint.
-///
-/// A bracket inside one voxel cell (the fraction's floor the same at both ends, the stencil
-/// inside the volume) has its 4^3 stencil gathered once for all its steps; the others take
-/// batched steps (`sample_values()`) until theirs is. Error: the samples are sample_values()'s
-/// (within its bound of sample(), in the same sums); a point rounded to float may leave the
-/// cell by an ulp, where the cell's polynomial, continued, differs from its neighbour's by
-/// O(ulp^3) (the B-spline is C2). Degenerate: steps <= 0 leaves a ray alone; a NaN value
-/// counts as the near side; non-finite rays go through sample().
-template <class T>
-void bisect_crossings(const CubicBSplineSampler<T, float>& sampler, const glm::dvec3* origins, const glm::dvec3* directions,
-                      double* lo, double* hi, const int* steps, std::size_t count, const CrossingTest& test,
-                      SimdPath path = SimdPath::Best) {
-  const glm::vec<3, std::int64_t> n(sampler.volume().size());
-  path = resolved_simd_path(path);
-  const bool lanes = ENDOCAST_SIMD_X86 && path != SimdPath::Scalar && detail::batch_vectorisable(sampler);
-  auto far = [&](float v) { return test.sign * ((test.scale * v + test.offset) - test.iso) >= 0.0f; };
-  constexpr std::size_t chunk = 64;  // rays at a time, on the stack: a call for one ray allocates nothing
-  for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
-    const std::size_t m = std::min(chunk, count - c0);
-    const glm::dvec3 *o = origins + c0, *d = directions + c0;
-    double *l = lo + c0, *h = hi + c0;
-    auto point = [&](std::size_t i, double t) { return glm::vec3(o[i] + d[i] * t); };
-    int left[chunk];
-    glm::ivec3 cells[chunk];
-    std::uint32_t local[chunk], stepping[chunk];
-    float xs[chunk], ys[chunk], zs[chunk], values[chunk];
-    std::size_t locals = 0, stepped = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      left[i] = steps[c0 + i];
-      if (left[i] > 0) stepping[stepped++] = std::uint32_t(i);
-    }
-    while (stepped > 0) {
-      // the rays whose bracket has come to lie in one inner cell leave for the cell kernel
-      std::size_t kept = 0;
-      for (std::size_t j = 0; j < stepped; ++j) {
-        const std::uint32_t i = stepping[j];
-        if (lanes) {
-          const glm::vec3 a = point(i, l[i]), b = point(i, h[i]);
-          const glm::vec<3, std::int64_t> ca(glm::floor(a)), cb(glm::floor(b));
-          const bool finite = std::isfinite(a.x + a.y + a.z) && std::isfinite(b.x + b.y + b.z);
-          if (finite && ca == cb && glm::all(glm::greaterThanEqual(ca, glm::vec<3, std::int64_t>(1))) &&
-              glm::all(glm::lessThan(ca + std::int64_t(2), n))) {
-            cells[i] = glm::ivec3(ca);
-            local[locals++] = i;
-            continue;
-          }
-        }
-        stepping[kept++] = i;
-      }
-      if (kept == 0) break;
-      // one batched step for the others
-      for (std::size_t j = 0; j < kept; ++j) {
-        const std::uint32_t i = stepping[j];
-        const glm::vec3 p = point(i, 0.5 * (l[i] + h[i]));
-        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z;
-      }
-      sample_values(sampler, xs, ys, zs, kept, values, path);
-      stepped = 0;
-      for (std::size_t j = 0; j < kept; ++j) {
-        const std::uint32_t i = stepping[j];
-        (far(values[j]) ? h[i] : l[i]) = 0.5 * (l[i] + h[i]);
-        if (--left[i] > 0) stepping[stepped++] = i;
-      }
-    }
-#if ENDOCAST_SIMD_X86
-    if (locals > 0) {
-      const auto size = sampler.volume().size();
-      const detail::BisectArgs<T> a{sampler.volume().data(), std::int32_t(size.x), std::int32_t(size.y), o, d, l, h,
-                                    cells, left, local, test};
-      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
-      for (std::size_t first = 0; first < locals; first += w) {
-        const std::size_t k = std::min(w, locals - first);
-        if (path == SimdPath::Avx512) detail::simd_avx512::bisect_block<T>(a, first, k);
-        else detail::simd_avx2::bisect_block<T>(a, first, k);
-      }
-    }
-#endif
-  }
-}
-
-}  // namespace endocast
-// ---- end endocast/cubic_bspline_batch.hpp ----
-// ---- begin endocast/hit_search.hpp ----
-/// @file hit_search.hpp
-/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
-/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
-/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
-///
-/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
-/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
-/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
-/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
-/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
-/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
-/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
-/// never worse than bisection by more than a factor 2 in steps.
-
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Direction of a threshold crossing along the ray.
-enum class Crossing : int { Rising = 1, Falling = -1 };
-/// Hitpoint refinement method.
-enum class Refinement : int { Bisection, Illinois };
-
-/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
-template <class real>
-struct Bracket {
-  bool found = false;
-  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
-};
-
-/// Most samples one search takes (guards against a step that is tiny against the range).
-inline constexpr int max_march_steps = 1048576;
-
-namespace detail {
-template <class real, class Field>
-struct FieldSource {
-  const Field* f;
-  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
-};
-template <class real, class Field>
-auto field_kernels(const FieldSource<real, Field>& source) {
-  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
-}
-}  // namespace detail
-
-/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
-template <class real, class Field>
-Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
-                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  Bracket<real> b;
-  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
-                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
-  return b;
-}
-
-/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
-template <class real, class Field>
-real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
-                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
-                     int steps = 10) {
-  const detail::FieldSource<real, Field> source{&field};
-  auto k = detail::field_kernels(source);
-  const real sign = real(static_cast<int>(crossing));
-  if (method == Refinement::Bisection)
-    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
-  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
-}
-
-/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
-/// are skipped; -3e38 if all are NaN).
-template <class real, class Field>
-real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
-  const detail::FieldSource<real, Field> source{&field};
-  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
-}
-
-}  // namespace endocast
-// ---- end endocast/hit_search.hpp ----
-// ---- begin endocast/tagging.hpp ----
-/// @file tagging.hpp
-/// @brief How a CT colonography volume is tagged, measured from its voxels alone: the air and
-/// soft-tissue peaks, the noise in air, the air-over-fluid edges along gravity (their 10-90 %
-/// rise), the tagged fluid's intensities, the pools' depths, and the fluid levels themselves
-/// (one horizontal plane per pool) with a brick map that tells the ray program where a level
-/// lies. `endocast info --tagging FILE` prints it; the cleansing derives its defaults from it.
-///
-/// Frames: heights are world mm against gravity (height = -dot(x, gravity)); edge widths are in
-/// voxels of the index axis closest to gravity and in mm. The scan walks voxel columns along
-/// that axis, so gravity must lie within 25 degrees of an index axis (true for supine, prone and
-/// decubitus scans); otherwise no edge is measured and `note` says why.
-///
-/// Degenerate input: a volume without air, tissue or fluid gets NaN for what it lacks (never a
-/// throw); NaN voxels count as neither air nor fluid.
-
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <numeric>
-#include <optional>
-#include <string>
-#include <vector>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// One pool's air-fluid level.
-struct FluidLevel {
-  double height_mm = 0;    ///< of the plane, against gravity (the 50 % point of the edge)
-  double area_mm2 = 0;     ///< of the level's columns, across gravity
-  std::size_t columns = 0;
-  double flat_share = 0;   ///< share of its columns within one voxel of the plane
-  bool cut_by_border = false;  ///< some of its fluid runs to the volume's border
-};
-
-/// The measurement (see the file comment).
-struct TaggingMeasurement {
-  glm::dvec3 gravity{0.0};  ///< unit, world; given or found (the axis direction with most levels)
-  bool gravity_found = false;
-  int axis = -1;            ///< index axis walked along gravity (-1: none fits)
-  std::string note;         ///< why something could not be measured
-  double air_hu = std::numeric_limits<double>::quiet_NaN();     ///< histogram peak below -600 HU
-  double tissue_hu = std::numeric_limits<double>::quiet_NaN();  ///< histogram peak in -30..150 HU
-  double air_noise_sd_hu = std::numeric_limits<double>::quiet_NaN();  ///< robust SD in open air
-  std::uint64_t air_voxels = 0;
-  std::size_t edges = 0;           ///< air-over-bright edges along gravity, in levels
-  double edge_width_voxels_p10 = std::numeric_limits<double>::quiet_NaN();
-  double edge_width_voxels = std::numeric_limits<double>::quiet_NaN();  ///< median 10-90 % rise
-  double edge_width_voxels_p90 = std::numeric_limits<double>::quiet_NaN();
-  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();      ///< median, mm
-  double fluid_hu_p10 = std::numeric_limits<double>::quiet_NaN();
-  double fluid_hu = std::numeric_limits<double>::quiet_NaN();  ///< median inside the pools
-  double fluid_hu_p90 = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t fluid_voxels = 0;
-  double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
-  double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
-  std::vector<FluidLevel> levels;
-  /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
-  /// its neighbours, NaN where none.
-  std::uint64_t brick = 4;
-  glm::u64vec3 brick_grid{0};
-  std::vector<float> brick_level_mm;
-
-  [[nodiscard]] bool has_levels() const noexcept { return !levels.empty(); }
-};
-
-namespace detail {
-
-struct LevelCandidate {
-  std::uint64_t u = 0, v = 0;  // column
-  double x50 = 0;              // index along the walked axis
-  double height = 0, width = 0;
-  std::uint32_t fluid_begin = 0, fluid_end = 0;  // into the shared fluid sample list
-  double depth_mm = 0;
-  bool at_border = false;
-};
-
-inline double quantile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size())));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
-};
-
-}  // namespace detail
-
-/// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
-/// walks along it; without, tries the six index-axis directions and keeps the one whose edges
-/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
-template <class V>
-TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
-  const auto view = const_view(volume);
-  const Geometry& g = view.geometry();
-  const glm::u64vec3 n = view.size();
-  const Rescale rs = view.rescale();
-  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
-  };
-  TaggingMeasurement m;
-
-  // histogram peaks, 10 HU bins over -1100..3100
-  {
-    std::vector<std::uint64_t> h(420, 0);
-    const std::uint64_t count = view.voxel_count();
-    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
-    for (std::uint64_t i = 0; i < count; i += stride) {
-      const double v = rs.to_hu(double(view.data()[i]));
-      if (!(v >= -1100 && v < 3100)) continue;
-      ++h[std::size_t((v + 1100) / 10)];
-    }
-    auto peak = [&](double lo, double hi) {
-      std::size_t best = 0;
-      std::uint64_t most = 0;
-      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
-        if (h[b] > most) most = h[b], best = b;
-      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
-    };
-    m.air_hu = peak(-1100, -600);
-    m.tissue_hu = peak(-30, 150);
-  }
-  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
-  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
-
-  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
-  {
-    std::vector<double> values;
-    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
-    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
-      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
-        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
-          bool open = true;
-          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
-            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
-              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
-                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
-          if (open) values.push_back(hu(x, y, z));
-        }
-    m.air_voxels = values.size();
-    if (values.size() >= 100) {
-      const double med = detail::quantile(values, 0.5);
-      for (double& v : values) v = std::abs(v - med);
-      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
-    }
-  }
-
-  // candidate directions: the index axes' world directions, both ways
-  std::vector<glm::dvec3> directions;
-  if (gravity) {
-    const double l = glm::length(*gravity);
-    if (!(l > 0) || !std::isfinite(l)) {
-      m.note = "gravity is not a finite non-zero vector";
-      return m;
-    }
-    directions.push_back(*gravity / l);
-  } else {
-    for (int a = 0; a < 3; ++a)
-      for (double s : {1.0, -1.0}) directions.push_back(g.direction[a] * s);
-  }
-
-  const double air_edge = air + 0.25 * (tissue - air);  // below: air
-  const double bright = tissue + 150.0;                 // above: tagged material
-  struct Result {
-    TaggingMeasurement m;
-    double level_area = -1;
-  };
-  Result best;
-  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
-  for (const glm::dvec3& down : directions) {
-    Result r;
-    r.m = m;
-    r.m.gravity = down;
-    r.m.gravity_found = !gravity;
-    // the index axis closest to gravity, walked in the direction of gravity
-    int axis = 0;
-    double best_cos = 0;
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(glm::dot(g.direction[a], down)) > std::abs(best_cos)) best_cos = glm::dot(g.direction[a], down), axis = a;
-    if (std::abs(best_cos) < std::cos(25.0 * 3.14159265358979 / 180.0)) {
-      r.m.note = "gravity lies more than 25 degrees from every index axis; no edges measured";
-      if (r.level_area > best.level_area) best = r;
-      continue;
-    }
-    r.m.axis = axis;
-    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
-    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
-    const bool forward = best_cos > 0;
-    // the columns of each v in parallel, each into its own lists, joined in v order below: the
-    // same candidates in the same order as one pass over (v, u), on any number of threads
-    struct Slab {
-      std::vector<detail::LevelCandidate> cands;
-      std::vector<float> fluid;
-    };
-    std::vector<Slab> slabs(nv);
-    // columns gathered `block` values of v at a time: along x (gravity along y) those are
-    // neighbours in memory, so each cache line is read once instead of once per column
-    constexpr std::uint64_t block = 16;
-    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
-      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
-      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
-      for (std::uint64_t u = 0; u < nu; ++u) {
-        for (std::uint64_t k = 0; k < na; ++k)
-          for (std::uint64_t b = 0; b < vcount; ++b) {
-            glm::u64vec3 idx;
-            idx[axis] = forward ? k : na - 1 - k;
-            idx[ua] = u, idx[va] = v0 + b;
-            gathered[b][k] = hu(idx.x, idx.y, idx.z);
-          }
-        for (std::uint64_t b = 0; b < vcount; ++b) {
-          const std::uint64_t v = v0 + b;
-          const std::vector<double>& column = gathered[b];
-          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
-          std::vector<float>& fluid_samples = slabs[v].fluid;
-          std::int64_t last_air = -1000;
-          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
-          for (std::uint64_t k = 0; k < na; ++k) {
-            const double c = column[k];
-            if (c < air_edge) {
-              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
-              last_air = std::int64_t(k);
-              continue;
-            }
-            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
-            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
-            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
-            // a wall with tagged material behind it (or bone under skin) dwells there
-            int in_band = 0;
-            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
-            if (in_band > 1) continue;
-            // an edge from air into at least three voxels of tagged material
-            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
-            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
-            std::vector<double> hi;
-            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
-            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
-            auto crossing = [&](double level) {
-              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
-                if (column[j] >= level) {
-                  const double d = column[j] - column[j - 1];
-                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
-                }
-              return double(k);
-            };
-            detail::LevelCandidate cand;
-            cand.u = u, cand.v = v;
-            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-            cand.x50 = crossing(A + 0.5 * (F - A));
-            cand.width = x90 - x10;
-            glm::dvec3 ci;
-            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
-            ci[ua] = double(u), ci[va] = double(v);
-            cand.height = -glm::dot(g.index_to_world(ci), down);
-            // the pool below: from past the edge to where the fluid gives way to tissue
-            const double fall = 0.5 * (tissue + F);
-            std::uint64_t j = k;
-            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
-            while (j < na && column[j] > fall) ++j;
-            cand.at_border = j >= na;
-            double end = double(j);
-            if (j < na && j > 0) {
-              const double d = column[j - 1] - column[j];
-              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
-            }
-            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
-            cand.fluid_begin = std::uint32_t(fluid_samples.size());
-            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
-            cand.fluid_end = std::uint32_t(fluid_samples.size());
-            cands.push_back(cand);
-            k = j;  // on past the pool
-            last_air = -1000;
-          }
-        }
-      }
-    });
-    std::vector<detail::LevelCandidate> cands;
-    std::vector<float> fluid_samples;
-    for (Slab& slab : slabs) {
-      const auto offset = std::uint32_t(fluid_samples.size());
-      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
-      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
-      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
-      slab = {};
-    }
-
-    // pools: candidates of neighbouring columns at nearly the same height
-    detail::UnionFind uf(cands.size());
-    {
-      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
-      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
-      const double tol = 1.5 * g.spacing[axis];
-      for (std::uint32_t i = 0; i < cands.size(); ++i) {
-        const auto& c = cands[i];
-        for (int dv = -1; dv <= 0; ++dv)
-          for (int du = -1; du <= 1; ++du) {
-            if (dv == 0 && du >= 0) continue;
-            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
-            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
-            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
-              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
-          }
-      }
-    }
-    std::vector<std::vector<std::uint32_t>> groups(cands.size());
-    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
-    const double column_area = g.spacing[ua] * g.spacing[va];
-    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
-    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
-    std::vector<double> widths, fluid, depths;
-    std::vector<std::uint64_t> marked;
-    double area_sum = 0;
-    for (const auto& grp : groups) {
-      if (grp.empty()) continue;
-      std::vector<double> heights;
-      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
-      const double h50 = detail::quantile(heights, 0.5);
-      std::size_t flat = 0;
-      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
-      FluidLevel level;
-      level.height_mm = h50;
-      level.columns = grp.size();
-      level.area_mm2 = double(grp.size()) * column_area;
-      level.flat_share = double(flat) / double(grp.size());
-      // a level is a wide, flat plane: stool tops are domes, coatings are thin
-      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
-      for (std::uint32_t i : grp) {
-        const auto& c = cands[i];
-        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
-        widths.push_back(c.width);
-        depths.push_back(c.depth_mm);
-        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
-        glm::dvec3 ci;
-        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
-        ci[ua] = double(c.u), ci[va] = double(c.v);
-        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
-        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
-        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
-        r.m.brick_level_mm[bi] = float(h50);
-      }
-      area_sum += level.area_mm2;
-      r.m.levels.push_back(level);
-    }
-    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
-    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
-    const std::vector<float> core = r.m.brick_level_mm;
-    const glm::i64vec3 nb(r.m.brick_grid);
-    glm::i64vec3 reach(2);
-    reach[axis] = 1;
-    for (std::uint64_t bi : marked) {
-      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
-                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
-      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
-        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
-          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
-            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
-            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
-            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
-            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
-          }
-    }
-    r.m.edges = widths.size();
-    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
-    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
-    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
-    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
-    r.m.fluid_voxels = fluid.size();
-    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
-    r.m.fluid_hu = detail::quantile(fluid, 0.5);
-    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
-    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
-    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
-    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
-    r.level_area = area_sum;
-    if (r.level_area > best.level_area) best = std::move(r);
-  }
-  return best.m;
-}
-
-/// The level height at a continuous index point of the measured volume (NaN where none).
-inline float level_at_index(const TaggingMeasurement& m, const glm::dvec3& index) noexcept {
-  if (m.brick_level_mm.empty()) return std::numeric_limits<float>::quiet_NaN();
-  const glm::dvec3 b = glm::floor(index / double(m.brick));
-  if (!(b.x >= 0 && b.y >= 0 && b.z >= 0 && b.x < double(m.brick_grid.x) && b.y < double(m.brick_grid.y) &&
-        b.z < double(m.brick_grid.z)))
-    return std::numeric_limits<float>::quiet_NaN();
-  return m.brick_level_mm[std::uint64_t(b.x) + m.brick_grid.x * (std::uint64_t(b.y) + m.brick_grid.y * std::uint64_t(b.z))];
-}
-
-}  // namespace endocast
-// ---- end endocast/tagging.hpp ----
-// ---- begin endocast/transition_classifier.hpp ----
-/// @file transition_classifier.hpp
-/// @brief The probability that a first hit is the partial-volume layer between air and tagged
-/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
-/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
-/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
-///
-/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
-/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
-/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
-/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
-/// no evidence (a NaN MIP gives p = 0).
-
-#include <cstdint>
-#include <limits>
-
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
-/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
-/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
-/// through [decide_lo, decide_hi] rather than blended.
-enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
-
-/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
-/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
-/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
-/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
-/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
-/// voxels near 0.7 mm).
-struct TransitionParams {
-  ClassifierMode mode = ClassifierMode::Levels;
-  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
-  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
-  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
-  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
-  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
-  double align_hi = 0.9;           ///< ... and above which it is 1
-  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
-  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
-  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
-  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
-  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
-  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
-  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
-  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
-  double decide_hi = 0.65;         ///< ... above this 1, linear between
-
-  /// The paper's classifier with its fixed cue edges.
-  static TransitionParams paper() {
-    TransitionParams q;
-    q.mode = ClassifierMode::Paper;
-    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
-    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
-    q.mip_step_mm = 0.8;
-    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
-    return q;
-  }
-};
-
-/// p from the three cues.
-template <class real>
-real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
-                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
-                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
-}
-
-/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
-/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
-template <class real, class Field>
-real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
-                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
-  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
-  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
-}
-
-/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
-/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
-/// (negative or NaN: no level there) and dot(normal, up).
-template <class real>
-real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
-                                   real(q.align_lo), real(q.align_hi));
-}
-
-/// The level-aware p: the larger of the level evidence and the cues' p, decided through
-/// [decide_lo, decide_hi].
-template <class real>
-real level_probability(real p_cues, real evidence, const TransitionParams& q) {
-  detail::shared::SharedKernels<real, void> k{};
-  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
-}
-
-}  // namespace endocast
-// ---- end endocast/transition_classifier.hpp ----
-
-namespace endocast {
-
-/// Which material transition a pixel's final surface is.
-enum class Transition : std::uint8_t {
-  None = 0,            ///< the ray met no surface
-  AirTissue = 1,       ///< the first surface, kept
-  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
-  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
-  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
-  EyeInTissue = 5,     ///< the eye is inside tissue
-  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
-                       ///< within the data (depth and position at the exit, marked reconstructed)
-};
-
-/// What a scene needs; unused parts are compiled out.
-struct RenderPlan {
-  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
-  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
-};
-
-/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
-/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
-/// `paper()` gives the paper's method with its fixed values.
-struct RenderParams {
-  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
-  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
-  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
-                                  ///< from the tissue peak to the pools' 10th percentile)
-  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
-                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
-  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
-  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
-                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
-  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
-  double step_voxels = 0.5;       ///< march step
-  bool skip_empty_space = true;   ///< leave out the march samples the bricks prove cannot hold the
-                                  ///< crossing (the same brackets either way; off: every grid sample)
-  Refinement refinement = Refinement::Bisection;
-  int refine_steps = 10;
-  double max_distance_mm = 250.0;
-  TransitionParams classifier;
-  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
-  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
-  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
-  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
-  double tf_half_width_hu = 250.0;
-  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
-  double tf_gradient_hi = derive;
-  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
-  double full_opacity = 0.95;
-  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
-
-  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
-  static RenderParams paper() {
-    RenderParams q;
-    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
-    q.half_maximum_wall = false;
-    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
-    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
-    q.classifier = TransitionParams::paper();
-    return q;
-  }
-
-  /// True when every derivable field is set (nothing left to derive from the volume).
-  [[nodiscard]] bool resolved() const noexcept {
-    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
-                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
-                     classifier.film_lo_hu, classifier.film_hi_hu})
-      if (std::isnan(v)) return false;
-    return true;
-  }
-
-  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
-  void validate() const {
-    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
-    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
-    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
-                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
-      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
-    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
-    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
-      bad("MIP step must be in (0, 100) mm");
-    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
-    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
-    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
-      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
-    for (double w : {classifier.w_gradient, classifier.w_gravity})
-      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
-    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
-    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
-    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
-    if (k < 0 || k > 256) bad("k must be 0..256");
-    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
-    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
-    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
-  }
-};
-
-/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
-struct RenderBuffers {
-  std::uint32_t width = 0, height = 0;
-  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
-  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
-  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
-  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
-  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
-  std::vector<glm::vec3> position;     ///< world mm (8f)
-  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
-  std::vector<float> p;                ///< transition probability
-  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
-  std::vector<std::uint8_t> transition;
-  void resize(std::uint32_t w, std::uint32_t h) {
-    width = w, height = h;
-    const std::size_t n = std::size_t(w) * h;
-    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
-      b->assign(n, 0.0f);
-    normal.assign(n, glm::vec3(0.0f));
-    position.assign(n, glm::vec3(0.0f));
-    transition.assign(n, 0);
-  }
-};
-
-/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
-/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
-/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
-/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
-/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
-/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
-/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
-/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
-inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
-  const RenderParams paper = RenderParams::paper();
-  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
-  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
-  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
-  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
-  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
-  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
-  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
-  auto set = [](double& field, double value) {
-    if (std::isnan(field)) field = value;
-  };
-  set(q.iso_hu, std::round(0.5 * (air + tissue)));
-  set(q.tissue_hu, tissue);
-  set(q.edge_width_mm, width);
-  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
-  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
-  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
-  set(q.classifier.gradient_lo, std::round(0.45 * slope));
-  set(q.classifier.gradient_hi, std::round(0.75 * slope));
-  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
-  const double mip_lo = q.classifier.mip_lo_hu;
-  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
-  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
-  set(q.tf_gradient_lo, std::round(0.15 * slope));
-  set(q.tf_gradient_hi, std::round(0.4 * slope));
-  return q;
-}
-
-/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
-/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
-/// still to be derived), curvature as asked.
-template <class V>
-RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
-                               double min_fraction = 1e-4) {
-  const auto v = const_view(volume);
-  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
-  std::uint64_t count = 0;
-  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
-  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
-}
-
-/// The CPU cleansing renderer over a volume (see the file comment).
-template <class T>
-class CleansingRenderer {
-public:
-  static constexpr std::uint64_t brick = 4;
-
-  template <class V>
-  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
-    view_.geometry().validate("volume", view_.type());
-    geometry_ = view_.geometry();
-    m_ = index_per_world<double>(geometry_);
-    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
-    build_bricks(threads);
-  }
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
-
-  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
-  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
-                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
-                                     unsigned threads = 0) const {
-    camera.validate();
-    params.validate();
-    if (width == 0 || height == 0 || width > 16384 || height > 16384)
-      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
-    Frame q;
-    static_cast<RenderParams&>(q) = resolve(params);
-    const bool second = plan.fluid && !baseline;
-    if (q.skip_empty_space) {
-      q.rising = brick_distances(float(q.iso_hu), Crossing::Rising);
-      if (second) q.falling = brick_distances(float(q.second_iso_hu), Crossing::Falling);
-    }
-    const TaggingMeasurement* levels = second && q.classifier.mode == ClassifierMode::Levels ? &tagging(q.gravity) : nullptr;
-    RenderBuffers out;
-    out.resize(width, height);
-    if (baseline) render_all<false, false>(camera, q, out, threads, plan.curvature, nullptr);
-    else if (plan.fluid) render_all<true, true>(camera, q, out, threads, plan.curvature, levels);
-    else render_all<false, true>(camera, q, out, threads, plan.curvature, nullptr);
-    return out;
-  }
-
-  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
-  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    const glm::dvec3 g = glm::normalize(gravity);
-    for (const auto& entry : cache_->entries)
-      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
-    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
-    return *cache_->entries.back().second;
-  }
-  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
-  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
-    if (params.resolved()) return params;
-    return resolve_render_params(params, tagging(params.gravity), geometry_);
-  }
-
-  /// Field in HU at a world point (approximating tricubic B-spline).
-  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
-    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
-  }
-  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
-  /// The empty-space skipping bricks (for the GPU path): grid size and, per brick in x-fastest
-  /// order, the maximum and minimum of the field over the brick's B-spline support, in HU.
-  [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return nb_; }
-  [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks_; }
-  [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return brick_min_; }
-  /// Per brick (x fastest), the chessboard distance in bricks, capped at 255, to the nearest
-  /// brick that may hold a crossing of `iso_hu` (rising: its dilated maximum reaches iso; falling:
-  /// its dilated minimum does; a NaN voxel in its support: it may): 0 for those bricks. Every
-  /// brick closer than that to an empty one is empty too, so a ray in an empty brick at distance
-  /// d passes the cube of 2d - 1 bricks around it unsampled. Computed once per threshold and
-  /// crossing (the last 8 are kept; thread-safe).
-  [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>> brick_distances(float iso_hu, Crossing crossing) const {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    for (const auto& entry : cache_->distances)
-      if (entry.iso == iso_hu && entry.crossing == crossing) return entry.distances;
-    if (cache_->distances.size() >= 8) cache_->distances.erase(cache_->distances.begin());
-    cache_->distances.push_back({iso_hu, crossing, std::make_shared<const std::vector<std::uint8_t>>(chessboard_distances(iso_hu, crossing))});
-    return cache_->distances.back().distances;
-  }
-  [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
-  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
-  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
-
-private:
-  struct Hit {
-    bool found = false;
-    double t = 0;
-    bool from_air = false;  // a second search that left the fluid into air found tissue from there
-  };
-  struct DistanceEntry {
-    float iso;
-    Crossing crossing;
-    std::shared_ptr<const std::vector<std::uint8_t>> distances;
-  };
-  struct TaggingCache {
-    std::mutex mutex;
-    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
-    std::vector<DistanceEntry> distances;
-  };
-  /// A frame's resolved parameters and its bricks' distance maps (null: brick by brick).
-  struct Frame : RenderParams {
-    std::shared_ptr<const std::vector<std::uint8_t>> rising, falling;  // at iso_hu, second_iso_hu
-    [[nodiscard]] const std::uint8_t* distances(double iso, Crossing crossing) const noexcept {
-      if (crossing == Crossing::Rising) return rising && iso == iso_hu ? rising->data() : nullptr;
-      return falling && iso == second_iso_hu ? falling->data() : nullptr;
-    }
-  };
-
-  // brick_distances(): two raster passes of the 26-neighbour chamfer with unit weights, which
-  // is exactly the chessboard distance
-  [[nodiscard]] std::vector<std::uint8_t> chessboard_distances(float iso, Crossing crossing) const {
-    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
-    const std::vector<float>& bound = crossing == Crossing::Rising ? bricks_ : brick_min_;
-    std::vector<std::uint8_t> d(bound.size());
-    for (std::size_t b = 0; b < d.size(); ++b) d[b] = sign * (bound[b] - iso) < 0.0f ? 255 : 0;
-    const auto nx = std::int64_t(nb_.x), ny = std::int64_t(nb_.y), nz = std::int64_t(nb_.z);
-    auto pass = [&](int dir) {
-      for (std::int64_t zi = 0; zi < nz; ++zi)
-        for (std::int64_t yi = 0; yi < ny; ++yi)
-          for (std::int64_t xi = 0; xi < nx; ++xi) {
-            const std::int64_t z = dir > 0 ? zi : nz - 1 - zi, y = dir > 0 ? yi : ny - 1 - yi, x = dir > 0 ? xi : nx - 1 - xi;
-            std::uint8_t& m = d[std::size_t(x + nx * (y + ny * z))];
-            if (m == 0) continue;
-            int best = m;
-            // the 13 neighbours this pass has already visited
-            for (std::int64_t dz = -1; dz <= 0; ++dz)
-              for (std::int64_t dy = -1; dy <= 1; ++dy)
-                for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                  if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
-                  const std::int64_t u = x + dir * dx, v = y + dir * dy, w = z + dir * dz;
-                  if (u < 0 || v < 0 || w < 0 || u >= nx || v >= ny || w >= nz) continue;
-                  best = std::min(best, int(d[std::size_t(u + nx * (v + ny * w))]) + 1);
-                }
-            m = std::uint8_t(std::min(best, 255));
-          }
-    };
-    pass(1);
-    pass(-1);
-    return d;
-  }
-
-  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
-  [[nodiscard]] float to_hu(float stored) const noexcept {
-    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
-  }
-  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
-  // which side of iso a stored value is on, in HU as to_hu() has it
-  [[nodiscard]] CrossingTest crossing_test(float iso, Crossing crossing) const noexcept {
-    return {float(view_.rescale().slope), float(view_.rescale().intercept), iso, float(static_cast<int>(crossing))};
-  }
-
-  void build_bricks(unsigned threads) {
-    const glm::u64vec3 n = view_.size();
-    nb_ = (n + glm::u64vec3(brick - 1)) / glm::u64vec3(brick);
-    bricks_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
-    brick_min_.assign(nb_.x * nb_.y * nb_.z, 0.0f);
-    brick_slope_.assign(nb_.x * nb_.y * nb_.z, glm::vec3(0.0f));
-    const float hu_per_stored = float(std::abs(view_.rescale().slope));
-    constexpr float inf = std::numeric_limits<float>::infinity();
-    // The field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
-    // derivative along an axis is a convex combination of the differences of neighbouring voxels
-    // there along that axis, so the largest of those bounds it. Each brick's window of 9 voxels
-    // per axis is reduced along x for every row, then along z into one plane per brick slab,
-    // then along y: the same maxima and minima as visiting every window, for a fraction of the
-    // loads. NaN: the maximum and slopes are infinite, the minimum minus infinite (never skipped).
-    auto c = [](std::int64_t i, std::uint64_t size) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(size) - 1)); };
-    enum { Max, Min, Sx, Sy, Sz, Quantities };
-    detail::parallel_for(nb_.z, threads, [&](std::uint64_t bz) {
-      // per quantity, a plane of (bx, y): the window's reduction over x and this slab's z
-      std::vector<float> plane(std::size_t(Quantities) * nb_.x * n.y);
-      for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = (i / (nb_.x * n.y)) == Min ? inf : (i / (nb_.x * n.y)) == Max ? -inf : 0.0f;
-      auto at = [&](int quantity, std::uint64_t bx, std::uint64_t y) -> float& {
-        return plane[(std::size_t(quantity) * n.y + y) * nb_.x + bx];
-      };
-      for (std::int64_t z = std::int64_t(bz * brick) - 2; z <= std::int64_t(bz * brick + brick) + 2; ++z) {
-        const std::uint64_t cz = c(z, n.z), cz1 = c(z + 1, n.z);
-        for (std::uint64_t y = 0; y < n.y; ++y) {
-          const std::uint64_t cy1 = c(std::int64_t(y) + 1, n.y);
-          for (std::uint64_t bx = 0; bx < nb_.x; ++bx) {
-            float m = at(Max, bx, y), lo = at(Min, bx, y), sx = at(Sx, bx, y), sy = at(Sy, bx, y), sz = at(Sz, bx, y);
-            for (std::int64_t x = std::int64_t(bx * brick) - 2; x <= std::int64_t(bx * brick + brick) + 2; ++x) {
-              const std::uint64_t cx = c(x, n.x);
-              const float v = float(view_(cx, y, cz));
-              m = std::isnan(v) ? inf : std::max(m, v);
-              lo = std::isnan(v) ? -inf : std::min(lo, v);
-              const float dx = v - float(view_(c(x + 1, n.x), y, cz)), dy = v - float(view_(cx, cy1, cz)),
-                          dz = v - float(view_(cx, y, cz1));
-              sx = std::isnan(dx) ? inf : std::max(sx, std::abs(dx));
-              sy = std::isnan(dy) ? inf : std::max(sy, std::abs(dy));
-              sz = std::isnan(dz) ? inf : std::max(sz, std::abs(dz));
-            }
-            at(Max, bx, y) = m, at(Min, bx, y) = lo, at(Sx, bx, y) = sx, at(Sy, bx, y) = sy, at(Sz, bx, y) = sz;
-          }
-        }
-      }
-      for (std::uint64_t by = 0; by < nb_.y; ++by)
-        for (std::uint64_t bx = 0; bx < nb_.x; ++bx) {
-          float m = -inf, lo = inf;
-          glm::vec3 slope(0.0f);
-          for (std::int64_t y = std::int64_t(by * brick) - 2; y <= std::int64_t(by * brick + brick) + 2; ++y) {
-            const std::uint64_t cy = c(y, n.y);
-            m = std::max(m, at(Max, bx, cy));
-            lo = std::min(lo, at(Min, bx, cy));
-            slope = glm::max(slope, glm::vec3(at(Sx, bx, cy), at(Sy, bx, cy), at(Sz, bx, cy)));
-          }
-          const std::uint64_t b = bx + nb_.x * (by + nb_.y * bz);
-          bricks_[b] = to_hu(m);
-          brick_min_[b] = to_hu(lo);
-          brick_slope_[b] = slope * hu_per_stored;
-        }
-    });
-  }
-
-  /// The samples of a march along eye + t dir, t in [t0, t1] mm: the grid t0 + k step (the
-  /// last clamped to t1). A grid sample is left out only where the bricks prove the field is
-  /// still on the near side of iso there: the whole brick cannot hold the crossing (dilated
-  /// maximum below a rising threshold, dilated minimum above a falling one), or the last
-  /// sample's distance from iso exceeds what the brick's bound on the slope along the ray allows
-  /// before that point. So the bracket found is the one every grid sample would give.
-  struct Walk {
-    glm::dvec3 oi, di, adi;  // index-space origin and direction (per mm)
-    double t0, t1, step;
-    glm::dvec3 inv_di;  // 1 / di, 0 where di is 0 (that axis has no exit)
-    double inv_step;
-    float iso, sign;
-    const std::vector<float>* bound;
-    bool skip;
-    const std::uint8_t* distance;  // per brick, brick_distances() for this iso and crossing; null: brick by brick
-
-    [[nodiscard]] double grid_t(std::int64_t k) const noexcept { return std::min(t0 + step * double(k), t1); }
-    [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
-    // the first grid index at or past t
-    [[nodiscard]] std::int64_t grid_after(double t) const noexcept {
-      return std::int64_t(std::ceil((t - t0) * inv_step - 1e-9));
-    }
-    [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
-    // the brick of the last sample, kept while the walk stays before its exit
-    double brick_exit = -1.0;
-    bool brick_empty = false;  // it cannot hold the crossing
-    double brick_slope = 0;    // |dHU/dt| along the ray there, at most
-
-    /// The sample after k, whose signed distance from iso (negative: the near side) is g.
-    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) noexcept {
-      std::int64_t n = k + 1;
-      const double t = grid_t(k);
-      if (skip && !(g >= 0.0f) && !(t < brick_exit)) {
-        const glm::dvec3 bf = glm::floor(index_at(t) * (1.0 / double(brick)));
-        const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.nb_.x) && bf.y < double(r.nb_.y) &&
-                            bf.z < double(r.nb_.z);
-        brick_exit = -1.0;
-        if (inside) {
-          const std::uint64_t b = std::uint64_t(bf.x) + r.nb_.x * (std::uint64_t(bf.y) + r.nb_.y * std::uint64_t(bf.z));
-          // an empty brick at distance d: the cube of bricks within d - 1 of it is empty too
-          const std::uint8_t d = distance ? distance[b] : std::uint8_t(sign * ((*bound)[b] - iso) < 0.0f);
-          brick_empty = d > 0;
-          const double reach = brick_empty ? double(d) : 1.0;
-          double exit = std::numeric_limits<double>::infinity();
-          for (int a = 0; a < 3; ++a) {
-            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + reach) * double(brick) - oi[a]) * inv_di[a]);
-            else if (di[a] < -1e-12) exit = std::min(exit, ((bf[a] + 1 - reach) * double(brick) - oi[a]) * inv_di[a]);
-          }
-          brick_exit = std::max(exit, t);
-          if (!brick_empty) {
-            const glm::vec3& s = r.brick_slope_[b];
-            brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
-          }
-        }
-      }
-      if (skip && !(g >= 0.0f) && t < brick_exit) {
-        double safe = t;  // the field is proven on the near side of iso before this
-        if (brick_empty) safe = brick_exit + 1e-9 * step;  // the bricks, their exit faces included, cannot hold it
-        else if (g < 0.0f && brick_slope > 0 && std::isfinite(brick_slope)) safe = std::min(brick_exit, t - double(g) / brick_slope);
-        n = std::max(n, grid_after(safe));
-      }
-      if (grid_t(n) >= t1) n = std::max(k + 1, grid_after(t1));
-      return n;
-    }
-  };
-  [[nodiscard]] Walk walk(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
-                          Crossing crossing, const Frame& q) const noexcept {
-    const glm::dvec3 di = m_ * dir;
-    const bool rising = crossing == Crossing::Rising;
-    const double step = q.step_voxels * mean_spacing_;
-    glm::dvec3 inv(0.0);
-    for (int a = 0; a < 3; ++a) inv[a] = std::abs(di[a]) > 1e-12 ? 1.0 / di[a] : 0.0;
-    return {index_of(eye), di, glm::abs(di), t0, t1, step, inv, 1.0 / step, float(iso_hu), rising ? 1.0f : -1.0f,
-            rising ? &bricks_ : &brick_min_, q.skip_empty_space, q.distances(iso_hu, crossing)};
-  }
-
-  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
-  /// falling (fluid -> tissue), refined; sampled as `Walk` says.
-  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
-                          Crossing crossing, const Frame& q) const {
-    Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
-    auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
-    std::int64_t k = 0;  // the last sample, g at grid_t(k)
-    float g = g_at(t0);
-    while (!w.done(k)) {
-      const std::int64_t next = w.next(k, g, *this);
-      const float g_next = g_at(w.grid_t(next));
-      if (g_next >= 0.0f && !(g >= 0.0f)) {
-        // the grid sample before `next` is on the near side: sampled, or proven so
-        const float g_prev = next == k + 1 ? g : std::min(g_at(w.grid_t(next - 1)), -1e-6f);
-        if (g_prev < 0.0f)
-          return refine(eye, dir, w.iso, crossing, {true, w.grid_t(next - 1), w.grid_t(next), double(g_prev), double(g_next)}, q);
-      }
-      g = g_next;
-      k = next;
-    }
-    return {};
-  }
-
-  /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
-  /// `packet` rays advance together, their samples taken by one batched call
-  /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
-  /// The samples and brackets are march()'s (Walk), from the field at each ray's start
-  /// (`start_hu`); only the sample's rounding differs (float index points against march()'s
-  /// double world points, a few 1e-5 voxels). The brackets are bisected together at the end
-  /// (`bisect_crossings()`, hit_search.inl's endocast_refine_bisection step for step).
-  void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
-                  const std::vector<float>& start_hu, const Frame& q, std::vector<Hit>& hits) const {
-    constexpr std::size_t packet = 64;
-    struct Slot {
-      std::size_t ray;
-      Walk w;
-      std::int64_t k, next;
-      float g, g_next;
-      bool before_crossing;  // sampling the grid point before a crossing found after a skip
-    };
-    const bool bisect = q.refinement == Refinement::Bisection && q.refine_steps > 0;
-    std::vector<glm::dvec3> origins, directions;
-    std::vector<double> lo, hi;
-    std::vector<std::uint32_t> bracketed_rays;
-    // a bracket found: queued for the bisection, or refined on its own (Illinois)
-    auto bracketed = [&](const Slot& sl, double t_lo, double t_hi, float g_lo, float g_hi) {
-      if (bisect) {
-        origins.push_back(sl.w.oi), directions.push_back(sl.w.di), lo.push_back(t_lo), hi.push_back(t_hi);
-        bracketed_rays.push_back(std::uint32_t(sl.ray));
-      } else {
-        hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, t_lo, t_hi, double(g_lo), double(g_hi)}, q);
-      }
-    };
-    std::vector<Slot> slots;
-    slots.reserve(packet);
-    float xs[packet], ys[packet], zs[packet], values[packet];
-    std::size_t next_ray = 0;
-    auto fill = [&] {
-      while (slots.size() < packet && next_ray < dirs.size()) {
-        const std::size_t r = next_ray++;
-        if (!(spans[r].y > spans[r].x)) continue;  // not marched
-        Slot sl{r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, false};
-        sl.g = sl.w.sign * (start_hu[r] - sl.w.iso);
-        if (!sl.w.done(0)) slots.push_back(sl);
-      }
-    };
-    fill();
-    while (!slots.empty()) {
-      for (std::size_t j = 0; j < slots.size(); ++j) {
-        Slot& sl = slots[j];
-        double t;
-        if (sl.before_crossing) {
-          t = sl.w.grid_t(sl.next - 1);
-        } else {
-          sl.next = sl.w.next(sl.k, sl.g, *this);
-          t = sl.w.grid_t(sl.next);
-        }
-        const glm::dvec3 p = sl.w.index_at(t);
-        xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
-      }
-      sample_values(sampler_, xs, ys, zs, slots.size(), values);
-      // backwards, so that a ray that ends takes the last slot, already updated, in its place
-      for (std::size_t j = slots.size(); j-- > 0;) {
-        Slot& sl = slots[j];
-        const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
-        bool ended = false;
-        if (!sl.before_crossing) {
-          if (g >= 0.0f && !(sl.g >= 0.0f)) {
-            if (sl.next == sl.k + 1) bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g), ended = true;
-            else sl.g_next = g, sl.before_crossing = true;
-          } else {
-            sl.g = g, sl.k = sl.next;
-          }
-        } else {
-          const float g_prev = std::min(g, -1e-6f);
-          if (g_prev < 0.0f) bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next), ended = true;
-          else sl.g = sl.g_next, sl.k = sl.next, sl.before_crossing = false;
-        }
-        if (!ended && !sl.before_crossing && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
-        if (ended) {
-          if (j + 1 != slots.size()) sl = slots.back();
-          slots.pop_back();
-        }
-      }
-      fill();
-    }
-    if (bracketed_rays.empty()) return;
-    const std::vector<int> steps(bracketed_rays.size(), q.refine_steps);
-    bisect_crossings(sampler_, origins.data(), directions.data(), lo.data(), hi.data(), steps.data(), steps.size(),
-                     crossing_test(float(q.iso_hu), Crossing::Rising));
-    for (std::size_t i = 0; i < bracketed_rays.size(); ++i) hits[bracketed_rays[i]] = {true, 0.5 * (lo[i] + hi[i])};
-  }
-
-  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
-                           const Bracket<double>& b, const RenderParams& q) const {
-    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
-    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
-                                  q.refine_steps)};
-  }
-
-  /// The fluid-tissue wall beyond t0: the first falling crossing of `second_iso_hu`. If the
-  /// field goes on falling to air there (the underside of the fluid level, seen from the fluid
-  /// or through a thin layer of it), the search continues in air for the air-tissue wall.
-  [[nodiscard]] Hit second_hit(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1,
-                               const Frame& q) const {
-    if (q.classifier.mode == ClassifierMode::Levels && field(eye + dir * t0) < q.second_iso_hu) {
-      // still in the air-fluid layer (a level hit skips the partial-volume pass; a grazing ray
-      // leaves it early): walk on until the ray enters the fluid (then march to its wall),
-      // passes a shallow pool (its wall at the half maximum of the pool's peak and tissue),
-      // goes back to air (the wall seen from there), or dwells at tissue intensities (the wall
-      // at the fluid line, met before any fluid)
-      const double step = q.step_voxels * mean_spacing_, dwell = 2.0 * q.edge_width_mm;
-      const double near_tissue = q.tissue_hu - 0.25 * (q.tissue_hu - q.iso_hu);
-      const double enter = q.classifier.film_hi_hu;  // a peak above this is fluid, however shallow
-      double t = t0, t_tissue = -1, prev_t = t0, peak = -std::numeric_limits<double>::infinity();
-      float prev = field(eye + dir * t0);
-      while (t < t1) {
-        t = std::min(t + step, t1);
-        const float f = field(eye + dir * t);
-        if (f >= q.second_iso_hu) break;  // in the fluid: its wall follows
-        if (f < q.iso_hu) {                // back in air: the wall seen from there
-          Hit a = march(eye, dir, t, t1, q.iso_hu, Crossing::Rising, q);
-          a.from_air = true;
-          return a;
-        }
-        peak = std::max(peak, double(f));
-        if (peak >= enter) {
-          const double level = std::min(0.5 * (peak + q.tissue_hu), q.wall_cap_hu);
-          if (f < level && prev >= level) {
-            const Bracket<double> b{true, prev_t, t, level - double(prev), level - double(f)};
-            return refine(eye, dir, float(level), Crossing::Falling, b, q);
-          }
-        } else {
-          // tissue is a plateau: a grazing ray crossing the layer slowly sees tissue
-          // intensities too, but on the layer's steep gradient
-          const bool plateau = f >= near_tissue && glm::length(glm::dvec3(world_derivatives(eye + dir * t, false).gradient)) <
-                                                       q.tf_gradient_hi;
-          if (!plateau) t_tissue = -1;
-          if (plateau && t_tissue < 0) {
-            t_tissue = t;
-            if (prev < near_tissue) {  // refine where the field reached tissue
-              const Bracket<double> b{true, prev_t, t, double(prev) - near_tissue, double(f) - near_tissue};
-              t_tissue = refine(eye, dir, float(near_tissue), Crossing::Rising, b, q).t;
-            }
-          }
-          if (t_tissue >= 0 && t - t_tissue > dwell) return {true, t_tissue, true};
-        }
-        prev = f, prev_t = t;
-      }
-      t0 = t;
-      if (!(t0 < t1)) return {};
-    }
-    // how far past a crossing the field has settled: two voxels, or (levels) one and a half
-    // measured edge widths, since a blurred scan's fluid-air edge is wider than two voxels
-    const double settle = q.classifier.mode == ClassifierMode::Levels ? std::max(2.0 * mean_spacing_, 1.5 * q.edge_width_mm)
-                                                                      : 2.0 * mean_spacing_;
-    for (int layer = 0; layer < 4; ++layer) {
-      const Hit h = march(eye, dir, t0, t1, q.second_iso_hu, Crossing::Falling, q);
-      if (!h.found) return {};
-      const double probe = h.t + settle;
-      if (!(probe < t1) || !(field(eye + dir * probe) < q.iso_hu)) return h;
-      Hit a = march(eye, dir, probe, t1, q.iso_hu, Crossing::Rising, q);
-      if (!a.found) return {};
-      if (!(field(eye + dir * (a.t + settle)) >= q.second_iso_hu)) {
-        a.from_air = true;  // tissue seen from air
-        return a;
-      }
-      t0 = a.t;  // back into fluid (a pool further on): look for its wall again
-    }
-    return {};
-  }
-
-  /// Moves a fluid-tissue hit at t (falling through second_iso_hu) back to the half maximum
-  /// between the fluid in front of it and the tissue: the wall's true place whatever the
-  /// fluid's local HU. Looks up to 3 edge widths back along the ray for the fluid's level; keeps
-  /// t where the fluid in front is not above the threshold (nothing to move to).
-  [[nodiscard]] double half_maximum(const glm::dvec3& eye, const glm::dvec3& dir, double t, double t_min,
-                                    const RenderParams& q) const {
-    const double w = q.edge_width_mm;
-    double fluid = -std::numeric_limits<double>::infinity(), t_fluid = t;
-    double back[13];  // the field at t - 0.25 w j (j = 0: at t), sampled once, in one batched call
-    int sampled = 0;
-    {
-      double xs[13], ys[13], zs[13];
-      float values[13];
-      for (int j = 0; j <= 12; ++j) {
-        const double tj = t - 0.25 * w * j;
-        if (j > 0 && tj < t_min) break;
-        const glm::dvec3 p = index_of(eye + dir * tj);
-        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z, sampled = j;
-      }
-      sample_values(sampler_, xs, ys, zs, std::size_t(sampled + 1), values);
-      for (int j = 0; j <= sampled; ++j) back[j] = to_hu(values[j]);
-    }
-    for (int j = 1; j <= sampled; ++j)
-      if (back[j] > fluid) fluid = back[j], t_fluid = t - 0.25 * w * j;
-    const double level = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
-    if (!(level > q.second_iso_hu)) return t;
-    // the crossing next to the wall: back from t to the first sample above the level (a brighter
-    // blob further back, stool in faint fluid, must not pull the wall into the fluid between)
-    double t_hi = t;
-    for (int j = 1; j <= sampled; ++j) {
-      const double tj = t - 0.25 * w * j;
-      if (tj < t_fluid - 1e-9) break;
-      const double v = back[j];
-      if (v >= level) {
-        // signed as the march signs a falling crossing: negative in the fluid, positive past the wall
-        const double g_lo = level - v, g_hi = level - back[j - 1];
-        if (!(g_hi > 0)) return t;
-        return refine(eye, dir, float(level), Crossing::Falling, {true, tj, t_hi, g_lo, g_hi}, q).t;
-      }
-      t_hi = tj;
-    }
-    return t;
-  }
-
-  /// World-frame derivatives at a point.
-  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
-    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
-    return world_of(hessian ? sampler_.template sample<NeedAll>(pi) : sampler_.template sample<NeedValue | NeedGradient>(pi));
-  }
-  /// Index-space derivatives in the world frame, in HU.
-  [[nodiscard]] Derivatives<float> world_of(const Derivatives<float>& d) const noexcept {
-    Derivatives<float> w = to_world(d, glm::mat3(m_));
-    const float s = float(view_.rescale().slope);
-    w.value = to_hu(d.value);
-    w.gradient *= s;
-    w.hessian *= s;
-    return w;
-  }
-
-  /// Opacity per mm of the 2D transfer function at (intensity, gradient magnitude).
-  [[nodiscard]] static double tf_density(double hu, double gradient, const RenderParams& q) noexcept {
-    const double tent = std::max(0.0, 1.0 - std::abs(hu - q.tf_centre_hu) / q.tf_half_width_hu);
-    const double g = std::clamp((gradient - q.tf_gradient_lo) / std::max(q.tf_gradient_hi - q.tf_gradient_lo, 1e-9), 0.0, 1.0);
-    return q.tf_opacity_per_mm * tent * (1.0 - g);
-  }
-
-  /// The unit normal side * g / |g| turned towards the eye of a ray along `dir`; -dir where g is 0.
-  [[nodiscard]] static glm::dvec3 facing_normal(const glm::dvec3& g, double side, const glm::dvec3& dir) noexcept {
-    const double l = glm::length(g);
-    const glm::dvec3 n = l > 0 ? g * (side / l) : -dir;
-    return glm::dot(n, dir) > 0 ? -n : n;
-  }
-
-  /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
-  /// and max_distance_mm; empty (t1 <= t0) where it misses.
-  void clip(const glm::dvec3& eye, const glm::dvec3& dir, const RenderParams& q, double& t0, double& t1) const noexcept {
-    const glm::dvec3 oi = index_of(eye), di = m_ * dir;
-    t0 = 0, t1 = q.max_distance_mm;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = 0.0, hi = double(geometry_.size[a] - 1);
-      if (std::abs(di[a]) < 1e-15) {
-        if (oi[a] < lo || oi[a] > hi) t1 = -1;
-        continue;
-      }
-      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-    }
-  }
-  /// Where the ray starts, by the field there (eye_hu at t0): in tissue, in fluid (cleansing
-  /// only: the inverted wall alone), or in air (the first hit is searched).
-  enum class Start { Air, Tissue, Fluid };
-  template <bool Fluid, bool Cleansing>
-  [[nodiscard]] static Start start_of(float eye_hu, double t0, const RenderParams& q) noexcept {
-    if (eye_hu >= q.iso_hu && t0 == 0.0 && (!Fluid || !Cleansing || eye_hu < q.second_iso_hu)) return Start::Tissue;
-    if (Fluid && Cleansing && eye_hu >= q.second_iso_hu && t0 == 0.0) return Start::Fluid;
-    return Start::Air;
-  }
-
-  /// A ray's span in the volume (`clip`) and the field where it starts.
-  struct RaySpan {
-    double t0 = 0, t1 = 0;
-    float eye_hu = 0;
-  };
-
-  /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
-  /// in air; not found for the others) with the field's world derivatives there and (cleansing)
-  /// the MIP behind it (`mips`).
-  template <bool Fluid, bool Cleansing>
-  void render_pixel(const Camera& cam, const glm::dvec3& dir, std::size_t i, const Frame& q, bool curvature,
-                    const TaggingMeasurement* levels, RenderBuffers& out, const RaySpan& span, const Hit& first,
-                    const Derivatives<float>& at_first, double mip_first) const {
-    const glm::dvec3 eye = cam.eye;
-    const glm::dvec3 up = -glm::normalize(q.gravity);
-    out.depth[i] = std::numeric_limits<float>::infinity();
-    out.initial_depth[i] = std::numeric_limits<float>::infinity();
-    const double t0 = span.t0, t1 = span.t1;
-    if (!(t1 > t0)) return;
-    const bool exits_box = t1 < q.max_distance_mm;
-    // a ray that runs out of the data in fluid or in the air-fluid layer meets no wall: it ends
-    // at the exit with its own transition (no fake floor at the border)
-    auto left_volume = [&](double t_initial_hit, double p_hit) {
-      const glm::dvec3 exit = eye + dir * t1;
-      const float exit_hu = field(exit);
-      bool in_layer = false;
-      if (levels && exit_hu >= q.iso_hu) {
-        const float level = level_at_index(*levels, index_of(exit));
-        in_layer = !std::isnan(level) && std::abs(glm::dot(exit, up) - double(level)) <
-                                             2.0 * q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-      }
-      if (!exits_box || !(exit_hu >= q.second_iso_hu || in_layer)) return false;
-      out.depth[i] = float(t1);
-      out.initial_depth[i] = float(t_initial_hit);
-      out.fluid_depth[i] = float(t1 - t_initial_hit);
-      out.position[i] = glm::vec3(eye + dir * t1);
-      out.normal[i] = glm::vec3(-dir);
-      out.p[i] = float(p_hit);
-      out.reconstructed[i] = 1.0f;
-      out.transition[i] = std::uint8_t(Transition::LeftVolume);
-      return true;
-    };
-    const float eye_hu = span.eye_hu;
-    Transition kind = Transition::AirTissue;
-    double t_initial = 0, t_final = 0, p = 0;
-    // the surfaces the final one is made of: the first (seen from its low side) and, under
-    // fluid, the second (seen from its high side) or the partial-volume reconstruction
-    glm::dvec3 n_first(0.0), n_second(0.0);
-    double t_second_surface = -1;
-    bool second_from_air = false;  // the second search left the tagged material into air and met the wall there
-    const Start start = start_of<Fluid, Cleansing>(eye_hu, t0, q);
-    if (start == Start::Tissue) {
-      out.depth[i] = out.initial_depth[i] = 0.0f;
-      out.position[i] = glm::vec3(eye);
-      out.normal[i] = glm::vec3(-dir);
-      out.transition[i] = std::uint8_t(Transition::EyeInTissue);
-      return;
-    }
-    auto unit_normal = [&](const glm::dvec3& g, double side) { return facing_normal(g, side, dir); };
-    bool eye_in_fluid = false;
-    if constexpr (Fluid && Cleansing) {
-      if (start == Start::Fluid) {  // the eye is in fluid: only the inverted wall
-        Hit h = second_hit(eye, dir, 0.0, t1, q);
-        if (!h.found) {
-          left_volume(0.0, 1.0);
-          return;
-        }
-        if (!h.from_air && q.half_maximum_wall) h.t = half_maximum(eye, dir, h.t, 0.0, q);
-        t_initial = t_final = h.t;
-        const glm::dvec3 g(world_derivatives(eye + dir * h.t, false).gradient);
-        if (h.from_air) {  // up through the fluid level, then the wall in air
-          n_first = unit_normal(g, -1.0);
-          kind = Transition::AirTissue;
-        } else {
-          t_second_surface = h.t;
-          n_second = unit_normal(g, 1.0);
-          kind = Transition::FluidTissue;
-          p = 1;
-        }
-        eye_in_fluid = true;
-      }
-    }
-    if (!eye_in_fluid) {
-      const Hit& h = first;
-      if (!h.found) return;
-      t_initial = t_final = h.t;
-      const glm::dvec3 x1 = eye + dir * h.t;
-      const Derivatives<float>& d = at_first;
-      n_first = unit_normal(glm::dvec3(d.gradient), -1.0);
-      if constexpr (Fluid && Cleansing) {
-        const double glen = glm::length(glm::dvec3(d.gradient));
-        const double mip = mip_first;
-        bool level_hit = false;
-        p = transition_probability(mip, glen, glm::dot(n_first, up), q.classifier);
-        if (levels) {
-          const float level = level_at_index(*levels, index_of(x1));
-          const double distance = std::isnan(level) ? -1.0 : std::abs(glm::dot(x1, up) - double(level));
-          const double tolerance = q.classifier.level_tolerance_voxels * levels_spacing(*levels);
-          const double evidence = level_evidence(mip, distance, tolerance, glm::dot(n_first, up), q.classifier);
-          p = level_probability(p, evidence, q.classifier);
-          level_hit = evidence >= 0.5;
-        }
-        out.high_intensity[i] = float(p);
-        if (p > 0) {
-          // partial-volume pass: s tricubic steps, linear sub-samples between them
-          const int s = level_hit ? 0 : int(std::floor(double(q.k) * std::abs(glm::dot(n_first, dir))));
-          const double step = q.pv_step_voxels * mean_spacing_;
-          double alpha = 0, t_acc = 0, t_last = h.t;
-          glm::dvec3 n_acc(0.0);
-          Derivatives<float> prev = d;
-          for (int j = 1; j <= s && alpha < q.full_opacity; ++j) {
-            const double tj = h.t + step * j;
-            if (tj > t1) break;
-            const Derivatives<float> cur = world_derivatives(eye + dir * tj, false);
-            const double g0 = glm::length(glm::dvec3(prev.gradient)), g1 = glm::length(glm::dvec3(cur.gradient));
-            const int subs = q.subsamples + 1;
-            for (int k = 1; k <= subs && alpha < q.full_opacity; ++k) {
-              const double u = double(k) / subs;
-              const double v = (1 - u) * prev.value + u * cur.value, g = (1 - u) * g0 + u * g1;
-              double a = 1.0 - std::exp(-tf_density(v, g, q) * step / subs);
-              if (!(a >= 0.0)) a = 0.0;  // NaN voxels add no opacity
-              const double w = (1 - alpha) * a;
-              t_acc += w * (tj - step * (1 - u));
-              n_acc += w * glm::mix(glm::dvec3(prev.gradient), glm::dvec3(cur.gradient), u);
-              alpha += w;
-            }
-            prev = cur;
-            t_last = tj;
-          }
-          const double t_dvr = alpha > 0 ? t_acc / alpha : t_last;
-          // second, inverted surface from the last sample (rule 1 blends it with the DVR result)
-          double t_c = t_dvr;
-          const double a = std::min(alpha / q.full_opacity, 1.0);
-          glm::dvec3 n_c = unit_normal(-n_acc, 1.0);
-          bool second = false;
-          if (alpha < q.full_opacity) {
-            Hit h2 = second_hit(eye, dir, t_last, t1, q);
-            if (!h2.found && p >= 0.5 && left_volume(h.t, p)) return;
-            if (h2.found && !h2.from_air && q.half_maximum_wall) h2.t = half_maximum(eye, dir, h2.t, t_last, q);
-            if (h2.found) {
-              second = true;
-              t_second_surface = h2.t;
-              second_from_air = h2.from_air;
-              n_second = unit_normal(glm::dvec3(world_derivatives(eye + dir * h2.t, false).gradient), h2.from_air ? -1.0 : 1.0);
-              t_c = a * t_dvr + (1 - a) * h2.t;
-              n_c = glm::normalize(a * n_c + (1 - a) * n_second);
-            }
-          }
-          t_final = p * t_c + (1 - p) * h.t;  // rule 2
-          n_second = n_c;
-          kind = second && a < 0.5 ? Transition::AirFluidTissue : (alpha > 0.05 ? Transition::Reconstructed : Transition::AirTissue);
-          if (std::abs(t_final - h.t) > 0.25 * mean_spacing_) out.reconstructed[i] = 1.0f;  // rule 3
-        }
-      }
-    }
-    const glm::dvec3 x = eye + dir * t_final;
-    glm::dvec3 n = p > 0 && glm::length(n_second) > 0 ? p * n_second + (1 - p) * n_first : n_first;
-    n = glm::length(n) > 0 ? glm::normalize(n) : -dir;
-    out.depth[i] = float(t_final);
-    out.initial_depth[i] = float(t_initial);
-    out.fluid_depth[i] = float(t_final - t_initial);
-    out.position[i] = glm::vec3(x);
-    out.normal[i] = glm::vec3(n);
-    out.p[i] = float(p);
-    out.transition[i] = std::uint8_t(kind);
-    if (curvature) {
-      // at the true surface that dominates the pixel, seen from its side
-      const bool use_second = p >= 0.5 && t_second_surface >= 0;
-      const Derivatives<float> d = world_derivatives(eye + dir * (use_second ? t_second_surface : t_initial), true);
-      const Orientation side = use_second && !second_from_air ? Orientation::FromHigh : Orientation::FromLow;
-      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
-      out.k1[i] = c.k1, out.k2[i] = c.k2;
-    }
-  }
-
-  /// Per first hit (in `hits` order), the classifier's MIP: the maximum of mip_samples samples
-  /// mip_step_mm apart into the wall along the normal (hit_search.hpp's max_along: NaN samples
-  /// skipped, -3e38 if all are NaN), every hit's samples in one batched call.
-  [[nodiscard]] std::vector<double> mips(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<Hit>& hits,
-                                         const std::vector<Derivatives<float>>& at_hits, const RenderParams& q) const {
-    const auto n = std::size_t(std::max(q.classifier.mip_samples, 0));
-    std::vector<double> xs, ys, zs;
-    for (std::size_t r = 0, j = 0; r < hits.size(); ++r) {
-      if (!hits[r].found) continue;
-      const glm::dvec3 x1 = eye + dirs[r] * hits[r].t, inward = -facing_normal(glm::dvec3(at_hits[j++].gradient), -1.0, dirs[r]);
-      for (std::size_t i = 1; i <= n; ++i) {
-        const glm::dvec3 p = index_of(x1 + inward * (double(i) * q.classifier.mip_step_mm));
-        xs.push_back(p.x), ys.push_back(p.y), zs.push_back(p.z);
-      }
-    }
-    std::vector<float> values(xs.size());
-    sample_values(sampler_, xs.data(), ys.data(), zs.data(), xs.size(), values.data());
-    std::vector<double> out(at_hits.size(), -3.0e38);
-    for (std::size_t j = 0; j < out.size(); ++j)
-      for (std::size_t i = 0; i < n; ++i) {
-        const double f = to_hu(values[j * n + i]);
-        if (f > out[j]) out[j] = f;
-      }
-    return out;
-  }
-
-  /// mm per voxel along the axis the levels were measured on (the level tolerance's unit)
-  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
-    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
-  }
-
-  template <bool Fluid, bool Cleansing>
-  void render_all(const Camera& cam, const Frame& q, RenderBuffers& out, unsigned threads, bool curvature,
-                  const TaggingMeasurement* levels) const {
-    constexpr std::uint32_t tile = 16;
-    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
-    const float eye_hu = field(cam.eye);  // where every ray that starts at the eye starts (t0 = 0)
-    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
-      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
-      std::vector<std::size_t> pixels;
-      std::vector<glm::dvec3> dirs;
-      std::vector<RaySpan> spans;
-      std::vector<glm::dvec2> marched;  // the spans of the rays that start in air, else empty
-      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
-        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
-          const auto dir = cam.ray(x, y, out.width, out.height);
-          const std::size_t i = std::size_t(y) * out.width + x;
-          if (!dir) {
-            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
-            continue;
-          }
-          RaySpan span;
-          clip(cam.eye, *dir, q, span.t0, span.t1);
-          if (span.t1 > span.t0) span.eye_hu = span.t0 == 0.0 ? eye_hu : field(cam.eye + *dir * span.t0);
-          const bool air = span.t1 > span.t0 && start_of<Fluid, Cleansing>(span.eye_hu, span.t0, q) == Start::Air;
-          pixels.push_back(i);
-          dirs.push_back(*dir);
-          spans.push_back(span);
-          marched.emplace_back(span.t0, air ? span.t1 : span.t0);
-        }
-      std::vector<Hit> hits(pixels.size());
-      std::vector<float> start_hu(spans.size());
-      for (std::size_t r = 0; r < spans.size(); ++r) start_hu[r] = spans[r].eye_hu;
-      first_hits(cam.eye, dirs, marched, start_hu, q, hits);
-      // the value and gradient at the hits, in one batched call
-      std::vector<glm::dvec3> at;
-      at.reserve(hits.size());
-      for (std::size_t r = 0; r < hits.size(); ++r)
-        if (hits[r].found) at.push_back(index_of(cam.eye + dirs[r] * hits[r].t));
-      std::vector<Derivatives<float>> first(at.size());
-      sample_many<NeedValue | NeedGradient>(sampler_, at.data(), at.size(), first.data());
-      for (auto& d : first) d = world_of(d);
-      std::vector<double> mip;
-      if constexpr (Fluid && Cleansing) mip = mips(cam.eye, dirs, hits, first, q);
-      for (std::size_t r = 0, j = 0; r < pixels.size(); ++r) {
-        const bool hit = hits[r].found;
-        render_pixel<Fluid, Cleansing>(cam, dirs[r], pixels[r], q, curvature, levels, out, spans[r], hits[r],
-                                       hit ? first[j] : Derivatives<float>{}, hit && !mip.empty() ? mip[j] : 0.0);
-        j += hit;
-      }
-    });
-  }
-
-  VolumeView<const T> view_;
-  CubicBSplineSampler<T, float> sampler_;
-  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
-  Geometry geometry_;
-  glm::dmat3 m_{1.0};
-  double mean_spacing_ = 1.0;
-  glm::u64vec3 nb_{0};
-  std::vector<float> bricks_;     // dilated maximum per brick, HU
-  std::vector<float> brick_min_;  // dilated minimum per brick, HU
-  std::vector<glm::vec3> brick_slope_;  // per brick, the largest difference of neighbouring voxels along x, y, z there, HU
-};
-
-}  // namespace endocast
-// ---- end endocast/cleansing_renderer.hpp ----
-// ---- begin endocast/glsl_emitter.hpp ----
-/// @file glsl_emitter.hpp
-/// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via
-/// detail/shared_source.hpp). Only the units a request names, and the units they need, are
-/// emitted; constants are written once, in their unit.
-///
-/// The texture layer (emitted unless `texture_layer` is false) declares
-///   uniform sampler3D endocast_volume;       // linear filtering, GL_CLAMP_TO_EDGE
-///   uniform float endocast_value_scale;      // field = scale * texel + offset, e.g. HU:
-///   uniform float endocast_value_offset;     //   R16 uint16 HU+1024: 65535 and -1024
-/// and the fetch functions the kernels call; `endocast_field(p)` samples the filter named by
-/// `field`. Positions are index space, voxel centres at integers.
-
-#include <regex>
-#include <string>
-#include <vector>
-
-
-namespace endocast {
-
-/// The filter that endocast_field() samples (for hit search and MIP).
-enum class GlslField { Trilinear, CubicBSpline, CubicBSplineTaps };
-
-/// Which kernels to emit.
-struct GlslRequest {
-  bool bspline_taps = false;           ///< endocast_bspline_taps(p, out value, out gradient, out hessian)
-  bool gpu_value = false;              ///< endocast_gpu_value(p)
-  bool gpu_gradient = false;           ///< endocast_gpu_gradient(p)
-  bool gpu_hessian = false;            ///< endocast_gpu_hessian(p)
-  bool curvature = false;              ///< endocast_curvature(...), endocast_shape_index, endocast_curvedness
-  bool hit_search = false;             ///< endocast_find_crossing, endocast_refine_*, endocast_max_along
-  bool transition_classifier = false;  ///< endocast_transition_probability
-  GlslField field = GlslField::CubicBSpline;
-  bool texture_layer = true;
-};
-
-namespace detail {
-
-/// Turns shared source (one line, C++ spellings) into formatted GLSL.
-inline std::string to_glsl(const std::string& shared) {
-  std::string s = std::regex_replace(shared, std::regex(R"(\bENDOCAST_FN\s+)"), "");
-  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_CONST\b)"), "const");
-  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_OUT\s*\(\s*(\w+)\s*\))"), "out $1");
-  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_INOUT\s*\(\s*(\w+)\s*\))"), "inout $1");
-  s = std::regex_replace(s, std::regex(R"(\breal\b)"), "float");
-  std::string out;
-  int depth = 0, parens = 0;
-  bool line_start = true;
-  auto newline = [&] {
-    while (!out.empty() && out.back() == ' ') out.pop_back();
-    out += '\n';
-    line_start = true;
-  };
-  for (char c : s) {
-    if (line_start) {
-      if (c == ' ') continue;
-      if (c == '}') --depth;
-      out.append(static_cast<std::size_t>(2 * std::max(depth, 0)), ' ');
-      line_start = false;
-      if (c == '}') {
-        out += c;
-        newline();
-        continue;
-      }
-    }
-    out += c;
-    if (c == '(') ++parens;
-    if (c == ')') --parens;
-    if (c == '{') {
-      ++depth;
-      newline();
-    } else if (c == '}') {
-      newline();
-    } else if (c == ';' && parens == 0) {
-      newline();
-    }
-  }
-  return out;
-}
-
-}  // namespace detail
-
-/// GLSL 4.50 source (without the version directive) with the requested kernels and what they need.
-inline std::string emit_glsl(const GlslRequest& r) {
-  using S = detail::shared::Sources;
-  const bool taps = r.bspline_taps || (r.hit_search && r.field == GlslField::CubicBSplineTaps);
-  const bool value = r.gpu_value || (r.hit_search && r.field == GlslField::CubicBSpline);
-  const bool gpu = value || r.gpu_gradient || r.gpu_hessian;
-  const bool linear = gpu || (r.hit_search && r.field == GlslField::Trilinear);
-  std::string out = "// endocast kernels, emitted from the shared C++/GLSL source\n";
-  if (r.texture_layer && (linear || taps)) {
-    out +=
-        "uniform sampler3D endocast_volume;\n"
-        "uniform float endocast_value_scale;\n"
-        "uniform float endocast_value_offset;\n";
-    if (linear)
-      out +=
-          "float endocast_fetch_linear(vec3 p) {\n"
-          "  return endocast_value_scale * texture(endocast_volume, (p + 0.5) / vec3(textureSize(endocast_volume, 0))).r"
-          " + endocast_value_offset;\n}\n";
-    if (taps)
-      out +=
-          "float endocast_fetch_texel(ivec3 i) {\n"
-          "  ivec3 n = textureSize(endocast_volume, 0);\n"
-          "  return endocast_value_scale * texelFetch(endocast_volume, clamp(i, ivec3(0), n - 1), 0).r"
-          " + endocast_value_offset;\n}\n";
-  }
-  if (taps || gpu) out += detail::to_glsl(S::bspline_weights_glsl);
-  if (taps) out += detail::to_glsl(S::bspline_second_weights_glsl) + detail::to_glsl(S::bspline_taps_glsl);
-  if (gpu) out += detail::to_glsl(S::gpu_bspline_common_glsl);
-  if (value) out += detail::to_glsl(S::gpu_bspline_value_glsl);
-  if (r.gpu_gradient) out += detail::to_glsl(S::gpu_bspline_gradient_glsl);
-  if (r.gpu_hessian) out += detail::to_glsl(S::gpu_bspline_hessian_glsl);
-  if (r.curvature) out += detail::to_glsl(S::curvature_glsl);
-  if (r.hit_search) {
-    switch (r.field) {
-      case GlslField::Trilinear: out += "float endocast_field(vec3 p) {\n  return endocast_fetch_linear(p);\n}\n"; break;
-      case GlslField::CubicBSpline: out += "float endocast_field(vec3 p) {\n  return endocast_gpu_value(p);\n}\n"; break;
-      case GlslField::CubicBSplineTaps:
-        out += "float endocast_field(vec3 p) {\n  float v;\n  vec3 g;\n  mat3 h;\n"
-               "  endocast_bspline_taps(p, v, g, h);\n  return v;\n}\n";
-        break;
-    }
-    out += detail::to_glsl(S::hit_search_glsl);
-  }
-  if (r.transition_classifier) out += detail::to_glsl(S::transition_classifier_glsl);
-  return out;
-}
-
-}  // namespace endocast
-// ---- end endocast/glsl_emitter.hpp ----
-// ---- begin endocast/gpu_bspline.hpp ----
-/// @file gpu_bspline.hpp
-/// @brief The GPU formulation of the tricubic B-spline, run on the CPU: the same shared source
-/// (kernels/gpu_bspline.inl) that the GLSL emitter writes, fed by an emulated texture unit, so
-/// that its error against the 64-tap form is measured here.
-///
-/// Value: 8 trilinear fetches; gradient: 8 per component (24); Hessian: 12 per diagonal entry
-/// and 8 per mixed entry (60), finite at every fractional position including 0.5 (see the
-/// kernel file). Frame: index space. Border rule: clamp to edge, as CubicBSplineSampler.
-/// Error against the 64-tap sampler: rounding only when the texture unit interpolates exactly
-/// (`weight_bits` = 0, as Mesa's llvmpipe); with 8-bit weights (`weight_bits` = 8, as NVIDIA
-/// hardware) the fetch positions are quantised to 1/256 voxel and the error grows to a few 1e-3
-/// of the local intensity range for values (docs/kernels.md gives the measured figures).
-
-#include <cmath>
-#include <cstdint>
-#include <limits>
-
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Tricubic B-spline by the GPU formulation over an emulated trilinear texture unit.
-template <class T, class real = float>
-class GpuBSplineSampler {
-public:
-  using vec3 = glm::vec<3, real>;
-  using mat3 = glm::mat<3, 3, real>;
-
-  GpuBSplineSampler() = default;
-  template <class V>
-  explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
-
-  template <unsigned needs = NeedAll>
-  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
-    detail::shared::SharedKernels<real, GpuBSplineSampler> k{this};
-    Derivatives<real> d;
-    if constexpr ((needs & NeedValue) != 0) d.value = k.endocast_gpu_value(p);
-    if constexpr ((needs & NeedGradient) != 0) d.gradient = k.endocast_gpu_gradient(p);
-    if constexpr ((needs & NeedHessian) != 0) d.hessian = k.endocast_gpu_hessian(p);
-    return d;
-  }
-  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
-
-  /// The emulated texture unit (used by the shared kernels).
-  [[nodiscard]] real fetch_linear(const vec3& p) const noexcept { return linear_.value(p); }
-
-private:
-  TrilinearSampler<T, real> linear_;
-};
-
-/// The 64-tap form of the shared source (kernels/bspline_taps.inl), run on the CPU: the
-/// reference that the GLSL taps kernel is compared with on real GL.
-template <class T, class real = float>
-class SharedTapsSampler {
-public:
-  using vec3 = glm::vec<3, real>;
-
-  SharedTapsSampler() = default;
-  template <class V>
-  explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit SharedTapsSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit SharedTapsSampler(const Volume<U>&&) = delete;
-
-  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
-      const real nan = std::numeric_limits<real>::quiet_NaN();
-      return {nan, vec3(nan), glm::mat<3, 3, real>(nan)};
-    }
-    detail::shared::SharedKernels<real, SharedTapsSampler> k{this};
-    Derivatives<real> d;
-    vec3 q;
-    for (int a = 0; a < 3; ++a) q[a] = std::min(std::max(p[a], real(-2)), real(view_.size()[a]) + 1);
-    k.endocast_bspline_taps(q, d.value, d.gradient, d.hessian);
-    return d;
-  }
-  [[nodiscard]] real fetch_texel(const glm::ivec3& i) const noexcept {
-    const glm::u64vec3& n = view_.size();
-    auto c = [](int v, std::uint64_t size) { return static_cast<std::uint64_t>(std::min<std::int64_t>(std::max(v, 0), static_cast<std::int64_t>(size) - 1)); };
-    return static_cast<real>(view_(c(i.x, n.x), c(i.y, n.y), c(i.z, n.z)));
-  }
-
-private:
-  VolumeView<const T> view_;
-};
-
-}  // namespace endocast
-// ---- end endocast/gpu_bspline.hpp ----
-// ---- begin endocast/gpu_ray_program.hpp ----
-/// @file gpu_ray_program.hpp
-/// @brief The GLSL of the whole cleansing ray program for a plan: one compute shader that
-/// writes the G-buffers of `CleansingRenderer` (the CPU reference) into a storage buffer.
-///
-/// Why a compute shader: the program needs no rasterisation (one invocation per pixel),
-/// writes seventeen values per pixel (more than a fragment shader's eight colour
-/// attachments would hold without packing), and runs the same on a headless EGL context and in
-/// a window. The kernels inside come from the shared sources through `emit_glsl()`; the ray
-/// program around them mirrors `CleansingRenderer::render_pixel` step for step, and
-/// tests/gpu/gpu_ray_program_test.cpp proves the two equal on real GL.
-///
-/// What the plan leaves out is absent from the source: without fluid there is no classifier,
-/// no partial-volume pass and no second search; without curvature no Hessian. Counts that shape
-/// loops are compile-time constants (`#define`); everything that changes per frame is a uniform.
-
-#include <algorithm>
-#include <map>
-#include <sstream>
-#include <string>
-#include <vector>
-
-
-namespace endocast {
-
-/// What shapes the emitted program (the cache key of compiled programs).
-struct GpuPlan {
-  bool fluid = true;
-  bool curvature = true;
-  bool baseline = false;  ///< the plain first iso-surface (no cleansing: emitted as a plan without fluid)
-  Camera::Model camera = Camera::Model::Fisheye;
-  Refinement refinement = Refinement::Bisection;
-  int refine_steps = 10;
-  int mip_samples = 5;
-  int subsamples = 4;
-  bool levels = true;  ///< ClassifierMode::Levels: the level map, the film cue, the layer walk, the half maximum
-  bool half_maximum = true;  ///< the second surface at the half maximum (RenderParams::half_maximum_wall)
-
-  [[nodiscard]] std::string key() const {
-    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) + std::to_string(levels) +
-           std::to_string(half_maximum) +
-           std::to_string(int(camera)) + std::to_string(int(refinement)) + "_" + std::to_string(refine_steps) + "_" +
-           std::to_string(mip_samples) + "_" + std::to_string(subsamples);
-  }
-};
-
-namespace detail {
-
-/// Keeps the lines of `#if FEATURE` / `#else` / `#endif` blocks that the plan's features select
-/// and drops the rest, so that the emitted source holds only what the plan needs.
-inline std::string resolve_features(const std::string& text, const std::map<std::string, bool>& features) {
-  std::string out, line;
-  std::vector<bool> keep;
-  std::istringstream in(text);
-  auto active = [&] { return std::all_of(keep.begin(), keep.end(), [](bool k) { return k; }); };
-  while (std::getline(in, line)) {
-    if (line.rfind("#if ", 0) == 0) {
-      const auto it = features.find(line.substr(4));
-      if (it == features.end()) throw Error("GLSL", "unknown feature in the ray program template: " + line);
-      keep.push_back(it->second);
-    } else if (line.rfind("#else", 0) == 0 && !keep.empty()) {
-      keep.back() = !keep.back();
-    } else if (line.rfind("#endif", 0) == 0 && !keep.empty()) {
-      keep.pop_back();
-    } else if (active()) {
-      out += line + "\n";
-    }
-  }
-  return out;
-}
-
-}  // namespace detail
-
-/// Floats per pixel in the output buffer: depth, initial depth, fluid depth, p, k1, k2, high
-/// intensity, reconstructed, transition, normal (3), position (3), ray direction (3; zero
-/// outside a fisheye's image circle), and 2 unused.
-inline constexpr int gpu_pixel_floats = 20;
-
-/// The compute shader (GLSL 4.50, local size 8 x 8) for a plan.
-inline std::string emit_ray_program(const GpuPlan& plan) {
-  const bool cleansing = plan.fluid && !plan.baseline;
-  GlslRequest k;
-  k.gpu_value = true;
-  k.gpu_gradient = true;
-  k.gpu_hessian = plan.curvature;
-  k.curvature = plan.curvature;
-  k.hit_search = true;
-  k.transition_classifier = cleansing;
-  k.field = GlslField::CubicBSpline;
- const std::map<std::string, bool> features = {{"ENDOCAST_CLEANSING", cleansing},
-                                                 {"ENDOCAST_LEVELS", cleansing && plan.levels},
-                                                 {"ENDOCAST_HALF_MAXIMUM", cleansing && plan.half_maximum},
-                                                 {"ENDOCAST_CURVATURE", plan.curvature},
-                                                 {"ENDOCAST_FISHEYE", plan.camera == Camera::Model::Fisheye},
-                                                 {"ENDOCAST_ILLINOIS", plan.refinement == Refinement::Illinois}};
-  std::string s = "#version 450\nlayout(local_size_x = 8, local_size_y = 8) in;\n";
-  s += "#define ENDOCAST_REFINE_STEPS " + std::to_string(plan.refine_steps) + "\n";
-  s += "#define ENDOCAST_MIP_SAMPLES " + std::to_string(plan.mip_samples) + "\n";
-  s += "#define ENDOCAST_SUBSAMPLES " + std::to_string(plan.subsamples) + "\n";
-  s += "#define ENDOCAST_BRICK " + std::to_string(CleansingRenderer<float>::brick) + ".0\n";
-  s += emit_glsl(k);
-  std::string program = R"GLSL(
-uniform sampler3D endocast_brick_max;
-uniform sampler3D endocast_brick_min;
-uniform vec3 u_eye;
-uniform vec3 u_forward;
-uniform vec3 u_right;
-uniform vec3 u_up;
-uniform float u_fov_half;
-uniform ivec2 u_size;
-uniform mat3 u_index_per_world;
-uniform vec3 u_origin;
-uniform vec3 u_box_hi;
-uniform float u_iso;
-uniform float u_second_iso;
-uniform float u_step;
-uniform float u_mean_spacing;
-uniform float u_max_distance;
-uniform vec4 u_classifier0;  // mip lo, mip hi, gradient lo, gradient hi
-uniform vec4 u_classifier1;  // align lo, align hi, w gradient, w gravity
-uniform float u_mip_step;
-uniform int u_k;
-uniform float u_pv_step;
-uniform vec4 u_tf;           // centre, half width, gradient lo, gradient hi
-uniform float u_tf_opacity;
-uniform float u_full_opacity;
-uniform vec3 u_gravity_up;
-#if ENDOCAST_LEVELS
-uniform sampler3D endocast_levels;  // level height (mm) per brick; below -1e29 where none
-uniform float u_level_tolerance;    // mm
-uniform vec2 u_film;                // film edges, HU
-uniform vec2 u_decide;
-#endif
-#if ENDOCAST_CLEANSING
-uniform float u_tissue;
-uniform float u_edge_width;
-uniform float u_wall_cap;
-#endif
-layout(std430, binding = 0) writeonly buffer EndocastPixels { float endocast_pixels[]; };
-
-float endocast_inf() { return uintBitsToFloat(0x7f800000u); }
-
-vec3 endocast_index_of(vec3 w) { return u_index_per_world * (w - u_origin); }
-float endocast_field_w(vec3 w) { return endocast_gpu_value(endocast_index_of(w)); }
-vec3 endocast_gradient_w(vec3 w) { return transpose(u_index_per_world) * endocast_gpu_gradient(endocast_index_of(w)); }
-
-struct EndocastHit { bool found; float t; bool from_air; };
-
-EndocastHit endocast_refine_w(vec3 eye, vec3 dir, float iso, float sign, float tlo, float thi, float glo, float ghi) {
-  vec3 oi = endocast_index_of(eye);
-  vec3 di = u_index_per_world * dir;
-#if ENDOCAST_ILLINOIS
-  float t = endocast_refine_illinois(oi, di, iso, sign, tlo, thi, glo, ghi, ENDOCAST_REFINE_STEPS);
-#else
-  float t = endocast_refine_bisection(oi, di, iso, sign, tlo, thi, ENDOCAST_REFINE_STEPS);
-#endif
-  return EndocastHit(true, t, false);
-}
-
-// mirrors CleansingRenderer::march: fixed steps, bricks skipped by their bound, then refined
-EndocastHit endocast_march(vec3 eye, vec3 dir, float t0, float t1, float iso, float sign) {
-  vec3 oi = endocast_index_of(eye);
-  vec3 di = u_index_per_world * dir;
-  ivec3 nb = textureSize(endocast_brick_max, 0);
-  float prev_t = t0;
-  float prev = sign * (endocast_gpu_value(oi + di * t0) - iso);
-  bool prev_known = true;
-  float t = t0;
-  for (int guard = 0; guard < 1048576 && t < t1; ++guard) {
-    vec3 p = oi + di * t;
-    vec3 bf = floor(p / ENDOCAST_BRICK);
-    bool inside = all(greaterThanEqual(bf, vec3(0.0))) && all(lessThan(bf, vec3(nb)));
-    if (inside && !(prev >= 0.0)) {
-      float bound = sign > 0.0 ? texelFetch(endocast_brick_max, ivec3(bf), 0).r : texelFetch(endocast_brick_min, ivec3(bf), 0).r;
-      if (sign * (bound - iso) < 0.0) {
-        float exit_t = endocast_inf();
-        for (int a = 0; a < 3; ++a) {
-          if (di[a] > 1e-12) exit_t = min(exit_t, ((bf[a] + 1.0) * ENDOCAST_BRICK - oi[a]) / di[a]);
-          else if (di[a] < -1e-12) exit_t = min(exit_t, (bf[a] * ENDOCAST_BRICK - oi[a]) / di[a]);
-        }
-        float next = min(t1, max(exit_t, t) + 1e-6);
-        if (next > t + 0.5 * u_step) {
-          t = next;
-          prev_t = t;
-          prev = -1.0;
-          prev_known = false;
-          continue;
-        }
-      }
-    }
-    float tn = min(t + u_step, t1);
-    float g = sign * (endocast_gpu_value(oi + di * tn) - iso);
-    if (prev < 0.0 && g >= 0.0) {
-      if (!prev_known) prev = min(sign * (endocast_gpu_value(oi + di * prev_t) - iso), -1e-6);
-      return endocast_refine_w(eye, dir, iso, sign, prev_t, tn, prev, g);
-    }
-    prev = g;
-    prev_t = tn;
-    t = tn;
-    prev_known = true;
-  }
-  return EndocastHit(false, 0.0, false);
-}
-
-#if ENDOCAST_CLEANSING
-// mirrors CleansingRenderer::refine for a bracket of signed values
-EndocastHit endocast_refine_bracket(vec3 eye, vec3 dir, float level, float sign, float tlo, float thi, float glo, float ghi) {
-  return endocast_refine_w(eye, dir, level, sign, tlo, thi, glo, ghi);
-}
-
-EndocastHit endocast_second_hit(vec3 eye, vec3 dir, float t0, float t1) {
-#if ENDOCAST_LEVELS
-  if (endocast_field_w(eye + dir * t0) < u_second_iso) {
-    float step = u_step;
-    float dwell = 2.0 * u_edge_width;
-    float near_tissue = u_tissue - 0.25 * (u_tissue - u_iso);
-    float enter = u_film.y;
-    float t = t0;
-    float t_tissue = -1.0;
-    float prev_t = t0;
-    float peak = -endocast_inf();
-    float prev = endocast_field_w(eye + dir * t0);
-    for (int guard = 0; guard < 1048576 && t < t1; ++guard) {
-      t = min(t + step, t1);
-      float f = endocast_field_w(eye + dir * t);
-      if (f >= u_second_iso) break;
-      if (f < u_iso) {
-        EndocastHit a = endocast_march(eye, dir, t, t1, u_iso, 1.0);
-        a.from_air = true;
-        return a;
-      }
-      peak = max(peak, f);
-      if (peak >= enter) {
-        float level = min(0.5 * (peak + u_tissue), u_wall_cap);
-        if (f < level && prev >= level) return endocast_refine_bracket(eye, dir, level, -1.0, prev_t, t, level - prev, level - f);
-      } else {
-        bool plateau = f >= near_tissue && length(endocast_gradient_w(eye + dir * t)) < u_tf.w;
-        if (!plateau) t_tissue = -1.0;
-        if (plateau && t_tissue < 0.0) {
-          t_tissue = t;
-          if (prev < near_tissue) t_tissue = endocast_refine_bracket(eye, dir, near_tissue, 1.0, prev_t, t, prev - near_tissue, f - near_tissue).t;
-        }
-        if (t_tissue >= 0.0 && t - t_tissue > dwell) return EndocastHit(true, t_tissue, true);
-      }
-      prev = f;
-      prev_t = t;
-    }
-    t0 = t;
-    if (!(t0 < t1)) return EndocastHit(false, 0.0, false);
-  }
-#endif
-#if ENDOCAST_LEVELS
-  float settle = max(2.0 * u_mean_spacing, 1.5 * u_edge_width);
-#else
-  float settle = 2.0 * u_mean_spacing;
-#endif
-  for (int layer = 0; layer < 4; ++layer) {
-    EndocastHit h = endocast_march(eye, dir, t0, t1, u_second_iso, -1.0);
-    if (!h.found) return EndocastHit(false, 0.0, false);
-    float probe = h.t + settle;
-    if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < u_iso)) return h;
-    EndocastHit a = endocast_march(eye, dir, probe, t1, u_iso, 1.0);
-    if (!a.found) return EndocastHit(false, 0.0, false);
-    if (!(endocast_field_w(eye + dir * (a.t + settle)) >= u_second_iso)) {
-      a.from_air = true;
-      return a;
-    }
-    t0 = a.t;
-  }
-  return EndocastHit(false, 0.0, false);
-}
-
-#if ENDOCAST_HALF_MAXIMUM
-// mirrors CleansingRenderer::half_maximum
-float endocast_half_maximum(vec3 eye, vec3 dir, float t, float t_min) {
-  float w = u_edge_width;
-  float fluid = -endocast_inf();
-  float t_fluid = t;
-  for (int j = 1; j <= 12; ++j) {
-    float tj = t - 0.25 * w * float(j);
-    if (tj < t_min) break;
-    float v = endocast_field_w(eye + dir * tj);
-    if (v > fluid) {
-      fluid = v;
-      t_fluid = tj;
-    }
-  }
-  float level = min(0.5 * (fluid + u_tissue), u_wall_cap);
-  if (!(level > u_second_iso)) return t;
-  float t_hi = t;
-  for (int j = 1; j <= 12; ++j) {
-    float tj = t - 0.25 * w * float(j);
-    if (tj < t_min || tj < t_fluid - 1e-9) break;
-    float v = endocast_field_w(eye + dir * tj);
-    if (v >= level) {
-      float g_lo = level - v;
-      float g_hi = level - endocast_field_w(eye + dir * t_hi);
-      if (!(g_hi > 0.0)) return t;
-      return endocast_refine_bracket(eye, dir, level, -1.0, tj, t_hi, g_lo, g_hi).t;
-    }
-    t_hi = tj;
-  }
-  return t;
-}
-#endif
-
-#if ENDOCAST_LEVELS
-float endocast_level_height(vec3 w) {
-  vec3 b = floor(endocast_index_of(w) / ENDOCAST_BRICK);
-  ivec3 nb = textureSize(endocast_levels, 0);
-  if (!(all(greaterThanEqual(b, vec3(0.0))) && all(lessThan(b, vec3(nb))))) return -3.0e38;
-  return texelFetch(endocast_levels, ivec3(b), 0).r;
-}
-#endif
-
-float endocast_tf_density(float hu, float gradient) {
-  float tent = max(0.0, 1.0 - abs(hu - u_tf.x) / u_tf.y);
-  float g = clamp((gradient - u_tf.z) / max(u_tf.w - u_tf.z, 1e-9), 0.0, 1.0);
-  return u_tf_opacity * tent * (1.0 - g);
-}
-#endif
-
-vec3 endocast_unit_normal(vec3 g, float side, vec3 dir) {
-  float l = length(g);
-  vec3 n = l > 0.0 ? g * (side / l) : -dir;
-  return dot(n, dir) > 0.0 ? -n : n;
-}
-
-void endocast_put(uint i, int k, float v) { endocast_pixels[i * 20u + uint(k)] = v; }
-
-#if ENDOCAST_CLEANSING
-// mirrors the left_volume rule of CleansingRenderer::render_pixel: the ray ran out of the data in
-// fluid or in a level's layer, with no wall; it ends at the exit as LeftVolume (6)
-bool endocast_left_volume(uint i, vec3 eye, vec3 dir, float t1, bool exits_box, float t_initial_hit, float p_hit) {
-  vec3 exit_w = eye + dir * t1;
-  float exit_hu = endocast_field_w(exit_w);
-  bool in_layer = false;
-#if ENDOCAST_LEVELS
-  if (exit_hu >= u_iso) {
-    float level = endocast_level_height(exit_w);
-    in_layer = level > -1.0e29 && abs(dot(exit_w, u_gravity_up) - level) < 2.0 * u_level_tolerance;
-  }
-#endif
-  if (!exits_box || !(exit_hu >= u_second_iso || in_layer)) return false;
-  endocast_put(i, 0, t1);
-  endocast_put(i, 1, t_initial_hit);
-  endocast_put(i, 2, t1 - t_initial_hit);
-  endocast_put(i, 3, p_hit);
-  endocast_put(i, 7, 1.0);
-  endocast_put(i, 8, 6.0);
-  for (int c = 0; c < 3; ++c) {
-    endocast_put(i, 9 + c, -dir[c]);
-    endocast_put(i, 12 + c, exit_w[c]);
-  }
-  return true;
-}
-#endif
-
-void main() {
-  ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-  if (px.x >= u_size.x || px.y >= u_size.y) return;
-  uint i = uint(px.y * u_size.x + px.x);
-  for (int k = 0; k < 20; ++k) endocast_put(i, k, 0.0);
-  endocast_put(i, 0, endocast_inf());
-  endocast_put(i, 1, endocast_inf());
-  // the camera ray (Camera::ray)
-  float aspect = float(u_size.x) / float(u_size.y);
-  float sx = (2.0 * (float(px.x) + 0.5) / float(u_size.x) - 1.0) * aspect;
-  float sy = 1.0 - 2.0 * (float(px.y) + 0.5) / float(u_size.y);
-#if ENDOCAST_FISHEYE
-  float rho = sqrt(sx * sx + sy * sy);
-  if (rho > 1.0) return;
-  float theta = rho * u_fov_half;
-  vec3 dir = rho < 1e-12 ? u_forward : normalize(u_forward * cos(theta) + (u_right * (sx / rho) + u_up * (sy / rho)) * sin(theta));
-#else
-  float sc = tan(u_fov_half);
-  vec3 dir = normalize(u_forward + u_right * (sx * sc) + u_up * (sy * sc));
-#endif
-  for (int c = 0; c < 3; ++c) endocast_put(i, 15 + c, dir[c]);
-  vec3 eye = u_eye;
-  // clip the ray to the volume's box
-  vec3 oi = endocast_index_of(eye);
-  vec3 di = u_index_per_world * dir;
-  float t0 = 0.0;
-  float t1 = u_max_distance;
-  for (int a = 0; a < 3; ++a) {
-    if (abs(di[a]) < 1e-15) {
-      if (oi[a] < 0.0 || oi[a] > u_box_hi[a]) t1 = -1.0;
-      continue;
-    }
-    float ta = (0.0 - oi[a]) / di[a];
-    float tb = (u_box_hi[a] - oi[a]) / di[a];
-    t0 = max(t0, min(ta, tb));
-    t1 = min(t1, max(ta, tb));
-  }
-  if (!(t1 > t0)) return;
-  bool exits_box = t1 < u_max_distance;
-  float eye_hu = endocast_field_w(eye + dir * t0);
-  int kind = 1;
-  float t_initial = 0.0;
-  float t_final = 0.0;
-  float p = 0.0;
-  vec3 n_first = vec3(0.0);
-  vec3 n_second = vec3(0.0);
-  float t_second_surface = -1.0;
-  bool second_from_air = false;
-  bool eye_in_tissue = eye_hu >= u_iso && t0 == 0.0;
-#if ENDOCAST_CLEANSING
-  eye_in_tissue = eye_in_tissue && eye_hu < u_second_iso;
-#endif
-  if (eye_in_tissue) {
-    endocast_put(i, 0, 0.0);
-    endocast_put(i, 1, 0.0);
-    endocast_put(i, 8, 5.0);
-    for (int c = 0; c < 3; ++c) {
-      endocast_put(i, 9 + c, -dir[c]);
-      endocast_put(i, 12 + c, eye[c]);
-    }
-    return;
-  }
-  bool eye_in_fluid = false;
-#if ENDOCAST_CLEANSING
-  if (eye_hu >= u_second_iso && t0 == 0.0) {
-    EndocastHit h = endocast_second_hit(eye, dir, 0.0, t1);
-    if (!h.found) {
-      endocast_left_volume(i, eye, dir, t1, exits_box, 0.0, 1.0);
-      return;
-    }
-#if ENDOCAST_HALF_MAXIMUM
-    if (!h.from_air) h.t = endocast_half_maximum(eye, dir, h.t, 0.0);
-#endif
-    t_initial = h.t;
-    t_final = h.t;
-    vec3 g = endocast_gradient_w(eye + dir * h.t);
-    if (h.from_air) {
-      n_first = endocast_unit_normal(g, -1.0, dir);
-      kind = 1;
-    } else {
-      t_second_surface = h.t;
-      n_second = endocast_unit_normal(g, 1.0, dir);
-      kind = 4;
-      p = 1.0;
-    }
-    eye_in_fluid = true;
-  }
-#endif
-  if (!eye_in_fluid) {
-    EndocastHit h = endocast_march(eye, dir, t0, t1, u_iso, 1.0);
-    if (!h.found) return;
-    t_initial = h.t;
-    t_final = h.t;
-    vec3 x1 = eye + dir * h.t;
-    vec3 g1 = endocast_gradient_w(x1);
-    n_first = endocast_unit_normal(g1, -1.0, dir);
-#if ENDOCAST_CLEANSING
-    float glen = length(g1);
-    float mip = -3.0e38;
-    for (int m = 1; m <= ENDOCAST_MIP_SAMPLES; ++m) {
-      float f = endocast_field_w(x1 - n_first * (float(m) * u_mip_step));
-      if (f > mip) mip = f;
-    }
-    p = endocast_transition_probability(mip, glen, dot(n_first, u_gravity_up), u_classifier0.x, u_classifier0.y,
-                                        u_classifier0.z, u_classifier0.w, u_classifier1.x, u_classifier1.y,
-                                        u_classifier1.z, u_classifier1.w);
-    bool level_hit = false;
-#if ENDOCAST_LEVELS
-    float level = endocast_level_height(x1);
-    float distance = level < -1.0e29 ? -1.0 : abs(dot(x1, u_gravity_up) - level);
-    float evidence = endocast_level_evidence(mip, u_film.x, u_film.y, distance, u_level_tolerance, dot(n_first, u_gravity_up),
-                                             u_classifier1.x, u_classifier1.y);
-    p = endocast_level_probability(p, evidence, u_decide.x, u_decide.y);
-    level_hit = evidence >= 0.5;
-#endif
-    endocast_put(i, 6, p);
-    if (p > 0.0) {
-      int s = level_hit ? 0 : int(floor(float(u_k) * abs(dot(n_first, dir))));
-      float step = u_pv_step;
-      float alpha = 0.0;
-      float t_acc = 0.0;
-      float t_last = h.t;
-      vec3 n_acc = vec3(0.0);
-      float prev_v = endocast_field_w(x1);
-      vec3 prev_g = g1;
-      for (int j = 1; j <= s && alpha < u_full_opacity; ++j) {
-        float tj = h.t + step * float(j);
-        if (tj > t1) break;
-        vec3 xj = eye + dir * tj;
-        float cur_v = endocast_field_w(xj);
-        vec3 cur_g = endocast_gradient_w(xj);
-        float g0 = length(prev_g);
-        float gj = length(cur_g);
-        const int subs = ENDOCAST_SUBSAMPLES + 1;
-        for (int q = 1; q <= subs && alpha < u_full_opacity; ++q) {
-          float u = float(q) / float(subs);
-          float v = (1.0 - u) * prev_v + u * cur_v;
-          float gm = (1.0 - u) * g0 + u * gj;
-          float a = 1.0 - exp(-endocast_tf_density(v, gm) * step / float(subs));
-          if (!(a >= 0.0)) a = 0.0;
-          float w = (1.0 - alpha) * a;
-          t_acc += w * (tj - step * (1.0 - u));
-          n_acc += w * mix(prev_g, cur_g, u);
-          alpha += w;
-        }
-        prev_v = cur_v;
-        prev_g = cur_g;
-        t_last = tj;
-      }
-      float t_dvr = alpha > 0.0 ? t_acc / alpha : t_last;
-      float t_c = t_dvr;
-      float aa = min(alpha / u_full_opacity, 1.0);
-      vec3 n_c = endocast_unit_normal(-n_acc, 1.0, dir);
-      bool second = false;
-      if (alpha < u_full_opacity) {
-        EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
-        if (!h2.found && p >= 0.5 && endocast_left_volume(i, eye, dir, t1, exits_box, h.t, p)) return;
-#if ENDOCAST_HALF_MAXIMUM
-        if (h2.found && !h2.from_air) h2.t = endocast_half_maximum(eye, dir, h2.t, t_last);
-#endif
-        if (h2.found) {
-          second = true;
-          t_second_surface = h2.t;
-          second_from_air = h2.from_air;
-          n_second = endocast_unit_normal(endocast_gradient_w(eye + dir * h2.t), h2.from_air ? -1.0 : 1.0, dir);
-          t_c = aa * t_dvr + (1.0 - aa) * h2.t;
-          n_c = normalize(aa * n_c + (1.0 - aa) * n_second);
-        }
-      }
-      t_final = p * t_c + (1.0 - p) * h.t;
-      n_second = n_c;
-      kind = second && aa < 0.5 ? 2 : (alpha > 0.05 ? 3 : 1);
-      if (abs(t_final - h.t) > 0.25 * u_mean_spacing) endocast_put(i, 7, 1.0);
-    }
-#endif
-  }
-  vec3 x = eye + dir * t_final;
-  vec3 n = p > 0.0 && length(n_second) > 0.0 ? p * n_second + (1.0 - p) * n_first : n_first;
-  n = length(n) > 0.0 ? normalize(n) : -dir;
-  endocast_put(i, 0, t_final);
-  endocast_put(i, 1, t_initial);
-  endocast_put(i, 2, t_final - t_initial);
-  endocast_put(i, 3, p);
-  endocast_put(i, 8, float(kind));
-  for (int c = 0; c < 3; ++c) {
-    endocast_put(i, 9 + c, n[c]);
-    endocast_put(i, 12 + c, x[c]);
-  }
-#if ENDOCAST_CURVATURE
-  bool use_second = p >= 0.5 && t_second_surface >= 0.0;
-  vec3 xc = eye + dir * (use_second ? t_second_surface : t_initial);
-  vec3 ic = endocast_index_of(xc);
-  mat3 M = u_index_per_world;
-  vec3 gw = transpose(M) * endocast_gpu_gradient(ic);
-  mat3 hw = transpose(M) * endocast_gpu_hessian(ic) * M;
-  vec3 cn; float k1; float k2; vec3 e1; vec3 e2;
-  endocast_curvature(gw, hw, use_second && !second_from_air ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
-  endocast_put(i, 4, k1);
-  endocast_put(i, 5, k2);
-#endif
-}
-)GLSL";
-  return s + detail::resolve_features(program, features);
-}
-
-}  // namespace endocast
-// ---- end endocast/gpu_ray_program.hpp ----
-// ---- begin endocast/intensity_check.hpp ----
-/// @file intensity_check.hpp
-/// @brief Does a volume look like CT in Hounsfield units? `check_ct_intensities` finds the air
-/// peak and the share of air and bright voxels from the HU histogram and says, in words, what
-/// looks wrong and what to do: air far from -1000 HU (an offset stored without rescale, such as
-/// HU + 1024), no air lumen, no tagged fluid (from a `TaggingMeasurement` when one is given).
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <string>
-#include <vector>
-
-
-namespace endocast {
-
-/// What `check_ct_intensities` found.
-struct IntensityCheck {
-  double air_peak_hu = std::numeric_limits<double>::quiet_NaN();  ///< median of the voxels within 250 HU of the 5th percentile (10 HU bins)
-  double air_share = 0;     ///< voxels below -400 HU
-  double bright_share = 0;  ///< voxels above +200 HU (tagged fluid, bone, contrast)
-  double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
-  double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
-  /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
-  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
-  double suggested_intercept_shift = 0;
-  std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
-  [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
-};
-
-/// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
-/// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
-/// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
-/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
-/// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
-/// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
-template <class V>
-IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* tagging = nullptr) {
-  const auto v = const_view(volume);
-  IntensityCheck c;
-  constexpr double lo = -4096, bin = 10;
-  constexpr std::size_t bins = 1024;  // -4096 .. +6144 HU, the ends collect the rest
-  std::vector<std::uint64_t> hist(bins, 0);
-  const std::uint64_t n = v.voxel_count(), stride = n > (std::uint64_t{1} << 24) ? 4 : 1;
-  std::uint64_t seen = 0, air = 0, bright = 0;
-  for (std::uint64_t i = 0; i < n; i += stride) {
-    const double hu = v.rescale().to_hu(double(v.data()[i]));
-    if (std::isnan(hu)) continue;
-    ++seen;
-    air += hu < -400;
-    bright += hu > 200;
-    const double b = std::floor((hu - lo) / bin);
-    ++hist[b < 0 ? 0 : b >= double(bins) ? bins - 1 : static_cast<std::size_t>(b)];
-  }
-  if (seen == 0) {
-    c.warnings.push_back("every voxel is NaN: there is nothing to look at");
-    return c;
-  }
-  c.air_share = double(air) / double(seen);
-  c.bright_share = double(bright) / double(seen);
-  // the darkest 5 %: its mode is the air of the lumen and around the body in any CT
-  std::uint64_t acc = 0;
-  std::size_t p5 = 0;
-  const std::uint64_t five = std::max<std::uint64_t>(1, seen / 20);
-  while (p5 + 1 < bins && (acc += hist[p5]) < five) ++p5;
-  c.dark_p5_hu = lo + bin * (double(p5) + 0.5);
-  // the dark population: up to 250 HU above the 5th percentile (its median, not its mode: many
-  // scanners clamp air at -1024, which piles the lower tail of the noise into one bin)
-  const std::size_t dark_end = std::min(bins, p5 + 26);
-  std::uint64_t dark = 0, half = 0;
-  for (std::size_t b = 0; b < dark_end; ++b) dark += hist[b];
-  std::size_t median = 0;
-  while (median + 1 < dark_end && (half += hist[median]) < dark / 2) ++median;
-  c.air_peak_hu = lo + bin * (double(median) + 0.5);
-  std::size_t p95 = p5;
-  while (p95 + 1 < bins && acc + hist[p95 + 1] <= seen - five) acc += hist[++p95];
-  c.bright_p95_hu = lo + bin * (double(p95) + 0.5);
-  char buf[512];
-  const bool dark_population = c.bright_p95_hu - c.air_peak_hu > 500;  // air apart from the body's tissue
-  if (!(c.air_peak_hu >= -1100 && c.air_peak_hu <= -850) && dark_population) {
-    // the usual stored offsets are 1024 and 1000 (air is -1000 +- noise): snap to them when near
-    double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
-    if (std::abs(intercept + 1024) <= 100) intercept = -1024;
-    else intercept = std::round(intercept / 10) * 10;
-    c.suggested_intercept_shift = intercept - v.rescale().intercept;
-    std::snprintf(buf, sizeof buf,
-                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
-                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
-                  c.air_peak_hu, intercept);
-    c.warnings.emplace_back(buf);
-  } else if (!dark_population || c.air_share < 0.002) {
-    std::snprintf(buf, sizeof buf,
-                  "no air lumen found: the darkest voxels lie at %.0f HU, %.3f %% of them below -400 HU (a distended "
-                  "colon holds several percent); is this a CT colonography scan in HU?", c.air_peak_hu, 100.0 * c.air_share);
-    c.warnings.emplace_back(buf);
-  }
-  if (tagging && tagging->fluid_voxels == 0 && tagging->levels.empty())
-    c.warnings.emplace_back("no tagged fluid found: nothing is cleansed, the picture is the plain first surface "
-                            "(what --baseline renders)");
-  return c;
-}
-
-}  // namespace endocast
-// ---- end endocast/intensity_check.hpp ----
+// io: files in and out
 // ---- begin endocast/io/encoding.hpp ----
 /// @file io/encoding.hpp
 /// @brief Byte order and encodings of stored voxel data.
@@ -6257,7 +715,7 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 #define ENDOCAST_IO_ABI io_plain
 #endif
 // ---- end endocast/detail/config.hpp ----
-// ---- begin endocast/detail/header_text.hpp ----
+// ---- begin endocast/io/detail/header_text.hpp ----
 // Reading the text header at the start of a NRRD or MetaImage file, with a hard size limit so
 // that a binary or endless file cannot make the reader load or scan it all.
 
@@ -6265,7 +723,7 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 #include <filesystem>
 #include <string>
 
-// ---- begin endocast/detail/file_io.hpp ----
+// ---- begin endocast/io/detail/file_io.hpp ----
 // File access shared by the readers and writers: size checks before any allocation, reads
 // straight into the destination buffer, byte order, and atomic writes (temporary + rename).
 
@@ -6583,7 +1041,157 @@ inline void remove_temporaries_on_signals() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, handler);
 }
 }  // namespace endocast
-// ---- end endocast/detail/file_io.hpp ----
+// ---- end endocast/io/detail/file_io.hpp ----
+// ---- begin endocast/detail/text.hpp ----
+// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+
+namespace endocast::detail {
+
+inline std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+inline std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) out.push_back(s.substr(start, i - start));
+  }
+  return out;
+}
+
+/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
+/// with a specific message.
+inline double parse_double(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double v = 0;
+  const auto lt = lower(token);
+  if (lt == "nan" || lt == "-nan") return std::nan("");
+  if (lt == "inf" || lt == "+inf") return INFINITY;
+  if (lt == "-inf") return -INFINITY;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not a number");
+  return v;
+}
+
+inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec == std::errc::result_out_of_range)
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is out of range");
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not an integer");
+  return v;
+}
+
+/// Parses exactly `n` whitespace-separated doubles.
+inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
+                                         const char* field) {
+  const auto tokens = split_ws(s);
+  if (tokens.size() != n)
+    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
+                          " numbers, has " + std::to_string(tokens.size()));
+  std::vector<double> out;
+  for (auto t : tokens) out.push_back(parse_double(t, file, field));
+  return out;
+}
+
+/// Shortest text that reads back to the same double.
+inline std::string format_double(double v) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  return std::string(buf, end);
+}
+
+/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
+/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
+inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
+                                        const std::string& file) {
+  const auto pct = pattern.find('%');
+  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
+  std::size_t i = pct + 1;
+  bool zero = false;
+  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
+  int width = 0;
+  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
+    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
+  if (i >= pattern.size() || pattern[i] != 'd')
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
+  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
+  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
+  const std::size_t sign = value < 0 ? 1 : 0;
+  std::string number;
+  if (digits.size() + sign < static_cast<std::size_t>(width)) {
+    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
+    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
+                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
+  } else {
+    number = std::string(sign, '-') + digits;
+  }
+  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
+}
+
+/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
+/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
+/// against `max_files` before any name is built: a header may not name more files than its
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
+inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
+                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
+                                                   const std::string& field) {
+  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
+                          std::to_string(step) + " is empty or endless");
+  // in unsigned arithmetic, where the span and the step's size always fit
+  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
+  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
+  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
+  if (steps >= max_files)
+    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
+                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  std::vector<std::string> names;
+  names.reserve(std::size_t(steps + 1));
+  for (std::uint64_t i = 0; i <= steps; ++i) {
+    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
+    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
+    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
+  }
+  return names;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/text.hpp ----
 
 namespace endocast::detail {
 
@@ -6670,7 +1278,7 @@ inline bool has_suffix(const std::filesystem::path& p, const std::string& suffix
 }
 
 }  // namespace endocast::detail
-// ---- end endocast/detail/header_text.hpp ----
+// ---- end endocast/io/detail/header_text.hpp ----
 // ---- begin endocast/io/read_options.hpp ----
 /// @file io/read_options.hpp
 /// @brief What a reader may do beyond reading the file it is given.
@@ -6688,7 +1296,7 @@ struct ReadOptions {
 
 }  // namespace endocast
 // ---- end endocast/io/read_options.hpp ----
-// ---- begin endocast/detail/voxel_reader.hpp ----
+// ---- begin endocast/io/detail/voxel_reader.hpp ----
 // Reads the voxels of a volume from one or more data files (NRRD and MetaImage share this):
 // every file is checked before the volume is allocated, so a header that promises more data
 // than the files hold is rejected without a large allocation.
@@ -6702,7 +1310,7 @@ struct ReadOptions {
 #include <string>
 #include <vector>
 
-// ---- begin endocast/detail/bzip2_codec.hpp ----
+// ---- begin endocast/io/detail/bzip2_codec.hpp ----
 // bzip2 streams for NRRD's bzip2 encoding (read only). Without libbz2 (ENDOCAST_WITH_BZIP2 == 0)
 // every call throws an Error that says how to enable it.
 
@@ -6775,8 +1383,8 @@ inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsi
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast::detail
-// ---- end endocast/detail/bzip2_codec.hpp ----
-// ---- begin endocast/detail/zlib_codec.hpp ----
+// ---- end endocast/io/detail/bzip2_codec.hpp ----
+// ---- begin endocast/io/detail/zlib_codec.hpp ----
 // gzip / zlib streams for the NRRD and MetaImage readers and writers. Without zlib
 // (ENDOCAST_WITH_ZLIB == 0) every call throws an Error that says how to enable it.
 
@@ -6919,7 +1527,7 @@ inline std::vector<unsigned char> deflate_buffer(const void* data, std::uint64_t
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast::detail
-// ---- end endocast/detail/zlib_codec.hpp ----
+// ---- end endocast/io/detail/zlib_codec.hpp ----
 
 namespace endocast::detail {
 
@@ -7213,7 +1821,7 @@ std::vector<unsigned char> deflate_voxels(const T* data, std::uint64_t count, En
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast::detail
-// ---- end endocast/detail/voxel_reader.hpp ----
+// ---- end endocast/io/detail/voxel_reader.hpp ----
 
 namespace endocast {
 
@@ -8710,7 +3318,6611 @@ void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
 // ---- end endocast/io/volume_file.hpp ----
-// ---- begin endocast/phantom.hpp ----
+// kernels: the shared C++/GLSL sources and their emitter
+// ---- begin endocast/kernels/glsl_emitter.hpp ----
+/// @file glsl_emitter.hpp
+/// @brief GLSL 4.50 for the kernels, from the same source as their C++ (kernels/*.inl via
+/// kernels/shared_begin.inl). Only the units a request names, and the units they need, are
+/// emitted; constants are written once, in their unit.
+///
+/// The texture layer (emitted unless `texture_layer` is false) declares
+///   uniform sampler3D endocast_volume;       // linear filtering, GL_CLAMP_TO_EDGE
+///   uniform float endocast_value_scale;      // field = scale * texel + offset, e.g. HU:
+///   uniform float endocast_value_offset;     //   R16 uint16 HU+1024: 65535 and -1024
+/// and the fetch functions the kernels call; `endocast_field(p)` samples the filter named by
+/// `field`. Positions are index space, voxel centres at integers.
+
+#include <algorithm>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+
+// ---- begin endocast/kernels/shared_kernels.hpp ----
+// The kernels written once for C++ and GLSL (kernels/*.inl; the words of the shared source:
+// kernels/shared_begin.inl), compiled as members of
+// SharedKernels<real, Source>. `Source` supplies what differs per use:
+//   real fetch_texel(glm::ivec3)          voxel at an integer index, clamped to the edge
+//   real fetch_linear(glm::vec<3, real>)  trilinear interpolation at an index position
+//   real field(glm::vec<3, real>)         the scalar field that hit search and MIP sample
+// Only the members a caller uses are instantiated, so a Source provides only what it needs.
+
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/trigonometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+namespace endocast::detail::shared {
+
+// The shared code calls GLSL's built-ins unqualified; GLM provides them under the same names.
+using namespace glm;  // NOLINT(google-build-using-namespace): confined to this namespace
+
+template <class real_t, class Source>
+struct SharedKernels {
+  using real = real_t;
+  using vec2 = glm::vec<2, real>;
+  using vec3 = glm::vec<3, real>;
+  using vec4 = glm::vec<4, real>;
+  using mat3 = glm::mat<3, 3, real>;
+  using ivec3 = glm::ivec3;
+
+  const Source* source = nullptr;
+
+  real endocast_fetch_texel(ivec3 i) { return source->fetch_texel(i); }
+  real endocast_fetch_linear(vec3 p) { return source->fetch_linear(p); }
+  real endocast_field(vec3 p) { return source->field(p); }
+
+// ---- begin endocast/kernels/shared_begin.inl ----
+// One source for each kernel, compiled as C++ and emitted as GLSL: the words of the shared
+// source, defined before a struct includes its kernels (kernels/shared_kernels.hpp,
+// render/ray_program.hpp) and undefined after them (kernels/shared_end.inl). Internal.
+//
+// A kernel is written once, in the common subset of C++ and GLSL, inside
+// ENDOCAST_SHARED_SOURCE(name, code). In C++ the code is compiled as member functions of the
+// kernel struct `endocast::detail::shared::SharedKernels<real, Source>` (kernels/shared_kernels.hpp),
+// and the same text, stringified by the preprocessor before any macro in it is expanded,
+// becomes the static string `name_glsl` that the GLSL emitter writes out. The macros below are
+// the only words that differ between the languages; the GLSL emitter defines their GLSL
+// meaning in the shader's preamble:
+//
+//   word                 C++ (in the kernel struct)    GLSL
+//   ENDOCAST_FN          (nothing)                     (nothing)
+//   ENDOCAST_CONST       static constexpr              const
+//   ENDOCAST_OUT(T)      T&                            out T
+//   ENDOCAST_INOUT(T)    T&                            inout T
+//   real                 the scalar type (float/double) float
+//   vec3, mat3, ...      glm::vec<3, real>, ...         vec3, mat3, ...
+//
+//   ENDOCAST_WHEN(f)     if constexpr (Features::f)    the block, emitted only for a plan with f
+//
+// Rules for shared code: literals as real(0.5); no arrays (use vec4); structs built member by
+// member (no constructors); functions declared before use; no preprocessor lines inside.
+
+#define ENDOCAST_INSIDE_SHARED_KERNELS 1
+#define ENDOCAST_FN
+#define ENDOCAST_CONST static constexpr
+#define ENDOCAST_OUT(T) T&
+#define ENDOCAST_INOUT(T) T&
+
+#define ENDOCAST_SHARED_SOURCE(name, ...) \
+  __VA_ARGS__                             \
+  static constexpr const char* name##_glsl = #__VA_ARGS__;
+// ---- end endocast/kernels/shared_begin.inl ----
+// ---- begin endocast/kernels/bspline_weights.inl ----
+// Cubic B-spline weights of the taps i-1, i, i+1, i+2 at fractional position a = p - floor(p)
+// in [0, 1): the value weights, their first and their second derivatives (per voxel).
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/bspline_weights.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(bspline_weights,
+ENDOCAST_FN vec4 endocast_bspline_w(real a) {
+  real b = real(1) - a;
+  real a2 = a * a;
+  real a3 = a2 * a;
+  return vec4(b * b * b, real(3) * a3 - real(6) * a2 + real(4),
+              real(-3) * a3 + real(3) * a2 + real(3) * a + real(1), a3) * real(1.0 / 6.0);
+}
+ENDOCAST_FN vec4 endocast_bspline_dw(real a) {
+  real b = real(1) - a;
+  return vec4(-b * b, real(3) * a * a - real(4) * a, real(-3) * a * a + real(2) * a + real(1), a * a) *
+         real(0.5);
+}
+)
+ENDOCAST_SHARED_SOURCE(bspline_second_weights,
+ENDOCAST_FN vec4 endocast_bspline_d2w(real a) {
+  return vec4(real(1) - a, real(3) * a - real(2), real(1) - real(3) * a, a);
+}
+)
+// ---- end endocast/kernels/bspline_weights.inl ----
+// ---- begin endocast/kernels/bspline_taps.inl ----
+// The 64-tap cubic B-spline: value, gradient and Hessian in index space from texel fetches,
+// borders clamped to the edge voxel. The reference for every faster formulation.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/bspline_taps.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(bspline_taps,
+ENDOCAST_FN void endocast_bspline_taps(vec3 p, ENDOCAST_OUT(real) value, ENDOCAST_OUT(vec3) gradient,
+                                       ENDOCAST_OUT(mat3) hessian) {
+  vec3 fl = floor(p);
+  vec3 a = p - fl;
+  ivec3 base = ivec3(fl) - ivec3(1);
+  vec4 wx = endocast_bspline_w(a.x);
+  vec4 wy = endocast_bspline_w(a.y);
+  vec4 wz = endocast_bspline_w(a.z);
+  vec4 dx = endocast_bspline_dw(a.x);
+  vec4 dy = endocast_bspline_dw(a.y);
+  vec4 dz = endocast_bspline_dw(a.z);
+  vec4 sx = endocast_bspline_d2w(a.x);
+  vec4 sy = endocast_bspline_d2w(a.y);
+  vec4 sz = endocast_bspline_d2w(a.z);
+  value = real(0);
+  gradient = vec3(real(0));
+  vec3 second = vec3(real(0));
+  vec3 mixed = vec3(real(0));
+  for (int k = 0; k < 4; ++k) {
+    for (int j = 0; j < 4; ++j) {
+      for (int i = 0; i < 4; ++i) {
+        real f = endocast_fetch_texel(base + ivec3(i, j, k));
+        value += wx[i] * wy[j] * wz[k] * f;
+        gradient += vec3(dx[i] * wy[j] * wz[k], wx[i] * dy[j] * wz[k], wx[i] * wy[j] * dz[k]) * f;
+        second += vec3(sx[i] * wy[j] * wz[k], wx[i] * sy[j] * wz[k], wx[i] * wy[j] * sz[k]) * f;
+        mixed += vec3(dx[i] * dy[j] * wz[k], dx[i] * wy[j] * dz[k], wx[i] * dy[j] * dz[k]) * f;
+      }
+    }
+  }
+  hessian = mat3(second.x, mixed.x, mixed.y, mixed.x, second.y, mixed.z, mixed.y, mixed.z, second.z);
+}
+)
+// ---- end endocast/kernels/bspline_taps.inl ----
+// ---- begin endocast/kernels/gpu_bspline.inl ----
+// The GPU formulation of the cubic B-spline (Sigg and Hadwiger, GPU Gems 2, ch. 20): per axis
+// the four taps become two linear fetches at h0 = i - 1 + w1 / g0 and h1 = i + 1 + w3 / g1 with
+// weights g0 = w0 + w1, g1 = w2 + w3, so a value costs 8 trilinear fetches and a gradient
+// component 8 more. Second derivatives cannot use that trick (their weights give g0 = 2a - 1,
+// zero at a = 0.5); instead f'' along an axis is exactly L(x - 1) - 2 L(x) + L(x + 1), where L is
+// the linear interpolation along that axis: 12 fetches per diagonal entry, no division, finite
+// everywhere. Mixed entries use derivative pairs on two axes: 8 fetches each.
+// endocast_fetch_linear(p) is the hardware trilinear fetch at index position p (voxel centres
+// at integers, clamp to edge). Shared C++/GLSL source: see kernels/shared_begin.inl.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/gpu_bspline.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(gpu_bspline_common,
+ENDOCAST_FN void endocast_gpu_pairs(vec3 p, int order, ENDOCAST_OUT(vec3) ga, ENDOCAST_OUT(vec3) gb,
+                                    ENDOCAST_OUT(vec3) ha, ENDOCAST_OUT(vec3) hb) {
+  vec3 fl = floor(p);
+  vec3 a = p - fl;
+  for (int axis = 0; axis < 3; ++axis) {
+    vec4 w = order == 0 ? endocast_bspline_w(a[axis]) : endocast_bspline_dw(a[axis]);
+    ga[axis] = w.x + w.y;
+    gb[axis] = w.z + w.w;
+    ha[axis] = fl[axis] - real(1) + w.y / ga[axis];
+    hb[axis] = fl[axis] + real(1) + w.w / gb[axis];
+  }
+}
+ENDOCAST_FN real endocast_gpu_combine8(vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
+  real sum = real(0);
+  for (int k = 0; k < 2; ++k) {
+    for (int j = 0; j < 2; ++j) {
+      for (int i = 0; i < 2; ++i) {
+        vec3 q = vec3(i == 0 ? ha.x : hb.x, j == 0 ? ha.y : hb.y, k == 0 ? ha.z : hb.z);
+        real w = (i == 0 ? ga.x : gb.x) * (j == 0 ? ga.y : gb.y) * (k == 0 ? ga.z : gb.z);
+        sum += w * endocast_fetch_linear(q);
+      }
+    }
+  }
+  return sum;
+}
+ENDOCAST_FN real endocast_gpu_combine4(vec3 q, int axis, vec3 ga, vec3 gb, vec3 ha, vec3 hb) {
+  int u = axis == 0 ? 1 : 0;
+  int v = axis == 2 ? 1 : 2;
+  real sum = real(0);
+  for (int j = 0; j < 2; ++j) {
+    for (int i = 0; i < 2; ++i) {
+      vec3 pos = q;
+      pos[u] = i == 0 ? ha[u] : hb[u];
+      pos[v] = j == 0 ? ha[v] : hb[v];
+      sum += (i == 0 ? ga[u] : gb[u]) * (j == 0 ? ga[v] : gb[v]) * endocast_fetch_linear(pos);
+    }
+  }
+  return sum;
+}
+ENDOCAST_FN vec3 endocast_gpu_pick(vec3 v, vec3 d, int axis_a, int axis_b) {
+  vec3 r = v;
+  r[axis_a] = d[axis_a];
+  r[axis_b] = d[axis_b];
+  return r;
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_value,
+ENDOCAST_FN real endocast_gpu_value(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  return endocast_gpu_combine8(ga, gb, ha, hb);
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_gradient,
+ENDOCAST_FN vec3 endocast_gpu_gradient(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  vec3 da;
+  vec3 db;
+  vec3 ka;
+  vec3 kb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  endocast_gpu_pairs(p, 1, da, db, ka, kb);
+  vec3 g;
+  for (int axis = 0; axis < 3; ++axis) {
+    g[axis] = endocast_gpu_combine8(endocast_gpu_pick(ga, da, axis, axis), endocast_gpu_pick(gb, db, axis, axis),
+                                    endocast_gpu_pick(ha, ka, axis, axis), endocast_gpu_pick(hb, kb, axis, axis));
+  }
+  return g;
+}
+)
+ENDOCAST_SHARED_SOURCE(gpu_bspline_hessian,
+ENDOCAST_FN mat3 endocast_gpu_hessian(vec3 p) {
+  vec3 ga;
+  vec3 gb;
+  vec3 ha;
+  vec3 hb;
+  vec3 da;
+  vec3 db;
+  vec3 ka;
+  vec3 kb;
+  endocast_gpu_pairs(p, 0, ga, gb, ha, hb);
+  endocast_gpu_pairs(p, 1, da, db, ka, kb);
+  vec3 diagonal;
+  for (int axis = 0; axis < 3; ++axis) {
+    vec3 q = p;
+    real sum = real(0);
+    for (int s = -1; s <= 1; ++s) {
+      q[axis] = p[axis] + real(s);
+      sum += (s == 0 ? real(-2) : real(1)) * endocast_gpu_combine4(q, axis, ga, gb, ha, hb);
+    }
+    diagonal[axis] = sum;
+  }
+  real xy = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 1), endocast_gpu_pick(gb, db, 0, 1),
+                                  endocast_gpu_pick(ha, ka, 0, 1), endocast_gpu_pick(hb, kb, 0, 1));
+  real xz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 0, 2), endocast_gpu_pick(gb, db, 0, 2),
+                                  endocast_gpu_pick(ha, ka, 0, 2), endocast_gpu_pick(hb, kb, 0, 2));
+  real yz = endocast_gpu_combine8(endocast_gpu_pick(ga, da, 1, 2), endocast_gpu_pick(gb, db, 1, 2),
+                                  endocast_gpu_pick(ha, ka, 1, 2), endocast_gpu_pick(hb, kb, 1, 2));
+  return mat3(diagonal.x, xy, xz, xy, diagonal.y, yz, xz, yz, diagonal.z);
+}
+)
+// ---- end endocast/kernels/gpu_bspline.inl ----
+// ---- begin endocast/kernels/curvature.inl ----
+// Principal curvatures from the gradient g and Hessian H of a scalar field (Kindlmann et al.,
+// "Curvature-based transfer functions for direct volume rendering", 2003):
+//   n = -s g / |g|, and in a tangent frame (u, v) of n the shape operator
+//   S = -s / |g| [u.Hu  u.Hv; v.Hu  v.Hv]  (the 2 x 2 restriction of Kindlmann's -s P H P / |g|),
+//   k1,2 = (a + d) / 2 +- sqrt(((a - d) / 2)^2 + b^2)  for S = [a b; b d],
+// with s = +1 for a surface seen from the low side (air -> tissue) and s = -1 from the high
+// side (fluid -> tissue). Curvature is positive where the surface bulges towards the viewer
+// (a polyp cap: k1, k2 > 0; the lumen wall seen from inside: k2 < 0). Units: 1 / (the unit of
+// the frame of g and H). Degenerate points: |g| <= min_gradient (or any NaN or infinity in g
+// or H) returns false and sets every output to zero. The discriminant is a sum of squares,
+// >= 0 by construction and accurate near umbilics (the textbook 2|G|^2 - trace(G)^2 loses half
+// the digits there); it is still clamped at zero, and at umbilics (k1 = k2) e1 is any unit
+// tangent.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/curvature.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(curvature,
+ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
+// The shape operator [a b; b d] (as abd) in the tangent frame (u, v) of the normal n; false,
+// with zero outputs, at a degenerate point.
+ENDOCAST_FN bool endocast_shape_operator(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                         ENDOCAST_OUT(vec3) u, ENDOCAST_OUT(vec3) v, ENDOCAST_OUT(vec3) abd) {
+  n = vec3(real(0));
+  u = vec3(real(0));
+  v = vec3(real(0));
+  abd = vec3(real(0));
+  real len = length(g);
+  real hsum = dot(abs(H[0]) + abs(H[1]) + abs(H[2]), vec3(real(1)));
+  if (!(len > min_gradient) || !(len < real(3.0e38)) || !(hsum < real(3.0e38))) {
+    return false;
+  }
+  n = g * (-orientation / len);
+  u = abs(n.x) < real(0.6) ? vec3(real(0), n.z, -n.y) : vec3(-n.z, real(0), n.x);
+  u = u / length(u);
+  v = cross(n, u);
+  vec3 hu = H * u;
+  vec3 hv = H * v;
+  real scale = -orientation / len;
+  abd = vec3(scale * dot(u, hu), scale * dot(u, hv), scale * dot(v, hv));
+  return true;
+}
+// k1 >= k2 alone, without the normal and the principal directions.
+ENDOCAST_FN bool endocast_principal_curvatures(vec3 g, mat3 H, real orientation, real min_gradient,
+                                               ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2) {
+  vec3 n;
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  bool valid = endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd);
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real disc = sqrt(max(real(0), half_diff * half_diff + abd.y * abd.y));
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  return valid;
+}
+ENDOCAST_FN bool endocast_curvature(vec3 g, mat3 H, real orientation, real min_gradient, ENDOCAST_OUT(vec3) n,
+                                    ENDOCAST_OUT(real) k1, ENDOCAST_OUT(real) k2, ENDOCAST_OUT(vec3) e1,
+                                    ENDOCAST_OUT(vec3) e2) {
+  vec3 u;
+  vec3 v;
+  vec3 abd;
+  e1 = vec3(real(0));
+  e2 = vec3(real(0));
+  k1 = real(0);
+  k2 = real(0);
+  if (!endocast_shape_operator(g, H, orientation, min_gradient, n, u, v, abd)) {
+    return false;
+  }
+  real half_trace = real(0.5) * (abd.x + abd.z);
+  real half_diff = real(0.5) * (abd.x - abd.z);
+  real b = abd.y;
+  real disc = sqrt(max(real(0), half_diff * half_diff + b * b));
+  k1 = half_trace + disc;
+  k2 = half_trace - disc;
+  // eigenvector of [[a, b], [b, d]] for k1, from the better conditioned of its two forms
+  vec2 w = half_diff >= real(0) ? vec2(half_diff + disc, b) : vec2(b, disc - half_diff);
+  real wl = length(w);
+  if (!(wl > real(0))) {
+    w = vec2(real(1), real(0));
+    wl = real(1);
+  }
+  e1 = (u * w.x + v * w.y) / wl;
+  e2 = cross(n, e1);
+  return true;
+}
+ENDOCAST_FN real endocast_shape_index(real k1, real k2) {
+  if (k1 - k2 <= real(0)) {
+    return k1 > real(0) ? real(1) : (k1 < real(0) ? real(-1) : real(0));
+  }
+  return real(2) / endocast_pi * atan((k1 + k2) / (k1 - k2));
+}
+ENDOCAST_FN real endocast_curvedness(real k1, real k2) {
+  return sqrt(real(0.5) * (k1 * k1 + k2 * k2));
+}
+)
+// ---- end endocast/kernels/curvature.inl ----
+// ---- begin endocast/kernels/hit_search.inl ----
+// First crossing of a threshold along a ray, with a fixed step, and its refinement inside the
+// bracket. The field is endocast_field(p); sign = +1 looks for a rising crossing (air ->
+// tissue: f goes from below the threshold to at or above it), sign = -1 for a falling one
+// (fluid -> tissue, the paper's inverted second surface). Ray parameter t in the units of
+// origin and dir.
+//  - endocast_find_crossing samples t_start, t_start + step, ... up to t_end (at most
+//    endocast_max_march_steps samples) and returns the first bracket [t_lo, t_hi] with
+//    g(t_lo) < 0 <= g(t_hi), g = sign * (f - threshold). A start at or above the threshold is
+//    no crossing; NaN samples never open or close a bracket.
+//  - endocast_refine_bisection halves the bracket `steps` times and returns its midpoint:
+//    error <= (t_hi - t_lo) / 2^(steps + 1) for any field, steps and plateaus included.
+//  - endocast_refine_illinois runs regula falsi with the Illinois fix (the retained end's value
+//    is halved when the same end is kept twice), falling back to bisection for a step that
+//    would leave the bracket or meets NaN; returns the secant estimate of the final bracket.
+// Neither leaves its bracket; both stop after `steps` field evaluations.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/hit_search.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(hit_search,
+ENDOCAST_CONST int endocast_max_march_steps = 1048576;
+ENDOCAST_FN bool endocast_find_crossing(vec3 origin, vec3 dir, real t_start, real t_end, real step, real threshold,
+                                        real sign, ENDOCAST_OUT(real) t_lo, ENDOCAST_OUT(real) t_hi,
+                                        ENDOCAST_OUT(real) g_lo, ENDOCAST_OUT(real) g_hi) {
+  t_lo = t_start;
+  t_hi = t_start;
+  g_lo = real(0);
+  g_hi = real(0);
+  if (!(step > real(0)) || !(t_end >= t_start)) {
+    return false;
+  }
+  real count = ceil((t_end - t_start) / step);
+  if (!(count <= real(endocast_max_march_steps))) {
+    count = real(endocast_max_march_steps);
+  }
+  int n = int(count);
+  real prev_t = t_start;
+  real prev = sign * (endocast_field(origin + dir * t_start) - threshold);
+  for (int i = 1; i <= n; ++i) {
+    real t = min(t_start + real(i) * step, t_end);
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (prev < real(0) && g >= real(0)) {
+      t_lo = prev_t;
+      t_hi = t;
+      g_lo = prev;
+      g_hi = g;
+      return true;
+    }
+    prev = g;
+    prev_t = t;
+  }
+  return false;
+}
+ENDOCAST_FN real endocast_refine_bisection(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
+                                           int steps) {
+  for (int i = 0; i < steps; ++i) {
+    real t = real(0.5) * (t_lo + t_hi);
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (g >= real(0)) {
+      t_hi = t;
+    } else {
+      t_lo = t;
+    }
+  }
+  return real(0.5) * (t_lo + t_hi);
+}
+ENDOCAST_FN real endocast_refine_illinois(vec3 origin, vec3 dir, real threshold, real sign, real t_lo, real t_hi,
+                                          real g_lo, real g_hi, int steps) {
+  int kept = 0;
+  for (int i = 0; i < steps; ++i) {
+    real denom = g_hi - g_lo;
+    real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
+    if (!(t > t_lo && t < t_hi)) {
+      t = real(0.5) * (t_lo + t_hi);
+    }
+    real g = sign * (endocast_field(origin + dir * t) - threshold);
+    if (g >= real(0)) {
+      t_hi = t;
+      g_hi = g;
+      if (kept == 1) {
+        g_lo *= real(0.5);
+      }
+      kept = 1;
+    } else {
+      t_lo = t;
+      if (g < real(0)) {
+        g_lo = g;
+      }
+      if (kept == -1) {
+        g_hi *= real(0.5);
+      }
+      kept = -1;
+    }
+  }
+  real denom = g_hi - g_lo;
+  real t = denom > real(0) ? (t_lo * g_hi - t_hi * g_lo) / denom : real(0.5) * (t_lo + t_hi);
+  return clamp(t, t_lo, t_hi);
+}
+ENDOCAST_FN real endocast_max_along(vec3 p, vec3 dir, real step, int count) {
+  real m = real(-3.0e38);
+  for (int i = 1; i <= count; ++i) {
+    real f = endocast_field(p + dir * (real(i) * step));
+    if (f > m) {
+      m = f;
+    }
+  }
+  return m;
+}
+)
+// ---- end endocast/kernels/hit_search.inl ----
+// ---- begin endocast/kernels/transition_classifier.inl ----
+// The air/fluid transition probability at a first hit (section 3.2 of the paper), a pure
+// function of three cues:
+//   mip_hu       maximum intensity of n samples along the normal into the wall (HU);
+//   gradient     the gradient magnitude at the hit (HU / mm);
+//   up_alignment dot(normal towards the viewer, -gravity), in [-1, 1].
+// Each cue is a linear ramp between its two edges, clamped to [0, 1]; then
+//   p = c_mip * (1 - w_gradient * (1 - c_gradient)) * (1 - w_gravity * (1 - c_gravity)).
+// The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
+// only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
+// alignment gives its cue 0. Edges with hi <= lo make a step at lo.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/transition_classifier.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(transition_classifier,
+ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
+  real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));
+  return r >= real(0) ? min(r, real(1)) : real(0);
+}
+ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, real up_alignment, real mip_lo,
+                                                 real mip_hi, real gradient_lo, real gradient_hi, real align_lo,
+                                                 real align_hi, real w_gradient, real w_gravity) {
+  real c_mip = endocast_ramp(mip_lo, mip_hi, mip_hu);
+  real c_gradient = endocast_ramp(gradient_lo, gradient_hi, gradient);
+  real c_gravity = endocast_ramp(align_lo, align_hi, up_alignment);
+  real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
+  return p >= real(0) ? min(p, real(1)) : real(0);
+}
+// The level-aware decision (ClassifierMode::Levels): a hit within `tolerance` mm of a measured
+// pool's level plane, with anything brighter than tissue behind it (the MIP above the film
+// edges, low enough for a film of fluid thinner than the blur), is the air-fluid layer for sure
+// (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
+// of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
+// only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
+// level evidence is at least one half is a level hit: the ray program passes its layer without the
+// transfer function (it is air over fluid, not thin tissue).
+ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
+  return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
+}
+ENDOCAST_FN real endocast_level_evidence(real mip_hu, real film_lo, real film_hi, real level_distance, real tolerance,
+                                         real up_alignment, real align_lo, real align_hi) {
+  return endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu) *
+         endocast_ramp(align_lo, align_hi, up_alignment);
+}
+ENDOCAST_FN real endocast_level_probability(real p_cues, real level_evidence, real decide_lo, real decide_hi) {
+  real p = max(level_evidence, p_cues);
+  return endocast_ramp(decide_lo, decide_hi, p);
+}
+)
+// ---- end endocast/kernels/transition_classifier.inl ----
+// ---- begin endocast/kernels/shared_end.inl ----
+// Undefines the words of the shared source (kernels/shared_begin.inl) after a struct has
+// included its kernels, so that none of them leaks into the code that includes endocast.
+#undef ENDOCAST_INSIDE_SHARED_KERNELS
+#undef ENDOCAST_FN
+#undef ENDOCAST_CONST
+#undef ENDOCAST_OUT
+#undef ENDOCAST_INOUT
+#undef ENDOCAST_SHARED_SOURCE
+// ---- end endocast/kernels/shared_end.inl ----
+};
+
+/// The GLSL text of every shared unit, independent of the scalar type.
+using Sources = SharedKernels<float, void>;
+
+}  // namespace endocast::detail::shared
+// ---- end endocast/kernels/shared_kernels.hpp ----
+
+namespace endocast {
+
+/// The filter that endocast_field() samples (for hit search and MIP).
+enum class GlslField { Trilinear, CubicBSpline, CubicBSplineTaps };
+
+/// Which kernels to emit.
+struct GlslRequest {
+  bool bspline_taps = false;           ///< endocast_bspline_taps(p, out value, out gradient, out hessian)
+  bool gpu_value = false;              ///< endocast_gpu_value(p)
+  bool gpu_gradient = false;           ///< endocast_gpu_gradient(p)
+  bool gpu_hessian = false;            ///< endocast_gpu_hessian(p)
+  bool curvature = false;              ///< endocast_curvature(...), endocast_shape_index, endocast_curvedness
+  bool hit_search = false;             ///< endocast_find_crossing, endocast_refine_*, endocast_max_along
+  bool transition_classifier = false;  ///< endocast_transition_probability
+  GlslField field = GlslField::CubicBSpline;
+  bool texture_layer = true;
+};
+
+namespace detail {
+
+/// Turns shared source (one line, C++ spellings) into formatted GLSL.
+inline std::string to_glsl(const std::string& shared) {
+  std::string s = std::regex_replace(shared, std::regex(R"(\bENDOCAST_FN\s+)"), "");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_CONST\b)"), "const");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_OUT\s*\(\s*(\w+)\s*\))"), "out $1");
+  s = std::regex_replace(s, std::regex(R"(\bENDOCAST_INOUT\s*\(\s*(\w+)\s*\))"), "inout $1");
+  s = std::regex_replace(s, std::regex(R"(\breal\b)"), "float");
+  std::string out;
+  int depth = 0, parens = 0;
+  bool line_start = true;
+  auto newline = [&] {
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    out += '\n';
+    line_start = true;
+  };
+  for (char c : s) {
+    if (line_start) {
+      if (c == ' ') continue;
+      if (c == '}') --depth;
+      out.append(static_cast<std::size_t>(2 * std::max(depth, 0)), ' ');
+      line_start = false;
+      if (c == '}') {
+        out += c;
+        newline();
+        continue;
+      }
+    }
+    out += c;
+    if (c == '(') ++parens;
+    if (c == ')') --parens;
+    if (c == '{') {
+      ++depth;
+      newline();
+    } else if (c == '}') {
+      newline();
+    } else if (c == ';' && parens == 0) {
+      newline();
+    }
+  }
+  return out;
+}
+
+
+/// Keeps the lines of `#if FEATURE` / `#else` / `#endif` blocks that the plan's features select
+/// and drops the rest, so that the emitted source holds only what the plan needs (the per-backend
+/// GLSL text: the GPU ray program's main, the viewer's shading passes).
+inline std::string resolve_features(const std::string& text, const std::map<std::string, bool>& features) {
+  std::string out, line;
+  std::vector<bool> keep;
+  std::istringstream in(text);
+  auto active = [&] { return std::all_of(keep.begin(), keep.end(), [](bool k) { return k; }); };
+  while (std::getline(in, line)) {
+    if (line.rfind("#if ", 0) == 0) {
+      const auto it = features.find(line.substr(4));
+      if (it == features.end()) throw Error("GLSL", "unknown feature in a GLSL template: " + line);
+      keep.push_back(it->second);
+    } else if (line.rfind("#else", 0) == 0 && !keep.empty()) {
+      keep.back() = !keep.back();
+    } else if (line.rfind("#endif", 0) == 0 && !keep.empty()) {
+      keep.pop_back();
+    } else if (active()) {
+      out += line + "\n";
+    }
+  }
+  return out;
+}
+
+/// Resolves the shared source's `ENDOCAST_WHEN(feature) { ... }` blocks (kernels/shared_begin.inl):
+/// a block of a feature the plan has stays (as a compound statement), the others go. Throws
+/// `Error` for an unknown feature or an unbalanced block.
+inline std::string resolve_when(const std::string& shared, const std::map<std::string, bool>& features) {
+  static const std::string marker = "ENDOCAST_WHEN(";
+  std::string s = shared;
+  for (std::size_t at = s.find(marker); at != std::string::npos; at = s.find(marker, at)) {
+    const std::size_t close = s.find(')', at);
+    const std::string name = s.substr(at + marker.size(), close - at - marker.size());
+    const auto it = features.find(name);
+    if (close == std::string::npos || it == features.end()) throw Error("GLSL", "unknown feature in shared source: " + name);
+    const std::size_t open = s.find_first_not_of(' ', close + 1);
+    if (open == std::string::npos || s[open] != '{') throw Error("GLSL", "ENDOCAST_WHEN(" + name + ") is not followed by a block");
+    std::size_t end = open;
+    for (int depth = 0; end < s.size(); ++end) {
+      if (s[end] == '{') ++depth;
+      if (s[end] == '}' && --depth == 0) break;
+    }
+    if (end == s.size()) throw Error("GLSL", "unbalanced block after ENDOCAST_WHEN(" + name + ")");
+    s.replace(at, end + 1 - at, it->second ? s.substr(open, end + 1 - open) : std::string());
+  }
+  return s;
+}
+
+}  // namespace detail
+
+/// GLSL 4.50 source (without the version directive) with the requested kernels and what they need.
+inline std::string emit_glsl(const GlslRequest& r) {
+  using S = detail::shared::Sources;
+  const bool taps = r.bspline_taps || (r.hit_search && r.field == GlslField::CubicBSplineTaps);
+  const bool value = r.gpu_value || (r.hit_search && r.field == GlslField::CubicBSpline);
+  const bool gpu = value || r.gpu_gradient || r.gpu_hessian;
+  const bool linear = gpu || (r.hit_search && r.field == GlslField::Trilinear);
+  std::string out = "// endocast kernels, emitted from the shared C++/GLSL source\n";
+  if (r.texture_layer && (linear || taps)) {
+    out +=
+        "uniform sampler3D endocast_volume;\n"
+        "uniform float endocast_value_scale;\n"
+        "uniform float endocast_value_offset;\n";
+    if (linear)
+      out +=
+          "float endocast_fetch_linear(vec3 p) {\n"
+          "  return endocast_value_scale * texture(endocast_volume, (p + 0.5) / vec3(textureSize(endocast_volume, 0))).r"
+          " + endocast_value_offset;\n}\n";
+    if (taps)
+      out +=
+          "float endocast_fetch_texel(ivec3 i) {\n"
+          "  ivec3 n = textureSize(endocast_volume, 0);\n"
+          "  return endocast_value_scale * texelFetch(endocast_volume, clamp(i, ivec3(0), n - 1), 0).r"
+          " + endocast_value_offset;\n}\n";
+  }
+  if (taps || gpu) out += detail::to_glsl(S::bspline_weights_glsl);
+  if (taps) out += detail::to_glsl(S::bspline_second_weights_glsl) + detail::to_glsl(S::bspline_taps_glsl);
+  if (gpu) out += detail::to_glsl(S::gpu_bspline_common_glsl);
+  if (value) out += detail::to_glsl(S::gpu_bspline_value_glsl);
+  if (r.gpu_gradient) out += detail::to_glsl(S::gpu_bspline_gradient_glsl);
+  if (r.gpu_hessian) out += detail::to_glsl(S::gpu_bspline_hessian_glsl);
+  if (r.curvature) out += detail::to_glsl(S::curvature_glsl);
+  if (r.hit_search) {
+    switch (r.field) {
+      case GlslField::Trilinear: out += "float endocast_field(vec3 p) {\n  return endocast_fetch_linear(p);\n}\n"; break;
+      case GlslField::CubicBSpline: out += "float endocast_field(vec3 p) {\n  return endocast_gpu_value(p);\n}\n"; break;
+      case GlslField::CubicBSplineTaps:
+        out += "float endocast_field(vec3 p) {\n  float v;\n  vec3 g;\n  mat3 h;\n"
+               "  endocast_bspline_taps(p, v, g, h);\n  return v;\n}\n";
+        break;
+    }
+    out += detail::to_glsl(S::hit_search_glsl);
+  }
+  if (r.transition_classifier) out += detail::to_glsl(S::transition_classifier_glsl);
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/kernels/glsl_emitter.hpp ----
+// sampling: filters, derivatives and curvature
+// ---- begin endocast/sampling/bspline_prefilter.hpp ----
+/// @file bspline_prefilter.hpp
+/// @brief The recursive prefilter that turns samples into cubic B-spline coefficients, so
+/// that sampling the coefficients with `CubicBSplineSampler` (CPU) or the GPU formulation
+/// interpolates the original samples (Unser, Aldroubi and Eden 1991).
+///
+/// Per axis: gain 6, one causal and one anticausal first-order recursion with the pole
+/// z = sqrt(3) - 2. Boundary: the samples are extended half-sample symmetrically
+/// (f[-1 - k] = f[k], f[n + k] = f[n - 1 - k]), which gives coefficients with the same symmetry;
+/// for every position inside [0, n - 1] the sampler then reads at most one coefficient beyond
+/// each border, where that symmetry and the sampler's clamp-to-edge rule agree. So prefilter,
+/// CPU sampler and GPU sampler use one boundary rule, and the interpolating spline reproduces
+/// every sample, borders included.
+///
+/// Error: the causal initialisation sums the reflected sequence until |z|^k < 1e-17 (29 terms,
+/// or the whole period for short axes, where it is exact), computed in double; coefficients are
+/// stored as float (relative rounding 6e-8 of the largest coefficient). Axes of one voxel are
+/// left unchanged (the constant is its own interpolant). NaN or infinite voxels spread along
+/// their lines, as an IIR filter must.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+// ---- begin endocast/detail/parallel.hpp ----
+// A minimal parallel loop over [0, n) with static chunks: results never depend on the number
+// of threads, since every index is computed by the same code whichever thread runs it.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace endocast::detail {
+
+inline unsigned resolve_threads(unsigned requested) noexcept {
+  if (requested != 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : hw;
+}
+
+/// Calls body(i) for i in [0, n) on `threads` threads (0: all cores); rethrows the first
+/// exception a body throws. Threads take contiguous chunks of indices (about 16 per thread, so
+/// uneven work still evens out): neighbouring items, such as lines of voxels next to each other
+/// in memory, stay on one thread instead of sharing cache lines between two.
+template <class Body>
+void parallel_for(std::uint64_t n, unsigned threads, Body&& body) {
+  threads = static_cast<unsigned>(std::min<std::uint64_t>(resolve_threads(threads), std::max<std::uint64_t>(n, 1)));
+  if (threads <= 1) {
+    for (std::uint64_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+  constexpr std::uint64_t chunks_per_thread = 16;
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, n / (std::uint64_t(threads) * chunks_per_thread));
+  std::atomic<std::uint64_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    try {
+      for (std::uint64_t first; (first = next.fetch_add(chunk)) < n;) {
+        const std::uint64_t last = std::min(n, first + chunk);
+        for (std::uint64_t i = first; i < last; ++i) body(i);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next.store(n);
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/parallel.hpp ----
+
+namespace endocast {
+
+namespace detail {
+
+/// Prefilters one line of n values in place (stride apart), in double.
+inline void bspline_prefilter_line(double* line, std::int64_t n) {
+  if (n < 2) return;
+  const double z = std::sqrt(3.0) - 2.0;
+  const double lambda = (1.0 - z) * (1.0 - 1.0 / z);  // = 6
+  for (std::int64_t k = 0; k < n; ++k) line[k] *= lambda;
+  // causal initialisation: sum_k z^k f[-k] over the half-sample symmetric extension
+  auto reflect = [n](std::int64_t k) {  // index of f[-k] for k >= 0
+    std::int64_t m = (-k) % (2 * n);
+    if (m < 0) m += 2 * n;
+    return m < n ? m : 2 * n - 1 - m;
+  };
+  const std::int64_t horizon = std::min<std::int64_t>(2 * n, 29);
+  double sum = 0.0, zk = 1.0;
+  for (std::int64_t k = 0; k < horizon; ++k, zk *= z) sum += zk * line[reflect(k)];
+  if (horizon == 2 * n) sum /= 1.0 - zk;  // the extension is 2n-periodic: the full geometric sum
+  line[0] = sum;
+  for (std::int64_t k = 1; k < n; ++k) line[k] += z * line[k - 1];
+  // anticausal initialisation for the half-sample symmetric extension
+  line[n - 1] = (z / (z - 1.0)) * line[n - 1];
+  for (std::int64_t k = n - 2; k >= 0; --k) line[k] = z * (line[k + 1] - line[k]);
+}
+
+}  // namespace detail
+
+/// Cubic B-spline coefficients of a volume (float), same geometry and rescale.
+template <class V>
+Volume<float> bspline_prefilter(const V& volume, unsigned threads = 0) {
+  const auto v = const_view(volume);
+  Volume<float> out(v.geometry(), v.rescale());
+  const auto nx = static_cast<std::int64_t>(v.size().x), ny = static_cast<std::int64_t>(v.size().y),
+             nz = static_cast<std::int64_t>(v.size().z);
+  std::vector<double> buffer;
+  // x lines: from the voxels into the output
+  detail::parallel_for(static_cast<std::uint64_t>(ny * nz), threads, [&](std::uint64_t row) {
+    std::vector<double> line(static_cast<std::size_t>(nx));
+    const auto base = static_cast<std::int64_t>(row) * nx;
+    for (std::int64_t x = 0; x < nx; ++x) line[static_cast<std::size_t>(x)] = static_cast<double>(v.data()[base + x]);
+    detail::bspline_prefilter_line(line.data(), nx);
+    for (std::int64_t x = 0; x < nx; ++x) out.data()[base + x] = static_cast<float>(line[static_cast<std::size_t>(x)]);
+  });
+  // y and z lines, in place
+  auto pass = [&](std::int64_t n, std::int64_t stride, std::uint64_t lines, auto&& start_of) {
+    detail::parallel_for(lines, threads, [&](std::uint64_t l) {
+      std::vector<double> line(static_cast<std::size_t>(n));
+      float* p = out.data() + start_of(static_cast<std::int64_t>(l));
+      for (std::int64_t k = 0; k < n; ++k) line[static_cast<std::size_t>(k)] = p[k * stride];
+      detail::bspline_prefilter_line(line.data(), n);
+      for (std::int64_t k = 0; k < n; ++k) p[k * stride] = static_cast<float>(line[static_cast<std::size_t>(k)]);
+    });
+  };
+  pass(ny, nx, static_cast<std::uint64_t>(nx * nz), [&](std::int64_t l) { return (l / nx) * nx * ny + l % nx; });
+  pass(nz, nx * ny, static_cast<std::uint64_t>(nx * ny), [&](std::int64_t l) { return l; });
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/sampling/bspline_prefilter.hpp ----
+// ---- begin endocast/sampling/cubic_bspline.hpp ----
+/// @file cubic_bspline.hpp
+/// @brief Tricubic B-spline filtering on the CPU: value, gradient and Hessian, alone or together.
+///
+/// `CubicBSplineSampler<T, real>` convolves the voxels with the cubic B-spline (the paper's
+/// smoothing filter: *approximating*, it does not pass through the samples). For the
+/// *interpolating* spline, sample the coefficients from `bspline_prefilter()` instead.
+///
+/// Frame: index space (voxel centres at integers); world mm through `to_world()` or
+/// `WorldSampler`. Border rule: tap k reads voxel clamp(k, 0, n - 1) on every axis, the same
+/// rule as the GPU formulation (GL_CLAMP_TO_EDGE) and as the prefilter's boundary (see
+/// bspline_prefilter.hpp). Points beyond the border are valid: the field continues as the
+/// clamped extension (constant beyond two voxels). A non-finite point gives NaN outputs.
+///
+/// Error: exact up to rounding for the convolution it defines: it reproduces affine data
+/// exactly, maps x^2 to x^2 + 1/3 with gradient 2x and second derivative 2. Rounding: about
+/// 1e-7 relative in float, 1e-16 in double, of the largest difference between voxels of the
+/// 4^3 stencil (the sums run relative to one of its voxels), and the value's own last bit; a
+/// point given in double has its fraction taken in double (a float sampler then keeps k1, k2
+/// of a smooth field within 1e-5 relative of the double sampler; tested). NaN or infinite
+/// voxels in the stencil make every output NaN or infinite.
+///
+/// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
+/// 328 for value, gradient and Hessian together; inside the volume (the stencil clear of the
+/// border) 16 contiguous rows of 4 voxels are read with no clamping. The voxel loads dominate
+/// out of cache.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+// ---- begin endocast/sampling/derivatives.hpp ----
+/// @file derivatives.hpp
+/// @brief Value, gradient and Hessian of a filtered field at a point, and their change of
+/// frame from index space to world millimetres.
+
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// What a sampler computes. Combine with |.
+enum Needs : unsigned { NeedValue = 1u, NeedGradient = 2u, NeedHessian = 4u, NeedAll = 7u };
+
+/// Value, gradient and Hessian at one point, in one frame. Units: stored units; per index step
+/// (index frame) or per mm (world frame), and per step^2 or mm^2 for the Hessian. Entries not
+/// asked for are zero.
+template <class real>
+struct Derivatives {
+  real value = real(0);
+  glm::vec<3, real> gradient{real(0)};
+  glm::mat<3, 3, real> hessian{real(0)};
+};
+
+/// The matrix M = d(index)/d(world) = diag(1/spacing) * direction^-1 of a geometry.
+template <class real>
+glm::mat<3, 3, real> index_per_world(const Geometry& g) {
+  const glm::dmat3 inv = glm::inverse(g.direction);
+  glm::dmat3 m;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) m[c][r] = inv[c][r] / g.spacing[r];
+  return glm::mat<3, 3, real>(m);
+}
+
+/// Index-frame derivatives to world millimetres: g_w = M^T g, H_w = M^T H M with
+/// M = index_per_world(geometry). The value is unchanged.
+template <class real>
+Derivatives<real> to_world(const Derivatives<real>& d, const glm::mat<3, 3, real>& m) {
+  const glm::mat<3, 3, real> mt = glm::transpose(m);
+  return {d.value, mt * d.gradient, mt * d.hessian * m};
+}
+
+}  // namespace endocast
+// ---- end endocast/sampling/derivatives.hpp ----
+
+namespace endocast {
+
+namespace detail {
+
+/// Weights of taps i-1..i+2 at fraction a (same formulas as kernels/bspline_weights.inl, which a
+/// test proves equal): value, first and second derivative.
+template <class real>
+inline void bspline_weights(real a, real w[4], real dw[4], real d2w[4], unsigned needs) noexcept {
+  const real b = real(1) - a, a2 = a * a, a3 = a2 * a;
+  constexpr real sixth = real(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (real(3) * a3 - real(6) * a2 + real(4)) * sixth;
+  w[2] = (real(-3) * a3 + real(3) * a2 + real(3) * a + real(1)) * sixth;
+  w[3] = a3 * sixth;
+  if (needs & (NeedGradient | NeedHessian)) {
+    dw[0] = -b * b * real(0.5);
+    dw[1] = (real(3) * a2 - real(4) * a) * real(0.5);
+    dw[2] = (real(-3) * a2 + real(2) * a + real(1)) * real(0.5);
+    dw[3] = a2 * real(0.5);
+  }
+  if (needs & NeedHessian) {
+    d2w[0] = real(1) - a;
+    d2w[1] = real(3) * a - real(2);
+    d2w[2] = real(1) - real(3) * a;
+    d2w[3] = a;
+  }
+}
+
+/// Clamps an index position to where the clamp-to-edge extension is still exact and the floor
+/// fits an int: beyond two voxels outside, every tap reads the edge voxel anyway.
+template <class real>
+inline real clamp_position(real p, std::uint64_t n) noexcept {
+  return std::min(std::max(p, real(-2)), real(n) + real(1));
+}
+
+}  // namespace detail
+
+/// Tricubic B-spline sampler over a volume view (see the file comment for frame, borders,
+/// error and cost). `T` is the voxel type, `real` float or double. Cheap to copy; the caller
+/// keeps the voxels alive.
+template <class T, class real = float>
+class CubicBSplineSampler {
+  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
+
+public:
+  using vec3 = glm::vec<3, real>;
+  using mat3 = glm::mat<3, 3, real>;
+
+  CubicBSplineSampler() = default;
+  template <class V>
+  explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CubicBSplineSampler(Volume<U>&&) = delete;
+  template <class U>
+  explicit CubicBSplineSampler(const Volume<U>&&) = delete;
+
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+
+  /// Value, gradient and/or Hessian at index position p (`needs`: NeedValue | NeedGradient |
+  /// NeedHessian, known at compile time for the fastest code). The point may be given in float
+  /// or double whatever `real` is: the fraction within the voxel is taken in the point's own
+  /// precision (a double point keeps a float sampler's k1, k2 within 1e-5 of the double
+  /// sampler's), the weights and sums in `real`.
+  template <unsigned needs = NeedAll, class P = real>
+  [[nodiscard]] Derivatives<real> sample(const glm::vec<3, P>& p) const noexcept {
+    static_assert(std::is_floating_point_v<P>, "a point of float or double");
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+      const real nan = std::numeric_limits<real>::quiet_NaN();
+      return {nan, vec3(nan), mat3(nan)};
+    }
+    const glm::u64vec3& n = view_.size();
+    Weights wx, wy, wz;
+    const std::int64_t ix = axis_weights<needs>(p.x, n.x, wx), iy = axis_weights<needs>(p.y, n.y, wy),
+                       iz = axis_weights<needs>(p.z, n.z, wz);
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const T* data = view_.data();
+    // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
+    // the same sums in the same order as the clamped path below
+    if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
+        iz + 2 < static_cast<std::int64_t>(n.z)) {
+      const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
+      return combine<needs>(wx, wy, wz, static_cast<real>(base[1 + nx + nxy]), [&](int j, int k, real r[4]) {
+        const T* row = base + j * nx + k * nxy;
+        r[0] = static_cast<real>(row[0]), r[1] = static_cast<real>(row[1]), r[2] = static_cast<real>(row[2]),
+        r[3] = static_cast<real>(row[3]);
+      });
+    }
+    std::int64_t xs[4], ys[4], zs[4];
+    for (int k = 0; k < 4; ++k) {
+      xs[k] = std::min(std::max(ix - 1 + k, std::int64_t{0}), nx - 1);
+      ys[k] = std::min(std::max(iy - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.y) - 1) * nx;
+      zs[k] = std::min(std::max(iz - 1 + k, std::int64_t{0}), static_cast<std::int64_t>(n.z) - 1) * nxy;
+    }
+    return combine<needs>(wx, wy, wz, static_cast<real>(data[zs[1] + ys[1] + xs[1]]), [&](int j, int k, real r[4]) {
+      const T* row = data + zs[k] + ys[j];
+      r[0] = static_cast<real>(row[xs[0]]), r[1] = static_cast<real>(row[xs[1]]), r[2] = static_cast<real>(row[xs[2]]),
+      r[3] = static_cast<real>(row[xs[3]]);
+    });
+  }
+
+  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
+  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept { return sample<NeedGradient>(p).gradient; }
+  [[nodiscard]] mat3 hessian(const vec3& p) const noexcept { return sample<NeedHessian>(p).hessian; }
+  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept { return sample<NeedAll>(p); }
+
+private:
+  struct Weights {
+    real w[4], dw[4], d2w[4];
+  };
+
+  // Clamps, floors and weighs one axis; returns the voxel below q (tap 1 of 0..3).
+  template <unsigned needs, class P>
+  static std::int64_t axis_weights(P q, std::uint64_t size, Weights& out) noexcept {
+    q = detail::clamp_position(q, size);
+    // floor without a libm call: q is clamped, so the truncation fits and is exact
+    auto i = static_cast<std::int64_t>(q);
+    if (P(i) > q) --i;
+    detail::bspline_weights(static_cast<real>(q - P(i)), out.w, out.dw, out.d2w, needs);
+    return i;
+  }
+
+  // The separable sums over the stencil; row(j, k, r) loads the 4 voxels of row j of slab k.
+  // The sums run over the voxels less `ref`, one of them: the derivative weights sum to zero,
+  // so this changes no result but the rounding, which then scales with the variation within
+  // the stencil instead of the voxels' magnitude (a float Hessian of a smooth field keeps its
+  // digits; the value gets ref back at the end).
+  template <unsigned needs, class Row>
+  static Derivatives<real> combine(const Weights& x, const Weights& y, const Weights& z, real ref, Row&& row) noexcept {
+    constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+    real v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hxy = 0, hxz = 0, hyy = 0, hyz = 0, hzz = 0;
+    for (int k = 0; k < 4; ++k) {
+      real t00 = 0, t10 = 0, t01 = 0, t20 = 0, t11 = 0, t02 = 0;
+      for (int j = 0; j < 4; ++j) {
+        real r[4];
+        row(j, k, r);
+        r[0] -= ref, r[1] -= ref, r[2] -= ref, r[3] -= ref;
+        const real s0 = x.w[0] * r[0] + x.w[1] * r[1] + x.w[2] * r[2] + x.w[3] * r[3];
+        t00 += y.w[j] * s0;
+        if constexpr (grad || hess) {
+          const real s1 = x.dw[0] * r[0] + x.dw[1] * r[1] + x.dw[2] * r[2] + x.dw[3] * r[3];
+          t10 += y.w[j] * s1;
+          t01 += y.dw[j] * s0;
+          if constexpr (hess) {
+            const real s2 = x.d2w[0] * r[0] + x.d2w[1] * r[1] + x.d2w[2] * r[2] + x.d2w[3] * r[3];
+            t20 += y.w[j] * s2;
+            t11 += y.dw[j] * s1;
+            t02 += y.d2w[j] * s0;
+          }
+        }
+      }
+      v += z.w[k] * t00;
+      if constexpr (grad || hess) {
+        gx += z.w[k] * t10;
+        gy += z.w[k] * t01;
+        gz += z.dw[k] * t00;
+      }
+      if constexpr (hess) {
+        hxx += z.w[k] * t20;
+        hxy += z.w[k] * t11;
+        hyy += z.w[k] * t02;
+        hxz += z.dw[k] * t10;
+        hyz += z.dw[k] * t01;
+        hzz += z.d2w[k] * t00;
+      }
+    }
+    Derivatives<real> out;
+    out.value = v + ref;
+    if constexpr (grad) out.gradient = vec3(gx, gy, gz);
+    if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
+    return out;
+  }
+
+  VolumeView<const T> view_;
+};
+
+/// Any index-space sampler, queried at world points in mm with world-frame derivatives.
+template <class Sampler>
+class WorldSampler {
+public:
+  using real = typename Sampler::vec3::value_type;
+  using vec3 = glm::vec<3, real>;
+
+  WorldSampler(Sampler sampler, const Geometry& geometry)
+      : sampler_(std::move(sampler)), geometry_(geometry), m_(index_per_world<real>(geometry)) {}
+
+  /// Derivatives at world point p (mm): gradient per mm, Hessian per mm^2.
+  template <unsigned needs = NeedAll>
+  [[nodiscard]] Derivatives<real> sample(const glm::dvec3& p) const noexcept {
+    return to_world(sampler_.template sample<needs>(vec3(geometry_.world_to_index(p))), m_);
+  }
+  [[nodiscard]] const Sampler& index_sampler() const noexcept { return sampler_; }
+
+private:
+  Sampler sampler_;
+  Geometry geometry_;
+  glm::mat<3, 3, real> m_;
+};
+
+}  // namespace endocast
+// ---- end endocast/sampling/cubic_bspline.hpp ----
+// ---- begin endocast/sampling/cubic_bspline_batch.hpp ----
+/// @file cubic_bspline_batch.hpp
+/// @brief The tricubic B-spline at many points per call, vectorised over the points.
+///
+/// `sample_many()` fills one `Derivatives` per point, `sample_values()` (the ray-packet form:
+/// coordinates as separate columns, values out) one value per point; `sample_many()` with a
+/// curvature array adds k1, k2 through `principal_curvatures()`. Each gives what
+/// `CubicBSplineSampler::sample()` gives at the same point (frame: index space; borders,
+/// non-finite points and NaN voxels as there), computed 16 points at a time with AVX-512 or 8
+/// with AVX2 and FMA, chosen at run time (simd_path.hpp); `SimdPath::Scalar` is the plain loop
+/// over sample().
+///
+/// Vectorised: samplers of `float` (`CubicBSplineSampler<T, float>`) over volumes of fewer than
+/// 2^31 voxels of at least 5 x 4 x 4, points in float or double (the fraction taken in the
+/// point's precision, as in sample()). `float`, `int16_t` and `uint16_t` voxels are gathered
+/// by the hardware, other voxel types lane by lane. Points whose 4^3 stencil touches the border,
+/// and non-finite points go through sample(). A double
+/// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
+/// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
+///
+/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
+/// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
+/// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
+/// of the stencil's range). The scalar path gives sample()'s bits.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
+
+// ---- begin endocast/sampling/curvature.hpp ----
+/// @file curvature.hpp
+/// @brief Surface normal, principal curvatures and directions, mean and Gaussian curvature,
+/// shape index and curvedness of an iso-surface from the field's gradient and Hessian
+/// (Kindlmann et al. 2003). Computed by the shared kernel kernels/curvature.inl, the same
+/// source the GLSL emitter writes.
+///
+/// Frame: the frame of the inputs (pass world-frame derivatives for curvatures in 1/mm).
+/// Sign: positive where the surface bulges towards the viewer: polyp caps have k1, k2 > 0,
+/// the lumen wall seen from inside k2 < 0. `Orientation::FromLow` is a surface seen from its
+/// low-intensity side (air -> tissue), `FromHigh` from the high side (fluid -> tissue).
+/// Degenerate points: |gradient| <= min_gradient, or any NaN or infinity in the inputs, gives
+/// `valid == false` and every output zero. The discriminant k1 - k2 comes from the traceless
+/// part of the shape operator (never negative, accurate to rounding near umbilics), clamped at
+/// zero; at umbilics the principal directions are an arbitrary tangent frame.
+/// Error: exact up to rounding for exact derivatives; with B-spline derivatives the error is
+/// that of the Hessian divided by |gradient| (docs/kernels.md measures it on spheres, a cylinder
+/// and a torus).
+
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// From which side the surface is seen.
+enum class Orientation : int { FromLow = 1, FromHigh = -1 };
+
+/// Curvature of an iso-surface at a point.
+template <class real>
+struct Curvature {
+  bool valid = false;                 ///< false at degenerate points (then all below are zero)
+  glm::vec<3, real> normal{real(0)};  ///< unit, pointing towards the viewer's side
+  real k1 = 0, k2 = 0;                ///< principal curvatures, k1 >= k2 (1 / frame unit)
+  glm::vec<3, real> e1{real(0)}, e2{real(0)};  ///< unit principal directions (tangent)
+  [[nodiscard]] real mean() const noexcept { return real(0.5) * (k1 + k2); }
+  [[nodiscard]] real gaussian() const noexcept { return k1 * k2; }
+  /// Koenderink's shape index in [-1, 1]: +1 cap, 0.5 ridge, 0 saddle, -0.5 rut, -1 cup;
+  /// +1 or -1 at umbilics by the sign of k1, 0 where flat.
+  [[nodiscard]] real shape_index() const noexcept {
+    return detail::shared::SharedKernels<real, void>{}.endocast_shape_index(k1, k2);
+  }
+  /// sqrt((k1^2 + k2^2) / 2).
+  [[nodiscard]] real curvedness() const noexcept {
+    return detail::shared::SharedKernels<real, void>{}.endocast_curvedness(k1, k2);
+  }
+};
+
+/// Curvature from gradient g and Hessian H (same frame); see the file comment.
+template <class real>
+Curvature<real> curvature(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
+                          Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6)) {
+  detail::shared::SharedKernels<real, void> k{};
+  glm::vec<3, real> n, e1, e2;
+  real k1, k2;
+  const bool valid = k.endocast_curvature(g, H, real(static_cast<int>(orientation)), min_gradient, n, k1, k2, e1, e2);
+  return Curvature<real>{valid, n, k1, k2, e1, e2};
+}
+
+/// Principal curvatures alone.
+template <class real>
+struct PrincipalCurvatures {
+  bool valid = false;  ///< false at degenerate points (then k1 = k2 = 0)
+  real k1 = 0, k2 = 0; ///< k1 >= k2 (1 / frame unit)
+};
+
+/// k1, k2 from gradient g and Hessian H without the normal and the principal directions: the
+/// same values as `curvature()` (bit for bit), for less work. Degenerate points as there.
+template <class real>
+PrincipalCurvatures<real> principal_curvatures(const glm::vec<3, real>& g, const glm::mat<3, 3, real>& H,
+                                               Orientation orientation = Orientation::FromLow,
+                                               real min_gradient = real(1e-6)) {
+  detail::shared::SharedKernels<real, void> k{};
+  real k1, k2;
+  const bool valid = k.endocast_principal_curvatures(g, H, real(static_cast<int>(orientation)), min_gradient, k1, k2);
+  return {valid, k1, k2};
+}
+
+}  // namespace endocast
+// ---- end endocast/sampling/curvature.hpp ----
+// ---- begin endocast/sampling/simd_path.hpp ----
+/// @file simd_path.hpp
+/// @brief Which vector instructions the batched kernels run with, chosen once at run time.
+///
+/// The batched kernels (cubic_bspline_batch.hpp) are compiled for AVX-512, for AVX2 with FMA
+/// and as plain scalar code in every translation unit that uses them, whatever the compiler's
+/// -m flags; the widest that the CPU running the program has is picked at the first call. The
+/// environment variable ENDOCAST_SIMD (`scalar`, `avx2` or `avx512`) caps that choice, for
+/// comparing the paths on one machine. Off x86 (or with a compiler other than GCC or clang)
+/// only the scalar path exists.
+
+#include <cstdlib>
+#include <cstring>
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define ENDOCAST_SIMD_X86 1
+#include <immintrin.h>
+#else
+#define ENDOCAST_SIMD_X86 0
+#endif
+
+namespace endocast {
+
+/// The instruction set of a batched call: `Best` is the widest the CPU has (capped by
+/// ENDOCAST_SIMD); a named path the CPU lacks falls back to the widest narrower one.
+enum class SimdPath { Best, Scalar, Avx2, Avx512 };
+
+/// Whether this CPU (and this build) can run `path`.
+inline bool simd_path_available(SimdPath path) noexcept {
+  if (path == SimdPath::Best || path == SimdPath::Scalar) return true;
+#if ENDOCAST_SIMD_X86
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (path == SimdPath::Avx2) return avx2;
+  return avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+/// The path a call asking for `path` runs (never `Best`).
+inline SimdPath resolved_simd_path(SimdPath path = SimdPath::Best) noexcept {
+  static const SimdPath cap = [] {
+    const char* env = std::getenv("ENDOCAST_SIMD");
+    if (env && std::strcmp(env, "scalar") == 0) return SimdPath::Scalar;
+    if (env && std::strcmp(env, "avx2") == 0) return SimdPath::Avx2;
+    return SimdPath::Avx512;
+  }();
+  SimdPath p = path == SimdPath::Best ? cap : path;
+  if (p == SimdPath::Avx512 && !simd_path_available(SimdPath::Avx512)) p = SimdPath::Avx2;
+  if (p == SimdPath::Avx2 && !simd_path_available(SimdPath::Avx2)) p = SimdPath::Scalar;
+  return p;
+}
+
+/// The path's name: "scalar", "avx2" or "avx512" ("best" for `Best`).
+inline const char* simd_path_name(SimdPath path) noexcept {
+  switch (path) {
+    case SimdPath::Scalar: return "scalar";
+    case SimdPath::Avx2: return "avx2";
+    case SimdPath::Avx512: return "avx512";
+    default: return "best";
+  }
+}
+
+}  // namespace endocast
+
+// A region of functions compiled for one instruction set, whatever the command line says. Every
+// function in it has that target, so the vector ABI warning (-Wpsabi) cannot apply; GCC 12's own
+// gather intrinsics start from an "undefined" register that -Wuninitialized reports.
+#if ENDOCAST_SIMD_X86 && defined(__clang__)
+#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
+      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
+#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                                      \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\"))), apply_to = function)") \
+      _Pragma("clang attribute push(__attribute__((nodebug)), apply_to = hasType(functionType))") \
+      _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpsabi\"")
+#define ENDOCAST_DETAIL_TARGET_END \
+  _Pragma("clang diagnostic pop") _Pragma("clang attribute pop") _Pragma("clang attribute pop")
+#elif ENDOCAST_SIMD_X86
+#define ENDOCAST_DETAIL_TARGET_AVX2_BEGIN                                                              \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")") _Pragma("GCC diagnostic push") \
+      _Pragma("GCC diagnostic ignored \"-Wpsabi\"") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define ENDOCAST_DETAIL_TARGET_AVX512_BEGIN                                                         \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma,avx512f,avx512dq,avx512bw,avx512vl\")") \
+      _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpsabi\"")                   \
+          _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define ENDOCAST_DETAIL_TARGET_END _Pragma("GCC diagnostic pop") _Pragma("GCC pop_options")
+#endif
+// ---- end endocast/sampling/simd_path.hpp ----
+
+namespace endocast {
+namespace detail {
+
+// What a lane kernel reads and writes; coordinates of point i at x[i * stride] etc.
+template <class T, class P>
+struct BatchArgs {
+  const T* data;
+  std::int32_t nx, ny, nz;
+  const P *x, *y, *z;
+  std::size_t stride;
+  Derivatives<float>* out;  // or null
+  float* values;            // or null
+  PrincipalCurvatures<float>* curvatures;  // with needs & batch_curvatures
+  float orientation, min_gradient;
+  const std::uint32_t* order;  // the points in the order they are sampled, or null for 0, 1, ...
+};
+
+// Added to `needs` inside the batch: k1, k2 as well.
+constexpr unsigned batch_curvatures = 8u;
+
+}  // namespace detail
+
+namespace detail {
+
+// What the bisection lane kernel (ray/bisect_crossings.hpp drives it) reads and writes, per ray r = rays[i].
+template <class T>
+struct BisectArgs {
+  const T* data;
+  std::int32_t nx, ny;
+  const glm::dvec3 *origins, *directions;
+  double *lo, *hi;
+  const glm::ivec3* cells;  // the cell that holds the ray's bracket
+  const int* steps;
+  const std::uint32_t* rays;
+  float scale, offset, iso, sign;  // the far side where sign * ((scale * value + offset) - iso) >= 0
+};
+
+}  // namespace detail
+}  // namespace endocast
+
+#if ENDOCAST_SIMD_X86
+ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
+namespace endocast::detail::simd_avx512 {
+constexpr int lanes = 16;
+typedef float vf __attribute__((vector_size(64)));
+typedef std::int32_t vi __attribute__((vector_size(64)));
+typedef double vd __attribute__((vector_size(128)));
+typedef std::int64_t vl __attribute__((vector_size(128)));
+inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
+inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  return (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
+}
+inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
+}
+// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
+inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
+}
+inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
+  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
+  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
+}
+template <class T>
+inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+template <class T>
+inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
+#define ENDOCAST_INSIDE_BATCH_LANES 1
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_INSIDE_BATCH_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+template <class P>
+struct LanesOf;
+template <>
+struct LanesOf<float> {
+  using type = vf;
+};
+template <>
+struct LanesOf<double> {
+  using type = vd;
+};
+
+struct AxisLanes {
+  vf w[4], dw[4], d2w[4];
+  vi i;  // the voxel below the point (tap 1 of 0..3)
+};
+
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
+// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
+template <unsigned needs, class P>
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
+  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
+  q = q < lo ? lo : q;
+  q = q > hi ? hi : q;
+  vi i = __builtin_convertvector(q, vi);
+  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
+  out.i = i;
+  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
+  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
+    out.dw[0] = -b * b * 0.5f;
+    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
+    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
+    out.dw[3] = a2 * 0.5f;
+  }
+  if constexpr ((needs & NeedHessian) != 0) {
+    out.d2w[0] = 1.0f - a;
+    out.d2w[1] = 3.0f * a - 2.0f;
+    out.d2w[2] = 1.0f - 3.0f * a;
+    out.d2w[3] = a;
+  }
+}
+
+inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
+
+// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
+// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
+// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
+// valid where |g| <= min_gradient or g or H is not finite.
+inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
+                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
+                                                                     vf& k1, vf& k2, vi& valid) {
+  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
+  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
+                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
+  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
+  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
+  const vf inv = -orientation / safe_len;
+  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
+  const vi first = abs_lanes(nx) < 0.6f;
+  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
+  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
+  ux = ux / ul, uy = uy / ul, uz = uz / ul;
+  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
+  // H u and H v with H's columns as glm stores them (symmetric)
+  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
+  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
+  const vf scale = -orientation / safe_len;
+  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
+           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
+  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
+  vf q = half_diff * half_diff + sb * sb;
+  q = q > 0.0f ? q : vf{};
+  const vf disc = sqrt_lanes(q);
+  k1 = valid != 0 ? half_trace + disc : vf{};
+  k2 = valid != 0 ? half_trace - disc : vf{};
+}
+
+// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
+// the first point).
+template <class P>
+inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
+                                                                            const std::uint32_t* order, std::size_t first,
+                                                                            std::size_t count) {
+  typename LanesOf<P>::type v;
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
+    v[l] = column[(order ? order[i] : i) * stride];
+  }
+  return v;
+}
+
+// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
+// returns the lanes whose
+// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
+// those with the scalar path. Nothing is written for them.
+template <unsigned needs, class T, class P>
+std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
+  using vp = typename LanesOf<P>::type;
+  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
+     pz = load_lanes(a.z, a.stride, a.order, first, count);
+  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
+  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
+                    __builtin_convertvector(pz - pz == 0, vi);
+  const vp zero = vp{};
+  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
+  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
+  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
+  AxisLanes wx, wy, wz;
+  axis_lanes<needs, P>(px, a.nx, wx);
+  axis_lanes<needs, P>(py, a.ny, wy);
+  axis_lanes<needs, P>(pz, a.nz, wz);
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
+  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
+  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
+  for (int k = 0; k < 4; ++k) {
+    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
+      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
+      t00 += wy.w[j] * s0;
+      if constexpr (grad || hess) {
+        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
+        t10 += wy.w[j] * s1;
+        t01 += wy.dw[j] * s0;
+        if constexpr (hess) {
+          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
+          t20 += wy.w[j] * s2;
+          t11 += wy.dw[j] * s1;
+          t02 += wy.d2w[j] * s0;
+        }
+      }
+    }
+    v += wz.w[k] * t00;
+    if constexpr (grad || hess) {
+      gx += wz.w[k] * t10;
+      gy += wz.w[k] * t01;
+      gz += wz.dw[k] * t00;
+    }
+    if constexpr (hess) {
+      hxx += wz.w[k] * t20;
+      hxy += wz.w[k] * t11;
+      hyy += wz.w[k] * t02;
+      hxz += wz.dw[k] * t10;
+      hyz += wz.dw[k] * t01;
+      hzz += wz.d2w[k] * t00;
+    }
+  }
+  v += ref;
+  [[maybe_unused]] vf k1{}, k2{};
+  [[maybe_unused]] vi valid{};
+  if constexpr ((needs & batch_curvatures) != 0)
+    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
+  std::uint32_t scalar = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (std::size_t(l) >= count) break;
+    if (ok[l] == 0) {
+      scalar |= 1u << l;
+      continue;
+    }
+    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
+    if (a.values) a.values[i] = v[l];
+    if (a.out) {
+      Derivatives<float>& d = a.out[i];
+      d.value = v[l];
+      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
+      else d.gradient = glm::vec3(0.0f);
+      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
+      else d.hessian = glm::mat3(0.0f);
+    }
+    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
+  }
+  return scalar;
+}
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.sign * ((a.scale * v + a.offset) - a.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
+}
+// ---- end endocast/sampling/detail/bspline_lanes.inl ----
+#undef ENDOCAST_INSIDE_BATCH_LANES
+}  // namespace endocast::detail::simd_avx512
+ENDOCAST_DETAIL_TARGET_END
+
+ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
+namespace endocast::detail::simd_avx2 {
+constexpr int lanes = 8;
+typedef float vf __attribute__((vector_size(32)));
+typedef std::int32_t vi __attribute__((vector_size(32)));
+typedef double vd __attribute__((vector_size(64)));
+typedef std::int64_t vl __attribute__((vector_size(64)));
+inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
+inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  return (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+}
+inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
+}
+inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
+}
+inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
+  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
+  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
+  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
+}
+template <class T>
+inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+template <class T>
+inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
+#define ENDOCAST_INSIDE_BATCH_LANES 1
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_INSIDE_BATCH_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+template <class P>
+struct LanesOf;
+template <>
+struct LanesOf<float> {
+  using type = vf;
+};
+template <>
+struct LanesOf<double> {
+  using type = vd;
+};
+
+struct AxisLanes {
+  vf w[4], dw[4], d2w[4];
+  vi i;  // the voxel below the point (tap 1 of 0..3)
+};
+
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
+// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
+template <unsigned needs, class P>
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
+  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
+  q = q < lo ? lo : q;
+  q = q > hi ? hi : q;
+  vi i = __builtin_convertvector(q, vi);
+  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
+  out.i = i;
+  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
+  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
+    out.dw[0] = -b * b * 0.5f;
+    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
+    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
+    out.dw[3] = a2 * 0.5f;
+  }
+  if constexpr ((needs & NeedHessian) != 0) {
+    out.d2w[0] = 1.0f - a;
+    out.d2w[1] = 3.0f * a - 2.0f;
+    out.d2w[2] = 1.0f - 3.0f * a;
+    out.d2w[3] = a;
+  }
+}
+
+inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
+
+// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
+// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
+// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
+// valid where |g| <= min_gradient or g or H is not finite.
+inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
+                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
+                                                                     vf& k1, vf& k2, vi& valid) {
+  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
+  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
+                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
+  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
+  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
+  const vf inv = -orientation / safe_len;
+  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
+  const vi first = abs_lanes(nx) < 0.6f;
+  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
+  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
+  ux = ux / ul, uy = uy / ul, uz = uz / ul;
+  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
+  // H u and H v with H's columns as glm stores them (symmetric)
+  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
+  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
+  const vf scale = -orientation / safe_len;
+  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
+           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
+  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
+  vf q = half_diff * half_diff + sb * sb;
+  q = q > 0.0f ? q : vf{};
+  const vf disc = sqrt_lanes(q);
+  k1 = valid != 0 ? half_trace + disc : vf{};
+  k2 = valid != 0 ? half_trace - disc : vf{};
+}
+
+// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
+// the first point).
+template <class P>
+inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
+                                                                            const std::uint32_t* order, std::size_t first,
+                                                                            std::size_t count) {
+  typename LanesOf<P>::type v;
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
+    v[l] = column[(order ? order[i] : i) * stride];
+  }
+  return v;
+}
+
+// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
+// returns the lanes whose
+// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
+// those with the scalar path. Nothing is written for them.
+template <unsigned needs, class T, class P>
+std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
+  using vp = typename LanesOf<P>::type;
+  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
+     pz = load_lanes(a.z, a.stride, a.order, first, count);
+  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
+  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
+                    __builtin_convertvector(pz - pz == 0, vi);
+  const vp zero = vp{};
+  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
+  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
+  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
+  AxisLanes wx, wy, wz;
+  axis_lanes<needs, P>(px, a.nx, wx);
+  axis_lanes<needs, P>(py, a.ny, wy);
+  axis_lanes<needs, P>(pz, a.nz, wz);
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
+  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
+  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
+  for (int k = 0; k < 4; ++k) {
+    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
+      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
+      t00 += wy.w[j] * s0;
+      if constexpr (grad || hess) {
+        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
+        t10 += wy.w[j] * s1;
+        t01 += wy.dw[j] * s0;
+        if constexpr (hess) {
+          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
+          t20 += wy.w[j] * s2;
+          t11 += wy.dw[j] * s1;
+          t02 += wy.d2w[j] * s0;
+        }
+      }
+    }
+    v += wz.w[k] * t00;
+    if constexpr (grad || hess) {
+      gx += wz.w[k] * t10;
+      gy += wz.w[k] * t01;
+      gz += wz.dw[k] * t00;
+    }
+    if constexpr (hess) {
+      hxx += wz.w[k] * t20;
+      hxy += wz.w[k] * t11;
+      hyy += wz.w[k] * t02;
+      hxz += wz.dw[k] * t10;
+      hyz += wz.dw[k] * t01;
+      hzz += wz.d2w[k] * t00;
+    }
+  }
+  v += ref;
+  [[maybe_unused]] vf k1{}, k2{};
+  [[maybe_unused]] vi valid{};
+  if constexpr ((needs & batch_curvatures) != 0)
+    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
+  std::uint32_t scalar = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (std::size_t(l) >= count) break;
+    if (ok[l] == 0) {
+      scalar |= 1u << l;
+      continue;
+    }
+    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
+    if (a.values) a.values[i] = v[l];
+    if (a.out) {
+      Derivatives<float>& d = a.out[i];
+      d.value = v[l];
+      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
+      else d.gradient = glm::vec3(0.0f);
+      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
+      else d.hessian = glm::mat3(0.0f);
+    }
+    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
+  }
+  return scalar;
+}
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.sign * ((a.scale * v + a.offset) - a.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
+}
+// ---- end endocast/sampling/detail/bspline_lanes.inl ----
+#undef ENDOCAST_INSIDE_BATCH_LANES
+}  // namespace endocast::detail::simd_avx2
+ENDOCAST_DETAIL_TARGET_END
+#endif
+
+namespace endocast {
+namespace detail {
+
+template <class T, class real>
+bool batch_vectorisable(const CubicBSplineSampler<T, real>& s) noexcept {
+  const glm::u64vec3& n = s.volume().size();
+  return std::is_same_v<real, float> && n.x >= 5 && n.y >= 4 && n.z >= 4 &&
+         s.volume().voxel_count() < (std::uint64_t(1) << 31) - 1;
+}
+
+// The points ordered by the 4 x 4 column of voxel rows (y, z) they fall in, by a counting sort:
+// neighbours in that order share stencil rows, so a batch of scattered points reads the volume
+// through the caches (scattered points in a volume larger than the caches gain most).
+template <class T, class P>
+std::vector<std::uint32_t> slab_order(const glm::u64vec3& n, const detail::BatchArgs<T, P>& a, std::size_t count) {
+  const std::uint32_t by = std::uint32_t(n.y / 4 + 1), bz = std::uint32_t(n.z / 4 + 1);
+  auto key = [&](std::size_t i) {
+    const P y = a.y[i * a.stride], z = a.z[i * a.stride];
+    const std::uint32_t ky = y > P(0) ? std::min(std::uint32_t(std::min(y, P(n.y))) / 4, by - 1) : 0u;  // NaN: 0
+    const std::uint32_t kz = z > P(0) ? std::min(std::uint32_t(std::min(z, P(n.z))) / 4, bz - 1) : 0u;
+    return kz * by + ky;
+  };
+  std::vector<std::uint32_t> start(std::size_t(by) * bz + 1, 0u), order(count);
+  for (std::size_t i = 0; i < count; ++i) ++start[key(i) + 1];
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  for (std::size_t i = 0; i < count; ++i) order[start[key(i)]++] = std::uint32_t(i);
+  return order;
+}
+
+// Runs the lane kernel of `path` over all points, then sample() for the lanes it left.
+template <unsigned needs, class T, class real, class P, class Scalar>
+void run_batch(const CubicBSplineSampler<T, real>& s, const detail::BatchArgs<T, P>& a, std::size_t count, SimdPath path,
+               Scalar&& scalar) {
+  path = resolved_simd_path(path);
+  if constexpr (ENDOCAST_SIMD_X86 && std::is_same_v<real, float>) {
+    if (path != SimdPath::Scalar && batch_vectorisable(s)) {
+#if ENDOCAST_SIMD_X86
+      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
+      std::vector<std::uint32_t> order;
+      detail::BatchArgs<T, P> sorted = a;
+      if (count >= 4096 && count < 0xffffffffu && s.volume().voxel_count() * sizeof(T) > (std::uint64_t(1) << 21)) {
+        order = slab_order(s.volume().size(), a, count);
+        sorted.order = order.data();
+      }
+      for (std::size_t first = 0; first < count; first += w) {
+        const std::size_t m = std::min(w, count - first);
+        std::uint32_t left = path == SimdPath::Avx512 ? simd_avx512::bspline_block<needs, T, P>(sorted, first, m)
+                                                      : simd_avx2::bspline_block<needs, T, P>(sorted, first, m);
+        for (; left; left &= left - 1) {
+          const std::size_t i = first + std::size_t(__builtin_ctz(left));
+          scalar(sorted.order ? sorted.order[i] : i);
+        }
+      }
+      return;
+#endif
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i) scalar(i);
+}
+
+template <class T, class real, class P>
+detail::BatchArgs<T, P> batch_args(const CubicBSplineSampler<T, real>& s, const P* x, const P* y, const P* z,
+                                   std::size_t stride) noexcept {
+  const glm::u64vec3& n = s.volume().size();
+  return {s.volume().data(), std::int32_t(n.x), std::int32_t(n.y), std::int32_t(n.z), x, y, z, stride, nullptr, nullptr, nullptr, 1.0f, 0.0f, nullptr};
+}
+
+}  // namespace detail
+
+/// Value, gradient and/or Hessian (`needs`) at `count` index points: out[i] is what
+/// `sampler.sample<needs>(points[i])` gives, within the file comment's bound.
+template <unsigned needs = NeedAll, class T, class real, class P>
+void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
+                 Derivatives<real>* out, SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
+  if constexpr (std::is_same_v<real, float>) a.out = out;
+  detail::run_batch<needs>(sampler, a, count, path, [&](std::size_t i) { out[i] = sampler.template sample<needs>(points[i]); });
+}
+
+/// As above, and the principal curvatures k1 >= k2 of the iso-surface through each point
+/// (`principal_curvatures()` of the sampled gradient and Hessian, seen from `orientation`).
+template <class T, class real, class P>
+void sample_many(const CubicBSplineSampler<T, real>& sampler, const glm::vec<3, P>* points, std::size_t count,
+                 Derivatives<real>* out, PrincipalCurvatures<real>* curvatures,
+                 Orientation orientation = Orientation::FromLow, real min_gradient = real(1e-6),
+                 SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, &points[0].x, &points[0].y, &points[0].z, 3);
+  if constexpr (std::is_same_v<real, float>) {
+    a.out = out, a.curvatures = curvatures;
+    a.orientation = float(static_cast<int>(orientation)), a.min_gradient = min_gradient;
+  }
+  detail::run_batch<NeedAll | detail::batch_curvatures>(sampler, a, count, path, [&](std::size_t i) {
+    out[i] = sampler.template sample<NeedAll>(points[i]);
+    curvatures[i] = principal_curvatures(out[i].gradient, out[i].hessian, orientation, min_gradient);
+  });
+}
+
+/// The ray-packet form: the value at the `count` index points (x[i], y[i], z[i]).
+template <class T, class real, class P>
+void sample_values(const CubicBSplineSampler<T, real>& sampler, const P* x, const P* y, const P* z, std::size_t count,
+                   real* values, SimdPath path = SimdPath::Best) {
+  static_assert(std::is_floating_point_v<P>, "points of float or double");
+  if (count == 0) return;
+  auto a = detail::batch_args(sampler, x, y, z, 1);
+  if constexpr (std::is_same_v<real, float>) a.values = values;
+  detail::run_batch<NeedValue>(sampler, a, count, path, [&](std::size_t i) {
+    values[i] = sampler.template sample<NeedValue>(glm::vec<3, P>(x[i], y[i], z[i])).value;
+  });
+}
+
+}  // namespace endocast
+// ---- end endocast/sampling/cubic_bspline_batch.hpp ----
+// ---- begin endocast/sampling/gpu_bspline.hpp ----
+/// @file gpu_bspline.hpp
+/// @brief The GPU formulation of the tricubic B-spline, run on the CPU: the same shared source
+/// (kernels/gpu_bspline.inl) that the GLSL emitter writes, fed by an emulated texture unit, so
+/// that its error against the 64-tap form is measured here.
+///
+/// Value: 8 trilinear fetches; gradient: 8 per component (24); Hessian: 12 per diagonal entry
+/// and 8 per mixed entry (60), finite at every fractional position including 0.5 (see the
+/// kernel file). Frame: index space. Border rule: clamp to edge, as CubicBSplineSampler.
+/// Error against the 64-tap sampler: rounding only when the texture unit interpolates exactly
+/// (`weight_bits` = 0, as Mesa's llvmpipe); with 8-bit weights (`weight_bits` = 8, as NVIDIA
+/// hardware) the fetch positions are quantised to 1/256 voxel and the error grows to a few 1e-3
+/// of the local intensity range for values (docs/kernels.md gives the measured figures).
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/sampling/trilinear.hpp ----
+/// @file trilinear.hpp
+/// @brief Trilinear interpolation, the baseline filter, with central-difference gradients.
+///
+/// Frame: index space (voxel centres at integers). Border rule: clamp to edge, as the cubic
+/// samplers and GL_CLAMP_TO_EDGE. Value: exact trilinear interpolation (reproduces affine data;
+/// C0 only). Gradient: central differences of the interpolated field one voxel apart,
+/// (f(p + e) - f(p - e)) / 2 per axis, the "central difference of surrounding samples" of the
+/// paper; exact for affine data, O(h^2) for smooth data. No Hessian: curvature needs the cubic
+/// B-spline. A non-finite point gives NaN.
+/// `weight_bits` > 0 rounds the interpolation weights to that many fractional bits, as GPU
+/// texture units do (8 on current NVIDIA hardware); 0 keeps them exact.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Trilinear sampler over a volume view; cheap to copy, the caller keeps the voxels alive.
+template <class T, class real = float>
+class TrilinearSampler {
+  static_assert(std::is_same_v<real, float> || std::is_same_v<real, double>, "real is float or double");
+
+public:
+  using vec3 = glm::vec<3, real>;
+
+  TrilinearSampler() = default;
+  template <class V>
+  explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit TrilinearSampler(Volume<U>&&, int = 0) = delete;
+  template <class U>
+  explicit TrilinearSampler(const Volume<U>&&, int = 0) = delete;
+
+  /// Interpolated value at index position p.
+  [[nodiscard]] real value(const vec3& p) const noexcept {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return std::numeric_limits<real>::quiet_NaN();
+    const glm::u64vec3& n = view_.size();
+    const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
+    const std::int64_t stride[3] = {1, nx, nxy};
+    std::int64_t offset = 0, step[3];
+    real a[3];
+    for (int k = 0; k < 3; ++k) {
+      const real q = std::min(std::max(p[k], real(0)), real(n[k] - 1));
+      const auto i = static_cast<std::int64_t>(q);  // the floor: q >= 0, and no libm call
+      offset += i * stride[k];
+      step[k] = i + 1 < static_cast<std::int64_t>(n[k]) ? stride[k] : 0;  // the far corner clamped at the edge
+      a[k] = q - static_cast<real>(i);
+      if (bits_ > 0) {
+        const real scale = real(std::int64_t{1} << bits_);
+        a[k] = std::round(a[k] * scale) / scale;
+      }
+    }
+    const T* d = view_.data() + offset;
+    const std::int64_t sx = step[0], sy = step[1], sz = step[2];
+    auto at = [&](std::int64_t o) { return static_cast<real>(d[o]); };
+    const real c00 = at(0) + a[0] * (at(sx) - at(0));
+    const real c10 = at(sy) + a[0] * (at(sx + sy) - at(sy));
+    const real c01 = at(sz) + a[0] * (at(sx + sz) - at(sz));
+    const real c11 = at(sy + sz) + a[0] * (at(sx + sy + sz) - at(sy + sz));
+    const real c0 = c00 + a[1] * (c10 - c00), c1 = c01 + a[1] * (c11 - c01);
+    return c0 + a[2] * (c1 - c0);
+  }
+
+  /// Central-difference gradient (per index step).
+  [[nodiscard]] vec3 gradient(const vec3& p) const noexcept {
+    vec3 g;
+    for (int k = 0; k < 3; ++k) {
+      vec3 e(real(0));
+      e[k] = real(1);
+      g[k] = real(0.5) * (value(p + e) - value(p - e));
+    }
+    return g;
+  }
+
+  template <unsigned needs = NeedValue | NeedGradient>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    static_assert((needs & NeedHessian) == 0, "the trilinear filter has no Hessian; use the cubic B-spline");
+    Derivatives<real> d;
+    if constexpr ((needs & NeedValue) != 0) d.value = value(p);
+    if constexpr ((needs & NeedGradient) != 0) d.gradient = gradient(p);
+    return d;
+  }
+
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+  [[nodiscard]] int weight_bits() const noexcept { return bits_; }
+
+private:
+  VolumeView<const T> view_;
+  int bits_ = 0;
+};
+
+}  // namespace endocast
+// ---- end endocast/sampling/trilinear.hpp ----
+
+namespace endocast {
+
+/// Tricubic B-spline by the GPU formulation over an emulated trilinear texture unit.
+template <class T, class real = float>
+class GpuBSplineSampler {
+public:
+  using vec3 = glm::vec<3, real>;
+  using mat3 = glm::mat<3, 3, real>;
+
+  GpuBSplineSampler() = default;
+  template <class V>
+  explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
+  template <class U>
+  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
+
+  template <unsigned needs = NeedAll>
+  [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
+    detail::shared::SharedKernels<real, GpuBSplineSampler> k{this};
+    Derivatives<real> d;
+    if constexpr ((needs & NeedValue) != 0) d.value = k.endocast_gpu_value(p);
+    if constexpr ((needs & NeedGradient) != 0) d.gradient = k.endocast_gpu_gradient(p);
+    if constexpr ((needs & NeedHessian) != 0) d.hessian = k.endocast_gpu_hessian(p);
+    return d;
+  }
+  [[nodiscard]] real value(const vec3& p) const noexcept { return sample<NeedValue>(p).value; }
+
+  /// The emulated texture unit (used by the shared kernels).
+  [[nodiscard]] real fetch_linear(const vec3& p) const noexcept { return linear_.value(p); }
+
+private:
+  TrilinearSampler<T, real> linear_;
+};
+
+/// The 64-tap form of the shared source (kernels/bspline_taps.inl), run on the CPU: the
+/// reference that the GLSL taps kernel is compared with on real GL.
+template <class T, class real = float>
+class SharedTapsSampler {
+public:
+  using vec3 = glm::vec<3, real>;
+
+  SharedTapsSampler() = default;
+  template <class V>
+  explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit SharedTapsSampler(Volume<U>&&) = delete;
+  template <class U>
+  explicit SharedTapsSampler(const Volume<U>&&) = delete;
+
+  [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+      const real nan = std::numeric_limits<real>::quiet_NaN();
+      return {nan, vec3(nan), glm::mat<3, 3, real>(nan)};
+    }
+    detail::shared::SharedKernels<real, SharedTapsSampler> k{this};
+    Derivatives<real> d;
+    vec3 q;
+    for (int a = 0; a < 3; ++a) q[a] = std::min(std::max(p[a], real(-2)), real(view_.size()[a]) + 1);
+    k.endocast_bspline_taps(q, d.value, d.gradient, d.hessian);
+    return d;
+  }
+  [[nodiscard]] real fetch_texel(const glm::ivec3& i) const noexcept {
+    const glm::u64vec3& n = view_.size();
+    auto c = [](int v, std::uint64_t size) { return static_cast<std::uint64_t>(std::min<std::int64_t>(std::max(v, 0), static_cast<std::int64_t>(size) - 1)); };
+    return static_cast<real>(view_(c(i.x, n.x), c(i.y, n.y), c(i.z, n.z)));
+  }
+
+private:
+  VolumeView<const T> view_;
+};
+
+}  // namespace endocast
+// ---- end endocast/sampling/gpu_bspline.hpp ----
+// ray: crossings along rays and the transition classifier
+// ---- begin endocast/ray/bisect_crossings.hpp ----
+/// @file ray/bisect_crossings.hpp
+/// @brief The bracket bisection of hit_search.hpp for many rays at once (the ray packets of the
+/// CPU renderer): a bracket inside one voxel cell is bisected on its 4^3 stencil gathered once
+/// (the SIMD cell kernel of sampling/detail/bspline_lanes.inl), the others by batched samples.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
+
+
+namespace endocast {
+
+/// Which side of a crossing a sampled value lies on, for `bisect_crossings()`: g = sign *
+/// ((scale * value + offset) - iso), the far side where g >= 0 (a NaN value: the near side).
+/// scale and offset map stored values to the threshold's units (a volume's rescale, for HU).
+struct CrossingTest {
+  float scale = 1.0f, offset = 0.0f, iso = 0.0f, sign = 1.0f;
+};
+
+/// Bisection of crossings along many rays (the ray-packet form of hit_search.hpp's
+/// Refinement::Bisection): ray i runs through the index points origins[i] + directions[i] t,
+/// its bracket [lo[i], hi[i]] (t) has the near side of `test` at lo and the far side at hi;
+/// each of its steps[i] halvings samples the midpoint, rounded to float index coordinates as
+/// `sample_values()` takes them, and keeps the half that holds the crossing. lo and hi are
+/// updated in place; the refined crossing is their midpoint.
+///
+/// A bracket inside one voxel cell (the fraction's floor the same at both ends, the stencil
+/// inside the volume) has its 4^3 stencil gathered once for all its steps; the others take
+/// batched steps (`sample_values()`) until theirs is. Error: the samples are sample_values()'s
+/// (within its bound of sample(), in the same sums); a point rounded to float may leave the
+/// cell by an ulp, where the cell's polynomial, continued, differs from its neighbour's by
+/// O(ulp^3) (the B-spline is C2). Degenerate: steps <= 0 leaves a ray alone; a NaN value
+/// counts as the near side; non-finite rays go through sample().
+template <class T>
+void bisect_crossings(const CubicBSplineSampler<T, float>& sampler, const glm::dvec3* origins, const glm::dvec3* directions,
+                      double* lo, double* hi, const int* steps, std::size_t count, const CrossingTest& test,
+                      SimdPath path = SimdPath::Best) {
+  const glm::vec<3, std::int64_t> n(sampler.volume().size());
+  path = resolved_simd_path(path);
+  const bool lanes = ENDOCAST_SIMD_X86 && path != SimdPath::Scalar && detail::batch_vectorisable(sampler);
+  auto far = [&](float v) { return test.sign * ((test.scale * v + test.offset) - test.iso) >= 0.0f; };
+  constexpr std::size_t chunk = 64;  // rays at a time, on the stack: a call for one ray allocates nothing
+  for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
+    const std::size_t m = std::min(chunk, count - c0);
+    const glm::dvec3 *o = origins + c0, *d = directions + c0;
+    double *l = lo + c0, *h = hi + c0;
+    auto point = [&](std::size_t i, double t) { return glm::vec3(o[i] + d[i] * t); };
+    int left[chunk];
+    glm::ivec3 cells[chunk];
+    std::uint32_t local[chunk], stepping[chunk];
+    float xs[chunk], ys[chunk], zs[chunk], values[chunk];
+    std::size_t locals = 0, stepped = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      left[i] = steps[c0 + i];
+      if (left[i] > 0) stepping[stepped++] = std::uint32_t(i);
+    }
+    while (stepped > 0) {
+      // the rays whose bracket has come to lie in one inner cell leave for the cell kernel
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < stepped; ++j) {
+        const std::uint32_t i = stepping[j];
+        if (lanes) {
+          const glm::vec3 a = point(i, l[i]), b = point(i, h[i]);
+          const glm::vec<3, std::int64_t> ca(glm::floor(a)), cb(glm::floor(b));
+          const bool finite = std::isfinite(a.x + a.y + a.z) && std::isfinite(b.x + b.y + b.z);
+          if (finite && ca == cb && glm::all(glm::greaterThanEqual(ca, glm::vec<3, std::int64_t>(1))) &&
+              glm::all(glm::lessThan(ca + std::int64_t(2), n))) {
+            cells[i] = glm::ivec3(ca);
+            local[locals++] = i;
+            continue;
+          }
+        }
+        stepping[kept++] = i;
+      }
+      if (kept == 0) break;
+      // one batched step for the others
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        const glm::vec3 p = point(i, 0.5 * (l[i] + h[i]));
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z;
+      }
+      sample_values(sampler, xs, ys, zs, kept, values, path);
+      stepped = 0;
+      for (std::size_t j = 0; j < kept; ++j) {
+        const std::uint32_t i = stepping[j];
+        (far(values[j]) ? h[i] : l[i]) = 0.5 * (l[i] + h[i]);
+        if (--left[i] > 0) stepping[stepped++] = i;
+      }
+    }
+#if ENDOCAST_SIMD_X86
+    if (locals > 0) {
+      const auto size = sampler.volume().size();
+      const detail::BisectArgs<T> a{sampler.volume().data(), std::int32_t(size.x), std::int32_t(size.y), o, d, l, h,
+                                    cells, left, local, test.scale, test.offset, test.iso, test.sign};
+      const std::size_t w = path == SimdPath::Avx512 ? 16 : 8;
+      for (std::size_t first = 0; first < locals; first += w) {
+        const std::size_t k = std::min(w, locals - first);
+        if (path == SimdPath::Avx512) detail::simd_avx512::bisect_block<T>(a, first, k);
+        else detail::simd_avx2::bisect_block<T>(a, first, k);
+      }
+    }
+#endif
+  }
+}
+
+}  // namespace endocast
+// ---- end endocast/ray/bisect_crossings.hpp ----
+// ---- begin endocast/ray/hit_search.hpp ----
+/// @file hit_search.hpp
+/// @brief First-crossing search along a ray with a fixed step, and refinement of the crossing
+/// by bisection (the paper's hitpoint refinement, 10 steps) or by regula falsi with the Illinois
+/// fix. The shared kernel kernels/hit_search.inl, the same source the GLSL emitter writes.
+///
+/// The field is any callable `real field(glm::vec<3, real> p)`; points are origin + t * dir in
+/// the caller's frame (index or world). `Crossing::Rising` finds f going from below the
+/// threshold to at or above it (air -> tissue), `Crossing::Falling` the reverse (fluid ->
+/// tissue). Guarantees, for any field (steps, plateaus, NaN): the search takes at most
+/// max_march_steps samples and NaN samples never open or close a bracket; refinement never
+/// leaves the bracket and stops after `steps` field evaluations. Error of bisection: at most
+/// (t_hi - t_lo) / 2^(steps + 1). Illinois converges superlinearly on smooth crossings and is
+/// never worse than bisection by more than a factor 2 in steps.
+
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Direction of a threshold crossing along the ray.
+enum class Crossing : int { Rising = 1, Falling = -1 };
+/// Hitpoint refinement method.
+enum class Refinement : int { Bisection, Illinois };
+
+/// The bracket of a crossing: g(t_lo) < 0 <= g(t_hi) with g = sign * (f - threshold).
+template <class real>
+struct Bracket {
+  bool found = false;
+  real t_lo = 0, t_hi = 0, g_lo = 0, g_hi = 0;
+};
+
+/// Most samples one search takes (guards against a step that is tiny against the range).
+inline constexpr int max_march_steps = 1048576;
+
+namespace detail {
+template <class real, class Field>
+struct FieldSource {
+  const Field* f;
+  real field(const glm::vec<3, real>& p) const { return (*f)(p); }
+};
+template <class real, class Field>
+auto field_kernels(const FieldSource<real, Field>& source) {
+  return shared::SharedKernels<real, FieldSource<real, Field>>{&source};
+}
+}  // namespace detail
+
+/// Samples t_start, t_start + step, ... t_end and returns the first bracket of a crossing.
+template <class real, class Field>
+Bracket<real> find_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir,
+                            real t_start, real t_end, real step, real threshold, Crossing crossing) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  Bracket<real> b;
+  b.found = k.endocast_find_crossing(origin, dir, t_start, t_end, step, threshold, real(static_cast<int>(crossing)),
+                                     b.t_lo, b.t_hi, b.g_lo, b.g_hi);
+  return b;
+}
+
+/// Refines a bracket from find_crossing; returns t inside [t_lo, t_hi].
+template <class real, class Field>
+real refine_crossing(const Field& field, const glm::vec<3, real>& origin, const glm::vec<3, real>& dir, real threshold,
+                     Crossing crossing, const Bracket<real>& b, Refinement method = Refinement::Bisection,
+                     int steps = 10) {
+  const detail::FieldSource<real, Field> source{&field};
+  auto k = detail::field_kernels(source);
+  const real sign = real(static_cast<int>(crossing));
+  if (method == Refinement::Bisection)
+    return k.endocast_refine_bisection(origin, dir, threshold, sign, b.t_lo, b.t_hi, steps);
+  return k.endocast_refine_illinois(origin, dir, threshold, sign, b.t_lo, b.t_hi, b.g_lo, b.g_hi, steps);
+}
+
+/// Maximum of `count` samples of the field at p + dir * step * i, i = 1..count (NaN samples
+/// are skipped; -3e38 if all are NaN).
+template <class real, class Field>
+real max_along(const Field& field, const glm::vec<3, real>& p, const glm::vec<3, real>& dir, real step, int count) {
+  const detail::FieldSource<real, Field> source{&field};
+  return detail::field_kernels(source).endocast_max_along(p, dir, step, count);
+}
+
+}  // namespace endocast
+// ---- end endocast/ray/hit_search.hpp ----
+// ---- begin endocast/ray/transition_classifier.hpp ----
+/// @file transition_classifier.hpp
+/// @brief The probability that a first hit is the partial-volume layer between air and tagged
+/// fluid rather than the air-tissue wall (section 3.2 of the paper), from the maximum
+/// intensity behind the surface, the gradient magnitude and the alignment of the normal with
+/// gravity. The shared kernel kernels/transition_classifier.inl, as the GLSL emitter writes it.
+///
+/// p = c_mip * (1 - w_gradient (1 - c_gradient)) * (1 - w_gravity (1 - c_gravity)), each cue a
+/// clamped linear ramp between two edges. The MIP cue gates: no high intensity within
+/// `mip_samples` * `mip_step_mm` behind the surface, no fluid (p = 0). The gradient and gravity
+/// cues lower p where the boundary is soft or tilted. Units: HU, HU/mm, mm. NaN cues count as
+/// no evidence (a NaN MIP gives p = 0).
+
+#include <cstdint>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// How p is found. `Paper`: the three cues with fixed edges, blended as the paper does.
+/// `Levels` (the default): the volume's measured fluid levels (tagging.hpp) decide where the
+/// evidence is clear, the cues (with edges derived from the volume) elsewhere, and p is decided
+/// through [decide_lo, decide_hi] rather than blended.
+enum class ClassifierMode : std::uint8_t { Paper = 0, Levels = 1 };
+
+/// Parameters of the classifier. A NaN field is derived from the volume when a renderer
+/// resolves its parameters (`CleansingRenderer::resolve`, docs/cleansing.md "Defaults"):
+/// the MIP and film edges from the tissue peak and the pools' 10th percentile, the gradient edges from
+/// the measured air-fluid edge (HU per mm of its 10-90 % rise), the MIP step from the spacing.
+/// `paper()` gives the fixed values of the paper's method (12-bit CT, fluid +500..+1200 HU,
+/// voxels near 0.7 mm).
+struct TransitionParams {
+  ClassifierMode mode = ClassifierMode::Levels;
+  double mip_lo_hu = std::numeric_limits<double>::quiet_NaN();   ///< below: no tagged material behind
+  double mip_hi_hu = std::numeric_limits<double>::quiet_NaN();   ///< above: tagged material for sure
+  double gradient_lo = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: p lowered below
+  double gradient_hi = std::numeric_limits<double>::quiet_NaN(); ///< HU/mm: an air-fluid edge
+  double align_lo = 0.3;           ///< dot(normal, up) below which the gravity cue is 0
+  double align_hi = 0.9;           ///< ... and above which it is 1
+  double w_gradient = 0.5;         ///< how much a soft edge lowers p (0: ignored)
+  double w_gravity = 0.5;          ///< how much a tilted normal lowers p (0: ignored)
+  int mip_samples = 5;             ///< n samples behind the surface (the paper: 4-6 voxel layers)
+  double mip_step_mm = std::numeric_limits<double>::quiet_NaN();  ///< spacing of the MIP samples
+  double level_tolerance_voxels = 1.5;  ///< Levels: a hit this close to a level plane (voxels along gravity) lies on it
+  double film_lo_hu = std::numeric_limits<double>::quiet_NaN();  ///< Levels: on a level, a MIP above this ...
+  double film_hi_hu = std::numeric_limits<double>::quiet_NaN();  ///< ... ramping to this is fluid, however thin
+  double decide_lo = 0.35;         ///< Levels: p below this becomes 0 ...
+  double decide_hi = 0.65;         ///< ... above this 1, linear between
+
+  /// The paper's classifier with its fixed cue edges.
+  static TransitionParams paper() {
+    TransitionParams q;
+    q.mode = ClassifierMode::Paper;
+    q.mip_lo_hu = 250.0, q.mip_hi_hu = 450.0;
+    q.gradient_lo = 500.0, q.gradient_hi = 900.0;  // air-tissue about 700 HU/mm, air-fluid 950 on the paper phantom
+    q.mip_step_mm = 0.8;
+    q.film_lo_hu = 100.0, q.film_hi_hu = 150.0;  // not used by the paper's mode; set so nothing is left to derive
+    return q;
+  }
+};
+
+/// p from the three cues.
+template <class real>
+real transition_probability(real mip_hu, real gradient_hu_per_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_transition_probability(mip_hu, gradient_hu_per_mm, up_alignment, real(q.mip_lo_hu), real(q.mip_hi_hu),
+                                           real(q.gradient_lo), real(q.gradient_hi), real(q.align_lo),
+                                           real(q.align_hi), real(q.w_gradient), real(q.w_gravity));
+}
+
+/// The cues and p at a hit point of a field in HU over world mm: MIP along -normal (into the
+/// wall), |gradient|, and dot(normal, up). `normal` is the unit normal towards the viewer.
+template <class real, class Field>
+real classify_transition(const Field& field_hu, const glm::vec<3, real>& point, const glm::vec<3, real>& normal,
+                         real gradient_hu_per_mm, const glm::vec<3, real>& up, const TransitionParams& q) {
+  const real mip = max_along(field_hu, point, -normal, real(q.mip_step_mm), q.mip_samples);
+  return transition_probability(mip, gradient_hu_per_mm, glm::dot(normal, up), q);
+}
+
+/// The level evidence (ClassifierMode::Levels): level cue x film cue (the MIP over the film
+/// edges) x gravity cue, from the distance in mm from the hit to its brick's level plane
+/// (negative or NaN: no level there) and dot(normal, up).
+template <class real>
+real level_evidence(real mip_hu, real level_distance_mm, real tolerance_mm, real up_alignment, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_evidence(mip_hu, real(q.film_lo_hu), real(q.film_hi_hu), level_distance_mm, tolerance_mm, up_alignment,
+                                   real(q.align_lo), real(q.align_hi));
+}
+
+/// The level-aware p: the larger of the level evidence and the cues' p, decided through
+/// [decide_lo, decide_hi].
+template <class real>
+real level_probability(real p_cues, real evidence, const TransitionParams& q) {
+  detail::shared::SharedKernels<real, void> k{};
+  return k.endocast_level_probability(p_cues, evidence, real(q.decide_lo), real(q.decide_hi));
+}
+
+}  // namespace endocast
+// ---- end endocast/ray/transition_classifier.hpp ----
+// analysis: what a volume holds
+// ---- begin endocast/analysis/centreline.hpp ----
+/// @file centreline.hpp
+/// @brief The colon lumen of any CT colonography volume and its centreline, per connected segment.
+///
+/// `find_centreline(volume, params)` works on a grid of cells about `cell_mm` wide (blocks of
+/// voxels averaged in HU):
+///  1. lumen cells: air (mean below `air_hu`) and tagged fluid (mean above `fluid_hu`) that is
+///     connected to air, 6-connected;
+///  2. components: those touching the volume's side faces (x or y of the index grid: the air
+///     around the body) are left out, so are lung bases (touching the superior face with most of
+///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
+///     `seed` only the component nearest to it is kept;
+///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
+///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
+///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
+///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
+///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
+///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
+///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
+/// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
+/// of the true centreline (docs/centreline.md has the measured figures and the command).
+/// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
+/// neither air nor fluid.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/detail/json_writer.hpp ----
+// A small streaming JSON writer (objects, arrays, strings, numbers) for reports and ground
+// truth. Numbers are written with the shortest round-trip form; NaN and infinities as null.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace endocast::detail {
+
+class JsonWriter {
+public:
+  void object_begin() { value_prefix(); out_ += '{'; first_.push_back(true); }
+  void object_end() { close('}'); }
+  void array_begin() { value_prefix(); out_ += '['; first_.push_back(true); }
+  void array_end() { close(']'); }
+  void key(const std::string& k) {
+    separator();
+    quote(k);
+    out_ += ':';
+    after_key_ = true;
+  }
+  void string(const std::string& s) { value_prefix(); quote(s); }
+  void number(double v) {
+    value_prefix();
+    out_ += std::isfinite(v) ? format_double(v) : std::string("null");
+  }
+  void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
+  void null() { value_prefix(); out_ += "null"; }
+  [[nodiscard]] const std::string& str() const noexcept { return out_; }
+
+private:
+  void separator() {
+    if (!first_.empty()) {
+      if (!first_.back()) out_ += ',';
+      first_.back() = false;
+    }
+  }
+  void value_prefix() {
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    separator();
+  }
+  void close(char c) {
+    first_.pop_back();
+    out_ += c;
+  }
+  void quote(const std::string& s) {
+    out_ += '"';
+    for (const char ch : s) {
+      const auto c = static_cast<unsigned char>(ch);
+      if (c == '"' || c == '\\') out_ += '\\', out_ += ch;
+      else if (c == '\n') out_ += "\\n";
+      else if (c < 0x20) {
+        const char* hex = "0123456789abcdef";
+        out_ += "\\u00";
+        out_ += hex[c >> 4];
+        out_ += hex[c & 15];
+      } else out_ += ch;
+    }
+    out_ += '"';
+  }
+  std::string out_;
+  std::vector<bool> first_;
+  bool after_key_ = false;
+};
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/json_writer.hpp ----
+// ---- begin endocast/io/detail/vtk_xml.hpp ----
+// VTK XML PolyData (.vtp), ASCII: points, polylines or triangles, and named point arrays. What
+// ParaView, 3D Slicer and vtkXMLPolyDataReader read; shared by the mesh and centreline writers.
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace endocast::detail {
+
+struct VtpArray {
+  std::string name;
+  std::string type = "Float32";  // VTK's type name: Float32, Float64, UInt8, Int32
+  int components = 1;
+  std::vector<double> values;  // components per point, points in order
+};
+
+// `cells` lists each cell's point ids; `lines` picks <Lines> (polylines) over <Polys>.
+inline std::string vtp_document(const std::vector<glm::dvec3>& points, const std::vector<std::vector<std::uint32_t>>& cells,
+                                bool lines, const std::vector<VtpArray>& arrays) {
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
+  out += "<Piece NumberOfPoints=\"" + std::to_string(points.size()) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
+         std::to_string(lines ? cells.size() : 0) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"" +
+         std::to_string(lines ? 0 : cells.size()) + "\">\n";
+  char buf[128];
+  auto number = [&](double v, bool integer) {
+    if (integer) std::snprintf(buf, sizeof buf, "%lld ", static_cast<long long>(v));
+    else std::snprintf(buf, sizeof buf, "%.9g ", v);
+    out += buf;
+  };
+  out += "<PointData";
+  for (const VtpArray& a : arrays)
+    if (a.components == 3 && a.name == "Normals") out += " Normals=\"Normals\"";
+  out += ">\n";
+  for (const VtpArray& a : arrays) {
+    out += "<DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) +
+           "\" format=\"ascii\">\n";
+    const bool integer = a.type.find("Int") != std::string::npos;
+    for (std::size_t i = 0; i < a.values.size(); ++i) {
+      number(a.values[i], integer);
+      if ((i + 1) % 12 == 0) out += "\n";
+    }
+    out += "\n</DataArray>\n";
+  }
+  out += "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const glm::dvec3& p : points) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
+    out += buf;
+  }
+  out += "</DataArray>\n</Points>\n";
+  out += lines ? "<Lines>\n" : "<Polys>\n";
+  out += "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  std::uint64_t offset = 0;
+  std::string offsets;
+  for (const auto& cell : cells) {
+    for (std::uint32_t id : cell) out += std::to_string(id) + " ";
+    out += "\n";
+    offset += cell.size();
+    offsets += std::to_string(offset) + " ";
+  }
+  out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n";
+  out += lines ? "</Lines>\n" : "</Polys>\n";
+  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
+  return out;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/io/detail/vtk_xml.hpp ----
+
+namespace endocast {
+
+/// Knobs of `find_centreline`.
+struct CentrelineParams {
+  double air_hu = -500;            ///< cells darker than this are air
+  double fluid_hu = 200;           ///< cells brighter than this, connected to air, are tagged fluid
+  double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
+  double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
+  double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
+  std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
+  unsigned threads = 0;            ///< 0: all cores
+  /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
+  std::function<void(double)> progress;
+};
+
+/// One connected segment of the lumen and its centreline.
+struct CentrelineSegment {
+  std::vector<glm::dvec3> points_mm;  ///< world (LPS), ordered along the segment
+  double length_mm = 0;
+  double volume_ml = 0;               ///< of the lumen component
+  /// Point and unit tangent at fraction f (0..1) of the length.
+  [[nodiscard]] std::pair<glm::dvec3, glm::dvec3> at(double f) const {
+    if (points_mm.size() < 2) return {points_mm.empty() ? glm::dvec3(0.0) : points_mm.front(), glm::dvec3(0, 0, 1)};
+    const double want = std::clamp(f, 0.0, 1.0) * length_mm;
+    double s = 0;
+    for (std::size_t i = 1; i < points_mm.size(); ++i) {
+      const double l = glm::length(points_mm[i] - points_mm[i - 1]);
+      if (s + l >= want || i + 1 == points_mm.size()) {
+        const double u = l > 0 ? std::clamp((want - s) / l, 0.0, 1.0) : 0.0;
+        const std::size_t a = i >= 3 ? i - 3 : 0, b = std::min(points_mm.size() - 1, i + 2);
+        return {points_mm[i - 1] + (points_mm[i] - points_mm[i - 1]) * u, glm::normalize(points_mm[b] - points_mm[a])};
+      }
+      s += l;
+    }
+    return {points_mm.back(), glm::dvec3(0, 0, 1)};
+  }
+};
+
+/// The result: segments longest first.
+struct Centreline {
+  std::vector<CentrelineSegment> segments;
+  std::string note;  ///< why nothing was found, or what was left out
+};
+
+namespace detail {
+
+struct CentrelineGrid {
+  glm::u64vec3 block{1}, size{0};
+  glm::dvec3 cell_mm{1.0};
+  std::vector<float> hu;  // mean HU per cell (NaN where every voxel was NaN)
+  [[nodiscard]] std::uint64_t at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const { return x + size.x * (y + size.y * z); }
+  [[nodiscard]] glm::u64vec3 cell(std::uint64_t i) const { return {i % size.x, (i / size.x) % size.y, i / (size.x * size.y)}; }
+  [[nodiscard]] glm::dvec3 index_of(std::uint64_t i) const {  // continuous voxel index of the cell's centre
+    const glm::u64vec3 c = cell(i);
+    return (glm::dvec3(c) + 0.5) * glm::dvec3(block) - 0.5;
+  }
+};
+
+template <class T>
+CentrelineGrid centreline_grid(const VolumeView<const T>& v, double cell_mm, unsigned threads) {
+  CentrelineGrid g;
+  const Geometry& geo = v.geometry();
+  for (int a = 0; a < 3; ++a) {
+    g.block[a] = std::max<std::uint64_t>(1, std::uint64_t(std::llround(cell_mm / geo.spacing[a])));
+    g.block[a] = std::min(g.block[a], geo.size[a]);
+    g.size[a] = geo.size[a] / g.block[a];  // whole blocks only: the last partial one is dropped
+    g.cell_mm[a] = double(g.block[a]) * geo.spacing[a];
+  }
+  g.hu.assign(g.size.x * g.size.y * g.size.z, 0.0f);
+  const Rescale r = v.rescale();
+  parallel_for(g.size.z, threads, [&](std::uint64_t cz) {
+    std::vector<double> sum(g.size.x * g.size.y, 0.0);
+    std::vector<std::uint32_t> count(sum.size(), 0);
+    for (std::uint64_t z = cz * g.block.z; z < (cz + 1) * g.block.z; ++z)
+      for (std::uint64_t y = 0; y < g.size.y * g.block.y; ++y) {
+        const T* row = v.data() + v.offset(0, y, z);
+        const std::uint64_t cy = y / g.block.y;
+        for (std::uint64_t x = 0; x < g.size.x * g.block.x; ++x) {
+          const double value = double(row[x]);
+          if (std::isnan(value)) continue;
+          const std::uint64_t c = x / g.block.x + g.size.x * cy;
+          sum[c] += value, ++count[c];
+        }
+      }
+    for (std::uint64_t c = 0; c < sum.size(); ++c)
+      g.hu[c + sum.size() * cz] =
+          count[c] ? float(r.to_hu(sum[c] / count[c])) : std::numeric_limits<float>::quiet_NaN();
+  });
+  return g;
+}
+
+// 26-neighbourhood offsets with their lengths in mm
+struct Neighbours {
+  std::vector<std::int64_t> offset;
+  std::vector<glm::i64vec3> step;
+  std::vector<float> length;
+  explicit Neighbours(const CentrelineGrid& g) {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy && !dz) continue;
+          step.push_back({dx, dy, dz});
+          offset.push_back(dx + std::int64_t(g.size.x) * (dy + std::int64_t(g.size.y) * dz));
+          length.push_back(float(glm::length(glm::dvec3(dx, dy, dz) * g.cell_mm)));
+        }
+  }
+};
+
+inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const glm::i64vec3& d) {
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t v = std::int64_t(c[a]) + d[a];
+    if (v < 0 || v >= std::int64_t(g.size[a])) return false;
+  }
+  return true;
+}
+
+// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
+template <class Weight>
+std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
+                            const std::vector<std::uint64_t>& sources, const Weight& weight,
+                            std::vector<std::uint32_t>* parent = nullptr) {
+  const Neighbours nb(g);
+  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
+  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
+  using Item = std::pair<float, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[i]) continue;
+    const glm::u64vec3 c = g.cell(i);
+    for (std::size_t k = 0; k < nb.offset.size(); ++k) {
+      if (!inside_grid(g, c, nb.step[k])) continue;
+      const auto j = std::uint32_t(std::int64_t(i) + nb.offset[k]);
+      if (labels[j] != label) continue;
+      const float nd = d + nb.length[k] * weight(j);
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        if (parent) (*parent)[j] = i;
+        queue.push({nd, j});
+      }
+    }
+  }
+  return dist;
+}
+
+inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& p, double spacing) {
+  if (p.size() < 2) return p;
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + glm::length(p[i] - p[i - 1]);
+  const auto n = std::size_t(std::max(1.0, std::ceil(s.back() / spacing)));
+  std::vector<glm::dvec3> out;
+  std::size_t j = 1;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double want = s.back() * double(k) / double(n);
+    while (j + 1 < p.size() && s[j] < want) ++j;
+    const double l = s[j] - s[j - 1];
+    const double u = l > 0 ? std::clamp((want - s[j - 1]) / l, 0.0, 1.0) : 0.0;
+    out.push_back(p[j - 1] + (p[j] - p[j - 1]) * u);
+  }
+  return out;
+}
+
+// Moves each point to the centre of the lumen's cross-section: 24 rays in the plane normal to
+// the path find the wall in the voxels (trilinear): the first point of a run of at least
+// `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
+// thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
+// `reach_mm` and the volume, or that would move by more than half their radius, stay.
+template <class T>
+void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
+              double reach_mm, double wall_run_mm) {
+  if (points.size() < 3) return;
+  const TrilinearSampler<T, double> s(v);
+  const Geometry& geo = v.geometry();
+  const Rescale r = v.rescale();
+  const double step = 0.25 * std::min({geo.spacing.x, geo.spacing.y, geo.spacing.z});
+  const std::vector<glm::dvec3> before = points;
+  parallel_for(points.size(), p.threads, [&](std::uint64_t i) {
+    const glm::dvec3 t = glm::normalize(before[std::min<std::size_t>(i + 2, before.size() - 1)] - before[i >= 2 ? i - 2 : 0]);
+    glm::dvec3 e1 = glm::cross(t, std::abs(t.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+    e1 = glm::normalize(e1);
+    const glm::dvec3 e2 = glm::cross(t, e1);
+    glm::dvec3 c = before[i];
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      glm::dvec3 sum(0.0);
+      double shortest = reach_mm;
+      constexpr int rays = 24;
+      for (int k = 0; k < rays; ++k) {
+        const double a = 6.283185307179586 * k / rays;
+        const glm::dvec3 u = e1 * std::cos(a) + e2 * std::sin(a);
+        double run_start = -1, hit = -1;
+        for (double d = 0; d <= reach_mm; d += step) {
+          const glm::dvec3 x = geo.world_to_index(c + u * d);
+          if (!geo.contains_index(x)) {
+            if (run_start >= 0) hit = run_start;
+            break;  // a section cut by the volume's border has no centre to find: the point stays
+          }
+          const double hu = r.to_hu(s.value(x));
+          const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
+          if (lumen) run_start = -1;
+          else if (run_start < 0) run_start = d;
+          if (run_start >= 0 && d - run_start >= wall_run_mm) {
+            hit = run_start;
+            break;
+          }
+        }
+        if (hit < 0) return;  // open to the side: leave the point
+        sum += c + u * hit;
+        shortest = std::min(shortest, hit);
+      }
+      const glm::dvec3 centre = sum / double(rays);
+      if (glm::length(centre - before[i]) > 0.5 * (shortest + glm::length(centre - c))) return;
+      c = centre;
+    }
+    points[i] = c;
+  });
+}
+
+}  // namespace detail
+
+/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+template <class V>
+Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
+  using namespace detail;
+  const auto v = const_view(volume);
+  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
+  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
+    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
+  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  const Geometry& geo = v.geometry();
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
+  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  report(0.3);  // the pass over every voxel; what follows works on cells
+  Centreline result;
+  const std::uint64_t n = g.hu.size();
+  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
+    result.note = "the volume is too small for a lumen at this cell size";
+    return result;
+  }
+
+  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
+  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
+  std::vector<std::uint8_t> kind(n, Other);
+  for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
+  {
+    std::vector<std::uint32_t> stack;
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (kind[i] == Air) stack.push_back(std::uint32_t(i));
+    const std::int64_t face[6] = {1, -1, std::int64_t(g.size.x), -std::int64_t(g.size.x),
+                                  std::int64_t(g.size.x * g.size.y), -std::int64_t(g.size.x * g.size.y)};
+    const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      const glm::u64vec3 c = g.cell(i);
+      for (int k = 0; k < 6; ++k) {
+        if (!inside_grid(g, c, step[k])) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + face[k]);
+        if (kind[j] == Other && g.hu[j] > params.fluid_hu) kind[j] = Fluid, stack.push_back(j);
+      }
+    }
+  }
+  // 2. components (6-connected), and which to keep
+  std::vector<std::int32_t> label(n, -1);
+  struct Component {
+    std::vector<std::uint32_t> cells;
+    bool side = false, superior = false;
+    std::uint64_t top = 0;
+  };
+  std::vector<Component> comps;
+  double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
+  for (std::uint64_t c = 0; c < 8; ++c) {
+    const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
+                            (c & 4) ? double(geo.size.z - 1) : 0.0);
+    const double z = geo.index_to_world(corner).z;
+    z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+  }
+  const bool patient = geo.has_patient_frame();
+  for (std::uint64_t s = 0; s < n; ++s) {
+    if (kind[s] == Other || label[s] >= 0) continue;
+    Component comp;
+    std::vector<std::uint32_t> stack{std::uint32_t(s)};
+    label[s] = std::int32_t(comps.size());
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      comp.cells.push_back(i);
+      const glm::u64vec3 c = g.cell(i);
+      if (c.x == 0 || c.y == 0 || c.x + 1 == g.size.x || c.y + 1 == g.size.y) comp.side = true;
+      const glm::dvec3 w = geo.index_to_world(g.index_of(i));
+      if (w.z > z_hi - 0.3 * (z_hi - z_lo)) ++comp.top;
+      if (w.z > z_hi - 1.5 * g.cell_mm.z - 1e-9 * std::abs(z_hi)) comp.superior = true;
+      const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+      for (const auto& d : step) {
+        if (!inside_grid(g, c, d)) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + d.x + std::int64_t(g.size.x) * (d.y + std::int64_t(g.size.y) * d.z));
+        if (kind[j] != Other && label[j] < 0) label[j] = label[s], stack.push_back(j);
+      }
+    }
+    comps.push_back(std::move(comp));
+  }
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  std::vector<std::int32_t> keep;
+  int left_side = 0, left_lung = 0, left_small = 0;
+  if (params.seed) {
+    const glm::dvec3 si = geo.world_to_index(*params.seed);
+    double best = std::numeric_limits<double>::max();
+    std::int32_t pick = -1;
+    for (std::size_t c = 0; c < comps.size(); ++c)
+      for (std::uint32_t i : comps[c].cells) {
+        const double d = glm::length((g.index_of(i) - si) * geo.spacing);
+        if (d < best) best = d, pick = std::int32_t(c);
+      }
+    if (pick >= 0) keep.push_back(pick);
+  } else {
+    for (std::size_t c = 0; c < comps.size(); ++c) {
+      const Component& comp = comps[c];
+      if (comp.side) { ++left_side; continue; }
+      if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
+      if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
+      keep.push_back(std::int32_t(c));
+    }
+  }
+  if (keep.empty()) {
+    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
+                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
+                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
+                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
+    return result;
+  }
+
+  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+  std::vector<float> wall(n, 0.0f);
+  for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
+  {
+    const Neighbours nb(g);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const std::uint64_t i = pass == 0 ? k : n - 1 - k;
+        if (wall[i] == 0.0f) continue;
+        const glm::u64vec3 c = g.cell(i);
+        float best = wall[i];
+        for (std::size_t m = 0; m < nb.offset.size(); ++m) {
+          if ((pass == 0) != (nb.offset[m] < 0)) continue;  // forward pass looks back, backward looks ahead
+          if (!inside_grid(g, c, nb.step[m])) continue;  // a lumen cut by the border runs on beyond it
+          best = std::min(best, wall[std::uint64_t(std::int64_t(i) + nb.offset[m])] + nb.length[m]);
+        }
+        wall[i] = best;
+      }
+    }
+  }
+
+  double cells_done = 0, cells_kept = 0;
+  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
+  for (std::int32_t c : keep) {
+    const Component& comp = comps[std::size_t(c)];
+    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
+    cells_done += double(comp.cells.size());
+    auto unit = [](std::uint32_t) { return 1.0f; };
+    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
+    // puts it at the centre of a closed end's cap or of the face that cuts an open one
+    const auto far_from = [&](std::uint64_t from) {
+      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+      std::uint64_t best = from;
+      for (std::uint32_t i : comp.cells)
+        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
+      return best;
+    };
+    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
+    std::vector<std::uint32_t> parent;
+    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+      path.push_back(geo.index_to_world(g.index_of(i)));
+      radius.push_back(wall[i]);
+      if (i == a) break;
+    }
+    if (path.size() < 3) continue;
+    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
+    // nearer the wall than half the segment's median radius
+    std::vector<float> sorted_radius = radius;
+    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
+    const float median_radius = sorted_radius[sorted_radius.size() / 2];
+    std::size_t lo = 0, hi = path.size() - 1;
+    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
+    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
+    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
+    // smooth over about two cells either side (the staircase of the grid), ends pinned
+    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
+                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
+    std::vector<glm::dvec3> smooth(fine.size());
+    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
+      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
+      glm::dvec3 s(0.0);
+      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
+      smooth[std::size_t(i)] = s / double(2 * w + 1);
+    }
+    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
+    recentre(centred, v, params, 60.0, 2.5);
+    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
+    std::vector<glm::dvec3> evened = centred;
+    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
+      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
+    CentrelineSegment seg;
+    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
+    for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
+    seg.volume_ml = double(comp.cells.size()) * cell_ml;
+    result.segments.push_back(std::move(seg));
+  }
+  std::sort(result.segments.begin(), result.segments.end(),
+            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  report(1.0);
+  if (left_side + left_lung + left_small > 0)
+    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
+                  std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
+                  std::to_string(int(params.min_volume_ml)) + " ml";
+  return result;
+}
+
+/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
+/// "volume_ml": V}], "frame": "LPS"}.
+inline std::string centreline_json(const Centreline& c) {
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("frame"); j.string("LPS");
+  j.key("segments"); j.array_begin();
+  for (const CentrelineSegment& s : c.segments) {
+    j.object_begin();
+    j.key("length_mm"); j.number(s.length_mm);
+    j.key("volume_ml"); j.number(s.volume_ml);
+    j.key("points_mm"); j.array_begin();
+    for (const glm::dvec3& p : s.points_mm) {
+      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
+    }
+    j.array_end();
+    j.object_end();
+  }
+  j.array_end();
+  j.object_end();
+  return j.str();
+}
+
+/// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
+/// "arc_length_mm"), for ParaView and 3D Slicer.
+inline std::string centreline_vtp(const Centreline& c) {
+  std::vector<glm::dvec3> points;
+  std::vector<std::vector<std::uint32_t>> lines;
+  detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const auto& p = c.segments[k].points_mm;
+    std::vector<std::uint32_t> line;
+    double s = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (i) s += glm::length(p[i] - p[i - 1]);
+      line.push_back(std::uint32_t(points.size()));
+      points.push_back(p[i]);
+      segment.values.push_back(double(k));
+      arc.values.push_back(s);
+    }
+    lines.push_back(std::move(line));
+  }
+  return detail::vtp_document(points, lines, true, {segment, arc});
+}
+
+}  // namespace endocast
+// ---- end endocast/analysis/centreline.hpp ----
+// ---- begin endocast/analysis/intensity_check.hpp ----
+/// @file intensity_check.hpp
+/// @brief Does a volume look like CT in Hounsfield units? `check_ct_intensities` finds the air
+/// peak and the share of air and bright voxels from the HU histogram and says, in words, what
+/// looks wrong and what to do: air far from -1000 HU (an offset stored without rescale, such as
+/// HU + 1024), no air lumen, no tagged fluid (from a `TaggingMeasurement` when one is given).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+// ---- begin endocast/analysis/tagging.hpp ----
+/// @file tagging.hpp
+/// @brief How a CT colonography volume is tagged, measured from its voxels alone: the air and
+/// soft-tissue peaks, the noise in air, the air-over-fluid edges along gravity (their 10-90 %
+/// rise), the tagged fluid's intensities, the pools' depths, and the fluid levels themselves
+/// (one horizontal plane per pool) with a brick map that tells the ray program where a level
+/// lies. `endocast info --tagging FILE` prints it; the cleansing derives its defaults from it.
+///
+/// Frames: heights are world mm against gravity (height = -dot(x, gravity)); edge widths are in
+/// voxels of the index axis closest to gravity and in mm. The scan walks voxel columns along
+/// that axis, so gravity must lie within 25 degrees of an index axis (true for supine, prone and
+/// decubitus scans); otherwise no edge is measured and `note` says why.
+///
+/// Degenerate input: a volume without air, tissue or fluid gets NaN for what it lacks (never a
+/// throw); NaN voxels count as neither air nor fluid.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// One pool's air-fluid level.
+struct FluidLevel {
+  double height_mm = 0;    ///< of the plane, against gravity (the 50 % point of the edge)
+  double area_mm2 = 0;     ///< of the level's columns, across gravity
+  std::size_t columns = 0;
+  double flat_share = 0;   ///< share of its columns within one voxel of the plane
+  bool cut_by_border = false;  ///< some of its fluid runs to the volume's border
+};
+
+/// The measurement (see the file comment).
+struct TaggingMeasurement {
+  glm::dvec3 gravity{0.0};  ///< unit, world; given or found (the axis direction with most levels)
+  bool gravity_found = false;
+  int axis = -1;            ///< index axis walked along gravity (-1: none fits)
+  std::string note;         ///< why something could not be measured
+  double air_hu = std::numeric_limits<double>::quiet_NaN();     ///< histogram peak below -600 HU
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();  ///< histogram peak in -30..150 HU
+  double air_noise_sd_hu = std::numeric_limits<double>::quiet_NaN();  ///< robust SD in open air
+  std::uint64_t air_voxels = 0;
+  std::size_t edges = 0;           ///< air-over-bright edges along gravity, in levels
+  double edge_width_voxels_p10 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_voxels = std::numeric_limits<double>::quiet_NaN();  ///< median 10-90 % rise
+  double edge_width_voxels_p90 = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();      ///< median, mm
+  double fluid_hu_p10 = std::numeric_limits<double>::quiet_NaN();
+  double fluid_hu = std::numeric_limits<double>::quiet_NaN();  ///< median inside the pools
+  double fluid_hu_p90 = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t fluid_voxels = 0;
+  double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
+  double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
+  std::vector<FluidLevel> levels;
+  /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
+  /// its neighbours, NaN where none.
+  std::uint64_t brick = 4;
+  glm::u64vec3 brick_grid{0};
+  std::vector<float> brick_level_mm;
+
+  [[nodiscard]] bool has_levels() const noexcept { return !levels.empty(); }
+};
+
+namespace detail {
+
+struct LevelCandidate {
+  std::uint64_t u = 0, v = 0;  // column
+  double x50 = 0;              // index along the walked axis
+  double height = 0, width = 0;
+  std::uint32_t fluid_begin = 0, fluid_end = 0;  // into the shared fluid sample list
+  double depth_mm = 0;
+  bool at_border = false;
+};
+
+inline double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+struct UnionFind {
+  std::vector<std::uint32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace detail
+
+/// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
+/// walks along it; without, tries the six index-axis directions and keeps the one whose edges
+/// form the most level area. `threads`: 0 all cores; the result does not depend on it.
+template <class V>
+TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gravity = std::nullopt, unsigned threads = 0) {
+  const auto view = const_view(volume);
+  const Geometry& g = view.geometry();
+  const glm::u64vec3 n = view.size();
+  const Rescale rs = view.rescale();
+  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
+  };
+  TaggingMeasurement m;
+
+  // histogram peaks, 10 HU bins over -1100..3100
+  {
+    std::vector<std::uint64_t> h(420, 0);
+    const std::uint64_t count = view.voxel_count();
+    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
+    for (std::uint64_t i = 0; i < count; i += stride) {
+      const double v = rs.to_hu(double(view.data()[i]));
+      if (!(v >= -1100 && v < 3100)) continue;
+      ++h[std::size_t((v + 1100) / 10)];
+    }
+    auto peak = [&](double lo, double hi) {
+      std::size_t best = 0;
+      std::uint64_t most = 0;
+      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
+        if (h[b] > most) most = h[b], best = b;
+      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
+    };
+    m.air_hu = peak(-1100, -600);
+    m.tissue_hu = peak(-30, 150);
+  }
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+
+  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
+  {
+    std::vector<double> values;
+    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
+    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
+      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
+        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
+          bool open = true;
+          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
+            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
+              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
+                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
+          if (open) values.push_back(hu(x, y, z));
+        }
+    m.air_voxels = values.size();
+    if (values.size() >= 100) {
+      const double med = detail::quantile(values, 0.5);
+      for (double& v : values) v = std::abs(v - med);
+      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
+    }
+  }
+
+  // candidate directions: the index axes' world directions, both ways
+  std::vector<glm::dvec3> directions;
+  if (gravity) {
+    const double l = glm::length(*gravity);
+    if (!(l > 0) || !std::isfinite(l)) {
+      m.note = "gravity is not a finite non-zero vector";
+      return m;
+    }
+    directions.push_back(*gravity / l);
+  } else {
+    for (int a = 0; a < 3; ++a)
+      for (double s : {1.0, -1.0}) directions.push_back(g.direction[a] * s);
+  }
+
+  const double air_edge = air + 0.25 * (tissue - air);  // below: air
+  const double bright = tissue + 150.0;                 // above: tagged material
+  struct Result {
+    TaggingMeasurement m;
+    double level_area = -1;
+  };
+  Result best;
+  best.level_area = -2;  // the first direction tried is kept even when nothing fits it
+  for (const glm::dvec3& down : directions) {
+    Result r;
+    r.m = m;
+    r.m.gravity = down;
+    r.m.gravity_found = !gravity;
+    // the index axis closest to gravity, walked in the direction of gravity
+    int axis = 0;
+    double best_cos = 0;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(glm::dot(g.direction[a], down)) > std::abs(best_cos)) best_cos = glm::dot(g.direction[a], down), axis = a;
+    if (std::abs(best_cos) < std::cos(25.0 * 3.14159265358979 / 180.0)) {
+      r.m.note = "gravity lies more than 25 degrees from every index axis; no edges measured";
+      if (r.level_area > best.level_area) best = r;
+      continue;
+    }
+    r.m.axis = axis;
+    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
+    const bool forward = best_cos > 0;
+    // the columns of each v in parallel, each into its own lists, joined in v order below: the
+    // same candidates in the same order as one pass over (v, u), on any number of threads
+    struct Slab {
+      std::vector<detail::LevelCandidate> cands;
+      std::vector<float> fluid;
+    };
+    std::vector<Slab> slabs(nv);
+    // columns gathered `block` values of v at a time: along x (gravity along y) those are
+    // neighbours in memory, so each cache line is read once instead of once per column
+    constexpr std::uint64_t block = 16;
+    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
+      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
+      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
+      for (std::uint64_t u = 0; u < nu; ++u) {
+        for (std::uint64_t k = 0; k < na; ++k)
+          for (std::uint64_t b = 0; b < vcount; ++b) {
+            glm::u64vec3 idx;
+            idx[axis] = forward ? k : na - 1 - k;
+            idx[ua] = u, idx[va] = v0 + b;
+            gathered[b][k] = hu(idx.x, idx.y, idx.z);
+          }
+        for (std::uint64_t b = 0; b < vcount; ++b) {
+          const std::uint64_t v = v0 + b;
+          const std::vector<double>& column = gathered[b];
+          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
+          std::vector<float>& fluid_samples = slabs[v].fluid;
+          std::int64_t last_air = -1000;
+          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+          for (std::uint64_t k = 0; k < na; ++k) {
+            const double c = column[k];
+            if (c < air_edge) {
+              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+              last_air = std::int64_t(k);
+              continue;
+            }
+            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+            // a wall with tagged material behind it (or bone under skin) dwells there
+            int in_band = 0;
+            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+            if (in_band > 1) continue;
+            // an edge from air into at least three voxels of tagged material
+            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+            std::vector<double> hi;
+            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+            auto crossing = [&](double level) {
+              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+                if (column[j] >= level) {
+                  const double d = column[j] - column[j - 1];
+                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+                }
+              return double(k);
+            };
+            detail::LevelCandidate cand;
+            cand.u = u, cand.v = v;
+            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+            cand.x50 = crossing(A + 0.5 * (F - A));
+            cand.width = x90 - x10;
+            glm::dvec3 ci;
+            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+            ci[ua] = double(u), ci[va] = double(v);
+            cand.height = -glm::dot(g.index_to_world(ci), down);
+            // the pool below: from past the edge to where the fluid gives way to tissue
+            const double fall = 0.5 * (tissue + F);
+            std::uint64_t j = k;
+            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+            while (j < na && column[j] > fall) ++j;
+            cand.at_border = j >= na;
+            double end = double(j);
+            if (j < na && j > 0) {
+              const double d = column[j - 1] - column[j];
+              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+            }
+            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+            cand.fluid_begin = std::uint32_t(fluid_samples.size());
+            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+            cand.fluid_end = std::uint32_t(fluid_samples.size());
+            cands.push_back(cand);
+            k = j;  // on past the pool
+            last_air = -1000;
+          }
+        }
+      }
+    });
+    std::vector<detail::LevelCandidate> cands;
+    std::vector<float> fluid_samples;
+    for (Slab& slab : slabs) {
+      const auto offset = std::uint32_t(fluid_samples.size());
+      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
+      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
+      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
+      slab = {};
+    }
+
+    // pools: candidates of neighbouring columns at nearly the same height
+    detail::UnionFind uf(cands.size());
+    {
+      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
+      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
+      const double tol = 1.5 * g.spacing[axis];
+      for (std::uint32_t i = 0; i < cands.size(); ++i) {
+        const auto& c = cands[i];
+        for (int dv = -1; dv <= 0; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            if (dv == 0 && du >= 0) continue;
+            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
+            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
+            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
+              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
+          }
+      }
+    }
+    std::vector<std::vector<std::uint32_t>> groups(cands.size());
+    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
+    const double column_area = g.spacing[ua] * g.spacing[va];
+    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
+    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
+    std::vector<double> widths, fluid, depths;
+    std::vector<std::uint64_t> marked;
+    double area_sum = 0;
+    for (const auto& grp : groups) {
+      if (grp.empty()) continue;
+      std::vector<double> heights;
+      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
+      const double h50 = detail::quantile(heights, 0.5);
+      std::size_t flat = 0;
+      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
+      FluidLevel level;
+      level.height_mm = h50;
+      level.columns = grp.size();
+      level.area_mm2 = double(grp.size()) * column_area;
+      level.flat_share = double(flat) / double(grp.size());
+      // a level is a wide, flat plane: stool tops are domes, coatings are thin
+      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
+      for (std::uint32_t i : grp) {
+        const auto& c = cands[i];
+        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
+        widths.push_back(c.width);
+        depths.push_back(c.depth_mm);
+        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
+        glm::dvec3 ci;
+        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
+        ci[ua] = double(c.u), ci[va] = double(c.v);
+        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
+        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
+        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
+        r.m.brick_level_mm[bi] = float(h50);
+      }
+      area_sum += level.area_mm2;
+      r.m.levels.push_back(level);
+    }
+    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
+    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
+    const std::vector<float> core = r.m.brick_level_mm;
+    const glm::i64vec3 nb(r.m.brick_grid);
+    glm::i64vec3 reach(2);
+    reach[axis] = 1;
+    for (std::uint64_t bi : marked) {
+      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
+                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
+      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
+        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
+          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
+            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
+            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
+            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
+            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
+          }
+    }
+    r.m.edges = widths.size();
+    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
+    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
+    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
+    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
+    r.m.fluid_voxels = fluid.size();
+    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
+    r.m.fluid_hu = detail::quantile(fluid, 0.5);
+    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
+    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
+    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
+    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
+    r.level_area = area_sum;
+    if (r.level_area > best.level_area) best = std::move(r);
+  }
+  return best.m;
+}
+
+/// The level height at a continuous index point of the measured volume (NaN where none).
+inline float level_at_index(const TaggingMeasurement& m, const glm::dvec3& index) noexcept {
+  if (m.brick_level_mm.empty()) return std::numeric_limits<float>::quiet_NaN();
+  const glm::dvec3 b = glm::floor(index / double(m.brick));
+  if (!(b.x >= 0 && b.y >= 0 && b.z >= 0 && b.x < double(m.brick_grid.x) && b.y < double(m.brick_grid.y) &&
+        b.z < double(m.brick_grid.z)))
+    return std::numeric_limits<float>::quiet_NaN();
+  return m.brick_level_mm[std::uint64_t(b.x) + m.brick_grid.x * (std::uint64_t(b.y) + m.brick_grid.y * std::uint64_t(b.z))];
+}
+
+}  // namespace endocast
+// ---- end endocast/analysis/tagging.hpp ----
+
+namespace endocast {
+
+/// What `check_ct_intensities` found.
+struct IntensityCheck {
+  double air_peak_hu = std::numeric_limits<double>::quiet_NaN();  ///< median of the voxels within 250 HU of the 5th percentile (10 HU bins)
+  double air_share = 0;     ///< voxels below -400 HU
+  double bright_share = 0;  ///< voxels above +200 HU (tagged fluid, bone, contrast)
+  double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
+  double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
+  /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
+  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
+  double suggested_intercept_shift = 0;
+  std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
+  [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
+};
+
+/// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
+/// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
+/// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
+/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
+/// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
+/// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
+template <class V>
+IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* tagging = nullptr) {
+  const auto v = const_view(volume);
+  IntensityCheck c;
+  constexpr double lo = -4096, bin = 10;
+  constexpr std::size_t bins = 1024;  // -4096 .. +6144 HU, the ends collect the rest
+  std::vector<std::uint64_t> hist(bins, 0);
+  const std::uint64_t n = v.voxel_count(), stride = n > (std::uint64_t{1} << 24) ? 4 : 1;
+  std::uint64_t seen = 0, air = 0, bright = 0;
+  for (std::uint64_t i = 0; i < n; i += stride) {
+    const double hu = v.rescale().to_hu(double(v.data()[i]));
+    if (std::isnan(hu)) continue;
+    ++seen;
+    air += hu < -400;
+    bright += hu > 200;
+    const double b = std::floor((hu - lo) / bin);
+    ++hist[b < 0 ? 0 : b >= double(bins) ? bins - 1 : static_cast<std::size_t>(b)];
+  }
+  if (seen == 0) {
+    c.warnings.push_back("every voxel is NaN: there is nothing to look at");
+    return c;
+  }
+  c.air_share = double(air) / double(seen);
+  c.bright_share = double(bright) / double(seen);
+  // the darkest 5 %: its mode is the air of the lumen and around the body in any CT
+  std::uint64_t acc = 0;
+  std::size_t p5 = 0;
+  const std::uint64_t five = std::max<std::uint64_t>(1, seen / 20);
+  while (p5 + 1 < bins && (acc += hist[p5]) < five) ++p5;
+  c.dark_p5_hu = lo + bin * (double(p5) + 0.5);
+  // the dark population: up to 250 HU above the 5th percentile (its median, not its mode: many
+  // scanners clamp air at -1024, which piles the lower tail of the noise into one bin)
+  const std::size_t dark_end = std::min(bins, p5 + 26);
+  std::uint64_t dark = 0, half = 0;
+  for (std::size_t b = 0; b < dark_end; ++b) dark += hist[b];
+  std::size_t median = 0;
+  while (median + 1 < dark_end && (half += hist[median]) < dark / 2) ++median;
+  c.air_peak_hu = lo + bin * (double(median) + 0.5);
+  std::size_t p95 = p5;
+  while (p95 + 1 < bins && acc + hist[p95 + 1] <= seen - five) acc += hist[++p95];
+  c.bright_p95_hu = lo + bin * (double(p95) + 0.5);
+  char buf[512];
+  const bool dark_population = c.bright_p95_hu - c.air_peak_hu > 500;  // air apart from the body's tissue
+  if (!(c.air_peak_hu >= -1100 && c.air_peak_hu <= -850) && dark_population) {
+    // the usual stored offsets are 1024 and 1000 (air is -1000 +- noise): snap to them when near
+    double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
+    if (std::abs(intercept + 1024) <= 100) intercept = -1024;
+    else intercept = std::round(intercept / 10) * 10;
+    c.suggested_intercept_shift = intercept - v.rescale().intercept;
+    std::snprintf(buf, sizeof buf,
+                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
+                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
+                  c.air_peak_hu, intercept);
+    c.warnings.emplace_back(buf);
+  } else if (!dark_population || c.air_share < 0.002) {
+    std::snprintf(buf, sizeof buf,
+                  "no air lumen found: the darkest voxels lie at %.0f HU, %.3f %% of them below -400 HU (a distended "
+                  "colon holds several percent); is this a CT colonography scan in HU?", c.air_peak_hu, 100.0 * c.air_share);
+    c.warnings.emplace_back(buf);
+  }
+  if (tagging && tagging->fluid_voxels == 0 && tagging->levels.empty())
+    c.warnings.emplace_back("no tagged fluid found: nothing is cleansed, the picture is the plain first surface "
+                            "(what --baseline renders)");
+  return c;
+}
+
+}  // namespace endocast
+// ---- end endocast/analysis/intensity_check.hpp ----
+// ---- begin endocast/analysis/statistics.hpp ----
+/// @file statistics.hpp
+/// @brief Voxel statistics (min, max, mean, percentiles, non-finite count) and a content hash.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+
+namespace endocast {
+
+/// Summary of the stored voxel values (not rescaled).
+struct Statistics {
+  double min = 0, max = 0, mean = 0, stddev = 0;
+  double p1 = 0, p50 = 0, p99 = 0;  ///< lower nearest-rank percentiles (exact for integer types,
+                                    ///< within (max - min) / 65536 for float)
+  std::uint64_t count = 0;          ///< finite voxels
+  std::uint64_t non_finite = 0;     ///< NaN or infinite voxels (float only), left out of the rest
+};
+
+/// Computes `Statistics` in two passes with a 65536-bin histogram.
+template <class V>
+Statistics compute_statistics(const V& volume) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  Statistics s;
+  const std::uint64_t n = v.voxel_count();
+  const T* d = v.data();
+  double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
+  double sum = 0, sum2 = 0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(d[i]);
+    if (!std::isfinite(x)) {
+      ++s.non_finite;
+      continue;
+    }
+    lo = std::min(lo, x), hi = std::max(hi, x);
+    sum += x, sum2 += x * x;
+    ++s.count;
+  }
+  if (s.count == 0) return s;
+  s.min = lo, s.max = hi, s.mean = sum / double(s.count);
+  s.stddev = std::sqrt(std::max(0.0, sum2 / double(s.count) - s.mean * s.mean));
+  constexpr std::size_t bins = 65536;
+  std::vector<std::uint64_t> histogram(bins, 0);
+  // integer voxels get one bin per value, so their percentiles are exact
+  const bool exact = std::is_integral_v<T> && hi - lo < double(bins);
+  const double scale = hi > lo ? (exact ? 1.0 : double(bins - 1) / (hi - lo)) : 0.0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(d[i]);
+    if (std::isfinite(x)) ++histogram[static_cast<std::size_t>((x - lo) * scale)];
+  }
+  auto percentile = [&](double p) {
+    const auto rank = static_cast<std::uint64_t>(std::floor(p / 100.0 * double(s.count - 1)));
+    std::uint64_t seen = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      seen += histogram[b];
+      if (seen > rank) return scale > 0 ? lo + double(b) / scale : lo;
+    }
+    return hi;
+  };
+  s.p1 = percentile(1), s.p50 = percentile(50), s.p99 = percentile(99);
+  return s;
+}
+
+/// FNV-1a 64-bit hash of the voxel bytes in memory order (little-endian machines agree).
+template <class V>
+std::uint64_t hash_voxels(const V& volume) noexcept {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  const std::uint64_t bytes = v.voxel_count() * sizeof(T);
+  for (std::uint64_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+}  // namespace endocast
+// ---- end endocast/analysis/statistics.hpp ----
+// render: the ray program, its contract and its pictures
+// ---- begin endocast/render/bricks.hpp ----
+/// @file render/bricks.hpp
+/// @brief The empty-space skipping bricks of a volume, shared by the CPU and GPU ray programs:
+/// per brick of `Bricks::edge`^3 voxels (x fastest), the maximum and minimum of the tricubic
+/// B-spline field over the brick's support (HU), a bound on its slope along each axis
+/// (HU per voxel), and, per threshold, each brick's chessboard distance to the nearest brick
+/// that may hold the crossing.
+///
+/// Degenerate cases: a NaN voxel in a brick's support makes its maximum and slopes +inf and its
+/// minimum -inf, so that brick is never skipped.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// The skipping bricks of one volume (see the file comment).
+class Bricks {
+public:
+  static constexpr std::uint64_t edge = 4;  ///< voxels per brick along each axis
+
+  Bricks() = default;
+  template <class T>
+  Bricks(const VolumeView<const T>& view, unsigned threads) {
+    build(view, threads);
+  }
+
+  /// Bricks along x, y, z.
+  [[nodiscard]] const glm::u64vec3& grid() const noexcept { return grid_; }
+  /// Per brick, the maximum of the field over its B-spline support, HU.
+  [[nodiscard]] const std::vector<float>& max() const noexcept { return max_; }
+  /// Per brick, the minimum of the field over its B-spline support, HU.
+  [[nodiscard]] const std::vector<float>& min() const noexcept { return min_; }
+  /// Per brick, the largest difference of neighbouring voxels along x, y, z in its support (HU):
+  /// a bound on the field's slope per voxel along each axis there.
+  [[nodiscard]] const std::vector<glm::vec3>& slope() const noexcept { return slope_; }
+
+  /// Per brick (x fastest), the chessboard distance in bricks, capped at 255, to the nearest
+  /// brick that may hold a crossing of `iso_hu` (rising: its dilated maximum reaches iso; falling:
+  /// its dilated minimum does; a NaN voxel in its support: it may): 0 for those bricks. Every
+  /// brick closer than that to an empty one is empty too, so a ray in an empty brick at distance
+  /// d passes the cube of 2d - 1 bricks around it unsampled. Computed once per threshold and
+  /// crossing (the last 8 are kept; thread-safe).
+  [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>> distances(float iso_hu, Crossing crossing) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    for (const auto& entry : cache_->distances)
+      if (entry.iso == iso_hu && entry.crossing == crossing) return entry.distances;
+    if (cache_->distances.size() >= 8) cache_->distances.erase(cache_->distances.begin());
+    cache_->distances.push_back({iso_hu, crossing, std::make_shared<const std::vector<std::uint8_t>>(chessboard_distances(iso_hu, crossing))});
+    return cache_->distances.back().distances;
+  }
+
+private:
+  struct DistanceEntry {
+    float iso;
+    Crossing crossing;
+    std::shared_ptr<const std::vector<std::uint8_t>> distances;
+  };
+  struct Cache {
+    std::mutex mutex;
+    std::vector<DistanceEntry> distances;
+  };
+
+  // distances(): two raster passes of the 26-neighbour chamfer with unit weights, which
+  // is exactly the chessboard distance
+  [[nodiscard]] std::vector<std::uint8_t> chessboard_distances(float iso, Crossing crossing) const {
+    const float sign = crossing == Crossing::Rising ? 1.0f : -1.0f;
+    const std::vector<float>& bound = crossing == Crossing::Rising ? max_ : min_;
+    std::vector<std::uint8_t> d(bound.size());
+    for (std::size_t b = 0; b < d.size(); ++b) d[b] = sign * (bound[b] - iso) < 0.0f ? 255 : 0;
+    const auto nx = std::int64_t(grid_.x), ny = std::int64_t(grid_.y), nz = std::int64_t(grid_.z);
+    auto pass = [&](int dir) {
+      for (std::int64_t zi = 0; zi < nz; ++zi)
+        for (std::int64_t yi = 0; yi < ny; ++yi)
+          for (std::int64_t xi = 0; xi < nx; ++xi) {
+            const std::int64_t z = dir > 0 ? zi : nz - 1 - zi, y = dir > 0 ? yi : ny - 1 - yi, x = dir > 0 ? xi : nx - 1 - xi;
+            std::uint8_t& m = d[std::size_t(x + nx * (y + ny * z))];
+            if (m == 0) continue;
+            int best = m;
+            // the 13 neighbours this pass has already visited
+            for (std::int64_t dz = -1; dz <= 0; ++dz)
+              for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                  if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                  const std::int64_t u = x + dir * dx, v = y + dir * dy, w = z + dir * dz;
+                  if (u < 0 || v < 0 || w < 0 || u >= nx || v >= ny || w >= nz) continue;
+                  best = std::min(best, int(d[std::size_t(u + nx * (v + ny * w))]) + 1);
+                }
+            m = std::uint8_t(std::min(best, 255));
+          }
+    };
+    pass(1);
+    pass(-1);
+    return d;
+  }
+
+  template <class T>
+  void build(const VolumeView<const T>& view, unsigned threads) {
+    const glm::u64vec3 n = view.size();
+    grid_ = (n + glm::u64vec3(edge - 1)) / glm::u64vec3(edge);
+    max_.assign(grid_.x * grid_.y * grid_.z, 0.0f);
+    min_.assign(grid_.x * grid_.y * grid_.z, 0.0f);
+    slope_.assign(grid_.x * grid_.y * grid_.z, glm::vec3(0.0f));
+    auto to_hu = [&](float stored) { return float(view.rescale().slope) * stored + float(view.rescale().intercept); };
+    const float hu_per_stored = float(std::abs(view.rescale().slope));
+    constexpr float inf = std::numeric_limits<float>::infinity();
+    // The field inside a brick reads voxels up to 2 beyond it (B-spline support, clamped); its
+    // derivative along an axis is a convex combination of the differences of neighbouring voxels
+    // there along that axis, so the largest of those bounds it. Each brick's window of 9 voxels
+    // per axis is reduced along x for every row, then along z into one plane per brick slab,
+    // then along y: the same maxima and minima as visiting every window, for a fraction of the
+    // loads. NaN: the maximum and slopes are infinite, the minimum minus infinite (never skipped).
+    auto c = [](std::int64_t i, std::uint64_t size) { return std::uint64_t(std::clamp<std::int64_t>(i, 0, std::int64_t(size) - 1)); };
+    enum { Max, Min, Sx, Sy, Sz, Quantities };
+    detail::parallel_for(grid_.z, threads, [&](std::uint64_t bz) {
+      // per quantity, a plane of (bx, y): the window's reduction over x and this slab's z
+      std::vector<float> plane(std::size_t(Quantities) * grid_.x * n.y);
+      for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = (i / (grid_.x * n.y)) == Min ? inf : (i / (grid_.x * n.y)) == Max ? -inf : 0.0f;
+      auto at = [&](int quantity, std::uint64_t bx, std::uint64_t y) -> float& {
+        return plane[(std::size_t(quantity) * n.y + y) * grid_.x + bx];
+      };
+      for (std::int64_t z = std::int64_t(bz * edge) - 2; z <= std::int64_t(bz * edge + edge) + 2; ++z) {
+        const std::uint64_t cz = c(z, n.z), cz1 = c(z + 1, n.z);
+        for (std::uint64_t y = 0; y < n.y; ++y) {
+          const std::uint64_t cy1 = c(std::int64_t(y) + 1, n.y);
+          for (std::uint64_t bx = 0; bx < grid_.x; ++bx) {
+            float m = at(Max, bx, y), lo = at(Min, bx, y), sx = at(Sx, bx, y), sy = at(Sy, bx, y), sz = at(Sz, bx, y);
+            for (std::int64_t x = std::int64_t(bx * edge) - 2; x <= std::int64_t(bx * edge + edge) + 2; ++x) {
+              const std::uint64_t cx = c(x, n.x);
+              const float v = float(view(cx, y, cz));
+              m = std::isnan(v) ? inf : std::max(m, v);
+              lo = std::isnan(v) ? -inf : std::min(lo, v);
+              const float dx = v - float(view(c(x + 1, n.x), y, cz)), dy = v - float(view(cx, cy1, cz)),
+                          dz = v - float(view(cx, y, cz1));
+              sx = std::isnan(dx) ? inf : std::max(sx, std::abs(dx));
+              sy = std::isnan(dy) ? inf : std::max(sy, std::abs(dy));
+              sz = std::isnan(dz) ? inf : std::max(sz, std::abs(dz));
+            }
+            at(Max, bx, y) = m, at(Min, bx, y) = lo, at(Sx, bx, y) = sx, at(Sy, bx, y) = sy, at(Sz, bx, y) = sz;
+          }
+        }
+      }
+      for (std::uint64_t by = 0; by < grid_.y; ++by)
+        for (std::uint64_t bx = 0; bx < grid_.x; ++bx) {
+          float m = -inf, lo = inf;
+          glm::vec3 slope(0.0f);
+          for (std::int64_t y = std::int64_t(by * edge) - 2; y <= std::int64_t(by * edge + edge) + 2; ++y) {
+            const std::uint64_t cy = c(y, n.y);
+            m = std::max(m, at(Max, bx, cy));
+            lo = std::min(lo, at(Min, bx, cy));
+            slope = glm::max(slope, glm::vec3(at(Sx, bx, cy), at(Sy, bx, cy), at(Sz, bx, cy)));
+          }
+          const std::uint64_t b = bx + grid_.x * (by + grid_.y * bz);
+          max_[b] = to_hu(m);
+          min_[b] = to_hu(lo);
+          slope_[b] = slope * hu_per_stored;
+        }
+    });
+  }
+
+  glm::u64vec3 grid_{0};
+  std::vector<float> max_, min_;
+  std::vector<glm::vec3> slope_;
+  std::unique_ptr<Cache> cache_ = std::make_unique<Cache>();
+};
+
+}  // namespace endocast
+// ---- end endocast/render/bricks.hpp ----
+// ---- begin endocast/render/camera.hpp ----
+/// @file camera.hpp
+/// @brief Cameras inside the volume: pinhole and equidistant fisheye (up to 180 degrees, as an
+/// endoscope). World frame, mm. Rays start at the eye.
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// A camera: eye position, view direction and up (world mm, unit vectors), projection model and
+/// field of view across the image height (pinhole) or the image circle (fisheye).
+struct Camera {
+  enum class Model : std::uint8_t { Pinhole, Fisheye };
+  glm::dvec3 eye{0.0};
+  glm::dvec3 direction{0.0, 0.0, 1.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  Model model = Model::Fisheye;
+  double fov_degrees = 120.0;  ///< pinhole: vertical, < 179; fisheye: diameter of the circle, <= 180
+
+  /// Throws `Error` for non-finite or degenerate values.
+  void validate() const {
+    auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    if (!finite(eye) || !finite(direction) || !finite(up)) throw Error("camera", "eye, direction and up must be finite");
+    if (glm::length(direction) < 1e-9) throw Error("camera", "view direction is zero");
+    if (glm::length(glm::cross(direction, up)) < 1e-9 * glm::length(direction) * glm::length(up))
+      throw Error("camera", "up is parallel to the view direction");
+    const double max_fov = model == Model::Pinhole ? 179.0 : 180.0;
+    if (!(fov_degrees > 0 && fov_degrees <= max_fov))
+      throw Error("camera", "field of view must be in (0, " + std::to_string(int(max_fov)) + "] degrees");
+  }
+
+  /// Unit world direction of the ray through pixel centre (x + 0.5, y + 0.5) of a width x height
+  /// image (row 0 at the top), or nothing outside a fisheye's image circle.
+  [[nodiscard]] std::optional<glm::dvec3> ray(std::uint32_t x, std::uint32_t y, std::uint32_t width,
+                                              std::uint32_t height) const noexcept {
+    const glm::dvec3 f = glm::normalize(direction);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
+    const glm::dvec3 u = glm::cross(r, f);
+    const double aspect = double(width) / double(height);
+    const double sx = (2.0 * (x + 0.5) / width - 1.0) * aspect;  // square pixels
+    const double sy = 1.0 - 2.0 * (y + 0.5) / height;
+    const double half = 0.5 * fov_degrees * 3.14159265358979323846 / 180.0;
+    if (model == Model::Pinhole) {
+      const double s = std::tan(half);
+      return glm::normalize(f + r * (sx * s) + u * (sy * s));
+    }
+    const double rho = std::sqrt(sx * sx + sy * sy);
+    if (rho > 1.0) return std::nullopt;
+    const double theta = rho * half;  // equidistant: angle proportional to the radius
+    if (rho < 1e-12) return f;
+    return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
+  }
+};
+
+}  // namespace endocast
+// ---- end endocast/render/camera.hpp ----
+// ---- begin endocast/render/cleansing_renderer.hpp ----
+/// @file cleansing_renderer.hpp
+/// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
+/// the reference renderer with G-buffers.
+///
+/// Per ray, in world mm from the eye:
+///  1. the first iso-surface at `iso_hu` (air -> soft tissue): a fixed-step march over the
+///     approximating tricubic B-spline, skipping bricks whose dilated maximum is below the
+///     threshold, then hitpoint refinement (bisection, 10 steps, by default);
+///  2. the air/fluid transition probability p at the hit (MIP of n samples behind the surface,
+///     gradient magnitude, alignment with gravity; transition_classifier.hpp);
+///  3. where p > 0, the partial-volume pass: direct volume rendering through a parametric 2D
+///     transfer function on intensity and gradient magnitude, s = floor(k |N.D|) tricubic
+///     samples with `subsamples` linear sub-samples between successive ones, ending at full
+///     opacity or after s steps;
+///  4. then the second, inverted iso-surface (fluid -> tissue, falling through
+///     `second_iso_hu`) from the last sample, with refinement;
+///  5. composition: depth_c = A * depth_dvr + (1 - A) * depth_second (rule 1), final = p *
+///     depth_c + (1 - p) * depth_initial (rule 2), and the reconstructed-area mask (rule 3).
+/// An eye in fluid starts with step 4; an eye in tissue gives depth 0 and `EyeInTissue`.
+/// A plan without fluid (`RenderPlan::fluid == false`) compiles steps 2-4 out.
+/// Outputs do not depend on the number of threads: every pixel is computed by the same code.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+// ---- begin endocast/render/gbuffers.hpp ----
+/// @file render/gbuffers.hpp
+/// @brief The G-buffers of a frame, as the CPU renderer returns them (`RenderBuffers`) and as
+/// the GPU ray program writes them (`GBufferSlot`: floats per pixel in one storage buffer), and
+/// the transition codes of each pixel. The slots and codes are defined here once and written
+/// into every shader that reads or writes them as `#define`s (`gbuffer_glsl_defines()`).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace endocast {
+
+/// Which material transition a pixel's final surface is.
+enum class Transition : std::uint8_t {
+  None = 0,            ///< the ray met no surface
+  AirTissue = 1,       ///< the first surface, kept
+  AirFluidTissue = 2,  ///< through the air-fluid layer to the fluid-tissue wall
+  Reconstructed = 3,   ///< a surface the partial-volume pass rendered (thin tissue)
+  FluidTissue = 4,     ///< the eye is in fluid: the fluid-tissue wall
+  EyeInTissue = 5,     ///< the eye is inside tissue
+  LeftVolume = 6       ///< the ray left the volume in fluid or in the partial-volume layer: no wall
+                       ///< within the data (depth and position at the exit, marked reconstructed)
+};
+
+/// The G-buffers of one frame (Figure 8 of the paper and more), row 0 at the top.
+struct RenderBuffers {
+  std::uint32_t width = 0, height = 0;
+  std::vector<float> high_intensity;   ///< p where tagged material was detected, else 0 (Fig. 8a)
+  std::vector<float> reconstructed;    ///< 1 where the final surface is not the first one (8b)
+  std::vector<float> initial_depth;    ///< distance from the eye to the first surface, mm (8c)
+  std::vector<float> depth;            ///< distance to the final surface, mm; +inf where none (8d)
+  std::vector<glm::vec3> normal;       ///< unit, towards the eye (8e)
+  std::vector<glm::vec3> position;     ///< world mm (8f)
+  std::vector<float> fluid_depth;      ///< final minus initial depth, mm
+  std::vector<float> p;                ///< transition probability
+  std::vector<float> k1, k2;           ///< principal curvatures at the final surface, 1/mm
+  std::vector<std::uint8_t> transition;
+  void resize(std::uint32_t w, std::uint32_t h) {
+    width = w, height = h;
+    const std::size_t n = std::size_t(w) * h;
+    for (auto* b : {&high_intensity, &reconstructed, &initial_depth, &depth, &fluid_depth, &p, &k1, &k2})
+      b->assign(n, 0.0f);
+    normal.assign(n, glm::vec3(0.0f));
+    position.assign(n, glm::vec3(0.0f));
+    transition.assign(n, 0);
+  }
+};
+
+/// The G-buffer slots of the GPU ray program's storage buffer: `gpu_pixel_floats` floats per
+/// pixel, rows from the top; vectors take three consecutive slots (x, y, z).
+enum class GBufferSlot : int {
+  Depth = 0,           ///< RenderBuffers::depth
+  InitialDepth = 1,    ///< RenderBuffers::initial_depth
+  FluidDepth = 2,      ///< RenderBuffers::fluid_depth
+  P = 3,               ///< RenderBuffers::p
+  K1 = 4,              ///< RenderBuffers::k1
+  K2 = 5,              ///< RenderBuffers::k2
+  HighIntensity = 6,   ///< RenderBuffers::high_intensity
+  Reconstructed = 7,   ///< RenderBuffers::reconstructed
+  Transition = 8,      ///< RenderBuffers::transition, as a float
+  Normal = 9,          ///< RenderBuffers::normal (3 slots)
+  Position = 12,       ///< RenderBuffers::position (3 slots)
+  RayDirection = 15,   ///< the pixel's ray direction (3 slots; zero outside a fisheye's image circle)
+  Count = 20           ///< floats per pixel (2 unused, for alignment)
+};
+
+/// Floats per pixel in the GPU ray program's output buffer.
+inline constexpr int gpu_pixel_floats = int(GBufferSlot::Count);
+
+/// The slots and transition codes as GLSL `#define`s (ENDOCAST_SLOT_DEPTH, ...,
+/// ENDOCAST_PIXEL_FLOATS, ENDOCAST_TRANSITION_AIR_TISSUE, ...), for every shader that reads or
+/// writes the G-buffers.
+inline std::string gbuffer_glsl_defines() {
+  std::string s;
+  auto define = [&](const char* name, int value) { s += std::string("#define ") + name + " " + std::to_string(value) + "\n"; };
+  define("ENDOCAST_SLOT_DEPTH", int(GBufferSlot::Depth));
+  define("ENDOCAST_SLOT_INITIAL_DEPTH", int(GBufferSlot::InitialDepth));
+  define("ENDOCAST_SLOT_FLUID_DEPTH", int(GBufferSlot::FluidDepth));
+  define("ENDOCAST_SLOT_P", int(GBufferSlot::P));
+  define("ENDOCAST_SLOT_K1", int(GBufferSlot::K1));
+  define("ENDOCAST_SLOT_K2", int(GBufferSlot::K2));
+  define("ENDOCAST_SLOT_HIGH_INTENSITY", int(GBufferSlot::HighIntensity));
+  define("ENDOCAST_SLOT_RECONSTRUCTED", int(GBufferSlot::Reconstructed));
+  define("ENDOCAST_SLOT_TRANSITION", int(GBufferSlot::Transition));
+  define("ENDOCAST_SLOT_NORMAL", int(GBufferSlot::Normal));
+  define("ENDOCAST_SLOT_POSITION", int(GBufferSlot::Position));
+  define("ENDOCAST_SLOT_RAY_DIRECTION", int(GBufferSlot::RayDirection));
+  define("ENDOCAST_PIXEL_FLOATS", gpu_pixel_floats);
+  define("ENDOCAST_TRANSITION_NONE", int(Transition::None));
+  define("ENDOCAST_TRANSITION_AIR_TISSUE", int(Transition::AirTissue));
+  define("ENDOCAST_TRANSITION_AIR_FLUID_TISSUE", int(Transition::AirFluidTissue));
+  define("ENDOCAST_TRANSITION_RECONSTRUCTED", int(Transition::Reconstructed));
+  define("ENDOCAST_TRANSITION_FLUID_TISSUE", int(Transition::FluidTissue));
+  define("ENDOCAST_TRANSITION_EYE_IN_TISSUE", int(Transition::EyeInTissue));
+  define("ENDOCAST_TRANSITION_LEFT_VOLUME", int(Transition::LeftVolume));
+  return s;
+}
+
+}  // namespace endocast
+// ---- end endocast/render/gbuffers.hpp ----
+// ---- begin endocast/render/params.hpp ----
+/// @file render/params.hpp
+/// @brief What a frame asks of the ray program, whichever backend runs it: the plan (what a
+/// scene needs; the rest is compiled out), the knobs (`RenderParams`, with the paper's values
+/// and the rules that derive the others from a volume's tagging), and the plan a volume's
+/// intensities call for.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// What a scene needs; unused parts are compiled out.
+struct RenderPlan {
+  bool fluid = true;      ///< tagged fluid present: classifier, partial-volume pass, second surface
+  bool curvature = true;  ///< k1, k2 at the final surface (needs the Hessian)
+};
+
+/// Knobs of the ray program. Lengths in voxels of the mean spacing unless they say mm. A NaN
+/// field is derived from the volume (`resolve_render_params`, docs/cleansing.md "Defaults");
+/// `paper()` gives the paper's method with its fixed values.
+struct RenderParams {
+  static constexpr double derive = std::numeric_limits<double>::quiet_NaN();
+  double iso_hu = derive;         ///< first surface: air -> soft tissue (derived: half way between the peaks)
+  double second_iso_hu = derive;  ///< second surface: fluid -> soft tissue, falling (derived: half way
+                                  ///< from the tissue peak to the pools' 10th percentile)
+  bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
+                                  ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
+  double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
+                                  ///< surface stays below the intensity that marks tagged fluid (+450 HU)
+  double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
+  double step_voxels = 0.5;       ///< march step
+  bool skip_empty_space = true;   ///< leave out the march samples the bricks prove cannot hold the
+                                  ///< crossing (the same brackets either way; off: every grid sample)
+  Refinement refinement = Refinement::Bisection;
+  int refine_steps = 10;
+  double max_distance_mm = 250.0;
+  TransitionParams classifier;
+  int k = 12;                     ///< partial-volume steps at normal incidence: s = floor(k |N.D|)
+  double pv_step_voxels = 0.5;    ///< between tricubic samples of the partial-volume pass
+  int subsamples = 4;             ///< linear sub-samples between successive tricubic samples
+  double tf_centre_hu = 40.0;     ///< the 2D transfer function renders soft tissue ...
+  double tf_half_width_hu = 250.0;
+  double tf_gradient_lo = derive; ///< ... fading out between these gradient magnitudes (HU/mm)
+  double tf_gradient_hi = derive;
+  double tf_opacity_per_mm = 2.0; ///< opacity density at the transfer function's peak
+  double full_opacity = 0.95;
+  glm::dvec3 gravity{0.0, 1.0, 0.0};  ///< world (LPS) unit; +y posterior: supine (patient_frame.hpp)
+
+  /// The paper's method: fixed thresholds (-500, +300 HU), the paper's classifier, no half maximum.
+  static RenderParams paper() {
+    RenderParams q;
+    q.iso_hu = -500.0, q.second_iso_hu = 300.0;
+    q.half_maximum_wall = false;
+    q.tissue_hu = 40.0, q.edge_width_mm = 1.6;
+    q.tf_gradient_lo = 150.0, q.tf_gradient_hi = 400.0;
+    q.classifier = TransitionParams::paper();
+    return q;
+  }
+
+  /// True when every derivable field is set (nothing left to derive from the volume).
+  [[nodiscard]] bool resolved() const noexcept {
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, edge_width_mm, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu,
+                     classifier.mip_hi_hu, classifier.gradient_lo, classifier.gradient_hi, classifier.mip_step_mm,
+                     classifier.film_lo_hu, classifier.film_hi_hu})
+      if (std::isnan(v)) return false;
+    return true;
+  }
+
+  /// Throws `Error` naming the first bad field; NaN (derive) fields pass.
+  void validate() const {
+    auto bad = [](const std::string& what) { throw Error("render parameters", what); };
+    auto finite_or_derive = [](double v) { return std::isnan(v) || std::isfinite(v); };
+    for (double v : {iso_hu, second_iso_hu, tissue_hu, tf_gradient_lo, tf_gradient_hi, classifier.mip_lo_hu, classifier.mip_hi_hu,
+                     classifier.gradient_lo, classifier.gradient_hi, classifier.film_lo_hu, classifier.film_hi_hu})
+      if (!finite_or_derive(v)) bad("thresholds and cue edges must be finite");
+    if (!(std::isnan(edge_width_mm) || (edge_width_mm > 0 && edge_width_mm < 100))) bad("edge width must be in (0, 100) mm");
+    if (!(std::isnan(classifier.mip_step_mm) || (classifier.mip_step_mm > 0 && classifier.mip_step_mm < 100)))
+      bad("MIP step must be in (0, 100) mm");
+    if (classifier.mip_samples < 1 || classifier.mip_samples > 64) bad("MIP samples n must be 1..64");
+    if (!(classifier.level_tolerance_voxels > 0 && classifier.level_tolerance_voxels <= 16)) bad("level tolerance must be in (0, 16] voxels");
+    if (!(classifier.decide_lo >= 0 && classifier.decide_hi <= 1 && classifier.decide_lo <= classifier.decide_hi))
+      bad("decision ramp must satisfy 0 <= decide_lo <= decide_hi <= 1");
+    for (double w : {classifier.w_gradient, classifier.w_gravity})
+      if (!(w >= 0 && w <= 1)) bad("cue weights must be 0..1");
+    if (!(step_voxels > 0.01 && step_voxels <= 4)) bad("step must be in (0.01, 4] voxels");
+    if (!(pv_step_voxels > 0.01 && pv_step_voxels <= 4)) bad("partial-volume step must be in (0.01, 4] voxels");
+    if (refine_steps < 0 || refine_steps > 60) bad("refinement steps must be 0..60");
+    if (k < 0 || k > 256) bad("k must be 0..256");
+    if (subsamples < 0 || subsamples > 64) bad("sub-samples must be 0..64");
+    if (!(max_distance_mm > 0 && max_distance_mm < 1e5)) bad("maximum distance must be in (0, 1e5) mm");
+    if (!(glm::length(gravity) > 0.5)) bad("gravity must be a non-zero vector");
+  }
+};
+
+/// Fills the NaN (derive) fields of `q` from a tagging measurement of the volume (tagging.hpp)
+/// and its geometry; what the measurement lacks (no air peak, no pools) falls back to the
+/// paper's values. The rules (docs/cleansing.md "Defaults"), with T the tissue peak, F10 and F50
+/// the pools' 10th percentile and median, A the air peak, W the air-fluid edge's 10-90 % rise:
+/// iso (A + T) / 2; second iso T + 0.35 (F10 - T); MIP edges T + 0.25 / 0.6 (F10 - T), film
+/// edges T + 0.3 / 0.6 (MIP low edge - T), MIP step
+/// half the mean spacing; cue gradient edges 0.45 / 0.75 and transfer-function gradient edges
+/// 0.15 / 0.4 of (F50 - A) / W HU/mm.
+inline RenderParams resolve_render_params(RenderParams q, const TaggingMeasurement& m, const Geometry& g) {
+  const RenderParams paper = RenderParams::paper();
+  const double mean_spacing = (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0;
+  const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
+  const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
+  const bool pools = m.has_levels() && std::isfinite(m.fluid_hu_p10) && m.fluid_hu_p10 > tissue + 150.0;
+  const double f10 = m.fluid_hu_p10, f50 = m.fluid_hu;
+  const double width = pools && std::isfinite(m.edge_width_mm) ? m.edge_width_mm : 2.2 * mean_spacing;
+  const double slope = ((pools ? f50 : 800.0) - air) / width;  // HU/mm across an air-fluid edge
+  auto set = [](double& field, double value) {
+    if (std::isnan(field)) field = value;
+  };
+  set(q.iso_hu, std::round(0.5 * (air + tissue)));
+  set(q.tissue_hu, tissue);
+  set(q.edge_width_mm, width);
+  set(q.second_iso_hu, pools ? std::round(tissue + 0.35 * (f10 - tissue)) : paper.second_iso_hu);
+  set(q.classifier.mip_lo_hu, pools ? std::round(tissue + 0.25 * (f10 - tissue)) : paper.classifier.mip_lo_hu);
+  set(q.classifier.mip_hi_hu, pools ? std::round(tissue + 0.6 * (f10 - tissue)) : paper.classifier.mip_hi_hu);
+  set(q.classifier.gradient_lo, std::round(0.45 * slope));
+  set(q.classifier.gradient_hi, std::round(0.75 * slope));
+  set(q.classifier.mip_step_mm, 0.5 * mean_spacing);
+  const double mip_lo = q.classifier.mip_lo_hu;
+  set(q.classifier.film_lo_hu, std::round(tissue + 0.3 * (mip_lo - tissue)));
+  set(q.classifier.film_hi_hu, std::round(tissue + 0.6 * (mip_lo - tissue)));
+  set(q.tf_gradient_lo, std::round(0.15 * slope));
+  set(q.tf_gradient_hi, std::round(0.4 * slope));
+  return q;
+}
+
+/// Derives the plan from the volume's intensities: fluid when more than `min_fraction` of the
+/// voxels reach the classifier's upper MIP edge (tagged material; +300 HU when that edge is
+/// still to be derived), curvature as asked.
+template <class V>
+RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifier = {}, bool curvature = true,
+                               double min_fraction = 1e-4) {
+  const auto v = const_view(volume);
+  const double stored = v.rescale().from_hu(std::isnan(classifier.mip_hi_hu) ? 300.0 : classifier.mip_hi_hu);
+  std::uint64_t count = 0;
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) count += double(v.data()[i]) >= stored;
+  return {double(count) > min_fraction * double(v.voxel_count()), curvature};
+}
+
+}  // namespace endocast
+// ---- end endocast/render/params.hpp ----
+// ---- begin endocast/render/ray_program.hpp ----
+/// @file render/ray_program.hpp
+/// @brief The cleansing ray program's decisions after the first hit, written once
+/// (kernels/ray_program.inl) and compiled here as C++ for the CPU renderer, or emitted as GLSL
+/// for the GPU program: `RayProgram<real, Backend, Features>` holds them as member functions,
+/// with `Backend` supplying the field, the march and the refinement (see the .inl's comment),
+/// and `Features` the plan's parts (a part a plan lacks is neither instantiated nor emitted).
+///
+/// Frame: world mm along rays eye + t dir (dir a unit vector), intensities in HU.
+
+#include <limits>
+#include <map>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+
+namespace endocast {
+
+/// The parts of the ray program a plan has (compile-time, so that the others are left out).
+template <bool Cleansing, bool Levels, bool HalfMaximum>
+struct RayFeatures {
+  static constexpr bool cleansing = Cleansing;             ///< classifier, partial-volume pass, second surface
+  static constexpr bool levels = Cleansing && Levels;      ///< ClassifierMode::Levels: level map, film cue, layer walk
+  static constexpr bool half_maximum = Cleansing && HalfMaximum;  ///< the second surface at the half maximum
+};
+
+namespace detail::shared {
+
+// GLSL's built-ins by their GLSL names (as in SharedKernels); ::exp, ::floor for scalars.
+using namespace glm;  // NOLINT(google-build-using-namespace): confined to this namespace
+
+template <class real_t, class Backend, class Features>
+struct RayProgram {
+  using real = real_t;
+  using vec3 = glm::vec<3, real>;
+  using vec4 = glm::vec<4, real>;
+  using mat3 = glm::mat<3, 3, real>;
+
+// ---- begin endocast/kernels/shared_begin.inl ----
+// One source for each kernel, compiled as C++ and emitted as GLSL: the words of the shared
+// source, defined before a struct includes its kernels (kernels/shared_kernels.hpp,
+// render/ray_program.hpp) and undefined after them (kernels/shared_end.inl). Internal.
+//
+// A kernel is written once, in the common subset of C++ and GLSL, inside
+// ENDOCAST_SHARED_SOURCE(name, code). In C++ the code is compiled as member functions of the
+// kernel struct `endocast::detail::shared::SharedKernels<real, Source>` (kernels/shared_kernels.hpp),
+// and the same text, stringified by the preprocessor before any macro in it is expanded,
+// becomes the static string `name_glsl` that the GLSL emitter writes out. The macros below are
+// the only words that differ between the languages; the GLSL emitter defines their GLSL
+// meaning in the shader's preamble:
+//
+//   word                 C++ (in the kernel struct)    GLSL
+//   ENDOCAST_FN          (nothing)                     (nothing)
+//   ENDOCAST_CONST       static constexpr              const
+//   ENDOCAST_OUT(T)      T&                            out T
+//   ENDOCAST_INOUT(T)    T&                            inout T
+//   real                 the scalar type (float/double) float
+//   vec3, mat3, ...      glm::vec<3, real>, ...         vec3, mat3, ...
+//
+//   ENDOCAST_WHEN(f)     if constexpr (Features::f)    the block, emitted only for a plan with f
+//
+// Rules for shared code: literals as real(0.5); no arrays (use vec4); structs built member by
+// member (no constructors); functions declared before use; no preprocessor lines inside.
+
+#define ENDOCAST_INSIDE_SHARED_KERNELS 1
+#define ENDOCAST_FN
+#define ENDOCAST_CONST static constexpr
+#define ENDOCAST_OUT(T) T&
+#define ENDOCAST_INOUT(T) T&
+
+#define ENDOCAST_SHARED_SOURCE(name, ...) \
+  __VA_ARGS__                             \
+  static constexpr const char* name##_glsl = #__VA_ARGS__;
+// ---- end endocast/kernels/shared_begin.inl ----
+#define ENDOCAST_WHEN(feature) if constexpr (Features::feature)
+#define ENDOCAST_SUBSAMPLES (subsamples)
+#define ENDOCAST_TRANSITION_NONE int(::endocast::Transition::None)
+#define ENDOCAST_TRANSITION_AIR_TISSUE int(::endocast::Transition::AirTissue)
+#define ENDOCAST_TRANSITION_AIR_FLUID_TISSUE int(::endocast::Transition::AirFluidTissue)
+#define ENDOCAST_TRANSITION_RECONSTRUCTED int(::endocast::Transition::Reconstructed)
+#define ENDOCAST_TRANSITION_FLUID_TISSUE int(::endocast::Transition::FluidTissue)
+#define ENDOCAST_TRANSITION_EYE_IN_TISSUE int(::endocast::Transition::EyeInTissue)
+#define ENDOCAST_TRANSITION_LEFT_VOLUME int(::endocast::Transition::LeftVolume)
+// ---- begin endocast/kernels/ray_types.inl ----
+// The types and parameters of the cleansing ray program's decisions (kernels/ray_program.inl),
+// shared by the CPU renderer and the emitted GLSL. Lengths in world mm, intensities in HU.
+//   EndocastRayParams  the knobs the decisions read (render/ray_program.hpp fills them from
+//                      RenderParams; in GLSL the uniform `endocast_q`)
+//   EndocastHit        a surface found along a ray: t (mm), and whether it was met from air
+//   EndocastPixel      what the decisions give a pixel (render/gbuffers.hpp's buffers), and
+//                      where its curvature is to be taken (the backend samples the Hessian)
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included by render/ray_program.hpp only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/ray_types.inl is internal: include endocast/render/ray_program.hpp"
+#endif
+ENDOCAST_SHARED_SOURCE(ray_types,
+struct EndocastRayParams {
+  real iso;
+  real second_iso;
+  real step;
+  real mean_spacing;
+  real tissue;
+  real edge_width;
+  real wall_cap;
+  real film_lo;
+  real film_hi;
+  real level_tolerance;
+  real mip_lo;
+  real mip_hi;
+  real gradient_lo;
+  real gradient_hi;
+  real align_lo;
+  real align_hi;
+  real w_gradient;
+  real w_gravity;
+  real decide_lo;
+  real decide_hi;
+  int k;
+  real pv_step;
+  real tf_centre;
+  real tf_half_width;
+  real tf_gradient_lo;
+  real tf_gradient_hi;
+  real tf_opacity;
+  real full_opacity;
+  vec3 gravity_up;
+};
+struct EndocastHit {
+  bool found;
+  real t;
+  bool from_air;
+};
+struct EndocastPixel {
+  int transition;
+  real depth;
+  real initial_depth;
+  real fluid_depth;
+  real p;
+  real high_intensity;
+  real reconstructed;
+  vec3 normal;
+  vec3 position;
+  bool curvature;
+  real curvature_t;
+  bool curvature_from_high;
+};
+ENDOCAST_CONST int endocast_start_air = 0;
+ENDOCAST_CONST int endocast_start_tissue = 1;
+ENDOCAST_CONST int endocast_start_fluid = 2;
+ENDOCAST_CONST int endocast_max_walk_steps = 1048576;
+)
+// ---- end endocast/kernels/ray_types.inl ----
+
+  EndocastRayParams endocast_q{};  // in GLSL: uniform EndocastRayParams endocast_q
+  int subsamples = 4;              // in GLSL: #define ENDOCAST_SUBSAMPLES (a loop bound)
+  Backend* backend = nullptr;
+
+  real endocast_inf() { return std::numeric_limits<real>::infinity(); }
+  real endocast_field_w(vec3 w) { return backend->field_w(w); }
+  vec3 endocast_gradient_w(vec3 w) { return backend->gradient_w(w); }
+  void endocast_sample_w(vec3 w, real& v, vec3& g) { backend->sample_w(w, v, g); }
+  bool endocast_march(vec3 eye, vec3 dir, real t0, real t1, real iso, real sign, real& t) {
+    return backend->march(eye, dir, t0, t1, iso, sign, t);
+  }
+  real endocast_refine_w(vec3 eye, vec3 dir, real level, real sign, real t_lo, real t_hi, real g_lo, real g_hi) {
+    return backend->refine(eye, dir, level, sign, t_lo, t_hi, g_lo, g_hi);
+  }
+  real endocast_level_height(vec3 w) { return backend->level_height(w); }
+  void endocast_sample_behind(vec3 eye, vec3 dir, real t, real step, int count) { backend->sample_behind(eye, dir, t, step, count); }
+  real endocast_behind(vec3 eye, vec3 dir, real t, real step, int j) { return backend->behind(eye, dir, t, step, j); }
+
+// ---- begin endocast/kernels/transition_classifier.inl ----
+// The air/fluid transition probability at a first hit (section 3.2 of the paper), a pure
+// function of three cues:
+//   mip_hu       maximum intensity of n samples along the normal into the wall (HU);
+//   gradient     the gradient magnitude at the hit (HU / mm);
+//   up_alignment dot(normal towards the viewer, -gravity), in [-1, 1].
+// Each cue is a linear ramp between its two edges, clamped to [0, 1]; then
+//   p = c_mip * (1 - w_gradient * (1 - c_gradient)) * (1 - w_gravity * (1 - c_gravity)).
+// The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
+// only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
+// alignment gives its cue 0. Edges with hi <= lo make a step at lo.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/transition_classifier.inl is internal: include the public header that uses it"
+#endif
+ENDOCAST_SHARED_SOURCE(transition_classifier,
+ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
+  real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));
+  return r >= real(0) ? min(r, real(1)) : real(0);
+}
+ENDOCAST_FN real endocast_transition_probability(real mip_hu, real gradient, real up_alignment, real mip_lo,
+                                                 real mip_hi, real gradient_lo, real gradient_hi, real align_lo,
+                                                 real align_hi, real w_gradient, real w_gravity) {
+  real c_mip = endocast_ramp(mip_lo, mip_hi, mip_hu);
+  real c_gradient = endocast_ramp(gradient_lo, gradient_hi, gradient);
+  real c_gravity = endocast_ramp(align_lo, align_hi, up_alignment);
+  real p = c_mip * (real(1) - w_gradient * (real(1) - c_gradient)) * (real(1) - w_gravity * (real(1) - c_gravity));
+  return p >= real(0) ? min(p, real(1)) : real(0);
+}
+// The level-aware decision (ClassifierMode::Levels): a hit within `tolerance` mm of a measured
+// pool's level plane, with anything brighter than tissue behind it (the MIP above the film
+// edges, low enough for a film of fluid thinner than the blur), is the air-fluid layer for sure
+// (c_level 1, falling to 0 at twice the tolerance); otherwise the three cues decide. The larger
+// of the two is then decided by the ramp [decide_lo, decide_hi] (clear evidence becomes 0 or 1,
+// only what lies between is blended). level_distance < 0 or NaN: no level there. A hit whose
+// level evidence is at least one half is a level hit: the ray program passes its layer without the
+// transfer function (it is air over fluid, not thin tissue).
+ENDOCAST_FN real endocast_level_cue(real level_distance, real tolerance) {
+  return level_distance >= real(0) ? real(1) - endocast_ramp(tolerance, real(2) * tolerance, level_distance) : real(0);
+}
+ENDOCAST_FN real endocast_level_evidence(real mip_hu, real film_lo, real film_hi, real level_distance, real tolerance,
+                                         real up_alignment, real align_lo, real align_hi) {
+  return endocast_level_cue(level_distance, tolerance) * endocast_ramp(film_lo, film_hi, mip_hu) *
+         endocast_ramp(align_lo, align_hi, up_alignment);
+}
+ENDOCAST_FN real endocast_level_probability(real p_cues, real level_evidence, real decide_lo, real decide_hi) {
+  real p = max(level_evidence, p_cues);
+  return endocast_ramp(decide_lo, decide_hi, p);
+}
+)
+// ---- end endocast/kernels/transition_classifier.inl ----
+// ---- begin endocast/kernels/ray_program.inl ----
+// The cleansing ray program's decisions after the first hit (sections 3.2-3.4 of Russ et al.
+// 2010), written once for the CPU renderer and the emitted GLSL: where a ray starts, the
+// classifier at the first hit, the partial-volume pass, the walk through the air-fluid layer,
+// the second (inverted) surface, the half maximum, a ray that leaves the volume, and the
+// composition (rules 1-3) into one EndocastPixel. What each backend does for itself:
+//   endocast_inf()                                  +infinity
+//   endocast_field_w(w)                             the field (HU) at world point w
+//   endocast_gradient_w(w)                          its world gradient (HU / mm)
+//   endocast_sample_w(w, out v, out g)              both, in one sample
+//   endocast_march(eye, dir, t0, t1, iso, sign, out t)   the first crossing of iso, refined
+//   endocast_refine_w(eye, dir, level, sign, t_lo, t_hi, g_lo, g_hi)   a bracket refined
+//   endocast_level_height(w)                        (levels) the level plane's height (mm along
+//                                                   up) in w's brick; below -1e29 where none
+//   endocast_sample_behind(eye, dir, t, step, n)    (half maximum) get ready for
+//   endocast_behind(eye, dir, t, step, j)           the field at t - step j, j = 0..n
+// and the first hit itself (the march and its packets), and the buffer writes.
+// Features: ENDOCAST_WHEN(cleansing | levels | half_maximum) { ... } is compiled (C++) or
+// emitted (GLSL) only for a plan that has it. ENDOCAST_SUBSAMPLES is the count of linear
+// sub-samples between tricubic samples of the partial-volume pass.
+// Degenerate cases: a zero gradient gives the normal -dir; NaN samples add no opacity and open
+// no bracket; a ray that runs out of the data in fluid or in the air-fluid layer ends at the exit
+// as LeftVolume.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included by render/ray_program.hpp only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/ray_program.inl is internal: include endocast/render/ray_program.hpp"
+#endif
+ENDOCAST_SHARED_SOURCE(ray_common,
+ENDOCAST_FN EndocastHit endocast_hit(bool found, real t, bool from_air) {
+  EndocastHit h;
+  h.found = found;
+  h.t = t;
+  h.from_air = from_air;
+  return h;
+}
+ENDOCAST_FN vec3 endocast_unit_normal(vec3 g, real side, vec3 dir) {
+  real l = length(g);
+  vec3 n = l > real(0) ? g * (side / l) : -dir;
+  return dot(n, dir) > real(0) ? -n : n;
+}
+ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
+  bool in_fluid = false;
+  ENDOCAST_WHEN(cleansing) {
+    in_fluid = eye_hu >= endocast_q.second_iso;
+  }
+  if (eye_hu >= endocast_q.iso && t0 == real(0) && !in_fluid) {
+    return endocast_start_tissue;
+  }
+  if (in_fluid && t0 == real(0)) {
+    return endocast_start_fluid;
+  }
+  return endocast_start_air;
+}
+)
+// cleansing only: the transfer function, the second surface and the layer walk, the exit
+ENDOCAST_SHARED_SOURCE(ray_cleansing,
+ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
+  real tent = max(real(0), real(1) - abs(hu - endocast_q.tf_centre) / endocast_q.tf_half_width);
+  real g = clamp((gradient - endocast_q.tf_gradient_lo) / max(endocast_q.tf_gradient_hi - endocast_q.tf_gradient_lo, real(1e-9)),
+                 real(0), real(1));
+  return endocast_q.tf_opacity * tent * (real(1) - g);
+}
+ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1) {
+  real t_found = real(0);
+  ENDOCAST_WHEN(levels) {
+    if (endocast_field_w(eye + dir * t0) < endocast_q.second_iso) {
+      real step = endocast_q.step;
+      real dwell = real(2) * endocast_q.edge_width;
+      real near_tissue = endocast_q.tissue - real(0.25) * (endocast_q.tissue - endocast_q.iso);
+      real enter = endocast_q.film_hi;
+      real t = t0;
+      real t_tissue = real(-1);
+      real prev_t = t0;
+      real peak = -endocast_inf();
+      real prev = endocast_field_w(eye + dir * t0);
+      for (int guard = 0; guard < endocast_max_walk_steps && t < t1; ++guard) {
+        t = min(t + step, t1);
+        real f = endocast_field_w(eye + dir * t);
+        if (f >= endocast_q.second_iso) {
+          break;
+        }
+        if (f < endocast_q.iso) {
+          bool found = endocast_march(eye, dir, t, t1, endocast_q.iso, real(1), t_found);
+          return endocast_hit(found, t_found, true);
+        }
+        peak = max(peak, f);
+        if (peak >= enter) {
+          real level = min(real(0.5) * (peak + endocast_q.tissue), endocast_q.wall_cap);
+          if (f < level && prev >= level) {
+            return endocast_hit(true, endocast_refine_w(eye, dir, level, real(-1), prev_t, t, level - prev, level - f), false);
+          }
+        } else {
+          bool plateau = f >= near_tissue && length(endocast_gradient_w(eye + dir * t)) < endocast_q.tf_gradient_hi;
+          if (!plateau) {
+            t_tissue = real(-1);
+          }
+          if (plateau && t_tissue < real(0)) {
+            t_tissue = t;
+            if (prev < near_tissue) {
+              t_tissue = endocast_refine_w(eye, dir, near_tissue, real(1), prev_t, t, prev - near_tissue, f - near_tissue);
+            }
+          }
+          if (t_tissue >= real(0) && t - t_tissue > dwell) {
+            return endocast_hit(true, t_tissue, true);
+          }
+        }
+        prev = f;
+        prev_t = t;
+      }
+      t0 = t;
+      if (!(t0 < t1)) {
+        return endocast_hit(false, real(0), false);
+      }
+    }
+  }
+  real settle = real(2) * endocast_q.mean_spacing;
+  ENDOCAST_WHEN(levels) {
+    settle = max(real(2) * endocast_q.mean_spacing, real(1.5) * endocast_q.edge_width);
+  }
+  for (int layer = 0; layer < 4; ++layer) {
+    real t_wall = real(0);
+    if (!endocast_march(eye, dir, t0, t1, endocast_q.second_iso, real(-1), t_wall)) {
+      return endocast_hit(false, real(0), false);
+    }
+    real probe = t_wall + settle;
+    if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < endocast_q.iso)) {
+      return endocast_hit(true, t_wall, false);
+    }
+    real t_air = real(0);
+    if (!endocast_march(eye, dir, probe, t1, endocast_q.iso, real(1), t_air)) {
+      return endocast_hit(false, real(0), false);
+    }
+    if (!(endocast_field_w(eye + dir * (t_air + settle)) >= endocast_q.second_iso)) {
+      return endocast_hit(true, t_air, true);
+    }
+    t0 = t_air;
+  }
+  return endocast_hit(false, real(0), false);
+}
+)
+// half maximum only: the second surface moved to the half maximum between fluid and tissue
+ENDOCAST_SHARED_SOURCE(ray_half_maximum,
+ENDOCAST_CONST int endocast_half_maximum_samples = 12;
+ENDOCAST_FN real endocast_half_maximum(vec3 eye, vec3 dir, real t, real t_min) {
+  real step = real(0.25) * endocast_q.edge_width;
+  int sampled = 0;
+  for (int j = 1; j <= endocast_half_maximum_samples; ++j) {
+    if (t - step * real(j) < t_min) {
+      break;
+    }
+    sampled = j;
+  }
+  endocast_sample_behind(eye, dir, t, step, sampled);
+  real fluid = -endocast_inf();
+  real t_fluid = t;
+  for (int j = 1; j <= sampled; ++j) {
+    real v = endocast_behind(eye, dir, t, step, j);
+    if (v > fluid) {
+      fluid = v;
+      t_fluid = t - step * real(j);
+    }
+  }
+  real level = min(real(0.5) * (fluid + endocast_q.tissue), endocast_q.wall_cap);
+  if (!(level > endocast_q.second_iso)) {
+    return t;
+  }
+  real t_hi = t;
+  for (int j = 1; j <= sampled; ++j) {
+    real tj = t - step * real(j);
+    if (tj < t_fluid - real(1e-9)) {
+      break;
+    }
+    real v = endocast_behind(eye, dir, t, step, j);
+    if (v >= level) {
+      real g_lo = level - v;
+      real g_hi = level - endocast_behind(eye, dir, t, step, j - 1);
+      if (!(g_hi > real(0))) {
+        return t;
+      }
+      return endocast_refine_w(eye, dir, level, real(-1), tj, t_hi, g_lo, g_hi);
+    }
+    t_hi = tj;
+  }
+  return t;
+}
+)
+// cleansing only: a ray that runs out of the data in fluid or in the air-fluid layer
+ENDOCAST_SHARED_SOURCE(ray_left_volume,
+ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_box, real t_initial_hit, real p_hit,
+                                      ENDOCAST_INOUT(EndocastPixel) px) {
+  vec3 exit_w = eye + dir * t1;
+  real exit_hu = endocast_field_w(exit_w);
+  bool in_layer = false;
+  ENDOCAST_WHEN(levels) {
+    if (exit_hu >= endocast_q.iso) {
+      real level = endocast_level_height(exit_w);
+      in_layer = level > real(-1.0e29) && abs(dot(exit_w, endocast_q.gravity_up) - level) < real(2) * endocast_q.level_tolerance;
+    }
+  }
+  if (!exits_box || !(exit_hu >= endocast_q.second_iso || in_layer)) {
+    return false;
+  }
+  px.depth = t1;
+  px.initial_depth = t_initial_hit;
+  px.fluid_depth = t1 - t_initial_hit;
+  px.position = exit_w;
+  px.normal = -dir;
+  px.p = p_hit;
+  px.reconstructed = real(1);
+  px.transition = ENDOCAST_TRANSITION_LEFT_VOLUME;
+  return true;
+}
+)
+// the pixel: start, first hit, (cleansing) classifier, partial-volume pass, second surface,
+// composition
+ENDOCAST_SHARED_SOURCE(ray_trace,
+ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits_box, real eye_hu, bool first_found,
+                                real t_first, real v_first, vec3 g_first, real mip_first, ENDOCAST_OUT(EndocastPixel) px) {
+  px.transition = ENDOCAST_TRANSITION_NONE;
+  px.depth = endocast_inf();
+  px.initial_depth = endocast_inf();
+  px.fluid_depth = real(0);
+  px.p = real(0);
+  px.high_intensity = real(0);
+  px.reconstructed = real(0);
+  px.normal = vec3(real(0));
+  px.position = vec3(real(0));
+  px.curvature = false;
+  px.curvature_t = real(0);
+  px.curvature_from_high = false;
+  if (!(t1 > t0)) {
+    return;
+  }
+  int start = endocast_start_of(eye_hu, t0);
+  if (start == endocast_start_tissue) {
+    px.depth = real(0);
+    px.initial_depth = real(0);
+    px.position = eye;
+    px.normal = -dir;
+    px.transition = ENDOCAST_TRANSITION_EYE_IN_TISSUE;
+    return;
+  }
+  int kind = ENDOCAST_TRANSITION_AIR_TISSUE;
+  real t_initial = real(0);
+  real t_final = real(0);
+  real p = real(0);
+  vec3 n_first = vec3(real(0));
+  vec3 n_second = vec3(real(0));
+  real t_second_surface = real(-1);
+  bool second_from_air = false;
+  bool eye_in_fluid = false;
+  ENDOCAST_WHEN(cleansing) {
+    if (start == endocast_start_fluid) {
+      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1);
+      if (!h.found) {
+        endocast_left_volume(eye, dir, t1, exits_box, real(0), real(1), px);
+        return;
+      }
+      ENDOCAST_WHEN(half_maximum) {
+        if (!h.from_air) {
+          h.t = endocast_half_maximum(eye, dir, h.t, real(0));
+        }
+      }
+      t_initial = h.t;
+      t_final = h.t;
+      vec3 g = endocast_gradient_w(eye + dir * h.t);
+      if (h.from_air) {
+        n_first = endocast_unit_normal(g, real(-1), dir);
+        kind = ENDOCAST_TRANSITION_AIR_TISSUE;
+      } else {
+        t_second_surface = h.t;
+        n_second = endocast_unit_normal(g, real(1), dir);
+        kind = ENDOCAST_TRANSITION_FLUID_TISSUE;
+        p = real(1);
+      }
+      eye_in_fluid = true;
+    }
+  }
+  if (!eye_in_fluid) {
+    if (!first_found) {
+      return;
+    }
+    t_initial = t_first;
+    t_final = t_first;
+    n_first = endocast_unit_normal(g_first, real(-1), dir);
+    ENDOCAST_WHEN(cleansing) {
+      vec3 x1 = eye + dir * t_first;
+      vec3 up = endocast_q.gravity_up;
+      real glen = length(g_first);
+      bool level_hit = false;
+      p = endocast_transition_probability(mip_first, glen, dot(n_first, up), endocast_q.mip_lo, endocast_q.mip_hi,
+                                          endocast_q.gradient_lo, endocast_q.gradient_hi, endocast_q.align_lo,
+                                          endocast_q.align_hi, endocast_q.w_gradient, endocast_q.w_gravity);
+      ENDOCAST_WHEN(levels) {
+        real level = endocast_level_height(x1);
+        real distance = level < real(-1.0e29) ? real(-1) : abs(dot(x1, up) - level);
+        real evidence = endocast_level_evidence(mip_first, endocast_q.film_lo, endocast_q.film_hi, distance,
+                                                endocast_q.level_tolerance, dot(n_first, up), endocast_q.align_lo,
+                                                endocast_q.align_hi);
+        p = endocast_level_probability(p, evidence, endocast_q.decide_lo, endocast_q.decide_hi);
+        level_hit = evidence >= real(0.5);
+      }
+      px.high_intensity = p;
+      if (p > real(0)) {
+        int s = level_hit ? 0 : int(floor(real(endocast_q.k) * abs(dot(n_first, dir))));
+        real step = endocast_q.pv_step;
+        real alpha = real(0);
+        real t_acc = real(0);
+        real t_last = t_first;
+        vec3 n_acc = vec3(real(0));
+        real prev_v = v_first;
+        vec3 prev_g = g_first;
+        for (int j = 1; j <= s && alpha < endocast_q.full_opacity; ++j) {
+          real tj = t_first + step * real(j);
+          if (tj > t1) {
+            break;
+          }
+          real cur_v = real(0);
+          vec3 cur_g = vec3(real(0));
+          endocast_sample_w(eye + dir * tj, cur_v, cur_g);
+          real g0 = length(prev_g);
+          real gj = length(cur_g);
+          int subs = ENDOCAST_SUBSAMPLES + 1;
+          for (int k = 1; k <= subs && alpha < endocast_q.full_opacity; ++k) {
+            real u = real(k) / real(subs);
+            real v = (real(1) - u) * prev_v + u * cur_v;
+            real gm = (real(1) - u) * g0 + u * gj;
+            real a = real(1) - exp(-endocast_tf_density(v, gm) * step / real(subs));
+            if (!(a >= real(0))) {
+              a = real(0);
+            }
+            real w = (real(1) - alpha) * a;
+            t_acc += w * (tj - step * (real(1) - u));
+            n_acc += w * mix(prev_g, cur_g, u);
+            alpha += w;
+          }
+          prev_v = cur_v;
+          prev_g = cur_g;
+          t_last = tj;
+        }
+        real t_dvr = alpha > real(0) ? t_acc / alpha : t_last;
+        real t_c = t_dvr;
+        real opacity = min(alpha / endocast_q.full_opacity, real(1));
+        vec3 n_c = endocast_unit_normal(-n_acc, real(1), dir);
+        bool second = false;
+        if (alpha < endocast_q.full_opacity) {
+          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+          if (!h2.found && p >= real(0.5) && endocast_left_volume(eye, dir, t1, exits_box, t_first, p, px)) {
+            return;
+          }
+          ENDOCAST_WHEN(half_maximum) {
+            if (h2.found && !h2.from_air) {
+              h2.t = endocast_half_maximum(eye, dir, h2.t, t_last);
+            }
+          }
+          if (h2.found) {
+            second = true;
+            t_second_surface = h2.t;
+            second_from_air = h2.from_air;
+            n_second = endocast_unit_normal(endocast_gradient_w(eye + dir * h2.t), h2.from_air ? real(-1) : real(1), dir);
+            t_c = opacity * t_dvr + (real(1) - opacity) * h2.t;
+            n_c = normalize(opacity * n_c + (real(1) - opacity) * n_second);
+          }
+        }
+        t_final = p * t_c + (real(1) - p) * t_first;
+        n_second = n_c;
+        kind = second && opacity < real(0.5) ? ENDOCAST_TRANSITION_AIR_FLUID_TISSUE
+                                             : (alpha > real(0.05) ? ENDOCAST_TRANSITION_RECONSTRUCTED : ENDOCAST_TRANSITION_AIR_TISSUE);
+        if (abs(t_final - t_first) > real(0.25) * endocast_q.mean_spacing) {
+          px.reconstructed = real(1);
+        }
+      }
+    }
+  }
+  vec3 n = p > real(0) && length(n_second) > real(0) ? p * n_second + (real(1) - p) * n_first : n_first;
+  n = length(n) > real(0) ? normalize(n) : -dir;
+  px.depth = t_final;
+  px.initial_depth = t_initial;
+  px.fluid_depth = t_final - t_initial;
+  px.position = eye + dir * t_final;
+  px.normal = n;
+  px.p = p;
+  px.transition = kind;
+  px.curvature = true;
+  bool use_second = p >= real(0.5) && t_second_surface >= real(0);
+  px.curvature_t = use_second ? t_second_surface : t_initial;
+  px.curvature_from_high = use_second && !second_from_air;
+}
+)
+// ---- end endocast/kernels/ray_program.inl ----
+#undef ENDOCAST_WHEN
+#undef ENDOCAST_SUBSAMPLES
+#undef ENDOCAST_TRANSITION_NONE
+#undef ENDOCAST_TRANSITION_AIR_TISSUE
+#undef ENDOCAST_TRANSITION_AIR_FLUID_TISSUE
+#undef ENDOCAST_TRANSITION_RECONSTRUCTED
+#undef ENDOCAST_TRANSITION_FLUID_TISSUE
+#undef ENDOCAST_TRANSITION_EYE_IN_TISSUE
+#undef ENDOCAST_TRANSITION_LEFT_VOLUME
+// ---- begin endocast/kernels/shared_end.inl ----
+// Undefines the words of the shared source (kernels/shared_begin.inl) after a struct has
+// included its kernels, so that none of them leaks into the code that includes endocast.
+#undef ENDOCAST_INSIDE_SHARED_KERNELS
+#undef ENDOCAST_FN
+#undef ENDOCAST_CONST
+#undef ENDOCAST_OUT
+#undef ENDOCAST_INOUT
+#undef ENDOCAST_SHARED_SOURCE
+// ---- end endocast/kernels/shared_end.inl ----
+};
+
+/// The GLSL text of the ray program's units (independent of backend and features).
+using RaySources = RayProgram<float, void, RayFeatures<true, true, true>>;
+
+}  // namespace detail::shared
+
+/// The knobs of the decisions, in the shared struct's scalar type, from resolved parameters:
+/// lengths in mm (steps from voxels of the mean spacing; the level tolerance from voxels along
+/// the axis the levels were measured on, `level_spacing_mm`), intensities in HU, gravity_up =
+/// -gravity.
+template <class Params>
+Params ray_params(const RenderParams& q, double mean_spacing, double level_spacing_mm) {
+  using real = decltype(Params{}.iso);
+  Params p{};
+  const TransitionParams& c = q.classifier;
+  p.iso = real(q.iso_hu), p.second_iso = real(q.second_iso_hu);
+  p.step = real(q.step_voxels * mean_spacing), p.mean_spacing = real(mean_spacing);
+  p.tissue = real(q.tissue_hu), p.edge_width = real(q.edge_width_mm), p.wall_cap = real(q.wall_cap_hu);
+  p.film_lo = real(c.film_lo_hu), p.film_hi = real(c.film_hi_hu);
+  p.level_tolerance = real(c.level_tolerance_voxels * level_spacing_mm);
+  p.mip_lo = real(c.mip_lo_hu), p.mip_hi = real(c.mip_hi_hu), p.gradient_lo = real(c.gradient_lo), p.gradient_hi = real(c.gradient_hi);
+  p.align_lo = real(c.align_lo), p.align_hi = real(c.align_hi), p.w_gradient = real(c.w_gradient), p.w_gravity = real(c.w_gravity);
+  p.decide_lo = real(c.decide_lo), p.decide_hi = real(c.decide_hi);
+  p.k = q.k;
+  p.pv_step = real(q.pv_step_voxels * mean_spacing);
+  p.tf_centre = real(q.tf_centre_hu), p.tf_half_width = real(q.tf_half_width_hu);
+  p.tf_gradient_lo = real(q.tf_gradient_lo), p.tf_gradient_hi = real(q.tf_gradient_hi);
+  p.tf_opacity = real(q.tf_opacity_per_mm), p.full_opacity = real(q.full_opacity);
+  p.gravity_up = decltype(p.gravity_up)(-glm::normalize(q.gravity));
+  return p;
+}
+
+/// The ray program's types (GLSL), then `uniform EndocastRayParams endocast_q;`: what the
+/// backend's own GLSL (march, refinement, field) may use, emitted before it.
+inline std::string emit_ray_types() {
+  return detail::to_glsl(detail::shared::RaySources::ray_types_glsl) + "uniform EndocastRayParams endocast_q;\n";
+}
+
+/// The ray program's decisions (GLSL) for a plan's features, after the backend's functions.
+/// Needs the transition classifier's unit (emit_glsl) when `cleansing`, the G-buffer defines
+/// (gbuffer_glsl_defines()) and ENDOCAST_SUBSAMPLES.
+inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_maximum) {
+  const std::map<std::string, bool> features = {
+      {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
+  using S = detail::shared::RaySources;
+  std::string out;
+  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
+                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
+    out += detail::to_glsl(detail::resolve_when(unit, features));
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/render/ray_program.hpp ----
+// ---- begin endocast/render/render_volume.hpp ----
+/// @file render/render_volume.hpp
+/// @brief What both ray programs (CPU and GPU) need of one volume: its view and geometry, the
+/// index <-> world transform, the tricubic B-spline sampler, the skipping bricks, and its
+/// tagging per gravity (measured once, cached), from which the derived render parameters come.
+/// A temporary volume is refused at compile time: the view would outlive it.
+
+#include <memory>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// One volume as the ray programs read it (see the file comment). Thread-safe to share.
+template <class T>
+class RenderVolume {
+public:
+  template <class V>
+  explicit RenderVolume(const V& volume, unsigned threads = 0) : view_(const_view(volume)), sampler_(view_) {
+    view_.geometry().validate("volume", view_.type());
+    geometry_ = view_.geometry();
+    m_ = index_per_world<double>(geometry_);
+    mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
+    bricks_ = Bricks(view_, threads);
+  }
+  template <class U>
+  explicit RenderVolume(Volume<U>&&, unsigned = 0) = delete;
+  template <class U>
+  explicit RenderVolume(const Volume<U>&&, unsigned = 0) = delete;
+
+  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
+  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const glm::dvec3 g = glm::normalize(gravity);
+    for (const auto& entry : cache_->entries)
+      if (glm::length(entry.first - g) < 1e-9) return *entry.second;
+    cache_->entries.emplace_back(g, std::make_unique<TaggingMeasurement>(measure_tagging(view_, g)));
+    return *cache_->entries.back().second;
+  }
+  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
+  [[nodiscard]] RenderParams resolve(const RenderParams& params) const {
+    if (params.resolved()) return params;
+    return resolve_render_params(params, tagging(params.gravity), geometry_);
+  }
+
+  /// Field in HU at a world point (approximating tricubic B-spline).
+  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept {
+    return to_hu(sampler_.template sample<NeedValue>(index_of(world)).value);  // the fraction taken in double
+  }
+  /// A stored value in HU.
+  [[nodiscard]] float to_hu(float stored) const noexcept {
+    return float(view_.rescale().slope) * stored + float(view_.rescale().intercept);
+  }
+  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return m_ * (world - geometry_.origin); }
+  /// mm per voxel along the axis a tagging measured its levels on (the level tolerance's unit).
+  [[nodiscard]] double levels_spacing(const TaggingMeasurement& m) const noexcept {
+    return m.axis >= 0 ? geometry_.spacing[m.axis] : mean_spacing_;
+  }
+
+  [[nodiscard]] const Geometry& geometry() const noexcept { return geometry_; }
+  [[nodiscard]] double mean_spacing() const noexcept { return mean_spacing_; }
+  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return m_; }
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
+  [[nodiscard]] const CubicBSplineSampler<T, float>& sampler() const noexcept { return sampler_; }
+  [[nodiscard]] const Bricks& bricks() const noexcept { return bricks_; }
+
+private:
+  struct TaggingCache {
+    std::mutex mutex;
+    std::vector<std::pair<glm::dvec3, std::unique_ptr<TaggingMeasurement>>> entries;
+  };
+  VolumeView<const T> view_;
+  CubicBSplineSampler<T, float> sampler_;
+  std::unique_ptr<TaggingCache> cache_ = std::make_unique<TaggingCache>();
+  Geometry geometry_;
+  glm::dmat3 m_{1.0};
+  double mean_spacing_ = 1.0;
+  Bricks bricks_;
+};
+
+}  // namespace endocast
+// ---- end endocast/render/render_volume.hpp ----
+
+namespace endocast {
+
+/// The CPU cleansing renderer over a volume (see the file comment).
+template <class T>
+class CleansingRenderer {
+public:
+  static constexpr std::uint64_t brick = Bricks::edge;
+
+  template <class V>
+  explicit CleansingRenderer(const V& volume, unsigned threads = 0) : vol_(volume, threads) {}
+  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
+  /// the volume in a variable, or pass a view of one that lives).
+  template <class U>
+  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
+  template <class U>
+  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
+
+  /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
+  [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
+                                     const RenderParams& params, const RenderPlan& plan, bool baseline = false,
+                                     unsigned threads = 0) const {
+    camera.validate();
+    params.validate();
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+      throw Error("render", "image size " + std::to_string(width) + " x " + std::to_string(height) + " is invalid");
+    Frame q;
+    static_cast<RenderParams&>(q) = resolve(params);
+    const bool second = plan.fluid && !baseline;
+    if (q.skip_empty_space) {
+      q.rising = brick_distances(float(q.iso_hu), Crossing::Rising);
+      if (second) q.falling = brick_distances(float(q.second_iso_hu), Crossing::Falling);
+    }
+    const bool levels_mode = q.classifier.mode == ClassifierMode::Levels;
+    const TaggingMeasurement* levels = second && levels_mode ? &tagging(q.gravity) : nullptr;
+    RenderBuffers out;
+    out.resize(width, height);
+    if (!second) render_all<RayFeatures<false, false, false>>(camera, q, out, threads, plan.curvature, nullptr);
+    else if (levels_mode && q.half_maximum_wall) render_all<RayFeatures<true, true, true>>(camera, q, out, threads, plan.curvature, levels);
+    else if (levels_mode) render_all<RayFeatures<true, true, false>>(camera, q, out, threads, plan.curvature, levels);
+    else if (q.half_maximum_wall) render_all<RayFeatures<true, false, true>>(camera, q, out, threads, plan.curvature, nullptr);
+    else render_all<RayFeatures<true, false, false>>(camera, q, out, threads, plan.curvature, nullptr);
+    return out;
+  }
+
+  /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
+  [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const { return vol_.tagging(gravity); }
+  /// `params` with every derive (NaN) field filled from this volume's tagging along params.gravity.
+  [[nodiscard]] RenderParams resolve(const RenderParams& params) const { return vol_.resolve(params); }
+  /// Field in HU at a world point (approximating tricubic B-spline).
+  [[nodiscard]] float hu(const glm::dvec3& world) const noexcept { return vol_.hu(world); }
+  [[nodiscard]] const Geometry& geometry() const noexcept { return vol_.geometry(); }
+  /// The empty-space skipping bricks (render/bricks.hpp).
+  [[nodiscard]] const Bricks& bricks() const noexcept { return vol_.bricks(); }
+  [[nodiscard]] const glm::u64vec3& brick_grid() const noexcept { return bricks().grid(); }
+  [[nodiscard]] const std::vector<float>& brick_max() const noexcept { return bricks().max(); }
+  [[nodiscard]] const std::vector<float>& brick_min() const noexcept { return bricks().min(); }
+  /// Bricks::distances(): per brick, the chessboard distance to the nearest brick that may hold
+  /// a crossing of `iso_hu` (cached; thread-safe).
+  [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>> brick_distances(float iso_hu, Crossing crossing) const {
+    return bricks().distances(iso_hu, crossing);
+  }
+  [[nodiscard]] double mean_spacing() const noexcept { return vol_.mean_spacing(); }
+  [[nodiscard]] const glm::dmat3& index_per_world_matrix() const noexcept { return vol_.index_per_world_matrix(); }
+  [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return vol_.volume(); }
+  /// What the renderer reads of its volume (shared with the GPU path's renderer).
+  [[nodiscard]] const RenderVolume<T>& render_volume() const noexcept { return vol_; }
+
+private:
+  struct Hit {
+    bool found = false;
+    double t = 0;
+  };
+  /// A frame's resolved parameters and its bricks' distance maps (null: brick by brick).
+  struct Frame : RenderParams {
+    std::shared_ptr<const std::vector<std::uint8_t>> rising, falling;  // at iso_hu, second_iso_hu
+    [[nodiscard]] const std::uint8_t* distances(double iso, Crossing crossing) const noexcept {
+      if (crossing == Crossing::Rising) return rising && iso == iso_hu ? rising->data() : nullptr;
+      return falling && iso == second_iso_hu ? falling->data() : nullptr;
+    }
+  };
+
+  /// The CPU's side of the shared ray program (render/ray_program.hpp): the field, the march and
+  /// the refinement in double world mm, the level map, and the half maximum's samples behind a
+  /// wall taken in one batched call.
+  struct CpuBackend {
+    const CleansingRenderer& r;
+    const Frame& q;
+    const TaggingMeasurement* levels;
+    double back[16];  // the field at t - step j, j = 0..count (sample_behind)
+
+    [[nodiscard]] double field_w(const glm::dvec3& w) const noexcept { return double(r.field(w)); }
+    [[nodiscard]] glm::dvec3 gradient_w(const glm::dvec3& w) const noexcept {
+      return glm::dvec3(r.world_derivatives(w, false).gradient);
+    }
+    void sample_w(const glm::dvec3& w, double& v, glm::dvec3& g) const noexcept {
+      const Derivatives<float> d = r.world_derivatives(w, false);
+      v = double(d.value), g = glm::dvec3(d.gradient);
+    }
+    [[nodiscard]] bool march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso, double sign,
+                             double& t) const {
+      const Hit h = r.march(eye, dir, t0, t1, iso, sign > 0 ? Crossing::Rising : Crossing::Falling, q);
+      t = h.t;
+      return h.found;
+    }
+    [[nodiscard]] double refine(const glm::dvec3& eye, const glm::dvec3& dir, double level, double sign, double t_lo,
+                                double t_hi, double g_lo, double g_hi) const {
+      return r.refine(eye, dir, float(level), sign > 0 ? Crossing::Rising : Crossing::Falling, {true, t_lo, t_hi, g_lo, g_hi}, q).t;
+    }
+    [[nodiscard]] double level_height(const glm::dvec3& w) const noexcept {
+      const float level = level_at_index(*levels, r.index_of(w));
+      return std::isnan(level) ? -3.0e38 : double(level);
+    }
+    void sample_behind(const glm::dvec3& eye, const glm::dvec3& dir, double t, double step, int count) {
+      double xs[16], ys[16], zs[16];
+      float values[16];
+      for (int j = 0; j <= count; ++j) {
+        const glm::dvec3 p = r.index_of(eye + dir * (t - step * j));
+        xs[j] = p.x, ys[j] = p.y, zs[j] = p.z;
+      }
+      sample_values(r.sampler(), xs, ys, zs, std::size_t(count + 1), values);
+      for (int j = 0; j <= count; ++j) back[j] = r.to_hu(values[j]);
+    }
+    [[nodiscard]] double behind(const glm::dvec3&, const glm::dvec3&, double, double, int j) const noexcept { return back[j]; }
+  };
+  template <class Features>
+  using Program = detail::shared::RayProgram<double, CpuBackend, Features>;
+  static_assert(detail::shared::RaySources::endocast_half_maximum_samples < 16, "CpuBackend::back holds the half maximum's samples");
+
+  [[nodiscard]] const CubicBSplineSampler<T, float>& sampler() const noexcept { return vol_.sampler(); }
+  [[nodiscard]] glm::dvec3 index_of(const glm::dvec3& world) const noexcept { return vol_.index_of(world); }
+  [[nodiscard]] float to_hu(float stored) const noexcept { return vol_.to_hu(stored); }
+  [[nodiscard]] float field(const glm::dvec3& world) const noexcept { return hu(world); }
+  // which side of iso a stored value is on, in HU as to_hu() has it
+  [[nodiscard]] CrossingTest crossing_test(float iso, Crossing crossing) const noexcept {
+    return {float(volume().rescale().slope), float(volume().rescale().intercept), iso, float(static_cast<int>(crossing))};
+  }
+  /// The unit normal side * g / |g| turned towards the eye of a ray along `dir`; -dir where g is 0.
+  [[nodiscard]] static glm::dvec3 unit_normal(const glm::dvec3& g, double side, const glm::dvec3& dir) noexcept {
+    return Program<RayFeatures<false, false, false>>{}.endocast_unit_normal(g, side, dir);
+  }
+
+  /// The samples of a march along eye + t dir, t in [t0, t1] mm: the grid t0 + k step (the
+  /// last clamped to t1). A grid sample is left out only where the bricks prove the field is
+  /// still on the near side of iso there: the whole brick cannot hold the crossing (dilated
+  /// maximum below a rising threshold, dilated minimum above a falling one), or the last
+  /// sample's distance from iso exceeds what the brick's bound on the slope along the ray allows
+  /// before that point. So the bracket found is the one every grid sample would give.
+  struct Walk {
+    glm::dvec3 oi, di, adi;  // index-space origin and direction (per mm)
+    double t0, t1, step;
+    glm::dvec3 inv_di;  // 1 / di, 0 where di is 0 (that axis has no exit)
+    double inv_step;
+    float iso, sign;
+    const std::vector<float>* bound;
+    bool skip;
+    const std::uint8_t* distance;  // per brick, brick_distances() for this iso and crossing; null: brick by brick
+
+    [[nodiscard]] double grid_t(std::int64_t k) const noexcept { return std::min(t0 + step * double(k), t1); }
+    [[nodiscard]] bool done(std::int64_t k) const noexcept { return !(grid_t(k) < t1); }
+    // the first grid index at or past t
+    [[nodiscard]] std::int64_t grid_after(double t) const noexcept {
+      return std::int64_t(std::ceil((t - t0) * inv_step - 1e-9));
+    }
+    [[nodiscard]] glm::dvec3 index_at(double t) const noexcept { return oi + di * t; }
+    // the brick of the last sample, kept while the walk stays before its exit
+    double brick_exit = -1.0;
+    bool brick_empty = false;  // it cannot hold the crossing
+    double brick_slope = 0;    // |dHU/dt| along the ray there, at most
+
+    /// The sample after k, whose signed distance from iso (negative: the near side) is g.
+    [[nodiscard]] std::int64_t next(std::int64_t k, float g, const CleansingRenderer& r) noexcept {
+      std::int64_t n = k + 1;
+      const double t = grid_t(k);
+      if (skip && !(g >= 0.0f) && !(t < brick_exit)) {
+        const glm::dvec3 bf = glm::floor(index_at(t) * (1.0 / double(Bricks::edge)));
+        const bool inside = bf.x >= 0 && bf.y >= 0 && bf.z >= 0 && bf.x < double(r.bricks().grid().x) && bf.y < double(r.bricks().grid().y) &&
+                            bf.z < double(r.bricks().grid().z);
+        brick_exit = -1.0;
+        if (inside) {
+          const std::uint64_t b = std::uint64_t(bf.x) + r.bricks().grid().x * (std::uint64_t(bf.y) + r.bricks().grid().y * std::uint64_t(bf.z));
+          // an empty brick at distance d: the cube of bricks within d - 1 of it is empty too
+          const std::uint8_t d = distance ? distance[b] : std::uint8_t(sign * ((*bound)[b] - iso) < 0.0f);
+          brick_empty = d > 0;
+          const double reach = brick_empty ? double(d) : 1.0;
+          double exit = std::numeric_limits<double>::infinity();
+          for (int a = 0; a < 3; ++a) {
+            if (di[a] > 1e-12) exit = std::min(exit, ((bf[a] + reach) * double(Bricks::edge) - oi[a]) * inv_di[a]);
+            else if (di[a] < -1e-12) exit = std::min(exit, ((bf[a] + 1 - reach) * double(Bricks::edge) - oi[a]) * inv_di[a]);
+          }
+          brick_exit = std::max(exit, t);
+          if (!brick_empty) {
+            const glm::vec3& s = r.bricks().slope()[b];
+            brick_slope = adi.x * double(s.x) + adi.y * double(s.y) + adi.z * double(s.z);
+          }
+        }
+      }
+      if (skip && !(g >= 0.0f) && t < brick_exit) {
+        double safe = t;  // the field is proven on the near side of iso before this
+        if (brick_empty) safe = brick_exit + 1e-9 * step;  // the bricks, their exit faces included, cannot hold it
+        else if (g < 0.0f && brick_slope > 0 && std::isfinite(brick_slope)) safe = std::min(brick_exit, t - double(g) / brick_slope);
+        n = std::max(n, grid_after(safe));
+      }
+      if (grid_t(n) >= t1) n = std::max(k + 1, grid_after(t1));
+      return n;
+    }
+  };
+  [[nodiscard]] Walk walk(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const Frame& q) const noexcept {
+    const glm::dvec3 di = index_per_world_matrix() * dir;
+    const bool rising = crossing == Crossing::Rising;
+    const double step = q.step_voxels * mean_spacing();
+    glm::dvec3 inv(0.0);
+    for (int a = 0; a < 3; ++a) inv[a] = std::abs(di[a]) > 1e-12 ? 1.0 / di[a] : 0.0;
+    return {index_of(eye), di, glm::abs(di), t0, t1, step, inv, 1.0 / step, float(iso_hu), rising ? 1.0f : -1.0f,
+            rising ? &bricks().max() : &bricks().min(), q.skip_empty_space, q.distances(iso_hu, crossing)};
+  }
+
+  /// The first crossing of `iso` along eye + t dir, t in [t0, t1] mm, rising (air -> tissue) or
+  /// falling (fluid -> tissue), refined; sampled as `Walk` says.
+  [[nodiscard]] Hit march(const glm::dvec3& eye, const glm::dvec3& dir, double t0, double t1, double iso_hu,
+                          Crossing crossing, const Frame& q) const {
+    Walk w = walk(eye, dir, t0, t1, iso_hu, crossing, q);
+    auto g_at = [&](double t) { return w.sign * (field(eye + dir * t) - w.iso); };
+    std::int64_t k = 0;  // the last sample, g at grid_t(k)
+    float g = g_at(t0);
+    while (!w.done(k)) {
+      const std::int64_t next = w.next(k, g, *this);
+      const float g_next = g_at(w.grid_t(next));
+      if (g_next >= 0.0f && !(g >= 0.0f)) {
+        // the grid sample before `next` is on the near side: sampled, or proven so
+        const float g_prev = next == k + 1 ? g : std::min(g_at(w.grid_t(next - 1)), -1e-6f);
+        if (g_prev < 0.0f)
+          return refine(eye, dir, w.iso, crossing, {true, w.grid_t(next - 1), w.grid_t(next), double(g_prev), double(g_next)}, q);
+      }
+      g = g_next;
+      k = next;
+    }
+    return {};
+  }
+
+  /// The first hits (rising crossings of iso_hu) of a tile's rays, marched as packets: up to
+  /// `packet` rays advance together, their samples taken by one batched call
+  /// (cubic_bspline_batch.hpp) in float index space; a ray that ends makes room for the next.
+  /// The samples and brackets are march()'s (Walk), from the field at each ray's start
+  /// (`start_hu`); only the sample's rounding differs (float index points against march()'s
+  /// double world points, a few 1e-5 voxels). The brackets are bisected together at the end
+  /// (`bisect_crossings()`, hit_search.inl's endocast_refine_bisection step for step).
+  void first_hits(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<glm::dvec2>& spans,
+                  const std::vector<float>& start_hu, const Frame& q, std::vector<Hit>& hits) const {
+    constexpr std::size_t packet = 64;
+    struct Slot {
+      std::size_t ray;
+      Walk w;
+      std::int64_t k, next;
+      float g, g_next;
+      bool before_crossing;  // sampling the grid point before a crossing found after a skip
+    };
+    const bool bisect = q.refinement == Refinement::Bisection && q.refine_steps > 0;
+    std::vector<glm::dvec3> origins, directions;
+    std::vector<double> lo, hi;
+    std::vector<std::uint32_t> bracketed_rays;
+    // a bracket found: queued for the bisection, or refined on its own (Illinois)
+    auto bracketed = [&](const Slot& sl, double t_lo, double t_hi, float g_lo, float g_hi) {
+      if (bisect) {
+        origins.push_back(sl.w.oi), directions.push_back(sl.w.di), lo.push_back(t_lo), hi.push_back(t_hi);
+        bracketed_rays.push_back(std::uint32_t(sl.ray));
+      } else {
+        hits[sl.ray] = refine(eye, dirs[sl.ray], sl.w.iso, Crossing::Rising, {true, t_lo, t_hi, double(g_lo), double(g_hi)}, q);
+      }
+    };
+    std::vector<Slot> slots;
+    slots.reserve(packet);
+    float xs[packet], ys[packet], zs[packet], values[packet];
+    std::size_t next_ray = 0;
+    auto fill = [&] {
+      while (slots.size() < packet && next_ray < dirs.size()) {
+        const std::size_t r = next_ray++;
+        if (!(spans[r].y > spans[r].x)) continue;  // not marched
+        Slot sl{r, walk(eye, dirs[r], spans[r].x, spans[r].y, q.iso_hu, Crossing::Rising, q), 0, 0, 0.0f, 0.0f, false};
+        sl.g = sl.w.sign * (start_hu[r] - sl.w.iso);
+        if (!sl.w.done(0)) slots.push_back(sl);
+      }
+    };
+    fill();
+    while (!slots.empty()) {
+      for (std::size_t j = 0; j < slots.size(); ++j) {
+        Slot& sl = slots[j];
+        double t;
+        if (sl.before_crossing) {
+          t = sl.w.grid_t(sl.next - 1);
+        } else {
+          sl.next = sl.w.next(sl.k, sl.g, *this);
+          t = sl.w.grid_t(sl.next);
+        }
+        const glm::dvec3 p = sl.w.index_at(t);
+        xs[j] = float(p.x), ys[j] = float(p.y), zs[j] = float(p.z);
+      }
+      sample_values(sampler(), xs, ys, zs, slots.size(), values);
+      // backwards, so that a ray that ends takes the last slot, already updated, in its place
+      for (std::size_t j = slots.size(); j-- > 0;) {
+        Slot& sl = slots[j];
+        const float g = sl.w.sign * (to_hu(values[j]) - sl.w.iso);
+        bool ended = false;
+        if (!sl.before_crossing) {
+          if (g >= 0.0f && !(sl.g >= 0.0f)) {
+            if (sl.next == sl.k + 1) bracketed(sl, sl.w.grid_t(sl.k), sl.w.grid_t(sl.next), sl.g, g), ended = true;
+            else sl.g_next = g, sl.before_crossing = true;
+          } else {
+            sl.g = g, sl.k = sl.next;
+          }
+        } else {
+          const float g_prev = std::min(g, -1e-6f);
+          if (g_prev < 0.0f) bracketed(sl, sl.w.grid_t(sl.next - 1), sl.w.grid_t(sl.next), g_prev, sl.g_next), ended = true;
+          else sl.g = sl.g_next, sl.k = sl.next, sl.before_crossing = false;
+        }
+        if (!ended && !sl.before_crossing && sl.w.done(sl.k)) ended = true;  // no crossing: hits[ray] stays not found
+        if (ended) {
+          if (j + 1 != slots.size()) sl = slots.back();
+          slots.pop_back();
+        }
+      }
+      fill();
+    }
+    if (bracketed_rays.empty()) return;
+    const std::vector<int> steps(bracketed_rays.size(), q.refine_steps);
+    bisect_crossings(sampler(), origins.data(), directions.data(), lo.data(), hi.data(), steps.data(), steps.size(),
+                     crossing_test(float(q.iso_hu), Crossing::Rising));
+    for (std::size_t i = 0; i < bracketed_rays.size(); ++i) hits[bracketed_rays[i]] = {true, 0.5 * (lo[i] + hi[i])};
+  }
+
+  [[nodiscard]] Hit refine(const glm::dvec3& eye, const glm::dvec3& dir, float iso, Crossing crossing,
+                           const Bracket<double>& b, const RenderParams& q) const {
+    auto f = [&](const glm::dvec3& t) { return double(field(eye + dir * t.x)); };
+    return {true, refine_crossing(f, glm::dvec3(0.0), glm::dvec3(1.0, 0.0, 0.0), double(iso), crossing, b, q.refinement,
+                                  q.refine_steps)};
+  }
+
+  /// World-frame derivatives at a point.
+  [[nodiscard]] Derivatives<float> world_derivatives(const glm::dvec3& world, bool hessian) const noexcept {
+    const glm::dvec3 pi = index_of(world);  // the fraction taken in double, the sums in float
+    return world_of(hessian ? sampler().template sample<NeedAll>(pi) : sampler().template sample<NeedValue | NeedGradient>(pi));
+  }
+  /// Index-space derivatives in the world frame, in HU.
+  [[nodiscard]] Derivatives<float> world_of(const Derivatives<float>& d) const noexcept {
+    Derivatives<float> w = to_world(d, glm::mat3(vol_.index_per_world_matrix()));
+    const float s = float(vol_.volume().rescale().slope);
+    w.value = to_hu(d.value);
+    w.gradient *= s;
+    w.hessian *= s;
+    return w;
+  }
+
+  /// The ray's span [t0, t1] mm inside the volume's box (index space, voxel centres 0..n-1)
+  /// and max_distance_mm; empty (t1 <= t0) where it misses.
+  void clip(const glm::dvec3& eye, const glm::dvec3& dir, const RenderParams& q, double& t0, double& t1) const noexcept {
+    const glm::dvec3 oi = index_of(eye), di = index_per_world_matrix() * dir;
+    t0 = 0, t1 = q.max_distance_mm;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = 0.0, hi = double(geometry().size[a] - 1);
+      if (std::abs(di[a]) < 1e-15) {
+        if (oi[a] < lo || oi[a] > hi) t1 = -1;
+        continue;
+      }
+      double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+  }
+  /// A ray's span in the volume (`clip`) and the field where it starts.
+  struct RaySpan {
+    double t0 = 0, t1 = 0;
+    float eye_hu = 0;
+  };
+
+  /// One pixel, from its span and its first hit (found by `first_hits` for the rays that start
+  /// in air; not found for the others) with the field's world derivatives there and (cleansing)
+  /// the MIP behind it (`mips`): the shared decisions (kernels/ray_program.inl), then the
+  /// buffer writes and the curvature at the surface they name.
+  template <class P>
+  void render_pixel(P& program, const glm::dvec3& eye, const glm::dvec3& dir, std::size_t i, bool curvature, RenderBuffers& out,
+                    const RaySpan& span, const Frame& q, const Hit& first, const Derivatives<float>& at_first, double mip_first) const {
+    typename P::EndocastPixel px;
+    program.endocast_trace(eye, dir, span.t0, span.t1, span.t1 < q.max_distance_mm, double(span.eye_hu), first.found, first.t,
+                           double(at_first.value), glm::dvec3(at_first.gradient), mip_first, px);
+    out.depth[i] = float(px.depth);
+    out.initial_depth[i] = float(px.initial_depth);
+    out.fluid_depth[i] = float(px.fluid_depth);
+    out.position[i] = glm::vec3(px.position);
+    out.normal[i] = glm::vec3(px.normal);
+    out.p[i] = float(px.p);
+    out.high_intensity[i] = float(px.high_intensity);
+    out.reconstructed[i] = float(px.reconstructed);
+    out.transition[i] = std::uint8_t(px.transition);
+    if (curvature && px.curvature) {
+      // at the true surface that dominates the pixel, seen from its side
+      const Derivatives<float> d = world_derivatives(eye + dir * px.curvature_t, true);
+      const Orientation side = px.curvature_from_high ? Orientation::FromHigh : Orientation::FromLow;
+      const auto c = endocast::principal_curvatures(d.gradient, d.hessian, side, 1e-3f);
+      out.k1[i] = c.k1, out.k2[i] = c.k2;
+    }
+  }
+
+  /// Per first hit (in `hits` order), the classifier's MIP: the maximum of mip_samples samples
+  /// mip_step_mm apart into the wall along the normal (hit_search.hpp's max_along: NaN samples
+  /// skipped, -3e38 if all are NaN), every hit's samples in one batched call.
+  [[nodiscard]] std::vector<double> mips(const glm::dvec3& eye, const std::vector<glm::dvec3>& dirs, const std::vector<Hit>& hits,
+                                         const std::vector<Derivatives<float>>& at_hits, const RenderParams& q) const {
+    const auto n = std::size_t(std::max(q.classifier.mip_samples, 0));
+    std::vector<double> xs, ys, zs;
+    for (std::size_t r = 0, j = 0; r < hits.size(); ++r) {
+      if (!hits[r].found) continue;
+      const glm::dvec3 x1 = eye + dirs[r] * hits[r].t, inward = -unit_normal(glm::dvec3(at_hits[j++].gradient), -1.0, dirs[r]);
+      for (std::size_t i = 1; i <= n; ++i) {
+        const glm::dvec3 p = index_of(x1 + inward * (double(i) * q.classifier.mip_step_mm));
+        xs.push_back(p.x), ys.push_back(p.y), zs.push_back(p.z);
+      }
+    }
+    std::vector<float> values(xs.size());
+    sample_values(sampler(), xs.data(), ys.data(), zs.data(), xs.size(), values.data());
+    std::vector<double> out(at_hits.size(), -3.0e38);
+    for (std::size_t j = 0; j < out.size(); ++j)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double f = to_hu(values[j * n + i]);
+        if (f > out[j]) out[j] = f;
+      }
+    return out;
+  }
+
+  template <class Features>
+  void render_all(const Camera& cam, const Frame& q, RenderBuffers& out, unsigned threads, bool curvature,
+                  const TaggingMeasurement* levels) const {
+    constexpr std::uint32_t tile = 16;
+    const std::uint32_t tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+    const float eye_hu = field(cam.eye);  // where every ray that starts at the eye starts (t0 = 0)
+    using RayParams = typename Program<Features>::EndocastRayParams;
+    const RayParams rp = ray_params<RayParams>(q, mean_spacing(), levels ? vol_.levels_spacing(*levels) : mean_spacing());
+    detail::parallel_for(std::uint64_t(tx) * ty, threads, [&](std::uint64_t t) {
+      CpuBackend backend{*this, q, levels, {}};
+      Program<Features> program;
+      program.endocast_q = rp;
+      program.subsamples = q.subsamples;
+      program.backend = &backend;
+      const std::uint32_t x0 = std::uint32_t(t % tx) * tile, y0 = std::uint32_t(t / tx) * tile;
+      std::vector<std::size_t> pixels;
+      std::vector<glm::dvec3> dirs;
+      std::vector<RaySpan> spans;
+      std::vector<glm::dvec2> marched;  // the spans of the rays that start in air, else empty
+      for (std::uint32_t y = y0; y < std::min(y0 + tile, out.height); ++y)
+        for (std::uint32_t x = x0; x < std::min(x0 + tile, out.width); ++x) {
+          const auto dir = cam.ray(x, y, out.width, out.height);
+          const std::size_t i = std::size_t(y) * out.width + x;
+          if (!dir) {
+            out.depth[i] = out.initial_depth[i] = std::numeric_limits<float>::infinity();
+            continue;
+          }
+          RaySpan span;
+          clip(cam.eye, *dir, q, span.t0, span.t1);
+          if (span.t1 > span.t0) span.eye_hu = span.t0 == 0.0 ? eye_hu : field(cam.eye + *dir * span.t0);
+          const bool air = span.t1 > span.t0 && program.endocast_start_of(double(span.eye_hu), span.t0) == program.endocast_start_air;
+          pixels.push_back(i);
+          dirs.push_back(*dir);
+          spans.push_back(span);
+          marched.emplace_back(span.t0, air ? span.t1 : span.t0);
+        }
+      std::vector<Hit> hits(pixels.size());
+      std::vector<float> start_hu(spans.size());
+      for (std::size_t r = 0; r < spans.size(); ++r) start_hu[r] = spans[r].eye_hu;
+      first_hits(cam.eye, dirs, marched, start_hu, q, hits);
+      // the value and gradient at the hits, in one batched call
+      std::vector<glm::dvec3> at;
+      at.reserve(hits.size());
+      for (std::size_t r = 0; r < hits.size(); ++r)
+        if (hits[r].found) at.push_back(index_of(cam.eye + dirs[r] * hits[r].t));
+      std::vector<Derivatives<float>> first(at.size());
+      sample_many<NeedValue | NeedGradient>(sampler(), at.data(), at.size(), first.data());
+      for (auto& d : first) d = world_of(d);
+      std::vector<double> mip;
+      if constexpr (Features::cleansing) mip = mips(cam.eye, dirs, hits, first, q);
+      for (std::size_t r = 0, j = 0; r < pixels.size(); ++r) {
+        const bool hit = hits[r].found;
+        render_pixel(program, cam.eye, dirs[r], pixels[r], curvature, out, spans[r], q, hits[r],
+                                       hit ? first[j] : Derivatives<float>{}, hit && !mip.empty() ? mip[j] : 0.0);
+        j += hit;
+      }
+    });
+  }
+
+  RenderVolume<T> vol_;
+};
+
+}  // namespace endocast
+// ---- end endocast/render/cleansing_renderer.hpp ----
+// ---- begin endocast/render/gpu_ray_program.hpp ----
+/// @file gpu_ray_program.hpp
+/// @brief The GLSL of the whole cleansing ray program for a plan: one compute shader that
+/// writes the G-buffers of `CleansingRenderer` (the CPU reference) into a storage buffer.
+///
+/// Why a compute shader: the program needs no rasterisation (one invocation per pixel),
+/// writes seventeen values per pixel (more than a fragment shader's eight colour
+/// attachments would hold without packing), and runs the same on a headless EGL context and in
+/// a window. The kernels inside come from the shared sources through `emit_glsl()`, and so do
+/// the ray program's decisions after the first hit (`emit_ray_decisions()`, the same source as
+/// the CPU renderer's, render/ray_program.hpp). What is this backend's own: the camera ray, the
+/// march through the bricks, the first hit's MIP and the buffer writes (slots of
+/// render/gbuffers.hpp); tests/render/gl/gpu_ray_program_test.cpp proves the frames equal to
+/// the CPU reference on real GL.
+///
+/// What the plan leaves out is absent from the source: without fluid there is no classifier,
+/// no partial-volume pass and no second search; without curvature no Hessian. Counts that shape
+/// loops are compile-time constants (`#define`); everything that changes per frame is a uniform.
+
+#include <map>
+#include <string>
+
+
+namespace endocast {
+
+/// What shapes the emitted program (the cache key of compiled programs).
+struct GpuPlan {
+  bool fluid = true;
+  bool curvature = true;
+  bool baseline = false;  ///< the plain first iso-surface (no cleansing: emitted as a plan without fluid)
+  Camera::Model camera = Camera::Model::Fisheye;
+  Refinement refinement = Refinement::Bisection;
+  int refine_steps = 10;
+  int mip_samples = 5;
+  int subsamples = 4;
+  bool levels = true;  ///< ClassifierMode::Levels: the level map, the film cue, the layer walk, the half maximum
+  bool half_maximum = true;  ///< the second surface at the half maximum (RenderParams::half_maximum_wall)
+
+  [[nodiscard]] std::string key() const {
+    return std::to_string(fluid) + std::to_string(curvature) + std::to_string(baseline) + std::to_string(levels) +
+           std::to_string(half_maximum) +
+           std::to_string(int(camera)) + std::to_string(int(refinement)) + "_" + std::to_string(refine_steps) + "_" +
+           std::to_string(mip_samples) + "_" + std::to_string(subsamples);
+  }
+};
+
+/// The compute shader (GLSL 4.50, local size 8 x 8) for a plan.
+inline std::string emit_ray_program(const GpuPlan& plan) {
+  const bool cleansing = plan.fluid && !plan.baseline;
+  GlslRequest k;
+  k.gpu_value = true;
+  k.gpu_gradient = true;
+  k.gpu_hessian = plan.curvature;
+  k.curvature = plan.curvature;
+  k.hit_search = true;
+  k.transition_classifier = cleansing;
+  k.field = GlslField::CubicBSpline;
+  const std::map<std::string, bool> features = {{"ENDOCAST_CLEANSING", cleansing},
+                                                {"ENDOCAST_LEVELS", cleansing && plan.levels},
+                                                {"ENDOCAST_HALF_MAXIMUM", cleansing && plan.half_maximum},
+                                                {"ENDOCAST_CURVATURE", plan.curvature},
+                                                {"ENDOCAST_FISHEYE", plan.camera == Camera::Model::Fisheye},
+                                                {"ENDOCAST_ILLINOIS", plan.refinement == Refinement::Illinois}};
+  std::string s = "#version 450\nlayout(local_size_x = 8, local_size_y = 8) in;\n";
+  s += gbuffer_glsl_defines();
+  s += "#define ENDOCAST_REFINE_STEPS " + std::to_string(plan.refine_steps) + "\n";
+  s += "#define ENDOCAST_MIP_SAMPLES " + std::to_string(plan.mip_samples) + "\n";
+  s += "#define ENDOCAST_SUBSAMPLES " + std::to_string(plan.subsamples) + "\n";
+  s += "#define ENDOCAST_BRICK " + std::to_string(Bricks::edge) + ".0\n";
+  s += emit_glsl(k);
+  s += emit_ray_types();
+  // this backend's side of the shared decisions (kernels/ray_program.inl names what it supplies)
+  const char* backend = R"GLSL(
+uniform sampler3D endocast_brick_max;
+uniform sampler3D endocast_brick_min;
+uniform vec3 u_eye;
+uniform vec3 u_forward;
+uniform vec3 u_right;
+uniform vec3 u_up;
+uniform float u_fov_half;
+uniform ivec2 u_size;
+uniform mat3 u_index_per_world;
+uniform vec3 u_origin;
+uniform vec3 u_box_hi;
+uniform float u_max_distance;
+uniform float u_mip_step;
+#if ENDOCAST_LEVELS
+uniform sampler3D endocast_levels;  // level height (mm) per brick; below -1e29 where none
+#endif
+layout(std430, binding = 0) writeonly buffer EndocastPixels { float endocast_pixels[]; };
+
+float endocast_inf() { return uintBitsToFloat(0x7f800000u); }
+
+vec3 endocast_index_of(vec3 w) { return u_index_per_world * (w - u_origin); }
+float endocast_field_w(vec3 w) { return endocast_gpu_value(endocast_index_of(w)); }
+vec3 endocast_gradient_w(vec3 w) { return transpose(u_index_per_world) * endocast_gpu_gradient(endocast_index_of(w)); }
+void endocast_sample_w(vec3 w, out float v, out vec3 g) {
+  v = endocast_field_w(w);
+  g = endocast_gradient_w(w);
+}
+
+float endocast_refine_w(vec3 eye, vec3 dir, float iso, float sign, float tlo, float thi, float glo, float ghi) {
+  vec3 oi = endocast_index_of(eye);
+  vec3 di = u_index_per_world * dir;
+#if ENDOCAST_ILLINOIS
+  return endocast_refine_illinois(oi, di, iso, sign, tlo, thi, glo, ghi, ENDOCAST_REFINE_STEPS);
+#else
+  return endocast_refine_bisection(oi, di, iso, sign, tlo, thi, ENDOCAST_REFINE_STEPS);
+#endif
+}
+
+// fixed steps, a brick skipped whole where its bound proves it cannot hold the crossing, refined
+bool endocast_march(vec3 eye, vec3 dir, float t0, float t1, float iso, float sign, out float t_hit) {
+  t_hit = 0.0;
+  vec3 oi = endocast_index_of(eye);
+  vec3 di = u_index_per_world * dir;
+  ivec3 nb = textureSize(endocast_brick_max, 0);
+  float prev_t = t0;
+  float prev = sign * (endocast_gpu_value(oi + di * t0) - iso);
+  bool prev_known = true;
+  float t = t0;
+  for (int guard = 0; guard < 1048576 && t < t1; ++guard) {
+    vec3 p = oi + di * t;
+    vec3 bf = floor(p / ENDOCAST_BRICK);
+    bool inside = all(greaterThanEqual(bf, vec3(0.0))) && all(lessThan(bf, vec3(nb)));
+    if (inside && !(prev >= 0.0)) {
+      float bound = sign > 0.0 ? texelFetch(endocast_brick_max, ivec3(bf), 0).r : texelFetch(endocast_brick_min, ivec3(bf), 0).r;
+      if (sign * (bound - iso) < 0.0) {
+        float exit_t = endocast_inf();
+        for (int a = 0; a < 3; ++a) {
+          if (di[a] > 1e-12) exit_t = min(exit_t, ((bf[a] + 1.0) * ENDOCAST_BRICK - oi[a]) / di[a]);
+          else if (di[a] < -1e-12) exit_t = min(exit_t, (bf[a] * ENDOCAST_BRICK - oi[a]) / di[a]);
+        }
+        float next = min(t1, max(exit_t, t) + 1e-6);
+        if (next > t + 0.5 * endocast_q.step) {
+          t = next;
+          prev_t = t;
+          prev = -1.0;
+          prev_known = false;
+          continue;
+        }
+      }
+    }
+    float tn = min(t + endocast_q.step, t1);
+    float g = sign * (endocast_gpu_value(oi + di * tn) - iso);
+    if (prev < 0.0 && g >= 0.0) {
+      if (!prev_known) prev = min(sign * (endocast_gpu_value(oi + di * prev_t) - iso), -1e-6);
+      t_hit = endocast_refine_w(eye, dir, iso, sign, prev_t, tn, prev, g);
+      return true;
+    }
+    prev = g;
+    prev_t = tn;
+    t = tn;
+    prev_known = true;
+  }
+  return false;
+}
+
+#if ENDOCAST_LEVELS
+float endocast_level_height(vec3 w) {
+  vec3 b = floor(endocast_index_of(w) / ENDOCAST_BRICK);
+  ivec3 nb = textureSize(endocast_levels, 0);
+  if (!(all(greaterThanEqual(b, vec3(0.0))) && all(lessThan(b, vec3(nb))))) return -3.0e38;
+  return texelFetch(endocast_levels, ivec3(b), 0).r;
+}
+#endif
+
+#if ENDOCAST_HALF_MAXIMUM
+// the samples behind a wall, taken as they are asked for
+void endocast_sample_behind(vec3 eye, vec3 dir, float t, float step, int count) {}
+float endocast_behind(vec3 eye, vec3 dir, float t, float step, int j) { return endocast_field_w(eye + dir * (t - step * float(j))); }
+#endif
+
+void endocast_put(uint i, int k, float v) { endocast_pixels[i * uint(ENDOCAST_PIXEL_FLOATS) + uint(k)] = v; }
+)GLSL";
+  const char* main = R"GLSL(
+void main() {
+  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+  if (pixel.x >= u_size.x || pixel.y >= u_size.y) return;
+  uint i = uint(pixel.y * u_size.x + pixel.x);
+  for (int k = 0; k < ENDOCAST_PIXEL_FLOATS; ++k) endocast_put(i, k, 0.0);
+  endocast_put(i, ENDOCAST_SLOT_DEPTH, endocast_inf());
+  endocast_put(i, ENDOCAST_SLOT_INITIAL_DEPTH, endocast_inf());
+  // the camera ray (Camera::ray)
+  float aspect = float(u_size.x) / float(u_size.y);
+  float sx = (2.0 * (float(pixel.x) + 0.5) / float(u_size.x) - 1.0) * aspect;
+  float sy = 1.0 - 2.0 * (float(pixel.y) + 0.5) / float(u_size.y);
+#if ENDOCAST_FISHEYE
+  float rho = sqrt(sx * sx + sy * sy);
+  if (rho > 1.0) return;
+  float theta = rho * u_fov_half;
+  vec3 dir = rho < 1e-12 ? u_forward : normalize(u_forward * cos(theta) + (u_right * (sx / rho) + u_up * (sy / rho)) * sin(theta));
+#else
+  float sc = tan(u_fov_half);
+  vec3 dir = normalize(u_forward + u_right * (sx * sc) + u_up * (sy * sc));
+#endif
+  for (int c = 0; c < 3; ++c) endocast_put(i, ENDOCAST_SLOT_RAY_DIRECTION + c, dir[c]);
+  vec3 eye = u_eye;
+  // clip the ray to the volume's box
+  vec3 oi = endocast_index_of(eye);
+  vec3 di = u_index_per_world * dir;
+  float t0 = 0.0;
+  float t1 = u_max_distance;
+  for (int a = 0; a < 3; ++a) {
+    if (abs(di[a]) < 1e-15) {
+      if (oi[a] < 0.0 || oi[a] > u_box_hi[a]) t1 = -1.0;
+      continue;
+    }
+    float ta = (0.0 - oi[a]) / di[a];
+    float tb = (u_box_hi[a] - oi[a]) / di[a];
+    t0 = max(t0, min(ta, tb));
+    t1 = min(t1, max(ta, tb));
+  }
+  bool exits_box = t1 < u_max_distance;
+  float eye_hu = t1 > t0 ? endocast_field_w(eye + dir * t0) : 0.0;
+  // the first hit, for a ray that starts in air, with the field and (cleansing) the MIP there
+  bool first_found = false;
+  float t_first = 0.0;
+  float v_first = 0.0;
+  vec3 g_first = vec3(0.0);
+  float mip = -3.0e38;
+  if (t1 > t0 && endocast_start_of(eye_hu, t0) == endocast_start_air) {
+    first_found = endocast_march(eye, dir, t0, t1, endocast_q.iso, 1.0, t_first);
+    if (first_found) {
+      vec3 x1 = eye + dir * t_first;
+      endocast_sample_w(x1, v_first, g_first);
+#if ENDOCAST_CLEANSING
+      vec3 inward = -endocast_unit_normal(g_first, -1.0, dir);
+      for (int m = 1; m <= ENDOCAST_MIP_SAMPLES; ++m) {
+        float f = endocast_field_w(x1 + inward * (float(m) * u_mip_step));
+        if (f > mip) mip = f;
+      }
+#endif
+    }
+  }
+  EndocastPixel px;
+  endocast_trace(eye, dir, t0, t1, exits_box, eye_hu, first_found, t_first, v_first, g_first, mip, px);
+  endocast_put(i, ENDOCAST_SLOT_DEPTH, px.depth);
+  endocast_put(i, ENDOCAST_SLOT_INITIAL_DEPTH, px.initial_depth);
+  endocast_put(i, ENDOCAST_SLOT_FLUID_DEPTH, px.fluid_depth);
+  endocast_put(i, ENDOCAST_SLOT_P, px.p);
+  endocast_put(i, ENDOCAST_SLOT_HIGH_INTENSITY, px.high_intensity);
+  endocast_put(i, ENDOCAST_SLOT_RECONSTRUCTED, px.reconstructed);
+  endocast_put(i, ENDOCAST_SLOT_TRANSITION, float(px.transition));
+  for (int c = 0; c < 3; ++c) {
+    endocast_put(i, ENDOCAST_SLOT_NORMAL + c, px.normal[c]);
+    endocast_put(i, ENDOCAST_SLOT_POSITION + c, px.position[c]);
+  }
+#if ENDOCAST_CURVATURE
+  if (px.curvature) {
+    vec3 ic = endocast_index_of(eye + dir * px.curvature_t);
+    mat3 M = u_index_per_world;
+    vec3 gw = transpose(M) * endocast_gpu_gradient(ic);
+    mat3 hw = transpose(M) * endocast_gpu_hessian(ic) * M;
+    vec3 cn; float k1; float k2; vec3 e1; vec3 e2;
+    endocast_curvature(gw, hw, px.curvature_from_high ? -1.0 : 1.0, 1e-3, cn, k1, k2, e1, e2);
+    endocast_put(i, ENDOCAST_SLOT_K1, k1);
+    endocast_put(i, ENDOCAST_SLOT_K2, k2);
+  }
+#endif
+}
+)GLSL";
+  s += detail::resolve_features(backend, features);
+  s += emit_ray_decisions(cleansing, plan.levels, plan.half_maximum);
+  return s + detail::resolve_features(main, features);
+}
+
+}  // namespace endocast
+// ---- end endocast/render/gpu_ray_program.hpp ----
+// ---- begin endocast/render/simple_shading.hpp ----
+/// @file simple_shading.hpp
+/// @brief A plain picture of G-buffers for the CPU renderer and the reports: Blinn-Phong with the
+/// light at the eye and distance attenuation, reconstructed areas tinted (Figure 6 of the paper),
+/// and false-colour pictures of single buffers. (The viewer's deferred shading adds texture,
+/// ambient occlusion and fluid translucency.)
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+// ---- begin endocast/render/slice.hpp ----
+/// @file slice.hpp
+/// @brief Axis-aligned slices of a volume as 8-bit pictures with a window/level in HU.
+///
+/// Pixels are square in millimetres (the smaller in-plane spacing; bilinear resampling), and
+/// the picture is oriented so that +y (against the default gravity) points up:
+/// axis z shows x across and y up; axis x shows z across and y up; axis y shows x across and
+/// z up. NaN voxels show black.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+
+namespace endocast {
+
+/// An index axis.
+enum class Axis : std::uint8_t { X = 0, Y = 1, Z = 2 };
+
+/// An 8-bit picture, rows top to bottom.
+struct Image8 {
+  std::uint32_t width = 0, height = 0;
+  int channels = 1;
+  std::vector<std::uint8_t> pixels;
+};
+
+/// The slice at integer `index` along `axis`, mapped through a window of `window` HU centred
+/// at `level` HU (via the volume's rescale). Throws `Error` if index is outside the volume or
+/// the window is not positive.
+template <class V>
+Image8 slice_image(const V& volume, Axis axis, std::uint64_t index, double window, double level) {
+  const auto v = const_view(volume);
+  const auto& g = v.geometry();
+  const int a = static_cast<int>(axis);
+  if (index >= g.size[a])
+    throw Error("", "slice " + std::to_string(index) + " is outside the volume (axis has " +
+                        std::to_string(g.size[a]) + " voxels)");
+  if (!(window > 0) || !std::isfinite(level)) throw Error("", "window must be > 0 and level finite");
+  const int across = axis == Axis::Z ? 0 : axis == Axis::X ? 2 : 0;
+  const int upward = axis == Axis::Y ? 2 : 1;
+  const double pixel = std::min(g.spacing[across], g.spacing[upward]);
+  const auto w = static_cast<std::uint32_t>(std::max(1.0, std::floor(g.spacing[across] * double(g.size[across] - 1) / pixel) + 1));
+  const auto h = static_cast<std::uint32_t>(std::max(1.0, std::floor(g.spacing[upward] * double(g.size[upward] - 1) / pixel) + 1));
+  Image8 img{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h)};
+  const Rescale r = v.rescale();
+  auto voxel = [&](std::uint64_t i, std::uint64_t j) {
+    std::uint64_t idx[3];
+    idx[a] = index, idx[across] = i, idx[upward] = j;
+    return static_cast<double>(v(idx[0], idx[1], idx[2]));
+  };
+  for (std::uint32_t row = 0; row < h; ++row) {
+    const double fj = std::min(double(g.size[upward] - 1), double(h - 1 - row) * pixel / g.spacing[upward]);
+    const auto j0 = static_cast<std::uint64_t>(fj);
+    const std::uint64_t j1 = std::min<std::uint64_t>(j0 + 1, g.size[upward] - 1);
+    const double bj = fj - double(j0);
+    for (std::uint32_t col = 0; col < w; ++col) {
+      const double fi = std::min(double(g.size[across] - 1), double(col) * pixel / g.spacing[across]);
+      const auto i0 = static_cast<std::uint64_t>(fi);
+      const std::uint64_t i1 = std::min<std::uint64_t>(i0 + 1, g.size[across] - 1);
+      const double bi = fi - double(i0);
+      const double value = (1 - bj) * ((1 - bi) * voxel(i0, j0) + bi * voxel(i1, j0)) +
+                           bj * ((1 - bi) * voxel(i0, j1) + bi * voxel(i1, j1));
+      const double hu = r.to_hu(value);
+      const double grey = std::isfinite(hu) ? std::clamp((hu - (level - 0.5 * window)) / window, 0.0, 1.0) : 0.0;
+      img.pixels[std::size_t(row) * w + col] = static_cast<std::uint8_t>(std::lround(grey * 255.0));
+    }
+  }
+  return img;
+}
+
+}  // namespace endocast
+// ---- end endocast/render/slice.hpp ----
+
+namespace endocast {
+
+/// Shades a frame: mucosa pink, reconstructed pixels brown where `show_mask`, rays that left the
+/// volume in fluid slate blue, background black.
+inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask = true) {
+  Image8 img{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
+  for (std::size_t i = 0; i < std::size_t(b.width) * b.height; ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::vec3 to_eye = glm::vec3(camera.eye) - b.position[i];
+    const float dist = glm::length(to_eye);
+    const glm::vec3 l = dist > 0 ? to_eye / dist : glm::vec3(0.0f);
+    const float diffuse = std::max(0.0f, glm::dot(b.normal[i], l));
+    const float specular = std::pow(diffuse, 40.0f);  // headlight: the half vector is l
+    const float attenuation = 1.0f / (1.0f + 0.0004f * dist * dist);
+    glm::vec3 albedo(0.85f, 0.55f, 0.5f);
+    if (show_mask && b.reconstructed[i] > 0) albedo = glm::vec3(0.6f, 0.42f, 0.25f);
+    if (b.transition[i] == std::uint8_t(Transition::LeftVolume)) {  // no wall within the data: flat slate, never tissue
+      for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(k == 2 ? 120 : 70);
+      continue;
+    }
+    const glm::vec3 c = (albedo * (0.12f + 0.88f * diffuse) + glm::vec3(0.35f * specular)) * attenuation;
+    for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
+  }
+  return img;
+}
+
+/// A scalar buffer as grey, mapped from [lo, hi]; non-finite values black.
+inline Image8 buffer_image(const std::vector<float>& v, std::uint32_t w, std::uint32_t h, float lo, float hi) {
+  Image8 img{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h, 0)};
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isfinite(v[i])) img.pixels[i] = std::uint8_t(std::lround(std::clamp((v[i] - lo) / (hi - lo), 0.0f, 1.0f) * 255));
+  return img;
+}
+
+/// A vector buffer (normals in [-1, 1], or positions in [lo, hi]) as RGB.
+inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std::uint32_t h, glm::vec3 lo, glm::vec3 hi) {
+  Image8 img{w, h, 3, std::vector<std::uint8_t>(std::size_t(w) * h * 3, 0)};
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(v[i][k]))
+        img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp((v[i][k] - lo[k]) / (hi[k] - lo[k]), 0.0f, 1.0f) * 255));
+  return img;
+}
+
+}  // namespace endocast
+// ---- end endocast/render/simple_shading.hpp ----
+// mesh: the wall as a surface
+// ---- begin endocast/mesh/surface_extraction.hpp ----
+/// @file surface_extraction.hpp
+/// @brief The colon wall as the cleansing sees it, as a triangle mesh: the air-tissue wall and
+/// the fluid-tissue wall under tagged material, without the air-fluid partial-volume surface.
+///
+/// Method (world mm out, index space inside):
+///  1. the field is the approximating tricubic B-spline of the volume in HU, the renderer's;
+///  2. the lumen is flood-filled from a seed: air (< `iso_hu`) connected to the seed, then
+///     tagged material (> `second_iso_hu`) within 3 voxels of that air (across the air-fluid
+///     layer); only cells touching the lumen make faces, so the body's outline, bone and other
+///     organs are left out;
+///  3. surface nets: one vertex per cell whose corners cross a threshold (`iso_hu` for the wall
+///     in air, `second_iso_hu` for the wall under fluid), two triangles per crossing edge;
+///  4. each vertex is then refined onto the B-spline iso-surface by Newton steps along the
+///     gradient, kept within half a voxel of its cell: |f(v) - iso| <= 1e-3 HU where it
+///     converges (it is stated per mesh in `max_iso_error_hu`);
+///  5. vertices of the `iso_hu` surface with tagged material behind them (the MIP of the
+///     classifier > its upper edge) and vertices of the `second_iso_hu` surface with air behind
+///     them are the air-fluid interface: their faces are dropped.
+/// Where the wall in air meets the wall under fluid (the fluid line) the two sheets end with
+/// boundary edges; they are not stitched, and `MeshStatistics` counts them.
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/ext/vector_int3_sized.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+
+namespace endocast {
+
+/// Which wall a vertex lies on.
+enum class Wall : std::uint8_t { Air = 0, Fluid = 1 };
+
+/// A triangle mesh with per-vertex analysis (world mm).
+struct WallMesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;  ///< unit, into the lumen
+  std::vector<float> k1, k2;       ///< principal curvatures, 1/mm, positive where the wall bulges into the lumen
+  std::vector<float> p;            ///< transition probability at the vertex (0 on the wall in air)
+  std::vector<std::uint8_t> wall;  ///< Wall
+  std::vector<std::uint8_t> reconstructed;  ///< 1 on the wall under tagged material
+  std::vector<glm::uvec3> triangles;
+  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices (iso: the threshold, or the
+                                   ///< vertex's half maximum under fluid)
+};
+
+/// Parameters of the extraction (thresholds as the renderer's).
+/// NaN fields are derived from the volume by the renderer's rules (resolve_render_params in
+/// render/params.hpp), so that the mesh and the rendered frames follow one classifier.
+struct ExtractionParams {
+  double iso_hu = std::numeric_limits<double>::quiet_NaN();
+  double second_iso_hu = std::numeric_limits<double>::quiet_NaN();
+  bool half_maximum_wall = true;  ///< the wall under fluid at the half maximum of the local fluid and tissue
+  double tissue_hu = std::numeric_limits<double>::quiet_NaN();
+  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
+  double wall_cap_hu = 440.0;
+  glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
+  glm::dvec3 gravity{0.0, 1.0, 0.0};   ///< world (LPS) unit; +y posterior: supine (see patient_frame.hpp)
+  TransitionParams classifier;
+  int newton_steps = 8;
+  unsigned threads = 0;
+  /// Hears the fraction done (0 to 1, never decreasing) after each stage, on the calling
+  /// thread; must not throw. Empty: nothing is reported.
+  std::function<void(double)> progress;
+};
+
+/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
+/// the lumen, or when no wall is found.
+template <class V>
+WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  const Geometry& g = v.geometry();
+  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
+    throw Error("mesh", "gravity must be a finite non-zero vector");
+  // the renderer's derived defaults and level map, from one tagging measurement
+  ExtractionParams q = params;
+  TaggingMeasurement tagging;
+  {
+    RenderParams r;
+    r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
+    r.classifier = q.classifier, r.gravity = q.gravity;
+    if (!r.resolved() || q.classifier.mode == ClassifierMode::Levels) {
+      tagging = measure_tagging(v, glm::normalize(q.gravity), q.threads);
+      r = resolve_render_params(r, tagging, g);
+    }
+    q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
+    q.classifier = r.classifier;
+  }
+  const double level_tolerance =
+      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
+  const glm::u64vec3 n = v.size();
+  if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
+  const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
+  const CubicBSplineSampler<T, double> sampler(v);
+  const double slope = v.rescale().slope, intercept = v.rescale().intercept;
+  auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
+  // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
+  // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
+  // load is contiguous. row_pass(rows, count, row_stride, width) gets `count` rows of `width`
+  // values, row i at rows + i * row_stride, to filter along the rows' order (in place). `dim`
+  // is the array's size: the volume's, or a box of it.
+  const std::int64_t sizes[3] = {nx, ny, nz};
+  auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
+    const std::int64_t w = dim[0], h = dim[1], d = dim[2];
+    detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
+    detail::parallel_for(std::uint64_t(d), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * w * h, h, w, w); });
+    detail::parallel_for(std::uint64_t(h), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * w, d, w * h, w); });
+  };
+  // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
+  //    with clamped borders, so three short passes give it exactly
+  std::vector<float> f(std::size_t(n.x * n.y * n.z));
+  for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
+  auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
+  for_each_axis(
+      f.data(), sizes,
+      [&](float* line, std::int64_t len) {
+        float prev = line[0], cur = line[0];
+        for (std::int64_t k = 0; k < len; ++k) {
+          const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
+          line[k] = smooth(prev, cur, next);
+          prev = cur, cur = next;
+        }
+      },
+      [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
+        // the rows before and at k as they were, since row k - 1 is overwritten by then
+        std::vector<float> prev(rows, rows + width), cur(prev);
+        for (std::int64_t k = 0; k < count; ++k) {
+          float* out = rows + k * stride;
+          const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
+          for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
+          prev.swap(cur);
+          std::copy(next, next + width, cur.begin());
+        }
+      });
+  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
+  if (q.progress) q.progress(0.15);
+  // 2. the lumen: air from the seed, then tagged material next to that air
+  const glm::dvec3 si = g.world_to_index(q.seed);
+  if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
+  const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
+  std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
+  // the bounding box of the voxels of each mark, inclusive
+  std::int64_t box_lo[3][3] = {{nx, ny, nz}, {nx, ny, nz}, {nx, ny, nz}}, box_hi[3][3] = {{-1, -1, -1}, {-1, -1, -1}, {-1, -1, -1}};
+  const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
+  // The connected set does not depend on the order of the visits: a stack of voxel indices
+  // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
+  auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
+    const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
+    auto visit = [&](std::size_t k) {
+      if (lumen[k] || !accept(f[k])) return;
+      lumen[k] = mark;
+      stack.push_back(k);
+    };
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
+      const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
+      for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
+      if (x > 0) visit(k - sx);
+      if (x + 1 < std::size_t(nx)) visit(k + sx);
+      if (y > 0) visit(k - sy);
+      if (y + 1 < std::size_t(ny)) visit(k + sy);
+      if (z > 0) visit(k - sz);
+      if (z + 1 < std::size_t(nz)) visit(k + sz);
+    }
+  };
+  const float seed_value = at(s0.x, s0.y, s0.z);
+  if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
+  std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
+  lumen[queue.front()] = seed_value < iso ? 1 : 2;
+  if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
+  else fill(queue, 2, [&](float x) { return x > second; });
+  // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
+  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
+  // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
+    if (box_hi[have][0] < 0) continue;  // none of it yet
+    std::int64_t lo[3], dim[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
+      dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - lo[a] + 1;
+    }
+    auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return std::size_t(x + lo[0] + nx * (y + lo[1] + ny * (z + lo[2])));
+    };
+    std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
+    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+      for (std::int64_t y = 0; y < dim[1]; ++y)
+        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
+    for_each_axis(
+        near.data(), dim,
+        [&](std::uint8_t* line, std::int64_t len) {
+          std::vector<std::uint8_t> in(line, line + len);
+          int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
+          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+          for (std::int64_t k = 0; k < len; ++k) {
+            if (k + 3 < len) count += in[std::size_t(k + 3)];
+            if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
+            line[k] = count > 0;
+          }
+        },
+        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
+          // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
+          // they were in a ring of 4, since they are overwritten by then
+          std::vector<std::uint16_t> count(std::size_t(width), 0);
+          std::vector<std::uint8_t> ring(std::size_t(4 * width));
+          auto row = [&](std::int64_t k) { return rows + k * stride; };
+          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
+            for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
+          for (std::int64_t k = 0; k < count_rows; ++k) {
+            std::uint8_t* out = row(k);
+            std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
+            const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
+            for (std::int64_t x = 0; x < width; ++x) {
+              int c = count[std::size_t(x)];
+              if (k + 3 < count_rows) c += row(k + 3)[x];
+              if (leaving) c -= leaving[x];
+              count[std::size_t(x)] = std::uint16_t(c);
+              kept[x] = out[x];
+              out[x] = c > 0;
+            }
+          }
+        });
+    std::vector<std::size_t> next;
+    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+      for (std::int64_t y = 0; y < dim[1]; ++y)
+        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
+          const std::size_t k = global(x, y, z);
+          const float fv = f[k];
+          if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
+          lumen[k] = want;
+          next.push_back(k);
+        }
+    fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
+  }
+  if (q.progress) q.progress(0.35);
+  // 3. surface nets over the cells that touch the lumen, once per threshold, within the
+  //    lumen's bounding box
+  std::int64_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
+  for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
+  WallMesh mesh;
+  const glm::dmat3 m = index_per_world<double>(g);
+  for (int surface = 0; surface < 2; ++surface) {
+    const float level = surface == 0 ? iso : second;
+    // the vertex of each cell, kept for two slabs of cells: the faces at z join cells of z and
+    // z - 1, so slab by slab, vertices then faces, needs no more (and lists both in z order)
+    const std::size_t slab = std::size_t((nx - 1) * (ny - 1));
+    std::vector<std::int32_t> vertex_of(2 * slab, -1);
+    auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return std::size_t(z & 1) * slab + std::size_t(x + (nx - 1) * y);
+    };
+    const std::size_t first_vertex = mesh.positions.size();
+    const bool mirrored = glm::determinant(g.direction) < 0;
+    for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z) {
+      std::fill_n(vertex_of.begin() + std::ptrdiff_t(std::size_t(z & 1) * slab), slab, -1);
+      for (std::int64_t y = lo[1]; y + 1 < ny && y <= hi[1]; ++y)
+        for (std::int64_t x = lo[0]; x + 1 < nx && x <= hi[0]; ++x) {
+          bool touches = false, above = false, below = false;
+          glm::dvec3 sum(0.0);
+          int crossings = 0;
+          float c[8];
+          for (int k = 0; k < 8; ++k) {
+            const std::int64_t a = x + (k & 1), b = y + ((k >> 1) & 1), cc = z + ((k >> 2) & 1);
+            c[k] = at(a, b, cc);
+            touches |= lumen[std::size_t(a + nx * (b + ny * cc))] != 0;
+            (c[k] >= level ? above : below) = true;
+          }
+          if (!touches || !above || !below) continue;
+          static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+          for (const auto& e : edges) {
+            const float a = c[e[0]], b = c[e[1]];
+            if ((a >= level) == (b >= level)) continue;
+            const double t = double(level - a) / double(b - a);
+            const glm::dvec3 pa(e[0] & 1, (e[0] >> 1) & 1, (e[0] >> 2) & 1), pb(e[1] & 1, (e[1] >> 1) & 1, (e[1] >> 2) & 1);
+            sum += pa + (pb - pa) * t;
+            ++crossings;
+          }
+          vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
+          mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
+        }
+      // faces: one quad per crossing grid edge, between the four cells that share it
+      if (z < 1) continue;
+      for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
+        for (std::int64_t x = std::max<std::int64_t>(lo[0], 1); x + 1 < nx && x <= hi[0]; ++x) {
+          const float here = at(x, y, z);
+          for (int axis = 0; axis < 3; ++axis) {
+            const std::int64_t ox = axis == 0, oy = axis == 1, oz = axis == 2;
+            if (x + ox >= nx || y + oy >= ny || z + oz >= nz) continue;
+            const float there = at(x + ox, y + oy, z + oz);
+            if ((here >= level) == (there >= level)) continue;
+            // the four cells around the edge from (x,y,z) along the axis
+            std::int32_t q4[4];
+            bool ok = true;
+            for (int k = 0; k < 4; ++k) {
+              const std::int64_t du = -(k & 1), dv = -((k >> 1) & 1);
+              std::int64_t cx = x, cy = y, cz = z;
+              if (axis == 0) cy += du, cz += dv;
+              if (axis == 1) cz += du, cx += dv;
+              if (axis == 2) cx += du, cy += dv;
+              const std::int32_t id = vertex_of[cell(cx, cy, cz)];
+              if (id < 0) ok = false;
+              q4[k] = id;
+            }
+            if (!ok) continue;
+            // wind so that the normal points from above the level to below it, in world: an
+            // index-to-world map that mirrors (a DICOM series sorted against its normal, the
+            // phantom's anterior-running y) turns the winding over
+            const bool flip = ((here >= level) != (surface == 0)) != mirrored;
+            const auto a0 = static_cast<std::uint32_t>(q4[0]), a1 = static_cast<std::uint32_t>(q4[1]),
+                       a2 = static_cast<std::uint32_t>(q4[2]), a3 = static_cast<std::uint32_t>(q4[3]);
+            glm::uvec3 t1{a0, a1, a3};
+            glm::uvec3 t2{a0, a3, a2};
+            if (flip) std::swap(t1.y, t1.z), std::swap(t2.y, t2.z);
+            mesh.triangles.push_back(t1);
+            mesh.triangles.push_back(t2);
+          }
+        }
+    }
+    // 4. refine the new vertices onto the iso-surface, and 5. classify them
+    const std::size_t count = mesh.positions.size() - first_vertex;
+    mesh.normals.resize(mesh.positions.size());
+    mesh.k1.resize(mesh.positions.size());
+    mesh.k2.resize(mesh.positions.size());
+    mesh.p.resize(mesh.positions.size());
+    mesh.wall.resize(mesh.positions.size(), std::uint8_t(surface));
+    mesh.reconstructed.resize(mesh.positions.size(), std::uint8_t(surface));
+    std::vector<double> errors(count, 0.0);
+    std::vector<std::uint8_t> drop(count, 0);
+    detail::parallel_for(count, q.threads, [&](std::uint64_t k) {
+      const std::size_t vi = first_vertex + k;
+      const glm::dvec3 start(mesh.positions[vi]);
+      glm::dvec3 p = start;
+      double target = level;
+      if (surface == 1 && q.half_maximum_wall) {
+        // the renderer's half maximum: the local fluid's peak up the gradient, within 3 edge widths
+        const auto d0 = sampler.template sample<NeedValue | NeedGradient>(start);
+        const glm::dvec3 gi(d0.gradient);
+        const glm::dvec3 gw = glm::transpose(m) * gi;
+        if (glm::length(gw) > 0) {
+          const glm::dvec3 up_w = gw / glm::length(gw);
+          double fluid = -1e300;
+          const glm::dvec3 w0 = g.index_to_world(start);
+          for (int j = 1; j <= 12; ++j) fluid = std::max(fluid, hu(g.world_to_index(w0 + up_w * (0.25 * q.edge_width_mm * j))));
+          const double half = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
+          if (half > level) target = half;
+        }
+      }
+      auto newton = [&](double to) {
+        p = start;
+        for (int it = 0; it < q.newton_steps; ++it) {
+          const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
+          const double r = slope * d.value + intercept - to;
+          const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
+          const double gg = glm::dot(gr, gr);
+          if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
+          glm::dvec3 next = p - gr * (r / gg);
+          next = glm::clamp(next, start - 0.5, start + 0.5);
+          p = next;
+        }
+        return std::abs(slope * sampler.template sample<NeedValue>(p).value + intercept - to);
+      };
+      // where the half maximum is out of the cell's reach (the field never rises to it there,
+      // as at the fluid line), the vertex stays on the threshold, as the renderer's bracket does
+      if (newton(target) > 1.0 && target != level) target = level, newton(target);
+      const auto d = sampler.template sample<NeedAll>(p);
+      errors[k] = std::abs(slope * d.value + intercept - target);
+      // world frame
+      const glm::dvec3 w = g.index_to_world(p);
+      const glm::dvec3 gw = glm::transpose(m) * glm::dvec3(d.gradient) * slope;
+      const glm::dmat3 hw = glm::transpose(m) * glm::dmat3(d.hessian) * m * slope;
+      const double gl = glm::length(gw);
+      // the lumen lies below the level on the wall in air, above it under fluid
+      const glm::dvec3 into_lumen = gl > 0 ? gw * ((surface == 0 ? -1.0 : 1.0) / gl) : glm::dvec3(0, 0, 1);
+      const auto c = curvature(gw, hw, surface == 0 ? Orientation::FromLow : Orientation::FromHigh, 1e-6);
+      mesh.positions[vi] = glm::vec3(w);
+      mesh.normals[vi] = glm::vec3(into_lumen);
+      mesh.k1[vi] = float(c.k1), mesh.k2[vi] = float(c.k2);
+      auto field = [&](const glm::dvec3& x) { return hu(g.world_to_index(x)); };
+      if (surface == 0) {
+        const glm::dvec3 up = -glm::normalize(q.gravity);
+        double pr = classify_transition(field, w, into_lumen, gl, up, q.classifier);
+        const double mip = max_along(field, w, -into_lumen, q.classifier.mip_step_mm, q.classifier.mip_samples);
+        if (q.classifier.mode == ClassifierMode::Levels) {
+          // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
+          const float lv = level_at_index(tagging, p);
+          const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
+          pr = level_probability(pr, level_evidence(mip, distance, level_tolerance, glm::dot(into_lumen, up), q.classifier),
+                                 q.classifier);
+          // tagged material behind (stool, coating) goes too: the mesh is the wall alone
+          drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
+        } else {
+          drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
+        }
+        mesh.p[vi] = float(pr);
+      } else {
+        mesh.p[vi] = 1.0f;
+        double lowest = 1e300;
+        for (int s = 1; s <= q.classifier.mip_samples; ++s)
+          lowest = std::min(lowest, field(w - into_lumen * (s * q.classifier.mip_step_mm)));
+        drop[k] = lowest < q.iso_hu;  // air behind: the underside of the fluid level
+      }
+    });
+    for (double e : errors) mesh.max_iso_error_hu = std::max(mesh.max_iso_error_hu, e);
+    std::vector<glm::uvec3> kept;
+    kept.reserve(mesh.triangles.size());
+    for (const glm::uvec3& t : mesh.triangles) {
+      bool bad = false;
+      for (int c = 0; c < 3; ++c)
+        if (t[c] >= first_vertex && drop[t[c] - first_vertex]) bad = true;
+      if (!bad) kept.push_back(t);
+    }
+    mesh.triangles.swap(kept);
+    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
+  }
+  // drop vertices no face uses
+  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
+  std::int64_t next = 0;
+  for (const auto& t : mesh.triangles)
+    for (int c = 0; c < 3; ++c)
+      if (remap[t[c]] < 0) remap[t[c]] = next++;
+  WallMesh out;
+  out.max_iso_error_hu = mesh.max_iso_error_hu;
+  const auto used = std::size_t(next);
+  out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
+  out.wall.resize(used), out.reconstructed.resize(used);
+  for (std::size_t i = 0; i < remap.size(); ++i) {
+    if (remap[i] < 0) continue;
+    const auto j = std::size_t(remap[i]);
+    out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
+    out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
+  }
+  for (const auto& t : mesh.triangles)
+    out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
+  if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+  return out;
+}
+
+}  // namespace endocast
+// ---- end endocast/mesh/surface_extraction.hpp ----
+// ---- begin endocast/mesh/view_mesh.hpp ----
+/// @file view_mesh.hpp
+/// @brief The surface seen from one pose as a mesh: the G-buffer positions as a grid, two
+/// triangles per 2 x 2 block of pixels with surfaces, split where the depth jumps (more than
+/// `max_jump` of the depth, or 1 mm, between neighbours), with the buffers' analysis per vertex.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+
+namespace endocast {
+
+inline WallMesh view_mesh(const RenderBuffers& b, double max_jump = 0.03) {
+  WallMesh m;
+  std::vector<std::int64_t> id(b.depth.size(), -1);
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) continue;
+    id[i] = std::int64_t(m.positions.size());
+    m.positions.push_back(b.position[i]);
+    m.normals.push_back(b.normal[i]);
+    m.k1.push_back(b.k1[i]);
+    m.k2.push_back(b.k2[i]);
+    m.p.push_back(b.p[i]);
+    const auto t = Transition(b.transition[i]);
+    m.wall.push_back(std::uint8_t(t == Transition::AirFluidTissue || t == Transition::FluidTissue ? Wall::Fluid : Wall::Air));
+    m.reconstructed.push_back(std::uint8_t(b.reconstructed[i] > 0));
+  }
+  auto joined = [&](std::size_t a, std::size_t c) {
+    const double da = b.depth[a], dc = b.depth[c];
+    return std::abs(da - dc) <= std::max(1.0, max_jump * std::min(da, dc));
+  };
+  for (std::uint32_t y = 0; y + 1 < b.height; ++y)
+    for (std::uint32_t x = 0; x + 1 < b.width; ++x) {
+      const std::size_t i00 = std::size_t(y) * b.width + x, i10 = i00 + 1, i01 = i00 + b.width, i11 = i01 + 1;
+      // image rows go down and x right, so (00, 01, 10) winds towards the eye
+      if (id[i00] >= 0 && id[i01] >= 0 && id[i10] >= 0 && joined(i00, i01) && joined(i00, i10) && joined(i01, i10))
+        m.triangles.emplace_back(std::uint32_t(id[i00]), std::uint32_t(id[i01]), std::uint32_t(id[i10]));
+      if (id[i10] >= 0 && id[i01] >= 0 && id[i11] >= 0 && joined(i10, i11) && joined(i01, i11) && joined(i01, i10))
+        m.triangles.emplace_back(std::uint32_t(id[i10]), std::uint32_t(id[i01]), std::uint32_t(id[i11]));
+    }
+  return m;
+}
+
+}  // namespace endocast
+// ---- end endocast/mesh/view_mesh.hpp ----
+// phantom: the synthetic CT colonography volume with ground truth
+// ---- begin endocast/phantom/phantom.hpp ----
 /// @file phantom.hpp
 /// @brief The synthetic CT colonography phantom with exact ground truth (docs/phantom.md).
 ///
@@ -9219,7 +10431,7 @@ private:
 
 }  // namespace endocast
 
-// ---- begin endocast/detail/phantom_impl.hpp ----
+// ---- begin endocast/phantom/detail/phantom_impl.hpp ----
 // Definitions of the Phantom members declared in phantom.hpp. Include phantom.hpp instead.
 
 #include <algorithm>
@@ -10164,720 +11376,6 @@ inline void Phantom::write_ground_truth_json(const std::filesystem::path& path) 
 }
 
 }  // namespace endocast
-// ---- end endocast/detail/phantom_impl.hpp ----
-// ---- end endocast/phantom.hpp ----
-// ---- begin endocast/simple_shading.hpp ----
-/// @file simple_shading.hpp
-/// @brief A plain picture of G-buffers for the CPU renderer and the reports: Blinn-Phong with the
-/// light at the eye and distance attenuation, reconstructed areas tinted (Figure 6 of the paper),
-/// and false-colour pictures of single buffers. (The viewer's deferred shading adds texture,
-/// ambient occlusion and fluid translucency.)
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <vector>
-
-#include <glm/geometric.hpp>
-
-// ---- begin endocast/slice.hpp ----
-/// @file slice.hpp
-/// @brief Axis-aligned slices of a volume as 8-bit pictures with a window/level in HU.
-///
-/// Pixels are square in millimetres (the smaller in-plane spacing; bilinear resampling), and
-/// the picture is oriented so that +y (against the default gravity) points up:
-/// axis z shows x across and y up; axis x shows z across and y up; axis y shows x across and
-/// z up. NaN voxels show black.
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <string>
-#include <vector>
-
-
-namespace endocast {
-
-/// An index axis.
-enum class Axis : std::uint8_t { X = 0, Y = 1, Z = 2 };
-
-/// An 8-bit picture, rows top to bottom.
-struct Image8 {
-  std::uint32_t width = 0, height = 0;
-  int channels = 1;
-  std::vector<std::uint8_t> pixels;
-};
-
-/// The slice at integer `index` along `axis`, mapped through a window of `window` HU centred
-/// at `level` HU (via the volume's rescale). Throws `Error` if index is outside the volume or
-/// the window is not positive.
-template <class V>
-Image8 slice_image(const V& volume, Axis axis, std::uint64_t index, double window, double level) {
-  const auto v = const_view(volume);
-  const auto& g = v.geometry();
-  const int a = static_cast<int>(axis);
-  if (index >= g.size[a])
-    throw Error("", "slice " + std::to_string(index) + " is outside the volume (axis has " +
-                        std::to_string(g.size[a]) + " voxels)");
-  if (!(window > 0) || !std::isfinite(level)) throw Error("", "window must be > 0 and level finite");
-  const int across = axis == Axis::Z ? 0 : axis == Axis::X ? 2 : 0;
-  const int upward = axis == Axis::Y ? 2 : 1;
-  const double pixel = std::min(g.spacing[across], g.spacing[upward]);
-  const auto w = static_cast<std::uint32_t>(std::max(1.0, std::floor(g.spacing[across] * double(g.size[across] - 1) / pixel) + 1));
-  const auto h = static_cast<std::uint32_t>(std::max(1.0, std::floor(g.spacing[upward] * double(g.size[upward] - 1) / pixel) + 1));
-  Image8 img{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h)};
-  const Rescale r = v.rescale();
-  auto voxel = [&](std::uint64_t i, std::uint64_t j) {
-    std::uint64_t idx[3];
-    idx[a] = index, idx[across] = i, idx[upward] = j;
-    return static_cast<double>(v(idx[0], idx[1], idx[2]));
-  };
-  for (std::uint32_t row = 0; row < h; ++row) {
-    const double fj = std::min(double(g.size[upward] - 1), double(h - 1 - row) * pixel / g.spacing[upward]);
-    const auto j0 = static_cast<std::uint64_t>(fj);
-    const std::uint64_t j1 = std::min<std::uint64_t>(j0 + 1, g.size[upward] - 1);
-    const double bj = fj - double(j0);
-    for (std::uint32_t col = 0; col < w; ++col) {
-      const double fi = std::min(double(g.size[across] - 1), double(col) * pixel / g.spacing[across]);
-      const auto i0 = static_cast<std::uint64_t>(fi);
-      const std::uint64_t i1 = std::min<std::uint64_t>(i0 + 1, g.size[across] - 1);
-      const double bi = fi - double(i0);
-      const double value = (1 - bj) * ((1 - bi) * voxel(i0, j0) + bi * voxel(i1, j0)) +
-                           bj * ((1 - bi) * voxel(i0, j1) + bi * voxel(i1, j1));
-      const double hu = r.to_hu(value);
-      const double grey = std::isfinite(hu) ? std::clamp((hu - (level - 0.5 * window)) / window, 0.0, 1.0) : 0.0;
-      img.pixels[std::size_t(row) * w + col] = static_cast<std::uint8_t>(std::lround(grey * 255.0));
-    }
-  }
-  return img;
-}
-
-}  // namespace endocast
-// ---- end endocast/slice.hpp ----
-
-namespace endocast {
-
-/// Shades a frame: mucosa pink, reconstructed pixels brown where `show_mask`, rays that left the
-/// volume in fluid slate blue, background black.
-inline Image8 shade(const RenderBuffers& b, const Camera& camera, bool show_mask = true) {
-  Image8 img{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
-  for (std::size_t i = 0; i < std::size_t(b.width) * b.height; ++i) {
-    if (!std::isfinite(b.depth[i])) continue;
-    const glm::vec3 to_eye = glm::vec3(camera.eye) - b.position[i];
-    const float dist = glm::length(to_eye);
-    const glm::vec3 l = dist > 0 ? to_eye / dist : glm::vec3(0.0f);
-    const float diffuse = std::max(0.0f, glm::dot(b.normal[i], l));
-    const float specular = std::pow(diffuse, 40.0f);  // headlight: the half vector is l
-    const float attenuation = 1.0f / (1.0f + 0.0004f * dist * dist);
-    glm::vec3 albedo(0.85f, 0.55f, 0.5f);
-    if (show_mask && b.reconstructed[i] > 0) albedo = glm::vec3(0.6f, 0.42f, 0.25f);
-    if (b.transition[i] == std::uint8_t(Transition::LeftVolume)) {  // no wall within the data: flat slate, never tissue
-      for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(k == 2 ? 120 : 70);
-      continue;
-    }
-    const glm::vec3 c = (albedo * (0.12f + 0.88f * diffuse) + glm::vec3(0.35f * specular)) * attenuation;
-    for (int k = 0; k < 3; ++k) img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
-  }
-  return img;
-}
-
-/// A scalar buffer as grey, mapped from [lo, hi]; non-finite values black.
-inline Image8 buffer_image(const std::vector<float>& v, std::uint32_t w, std::uint32_t h, float lo, float hi) {
-  Image8 img{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h, 0)};
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (std::isfinite(v[i])) img.pixels[i] = std::uint8_t(std::lround(std::clamp((v[i] - lo) / (hi - lo), 0.0f, 1.0f) * 255));
-  return img;
-}
-
-/// A vector buffer (normals in [-1, 1], or positions in [lo, hi]) as RGB.
-inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std::uint32_t h, glm::vec3 lo, glm::vec3 hi) {
-  Image8 img{w, h, 3, std::vector<std::uint8_t>(std::size_t(w) * h * 3, 0)};
-  for (std::size_t i = 0; i < v.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      if (std::isfinite(v[i][k]))
-        img.pixels[3 * i + std::size_t(k)] = std::uint8_t(std::lround(std::clamp((v[i][k] - lo[k]) / (hi[k] - lo[k]), 0.0f, 1.0f) * 255));
-  return img;
-}
-
-}  // namespace endocast
-// ---- end endocast/simple_shading.hpp ----
-// ---- begin endocast/statistics.hpp ----
-/// @file statistics.hpp
-/// @brief Voxel statistics (min, max, mean, percentiles, non-finite count) and a content hash.
-
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <type_traits>
-#include <vector>
-
-
-namespace endocast {
-
-/// Summary of the stored voxel values (not rescaled).
-struct Statistics {
-  double min = 0, max = 0, mean = 0, stddev = 0;
-  double p1 = 0, p50 = 0, p99 = 0;  ///< lower nearest-rank percentiles (exact for integer types,
-                                    ///< within (max - min) / 65536 for float)
-  std::uint64_t count = 0;          ///< finite voxels
-  std::uint64_t non_finite = 0;     ///< NaN or infinite voxels (float only), left out of the rest
-};
-
-/// Computes `Statistics` in two passes with a 65536-bin histogram.
-template <class V>
-Statistics compute_statistics(const V& volume) {
-  const auto v = const_view(volume);
-  using T = typename decltype(v)::value_type;
-  Statistics s;
-  const std::uint64_t n = v.voxel_count();
-  const T* d = v.data();
-  double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
-  double sum = 0, sum2 = 0;
-  for (std::uint64_t i = 0; i < n; ++i) {
-    const double x = static_cast<double>(d[i]);
-    if (!std::isfinite(x)) {
-      ++s.non_finite;
-      continue;
-    }
-    lo = std::min(lo, x), hi = std::max(hi, x);
-    sum += x, sum2 += x * x;
-    ++s.count;
-  }
-  if (s.count == 0) return s;
-  s.min = lo, s.max = hi, s.mean = sum / double(s.count);
-  s.stddev = std::sqrt(std::max(0.0, sum2 / double(s.count) - s.mean * s.mean));
-  constexpr std::size_t bins = 65536;
-  std::vector<std::uint64_t> histogram(bins, 0);
-  // integer voxels get one bin per value, so their percentiles are exact
-  const bool exact = std::is_integral_v<T> && hi - lo < double(bins);
-  const double scale = hi > lo ? (exact ? 1.0 : double(bins - 1) / (hi - lo)) : 0.0;
-  for (std::uint64_t i = 0; i < n; ++i) {
-    const double x = static_cast<double>(d[i]);
-    if (std::isfinite(x)) ++histogram[static_cast<std::size_t>((x - lo) * scale)];
-  }
-  auto percentile = [&](double p) {
-    const auto rank = static_cast<std::uint64_t>(std::floor(p / 100.0 * double(s.count - 1)));
-    std::uint64_t seen = 0;
-    for (std::size_t b = 0; b < bins; ++b) {
-      seen += histogram[b];
-      if (seen > rank) return scale > 0 ? lo + double(b) / scale : lo;
-    }
-    return hi;
-  };
-  s.p1 = percentile(1), s.p50 = percentile(50), s.p99 = percentile(99);
-  return s;
-}
-
-/// FNV-1a 64-bit hash of the voxel bytes in memory order (little-endian machines agree).
-template <class V>
-std::uint64_t hash_voxels(const V& volume) noexcept {
-  const auto v = const_view(volume);
-  using T = typename decltype(v)::value_type;
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-  const std::uint64_t bytes = v.voxel_count() * sizeof(T);
-  for (std::uint64_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
-  return h;
-}
-
-}  // namespace endocast
-// ---- end endocast/statistics.hpp ----
-// ---- begin endocast/surface_extraction.hpp ----
-/// @file surface_extraction.hpp
-/// @brief The colon wall as the cleansing sees it, as a triangle mesh: the air-tissue wall and
-/// the fluid-tissue wall under tagged material, without the air-fluid partial-volume surface.
-///
-/// Method (world mm out, index space inside):
-///  1. the field is the approximating tricubic B-spline of the volume in HU, the renderer's;
-///  2. the lumen is flood-filled from a seed: air (< `iso_hu`) connected to the seed, then
-///     tagged material (> `second_iso_hu`) within 3 voxels of that air (across the air-fluid
-///     layer); only cells touching the lumen make faces, so the body's outline, bone and other
-///     organs are left out;
-///  3. surface nets: one vertex per cell whose corners cross a threshold (`iso_hu` for the wall
-///     in air, `second_iso_hu` for the wall under fluid), two triangles per crossing edge;
-///  4. each vertex is then refined onto the B-spline iso-surface by Newton steps along the
-///     gradient, kept within half a voxel of its cell: |f(v) - iso| <= 1e-3 HU where it
-///     converges (it is stated per mesh in `max_iso_error_hu`);
-///  5. vertices of the `iso_hu` surface with tagged material behind them (the MIP of the
-///     classifier > its upper edge) and vertices of the `second_iso_hu` surface with air behind
-///     them are the air-fluid interface: their faces are dropped.
-/// Where the wall in air meets the wall under fluid (the fluid line) the two sheets end with
-/// boundary edges; they are not stitched, and `MeshStatistics` counts them.
-
-#include <algorithm>
-#include <cmath>
-#include <functional>
-#include <cstdint>
-#include <limits>
-#include <string>
-#include <vector>
-
-#include <glm/ext/vector_int3_sized.hpp>
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
-
-namespace endocast {
-
-/// Which wall a vertex lies on.
-enum class Wall : std::uint8_t { Air = 0, Fluid = 1 };
-
-/// A triangle mesh with per-vertex analysis (world mm).
-struct WallMesh {
-  std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> normals;  ///< unit, into the lumen
-  std::vector<float> k1, k2;       ///< principal curvatures, 1/mm, positive where the wall bulges into the lumen
-  std::vector<float> p;            ///< transition probability at the vertex (0 on the wall in air)
-  std::vector<std::uint8_t> wall;  ///< Wall
-  std::vector<std::uint8_t> reconstructed;  ///< 1 on the wall under tagged material
-  std::vector<glm::uvec3> triangles;
-  double max_iso_error_hu = 0;     ///< largest |f(v) - iso| over the vertices (iso: the threshold, or the
-                                   ///< vertex's half maximum under fluid)
-};
-
-/// Parameters of the extraction (thresholds as the renderer's).
-/// NaN fields are derived from the volume by the renderer's rules (resolve_render_params in
-/// cleansing_renderer.hpp), so that the mesh and the rendered frames follow one classifier.
-struct ExtractionParams {
-  double iso_hu = std::numeric_limits<double>::quiet_NaN();
-  double second_iso_hu = std::numeric_limits<double>::quiet_NaN();
-  bool half_maximum_wall = true;  ///< the wall under fluid at the half maximum of the local fluid and tissue
-  double tissue_hu = std::numeric_limits<double>::quiet_NaN();
-  double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
-  double wall_cap_hu = 440.0;
-  glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
-  glm::dvec3 gravity{0.0, 1.0, 0.0};   ///< world (LPS) unit; +y posterior: supine (see patient_frame.hpp)
-  TransitionParams classifier;
-  int newton_steps = 8;
-  unsigned threads = 0;
-  /// Hears the fraction done (0 to 1, never decreasing) after each stage, on the calling
-  /// thread; must not throw. Empty: nothing is reported.
-  std::function<void(double)> progress;
-};
-
-/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
-/// the lumen, or when no wall is found.
-template <class V>
-WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
-  const auto v = const_view(volume);
-  using T = typename decltype(v)::value_type;
-  const Geometry& g = v.geometry();
-  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
-    throw Error("mesh", "gravity must be a finite non-zero vector");
-  // the renderer's derived defaults and level map, from one tagging measurement
-  ExtractionParams q = params;
-  TaggingMeasurement tagging;
-  {
-    RenderParams r;
-    r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
-    r.classifier = q.classifier, r.gravity = q.gravity;
-    if (!r.resolved() || q.classifier.mode == ClassifierMode::Levels) {
-      tagging = measure_tagging(v, glm::normalize(q.gravity), q.threads);
-      r = resolve_render_params(r, tagging, g);
-    }
-    q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
-    q.classifier = r.classifier;
-  }
-  const double level_tolerance =
-      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
-  const glm::u64vec3 n = v.size();
-  if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
-  const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
-  const CubicBSplineSampler<T, double> sampler(v);
-  const double slope = v.rescale().slope, intercept = v.rescale().intercept;
-  auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
-  // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
-  // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
-  // load is contiguous. row_pass(rows, count, row_stride, width) gets `count` rows of `width`
-  // values, row i at rows + i * row_stride, to filter along the rows' order (in place). `dim`
-  // is the array's size: the volume's, or a box of it.
-  const std::int64_t sizes[3] = {nx, ny, nz};
-  auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
-    const std::int64_t w = dim[0], h = dim[1], d = dim[2];
-    detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
-    detail::parallel_for(std::uint64_t(d), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * w * h, h, w, w); });
-    detail::parallel_for(std::uint64_t(h), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * w, d, w * h, w); });
-  };
-  // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
-  //    with clamped borders, so three short passes give it exactly
-  std::vector<float> f(std::size_t(n.x * n.y * n.z));
-  for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
-  auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
-  for_each_axis(
-      f.data(), sizes,
-      [&](float* line, std::int64_t len) {
-        float prev = line[0], cur = line[0];
-        for (std::int64_t k = 0; k < len; ++k) {
-          const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
-          line[k] = smooth(prev, cur, next);
-          prev = cur, cur = next;
-        }
-      },
-      [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
-        // the rows before and at k as they were, since row k - 1 is overwritten by then
-        std::vector<float> prev(rows, rows + width), cur(prev);
-        for (std::int64_t k = 0; k < count; ++k) {
-          float* out = rows + k * stride;
-          const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
-          for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
-          prev.swap(cur);
-          std::copy(next, next + width, cur.begin());
-        }
-      });
-  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
-  if (q.progress) q.progress(0.15);
-  // 2. the lumen: air from the seed, then tagged material next to that air
-  const glm::dvec3 si = g.world_to_index(q.seed);
-  if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
-  const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
-  std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
-  // the bounding box of the voxels of each mark, inclusive
-  std::int64_t box_lo[3][3] = {{nx, ny, nz}, {nx, ny, nz}, {nx, ny, nz}}, box_hi[3][3] = {{-1, -1, -1}, {-1, -1, -1}, {-1, -1, -1}};
-  const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
-  // The connected set does not depend on the order of the visits: a stack of voxel indices
-  // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
-  auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
-    const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
-    auto visit = [&](std::size_t k) {
-      if (lumen[k] || !accept(f[k])) return;
-      lumen[k] = mark;
-      stack.push_back(k);
-    };
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
-      const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
-      for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
-      if (x > 0) visit(k - sx);
-      if (x + 1 < std::size_t(nx)) visit(k + sx);
-      if (y > 0) visit(k - sy);
-      if (y + 1 < std::size_t(ny)) visit(k + sy);
-      if (z > 0) visit(k - sz);
-      if (z + 1 < std::size_t(nz)) visit(k + sz);
-    }
-  };
-  const float seed_value = at(s0.x, s0.y, s0.z);
-  if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
-  std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
-  lumen[queue.front()] = seed_value < iso ? 1 : 2;
-  if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
-  else fill(queue, 2, [&](float x) { return x > second; });
-  // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
-  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
-  // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
-    if (box_hi[have][0] < 0) continue;  // none of it yet
-    std::int64_t lo[3], dim[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
-      dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - lo[a] + 1;
-    }
-    auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return std::size_t(x + lo[0] + nx * (y + lo[1] + ny * (z + lo[2])));
-    };
-    std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
-    for_each_axis(
-        near.data(), dim,
-        [&](std::uint8_t* line, std::int64_t len) {
-          std::vector<std::uint8_t> in(line, line + len);
-          int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
-          for (std::int64_t k = 0; k < len; ++k) {
-            if (k + 3 < len) count += in[std::size_t(k + 3)];
-            if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
-            line[k] = count > 0;
-          }
-        },
-        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
-          // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
-          // they were in a ring of 4, since they are overwritten by then
-          std::vector<std::uint16_t> count(std::size_t(width), 0);
-          std::vector<std::uint8_t> ring(std::size_t(4 * width));
-          auto row = [&](std::int64_t k) { return rows + k * stride; };
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
-            for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
-          for (std::int64_t k = 0; k < count_rows; ++k) {
-            std::uint8_t* out = row(k);
-            std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
-            const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
-            for (std::int64_t x = 0; x < width; ++x) {
-              int c = count[std::size_t(x)];
-              if (k + 3 < count_rows) c += row(k + 3)[x];
-              if (leaving) c -= leaving[x];
-              count[std::size_t(x)] = std::uint16_t(c);
-              kept[x] = out[x];
-              out[x] = c > 0;
-            }
-          }
-        });
-    std::vector<std::size_t> next;
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
-          const std::size_t k = global(x, y, z);
-          const float fv = f[k];
-          if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
-          lumen[k] = want;
-          next.push_back(k);
-        }
-    fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
-  }
-  if (q.progress) q.progress(0.35);
-  // 3. surface nets over the cells that touch the lumen, once per threshold, within the
-  //    lumen's bounding box
-  std::int64_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
-  for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
-  WallMesh mesh;
-  const glm::dmat3 m = index_per_world<double>(g);
-  for (int surface = 0; surface < 2; ++surface) {
-    const float level = surface == 0 ? iso : second;
-    // the vertex of each cell, kept for two slabs of cells: the faces at z join cells of z and
-    // z - 1, so slab by slab, vertices then faces, needs no more (and lists both in z order)
-    const std::size_t slab = std::size_t((nx - 1) * (ny - 1));
-    std::vector<std::int32_t> vertex_of(2 * slab, -1);
-    auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return std::size_t(z & 1) * slab + std::size_t(x + (nx - 1) * y);
-    };
-    const std::size_t first_vertex = mesh.positions.size();
-    const bool mirrored = glm::determinant(g.direction) < 0;
-    for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z) {
-      std::fill_n(vertex_of.begin() + std::ptrdiff_t(std::size_t(z & 1) * slab), slab, -1);
-      for (std::int64_t y = lo[1]; y + 1 < ny && y <= hi[1]; ++y)
-        for (std::int64_t x = lo[0]; x + 1 < nx && x <= hi[0]; ++x) {
-          bool touches = false, above = false, below = false;
-          glm::dvec3 sum(0.0);
-          int crossings = 0;
-          float c[8];
-          for (int k = 0; k < 8; ++k) {
-            const std::int64_t a = x + (k & 1), b = y + ((k >> 1) & 1), cc = z + ((k >> 2) & 1);
-            c[k] = at(a, b, cc);
-            touches |= lumen[std::size_t(a + nx * (b + ny * cc))] != 0;
-            (c[k] >= level ? above : below) = true;
-          }
-          if (!touches || !above || !below) continue;
-          static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-          for (const auto& e : edges) {
-            const float a = c[e[0]], b = c[e[1]];
-            if ((a >= level) == (b >= level)) continue;
-            const double t = double(level - a) / double(b - a);
-            const glm::dvec3 pa(e[0] & 1, (e[0] >> 1) & 1, (e[0] >> 2) & 1), pb(e[1] & 1, (e[1] >> 1) & 1, (e[1] >> 2) & 1);
-            sum += pa + (pb - pa) * t;
-            ++crossings;
-          }
-          vertex_of[cell(x, y, z)] = std::int32_t(mesh.positions.size());
-          mesh.positions.emplace_back(glm::dvec3(x, y, z) + sum / double(crossings));  // index space for now
-        }
-      // faces: one quad per crossing grid edge, between the four cells that share it
-      if (z < 1) continue;
-      for (std::int64_t y = std::max<std::int64_t>(lo[1], 1); y + 1 < ny && y <= hi[1]; ++y)
-        for (std::int64_t x = std::max<std::int64_t>(lo[0], 1); x + 1 < nx && x <= hi[0]; ++x) {
-          const float here = at(x, y, z);
-          for (int axis = 0; axis < 3; ++axis) {
-            const std::int64_t ox = axis == 0, oy = axis == 1, oz = axis == 2;
-            if (x + ox >= nx || y + oy >= ny || z + oz >= nz) continue;
-            const float there = at(x + ox, y + oy, z + oz);
-            if ((here >= level) == (there >= level)) continue;
-            // the four cells around the edge from (x,y,z) along the axis
-            std::int32_t q4[4];
-            bool ok = true;
-            for (int k = 0; k < 4; ++k) {
-              const std::int64_t du = -(k & 1), dv = -((k >> 1) & 1);
-              std::int64_t cx = x, cy = y, cz = z;
-              if (axis == 0) cy += du, cz += dv;
-              if (axis == 1) cz += du, cx += dv;
-              if (axis == 2) cx += du, cy += dv;
-              const std::int32_t id = vertex_of[cell(cx, cy, cz)];
-              if (id < 0) ok = false;
-              q4[k] = id;
-            }
-            if (!ok) continue;
-            // wind so that the normal points from above the level to below it, in world: an
-            // index-to-world map that mirrors (a DICOM series sorted against its normal, the
-            // phantom's anterior-running y) turns the winding over
-            const bool flip = ((here >= level) != (surface == 0)) != mirrored;
-            const auto a0 = static_cast<std::uint32_t>(q4[0]), a1 = static_cast<std::uint32_t>(q4[1]),
-                       a2 = static_cast<std::uint32_t>(q4[2]), a3 = static_cast<std::uint32_t>(q4[3]);
-            glm::uvec3 t1{a0, a1, a3};
-            glm::uvec3 t2{a0, a3, a2};
-            if (flip) std::swap(t1.y, t1.z), std::swap(t2.y, t2.z);
-            mesh.triangles.push_back(t1);
-            mesh.triangles.push_back(t2);
-          }
-        }
-    }
-    // 4. refine the new vertices onto the iso-surface, and 5. classify them
-    const std::size_t count = mesh.positions.size() - first_vertex;
-    mesh.normals.resize(mesh.positions.size());
-    mesh.k1.resize(mesh.positions.size());
-    mesh.k2.resize(mesh.positions.size());
-    mesh.p.resize(mesh.positions.size());
-    mesh.wall.resize(mesh.positions.size(), std::uint8_t(surface));
-    mesh.reconstructed.resize(mesh.positions.size(), std::uint8_t(surface));
-    std::vector<double> errors(count, 0.0);
-    std::vector<std::uint8_t> drop(count, 0);
-    detail::parallel_for(count, q.threads, [&](std::uint64_t k) {
-      const std::size_t vi = first_vertex + k;
-      const glm::dvec3 start(mesh.positions[vi]);
-      glm::dvec3 p = start;
-      double target = level;
-      if (surface == 1 && q.half_maximum_wall) {
-        // the renderer's half maximum: the local fluid's peak up the gradient, within 3 edge widths
-        const auto d0 = sampler.template sample<NeedValue | NeedGradient>(start);
-        const glm::dvec3 gi(d0.gradient);
-        const glm::dvec3 gw = glm::transpose(m) * gi;
-        if (glm::length(gw) > 0) {
-          const glm::dvec3 up_w = gw / glm::length(gw);
-          double fluid = -1e300;
-          const glm::dvec3 w0 = g.index_to_world(start);
-          for (int j = 1; j <= 12; ++j) fluid = std::max(fluid, hu(g.world_to_index(w0 + up_w * (0.25 * q.edge_width_mm * j))));
-          const double half = std::min(0.5 * (fluid + q.tissue_hu), q.wall_cap_hu);
-          if (half > level) target = half;
-        }
-      }
-      auto newton = [&](double to) {
-        p = start;
-        for (int it = 0; it < q.newton_steps; ++it) {
-          const auto d = sampler.template sample<NeedValue | NeedGradient>(p);
-          const double r = slope * d.value + intercept - to;
-          const glm::dvec3 gr = glm::dvec3(d.gradient) * slope;
-          const double gg = glm::dot(gr, gr);
-          if (!(gg > 1e-12) || std::abs(r) < 1e-6) break;
-          glm::dvec3 next = p - gr * (r / gg);
-          next = glm::clamp(next, start - 0.5, start + 0.5);
-          p = next;
-        }
-        return std::abs(slope * sampler.template sample<NeedValue>(p).value + intercept - to);
-      };
-      // where the half maximum is out of the cell's reach (the field never rises to it there,
-      // as at the fluid line), the vertex stays on the threshold, as the renderer's bracket does
-      if (newton(target) > 1.0 && target != level) target = level, newton(target);
-      const auto d = sampler.template sample<NeedAll>(p);
-      errors[k] = std::abs(slope * d.value + intercept - target);
-      // world frame
-      const glm::dvec3 w = g.index_to_world(p);
-      const glm::dvec3 gw = glm::transpose(m) * glm::dvec3(d.gradient) * slope;
-      const glm::dmat3 hw = glm::transpose(m) * glm::dmat3(d.hessian) * m * slope;
-      const double gl = glm::length(gw);
-      // the lumen lies below the level on the wall in air, above it under fluid
-      const glm::dvec3 into_lumen = gl > 0 ? gw * ((surface == 0 ? -1.0 : 1.0) / gl) : glm::dvec3(0, 0, 1);
-      const auto c = curvature(gw, hw, surface == 0 ? Orientation::FromLow : Orientation::FromHigh, 1e-6);
-      mesh.positions[vi] = glm::vec3(w);
-      mesh.normals[vi] = glm::vec3(into_lumen);
-      mesh.k1[vi] = float(c.k1), mesh.k2[vi] = float(c.k2);
-      auto field = [&](const glm::dvec3& x) { return hu(g.world_to_index(x)); };
-      if (surface == 0) {
-        const glm::dvec3 up = -glm::normalize(q.gravity);
-        double pr = classify_transition(field, w, into_lumen, gl, up, q.classifier);
-        const double mip = max_along(field, w, -into_lumen, q.classifier.mip_step_mm, q.classifier.mip_samples);
-        if (q.classifier.mode == ClassifierMode::Levels) {
-          // the renderer's decision: a vertex on a measured level (film cue) or with clear cues
-          const float lv = level_at_index(tagging, p);
-          const double distance = std::isnan(lv) ? -1.0 : std::abs(glm::dot(w, up) - double(lv));
-          pr = level_probability(pr, level_evidence(mip, distance, level_tolerance, glm::dot(into_lumen, up), q.classifier),
-                                 q.classifier);
-          // tagged material behind (stool, coating) goes too: the mesh is the wall alone
-          drop[k] = pr >= 0.5 || mip > q.classifier.mip_hi_hu;
-        } else {
-          drop[k] = mip > q.classifier.mip_hi_hu;  // tagged material behind: the air-fluid layer
-        }
-        mesh.p[vi] = float(pr);
-      } else {
-        mesh.p[vi] = 1.0f;
-        double lowest = 1e300;
-        for (int s = 1; s <= q.classifier.mip_samples; ++s)
-          lowest = std::min(lowest, field(w - into_lumen * (s * q.classifier.mip_step_mm)));
-        drop[k] = lowest < q.iso_hu;  // air behind: the underside of the fluid level
-      }
-    });
-    for (double e : errors) mesh.max_iso_error_hu = std::max(mesh.max_iso_error_hu, e);
-    std::vector<glm::uvec3> kept;
-    kept.reserve(mesh.triangles.size());
-    for (const glm::uvec3& t : mesh.triangles) {
-      bool bad = false;
-      for (int c = 0; c < 3; ++c)
-        if (t[c] >= first_vertex && drop[t[c] - first_vertex]) bad = true;
-      if (!bad) kept.push_back(t);
-    }
-    mesh.triangles.swap(kept);
-    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
-  }
-  // drop vertices no face uses
-  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
-  std::int64_t next = 0;
-  for (const auto& t : mesh.triangles)
-    for (int c = 0; c < 3; ++c)
-      if (remap[t[c]] < 0) remap[t[c]] = next++;
-  WallMesh out;
-  out.max_iso_error_hu = mesh.max_iso_error_hu;
-  const auto used = std::size_t(next);
-  out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
-  out.wall.resize(used), out.reconstructed.resize(used);
-  for (std::size_t i = 0; i < remap.size(); ++i) {
-    if (remap[i] < 0) continue;
-    const auto j = std::size_t(remap[i]);
-    out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
-    out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
-  }
-  for (const auto& t : mesh.triangles)
-    out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
-  if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
-  return out;
-}
-
-}  // namespace endocast
-// ---- end endocast/surface_extraction.hpp ----
-// ---- begin endocast/view_mesh.hpp ----
-/// @file view_mesh.hpp
-/// @brief The surface seen from one pose as a mesh: the G-buffer positions as a grid, two
-/// triangles per 2 x 2 block of pixels with surfaces, split where the depth jumps (more than
-/// `max_jump` of the depth, or 1 mm, between neighbours), with the buffers' analysis per vertex.
-
-#include <cmath>
-#include <cstdint>
-#include <vector>
-
-
-namespace endocast {
-
-inline WallMesh view_mesh(const RenderBuffers& b, double max_jump = 0.03) {
-  WallMesh m;
-  std::vector<std::int64_t> id(b.depth.size(), -1);
-  for (std::size_t i = 0; i < b.depth.size(); ++i) {
-    if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) continue;
-    id[i] = std::int64_t(m.positions.size());
-    m.positions.push_back(b.position[i]);
-    m.normals.push_back(b.normal[i]);
-    m.k1.push_back(b.k1[i]);
-    m.k2.push_back(b.k2[i]);
-    m.p.push_back(b.p[i]);
-    const auto t = Transition(b.transition[i]);
-    m.wall.push_back(std::uint8_t(t == Transition::AirFluidTissue || t == Transition::FluidTissue ? Wall::Fluid : Wall::Air));
-    m.reconstructed.push_back(std::uint8_t(b.reconstructed[i] > 0));
-  }
-  auto joined = [&](std::size_t a, std::size_t c) {
-    const double da = b.depth[a], dc = b.depth[c];
-    return std::abs(da - dc) <= std::max(1.0, max_jump * std::min(da, dc));
-  };
-  for (std::uint32_t y = 0; y + 1 < b.height; ++y)
-    for (std::uint32_t x = 0; x + 1 < b.width; ++x) {
-      const std::size_t i00 = std::size_t(y) * b.width + x, i10 = i00 + 1, i01 = i00 + b.width, i11 = i01 + 1;
-      // image rows go down and x right, so (00, 01, 10) winds towards the eye
-      if (id[i00] >= 0 && id[i01] >= 0 && id[i10] >= 0 && joined(i00, i01) && joined(i00, i10) && joined(i01, i10))
-        m.triangles.emplace_back(std::uint32_t(id[i00]), std::uint32_t(id[i01]), std::uint32_t(id[i10]));
-      if (id[i10] >= 0 && id[i01] >= 0 && id[i11] >= 0 && joined(i10, i11) && joined(i01, i11) && joined(i01, i10))
-        m.triangles.emplace_back(std::uint32_t(id[i10]), std::uint32_t(id[i01]), std::uint32_t(id[i11]));
-    }
-  return m;
-}
-
-}  // namespace endocast
-// ---- end endocast/view_mesh.hpp ----
+// ---- end endocast/phantom/detail/phantom_impl.hpp ----
+// ---- end endocast/phantom/phantom.hpp ----
 // ---- end endocast/endocast.hpp ----

@@ -1,8 +1,8 @@
 // Centreline on the 512 x 512 x 400 phantom (docs/centreline.md): seconds on 1 and 2 threads,
 // and the error against the true centreline, per preset.
 //   bench_centreline [PRESET ...]   (default: clinical prone thin-pools)
-#include <endocast/centreline.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/analysis/centreline.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <algorithm>
 #include <chrono>

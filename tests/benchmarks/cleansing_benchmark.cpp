@@ -5,8 +5,8 @@
 // the iso value so rays stop at the first hit) for comparison; that part needs an X display
 // (xvfb-run -a).
 // Run: build/release/tests/benchmarks/bench_cleansing [threads] [image px] [poses]
-#include <endocast/cleansing_renderer.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <algorithm>
 #include <chrono>

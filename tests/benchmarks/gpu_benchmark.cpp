@@ -6,9 +6,9 @@
 //
 // --device uses the EGL device platform (an NVIDIA GPU without a display), else Mesa's
 // surfaceless platform.
-#include <endocast/gl/gpu_renderer.hpp>
-#include <endocast/gl/headless_context.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/render/gl/gpu_renderer.hpp>
+#include <endocast/render/gl/headless_context.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <algorithm>
 #include <chrono>

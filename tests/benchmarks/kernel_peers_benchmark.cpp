@@ -4,9 +4,9 @@
 // second, best of 5 rounds (this machine's timings vary by tens of percent between runs), and
 // how far gage's answers lie from endocast's double sampler. Built when Debian's libteem-dev is
 // found. Run: build/release/tests/benchmarks/bench_kernel_peers
-#include <endocast/cubic_bspline.hpp>
-#include <endocast/cubic_bspline_batch.hpp>
-#include <endocast/curvature.hpp>
+#include <endocast/sampling/cubic_bspline.hpp>
+#include <endocast/sampling/cubic_bspline_batch.hpp>
+#include <endocast/sampling/curvature.hpp>
 #include <endocast/detail/random.hpp>
 
 #include <teem/gage.h>

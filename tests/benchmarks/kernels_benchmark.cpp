@@ -1,12 +1,12 @@
 // Million samples per second of each kernel, alone and combined, on a 128^3 float volume (in
 // cache) and on the 512 x 512 x 400 uint16 phantom (out of cache), at random points and at
 // points along rays, on 1 and 2 threads. Run: build/release/tests/benchmarks/bench_kernels
-#include <endocast/cubic_bspline.hpp>
-#include <endocast/curvature.hpp>
+#include <endocast/sampling/cubic_bspline.hpp>
+#include <endocast/sampling/curvature.hpp>
 #include <endocast/detail/random.hpp>
-#include <endocast/gpu_bspline.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/trilinear.hpp>
+#include <endocast/sampling/gpu_bspline.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/sampling/trilinear.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 // endocast's wall extraction against VTK's vtkFlyingEdges3D on the same 512 x 512 x 400 phantom
 // (uint16), side by side. Run: build/release/tests/benchmarks/bench_mesh [threads]
-#include <endocast/phantom.hpp>
-#include <endocast/surface_extraction.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/mesh/surface_extraction.hpp>
 
 #include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>

@@ -1,6 +1,6 @@
 // Phantom generation time (goal: 512 x 512 x 400 in under 10 s on 2 cores), split into its
 // stages. Run: build/release/tests/benchmarks/bench_phantom
-#include <endocast/phantom.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -4,8 +4,8 @@
 // over its threshold and its roundness.
 // A pixel is polyp head when its surface point lies within 1.2 times the largest semi-axis of a
 // polyp's centre. Prints a table; `polyp_enhancement_report [SIZE]` (phantom voxels, default 256).
-#include <endocast/cleansing_renderer.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <algorithm>
 #include <chrono>

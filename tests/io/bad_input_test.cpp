@@ -1,7 +1,7 @@
 // Every kind of bad input gets one Error that names the file and the reason, and nothing is
 // written where a write fails.
 
-#include <endocast/detail/file_io.hpp>
+#include <endocast/io/detail/file_io.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/volume_file.hpp>
 

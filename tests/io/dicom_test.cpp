@@ -3,7 +3,7 @@
 
 #include <endocast/io/dicom.hpp>
 #include <endocast/io/nrrd.hpp>
-#include <endocast/phantom.hpp>
+#include <endocast/phantom/phantom.hpp>
 
 #include <gtest/gtest.h>
 

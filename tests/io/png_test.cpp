@@ -1,5 +1,5 @@
 #include <endocast/io/png.hpp>
-#include <endocast/detail/zlib_codec.hpp>
+#include <endocast/io/detail/zlib_codec.hpp>
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // ../shared/data/README.md states (figures computed there independently, in Python).
 
 #include <endocast/io/volume_file.hpp>
-#include <endocast/statistics.hpp>
+#include <endocast/analysis/statistics.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,20 +1,20 @@
 // The emitted GLSL kernels, run in a compute shader on Mesa's llvmpipe through a headless EGL
 // context, against the same shared source compiled as C++: 12,000 points of the phantom
 // uploaded as a real 3D texture (R16 and R32F).
-#include <endocast/cubic_bspline.hpp>
-#include <endocast/curvature.hpp>
+#include <endocast/sampling/cubic_bspline.hpp>
+#include <endocast/sampling/curvature.hpp>
 #include <endocast/detail/random.hpp>
-#include <endocast/glsl_emitter.hpp>
-#include <endocast/gpu_bspline.hpp>
-#include <endocast/hit_search.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/transition_classifier.hpp>
+#include <endocast/kernels/glsl_emitter.hpp>
+#include <endocast/sampling/gpu_bspline.hpp>
+#include <endocast/ray/hit_search.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/ray/transition_classifier.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-#include "../gl/headless_gl.hpp"
+#include "headless_gl.hpp"
 
 using namespace endocast;
 using namespace endocast::test;

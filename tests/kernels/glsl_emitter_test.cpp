@@ -1,6 +1,6 @@
 // Every combination of requested kernels compiles as GLSL 4.50 (glslangValidator), and only
 // what was asked for is in the source.
-#include <endocast/glsl_emitter.hpp>
+#include <endocast/kernels/glsl_emitter.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
 // Compiled by the test packaging.temporaries_refused once per ENDOCAST_CASE: case 0 (a volume
 // that lives) must compile; every other case hands a temporary volume to a class that keeps a
 // view of it, which would read freed memory, and must not compile.
-#include <endocast/cleansing_renderer.hpp>
-#include <endocast/bspline_prefilter.hpp>
-#include <endocast/cubic_bspline.hpp>
-#include <endocast/gpu_bspline.hpp>
-#include <endocast/trilinear.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
+#include <endocast/sampling/bspline_prefilter.hpp>
+#include <endocast/sampling/cubic_bspline.hpp>
+#include <endocast/sampling/gpu_bspline.hpp>
+#include <endocast/sampling/trilinear.hpp>
 
 using namespace endocast;
 

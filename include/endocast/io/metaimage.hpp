@@ -31,10 +31,10 @@
 #include <vector>
 
 #include "../detail/config.hpp"
-#include "../detail/header_text.hpp"
+#include "detail/header_text.hpp"
 #include "read_options.hpp"
 #include "../detail/text.hpp"
-#include "../detail/voxel_reader.hpp"
+#include "detail/voxel_reader.hpp"
 #include "../error.hpp"
 #include "../patient_frame.hpp"
 #include "../volume.hpp"

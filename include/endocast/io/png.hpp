@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "../detail/config.hpp"
-#include "../detail/file_io.hpp"
-#include "../detail/zlib_codec.hpp"
+#include "detail/file_io.hpp"
+#include "detail/zlib_codec.hpp"
 #include "../error.hpp"
 
 namespace endocast {

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "../detail/config.hpp"
-#include "../detail/file_io.hpp"
-#include "../detail/voxel_reader.hpp"
+#include "detail/file_io.hpp"
+#include "detail/voxel_reader.hpp"
 #include "../error.hpp"
 #include "../volume.hpp"
 #include "encoding.hpp"

@@ -7,7 +7,7 @@
 #include <variant>
 
 #include "../detail/config.hpp"
-#include "../detail/header_text.hpp"
+#include "detail/header_text.hpp"
 #include "metaimage.hpp"
 #include "nifti.hpp"
 #include "nrrd.hpp"

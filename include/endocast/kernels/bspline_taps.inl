@@ -1,6 +1,9 @@
 // The 64-tap cubic B-spline: value, gradient and Hessian in index space from texel fetches,
 // borders clamped to the edge voxel. The reference for every faster formulation.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/bspline_taps.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(bspline_taps,
 ENDOCAST_FN void endocast_bspline_taps(vec3 p, ENDOCAST_OUT(real) value, ENDOCAST_OUT(vec3) gradient,
                                        ENDOCAST_OUT(mat3) hessian) {

@@ -1,6 +1,9 @@
 // Cubic B-spline weights of the taps i-1, i, i+1, i+2 at fractional position a = p - floor(p)
 // in [0, 1): the value weights, their first and their second derivatives (per voxel).
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/bspline_weights.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(bspline_weights,
 ENDOCAST_FN vec4 endocast_bspline_w(real a) {
   real b = real(1) - a;

@@ -11,7 +11,10 @@
 // >= 0 by construction and accurate near umbilics (the textbook 2|G|^2 - trace(G)^2 loses half
 // the digits there); it is still clamped at zero, and at umbilics (k1 = k2) e1 is any unit
 // tangent.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/curvature.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(curvature,
 ENDOCAST_CONST real endocast_pi = real(3.14159265358979323846);
 // The shape operator [a b; b d] (as abd) in the tangent frame (u, v) of the normal n; false,

@@ -6,7 +6,10 @@
 // the linear interpolation along that axis: 12 fetches per diagonal entry, no division, finite
 // everywhere. Mixed entries use derivative pairs on two axes: 8 fetches each.
 // endocast_fetch_linear(p) is the hardware trilinear fetch at index position p (voxel centres
-// at integers, clamp to edge). Shared C++/GLSL source: see detail/shared_source.hpp.
+// at integers, clamp to edge). Shared C++/GLSL source: see kernels/shared_begin.inl.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/gpu_bspline.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(gpu_bspline_common,
 ENDOCAST_FN void endocast_gpu_pairs(vec3 p, int order, ENDOCAST_OUT(vec3) ga, ENDOCAST_OUT(vec3) gb,
                                     ENDOCAST_OUT(vec3) ha, ENDOCAST_OUT(vec3) hb) {

@@ -13,7 +13,10 @@
 //    is halved when the same end is kept twice), falling back to bisection for a step that
 //    would leave the bracket or meets NaN; returns the secant estimate of the final bracket.
 // Neither leaves its bracket; both stop after `steps` field evaluations.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/hit_search.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(hit_search,
 ENDOCAST_CONST int endocast_max_march_steps = 1048576;
 ENDOCAST_FN bool endocast_find_crossing(vec3 origin, vec3 dir, real t_start, real t_end, real step, real threshold,

@@ -8,7 +8,10 @@
 // The MIP cue gates everything (no high intensity behind the surface, no fluid); the other two
 // only lower p. NaN cues count as no evidence: a NaN MIP gives p = 0, a NaN gradient or
 // alignment gives its cue 0. Edges with hi <= lo make a step at lo.
-// Shared C++/GLSL source: see detail/shared_source.hpp. Included inside SharedKernels only.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included inside SharedKernels only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/transition_classifier.inl is internal: include the public header that uses it"
+#endif
 ENDOCAST_SHARED_SOURCE(transition_classifier,
 ENDOCAST_FN real endocast_ramp(real lo, real hi, real x) {
   real r = hi > lo ? (x - lo) / (hi - lo) : (x >= lo ? real(1) : real(0));

@@ -3,8 +3,8 @@
 #include <endocast/endocast.hpp>  // single_include/: everything in one file
 #else
 #include <endocast/io/volume_file.hpp>
-#include <endocast/phantom.hpp>
-#include <endocast/statistics.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/analysis/statistics.hpp>
 #endif
 
 #include <cstdio>

@@ -1,6 +1,6 @@
 // A consumer of endocast::gl: a headless OpenGL context and the emitted ray program compiled on it.
-#include <endocast/gl/gpu_renderer.hpp>
-#include <endocast/gl/headless_context.hpp>
+#include <endocast/render/gl/gpu_renderer.hpp>
+#include <endocast/render/gl/headless_context.hpp>
 
 #include <cstdio>
 

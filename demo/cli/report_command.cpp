@@ -1,0 +1,75 @@
+// `endocast report WHAT`: runs the report generators (demo/report/, the library endocast_reports).
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <endocast/error.hpp>
+#include <endocast/phantom/phantom.hpp>
+
+#include "commands.hpp"
+#include "input.hpp"
+#include "report.hpp"
+
+namespace endocast::cli {
+
+namespace {
+const char* help = R"(Usage: endocast report WHAT [options]
+
+Measures error against run time and writes a table (.md), a plot (.svg) and the figures (.json).
+
+WHAT:
+  kernels    every filter kind in float and double, the GPU formulation with exact and 8-bit
+             weights, and hit refinement by bisection and Illinois at several step counts
+  cleansing  the cleansing ray program (default and the paper's classifier) against the plain
+             iso-surface on every evaluation pose of every phantom preset, both lenses: false
+             surfaces, residual level, wall inside fluid, false cleansing, surface and normal
+             errors, polyps, time, and error against run time over the knobs
+  mesh       the exported wall against the ground truth: distances, interface area that became
+             mesh, triangles, boundary edges, time and peak memory
+
+Options:
+  --out-dir DIR    where to write (default docs)
+  --threads N      threads (default: all cores; the timings run on one)
+  --presets LIST   cleansing: comma-separated presets (default: all, docs/phantom.md)
+  --quick          cleansing: fisheye only, every 4th pixel, no timing (for iterating)
+)";
+
+int run_report(const Arguments& args) {
+  if (args.positional().size() != 1) throw UsageError("say what to report: kernels or cleansing");
+  const std::string what = args.positional()[0];
+  const std::filesystem::path out_dir = args.text("out-dir", "docs");
+  if (what == "kernels") return report_kernels(out_dir, thread_count(args));
+  if (what == "cleansing") {
+    std::vector<std::string> presets;
+    const std::string list = args.text("presets", "");
+    for (std::size_t a = 0; a < list.size();) {
+      const std::size_t b = std::min(list.find(',', a), list.size());
+      presets.push_back(list.substr(a, b - a));
+      a = b + 1;
+    }
+    if (presets.empty()) presets = phantom_preset_names();
+    for (const auto& p : presets) {
+      try {
+        (void)phantom_preset(p);
+      } catch (const Error& e) {
+        throw UsageError(e.what());
+      }
+    }
+    return report_cleansing(out_dir, thread_count(args), presets, args.has("quick"));
+  }
+#if ENDOCAST_CLI_WITH_OPENMESH
+  if (what == "mesh") return report_mesh(out_dir, thread_count(args));
+#endif
+  throw UsageError("unknown report '" + what + "' (kernels, cleansing, mesh)");
+}
+
+}  // namespace
+
+Command report_command() {
+  return {"report", "measure error against run time and write tables and plots into docs/", help, false,
+          {"out-dir", "threads", "presets"}, {"quick"}, run_report};
+}
+
+}  // namespace endocast::cli

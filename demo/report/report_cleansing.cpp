@@ -1,0 +1,591 @@
+// endocast report cleansing: the cleansing ray program against the plain iso-surface and the
+// paper's classifier on every evaluation pose of every phantom preset, both lenses, measured
+// against the phantom's ground truth.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <endocast/render/cleansing_renderer.hpp>
+#include <endocast/detail/json_writer.hpp>
+#include <endocast/detail/parallel.hpp>
+#include <endocast/io/png.hpp>
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/render/simple_shading.hpp>
+
+#include "procedural_textures.hpp"
+#include "report.hpp"
+
+namespace endocast::cli {
+
+namespace {
+
+struct Summary {
+  double median = 0, p95 = 0, max = 0;
+  std::size_t count = 0;
+};
+
+Summary summarise(std::vector<double> v) {
+  Summary s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.p95 = v[std::min(v.size() - 1, v.size() * 95 / 100)];
+  s.max = v.back();
+  return s;
+}
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string fmt(const char* f, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+// What one configuration (preset, lens, method) measured over the poses.
+struct Stats {
+  std::vector<double> air, fluid, level;  // surface errors, mm
+  std::vector<double> junction_normal;    // degrees, closest mucosa point within 2 mm of the fluid line
+  std::size_t level_pixels = 0, false_surfaces = 0, residual_level = 0, wall_in_fluid = 0;
+  std::size_t reconstructed = 0, false_cleansing = 0, left_volume = 0, wall_in_fluid_ct = 0, wall_in_fluid_truth = 0;
+  std::map<std::size_t, std::size_t> polyp_pixels, polyp_marked;
+  std::size_t head_pixels = 0, head_marked = 0, wall_pixels = 0, wall_marked = 0;
+  void merge(const Stats& o) {
+    air.insert(air.end(), o.air.begin(), o.air.end());
+    fluid.insert(fluid.end(), o.fluid.begin(), o.fluid.end());
+    level.insert(level.end(), o.level.begin(), o.level.end());
+    junction_normal.insert(junction_normal.end(), o.junction_normal.begin(), o.junction_normal.end());
+    level_pixels += o.level_pixels, false_surfaces += o.false_surfaces, residual_level += o.residual_level;
+    wall_in_fluid_ct += o.wall_in_fluid_ct, wall_in_fluid_truth += o.wall_in_fluid_truth;
+    wall_in_fluid += o.wall_in_fluid, reconstructed += o.reconstructed, false_cleansing += o.false_cleansing;
+    left_volume += o.left_volume;
+    for (const auto& [k, v] : o.polyp_pixels) polyp_pixels[k] += v;
+    for (const auto& [k, v] : o.polyp_marked) polyp_marked[k] += v;
+    head_pixels += o.head_pixels, head_marked += o.head_marked, wall_pixels += o.wall_pixels, wall_marked += o.wall_marked;
+  }
+};
+
+double share(std::size_t a, std::size_t b) { return b ? double(a) / double(b) : 0.0; }
+
+// The viewer's polyp enhancement at its default settings: the k1-k2 lookup, sampled bilinearly
+// as the GPU samples it; a pixel is marked at weight 0.5 or more.
+class PolypMark {
+public:
+  PolypMark() {
+    k_ = viewer::PolypLookupDefaults::curvature_per_mm;
+    lookup_ = viewer::polyp_lookup(n_, 4 * k_, k_, viewer::PolypLookupDefaults::roundness);
+  }
+  [[nodiscard]] bool operator()(float k1, float k2) const {
+    const float range = 4 * k_;
+    const float x = std::clamp(k1 / (2 * range) + 0.5f, 0.0f, 1.0f) * float(n_) - 0.5f;
+    const float y = std::clamp(k2 / (2 * range) + 0.5f, 0.0f, 1.0f) * float(n_) - 0.5f;
+    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    const float fx = x - float(x0), fy = y - float(y0);
+    auto at = [&](int i, int j) {
+      return float(lookup_[std::size_t(std::clamp(j, 0, n_ - 1) * n_ + std::clamp(i, 0, n_ - 1))]) / 255.0f;
+    };
+    const float w = (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+    return w >= 0.5f;
+  }
+
+private:
+  int n_ = 64;
+  float k_ = 0.1f;
+  std::vector<std::uint8_t> lookup_;
+};
+
+bool tagged_in_lumen(const Phantom& ph, const glm::dvec3& x) {
+  const Material m = ph.material(x);
+  return m == Material::Fluid || (m == Material::Stool && ph.lumen_function(x) < 0);
+}
+
+// Measures one frame against the ground truth, every `stride`-th pixel on both axes.
+// `baseline` tells which rays can see the fluid level (the plain iso-surface lies beyond it).
+template <class T>
+Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Camera& cam, const RenderBuffers& b,
+              const RenderBuffers& baseline, int stride, unsigned threads, Image8* error_map = nullptr) {
+  const double level = ph.fluid_level();
+  const glm::dvec3 up = -ph.gravity();
+  std::vector<std::size_t> pixels;
+  for (std::uint32_t y = 0; y < b.height; y += std::uint32_t(stride))
+    for (std::uint32_t x = 0; x < b.width; x += std::uint32_t(stride)) pixels.push_back(std::size_t(y) * b.width + x);
+  struct Result {
+    int category = -1;  // 0 air, 1 fluid, 2 level
+    double error = 0, normal_deg = -1;
+    bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
+    bool reconstructed = false, false_cleansing = false, left = false, marked = false;
+    int polyp = -1, head = -1;
+  };
+  std::vector<Result> results(pixels.size());
+  detail::parallel_for(pixels.size(), threads, [&](std::uint64_t k) {
+    const std::size_t i = pixels[k];
+    Result& r = results[k];
+    if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) return;
+    const glm::dvec3 x(b.position[i]);
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(b.position[i]) - cam.eye);
+    r.left = b.transition[i] == std::uint8_t(Transition::LeftVolume);
+    r.reconstructed = b.reconstructed[i] > 0;
+    if (r.reconstructed && !r.left) {
+      // tagged material within 3 mm behind the first surface, along the ray or below it (a
+      // grazing ray runs above the fluid it looks across), or just in front of it (the
+      // iso-surface sits in the layer's upper half)
+      const glm::dvec3 x0 = cam.eye + dir * double(b.initial_depth[i]);
+      bool tagged = false;
+      for (double s = -0.5; s <= 3.0 && !tagged; s += 0.25)
+        tagged = tagged_in_lumen(ph, x0 + dir * s) || (s >= 0 && tagged_in_lumen(ph, x0 + ph.gravity() * s));
+      r.false_cleansing = !tagged;
+    }
+    // rays that meet the air-fluid interface inside the lumen before the plain iso-surface
+    const double he = ph.height(cam.eye), rate = glm::dot(dir, up);
+    double t_level = -1;
+    if (he > level && rate < -1e-6 && std::isfinite(baseline.depth[i])) {
+      t_level = (level - he) / rate;
+      const glm::dvec3 xl = cam.eye + dir * t_level;
+      if (ph.lumen_function(xl) < 0 && ph.material(xl + dir * 0.3) == Material::Fluid && baseline.depth[i] >= t_level - 1.0)
+        r.level_pixel = true;
+    }
+    if (r.left) return;
+    const glm::dvec3 q = ph.closest_mucosa_point(x);
+    r.error = glm::length(x - q);
+    const double hq = ph.height(q);
+    r.category = std::abs(hq - level) <= 2.0 ? 2 : (hq < level ? 1 : 0);
+    if (r.level_pixel) {
+      const bool on_interface = std::abs(double(b.depth[i]) - t_level) < 1.0;
+      r.false_surface = on_interface && r.error > 1.0;
+      r.residual = on_interface && ph.material(x + dir * 1.0) == Material::Fluid;
+      r.in_fluid_ct = renderer.hu(x) > 450.0;
+      r.in_fluid_truth = ph.material(x - dir * 1.0) == Material::Fluid && ph.material(x + dir * 1.0) == Material::Fluid;
+      r.in_fluid = r.in_fluid_ct || r.in_fluid_truth;
+    }
+    if (r.category == 2) {
+      constexpr double h = 1e-3;
+      glm::dvec3 g;
+      for (int a = 0; a < 3; ++a) {
+        glm::dvec3 d(0.0);
+        d[a] = h;
+        g[a] = ph.lumen_function(q + d) - ph.lumen_function(q - d);
+      }
+      if (glm::length(g) > 0) {
+        const glm::dvec3 truth = -glm::normalize(g);  // into the lumen, towards the eye
+        const double c = std::clamp(glm::dot(truth, glm::dvec3(b.normal[i])), -1.0, 1.0);
+        r.normal_deg = std::acos(c) * 57.29577951308232;
+      }
+    }
+    for (std::size_t j = 0; j < ph.polyps().size(); ++j) {
+      const Polyp& p = ph.polyps()[j];
+      if (glm::length(x - p.centre) < 0.5 * p.diameter + 0.5 && r.error < 1.0) r.polyp = int(j);
+      // a polyp's head, as polyp_enhancement_report counts it: within 1.2 largest semi-axes
+      if (glm::length(x - p.centre) < 1.2 * std::max(p.axes.x, std::max(p.axes.y, p.axes.z))) r.head = int(j);
+    }
+    static const PolypMark mark;
+    r.marked = mark(b.k1[i], b.k2[i]);
+  });
+  Stats st;
+  for (const Result& r : results) {
+    if (r.category == 0) st.air.push_back(r.error);
+    if (r.category == 1) st.fluid.push_back(r.error);
+    if (r.category == 2) st.level.push_back(r.error);
+    if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
+    st.level_pixels += r.level_pixel, st.false_surfaces += r.false_surface, st.residual_level += r.residual;
+    st.wall_in_fluid_ct += r.in_fluid_ct, st.wall_in_fluid_truth += r.in_fluid_truth;
+    st.wall_in_fluid += r.in_fluid, st.reconstructed += r.reconstructed, st.false_cleansing += r.false_cleansing;
+    st.left_volume += r.left;
+    if (r.polyp >= 0) ++st.polyp_pixels[std::size_t(r.polyp)];
+    if (r.category < 0) continue;
+    if (r.head >= 0) {
+      ++st.head_pixels, st.head_marked += r.marked;
+      st.polyp_marked[std::size_t(r.head)] += r.marked;
+    } else {
+      ++st.wall_pixels, st.wall_marked += r.marked;
+    }
+  }
+  if (error_map) {  // level pixels: grey on the wall, red in fluid, yellow on the interface; blue false cleansing
+    *error_map = Image8{b.width, b.height, 3, std::vector<std::uint8_t>(std::size_t(b.width) * b.height * 3, 0)};
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+      const Result& r = results[k];
+      glm::u8vec3 c(0);
+      if (r.level_pixel) c = r.residual ? glm::u8vec3(255, 220, 0) : r.in_fluid_truth ? glm::u8vec3(255, 0, 0) : r.in_fluid_ct ? glm::u8vec3(255, 120, 0) : glm::u8vec3(150);
+      else if (r.false_cleansing) c = glm::u8vec3(0, 120, 255);
+      else if (r.category >= 0) c = glm::u8vec3(60);
+      for (int dy = 0; dy < stride; ++dy)
+        for (int dx = 0; dx < stride; ++dx) {
+          const std::size_t x = pixels[k] % b.width + std::size_t(dx), y = pixels[k] / b.width + std::size_t(dy);
+          if (x >= b.width || y >= b.height) continue;
+          for (int a = 0; a < 3; ++a) error_map->pixels[3 * (y * b.width + x) + std::size_t(a)] = c[a];
+        }
+    }
+  }
+  return st;
+}
+
+Camera camera_of(const CameraPose& pose, Camera::Model lens) {
+  Camera c;
+  c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
+  c.model = lens;
+  c.fov_degrees = lens == Camera::Model::Fisheye ? 120 : 90;
+  return c;
+}
+
+struct Config {
+  std::string lens, method;
+  Stats st;
+  double baseline_ms = 0, cleansing_ms = 0;  // 512 x 512, summed over the poses
+  double baseline_ms_eye_in_air = 0, cleansing_ms_eye_in_air = 0;
+  std::size_t poses = 0;
+};
+
+struct PresetResult {
+  std::string preset;
+  std::vector<Config> configs;  // fisheye levels, pinhole levels, fisheye paper, fisheye baseline
+  std::size_t fluid_polyps = 0, fluid_polyps_seen = 0;
+  std::string derived;
+};
+
+}  // namespace
+
+int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets,
+                     bool quick) {
+  std::filesystem::create_directories(out_dir / "images" / "cleansing");
+  const int stride = quick ? 4 : 2;
+  std::vector<PresetResult> all;
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("command");
+  j.string("endocast report cleansing");
+  j.key("presets");
+  j.array_begin();
+  for (const std::string& name : presets) {
+    const Phantom ph(phantom_preset(name));
+    const auto tg = std::chrono::steady_clock::now();
+    const Volume<std::uint16_t> ct = ph.generate(threads);
+    const CleansingRenderer<std::uint16_t> renderer(ct, threads);
+    std::printf("%-12s generated in %.2f s\n", name.c_str(), seconds(tg));
+    std::fflush(stdout);
+    const RenderPlan plan = plan_from_histogram(ct);
+    RenderParams levels;
+    levels.gravity = ph.gravity();
+    RenderParams paper = RenderParams::paper();
+    paper.gravity = ph.gravity();
+    const RenderParams resolved = renderer.resolve(levels);
+    PresetResult pr;
+    pr.preset = name;
+    {
+      std::ostringstream d;
+      d << "iso " << resolved.iso_hu << ", second iso " << resolved.second_iso_hu << ", MIP " << resolved.classifier.mip_lo_hu
+        << ".." << resolved.classifier.mip_hi_hu << " HU, gradient " << resolved.classifier.gradient_lo << ".."
+        << resolved.classifier.gradient_hi << " HU/mm, levels " << renderer.tagging(ph.gravity()).levels.size();
+      pr.derived = d.str();
+    }
+    struct Run {
+      const char* lens;
+      Camera::Model model;
+      const char* method;
+      const RenderParams* q;
+    };
+    std::vector<Run> runs{{"fisheye", Camera::Model::Fisheye, "levels", &levels}};
+    if (!quick) runs.push_back({"pinhole", Camera::Model::Pinhole, "levels", &levels});
+    runs.push_back({"fisheye", Camera::Model::Fisheye, "paper", &paper});
+    for (const Run& run : runs) {
+      Config c;
+      c.lens = run.lens, c.method = run.method;
+      c.poses = ph.poses().size();
+      for (const CameraPose& pose : ph.poses()) {
+        const Camera cam = camera_of(pose, run.model);
+        if (!quick) {
+          auto t0 = std::chrono::steady_clock::now();
+          (void)renderer.render(cam, 512, 512, *run.q, plan, true, threads);
+          const double tb = seconds(t0) * 1000;
+          t0 = std::chrono::steady_clock::now();
+          (void)renderer.render(cam, 512, 512, *run.q, plan, false, threads);
+          const double tc = seconds(t0) * 1000;
+          c.baseline_ms += tb, c.cleansing_ms += tc;
+          if (ph.height(pose.position) > ph.fluid_level()) c.baseline_ms_eye_in_air += tb, c.cleansing_ms_eye_in_air += tc;
+        }
+        const RenderBuffers base = renderer.render(cam, 256, 256, paper, plan, true, threads);
+        const RenderBuffers clean = renderer.render(cam, 256, 256, *run.q, plan, false, threads);
+        const bool picture = pose.name == "grazing" || (pose.name == "fluid_pool" && !quick) || std::getenv("ENDOCAST_REPORT_ALL_PICTURES");
+        Image8 map;
+        c.st.merge(measure(ph, renderer, cam, clean, base, stride, threads, picture ? &map : nullptr));
+        if (picture && run.model == Camera::Model::Fisheye) {
+          const std::string stem = name + "_" + pose.name + "_";
+          if (std::string(run.method) == "levels") {
+            const Image8 a = shade(base, cam), b = shade(clean, cam);
+            write_png(out_dir / "images" / "cleansing" / (stem + "baseline.png"), a.width, a.height, 3, a.pixels.data());
+            write_png(out_dir / "images" / "cleansing" / (stem + "cleansing.png"), b.width, b.height, 3, b.pixels.data());
+            write_png(out_dir / "images" / "cleansing" / (stem + "errors.png"), map.width, map.height, 3, map.pixels.data());
+            if (std::getenv("ENDOCAST_REPORT_ALL_PICTURES")) {
+              const Image8 pi = buffer_image(clean.p, clean.width, clean.height, 0, 1);
+              write_png(out_dir / "images" / "cleansing" / (stem + "p.png"), pi.width, pi.height, 1, pi.pixels.data());
+              std::vector<float> tr(clean.transition.begin(), clean.transition.end());
+              const Image8 ti = buffer_image(tr, clean.width, clean.height, 0, 6);
+              write_png(out_dir / "images" / "cleansing" / (stem + "transition.png"), ti.width, ti.height, 1, ti.pixels.data());
+            }
+          } else {
+            const Image8 b = shade(clean, cam);
+            write_png(out_dir / "images" / "cleansing" / (stem + "paper.png"), b.width, b.height, 3, b.pixels.data());
+          }
+        }
+      }
+      const auto& s = c.st;
+      std::printf("  %-7s %-6s level px %6zu: false %5.2f%% residual %5.2f%% in fluid %5.2f%% (CT %.2f%%, truth %.2f%%); false cleansing %5.2f%% of %zu; "
+                  "error air %.3f fluid %.3f/%.2f level %.3f mm; junction normal p95 %.1f deg%s\n",
+                  c.lens.c_str(), c.method.c_str(), s.level_pixels, 100 * share(s.false_surfaces, s.level_pixels),
+                  100 * share(s.residual_level, s.level_pixels), 100 * share(s.wall_in_fluid, s.level_pixels),
+                  100 * share(s.wall_in_fluid_ct, s.level_pixels), 100 * share(s.wall_in_fluid_truth, s.level_pixels),
+                  100 * share(s.false_cleansing, s.reconstructed), s.reconstructed, summarise(s.air).median,
+                  summarise(s.fluid).median, summarise(s.fluid).p95, summarise(s.level).median,
+                  summarise(s.junction_normal).p95,
+                  quick ? "" : fmt("; %.0f ms/frame", c.cleansing_ms / double(ph.poses().size())).c_str());
+      std::fflush(stdout);
+      pr.configs.push_back(std::move(c));
+    }
+    for (std::size_t k = 0; k < ph.polyps().size(); ++k)
+      if (ph.polyps()[k].location == Polyp::Location::Fluid) {
+        ++pr.fluid_polyps;
+        pr.fluid_polyps_seen += pr.configs[0].st.polyp_pixels[k] > 0;
+      }
+    // JSON
+    j.object_begin();
+    j.key("preset");
+    j.string(name);
+    j.key("derived");
+    j.string(pr.derived);
+    j.key("configs");
+    j.array_begin();
+    for (const Config& c : pr.configs) {
+      const auto& s = c.st;
+      j.object_begin();
+      j.key("lens"), j.string(c.lens);
+      j.key("method"), j.string(c.method);
+      j.key("level_pixels"), j.number(double(s.level_pixels));
+      j.key("false_surface_share"), j.number(share(s.false_surfaces, s.level_pixels));
+      j.key("residual_level_share"), j.number(share(s.residual_level, s.level_pixels));
+      j.key("wall_in_fluid_share"), j.number(share(s.wall_in_fluid, s.level_pixels));
+      j.key("reconstructed_pixels"), j.number(double(s.reconstructed));
+      j.key("false_cleansing_share"), j.number(share(s.false_cleansing, s.reconstructed));
+      j.key("left_volume_pixels"), j.number(double(s.left_volume));
+      j.key("polyp_head_marked_share"), j.number(share(s.head_marked, s.head_pixels));
+      j.key("other_wall_marked_share"), j.number(share(s.wall_marked, s.wall_pixels));
+      const std::pair<const char*, const std::vector<double>*> sums[] = {
+          {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal}};
+      for (const auto& [key, v] : sums) {
+        const Summary m = summarise(*v);
+        j.key(key);
+        j.object_begin();
+        j.key("median"), j.number(m.median);
+        j.key("p95"), j.number(m.p95);
+        j.key("max"), j.number(m.max);
+        j.key("pixels"), j.number(double(m.count));
+        j.object_end();
+      }
+      if (!quick) {
+        j.key("baseline_ms_per_frame"), j.number(c.baseline_ms / double(ph.poses().size()));
+        j.key("cleansing_ms_per_frame"), j.number(c.cleansing_ms / double(ph.poses().size()));
+      }
+      j.object_end();
+    }
+    j.array_end();
+    j.key("fluid_polyps"), j.number(double(pr.fluid_polyps));
+    j.key("fluid_polyps_seen"), j.number(double(pr.fluid_polyps_seen));
+    j.object_end();
+    all.push_back(std::move(pr));
+  }
+  j.array_end();
+  j.object_end();
+
+  // Markdown
+  std::string md =
+      "# Cleansing: measured on the phantom presets\n\n"
+      "Made by `endocast report cleansing` (Release build, the project's 2-core Debian 12 machine, 2 threads). Every "
+      "evaluation pose of every preset (docs/phantom.md), rendered 256 x 256 with the plain first iso-surface "
+      "(baseline), with cleansing by the default classifier (`levels`: defaults derived from the volume, fluid levels "
+      "found once per volume, decided rather than blended) and by the paper's classifier with its fixed values "
+      "(`paper`, fisheye only). One set of defaults for every preset; nothing is tuned per preset. Every " +
+      std::to_string(stride) + "nd pixel on both axes is measured against the ground truth:\n\n"
+      "- *level pixels*: rays that meet the air-fluid interface inside the lumen before the plain iso-surface;\n"
+      "- *false surfaces*: level pixels whose final surface lies on that interface (within 1 mm) and more than 1 mm "
+      "from the wall (the measure of the earlier reports);\n"
+      "- *residual level*: level pixels whose final surface stays on the interface (within 1 mm, fluid behind it);\n"
+      "- *wall inside fluid*: level pixels whose final surface lies in fluid (the field above +450 HU there, or fluid "
+      "1 mm in front of it and 1 mm behind);\n"
+      "- *false cleansing*: reconstructed pixels with no tagged material in the lumen from 0.5 mm in front of to 3 mm "
+      "behind the first surface, along the ray or along gravity below it (share of the reconstructed pixels);\n"
+      "- *surface error*: distance from the surface point to the true mucosa, split by where the closest mucosa point "
+      "lies (in air, under fluid, within 2 mm of the fluid line); rays that left the volume in fluid (their own "
+      "transition, `LeftVolume`) are not surfaces and are counted apart;\n"
+      "- *junction normal*: angle between the buffer's normal and the true one where the closest mucosa point lies "
+      "within 2 mm of the fluid line;\n"
+      "- *polyp enhancement*: the viewer's polyp lookup over (k1, k2) at its default settings marks a pixel at "
+      "weight 0.5; polyp heads are surface pixels within 1.2 largest semi-axes of a polyp's centre (as "
+      "`polyp_enhancement_report` counts them), the other wall is every other measured surface pixel; a polyp counts "
+      "as marked when any of its head pixels is;\n"
+      "- *error maps* (`images/cleansing/PRESET_grazing_errors.png`): the level pixels grey on the wall, red in "
+      "fluid, orange above +450 HU, yellow on the interface; false cleansing blue.\n\n";
+  md += "| preset | lens | method | level px | false surfaces | residual level | wall inside fluid | false cleansing | "
+        "left volume px | error air median / p95 / max (mm) | under fluid | at the level | junction normal median / p95 (deg) "
+        "| polyp heads marked / other wall marked | ms per 512^2 frame (cleansing / baseline) |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const PresetResult& pr : all)
+    for (const Config& c : pr.configs) {
+      const auto& s = c.st;
+      auto sum3 = [](const std::vector<double>& v) {
+        const Summary m = summarise(v);
+        return m.count ? fmt("%.3f", m.median) + " / " + fmt("%.2f", m.p95) + " / " + fmt("%.1f", m.max) : std::string("-");
+      };
+      const Summary jn = summarise(s.junction_normal);
+      md += "| " + pr.preset + " | " + c.lens + " | " + c.method + " | " + std::to_string(s.level_pixels) + " | " +
+            fmt("%.2f %%", 100 * share(s.false_surfaces, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.residual_level, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.wall_in_fluid, s.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(s.false_cleansing, s.reconstructed)) + " | " + std::to_string(s.left_volume) + " | " +
+            sum3(s.air) + " | " + sum3(s.fluid) + " | " + sum3(s.level) + " | " +
+            (jn.count ? fmt("%.1f", jn.median) + " / " + fmt("%.1f", jn.p95) : std::string("-")) + " | " +
+            fmt("%.1f %%", 100 * share(s.head_marked, s.head_pixels)) + " / " + fmt("%.2f %%", 100 * share(s.wall_marked, s.wall_pixels)) + " | " +
+            (c.baseline_ms > 0 ? fmt("%.0f", c.cleansing_ms / double(c.poses)) + " / " + fmt("%.0f", c.baseline_ms / double(c.poses))
+                              : std::string("-")) + " |\n";
+    }
+  // goals on the default (levels, both lenses merged)
+  md += "\n## Goals (default classifier, both lenses)\n\n| goal |";
+  for (const PresetResult& pr : all) md += " " + pr.preset + " |";
+  md += "\n| --- |";
+  for (std::size_t k = 0; k < all.size(); ++k) md += " --- |";
+  md += "\n";
+  auto goal_row = [&](const std::string& title, auto value, const char* f, double limit, double scale) {
+    md += "| " + title + " |";
+    for (const PresetResult& pr : all) {
+      Stats s;
+      for (const Config& c : pr.configs)
+        if (c.method == "levels") s.merge(c.st);
+      const double v = value(pr, s);
+      md += " " + fmt(f, scale * v) + (v <= limit ? " (met)" : " (not met)") + " |";
+    }
+    md += "\n";
+  };
+  goal_row("residual level < 1 %", [](const PresetResult&, const Stats& s) { return share(s.residual_level, s.level_pixels); },
+           "%.2f %%", 0.01, 100);
+  goal_row("wall inside fluid < 2 %", [](const PresetResult&, const Stats& s) { return share(s.wall_in_fluid, s.level_pixels); },
+           "%.2f %%", 0.02, 100);
+  goal_row("false cleansing < 1 %", [](const PresetResult&, const Stats& s) { return share(s.false_cleansing, s.reconstructed); },
+           "%.2f %%", 0.01, 100);
+  goal_row("median error under fluid < 0.3 mm", [](const PresetResult&, const Stats& s) { return summarise(s.fluid).median; },
+           "%.3f mm", 0.3, 1);
+  goal_row("95th percentile under fluid < 1.5 mm", [](const PresetResult&, const Stats& s) { return summarise(s.fluid).p95; },
+           "%.2f mm", 1.5, 1);
+  goal_row("junction normal 95th percentile < 25 deg",
+           [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).p95; }, "%.1f deg", 25, 1);
+  goal_row("polyps seen but never marked = 0",
+           [](const PresetResult& pr, const Stats& s) {
+             (void)pr;
+             std::size_t unmarked = 0;
+             for (const auto& [k, v] : s.polyp_pixels) {
+               const auto it = s.polyp_marked.find(k);
+               if (v > 0 && (it == s.polyp_marked.end() || it->second == 0)) ++unmarked;
+             }
+             return double(unmarked);
+           },
+           "%.0f", 0, 1);
+  goal_row("other wall marked < 1 %", [](const PresetResult&, const Stats& s) { return share(s.wall_marked, s.wall_pixels); },
+           "%.2f %%", 0.01, 100);
+  goal_row("polyps under fluid unseen = 0",
+           [](const PresetResult& pr, const Stats&) { return double(pr.fluid_polyps - pr.fluid_polyps_seen); }, "%.0f", 0, 1);
+  if (!quick)
+    goal_row("cleansing / baseline time <= 1.5 (eye in air)",
+             [](const PresetResult& pr, const Stats&) {
+               return pr.configs[0].cleansing_ms_eye_in_air / std::max(pr.configs[0].baseline_ms_eye_in_air, 1e-9);
+             },
+             "%.2f", 1.5, 1);
+  md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"
+        "- `thin-pools`, residual level, false cleansing and the median under fluid: where a pool is thinner than about "
+        "two voxels along the ray its blurred peak barely rises above tissue, so neither the film cue nor the half maximum "
+        "finds its wall reliably; and its long, gently sloping shores put wall in air within a millimetre or two of the "
+        "level with fluid behind it along the normal, which the paper's cues (MIP, gradient, gravity) take for the "
+        "layer. Both are at the resolution limit of a 0.75 mm scan with a 1-voxel blur.\n"
+        "- Junction normals: within 2 mm of the fluid line the gradient is the sum of the wall's and the air-fluid "
+        "edge's (the three-material distortion of the paper's section 6). A model correction that subtracts half the "
+        "measured level's edge gradient was measured and did not lower the 95th percentile, so it is not in; normals "
+        "from the positions in screen space (the paper's own suggestion) are the next step.\n"
+        "- Polyp enhancement: the viewer's (k1, k2) lookup at its default threshold (0.1 / mm, roundness 0.5) marks "
+        "noise-driven curvature spots on the wall of the 34 HU presets above 1 %; one small or flat polyp per clinical "
+        "preset never reaches the threshold. The lookup is unchanged by this work; its threshold is the knob.\n"
+        "- Time on `paper`: the paper's phantom has the deepest pool, so more rays walk the layer and march the fluid; "
+        "the ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
+  md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
+  for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
+  // error against run time over the knobs, on the clinical preset's fluid_pool pose
+  if (!quick) {
+    const Phantom ph(phantom_preset("clinical"));
+    const Volume<std::uint16_t> ct = ph.generate(threads);
+    const CleansingRenderer<std::uint16_t> renderer(ct, threads);
+    const RenderPlan plan = plan_from_histogram(ct);
+    const CameraPose* pose = &ph.poses()[0];
+    for (const auto& p : ph.poses())
+      if (p.name == "fluid_pool") pose = &p;
+    const Camera cam = camera_of(*pose, Camera::Model::Fisheye);
+    struct Knob {
+      std::string name;
+      RenderParams q;
+    };
+    RenderParams base;
+    base.gravity = ph.gravity();
+    std::vector<Knob> knobs{{"defaults", base}};
+    for (double st : {0.25, 1.0}) knobs.push_back({"step " + fmt("%.2f", st), base}), knobs.back().q.step_voxels = st;
+    for (int r : {0, 4}) knobs.push_back({"refine " + std::to_string(r), base}), knobs.back().q.refine_steps = r;
+    knobs.push_back({"Illinois 3", base}), knobs.back().q.refinement = Refinement::Illinois, knobs.back().q.refine_steps = 3;
+    for (int n : {3, 7}) knobs.push_back({"n " + std::to_string(n), base}), knobs.back().q.classifier.mip_samples = n;
+    for (int k : {6, 24}) knobs.push_back({"k " + std::to_string(k), base}), knobs.back().q.k = k;
+    for (double t : {0.75, 3.0}) knobs.push_back({"tolerance " + fmt("%.2f", t), base}), knobs.back().q.classifier.level_tolerance_voxels = t;
+    knobs.push_back({"no half max", base}), knobs.back().q.half_maximum_wall = false;
+    RenderParams paper = RenderParams::paper();
+    paper.gravity = ph.gravity();
+    knobs.push_back({"paper", paper});
+    md += "\n## Error against run time over the knobs\n\nPreset `clinical`, pose `fluid_pool`, fisheye 256 x 256 on 2 threads, "
+          "every 2nd pixel measured; each row changes one knob from the defaults (step 0.5 voxel, bisection 10 steps, n 5, "
+          "k 12, level tolerance 1.5 voxels, half maximum on), the last is the paper's classifier.\n\n"
+          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid |\n"
+          "| --- | --- | --- | --- | --- | --- |\n";
+    const RenderBuffers reference_base = renderer.render(cam, 256, 256, paper, plan, true, threads);
+    std::vector<PlotSeries> series(1);
+    series[0].name = "clinical, fluid_pool";
+    for (const Knob& k : knobs) {
+      (void)renderer.render(cam, 256, 256, k.q, plan, false, threads);  // warm the level cache and the caches
+      const auto t0 = std::chrono::steady_clock::now();
+      const RenderBuffers b = renderer.render(cam, 256, 256, k.q, plan, false, threads);
+      const double ms = seconds(t0) * 1000;
+      const Stats st = measure(ph, renderer, cam, b, reference_base, 2, threads);
+      const double fluid = summarise(st.fluid).median;
+      md += "| " + k.name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
+            " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
+            fmt("%.2f %%", 100 * share(st.wall_in_fluid, st.level_pixels)) + " |\n";
+      series[0].points.push_back({ms, fluid, k.name});
+      std::printf("  knob %-14s %5.0f ms, median error under fluid %.3f mm\n", k.name.c_str(), ms, fluid);
+      std::fflush(stdout);
+    }
+    write_text(out_dir / "images" / "cleansing-knobs.svg",
+               svg_plot("cleansing on clinical: error against run time", "time per 256 x 256 frame (ms)",
+                        "median surface error under fluid (mm)", series));
+    md += "\n![knobs](images/cleansing-knobs.svg)\n";
+  }
+  md += "\n## Pictures at the fluid line (pose `grazing`, fisheye; baseline, paper's classifier, default)\n\n";
+  for (const PresetResult& pr : all) {
+    const std::string stem = "images/cleansing/" + pr.preset + "_grazing_";
+    if (!std::filesystem::exists(out_dir / (stem + "baseline.png"))) continue;
+    md += "`" + pr.preset + "`\n\n![](" + stem + "baseline.png) ![](" + stem + "paper.png) ![](" + stem + "cleansing.png)\n\n";
+  }
+  write_text(out_dir / (quick ? "cleansing-report-quick.json" : "cleansing-report.json"), j.str() + "\n");
+  write_text(out_dir / (quick ? "cleansing-report-quick.md" : "cleansing-report.md"), md);
+  std::printf("wrote %s\n", (out_dir / (quick ? "cleansing-report-quick.md" : "cleansing-report.md")).string().c_str());
+  return 0;
+}
+
+}  // namespace endocast::cli

@@ -1,0 +1,518 @@
+#pragma once
+/// @file centreline.hpp
+/// @brief The colon lumen of any CT colonography volume and its centreline, per connected segment.
+///
+/// `find_centreline(volume, params)` works on a grid of cells about `cell_mm` wide (blocks of
+/// voxels averaged in HU):
+///  1. lumen cells: air (mean below `air_hu`) and tagged fluid (mean above `fluid_hu`) that is
+///     connected to air, 6-connected;
+///  2. components: those touching the volume's side faces (x or y of the index grid: the air
+///     around the body) are left out, so are lung bases (touching the superior face with most of
+///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
+///     `seed` only the component nearest to it is kept;
+///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
+///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
+///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
+///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
+///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
+///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
+///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
+/// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
+/// of the true centreline (docs/centreline.md has the measured figures and the command).
+/// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
+/// neither air nor fluid.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "../detail/json_writer.hpp"
+#include "../detail/parallel.hpp"
+#include "../io/detail/vtk_xml.hpp"
+#include "../error.hpp"
+#include "../sampling/trilinear.hpp"
+#include "../volume.hpp"
+
+namespace endocast {
+
+/// Knobs of `find_centreline`.
+struct CentrelineParams {
+  double air_hu = -500;            ///< cells darker than this are air
+  double fluid_hu = 200;           ///< cells brighter than this, connected to air, are tagged fluid
+  double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
+  double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
+  double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
+  std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
+  unsigned threads = 0;            ///< 0: all cores
+  /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
+  std::function<void(double)> progress;
+};
+
+/// One connected segment of the lumen and its centreline.
+struct CentrelineSegment {
+  std::vector<glm::dvec3> points_mm;  ///< world (LPS), ordered along the segment
+  double length_mm = 0;
+  double volume_ml = 0;               ///< of the lumen component
+  /// Point and unit tangent at fraction f (0..1) of the length.
+  [[nodiscard]] std::pair<glm::dvec3, glm::dvec3> at(double f) const {
+    if (points_mm.size() < 2) return {points_mm.empty() ? glm::dvec3(0.0) : points_mm.front(), glm::dvec3(0, 0, 1)};
+    const double want = std::clamp(f, 0.0, 1.0) * length_mm;
+    double s = 0;
+    for (std::size_t i = 1; i < points_mm.size(); ++i) {
+      const double l = glm::length(points_mm[i] - points_mm[i - 1]);
+      if (s + l >= want || i + 1 == points_mm.size()) {
+        const double u = l > 0 ? std::clamp((want - s) / l, 0.0, 1.0) : 0.0;
+        const std::size_t a = i >= 3 ? i - 3 : 0, b = std::min(points_mm.size() - 1, i + 2);
+        return {points_mm[i - 1] + (points_mm[i] - points_mm[i - 1]) * u, glm::normalize(points_mm[b] - points_mm[a])};
+      }
+      s += l;
+    }
+    return {points_mm.back(), glm::dvec3(0, 0, 1)};
+  }
+};
+
+/// The result: segments longest first.
+struct Centreline {
+  std::vector<CentrelineSegment> segments;
+  std::string note;  ///< why nothing was found, or what was left out
+};
+
+namespace detail {
+
+struct CentrelineGrid {
+  glm::u64vec3 block{1}, size{0};
+  glm::dvec3 cell_mm{1.0};
+  std::vector<float> hu;  // mean HU per cell (NaN where every voxel was NaN)
+  [[nodiscard]] std::uint64_t at(std::uint64_t x, std::uint64_t y, std::uint64_t z) const { return x + size.x * (y + size.y * z); }
+  [[nodiscard]] glm::u64vec3 cell(std::uint64_t i) const { return {i % size.x, (i / size.x) % size.y, i / (size.x * size.y)}; }
+  [[nodiscard]] glm::dvec3 index_of(std::uint64_t i) const {  // continuous voxel index of the cell's centre
+    const glm::u64vec3 c = cell(i);
+    return (glm::dvec3(c) + 0.5) * glm::dvec3(block) - 0.5;
+  }
+};
+
+template <class T>
+CentrelineGrid centreline_grid(const VolumeView<const T>& v, double cell_mm, unsigned threads) {
+  CentrelineGrid g;
+  const Geometry& geo = v.geometry();
+  for (int a = 0; a < 3; ++a) {
+    g.block[a] = std::max<std::uint64_t>(1, std::uint64_t(std::llround(cell_mm / geo.spacing[a])));
+    g.block[a] = std::min(g.block[a], geo.size[a]);
+    g.size[a] = geo.size[a] / g.block[a];  // whole blocks only: the last partial one is dropped
+    g.cell_mm[a] = double(g.block[a]) * geo.spacing[a];
+  }
+  g.hu.assign(g.size.x * g.size.y * g.size.z, 0.0f);
+  const Rescale r = v.rescale();
+  parallel_for(g.size.z, threads, [&](std::uint64_t cz) {
+    std::vector<double> sum(g.size.x * g.size.y, 0.0);
+    std::vector<std::uint32_t> count(sum.size(), 0);
+    for (std::uint64_t z = cz * g.block.z; z < (cz + 1) * g.block.z; ++z)
+      for (std::uint64_t y = 0; y < g.size.y * g.block.y; ++y) {
+        const T* row = v.data() + v.offset(0, y, z);
+        const std::uint64_t cy = y / g.block.y;
+        for (std::uint64_t x = 0; x < g.size.x * g.block.x; ++x) {
+          const double value = double(row[x]);
+          if (std::isnan(value)) continue;
+          const std::uint64_t c = x / g.block.x + g.size.x * cy;
+          sum[c] += value, ++count[c];
+        }
+      }
+    for (std::uint64_t c = 0; c < sum.size(); ++c)
+      g.hu[c + sum.size() * cz] =
+          count[c] ? float(r.to_hu(sum[c] / count[c])) : std::numeric_limits<float>::quiet_NaN();
+  });
+  return g;
+}
+
+// 26-neighbourhood offsets with their lengths in mm
+struct Neighbours {
+  std::vector<std::int64_t> offset;
+  std::vector<glm::i64vec3> step;
+  std::vector<float> length;
+  explicit Neighbours(const CentrelineGrid& g) {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy && !dz) continue;
+          step.push_back({dx, dy, dz});
+          offset.push_back(dx + std::int64_t(g.size.x) * (dy + std::int64_t(g.size.y) * dz));
+          length.push_back(float(glm::length(glm::dvec3(dx, dy, dz) * g.cell_mm)));
+        }
+  }
+};
+
+inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const glm::i64vec3& d) {
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t v = std::int64_t(c[a]) + d[a];
+    if (v < 0 || v >= std::int64_t(g.size[a])) return false;
+  }
+  return true;
+}
+
+// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
+template <class Weight>
+std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
+                            const std::vector<std::uint64_t>& sources, const Weight& weight,
+                            std::vector<std::uint32_t>* parent = nullptr) {
+  const Neighbours nb(g);
+  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
+  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
+  using Item = std::pair<float, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[i]) continue;
+    const glm::u64vec3 c = g.cell(i);
+    for (std::size_t k = 0; k < nb.offset.size(); ++k) {
+      if (!inside_grid(g, c, nb.step[k])) continue;
+      const auto j = std::uint32_t(std::int64_t(i) + nb.offset[k]);
+      if (labels[j] != label) continue;
+      const float nd = d + nb.length[k] * weight(j);
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        if (parent) (*parent)[j] = i;
+        queue.push({nd, j});
+      }
+    }
+  }
+  return dist;
+}
+
+inline std::vector<glm::dvec3> resample_polyline(const std::vector<glm::dvec3>& p, double spacing) {
+  if (p.size() < 2) return p;
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + glm::length(p[i] - p[i - 1]);
+  const auto n = std::size_t(std::max(1.0, std::ceil(s.back() / spacing)));
+  std::vector<glm::dvec3> out;
+  std::size_t j = 1;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double want = s.back() * double(k) / double(n);
+    while (j + 1 < p.size() && s[j] < want) ++j;
+    const double l = s[j] - s[j - 1];
+    const double u = l > 0 ? std::clamp((want - s[j - 1]) / l, 0.0, 1.0) : 0.0;
+    out.push_back(p[j - 1] + (p[j] - p[j - 1]) * u);
+  }
+  return out;
+}
+
+// Moves each point to the centre of the lumen's cross-section: 24 rays in the plane normal to
+// the path find the wall in the voxels (trilinear): the first point of a run of at least
+// `wall_run_mm` that is neither air nor fluid (the partial-volume layer of a fluid level is
+// thinner; a wall with its fat is thicker). Points whose rays do not all find a wall within
+// `reach_mm` and the volume, or that would move by more than half their radius, stay.
+template <class T>
+void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, const CentrelineParams& p,
+              double reach_mm, double wall_run_mm) {
+  if (points.size() < 3) return;
+  const TrilinearSampler<T, double> s(v);
+  const Geometry& geo = v.geometry();
+  const Rescale r = v.rescale();
+  const double step = 0.25 * std::min({geo.spacing.x, geo.spacing.y, geo.spacing.z});
+  const std::vector<glm::dvec3> before = points;
+  parallel_for(points.size(), p.threads, [&](std::uint64_t i) {
+    const glm::dvec3 t = glm::normalize(before[std::min<std::size_t>(i + 2, before.size() - 1)] - before[i >= 2 ? i - 2 : 0]);
+    glm::dvec3 e1 = glm::cross(t, std::abs(t.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+    e1 = glm::normalize(e1);
+    const glm::dvec3 e2 = glm::cross(t, e1);
+    glm::dvec3 c = before[i];
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      glm::dvec3 sum(0.0);
+      double shortest = reach_mm;
+      constexpr int rays = 24;
+      for (int k = 0; k < rays; ++k) {
+        const double a = 6.283185307179586 * k / rays;
+        const glm::dvec3 u = e1 * std::cos(a) + e2 * std::sin(a);
+        double run_start = -1, hit = -1;
+        for (double d = 0; d <= reach_mm; d += step) {
+          const glm::dvec3 x = geo.world_to_index(c + u * d);
+          if (!geo.contains_index(x)) {
+            if (run_start >= 0) hit = run_start;
+            break;  // a section cut by the volume's border has no centre to find: the point stays
+          }
+          const double hu = r.to_hu(s.value(x));
+          const bool lumen = hu < p.air_hu || hu > p.fluid_hu;
+          if (lumen) run_start = -1;
+          else if (run_start < 0) run_start = d;
+          if (run_start >= 0 && d - run_start >= wall_run_mm) {
+            hit = run_start;
+            break;
+          }
+        }
+        if (hit < 0) return;  // open to the side: leave the point
+        sum += c + u * hit;
+        shortest = std::min(shortest, hit);
+      }
+      const glm::dvec3 centre = sum / double(rays);
+      if (glm::length(centre - before[i]) > 0.5 * (shortest + glm::length(centre - c))) return;
+      c = centre;
+    }
+    points[i] = c;
+  });
+}
+
+}  // namespace detail
+
+/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+template <class V>
+Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
+  using namespace detail;
+  const auto v = const_view(volume);
+  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
+  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
+    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
+  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  const Geometry& geo = v.geometry();
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
+  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  report(0.3);  // the pass over every voxel; what follows works on cells
+  Centreline result;
+  const std::uint64_t n = g.hu.size();
+  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
+    result.note = "the volume is too small for a lumen at this cell size";
+    return result;
+  }
+
+  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
+  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
+  std::vector<std::uint8_t> kind(n, Other);
+  for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
+  {
+    std::vector<std::uint32_t> stack;
+    for (std::uint64_t i = 0; i < n; ++i)
+      if (kind[i] == Air) stack.push_back(std::uint32_t(i));
+    const std::int64_t face[6] = {1, -1, std::int64_t(g.size.x), -std::int64_t(g.size.x),
+                                  std::int64_t(g.size.x * g.size.y), -std::int64_t(g.size.x * g.size.y)};
+    const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      const glm::u64vec3 c = g.cell(i);
+      for (int k = 0; k < 6; ++k) {
+        if (!inside_grid(g, c, step[k])) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + face[k]);
+        if (kind[j] == Other && g.hu[j] > params.fluid_hu) kind[j] = Fluid, stack.push_back(j);
+      }
+    }
+  }
+  // 2. components (6-connected), and which to keep
+  std::vector<std::int32_t> label(n, -1);
+  struct Component {
+    std::vector<std::uint32_t> cells;
+    bool side = false, superior = false;
+    std::uint64_t top = 0;
+  };
+  std::vector<Component> comps;
+  double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
+  for (std::uint64_t c = 0; c < 8; ++c) {
+    const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
+                            (c & 4) ? double(geo.size.z - 1) : 0.0);
+    const double z = geo.index_to_world(corner).z;
+    z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+  }
+  const bool patient = geo.has_patient_frame();
+  for (std::uint64_t s = 0; s < n; ++s) {
+    if (kind[s] == Other || label[s] >= 0) continue;
+    Component comp;
+    std::vector<std::uint32_t> stack{std::uint32_t(s)};
+    label[s] = std::int32_t(comps.size());
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      comp.cells.push_back(i);
+      const glm::u64vec3 c = g.cell(i);
+      if (c.x == 0 || c.y == 0 || c.x + 1 == g.size.x || c.y + 1 == g.size.y) comp.side = true;
+      const glm::dvec3 w = geo.index_to_world(g.index_of(i));
+      if (w.z > z_hi - 0.3 * (z_hi - z_lo)) ++comp.top;
+      if (w.z > z_hi - 1.5 * g.cell_mm.z - 1e-9 * std::abs(z_hi)) comp.superior = true;
+      const glm::i64vec3 step[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+      for (const auto& d : step) {
+        if (!inside_grid(g, c, d)) continue;
+        const auto j = std::uint32_t(std::int64_t(i) + d.x + std::int64_t(g.size.x) * (d.y + std::int64_t(g.size.y) * d.z));
+        if (kind[j] != Other && label[j] < 0) label[j] = label[s], stack.push_back(j);
+      }
+    }
+    comps.push_back(std::move(comp));
+  }
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  std::vector<std::int32_t> keep;
+  int left_side = 0, left_lung = 0, left_small = 0;
+  if (params.seed) {
+    const glm::dvec3 si = geo.world_to_index(*params.seed);
+    double best = std::numeric_limits<double>::max();
+    std::int32_t pick = -1;
+    for (std::size_t c = 0; c < comps.size(); ++c)
+      for (std::uint32_t i : comps[c].cells) {
+        const double d = glm::length((g.index_of(i) - si) * geo.spacing);
+        if (d < best) best = d, pick = std::int32_t(c);
+      }
+    if (pick >= 0) keep.push_back(pick);
+  } else {
+    for (std::size_t c = 0; c < comps.size(); ++c) {
+      const Component& comp = comps[c];
+      if (comp.side) { ++left_side; continue; }
+      if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
+      if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
+      keep.push_back(std::int32_t(c));
+    }
+  }
+  if (keep.empty()) {
+    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
+                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
+                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
+                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
+    return result;
+  }
+
+  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+  std::vector<float> wall(n, 0.0f);
+  for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
+  {
+    const Neighbours nb(g);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const std::uint64_t i = pass == 0 ? k : n - 1 - k;
+        if (wall[i] == 0.0f) continue;
+        const glm::u64vec3 c = g.cell(i);
+        float best = wall[i];
+        for (std::size_t m = 0; m < nb.offset.size(); ++m) {
+          if ((pass == 0) != (nb.offset[m] < 0)) continue;  // forward pass looks back, backward looks ahead
+          if (!inside_grid(g, c, nb.step[m])) continue;  // a lumen cut by the border runs on beyond it
+          best = std::min(best, wall[std::uint64_t(std::int64_t(i) + nb.offset[m])] + nb.length[m]);
+        }
+        wall[i] = best;
+      }
+    }
+  }
+
+  double cells_done = 0, cells_kept = 0;
+  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
+  for (std::int32_t c : keep) {
+    const Component& comp = comps[std::size_t(c)];
+    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
+    cells_done += double(comp.cells.size());
+    auto unit = [](std::uint32_t) { return 1.0f; };
+    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
+    // puts it at the centre of a closed end's cap or of the face that cuts an open one
+    const auto far_from = [&](std::uint64_t from) {
+      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+      std::uint64_t best = from;
+      for (std::uint32_t i : comp.cells)
+        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
+      return best;
+    };
+    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
+    std::vector<std::uint32_t> parent;
+    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+      path.push_back(geo.index_to_world(g.index_of(i)));
+      radius.push_back(wall[i]);
+      if (i == a) break;
+    }
+    if (path.size() < 3) continue;
+    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
+    // nearer the wall than half the segment's median radius
+    std::vector<float> sorted_radius = radius;
+    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
+    const float median_radius = sorted_radius[sorted_radius.size() / 2];
+    std::size_t lo = 0, hi = path.size() - 1;
+    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
+    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
+    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
+    // smooth over about two cells either side (the staircase of the grid), ends pinned
+    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
+                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
+    std::vector<glm::dvec3> smooth(fine.size());
+    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
+      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
+      glm::dvec3 s(0.0);
+      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
+      smooth[std::size_t(i)] = s / double(2 * w + 1);
+    }
+    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
+    recentre(centred, v, params, 60.0, 2.5);
+    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
+    std::vector<glm::dvec3> evened = centred;
+    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
+      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
+    CentrelineSegment seg;
+    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
+    for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
+    seg.volume_ml = double(comp.cells.size()) * cell_ml;
+    result.segments.push_back(std::move(seg));
+  }
+  std::sort(result.segments.begin(), result.segments.end(),
+            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  report(1.0);
+  if (left_side + left_lung + left_small > 0)
+    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
+                  std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
+                  std::to_string(int(params.min_volume_ml)) + " ml";
+  return result;
+}
+
+/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
+/// "volume_ml": V}], "frame": "LPS"}.
+inline std::string centreline_json(const Centreline& c) {
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("frame"); j.string("LPS");
+  j.key("segments"); j.array_begin();
+  for (const CentrelineSegment& s : c.segments) {
+    j.object_begin();
+    j.key("length_mm"); j.number(s.length_mm);
+    j.key("volume_ml"); j.number(s.volume_ml);
+    j.key("points_mm"); j.array_begin();
+    for (const glm::dvec3& p : s.points_mm) {
+      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
+    }
+    j.array_end();
+    j.object_end();
+  }
+  j.array_end();
+  j.object_end();
+  return j.str();
+}
+
+/// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
+/// "arc_length_mm"), for ParaView and 3D Slicer.
+inline std::string centreline_vtp(const Centreline& c) {
+  std::vector<glm::dvec3> points;
+  std::vector<std::vector<std::uint32_t>> lines;
+  detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const auto& p = c.segments[k].points_mm;
+    std::vector<std::uint32_t> line;
+    double s = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (i) s += glm::length(p[i] - p[i - 1]);
+      line.push_back(std::uint32_t(points.size()));
+      points.push_back(p[i]);
+      segment.values.push_back(double(k));
+      arc.values.push_back(s);
+    }
+    lines.push_back(std::move(line));
+  }
+  return detail::vtp_document(points, lines, true, {segment, arc});
+}
+
+}  // namespace endocast

@@ -1,0 +1,106 @@
+#pragma once
+/// @file intensity_check.hpp
+/// @brief Does a volume look like CT in Hounsfield units? `check_ct_intensities` finds the air
+/// peak and the share of air and bright voxels from the HU histogram and says, in words, what
+/// looks wrong and what to do: air far from -1000 HU (an offset stored without rescale, such as
+/// HU + 1024), no air lumen, no tagged fluid (from a `TaggingMeasurement` when one is given).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tagging.hpp"
+#include "../volume.hpp"
+
+namespace endocast {
+
+/// What `check_ct_intensities` found.
+struct IntensityCheck {
+  double air_peak_hu = std::numeric_limits<double>::quiet_NaN();  ///< median of the voxels within 250 HU of the 5th percentile (10 HU bins)
+  double air_share = 0;     ///< voxels below -400 HU
+  double bright_share = 0;  ///< voxels above +200 HU (tagged fluid, bone, contrast)
+  double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
+  double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
+  /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
+  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
+  double suggested_intercept_shift = 0;
+  std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
+  [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
+};
+
+/// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
+/// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
+/// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
+/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
+/// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
+/// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
+template <class V>
+IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* tagging = nullptr) {
+  const auto v = const_view(volume);
+  IntensityCheck c;
+  constexpr double lo = -4096, bin = 10;
+  constexpr std::size_t bins = 1024;  // -4096 .. +6144 HU, the ends collect the rest
+  std::vector<std::uint64_t> hist(bins, 0);
+  const std::uint64_t n = v.voxel_count(), stride = n > (std::uint64_t{1} << 24) ? 4 : 1;
+  std::uint64_t seen = 0, air = 0, bright = 0;
+  for (std::uint64_t i = 0; i < n; i += stride) {
+    const double hu = v.rescale().to_hu(double(v.data()[i]));
+    if (std::isnan(hu)) continue;
+    ++seen;
+    air += hu < -400;
+    bright += hu > 200;
+    const double b = std::floor((hu - lo) / bin);
+    ++hist[b < 0 ? 0 : b >= double(bins) ? bins - 1 : static_cast<std::size_t>(b)];
+  }
+  if (seen == 0) {
+    c.warnings.push_back("every voxel is NaN: there is nothing to look at");
+    return c;
+  }
+  c.air_share = double(air) / double(seen);
+  c.bright_share = double(bright) / double(seen);
+  // the darkest 5 %: its mode is the air of the lumen and around the body in any CT
+  std::uint64_t acc = 0;
+  std::size_t p5 = 0;
+  const std::uint64_t five = std::max<std::uint64_t>(1, seen / 20);
+  while (p5 + 1 < bins && (acc += hist[p5]) < five) ++p5;
+  c.dark_p5_hu = lo + bin * (double(p5) + 0.5);
+  // the dark population: up to 250 HU above the 5th percentile (its median, not its mode: many
+  // scanners clamp air at -1024, which piles the lower tail of the noise into one bin)
+  const std::size_t dark_end = std::min(bins, p5 + 26);
+  std::uint64_t dark = 0, half = 0;
+  for (std::size_t b = 0; b < dark_end; ++b) dark += hist[b];
+  std::size_t median = 0;
+  while (median + 1 < dark_end && (half += hist[median]) < dark / 2) ++median;
+  c.air_peak_hu = lo + bin * (double(median) + 0.5);
+  std::size_t p95 = p5;
+  while (p95 + 1 < bins && acc + hist[p95 + 1] <= seen - five) acc += hist[++p95];
+  c.bright_p95_hu = lo + bin * (double(p95) + 0.5);
+  char buf[512];
+  const bool dark_population = c.bright_p95_hu - c.air_peak_hu > 500;  // air apart from the body's tissue
+  if (!(c.air_peak_hu >= -1100 && c.air_peak_hu <= -850) && dark_population) {
+    // the usual stored offsets are 1024 and 1000 (air is -1000 +- noise): snap to them when near
+    double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
+    if (std::abs(intercept + 1024) <= 100) intercept = -1024;
+    else intercept = std::round(intercept / 10) * 10;
+    c.suggested_intercept_shift = intercept - v.rescale().intercept;
+    std::snprintf(buf, sizeof buf,
+                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
+                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
+                  c.air_peak_hu, intercept);
+    c.warnings.emplace_back(buf);
+  } else if (!dark_population || c.air_share < 0.002) {
+    std::snprintf(buf, sizeof buf,
+                  "no air lumen found: the darkest voxels lie at %.0f HU, %.3f %% of them below -400 HU (a distended "
+                  "colon holds several percent); is this a CT colonography scan in HU?", c.air_peak_hu, 100.0 * c.air_share);
+    c.warnings.emplace_back(buf);
+  }
+  if (tagging && tagging->fluid_voxels == 0 && tagging->levels.empty())
+    c.warnings.emplace_back("no tagged fluid found: nothing is cleansed, the picture is the plain first surface "
+                            "(what --baseline renders)");
+  return c;
+}
+
+}  // namespace endocast

@@ -1,0 +1,83 @@
+#pragma once
+/// @file statistics.hpp
+/// @brief Voxel statistics (min, max, mean, percentiles, non-finite count) and a content hash.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "../volume.hpp"
+
+namespace endocast {
+
+/// Summary of the stored voxel values (not rescaled).
+struct Statistics {
+  double min = 0, max = 0, mean = 0, stddev = 0;
+  double p1 = 0, p50 = 0, p99 = 0;  ///< lower nearest-rank percentiles (exact for integer types,
+                                    ///< within (max - min) / 65536 for float)
+  std::uint64_t count = 0;          ///< finite voxels
+  std::uint64_t non_finite = 0;     ///< NaN or infinite voxels (float only), left out of the rest
+};
+
+/// Computes `Statistics` in two passes with a 65536-bin histogram.
+template <class V>
+Statistics compute_statistics(const V& volume) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  Statistics s;
+  const std::uint64_t n = v.voxel_count();
+  const T* d = v.data();
+  double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
+  double sum = 0, sum2 = 0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(d[i]);
+    if (!std::isfinite(x)) {
+      ++s.non_finite;
+      continue;
+    }
+    lo = std::min(lo, x), hi = std::max(hi, x);
+    sum += x, sum2 += x * x;
+    ++s.count;
+  }
+  if (s.count == 0) return s;
+  s.min = lo, s.max = hi, s.mean = sum / double(s.count);
+  s.stddev = std::sqrt(std::max(0.0, sum2 / double(s.count) - s.mean * s.mean));
+  constexpr std::size_t bins = 65536;
+  std::vector<std::uint64_t> histogram(bins, 0);
+  // integer voxels get one bin per value, so their percentiles are exact
+  const bool exact = std::is_integral_v<T> && hi - lo < double(bins);
+  const double scale = hi > lo ? (exact ? 1.0 : double(bins - 1) / (hi - lo)) : 0.0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(d[i]);
+    if (std::isfinite(x)) ++histogram[static_cast<std::size_t>((x - lo) * scale)];
+  }
+  auto percentile = [&](double p) {
+    const auto rank = static_cast<std::uint64_t>(std::floor(p / 100.0 * double(s.count - 1)));
+    std::uint64_t seen = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      seen += histogram[b];
+      if (seen > rank) return scale > 0 ? lo + double(b) / scale : lo;
+    }
+    return hi;
+  };
+  s.p1 = percentile(1), s.p50 = percentile(50), s.p99 = percentile(99);
+  return s;
+}
+
+/// FNV-1a 64-bit hash of the voxel bytes in memory order (little-endian machines agree).
+template <class V>
+std::uint64_t hash_voxels(const V& volume) noexcept {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  const std::uint64_t bytes = v.voxel_count() * sizeof(T);
+  for (std::uint64_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+}  // namespace endocast

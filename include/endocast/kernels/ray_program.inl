@@ -1,0 +1,388 @@
+// The cleansing ray program's decisions after the first hit (sections 3.2-3.4 of Russ et al.
+// 2010), written once for the CPU renderer and the emitted GLSL: where a ray starts, the
+// classifier at the first hit, the partial-volume pass, the walk through the air-fluid layer,
+// the second (inverted) surface, the half maximum, a ray that leaves the volume, and the
+// composition (rules 1-3) into one EndocastPixel. What each backend does for itself:
+//   endocast_inf()                                  +infinity
+//   endocast_field_w(w)                             the field (HU) at world point w
+//   endocast_gradient_w(w)                          its world gradient (HU / mm)
+//   endocast_sample_w(w, out v, out g)              both, in one sample
+//   endocast_march(eye, dir, t0, t1, iso, sign, out t)   the first crossing of iso, refined
+//   endocast_refine_w(eye, dir, level, sign, t_lo, t_hi, g_lo, g_hi)   a bracket refined
+//   endocast_level_height(w)                        (levels) the level plane's height (mm along
+//                                                   up) in w's brick; below -1e29 where none
+//   endocast_sample_behind(eye, dir, t, step, n)    (half maximum) get ready for
+//   endocast_behind(eye, dir, t, step, j)           the field at t - step j, j = 0..n
+// and the first hit itself (the march and its packets), and the buffer writes.
+// Features: ENDOCAST_WHEN(cleansing | levels | half_maximum) { ... } is compiled (C++) or
+// emitted (GLSL) only for a plan that has it. ENDOCAST_SUBSAMPLES is the count of linear
+// sub-samples between tricubic samples of the partial-volume pass.
+// Degenerate cases: a zero gradient gives the normal -dir; NaN samples add no opacity and open
+// no bracket; a ray that runs out of the data in fluid or in the air-fluid layer ends at the exit
+// as LeftVolume.
+// Shared C++/GLSL source: see kernels/shared_begin.inl. Included by render/ray_program.hpp only.
+#ifndef ENDOCAST_INSIDE_SHARED_KERNELS
+#error "kernels/ray_program.inl is internal: include endocast/render/ray_program.hpp"
+#endif
+ENDOCAST_SHARED_SOURCE(ray_common,
+ENDOCAST_FN EndocastHit endocast_hit(bool found, real t, bool from_air) {
+  EndocastHit h;
+  h.found = found;
+  h.t = t;
+  h.from_air = from_air;
+  return h;
+}
+ENDOCAST_FN vec3 endocast_unit_normal(vec3 g, real side, vec3 dir) {
+  real l = length(g);
+  vec3 n = l > real(0) ? g * (side / l) : -dir;
+  return dot(n, dir) > real(0) ? -n : n;
+}
+ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
+  bool in_fluid = false;
+  ENDOCAST_WHEN(cleansing) {
+    in_fluid = eye_hu >= endocast_q.second_iso;
+  }
+  if (eye_hu >= endocast_q.iso && t0 == real(0) && !in_fluid) {
+    return endocast_start_tissue;
+  }
+  if (in_fluid && t0 == real(0)) {
+    return endocast_start_fluid;
+  }
+  return endocast_start_air;
+}
+)
+// cleansing only: the transfer function, the second surface and the layer walk, the exit
+ENDOCAST_SHARED_SOURCE(ray_cleansing,
+ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
+  real tent = max(real(0), real(1) - abs(hu - endocast_q.tf_centre) / endocast_q.tf_half_width);
+  real g = clamp((gradient - endocast_q.tf_gradient_lo) / max(endocast_q.tf_gradient_hi - endocast_q.tf_gradient_lo, real(1e-9)),
+                 real(0), real(1));
+  return endocast_q.tf_opacity * tent * (real(1) - g);
+}
+ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1) {
+  real t_found = real(0);
+  ENDOCAST_WHEN(levels) {
+    if (endocast_field_w(eye + dir * t0) < endocast_q.second_iso) {
+      real step = endocast_q.step;
+      real dwell = real(2) * endocast_q.edge_width;
+      real near_tissue = endocast_q.tissue - real(0.25) * (endocast_q.tissue - endocast_q.iso);
+      real enter = endocast_q.film_hi;
+      real t = t0;
+      real t_tissue = real(-1);
+      real prev_t = t0;
+      real peak = -endocast_inf();
+      real prev = endocast_field_w(eye + dir * t0);
+      for (int guard = 0; guard < endocast_max_walk_steps && t < t1; ++guard) {
+        t = min(t + step, t1);
+        real f = endocast_field_w(eye + dir * t);
+        if (f >= endocast_q.second_iso) {
+          break;
+        }
+        if (f < endocast_q.iso) {
+          bool found = endocast_march(eye, dir, t, t1, endocast_q.iso, real(1), t_found);
+          return endocast_hit(found, t_found, true);
+        }
+        peak = max(peak, f);
+        if (peak >= enter) {
+          real level = min(real(0.5) * (peak + endocast_q.tissue), endocast_q.wall_cap);
+          if (f < level && prev >= level) {
+            return endocast_hit(true, endocast_refine_w(eye, dir, level, real(-1), prev_t, t, level - prev, level - f), false);
+          }
+        } else {
+          bool plateau = f >= near_tissue && length(endocast_gradient_w(eye + dir * t)) < endocast_q.tf_gradient_hi;
+          if (!plateau) {
+            t_tissue = real(-1);
+          }
+          if (plateau && t_tissue < real(0)) {
+            t_tissue = t;
+            if (prev < near_tissue) {
+              t_tissue = endocast_refine_w(eye, dir, near_tissue, real(1), prev_t, t, prev - near_tissue, f - near_tissue);
+            }
+          }
+          if (t_tissue >= real(0) && t - t_tissue > dwell) {
+            return endocast_hit(true, t_tissue, true);
+          }
+        }
+        prev = f;
+        prev_t = t;
+      }
+      t0 = t;
+      if (!(t0 < t1)) {
+        return endocast_hit(false, real(0), false);
+      }
+    }
+  }
+  real settle = real(2) * endocast_q.mean_spacing;
+  ENDOCAST_WHEN(levels) {
+    settle = max(real(2) * endocast_q.mean_spacing, real(1.5) * endocast_q.edge_width);
+  }
+  for (int layer = 0; layer < 4; ++layer) {
+    real t_wall = real(0);
+    if (!endocast_march(eye, dir, t0, t1, endocast_q.second_iso, real(-1), t_wall)) {
+      return endocast_hit(false, real(0), false);
+    }
+    real probe = t_wall + settle;
+    if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < endocast_q.iso)) {
+      return endocast_hit(true, t_wall, false);
+    }
+    real t_air = real(0);
+    if (!endocast_march(eye, dir, probe, t1, endocast_q.iso, real(1), t_air)) {
+      return endocast_hit(false, real(0), false);
+    }
+    if (!(endocast_field_w(eye + dir * (t_air + settle)) >= endocast_q.second_iso)) {
+      return endocast_hit(true, t_air, true);
+    }
+    t0 = t_air;
+  }
+  return endocast_hit(false, real(0), false);
+}
+)
+// half maximum only: the second surface moved to the half maximum between fluid and tissue
+ENDOCAST_SHARED_SOURCE(ray_half_maximum,
+ENDOCAST_CONST int endocast_half_maximum_samples = 12;
+ENDOCAST_FN real endocast_half_maximum(vec3 eye, vec3 dir, real t, real t_min) {
+  real step = real(0.25) * endocast_q.edge_width;
+  int sampled = 0;
+  for (int j = 1; j <= endocast_half_maximum_samples; ++j) {
+    if (t - step * real(j) < t_min) {
+      break;
+    }
+    sampled = j;
+  }
+  endocast_sample_behind(eye, dir, t, step, sampled);
+  real fluid = -endocast_inf();
+  real t_fluid = t;
+  for (int j = 1; j <= sampled; ++j) {
+    real v = endocast_behind(eye, dir, t, step, j);
+    if (v > fluid) {
+      fluid = v;
+      t_fluid = t - step * real(j);
+    }
+  }
+  real level = min(real(0.5) * (fluid + endocast_q.tissue), endocast_q.wall_cap);
+  if (!(level > endocast_q.second_iso)) {
+    return t;
+  }
+  real t_hi = t;
+  for (int j = 1; j <= sampled; ++j) {
+    real tj = t - step * real(j);
+    if (tj < t_fluid - real(1e-9)) {
+      break;
+    }
+    real v = endocast_behind(eye, dir, t, step, j);
+    if (v >= level) {
+      real g_lo = level - v;
+      real g_hi = level - endocast_behind(eye, dir, t, step, j - 1);
+      if (!(g_hi > real(0))) {
+        return t;
+      }
+      return endocast_refine_w(eye, dir, level, real(-1), tj, t_hi, g_lo, g_hi);
+    }
+    t_hi = tj;
+  }
+  return t;
+}
+)
+// cleansing only: a ray that runs out of the data in fluid or in the air-fluid layer
+ENDOCAST_SHARED_SOURCE(ray_left_volume,
+ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_box, real t_initial_hit, real p_hit,
+                                      ENDOCAST_INOUT(EndocastPixel) px) {
+  vec3 exit_w = eye + dir * t1;
+  real exit_hu = endocast_field_w(exit_w);
+  bool in_layer = false;
+  ENDOCAST_WHEN(levels) {
+    if (exit_hu >= endocast_q.iso) {
+      real level = endocast_level_height(exit_w);
+      in_layer = level > real(-1.0e29) && abs(dot(exit_w, endocast_q.gravity_up) - level) < real(2) * endocast_q.level_tolerance;
+    }
+  }
+  if (!exits_box || !(exit_hu >= endocast_q.second_iso || in_layer)) {
+    return false;
+  }
+  px.depth = t1;
+  px.initial_depth = t_initial_hit;
+  px.fluid_depth = t1 - t_initial_hit;
+  px.position = exit_w;
+  px.normal = -dir;
+  px.p = p_hit;
+  px.reconstructed = real(1);
+  px.transition = ENDOCAST_TRANSITION_LEFT_VOLUME;
+  return true;
+}
+)
+// the pixel: start, first hit, (cleansing) classifier, partial-volume pass, second surface,
+// composition
+ENDOCAST_SHARED_SOURCE(ray_trace,
+ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits_box, real eye_hu, bool first_found,
+                                real t_first, real v_first, vec3 g_first, real mip_first, ENDOCAST_OUT(EndocastPixel) px) {
+  px.transition = ENDOCAST_TRANSITION_NONE;
+  px.depth = endocast_inf();
+  px.initial_depth = endocast_inf();
+  px.fluid_depth = real(0);
+  px.p = real(0);
+  px.high_intensity = real(0);
+  px.reconstructed = real(0);
+  px.normal = vec3(real(0));
+  px.position = vec3(real(0));
+  px.curvature = false;
+  px.curvature_t = real(0);
+  px.curvature_from_high = false;
+  if (!(t1 > t0)) {
+    return;
+  }
+  int start = endocast_start_of(eye_hu, t0);
+  if (start == endocast_start_tissue) {
+    px.depth = real(0);
+    px.initial_depth = real(0);
+    px.position = eye;
+    px.normal = -dir;
+    px.transition = ENDOCAST_TRANSITION_EYE_IN_TISSUE;
+    return;
+  }
+  int kind = ENDOCAST_TRANSITION_AIR_TISSUE;
+  real t_initial = real(0);
+  real t_final = real(0);
+  real p = real(0);
+  vec3 n_first = vec3(real(0));
+  vec3 n_second = vec3(real(0));
+  real t_second_surface = real(-1);
+  bool second_from_air = false;
+  bool eye_in_fluid = false;
+  ENDOCAST_WHEN(cleansing) {
+    if (start == endocast_start_fluid) {
+      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1);
+      if (!h.found) {
+        endocast_left_volume(eye, dir, t1, exits_box, real(0), real(1), px);
+        return;
+      }
+      ENDOCAST_WHEN(half_maximum) {
+        if (!h.from_air) {
+          h.t = endocast_half_maximum(eye, dir, h.t, real(0));
+        }
+      }
+      t_initial = h.t;
+      t_final = h.t;
+      vec3 g = endocast_gradient_w(eye + dir * h.t);
+      if (h.from_air) {
+        n_first = endocast_unit_normal(g, real(-1), dir);
+        kind = ENDOCAST_TRANSITION_AIR_TISSUE;
+      } else {
+        t_second_surface = h.t;
+        n_second = endocast_unit_normal(g, real(1), dir);
+        kind = ENDOCAST_TRANSITION_FLUID_TISSUE;
+        p = real(1);
+      }
+      eye_in_fluid = true;
+    }
+  }
+  if (!eye_in_fluid) {
+    if (!first_found) {
+      return;
+    }
+    t_initial = t_first;
+    t_final = t_first;
+    n_first = endocast_unit_normal(g_first, real(-1), dir);
+    ENDOCAST_WHEN(cleansing) {
+      vec3 x1 = eye + dir * t_first;
+      vec3 up = endocast_q.gravity_up;
+      real glen = length(g_first);
+      bool level_hit = false;
+      p = endocast_transition_probability(mip_first, glen, dot(n_first, up), endocast_q.mip_lo, endocast_q.mip_hi,
+                                          endocast_q.gradient_lo, endocast_q.gradient_hi, endocast_q.align_lo,
+                                          endocast_q.align_hi, endocast_q.w_gradient, endocast_q.w_gravity);
+      ENDOCAST_WHEN(levels) {
+        real level = endocast_level_height(x1);
+        real distance = level < real(-1.0e29) ? real(-1) : abs(dot(x1, up) - level);
+        real evidence = endocast_level_evidence(mip_first, endocast_q.film_lo, endocast_q.film_hi, distance,
+                                                endocast_q.level_tolerance, dot(n_first, up), endocast_q.align_lo,
+                                                endocast_q.align_hi);
+        p = endocast_level_probability(p, evidence, endocast_q.decide_lo, endocast_q.decide_hi);
+        level_hit = evidence >= real(0.5);
+      }
+      px.high_intensity = p;
+      if (p > real(0)) {
+        int s = level_hit ? 0 : int(floor(real(endocast_q.k) * abs(dot(n_first, dir))));
+        real step = endocast_q.pv_step;
+        real alpha = real(0);
+        real t_acc = real(0);
+        real t_last = t_first;
+        vec3 n_acc = vec3(real(0));
+        real prev_v = v_first;
+        vec3 prev_g = g_first;
+        for (int j = 1; j <= s && alpha < endocast_q.full_opacity; ++j) {
+          real tj = t_first + step * real(j);
+          if (tj > t1) {
+            break;
+          }
+          real cur_v = real(0);
+          vec3 cur_g = vec3(real(0));
+          endocast_sample_w(eye + dir * tj, cur_v, cur_g);
+          real g0 = length(prev_g);
+          real gj = length(cur_g);
+          int subs = ENDOCAST_SUBSAMPLES + 1;
+          for (int k = 1; k <= subs && alpha < endocast_q.full_opacity; ++k) {
+            real u = real(k) / real(subs);
+            real v = (real(1) - u) * prev_v + u * cur_v;
+            real gm = (real(1) - u) * g0 + u * gj;
+            real a = real(1) - exp(-endocast_tf_density(v, gm) * step / real(subs));
+            if (!(a >= real(0))) {
+              a = real(0);
+            }
+            real w = (real(1) - alpha) * a;
+            t_acc += w * (tj - step * (real(1) - u));
+            n_acc += w * mix(prev_g, cur_g, u);
+            alpha += w;
+          }
+          prev_v = cur_v;
+          prev_g = cur_g;
+          t_last = tj;
+        }
+        real t_dvr = alpha > real(0) ? t_acc / alpha : t_last;
+        real t_c = t_dvr;
+        real opacity = min(alpha / endocast_q.full_opacity, real(1));
+        vec3 n_c = endocast_unit_normal(-n_acc, real(1), dir);
+        bool second = false;
+        if (alpha < endocast_q.full_opacity) {
+          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+          if (!h2.found && p >= real(0.5) && endocast_left_volume(eye, dir, t1, exits_box, t_first, p, px)) {
+            return;
+          }
+          ENDOCAST_WHEN(half_maximum) {
+            if (h2.found && !h2.from_air) {
+              h2.t = endocast_half_maximum(eye, dir, h2.t, t_last);
+            }
+          }
+          if (h2.found) {
+            second = true;
+            t_second_surface = h2.t;
+            second_from_air = h2.from_air;
+            n_second = endocast_unit_normal(endocast_gradient_w(eye + dir * h2.t), h2.from_air ? real(-1) : real(1), dir);
+            t_c = opacity * t_dvr + (real(1) - opacity) * h2.t;
+            n_c = normalize(opacity * n_c + (real(1) - opacity) * n_second);
+          }
+        }
+        t_final = p * t_c + (real(1) - p) * t_first;
+        n_second = n_c;
+        kind = second && opacity < real(0.5) ? ENDOCAST_TRANSITION_AIR_FLUID_TISSUE
+                                             : (alpha > real(0.05) ? ENDOCAST_TRANSITION_RECONSTRUCTED : ENDOCAST_TRANSITION_AIR_TISSUE);
+        if (abs(t_final - t_first) > real(0.25) * endocast_q.mean_spacing) {
+          px.reconstructed = real(1);
+        }
+      }
+    }
+  }
+  vec3 n = p > real(0) && length(n_second) > real(0) ? p * n_second + (real(1) - p) * n_first : n_first;
+  n = length(n) > real(0) ? normalize(n) : -dir;
+  px.depth = t_final;
+  px.initial_depth = t_initial;
+  px.fluid_depth = t_final - t_initial;
+  px.position = eye + dir * t_final;
+  px.normal = n;
+  px.p = p;
+  px.transition = kind;
+  px.curvature = true;
+  bool use_second = p >= real(0.5) && t_second_surface >= real(0);
+  px.curvature_t = use_second ? t_second_surface : t_initial;
+  px.curvature_from_high = use_second && !second_from_air;
+}
+)
