@@ -79,19 +79,53 @@ struct ExtractionParams {
   std::function<void(double)> progress;
 };
 
-/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
-/// the lumen, or when no wall is found.
-template <class V>
-WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
-  const auto v = const_view(volume);
-  using T = typename decltype(v)::value_type;
-  const Geometry& g = v.geometry();
-  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
-    throw Error("mesh", "gravity must be a finite non-zero vector");
+namespace detail {
+
+/// The stages of `extract_wall` (the file comment's numbers), over one volume and its resolved
+/// parameters.
+template <class T>
+class WallExtraction {
+public:
+  WallExtraction(const VolumeView<const T>& volume, const ExtractionParams& params) : v(volume), g(volume.geometry()), sampler(volume) {
+    if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
+      throw Error("mesh", "gravity must be a finite non-zero vector");
+    resolve(params);
+    n = v.size();
+    if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
+    nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
+    sizes[0] = nx, sizes[1] = ny, sizes[2] = nz;
+    slope = v.rescale().slope, intercept = v.rescale().intercept;
+    iso = float(q.iso_hu), second = float(q.second_iso_hu);
+    m = index_per_world<double>(g);
+    for (auto& b : box_lo) b[0] = nx, b[1] = ny, b[2] = nz;
+    for (auto& b : box_hi) b[0] = b[1] = b[2] = -1;
+  }
+
+  /// All the stages, reporting progress.
+  WallMesh run() {
+    field_at_voxels();
+    if (q.progress) q.progress(0.15);
+    find_lumen();
+    if (q.progress) q.progress(0.35);
+    WallMesh mesh;
+    lumen_box();
+    for (int surface = 0; surface < 2; ++surface) {
+      const std::size_t first_vertex = mesh.positions.size();
+      const float level = surface == 0 ? iso : second;
+      surface_nets(surface, level, mesh);
+      const std::vector<std::uint8_t> drop = refine_and_classify(surface, level, first_vertex, mesh);
+      drop_interface(first_vertex, drop, mesh);
+      if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
+    }
+    WallMesh out = compact(mesh);
+    if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+    return out;
+  }
+
+private:
   // the renderer's derived defaults and level map, from one tagging measurement
-  ExtractionParams q = params;
-  TaggingMeasurement tagging;
-  {
+  void resolve(const ExtractionParams& params) {
+    q = params;
     RenderParams r;
     r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
     r.classifier = q.classifier, r.gravity = q.gravity;
@@ -101,166 +135,165 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
     }
     q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
     q.classifier = r.classifier;
+    level_tolerance =
+        q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
   }
-  const double level_tolerance =
-      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
-  const glm::u64vec3 n = v.size();
-  if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
-  const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
-  const CubicBSplineSampler<T, double> sampler(v);
-  const double slope = v.rescale().slope, intercept = v.rescale().intercept;
-  auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
+
+  [[nodiscard]] double hu(const glm::dvec3& i) const { return slope * sampler.template sample<NeedValue>(i).value + intercept; }
+  [[nodiscard]] float at(std::int64_t x, std::int64_t y, std::int64_t z) const { return f[std::size_t(x + nx * (y + ny * z))]; }
+
   // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
   // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
   // load is contiguous. row_pass(rows, count, row_stride, width) gets `count` rows of `width`
   // values, row i at rows + i * row_stride, to filter along the rows' order (in place). `dim`
   // is the array's size: the volume's, or a box of it.
-  const std::int64_t sizes[3] = {nx, ny, nz};
-  auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
+  template <class Data, class LinePass, class RowPass>
+  void for_each_axis(Data* data, const std::int64_t* dim, LinePass&& line_pass, RowPass&& row_pass) const {
     const std::int64_t w = dim[0], h = dim[1], d = dim[2];
     detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
     detail::parallel_for(std::uint64_t(d), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * w * h, h, w, w); });
     detail::parallel_for(std::uint64_t(h), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * w, d, w * h, w); });
-  };
-  // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
-  //    with clamped borders, so three short passes give it exactly
-  std::vector<float> f(std::size_t(n.x * n.y * n.z));
-  for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
-  auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
-  for_each_axis(
-      f.data(), sizes,
-      [&](float* line, std::int64_t len) {
-        float prev = line[0], cur = line[0];
-        for (std::int64_t k = 0; k < len; ++k) {
-          const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
-          line[k] = smooth(prev, cur, next);
-          prev = cur, cur = next;
-        }
-      },
-      [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
-        // the rows before and at k as they were, since row k - 1 is overwritten by then
-        std::vector<float> prev(rows, rows + width), cur(prev);
-        for (std::int64_t k = 0; k < count; ++k) {
-          float* out = rows + k * stride;
-          const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
-          for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
-          prev.swap(cur);
-          std::copy(next, next + width, cur.begin());
-        }
-      });
-  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
-  if (q.progress) q.progress(0.15);
-  // 2. the lumen: air from the seed, then tagged material next to that air
-  const glm::dvec3 si = g.world_to_index(q.seed);
-  if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
-  const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
-  std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
-  // the bounding box of the voxels of each mark, inclusive
-  std::int64_t box_lo[3][3] = {{nx, ny, nz}, {nx, ny, nz}, {nx, ny, nz}}, box_hi[3][3] = {{-1, -1, -1}, {-1, -1, -1}, {-1, -1, -1}};
-  const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
-  // The connected set does not depend on the order of the visits: a stack of voxel indices
-  // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
-  auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
-    const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
-    auto visit = [&](std::size_t k) {
-      if (lumen[k] || !accept(f[k])) return;
-      lumen[k] = mark;
-      stack.push_back(k);
-    };
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
-      const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
-      for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
-      if (x > 0) visit(k - sx);
-      if (x + 1 < std::size_t(nx)) visit(k + sx);
-      if (y > 0) visit(k - sy);
-      if (y + 1 < std::size_t(ny)) visit(k + sy);
-      if (z > 0) visit(k - sz);
-      if (z + 1 < std::size_t(nz)) visit(k + sz);
-    }
-  };
-  const float seed_value = at(s0.x, s0.y, s0.z);
-  if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
-  std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
-  lumen[queue.front()] = seed_value < iso ? 1 : 2;
-  if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
-  else fill(queue, 2, [&](float x) { return x > second; });
-  // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
-  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
-  // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
-    if (box_hi[have][0] < 0) continue;  // none of it yet
-    std::int64_t lo[3], dim[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
-      dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - lo[a] + 1;
-    }
-    auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return std::size_t(x + lo[0] + nx * (y + lo[1] + ny * (z + lo[2])));
-    };
-    std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
+  }
+
+  // 1. the field at voxel centres
+  void field_at_voxels() {
+    // the B-spline there is the separable (1, 4, 1) / 6 filter with clamped borders, so three
+    // short passes give it exactly
+    f.assign(std::size_t(n.x * n.y * n.z), 0.0f);
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
+    auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
     for_each_axis(
-        near.data(), dim,
-        [&](std::uint8_t* line, std::int64_t len) {
-          std::vector<std::uint8_t> in(line, line + len);
-          int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+        f.data(), sizes,
+        [&](float* line, std::int64_t len) {
+          float prev = line[0], cur = line[0];
           for (std::int64_t k = 0; k < len; ++k) {
-            if (k + 3 < len) count += in[std::size_t(k + 3)];
-            if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
-            line[k] = count > 0;
+            const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
+            line[k] = smooth(prev, cur, next);
+            prev = cur, cur = next;
           }
         },
-        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
-          // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
-          // they were in a ring of 4, since they are overwritten by then
-          std::vector<std::uint16_t> count(std::size_t(width), 0);
-          std::vector<std::uint8_t> ring(std::size_t(4 * width));
-          auto row = [&](std::int64_t k) { return rows + k * stride; };
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
-            for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
-          for (std::int64_t k = 0; k < count_rows; ++k) {
-            std::uint8_t* out = row(k);
-            std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
-            const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
-            for (std::int64_t x = 0; x < width; ++x) {
-              int c = count[std::size_t(x)];
-              if (k + 3 < count_rows) c += row(k + 3)[x];
-              if (leaving) c -= leaving[x];
-              count[std::size_t(x)] = std::uint16_t(c);
-              kept[x] = out[x];
-              out[x] = c > 0;
-            }
+        [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
+          // the rows before and at k as they were, since row k - 1 is overwritten by then
+          std::vector<float> prev(rows, rows + width), cur(prev);
+          for (std::int64_t k = 0; k < count; ++k) {
+            float* out = rows + k * stride;
+            const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
+            for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
+            prev.swap(cur);
+            std::copy(next, next + width, cur.begin());
           }
         });
-    std::vector<std::size_t> next;
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
-          const std::size_t k = global(x, y, z);
-          const float fv = f[k];
-          if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
-          lumen[k] = want;
-          next.push_back(k);
-        }
-    fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
-  }
-  if (q.progress) q.progress(0.35);
+}
+
+  // 2. the lumen
+  void find_lumen() {
+    // air from the seed, then tagged material next to that air
+    const glm::dvec3 si = g.world_to_index(q.seed);
+    if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
+    const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
+    lumen.assign(f.size(), 0);  // 1 air, 2 tagged
+    // The connected set does not depend on the order of the visits: a stack of voxel indices
+    // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
+    auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
+      const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
+      auto visit = [&](std::size_t k) {
+        if (lumen[k] || !accept(f[k])) return;
+        lumen[k] = mark;
+        stack.push_back(k);
+      };
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
+        const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
+        for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
+        if (x > 0) visit(k - sx);
+        if (x + 1 < std::size_t(nx)) visit(k + sx);
+        if (y > 0) visit(k - sy);
+        if (y + 1 < std::size_t(ny)) visit(k + sy);
+        if (z > 0) visit(k - sz);
+        if (z + 1 < std::size_t(nz)) visit(k + sz);
+      }
+    };
+    const float seed_value = at(s0.x, s0.y, s0.z);
+    if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
+    std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
+    lumen[queue.front()] = seed_value < iso ? 1 : 2;
+    if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
+    else fill(queue, 2, [&](float x) { return x > second; });
+    // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
+    // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
+    // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
+      if (box_hi[have][0] < 0) continue;  // none of it yet
+      std::int64_t near_lo[3], dim[3];
+      for (int a = 0; a < 3; ++a) {
+        near_lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
+        dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - near_lo[a] + 1;
+      }
+      auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return std::size_t(x + near_lo[0] + nx * (y + near_lo[1] + ny * (z + near_lo[2])));
+      };
+      std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
+      for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+        for (std::int64_t y = 0; y < dim[1]; ++y)
+          for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
+      for_each_axis(
+          near.data(), dim,
+          [&](std::uint8_t* line, std::int64_t len) {
+            std::vector<std::uint8_t> in(line, line + len);
+            int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
+            for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+            for (std::int64_t k = 0; k < len; ++k) {
+              if (k + 3 < len) count += in[std::size_t(k + 3)];
+              if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
+              line[k] = count > 0;
+            }
+          },
+          [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
+            // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
+            // they were in a ring of 4, since they are overwritten by then
+            std::vector<std::uint16_t> count(std::size_t(width), 0);
+            std::vector<std::uint8_t> ring(std::size_t(4 * width));
+            auto row = [&](std::int64_t k) { return rows + k * stride; };
+            for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
+              for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
+            for (std::int64_t k = 0; k < count_rows; ++k) {
+              std::uint8_t* out = row(k);
+              std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
+              const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
+              for (std::int64_t x = 0; x < width; ++x) {
+                int c = count[std::size_t(x)];
+                if (k + 3 < count_rows) c += row(k + 3)[x];
+                if (leaving) c -= leaving[x];
+                count[std::size_t(x)] = std::uint16_t(c);
+                kept[x] = out[x];
+                out[x] = c > 0;
+              }
+            }
+          });
+      std::vector<std::size_t> next;
+      for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+        for (std::int64_t y = 0; y < dim[1]; ++y)
+          for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
+            const std::size_t k = global(x, y, z);
+            const float fv = f[k];
+            if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
+            lumen[k] = want;
+            next.push_back(k);
+          }
+      fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
+    }
+}
+
   // 3. surface nets over the cells that touch the lumen, once per threshold, within the
   //    lumen's bounding box
-  std::int64_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
-  for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
-  WallMesh mesh;
-  const glm::dmat3 m = index_per_world<double>(g);
-  for (int surface = 0; surface < 2; ++surface) {
-    const float level = surface == 0 ? iso : second;
+  void lumen_box() {
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
+    for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
+}
+  void surface_nets(int surface, float level, WallMesh& mesh) const {
     // the vertex of each cell, kept for two slabs of cells: the faces at z join cells of z and
     // z - 1, so slab by slab, vertices then faces, needs no more (and lists both in z order)
     const std::size_t slab = std::size_t((nx - 1) * (ny - 1));
@@ -268,7 +301,6 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
     auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       return std::size_t(z & 1) * slab + std::size_t(x + (nx - 1) * y);
     };
-    const std::size_t first_vertex = mesh.positions.size();
     const bool mirrored = glm::determinant(g.direction) < 0;
     for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z) {
       std::fill_n(vertex_of.begin() + std::ptrdiff_t(std::size_t(z & 1) * slab), slab, -1);
@@ -335,7 +367,11 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           }
         }
     }
-    // 4. refine the new vertices onto the iso-surface, and 5. classify them
+  }
+
+  // 4. refine the new vertices onto the iso-surface, and 5. classify them: the vertices whose
+  // faces are the air-fluid interface
+  [[nodiscard]] std::vector<std::uint8_t> refine_and_classify(int surface, float level, std::size_t first_vertex, WallMesh& mesh) const {
     const std::size_t count = mesh.positions.size() - first_vertex;
     mesh.normals.resize(mesh.positions.size());
     mesh.k1.resize(mesh.positions.size());
@@ -420,6 +456,10 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       }
     });
     for (double e : errors) mesh.max_iso_error_hu = std::max(mesh.max_iso_error_hu, e);
+    return drop;
+  }
+
+  static void drop_interface(std::size_t first_vertex, const std::vector<std::uint8_t>& drop, WallMesh& mesh) {
     std::vector<glm::uvec3> kept;
     kept.reserve(mesh.triangles.size());
     for (const glm::uvec3& t : mesh.triangles) {
@@ -429,29 +469,58 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       if (!bad) kept.push_back(t);
     }
     mesh.triangles.swap(kept);
-    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
   }
-  // drop vertices no face uses
-  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
-  std::int64_t next = 0;
-  for (const auto& t : mesh.triangles)
-    for (int c = 0; c < 3; ++c)
-      if (remap[t[c]] < 0) remap[t[c]] = next++;
-  WallMesh out;
-  out.max_iso_error_hu = mesh.max_iso_error_hu;
-  const auto used = std::size_t(next);
-  out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
-  out.wall.resize(used), out.reconstructed.resize(used);
-  for (std::size_t i = 0; i < remap.size(); ++i) {
-    if (remap[i] < 0) continue;
-    const auto j = std::size_t(remap[i]);
-    out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
-    out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
-  }
-  for (const auto& t : mesh.triangles)
-    out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
-  if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+
+  // the vertices that some face uses, renumbered in order
+  [[nodiscard]] static WallMesh compact(const WallMesh& mesh) {
+    std::vector<std::int64_t> remap(mesh.positions.size(), -1);
+    std::int64_t next = 0;
+    for (const auto& t : mesh.triangles)
+      for (int c = 0; c < 3; ++c)
+        if (remap[t[c]] < 0) remap[t[c]] = next++;
+    WallMesh out;
+    out.max_iso_error_hu = mesh.max_iso_error_hu;
+    const auto used = std::size_t(next);
+    out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
+    out.wall.resize(used), out.reconstructed.resize(used);
+    for (std::size_t i = 0; i < remap.size(); ++i) {
+      if (remap[i] < 0) continue;
+      const auto j = std::size_t(remap[i]);
+      out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
+      out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
+    }
+    for (const auto& t : mesh.triangles)
+      out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
   return out;
+  }
+
+  VolumeView<const T> v;
+  Geometry g;
+  ExtractionParams q;
+  TaggingMeasurement tagging;
+  double level_tolerance = 0;
+  CubicBSplineSampler<T, double> sampler;
+  glm::u64vec3 n{0};
+  std::int64_t nx = 0, ny = 0, nz = 0, sizes[3] = {0, 0, 0};
+  double slope = 1, intercept = 0;
+  float iso = 0, second = 0;
+  glm::dmat3 m{1.0};
+  std::vector<float> f;              // the field (HU) at voxel centres
+  std::vector<std::uint8_t> lumen;   // per voxel: 0, 1 air, 2 tagged
+  // the bounding box of the voxels of each mark, inclusive
+  std::int64_t box_lo[3][3], box_hi[3][3];
+  std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the cells' box (lumen_box)
+};
+
+}  // namespace detail
+
+/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
+/// the lumen, or when no wall is found.
+template <class V>
+WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  return detail::WallExtraction<T>(v, params).run();
 }
 
 }  // namespace endocast
