@@ -263,33 +263,12 @@ void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, con
   });
 }
 
-}  // namespace detail
 
-/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
-/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
-template <class V>
-Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
-  using namespace detail;
-  const auto v = const_view(volume);
-  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
-  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
-    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
-  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
-  const Geometry& geo = v.geometry();
-  const auto report = [&](double fraction) {
-    if (params.progress) params.progress(fraction);
-  };
-  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
-  report(0.3);  // the pass over every voxel; what follows works on cells
-  Centreline result;
+enum LumenKind : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
+
+// 1. the lumen: air, then the fluid connected to it (flood through bright cells)
+inline std::vector<std::uint8_t> lumen_kinds(const CentrelineGrid& g, const CentrelineParams& params) {
   const std::uint64_t n = g.hu.size();
-  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
-    result.note = "the volume is too small for a lumen at this cell size";
-    return result;
-  }
-
-  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
-  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
   std::vector<std::uint8_t> kind(n, Other);
   for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
   {
@@ -310,14 +289,22 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
       }
     }
   }
-  // 2. components (6-connected), and which to keep
-  std::vector<std::int32_t> label(n, -1);
-  struct Component {
-    std::vector<std::uint32_t> cells;
-    bool side = false, superior = false;
-    std::uint64_t top = 0;
-  };
-  std::vector<Component> comps;
+  return kind;
+}
+
+/// A 6-connected component of the lumen's cells, with what decides whether it is colon.
+struct LumenComponent {
+  std::vector<std::uint32_t> cells;
+  bool side = false, superior = false;  // touches the side faces; reaches the superior face
+  std::uint64_t top = 0;                // cells in the superior 30 % of the volume
+};
+
+// 2. the components (6-connected); `label` gets each cell's component
+inline std::vector<LumenComponent> lumen_components(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::uint8_t>& kind,
+                                                    std::vector<std::int32_t>& label) {
+  const std::uint64_t n = g.hu.size();
+  label.assign(n, -1);
+  std::vector<LumenComponent> comps;
   double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
   for (std::uint64_t c = 0; c < 8; ++c) {
     const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
@@ -325,10 +312,9 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     const double z = geo.index_to_world(corner).z;
     z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
   }
-  const bool patient = geo.has_patient_frame();
   for (std::uint64_t s = 0; s < n; ++s) {
     if (kind[s] == Other || label[s] >= 0) continue;
-    Component comp;
+    LumenComponent comp;
     std::vector<std::uint32_t> stack{std::uint32_t(s)};
     label[s] = std::int32_t(comps.size());
     while (!stack.empty()) {
@@ -349,9 +335,26 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     }
     comps.push_back(std::move(comp));
   }
-  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  return comps;
+}
+
+/// Which components are colon, and how many were left out for which reason.
+struct KeptComponents {
   std::vector<std::int32_t> keep;
   int left_side = 0, left_lung = 0, left_small = 0;
+};
+
+// 2. which components to keep: the one nearest the seed, or those that are neither outside air
+// (at the side faces), lung (mostly in the superior 30 %, at the superior face) nor small
+inline KeptComponents kept_components(const std::vector<LumenComponent>& comps, const CentrelineGrid& g, const Geometry& geo,
+                                      const CentrelineParams& params) {
+  const bool patient = geo.has_patient_frame();
+  KeptComponents k;
+  std::vector<std::int32_t>& keep = k.keep;
+  int& left_side = k.left_side;
+  int& left_lung = k.left_lung;
+  int& left_small = k.left_small;
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
   if (params.seed) {
     const glm::dvec3 si = geo.world_to_index(*params.seed);
     double best = std::numeric_limits<double>::max();
@@ -364,22 +367,19 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     if (pick >= 0) keep.push_back(pick);
   } else {
     for (std::size_t c = 0; c < comps.size(); ++c) {
-      const Component& comp = comps[c];
+      const LumenComponent& comp = comps[c];
       if (comp.side) { ++left_side; continue; }
       if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
       if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
       keep.push_back(std::int32_t(c));
     }
   }
-  if (keep.empty()) {
-    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
-                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
-                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
-                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
-    return result;
-  }
+  return k;
+}
 
-  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+// 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+inline std::vector<float> wall_distance(const CentrelineGrid& g, const std::vector<std::uint8_t>& kind) {
+  const std::uint64_t n = g.hu.size();
   std::vector<float> wall(n, 0.0f);
   for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
   {
@@ -399,63 +399,121 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
       }
     }
   }
+  return wall;
+}
+
+// 4. a component's path from end to end through its middle: the two ends farthest apart, then
+// the geodesic between them weighted towards the cells far from the wall (world mm, with the
+// distance to the wall at each point)
+inline void component_path(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label, std::int32_t c,
+                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<glm::dvec3>& path,
+                           std::vector<float>& radius) {
+  auto unit = [](std::uint32_t) { return 1.0f; };
+  // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
+  // puts it at the centre of a closed end's cap or of the face that cuts an open one
+  const auto far_from = [&](std::uint64_t from) {
+    const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+    std::uint64_t best = from;
+    for (std::uint32_t i : comp.cells)
+      if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
+    return best;
+  };
+  const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
+  std::vector<std::uint32_t> parent;
+  const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+  for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+    path.push_back(geo.index_to_world(g.index_of(i)));
+    radius.push_back(wall[i]);
+    if (i == a) break;
+  }
+}
+
+// 5. the path trimmed at ends off the middle, smoothed, recentred on the lumen's cross-sections
+// and resampled: the segment's points
+template <class T>
+std::vector<glm::dvec3> smoothed_centreline(const CentrelineGrid& g, const VolumeView<const T>& v, const CentrelineParams& params,
+                                            const std::vector<glm::dvec3>& path, const std::vector<float>& radius) {
+
+  // ends: where an end lies off the middle (a short or irregular segment), drop what lies
+  // nearer the wall than half the segment's median radius
+  std::vector<float> sorted_radius = radius;
+  std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
+  const float median_radius = sorted_radius[sorted_radius.size() / 2];
+  std::size_t lo = 0, hi = path.size() - 1;
+  while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
+  while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
+  std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
+  // smooth over about two cells either side (the staircase of the grid), ends pinned
+  const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
+                                             (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
+  std::vector<glm::dvec3> smooth(fine.size());
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
+    const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
+    glm::dvec3 s(0.0);
+    for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
+    smooth[std::size_t(i)] = s / double(2 * w + 1);
+  }
+  std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
+  recentre(centred, v, params, 60.0, 2.5);
+  // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
+  std::vector<glm::dvec3> evened = centred;
+  for (std::size_t i = 2; i + 2 < centred.size(); ++i)
+    evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
+  return resample_polyline(evened, params.point_spacing_mm);
+}
+}  // namespace detail
+
+/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+template <class V>
+Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
+  using namespace detail;
+  const auto v = const_view(volume);
+  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
+  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
+    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
+  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  const Geometry& geo = v.geometry();
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
+  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  report(0.3);  // the pass over every voxel; what follows works on cells
+  Centreline result;
+  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
+    result.note = "the volume is too small for a lumen at this cell size";
+    return result;
+  }
+
+  const std::vector<std::uint8_t> kind = lumen_kinds(g, params);
+  std::vector<std::int32_t> label;
+  const std::vector<LumenComponent> comps = lumen_components(g, geo, kind, label);
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  const auto [keep, left_side, left_lung, left_small] = kept_components(comps, g, geo, params);
+  if (keep.empty()) {
+    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
+                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
+                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
+                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
+    return result;
+  }
+
+  const std::vector<float> wall = wall_distance(g, kind);
 
   double cells_done = 0, cells_kept = 0;
   for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
   for (std::int32_t c : keep) {
-    const Component& comp = comps[std::size_t(c)];
+    const LumenComponent& comp = comps[std::size_t(c)];
     report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
     cells_done += double(comp.cells.size());
-    auto unit = [](std::uint32_t) { return 1.0f; };
-    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
-    // puts it at the centre of a closed end's cap or of the face that cuts an open one
-    const auto far_from = [&](std::uint64_t from) {
-      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
-      std::uint64_t best = from;
-      for (std::uint32_t i : comp.cells)
-        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
-      return best;
-    };
-    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
-    std::vector<std::uint32_t> parent;
-    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
     std::vector<glm::dvec3> path;
     std::vector<float> radius;
-    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-      path.push_back(geo.index_to_world(g.index_of(i)));
-      radius.push_back(wall[i]);
-      if (i == a) break;
-    }
+    component_path(g, geo, label, c, comp, wall, path, radius);
     if (path.size() < 3) continue;
-    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
-    // nearer the wall than half the segment's median radius
-    std::vector<float> sorted_radius = radius;
-    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
-    const float median_radius = sorted_radius[sorted_radius.size() / 2];
-    std::size_t lo = 0, hi = path.size() - 1;
-    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
-    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
-    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
-    // smooth over about two cells either side (the staircase of the grid), ends pinned
-    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
-                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
-    std::vector<glm::dvec3> smooth(fine.size());
-    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
-      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
-      glm::dvec3 s(0.0);
-      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
-      smooth[std::size_t(i)] = s / double(2 * w + 1);
-    }
-    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
-    recentre(centred, v, params, 60.0, 2.5);
-    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
-    std::vector<glm::dvec3> evened = centred;
-    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
-      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
     CentrelineSegment seg;
-    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
+    seg.points_mm = smoothed_centreline(g, v, params, path, radius);
     for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
     seg.volume_ml = double(comp.cells.size()) * cell_ml;
     result.segments.push_back(std::move(seg));
