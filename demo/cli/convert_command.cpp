@@ -32,11 +32,9 @@ Options:
 }  // namespace
 
 int run_convert(const Arguments& args) {
-  std::vector<std::string> positional = args.positional();
-  if (positional.empty()) throw UsageError("give the output file");
-  const std::string out = positional.back();
-  positional.pop_back();
-  Input in = load_input(args.with_positional(positional));
+  const auto split = args.split_last("output file");
+  const std::string& out = split.first;
+  Input in = load_input(split.second);
   // never write over a file this command reads (the input header or a data file it names):
   // the writer would replace it before the reading is over
   {

@@ -30,11 +30,9 @@ Options:
 }  // namespace
 
 int run_export_mesh(const Arguments& args) {
-  std::vector<std::string> positional = args.positional();
-  if (positional.empty()) throw UsageError("give the output mesh file");
-  const std::string out = positional.back();
-  positional.pop_back();
-  const Input in = load_input(args.with_positional(positional));
+  const auto split = args.split_last("output mesh file");
+  const std::string& out = split.first;
+  const Input in = load_input(split.second);
   ExtractionParams q;
   RenderParams r;  // the renderer's options, the same classifier
   r.gravity = input_gravity(args, in);

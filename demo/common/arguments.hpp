@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/ext/vector_uint3_sized.hpp>
@@ -40,6 +41,15 @@ public:
     Arguments copy = *this;
     copy.positional_ = std::move(positional);
     return copy;
+  }
+  /// The last positional argument (an output `what`, a usage error when there is none) and the
+  /// same arguments without it.
+  [[nodiscard]] std::pair<std::string, Arguments> split_last(const std::string& what) const {
+    if (positional_.empty()) throw UsageError("give the " + what);
+    std::vector<std::string> rest = positional_;
+    std::string last = std::move(rest.back());
+    rest.pop_back();
+    return {std::move(last), with_positional(std::move(rest))};
   }
   [[nodiscard]] std::string text(const std::string& name, const std::string& fallback = "") const;
   [[nodiscard]] std::string required(const std::string& name) const;

@@ -48,21 +48,7 @@ double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-GLuint compile_stage(GLenum stage, const std::string& source) {
-  const GLuint shader = glCreateShader(stage);
-  const char* text = source.c_str();
-  glShaderSource(shader, 1, &text, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096] = {};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    glDeleteShader(shader);
-    throw Error("GLSL", std::string("a viewer shader does not compile:\n") + log);
-  }
-  return shader;
-}
+GLuint compile_stage(GLenum stage, const std::string& source) { return gl::compile_shader(stage, source, "a viewer shader"); }
 
 }  // namespace
 

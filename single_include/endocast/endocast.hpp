@@ -1218,33 +1218,53 @@ inline bool next_line(const std::string& text, std::size_t& pos, std::string& li
   return true;
 }
 
+/// Refuses a data file that leaves the header's folder: an `Error` naming the header (`file`)
+/// and the data file, since an untrusted header must not make a reader copy /etc/passwd into a
+/// volume.
+[[noreturn]] inline void refuse_outside(const std::filesystem::path& header, const std::string& name, const std::string& file) {
+  throw Error(file.empty() ? header.string() : file,
+              "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
+              "(ReadOptions::allow_external_data) if that is meant");
+}
+
 /// Resolves a data file name against the folder of the header that names it. Unless
-/// `allow_external` is set, a name that leaves that folder (absolute, `..` out of it, or a
-/// symbolic link out of it) is an `Error` naming the header (`file`) and the data file: an
-/// untrusted header must not make a reader copy /etc/passwd into a volume.
+/// `allow_external` is set, a name that leaves that folder by its spelling (absolute, or `..`
+/// out of it) is refused (`refuse_outside`). What needs the file system (a symbolic link out of
+/// the folder, the header itself as its data) is checked when the file is read
+/// (`check_data_file`), so that a pattern of a million names costs nothing before its first file.
 inline std::filesystem::path resolve_beside(const std::filesystem::path& header, const std::string& name,
                                             bool allow_external = true, const std::string& file = {}) {
   namespace fs = std::filesystem;
   const fs::path p(name);
-  const fs::path folder = header.parent_path();
-  const fs::path resolved = p.is_absolute() ? p : folder / p;
+  const fs::path resolved = p.is_absolute() ? p : header.parent_path() / p;
   if (allow_external) return resolved;
-  auto refuse = [&] {
-    throw Error(file.empty() ? header.string() : file,
-                "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
-                "(ReadOptions::allow_external_data) if that is meant");
-  };
-  if (p.is_absolute()) refuse();
+  if (p.is_absolute()) refuse_outside(header, name, file);
+  if (name.find("..") == std::string::npos) return resolved;  // cannot leave the folder by its spelling
   const fs::path rel = p.lexically_normal();
-  if (!rel.empty() && *rel.begin() == "..") refuse();
-  // a symbolic link (the file or a folder on its way) that points out of the folder
+  if (!rel.empty() && *rel.begin() == "..") refuse_outside(header, name, file);
+  return resolved;
+}
+
+/// The checks of a detached data file that need the file system, made just before it is read:
+/// it is not the header (`header_path`, which names it) itself, and (unless `allow_external`) no
+/// symbolic link (the file or a folder on its way) takes it out of the header's folder. A
+/// missing file passes: opening it then says so.
+inline void check_data_file(const std::string& header_path, const std::filesystem::path& data, bool allow_external) {
+  namespace fs = std::filesystem;
+  const fs::path header(header_path), folder = header.parent_path();
+  const std::string name = data.is_absolute() ? data.string() : data.lexically_relative(folder).string();
   std::error_code ec;
-  const fs::path real = fs::weakly_canonical(resolved, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  if (fs::equivalent(data, header, ec) && !ec) {
+    const std::string ext = lower(header.extension().string());
+    throw Error(header_path, "the data file '" + name + "' is this header itself" +
+                                 (ext == ".mhd" || ext == ".mha" ? " (write LOCAL for attached data)" : ""));
+  }
+  if (allow_external) return;
+  const fs::path real = fs::weakly_canonical(data, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
   if (!ec) {
     const fs::path inside = real.lexically_relative(base);
-    if (inside.empty() || *inside.begin() == "..") refuse();
+    if (inside.empty() || *inside.begin() == "..") refuse_outside(header, name, header_path);
   }
-  return resolved;
 }
 
 /// A detached write may replace an existing data file only when the header it replaces names
@@ -1537,6 +1557,10 @@ struct DataSource {
   std::uint64_t start = 0;      // byte offset where skipping begins (end of an attached header)
   std::uint64_t line_skip = 0;  // lines skipped after `start`
   std::int64_t byte_skip = 0;   // bytes skipped after the lines; -1: data ends the file (raw)
+  // a detached data file, checked just before it is read (check_data_file: not the header
+  // itself, and unless external data is allowed, inside the header's folder)
+  bool detached = false;
+  bool allow_external = true;
 };
 
 struct DataPlan {
@@ -1654,6 +1678,7 @@ void read_elements(std::uint64_t total, const std::vector<DataSource>& sources, 
   std::vector<DataPlan> plans;
   plans.reserve(sources.size());
   for (const auto& src : sources) {
+    if (src.detached) check_data_file(header, src.file, src.allow_external);
     InputFile in(src.file);
     plans.push_back(plan_source(in, src, per_file_bytes, per_file, enc));
   }
@@ -1817,6 +1842,44 @@ std::vector<unsigned char> deflate_voxels(const T* data, std::uint64_t count, En
   std::vector<T> swapped(data, data + count);
   swap_bytes(swapped.data(), count, sizeof(T));
   return deflate_buffer(swapped.data(), count * sizeof(T), gzip_wrapper, file);
+}
+
+/// The voxels a header (`h.stored`, `h.geometry`, `h.rescale`, `h.data`, `h.encoding`,
+/// `h.endian`) names, read; a fault in a data file names the header the user opened as well.
+template <class Header>
+AnyVolume read_header_voxels(const Header& h, const std::filesystem::path& path) {
+  try {
+    return read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+  } catch (const Error& e) {
+    if (e.file().empty() || e.file() == path.string()) throw;
+    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
+  }
+}
+
+/// Writes `header` and the voxels (`write_data(out)` writes them into an AtomicOutputFile):
+/// attached, into one file; detached (`data_path` not null), the data file first, then the
+/// header, each replaced atomically, and a failed header commit removes the new data file.
+template <class WriteData>
+void write_header_and_data(const std::filesystem::path& path, const std::string& header, const std::filesystem::path* data_path,
+                           WriteData&& write_data) {
+  AtomicOutputFile head(path);
+  head.write(header);
+  if (!data_path) {
+    write_data(head);
+    head.commit();
+    return;
+  }
+  AtomicOutputFile data(*data_path);
+  write_data(data);
+  head.close();
+  data.commit();
+  try {
+    head.commit();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(*data_path, ec);
+    throw;
+  }
 }
 
 }  // namespace ENDOCAST_IO_ABI
@@ -2025,14 +2088,11 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
     const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
-    std::error_code ec;
-    if (std::filesystem::equivalent(data, path, ec) && !ec)
-      throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
-    h.data.push_back({data, 0, 0, header_size});
+    h.data.push_back({data, 0, 0, header_size, true, options.allow_external_data});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {
-    h.data.push_back({path, pos, 0, 0});
+    h.data.push_back({path, pos, 0, 0, false, true});
   } else if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
     if (list_files.size() > rows)
@@ -2053,13 +2113,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
 /// Reads a `.mha` or `.mhd` volume.
 inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const MetaImageHeader h = read_metaimage_header(path, options);
-  try {
-    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
-  } catch (const Error& e) {
-    // a fault in a data file names the header the user opened as well
-    if (e.file().empty() || e.file() == path.string()) throw;
-    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
-  }
+  return detail::read_header_voxels(h, path);
 }
 
 /// How `write_metaimage` stores the voxels.
@@ -2119,24 +2173,7 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
         if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
       return false;
     });
-  AtomicOutputFile head(path);
-  head.write(header);
-  if (!detached) {
-    write_data(head);
-    head.commit();
-    return;
-  }
-  AtomicOutputFile data(data_path);
-  write_data(data);
-  head.close();
-  data.commit();
-  try {
-    head.commit();
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(data_path, ec);
-    throw;
-  }
+  write_header_and_data(path, header, detached ? &data_path : nullptr, write_data);
 }
 
 /// Convenience overloads: an owning volume, or a mutable view.
@@ -2609,7 +2646,7 @@ inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions
   const NiftiDatatype dt = nifti_datatype(h.datatype, name);
   const std::uint64_t data_bytes = h.geometry.voxel_count() * dt.bytes;  // checked by read_nifti_header
   if (!h.compressed)
-    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0}}, Encoding::Raw, h.endian, name);
+    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0, false, true}}, Encoding::Raw, h.endian, name);
 
   if (!zlib_available) no_zlib(name);
   InputFile in(path);
@@ -2703,15 +2740,6 @@ inline StoredType nrrd_type(const std::string& value, const std::string& file) {
   throw Error(file, "unknown voxel type '" + std::string(trim(value)) + "'");
 }
 
-inline const char* nrrd_type_name(VoxelType t) {
-  switch (t) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Float32: return "float";
-  }
-  return "?";
-}
 
 inline Encoding nrrd_encoding(const std::string& value, const std::string& file) {
   const std::string e = lower(trim(value));
@@ -2921,17 +2949,14 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
   if (data_key.empty()) {
     if (!blank_line)
       throw Error(name, "no 'data file' field and no blank line before attached data");
-    h.data.push_back({path, pos, line_skip, byte_skip});
+    h.data.push_back({path, pos, line_skip, byte_skip, false, true});
     return h;
   }
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
     const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
-    std::error_code ec;
-    if (std::filesystem::equivalent(data, path, ec) && !ec)
-      throw Error(name, "the data file '" + f + "' is this header itself");
-    h.data.push_back({data, 0, line_skip, byte_skip});
+    h.data.push_back({data, 0, line_skip, byte_skip, true, options.allow_external_data});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {
@@ -2953,13 +2978,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
 /// Reads a `.nrrd` or `.nhdr` volume.
 inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const NrrdHeader h = read_nrrd_header(path, options);
-  try {
-    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
-  } catch (const Error& e) {
-    // a fault in a data file names the header the user opened as well
-    if (e.file().empty() || e.file() == path.string()) throw;
-    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
-  }
+  return detail::read_header_voxels(h, path);
 }
 
 /// How `write_nrrd` stores the voxels.
@@ -2985,7 +3004,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   const auto& g = volume.geometry();
 
   std::string header = "NRRD0004\n# written by endocast\n";
-  header += std::string("type: ") + nrrd_type_name(volume.type()) + "\n";
+  header += "type: " + std::string(voxel_type_name(volume.type())) + "\n";  // NRRD's names are endocast's
   header += "dimension: 3\n";
   if (g.has_patient_frame()) header += std::string("space: ") + lps_space + "\n";
   else if (lower(g.space) == "3d-right-handed" || lower(g.space) == "3d-left-handed") header += "space: " + g.space + "\n";
@@ -3022,26 +3041,10 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
         if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
       return false;
     });
-  AtomicOutputFile head(path);
-  head.write(header);
-  if (detached) {
-    AtomicOutputFile data(data_path);
-    if (gz) data.write(packed.data(), packed.size());
-    else write_voxels(data, volume.data(), volume.voxel_count(), options.endian);
-    head.close();
-    data.commit();
-    try {
-      head.commit();
-    } catch (...) {
-      std::error_code ec;
-      std::filesystem::remove(data_path, ec);
-      throw;
-    }
-    return;
-  }
-  if (gz) head.write(packed.data(), packed.size());
-  else write_voxels(head, volume.data(), volume.voxel_count(), options.endian);
-  head.commit();
+  write_header_and_data(path, header, detached ? &data_path : nullptr, [&](AtomicOutputFile& out) {
+    if (gz) out.write(packed.data(), packed.size());
+    else write_voxels(out, volume.data(), volume.voxel_count(), options.endian);
+  });
 }
 
 /// Writes a 2D float image (a screen buffer, not a volume) as an attached raw little-endian NRRD
@@ -3222,7 +3225,7 @@ inline AnyVolume read_raw(const std::filesystem::path& path, const RawLayout& la
     throw Error(name, "file has " + std::to_string(have) + " bytes, but the stated layout needs " +
                           std::to_string(need));
   return detail::read_any_voxels(layout.type, layout.geometry, layout.rescale,
-                                 {{path, 0, 0, static_cast<std::int64_t>(layout.header_bytes)}},
+                                 {{path, 0, 0, static_cast<std::int64_t>(layout.header_bytes), false, true}},
                                  Encoding::Raw, layout.endian, name);
 }
 
@@ -4753,6 +4756,24 @@ inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi
   first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
   second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
 }
+#define ENDOCAST_INSIDE_BATCH_LANES 1
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
+// here) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_INSIDE_BATCH_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+// voxel types without a gather instruction of their own: lane by lane
 template <class T>
 inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
   vf r;
@@ -4763,21 +4784,6 @@ template <class T>
 inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
   first = gather(d, i), second = gather(d, i + 1);
 }
-#define ENDOCAST_INSIDE_BATCH_LANES 1
-// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-#ifndef ENDOCAST_INSIDE_BATCH_LANES
-#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
-#endif
 
 template <class P>
 struct LanesOf;
@@ -5069,6 +5075,24 @@ inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi
   first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
   second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
 }
+#define ENDOCAST_INSIDE_BATCH_LANES 1
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
+// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
+// here) and sqrt_lanes(vf); no header is included here, so that nothing
+// outside that namespace is compiled for its instruction set.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_INSIDE_BATCH_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+// voxel types without a gather instruction of their own: lane by lane
 template <class T>
 inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
   vf r;
@@ -5079,21 +5103,6 @@ template <class T>
 inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
   first = gather(d, i), second = gather(d, i + 1);
 }
-#define ENDOCAST_INSIDE_BATCH_LANES 1
-// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-#ifndef ENDOCAST_INSIDE_BATCH_LANES
-#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
-#endif
 
 template <class P>
 struct LanesOf;
@@ -6374,33 +6383,12 @@ void recentre(std::vector<glm::dvec3>& points, const VolumeView<const T>& v, con
   });
 }
 
-}  // namespace detail
 
-/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
-/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
-template <class V>
-Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
-  using namespace detail;
-  const auto v = const_view(volume);
-  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
-  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
-    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
-  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
-  const Geometry& geo = v.geometry();
-  const auto report = [&](double fraction) {
-    if (params.progress) params.progress(fraction);
-  };
-  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
-  report(0.3);  // the pass over every voxel; what follows works on cells
-  Centreline result;
+enum LumenKind : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
+
+// 1. the lumen: air, then the fluid connected to it (flood through bright cells)
+inline std::vector<std::uint8_t> lumen_kinds(const CentrelineGrid& g, const CentrelineParams& params) {
   const std::uint64_t n = g.hu.size();
-  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
-    result.note = "the volume is too small for a lumen at this cell size";
-    return result;
-  }
-
-  // 1. lumen: air, then the fluid connected to it (flood through bright cells)
-  enum : std::uint8_t { Other = 0, Air = 1, Fluid = 2 };
   std::vector<std::uint8_t> kind(n, Other);
   for (std::uint64_t i = 0; i < n; ++i) kind[i] = g.hu[i] < params.air_hu ? Air : Other;
   {
@@ -6421,14 +6409,22 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
       }
     }
   }
-  // 2. components (6-connected), and which to keep
-  std::vector<std::int32_t> label(n, -1);
-  struct Component {
-    std::vector<std::uint32_t> cells;
-    bool side = false, superior = false;
-    std::uint64_t top = 0;
-  };
-  std::vector<Component> comps;
+  return kind;
+}
+
+/// A 6-connected component of the lumen's cells, with what decides whether it is colon.
+struct LumenComponent {
+  std::vector<std::uint32_t> cells;
+  bool side = false, superior = false;  // touches the side faces; reaches the superior face
+  std::uint64_t top = 0;                // cells in the superior 30 % of the volume
+};
+
+// 2. the components (6-connected); `label` gets each cell's component
+inline std::vector<LumenComponent> lumen_components(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::uint8_t>& kind,
+                                                    std::vector<std::int32_t>& label) {
+  const std::uint64_t n = g.hu.size();
+  label.assign(n, -1);
+  std::vector<LumenComponent> comps;
   double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;  // world superior extent
   for (std::uint64_t c = 0; c < 8; ++c) {
     const glm::dvec3 corner((c & 1) ? double(geo.size.x - 1) : 0.0, (c & 2) ? double(geo.size.y - 1) : 0.0,
@@ -6436,10 +6432,9 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     const double z = geo.index_to_world(corner).z;
     z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
   }
-  const bool patient = geo.has_patient_frame();
   for (std::uint64_t s = 0; s < n; ++s) {
     if (kind[s] == Other || label[s] >= 0) continue;
-    Component comp;
+    LumenComponent comp;
     std::vector<std::uint32_t> stack{std::uint32_t(s)};
     label[s] = std::int32_t(comps.size());
     while (!stack.empty()) {
@@ -6460,9 +6455,26 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     }
     comps.push_back(std::move(comp));
   }
-  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  return comps;
+}
+
+/// Which components are colon, and how many were left out for which reason.
+struct KeptComponents {
   std::vector<std::int32_t> keep;
   int left_side = 0, left_lung = 0, left_small = 0;
+};
+
+// 2. which components to keep: the one nearest the seed, or those that are neither outside air
+// (at the side faces), lung (mostly in the superior 30 %, at the superior face) nor small
+inline KeptComponents kept_components(const std::vector<LumenComponent>& comps, const CentrelineGrid& g, const Geometry& geo,
+                                      const CentrelineParams& params) {
+  const bool patient = geo.has_patient_frame();
+  KeptComponents k;
+  std::vector<std::int32_t>& keep = k.keep;
+  int& left_side = k.left_side;
+  int& left_lung = k.left_lung;
+  int& left_small = k.left_small;
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
   if (params.seed) {
     const glm::dvec3 si = geo.world_to_index(*params.seed);
     double best = std::numeric_limits<double>::max();
@@ -6475,22 +6487,19 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
     if (pick >= 0) keep.push_back(pick);
   } else {
     for (std::size_t c = 0; c < comps.size(); ++c) {
-      const Component& comp = comps[c];
+      const LumenComponent& comp = comps[c];
       if (comp.side) { ++left_side; continue; }
       if (patient && comp.superior && 2 * comp.top > comp.cells.size()) { ++left_lung; continue; }
       if (double(comp.cells.size()) * cell_ml < params.min_volume_ml) { ++left_small; continue; }
       keep.push_back(std::int32_t(c));
     }
   }
-  if (keep.empty()) {
-    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
-                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
-                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
-                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
-    return result;
-  }
+  return k;
+}
 
-  // 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+// 3. distance to the wall (two-pass chamfer over the 26-neighbourhood), in mm
+inline std::vector<float> wall_distance(const CentrelineGrid& g, const std::vector<std::uint8_t>& kind) {
+  const std::uint64_t n = g.hu.size();
   std::vector<float> wall(n, 0.0f);
   for (std::uint64_t i = 0; i < n; ++i) wall[i] = kind[i] == Other ? 0.0f : std::numeric_limits<float>::infinity();
   {
@@ -6510,63 +6519,121 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
       }
     }
   }
+  return wall;
+}
+
+// 4. a component's path from end to end through its middle: the two ends farthest apart, then
+// the geodesic between them weighted towards the cells far from the wall (world mm, with the
+// distance to the wall at each point)
+inline void component_path(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label, std::int32_t c,
+                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<glm::dvec3>& path,
+                           std::vector<float>& radius) {
+  auto unit = [](std::uint32_t) { return 1.0f; };
+  // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
+  // puts it at the centre of a closed end's cap or of the face that cuts an open one
+  const auto far_from = [&](std::uint64_t from) {
+    const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+    std::uint64_t best = from;
+    for (std::uint32_t i : comp.cells)
+      if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
+    return best;
+  };
+  const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
+  std::vector<std::uint32_t> parent;
+  const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+  for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+    path.push_back(geo.index_to_world(g.index_of(i)));
+    radius.push_back(wall[i]);
+    if (i == a) break;
+  }
+}
+
+// 5. the path trimmed at ends off the middle, smoothed, recentred on the lumen's cross-sections
+// and resampled: the segment's points
+template <class T>
+std::vector<glm::dvec3> smoothed_centreline(const CentrelineGrid& g, const VolumeView<const T>& v, const CentrelineParams& params,
+                                            const std::vector<glm::dvec3>& path, const std::vector<float>& radius) {
+
+  // ends: where an end lies off the middle (a short or irregular segment), drop what lies
+  // nearer the wall than half the segment's median radius
+  std::vector<float> sorted_radius = radius;
+  std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
+  const float median_radius = sorted_radius[sorted_radius.size() / 2];
+  std::size_t lo = 0, hi = path.size() - 1;
+  while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
+  while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
+  std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
+  // smooth over about two cells either side (the staircase of the grid), ends pinned
+  const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
+                                             (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
+  std::vector<glm::dvec3> smooth(fine.size());
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
+    const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
+    glm::dvec3 s(0.0);
+    for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
+    smooth[std::size_t(i)] = s / double(2 * w + 1);
+  }
+  std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
+  recentre(centred, v, params, 60.0, 2.5);
+  // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
+  std::vector<glm::dvec3> evened = centred;
+  for (std::size_t i = 2; i + 2 < centred.size(); ++i)
+    evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
+  return resample_polyline(evened, params.point_spacing_mm);
+}
+}  // namespace detail
+
+/// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+template <class V>
+Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
+  using namespace detail;
+  const auto v = const_view(volume);
+  if (!(params.cell_mm >= 0.3 && params.cell_mm <= 10)) throw Error("centreline", "cell_mm must be 0.3..10 mm");
+  if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
+    throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
+  if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  const Geometry& geo = v.geometry();
+  const auto report = [&](double fraction) {
+    if (params.progress) params.progress(fraction);
+  };
+  const CentrelineGrid g = centreline_grid(v, params.cell_mm, params.threads);
+  report(0.3);  // the pass over every voxel; what follows works on cells
+  Centreline result;
+  if (g.size.x < 3 || g.size.y < 3 || g.size.z < 3) {
+    result.note = "the volume is too small for a lumen at this cell size";
+    return result;
+  }
+
+  const std::vector<std::uint8_t> kind = lumen_kinds(g, params);
+  std::vector<std::int32_t> label;
+  const std::vector<LumenComponent> comps = lumen_components(g, geo, kind, label);
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  const auto [keep, left_side, left_lung, left_small] = kept_components(comps, g, geo, params);
+  if (keep.empty()) {
+    result.note = comps.empty() ? "no air below " + std::to_string(int(params.air_hu)) + " HU: no lumen"
+                                : "no lumen component is left (" + std::to_string(left_side) + " touch the side faces, " +
+                                      std::to_string(left_lung) + " look like lung, " + std::to_string(left_small) +
+                                      " are smaller than " + std::to_string(params.min_volume_ml) + " ml)";
+    return result;
+  }
+
+  const std::vector<float> wall = wall_distance(g, kind);
 
   double cells_done = 0, cells_kept = 0;
   for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
   for (std::int32_t c : keep) {
-    const Component& comp = comps[std::size_t(c)];
+    const LumenComponent& comp = comps[std::size_t(c)];
     report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
     cells_done += double(comp.cells.size());
-    auto unit = [](std::uint32_t) { return 1.0f; };
-    // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
-    // puts it at the centre of a closed end's cap or of the face that cuts an open one
-    const auto far_from = [&](std::uint64_t from) {
-      const std::vector<float> d = geodesic(g, label, c, {from}, unit);
-      std::uint64_t best = from;
-      for (std::uint32_t i : comp.cells)
-        if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
-      return best;
-    };
-    const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
-    std::vector<std::uint32_t> parent;
-    const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
     std::vector<glm::dvec3> path;
     std::vector<float> radius;
-    for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-      path.push_back(geo.index_to_world(g.index_of(i)));
-      radius.push_back(wall[i]);
-      if (i == a) break;
-    }
+    component_path(g, geo, label, c, comp, wall, path, radius);
     if (path.size() < 3) continue;
-    // ends: where an end lies off the middle (a short or irregular segment), drop what lies
-    // nearer the wall than half the segment's median radius
-    std::vector<float> sorted_radius = radius;
-    std::nth_element(sorted_radius.begin(), sorted_radius.begin() + std::ptrdiff_t(sorted_radius.size() / 2), sorted_radius.end());
-    const float median_radius = sorted_radius[sorted_radius.size() / 2];
-    std::size_t lo = 0, hi = path.size() - 1;
-    while (lo + 2 < hi && radius[lo] < 0.5f * median_radius) ++lo;
-    while (hi > lo + 2 && radius[hi] < 0.5f * median_radius) --hi;
-    std::vector<glm::dvec3> trimmed(path.begin() + std::ptrdiff_t(lo), path.begin() + std::ptrdiff_t(hi) + 1);
-    // smooth over about two cells either side (the staircase of the grid), ends pinned
-    const std::vector<glm::dvec3> fine = resample_polyline(trimmed, 0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-    const auto half = std::ptrdiff_t(std::ceil(2.0 * (g.cell_mm.x + g.cell_mm.y + g.cell_mm.z) / 3.0 /
-                                               (0.5 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}))));
-    std::vector<glm::dvec3> smooth(fine.size());
-    for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(fine.size()); ++i) {
-      const std::ptrdiff_t w = std::min({half, i, std::ptrdiff_t(fine.size()) - 1 - i});
-      glm::dvec3 s(0.0);
-      for (std::ptrdiff_t k = -w; k <= w; ++k) s += fine[std::size_t(i + k)];
-      smooth[std::size_t(i)] = s / double(2 * w + 1);
-    }
-    std::vector<glm::dvec3> centred = resample_polyline(smooth, 1.0);
-    recentre(centred, v, params, 60.0, 2.5);
-    // light smoothing of the recentred points (their rays see folds and polyps), ends pinned
-    std::vector<glm::dvec3> evened = centred;
-    for (std::size_t i = 2; i + 2 < centred.size(); ++i)
-      evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
     CentrelineSegment seg;
-    seg.points_mm = resample_polyline(evened, params.point_spacing_mm);
+    seg.points_mm = smoothed_centreline(g, v, params, path, radius);
     for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
     seg.volume_ml = double(comp.cells.size()) * cell_ml;
     result.segments.push_back(std::move(seg));
@@ -6743,6 +6810,284 @@ struct UnionFind {
   void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
 };
 
+/// The stages of `measure_tagging`.
+template <class View>
+double voxel_hu(const View& view, std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+  const glm::u64vec3 n = view.size();
+  return view.rescale().to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
+}
+
+// the air and tissue peaks of the histogram, 10 HU bins over -1100..3100
+template <class View>
+void histogram_peaks(const View& view, TaggingMeasurement& m) {
+  const Rescale rs = view.rescale();
+  std::vector<std::uint64_t> h(420, 0);
+  const std::uint64_t count = view.voxel_count();
+  const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
+  for (std::uint64_t i = 0; i < count; i += stride) {
+    const double v = rs.to_hu(double(view.data()[i]));
+    if (!(v >= -1100 && v < 3100)) continue;
+    ++h[std::size_t((v + 1100) / 10)];
+  }
+  auto peak = [&](double lo, double hi) {
+    std::size_t best = 0;
+    std::uint64_t most = 0;
+    for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
+      if (h[b] > most) most = h[b], best = b;
+    return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
+  };
+  m.air_hu = peak(-1100, -600);
+  m.tissue_hu = peak(-30, 150);
+}
+
+// open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
+template <class View>
+void air_noise(const View& view, double air, TaggingMeasurement& m) {
+  const glm::u64vec3 n = view.size();
+  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) { return voxel_hu(view, x, y, z); };
+  std::vector<double> values;
+  const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
+  for (std::uint64_t z = 1; z + 1 < n.z; z += step)
+    for (std::uint64_t y = 1; y + 1 < n.y; y += step)
+      for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
+        bool open = true;
+        for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
+          for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
+            for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
+              open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
+        if (open) values.push_back(hu(x, y, z));
+      }
+  m.air_voxels = values.size();
+  if (values.size() >= 100) {
+    const double med = detail::quantile(values, 0.5);
+    for (double& v : values) v = std::abs(v - med);
+    m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
+  }
+}
+
+/// What a direction's columns hold: the edge candidates, and the fluid samples of their pools.
+struct EdgeScan {
+  std::vector<LevelCandidate> cands;
+  std::vector<float> fluid;
+};
+
+/// The axis of the columns and how their samples map to the volume.
+struct ColumnFrame {
+  int axis = 0, ua = 1, va = 2;
+  bool forward = true;      // samples run along +axis
+  std::uint64_t na = 0;     // samples per column
+  glm::dvec3 down{0.0};     // gravity
+};
+
+// One column along gravity (u, v): its air-over-fluid edges, each with the pool below it.
+inline void column_edges(const std::vector<double>& column, std::uint64_t u, std::uint64_t v, const ColumnFrame& cf, const Geometry& g,
+                         double air_edge, double bright, double tissue, EdgeScan& out) {
+  const int axis = cf.axis, ua = cf.ua, va = cf.va;
+  const bool forward = cf.forward;
+  const std::uint64_t na = cf.na;
+  const glm::dvec3& down = cf.down;
+  std::vector<LevelCandidate>& cands = out.cands;
+  std::vector<float>& fluid_samples = out.fluid;
+  std::int64_t last_air = -1000;
+  bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
+  for (std::uint64_t k = 0; k < na; ++k) {
+    const double c = column[k];
+    if (c < air_edge) {
+      if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
+      last_air = std::int64_t(k);
+      continue;
+    }
+    if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
+    if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
+    // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
+    // a wall with tagged material behind it (or bone under skin) dwells there
+    int in_band = 0;
+    for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
+    if (in_band > 1) continue;
+    // an edge from air into at least three voxels of tagged material
+    const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
+    std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
+    std::vector<double> hi;
+    for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
+    const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+    auto crossing = [&](double level) {
+      for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
+        if (column[j] >= level) {
+          const double d = column[j] - column[j - 1];
+          return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
+        }
+      return double(k);
+    };
+    LevelCandidate cand;
+    cand.u = u, cand.v = v;
+    const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
+    cand.x50 = crossing(A + 0.5 * (F - A));
+    cand.width = x90 - x10;
+    glm::dvec3 ci;
+    ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
+    ci[ua] = double(u), ci[va] = double(v);
+    cand.height = -glm::dot(g.index_to_world(ci), down);
+    // the pool below: from past the edge to where the fluid gives way to tissue
+    const double fall = 0.5 * (tissue + F);
+    std::uint64_t j = k;
+    while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
+    while (j < na && column[j] > fall) ++j;
+    cand.at_border = j >= na;
+    double end = double(j);
+    if (j < na && j > 0) {
+      const double d = column[j - 1] - column[j];
+      end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
+    }
+    cand.depth_mm = (end - cand.x50) * g.spacing[axis];
+    cand.fluid_begin = std::uint32_t(fluid_samples.size());
+    for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
+    cand.fluid_end = std::uint32_t(fluid_samples.size());
+    cands.push_back(cand);
+    k = j;  // on past the pool
+    last_air = -1000;
+  }
+}
+
+// Every column along gravity, walked in its direction: the edge candidates and their pools'
+// fluid. The columns of each v run in parallel, each into its own lists, joined in v order: the
+// same candidates in the same order as one pass over (v, u), on any number of threads.
+template <class View>
+EdgeScan edges_along(const View& view, const ColumnFrame& cf, double air_edge, double bright, double tissue, unsigned threads) {
+  const glm::u64vec3 n = view.size();
+  const int axis = cf.axis, ua = cf.ua, va = cf.va;
+  const std::uint64_t na = cf.na, nu = n[ua], nv = n[va];
+  std::vector<EdgeScan> slabs(nv);
+  // columns gathered `block` values of v at a time: along x (gravity along y) those are
+  // neighbours in memory, so each cache line is read once instead of once per column
+  constexpr std::uint64_t block = 16;
+  parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
+    const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
+    std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
+    for (std::uint64_t u = 0; u < nu; ++u) {
+      for (std::uint64_t k = 0; k < na; ++k)
+        for (std::uint64_t b = 0; b < vcount; ++b) {
+          glm::u64vec3 idx;
+          idx[axis] = cf.forward ? k : na - 1 - k;
+          idx[ua] = u, idx[va] = v0 + b;
+          gathered[b][k] = voxel_hu(view, idx.x, idx.y, idx.z);
+        }
+      for (std::uint64_t b = 0; b < vcount; ++b)
+        column_edges(gathered[b], u, v0 + b, cf, view.geometry(), air_edge, bright, tissue, slabs[v0 + b]);
+    }
+  });
+  EdgeScan all;
+  for (EdgeScan& slab : slabs) {
+    const auto offset = std::uint32_t(all.fluid.size());
+    for (LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
+    all.cands.insert(all.cands.end(), slab.cands.begin(), slab.cands.end());
+    all.fluid.insert(all.fluid.end(), slab.fluid.begin(), slab.fluid.end());
+    slab = {};
+  }
+  return all;
+}
+
+// Pools: edge candidates of neighbouring columns at nearly the same height (within `tol` mm),
+// as groups of candidate indices.
+inline std::vector<std::vector<std::uint32_t>> pools(const std::vector<LevelCandidate>& cands, std::uint64_t nu, std::uint64_t nv, double tol) {
+  UnionFind uf(cands.size());
+  std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
+  for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
+  for (std::uint32_t i = 0; i < cands.size(); ++i) {
+    const auto& c = cands[i];
+    for (int dv = -1; dv <= 0; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        if (dv == 0 && du >= 0) continue;
+        const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
+        if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
+        for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
+          if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
+      }
+  }
+  std::vector<std::vector<std::uint32_t>> groups(cands.size());
+  for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
+  return groups;
+}
+
+// The fluid levels (wide, flat pools), their brick map, and the edge, fluid and depth figures
+// over them, into m; returns the levels' area (mm^2).
+inline double measure_levels(const EdgeScan& scan, const std::vector<std::vector<std::uint32_t>>& groups, const Geometry& g,
+                             const ColumnFrame& cf, TaggingMeasurement& m) {
+  const glm::u64vec3 n = g.size;
+  const int axis = cf.axis, ua = cf.ua, va = cf.va;
+  const bool forward = cf.forward;
+  const std::uint64_t na = cf.na, nu = n[ua], nv = n[va];
+  const std::vector<LevelCandidate>& cands = scan.cands;
+  const std::vector<float>& fluid_samples = scan.fluid;
+  const double column_area = g.spacing[ua] * g.spacing[va];
+  m.brick_grid = (n + glm::u64vec3(m.brick - 1)) / glm::u64vec3(m.brick);
+  m.brick_level_mm.assign(m.brick_grid.x * m.brick_grid.y * m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
+  std::vector<double> widths, fluid, depths;
+  std::vector<std::uint64_t> marked;
+  double area_sum = 0;
+  for (const auto& grp : groups) {
+    if (grp.empty()) continue;
+    std::vector<double> heights;
+    for (std::uint32_t i : grp) heights.push_back(cands[i].height);
+    const double h50 = detail::quantile(heights, 0.5);
+    std::size_t flat = 0;
+    for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
+    FluidLevel level;
+    level.height_mm = h50;
+    level.columns = grp.size();
+    level.area_mm2 = double(grp.size()) * column_area;
+    level.flat_share = double(flat) / double(grp.size());
+    // a level is a wide, flat plane: stool tops are domes, coatings are thin
+    if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
+    for (std::uint32_t i : grp) {
+      const auto& c = cands[i];
+      level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
+      widths.push_back(c.width);
+      depths.push_back(c.depth_mm);
+      for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
+      glm::dvec3 ci;
+      ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
+      ci[ua] = double(c.u), ci[va] = double(c.v);
+      const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / m.brick;
+      const std::uint64_t bi = b.x + m.brick_grid.x * (b.y + m.brick_grid.y * b.z);
+      if (std::isnan(m.brick_level_mm[bi])) marked.push_back(bi);
+      m.brick_level_mm[bi] = float(h50);
+    }
+    area_sum += level.area_mm2;
+    m.levels.push_back(level);
+  }
+  // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
+  // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
+  const std::vector<float> core = m.brick_level_mm;
+  const glm::i64vec3 nb(m.brick_grid);
+  glm::i64vec3 reach(2);
+  reach[axis] = 1;
+  for (std::uint64_t bi : marked) {
+    const glm::i64vec3 b(std::int64_t(bi % m.brick_grid.x), std::int64_t((bi / m.brick_grid.x) % m.brick_grid.y),
+                         std::int64_t(bi / (m.brick_grid.x * m.brick_grid.y)));
+    for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
+      for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
+        for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
+          const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
+          if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
+          const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
+          if (std::isnan(m.brick_level_mm[qi])) m.brick_level_mm[qi] = core[bi];
+        }
+  }
+  m.edges = widths.size();
+  m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
+  m.edge_width_voxels = detail::quantile(widths, 0.5);
+  m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
+  m.edge_width_mm = m.edge_width_voxels * g.spacing[axis];
+  m.fluid_voxels = fluid.size();
+  m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
+  m.fluid_hu = detail::quantile(fluid, 0.5);
+  m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
+  m.pool_depth_mm = detail::quantile(depths, 0.5);
+  m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
+  if (m.levels.empty()) m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
+  return area_sum;
+}
+
 }  // namespace detail
 
 /// Measures the tagging of a volume (any voxel type, HU through its rescale). With `gravity`,
@@ -6753,56 +7098,13 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
   const auto view = const_view(volume);
   const Geometry& g = view.geometry();
   const glm::u64vec3 n = view.size();
-  const Rescale rs = view.rescale();
-  auto hu = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-    return rs.to_hu(double(view.data()[x + n.x * (y + n.y * z)]));
-  };
   TaggingMeasurement m;
 
-  // histogram peaks, 10 HU bins over -1100..3100
-  {
-    std::vector<std::uint64_t> h(420, 0);
-    const std::uint64_t count = view.voxel_count();
-    const std::uint64_t stride = std::max<std::uint64_t>(1, count / 4000000);
-    for (std::uint64_t i = 0; i < count; i += stride) {
-      const double v = rs.to_hu(double(view.data()[i]));
-      if (!(v >= -1100 && v < 3100)) continue;
-      ++h[std::size_t((v + 1100) / 10)];
-    }
-    auto peak = [&](double lo, double hi) {
-      std::size_t best = 0;
-      std::uint64_t most = 0;
-      for (std::size_t b = std::size_t((lo + 1100) / 10); b < std::size_t((hi + 1100) / 10); ++b)
-        if (h[b] > most) most = h[b], best = b;
-      return most ? -1100 + 10.0 * double(best) + 5.0 : std::numeric_limits<double>::quiet_NaN();
-    };
-    m.air_hu = peak(-1100, -600);
-    m.tissue_hu = peak(-30, 150);
-  }
+  detail::histogram_peaks(view, m);
   const double air = std::isfinite(m.air_hu) ? m.air_hu : -1000.0;
   const double tissue = std::isfinite(m.tissue_hu) ? m.tissue_hu : 40.0;
 
-  // open-air noise: voxels whose 3^3 neighbourhood stays within 250 HU of the air peak
-  {
-    std::vector<double> values;
-    const std::uint64_t step = std::max<std::uint64_t>(1, std::uint64_t(std::cbrt(double(view.voxel_count()) / 2e6)));
-    for (std::uint64_t z = 1; z + 1 < n.z; z += step)
-      for (std::uint64_t y = 1; y + 1 < n.y; y += step)
-        for (std::uint64_t x = 1; x + 1 < n.x; x += step) {
-          bool open = true;
-          for (std::uint64_t dz = 0; dz < 3 && open; ++dz)
-            for (std::uint64_t dy = 0; dy < 3 && open; ++dy)
-              for (std::uint64_t dx = 0; dx < 3 && open; ++dx)
-                open = std::abs(hu(x + dx - 1, y + dy - 1, z + dz - 1) - air) < 250.0;
-          if (open) values.push_back(hu(x, y, z));
-        }
-    m.air_voxels = values.size();
-    if (values.size() >= 100) {
-      const double med = detail::quantile(values, 0.5);
-      for (double& v : values) v = std::abs(v - med);
-      m.air_noise_sd_hu = 1.4826 * detail::quantile(values, 0.5);
-    }
-  }
+  detail::air_noise(view, air, m);
 
   // candidate directions: the index axes' world directions, both ways
   std::vector<glm::dvec3> directions;
@@ -6842,193 +7144,14 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
       continue;
     }
     r.m.axis = axis;
-    const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
-    const std::uint64_t na = n[axis], nu = n[ua], nv = n[va];
-    const bool forward = best_cos > 0;
-    // the columns of each v in parallel, each into its own lists, joined in v order below: the
-    // same candidates in the same order as one pass over (v, u), on any number of threads
-    struct Slab {
-      std::vector<detail::LevelCandidate> cands;
-      std::vector<float> fluid;
-    };
-    std::vector<Slab> slabs(nv);
-    // columns gathered `block` values of v at a time: along x (gravity along y) those are
-    // neighbours in memory, so each cache line is read once instead of once per column
-    constexpr std::uint64_t block = 16;
-    detail::parallel_for((nv + block - 1) / block, threads, [&](std::uint64_t vb) {
-      const std::uint64_t v0 = vb * block, vcount = std::min(block, nv - v0);
-      std::vector<std::vector<double>> gathered(vcount, std::vector<double>(na));
-      for (std::uint64_t u = 0; u < nu; ++u) {
-        for (std::uint64_t k = 0; k < na; ++k)
-          for (std::uint64_t b = 0; b < vcount; ++b) {
-            glm::u64vec3 idx;
-            idx[axis] = forward ? k : na - 1 - k;
-            idx[ua] = u, idx[va] = v0 + b;
-            gathered[b][k] = hu(idx.x, idx.y, idx.z);
-          }
-        for (std::uint64_t b = 0; b < vcount; ++b) {
-          const std::uint64_t v = v0 + b;
-          const std::vector<double>& column = gathered[b];
-          std::vector<detail::LevelCandidate>& cands = slabs[v].cands;
-          std::vector<float>& fluid_samples = slabs[v].fluid;
-          std::int64_t last_air = -1000;
-          bool enclosed = false;  // the air run began below a non-air sample: lumen, not outside the body
-          for (std::uint64_t k = 0; k < na; ++k) {
-            const double c = column[k];
-            if (c < air_edge) {
-              if (last_air != std::int64_t(k) - 1) enclosed = k > 0;
-              last_air = std::int64_t(k);
-              continue;
-            }
-            if (!(c > bright) || std::int64_t(k) - last_air > 8 || last_air < 0 || !enclosed || k + 2 >= na) continue;
-            if (!(column[k + 1] > bright && column[k + 2] > bright)) continue;
-            // a direct rise: an air-fluid edge crosses the soft-tissue band within one sample,
-            // a wall with tagged material behind it (or bone under skin) dwells there
-            int in_band = 0;
-            for (std::int64_t j = last_air + 1; j < std::int64_t(k); ++j) in_band += std::abs(column[std::size_t(j)] - tissue) < 100.0;
-            if (in_band > 1) continue;
-            // an edge from air into at least three voxels of tagged material
-            const std::uint64_t a0 = std::uint64_t(std::max<std::int64_t>(0, last_air - 2));
-            std::vector<double> lo(column.begin() + std::ptrdiff_t(a0), column.begin() + last_air + 1);
-            std::vector<double> hi;
-            for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
-            const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
-            auto crossing = [&](double level) {
-              for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
-                if (column[j] >= level) {
-                  const double d = column[j] - column[j - 1];
-                  return double(j - 1) + (d > 0 ? (level - column[j - 1]) / d : 1.0);
-                }
-              return double(k);
-            };
-            detail::LevelCandidate cand;
-            cand.u = u, cand.v = v;
-            const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-            cand.x50 = crossing(A + 0.5 * (F - A));
-            cand.width = x90 - x10;
-            glm::dvec3 ci;
-            ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
-            ci[ua] = double(u), ci[va] = double(v);
-            cand.height = -glm::dot(g.index_to_world(ci), down);
-            // the pool below: from past the edge to where the fluid gives way to tissue
-            const double fall = 0.5 * (tissue + F);
-            std::uint64_t j = k;
-            while (j < std::min(na, k + 5) && !(column[j] > fall)) ++j;
-            while (j < na && column[j] > fall) ++j;
-            cand.at_border = j >= na;
-            double end = double(j);
-            if (j < na && j > 0) {
-              const double d = column[j - 1] - column[j];
-              end = double(j - 1) + (d > 0 ? (column[j - 1] - fall) / d : 0.0);
-            }
-            cand.depth_mm = (end - cand.x50) * g.spacing[axis];
-            cand.fluid_begin = std::uint32_t(fluid_samples.size());
-            for (std::uint64_t s = std::uint64_t(std::ceil(x90)) + 1; s + 3 < j; ++s) fluid_samples.push_back(float(column[s]));
-            cand.fluid_end = std::uint32_t(fluid_samples.size());
-            cands.push_back(cand);
-            k = j;  // on past the pool
-            last_air = -1000;
-          }
-        }
-      }
-    });
-    std::vector<detail::LevelCandidate> cands;
-    std::vector<float> fluid_samples;
-    for (Slab& slab : slabs) {
-      const auto offset = std::uint32_t(fluid_samples.size());
-      for (detail::LevelCandidate& c : slab.cands) c.fluid_begin += offset, c.fluid_end += offset;
-      cands.insert(cands.end(), slab.cands.begin(), slab.cands.end());
-      fluid_samples.insert(fluid_samples.end(), slab.fluid.begin(), slab.fluid.end());
-      slab = {};
-    }
-
+    detail::ColumnFrame cf;
+    cf.axis = axis, cf.ua = (axis + 1) % 3, cf.va = (axis + 2) % 3;
+    cf.forward = best_cos > 0, cf.na = n[axis], cf.down = down;
+    const detail::EdgeScan scan = detail::edges_along(view, cf, air_edge, bright, tissue, threads);
+    const std::uint64_t nu = n[cf.ua], nv = n[cf.va];
     // pools: candidates of neighbouring columns at nearly the same height
-    detail::UnionFind uf(cands.size());
-    {
-      std::vector<std::vector<std::uint32_t>> by_column(nu * nv);
-      for (std::uint32_t i = 0; i < cands.size(); ++i) by_column[cands[i].u + nu * cands[i].v].push_back(i);
-      const double tol = 1.5 * g.spacing[axis];
-      for (std::uint32_t i = 0; i < cands.size(); ++i) {
-        const auto& c = cands[i];
-        for (int dv = -1; dv <= 0; ++dv)
-          for (int du = -1; du <= 1; ++du) {
-            if (dv == 0 && du >= 0) continue;
-            const std::int64_t uu = std::int64_t(c.u) + du, vv = std::int64_t(c.v) + dv;
-            if (uu < 0 || vv < 0 || uu >= std::int64_t(nu)) continue;
-            for (std::uint32_t o : by_column[std::uint64_t(uu) + nu * std::uint64_t(vv)])
-              if (std::abs(cands[o].height - c.height) < tol) uf.join(i, o);
-          }
-      }
-    }
-    std::vector<std::vector<std::uint32_t>> groups(cands.size());
-    for (std::uint32_t i = 0; i < cands.size(); ++i) groups[uf.find(i)].push_back(i);
-    const double column_area = g.spacing[ua] * g.spacing[va];
-    r.m.brick_grid = (n + glm::u64vec3(r.m.brick - 1)) / glm::u64vec3(r.m.brick);
-    r.m.brick_level_mm.assign(r.m.brick_grid.x * r.m.brick_grid.y * r.m.brick_grid.z, std::numeric_limits<float>::quiet_NaN());
-    std::vector<double> widths, fluid, depths;
-    std::vector<std::uint64_t> marked;
-    double area_sum = 0;
-    for (const auto& grp : groups) {
-      if (grp.empty()) continue;
-      std::vector<double> heights;
-      for (std::uint32_t i : grp) heights.push_back(cands[i].height);
-      const double h50 = detail::quantile(heights, 0.5);
-      std::size_t flat = 0;
-      for (double h : heights) flat += std::abs(h - h50) <= g.spacing[axis];
-      FluidLevel level;
-      level.height_mm = h50;
-      level.columns = grp.size();
-      level.area_mm2 = double(grp.size()) * column_area;
-      level.flat_share = double(flat) / double(grp.size());
-      // a level is a wide, flat plane: stool tops are domes, coatings are thin
-      if (level.area_mm2 < 30.0 || level.flat_share < 0.6) continue;
-      for (std::uint32_t i : grp) {
-        const auto& c = cands[i];
-        level.cut_by_border = level.cut_by_border || c.at_border || c.u == 0 || c.v == 0 || c.u + 1 == nu || c.v + 1 == nv;
-        widths.push_back(c.width);
-        depths.push_back(c.depth_mm);
-        for (std::uint32_t s = c.fluid_begin; s < c.fluid_end; ++s) fluid.push_back(fluid_samples[s]);
-        glm::dvec3 ci;
-        ci[axis] = forward ? c.x50 : double(na - 1) - c.x50;
-        ci[ua] = double(c.u), ci[va] = double(c.v);
-        const glm::u64vec3 b = glm::u64vec3(glm::clamp(ci, glm::dvec3(0.0), glm::dvec3(n - glm::u64vec3(1)))) / r.m.brick;
-        const std::uint64_t bi = b.x + r.m.brick_grid.x * (b.y + r.m.brick_grid.y * b.z);
-        if (std::isnan(r.m.brick_level_mm[bi])) marked.push_back(bi);
-        r.m.brick_level_mm[bi] = float(h50);
-      }
-      area_sum += level.area_mm2;
-      r.m.levels.push_back(level);
-    }
-    // reach the meniscus at the wall (where the pool is too shallow for an edge) and the
-    // iso-surface a voxel above the plane: dilate by two bricks across gravity, one along it
-    const std::vector<float> core = r.m.brick_level_mm;
-    const glm::i64vec3 nb(r.m.brick_grid);
-    glm::i64vec3 reach(2);
-    reach[axis] = 1;
-    for (std::uint64_t bi : marked) {
-      const glm::i64vec3 b(std::int64_t(bi % r.m.brick_grid.x), std::int64_t((bi / r.m.brick_grid.x) % r.m.brick_grid.y),
-                           std::int64_t(bi / (r.m.brick_grid.x * r.m.brick_grid.y)));
-      for (std::int64_t dz = -reach.z; dz <= reach.z; ++dz)
-        for (std::int64_t dy = -reach.y; dy <= reach.y; ++dy)
-          for (std::int64_t dx = -reach.x; dx <= reach.x; ++dx) {
-            const glm::i64vec3 q = b + glm::i64vec3(dx, dy, dz);
-            if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= nb.x || q.y >= nb.y || q.z >= nb.z) continue;
-            const std::uint64_t qi = std::uint64_t(q.x + nb.x * (q.y + nb.y * q.z));
-            if (std::isnan(r.m.brick_level_mm[qi])) r.m.brick_level_mm[qi] = core[bi];
-          }
-    }
-    r.m.edges = widths.size();
-    r.m.edge_width_voxels_p10 = detail::quantile(widths, 0.1);
-    r.m.edge_width_voxels = detail::quantile(widths, 0.5);
-    r.m.edge_width_voxels_p90 = detail::quantile(widths, 0.9);
-    r.m.edge_width_mm = r.m.edge_width_voxels * g.spacing[axis];
-    r.m.fluid_voxels = fluid.size();
-    r.m.fluid_hu_p10 = detail::quantile(fluid, 0.1);
-    r.m.fluid_hu = detail::quantile(fluid, 0.5);
-    r.m.fluid_hu_p90 = detail::quantile(fluid, 0.9);
-    r.m.pool_depth_mm = detail::quantile(depths, 0.5);
-    r.m.pool_depth_mm_max = depths.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(depths.begin(), depths.end());
-    if (r.m.levels.empty()) r.m.note = "no fluid level found (no wide, flat air-over-fluid edge along gravity)";
+    const auto groups = detail::pools(scan.cands, nu, nv, 1.5 * g.spacing[axis]);
+    const double area_sum = detail::measure_levels(scan, groups, g, cf, r.m);
     r.level_area = area_sum;
     if (r.level_area > best.level_area) best = std::move(r);
   }
@@ -9498,19 +9621,53 @@ struct ExtractionParams {
   std::function<void(double)> progress;
 };
 
-/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
-/// the lumen, or when no wall is found.
-template <class V>
-WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
-  const auto v = const_view(volume);
-  using T = typename decltype(v)::value_type;
-  const Geometry& g = v.geometry();
-  if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
-    throw Error("mesh", "gravity must be a finite non-zero vector");
+namespace detail {
+
+/// The stages of `extract_wall` (the file comment's numbers), over one volume and its resolved
+/// parameters.
+template <class T>
+class WallExtraction {
+public:
+  WallExtraction(const VolumeView<const T>& volume, const ExtractionParams& params) : v(volume), g(volume.geometry()), sampler(volume) {
+    if (!(glm::length(params.gravity) > 0.5) || !std::isfinite(glm::length(params.gravity)))
+      throw Error("mesh", "gravity must be a finite non-zero vector");
+    resolve(params);
+    n = v.size();
+    if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
+    nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
+    sizes[0] = nx, sizes[1] = ny, sizes[2] = nz;
+    slope = v.rescale().slope, intercept = v.rescale().intercept;
+    iso = float(q.iso_hu), second = float(q.second_iso_hu);
+    m = index_per_world<double>(g);
+    for (auto& b : box_lo) b[0] = nx, b[1] = ny, b[2] = nz;
+    for (auto& b : box_hi) b[0] = b[1] = b[2] = -1;
+  }
+
+  /// All the stages, reporting progress.
+  WallMesh run() {
+    field_at_voxels();
+    if (q.progress) q.progress(0.15);
+    find_lumen();
+    if (q.progress) q.progress(0.35);
+    WallMesh mesh;
+    lumen_box();
+    for (int surface = 0; surface < 2; ++surface) {
+      const std::size_t first_vertex = mesh.positions.size();
+      const float level = surface == 0 ? iso : second;
+      surface_nets(surface, level, mesh);
+      const std::vector<std::uint8_t> drop = refine_and_classify(surface, level, first_vertex, mesh);
+      drop_interface(first_vertex, drop, mesh);
+      if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
+    }
+    WallMesh out = compact(mesh);
+    if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+    return out;
+  }
+
+private:
   // the renderer's derived defaults and level map, from one tagging measurement
-  ExtractionParams q = params;
-  TaggingMeasurement tagging;
-  {
+  void resolve(const ExtractionParams& params) {
+    q = params;
     RenderParams r;
     r.iso_hu = q.iso_hu, r.second_iso_hu = q.second_iso_hu, r.tissue_hu = q.tissue_hu, r.edge_width_mm = q.edge_width_mm;
     r.classifier = q.classifier, r.gravity = q.gravity;
@@ -9520,166 +9677,165 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
     }
     q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
     q.classifier = r.classifier;
+    level_tolerance =
+        q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
   }
-  const double level_tolerance =
-      q.classifier.level_tolerance_voxels * (tagging.axis >= 0 ? g.spacing[tagging.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
-  const glm::u64vec3 n = v.size();
-  if (n.x < 2 || n.y < 2 || n.z < 2) throw Error("mesh", "the volume is too small for a surface (needs 2 voxels per axis)");
-  const auto nx = std::int64_t(n.x), ny = std::int64_t(n.y), nz = std::int64_t(n.z);
-  const CubicBSplineSampler<T, double> sampler(v);
-  const double slope = v.rescale().slope, intercept = v.rescale().intercept;
-  auto hu = [&](const glm::dvec3& i) { return slope * sampler.template sample<NeedValue>(i).value + intercept; };
+
+  [[nodiscard]] double hu(const glm::dvec3& i) const { return slope * sampler.template sample<NeedValue>(i).value + intercept; }
+  [[nodiscard]] float at(std::int64_t x, std::int64_t y, std::int64_t z) const { return f[std::size_t(x + nx * (y + ny * z))]; }
+
   // Runs a pass along each axis in turn over every line of voxels, as whole rows of x: along
   // x, one line at a time; along y (z), the rows of one z slab (one y) in order, so that every
   // load is contiguous. row_pass(rows, count, row_stride, width) gets `count` rows of `width`
   // values, row i at rows + i * row_stride, to filter along the rows' order (in place). `dim`
   // is the array's size: the volume's, or a box of it.
-  const std::int64_t sizes[3] = {nx, ny, nz};
-  auto for_each_axis = [&](auto* data, const std::int64_t* dim, auto&& line_pass, auto&& row_pass) {
+  template <class Data, class LinePass, class RowPass>
+  void for_each_axis(Data* data, const std::int64_t* dim, LinePass&& line_pass, RowPass&& row_pass) const {
     const std::int64_t w = dim[0], h = dim[1], d = dim[2];
     detail::parallel_for(std::uint64_t(h * d), q.threads, [&](std::uint64_t l) { line_pass(data + std::int64_t(l) * w, w); });
     detail::parallel_for(std::uint64_t(d), q.threads, [&](std::uint64_t z) { row_pass(data + std::int64_t(z) * w * h, h, w, w); });
     detail::parallel_for(std::uint64_t(h), q.threads, [&](std::uint64_t y) { row_pass(data + std::int64_t(y) * w, d, w * h, w); });
-  };
-  // 1. the field at voxel centres: the B-spline there is the separable (1, 4, 1) / 6 filter
-  //    with clamped borders, so three short passes give it exactly
-  std::vector<float> f(std::size_t(n.x * n.y * n.z));
-  for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
-  auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
-  for_each_axis(
-      f.data(), sizes,
-      [&](float* line, std::int64_t len) {
-        float prev = line[0], cur = line[0];
-        for (std::int64_t k = 0; k < len; ++k) {
-          const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
-          line[k] = smooth(prev, cur, next);
-          prev = cur, cur = next;
-        }
-      },
-      [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
-        // the rows before and at k as they were, since row k - 1 is overwritten by then
-        std::vector<float> prev(rows, rows + width), cur(prev);
-        for (std::int64_t k = 0; k < count; ++k) {
-          float* out = rows + k * stride;
-          const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
-          for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
-          prev.swap(cur);
-          std::copy(next, next + width, cur.begin());
-        }
-      });
-  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return f[std::size_t(x + nx * (y + ny * z))]; };
-  if (q.progress) q.progress(0.15);
-  // 2. the lumen: air from the seed, then tagged material next to that air
-  const glm::dvec3 si = g.world_to_index(q.seed);
-  if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
-  const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
-  std::vector<std::uint8_t> lumen(f.size(), 0);  // 1 air, 2 tagged
-  // the bounding box of the voxels of each mark, inclusive
-  std::int64_t box_lo[3][3] = {{nx, ny, nz}, {nx, ny, nz}, {nx, ny, nz}}, box_hi[3][3] = {{-1, -1, -1}, {-1, -1, -1}, {-1, -1, -1}};
-  const float iso = float(q.iso_hu), second = float(q.second_iso_hu);
-  // The connected set does not depend on the order of the visits: a stack of voxel indices
-  // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
-  auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
-    const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
-    auto visit = [&](std::size_t k) {
-      if (lumen[k] || !accept(f[k])) return;
-      lumen[k] = mark;
-      stack.push_back(k);
-    };
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
-      const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
-      for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
-      if (x > 0) visit(k - sx);
-      if (x + 1 < std::size_t(nx)) visit(k + sx);
-      if (y > 0) visit(k - sy);
-      if (y + 1 < std::size_t(ny)) visit(k + sy);
-      if (z > 0) visit(k - sz);
-      if (z + 1 < std::size_t(nz)) visit(k + sz);
-    }
-  };
-  const float seed_value = at(s0.x, s0.y, s0.z);
-  if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
-  std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
-  lumen[queue.front()] = seed_value < iso ? 1 : 2;
-  if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
-  else fill(queue, 2, [&](float x) { return x > second; });
-  // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
-  // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
-  // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
-    if (box_hi[have][0] < 0) continue;  // none of it yet
-    std::int64_t lo[3], dim[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
-      dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - lo[a] + 1;
-    }
-    auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return std::size_t(x + lo[0] + nx * (y + lo[1] + ny * (z + lo[2])));
-    };
-    std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
+  }
+
+  // 1. the field at voxel centres
+  void field_at_voxels() {
+    // the B-spline there is the separable (1, 4, 1) / 6 filter with clamped borders, so three
+    // short passes give it exactly
+    f.assign(std::size_t(n.x * n.y * n.z), 0.0f);
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = float(slope * double(v.data()[i]) + intercept);
+    auto smooth = [](float a, float b, float c) { return (a + 4.0f * b + c) * (1.0f / 6.0f); };
     for_each_axis(
-        near.data(), dim,
-        [&](std::uint8_t* line, std::int64_t len) {
-          std::vector<std::uint8_t> in(line, line + len);
-          int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+        f.data(), sizes,
+        [&](float* line, std::int64_t len) {
+          float prev = line[0], cur = line[0];
           for (std::int64_t k = 0; k < len; ++k) {
-            if (k + 3 < len) count += in[std::size_t(k + 3)];
-            if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
-            line[k] = count > 0;
+            const float next = line[std::min<std::int64_t>(k + 1, len - 1)];
+            line[k] = smooth(prev, cur, next);
+            prev = cur, cur = next;
           }
         },
-        [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
-          // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
-          // they were in a ring of 4, since they are overwritten by then
-          std::vector<std::uint16_t> count(std::size_t(width), 0);
-          std::vector<std::uint8_t> ring(std::size_t(4 * width));
-          auto row = [&](std::int64_t k) { return rows + k * stride; };
-          for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
-            for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
-          for (std::int64_t k = 0; k < count_rows; ++k) {
-            std::uint8_t* out = row(k);
-            std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
-            const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
-            for (std::int64_t x = 0; x < width; ++x) {
-              int c = count[std::size_t(x)];
-              if (k + 3 < count_rows) c += row(k + 3)[x];
-              if (leaving) c -= leaving[x];
-              count[std::size_t(x)] = std::uint16_t(c);
-              kept[x] = out[x];
-              out[x] = c > 0;
-            }
+        [&](float* rows, std::int64_t count, std::int64_t stride, std::int64_t width) {
+          // the rows before and at k as they were, since row k - 1 is overwritten by then
+          std::vector<float> prev(rows, rows + width), cur(prev);
+          for (std::int64_t k = 0; k < count; ++k) {
+            float* out = rows + k * stride;
+            const float* next = rows + std::min<std::int64_t>(k + 1, count - 1) * stride;  // not yet overwritten
+            for (std::int64_t x = 0; x < width; ++x) out[x] = smooth(prev[std::size_t(x)], cur[std::size_t(x)], next[x]);
+            prev.swap(cur);
+            std::copy(next, next + width, cur.begin());
           }
         });
-    std::vector<std::size_t> next;
-    for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
-      for (std::int64_t y = 0; y < dim[1]; ++y)
-        for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
-          const std::size_t k = global(x, y, z);
-          const float fv = f[k];
-          if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
-          lumen[k] = want;
-          next.push_back(k);
-        }
-    fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
-  }
-  if (q.progress) q.progress(0.35);
+}
+
+  // 2. the lumen
+  void find_lumen() {
+    // air from the seed, then tagged material next to that air
+    const glm::dvec3 si = g.world_to_index(q.seed);
+    if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
+    const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
+    lumen.assign(f.size(), 0);  // 1 air, 2 tagged
+    // The connected set does not depend on the order of the visits: a stack of voxel indices
+    // (each marked when pushed), the neighbours found by offsets, borders by the coordinates.
+    auto fill = [&](std::vector<std::size_t>& stack, std::uint8_t mark, auto&& accept) {
+      const std::size_t sx = 1, sy = std::size_t(nx), sz = std::size_t(nx * ny);
+      auto visit = [&](std::size_t k) {
+        if (lumen[k] || !accept(f[k])) return;
+        lumen[k] = mark;
+        stack.push_back(k);
+      };
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        const std::size_t x = k % sy, y = (k / sy) % std::size_t(ny), z = k / sz;
+        const std::int64_t c[3] = {std::int64_t(x), std::int64_t(y), std::int64_t(z)};
+        for (int a = 0; a < 3; ++a) box_lo[mark][a] = std::min(box_lo[mark][a], c[a]), box_hi[mark][a] = std::max(box_hi[mark][a], c[a]);
+        if (x > 0) visit(k - sx);
+        if (x + 1 < std::size_t(nx)) visit(k + sx);
+        if (y > 0) visit(k - sy);
+        if (y + 1 < std::size_t(ny)) visit(k + sy);
+        if (z > 0) visit(k - sz);
+        if (z + 1 < std::size_t(nz)) visit(k + sz);
+      }
+    };
+    const float seed_value = at(s0.x, s0.y, s0.z);
+    if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
+    std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
+    lumen[queue.front()] = seed_value < iso ? 1 : 2;
+    if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
+    else fill(queue, 2, [&](float x) { return x > second; });
+    // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
+    // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
+    // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::uint8_t have = pass == 0 ? 1 : 2, want = pass == 0 ? 2 : 1;
+      if (box_hi[have][0] < 0) continue;  // none of it yet
+      std::int64_t near_lo[3], dim[3];
+      for (int a = 0; a < 3; ++a) {
+        near_lo[a] = std::max<std::int64_t>(box_lo[have][a] - 3, 0);
+        dim[a] = std::min<std::int64_t>(box_hi[have][a] + 3, sizes[a] - 1) - near_lo[a] + 1;
+      }
+      auto global = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return std::size_t(x + near_lo[0] + nx * (y + near_lo[1] + ny * (z + near_lo[2])));
+      };
+      std::vector<std::uint8_t> near(std::size_t(dim[0] * dim[1] * dim[2]));
+      for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+        for (std::int64_t y = 0; y < dim[1]; ++y)
+          for (std::int64_t x = 0; x < dim[0]; ++x, ++i) near[std::size_t(i)] = lumen[global(x, y, z)] == have;
+      for_each_axis(
+          near.data(), dim,
+          [&](std::uint8_t* line, std::int64_t len) {
+            std::vector<std::uint8_t> in(line, line + len);
+            int count = 0;  // set voxels in the window [k - 3, k + 3], slid along the line
+            for (std::int64_t k = 0; k < std::min<std::int64_t>(3, len); ++k) count += in[std::size_t(k)];
+            for (std::int64_t k = 0; k < len; ++k) {
+              if (k + 3 < len) count += in[std::size_t(k + 3)];
+              if (k - 4 >= 0) count -= in[std::size_t(k - 4)];
+              line[k] = count > 0;
+            }
+          },
+          [&](std::uint8_t* rows, std::int64_t count_rows, std::int64_t stride, std::int64_t width) {
+            // per x, set rows in the window [k - 3, k + 3]; the rows that leave it are kept as
+            // they were in a ring of 4, since they are overwritten by then
+            std::vector<std::uint16_t> count(std::size_t(width), 0);
+            std::vector<std::uint8_t> ring(std::size_t(4 * width));
+            auto row = [&](std::int64_t k) { return rows + k * stride; };
+            for (std::int64_t k = 0; k < std::min<std::int64_t>(3, count_rows); ++k)
+              for (std::int64_t x = 0; x < width; ++x) count[std::size_t(x)] = std::uint16_t(count[std::size_t(x)] + row(k)[x]);
+            for (std::int64_t k = 0; k < count_rows; ++k) {
+              std::uint8_t* out = row(k);
+              std::uint8_t* kept = ring.data() + (k % 4) * width;  // row k as it was, which leaves at k + 4
+              const std::uint8_t* leaving = k - 4 >= 0 ? kept : nullptr;
+              for (std::int64_t x = 0; x < width; ++x) {
+                int c = count[std::size_t(x)];
+                if (k + 3 < count_rows) c += row(k + 3)[x];
+                if (leaving) c -= leaving[x];
+                count[std::size_t(x)] = std::uint16_t(c);
+                kept[x] = out[x];
+                out[x] = c > 0;
+              }
+            }
+          });
+      std::vector<std::size_t> next;
+      for (std::int64_t z = 0, i = 0; z < dim[2]; ++z)
+        for (std::int64_t y = 0; y < dim[1]; ++y)
+          for (std::int64_t x = 0; x < dim[0]; ++x, ++i) {
+            const std::size_t k = global(x, y, z);
+            const float fv = f[k];
+            if (lumen[k] || !near[std::size_t(i)] || !(want == 2 ? fv > second : fv < iso)) continue;
+            lumen[k] = want;
+            next.push_back(k);
+          }
+      fill(next, want, [&](float x) { return want == 2 ? x > second : x < iso; });
+    }
+}
+
   // 3. surface nets over the cells that touch the lumen, once per threshold, within the
   //    lumen's bounding box
-  std::int64_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
-  for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
-  WallMesh mesh;
-  const glm::dmat3 m = index_per_world<double>(g);
-  for (int surface = 0; surface < 2; ++surface) {
-    const float level = surface == 0 ? iso : second;
+  void lumen_box() {
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(box_lo[1][a], box_lo[2][a]), hi[a] = std::max(box_hi[1][a], box_hi[2][a]);
+    for (int a = 0; a < 3; ++a) lo[a] = std::max<std::int64_t>(lo[a] - 1, 0), hi[a] = std::min<std::int64_t>(hi[a] + 1, sizes[a] - 1);
+}
+  void surface_nets(int surface, float level, WallMesh& mesh) const {
     // the vertex of each cell, kept for two slabs of cells: the faces at z join cells of z and
     // z - 1, so slab by slab, vertices then faces, needs no more (and lists both in z order)
     const std::size_t slab = std::size_t((nx - 1) * (ny - 1));
@@ -9687,7 +9843,6 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
     auto cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       return std::size_t(z & 1) * slab + std::size_t(x + (nx - 1) * y);
     };
-    const std::size_t first_vertex = mesh.positions.size();
     const bool mirrored = glm::determinant(g.direction) < 0;
     for (std::int64_t z = lo[2]; z + 1 < nz && z <= hi[2]; ++z) {
       std::fill_n(vertex_of.begin() + std::ptrdiff_t(std::size_t(z & 1) * slab), slab, -1);
@@ -9754,7 +9909,11 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
           }
         }
     }
-    // 4. refine the new vertices onto the iso-surface, and 5. classify them
+  }
+
+  // 4. refine the new vertices onto the iso-surface, and 5. classify them: the vertices whose
+  // faces are the air-fluid interface
+  [[nodiscard]] std::vector<std::uint8_t> refine_and_classify(int surface, float level, std::size_t first_vertex, WallMesh& mesh) const {
     const std::size_t count = mesh.positions.size() - first_vertex;
     mesh.normals.resize(mesh.positions.size());
     mesh.k1.resize(mesh.positions.size());
@@ -9839,6 +9998,10 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       }
     });
     for (double e : errors) mesh.max_iso_error_hu = std::max(mesh.max_iso_error_hu, e);
+    return drop;
+  }
+
+  static void drop_interface(std::size_t first_vertex, const std::vector<std::uint8_t>& drop, WallMesh& mesh) {
     std::vector<glm::uvec3> kept;
     kept.reserve(mesh.triangles.size());
     for (const glm::uvec3& t : mesh.triangles) {
@@ -9848,29 +10011,58 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
       if (!bad) kept.push_back(t);
     }
     mesh.triangles.swap(kept);
-    if (q.progress) q.progress(surface == 0 ? 0.65 : 0.95);
   }
-  // drop vertices no face uses
-  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
-  std::int64_t next = 0;
-  for (const auto& t : mesh.triangles)
-    for (int c = 0; c < 3; ++c)
-      if (remap[t[c]] < 0) remap[t[c]] = next++;
-  WallMesh out;
-  out.max_iso_error_hu = mesh.max_iso_error_hu;
-  const auto used = std::size_t(next);
-  out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
-  out.wall.resize(used), out.reconstructed.resize(used);
-  for (std::size_t i = 0; i < remap.size(); ++i) {
-    if (remap[i] < 0) continue;
-    const auto j = std::size_t(remap[i]);
-    out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
-    out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
-  }
-  for (const auto& t : mesh.triangles)
-    out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
-  if (out.triangles.empty()) throw Error("mesh", "no colon wall found around the seed (is the seed in the lumen?)");
+
+  // the vertices that some face uses, renumbered in order
+  [[nodiscard]] static WallMesh compact(const WallMesh& mesh) {
+    std::vector<std::int64_t> remap(mesh.positions.size(), -1);
+    std::int64_t next = 0;
+    for (const auto& t : mesh.triangles)
+      for (int c = 0; c < 3; ++c)
+        if (remap[t[c]] < 0) remap[t[c]] = next++;
+    WallMesh out;
+    out.max_iso_error_hu = mesh.max_iso_error_hu;
+    const auto used = std::size_t(next);
+    out.positions.resize(used), out.normals.resize(used), out.k1.resize(used), out.k2.resize(used), out.p.resize(used);
+    out.wall.resize(used), out.reconstructed.resize(used);
+    for (std::size_t i = 0; i < remap.size(); ++i) {
+      if (remap[i] < 0) continue;
+      const auto j = std::size_t(remap[i]);
+      out.positions[j] = mesh.positions[i], out.normals[j] = mesh.normals[i], out.k1[j] = mesh.k1[i], out.k2[j] = mesh.k2[i];
+      out.p[j] = mesh.p[i], out.wall[j] = mesh.wall[i], out.reconstructed[j] = mesh.reconstructed[i];
+    }
+    for (const auto& t : mesh.triangles)
+      out.triangles.emplace_back(std::uint32_t(remap[t.x]), std::uint32_t(remap[t.y]), std::uint32_t(remap[t.z]));
   return out;
+  }
+
+  VolumeView<const T> v;
+  Geometry g;
+  ExtractionParams q;
+  TaggingMeasurement tagging;
+  double level_tolerance = 0;
+  CubicBSplineSampler<T, double> sampler;
+  glm::u64vec3 n{0};
+  std::int64_t nx = 0, ny = 0, nz = 0, sizes[3] = {0, 0, 0};
+  double slope = 1, intercept = 0;
+  float iso = 0, second = 0;
+  glm::dmat3 m{1.0};
+  std::vector<float> f;              // the field (HU) at voxel centres
+  std::vector<std::uint8_t> lumen;   // per voxel: 0, 1 air, 2 tagged
+  // the bounding box of the voxels of each mark, inclusive
+  std::int64_t box_lo[3][3], box_hi[3][3];
+  std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the cells' box (lumen_box)
+};
+
+}  // namespace detail
+
+/// Extracts the cleansed colon wall; throws `Error` when the seed is outside the volume or not in
+/// the lumen, or when no wall is found.
+template <class V>
+WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
+  const auto v = const_view(volume);
+  using T = typename decltype(v)::value_type;
+  return detail::WallExtraction<T>(v, params).run();
 }
 
 }  // namespace endocast

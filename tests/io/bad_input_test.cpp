@@ -318,6 +318,31 @@ TEST(BadInput, DataFilesOutsideTheHeadersFolderNeedPermission) {
   EXPECT_NO_THROW((void)read_volume(dir / "in" / "sub.nhdr"));
 }
 
+// A data file simply missing from the header's own folder is reported as missing, whether the
+// header names one file, a list or a pattern; the checks that need the file system run file by
+// file as they are read, so a pattern of 100,000 names fails at its first missing file.
+TEST(BadInput, AMissingDataFileInTheHeadersFolderIsReportedAsMissing) {
+  const auto dir = temp_dir();
+  const std::string head = nrrd_head + "sizes: 2 2 2\n";
+  write_file(dir / "one.nhdr", head + "data file: absent.raw\n");
+  write_file(dir / "list.nhdr", head + "data file: LIST\nabsent0.raw\nabsent1.raw\n");
+  write_file(dir / "pattern.nhdr", head + "data file: absent%d.raw 1 2 1\n");
+  write_file(dir / "million.nhdr", nrrd_head + "sizes: 100 1000 1000\ndata file: s%d.raw 1 100000 1\n");
+  for (const char* h : {"one.nhdr", "list.nhdr", "pattern.nhdr", "million.nhdr"})
+    for (const bool allow : {false, true}) {
+      ReadOptions options;
+      options.allow_external_data = allow;
+      try {
+        (void)read_volume(dir / h, options);
+        ADD_FAILURE() << h << " was read";
+      } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(what.find("outside the header's folder"), std::string::npos) << h << ": " << what;
+        EXPECT_NE(what.find(h[0] == 'm' ? "s1.raw" : "absent"), std::string::npos) << h << ": " << what;
+      }
+    }
+}
+
 TEST(BadInput, CompressedDataMustEndWithTheVoxels) {
   const auto dir = temp_dir();
   // a detached gzip data file that inflates to more than the sizes: the voxels would be read

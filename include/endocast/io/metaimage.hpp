@@ -242,14 +242,11 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& file) {
     const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
-    std::error_code ec;
-    if (std::filesystem::equivalent(data, path, ec) && !ec)
-      throw Error(name, "the data file '" + file + "' is this header itself (write LOCAL for attached data)");
-    h.data.push_back({data, 0, 0, header_size});
+    h.data.push_back({data, 0, 0, header_size, true, options.allow_external_data});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (value == "LOCAL") {
-    h.data.push_back({path, pos, 0, 0});
+    h.data.push_back({path, pos, 0, 0, false, true});
   } else if (!tokens.empty() && tokens[0] == "LIST") {
     if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
     if (list_files.size() > rows)
@@ -270,13 +267,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
 /// Reads a `.mha` or `.mhd` volume.
 inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const MetaImageHeader h = read_metaimage_header(path, options);
-  try {
-    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
-  } catch (const Error& e) {
-    // a fault in a data file names the header the user opened as well
-    if (e.file().empty() || e.file() == path.string()) throw;
-    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
-  }
+  return detail::read_header_voxels(h, path);
 }
 
 /// How `write_metaimage` stores the voxels.
@@ -336,24 +327,7 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
         if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
       return false;
     });
-  AtomicOutputFile head(path);
-  head.write(header);
-  if (!detached) {
-    write_data(head);
-    head.commit();
-    return;
-  }
-  AtomicOutputFile data(data_path);
-  write_data(data);
-  head.close();
-  data.commit();
-  try {
-    head.commit();
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(data_path, ec);
-    throw;
-  }
+  write_header_and_data(path, header, detached ? &data_path : nullptr, write_data);
 }
 
 /// Convenience overloads: an owning volume, or a mutable view.

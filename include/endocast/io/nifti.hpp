@@ -467,7 +467,7 @@ inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions
   const NiftiDatatype dt = nifti_datatype(h.datatype, name);
   const std::uint64_t data_bytes = h.geometry.voxel_count() * dt.bytes;  // checked by read_nifti_header
   if (!h.compressed)
-    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0}}, Encoding::Raw, h.endian, name);
+    return read_any_voxels(dt.stored, h.geometry, h.rescale, {{path, h.vox_offset, 0, 0, false, true}}, Encoding::Raw, h.endian, name);
 
   if (!zlib_available) no_zlib(name);
   InputFile in(path);

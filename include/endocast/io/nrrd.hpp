@@ -76,15 +76,6 @@ inline StoredType nrrd_type(const std::string& value, const std::string& file) {
   throw Error(file, "unknown voxel type '" + std::string(trim(value)) + "'");
 }
 
-inline const char* nrrd_type_name(VoxelType t) {
-  switch (t) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Float32: return "float";
-  }
-  return "?";
-}
 
 inline Encoding nrrd_encoding(const std::string& value, const std::string& file) {
   const std::string e = lower(trim(value));
@@ -294,17 +285,14 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
   if (data_key.empty()) {
     if (!blank_line)
       throw Error(name, "no 'data file' field and no blank line before attached data");
-    h.data.push_back({path, pos, line_skip, byte_skip});
+    h.data.push_back({path, pos, line_skip, byte_skip, false, true});
     return h;
   }
   const std::string value = fields[data_key];
   const auto tokens = split_ws(value);
   auto add = [&](const std::string& f) {
     const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
-    std::error_code ec;
-    if (std::filesystem::equivalent(data, path, ec) && !ec)
-      throw Error(name, "the data file '" + f + "' is this header itself");
-    h.data.push_back({data, 0, line_skip, byte_skip});
+    h.data.push_back({data, 0, line_skip, byte_skip, true, options.allow_external_data});
   };
   const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
   if (!tokens.empty() && tokens[0] == "LIST") {
@@ -326,13 +314,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
 /// Reads a `.nrrd` or `.nhdr` volume.
 inline AnyVolume read_nrrd(const std::filesystem::path& path, const ReadOptions& options = {}) {
   const NrrdHeader h = read_nrrd_header(path, options);
-  try {
-    return detail::read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
-  } catch (const Error& e) {
-    // a fault in a data file names the header the user opened as well
-    if (e.file().empty() || e.file() == path.string()) throw;
-    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
-  }
+  return detail::read_header_voxels(h, path);
 }
 
 /// How `write_nrrd` stores the voxels.
@@ -358,7 +340,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   const auto& g = volume.geometry();
 
   std::string header = "NRRD0004\n# written by endocast\n";
-  header += std::string("type: ") + nrrd_type_name(volume.type()) + "\n";
+  header += "type: " + std::string(voxel_type_name(volume.type())) + "\n";  // NRRD's names are endocast's
   header += "dimension: 3\n";
   if (g.has_patient_frame()) header += std::string("space: ") + lps_space + "\n";
   else if (lower(g.space) == "3d-right-handed" || lower(g.space) == "3d-left-handed") header += "space: " + g.space + "\n";
@@ -395,26 +377,10 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
         if (std::error_code ec; std::filesystem::equivalent(d.file, data_path, ec)) return true;
       return false;
     });
-  AtomicOutputFile head(path);
-  head.write(header);
-  if (detached) {
-    AtomicOutputFile data(data_path);
-    if (gz) data.write(packed.data(), packed.size());
-    else write_voxels(data, volume.data(), volume.voxel_count(), options.endian);
-    head.close();
-    data.commit();
-    try {
-      head.commit();
-    } catch (...) {
-      std::error_code ec;
-      std::filesystem::remove(data_path, ec);
-      throw;
-    }
-    return;
-  }
-  if (gz) head.write(packed.data(), packed.size());
-  else write_voxels(head, volume.data(), volume.voxel_count(), options.endian);
-  head.commit();
+  write_header_and_data(path, header, detached ? &data_path : nullptr, [&](AtomicOutputFile& out) {
+    if (gz) out.write(packed.data(), packed.size());
+    else write_voxels(out, volume.data(), volume.voxel_count(), options.endian);
+  });
 }
 
 /// Writes a 2D float image (a screen buffer, not a volume) as an attached raw little-endian NRRD

@@ -41,7 +41,7 @@ inline AnyVolume read_raw(const std::filesystem::path& path, const RawLayout& la
     throw Error(name, "file has " + std::to_string(have) + " bytes, but the stated layout needs " +
                           std::to_string(need));
   return detail::read_any_voxels(layout.type, layout.geometry, layout.rescale,
-                                 {{path, 0, 0, static_cast<std::int64_t>(layout.header_bytes)}},
+                                 {{path, 0, 0, static_cast<std::int64_t>(layout.header_bytes), false, true}},
                                  Encoding::Raw, layout.endian, name);
 }
 

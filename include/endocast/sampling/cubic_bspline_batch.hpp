@@ -106,16 +106,6 @@ inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi
   first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
   second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
 }
-template <class T>
-inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
-  vf r;
-  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
-  return r;
-}
-template <class T>
-inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
-  first = gather(d, i), second = gather(d, i + 1);
-}
 #define ENDOCAST_INSIDE_BATCH_LANES 1
 #include "detail/bspline_lanes.inl"
 #undef ENDOCAST_INSIDE_BATCH_LANES
@@ -148,16 +138,6 @@ inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi
   const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
   first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
   second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
-}
-template <class T>
-inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
-  vf r;
-  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
-  return r;
-}
-template <class T>
-inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
-  first = gather(d, i), second = gather(d, i + 1);
 }
 #define ENDOCAST_INSIDE_BATCH_LANES 1
 #include "detail/bspline_lanes.inl"

@@ -35,33 +35,53 @@ inline bool next_line(const std::string& text, std::size_t& pos, std::string& li
   return true;
 }
 
+/// Refuses a data file that leaves the header's folder: an `Error` naming the header (`file`)
+/// and the data file, since an untrusted header must not make a reader copy /etc/passwd into a
+/// volume.
+[[noreturn]] inline void refuse_outside(const std::filesystem::path& header, const std::string& name, const std::string& file) {
+  throw Error(file.empty() ? header.string() : file,
+              "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
+              "(ReadOptions::allow_external_data) if that is meant");
+}
+
 /// Resolves a data file name against the folder of the header that names it. Unless
-/// `allow_external` is set, a name that leaves that folder (absolute, `..` out of it, or a
-/// symbolic link out of it) is an `Error` naming the header (`file`) and the data file: an
-/// untrusted header must not make a reader copy /etc/passwd into a volume.
+/// `allow_external` is set, a name that leaves that folder by its spelling (absolute, or `..`
+/// out of it) is refused (`refuse_outside`). What needs the file system (a symbolic link out of
+/// the folder, the header itself as its data) is checked when the file is read
+/// (`check_data_file`), so that a pattern of a million names costs nothing before its first file.
 inline std::filesystem::path resolve_beside(const std::filesystem::path& header, const std::string& name,
                                             bool allow_external = true, const std::string& file = {}) {
   namespace fs = std::filesystem;
   const fs::path p(name);
-  const fs::path folder = header.parent_path();
-  const fs::path resolved = p.is_absolute() ? p : folder / p;
+  const fs::path resolved = p.is_absolute() ? p : header.parent_path() / p;
   if (allow_external) return resolved;
-  auto refuse = [&] {
-    throw Error(file.empty() ? header.string() : file,
-                "data file '" + name + "' lies outside the header's folder; pass --allow-external-data "
-                "(ReadOptions::allow_external_data) if that is meant");
-  };
-  if (p.is_absolute()) refuse();
+  if (p.is_absolute()) refuse_outside(header, name, file);
+  if (name.find("..") == std::string::npos) return resolved;  // cannot leave the folder by its spelling
   const fs::path rel = p.lexically_normal();
-  if (!rel.empty() && *rel.begin() == "..") refuse();
-  // a symbolic link (the file or a folder on its way) that points out of the folder
+  if (!rel.empty() && *rel.begin() == "..") refuse_outside(header, name, file);
+  return resolved;
+}
+
+/// The checks of a detached data file that need the file system, made just before it is read:
+/// it is not the header (`header_path`, which names it) itself, and (unless `allow_external`) no
+/// symbolic link (the file or a folder on its way) takes it out of the header's folder. A
+/// missing file passes: opening it then says so.
+inline void check_data_file(const std::string& header_path, const std::filesystem::path& data, bool allow_external) {
+  namespace fs = std::filesystem;
+  const fs::path header(header_path), folder = header.parent_path();
+  const std::string name = data.is_absolute() ? data.string() : data.lexically_relative(folder).string();
   std::error_code ec;
-  const fs::path real = fs::weakly_canonical(resolved, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  if (fs::equivalent(data, header, ec) && !ec) {
+    const std::string ext = lower(header.extension().string());
+    throw Error(header_path, "the data file '" + name + "' is this header itself" +
+                                 (ext == ".mhd" || ext == ".mha" ? " (write LOCAL for attached data)" : ""));
+  }
+  if (allow_external) return;
+  const fs::path real = fs::weakly_canonical(data, ec), base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
   if (!ec) {
     const fs::path inside = real.lexically_relative(base);
-    if (inside.empty() || *inside.begin() == "..") refuse();
+    if (inside.empty() || *inside.begin() == "..") refuse_outside(header, name, header_path);
   }
-  return resolved;
 }
 
 /// A detached write may replace an existing data file only when the header it replaces names

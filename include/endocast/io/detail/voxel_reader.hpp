@@ -18,6 +18,7 @@
 #include "../../detail/checked.hpp"
 #include "../../detail/config.hpp"
 #include "file_io.hpp"
+#include "header_text.hpp"
 #include "../../detail/text.hpp"
 #include "bzip2_codec.hpp"
 #include "zlib_codec.hpp"
@@ -30,6 +31,10 @@ struct DataSource {
   std::uint64_t start = 0;      // byte offset where skipping begins (end of an attached header)
   std::uint64_t line_skip = 0;  // lines skipped after `start`
   std::int64_t byte_skip = 0;   // bytes skipped after the lines; -1: data ends the file (raw)
+  // a detached data file, checked just before it is read (check_data_file: not the header
+  // itself, and unless external data is allowed, inside the header's folder)
+  bool detached = false;
+  bool allow_external = true;
 };
 
 struct DataPlan {
@@ -147,6 +152,7 @@ void read_elements(std::uint64_t total, const std::vector<DataSource>& sources, 
   std::vector<DataPlan> plans;
   plans.reserve(sources.size());
   for (const auto& src : sources) {
+    if (src.detached) check_data_file(header, src.file, src.allow_external);
     InputFile in(src.file);
     plans.push_back(plan_source(in, src, per_file_bytes, per_file, enc));
   }
@@ -310,6 +316,44 @@ std::vector<unsigned char> deflate_voxels(const T* data, std::uint64_t count, En
   std::vector<T> swapped(data, data + count);
   swap_bytes(swapped.data(), count, sizeof(T));
   return deflate_buffer(swapped.data(), count * sizeof(T), gzip_wrapper, file);
+}
+
+/// The voxels a header (`h.stored`, `h.geometry`, `h.rescale`, `h.data`, `h.encoding`,
+/// `h.endian`) names, read; a fault in a data file names the header the user opened as well.
+template <class Header>
+AnyVolume read_header_voxels(const Header& h, const std::filesystem::path& path) {
+  try {
+    return read_any_voxels(h.stored, h.geometry, h.rescale, h.data, h.encoding, h.endian, path.string());
+  } catch (const Error& e) {
+    if (e.file().empty() || e.file() == path.string()) throw;
+    throw Error(path.string(), "data file " + e.file() + ": " + e.reason());
+  }
+}
+
+/// Writes `header` and the voxels (`write_data(out)` writes them into an AtomicOutputFile):
+/// attached, into one file; detached (`data_path` not null), the data file first, then the
+/// header, each replaced atomically, and a failed header commit removes the new data file.
+template <class WriteData>
+void write_header_and_data(const std::filesystem::path& path, const std::string& header, const std::filesystem::path* data_path,
+                           WriteData&& write_data) {
+  AtomicOutputFile head(path);
+  head.write(header);
+  if (!data_path) {
+    write_data(head);
+    head.commit();
+    return;
+  }
+  AtomicOutputFile data(*data_path);
+  write_data(data);
+  head.close();
+  data.commit();
+  try {
+    head.commit();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(*data_path, ec);
+    throw;
+  }
 }
 
 }  // namespace ENDOCAST_IO_ABI

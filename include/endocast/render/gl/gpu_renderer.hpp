@@ -25,10 +25,10 @@
 
 namespace endocast::gl {
 
-/// Compiles a compute program; on failure throws `Error` with the log and the source lines
-/// around each line the log names.
-inline GLuint compile_compute(const std::string& source) {
-  const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+/// Compiles one shader stage; on failure throws `Error` naming `what`, with the log and the
+/// source lines around each line the log names.
+inline GLuint compile_shader(GLenum stage, const std::string& source, const std::string& what) {
+  const GLuint shader = glCreateShader(stage);
   const char* text = source.c_str();
   glShaderSource(shader, 1, &text, nullptr);
   glCompileShader(shader);
@@ -54,8 +54,15 @@ inline GLuint compile_compute(const std::string& source) {
       context += "...\n";
       if (context.size() > 4000) break;
     }
-    throw Error("GLSL", "the emitted program does not compile:\n" + log + "\n" + context);
+    throw Error("GLSL", what + " does not compile:\n" + log + "\n" + context);
   }
+  return shader;
+}
+
+/// Compiles and links a compute program; failures as compile_shader().
+inline GLuint compile_compute(const std::string& source) {
+  const GLuint shader = compile_shader(GL_COMPUTE_SHADER, source, "the emitted program");
+  GLint ok = 0;
   const GLuint program = glCreateProgram();
   glAttachShader(program, shader);
   glLinkProgram(program);

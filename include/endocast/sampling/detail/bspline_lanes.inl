@@ -1,8 +1,9 @@
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
 // instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi), gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) and sqrt_lanes(vf); no header is included here, so that nothing
+// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
+// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
+// here) and sqrt_lanes(vf); no header is included here, so that nothing
 // outside that namespace is compiled for its instruction set.
 //
 // The sums are sample()'s, in the same order: the results differ from the scalar path only where
@@ -11,6 +12,18 @@
 #ifndef ENDOCAST_INSIDE_BATCH_LANES
 #error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
 #endif
+
+// voxel types without a gather instruction of their own: lane by lane
+template <class T>
+inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+template <class T>
+inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
 
 template <class P>
 struct LanesOf;
