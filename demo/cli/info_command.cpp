@@ -80,6 +80,16 @@ int run_info(const Arguments& args) {
     const TaggingMeasurement m = std::visit([&](const auto& v) { return measure_tagging(v, gravity); }, in.volume);
     std::printf("gravity    (%.3g, %.3g, %.3g)%s, walked along index axis %d\n", m.gravity.x, m.gravity.y, m.gravity.z,
                 m.gravity_found ? " (found: the direction with the most level area)" : "", m.axis);
+    if (m.gravity_found) {
+      const FluidGravity f = fluid_gravity(m);
+      std::printf("from fluid %s (%s)\n", f.gravity ? "decisive" : "not decisive", f.reason.c_str());
+      if (g.patient_position) {
+        const glm::dvec3 s0 = gravity_lps(*g.patient_position);
+        std::printf("stated     %s: gravity (%.3g, %.3g, %.3g)%s\n", patient_position_name(*g.patient_position), s0.x, s0.y, s0.z,
+                    f.gravity && glm::dot(s0, *f.gravity) < 0.7071 ? ", more than 45 degrees from what the fluid shows: mislabelled?"
+                                                                   : "");
+      }
+    }
     std::printf("peaks      air %.0f HU, soft tissue %.0f HU\n", m.air_hu, m.tissue_hu);
     std::printf("air noise  SD %.1f HU (robust, over %llu voxels in open air)\n", m.air_noise_sd_hu,
                 static_cast<unsigned long long>(m.air_voxels));

@@ -5,13 +5,17 @@
 #include <cstdio>
 
 #include <filesystem>
+#include <cmath>
 #include <optional>
+
+#include <glm/trigonometric.hpp>
 
 #if ENDOCAST_WITH_DICOM
 #include <endocast/io/dicom.hpp>
 #endif
 #include <endocast/analysis/centreline.hpp>
 #include <endocast/analysis/intensity_check.hpp>
+#include <endocast/analysis/tagging.hpp>
 #include <endocast/io/raw.hpp>
 #include <endocast/io/read_progress.hpp>
 #include <endocast/io/volume_file.hpp>
@@ -128,9 +132,33 @@ glm::dvec3 input_gravity(const Arguments& args, const Input& in) {
     throw UsageError(std::string("--gravity: ") + e.reason());
   }
   if (in.phantom) return in.phantom->gravity();
-  if (g.patient_position) return gravity_lps(*g.patient_position);
-  std::fprintf(stderr, "warning: %s states no patient position; gravity is taken as supine (0,1,0 LPS): give "
-               "--patient-position or --gravity if the patient lay otherwise\n", in.name.c_str());
+  // what the fluid levels show (docs/real-scans.md "Gravity"): used where the file states no
+  // position, checked against the position where it does
+  const FluidGravity fluid = std::visit(
+      [&](const auto& v) { return fluid_gravity(measure_tagging(v, std::nullopt, thread_count(args))); }, in.volume);
+  auto lps = [](const glm::dvec3& v) {
+    char b[96];
+    std::snprintf(b, sizeof b, "(%.3g, %.3g, %.3g) LPS", v.x, v.y, v.z);
+    return std::string(b);
+  };
+  if (g.patient_position) {
+    const glm::dvec3 stated = gravity_lps(*g.patient_position);
+    if (fluid.gravity && glm::dot(stated, *fluid.gravity) < std::cos(glm::radians(45.0)))
+      std::fprintf(stderr,
+                   "warning: %s states the patient lay %s (gravity %s), but its fluid levels show gravity %s (%s): "
+                   "a mislabelled scan? The stated position is used; give --patient-position or --gravity to override\n",
+                   in.name.c_str(), patient_position_name(*g.patient_position), lps(stated).c_str(), lps(*fluid.gravity).c_str(),
+                   fluid.reason.c_str());
+    return stated;
+  }
+  if (fluid.gravity) {
+    std::fprintf(stderr, "note: %s states no patient position; gravity %s is taken from its fluid levels (%s); give "
+                 "--patient-position or --gravity to override\n", in.name.c_str(), lps(*fluid.gravity).c_str(), fluid.reason.c_str());
+    return *fluid.gravity;
+  }
+  std::fprintf(stderr, "warning: %s states no patient position and its fluid levels do not show gravity (%s); gravity is "
+               "taken as supine (0,1,0 LPS): give --patient-position or --gravity if the patient lay otherwise\n",
+               in.name.c_str(), fluid.reason.c_str());
   return gravity_lps(PatientPosition::Supine);
 }
 

@@ -67,6 +67,39 @@ TEST(Tagging, MeasuresAnAnalyticPoolExactly) {
   EXPECT_TRUE(std::isnan(level_at_index(m, {24, 6, 20})));
 }
 
+// Gravity from the fluid (fluid_gravity): decisive on the prone and supine phantoms, where it is
+// the phantom's gravity; not decisive on a dry phantom, nor when the rule asks for more area or a
+// larger lead than the levels have.
+TEST(Tagging, FluidGravityIsDecisiveOnlyWithWideLevelsAlongOneDirection) {
+  for (const char* preset : {"prone", "clinical"}) {
+    PhantomParams p = phantom_preset(preset);
+    p.size = {128, 128, 160}, p.spacing = {1.2, 1.2, 1.25};
+    const Phantom phantom(p);
+    const Volume<std::uint16_t> ct = phantom.generate();
+    const TaggingMeasurement m = measure_tagging(ct);
+    const FluidGravity f = fluid_gravity(m);
+    ASSERT_TRUE(f.gravity.has_value()) << preset << ": " << f.reason;
+    EXPECT_GT(glm::dot(*f.gravity, phantom.gravity()), 0.999) << preset;
+    EXPECT_GE(f.level_area_mm2, 3.0 * f.runner_up_level_area_mm2) << preset;
+    EXPECT_FALSE(fluid_gravity(m, 1e9).gravity.has_value()) << preset;  // too little area
+  }
+  // the rule itself: at least min_area, and min_ratio times the runner-up
+  TaggingMeasurement r;
+  r.gravity = {0, -1, 0}, r.gravity_found = true, r.levels.resize(1);
+  r.level_area_mm2 = 500, r.runner_up_level_area_mm2 = 200;
+  EXPECT_FALSE(fluid_gravity(r).gravity.has_value());  // 500 < 3 x 200
+  EXPECT_NE(fluid_gravity(r).reason.find("not decisive"), std::string::npos);
+  EXPECT_TRUE(fluid_gravity(r, 150.0, 2.0).gravity.has_value());
+  EXPECT_FALSE(fluid_gravity(r, 600.0, 2.0).gravity.has_value());
+  EXPECT_NE(fluid_gravity(r, 600.0, 2.0).reason.find("too little level area"), std::string::npos);
+  PhantomParams dry;
+  dry.size = {96, 96, 128}, dry.spacing = {1.5, 1.5, 1.5}, dry.fluid_depth_mm = 0;
+  const FluidGravity none = fluid_gravity(measure_tagging(Phantom(dry).generate()));
+  EXPECT_FALSE(none.gravity.has_value());
+  // a measurement along a given gravity says nothing about which way it points
+  EXPECT_FALSE(fluid_gravity(measure_tagging(Phantom(dry).generate(), glm::dvec3(0, 1, 0))).gravity.has_value());
+}
+
 TEST(Tagging, FindsGravityAndNoise) {
   const Volume<float> v = pool(30.0, 1.0, 600.0, 30.0);
   const TaggingMeasurement m = measure_tagging(v);  // gravity found from the voxels

@@ -143,3 +143,22 @@ add_test(NAME docs.command_lines COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/documented_commands ${tool}
          $<$<TARGET_EXISTS:endocast_viewer>:$<TARGET_FILE:endocast_viewer>>)
 set_tests_properties(docs.command_lines PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 1200)
+
+# Gravity from the fluid levels (docs/real-scans.md "Gravity"): a prone phantom written as supine
+# (a mislabelled scan) is rendered with the stated position and a warning naming both; written
+# without orientation, with the gravity its levels show, said on stderr.
+cli_test(gravity_prone_write 0 "wrote +.*prone.nhdr"
+         ${tool} phantom --preset prone --phantom-size 96x96x128 --spacing 1.5 --out ${out}/prone.nhdr)
+cli_test(gravity_prone_headers 0 "PatientPosition:=supine"
+         sh -c "sed 's/PatientPosition:=prone/PatientPosition:=supine/' '${out}/prone.nhdr' > '${out}/mislabelled.nhdr' && grep -v 'PatientPosition\\|^space: ' '${out}/prone.nhdr' > '${out}/unoriented.nhdr' && cat '${out}/mislabelled.nhdr'")
+cli_test(gravity_mislabelled 0 "states the patient lay supine \\(gravity \\(0, 1, 0\\) LPS\\), but its fluid levels show gravity \\(0, -1, 0\\) LPS.*mislabelled scan"
+         ${tool} render ${out}/mislabelled.nhdr --on-centreline 0.5 --size-px 64x64 --out-dir ${out}/gravity_mislabelled)
+cli_test(gravity_unoriented 0 "states no patient position. gravity \\(0, -1, 0\\) LPS is taken from its fluid levels"
+         ${tool} render ${out}/unoriented.nhdr --on-centreline 0.5 --size-px 64x64 --out-dir ${out}/gravity_unoriented)
+cli_test(gravity_info 0 "stated     supine: gravity \\(0, 1, 0\\), more than 45 degrees from what the fluid shows"
+         ${tool} info ${out}/mislabelled.nhdr --tagging)
+cli_test(gravity_no_fluid 0 "fluid levels do not show gravity \\(no fluid level found\\). gravity is taken as supine"
+         ${tool} render ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --eye 100,100,50 --look 0,0,1 --size-px 32x32 --out-dir ${out}/gravity_no_fluid)
+set_tests_properties(cli.gravity_prone_write PROPERTIES FIXTURES_SETUP prone_files)
+set_tests_properties(cli.gravity_prone_headers PROPERTIES FIXTURES_SETUP prone_headers FIXTURES_REQUIRED prone_files)
+set_tests_properties(cli.gravity_mislabelled cli.gravity_unoriented cli.gravity_info PROPERTIES FIXTURES_REQUIRED "prone_files;prone_headers")
