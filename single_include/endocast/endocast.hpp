@@ -6728,6 +6728,7 @@ inline std::string centreline_vtp(const Centreline& c) {
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <numeric>
@@ -6772,6 +6773,8 @@ struct TaggingMeasurement {
   double pool_depth_mm = std::numeric_limits<double>::quiet_NaN();      ///< median over columns
   double pool_depth_mm_max = std::numeric_limits<double>::quiet_NaN();
   std::vector<FluidLevel> levels;
+  double level_area_mm2 = 0;            ///< the levels' area along `gravity`
+  double runner_up_level_area_mm2 = 0;  ///< found gravity: the largest level area along another direction tried
   /// Per brick of `brick` voxels (x fastest): the height of the level passing through it or
   /// its neighbours, NaN where none.
   std::uint64_t brick = 4;
@@ -7128,6 +7131,7 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
   };
   Result best;
   best.level_area = -2;  // the first direction tried is kept even when nothing fits it
+  double runner_up = 0;  // the largest level area along the other directions
   for (const glm::dvec3& down : directions) {
     Result r;
     r.m = m;
@@ -7153,9 +7157,51 @@ TaggingMeasurement measure_tagging(const V& volume, std::optional<glm::dvec3> gr
     const auto groups = detail::pools(scan.cands, nu, nv, 1.5 * g.spacing[axis]);
     const double area_sum = detail::measure_levels(scan, groups, g, cf, r.m);
     r.level_area = area_sum;
-    if (r.level_area > best.level_area) best = std::move(r);
+    r.m.level_area_mm2 = area_sum;
+    if (r.level_area > best.level_area) {
+      runner_up = std::max(runner_up, best.level_area);
+      best = std::move(r);
+    } else {
+      runner_up = std::max(runner_up, r.level_area);
+    }
   }
+  if (!gravity) best.m.runner_up_level_area_mm2 = std::max(runner_up, 0.0);
   return best.m;
+}
+
+/// Gravity as the fluid levels show it, and how sure that is.
+struct FluidGravity {
+  std::optional<glm::dvec3> gravity;  ///< world unit vector (an index-axis direction); empty when not decisive
+  double level_area_mm2 = 0;          ///< the levels' area along it
+  double runner_up_level_area_mm2 = 0;  ///< along the best other index-axis direction
+  std::string reason;                 ///< why it is (or is not) decisive, for messages
+};
+
+/// The measurement is decisive when the levels along the found direction cover at least
+/// `min_area_mm2` and at least `min_ratio` times the level area along any other index-axis
+/// direction (tagged stool tops and coatings give small, scattered "levels" along every
+/// direction; real pools give wide, flat planes along one).
+inline FluidGravity fluid_gravity(const TaggingMeasurement& m, double min_area_mm2 = 150.0, double min_ratio = 3.0) {
+  FluidGravity f;
+  f.level_area_mm2 = m.level_area_mm2, f.runner_up_level_area_mm2 = m.runner_up_level_area_mm2;
+  auto number = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.0f", v);
+    return std::string(b);
+  };
+  const std::string areas = number(m.level_area_mm2) + " mm^2 of fluid levels, " + number(m.runner_up_level_area_mm2) +
+                            " mm^2 along any other axis direction";
+  if (!m.gravity_found || !m.has_levels()) {
+    f.reason = "no fluid level found";
+  } else if (m.level_area_mm2 < min_area_mm2) {
+    f.reason = areas + ": too little level area (needs " + number(min_area_mm2) + " mm^2)";
+  } else if (m.level_area_mm2 < min_ratio * m.runner_up_level_area_mm2) {
+    f.reason = areas + ": not decisive (needs " + number(min_ratio) + " times any other)";
+  } else {
+    f.gravity = m.gravity;
+    f.reason = areas;
+  }
+  return f;
 }
 
 /// The level height at a continuous index point of the measured volume (NaN where none).
