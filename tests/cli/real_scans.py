@@ -104,14 +104,20 @@ for preset, position, want_gravity in [("clinical", "HFS", "(0, 1, 0)"), ("prone
                    "--screenshot", path(f"{preset}_viewer.png"))
         expect(text, r"wrote .*_viewer.png \(96 x 72\)", "viewer on a DICOM folder")
 
-# a file that states no position: supine, with a warning naming it
+# a file that states no position: the gravity its fluid levels show (the supine series'), said
+# on stderr; without fluid, supine with a warning naming it
 run(tool, "convert", path("clinical.nrrd"), path("plain.mha"))
 text = run(tool, "render", path("plain.mha"), "--on-centreline", "0.5", "--size-px", "16x16", "--out-dir", path("plain_render"))
-expect(text, r"plain.mha states no patient position; gravity is taken as supine", "no-position warning")
+expect(text, r"plain.mha states no patient position; gravity \(-?0, 1, -?0\) LPS is taken from its fluid levels",
+       "no-position gravity from the fluid")
 # a volume without tagged fluid: render says nothing is cleansed
 run(tool, "phantom", *size, "--fluid-depth", "0", "--stool", "0", "--no-vertebra", "--out", path("dry.nrrd"))
 text = run(tool, "render", path("dry.nrrd"), "--on-centreline", "0.5", "--size-px", "16x16", "--out-dir", path("dry_render"))
 expect(text, r"no tagged fluid found: nothing is cleansed", "render without fluid")
+run(tool, "convert", path("dry.nrrd"), path("dry.mha"))
+text = run(tool, "render", path("dry.mha"), "--on-centreline", "0.5", "--size-px", "16x16", "--out-dir", path("dry_mha_render"))
+expect(text, r"dry.mha states no patient position and its fluid levels do not show gravity .*gravity is taken as supine",
+       "no-position warning without fluid")
 # a head CT stored as HU + 1024 without a rescale: the warning names the fix, which silences it
 head = os.path.join(shared, "vtk-headsq", "quarter.nhdr")
 expect(run(tool, "info", head), r"not near -1000 HU.*--rescale-intercept -1024", "HU check on an offset scan")
