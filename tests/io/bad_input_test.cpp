@@ -320,15 +320,16 @@ TEST(BadInput, DataFilesOutsideTheHeadersFolderNeedPermission) {
 
 // A data file simply missing from the header's own folder is reported as missing, whether the
 // header names one file, a list or a pattern; the checks that need the file system run file by
-// file as they are read, so a pattern of 100,000 names fails at its first missing file.
+// file as they are read, so a pattern of 60,000 names fails at its first missing file. A pattern
+// of a million names is refused before any name is built.
 TEST(BadInput, AMissingDataFileInTheHeadersFolderIsReportedAsMissing) {
   const auto dir = temp_dir();
   const std::string head = nrrd_head + "sizes: 2 2 2\n";
   write_file(dir / "one.nhdr", head + "data file: absent.raw\n");
   write_file(dir / "list.nhdr", head + "data file: LIST\nabsent0.raw\nabsent1.raw\n");
   write_file(dir / "pattern.nhdr", head + "data file: absent%d.raw 1 2 1\n");
-  write_file(dir / "million.nhdr", nrrd_head + "sizes: 100 1000 1000\ndata file: s%d.raw 1 100000 1\n");
-  for (const char* h : {"one.nhdr", "list.nhdr", "pattern.nhdr", "million.nhdr"})
+  write_file(dir / "many.nhdr", nrrd_head + "sizes: 100 600 1000\ndata file: s%d.raw 1 60000 1\n");
+  for (const char* h : {"one.nhdr", "list.nhdr", "pattern.nhdr", "many.nhdr"})
     for (const bool allow : {false, true}) {
       ReadOptions options;
       options.allow_external_data = allow;
@@ -341,6 +342,8 @@ TEST(BadInput, AMissingDataFileInTheHeadersFolderIsReportedAsMissing) {
         EXPECT_NE(what.find(h[0] == 'm' ? "s1.raw" : "absent"), std::string::npos) << h << ": " << what;
       }
     }
+  write_file(dir / "million.nhdr", nrrd_head + "sizes: 1024 1024 1000\ndata file: s%d.raw 1 1000000 1\n");
+  expect_read_error(dir / "million.nhdr", "pattern names 1000000 files; endocast reads at most 65536 data files");
 }
 
 TEST(BadInput, CompressedDataMustEndWithTheVoxels) {
