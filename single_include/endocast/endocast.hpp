@@ -1163,10 +1163,16 @@ inline std::string expand_index_pattern(std::string_view pattern, std::int64_t v
   return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
 }
 
+/// The most data files a pattern may name: a scan stored a slice per file has a few thousand; a
+/// pattern of a million (one file per row, or a fuzzed header) would cost seconds before its
+/// first file is even opened.
+inline constexpr std::uint64_t max_pattern_files = 65536;
+
 /// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
 /// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
 /// against `max_files` before any name is built: a header may not name more files than its
-/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row).
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row), nor more
+/// than `max_pattern_files`.
 inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
                                                    std::int64_t step, std::uint64_t max_files, const std::string& file,
                                                    const std::string& field) {
@@ -1180,6 +1186,9 @@ inline std::vector<std::string> pattern_file_names(std::string_view pattern, std
   if (steps >= max_files)
     throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
                           " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  if (steps >= max_pattern_files)
+    throw Error(file, field + " pattern names " + std::to_string(steps + 1) + " files; endocast reads at most " +
+                          std::to_string(max_pattern_files) + " data files (store the voxels in fewer, larger files)");
   std::vector<std::string> names;
   names.reserve(std::size_t(steps + 1));
   for (std::uint64_t i = 0; i <= steps; ++i) {
