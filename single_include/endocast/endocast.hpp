@@ -7941,8 +7941,6 @@ RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifi
 /// Frame: world mm along rays eye + t dir (dir a unit vector), intensities in HU.
 
 #include <limits>
-#include <map>
-#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -8595,26 +8593,6 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   return p;
 }
 
-/// The ray program's types (GLSL), then `uniform EndocastRayParams endocast_q;`: what the
-/// backend's own GLSL (march, refinement, field) may use, emitted before it.
-inline std::string emit_ray_types() {
-  return detail::to_glsl(detail::shared::RaySources::ray_types_glsl) + "uniform EndocastRayParams endocast_q;\n";
-}
-
-/// The ray program's decisions (GLSL) for a plan's features, after the backend's functions.
-/// Needs the transition classifier's unit (emit_glsl) when `cleansing`, the G-buffer defines
-/// (gbuffer_glsl_defines()) and ENDOCAST_SUBSAMPLES.
-inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_maximum) {
-  const std::map<std::string, bool> features = {
-      {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
-  using S = detail::shared::RaySources;
-  std::string out;
-  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
-                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
-    out += detail::to_glsl(detail::resolve_when(unit, features));
-  return out;
-}
-
 }  // namespace endocast
 // ---- end endocast/render/ray_program.hpp ----
 // ---- begin endocast/render/render_volume.hpp ----
@@ -9222,6 +9200,26 @@ private:
 
 
 namespace endocast {
+
+/// The ray program's types (GLSL), then `uniform EndocastRayParams endocast_q;`: what the
+/// backend's own GLSL (march, refinement, field) may use, emitted before it.
+inline std::string emit_ray_types() {
+  return detail::to_glsl(detail::shared::RaySources::ray_types_glsl) + "uniform EndocastRayParams endocast_q;\n";
+}
+
+/// The ray program's decisions (GLSL) for a plan's features, after the backend's functions.
+/// Needs the transition classifier's unit (emit_glsl) when `cleansing`, the G-buffer defines
+/// (gbuffer_glsl_defines()) and ENDOCAST_SUBSAMPLES.
+inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_maximum) {
+  const std::map<std::string, bool> features = {
+      {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
+  using S = detail::shared::RaySources;
+  std::string out;
+  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
+                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
+    out += detail::to_glsl(detail::resolve_when(unit, features));
+  return out;
+}
 
 /// What shapes the emitted program (the cache key of compiled programs).
 struct GpuPlan {

@@ -28,6 +28,26 @@
 
 namespace endocast {
 
+/// The ray program's types (GLSL), then `uniform EndocastRayParams endocast_q;`: what the
+/// backend's own GLSL (march, refinement, field) may use, emitted before it.
+inline std::string emit_ray_types() {
+  return detail::to_glsl(detail::shared::RaySources::ray_types_glsl) + "uniform EndocastRayParams endocast_q;\n";
+}
+
+/// The ray program's decisions (GLSL) for a plan's features, after the backend's functions.
+/// Needs the transition classifier's unit (emit_glsl) when `cleansing`, the G-buffer defines
+/// (gbuffer_glsl_defines()) and ENDOCAST_SUBSAMPLES.
+inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_maximum) {
+  const std::map<std::string, bool> features = {
+      {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
+  using S = detail::shared::RaySources;
+  std::string out;
+  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
+                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
+    out += detail::to_glsl(detail::resolve_when(unit, features));
+  return out;
+}
+
 /// What shapes the emitted program (the cache key of compiled programs).
 struct GpuPlan {
   bool fluid = true;

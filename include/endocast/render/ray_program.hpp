@@ -9,12 +9,9 @@
 /// Frame: world mm along rays eye + t dir (dir a unit vector), intensities in HU.
 
 #include <limits>
-#include <map>
-#include <string>
 
 #include <glm/geometric.hpp>
 
-#include "../kernels/glsl_emitter.hpp"
 #include "../kernels/shared_kernels.hpp"
 #include "gbuffers.hpp"
 #include "params.hpp"
@@ -114,26 +111,6 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   p.tf_opacity = real(q.tf_opacity_per_mm), p.full_opacity = real(q.full_opacity);
   p.gravity_up = decltype(p.gravity_up)(-glm::normalize(q.gravity));
   return p;
-}
-
-/// The ray program's types (GLSL), then `uniform EndocastRayParams endocast_q;`: what the
-/// backend's own GLSL (march, refinement, field) may use, emitted before it.
-inline std::string emit_ray_types() {
-  return detail::to_glsl(detail::shared::RaySources::ray_types_glsl) + "uniform EndocastRayParams endocast_q;\n";
-}
-
-/// The ray program's decisions (GLSL) for a plan's features, after the backend's functions.
-/// Needs the transition classifier's unit (emit_glsl) when `cleansing`, the G-buffer defines
-/// (gbuffer_glsl_defines()) and ENDOCAST_SUBSAMPLES.
-inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_maximum) {
-  const std::map<std::string, bool> features = {
-      {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
-  using S = detail::shared::RaySources;
-  std::string out;
-  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
-                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
-    out += detail::to_glsl(detail::resolve_when(unit, features));
-  return out;
 }
 
 }  // namespace endocast
