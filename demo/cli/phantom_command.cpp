@@ -36,10 +36,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-const char* location_name(Polyp::Location l) {
-  return l == Polyp::Location::Air ? "air" : l == Polyp::Location::Fluid ? "fluid" : "level";
-}
-
 }  // namespace
 
 int run_phantom(const Arguments& args) {
@@ -62,15 +58,36 @@ int run_phantom(const Arguments& args) {
   std::printf("colon    centreline %.1f mm, wall %.2f mm, %zu folds, gravity (%.2f, %.2f, %.2f)\n",
               phantom.centreline_length(), phantom.wall_thickness(), phantom.folds().size(),
               phantom.gravity().x, phantom.gravity().y, phantom.gravity().z);
-  if (p.fluid_depth_mm > 0)
+  if (p.fluid_depth_mm > 0 && phantom.whole_colon()) {
+    std::printf("fluid    %.0f HU in %zu pools:", p.fluid_hu, phantom.pools().size());
+    for (const FluidPool& pool : phantom.pools())
+      std::printf(" %s %.0f-%.0f mm (%.1f mm deep);", phantom.anatomy().segment_at(0.5 * (pool.arc_begin + pool.arc_end)).name.c_str(),
+                  pool.arc_begin, pool.arc_end, pool.depth);
+    std::printf("\n");
+  } else if (p.fluid_depth_mm > 0) {
     std::printf("fluid    %.0f HU, level at height %.2f mm (depth %.1f mm at the lowest point)\n",
                 p.fluid_hu, phantom.fluid_level(), p.fluid_depth_mm);
-  else
+  } else {
     std::printf("fluid    none\n");
+  }
+  if (phantom.whole_colon()) {
+    const ColonAnatomy& a = phantom.anatomy();
+    std::printf("segments");
+    for (const auto& s : a.segments) std::printf(" %s %.0f-%.0f mm;", s.name.c_str(), s.arc_begin, s.arc_end);
+    std::printf("\ncontacts");
+    for (const auto& c : a.contacts) std::printf(" %.0f and %.0f mm, %.1f mm apart;", c.arc_a, c.arc_b, c.gap);
+    std::printf("\ncollapse %.0f-%.0f mm (closed to %.1f mm over %.0f-%.0f mm); catheter, valve at %.0f mm, %zu small-bowel gas pockets\n",
+                a.collapse.arc_begin, a.collapse.arc_end, a.collapse.slit, a.collapse.closed_begin, a.collapse.closed_end,
+                a.valve.arc, a.gas_pockets.size());
+  }
   std::printf("polyps   %zu:", phantom.polyps().size());
-  for (const auto& polyp : phantom.polyps())
-    std::printf(" %s %.1f mm (%s);", polyp.kind == Polyp::Kind::Sessile ? "sessile" : "pedunculated",
-                polyp.diameter, location_name(polyp.location));
+  for (const auto& polyp : phantom.polyps()) {
+    std::printf(" %s %.1f mm (%s", polyp_kind_name(polyp.kind), polyp.diameter, polyp_location_name(polyp.location));
+    if (phantom.whole_colon())
+      std::printf(", %s, %s at %.0f mm", polyp_site_name(polyp.site),
+                  phantom.anatomy().segment_at(phantom.arc_at(polyp.t)).name.c_str(), phantom.arc_at(polyp.t));
+    std::printf(");");
+  }
   std::printf("\nstool    %zu blobs; vertebra %s\n", phantom.stools().size(), phantom.has_vertebra() ? "yes" : "no");
   std::printf("poses    %zu:", phantom.poses().size());
   for (const auto& pose : phantom.poses()) std::printf(" %s", pose.name.c_str());

@@ -28,6 +28,7 @@ double hu_of(const PhantomParams& p, Material m) {
     case Material::Tissue: return p.tissue_hu;
     case Material::Fat: return p.fat_hu;
     case Material::Bone: return p.bone_hu;
+    case Material::Device: return p.device_hu;
   }
   return 0;
 }

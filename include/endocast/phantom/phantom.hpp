@@ -31,11 +31,12 @@
 #include "../detail/random.hpp"
 #include "../error.hpp"
 #include "../volume.hpp"
+#include "detail/colon_layout.hpp"
 
 namespace endocast {
 
-/// Materials of the unblurred phantom.
-enum class Material : std::uint8_t { Air, Fluid, Stool, Tissue, Fat, Bone };
+/// Materials of the unblurred phantom (Device: the rectal catheter's tube and balloon).
+enum class Material : std::uint8_t { Air, Fluid, Stool, Tissue, Fat, Bone, Device };
 
 /// Lower-case material name ("air", "fluid", ...).
 constexpr const char* material_name(Material m) noexcept {
@@ -46,12 +47,19 @@ constexpr const char* material_name(Material m) noexcept {
     case Material::Tissue: return "tissue";
     case Material::Fat: return "fat";
     case Material::Bone: return "bone";
+    case Material::Device: return "device";
   }
   return "?";
 }
 
 /// Everything that defines a phantom. Lengths in mm, intensities in HU.
 struct PhantomParams {
+  /// Tube: one colon-like tube through the volume (the single-frame presets). Colon: a whole
+  /// colon from the rectum to the caecum laid out as in a body (the `colon` presets,
+  /// docs/phantom.md); it ignores the radius range, `pool_dips`, `open_ends`, `posterior`'s
+  /// dip and `vertebra`, and places its own catheter, valve, lungs and small-bowel gas.
+  enum class Layout : std::uint8_t { Tube, Colon };
+  Layout layout = Layout::Tube;
   glm::u64vec3 size{256, 256, 256};      ///< voxels (512 x 512 x 400 for benchmarks)
   glm::dvec3 spacing{0.7, 0.7, 1.0};     ///< mm
   std::uint64_t seed = 1;                ///< drives geometry and noise
@@ -81,6 +89,8 @@ struct PhantomParams {
   double coating_hu = 700.0;
   int residue_count = 0;                 ///< bright residue blobs inside folds above the level
   double residue_hu = 700.0;
+  double device_hu = 200.0;              ///< Colon layout: the rectal catheter's plastic
+  double lung_hu = -850.0;               ///< Colon layout: the lung bases
 
   /// Throws `Error` for values outside their documented ranges.
   void validate() const;
@@ -88,10 +98,15 @@ struct PhantomParams {
 
 /// A polyp of the ground truth.
 struct Polyp {
-  enum class Kind : std::uint8_t { Sessile, Pedunculated };
+  /// Flat: a sessile lesion at most 2.5 mm high (a semi-axis along the normal of 0.18 diameters).
+  enum class Kind : std::uint8_t { Sessile, Pedunculated, Flat };
   enum class Location : std::uint8_t { Air, Fluid, Level };
+  /// Where on the wall: plain wall, on a fold's crest, or just behind a fold (on its caecal
+  /// side, hidden from a camera flying from the rectum).
+  enum class Site : std::uint8_t { Wall, Fold, BehindFold };
   Kind kind = Kind::Sessile;
   Location location = Location::Air;
+  Site site = Site::Wall;
   glm::dvec3 base{0.0};     ///< point on the wall under the polyp's centre (mm)
   glm::dvec3 normal{0.0};   ///< unit, from the wall into the lumen
   glm::dvec3 centre{0.0};   ///< centre of the ellipsoid (sessile) or of the head (pedunculated)
@@ -102,11 +117,81 @@ struct Polyp {
   double t = 0.0;           ///< centreline parameter at its base
 };
 
+/// Lower-case names as the ground truth writes them.
+constexpr const char* polyp_kind_name(Polyp::Kind k) noexcept {
+  return k == Polyp::Kind::Sessile ? "sessile" : k == Polyp::Kind::Pedunculated ? "pedunculated" : "flat";
+}
+constexpr const char* polyp_location_name(Polyp::Location l) noexcept {
+  return l == Polyp::Location::Air ? "air" : l == Polyp::Location::Fluid ? "fluid" : "level";
+}
+constexpr const char* polyp_site_name(Polyp::Site s) noexcept {
+  return s == Polyp::Site::Wall ? "wall" : s == Polyp::Site::Fold ? "fold" : "behind_fold";
+}
+
+/// A pool of tagged fluid: the lumen between two arc lengths of the centreline, below one
+/// horizontal level.
+struct FluidPool {
+  double arc_begin = 0, arc_end = 0;  ///< mm along the centreline
+  double level = 0;                   ///< height of the air-fluid plane (see `Phantom::height`), mm
+  double depth = 0;                   ///< level above the pool's lowest wall point, mm
+};
+
+/// The ground truth that only the whole colon has (docs/phantom.md, "The whole colon"). Points
+/// in world mm, arc lengths in mm from the anal verge along the true centreline.
+struct ColonAnatomy {
+  struct Segment {
+    std::string name;  ///< rectum, sigmoid, descending, splenic_flexure, transverse, hepatic_flexure, ascending, caecum
+    double arc_begin = 0, arc_end = 0;
+  };
+  /// Two loops whose lumens come within `gap` mm of each other (the wall between them thinner than a voxel or two).
+  struct Contact {
+    double arc_a = 0, arc_b = 0;  ///< where on each loop
+    glm::dvec3 point{0.0};        ///< midway between the two lumens
+    double gap = 0;               ///< lumen to lumen, mm
+  };
+  /// Where the lumen closes to a slit (`slit` mm across) between `closed_begin` and `closed_end`,
+  /// narrowing from `arc_begin` and widening again up to `arc_end`.
+  struct Collapse {
+    double arc_begin = 0, closed_begin = 0, closed_end = 0, arc_end = 0;
+    double slit = 0;
+  };
+  struct Catheter {
+    glm::dvec3 shaft_begin{0.0}, shaft_end{0.0};  ///< the tube's axis, from outside the body to the balloon
+    double shaft_radius = 0, lumen_radius = 0;    ///< outer, and the air inside
+    glm::dvec3 balloon_centre{0.0};
+    double balloon_radius = 0, balloon_wall = 0;  ///< air-filled
+  };
+  /// The ileocaecal valve: two tissue lips (as sessile ellipsoids) on the caecum's medial wall.
+  struct Valve {
+    glm::dvec3 centre{0.0}, normal{0.0};
+    double arc = 0;
+    std::vector<Polyp> lips;
+  };
+  /// Gas in the small bowel (an ellipsoid of air in the body, not connected to the colon).
+  struct GasPocket {
+    glm::dvec3 centre{0.0}, axes{0.0};  ///< axes along x, y, z
+  };
+  std::vector<Segment> segments;
+  std::vector<Contact> contacts;
+  Collapse collapse;
+  Catheter catheter;
+  Valve valve;
+  std::vector<GasPocket> gas_pockets;
+  std::vector<GasPocket> lungs;  ///< the two lung bases, cut by the volume's top
+  [[nodiscard]] const Segment& segment_at(double arc) const {
+    for (const Segment& s : segments)
+      if (arc <= s.arc_end) return s;
+    return segments.back();
+  }
+};
+
 /// The named phantoms of docs/phantom.md: "paper" (the defaults), "clinical" (edges, fluid
 /// spread, noise and pool depths as measured on real CT colonography), "low-tag" (fluid 350-600
 /// HU), "thin-pools" (2-5 mm pools, two cut by the volume's border), "coated" (a tagged coating
-/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm) and "prone"
-/// (clinical with gravity reversed). Throws `Error` naming the known presets for another name.
+/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm), "prone"
+/// (clinical with gravity reversed: the same anatomy and polyps), and the whole colon, "colon"
+/// (supine, clinical calibration, 512 x 512 x 480) and "colon-prone" (the same patient prone).
+/// Throws `Error` naming the known presets for another name.
 inline PhantomParams phantom_preset(const std::string& name) {
   PhantomParams p;
   if (name == "paper") return p;
@@ -119,6 +204,15 @@ inline PhantomParams phantom_preset(const std::string& name) {
   p.fluid_hu_spread = 300.0;
   p.fluid_depth_mm = 7.0;
   if (name == "clinical") return p;
+  if (name == "colon" || name == "colon-prone") {
+    p.layout = PhantomParams::Layout::Colon;
+    p.size = {512, 512, 480};
+    p.polyp_count = 14;
+    p.stool_count = 6;
+    p.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
+    if (name == "colon-prone") p.gravity = {0.0, -1.0, 0.0};
+    return p;
+  }
   if (name == "low-tag") {
     p.fluid_hu = 475.0;
     p.fluid_hu_spread = 110.0;
@@ -146,12 +240,18 @@ inline PhantomParams phantom_preset(const std::string& name) {
     return p;
   }
   throw Error("phantom", "unknown preset '" + name +
-                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone)");
+                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone, colon, colon-prone)");
 }
 
-/// The preset names, in the order the reports list them.
+/// The single-frame preset names (256^3 or so), in the order the reports list them.
 inline const std::vector<std::string>& phantom_preset_names() {
   static const std::vector<std::string> names{"paper", "clinical", "low-tag", "thin-pools", "coated", "anisotropic", "prone"};
+  return names;
+}
+
+/// The whole-colon preset names (512 x 512 x 480).
+inline const std::vector<std::string>& whole_colon_preset_names() {
+  static const std::vector<std::string> names{"colon", "colon-prone"};
   return names;
 }
 
@@ -246,8 +346,18 @@ public:
   }
   /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
   [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity_); }
-  /// Height of the air-fluid interface plane, in mm.
+  /// Height of the air-fluid interface plane, in mm (the whole colon: the deepest pool's).
   [[nodiscard]] double fluid_level() const noexcept { return level_; }
+  /// Height of the air-fluid plane of the pool at centreline parameter t (-1e30: none there).
+  [[nodiscard]] double level_at_t(double t) const noexcept;
+  [[nodiscard]] const std::vector<FluidPool>& pools() const noexcept { return pools_; }
+  /// The whole colon's own ground truth, model frame (empty for the tube layout).
+  [[nodiscard]] const ColonAnatomy& anatomy() const noexcept { return anatomy_; }
+  [[nodiscard]] bool whole_colon() const noexcept { return params_.layout == PhantomParams::Layout::Colon; }
+  /// Arc length from the centreline's start at parameter t, mm.
+  [[nodiscard]] double arc_at(double t) const noexcept { return arc_at_t(t); }
+  /// Centreline parameter at arc length s, mm.
+  [[nodiscard]] double t_at(double s) const noexcept { return t_at_arc(s); }
   [[nodiscard]] const glm::dvec3& gravity() const noexcept { return gravity_; }
   /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
   [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept;
@@ -284,10 +394,23 @@ private:
   struct Eval {  // lumen function pieces at a point
     double lumen;   // F: < 0 in the lumen
     double outer;   // < 0 inside the outer wall surface (tube without folds, plus wall)
-    double t;
+    double t;       // the centreline parameter of the piece that gives `lumen`
   };
-  [[nodiscard]] Eval evaluate(const glm::dvec3& p, double t0, const std::vector<int>* polyps) const noexcept;
+  // Where loops of the centreline pass near a point: one Newton start per local minimum of the
+  // distance to the curve (the tube has one); the lumen is the union of the pieces' tubes.
+  struct Pieces {
+    std::array<double, 8> t{};
+    int n = 0;
+    bool within_reach = true;  // false: no curve sample within reach, t is the nearest point's
+  };
+  [[nodiscard]] Pieces pieces_near(const glm::dvec3& p, double reach) const noexcept;
+  [[nodiscard]] Pieces pieces_near(const glm::dvec3& p) const noexcept { return pieces_near(p, block_reach_); }
+  // Newton refines every piece's t in place; the lumen function of the union at p.
+  [[nodiscard]] Eval evaluate(const glm::dvec3& p, Pieces& pieces, const std::vector<int>* polyps) const noexcept;
   [[nodiscard]] double tube_function(const glm::dvec3& p, double t) const noexcept;
+  // lumen and outer-wall functions of one piece at its closest parameter t
+  void piece_functions(const glm::dvec3& p, double t, double& lumen, double& outer) const noexcept;
+  [[nodiscard]] double collapse_ramp(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve_d1(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve_d2(double t) const noexcept;
@@ -296,10 +419,25 @@ private:
   [[nodiscard]] double polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept;
   [[nodiscard]] double t_at_arc(double s) const noexcept;
   [[nodiscard]] double arc_at_t(double t) const noexcept;
-  [[nodiscard]] glm::dvec3 radial_frame_e1(double t) const noexcept;
-  [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp) const;
-  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, double t) const noexcept;
+  [[nodiscard]] glm::dvec3 radial_frame_e1(double t) const noexcept { return radial_frame_e1(t, gravity_); }
+  [[nodiscard]] glm::dvec3 radial_frame_e1(double t, const glm::dvec3& down) const noexcept;
+  [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp, const glm::dvec3& gravity,
+                                               const std::vector<FluidPool>& pools, double level) const;
+  [[nodiscard]] double pool_level(const std::vector<FluidPool>& pools, double level, double t) const noexcept;
+  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept;
+  [[nodiscard]] bool shape_polyp(Polyp& p, const glm::dvec3& u, double stalk, detail::Random& rng) const;
   void build_geometry();
+  void build_arc_table();
+  void place_fluid_waves();
+  void build_colon_geometry(detail::Random& rng);
+  void solve_contacts();
+  [[nodiscard]] std::vector<FluidPool> find_pools(const glm::dvec3& gravity) const;
+  void place_folds(detail::Random& rng);
+  void place_colon_polyps(detail::Random& rng);
+  void place_colon_extras();
+  [[nodiscard]] double colon_clearance(const glm::dvec3& p) const noexcept;
+  [[nodiscard]] double device_value(const glm::dvec3& p, double value) const noexcept;
+  [[nodiscard]] double beyond_value(const glm::dvec3& p) const noexcept;
   void place_polyps(detail::Random& rng);
   void place_stools(detail::Random& rng);
   void place_residues();
@@ -309,6 +447,16 @@ private:
   PhantomParams params_;
   glm::dvec3 extent_{0.0};
   glm::dvec3 gravity_{0.0, -1.0, 0.0};
+  // polyps and stool are placed as for this gravity (the supine twin's, for the prone presets),
+  // so that the anatomy does not move with the patient
+  glm::dvec3 placement_gravity_{0.0, -1.0, 0.0};
+  double placement_level_ = 0.0;
+  std::vector<FluidPool> placement_pools_;
+  detail::ColonLayout colon_;
+  std::array<double, 4> collapse_t_{2.0, 2.0, 2.0, 2.0};  // ramp start, closed, closed end, ramp end
+  double slit_ = 1.0;
+  std::vector<FluidPool> pools_;
+  ColonAnatomy anatomy_;
   std::array<std::vector<detail::Sinusoid>, 3> waves_;  // per axis
   glm::dvec3 line_start_{0.0}, line_end_{0.0};           // linear part of the centreline
   double radius_mean_ = 15, radius_amp_ = 3, radius_freq_ = 1, radius_phase_ = 0;
@@ -397,8 +545,24 @@ public:
   }
   /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
   [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity()); }
-  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror).
+  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror; the whole
+  /// colon: the deepest pool's, see `pools()`).
   [[nodiscard]] double fluid_level() const noexcept { return model_.fluid_level() - model_.extent().y * gravity().y; }
+  /// Height of the air-fluid plane of the pool at centreline parameter t, mm (-1e30 where no pool
+  /// lies; the tube layout has one level everywhere).
+  [[nodiscard]] double fluid_level_at(double t) const noexcept {
+    return model_.level_at_t(t) - model_.extent().y * gravity().y;
+  }
+  /// The pools of tagged fluid, their levels in this frame (one for the tube layout when it has fluid).
+  [[nodiscard]] const std::vector<FluidPool>& pools() const noexcept { return pools_; }
+  /// True for the whole-colon layout, whose own ground truth `anatomy()` holds.
+  [[nodiscard]] bool whole_colon() const noexcept { return model_.whole_colon(); }
+  /// Segments, touching loops, the collapsed segment, the catheter, the valve, small-bowel gas
+  /// and the lung bases of the whole colon, world frame (empty for the tube layout).
+  [[nodiscard]] const ColonAnatomy& anatomy() const noexcept { return anatomy_; }
+  /// Arc length along the true centreline at parameter t, mm; and its inverse.
+  [[nodiscard]] double arc_at(double t) const noexcept { return model_.arc_at(t); }
+  [[nodiscard]] double t_at(double arc) const noexcept { return model_.t_at(arc); }
   /// Unit gravity, world (LPS).
   [[nodiscard]] glm::dvec3 gravity() const noexcept { return mirror_direction(model_.gravity()); }
   /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
@@ -461,6 +625,8 @@ private:
   std::vector<Polyp> polyps_;
   std::vector<Stool> stools_, residues_;
   std::vector<CameraPose> poses_;
+  std::vector<FluidPool> pools_;
+  ColonAnatomy anatomy_;
 };
 
 }  // namespace endocast
