@@ -36,6 +36,7 @@ add_executable(endocast_cli
   cli/render_command.cpp
   cli/render_options.cpp
   cli/centreline_command.cpp
+  cli/flythrough_command.cpp
   cli/report_command.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)

@@ -15,10 +15,14 @@ namespace {
 const char* help = R"(Usage: endocast centreline FILE|--phantom --out PATH.json [options]
 
 Finds the colon lumen (air and the tagged fluid connected to it; the air around the body, lung
-bases and components under --min-volume left out) and its centreline per connected segment,
-through the fluid pools (centreline.hpp, docs/centreline.md). Writes JSON in the world frame:
-{"frame": "LPS", "segments": [{"points_mm": [[x, y, z], ...], "length_mm": L, "volume_ml": V}]},
-longest segment first, points at most 1 mm apart.
+bases and components under --min-volume left out) and its centreline through the fluid pools as
+one ordered path: from the lowest end (the rectum) through every loop's core, joined through
+narrowings and across collapsed segments (each such gap reported), never across loops that
+touch (centreline.hpp, docs/centreline.md). Writes JSON in the world frame: {"frame": "LPS",
+"start": "rectum", "end": "caecum", "gaps": [{"from_mm": [x, y, z], "to_mm": [x, y, z],
+"length_mm": L, "arc_mm": s}], "segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
+"volume_ml": V}]}: the first segment is the path, the others what could not be joined to it,
+longest first; points at most 1 mm apart.
 
 Options:
   --out PATH.json      where to write the JSON (required)
@@ -29,6 +33,8 @@ Options:
   --cell MM            working grid (default 1.5)
   --min-volume ML      smaller components are left out (default 20)
   --point-spacing MM   between points (default 0.75, at most 1)
+  --core MM            a loop's core: lumen at least this far from the wall (default 4.5)
+  --max-gap MM         ends farther apart across closed lumen are not joined (default 120)
 )";
 }  // namespace
 
@@ -41,9 +47,15 @@ int run_centreline(const Arguments& args) {
   if (c.segments.empty()) throw Error(in.name, "no colon lumen found: " + c.note);
   std::printf("centreline %zu segment%s in %.2f s%s%s\n", c.segments.size(), c.segments.size() == 1 ? "" : "s", s,
               c.note.empty() ? "" : "; ", c.note.c_str());
-  for (std::size_t k = 0; k < c.segments.size(); ++k)
-    std::printf("  segment %zu: %.1f mm, %zu points, lumen %.1f ml\n", k, c.segments[k].length_mm,
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    std::printf("  segment %zu: %.1f mm, %zu points, lumen %.1f ml", k, c.segments[k].length_mm,
                 c.segments[k].points_mm.size(), c.segments[k].volume_ml);
+    if (k == 0 && !c.start_name.empty()) std::printf(", from the %s to the %s", c.start_name.c_str(), c.end_name.c_str());
+    std::printf("\n");
+  }
+  for (const CentrelineGap& g : c.gaps)
+    std::printf("  gap at %.0f mm: %.1f mm across closed lumen, (%.1f, %.1f, %.1f) to (%.1f, %.1f, %.1f)\n", g.arc_mm,
+                g.length_mm, g.from.x, g.from.y, g.from.z, g.to.x, g.to.y, g.to.z);
   {
     detail::AtomicOutputFile f(out);
     f.write(centreline_json(c));

@@ -29,6 +29,7 @@ const std::vector<Command>& command_table() {
                  true, {}, {}, export_mesh_without_openmesh});
 #endif
     t.push_back(centreline_command());
+    t.push_back(flythrough_command());
     t.push_back(report_command());
     return t;
   }();

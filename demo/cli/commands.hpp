@@ -38,6 +38,7 @@ Command convert_command();
 Command render_command();
 Command export_mesh_command();
 Command centreline_command();
+Command flythrough_command();
 Command report_command();
 
 }  // namespace endocast::cli

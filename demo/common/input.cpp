@@ -59,8 +59,8 @@ const char* input_help() {
                             (absolute, .., or a link out of it; refused by default)
   --phantom                 the synthetic CT colonography phantom instead of a file
   --preset NAME             phantom preset: paper (default), clinical, low-tag, thin-pools,
-                            coated, anisotropic, prone (docs/phantom.md); the options below
-                            change it
+                            coated, anisotropic, prone, or the whole colon (512 x 512 x 480):
+                            colon, colon-prone (docs/phantom.md); the options below change it
   --phantom-size N|XxYxZ    phantom voxels (default 256)
   --spacing a|a,b,c         phantom spacing in mm (default 0.7,0.7,1.0)
   --phantom-seed S          the phantom's random seed (default 1)
@@ -169,13 +169,15 @@ CentrelineParams centreline_params(const Arguments& args) {
   p.cell_mm = args.number("cell", p.cell_mm);
   p.min_volume_ml = args.number("min-volume", p.min_volume_ml);
   p.point_spacing_mm = args.number("point-spacing", p.point_spacing_mm);
+  p.core_mm = args.number("core", p.core_mm);
+  p.max_gap_mm = args.number("max-gap", p.max_gap_mm);
   if (args.has("seed")) p.seed = args.vec3("seed", {0, 0, 0});
   p.threads = thread_count(args);
   return p;
 }
 
 const std::set<std::string>& centreline_option_names() {
-  static const std::set<std::string> o{"seed", "air", "fluid", "cell", "min-volume", "point-spacing"};
+  static const std::set<std::string> o{"seed", "air", "fluid", "cell", "min-volume", "point-spacing", "core", "max-gap"};
   return o;
 }
 

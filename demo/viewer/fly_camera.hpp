@@ -21,6 +21,16 @@ struct WallRule {
 };
 bool is_wall_hu(float hu, float hu_below, const WallRule& rule);
 
+/// One step of the automatic flight both ways along a path `length` mm long: `s` moves by `ds`
+/// mm in `direction` (+1 along the path, -1 back) and turns round 5 mm from the start and 10 mm
+/// from the end (the antegrade flight, then the retrograde one, and again). Returns the new s.
+inline double advance_flight(double s, double& direction, double length, double ds) {
+  s += direction * ds;
+  if (s > length - 10) s = length - 10, direction = -1;
+  if (s < 5) s = 5, direction = 1;
+  return s;
+}
+
 class FlyCamera {
 public:
   using IsWall = std::function<bool(const glm::dvec3&)>;

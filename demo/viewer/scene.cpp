@@ -101,9 +101,8 @@ bool Scene::move(const glm::dvec3& delta) {
 
 bool Scene::fly(double dt) {
   if (!has_centreline()) return false;
-  flight_s_ += settings.flight_speed_mm_s * dt;
-  if (flight_s_ > centreline_length_ - 10) flight_s_ = 5;  // round again
-  camera.follow(centreline_, flight_s_);
+  flight_s_ = advance_flight(flight_s_, flight_direction_, centreline_length_, settings.flight_speed_mm_s * dt);
+  camera.follow(centreline_, flight_s_, 8.0 * flight_direction_);
   pose = -1;
   return true;
 }

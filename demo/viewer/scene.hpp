@@ -30,8 +30,12 @@ public:
 
   /// Puts the camera at evaluation pose n (phantom only); false when there is no such pose.
   bool reset_to_pose(int n);
-  /// Advances the automatic flight along the centreline by dt seconds; false without one.
+  /// Advances the automatic flight along the centreline by dt seconds, turning round at either
+  /// end (antegrade to the caecum, then retrograde to the rectum, and again); false without one.
   bool fly(double dt);
+  /// Flies the other way from here on (antegrade <-> retrograde).
+  void reverse_flight() { flight_direction_ = -flight_direction_; }
+  [[nodiscard]] bool flying_retrograde() const noexcept { return flight_direction_ < 0; }
   void start_flight() { flight_s_ = camera.nearest_arc_length(centreline_); }
   /// Moves the eye by delta (world mm) avoiding the wall.
   bool move(const glm::dvec3& delta);
@@ -52,6 +56,7 @@ private:
   cli::Input input_;
   std::vector<glm::dvec3> centreline_;
   double flight_s_ = 0, centreline_length_ = 0;
+  double flight_direction_ = 1;  // +1 along the centreline (from the rectum), -1 back
 };
 
 /// A start for a volume without poses: the air point nearest the centre that has air 5 mm

@@ -36,7 +36,8 @@ Options:
   The phantom options of `endocast phantom --help` (--spacing, --phantom-seed, --noise, ...) apply.
 
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
-speed, Space starts or stops the flight along the centreline, N next pose, Home back to the
+speed, Space starts or stops the flight along the centreline (antegrade to the caecum, then back
+to the rectum: it turns round at either end), B flies the other way, N next pose, Home back to the
 pose, 0-9 buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
 )";
 }

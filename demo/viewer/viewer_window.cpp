@@ -197,6 +197,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
           flying = !flying;
           if (flying) scene->start_flight();
         }
+        if (keys.pressed(GLFW_KEY_B) && scene->has_centreline()) scene->reverse_flight();
         if (keys.pressed(GLFW_KEY_N) && scene->pose_count() > 0) scene->reset_to_pose((scene->pose + 1) % scene->pose_count()), flying = false;
         if (keys.pressed(GLFW_KEY_HOME)) scene->reset_to_pose(std::max(scene->pose, 0)), flying = false;
         if (keys.pressed(GLFW_KEY_G)) s.show_gui = !s.show_gui;
@@ -255,7 +256,10 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         }
         if (scene->has_centreline()) {
           if (ImGui::Checkbox("fly along the centreline", &flying) && flying) scene->start_flight();
-          tooltip("Automatic flight (Space)");
+          tooltip("Automatic flight (Space): to the caecum, then back to the rectum, turning at either end");
+          bool back = scene->flying_retrograde();
+          if (ImGui::Checkbox("retrograde (towards the rectum)", &back)) scene->reverse_flight();
+          tooltip("The way the flight goes now (B flips it)");
         }
         if (ImGui::Button("screenshot")) want_shot = true;
         tooltip("Writes endocast-NNN.png in the current directory (key P)");

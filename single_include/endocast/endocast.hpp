@@ -6002,13 +6002,24 @@ real level_probability(real p_cues, real evidence, const TransitionParams& q) {
 ///     around the body) are left out, so are lung bases (touching the superior face with most of
 ///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
 ///     `seed` only the component nearest to it is kept;
-///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
-///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
-///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
-///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
-///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
-///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
-///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
+///  3. the distance of each cell to the lumen wall (chamfer, mm); the cores: cells at least
+///     `core_mm` from the wall, 6-connected. Where two loops touch, their lumens meet through a
+///     thin window whose cells lie near the wall, so each loop keeps its own core; a core ends
+///     where the lumen narrows or closes (a collapsed segment, a fold that nearly shuts, the
+///     catheter's balloon);
+///  4. per core: the two ends as the cells farthest by geodesic distance plus twice their
+///     distance to the wall (the second found from the first: the centres of the end caps, or
+///     of the faces that cut the lumen); the path between them that minimises the sum of
+///     step / (distance to the wall)^2, which keeps it in the middle of the lumen and through the
+///     fluid pools;
+///  5. the cores chained into one path: from the lowest end (superior axis of the world frame:
+///     the rectum), each core's far end is joined to the nearest end of a core not yet used, by
+///     the middle of the lumen where they share a lumen component (geodesic within 1.5 times the
+///     distance, through the narrowing) or else by a straight gap across the closed lumen (up to
+///     `max_gap_mm`, reported in `gaps`); cores left over become segments of their own;
+///  6. ends nearer the wall than half the median radius trimmed; smoothed over 2 cells; each point
+///     moved to the centre of the lumen's cross-section found in the voxels (24 rays); resampled
+///     every `point_spacing_mm`.
 /// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
 /// of the true centreline (docs/centreline.md has the measured figures and the command).
 /// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
@@ -6182,6 +6193,8 @@ struct CentrelineParams {
   double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
   double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
   double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
+  double core_mm = 4.5;            ///< a loop's core: cells at least this far from the wall (mm)
+  double max_gap_mm = 120;         ///< core ends in different lumen components farther apart are not joined
   std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
   unsigned threads = 0;            ///< 0: all cores
   /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
@@ -6211,9 +6224,22 @@ struct CentrelineSegment {
   }
 };
 
-/// The result: segments longest first.
+/// Where the first segment crosses lumen that is closed (a collapsed segment): a straight join.
+struct CentrelineGap {
+  glm::dvec3 from{0.0}, to{0.0};  ///< world mm, the ends of the two cores it joins
+  double length_mm = 0;
+  double arc_mm = 0;              ///< where it starts along the first segment
+};
+
+/// The result: the first segment is the chained path (the whole colon where the scan holds it),
+/// the others, cores that could not be chained, longest first.
 struct Centreline {
   std::vector<CentrelineSegment> segments;
+  std::vector<CentrelineGap> gaps;  ///< along the first segment
+  /// What the first segment's ends are: "rectum" and "caecum" for a path of at least 700 mm in a
+  /// patient frame (the lower end is the rectum), else "inferior" and "superior" in a patient
+  /// frame, else empty (the first point is the one with the lower world z).
+  std::string start_name, end_name;
   std::string note;  ///< why nothing was found, or what was left out
 };
 
@@ -6289,21 +6315,41 @@ inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const gl
   return true;
 }
 
-// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
+// Distances and parents of one Dijkstra run, reused: only the cells a run reached are reset
+// before the next (a whole-volume grid has tens of millions of cells, a lumen far fewer).
+struct GeodesicWork {
+  std::vector<float> dist;
+  std::vector<std::uint32_t> parent;
+  std::vector<std::uint32_t> touched;
+  void reset(std::size_t n) {
+    if (dist.size() != n) {
+      dist.assign(n, std::numeric_limits<float>::infinity());
+      parent.assign(n, std::numeric_limits<std::uint32_t>::max());
+    } else {
+      for (std::uint32_t i : touched) dist[i] = std::numeric_limits<float>::infinity(), parent[i] = std::numeric_limits<std::uint32_t>::max();
+    }
+    touched.clear();
+  }
+};
+
+// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target);
+// stops past `limit`. The distances and parents stay in `work` until its next run.
 template <class Weight>
-std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
-                            const std::vector<std::uint64_t>& sources, const Weight& weight,
-                            std::vector<std::uint32_t>* parent = nullptr) {
+const std::vector<float>& geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
+                                   const std::vector<std::uint64_t>& sources, const Weight& weight, GeodesicWork& work,
+                                   float limit = std::numeric_limits<float>::infinity()) {
   const Neighbours nb(g);
-  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
-  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
+  work.reset(labels.size());
+  std::vector<float>& dist = work.dist;
+  std::vector<std::uint32_t>* parent = &work.parent;
   using Item = std::pair<float, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
+  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)}), work.touched.push_back(std::uint32_t(s));
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();
     if (d > dist[i]) continue;
+    if (d > limit) break;
     const glm::u64vec3 c = g.cell(i);
     for (std::size_t k = 0; k < nb.offset.size(); ++k) {
       if (!inside_grid(g, c, nb.step[k])) continue;
@@ -6311,8 +6357,9 @@ std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int3
       if (labels[j] != label) continue;
       const float nd = d + nb.length[k] * weight(j);
       if (nd < dist[j]) {
+        if (!std::isfinite(dist[j])) work.touched.push_back(j);
         dist[j] = nd;
-        if (parent) (*parent)[j] = i;
+        (*parent)[j] = i;
         queue.push({nd, j});
       }
     }
@@ -6534,26 +6581,25 @@ inline std::vector<float> wall_distance(const CentrelineGrid& g, const std::vect
 // 4. a component's path from end to end through its middle: the two ends farthest apart, then
 // the geodesic between them weighted towards the cells far from the wall (world mm, with the
 // distance to the wall at each point)
-inline void component_path(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label, std::int32_t c,
-                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<glm::dvec3>& path,
-                           std::vector<float>& radius) {
+inline void component_path(const CentrelineGrid& g, const std::vector<std::int32_t>& label, std::int32_t c,
+                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<std::uint32_t>& cells,
+                           GeodesicWork& work) {
   auto unit = [](std::uint32_t) { return 1.0f; };
   // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
   // puts it at the centre of a closed end's cap or of the face that cuts an open one
   const auto far_from = [&](std::uint64_t from) {
-    const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+    const std::vector<float>& d = geodesic(g, label, c, {from}, unit, work);
     std::uint64_t best = from;
     for (std::uint32_t i : comp.cells)
       if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
     return best;
   };
   const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
-  std::vector<std::uint32_t> parent;
   const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, work);
+  const std::vector<std::uint32_t>& parent = work.parent;
   for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-    path.push_back(geo.index_to_world(g.index_of(i)));
-    radius.push_back(wall[i]);
+    cells.push_back(std::uint32_t(i));
     if (i == a) break;
   }
 }
@@ -6592,10 +6638,169 @@ std::vector<glm::dvec3> smoothed_centreline(const CentrelineGrid& g, const Volum
     evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
   return resample_polyline(evened, params.point_spacing_mm);
 }
+
+// 3. the cores of the kept components and one path through each, as cells from end to end; a
+// kept component with no core of at least `min_core_ml` keeps the path through its whole lumen
+struct CorePaths {
+  std::vector<std::vector<std::uint32_t>> paths;
+};
+
+inline CorePaths core_paths(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label,
+                            const std::vector<std::int32_t>& keep, const std::vector<LumenComponent>& comps,
+                            const std::vector<std::uint8_t>& kind, const std::vector<float>& wall, const CentrelineParams& params) {
+  constexpr double min_core_ml = 1.5;
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  std::vector<std::uint8_t> core_kind(kind.size(), Other);
+  std::vector<char> kept(comps.size(), 0);
+  for (std::int32_t c : keep) kept[std::size_t(c)] = 1;
+  for (std::uint64_t i = 0; i < kind.size(); ++i)
+    if (kind[i] != Other && kept[std::size_t(label[i])] && wall[i] >= float(params.core_mm)) core_kind[i] = Air;
+  std::vector<std::int32_t> core_label;
+  const std::vector<LumenComponent> cores = lumen_components(g, geo, core_kind, core_label);
+  CorePaths out;
+  GeodesicWork work;
+  std::vector<char> has_core(comps.size(), 0);
+  for (std::size_t k = 0; k < cores.size(); ++k) {
+    if (double(cores[k].cells.size()) * cell_ml < min_core_ml) continue;
+    std::vector<std::uint32_t> cells;
+    component_path(g, core_label, std::int32_t(k), cores[k], wall, cells, work);
+    if (cells.size() < 3) continue;
+    has_core[std::size_t(label[cells.front()])] = 1;
+    out.paths.push_back(std::move(cells));
+  }
+  for (std::int32_t c : keep) {
+    if (has_core[std::size_t(c)]) continue;
+    std::vector<std::uint32_t> cells;
+    component_path(g, label, c, comps[std::size_t(c)], wall, cells, work);
+    if (cells.size() >= 3) out.paths.push_back(std::move(cells));
+  }
+  return out;
+}
+
+// unit direction in which a path of cells leaves its end (or enters at its start), over 10 mm
+inline glm::dvec3 path_direction(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::uint32_t>& cells, bool at_end) {
+  const std::size_t n = cells.size(), k = std::min<std::size_t>(n - 1, std::size_t(std::ceil(10.0 / g.cell_mm.x)));
+  const glm::dvec3 d = at_end ? geo.index_to_world(g.index_of(cells[n - 1])) - geo.index_to_world(g.index_of(cells[n - 1 - k]))
+                              : geo.index_to_world(g.index_of(cells[k])) - geo.index_to_world(g.index_of(cells[0]));
+  return glm::length(d) > 0 ? glm::normalize(d) : glm::dvec3(0.0);
+}
+
+// 5. the core paths chained from the lowest end (see the file comment)
+struct ChainedPath {
+  std::vector<std::vector<std::uint32_t>> runs;  // cells joined through the lumen
+  std::vector<char> gap_before;                  // run r follows run r - 1 across a straight gap
+  std::vector<std::size_t> left_over;            // cores not chained
+};
+
+inline ChainedPath chain_cores(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label,
+                               const CorePaths& cores, const std::vector<float>& wall, const CentrelineParams& params) {
+  ChainedPath out;
+  const std::size_t n = cores.paths.size();
+  if (n == 0) return out;
+  auto world = [&](std::uint32_t i) { return geo.index_to_world(g.index_of(i)); };
+  std::vector<char> used(n, 0);
+  std::size_t first = 0;
+  bool first_reversed = false;
+  double lowest = std::numeric_limits<double>::max();
+  for (std::size_t k = 0; k < n; ++k)
+    for (const bool back : {false, true}) {
+      const double z = world(back ? cores.paths[k].back() : cores.paths[k].front()).z;
+      if (z < lowest) lowest = z, first = k, first_reversed = back;
+    }
+  auto cells_of = [&](std::size_t k, bool reversed) {
+    std::vector<std::uint32_t> cells = cores.paths[k];
+    if (reversed) std::reverse(cells.begin(), cells.end());
+    used[k] = 1;
+    return cells;
+  };
+  out.runs.push_back(cells_of(first, first_reversed));
+  out.gap_before.push_back(0);
+  const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  const auto unit = [](std::uint32_t) { return 1.0f; };
+  const float reach = float(1.5 * params.max_gap_mm + 10.0);
+  // A core ends in a tip where the lumen narrows, off the middle where it flattens (a collapse):
+  // joins start and end this far back along the cores.
+  const double back_off = 2.0 * params.core_mm + 3.0;
+  auto path_length = [&](const std::vector<std::uint32_t>& cells, std::size_t from, std::size_t to) {
+    return glm::length(world(cells[from]) - world(cells[to]));
+  };
+  auto trim_tail = [&](std::vector<std::uint32_t>& cells) {
+    std::size_t keep = cells.size();
+    while (keep > 3 && path_length(cells, keep - 1, cells.size() - 1) < back_off) --keep;
+    cells.resize(keep);
+  };
+  GeodesicWork unit_work, middle_work;
+  for (;;) {
+    std::vector<std::uint32_t> tail_backup = out.runs.back();
+    trim_tail(out.runs.back());
+    const std::uint32_t e = out.runs.back().back();
+    const glm::dvec3 leaving = path_direction(g, geo, out.runs.back(), true);
+    const std::vector<float>& d = geodesic(g, label, label[e], {e}, unit, unit_work, reach);
+    double best = std::numeric_limits<double>::max();
+    std::size_t pick = n;
+    bool pick_reversed = false, through_lumen = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (used[k]) continue;
+      for (const bool back : {false, true}) {
+        const std::uint32_t c = back ? cores.paths[k].back() : cores.paths[k].front();
+        const double straight = glm::length(world(c) - world(e));
+        double cost = 0;
+        bool lumen = false;
+        if (std::isfinite(d[c]) && d[c] <= 1.5 * straight + 10.0) {
+          cost = d[c], lumen = true;
+        } else if (straight <= params.max_gap_mm) {
+          // across closed lumen the colon goes on the way it went: the gap leaves this core and
+          // enters the next within 75 degrees of their own directions
+          std::vector<std::uint32_t> entering = cores.paths[k];
+          if (back) std::reverse(entering.begin(), entering.end());
+          std::reverse(entering.begin(), entering.end());
+          trim_tail(entering);  // as it will join: its tip left off
+          std::reverse(entering.begin(), entering.end());
+          const glm::dvec3 into = glm::normalize(world(entering.front()) - world(e));
+          if (glm::dot(leaving, into) < 0.26 || glm::dot(into, path_direction(g, geo, entering, false)) < 0.26) continue;
+          cost = 1.5 * straight + 10.0;  // a gap costs more than a way through the lumen
+        } else {
+          continue;
+        }
+        if (cost < best) best = cost, pick = k, pick_reversed = back, through_lumen = lumen;
+      }
+    }
+    if (pick == n) {
+      out.runs.back() = std::move(tail_backup);  // the path's far end keeps its cells
+      break;
+    }
+    std::vector<std::uint32_t> next = cells_of(pick, pick_reversed);
+    std::reverse(next.begin(), next.end());
+    trim_tail(next);
+    std::reverse(next.begin(), next.end());
+    if (through_lumen) {
+      // the middle of the lumen between them, among the cells near the shortest way
+      const std::uint32_t target = next.front();
+      const float limit = d[target] + 20.0f;
+      (void)geodesic(g, label, label[e], {e},
+                     [&](std::uint32_t j) {
+                       return d[j] <= limit ? 1.0f / ((wall[j] + eps) * (wall[j] + eps)) : std::numeric_limits<float>::infinity();
+                     },
+                     middle_work);
+      const std::vector<std::uint32_t>& parent = middle_work.parent;
+      std::vector<std::uint32_t> link;
+      for (std::uint32_t i = parent[target]; i != e && i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) link.push_back(i);
+      auto& run = out.runs.back();
+      run.insert(run.end(), link.rbegin(), link.rend());
+      run.insert(run.end(), next.begin(), next.end());
+    } else {
+      out.runs.push_back(std::move(next));
+      out.gap_before.push_back(1);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (!used[k]) out.left_over.push_back(k);
+  return out;
+}
 }  // namespace detail
 
 /// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
-/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm, core 0.5..30 mm, gap 0..1000 mm).
 template <class V>
 Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
   using namespace detail;
@@ -6604,6 +6809,8 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
     throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
   if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  if (!(params.core_mm >= 0.5 && params.core_mm <= 30)) throw Error("centreline", "core_mm must be 0.5..30 mm");
+  if (!(params.max_gap_mm >= 0 && params.max_gap_mm <= 1000)) throw Error("centreline", "max_gap_mm must be 0..1000 mm");
   const Geometry& geo = v.geometry();
   const auto report = [&](double fraction) {
     if (params.progress) params.progress(fraction);
@@ -6631,47 +6838,208 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
 
   const std::vector<float> wall = wall_distance(g, kind);
 
-  double cells_done = 0, cells_kept = 0;
-  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
-  for (std::int32_t c : keep) {
-    const LumenComponent& comp = comps[std::size_t(c)];
-    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
-    cells_done += double(comp.cells.size());
-    std::vector<glm::dvec3> path;
-    std::vector<float> radius;
-    component_path(g, geo, label, c, comp, wall, path, radius);
-    if (path.size() < 3) continue;
+  // the cores, one path through each (a kept component without a core keeps its own path)
+  const CorePaths cores = core_paths(g, geo, label, keep, comps, kind, wall, params);
+  report(0.7);
+  const ChainedPath chain = chain_cores(g, geo, label, cores, wall, params);
+  report(0.85);
+  auto lumen_ml = [&](std::size_t core) { return double(comps[std::size_t(label[cores.paths[core].front()])].cells.size()) * cell_ml; };
+  auto make_segment = [&](const std::vector<glm::dvec3>& path, const std::vector<float>& radius, double volume_ml) {
     CentrelineSegment seg;
+    if (path.size() < 3) return seg;
     seg.points_mm = smoothed_centreline(g, v, params, path, radius);
     for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
-    seg.volume_ml = double(comp.cells.size()) * cell_ml;
-    result.segments.push_back(std::move(seg));
+    seg.volume_ml = volume_ml;
+    return seg;
+  };
+  {
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> gap_ends;
+    double volume_ml = 0;
+    std::vector<std::int32_t> lumens;
+    for (std::size_t r = 0; r < chain.runs.size(); ++r) {
+      const auto& run = chain.runs[r];
+      if (r > 0 && chain.gap_before[r]) {
+        // across the closed lumen: a cubic that leaves and meets the two cores along their own
+        // directions (the colon keeps bending where it is collapsed)
+        const auto& before = chain.runs[r - 1];
+        const glm::dvec3 a = path.back(), b = geo.index_to_world(g.index_of(run.front()));
+        const double chord = glm::length(b - a);
+        const glm::dvec3 ta = path_direction(g, geo, before, true) * chord, tb = path_direction(g, geo, run, false) * chord;
+        gap_ends.emplace_back(a, b);
+        const int steps = std::max(1, int(std::ceil(chord / g.cell_mm.x)));
+        for (int k = 1; k < steps; ++k) {
+          const double u = double(k) / steps, u2 = u * u, u3 = u2 * u;
+          path.push_back(a * (2 * u3 - 3 * u2 + 1) + ta * (u3 - 2 * u2 + u) + b * (3 * u2 - 2 * u3) + tb * (u3 - u2));
+          radius.push_back(0.5f * (radius.back() + wall[run.front()]));
+        }
+      }
+      for (std::uint32_t cell : run) {
+        path.push_back(geo.index_to_world(g.index_of(cell)));
+        radius.push_back(wall[cell]);
+        if (std::find(lumens.begin(), lumens.end(), label[cell]) == lumens.end()) {
+          lumens.push_back(label[cell]);
+          volume_ml += double(comps[std::size_t(label[cell])].cells.size()) * cell_ml;
+        }
+      }
+    }
+    CentrelineSegment whole = make_segment(path, radius, volume_ml);
+    if (!whole.points_mm.empty()) {
+      for (const auto& [a, b] : gap_ends) {
+        CentrelineGap gap{a, b, glm::length(b - a), 0.0};
+        double arc = 0, best = std::numeric_limits<double>::max();
+        for (std::size_t i = 0; i < whole.points_mm.size(); ++i) {
+          if (i) arc += glm::length(whole.points_mm[i] - whole.points_mm[i - 1]);
+          const double d = glm::length(whole.points_mm[i] - a);
+          if (d < best) best = d, gap.arc_mm = arc;
+        }
+        result.gaps.push_back(gap);
+      }
+      const bool patient = geo.has_patient_frame();
+      result.start_name = !patient ? "" : whole.length_mm >= 700.0 ? "rectum" : "inferior";
+      result.end_name = !patient ? "" : whole.length_mm >= 700.0 ? "caecum" : "superior";
+      result.segments.push_back(std::move(whole));
+    }
   }
-  std::sort(result.segments.begin(), result.segments.end(),
-            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  // a core left over that runs alongside the chained path all the way (the fluid under the air
+  // of a deep pool, a side pocket) is part of it, not a segment of its own
+  std::vector<glm::dvec3> chained;
+  for (const auto& run : chain.runs)
+    for (std::uint32_t cell : run) chained.push_back(geo.index_to_world(g.index_of(cell)));
+  int alongside = 0;
+  std::vector<CentrelineSegment> others;
+  for (std::size_t k : chain.left_over) {
+    double farthest = 0;
+    for (std::uint32_t cell : cores.paths[k]) {
+      const glm::dvec3 x = geo.index_to_world(g.index_of(cell));
+      double nearest = std::numeric_limits<double>::max();
+      for (const glm::dvec3& y : chained) nearest = std::min(nearest, glm::dot(x - y, x - y));
+      farthest = std::max(farthest, nearest);
+    }
+    if (std::sqrt(farthest) < 30.0) {
+      ++alongside;
+      continue;
+    }
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    for (std::uint32_t cell : cores.paths[k]) path.push_back(geo.index_to_world(g.index_of(cell))), radius.push_back(wall[cell]);
+    CentrelineSegment seg = make_segment(path, radius, lumen_ml(k));
+    if (!seg.points_mm.empty()) others.push_back(std::move(seg));
+  }
+  std::sort(others.begin(), others.end(), [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  for (auto& seg : others) result.segments.push_back(std::move(seg));
   report(1.0);
   if (left_side + left_lung + left_small > 0)
     result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
                   std::to_string(int(params.min_volume_ml)) + " ml";
+  if (alongside > 0)
+    result.note += std::string(result.note.empty() ? "" : "; ") + std::to_string(alongside) +
+                   " core(s) alongside the path within 30 mm (fluid under air, side pockets) merged into it";
   return result;
 }
 
-/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
-/// "volume_ml": V}], "frame": "LPS"}.
+/// How a found centreline agrees with a true one (both world mm, ordered polylines): the found
+/// points' distance to the true line (mean, max), the share of the true line within
+/// `within_mm` of the found one, the length ratio, and the order: each found point's arc length
+/// along the true line, the largest jump between neighbours and how many steps go back by more
+/// than 3 mm. True points that `skip` returns true for (where no path can go, such as a
+/// catheter's balloon) are left out of the coverage, and found points whose nearest true point
+/// is such a point out of the mean and max. O(found x true).
+struct CentrelineAgreement {
+  double mean_mm = 0, max_mm = 0;
+  double coverage = 0;          ///< 0..1
+  double length_ratio = 0;      ///< found / true
+  double max_arc_jump_mm = 0;
+  int backward_steps = 0;
+  double first_arc_mm = 0, last_arc_mm = 0;  ///< where the found path starts and ends on the true line
+};
+
+template <class Skip>
+CentrelineAgreement centreline_agreement(const std::vector<glm::dvec3>& found, const std::vector<glm::dvec3>& truth,
+                                         double within_mm, const Skip& skip) {
+  CentrelineAgreement a;
+  if (found.size() < 2 || truth.size() < 2) return a;
+  std::vector<double> truth_arc(truth.size(), 0.0);
+  for (std::size_t i = 1; i < truth.size(); ++i) truth_arc[i] = truth_arc[i - 1] + glm::length(truth[i] - truth[i - 1]);
+  // distance to a polyline and the arc length of the foot point
+  glm::dvec3 foot_point(0.0);
+  auto foot = [&foot_point](const glm::dvec3& x, const std::vector<glm::dvec3>& p, const std::vector<double>* arc, double& at) {
+    double best = std::numeric_limits<double>::max();
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const glm::dvec3 u = p[i] - p[i - 1];
+      const double uu = glm::dot(u, u);
+      const double f = uu > 0 ? std::clamp(glm::dot(x - p[i - 1], u) / uu, 0.0, 1.0) : 0.0;
+      const double d = glm::length(x - (p[i - 1] + u * f));
+      if (d < best) {
+        best = d, foot_point = p[i - 1] + u * f;
+        if (arc) at = (*arc)[i - 1] + f * ((*arc)[i] - (*arc)[i - 1]);
+      }
+    }
+    return best;
+  };
+  double found_length = 0, previous = 0;
+  int measured = 0;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (i) found_length += glm::length(found[i] - found[i - 1]);
+    double at = 0;
+    const double d = foot(found[i], truth, &truth_arc, at);
+    if (!skip(foot_point)) {
+      ++measured;
+      a.mean_mm += d;
+      a.max_mm = std::max(a.max_mm, d);
+    }
+    if (i) {
+      a.max_arc_jump_mm = std::max(a.max_arc_jump_mm, std::abs(at - previous));
+      a.backward_steps += at < previous - 3.0;
+    } else {
+      a.first_arc_mm = at;
+    }
+    previous = at;
+  }
+  a.last_arc_mm = previous;
+  a.mean_mm /= double(std::max(measured, 1));
+  int counted = 0, covered = 0;
+  double unused = 0;
+  for (const glm::dvec3& x : truth) {
+    if (skip(x)) continue;
+    ++counted;
+    covered += foot(x, found, nullptr, unused) <= within_mm;
+  }
+  a.coverage = counted ? double(covered) / counted : 0.0;
+  a.length_ratio = found_length / truth_arc.back();
+  return a;
+}
+
+/// The centreline as JSON: {"frame": "LPS", "start": "rectum", "end": "caecum", "gaps":
+/// [{"from_mm": [x, y, z], "to_mm": [x, y, z], "length_mm": L, "arc_mm": s}], "segments":
+/// [{"points_mm": [[x, y, z], ...], "length_mm": L, "volume_ml": V}]} (start and end null
+/// without a patient frame).
 inline std::string centreline_json(const Centreline& c) {
   detail::JsonWriter j;
+  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   j.object_begin();
   j.key("frame"); j.string("LPS");
+  j.key("start"); if (c.start_name.empty()) j.null(); else j.string(c.start_name);
+  j.key("end"); if (c.end_name.empty()) j.null(); else j.string(c.end_name);
+  j.key("gaps"); j.array_begin();
+  for (const CentrelineGap& g : c.gaps) {
+    j.object_begin();
+    j.key("from_mm"); vec(g.from);
+    j.key("to_mm"); vec(g.to);
+    j.key("length_mm"); j.number(g.length_mm);
+    j.key("arc_mm"); j.number(g.arc_mm);
+    j.object_end();
+  }
+  j.array_end();
   j.key("segments"); j.array_begin();
   for (const CentrelineSegment& s : c.segments) {
     j.object_begin();
     j.key("length_mm"); j.number(s.length_mm);
     j.key("volume_ml"); j.number(s.volume_ml);
     j.key("points_mm"); j.array_begin();
-    for (const glm::dvec3& p : s.points_mm) {
-      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
-    }
+    for (const glm::dvec3& p : s.points_mm) vec(p);
     j.array_end();
     j.object_end();
   }
@@ -10242,11 +10610,169 @@ private:
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/random.hpp ----
+// ---- begin endocast/phantom/detail/colon_layout.hpp ----
+// The whole colon of the `colon` presets (docs/phantom.md, "The whole colon"): its centreline as a
+// natural cubic spline through an anatomical layout, local displacements that make three pairs of
+// loops touch at a stated gap, the lumen radius along it and the collapsed segment. Model frame
+// (phantom.hpp): x towards the patient's left, y anterior, z superior, mm. Include phantom.hpp.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+namespace endocast::detail {
+
+/// One natural cubic spline per component through knots at chord-length parameters.
+class NaturalSpline4 {
+public:
+  NaturalSpline4() = default;
+  explicit NaturalSpline4(const std::vector<glm::dvec4>& points) : y_(points) {
+    const std::size_t n = points.size();
+    u_.assign(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i) u_[i] = u_[i - 1] + glm::length(glm::dvec3(points[i] - points[i - 1]));
+    m_.assign(n, glm::dvec4(0.0));
+    // tridiagonal system for the second derivatives, zero at both ends (Thomas algorithm)
+    std::vector<double> c(n, 0.0);
+    std::vector<glm::dvec4> d(n, glm::dvec4(0.0));
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      const double h0 = u_[i] - u_[i - 1], h1 = u_[i + 1] - u_[i];
+      const glm::dvec4 r = 6.0 * ((y_[i + 1] - y_[i]) / h1 - (y_[i] - y_[i - 1]) / h0);
+      const double b = 2.0 * (h0 + h1) - h0 * c[i - 1];
+      c[i] = h1 / b;
+      d[i] = (r - h0 * d[i - 1]) / b;
+    }
+    for (std::size_t i = n - 2; i >= 1; --i) m_[i] = d[i] - c[i] * m_[i + 1];
+  }
+  [[nodiscard]] double length() const noexcept { return u_.back(); }
+  [[nodiscard]] double knot(std::size_t i) const noexcept { return u_[i]; }
+  /// Value and first and second derivatives with respect to the chord parameter u.
+  void evaluate(double u, glm::dvec4& v, glm::dvec4& d1, glm::dvec4& d2) const noexcept {
+    u = std::clamp(u, 0.0, u_.back());
+    const std::size_t i = std::min<std::size_t>(
+        static_cast<std::size_t>(std::upper_bound(u_.begin(), u_.end(), u) - u_.begin()) - 1, u_.size() - 2);
+    const double h = u_[i + 1] - u_[i], a = (u_[i + 1] - u) / h, b = (u - u_[i]) / h;
+    v = a * y_[i] + b * y_[i + 1] + ((a * a * a - a) * m_[i] + (b * b * b - b) * m_[i + 1]) * (h * h / 6.0);
+    d1 = (y_[i + 1] - y_[i]) / h + (-(3 * a * a - 1) * m_[i] + (3 * b * b - 1) * m_[i + 1]) * (h / 6.0);
+    d2 = a * m_[i] + b * m_[i + 1];
+  }
+
+private:
+  std::vector<glm::dvec4> y_, m_;
+  std::vector<double> u_;
+};
+
+/// The whole colon's centreline x(t), t in [0, 1] from the anal verge to the caecal pole, and the
+/// lumen radius r(t).
+class ColonLayout {
+public:
+  /// A local displacement of the centreline: v * (1 - x^2)^3 with x = (t - t0) / half_width.
+  struct Displacement {
+    double t0 = 0, half_width = 1;
+    glm::dvec3 v{0.0};
+  };
+  /// Where a segment of the colon ends, as an index into `knots()` (rectum first).
+  struct SegmentEnd {
+    const char* name;
+    std::size_t knot;
+  };
+
+  /// The layout in LPS millimetres relative to the body's axis (x patient's left, y posterior,
+  /// z superior) and the lumen radius: a colon of about 1.55 m (docs/phantom.md).
+  static const std::vector<glm::dvec4>& anatomy() {
+    static const std::vector<glm::dvec4> points{
+        // rectum, from the anal verge
+        {0, 42, 18, 7}, {0, 48, 42, 20}, {2, 52, 72, 24}, {6, 46, 102, 18},
+        // sigmoid loops
+        {-18, 22, 122, 13}, {-44, -6, 118, 13}, {-42, -36, 140, 12}, {-30, -56, 170, 12}, {-6, -64, 186, 12},
+        {16, -56, 170, 12}, {28, -36, 140, 12}, {46, -14, 108, 12}, {60, 14, 128, 14}, {72, 38, 165, 15},
+        // descending colon, up the left flank
+        {100, 52, 205, 16}, {112, 56, 260, 16}, {112, 52, 320, 16}, {108, 46, 372, 17},
+        // splenic flexure, high under the left lung base
+        {114, 38, 404, 17}, {108, 10, 436, 17}, {90, -22, 408, 18},
+        // transverse colon, anterior, sagging low
+        {60, -48, 320, 21}, {30, -74, 262, 22}, {-14, -86, 228, 20}, {-58, -70, 272, 22},
+        // hepatic flexure
+        {-94, -32, 336, 22}, {-114, -6, 400, 19}, {-130, 26, 382, 21},
+        // ascending colon, down the right flank
+        {-126, 32, 310, 23}, {-120, 26, 245, 24},
+        // caecum
+        {-112, 12, 196, 26}, {-106, 0, 170, 26}};
+    return points;
+  }
+  static const std::array<SegmentEnd, 8>& segment_ends() {
+    static const std::array<SegmentEnd, 8> ends{{{"rectum", 3},
+                                                 {"sigmoid", 13},
+                                                 {"descending", 17},
+                                                 {"splenic_flexure", 20},
+                                                 {"transverse", 25},
+                                                 {"hepatic_flexure", 27},
+                                                 {"ascending", 29},
+                                                 {"caecum", 31}}};
+    return ends;
+  }
+
+  ColonLayout() = default;
+  /// `mid`: the body's axis in the model frame (x, y; z unused).
+  explicit ColonLayout(const glm::dvec3& mid) {
+    std::vector<glm::dvec4> model;
+    for (const glm::dvec4& a : anatomy()) model.emplace_back(mid.x + a.x, mid.y - a.y, a.z, a.w);
+    spline_ = NaturalSpline4(model);
+  }
+
+  [[nodiscard]] double parameter_length() const noexcept { return spline_.length(); }
+  [[nodiscard]] double knot_t(std::size_t i) const noexcept { return spline_.knot(i) / spline_.length(); }
+
+  [[nodiscard]] glm::dvec3 curve(double t) const noexcept { return eval(t, 0); }
+  [[nodiscard]] glm::dvec3 curve_d1(double t) const noexcept { return eval(t, 1); }
+  [[nodiscard]] glm::dvec3 curve_d2(double t) const noexcept { return eval(t, 2); }
+  [[nodiscard]] double radius(double t) const noexcept { return radius_eval(t, 0); }
+  [[nodiscard]] double radius_d1(double t) const noexcept { return radius_eval(t, 1); }
+
+  std::vector<Displacement>& displacements() noexcept { return displacements_; }
+
+private:
+  [[nodiscard]] glm::dvec3 eval(double t, int order) const noexcept {
+    const double L = spline_.length();
+    glm::dvec4 v, d1, d2;
+    spline_.evaluate(t * L, v, d1, d2);
+    glm::dvec3 out = order == 0 ? glm::dvec3(v) : order == 1 ? glm::dvec3(d1) * L : glm::dvec3(d2) * (L * L);
+    for (const Displacement& d : displacements_) {
+      const double x = (t - d.t0) / d.half_width;
+      if (std::abs(x) >= 1.0) continue;
+      const double q = 1.0 - x * x;
+      const double w = order == 0   ? q * q * q
+                       : order == 1 ? -6.0 * x * q * q / d.half_width
+                                    : -6.0 * q * (1.0 - 5.0 * x * x) / (d.half_width * d.half_width);
+      out += d.v * w;
+    }
+    return out;
+  }
+  [[nodiscard]] double radius_eval(double t, int order) const noexcept {
+    const double L = spline_.length();
+    glm::dvec4 v, d1, d2;
+    spline_.evaluate(t * L, v, d1, d2);
+    return order == 0 ? v.w : d1.w * L;
+  }
+
+  NaturalSpline4 spline_;
+  std::vector<Displacement> displacements_;
+};
+
+}  // namespace endocast::detail
+// ---- end endocast/phantom/detail/colon_layout.hpp ----
 
 namespace endocast {
 
-/// Materials of the unblurred phantom.
-enum class Material : std::uint8_t { Air, Fluid, Stool, Tissue, Fat, Bone };
+/// Materials of the unblurred phantom (Device: the rectal catheter's tube and balloon).
+enum class Material : std::uint8_t { Air, Fluid, Stool, Tissue, Fat, Bone, Device };
 
 /// Lower-case material name ("air", "fluid", ...).
 constexpr const char* material_name(Material m) noexcept {
@@ -10257,12 +10783,19 @@ constexpr const char* material_name(Material m) noexcept {
     case Material::Tissue: return "tissue";
     case Material::Fat: return "fat";
     case Material::Bone: return "bone";
+    case Material::Device: return "device";
   }
   return "?";
 }
 
 /// Everything that defines a phantom. Lengths in mm, intensities in HU.
 struct PhantomParams {
+  /// Tube: one colon-like tube through the volume (the single-frame presets). Colon: a whole
+  /// colon from the rectum to the caecum laid out as in a body (the `colon` presets,
+  /// docs/phantom.md); it ignores the radius range, `pool_dips`, `open_ends`, `posterior`'s
+  /// dip and `vertebra`, and places its own catheter, valve, lungs and small-bowel gas.
+  enum class Layout : std::uint8_t { Tube, Colon };
+  Layout layout = Layout::Tube;
   glm::u64vec3 size{256, 256, 256};      ///< voxels (512 x 512 x 400 for benchmarks)
   glm::dvec3 spacing{0.7, 0.7, 1.0};     ///< mm
   std::uint64_t seed = 1;                ///< drives geometry and noise
@@ -10292,6 +10825,8 @@ struct PhantomParams {
   double coating_hu = 700.0;
   int residue_count = 0;                 ///< bright residue blobs inside folds above the level
   double residue_hu = 700.0;
+  double device_hu = 200.0;              ///< Colon layout: the rectal catheter's plastic
+  double lung_hu = -850.0;               ///< Colon layout: the lung bases
 
   /// Throws `Error` for values outside their documented ranges.
   void validate() const;
@@ -10299,10 +10834,15 @@ struct PhantomParams {
 
 /// A polyp of the ground truth.
 struct Polyp {
-  enum class Kind : std::uint8_t { Sessile, Pedunculated };
+  /// Flat: a sessile lesion at most 2.5 mm high (a semi-axis along the normal of 0.18 diameters).
+  enum class Kind : std::uint8_t { Sessile, Pedunculated, Flat };
   enum class Location : std::uint8_t { Air, Fluid, Level };
+  /// Where on the wall: plain wall, on a fold's crest, or just behind a fold (on its caecal
+  /// side, hidden from a camera flying from the rectum).
+  enum class Site : std::uint8_t { Wall, Fold, BehindFold };
   Kind kind = Kind::Sessile;
   Location location = Location::Air;
+  Site site = Site::Wall;
   glm::dvec3 base{0.0};     ///< point on the wall under the polyp's centre (mm)
   glm::dvec3 normal{0.0};   ///< unit, from the wall into the lumen
   glm::dvec3 centre{0.0};   ///< centre of the ellipsoid (sessile) or of the head (pedunculated)
@@ -10313,11 +10853,81 @@ struct Polyp {
   double t = 0.0;           ///< centreline parameter at its base
 };
 
+/// Lower-case names as the ground truth writes them.
+constexpr const char* polyp_kind_name(Polyp::Kind k) noexcept {
+  return k == Polyp::Kind::Sessile ? "sessile" : k == Polyp::Kind::Pedunculated ? "pedunculated" : "flat";
+}
+constexpr const char* polyp_location_name(Polyp::Location l) noexcept {
+  return l == Polyp::Location::Air ? "air" : l == Polyp::Location::Fluid ? "fluid" : "level";
+}
+constexpr const char* polyp_site_name(Polyp::Site s) noexcept {
+  return s == Polyp::Site::Wall ? "wall" : s == Polyp::Site::Fold ? "fold" : "behind_fold";
+}
+
+/// A pool of tagged fluid: the lumen between two arc lengths of the centreline, below one
+/// horizontal level.
+struct FluidPool {
+  double arc_begin = 0, arc_end = 0;  ///< mm along the centreline
+  double level = 0;                   ///< height of the air-fluid plane (see `Phantom::height`), mm
+  double depth = 0;                   ///< level above the pool's lowest wall point, mm
+};
+
+/// The ground truth that only the whole colon has (docs/phantom.md, "The whole colon"). Points
+/// in world mm, arc lengths in mm from the anal verge along the true centreline.
+struct ColonAnatomy {
+  struct Segment {
+    std::string name;  ///< rectum, sigmoid, descending, splenic_flexure, transverse, hepatic_flexure, ascending, caecum
+    double arc_begin = 0, arc_end = 0;
+  };
+  /// Two loops whose lumens come within `gap` mm of each other (the wall between them thinner than a voxel or two).
+  struct Contact {
+    double arc_a = 0, arc_b = 0;  ///< where on each loop
+    glm::dvec3 point{0.0};        ///< midway between the two lumens
+    double gap = 0;               ///< lumen to lumen, mm
+  };
+  /// Where the lumen closes to a slit (`slit` mm across) between `closed_begin` and `closed_end`,
+  /// narrowing from `arc_begin` and widening again up to `arc_end`.
+  struct Collapse {
+    double arc_begin = 0, closed_begin = 0, closed_end = 0, arc_end = 0;
+    double slit = 0;
+  };
+  struct Catheter {
+    glm::dvec3 shaft_begin{0.0}, shaft_end{0.0};  ///< the tube's axis, from outside the body to the balloon
+    double shaft_radius = 0, lumen_radius = 0;    ///< outer, and the air inside
+    glm::dvec3 balloon_centre{0.0};
+    double balloon_radius = 0, balloon_wall = 0;  ///< air-filled
+  };
+  /// The ileocaecal valve: two tissue lips (as sessile ellipsoids) on the caecum's medial wall.
+  struct Valve {
+    glm::dvec3 centre{0.0}, normal{0.0};
+    double arc = 0;
+    std::vector<Polyp> lips;
+  };
+  /// Gas in the small bowel (an ellipsoid of air in the body, not connected to the colon).
+  struct GasPocket {
+    glm::dvec3 centre{0.0}, axes{0.0};  ///< axes along x, y, z
+  };
+  std::vector<Segment> segments;
+  std::vector<Contact> contacts;
+  Collapse collapse;
+  Catheter catheter;
+  Valve valve;
+  std::vector<GasPocket> gas_pockets;
+  std::vector<GasPocket> lungs;  ///< the two lung bases, cut by the volume's top
+  [[nodiscard]] const Segment& segment_at(double arc) const {
+    for (const Segment& s : segments)
+      if (arc <= s.arc_end) return s;
+    return segments.back();
+  }
+};
+
 /// The named phantoms of docs/phantom.md: "paper" (the defaults), "clinical" (edges, fluid
 /// spread, noise and pool depths as measured on real CT colonography), "low-tag" (fluid 350-600
 /// HU), "thin-pools" (2-5 mm pools, two cut by the volume's border), "coated" (a tagged coating
-/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm) and "prone"
-/// (clinical with gravity reversed). Throws `Error` naming the known presets for another name.
+/// on the folds and residue inside them), "anisotropic" (0.78 x 0.78 x 1.25 mm), "prone"
+/// (clinical with gravity reversed: the same anatomy and polyps), and the whole colon, "colon"
+/// (supine, clinical calibration, 512 x 512 x 480) and "colon-prone" (the same patient prone).
+/// Throws `Error` naming the known presets for another name.
 inline PhantomParams phantom_preset(const std::string& name) {
   PhantomParams p;
   if (name == "paper") return p;
@@ -10330,6 +10940,15 @@ inline PhantomParams phantom_preset(const std::string& name) {
   p.fluid_hu_spread = 300.0;
   p.fluid_depth_mm = 7.0;
   if (name == "clinical") return p;
+  if (name == "colon" || name == "colon-prone") {
+    p.layout = PhantomParams::Layout::Colon;
+    p.size = {512, 512, 480};
+    p.polyp_count = 14;
+    p.stool_count = 6;
+    p.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
+    if (name == "colon-prone") p.gravity = {0.0, -1.0, 0.0};
+    return p;
+  }
   if (name == "low-tag") {
     p.fluid_hu = 475.0;
     p.fluid_hu_spread = 110.0;
@@ -10357,12 +10976,18 @@ inline PhantomParams phantom_preset(const std::string& name) {
     return p;
   }
   throw Error("phantom", "unknown preset '" + name +
-                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone)");
+                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone, colon, colon-prone)");
 }
 
-/// The preset names, in the order the reports list them.
+/// The single-frame preset names (256^3 or so), in the order the reports list them.
 inline const std::vector<std::string>& phantom_preset_names() {
   static const std::vector<std::string> names{"paper", "clinical", "low-tag", "thin-pools", "coated", "anisotropic", "prone"};
+  return names;
+}
+
+/// The whole-colon preset names (512 x 512 x 480).
+inline const std::vector<std::string>& whole_colon_preset_names() {
+  static const std::vector<std::string> names{"colon", "colon-prone"};
   return names;
 }
 
@@ -10457,8 +11082,18 @@ public:
   }
   /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
   [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity_); }
-  /// Height of the air-fluid interface plane, in mm.
+  /// Height of the air-fluid interface plane, in mm (the whole colon: the deepest pool's).
   [[nodiscard]] double fluid_level() const noexcept { return level_; }
+  /// Height of the air-fluid plane of the pool at centreline parameter t (-1e30: none there).
+  [[nodiscard]] double level_at_t(double t) const noexcept;
+  [[nodiscard]] const std::vector<FluidPool>& pools() const noexcept { return pools_; }
+  /// The whole colon's own ground truth, model frame (empty for the tube layout).
+  [[nodiscard]] const ColonAnatomy& anatomy() const noexcept { return anatomy_; }
+  [[nodiscard]] bool whole_colon() const noexcept { return params_.layout == PhantomParams::Layout::Colon; }
+  /// Arc length from the centreline's start at parameter t, mm.
+  [[nodiscard]] double arc_at(double t) const noexcept { return arc_at_t(t); }
+  /// Centreline parameter at arc length s, mm.
+  [[nodiscard]] double t_at(double s) const noexcept { return t_at_arc(s); }
   [[nodiscard]] const glm::dvec3& gravity() const noexcept { return gravity_; }
   /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
   [[nodiscard]] double fluid_hu_at(const glm::dvec3& p) const noexcept;
@@ -10495,10 +11130,23 @@ private:
   struct Eval {  // lumen function pieces at a point
     double lumen;   // F: < 0 in the lumen
     double outer;   // < 0 inside the outer wall surface (tube without folds, plus wall)
-    double t;
+    double t;       // the centreline parameter of the piece that gives `lumen`
   };
-  [[nodiscard]] Eval evaluate(const glm::dvec3& p, double t0, const std::vector<int>* polyps) const noexcept;
+  // Where loops of the centreline pass near a point: one Newton start per local minimum of the
+  // distance to the curve (the tube has one); the lumen is the union of the pieces' tubes.
+  struct Pieces {
+    std::array<double, 8> t{};
+    int n = 0;
+    bool within_reach = true;  // false: no curve sample within reach, t is the nearest point's
+  };
+  [[nodiscard]] Pieces pieces_near(const glm::dvec3& p, double reach) const noexcept;
+  [[nodiscard]] Pieces pieces_near(const glm::dvec3& p) const noexcept { return pieces_near(p, block_reach_); }
+  // Newton refines every piece's t in place; the lumen function of the union at p.
+  [[nodiscard]] Eval evaluate(const glm::dvec3& p, Pieces& pieces, const std::vector<int>* polyps) const noexcept;
   [[nodiscard]] double tube_function(const glm::dvec3& p, double t) const noexcept;
+  // lumen and outer-wall functions of one piece at its closest parameter t
+  void piece_functions(const glm::dvec3& p, double t, double& lumen, double& outer) const noexcept;
+  [[nodiscard]] double collapse_ramp(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve_d1(double t) const noexcept;
   [[nodiscard]] glm::dvec3 curve_d2(double t) const noexcept;
@@ -10507,10 +11155,25 @@ private:
   [[nodiscard]] double polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept;
   [[nodiscard]] double t_at_arc(double s) const noexcept;
   [[nodiscard]] double arc_at_t(double t) const noexcept;
-  [[nodiscard]] glm::dvec3 radial_frame_e1(double t) const noexcept;
-  [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp) const;
-  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, double t) const noexcept;
+  [[nodiscard]] glm::dvec3 radial_frame_e1(double t) const noexcept { return radial_frame_e1(t, gravity_); }
+  [[nodiscard]] glm::dvec3 radial_frame_e1(double t, const glm::dvec3& down) const noexcept;
+  [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp, const glm::dvec3& gravity,
+                                               const std::vector<FluidPool>& pools, double level) const;
+  [[nodiscard]] double pool_level(const std::vector<FluidPool>& pools, double level, double t) const noexcept;
+  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept;
+  [[nodiscard]] bool shape_polyp(Polyp& p, const glm::dvec3& u, double stalk, detail::Random& rng) const;
   void build_geometry();
+  void build_arc_table();
+  void place_fluid_waves();
+  void build_colon_geometry(detail::Random& rng);
+  void solve_contacts();
+  [[nodiscard]] std::vector<FluidPool> find_pools(const glm::dvec3& gravity) const;
+  void place_folds(detail::Random& rng);
+  void place_colon_polyps(detail::Random& rng);
+  void place_colon_extras();
+  [[nodiscard]] double colon_clearance(const glm::dvec3& p) const noexcept;
+  [[nodiscard]] double device_value(const glm::dvec3& p, double value) const noexcept;
+  [[nodiscard]] double beyond_value(const glm::dvec3& p) const noexcept;
   void place_polyps(detail::Random& rng);
   void place_stools(detail::Random& rng);
   void place_residues();
@@ -10520,6 +11183,16 @@ private:
   PhantomParams params_;
   glm::dvec3 extent_{0.0};
   glm::dvec3 gravity_{0.0, -1.0, 0.0};
+  // polyps and stool are placed as for this gravity (the supine twin's, for the prone presets),
+  // so that the anatomy does not move with the patient
+  glm::dvec3 placement_gravity_{0.0, -1.0, 0.0};
+  double placement_level_ = 0.0;
+  std::vector<FluidPool> placement_pools_;
+  detail::ColonLayout colon_;
+  std::array<double, 4> collapse_t_{2.0, 2.0, 2.0, 2.0};  // ramp start, closed, closed end, ramp end
+  double slit_ = 1.0;
+  std::vector<FluidPool> pools_;
+  ColonAnatomy anatomy_;
   std::array<std::vector<detail::Sinusoid>, 3> waves_;  // per axis
   glm::dvec3 line_start_{0.0}, line_end_{0.0};           // linear part of the centreline
   double radius_mean_ = 15, radius_amp_ = 3, radius_freq_ = 1, radius_phase_ = 0;
@@ -10608,8 +11281,24 @@ public:
   }
   /// Height of p against gravity, in mm (the fluid lies where height < fluid_level()).
   [[nodiscard]] double height(const glm::dvec3& p) const noexcept { return -glm::dot(p, gravity()); }
-  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror).
+  /// Height of the air-fluid interface plane, in mm (the model's, moved by the mirror; the whole
+  /// colon: the deepest pool's, see `pools()`).
   [[nodiscard]] double fluid_level() const noexcept { return model_.fluid_level() - model_.extent().y * gravity().y; }
+  /// Height of the air-fluid plane of the pool at centreline parameter t, mm (-1e30 where no pool
+  /// lies; the tube layout has one level everywhere).
+  [[nodiscard]] double fluid_level_at(double t) const noexcept {
+    return model_.level_at_t(t) - model_.extent().y * gravity().y;
+  }
+  /// The pools of tagged fluid, their levels in this frame (one for the tube layout when it has fluid).
+  [[nodiscard]] const std::vector<FluidPool>& pools() const noexcept { return pools_; }
+  /// True for the whole-colon layout, whose own ground truth `anatomy()` holds.
+  [[nodiscard]] bool whole_colon() const noexcept { return model_.whole_colon(); }
+  /// Segments, touching loops, the collapsed segment, the catheter, the valve, small-bowel gas
+  /// and the lung bases of the whole colon, world frame (empty for the tube layout).
+  [[nodiscard]] const ColonAnatomy& anatomy() const noexcept { return anatomy_; }
+  /// Arc length along the true centreline at parameter t, mm; and its inverse.
+  [[nodiscard]] double arc_at(double t) const noexcept { return model_.arc_at(t); }
+  [[nodiscard]] double t_at(double arc) const noexcept { return model_.t_at(arc); }
   /// Unit gravity, world (LPS).
   [[nodiscard]] glm::dvec3 gravity() const noexcept { return mirror_direction(model_.gravity()); }
   /// Tagged fluid intensity at a point of a pool, HU (fluid_hu plus the smooth spread).
@@ -10672,6 +11361,8 @@ private:
   std::vector<Polyp> polyps_;
   std::vector<Stool> stools_, residues_;
   std::vector<CameraPose> poses_;
+  std::vector<FluidPool> pools_;
+  ColonAnatomy anatomy_;
 };
 
 }  // namespace endocast
@@ -10682,6 +11373,7 @@ private:
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -10733,6 +11425,7 @@ inline detail::PhantomModel::PhantomModel(PhantomParams params) : params_(std::m
 // ---- centreline --------------------------------------------------------------------------
 
 inline glm::dvec3 detail::PhantomModel::curve(double t) const noexcept {
+  if (whole_colon()) return colon_.curve(t);
   glm::dvec3 c = line_start_ + (line_end_ - line_start_) * t;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)])
@@ -10740,6 +11433,7 @@ inline glm::dvec3 detail::PhantomModel::curve(double t) const noexcept {
   return c;
 }
 inline glm::dvec3 detail::PhantomModel::curve_d1(double t) const noexcept {
+  if (whole_colon()) return colon_.curve_d1(t);
   glm::dvec3 c = line_end_ - line_start_;
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -10749,6 +11443,7 @@ inline glm::dvec3 detail::PhantomModel::curve_d1(double t) const noexcept {
   return c;
 }
 inline glm::dvec3 detail::PhantomModel::curve_d2(double t) const noexcept {
+  if (whole_colon()) return colon_.curve_d2(t);
   glm::dvec3 c(0.0);
   for (int a = 0; a < 3; ++a)
     for (const auto& w : waves_[static_cast<std::size_t>(a)]) {
@@ -10760,9 +11455,11 @@ inline glm::dvec3 detail::PhantomModel::curve_d2(double t) const noexcept {
 inline glm::dvec3 detail::PhantomModel::centreline(double t) const noexcept { return curve(t); }
 
 inline double detail::PhantomModel::radius(double t) const noexcept {
+  if (whole_colon()) return colon_.radius(t);
   return radius_mean_ + radius_amp_ * std::sin(detail::two_pi * radius_freq_ * t + radius_phase_);
 }
 inline double detail::PhantomModel::radius_d1(double t) const noexcept {
+  if (whole_colon()) return colon_.radius_d1(t);
   const double k = detail::two_pi * radius_freq_;
   return radius_amp_ * k * std::cos(k * t + radius_phase_);
 }
@@ -10823,12 +11520,42 @@ inline std::vector<glm::dvec3> detail::PhantomModel::centreline_polyline() const
 
 // ---- implicit functions ------------------------------------------------------------------
 
+inline double detail::PhantomModel::collapse_ramp(double t) const noexcept {
+  const auto& c = collapse_t_;
+  if (t <= c[0] || t >= c[3]) return 0.0;
+  auto smooth = [](double x) { return x * x * (3.0 - 2.0 * x); };
+  if (t < c[1]) return smooth((t - c[0]) / (c[1] - c[0]));
+  if (t > c[2]) return smooth((c[3] - t) / (c[3] - c[2]));
+  return 1.0;
+}
+
+inline void detail::PhantomModel::piece_functions(const glm::dvec3& p, double t, double& lumen,
+                                                  double& outer) const noexcept {
+  const glm::dvec3 q = p - curve(t);
+  const double r = radius(t);
+  const double ramp = collapse_ramp(t);
+  if (ramp <= 0.0) {
+    const double dist = glm::length(q);
+    lumen = dist - (r - fold_bump(t));
+    outer = dist - r - wall_;
+    return;
+  }
+  // collapsed: the cross-section flattens front to back into a slit as wide as the tube
+  const glm::dvec3 e1 = radial_frame_e1(t, placement_gravity_), e2 = glm::cross(tangent(t), e1);
+  const double a = r + (0.5 * slit_ - r) * ramp, b = r * (1.0 + 0.25 * ramp);
+  const glm::dvec3 local{glm::dot(q, e1), glm::dot(q, e2), 0.0};
+  lumen = detail::ellipsoid_sdf(local, {a, b, 1e3});
+  outer = detail::ellipsoid_sdf(local, {a + wall_, b + wall_, 1e3});
+}
+
 inline double detail::PhantomModel::tube_function(const glm::dvec3& p, double t) const noexcept {
-  return glm::length(p - curve(t)) - (radius(t) - fold_bump(t));
+  double lumen = 0, outer = 0;
+  piece_functions(p, t, lumen, outer);
+  return lumen;
 }
 
 inline double detail::PhantomModel::polyp_function(const Polyp& polyp, const glm::dvec3& p) const noexcept {
-  if (polyp.kind == Polyp::Kind::Sessile) {
+  if (polyp.kind != Polyp::Kind::Pedunculated) {
     const glm::dvec3 e1 = detail::any_perpendicular(polyp.normal);
     const glm::dvec3 e2 = glm::cross(polyp.normal, e1);
     const glm::dvec3 d = p - polyp.centre;
@@ -10841,60 +11568,107 @@ inline double detail::PhantomModel::polyp_function(const Polyp& polyp, const glm
   return -detail::smooth_max(-head, -stalk, 1.0);
 }
 
-inline detail::PhantomModel::Eval detail::PhantomModel::evaluate(const glm::dvec3& p, double t0,
+inline detail::PhantomModel::Pieces detail::PhantomModel::pieces_near(const glm::dvec3& p, double reach) const noexcept {
+  Pieces out;
+  if (!whole_colon()) {
+    out.t[0] = closest_t(p);
+    out.n = 1;
+    return out;
+  }
+  // one piece per local minimum of the distance to the curve's samples within reach (a run of
+  // samples round a bend can hold two), so that Newton converges to each nearby loop's own point
+  const double r2 = reach * reach;
+  const auto n = coarse_.size();
+  auto dist2 = [&](std::size_t i) {
+    const glm::dvec3 d = coarse_[i] - p;
+    return glm::dot(d, d);
+  };
+  double previous = std::numeric_limits<double>::max(), here = dist2(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double next = i + 1 < n ? dist2(i + 1) : std::numeric_limits<double>::max();
+    if (here <= r2 && here <= previous && here < next) {
+      if (out.n == static_cast<int>(out.t.size())) break;
+      out.t[static_cast<std::size_t>(out.n++)] = double(i) / double(n - 1);
+    }
+    previous = here;
+    here = next;
+  }
+  if (out.n == 0) {
+    out.t[0] = closest_t(p);
+    out.n = 1;
+    out.within_reach = false;
+  }
+  return out;
+}
+
+inline detail::PhantomModel::Eval detail::PhantomModel::evaluate(const glm::dvec3& p, Pieces& pieces,
                                        const std::vector<int>* candidates) const noexcept {
-  const double t = closest_t(p, t0);
-  const glm::dvec3 c = curve(t);
-  const double dist = glm::length(p - c);
-  const double r = radius(t);
-  Eval e{dist - (r - fold_bump(t)), dist - r - wall_, t};
+  Eval e{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), pieces.t[0]};
+  for (int k = 0; k < pieces.n; ++k) {
+    double& t = pieces.t[static_cast<std::size_t>(k)];
+    t = closest_t(p, t);
+    double lumen = 0, outer = 0;
+    piece_functions(p, t, lumen, outer);
+    if (lumen < e.lumen) e.lumen = lumen, e.t = t;
+    e.outer = std::min(e.outer, outer);
+  }
   auto add = [&](const Polyp& polyp) { e.lumen = detail::smooth_max(e.lumen, -polyp_function(polyp, p), 1.0); };
   if (candidates) {
     for (int i : *candidates) add(polyps_[static_cast<std::size_t>(i)]);
   } else {
     for (const auto& polyp : polyps_) add(polyp);
   }
+  for (const auto& lip : anatomy_.valve.lips) add(lip);
   return e;
 }
 
 inline double detail::PhantomModel::lumen_function(const glm::dvec3& p) const noexcept {
-  return evaluate(p, closest_t(p), nullptr).lumen;
+  Pieces pieces = pieces_near(p);
+  return evaluate(p, pieces, nullptr).lumen;
 }
 
-inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, double t) const noexcept {
+inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept {
   constexpr double h = 1e-4;
   glm::dvec3 g;
   for (int a = 0; a < 3; ++a) {
     glm::dvec3 d(0.0);
     d[a] = h;
-    g[a] = (evaluate(p + d, t, nullptr).lumen - evaluate(p - d, t, nullptr).lumen) / (2 * h);
+    Pieces plus = pieces, minus = pieces;
+    g[a] = (evaluate(p + d, plus, nullptr).lumen - evaluate(p - d, minus, nullptr).lumen) / (2 * h);
   }
   return g;
 }
 
 inline glm::dvec3 detail::PhantomModel::closest_mucosa_point(const glm::dvec3& p) const noexcept {
-  double t = closest_t(p);
+  Pieces pieces = pieces_near(p);
   glm::dvec3 q = p;
+  auto follow = [&] {
+    for (int k = 0; k < pieces.n; ++k) {
+      double& t = pieces.t[static_cast<std::size_t>(k)];
+      t = closest_t(q, t);
+    }
+  };
   auto project = [&] {  // Newton along the gradient onto the zero set
     for (int it = 0; it < 40; ++it) {
-      const double f = evaluate(q, t, nullptr).lumen;
+      Pieces at = pieces;
+      const double f = evaluate(q, at, nullptr).lumen;
       if (std::abs(f) < 1e-10) break;
-      const glm::dvec3 g = lumen_gradient(q, t);
+      const glm::dvec3 g = lumen_gradient(q, pieces);
       const double gg = glm::dot(g, g);
       if (!(gg > 1e-20)) break;
       q -= g * (f / gg);
-      t = closest_t(q, t);
+      follow();
     }
   };
   // Project, then slide along the surface until p - q is normal to it (a local closest point).
   project();
   for (int it = 0; it < 60; ++it) {
-    const glm::dvec3 n = glm::normalize(lumen_gradient(q, t));
+    const glm::dvec3 n = glm::normalize(lumen_gradient(q, pieces));
     const glm::dvec3 d = p - q;
     const glm::dvec3 tangential = d - n * glm::dot(d, n);
     if (glm::length(tangential) < 1e-9) break;
     q += tangential;
-    t = closest_t(q, t);
+    follow();
     project();
   }
   return q;
@@ -10907,11 +11681,20 @@ inline double detail::PhantomModel::signed_distance_to_mucosa(const glm::dvec3& 
 }
 
 inline Material detail::PhantomModel::material(const glm::dvec3& p) const noexcept {
-  const Eval e = evaluate(p, closest_t(p), nullptr);
+  if (whole_colon()) {
+    const auto& c = anatomy_.catheter;
+    const double shaft = detail::capsule_sdf(p, c.shaft_begin, c.shaft_end, c.shaft_radius);
+    const double inner = detail::capsule_sdf(p, c.shaft_begin, c.shaft_end, c.lumen_radius);
+    const double balloon = glm::length(p - c.balloon_centre) - c.balloon_radius;
+    if ((shaft < 0 && inner >= 0) || (balloon < 0 && balloon > -c.balloon_wall)) return Material::Device;
+    if (inner < 0 || balloon < 0) return Material::Air;
+  }
+  Pieces pieces = pieces_near(p);
+  const Eval e = evaluate(p, pieces, nullptr);
   if (e.lumen < 0) {
     for (const auto& s : stools_)
       if (glm::length(p - s.centre) < s.radius) return Material::Stool;
-    if (height(p) < level_) return Material::Fluid;
+    if (height(p) < level_at_t(e.t)) return Material::Fluid;
     return in_coating(p, e.lumen, e.t) ? Material::Stool : Material::Air;
   }
   for (const auto& r : residues_)
@@ -10924,7 +11707,22 @@ inline Material detail::PhantomModel::material(const glm::dvec3& p) const noexce
     if (polyp_function(polyp, p) < 0) return Material::Tissue;
   if (e.outer < fat_) return Material::Fat;
   const glm::dvec3 q = (p - body_centre_) / body_axes_;
-  return q.x * q.x + q.y * q.y < 1.0 ? Material::Tissue : Material::Air;
+  if (!(q.x * q.x + q.y * q.y < 1.0)) return Material::Air;
+  for (const auto& g : anatomy_.gas_pockets)
+    if (detail::ellipsoid_sdf(p - g.centre, g.axes) < 0) return Material::Air;
+  for (const auto& g : anatomy_.lungs)
+    if (detail::ellipsoid_sdf(p - g.centre, g.axes) < 0) return Material::Air;
+  return Material::Tissue;
+}
+
+inline double detail::PhantomModel::level_at_t(double t) const noexcept { return pool_level(pools_, level_, t); }
+
+inline double detail::PhantomModel::pool_level(const std::vector<FluidPool>& pools, double level, double t) const noexcept {
+  if (!whole_colon()) return level;
+  const double s = arc_at_t(t);
+  for (const FluidPool& pool : pools)
+    if (s >= pool.arc_begin && s <= pool.arc_end) return pool.level;
+  return -1e30;
 }
 
 inline double detail::PhantomModel::fluid_hu_at(const glm::dvec3& p) const noexcept {
@@ -10936,7 +11734,7 @@ inline double detail::PhantomModel::fluid_hu_at(const glm::dvec3& p) const noexc
 
 inline bool detail::PhantomModel::in_coating(const glm::dvec3& p, double lumen, double t) const noexcept {
   return params_.coating_mm > 0 && lumen < 0 && -lumen < params_.coating_mm && fold_bump(t) > 1.5 &&
-         height(p) > level_ + 1.0;
+         height(p) > level_at_t(t) + 1.0;
 }
 
 inline bool detail::PhantomModel::inside_volume(const glm::dvec3& p, double margin_mm) const noexcept {
@@ -10956,13 +11754,14 @@ inline void detail::PhantomModel::place_residues() {
     if (int(residues_.size()) >= params_.residue_count) break;
     const Fold& f = folds_[i];
     if (f.t < t_in_lo_ || f.t > t_in_hi_ || f.height < 4.0) continue;
+    const double level = level_at_t(f.t);
     const glm::dvec3 T = tangent(f.t), e1 = radial_frame_e1(f.t), e2 = glm::cross(T, e1);
     for (double theta : {3.14159, 2.4, 3.9, 1.9, 4.4}) {  // away from the fluid side first
       const glm::dvec3 u = e1 * std::cos(theta) + e2 * std::sin(theta);
       Stool r;
       r.centre = curve(f.t) + u * (radius(f.t) - 0.35 * f.height);
       r.radius = std::clamp(0.22 * f.thickness, 0.5, 0.9);
-      if (height(r.centre) < level_ + r.radius + 3.0 || !inside_volume(r.centre, 5.0)) continue;
+      if (height(r.centre) < level + r.radius + 3.0 || !inside_volume(r.centre, 5.0)) continue;
       residues_.push_back(r);
       break;
     }
@@ -10971,10 +11770,10 @@ inline void detail::PhantomModel::place_residues() {
 
 // ---- construction ------------------------------------------------------------------------
 
-inline glm::dvec3 detail::PhantomModel::radial_frame_e1(double t) const noexcept {
-  // unit direction across the centreline pointing down (along gravity), or any if vertical
+inline glm::dvec3 detail::PhantomModel::radial_frame_e1(double t, const glm::dvec3& g) const noexcept {
+  // unit direction across the centreline pointing down (along g), or any if vertical
   const glm::dvec3 T = tangent(t);
-  const glm::dvec3 down = gravity_ - T * glm::dot(gravity_, T);
+  const glm::dvec3 down = g - T * glm::dot(g, T);
   return glm::length(down) > 1e-6 ? glm::normalize(down) : detail::any_perpendicular(T);
 }
 
@@ -10982,6 +11781,11 @@ inline void detail::PhantomModel::build_geometry() {
   detail::Random rng(params_.seed);
   const auto& P = params_;
   extent_ = P.spacing * (glm::dvec3(P.size) - glm::dvec3(1.0));
+  placement_gravity_ = glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity_;
+  if (whole_colon()) {
+    build_colon_geometry(rng);
+    return;
+  }
   const double span = P.max_radius_mm - P.min_radius_mm;
   radius_amp_ = rng.uniform(0.2, 0.3) * span;
   radius_mean_ = 0.5 * (P.min_radius_mm + P.max_radius_mm) + rng.uniform(-0.1, 0.1) * span;
@@ -11043,35 +11847,22 @@ inline void detail::PhantomModel::build_geometry() {
   t_in_lo_ = P.open_ends ? (z_out + 10.0) / length : 0.0;
   t_in_hi_ = P.open_ends ? 1.0 - t_in_lo_ : 1.0;
 
-  arc_.assign(4097, 0.0);
-  for (std::size_t i = 1; i < arc_.size(); ++i) {
-    const double ta = double(i - 1) / double(arc_.size() - 1), tb = double(i) / double(arc_.size() - 1);
-    arc_[i] = arc_[i - 1] + 0.5 * (glm::length(curve_d1(ta)) + glm::length(curve_d1(tb))) * (tb - ta);
-  }
-  const int coarse_n = std::max(16, static_cast<int>(arc_.back()));  // ~1 mm apart
-  coarse_.clear();
-  for (int i = 0; i <= coarse_n; ++i) coarse_.push_back(curve(double(i) / coarse_n));
+  build_arc_table();
 
   // fluid level: the lowest point of the lumen plus the requested depth
-  double lowest = std::numeric_limits<double>::max();
-  for (int i = 0; i <= 2000; ++i) {
-    const double t = i / 2000.0;
-    lowest = std::min(lowest, height(curve(t)) - radius(t));
-  }
-  level_ = P.fluid_depth_mm > 0 ? lowest + P.fluid_depth_mm : -1e30;
+  auto level_for = [&](const glm::dvec3& g) {
+    double lowest = std::numeric_limits<double>::max();
+    for (int i = 0; i <= 2000; ++i) {
+      const double t = i / 2000.0;
+      lowest = std::min(lowest, -glm::dot(curve(t), g) - radius(t));
+    }
+    return P.fluid_depth_mm > 0 ? lowest + P.fluid_depth_mm : -1e30;
+  };
+  level_ = level_for(gravity_);
+  placement_level_ = level_for(placement_gravity_);
+  if (P.fluid_depth_mm > 0) pools_.push_back({0.0, arc_.back(), level_, P.fluid_depth_mm});
 
-  // haustral folds every 20-35 mm of arc length
-  folds_.clear();
-  fold_sigma_t_.clear();
-  for (double s = rng.uniform(12.0, 24.0); s < arc_.back() - 12.0; s += rng.uniform(20.0, 35.0)) {
-    Fold f;
-    f.t = t_at_arc(s);
-    f.height = std::min(rng.uniform(3.0, 8.0), 0.35 * radius(f.t));
-    f.thickness = rng.uniform(2.0, 4.0);
-    const double sigma_mm = f.thickness / 2.354820045;
-    folds_.push_back(f);
-    fold_sigma_t_.push_back(sigma_mm / glm::length(curve_d1(f.t)));
-  }
+  place_folds(rng);
 
   body_centre_ = {mid.x, mid.y, 0.0};
   body_axes_ = {extent_.x * 0.5 - 1.0, extent_.y * 0.5 - 1.0, 1.0};
@@ -11093,25 +11884,72 @@ inline void detail::PhantomModel::build_geometry() {
   }
   block_reach_ = reach;
 
-  // the fluid's smooth spread: six plane waves of 15-40 mm, unit variance in sum, from their
-  // own stream so that the rest of the phantom does not change with it
-  fluid_waves_.clear();
-  if (P.fluid_hu_spread > 0) {
-    detail::Random waves(detail::splitmix64(P.seed ^ 0x666c756964ull));
-    for (int i = 0; i < 6; ++i) {
-      const double zc = waves.uniform(-1.0, 1.0), phi = waves.uniform(0.0, detail::two_pi);
-      const glm::dvec3 u{std::sqrt(1 - zc * zc) * std::cos(phi), std::sqrt(1 - zc * zc) * std::sin(phi), zc};
-      fluid_waves_.push_back({u * (detail::two_pi / waves.uniform(15.0, 40.0)), waves.uniform(0.0, detail::two_pi)});
-    }
-  }
-
+  place_fluid_waves();
   place_polyps(rng);
   place_stools(rng);
   place_residues();
   make_poses();
 }
 
-inline Polyp::Location detail::PhantomModel::classify_polyp(const Polyp& polyp) const {
+inline void detail::PhantomModel::place_fluid_waves() {
+  // the fluid's smooth spread: six plane waves of 15-40 mm, unit variance in sum, from their
+  // own stream so that the rest of the phantom does not change with it
+  fluid_waves_.clear();
+  if (params_.fluid_hu_spread > 0) {
+    detail::Random waves(detail::splitmix64(params_.seed ^ 0x666c756964ull));
+    for (int i = 0; i < 6; ++i) {
+      const double zc = waves.uniform(-1.0, 1.0), phi = waves.uniform(0.0, detail::two_pi);
+      const glm::dvec3 u{std::sqrt(1 - zc * zc) * std::cos(phi), std::sqrt(1 - zc * zc) * std::sin(phi), zc};
+      fluid_waves_.push_back({u * (detail::two_pi / waves.uniform(15.0, 40.0)), waves.uniform(0.0, detail::two_pi)});
+    }
+  }
+}
+
+inline void detail::PhantomModel::build_arc_table() {
+  arc_.assign(4097, 0.0);
+  for (std::size_t i = 1; i < arc_.size(); ++i) {
+    const double ta = double(i - 1) / double(arc_.size() - 1), tb = double(i) / double(arc_.size() - 1);
+    arc_[i] = arc_[i - 1] + 0.5 * (glm::length(curve_d1(ta)) + glm::length(curve_d1(tb))) * (tb - ta);
+  }
+  const int coarse_n = std::max(16, static_cast<int>(arc_.back()));  // ~1 mm apart
+  coarse_.clear();
+  for (int i = 0; i <= coarse_n; ++i) coarse_.push_back(curve(double(i) / coarse_n));
+}
+
+inline void detail::PhantomModel::place_folds(detail::Random& rng) {
+  // haustral folds every 20-35 mm of arc length; the whole colon has none in the rectum (its
+  // valves aside) nor where it is collapsed
+  folds_.clear();
+  fold_sigma_t_.clear();
+  const double no_fold_before = whole_colon() ? anatomy_.segments.front().arc_end : 0.0;
+  for (double s = rng.uniform(12.0, 24.0); s < arc_.back() - 12.0; s += rng.uniform(20.0, 35.0)) {
+    Fold f;
+    f.t = t_at_arc(s);
+    f.height = std::min(rng.uniform(3.0, 8.0), 0.35 * radius(f.t));
+    f.thickness = rng.uniform(2.0, 4.0);
+    if (s < no_fold_before || (whole_colon() && ((s > anatomy_.collapse.arc_begin - 8.0 && s < anatomy_.collapse.arc_end + 8.0) ||
+                                                 std::abs(s - anatomy_.valve.arc) < 16.0)))
+      continue;
+    const double sigma_mm = f.thickness / 2.354820045;
+    folds_.push_back(f);
+    fold_sigma_t_.push_back(sigma_mm / glm::length(curve_d1(f.t)));
+  }
+}
+
+inline double detail::PhantomModel::colon_clearance(const glm::dvec3& p) const noexcept {
+  // distance from p to the colon's outer fat surface (negative inside it)
+  double clear = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < coarse_.size(); ++i) {
+    const double t = double(i) / double(coarse_.size() - 1);
+    clear = std::min(clear, glm::length(p - coarse_[i]) - radius(t) - wall_ - fat_);
+  }
+  return clear;
+}
+
+inline Polyp::Location detail::PhantomModel::classify_polyp(const Polyp& polyp, const glm::dvec3& g,
+                                                            const std::vector<FluidPool>& pools, double level) const {
+  level = pool_level(pools, level, polyp.t);
+  auto height = [&g](const glm::dvec3& p) { return -glm::dot(p, g); };
   const double extent = std::max(polyp.axes.x, polyp.axes.z) + polyp.stalk_length + 1.0;
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   const double step = std::max(0.3, extent / 12.0);
@@ -11127,9 +11965,39 @@ inline Polyp::Location detail::PhantomModel::classify_polyp(const Polyp& polyp) 
         hi = std::max(hi, height(p));
       }
   if (lo > hi) return Polyp::Location::Air;
-  if (lo > level_) return Polyp::Location::Air;
-  if (hi < level_) return Polyp::Location::Fluid;
+  if (lo > level) return Polyp::Location::Air;
+  if (hi < level) return Polyp::Location::Fluid;
   return Polyp::Location::Level;
+}
+
+inline bool detail::PhantomModel::shape_polyp(Polyp& p, const glm::dvec3& u, double stalk, detail::Random& rng) const {
+  const double r = radius(p.t);
+  p.base = curve(p.t) + u * (r - fold_bump(p.t));
+  constexpr double h = 1e-4;
+  glm::dvec3 g;
+  for (int k = 0; k < 3; ++k) {
+    glm::dvec3 d(0.0);
+    d[k] = h;
+    g[k] = tube_function(p.base + d, closest_t(p.base + d, p.t)) - tube_function(p.base - d, closest_t(p.base - d, p.t));
+  }
+  p.normal = -glm::normalize(g);
+  double protrusion;
+  if (p.kind == Polyp::Kind::Sessile) {
+    p.axes = {p.diameter * 0.5, p.diameter * 0.5, p.diameter * 0.5 * rng.uniform(0.55, 0.85)};
+    p.centre = p.base;
+    protrusion = p.axes.z;
+  } else if (p.kind == Polyp::Kind::Flat) {
+    p.axes = {p.diameter * 0.5, p.diameter * 0.5, std::min(2.5, 0.18 * p.diameter)};
+    p.centre = p.base;
+    protrusion = p.axes.z;
+  } else {
+    p.axes = glm::dvec3(p.diameter * 0.5);
+    p.stalk_length = stalk;
+    p.stalk_radius = std::max(0.8, 0.22 * p.diameter);
+    p.centre = p.base + p.normal * (p.stalk_length + p.diameter * 0.5);
+    protrusion = p.stalk_length + p.diameter;
+  }
+  return protrusion <= 0.7 * r;
 }
 
 inline void detail::PhantomModel::place_polyps(detail::Random& rng) {
@@ -11152,12 +12020,13 @@ inline void detail::PhantomModel::place_polyps(detail::Random& rng) {
       if (d_max < 3.0) continue;
       p.diameter = rng.uniform(3.0, d_max);
       const glm::dvec3 T = tangent(p.t);
-      const glm::dvec3 e1 = radial_frame_e1(p.t), e2 = glm::cross(T, e1);
-      const double a = glm::length(gravity_ - T * glm::dot(gravity_, T));
-      const double hc = height(curve(p.t));
+      const glm::dvec3& G = placement_gravity_;
+      const glm::dvec3 e1 = radial_frame_e1(p.t, G), e2 = glm::cross(T, e1);
+      const double a = glm::length(G - T * glm::dot(G, T));
+      const double hc = -glm::dot(curve(p.t), G);
       double theta = 0;
       if (want == Polyp::Location::Level) {
-        const double cs = (hc - level_) / (r * a);
+        const double cs = (hc - placement_level_) / (r * a);
         if (!(std::abs(cs) < 0.85)) continue;
         theta = std::acos(cs) * (rng.uniform(0, 1) < 0.5 ? 1 : -1);
       } else if (want == Polyp::Location::Fluid) {
@@ -11171,35 +12040,13 @@ inline void detail::PhantomModel::place_polyps(detail::Random& rng) {
       for (const auto& f : folds_)
         if (std::abs(arc_at_t(f.t) - s) < f.thickness + p.diameter * 0.5 + 2.0) clear = false;
       if (!clear) continue;
-      p.base = curve(p.t) + u * (r - fold_bump(p.t));
-      constexpr double h = 1e-4;
-      glm::dvec3 g;
-      for (int k = 0; k < 3; ++k) {
-        glm::dvec3 d(0.0);
-        d[k] = h;
-        g[k] = tube_function(p.base + d, closest_t(p.base + d, p.t)) -
-               tube_function(p.base - d, closest_t(p.base - d, p.t));
-      }
-      p.normal = -glm::normalize(g);
-      double protrusion;
-      if (p.kind == Polyp::Kind::Sessile) {
-        p.axes = {p.diameter * 0.5, p.diameter * 0.5, p.diameter * 0.5 * rng.uniform(0.55, 0.85)};
-        p.centre = p.base;
-        protrusion = p.axes.z;
-      } else {
-        p.axes = glm::dvec3(p.diameter * 0.5);
-        p.stalk_length = stalk;
-        p.stalk_radius = std::max(0.8, 0.22 * p.diameter);
-        p.centre = p.base + p.normal * (p.stalk_length + p.diameter * 0.5);
-        protrusion = p.stalk_length + p.diameter;
-      }
-      if (protrusion > 0.7 * r) continue;
+      if (!shape_polyp(p, u, stalk, rng)) continue;
       for (const auto& q : polyps_)
         if (glm::length(q.base - p.base) < 0.5 * (q.diameter + p.diameter) + q.stalk_length + p.stalk_length + 4.0)
           clear = false;
       if (!clear) continue;
-      p.location = classify_polyp(p);
-      if (p.location != want) continue;
+      if (classify_polyp(p, placement_gravity_, placement_pools_, placement_level_) != want) continue;
+      p.location = classify_polyp(p, gravity_, pools_, level_);
       polyps_.push_back(p);
       placed = true;
     }
@@ -11217,16 +12064,22 @@ inline void detail::PhantomModel::place_stools(detail::Random& rng) {
       const double t = rng.uniform(t_in_lo_ + 0.06 * (t_in_hi_ - t_in_lo_), t_in_hi_ - 0.06 * (t_in_hi_ - t_in_lo_));
       const double r = radius(t);
       if (st.radius > 0.4 * r) continue;
+      // tagged stool lies where this patient's gravity takes it (it is not anatomy)
       const glm::dvec3 T = tangent(t);
       const glm::dvec3 e1 = radial_frame_e1(t), e2 = glm::cross(T, e1);
       const double theta = want_fluid ? rng.uniform(-0.4, 0.4) : detail::two_pi / 2 + rng.uniform(-1.4, 1.4);
       const glm::dvec3 u = e1 * std::cos(theta) + e2 * std::sin(theta);
       const glm::dvec3 base = curve(t) + u * (r - fold_bump(t));
       st.centre = base - u * (0.6 * st.radius);
+      const double level = level_at_t(t);
       const double top = height(st.centre) + st.radius, bottom = height(st.centre) - st.radius;
-      st.in_fluid = top < level_;
+      st.in_fluid = top < level;
       if (want_fluid != st.in_fluid) continue;
-      if (!st.in_fluid && bottom < level_ + 0.5) continue;
+      if (!st.in_fluid && bottom < level + 0.5) continue;
+      if (whole_colon() && (arc_at_t(t) < anatomy_.segments.front().arc_end ||
+                            std::abs(arc_at_t(t) - anatomy_.valve.arc) < 30.0 ||
+                            collapse_ramp(t) > 0.0))
+        continue;
       bool clear = true;
       for (const auto& p : polyps_)
         if (glm::length(p.base - base) < st.radius + p.diameter * 0.5 + p.stalk_length + 4.0) clear = false;
@@ -11255,7 +12108,7 @@ inline void detail::PhantomModel::make_poses() {
     if (n_air == 3) break;
     const double t = t_in_lo_ + u * (t_in_hi_ - t_in_lo_);
     const glm::dvec3 c = curve(t);
-    if (height(c) > level_ + 3.0 && lumen_function(c) < -4.0) {
+    if (height(c) > level_at_t(t) + 3.0 && lumen_function(c) < -4.0) {
       add("air_" + std::to_string(n_air++), c, tangent(t));
     }
   }
@@ -11264,22 +12117,23 @@ inline void detail::PhantomModel::make_poses() {
     double best_depth = -1, tb = 0.5;
     for (int i = 0; i <= 400; ++i) {
       const double t = t_in_lo_ + (0.08 + 0.84 * i / 400.0) * (t_in_hi_ - t_in_lo_);
-      const double depth = level_ - (height(curve(t)) - radius(t));
+      const double depth = level_at_t(t) - (height(curve(t)) - radius(t));
       if (depth > best_depth) best_depth = depth, tb = t;
     }
+    const double pool_top = level_at_t(tb);  // the deepest pool's
     const glm::dvec3 cb = curve(tb);
     const glm::dvec3 T = tangent(tb);
     const glm::dvec3 horizontal = glm::normalize(T - up * glm::dot(T, up));
     const double top = height(cb) + radius(tb);
-    const double air_mid = 0.5 * (std::max(level_, height(cb) - radius(tb)) + top);
+    const double air_mid = 0.5 * (std::max(pool_top, height(cb) - radius(tb)) + top);
     const double tc = t_at_arc(std::max(0.0, arc_at_t(tb) - 25.0));
     glm::dvec3 cam = curve(tc);
-    if (height(cam) < level_ + 3.0) cam += up * (level_ + 3.0 - height(cam) + 0.3 * (top - level_));
-    const glm::dvec3 target = cb + up * (level_ - height(cb));
+    if (height(cam) < pool_top + 3.0) cam += up * (pool_top + 3.0 - height(cam) + 0.3 * (top - pool_top));
+    const glm::dvec3 target = cb + up * (pool_top - height(cb));
     add("fluid_pool", cam, target - cam);
-    add("grazing", cb + up * (level_ + 1.5 - height(cb)), horizontal);
-    if (level_ - 4.0 > height(cb) - radius(tb) + 3.0)
-      add("in_fluid", cb + up * (level_ - 4.0 - height(cb)), horizontal);
+    add("grazing", cb + up * (pool_top + 1.5 - height(cb)), horizontal);
+    if (pool_top - 4.0 > height(cb) - radius(tb) + 3.0)
+      add("in_fluid", cb + up * (pool_top - 4.0 - height(cb)), horizontal);
     (void)air_mid;
   }
   // polyps: every one at the level, and one in air and one under fluid
@@ -11292,20 +12146,388 @@ inline void detail::PhantomModel::make_poses() {
     else if (p.location == Polyp::Location::Air && !air_done) name = "polyp_air", air_done = true;
     else if (p.location == Polyp::Location::Fluid && !fluid_done) name = "polyp_fluid", fluid_done = true;
     else continue;
+    const double pool_top = level_at_t(p.t);  // the polyp's pool
     for (double back : {18.0, 14.0, 22.0, 10.0, 26.0}) {
       const double tc = t_at_arc(std::max(0.0, arc_at_t(p.t) - back));
       glm::dvec3 cam = curve(tc);
-      const double want = p.location == Polyp::Location::Fluid ? std::min(height(p.centre), level_ - 2.0)
-                                                               : std::max(height(p.centre), level_ + 2.5);
+      const double want = p.location == Polyp::Location::Fluid ? std::min(height(p.centre), pool_top - 2.0)
+                                                               : std::max(height(p.centre), pool_top + 2.5);
       cam += up * (want - height(cam)) * 0.7;
       // in the fluid or in the air by more than a millimetre, never in the layer between
-      const bool in_air = height(cam) > level_ + 1.0, in_fluid = height(cam) < level_ - 1.0;
+      const bool in_air = height(cam) > pool_top + 1.0, in_fluid = height(cam) < pool_top - 1.0;
       if (p.location == Polyp::Location::Fluid ? !in_fluid : !in_air) continue;
       const std::size_t before = poses_.size();
       add(name, cam, p.centre - cam);
       if (poses_.size() > before) break;
     }
   }
+}
+
+// ---- the whole colon ---------------------------------------------------------------------
+
+inline double detail::PhantomModel::beyond_value(const glm::dvec3& p) const noexcept {
+  // body tissue, bone, small-bowel gas and lung, or air outside the body
+  const auto& P = params_;
+  const double w = (P.spacing.x + P.spacing.y + P.spacing.z) / 3.0;
+  auto cov = [w](double d) { return std::clamp(0.5 - d / w, 0.0, 1.0); };
+  const glm::dvec3 q = (p - body_centre_) / body_axes_;
+  const double rq = std::sqrt(q.x * q.x + q.y * q.y);
+  const double d_body = (rq - 1.0) * std::min(body_axes_.x, body_axes_.y);
+  double inner = P.tissue_hu;
+  if (vertebra_radius_ > 0) {
+    const double d_bone = std::hypot(p.x - vertebra_centre_.x, p.y - vertebra_centre_.y) - vertebra_radius_;
+    inner += (P.bone_hu - P.tissue_hu) * cov(d_bone);
+  }
+  auto add_air = [&](const std::vector<ColonAnatomy::GasPocket>& pockets, double hu) {
+    for (const auto& g : pockets) {
+      const glm::dvec3 d = p - g.centre;
+      const double reach = std::max(g.axes.x, std::max(g.axes.y, g.axes.z)) + w;
+      if (glm::dot(d, d) < reach * reach) inner += (hu - inner) * cov(detail::ellipsoid_sdf(d, g.axes));
+    }
+  };
+  add_air(anatomy_.gas_pockets, P.air_hu);
+  add_air(anatomy_.lungs, P.lung_hu);
+  return P.air_hu + (inner - P.air_hu) * cov(d_body);
+}
+
+inline double detail::PhantomModel::device_value(const glm::dvec3& p, double v) const noexcept {
+  const auto& P = params_;
+  const auto& c = anatomy_.catheter;
+  const double w = (P.spacing.x + P.spacing.y + P.spacing.z) / 3.0;
+  auto cov = [w](double d) { return std::clamp(0.5 - d / w, 0.0, 1.0); };
+  const double inner = detail::capsule_sdf(p, c.shaft_begin, c.shaft_end, c.lumen_radius);
+  const double shaft = detail::capsule_sdf(p, c.shaft_begin, c.shaft_end, c.shaft_radius);
+  const double balloon = glm::length(p - c.balloon_centre) - c.balloon_radius;
+  // the air inside the tube and the balloon, then the plastic around it
+  v += (P.air_hu - v) * cov(std::min(inner, balloon));
+  const double plastic = std::min(std::max(shaft, -inner), std::max(balloon, -(balloon + c.balloon_wall)));
+  return v + (P.device_hu - v) * cov(plastic);
+}
+
+inline void detail::PhantomModel::solve_contacts() {
+  // Three pairs of loops are displaced towards each other until their lumens lie `gap` apart:
+  // the sigmoid's apex against the sagging transverse colon, the transverse colon against the
+  // ascending colon below the hepatic flexure, and the rectum against the first sigmoid loop.
+  struct Wish { double arc_a, arc_b, gap, half_width; };
+  static constexpr Wish wishes[] = {{282.0, 1050.0, 0.4, 45.0}, {1201.0, 1387.0, 1.0, 45.0}, {98.0, 422.0, 1.6, 45.0}};
+  const double L = arc_.back();  // of the undisplaced curve: t is about arc / L
+  auto gap_at = [&](double ta, double tb) {
+    return glm::length(curve(ta) - curve(tb)) - radius(ta) - radius(tb);
+  };
+  double window = 0;  // searched around each displacement's centre, well inside its half width
+  auto closest = [&](double ca, double cb, double& ta, double& tb) {
+    double best = std::numeric_limits<double>::max();
+    for (double step : {1.0 / L, 0.2 / L, 0.04 / L, 0.008 / L}) {
+      const double span = step == 1.0 / L ? window : 6 * step;
+      const double a0 = step == 1.0 / L ? ca : ta, b0 = step == 1.0 / L ? cb : tb;
+      for (double a = a0 - span; a <= a0 + span; a += step)
+        for (double b = b0 - span; b <= b0 + span; b += step) {
+          if (std::abs(a - ca) > window || std::abs(b - cb) > window) continue;
+          const double g = gap_at(a, b);
+          if (g < best) best = g, ta = a, tb = b;
+        }
+    }
+    return best;
+  };
+  for (const Wish& wish : wishes) {
+    const double half_width = wish.half_width / L;
+    window = 12.0 / L;
+    double ta = t_at_arc(wish.arc_a), tb = t_at_arc(wish.arc_b);
+    closest(ta, tb, ta, tb);
+    const double ca = ta, cb = tb;
+    window = 0.45 * half_width;
+    auto& moves = colon_.displacements();
+    moves.push_back({ta, half_width, glm::dvec3(0.0)});
+    moves.push_back({tb, half_width, glm::dvec3(0.0)});
+    const std::size_t ia = moves.size() - 2, ib = moves.size() - 1;
+    for (int it = 0; it < 40; ++it) {
+      const double g = closest(ca, cb, ta, tb);
+      const double excess = g - wish.gap;
+      if (std::abs(excess) < 1e-3) break;
+      const glm::dvec3 dir = glm::normalize(curve(tb) - curve(ta));
+      auto weight = [&](double t, std::size_t i) {
+        const double x = (t - moves[i].t0) / moves[i].half_width;
+        const double q = 1.0 - x * x;
+        return q * q * q;
+      };
+      moves[ia].v += dir * (0.4 * excess / weight(ta, ia));
+      moves[ib].v -= dir * (0.4 * excess / weight(tb, ib));
+    }
+    ColonAnatomy::Contact c;
+    c.gap = closest(ca, cb, ta, tb);
+    const glm::dvec3 dir = glm::normalize(curve(tb) - curve(ta));
+    c.point = curve(ta) + dir * (radius(ta) + 0.5 * c.gap);
+    c.arc_a = ta;  // parameters for now; arc lengths once the table is built
+    c.arc_b = tb;
+    anatomy_.contacts.push_back(c);
+  }
+}
+
+inline void detail::PhantomModel::build_colon_geometry(detail::Random& rng) {
+  const auto& P = params_;
+  const glm::dvec3 mid = extent_ * 0.5;
+  wall_ = rng.uniform(2.5, 3.5);
+  fat_ = 6.0;
+  body_centre_ = {mid.x, mid.y, 0.0};
+  body_axes_ = {165.0, 128.0, 1.0};
+  if (extent_.x < 2 * body_axes_.x + 4 || extent_.y < 2 * body_axes_.y + 4 || extent_.z < 470.0)
+    throw Error("phantom", "the whole colon needs a volume of at least 334 x 260 x 470 mm (as 512 x 512 x 480 voxels of 0.75 x 0.75 x 1 mm); this one is " +
+                               std::to_string(int(extent_.x)) + " x " + std::to_string(int(extent_.y)) + " x " +
+                               std::to_string(int(extent_.z)) + " mm");
+  colon_ = detail::ColonLayout(mid);
+  build_arc_table();
+  solve_contacts();
+  build_arc_table();
+  t_in_lo_ = 0.0;
+  t_in_hi_ = 1.0;
+  const double L = arc_.back();
+  for (auto& c : anatomy_.contacts) c.arc_a = arc_at_t(c.arc_a), c.arc_b = arc_at_t(c.arc_b);
+  double begin = 0.0;
+  for (const auto& end : detail::ColonLayout::segment_ends()) {
+    const double arc_end = arc_at_t(colon_.knot_t(end.knot));
+    anatomy_.segments.push_back({end.name, begin, arc_end});
+    begin = arc_end;
+  }
+  // collapsed in the descending colon: a slit of 1 mm over 30 mm, narrowing over 12 mm each side
+  auto& col = anatomy_.collapse;
+  col = {528.0, 540.0, 570.0, 582.0, 1.0};
+  slit_ = col.slit;
+  collapse_t_ = {t_at_arc(col.arc_begin), t_at_arc(col.closed_begin), t_at_arc(col.closed_end), t_at_arc(col.arc_end)};
+  anatomy_.valve.arc = L - 45.0;
+  double r_max = 0;
+  for (std::size_t i = 0; i < coarse_.size(); ++i) r_max = std::max(r_max, radius(double(i) / double(coarse_.size() - 1)));
+  block_reach_ = r_max + wall_ + fat_ + 3.0;
+
+  place_folds(rng);
+  place_colon_extras();
+  pools_ = find_pools(gravity_);
+  placement_pools_ = find_pools(placement_gravity_);
+  auto deepest = [](const std::vector<FluidPool>& pools) {
+    double level = -1e30, depth = -1;
+    for (const FluidPool& p : pools)
+      if (p.depth > depth) depth = p.depth, level = p.level;
+    return level;
+  };
+  level_ = deepest(pools_);
+  placement_level_ = deepest(placement_pools_);
+  place_fluid_waves();
+  place_colon_polyps(rng);
+  place_stools(rng);
+  residues_.clear();
+  make_poses();
+  (void)P;
+}
+
+inline std::vector<FluidPool> detail::PhantomModel::find_pools(const glm::dvec3& g) const {
+  // Each dependent part of the colon holds a pool: a local minimum of the wall's lowest point
+  // along the centreline, filled 0.5 to 1.6 times `fluid_depth_mm` (its own random stream),
+  // never over the saddle into a deeper pool's basin.
+  std::vector<FluidPool> pools;
+  const auto& P = params_;
+  if (!(P.fluid_depth_mm > 0)) return pools;
+  const double L = arc_.back();
+  const auto n = static_cast<std::ptrdiff_t>(L / 2.0) + 1;
+  const double station = L / double(n - 1);
+  std::vector<double> bottom(static_cast<std::size_t>(n));
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double t = t_at_arc(station * double(i));
+    bottom[static_cast<std::size_t>(i)] =
+        collapse_ramp(t) > 0.0 ? std::numeric_limits<double>::max() : -glm::dot(curve(t), g) - radius(t);
+  }
+  std::vector<std::ptrdiff_t> order(static_cast<std::size_t>(n));
+  for (std::ptrdiff_t i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return bottom[std::size_t(a)] < bottom[std::size_t(b)]; });
+  std::vector<char> taken(static_cast<std::size_t>(n), 0);
+  detail::Random depths(detail::splitmix64(P.seed ^ 0x706f6f6cull));
+  const std::ptrdiff_t half = static_cast<std::ptrdiff_t>(50.0 / station);
+  for (const std::ptrdiff_t i : order) {
+    const double b = bottom[std::size_t(i)];
+    if (taken[std::size_t(i)] || b == std::numeric_limits<double>::max() || station * double(i) < 40.0) continue;
+    bool minimum = true;
+    for (std::ptrdiff_t j = std::max<std::ptrdiff_t>(0, i - half); j <= std::min(n - 1, i + half); ++j)
+      if (bottom[std::size_t(j)] < b) minimum = false;
+    if (!minimum) continue;
+    double level = b + P.fluid_depth_mm * depths.uniform(0.5, 1.6);
+    std::ptrdiff_t lo = i, hi = i;
+    for (int pass = 0; pass < 2; ++pass) {  // the second pass after lowering the level to a saddle
+      double saddle = std::numeric_limits<double>::max();
+      lo = i, hi = i;
+      double top = b;
+      while (lo > 0 && bottom[std::size_t(lo - 1)] < level) {
+        if (taken[std::size_t(lo - 1)]) { saddle = std::min(saddle, top); break; }
+        top = std::max(top, bottom[std::size_t(--lo)]);
+      }
+      top = b;
+      while (hi < n - 1 && bottom[std::size_t(hi + 1)] < level) {
+        if (taken[std::size_t(hi + 1)]) { saddle = std::min(saddle, top); break; }
+        top = std::max(top, bottom[std::size_t(++hi)]);
+      }
+      if (saddle == std::numeric_limits<double>::max()) break;
+      level = std::min(level, saddle - 0.5);
+    }
+    if (level - b < 1.5) continue;
+    for (std::ptrdiff_t j = lo; j <= hi; ++j) taken[std::size_t(j)] = 1;
+    pools.push_back({station * double(lo), station * double(hi), level, level - b});
+  }
+  std::sort(pools.begin(), pools.end(), [](const FluidPool& a, const FluidPool& b) { return a.arc_begin < b.arc_begin; });
+  return pools;
+}
+
+inline void detail::PhantomModel::place_colon_extras() {
+  const glm::dvec3 mid = extent_ * 0.5;
+  // the spine behind the rectum, clear of the colon
+  vertebra_centre_ = {mid.x, mid.y - 104.0, 0.0};
+  vertebra_radius_ = params_.vertebra ? 15.0 : 0.0;
+  // the rectal catheter: a tube from outside the body along the anal canal into an air-filled
+  // balloon in the rectal ampulla
+  auto& cath = anatomy_.catheter;
+  const double t_balloon = t_at_arc(34.0);
+  cath.balloon_centre = curve(t_balloon);
+  cath.balloon_radius = 11.0;
+  cath.balloon_wall = 0.8;
+  cath.shaft_end = cath.balloon_centre;
+  cath.shaft_begin = curve(0.0) - tangent(0.0) * 80.0;
+  cath.shaft_radius = 3.5;
+  cath.lumen_radius = 2.0;
+  // the ileocaecal valve: two lips on the caecum's medial wall (towards the patient's left)
+  auto& valve = anatomy_.valve;
+  valve.lips.clear();
+  for (const double side : {-5.0, 5.0}) {
+    Polyp lip;
+    lip.kind = Polyp::Kind::Sessile;
+    lip.t = t_at_arc(valve.arc + side);
+    const glm::dvec3 T = tangent(lip.t);
+    const glm::dvec3 medial = glm::normalize(glm::dvec3(1, 0, 0) - T * T.x);
+    lip.base = curve(lip.t) + medial * radius(lip.t);
+    lip.normal = -medial;
+    lip.axes = {8.0, 8.0, 3.5};
+    lip.diameter = 16.0;
+    lip.centre = lip.base + lip.normal * 0.5;
+    valve.lips.push_back(lip);
+  }
+  valve.centre = 0.5 * (valve.lips[0].centre + valve.lips[1].centre);
+  valve.normal = glm::normalize(valve.lips[0].normal + valve.lips[1].normal);
+  // the lung bases, above the flexures and clear of them
+  anatomy_.lungs.clear();
+  for (const double side : {-95.0, 95.0}) {
+    ColonAnatomy::GasPocket lung{{mid.x + side, mid.y - 50.0, 570.0}, {75.0, 70.0, 105.0}};
+    for (int it = 0; it < 200; ++it) {
+      double clear = std::numeric_limits<double>::max();
+      for (std::size_t i = 0; i < coarse_.size(); ++i)
+        clear = std::min(clear, detail::ellipsoid_sdf(coarse_[i] - lung.centre, lung.axes) -
+                                    radius(double(i) / double(coarse_.size() - 1)) - wall_ - fat_);
+      if (clear > 5.0) break;
+      lung.centre.z += 2.0;
+    }
+    anatomy_.lungs.push_back(lung);
+  }
+  // gas in the small bowel, in the mid abdomen, from its own random stream
+  anatomy_.gas_pockets.clear();
+  detail::Random gas(detail::splitmix64(params_.seed ^ 0x676173ull));
+  for (int attempt = 0; attempt < 4000 && anatomy_.gas_pockets.size() < 7; ++attempt) {
+    const double r = gas.uniform(5.0, 12.0);
+    ColonAnatomy::GasPocket g{{mid.x + gas.uniform(-80.0, 80.0), mid.y - gas.uniform(-70.0, 40.0), gas.uniform(140.0, 340.0)},
+                              {r, 0.8 * r, 1.3 * r}};
+    const double reach = 1.3 * r;
+    if (colon_clearance(g.centre) < reach + 6.0) continue;
+    if (std::hypot(g.centre.x - vertebra_centre_.x, g.centre.y - vertebra_centre_.y) < vertebra_radius_ + reach + 8.0) continue;
+    bool apart = true;
+    for (const auto& o : anatomy_.gas_pockets)
+      if (glm::length(o.centre - g.centre) < reach + 1.3 * o.axes.x + 6.0) apart = false;
+    if (apart) anatomy_.gas_pockets.push_back(g);
+  }
+}
+
+inline void detail::PhantomModel::place_colon_polyps(detail::Random& rng) {
+  // A fixed plan of kinds, sizes and sites spread from the rectum to the caecum; where along
+  // its stretch each lies, and where around the wall, comes from the seed.
+  using K = Polyp::Kind;
+  using Loc = Polyp::Location;
+  using S = Polyp::Site;
+  struct Plan { K kind; double diameter; Loc want; S site; double lo, hi; };  // lo, hi: share of the length
+  static constexpr Plan plans[] = {
+      {K::Sessile, 6, Loc::Air, S::Wall, 0.045, 0.07},     {K::Sessile, 12, Loc::Air, S::Wall, 0.10, 0.20},
+      {K::Sessile, 6, Loc::Air, S::BehindFold, 0.18, 0.30}, {K::Flat, 10, Loc::Air, S::Wall, 0.30, 0.45},
+      {K::Sessile, 5, Loc::Air, S::Fold, 0.38, 0.48},       {K::Sessile, 8, Loc::Air, S::Fold, 0.50, 0.60},
+      {K::Sessile, 3, Loc::Air, S::Wall, 0.58, 0.68},       {K::Pedunculated, 12, Loc::Air, S::Wall, 0.62, 0.74},
+      {K::Sessile, 5, Loc::Air, S::BehindFold, 0.80, 0.90}, {K::Flat, 15, Loc::Air, S::Wall, 0.91, 0.965},
+      {K::Sessile, 7, Loc::Level, S::Wall, 0, 1},           {K::Pedunculated, 9, Loc::Level, S::Wall, 0, 1},
+      {K::Sessile, 10, Loc::Fluid, S::Wall, 0, 1},          {K::Sessile, 4, Loc::Fluid, S::Wall, 0, 1}};
+  polyps_.clear();
+  const double L = arc_.back();
+  const glm::dvec3& G = placement_gravity_;
+  const int count = std::min<int>(params_.polyp_count, static_cast<int>(std::size(plans)));
+  for (int i = 0; i < count; ++i) {
+    const Plan& plan = plans[i];
+    std::vector<double> fold_arcs;
+    for (const Fold& f : folds_) {
+      const double s = arc_at_t(f.t);
+      if (s >= plan.lo * L && s <= plan.hi * L && f.height >= 3.5) fold_arcs.push_back(s);
+    }
+    double pool_length = 0;
+    for (const FluidPool& pool : placement_pools_) pool_length += pool.arc_end - pool.arc_begin;
+    for (int attempt = 0; attempt < 800; ++attempt) {
+      Polyp p;
+      p.kind = plan.kind;
+      p.site = plan.site;
+      p.diameter = plan.diameter;
+      const double stalk = p.kind == K::Pedunculated ? rng.uniform(2.0, 3.0) : 0.0;
+      double s = 0;
+      if (plan.want != Loc::Air) {
+        if (pool_length <= 0) break;
+        double pick = rng.uniform(0.0, pool_length);
+        for (const FluidPool& pool : placement_pools_) {
+          const double len = pool.arc_end - pool.arc_begin;
+          if (pick <= len) { s = pool.arc_begin + pick; break; }
+          pick -= len;
+        }
+      } else if (plan.site != S::Wall) {
+        if (fold_arcs.empty()) break;
+        s = fold_arcs[std::min(fold_arcs.size() - 1, static_cast<std::size_t>(rng.uniform(0.0, double(fold_arcs.size()))))];
+        if (plan.site == S::BehindFold) {
+          double thickness = 3.0;
+          for (const Fold& f : folds_)
+            if (std::abs(arc_at_t(f.t) - s) < 1e-9) thickness = f.thickness;
+          s += 1.2 * thickness + 0.5 * p.diameter + 1.0;
+        }
+      } else {
+        s = rng.uniform(plan.lo, plan.hi) * L;
+      }
+      p.t = t_at_arc(s);
+      // not on the catheter's balloon, the valve, where the colon closes, or in a wall that another loop touches
+      bool clear = s > 60.0 && s < L - 15.0 && std::abs(s - anatomy_.valve.arc) > 25.0 &&
+                   (s < anatomy_.collapse.arc_begin - 15.0 || s > anatomy_.collapse.arc_end + 15.0);
+      for (const auto& c : anatomy_.contacts)
+        if (std::abs(s - c.arc_a) < 15.0 || std::abs(s - c.arc_b) < 15.0) clear = false;
+      if (plan.site == S::Wall)
+        for (const auto& f : folds_)
+          if (std::abs(arc_at_t(f.t) - s) < f.thickness + p.diameter * 0.5 + 2.0) clear = false;
+      const double r = radius(p.t);
+      if (!clear || (p.kind == K::Pedunculated && p.diameter > 0.7 * r - stalk)) continue;
+      const glm::dvec3 T = tangent(p.t);
+      const glm::dvec3 e1 = radial_frame_e1(p.t, G), e2 = glm::cross(T, e1);
+      double theta = 0;
+      if (plan.want == Loc::Level) {
+        const double a = glm::length(G - T * glm::dot(G, T));
+        const double cs = (-glm::dot(curve(p.t), G) - pool_level(placement_pools_, placement_level_, p.t)) / (r * a);
+        if (!(std::abs(cs) < 0.85)) continue;
+        theta = std::acos(cs) * (rng.uniform(0, 1) < 0.5 ? 1 : -1);
+      } else if (plan.want == Loc::Fluid) {
+        theta = rng.uniform(-0.5, 0.5);
+      } else {
+        theta = detail::two_pi / 2 + rng.uniform(-1.3, 1.3);
+      }
+      if (!shape_polyp(p, e1 * std::cos(theta) + e2 * std::sin(theta), stalk, rng)) continue;
+      for (const auto& q : polyps_)
+        if (glm::length(q.base - p.base) < 0.5 * (q.diameter + p.diameter) + q.stalk_length + p.stalk_length + 4.0)
+          clear = false;
+      if (!clear || classify_polyp(p, G, placement_pools_, placement_level_) != plan.want) continue;
+      p.location = classify_polyp(p, gravity_, pools_, level_);
+      polyps_.push_back(p);
+      break;
+    }
+  }
+  std::sort(polyps_.begin(), polyps_.end(), [](const Polyp& a, const Polyp& b) { return a.t < b.t; });
 }
 
 // ---- the volume --------------------------------------------------------------------------
@@ -11323,17 +12545,9 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
   const double band = 0.5 * w * (std::sqrt(1.0 + max_slope * max_slope) + 0.5);
   const glm::dvec3 sp = P.spacing;
 
-  auto beyond = [&](const glm::dvec3& p) {  // body tissue, bone, or air outside the body
-    const glm::dvec3 q = (p - body_centre_) / body_axes_;
-    const double rq = std::sqrt(q.x * q.x + q.y * q.y);
-    const double d_body = (rq - 1.0) * std::min(body_axes_.x, body_axes_.y);
-    double inner = P.tissue_hu;
-    if (vertebra_radius_ > 0) {
-      const double d_bone = std::hypot(p.x - vertebra_centre_.x, p.y - vertebra_centre_.y) - vertebra_radius_;
-      inner += (P.bone_hu - P.tissue_hu) * cov(d_bone);
-    }
-    return P.air_hu + (inner - P.air_hu) * cov(d_body);
-  };
+  auto beyond = [&](const glm::dvec3& p) { return beyond_value(p); };
+  const bool colon = whole_colon();
+  const auto& cath = anatomy_.catheter;
 
   std::atomic<std::uint64_t> bricks_done{0};
   std::mutex report;
@@ -11343,13 +12557,28 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
     const glm::u64vec3 lo = bi * B, hi = glm::min(lo + glm::u64vec3(B), n);
     const glm::dvec3 centre = (glm::dvec3(lo + hi - glm::u64vec3(1)) * 0.5) * sp;
     const double rb = 0.5 * glm::length(glm::dvec3(hi - lo) * sp);
-    const double tb = closest_t(centre);
-    const double dc = glm::length(centre - curve(tb));
-    if (dc - rb > block_reach_ + w) {
+    // the catheter (whole colon only) is drawn over whatever lies there
+    const bool device = colon && detail::capsule_sdf(centre, cath.shaft_begin, cath.shaft_end, cath.balloon_radius + 2 * w) < rb;
+    const double tb = colon ? 0.0 : closest_t(centre);
+    Pieces pieces;
+    bool far_brick = false;
+    if (colon) {
+      pieces = pieces_near(centre, rb + block_reach_ + w);
+      far_brick = !pieces.within_reach;
+    } else {
+      far_brick = glm::length(centre - curve(tb)) - rb > block_reach_ + w;
+      pieces.t[0] = tb;
+      pieces.n = 1;
+    }
+    const Pieces brick_pieces = pieces;
+    if (far_brick) {
       for (std::uint64_t z = lo.z; z < hi.z; ++z)
         for (std::uint64_t y = lo.y; y < hi.y; ++y)
-          for (std::uint64_t x = lo.x; x < hi.x; ++x)
-            out(x, y, z) = static_cast<float>(beyond(glm::dvec3(x, y, z) * sp));
+          for (std::uint64_t x = lo.x; x < hi.x; ++x) {
+            const glm::dvec3 p = glm::dvec3(x, y, z) * sp;
+            const double v = beyond(p);
+            out(x, y, z) = static_cast<float>(device ? device_value(p, v) : v);
+          }
       return;
     }
     std::vector<int> polyps;
@@ -11362,13 +12591,15 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
     for (std::size_t i = 0; i < stools_.size(); ++i)
       if (glm::length(stools_[i].centre - centre) < rb + stools_[i].radius + w)
         stools.push_back(static_cast<int>(i));
-    double t = tb;
     for (std::uint64_t z = lo.z; z < hi.z; ++z)
       for (std::uint64_t y = lo.y; y < hi.y; ++y)
         for (std::uint64_t x = lo.x; x < hi.x; ++x) {
           const glm::dvec3 p = glm::dvec3(x, y, z) * sp;
-          const Eval e = evaluate(p, t, &polyps);
-          t = e.t;
+          // the tube follows its one piece from voxel to voxel; the whole colon starts every
+          // voxel from the brick's pieces, so that no piece wanders onto a neighbouring loop
+          if (colon) pieces = brick_pieces;
+          const Eval e = evaluate(p, pieces, &polyps);
+          const double t = e.t;
           double d_lumen = e.lumen;
           if (std::abs(d_lumen) < band) {
             constexpr double h = 1e-3;
@@ -11376,7 +12607,8 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
             for (int a = 0; a < 3; ++a) {
               glm::dvec3 d(0.0);
               d[a] = h;
-              g[a] = (evaluate(p + d, t, &polyps).lumen - evaluate(p - d, t, &polyps).lumen) / (2 * h);
+              Pieces plus = pieces, minus = pieces;
+              g[a] = (evaluate(p + d, plus, &polyps).lumen - evaluate(p - d, minus, &polyps).lumen) / (2 * h);
             }
             const double gl = glm::length(g);
             if (gl > 1e-6) d_lumen /= gl;
@@ -11384,8 +12616,9 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
           const double cl = cov(d_lumen);
           double lumen_value = 0, outside_value = 0;
           if (cl > 0) {
-            lumen_value = P.air_hu + (fluid_hu_at(p) - P.air_hu) * cov(height(p) - level_);
-            if (P.coating_mm > 0 && height(p) > level_ + 1.0) {
+            const double level = level_at_t(t);
+            lumen_value = P.air_hu + (fluid_hu_at(p) - P.air_hu) * cov(height(p) - level);
+            if (P.coating_mm > 0 && height(p) > level + 1.0) {
               const double fold = std::clamp(fold_bump(t) - 1.0, 0.0, 1.0);  // on the folds only
               if (fold > 0) lumen_value += (P.coating_hu - lumen_value) * fold * cov(-d_lumen - P.coating_mm);
             }
@@ -11401,7 +12634,8 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
             for (const Stool& r : residues_)
               outside_value += (P.residue_hu - outside_value) * cov(glm::length(p - r.centre) - r.radius);
           }
-          out(x, y, z) = static_cast<float>(cl * lumen_value + (1 - cl) * outside_value);
+          const double v = cl * lumen_value + (1 - cl) * outside_value;
+          out(x, y, z) = static_cast<float>(device ? device_value(p, v) : v);
         }
     const std::uint64_t done = ++bricks_done;
     if (progress && (done % 64 == 0 || done == bricks) && report.try_lock()) {  // from any worker, one at a time
@@ -11505,6 +12739,19 @@ inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)), mode
   poses_ = model_.poses();
   for (CameraPose& c : poses_)
     c.position = mirror(c.position), c.direction = mirror_direction(c.direction), c.up = mirror_direction(c.up);
+  const double level_shift = -model_.extent().y * gravity().y;
+  pools_ = model_.pools();
+  for (FluidPool& p : pools_) p.level += level_shift;
+  anatomy_ = model_.anatomy();
+  for (auto& c : anatomy_.contacts) c.point = mirror(c.point);
+  auto& cath = anatomy_.catheter;
+  cath.shaft_begin = mirror(cath.shaft_begin), cath.shaft_end = mirror(cath.shaft_end);
+  cath.balloon_centre = mirror(cath.balloon_centre);
+  auto& valve = anatomy_.valve;
+  valve.centre = mirror(valve.centre), valve.normal = mirror_direction(valve.normal);
+  for (Polyp& lip : valve.lips) lip.base = mirror(lip.base), lip.centre = mirror(lip.centre), lip.normal = mirror_direction(lip.normal);
+  for (auto& g : anatomy_.gas_pockets) g.centre = mirror(g.centre);
+  for (auto& g : anatomy_.lungs) g.centre = mirror(g.centre);
 }
 
 inline std::string Phantom::ground_truth_json() const {
@@ -11561,8 +12808,12 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("polyps"); j.array_begin();
   for (const auto& p : polyps_) {
     j.object_begin();
-    j.key("kind"); j.string(p.kind == Polyp::Kind::Sessile ? "sessile" : "pedunculated");
-    j.key("location"); j.string(p.location == Polyp::Location::Air ? "air" : p.location == Polyp::Location::Fluid ? "fluid" : "level");
+    j.key("kind"); j.string(polyp_kind_name(p.kind));
+    j.key("location"); j.string(polyp_location_name(p.location));
+    if (whole_colon()) {
+      j.key("site"); j.string(polyp_site_name(p.site));
+      j.key("arc_mm"); j.number(arc_at(p.t));
+    }
     j.key("diameter_mm"); j.number(p.diameter);
     j.key("centre"); vec(p.centre);
     j.key("base"); vec(p.base);
@@ -11589,6 +12840,75 @@ inline std::string Phantom::ground_truth_json() const {
     j.object_end();
   }
   j.array_end();
+  j.key("pools"); j.array_begin();
+  for (const auto& p : pools_) {
+    j.object_begin();
+    j.key("arc_begin_mm"); j.number(p.arc_begin);
+    j.key("arc_end_mm"); j.number(p.arc_end);
+    j.key("level_mm"); j.number(p.level);
+    j.key("depth_mm"); j.number(p.depth);
+    j.object_end();
+  }
+  j.array_end();
+  if (whole_colon()) {
+    const ColonAnatomy& a = anatomy_;
+    j.key("centreline_arc_mm"); j.array_begin();
+    const double length = centreline_length();
+    const std::size_t n = centreline_polyline().size();
+    for (std::size_t i = 0; i < n; ++i) j.number(length * double(i) / double(n - 1));
+    j.array_end();
+    j.key("centreline_ends"); j.array_begin(); j.string("rectum"); j.string("caecum"); j.array_end();
+    j.key("segments"); j.array_begin();
+    for (const auto& s : a.segments) {
+      j.object_begin();
+      j.key("name"); j.string(s.name);
+      j.key("arc_begin_mm"); j.number(s.arc_begin);
+      j.key("arc_end_mm"); j.number(s.arc_end);
+      j.object_end();
+    }
+    j.array_end();
+    j.key("contacts"); j.array_begin();
+    for (const auto& c : a.contacts) {
+      j.object_begin();
+      j.key("point"); vec(c.point);
+      j.key("arc_a_mm"); j.number(c.arc_a);
+      j.key("arc_b_mm"); j.number(c.arc_b);
+      j.key("gap_mm"); j.number(c.gap);
+      j.object_end();
+    }
+    j.array_end();
+    j.key("collapse"); j.object_begin();
+    j.key("arc_begin_mm"); j.number(a.collapse.arc_begin);
+    j.key("closed_begin_mm"); j.number(a.collapse.closed_begin);
+    j.key("closed_end_mm"); j.number(a.collapse.closed_end);
+    j.key("arc_end_mm"); j.number(a.collapse.arc_end);
+    j.key("slit_mm"); j.number(a.collapse.slit);
+    j.object_end();
+    j.key("catheter"); j.object_begin();
+    j.key("shaft_begin"); vec(a.catheter.shaft_begin);
+    j.key("shaft_end"); vec(a.catheter.shaft_end);
+    j.key("shaft_radius_mm"); j.number(a.catheter.shaft_radius);
+    j.key("balloon_centre"); vec(a.catheter.balloon_centre);
+    j.key("balloon_radius_mm"); j.number(a.catheter.balloon_radius);
+    j.object_end();
+    j.key("ileocaecal_valve"); j.object_begin();
+    j.key("centre"); vec(a.valve.centre);
+    j.key("normal"); vec(a.valve.normal);
+    j.key("arc_mm"); j.number(a.valve.arc);
+    j.object_end();
+    auto pockets = [&](const char* key, const std::vector<ColonAnatomy::GasPocket>& list) {
+      j.key(key); j.array_begin();
+      for (const auto& g : list) {
+        j.object_begin();
+        j.key("centre"); vec(g.centre);
+        j.key("axes_mm"); vec(g.axes);
+        j.object_end();
+      }
+      j.array_end();
+    };
+    pockets("small_bowel_gas", a.gas_pockets);
+    pockets("lung_bases", a.lungs);
+  }
   j.key("vertebra");
   if (model_.has_vertebra()) {
     j.object_begin();

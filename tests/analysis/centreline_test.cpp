@@ -88,6 +88,51 @@ TEST(Centreline, FollowsTheTrueCentrelineOfThePhantomReadFromAFile) {
   }
 }
 
+// The whole colon (docs/centreline.md, at 1.5 mm voxels here; bench_centreline measures the
+// full-resolution presets): one path from the rectum to the caecum, across the collapsed
+// segment by one reported gap, in the true order however the loops touch.
+TEST(Centreline, FollowsTheWholeColonFromTheRectumToTheCaecum) {
+  for (const char* preset : {"colon", "colon-prone"}) {
+    PhantomParams p = phantom_preset(preset);
+    p.size = {256, 256, 320};
+    p.spacing = {1.5, 1.5, 1.5};
+    const Phantom ph(p);
+    const Centreline c = find_centreline(ph.generate());
+    ASSERT_FALSE(c.segments.empty()) << c.note;
+    EXPECT_EQ(c.start_name, "rectum");
+    EXPECT_EQ(c.end_name, "caecum");
+    const ColonAnatomy& anatomy = ph.anatomy();
+    ASSERT_EQ(c.gaps.size(), 1u) << preset;
+    const double closed = 0.5 * (anatomy.collapse.closed_begin + anatomy.collapse.closed_end);
+    EXPECT_LT(ph.arc_at(ph.closest_t(c.gaps[0].from)), closed);
+    EXPECT_GT(ph.arc_at(ph.closest_t(c.gaps[0].to)), closed);
+    EXPECT_NEAR(c.gaps[0].arc_mm, anatomy.collapse.arc_begin, 40.0);
+    const auto& cath = anatomy.catheter;
+    const auto a = centreline_agreement(c.segments.front().points_mm, ph.centreline_polyline(), 5.0, [&](const glm::dvec3& x) {
+      return glm::length(x - cath.balloon_centre) < cath.balloon_radius + 3.0 || ph.arc_at(ph.closest_t(x)) < 20.0;
+    });
+    EXPECT_GE(a.coverage, 0.96) << preset;
+    EXPECT_LT(a.mean_mm, 2.0) << preset;
+    EXPECT_NEAR(a.length_ratio, 1.0, 0.05) << preset;
+    EXPECT_LT(a.max_arc_jump_mm, 30.0) << preset << ": no jump between touching loops";
+    EXPECT_EQ(a.backward_steps, 0) << preset;
+    EXPECT_LT(a.first_arc_mm, 60.0);
+    EXPECT_GT(a.last_arc_mm, ph.centreline_length() - 40.0);
+    // the same voxels stored the other way up give the same direction
+    Volume<std::uint16_t> flipped = ph.generate();
+    Geometry& g = flipped.geometry();
+    const auto nz = g.size.z;
+    for (std::uint64_t z = 0; z < nz / 2; ++z)
+      for (std::uint64_t y = 0; y < g.size.y; ++y)
+        for (std::uint64_t x = 0; x < g.size.x; ++x) std::swap(flipped(x, y, z), flipped(x, y, nz - 1 - z));
+    g.origin = g.index_to_world(glm::dvec3(0, 0, double(nz - 1)));
+    g.direction[2] = -g.direction[2];
+    const Centreline d = find_centreline(flipped);
+    ASSERT_FALSE(d.segments.empty());
+    EXPECT_LT(glm::length(d.segments.front().points_mm.front() - c.segments.front().points_mm.front()), 5.0) << preset;
+  }
+}
+
 TEST(Centreline, SegmentsSeedOutsideAirAndDegenerateVolumes) {
   // two separate tubes: two segments, longest first; a seed keeps the one it lies in
   const Volume<float> two = tubes({{{20, 20, 5}, {20, 20, 75}}, {{55, 55, 20}, {55, 55, 60}}}, 6.0);

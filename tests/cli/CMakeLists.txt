@@ -111,6 +111,20 @@ cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phant
 cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --phantom-size 96x96x128
          --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
 cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
+# issue 23: the fly-through both ways along the whole centreline
+cli_test(flythrough_phantom 0 "retrograde: [0-9]+ frames of 48 x 48"
+         ${tool} flythrough --phantom --phantom-size 96x96x128 --spacing 1.5 --step 25 --size-px 48x48 --no-mp4 --out-dir ${out}/fly)
+add_test(NAME cli.flythrough_files COMMAND ${CMAKE_COMMAND} -E cat ${out}/fly/antegrade/frame_00000.png ${out}/fly/retrograde/frame_00001.png)
+set_tests_properties(cli.flythrough_phantom PROPERTIES FIXTURES_SETUP flythrough_files)
+set_tests_properties(cli.flythrough_files PROPERTIES FIXTURES_REQUIRED flythrough_files)
+cli_test(flythrough_bad_direction 2 "--direction must be antegrade, retrograde or both"
+         ${tool} flythrough --phantom --phantom-size 96x96x128 --direction sideways --out-dir ${out}/fly_bad)
+cli_test(help_flythrough 0 "Usage: endocast flythrough" ${tool} flythrough --help)
+find_program(ENDOCAST_FFMPEG ffmpeg)
+if(ENDOCAST_FFMPEG)  # the MP4 only where the ffmpeg program is installed
+  cli_test(flythrough_mp4 0 "wrote .*fly_mp4/retrograde.mp4"
+           ${tool} flythrough --phantom --phantom-size 96x96x128 --spacing 1.5 --step 25 --size-px 48x48 --out-dir ${out}/fly_mp4)
+endif()
 # long work reports progress on stderr: plain lines when piped (after 0 s here, 2 s normally)
 add_test(NAME cli.progress_when_piped COMMAND ${expect} 0 "generating the phantom: 100 % after" ${tool} phantom
          --phantom-size 96x96x128 --spacing 1.5)

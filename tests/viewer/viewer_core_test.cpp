@@ -166,6 +166,23 @@ TEST(FlyCamera, FollowsAPolylineAndCarriesUp) {
   EXPECT_NEAR(c.nearest_arc_length(line), 70, 1e-9);
 }
 
+TEST(FlyCamera, TheAutomaticFlightGoesBothWays) {
+  // along a 100 mm path in 7 mm steps: out to 90 mm, back to 5 mm, and out again
+  double s = 5, direction = 1;
+  std::vector<double> turns;
+  for (int k = 0; k < 40; ++k) {
+    const double before = direction;
+    s = advance_flight(s, direction, 100.0, 7.0);
+    EXPECT_GE(s, 5.0);
+    EXPECT_LE(s, 90.0);
+    if (direction != before) turns.push_back(s);
+  }
+  ASSERT_GE(turns.size(), 3u);
+  EXPECT_DOUBLE_EQ(turns[0], 90.0);
+  EXPECT_DOUBLE_EQ(turns[1], 5.0);
+  EXPECT_DOUBLE_EQ(turns[2], 90.0);
+}
+
 TEST(ProceduralTextures, VesselsAreDeterministicTileableAndSparse) {
   const int n = 256;
   const auto a = vessel_texture(n, 3), b = vessel_texture(n, 3), c = vessel_texture(n, 4);

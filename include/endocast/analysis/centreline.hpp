@@ -10,13 +10,24 @@
 ///     around the body) are left out, so are lung bases (touching the superior face with most of
 ///     their cells in its top 30 %) and components under `min_volume_ml` (small bowel gas); with
 ///     `seed` only the component nearest to it is kept;
-///  3. per component: the distance of each cell to the lumen wall (chamfer, mm); the two ends as
-///     the cells farthest by geodesic distance plus twice their distance to the wall (the second
-///     found from the first: the centres of the end caps, or of the faces that cut the lumen); the path
-///     between them that minimises the sum of step / (distance to the wall)^2, which keeps it in
-///     the middle of the lumen and through the fluid pools; ends nearer the wall than half the
-///     median radius trimmed; smoothed over 2 cells; each point moved to the centre of the
-///     lumen's cross-section found in the voxels (24 rays); resampled every `point_spacing_mm`.
+///  3. the distance of each cell to the lumen wall (chamfer, mm); the cores: cells at least
+///     `core_mm` from the wall, 6-connected. Where two loops touch, their lumens meet through a
+///     thin window whose cells lie near the wall, so each loop keeps its own core; a core ends
+///     where the lumen narrows or closes (a collapsed segment, a fold that nearly shuts, the
+///     catheter's balloon);
+///  4. per core: the two ends as the cells farthest by geodesic distance plus twice their
+///     distance to the wall (the second found from the first: the centres of the end caps, or
+///     of the faces that cut the lumen); the path between them that minimises the sum of
+///     step / (distance to the wall)^2, which keeps it in the middle of the lumen and through the
+///     fluid pools;
+///  5. the cores chained into one path: from the lowest end (superior axis of the world frame:
+///     the rectum), each core's far end is joined to the nearest end of a core not yet used, by
+///     the middle of the lumen where they share a lumen component (geodesic within 1.5 times the
+///     distance, through the narrowing) or else by a straight gap across the closed lumen (up to
+///     `max_gap_mm`, reported in `gaps`); cores left over become segments of their own;
+///  6. ends nearer the wall than half the median radius trimmed; smoothed over 2 cells; each point
+///     moved to the centre of the lumen's cross-section found in the voxels (24 rays); resampled
+///     every `point_spacing_mm`.
 /// Frame: world mm (LPS). Error: on the phantom read back from a file, within about 1 mm mean
 /// of the true centreline (docs/centreline.md has the measured figures and the command).
 /// Degenerate input: no lumen gives an empty result whose `note` says why; NaN voxels are
@@ -53,6 +64,8 @@ struct CentrelineParams {
   double cell_mm = 1.5;            ///< working grid (blocks of whole voxels, at least one)
   double min_volume_ml = 20;       ///< smaller components are left out (small bowel gas)
   double point_spacing_mm = 0.75;  ///< between output points (at most 1 mm)
+  double core_mm = 4.5;            ///< a loop's core: cells at least this far from the wall (mm)
+  double max_gap_mm = 120;         ///< core ends in different lumen components farther apart are not joined
   std::optional<glm::dvec3> seed;  ///< world mm: keep only the component nearest to it
   unsigned threads = 0;            ///< 0: all cores
   /// Called with the fraction done (0 to 1, never decreasing) on the calling thread; must not throw.
@@ -82,9 +95,22 @@ struct CentrelineSegment {
   }
 };
 
-/// The result: segments longest first.
+/// Where the first segment crosses lumen that is closed (a collapsed segment): a straight join.
+struct CentrelineGap {
+  glm::dvec3 from{0.0}, to{0.0};  ///< world mm, the ends of the two cores it joins
+  double length_mm = 0;
+  double arc_mm = 0;              ///< where it starts along the first segment
+};
+
+/// The result: the first segment is the chained path (the whole colon where the scan holds it),
+/// the others, cores that could not be chained, longest first.
 struct Centreline {
   std::vector<CentrelineSegment> segments;
+  std::vector<CentrelineGap> gaps;  ///< along the first segment
+  /// What the first segment's ends are: "rectum" and "caecum" for a path of at least 700 mm in a
+  /// patient frame (the lower end is the rectum), else "inferior" and "superior" in a patient
+  /// frame, else empty (the first point is the one with the lower world z).
+  std::string start_name, end_name;
   std::string note;  ///< why nothing was found, or what was left out
 };
 
@@ -160,21 +186,41 @@ inline bool inside_grid(const CentrelineGrid& g, const glm::u64vec3& c, const gl
   return true;
 }
 
-// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target).
+// Distances and parents of one Dijkstra run, reused: only the cells a run reached are reset
+// before the next (a whole-volume grid has tens of millions of cells, a lumen far fewer).
+struct GeodesicWork {
+  std::vector<float> dist;
+  std::vector<std::uint32_t> parent;
+  std::vector<std::uint32_t> touched;
+  void reset(std::size_t n) {
+    if (dist.size() != n) {
+      dist.assign(n, std::numeric_limits<float>::infinity());
+      parent.assign(n, std::numeric_limits<std::uint32_t>::max());
+    } else {
+      for (std::uint32_t i : touched) dist[i] = std::numeric_limits<float>::infinity(), parent[i] = std::numeric_limits<std::uint32_t>::max();
+    }
+    touched.clear();
+  }
+};
+
+// Dijkstra over the cells of `label` from `sources`; cost of a step = length * weight(target);
+// stops past `limit`. The distances and parents stay in `work` until its next run.
 template <class Weight>
-std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
-                            const std::vector<std::uint64_t>& sources, const Weight& weight,
-                            std::vector<std::uint32_t>* parent = nullptr) {
+const std::vector<float>& geodesic(const CentrelineGrid& g, const std::vector<std::int32_t>& labels, std::int32_t label,
+                                   const std::vector<std::uint64_t>& sources, const Weight& weight, GeodesicWork& work,
+                                   float limit = std::numeric_limits<float>::infinity()) {
   const Neighbours nb(g);
-  std::vector<float> dist(labels.size(), std::numeric_limits<float>::infinity());
-  if (parent) parent->assign(labels.size(), std::numeric_limits<std::uint32_t>::max());
+  work.reset(labels.size());
+  std::vector<float>& dist = work.dist;
+  std::vector<std::uint32_t>* parent = &work.parent;
   using Item = std::pair<float, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)});
+  for (std::uint64_t s : sources) dist[s] = 0, queue.push({0.0f, std::uint32_t(s)}), work.touched.push_back(std::uint32_t(s));
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();
     if (d > dist[i]) continue;
+    if (d > limit) break;
     const glm::u64vec3 c = g.cell(i);
     for (std::size_t k = 0; k < nb.offset.size(); ++k) {
       if (!inside_grid(g, c, nb.step[k])) continue;
@@ -182,8 +228,9 @@ std::vector<float> geodesic(const CentrelineGrid& g, const std::vector<std::int3
       if (labels[j] != label) continue;
       const float nd = d + nb.length[k] * weight(j);
       if (nd < dist[j]) {
+        if (!std::isfinite(dist[j])) work.touched.push_back(j);
         dist[j] = nd;
-        if (parent) (*parent)[j] = i;
+        (*parent)[j] = i;
         queue.push({nd, j});
       }
     }
@@ -405,26 +452,25 @@ inline std::vector<float> wall_distance(const CentrelineGrid& g, const std::vect
 // 4. a component's path from end to end through its middle: the two ends farthest apart, then
 // the geodesic between them weighted towards the cells far from the wall (world mm, with the
 // distance to the wall at each point)
-inline void component_path(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label, std::int32_t c,
-                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<glm::dvec3>& path,
-                           std::vector<float>& radius) {
+inline void component_path(const CentrelineGrid& g, const std::vector<std::int32_t>& label, std::int32_t c,
+                           const LumenComponent& comp, const std::vector<float>& wall, std::vector<std::uint32_t>& cells,
+                           GeodesicWork& work) {
   auto unit = [](std::uint32_t) { return 1.0f; };
   // an end: the farthest cell by geodesic distance plus twice its distance to the wall, which
   // puts it at the centre of a closed end's cap or of the face that cuts an open one
   const auto far_from = [&](std::uint64_t from) {
-    const std::vector<float> d = geodesic(g, label, c, {from}, unit);
+    const std::vector<float>& d = geodesic(g, label, c, {from}, unit, work);
     std::uint64_t best = from;
     for (std::uint32_t i : comp.cells)
       if (std::isfinite(d[i]) && d[i] + 2 * wall[i] > d[best] + 2 * wall[best]) best = i;
     return best;
   };
   const std::uint64_t a = far_from(comp.cells.front()), b = far_from(a);
-  std::vector<std::uint32_t> parent;
   const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
-  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, &parent);
+  (void)geodesic(g, label, c, {a}, [&](std::uint32_t j) { return 1.0f / ((wall[j] + eps) * (wall[j] + eps)); }, work);
+  const std::vector<std::uint32_t>& parent = work.parent;
   for (std::uint64_t i = b; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-    path.push_back(geo.index_to_world(g.index_of(i)));
-    radius.push_back(wall[i]);
+    cells.push_back(std::uint32_t(i));
     if (i == a) break;
   }
 }
@@ -463,10 +509,169 @@ std::vector<glm::dvec3> smoothed_centreline(const CentrelineGrid& g, const Volum
     evened[i] = (centred[i - 2] + centred[i - 1] + centred[i] + centred[i + 1] + centred[i + 2]) / 5.0;
   return resample_polyline(evened, params.point_spacing_mm);
 }
+
+// 3. the cores of the kept components and one path through each, as cells from end to end; a
+// kept component with no core of at least `min_core_ml` keeps the path through its whole lumen
+struct CorePaths {
+  std::vector<std::vector<std::uint32_t>> paths;
+};
+
+inline CorePaths core_paths(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label,
+                            const std::vector<std::int32_t>& keep, const std::vector<LumenComponent>& comps,
+                            const std::vector<std::uint8_t>& kind, const std::vector<float>& wall, const CentrelineParams& params) {
+  constexpr double min_core_ml = 1.5;
+  const double cell_ml = g.cell_mm.x * g.cell_mm.y * g.cell_mm.z / 1000.0;
+  std::vector<std::uint8_t> core_kind(kind.size(), Other);
+  std::vector<char> kept(comps.size(), 0);
+  for (std::int32_t c : keep) kept[std::size_t(c)] = 1;
+  for (std::uint64_t i = 0; i < kind.size(); ++i)
+    if (kind[i] != Other && kept[std::size_t(label[i])] && wall[i] >= float(params.core_mm)) core_kind[i] = Air;
+  std::vector<std::int32_t> core_label;
+  const std::vector<LumenComponent> cores = lumen_components(g, geo, core_kind, core_label);
+  CorePaths out;
+  GeodesicWork work;
+  std::vector<char> has_core(comps.size(), 0);
+  for (std::size_t k = 0; k < cores.size(); ++k) {
+    if (double(cores[k].cells.size()) * cell_ml < min_core_ml) continue;
+    std::vector<std::uint32_t> cells;
+    component_path(g, core_label, std::int32_t(k), cores[k], wall, cells, work);
+    if (cells.size() < 3) continue;
+    has_core[std::size_t(label[cells.front()])] = 1;
+    out.paths.push_back(std::move(cells));
+  }
+  for (std::int32_t c : keep) {
+    if (has_core[std::size_t(c)]) continue;
+    std::vector<std::uint32_t> cells;
+    component_path(g, label, c, comps[std::size_t(c)], wall, cells, work);
+    if (cells.size() >= 3) out.paths.push_back(std::move(cells));
+  }
+  return out;
+}
+
+// unit direction in which a path of cells leaves its end (or enters at its start), over 10 mm
+inline glm::dvec3 path_direction(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::uint32_t>& cells, bool at_end) {
+  const std::size_t n = cells.size(), k = std::min<std::size_t>(n - 1, std::size_t(std::ceil(10.0 / g.cell_mm.x)));
+  const glm::dvec3 d = at_end ? geo.index_to_world(g.index_of(cells[n - 1])) - geo.index_to_world(g.index_of(cells[n - 1 - k]))
+                              : geo.index_to_world(g.index_of(cells[k])) - geo.index_to_world(g.index_of(cells[0]));
+  return glm::length(d) > 0 ? glm::normalize(d) : glm::dvec3(0.0);
+}
+
+// 5. the core paths chained from the lowest end (see the file comment)
+struct ChainedPath {
+  std::vector<std::vector<std::uint32_t>> runs;  // cells joined through the lumen
+  std::vector<char> gap_before;                  // run r follows run r - 1 across a straight gap
+  std::vector<std::size_t> left_over;            // cores not chained
+};
+
+inline ChainedPath chain_cores(const CentrelineGrid& g, const Geometry& geo, const std::vector<std::int32_t>& label,
+                               const CorePaths& cores, const std::vector<float>& wall, const CentrelineParams& params) {
+  ChainedPath out;
+  const std::size_t n = cores.paths.size();
+  if (n == 0) return out;
+  auto world = [&](std::uint32_t i) { return geo.index_to_world(g.index_of(i)); };
+  std::vector<char> used(n, 0);
+  std::size_t first = 0;
+  bool first_reversed = false;
+  double lowest = std::numeric_limits<double>::max();
+  for (std::size_t k = 0; k < n; ++k)
+    for (const bool back : {false, true}) {
+      const double z = world(back ? cores.paths[k].back() : cores.paths[k].front()).z;
+      if (z < lowest) lowest = z, first = k, first_reversed = back;
+    }
+  auto cells_of = [&](std::size_t k, bool reversed) {
+    std::vector<std::uint32_t> cells = cores.paths[k];
+    if (reversed) std::reverse(cells.begin(), cells.end());
+    used[k] = 1;
+    return cells;
+  };
+  out.runs.push_back(cells_of(first, first_reversed));
+  out.gap_before.push_back(0);
+  const float eps = float(0.25 * std::min({g.cell_mm.x, g.cell_mm.y, g.cell_mm.z}));
+  const auto unit = [](std::uint32_t) { return 1.0f; };
+  const float reach = float(1.5 * params.max_gap_mm + 10.0);
+  // A core ends in a tip where the lumen narrows, off the middle where it flattens (a collapse):
+  // joins start and end this far back along the cores.
+  const double back_off = 2.0 * params.core_mm + 3.0;
+  auto path_length = [&](const std::vector<std::uint32_t>& cells, std::size_t from, std::size_t to) {
+    return glm::length(world(cells[from]) - world(cells[to]));
+  };
+  auto trim_tail = [&](std::vector<std::uint32_t>& cells) {
+    std::size_t keep = cells.size();
+    while (keep > 3 && path_length(cells, keep - 1, cells.size() - 1) < back_off) --keep;
+    cells.resize(keep);
+  };
+  GeodesicWork unit_work, middle_work;
+  for (;;) {
+    std::vector<std::uint32_t> tail_backup = out.runs.back();
+    trim_tail(out.runs.back());
+    const std::uint32_t e = out.runs.back().back();
+    const glm::dvec3 leaving = path_direction(g, geo, out.runs.back(), true);
+    const std::vector<float>& d = geodesic(g, label, label[e], {e}, unit, unit_work, reach);
+    double best = std::numeric_limits<double>::max();
+    std::size_t pick = n;
+    bool pick_reversed = false, through_lumen = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (used[k]) continue;
+      for (const bool back : {false, true}) {
+        const std::uint32_t c = back ? cores.paths[k].back() : cores.paths[k].front();
+        const double straight = glm::length(world(c) - world(e));
+        double cost = 0;
+        bool lumen = false;
+        if (std::isfinite(d[c]) && d[c] <= 1.5 * straight + 10.0) {
+          cost = d[c], lumen = true;
+        } else if (straight <= params.max_gap_mm) {
+          // across closed lumen the colon goes on the way it went: the gap leaves this core and
+          // enters the next within 75 degrees of their own directions
+          std::vector<std::uint32_t> entering = cores.paths[k];
+          if (back) std::reverse(entering.begin(), entering.end());
+          std::reverse(entering.begin(), entering.end());
+          trim_tail(entering);  // as it will join: its tip left off
+          std::reverse(entering.begin(), entering.end());
+          const glm::dvec3 into = glm::normalize(world(entering.front()) - world(e));
+          if (glm::dot(leaving, into) < 0.26 || glm::dot(into, path_direction(g, geo, entering, false)) < 0.26) continue;
+          cost = 1.5 * straight + 10.0;  // a gap costs more than a way through the lumen
+        } else {
+          continue;
+        }
+        if (cost < best) best = cost, pick = k, pick_reversed = back, through_lumen = lumen;
+      }
+    }
+    if (pick == n) {
+      out.runs.back() = std::move(tail_backup);  // the path's far end keeps its cells
+      break;
+    }
+    std::vector<std::uint32_t> next = cells_of(pick, pick_reversed);
+    std::reverse(next.begin(), next.end());
+    trim_tail(next);
+    std::reverse(next.begin(), next.end());
+    if (through_lumen) {
+      // the middle of the lumen between them, among the cells near the shortest way
+      const std::uint32_t target = next.front();
+      const float limit = d[target] + 20.0f;
+      (void)geodesic(g, label, label[e], {e},
+                     [&](std::uint32_t j) {
+                       return d[j] <= limit ? 1.0f / ((wall[j] + eps) * (wall[j] + eps)) : std::numeric_limits<float>::infinity();
+                     },
+                     middle_work);
+      const std::vector<std::uint32_t>& parent = middle_work.parent;
+      std::vector<std::uint32_t> link;
+      for (std::uint32_t i = parent[target]; i != e && i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) link.push_back(i);
+      auto& run = out.runs.back();
+      run.insert(run.end(), link.rbegin(), link.rend());
+      run.insert(run.end(), next.begin(), next.end());
+    } else {
+      out.runs.push_back(std::move(next));
+      out.gap_before.push_back(1);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (!used[k]) out.left_over.push_back(k);
+  return out;
+}
 }  // namespace detail
 
 /// Finds the lumen and its centreline (see the file comment). Throws `Error` for parameters
-/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm).
+/// out of range (cell 0.3..10 mm, spacing of points 0.1..1 mm, core 0.5..30 mm, gap 0..1000 mm).
 template <class V>
 Centreline find_centreline(const V& volume, const CentrelineParams& params = {}) {
   using namespace detail;
@@ -475,6 +680,8 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   if (!(params.point_spacing_mm >= 0.1 && params.point_spacing_mm <= 1.0))
     throw Error("centreline", "point_spacing_mm must be 0.1..1 mm");
   if (!(params.air_hu < params.fluid_hu)) throw Error("centreline", "air_hu must lie below fluid_hu");
+  if (!(params.core_mm >= 0.5 && params.core_mm <= 30)) throw Error("centreline", "core_mm must be 0.5..30 mm");
+  if (!(params.max_gap_mm >= 0 && params.max_gap_mm <= 1000)) throw Error("centreline", "max_gap_mm must be 0..1000 mm");
   const Geometry& geo = v.geometry();
   const auto report = [&](double fraction) {
     if (params.progress) params.progress(fraction);
@@ -502,47 +709,208 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
 
   const std::vector<float> wall = wall_distance(g, kind);
 
-  double cells_done = 0, cells_kept = 0;
-  for (std::int32_t c : keep) cells_kept += double(comps[std::size_t(c)].cells.size());
-  for (std::int32_t c : keep) {
-    const LumenComponent& comp = comps[std::size_t(c)];
-    report(0.4 + 0.6 * cells_done / cells_kept);  // segments take time in proportion to their cells
-    cells_done += double(comp.cells.size());
-    std::vector<glm::dvec3> path;
-    std::vector<float> radius;
-    component_path(g, geo, label, c, comp, wall, path, radius);
-    if (path.size() < 3) continue;
+  // the cores, one path through each (a kept component without a core keeps its own path)
+  const CorePaths cores = core_paths(g, geo, label, keep, comps, kind, wall, params);
+  report(0.7);
+  const ChainedPath chain = chain_cores(g, geo, label, cores, wall, params);
+  report(0.85);
+  auto lumen_ml = [&](std::size_t core) { return double(comps[std::size_t(label[cores.paths[core].front()])].cells.size()) * cell_ml; };
+  auto make_segment = [&](const std::vector<glm::dvec3>& path, const std::vector<float>& radius, double volume_ml) {
     CentrelineSegment seg;
+    if (path.size() < 3) return seg;
     seg.points_mm = smoothed_centreline(g, v, params, path, radius);
     for (std::size_t i = 1; i < seg.points_mm.size(); ++i) seg.length_mm += glm::length(seg.points_mm[i] - seg.points_mm[i - 1]);
-    seg.volume_ml = double(comp.cells.size()) * cell_ml;
-    result.segments.push_back(std::move(seg));
+    seg.volume_ml = volume_ml;
+    return seg;
+  };
+  {
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> gap_ends;
+    double volume_ml = 0;
+    std::vector<std::int32_t> lumens;
+    for (std::size_t r = 0; r < chain.runs.size(); ++r) {
+      const auto& run = chain.runs[r];
+      if (r > 0 && chain.gap_before[r]) {
+        // across the closed lumen: a cubic that leaves and meets the two cores along their own
+        // directions (the colon keeps bending where it is collapsed)
+        const auto& before = chain.runs[r - 1];
+        const glm::dvec3 a = path.back(), b = geo.index_to_world(g.index_of(run.front()));
+        const double chord = glm::length(b - a);
+        const glm::dvec3 ta = path_direction(g, geo, before, true) * chord, tb = path_direction(g, geo, run, false) * chord;
+        gap_ends.emplace_back(a, b);
+        const int steps = std::max(1, int(std::ceil(chord / g.cell_mm.x)));
+        for (int k = 1; k < steps; ++k) {
+          const double u = double(k) / steps, u2 = u * u, u3 = u2 * u;
+          path.push_back(a * (2 * u3 - 3 * u2 + 1) + ta * (u3 - 2 * u2 + u) + b * (3 * u2 - 2 * u3) + tb * (u3 - u2));
+          radius.push_back(0.5f * (radius.back() + wall[run.front()]));
+        }
+      }
+      for (std::uint32_t cell : run) {
+        path.push_back(geo.index_to_world(g.index_of(cell)));
+        radius.push_back(wall[cell]);
+        if (std::find(lumens.begin(), lumens.end(), label[cell]) == lumens.end()) {
+          lumens.push_back(label[cell]);
+          volume_ml += double(comps[std::size_t(label[cell])].cells.size()) * cell_ml;
+        }
+      }
+    }
+    CentrelineSegment whole = make_segment(path, radius, volume_ml);
+    if (!whole.points_mm.empty()) {
+      for (const auto& [a, b] : gap_ends) {
+        CentrelineGap gap{a, b, glm::length(b - a), 0.0};
+        double arc = 0, best = std::numeric_limits<double>::max();
+        for (std::size_t i = 0; i < whole.points_mm.size(); ++i) {
+          if (i) arc += glm::length(whole.points_mm[i] - whole.points_mm[i - 1]);
+          const double d = glm::length(whole.points_mm[i] - a);
+          if (d < best) best = d, gap.arc_mm = arc;
+        }
+        result.gaps.push_back(gap);
+      }
+      const bool patient = geo.has_patient_frame();
+      result.start_name = !patient ? "" : whole.length_mm >= 700.0 ? "rectum" : "inferior";
+      result.end_name = !patient ? "" : whole.length_mm >= 700.0 ? "caecum" : "superior";
+      result.segments.push_back(std::move(whole));
+    }
   }
-  std::sort(result.segments.begin(), result.segments.end(),
-            [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  // a core left over that runs alongside the chained path all the way (the fluid under the air
+  // of a deep pool, a side pocket) is part of it, not a segment of its own
+  std::vector<glm::dvec3> chained;
+  for (const auto& run : chain.runs)
+    for (std::uint32_t cell : run) chained.push_back(geo.index_to_world(g.index_of(cell)));
+  int alongside = 0;
+  std::vector<CentrelineSegment> others;
+  for (std::size_t k : chain.left_over) {
+    double farthest = 0;
+    for (std::uint32_t cell : cores.paths[k]) {
+      const glm::dvec3 x = geo.index_to_world(g.index_of(cell));
+      double nearest = std::numeric_limits<double>::max();
+      for (const glm::dvec3& y : chained) nearest = std::min(nearest, glm::dot(x - y, x - y));
+      farthest = std::max(farthest, nearest);
+    }
+    if (std::sqrt(farthest) < 30.0) {
+      ++alongside;
+      continue;
+    }
+    std::vector<glm::dvec3> path;
+    std::vector<float> radius;
+    for (std::uint32_t cell : cores.paths[k]) path.push_back(geo.index_to_world(g.index_of(cell))), radius.push_back(wall[cell]);
+    CentrelineSegment seg = make_segment(path, radius, lumen_ml(k));
+    if (!seg.points_mm.empty()) others.push_back(std::move(seg));
+  }
+  std::sort(others.begin(), others.end(), [](const CentrelineSegment& x, const CentrelineSegment& y) { return x.length_mm > y.length_mm; });
+  for (auto& seg : others) result.segments.push_back(std::move(seg));
   report(1.0);
   if (left_side + left_lung + left_small > 0)
     result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
                   std::to_string(int(params.min_volume_ml)) + " ml";
+  if (alongside > 0)
+    result.note += std::string(result.note.empty() ? "" : "; ") + std::to_string(alongside) +
+                   " core(s) alongside the path within 30 mm (fluid under air, side pockets) merged into it";
   return result;
 }
 
-/// The centreline as JSON: {"segments": [{"points_mm": [[x, y, z], ...], "length_mm": L,
-/// "volume_ml": V}], "frame": "LPS"}.
+/// How a found centreline agrees with a true one (both world mm, ordered polylines): the found
+/// points' distance to the true line (mean, max), the share of the true line within
+/// `within_mm` of the found one, the length ratio, and the order: each found point's arc length
+/// along the true line, the largest jump between neighbours and how many steps go back by more
+/// than 3 mm. True points that `skip` returns true for (where no path can go, such as a
+/// catheter's balloon) are left out of the coverage, and found points whose nearest true point
+/// is such a point out of the mean and max. O(found x true).
+struct CentrelineAgreement {
+  double mean_mm = 0, max_mm = 0;
+  double coverage = 0;          ///< 0..1
+  double length_ratio = 0;      ///< found / true
+  double max_arc_jump_mm = 0;
+  int backward_steps = 0;
+  double first_arc_mm = 0, last_arc_mm = 0;  ///< where the found path starts and ends on the true line
+};
+
+template <class Skip>
+CentrelineAgreement centreline_agreement(const std::vector<glm::dvec3>& found, const std::vector<glm::dvec3>& truth,
+                                         double within_mm, const Skip& skip) {
+  CentrelineAgreement a;
+  if (found.size() < 2 || truth.size() < 2) return a;
+  std::vector<double> truth_arc(truth.size(), 0.0);
+  for (std::size_t i = 1; i < truth.size(); ++i) truth_arc[i] = truth_arc[i - 1] + glm::length(truth[i] - truth[i - 1]);
+  // distance to a polyline and the arc length of the foot point
+  glm::dvec3 foot_point(0.0);
+  auto foot = [&foot_point](const glm::dvec3& x, const std::vector<glm::dvec3>& p, const std::vector<double>* arc, double& at) {
+    double best = std::numeric_limits<double>::max();
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const glm::dvec3 u = p[i] - p[i - 1];
+      const double uu = glm::dot(u, u);
+      const double f = uu > 0 ? std::clamp(glm::dot(x - p[i - 1], u) / uu, 0.0, 1.0) : 0.0;
+      const double d = glm::length(x - (p[i - 1] + u * f));
+      if (d < best) {
+        best = d, foot_point = p[i - 1] + u * f;
+        if (arc) at = (*arc)[i - 1] + f * ((*arc)[i] - (*arc)[i - 1]);
+      }
+    }
+    return best;
+  };
+  double found_length = 0, previous = 0;
+  int measured = 0;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (i) found_length += glm::length(found[i] - found[i - 1]);
+    double at = 0;
+    const double d = foot(found[i], truth, &truth_arc, at);
+    if (!skip(foot_point)) {
+      ++measured;
+      a.mean_mm += d;
+      a.max_mm = std::max(a.max_mm, d);
+    }
+    if (i) {
+      a.max_arc_jump_mm = std::max(a.max_arc_jump_mm, std::abs(at - previous));
+      a.backward_steps += at < previous - 3.0;
+    } else {
+      a.first_arc_mm = at;
+    }
+    previous = at;
+  }
+  a.last_arc_mm = previous;
+  a.mean_mm /= double(std::max(measured, 1));
+  int counted = 0, covered = 0;
+  double unused = 0;
+  for (const glm::dvec3& x : truth) {
+    if (skip(x)) continue;
+    ++counted;
+    covered += foot(x, found, nullptr, unused) <= within_mm;
+  }
+  a.coverage = counted ? double(covered) / counted : 0.0;
+  a.length_ratio = found_length / truth_arc.back();
+  return a;
+}
+
+/// The centreline as JSON: {"frame": "LPS", "start": "rectum", "end": "caecum", "gaps":
+/// [{"from_mm": [x, y, z], "to_mm": [x, y, z], "length_mm": L, "arc_mm": s}], "segments":
+/// [{"points_mm": [[x, y, z], ...], "length_mm": L, "volume_ml": V}]} (start and end null
+/// without a patient frame).
 inline std::string centreline_json(const Centreline& c) {
   detail::JsonWriter j;
+  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   j.object_begin();
   j.key("frame"); j.string("LPS");
+  j.key("start"); if (c.start_name.empty()) j.null(); else j.string(c.start_name);
+  j.key("end"); if (c.end_name.empty()) j.null(); else j.string(c.end_name);
+  j.key("gaps"); j.array_begin();
+  for (const CentrelineGap& g : c.gaps) {
+    j.object_begin();
+    j.key("from_mm"); vec(g.from);
+    j.key("to_mm"); vec(g.to);
+    j.key("length_mm"); j.number(g.length_mm);
+    j.key("arc_mm"); j.number(g.arc_mm);
+    j.object_end();
+  }
+  j.array_end();
   j.key("segments"); j.array_begin();
   for (const CentrelineSegment& s : c.segments) {
     j.object_begin();
     j.key("length_mm"); j.number(s.length_mm);
     j.key("volume_ml"); j.number(s.volume_ml);
     j.key("points_mm"); j.array_begin();
-    for (const glm::dvec3& p : s.points_mm) {
-      j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end();
-    }
+    for (const glm::dvec3& p : s.points_mm) vec(p);
     j.array_end();
     j.object_end();
   }
