@@ -124,9 +124,7 @@ int run_flythrough(const Arguments& args) {
               if (back) along = -along;
               Camera c = lens;
               c.eye = eye, c.direction = along;
-              c.up = -params.gravity - along * glm::dot(-params.gravity, along);
-              if (glm::length(c.up) < 1e-6) c.up = std::abs(along.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-              c.up = glm::normalize(c.up);
+              c.up = up_against_gravity(params.gravity, along);
               const RenderBuffers b = renderer.render(c, width, height, params, plan, false, thread_count(args));
               const Image8 img = shade(b, c);
               char name[32];

@@ -136,7 +136,7 @@ const char* render_options_help() {
   --pose N             the phantom's evaluation pose N (default 0); needs --phantom
   --eye X,Y,Z          or: the eye in world mm ...
   --look X,Y,Z         ... the view direction (or --look-at X,Y,Z: a point to look at) ...
-  --up X,Y,Z           ... and up (default 0,1,0)
+  --up X,Y,Z           ... and up (default: against gravity, so fluid lies at the bottom)
   --on-centreline F    or: on the lumen's centreline (any volume), at fraction F (0..1) of its
                        longest segment, looking along it, up against gravity (the centreline
                        options of `endocast centreline --help` apply)
@@ -179,9 +179,7 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     if (line.segments.empty()) throw Error(in.name, "no colon lumen found for --on-centreline: " + line.note);
     const auto [eye, along] = line.segments.front().at(f);
     c.eye = eye, c.direction = along;
-    c.up = -gravity - along * glm::dot(-gravity, along);
-    if (glm::length(c.up) < 1e-6) c.up = std::abs(along.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    c.up = glm::normalize(c.up);
+    c.up = up_against_gravity(gravity, along);
     std::printf("camera: on the centreline at %.2f of %.1f mm: eye (%.1f, %.1f, %.1f), looking (%.3f, %.3f, %.3f)\n", f,
                 line.segments.front().length_mm, eye.x, eye.y, eye.z, along.x, along.y, along.z);
   } else if (args.has("eye")) {
@@ -189,7 +187,8 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     if (args.has("look") == args.has("look-at")) throw UsageError("--eye needs --look (a direction) or --look-at (a point)");
     c.eye = args.vec3("eye", {0, 0, 0});
     c.direction = args.has("look") ? args.vec3("look", {0, 0, 1}) : args.vec3("look-at", {0, 0, 1}) - c.eye;
-    c.up = args.vec3("up", {0, 1, 0});
+    // fluid at the bottom of the picture unless told otherwise
+    c.up = args.has("up") ? args.vec3("up", {0, 1, 0}) : up_against_gravity(gravity, c.direction);
   } else {
     if (!in.phantom)
       throw UsageError("give the camera with --on-centreline F, or --eye X,Y,Z --look X,Y,Z (or use --phantom and --pose N)");

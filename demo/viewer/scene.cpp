@@ -49,7 +49,8 @@ Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s)
     if (!start.look && !start.look_at) throw Error("camera", "--eye needs --look or --look-at");
     const glm::dvec3 along = start.look ? *start.look : *start.look_at - *start.eye;
     if (!(glm::length(along) > 1e-9)) throw Error("camera", "--look-at is the eye itself: there is no direction to look");
-    camera.set(*start.eye, along, start.up.value_or(glm::dvec3(0, 1, 0)));
+    const glm::dvec3 gravity(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+    camera.set(*start.eye, along, start.up.value_or(up_against_gravity(gravity, along)));  // fluid at the bottom
     const Geometry& g = rays->geometry();
     if (!g.contains_index(g.world_to_index(*start.eye)))
       throw Error("camera", "the eye lies outside the volume; put it inside the colon");

@@ -15,6 +15,7 @@ deferred shading). Without FILE it opens the built-in phantom at evaluation pose
 Options:
   --pose N               start at the phantom's evaluation pose N
   --eye X,Y,Z --look X,Y,Z [--up X,Y,Z]   or start here (world mm), looking along --look
+                         (up: against gravity unless given, so fluid lies at the bottom)
   --look-at X,Y,Z        ... or towards this point (world mm), as VTK's and Slicer's focal point
   --size WxH             window (or picture) size in pixels (default 1024x768)
   --settings FILE        settings file (default $XDG_CONFIG_HOME/endocast/viewer.conf or

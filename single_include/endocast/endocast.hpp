@@ -2017,14 +2017,24 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       break;  // the data, or the end of the header
     }
   }
+  const std::size_t after_data_file = pos;
   if (!saw_data_file) {
     if (text.size() == max_header_bytes) throw Error(name, "no ElementDataFile in the first 1 MiB");
     throw Error(name, "required field 'ElementDataFile' is missing (not a MetaImage header?)");
   }
   auto need = [&](const char* k) -> const std::string& {
     const auto it = f.find(lower(k));
-    if (it == f.end()) throw Error(name, std::string("required field '") + k + "' is missing");
-    return it->second;
+    if (it != f.end()) return it->second;
+    // a field after ElementDataFile is not missing but misplaced: say so
+    std::size_t at = after_data_file;
+    std::string rest;
+    while (!in_list && next_line(text, at, rest)) {
+      const auto eq = rest.find('=');
+      if (eq != std::string::npos && lower(std::string(trim(std::string_view(rest).substr(0, eq)))) == lower(k))
+        throw Error(name, std::string("field '") + k +
+                              "' comes after ElementDataFile, which must end the header (MetaIO reads no field after it)");
+    }
+    throw Error(name, std::string("required field '") + k + "' is missing");
   };
   auto get = [&](std::initializer_list<const char*> keys) -> const std::string* {
     for (const char* k : keys) {
@@ -7950,6 +7960,7 @@ private:
 /// @brief Cameras inside the volume: pinhole and equidistant fisheye (up to 180 degrees, as an
 /// endoscope). World frame, mm. Rays start at the eye.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -8004,6 +8015,18 @@ struct Camera {
     return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
   }
 };
+
+/// The camera's up vector against `gravity` (world), made orthogonal to the view `direction`:
+/// fluid lies at the bottom of the picture. Unit length. Where the two are parallel (looking
+/// straight down or up) it is any unit vector orthogonal to `direction`; a zero gravity is taken
+/// as such a case too.
+inline glm::dvec3 up_against_gravity(const glm::dvec3& gravity, const glm::dvec3& direction) noexcept {
+  const glm::dvec3 d = glm::length(direction) > 0 ? glm::normalize(direction) : glm::dvec3(0, 0, 1);
+  glm::dvec3 up = -gravity - d * glm::dot(-gravity, d);
+  if (!(glm::length(up) > 1e-6 * std::max(1.0, glm::length(gravity))))
+    up = glm::cross(d, std::abs(d.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+  return glm::normalize(up);
+}
 
 }  // namespace endocast
 // ---- end endocast/render/camera.hpp ----

@@ -111,6 +111,8 @@ cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phant
 cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --phantom-size 96x96x128
          --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
 cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
+# issue 29: without --up the camera's up is against gravity: fluid at the bottom of the picture
+add_test(NAME cli.up_against_gravity COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/up_against_gravity.py ${tool} ${out}/up)
 # issue 23: the fly-through both ways along the whole centreline
 cli_test(flythrough_phantom 0 "retrograde: [0-9]+ frames of 48 x 48"
          ${tool} flythrough --phantom --phantom-size 96x96x128 --spacing 1.5 --step 25 --size-px 48x48 --no-mp4 --out-dir ${out}/fly)

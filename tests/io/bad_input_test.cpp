@@ -346,6 +346,29 @@ TEST(BadInput, AMissingDataFileInTheHeadersFolderIsReportedAsMissing) {
   expect_read_error(dir / "million.nhdr", "pattern names 1000000 files; endocast reads at most 65536 data files");
 }
 
+// A MetaImage field after ElementDataFile is not "missing": the message says that ElementDataFile
+// ends the header (MetaIO reads nothing after it).
+TEST(BadInput, AMetaImageFieldAfterElementDataFileIsNamedAsMisplaced) {
+  const auto dir = temp_dir();
+  write_file(dir / "v.raw", std::string(16, '\x02'));
+  write_file(dir / "late.mhd", "NDims = 3\nElementType = MET_USHORT\nElementDataFile = v.raw\nDimSize = 2 2 2\n");
+  try {
+    (void)read_volume(dir / "late.mhd");
+    ADD_FAILURE() << "late.mhd was read";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'DimSize' comes after ElementDataFile, which must end the header"), std::string::npos) << what;
+  }
+  // a field that is absent everywhere is still missing
+  write_file(dir / "none.mhd", "NDims = 3\nElementType = MET_USHORT\nElementDataFile = v.raw\n");
+  try {
+    (void)read_volume(dir / "none.mhd");
+    ADD_FAILURE() << "none.mhd was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("required field 'DimSize' is missing"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BadInput, CompressedDataMustEndWithTheVoxels) {
   const auto dir = temp_dir();
   // a detached gzip data file that inflates to more than the sizes: the voxels would be read

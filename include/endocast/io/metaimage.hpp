@@ -162,14 +162,24 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
       break;  // the data, or the end of the header
     }
   }
+  const std::size_t after_data_file = pos;
   if (!saw_data_file) {
     if (text.size() == max_header_bytes) throw Error(name, "no ElementDataFile in the first 1 MiB");
     throw Error(name, "required field 'ElementDataFile' is missing (not a MetaImage header?)");
   }
   auto need = [&](const char* k) -> const std::string& {
     const auto it = f.find(lower(k));
-    if (it == f.end()) throw Error(name, std::string("required field '") + k + "' is missing");
-    return it->second;
+    if (it != f.end()) return it->second;
+    // a field after ElementDataFile is not missing but misplaced: say so
+    std::size_t at = after_data_file;
+    std::string rest;
+    while (!in_list && next_line(text, at, rest)) {
+      const auto eq = rest.find('=');
+      if (eq != std::string::npos && lower(std::string(trim(std::string_view(rest).substr(0, eq)))) == lower(k))
+        throw Error(name, std::string("field '") + k +
+                              "' comes after ElementDataFile, which must end the header (MetaIO reads no field after it)");
+    }
+    throw Error(name, std::string("required field '") + k + "' is missing");
   };
   auto get = [&](std::initializer_list<const char*> keys) -> const std::string* {
     for (const char* k : keys) {

@@ -3,6 +3,7 @@
 /// @brief Cameras inside the volume: pinhole and equidistant fisheye (up to 180 degrees, as an
 /// endoscope). World frame, mm. Rays start at the eye.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -58,5 +59,17 @@ struct Camera {
     return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
   }
 };
+
+/// The camera's up vector against `gravity` (world), made orthogonal to the view `direction`:
+/// fluid lies at the bottom of the picture. Unit length. Where the two are parallel (looking
+/// straight down or up) it is any unit vector orthogonal to `direction`; a zero gravity is taken
+/// as such a case too.
+inline glm::dvec3 up_against_gravity(const glm::dvec3& gravity, const glm::dvec3& direction) noexcept {
+  const glm::dvec3 d = glm::length(direction) > 0 ? glm::normalize(direction) : glm::dvec3(0, 0, 1);
+  glm::dvec3 up = -gravity - d * glm::dot(-gravity, d);
+  if (!(glm::length(up) > 1e-6 * std::max(1.0, glm::length(gravity))))
+    up = glm::cross(d, std::abs(d.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+  return glm::normalize(up);
+}
 
 }  // namespace endocast
