@@ -99,7 +99,8 @@ TEST(WholeColonCentreline, FollowsTheColonFromTheRectumToTheCaecum) {
     p.size = {256, 256, 320};
     p.spacing = {1.5, 1.5, 1.5};
     const Phantom ph(p);
-    const Centreline c = find_centreline(ph.generate());
+    const Volume<std::uint16_t> volume = ph.generate();
+    const Centreline c = find_centreline(volume);
     ASSERT_FALSE(c.segments.empty()) << c.note;
     EXPECT_EQ(c.start_name, "rectum");
     EXPECT_EQ(c.end_name, "caecum");
@@ -122,7 +123,7 @@ TEST(WholeColonCentreline, FollowsTheColonFromTheRectumToTheCaecum) {
     EXPECT_GT(a.last_arc_mm, ph.centreline_length() - 40.0);
     if (std::string(preset) != "colon") continue;
     // the same voxels stored the other way up give the same direction
-    Volume<std::uint16_t> flipped = ph.generate();
+    Volume<std::uint16_t> flipped = volume.clone();
     Geometry& g = flipped.geometry();
     const auto nz = g.size.z;
     for (std::uint64_t z = 0; z < nz / 2; ++z)
