@@ -37,6 +37,7 @@ add_executable(endocast_cli
   cli/render_options.cpp
   cli/centreline_command.cpp
   cli/flythrough_command.cpp
+  cli/coverage_command.cpp
   cli/report_command.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)
@@ -73,7 +74,8 @@ if(ENDOCAST_HAVE_GL AND glfw3_FOUND AND IMGUI_FOUND)
   add_library(endocast_viewer_core STATIC
     viewer/viewer_settings.cpp
     viewer/fly_camera.cpp
-    viewer/shading_source.cpp)
+    viewer/shading_source.cpp
+    viewer/seen_wall.cpp)
   target_link_libraries(endocast_viewer_core PUBLIC endocast::endocast endocast_tool_common endocast_dev_flags)
   target_include_directories(endocast_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
   target_include_directories(endocast_viewer_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,6 +1,7 @@
 // Deferred shading of the G-buffers (sections 4 and 5 of Russ et al. 2010): Blinn-Phong with
 // the light at the camera, Perlin mucosa, tri-planar vessels, ambient occlusion, translucent
-// fluid, the reconstructed-area mask, polyp enhancement and the MPR plane. Each effect is an
+// fluid, the reconstructed-area mask, polyp enhancement, the tint of the wall not yet seen and
+// the MPR plane. Each effect is an
 // `#if` block that the viewer keeps or drops, so a switched-off effect costs nothing.
 uniform ivec2 u_viewport;
 uniform vec3 u_eye;
@@ -28,6 +29,9 @@ uniform vec3 u_mpr_u;
 uniform vec3 u_mpr_v;
 uniform vec3 u_mpr_shape;   // half size, border width, cut depth (mm)
 uniform vec2 u_mpr_window;  // width, level (HU)
+uniform sampler3D u_unseen;  // share of each cell's wall not yet seen (WallCoverage::unseen_grid)
+uniform vec3 u_unseen_origin;
+uniform vec3 u_unseen_extent;  // mm
 layout(location = 0) out vec4 o_colour;
 layout(location = 1) out vec4 o_coverage;  // r: the MPR plane drawn here (for tests and tools)
 
@@ -36,6 +40,7 @@ const vec3 endocast_vessel = vec3(0.55, 0.10, 0.12);
 const vec3 endocast_fluid = vec3(0.80, 0.86, 0.95);
 const vec3 endocast_mask = vec3(0.25, 0.55, 1.00);
 const vec3 endocast_polyp = vec3(0.15, 0.85, 0.35);
+const vec3 endocast_unseen = vec3(0.85, 0.20, 0.90);
 
 float endocast_ambient(ivec2 px) {
   // 3 x 3 box over the occlusion buffer: the noise of the rotated spirals averages out
@@ -99,6 +104,9 @@ void main() {
 #endif
 #if ENDOCAST_MASK
     if (endocast_gbuffer(i, ENDOCAST_SLOT_RECONSTRUCTED) > 0.0) albedo = mix(albedo, endocast_mask, 0.45);
+#endif
+#if ENDOCAST_UNSEEN
+    albedo = mix(albedo, endocast_unseen, 0.7 * texture(u_unseen, (x - u_unseen_origin) / u_unseen_extent).r);
 #endif
 #if ENDOCAST_PERLIN_NORMALS
     vec3 q = x / u_noise_scale;

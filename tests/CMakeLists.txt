@@ -50,6 +50,8 @@ if(ENDOCAST_HAVE_GL)
   endif()
 endif()
 
+endocast_test(test_coverage mesh/wall_coverage_test.cpp)
+
 if(ENDOCAST_HAVE_OPENMESH)
   endocast_test(test_mesh mesh/mesh_export_test.cpp)
   target_link_libraries(test_mesh PRIVATE endocast::openmesh)

@@ -30,6 +30,7 @@ const std::vector<Command>& command_table() {
 #endif
     t.push_back(centreline_command());
     t.push_back(flythrough_command());
+    t.push_back(coverage_command());
     t.push_back(report_command());
     return t;
   }();

@@ -39,6 +39,7 @@ Command render_command();
 Command export_mesh_command();
 Command centreline_command();
 Command flythrough_command();
+Command coverage_command();
 Command report_command();
 
 }  // namespace endocast::cli

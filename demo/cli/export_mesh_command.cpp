@@ -33,7 +33,6 @@ int run_export_mesh(const Arguments& args) {
   const auto split = args.split_last("output mesh file");
   const std::string& out = split.first;
   const Input in = load_input(split.second);
-  ExtractionParams q;
   RenderParams r;  // the renderer's options, the same classifier
   r.gravity = input_gravity(args, in);
   apply_classifier_options(args, r);
@@ -42,9 +41,7 @@ int run_export_mesh(const Arguments& args) {
   } catch (const Error& e) {
     throw UsageError(e.what());
   }
-  q.iso_hu = r.iso_hu, q.second_iso_hu = r.second_iso_hu, q.classifier = r.classifier, q.gravity = r.gravity;
-  q.half_maximum_wall = r.half_maximum_wall, q.tissue_hu = r.tissue_hu, q.edge_width_mm = r.edge_width_mm;
-  q.wall_cap_hu = r.wall_cap_hu;
+  ExtractionParams q = ExtractionParams::like(r);
   q.threads = thread_count(args);
   if (args.has("seed")) q.seed = args.vec3("seed", {0, 0, 0});
   else if (in.phantom) q.seed = in.phantom->poses().front().position;

@@ -68,15 +68,7 @@ int run_flythrough(const Arguments& args) {
     throw UsageError("--direction must be antegrade, retrograde or both");
   const double step = args.number("step", 5.0);
   if (!(step >= 0.25 && step <= 100)) throw UsageError("--step must be 0.25..100 mm");
-  std::uint32_t width = 256, height = 256;
-  if (args.has("size-px")) {
-    const std::string t = args.text("size-px");
-    unsigned w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(t.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || x != 'x' || w == 0 || h == 0 || w > 4096 || h > 4096)
-      throw UsageError("--size-px expects WxH, each 1..4096, got '" + t + "'");
-    width = w, height = h;
-  }
+  const auto [width, height] = size_px_option(args, 256, 256);
   Camera lens;
   lens.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;
   lens.fov_degrees = args.number("fov", 120.0);

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include <charconv>
+#include <tuple>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -151,22 +152,24 @@ const char* render_options_help() {
 )";
 }
 
+std::pair<std::uint32_t, std::uint32_t> size_px_option(const Arguments& args, std::uint32_t width, std::uint32_t height) {
+  if (!args.has("size-px")) return {width, height};
+  const std::string t = args.text("size-px");
+  const auto x = t.find('x');
+  unsigned long w = 0, h = 0;
+  const auto parse = [](const std::string& part, unsigned long& v) {
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    return ec == std::errc() && end == part.data() + part.size();
+  };
+  if (x == std::string::npos || !parse(t.substr(0, x), w) || !parse(t.substr(x + 1), h))
+    throw UsageError("--size-px expects WxH, got '" + t + "'");
+  if (w == 0 || h == 0 || w > 8192 || h > 8192) throw UsageError("--size-px must be 1..8192 each, got '" + t + "'");
+  return {std::uint32_t(w), std::uint32_t(h)};
+}
+
 RenderSetup render_setup(const Arguments& args, const Input& in) {
   RenderSetup s;
-  if (args.has("size-px")) {
-    const std::string t = args.text("size-px");
-    const auto x = t.find('x');
-    unsigned long w = 0, h = 0;
-    const auto parse = [](const std::string& part, unsigned long& v) {
-      const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-      return ec == std::errc() && end == part.data() + part.size();
-    };
-    if (x == std::string::npos || !parse(t.substr(0, x), w) || !parse(t.substr(x + 1), h))
-      throw UsageError("--size-px expects WxH, got '" + t + "'");
-    s.width = static_cast<std::uint32_t>(std::min(w, 100000ul));
-    s.height = static_cast<std::uint32_t>(std::min(h, 100000ul));
-  }
-  if (s.width == 0 || s.height == 0 || s.width > 8192 || s.height > 8192) throw UsageError("--size-px must be 1..8192 each");
+  std::tie(s.width, s.height) = size_px_option(args, s.width, s.height);
   Camera& c = s.camera;
   c.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;
   c.fov_degrees = args.number("fov", 120.0);

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include <endocast/render/camera.hpp>
 #include <endocast/render/camera.hpp>
 #include <endocast/render/gbuffers.hpp>
 #include <endocast/render/params.hpp>
@@ -34,6 +34,9 @@ struct RenderSetup {
   RenderParams params;
   std::uint32_t width = 512, height = 512;
 };
+
+/// --size-px WxH (1..8192 each), or the defaults given; throws UsageError naming a bad value.
+std::pair<std::uint32_t, std::uint32_t> size_px_option(const Arguments& args, std::uint32_t width, std::uint32_t height);
 
 /// Camera from --pose N (the phantom's evaluation poses) or --eye/--look/--up, and the ray
 /// program's knobs. Throws UsageError for bad values, Error for a camera outside the volume.

@@ -86,7 +86,25 @@ FrameRenderer::~FrameRenderer() {
   glDeleteVertexArrays(1, &vao_);
   glDeleteFramebuffers(1, &fbo_);
   glDeleteFramebuffers(1, &ao_fbo_);
-  for (GLuint t : {colour_, coverage_, ao_, vessels_, polyp_}) glDeleteTextures(1, &t);
+  for (GLuint t : {colour_, coverage_, ao_, vessels_, polyp_, unseen_}) glDeleteTextures(1, &t);
+}
+
+void FrameRenderer::set_unseen(const WallCoverage::UnseenGrid* grid) {
+  has_unseen_ = grid != nullptr && !grid->unseen.empty();
+  if (!has_unseen_) return;
+  if (grid->dims != unseen_dims_) {
+    glDeleteTextures(1, &unseen_);
+    glCreateTextures(GL_TEXTURE_3D, 1, &unseen_);
+    glTextureStorage3D(unseen_, 1, GL_R8, grid->dims.x, grid->dims.y, grid->dims.z);
+    glTextureParameteri(unseen_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(unseen_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(unseen_, wrap, GL_CLAMP_TO_EDGE);
+    unseen_dims_ = grid->dims;
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage3D(unseen_, 0, 0, 0, 0, grid->dims.x, grid->dims.y, grid->dims.z, GL_RED, GL_UNSIGNED_BYTE, grid->unseen.data());
+  unseen_origin_ = glm::vec3(grid->origin);
+  unseen_extent_ = glm::vec3(grid->dims) * float(grid->cell_mm);
 }
 
 void FrameRenderer::upload_polyp_lookup(float min_curvature, float min_roundness) {
@@ -207,7 +225,9 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   times_.ambient_occlusion = need_ao ? elapsed(0, t1 - t0) : 0;
 
   upload_polyp_lookup(s.polyp_curvature_per_mm, s.polyp_roundness);
-  const GLuint p = program_for(s, false);
+  Settings shading = s;
+  shading.unseen_tint = s.unseen_tint && has_unseen_;  // nothing tracked: no tint in the shader
+  const GLuint p = program_for(shading, false);
   glUseProgram(p);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   glViewport(0, 0, GLsizei(width), GLsizei(height));
@@ -232,6 +252,12 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   glUniform1i(loc("u_vessels"), 1);
   glUniform1i(loc("u_polyp_lookup"), 2);
   glUniform1i(loc("u_volume"), 3);
+  if (shading.unseen_tint) {
+    glBindTextureUnit(4, unseen_);
+    glUniform1i(loc("u_unseen"), 4);
+    glUniform3fv(loc("u_unseen_origin"), 1, &unseen_origin_[0]);
+    glUniform3fv(loc("u_unseen_extent"), 1, &unseen_extent_[0]);
+  }
   const Geometry& g = rays_.geometry();
   const glm::mat3 m = rays_.index_per_world();
   glUniformMatrix3fv(loc("u_index_per_world"), 1, GL_FALSE, &m[0][0]);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <endocast/mesh/wall_coverage.hpp>
 #include <endocast/render/camera.hpp>
 #include <endocast/render/gbuffers.hpp>
 #include <endocast/render/params.hpp>
@@ -74,6 +75,9 @@ public:
   [[nodiscard]] std::vector<std::uint8_t> read_mpr_coverage() const;
   /// The G-buffers of the last frame, read back.
   [[nodiscard]] RenderBuffers read_gbuffers() const;
+  /// The share of each cell's wall not yet seen, to tint (Settings::unseen_tint); nullptr: none,
+  /// and the tint is left out of the shader.
+  void set_unseen(const WallCoverage::UnseenGrid* grid);
 
 private:
   GLuint program_for(const Settings& s, bool ambient_occlusion_pass);
@@ -85,6 +89,10 @@ private:
   std::map<std::string, GLuint> programs_;
   GLuint vao_ = 0, fbo_ = 0, colour_ = 0, coverage_ = 0, ao_fbo_ = 0, ao_ = 0, vessels_ = 0, polyp_ = 0;
   GLuint queries_[2] = {0, 0};
+  GLuint unseen_ = 0;
+  glm::ivec3 unseen_dims_{0};
+  glm::vec3 unseen_origin_{0.0f}, unseen_extent_{1.0f};
+  bool has_unseen_ = false;
   bool software_ = false;
   std::uint32_t width_ = 0, height_ = 0, gw_ = 0, gh_ = 0;
   float polyp_curvature_ = -1, polyp_roundness_ = -1;

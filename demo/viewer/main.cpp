@@ -104,9 +104,30 @@ int main(int argc, char** argv) {
     gl::HeadlessContext context;
     Scene scene(load(o), settings, o.start);
     if (o.fly) scene.start_flight();
+    if (o.coverage) {
+      std::string why;
+      if (!scene.track_seen(why)) throw Error(scene.name(), "cannot track what is seen: " + why);
+    }
     for (int frame = 0; frame < o.frames; ++frame) {
       if (o.fly && frame > 0) scene.fly(1.0 / 30);
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
+      scene.mark_seen(scene.current_camera(), frame + 1 == o.frames);
+    }
+    for (int visit = 0; visit < o.visit_unseen; ++visit) {
+      WallPatch p;
+      if (!scene.visit_next_unseen(&p)) {
+        std::printf("coverage: no unseen patch of at least 100 mm^2 left\n");
+        break;
+      }
+      std::printf("coverage: visiting an unseen patch of %.0f mm^2 at %.0f mm along the centreline%s\n", p.area_mm2, p.arc_mm,
+                  p.under_fluid ? ", under fluid" : "");
+      scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
+      scene.mark_seen(scene.current_camera());
+    }
+    if (const SeenWall* seen = scene.seen_wall()) {
+      scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, false);  // the tint as marked now
+      std::printf("coverage: seen %.2f %% of %.0f mm^2 of wall; %zu unseen patches of at least 100 mm^2\n",
+                  100 * seen->seen_share(), seen->wall_area_mm2(), seen->unseen_patches());
     }
     const PassTimes& t = scene.frames->times();
     std::printf("%s on %s: rays %.1f ms, ambient occlusion %.1f ms, shading %.1f ms\n", scene.name().c_str(),

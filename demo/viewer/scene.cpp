@@ -100,6 +100,50 @@ bool Scene::move(const glm::dvec3& delta) {
   return camera.move(delta, settings.clearance_mm, [this](const glm::dvec3& p) { return is_wall(p); });
 }
 
+bool Scene::track_seen(std::string& why) {
+  if (seen_) return true;
+  if (!has_centreline()) {
+    why = "no centreline to grow the wall from";
+    return false;
+  }
+  try {
+    RenderParams q = rays->resolve(settings.render_params());
+    q.gravity = glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+    seen_ = std::make_unique<SeenWall>(input_.volume, q, centreline_);
+  } catch (const Error& e) {
+    why = e.what();
+    return false;
+  }
+  const WallCoverage::UnseenGrid grid = seen_->unseen_grid();
+  frames->set_unseen(&grid);
+  return true;
+}
+
+void Scene::mark_seen(const Camera& c, bool refresh_tint) {
+  if (!seen_) return;
+  seen_->mark(frames->read_gbuffers(), c);
+  if (!refresh_tint) return;
+  const WallCoverage::UnseenGrid grid = seen_->unseen_grid();
+  frames->set_unseen(&grid);
+}
+
+bool Scene::visit_next_unseen(WallPatch* which) {
+  if (!seen_) return false;
+  Camera lens = current_camera();
+  const glm::dvec3 gravity(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+  auto free_lumen = [this](const glm::dvec3& from, const glm::dvec3& direction) {
+    double s = 0.5;  // from just off the wall, in half-millimetre steps, until the next wall
+    while (s < 60.0 && !is_wall(from + direction * s)) s += 0.5;
+    return s - 0.5;
+  };
+  const auto visit =
+      seen_->next_unseen(camera.nearest_arc_length(centreline_), flight_direction_, lens, gravity, free_lumen, 100.0, which);
+  if (!visit) return false;
+  camera.set(visit->eye, visit->direction, visit->up);
+  pose = -1;
+  return true;
+}
+
 bool Scene::fly(double dt) {
   if (!has_centreline()) return false;
   flight_s_ = advance_flight(flight_s_, flight_direction_, centreline_length_, settings.flight_speed_mm_s * dt);

@@ -12,6 +12,7 @@
 #include "input.hpp"
 #include "fly_camera.hpp"
 #include "frame_renderer.hpp"
+#include "seen_wall.hpp"
 #include "viewer_settings.hpp"
 
 namespace endocast::viewer {
@@ -46,6 +47,17 @@ public:
   [[nodiscard]] Camera current_camera() const { return camera.camera(settings.camera_model(), settings.fov_degrees); }
   [[nodiscard]] bool is_wall(const glm::dvec3& p) const;
 
+  /// Starts tracking what the frames show of the wall (builds the wall mesh from the centreline:
+  /// seconds on a whole colon). False, with why, where there is no centreline or no wall.
+  bool track_seen(std::string& why);
+  [[nodiscard]] const SeenWall* seen_wall() const noexcept { return seen_.get(); }
+  /// Marks what the last frame showed (its G-buffers read back) and hands the tint to the frame
+  /// renderer; nothing while not tracking.
+  void mark_seen(const Camera& camera, bool refresh_tint = true);
+  /// Puts the camera at a visit of the next unseen patch of at least 100 mm^2 (ahead along the
+  /// flight, else the largest); false when there is none or nothing is tracked. `which` says which.
+  bool visit_next_unseen(WallPatch* which = nullptr);
+
   Settings settings;
   FlyCamera camera;
   int pose = -1;
@@ -57,6 +69,7 @@ private:
   std::vector<glm::dvec3> centreline_;
   double flight_s_ = 0, centreline_length_ = 0;
   double flight_direction_ = 1;  // +1 along the centreline (from the rectum), -1 back
+  std::unique_ptr<SeenWall> seen_;
 };
 
 /// A start for a volume without poses: the air point nearest the centre that has air 5 mm

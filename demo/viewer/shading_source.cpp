@@ -12,7 +12,8 @@ std::map<std::string, bool> shading_features(const Settings& s, bool ambient_occ
   return {{"ENDOCAST_PERLIN_COLOUR", s.perlin_colour}, {"ENDOCAST_PERLIN_NORMALS", s.perlin_normals},
           {"ENDOCAST_VESSELS", s.vessels},             {"ENDOCAST_POLYPS", s.polyp_enhancement},
           {"ENDOCAST_MASK", s.mask_colouring},         {"ENDOCAST_AO", s.ambient_occlusion},
-          {"ENDOCAST_FLUID", s.fluid_translucency},    {"ENDOCAST_MPR", s.mpr_plane}};
+          {"ENDOCAST_FLUID", s.fluid_translucency},    {"ENDOCAST_MPR", s.mpr_plane},
+          {"ENDOCAST_UNSEEN", s.unseen_tint}};
 }
 
 std::string shading_key(const Settings& s, bool ambient_occlusion_pass) {

@@ -27,6 +27,11 @@ Options:
   --with-gui             the screenshot shows the GUI and the timings too
   --fly                  start the automatic flight along the centreline (the phantom's, or the
                          one found in a file's lumen)
+  --coverage             track what the frames show of the wall (wall_coverage.hpp's rule) and
+                         tint the wall not yet seen (builds the wall mesh first: seconds on a
+                         whole colon); key U then visits the next unseen patch
+  --visit-unseen N       scripted: after the frames, visit the next unseen patch N times
+                         (implies --coverage)
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
                          polyp.png and mpr.png, masks of where each effect may change the picture
   --headless             no window: render through EGL (needs --screenshot)
@@ -39,7 +44,8 @@ Options:
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
 speed, Space starts or stops the flight along the centreline (antegrade to the caecum, then back
 to the rectum: it turns round at either end), B flies the other way, N next pose, Home back to the
-pose, 0-9 buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
+pose, U visits the next unseen patch of the wall (tracking what is seen from then on), 0-9
+buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
 )";
 }
 
@@ -94,6 +100,8 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--headless") o.headless = true;
     else if (a == "--with-gui") o.with_gui = true;
     else if (a == "--fly") o.fly = true;
+    else if (a == "--coverage") o.coverage = true;
+    else if (a == "--visit-unseen") o.visit_unseen = int(integer("visit-unseen", value(i), 0, 10000)), o.coverage = true;
     else if (a == "--buffers") o.buffers_dir = value(i);
     else if (a.rfind("--", 0) == 0 && (cli::input_options().count(a.substr(2)) || cli::gravity_option_names().count(a.substr(2)))) {
       o.input_args.insert(o.input_args.end(), {a, value(i)});
@@ -106,6 +114,7 @@ Options parse_options(int argc, char** argv) {
   }
   if (!have_input) o.input_args.insert(o.input_args.begin(), "--phantom");
   if (o.headless && o.screenshot.empty()) throw cli::UsageError("--headless needs --screenshot FILE.png (there is no window to look at)");
+  if (o.visit_unseen > 0 && o.screenshot.empty()) throw cli::UsageError("--visit-unseen needs --screenshot");
   if (!o.buffers_dir.empty() && o.screenshot.empty()) throw cli::UsageError("--buffers needs --screenshot");
   if (o.with_gui && (o.screenshot.empty() || o.headless)) throw cli::UsageError("--with-gui needs --screenshot and a window");
   if (o.start.look && o.start.look_at) throw cli::UsageError("give either --look (a direction) or --look-at (a point)");

@@ -22,6 +22,8 @@ struct Options {
   int frames = 1;
   bool headless = false;
   bool fly = false;
+  bool coverage = false;                // track what the frames show of the wall (and tint the rest)
+  int visit_unseen = 0;                 // scripted: then visit the next unseen patch this often
   std::filesystem::path buffers_dir;    // scripted: also the G-buffer masks (tests)
   bool with_gui = false;               // scripted: the screenshot shows the GUI too (window only)
   bool help = false;

@@ -65,6 +65,7 @@ struct Settings {
   float fluid_density_per_mm = 0.05f;
   bool mask_colouring = true;
   bool polyp_enhancement = true;
+  bool unseen_tint = true;  // where what is seen is tracked (--coverage, key U)
   float polyp_curvature_per_mm = PolypLookupDefaults::curvature_per_mm;
   float polyp_roundness = PolypLookupDefaults::roundness;
   // MPR plane

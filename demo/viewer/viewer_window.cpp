@@ -145,6 +145,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
     }
     scene = std::make_unique<Scene>(loading.get(), initial, o.start);
     if (o.fly) scene->start_flight();
+    std::string why;
+    if (o.coverage && !scene->track_seen(why)) std::fprintf(stderr, "endocast-viewer: cannot track what is seen: %s\n", why.c_str());
   } catch (const std::exception& e) {
     problem = e.what();
   }
@@ -159,7 +161,9 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   double mouse_x = 0, mouse_y = 0;
   glfwGetCursorPos(window, &mouse_x, &mouse_y);
   int shots = 0;
-  bool want_shot = false;
+  bool want_shot = false, want_visit = false;
+  double tint_refreshed = 0;
+  bool tint_stale = false;
   while (!glfwWindowShouldClose(window)) {
     glfwPollEvents();
     const double now = seconds_now();
@@ -206,6 +210,23 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
           if (keys.pressed(GLFW_KEY_0 + k)) s.buffer_view = k;
         if (keys.pressed(GLFW_KEY_ESCAPE)) glfwSetWindowShouldClose(window, GLFW_TRUE);
         if (keys.pressed(GLFW_KEY_P)) want_shot = true;
+        if (keys.pressed(GLFW_KEY_U)) want_visit = true;
+      }
+      if (want_visit) {
+        want_visit = false;
+        std::string why;
+        WallPatch p;
+        if (!scene->track_seen(why)) message = "cannot track what is seen: " + why;
+        else if (scene->visit_next_unseen(&p)) {
+          flying = false;
+          char text[160];
+          std::snprintf(text, sizeof text, "an unseen patch of %.0f mm^2 at %.0f mm along the centreline%s", p.area_mm2, p.arc_mm,
+                        p.under_fluid ? ", under fluid" : "");
+          message = text;
+        } else {
+          message = "no unseen patch of at least 100 mm^2 left";
+        }
+        message_until = now + 6;
       }
       if (want_shot) {
         want_shot = false;
@@ -261,6 +282,14 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
           if (ImGui::Checkbox("retrograde (towards the rectum)", &back)) scene->reverse_flight();
           tooltip("The way the flight goes now (B flips it)");
         }
+        if (const SeenWall* seen = scene->seen_wall()) {
+          ImGui::Text("seen %.1f %% of %.0f cm^2 of wall", 100 * seen->seen_share(), seen->wall_area_mm2() / 100);
+          if (ImGui::Button("next unseen patch")) want_visit = true;
+          tooltip("Visit the next unseen patch of at least 100 mm^2 ahead along the flight, else the largest (key U)");
+        } else if (scene->has_centreline()) {
+          if (ImGui::Button("track what is seen")) want_visit = true;
+          tooltip("Builds the wall mesh, then marks what each frame shows and tints the rest (key U; seconds on a whole colon)");
+        }
         if (ImGui::Button("screenshot")) want_shot = true;
         tooltip("Writes endocast-NNN.png in the current directory (key P)");
         ImGui::SameLine();
@@ -289,7 +318,14 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         const bool moving = !scripted && !last_key.empty() && key != last_key;
         Settings frame_settings = s;
         if (moving) frame_settings.render_scale = std::max(0.05f, s.render_scale * s.motion_scale);
-        scene->frames->render(camera, frame_settings, std::uint32_t(fw), std::uint32_t(fh), key != last_key);
+        const bool rays_changed = key != last_key;
+        scene->frames->render(camera, frame_settings, std::uint32_t(fw), std::uint32_t(fh), rays_changed);
+        if ((rays_changed || tint_stale) && scene->seen_wall()) {
+          const bool refresh = now - tint_refreshed > 0.25;  // the tint at most four times a second
+          scene->mark_seen(camera, refresh);
+          if (refresh) tint_refreshed = now;
+          tint_stale = !refresh;
+        }
         last_key = key;
       } catch (const std::exception& e) {
         problem = e.what();

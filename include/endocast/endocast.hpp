@@ -59,5 +59,6 @@
 // mesh: the wall as a surface
 #include "mesh/surface_extraction.hpp"
 #include "mesh/view_mesh.hpp"
+#include "mesh/wall_coverage.hpp"
 // phantom: the synthetic CT colonography volume with ground truth
 #include "phantom/phantom.hpp"

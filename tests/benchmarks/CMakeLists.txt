@@ -14,6 +14,10 @@ endif()
 add_executable(bench_centreline centreline_benchmark.cpp)
 target_link_libraries(bench_centreline PRIVATE endocast::endocast endocast_dev_flags Threads::Threads)
 
+# what an automatic examination sees of the whole colon (docs/coverage.md); prints tables
+add_executable(bench_coverage coverage_benchmark.cpp)
+target_link_libraries(bench_coverage PRIVATE endocast::endocast endocast_dev_flags Threads::Threads)
+
 if(ENDOCAST_HAVE_GL)
   add_executable(bench_gpu gpu_benchmark.cpp)
   target_link_libraries(bench_gpu PRIVATE endocast::gl endocast_dev_flags Threads::Threads)

@@ -122,6 +122,14 @@ set_tests_properties(cli.flythrough_files PROPERTIES FIXTURES_REQUIRED flythroug
 cli_test(flythrough_bad_direction 2 "--direction must be antegrade, retrograde or both"
          ${tool} flythrough --phantom --phantom-size 96x96x128 --direction sideways --out-dir ${out}/fly_bad)
 cli_test(help_flythrough 0 "Usage: endocast flythrough" ${tool} flythrough --help)
+# issue 23: what the flights and visits see of the wall
+add_test(NAME cli.coverage_json COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/coverage_json.py ${tool} ${out}/coverage)
+cli_test(coverage_bad_incidence 2 "max incidence must be in [(]0, 90[)] degrees"
+         ${tool} coverage --phantom --phantom-size 96x96x128 --spacing 1.5 --max-incidence 95 --out ${out}/coverage_bad.json)
+cli_test(coverage_no_lumen 1 "no colon lumen found to examine: no air below"
+         ${tool} coverage ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --out ${out}/coverage_head.json)
+cli_test(coverage_needs_out 2 "--out" ${tool} coverage --phantom --phantom-size 96x96x128)
+cli_test(help_coverage 0 "Usage: endocast coverage" ${tool} coverage --help)
 find_program(ENDOCAST_FFMPEG ffmpeg)
 if(ENDOCAST_FFMPEG)  # the MP4 only where the ffmpeg program is installed
   cli_test(flythrough_mp4 0 "wrote .*fly_mp4/retrograde.mp4"

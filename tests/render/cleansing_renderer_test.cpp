@@ -378,6 +378,36 @@ TEST(Camera, FisheyeIsEquidistantAndPinholeKeepsStraightLines) {
   EXPECT_NEAR(top->y / top->z, (1 - 1.0 / 101), 1e-9);
 }
 
+TEST(Camera, ProjectIsTheInverseOfRay) {
+  for (auto model : {Camera::Model::Fisheye, Camera::Model::Pinhole}) {
+    Camera c;
+    c.model = model;
+    c.fov_degrees = model == Camera::Model::Fisheye ? 180 : 120;
+    c.eye = {3, -2, 7};
+    c.direction = {0.3, -0.2, 0.9};
+    c.up = {0, 1, 0.1};
+    int checked = 0;
+    for (std::uint32_t y = 0; y < 48; y += 5)
+      for (std::uint32_t x = 0; x < 64; x += 3) {
+        const auto ray = c.ray(x, y, 64, 48);
+        if (!ray) continue;
+        const auto px = c.project(c.eye + *ray * 17.0, 64, 48);
+        ASSERT_TRUE(px);
+        EXPECT_NEAR(px->x, x + 0.5, 1e-9);
+        EXPECT_NEAR(px->y, y + 0.5, 1e-9);
+        ++checked;
+      }
+    EXPECT_GT(checked, 50);
+    EXPECT_FALSE(c.project(c.eye, 64, 48));  // the eye itself
+  }
+  Camera pin;
+  pin.model = Camera::Model::Pinhole;
+  EXPECT_FALSE(pin.project(pin.eye - pin.direction, 8, 8));  // behind a pinhole
+  Camera fish;
+  fish.fov_degrees = 120;
+  EXPECT_FALSE(fish.project(fish.eye + glm::dvec3(1, 0, 0), 8, 8));  // 90 degrees off a 120-degree fisheye
+}
+
 // The default classifier on the presets that break the paper's (docs/cleansing-report.md):
 // of the rays that meet the air-fluid level, few end on it (residual level) or inside the fluid
 // (wall inside fluid, by the ground truth); the paper's method on the same frames fails both.

@@ -17,6 +17,12 @@ endfunction()
 viewer_test(help 0 "Usage: endocast-viewer" ${viewer} --help)
 viewer_test(no_display 1 "no display [(]DISPLAY is not set" env -u DISPLAY ${viewer} ${small})
 viewer_test(headless 0 "llvmpipe|rays .* ms.*wrote .*headless.png" ${viewer} ${small} --headless --screenshot ${out}/headless.png)
+# issue 23: what the reader saw, tinted, and the visit of the next unseen patch
+viewer_test(coverage 0 "coverage: seen [0-9.]+ % of [0-9]+ mm.2 of wall"
+            ${viewer} ${small} --headless --screenshot ${out}/coverage.png --fly --frames 10 --coverage)
+viewer_test(coverage_visit 0 "visiting an unseen patch of [0-9]+ mm.2 at [0-9]+ mm along the centreline"
+            ${viewer} ${small} --headless --screenshot ${out}/coverage_visit.png --fly --frames 10 --visit-unseen 1)
+viewer_test(visit_needs_screenshot 2 "--visit-unseen needs --screenshot" ${viewer} ${small} --visit-unseen 1)
 viewer_test(headless_needs_screenshot 2 "--headless needs --screenshot" ${viewer} --headless)
 viewer_test(eye_outside 1 "eye lies outside the volume" ${viewer} ${small} --headless --screenshot ${out}/x.png --eye 1e4,0,0 --look 0,0,1)
 viewer_test(bad_pose 1 "there is no pose 99" ${viewer} ${small} --headless --screenshot ${out}/x.png --pose 99)

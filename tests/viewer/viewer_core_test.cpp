@@ -1,5 +1,6 @@
-// The viewer's parts that need no window: settings file, fly camera, procedural textures, and
-// the shading sources (switched-off effects absent; every combination compiles).
+// The viewer's parts that need no window: settings file, fly camera, procedural textures, what
+// the reader has seen, and the shading sources (switched-off effects absent; every combination
+// compiles).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +11,11 @@
 
 #include <glm/geometric.hpp>
 
+#include <endocast/phantom/phantom.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
+
 #include "fly_camera.hpp"
+#include "seen_wall.hpp"
 #include "procedural_textures.hpp"
 #include "shading_source.hpp"
 #include "viewer_settings.hpp"
@@ -224,16 +229,16 @@ TEST(ProceduralTextures, PolypLookupMarksCapsOnly) {
 TEST(ShadingSource, SwitchedOffEffectsAreAbsent) {
   Settings none;
   none.perlin_normals = none.perlin_colour = none.vessels = none.ambient_occlusion = false;
-  none.fluid_translucency = none.mask_colouring = none.polyp_enhancement = none.mpr_plane = false;
+  none.fluid_translucency = none.mask_colouring = none.polyp_enhancement = none.mpr_plane = none.unseen_tint = false;
   const std::string plain = shading_source(none, false);
   for (const char* absent : {"endocast_perlin(", "u_vessels,", "u_polyp_lookup,", "endocast_ambient(px)", "u_fluid_density *",
-                             "u_mpr_normal)", "endocast_mask,", "\n#if"})
+                             "u_mpr_normal)", "endocast_mask,", "endocast_unseen,", "\n#if"})
     EXPECT_EQ(plain.find(absent), std::string::npos) << absent;
   Settings all;
   all.mpr_plane = true;
   const std::string full = shading_source(all, false);
   for (const char* present : {"endocast_perlin(", "u_vessels,", "u_polyp_lookup,", "endocast_ambient(px)", "u_fluid_density *",
-                              "u_mpr_normal)", "endocast_mask,"})
+                              "u_mpr_normal)", "endocast_mask,", "endocast_unseen,"})
     EXPECT_NE(full.find(present), std::string::npos) << present;
   Settings halo;
   halo.ao_halo = true;
@@ -262,6 +267,59 @@ TEST(ShadingSource, EveryCombinationCompiles) {
     bool* flags[] = {&s.perlin_normals, &s.perlin_colour, &s.vessels, &s.ambient_occlusion,
                      &s.fluid_translucency, &s.mask_colouring, &s.polyp_enhancement, &s.mpr_plane};
     for (int b = 0; b < 8; ++b) *flags[b] = (bits >> b) & 1;
+    // the unseen tint only changes the albedo: on in half of the combinations, both ways beside
+    // every other effect, rather than doubling the count
+    s.unseen_tint = __builtin_popcount(unsigned(bits)) % 2 == 1;
     EXPECT_TRUE(compiles(shading_source(s, false), "shading" + std::to_string(bits), "frag")) << "effects " << bits;
   }
+}
+
+TEST(SeenWall, MarksWhatTheReaderSawAndVisitsTheRest) {
+  PhantomParams p;
+  p.size = {96, 96, 128};
+  p.spacing = {1.5, 1.5, 1.5};
+  const Phantom ph(p);
+  const AnyVolume volume = ph.generate();
+  const auto& v = std::get<Volume<std::uint16_t>>(volume);
+  RenderParams rp;
+  rp.gravity = ph.gravity();
+  const CleansingRenderer<std::uint16_t> renderer(v);
+  const RenderParams resolved = renderer.resolve(rp);
+  SeenWall seen(volume, resolved, ph.centreline_polyline());
+  EXPECT_EQ(seen.seen_share(), 0.0);
+  EXPECT_GT(seen.wall_area_mm2(), 1000.0);
+  const RenderPlan plan = plan_from_histogram(v, rp.classifier, true);
+  // a 512-pixel frame read every 4th pixel marks about what a 128-pixel frame marks
+  const CameraPose& pose = ph.poses().front();
+  Camera c;
+  c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
+  seen.mark(renderer.render(c, 512, 512, rp, plan, false), c);
+  const double share = seen.seen_share();
+  EXPECT_GT(share, 0.02);
+  WallCoverage coarse(seen.coverage().mesh());
+  coarse.mark(renderer.render(c, 128, 128, rp, plan, false), c, SeenRule{}, SeenByReader);
+  EXPECT_NEAR(coarse.share(SeenByAny), share, 0.1 * share);
+  // the next unseen patch: a camera in the lumen that, once its frame is marked, leaves less unseen
+  const std::size_t before = seen.unseen_patches(0.0);
+  WallPatch patch;
+  auto free_lumen = [&](const glm::dvec3& from, const glm::dvec3& direction) {  // the renderer's first surface
+    Camera probe;
+    probe.eye = from + direction * 0.5, probe.direction = direction, probe.up = up_against_gravity(ph.gravity(), direction);
+    const RenderBuffers one = renderer.render(probe, 1, 1, rp, plan, false);
+    return std::isfinite(one.depth[0]) ? double(one.depth[0]) : 60.0;
+  };
+  const auto visit = seen.next_unseen(0.0, 1.0, Camera{}, ph.gravity(), free_lumen, 100.0, &patch);
+  ASSERT_TRUE(visit.has_value());
+  EXPECT_GE(patch.area_mm2, 100.0);
+  const RenderBuffers b = renderer.render(*visit, 128, 128, rp, plan, false);
+  EXPECT_NE(b.transition[64 * 128 + 64], std::uint8_t(Transition::EyeInTissue));
+  seen.mark(b, *visit);
+  EXPECT_GT(seen.seen_share(), share);
+  EXPECT_GT(before, 0u);
+  const WallCoverage::UnseenGrid grid = seen.unseen_grid(3.0);
+  ASSERT_EQ(grid.unseen.size(), std::size_t(grid.dims.x) * std::size_t(grid.dims.y) * std::size_t(grid.dims.z));
+  std::size_t tinted = 0, clear = 0;
+  for (std::uint8_t u : grid.unseen) tinted += u == 255, clear += u == 0;
+  EXPECT_GT(tinted, 0u);
+  EXPECT_GT(clear, 0u);
 }

@@ -69,7 +69,10 @@ struct ExtractionParams {
   double tissue_hu = std::numeric_limits<double>::quiet_NaN();
   double edge_width_mm = std::numeric_limits<double>::quiet_NaN();
   double wall_cap_hu = 440.0;
-  glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid)
+  glm::dvec3 seed{0.0};  ///< a world point in the lumen (air or fluid); NaN: `extra_seeds` alone
+  /// More world points the lumen grows from (for example a centreline's, so that lumen on both
+  /// sides of a collapsed segment is found); those outside the volume or in tissue are passed over.
+  std::vector<glm::dvec3> extra_seeds;
   glm::dvec3 gravity{0.0, 1.0, 0.0};   ///< world (LPS) unit; +y posterior: supine (see patient_frame.hpp)
   TransitionParams classifier;
   int newton_steps = 8;
@@ -77,6 +80,16 @@ struct ExtractionParams {
   /// Hears the fraction done (0 to 1, never decreasing) after each stage, on the calling
   /// thread; must not throw. Empty: nothing is reported.
   std::function<void(double)> progress;
+
+  /// The renderer's thresholds, classifier and gravity (resolved or not), so that the mesh is
+  /// the wall the frames show; the seed is left to set.
+  static ExtractionParams like(const RenderParams& r) {
+    ExtractionParams x;
+    x.iso_hu = r.iso_hu, x.second_iso_hu = r.second_iso_hu, x.classifier = r.classifier, x.gravity = r.gravity;
+    x.half_maximum_wall = r.half_maximum_wall, x.tissue_hu = r.tissue_hu, x.edge_width_mm = r.edge_width_mm;
+    x.wall_cap_hu = r.wall_cap_hu;
+    return x;
+  }
 };
 
 namespace detail {
@@ -188,8 +201,9 @@ private:
   // 2. the lumen
   void find_lumen() {
     // air from the seed, then tagged material next to that air
-    const glm::dvec3 si = g.world_to_index(q.seed);
-    if (!g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
+    const bool primary = !std::isnan(q.seed.x);  // NaN: the extra seeds alone
+    const glm::dvec3 si = primary ? g.world_to_index(q.seed) : glm::dvec3(0.0);
+    if (primary && !g.contains_index(si)) throw Error("mesh", "the seed point lies outside the volume");
     const glm::i64vec3 s0(std::llround(si.x), std::llround(si.y), std::llround(si.z));
     lumen.assign(f.size(), 0);  // 1 air, 2 tagged
     // The connected set does not depend on the order of the visits: a stack of voxel indices
@@ -216,11 +230,23 @@ private:
       }
     };
     const float seed_value = at(s0.x, s0.y, s0.z);
-    if (!(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
-    std::vector<std::size_t> queue{std::size_t(s0.x + nx * (s0.y + ny * s0.z))};
-    lumen[queue.front()] = seed_value < iso ? 1 : 2;
-    if (seed_value < iso) fill(queue, 1, [&](float x) { return x < iso; });
-    else fill(queue, 2, [&](float x) { return x > second; });
+    if (primary && !(seed_value < iso || seed_value > second)) throw Error("mesh", "the seed point lies in tissue, not in the lumen");
+    std::vector<std::size_t> air_seeds, fluid_seeds;
+    auto plant = [&](const glm::i64vec3& s) {
+      const std::size_t k = std::size_t(s.x + nx * (s.y + ny * s.z));
+      const float value = f[k];
+      if (lumen[k] || !(value < iso || value > second)) return;
+      lumen[k] = value < iso ? 1 : 2;
+      (value < iso ? air_seeds : fluid_seeds).push_back(k);
+    };
+    if (primary) plant(s0);
+    for (const glm::dvec3& w : q.extra_seeds) {  // those outside the volume or in tissue are passed over
+      const glm::dvec3 e = g.world_to_index(w);
+      if (g.contains_index(e)) plant(glm::i64vec3(std::llround(e.x), std::llround(e.y), std::llround(e.z)));
+    }
+    if (air_seeds.empty() && fluid_seeds.empty()) throw Error("mesh", "none of the seed points lies in the lumen");
+    fill(air_seeds, 1, [&](float x) { return x < iso; });
+    fill(fluid_seeds, 2, [&](float x) { return x > second; });
     // tagged material (or air, from a seed in fluid) within 3 voxels of the lumen found so far:
     // a separable dilation of the lumen by 3 voxels, then a flood fill from what it reaches. Both
     // run in the box of the lumen's voxels grown by 3, since nothing beyond it is that near.

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "../error.hpp"
@@ -57,6 +58,46 @@ struct Camera {
     const double theta = rho * half;  // equidistant: angle proportional to the radius
     if (rho < 1e-12) return f;
     return glm::normalize(f * std::cos(theta) + (r * (sx / rho) + u * (sy / rho)) * std::sin(theta));
+  }
+
+  /// Where a world point lands in a width x height image, in pixel coordinates (pixel x's centre
+  /// at x + 0.5, row 0 at the top): the inverse of `ray`. Nothing for a point at the eye, behind a
+  /// pinhole, or outside a fisheye's field of view. The point may land outside the image.
+  [[nodiscard]] std::optional<glm::dvec2> project(const glm::dvec3& world, std::uint32_t width,
+                                                  std::uint32_t height) const noexcept {
+    return project(world, width, height, basis());
+  }
+  /// The camera's orthonormal frame: forward, right and up as the image shows them.
+  struct Basis {
+    glm::dvec3 f, r, u;
+  };
+  [[nodiscard]] Basis basis() const noexcept {
+    const glm::dvec3 f = glm::normalize(direction);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up));
+    return {f, r, glm::cross(r, f)};
+  }
+  /// `project` with the frame computed once (`basis()`), for many points.
+  [[nodiscard]] std::optional<glm::dvec2> project(const glm::dvec3& world, std::uint32_t width, std::uint32_t height,
+                                                  const Basis& frame) const noexcept {
+    const glm::dvec3 &f = frame.f, &r = frame.r, &u = frame.u;
+    const glm::dvec3 d = world - eye;
+    const double x = glm::dot(d, r), y = glm::dot(d, u), z = glm::dot(d, f);
+    const double aspect = double(width) / double(height);
+    const double half = 0.5 * fov_degrees * 3.14159265358979323846 / 180.0;
+    double sx = 0, sy = 0;
+    if (model == Model::Pinhole) {
+      if (!(z > 0)) return std::nullopt;
+      const double s = std::tan(half);
+      sx = x / (z * s), sy = y / (z * s);
+    } else {
+      const double lateral = std::sqrt(x * x + y * y);
+      if (!(lateral > 0 || z > 0)) return std::nullopt;
+      const double theta = std::atan2(lateral, z);
+      if (theta > half) return std::nullopt;
+      const double rho = theta / half;
+      if (lateral > 0) sx = rho * x / lateral, sy = rho * y / lateral;
+    }
+    return glm::dvec2((sx / aspect + 1.0) * 0.5 * width, (1.0 - sy) * 0.5 * height);
   }
 };
 
