@@ -98,6 +98,37 @@ void FlyCamera::follow(const std::vector<glm::dvec3>& line, double s, double loo
   eye_ = eye, forward_ = f, up_ = glm::normalize(u);
 }
 
+std::vector<glm::dvec3> visit_path(const glm::dvec3& from, const std::vector<glm::dvec3>& line, double from_s, double to_s,
+                                   const glm::dvec3& eye) {
+  std::vector<glm::dvec3> path{from};
+  auto add = [&](const glm::dvec3& p) {
+    if (glm::length(p - path.back()) >= 0.1) path.push_back(p);
+  };
+  std::vector<double> arc(line.size(), 0.0);
+  for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + glm::length(line[i] - line[i - 1]);
+  auto point_at = [&](double s) {
+    for (std::size_t i = 1; i < line.size(); ++i)
+      if (s <= arc[i]) {
+        const double l = arc[i] - arc[i - 1];
+        return line[i - 1] + (line[i] - line[i - 1]) * (l > 0 ? (s - arc[i - 1]) / l : 0.0);
+      }
+    return line.back();
+  };
+  if (line.size() >= 2) {
+    add(point_at(from_s));
+    if (to_s >= from_s) {
+      for (std::size_t i = 0; i < line.size(); ++i)
+        if (arc[i] > from_s && arc[i] < to_s) add(line[i]);
+    } else {
+      for (std::size_t i = line.size(); i-- > 0;)
+        if (arc[i] < from_s && arc[i] > to_s) add(line[i]);
+    }
+    add(point_at(to_s));
+  }
+  add(eye);
+  return path;
+}
+
 double FlyCamera::nearest_arc_length(const std::vector<glm::dvec3>& line) const {
   double best = std::numeric_limits<double>::infinity(), best_s = 0, s = 0;
   for (std::size_t i = 1; i < line.size(); ++i) {

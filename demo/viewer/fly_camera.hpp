@@ -31,6 +31,12 @@ inline double advance_flight(double s, double& direction, double length, double 
   return s;
 }
 
+/// The way to a visit: from `from` to the polyline point at arc `from_s`, along `line` to arc
+/// `to_s` (either way), then straight to `eye`, as one polyline (points closer than 0.1 mm to the
+/// previous one left out). The camera flies it through the lumen instead of jumping.
+std::vector<glm::dvec3> visit_path(const glm::dvec3& from, const std::vector<glm::dvec3>& line, double from_s, double to_s,
+                                   const glm::dvec3& eye);
+
 class FlyCamera {
 public:
   using IsWall = std::function<bool(const glm::dvec3&)>;

@@ -115,14 +115,21 @@ int main(int argc, char** argv) {
     }
     for (int visit = 0; visit < o.visit_unseen; ++visit) {
       WallPatch p;
-      if (!scene.visit_next_unseen(&p)) {
+      if (!scene.visit_next_unseen(&p, true)) {
         std::printf("coverage: no unseen patch of at least 100 mm^2 left\n");
         break;
       }
       std::printf("coverage: visiting an unseen patch of %.0f mm^2 at %.0f mm along the centreline%s\n", p.area_mm2, p.arc_mm,
                   p.under_fluid ? ", under fluid" : "");
+      int frames = 0;
+      while (scene.advance_visit(1.0 / 30)) {  // the flight there, marking what it shows on the way
+        scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
+        scene.mark_seen(scene.current_camera(), false);
+        ++frames;
+      }
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
       scene.mark_seen(scene.current_camera());
+      std::printf("coverage: there in %d frames\n", frames);
     }
     if (const SeenWall* seen = scene.seen_wall()) {
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, false);  // the tint as marked now

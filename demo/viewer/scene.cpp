@@ -127,20 +127,49 @@ void Scene::mark_seen(const Camera& c, bool refresh_tint) {
   frames->set_unseen(&grid);
 }
 
-bool Scene::visit_next_unseen(WallPatch* which) {
+bool Scene::visit_next_unseen(WallPatch* which, bool fly_there) {
   if (!seen_) return false;
   Camera lens = current_camera();
   const glm::dvec3 gravity(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+  WallPatch patch;
   auto free_lumen = [this](const glm::dvec3& from, const glm::dvec3& direction) {
     double s = 0.5;  // from just off the wall, in half-millimetre steps, until the next wall
     while (s < 60.0 && !is_wall(from + direction * s)) s += 0.5;
     return s - 0.5;
   };
   const auto visit =
-      seen_->next_unseen(camera.nearest_arc_length(centreline_), flight_direction_, lens, gravity, free_lumen, 100.0, which);
+      seen_->next_unseen(camera.nearest_arc_length(centreline_), flight_direction_, lens, gravity, free_lumen, 100.0, &patch);
+  if (which) *which = patch;
   if (!visit) return false;
-  camera.set(visit->eye, visit->direction, visit->up);
   pose = -1;
+  if (!fly_there || !has_centreline()) {
+    camera.set(visit->eye, visit->direction, visit->up);
+    return true;
+  }
+  visit_path_ = visit_path(camera.eye(), centreline_, camera.nearest_arc_length(centreline_), patch.arc_mm, visit->eye);
+  visit_length_ = 0;
+  for (std::size_t i = 1; i < visit_path_.size(); ++i) visit_length_ += glm::length(visit_path_[i] - visit_path_[i - 1]);
+  visit_s_ = 0;
+  visit_target_ = *visit;
+  if (visit_path_.size() < 2) visit_path_.clear(), camera.set(visit->eye, visit->direction, visit->up);
+  return true;
+}
+
+bool Scene::advance_visit(double dt) {
+  if (visit_path_.empty()) return false;
+  visit_s_ += std::max(60.0, visit_length_ / 2.5) * dt;
+  const double left = visit_length_ - visit_s_;
+  if (left <= 0.5) {
+    camera.set(visit_target_.eye, visit_target_.direction, visit_target_.up);
+    visit_path_.clear();
+    return true;
+  }
+  camera.follow(visit_path_, visit_s_, 8.0);
+  if (left < 15.0) {  // turn towards the patch over the last 15 mm
+    const double w = 1.0 - left / 15.0;
+    const glm::dvec3 d = glm::normalize(camera.forward() * (1.0 - w) + visit_target_.direction * w);
+    camera.set(camera.eye(), d, up_against_gravity(glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z), d));
+  }
   return true;
 }
 

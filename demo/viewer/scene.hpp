@@ -55,8 +55,13 @@ public:
   /// renderer; nothing while not tracking.
   void mark_seen(const Camera& camera, bool refresh_tint = true);
   /// Puts the camera at a visit of the next unseen patch of at least 100 mm^2 (ahead along the
-  /// flight, else the largest); false when there is none or nothing is tracked. `which` says which.
-  bool visit_next_unseen(WallPatch* which = nullptr);
+  /// flight, else the largest): at once, or, with `fly_there`, by a flight along the centreline
+  /// and then to the visit (`advance_visit`); false when there is none or nothing is tracked.
+  /// `which` says which.
+  bool visit_next_unseen(WallPatch* which = nullptr, bool fly_there = false);
+  /// Advances the flight to a visit by dt seconds (at least 60 mm/s, at most 2.5 s in all);
+  /// false when there is none.
+  bool advance_visit(double dt);
 
   Settings settings;
   FlyCamera camera;
@@ -70,6 +75,9 @@ private:
   double flight_s_ = 0, centreline_length_ = 0;
   double flight_direction_ = 1;  // +1 along the centreline (from the rectum), -1 back
   std::unique_ptr<SeenWall> seen_;
+  std::vector<glm::dvec3> visit_path_;  // empty: no flight to a visit
+  double visit_s_ = 0, visit_length_ = 0;
+  Camera visit_target_;
 };
 
 /// A start for a volume without poses: the air point nearest the centre that has air 5 mm

@@ -30,7 +30,7 @@ Options:
   --coverage             track what the frames show of the wall (wall_coverage.hpp's rule) and
                          tint the wall not yet seen (builds the wall mesh first: seconds on a
                          whole colon); key U then visits the next unseen patch
-  --visit-unseen N       scripted: after the frames, visit the next unseen patch N times
+  --visit-unseen N       scripted: after the frames, fly to the next unseen patch N times
                          (implies --coverage)
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
                          polyp.png and mpr.png, masks of where each effect may change the picture
@@ -44,7 +44,7 @@ Options:
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
 speed, Space starts or stops the flight along the centreline (antegrade to the caecum, then back
 to the rectum: it turns round at either end), B flies the other way, N next pose, Home back to the
-pose, U visits the next unseen patch of the wall (tracking what is seen from then on), 0-9
+pose, U flies to the next unseen patch of the wall (tracking what is seen from then on), 0-9
 buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
 )";
 }

@@ -217,7 +217,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         std::string why;
         WallPatch p;
         if (!scene->track_seen(why)) message = "cannot track what is seen: " + why;
-        else if (scene->visit_next_unseen(&p)) {
+        else if (scene->visit_next_unseen(&p, true)) {
           flying = false;
           char text[160];
           std::snprintf(text, sizeof text, "an unseen patch of %.0f mm^2 at %.0f mm along the centreline%s", p.area_mm2, p.arc_mm,
@@ -242,7 +242,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
           message_until = now + 4;
         }
       }
-      if (flying) scene->fly(dt);
+      if (scene->advance_visit(dt)) flying = false;  // on the way to an unseen patch
+      else if (flying) scene->fly(dt);
 
       if (s.show_timings && (!scripted || o.with_gui)) {
         // the overlay: top right, see-through, never in the way of the mouse

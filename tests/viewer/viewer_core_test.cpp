@@ -274,6 +274,23 @@ TEST(ShadingSource, EveryCombinationCompiles) {
   }
 }
 
+TEST(FlyCamera, TheWayToAVisitFollowsTheCentrelineEitherWay) {
+  std::vector<glm::dvec3> line;
+  for (int k = 0; k <= 100; ++k) line.emplace_back(0.0, 0.0, double(k));  // 100 mm along z
+  const glm::dvec3 from(2, 0, 20), eye(5, 0, 70);
+  const auto ahead = visit_path(from, line, 20.0, 70.0, eye);
+  ASSERT_GE(ahead.size(), 4u);
+  EXPECT_EQ(ahead.front(), from);
+  EXPECT_EQ(ahead.back(), eye);
+  EXPECT_NEAR(ahead[1].z, 20.0, 1e-9);
+  for (std::size_t i = 2; i + 1 < ahead.size(); ++i) EXPECT_GT(ahead[i].z, ahead[i - 1].z);  // along the line, in order
+  EXPECT_NEAR(ahead[ahead.size() - 2].z, 70.0, 1e-9);
+  const auto back = visit_path(from, line, 20.0, 5.5, glm::dvec3(1, 0, 5));
+  for (std::size_t i = 2; i + 1 < back.size(); ++i) EXPECT_LT(back[i].z, back[i - 1].z);  // and back
+  EXPECT_NEAR(back[back.size() - 2].z, 5.5, 1e-9);
+  EXPECT_EQ(visit_path(from, {}, 0, 0, eye).size(), 2u);  // no line: straight there
+}
+
 TEST(SeenWall, MarksWhatTheReaderSawAndVisitsTheRest) {
   PhantomParams p;
   p.size = {96, 96, 128};
