@@ -1,4 +1,5 @@
 #include <endocast/volume.hpp>
+#include <endocast/analysis/non_finite.hpp>
 #include <endocast/analysis/statistics.hpp>
 #include <endocast/detail/parallel.hpp>
 
@@ -147,6 +148,64 @@ TEST(Statistics, ExactPercentilesForIntegersAndNonFiniteCount) {
   EXPECT_EQ(fs.non_finite, 2u);
   EXPECT_EQ(fs.count, 98u);
   EXPECT_EQ(fs.max, 1.0);
+}
+
+TEST(Statistics, OneAbsurdVoxelDoesNotMoveThePercentiles) {
+  // issue 28: one 3.4e38 voxel in a volume 87 % at 40 HU made the median and 99th percentile -1000
+  Geometry g;
+  g.size = {20, 10, 10};
+  Volume<float> f(g, 40.0f);
+  for (std::uint64_t i = 0; i < 260; ++i) f.data()[i] = -1000.0f;  // 13 % air
+  f.data()[1999] = 3.4e38f;
+  f.data()[1998] = 71.25f;
+  const Statistics s = compute_statistics(f);
+  EXPECT_EQ(s.p50, 40.0);
+  EXPECT_EQ(s.p99, 40.0);
+  EXPECT_EQ(s.p1, -1000.0);
+  EXPECT_FLOAT_EQ(float(s.max), 3.4e38f);
+  // float percentiles within 1e-3 of the value, not (max - min) / 65536
+  Volume<float> ramp(g);
+  for (std::uint64_t i = 0; i < 2000; ++i) ramp.data()[i] = float(i) * 0.01f;
+  ramp.data()[0] = -1e30f;
+  const Statistics r = compute_statistics(ramp);
+  EXPECT_NEAR(r.p50, 9.99, 1e-3);
+  EXPECT_NEAR(r.p99, 19.79, 1e-3);
+}
+
+TEST(NonFinite, InfinitiesBecomeTheExtremesAndNanTheNeighboursMean) {
+  Geometry g;
+  g.size = {6, 6, 6};
+  Volume<float> v(g, 40.0f);
+  auto at = [&](int x, int y, int z) -> float& { return v.data()[x + 6 * (y + 6 * z)]; };
+  at(0, 0, 0) = -1000.0f, at(5, 5, 5) = 1500.0f;
+  at(2, 2, 2) = INFINITY, at(3, 3, 3) = -INFINITY;
+  at(1, 3, 3) = std::nanf("");
+  at(2, 3, 3) = 100.0f;  // a neighbour of the NaN: its mean is (100 + 5 * 40) / 6 = 50
+  at(0, 5, 5) = -3.4e38f;  // finite, but no CT value: clamped to -1e6 HU (not the -inf's replacement)
+  for (int z = 0; z < 3; ++z)  // a 3 x 3 x 3 block of NaN: its centre has no finite neighbour
+    for (int y = 0; y < 3; ++y)
+      for (int x = 3; x < 6; ++x) at(x, y, z) = std::nanf("");
+  const NonFiniteRepair r = repair_non_finite(v);
+  EXPECT_EQ(r.positive_infinity, 1u);
+  EXPECT_EQ(r.negative_infinity, 1u);
+  EXPECT_EQ(r.nan, 28u);
+  EXPECT_EQ(at(2, 2, 2), 1500.0f);
+  EXPECT_EQ(at(3, 3, 3), -1e6f);
+  EXPECT_EQ(at(0, 5, 5), -1e6f);
+  EXPECT_EQ(r.beyond_range, 1u);
+  EXPECT_FLOAT_EQ(at(1, 3, 3), 50.0f);
+  EXPECT_EQ(at(4, 1, 1), -1e6f);  // inside the region of NaN: the finite minimum, as padding
+  EXPECT_FLOAT_EQ(at(4, 1, 2), 40.0f);  // on its face: the finite neighbour above
+  for (std::uint64_t i = 0; i < v.voxel_count(); ++i) EXPECT_TRUE(std::isfinite(v.data()[i])) << i;
+  EXPECT_NE(r.describe().find("30 non-finite voxels (28 NaN, 1 +inf, 1 -inf) and 1 voxel beyond +-1e6 HU"), std::string::npos);
+  EXPECT_EQ(compute_statistics(v).non_finite, 0u);
+  // nothing to do: integers, finite floats
+  Volume<std::int16_t> ints(g);
+  EXPECT_EQ(repair_non_finite(ints).total(), 0u);
+  Volume<float> nan_only(g, std::nanf(""));
+  const NonFiniteRepair all = repair_non_finite(nan_only);
+  EXPECT_TRUE(all.all_non_finite);
+  EXPECT_EQ(nan_only.data()[17], 0.0f);
 }
 
 TEST(Volume, VolumeAsConvertsExactlyOrNamesTheVoxel) {

@@ -15,6 +15,7 @@
 #endif
 #include <endocast/analysis/centreline.hpp>
 #include <endocast/analysis/intensity_check.hpp>
+#include <endocast/analysis/non_finite.hpp>
 #include <endocast/analysis/tagging.hpp>
 #include <endocast/io/raw.hpp>
 #include <endocast/io/read_progress.hpp>
@@ -249,6 +250,8 @@ Input load_input(const Arguments& args) {
     if (!detail::read_progress_state) hook.emplace([&](double f) { progress(f); });
     in.volume = read_volume(in.name, options);
   }
+  const NonFiniteRepair repaired = std::visit([](auto& v) { return repair_non_finite(v); }, in.volume);
+  if (repaired.total() > 0) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), repaired.describe().c_str());
   if (args.has("rescale-slope") || args.has("rescale-intercept")) {
     Rescale r = rescale(in.volume);
     r.slope = args.number("rescale-slope", r.slope);

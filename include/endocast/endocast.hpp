@@ -43,6 +43,7 @@
 // analysis: what a volume holds
 #include "analysis/centreline.hpp"
 #include "analysis/intensity_check.hpp"
+#include "analysis/non_finite.hpp"
 #include "analysis/statistics.hpp"
 #include "analysis/tagging.hpp"
 // render: the ray program, its contract and its pictures

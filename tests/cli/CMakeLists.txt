@@ -122,6 +122,10 @@ set_tests_properties(cli.flythrough_files PROPERTIES FIXTURES_REQUIRED flythroug
 cli_test(flythrough_bad_direction 2 "--direction must be antegrade, retrograde or both"
          ${tool} flythrough --phantom --phantom-size 96x96x128 --direction sideways --out-dir ${out}/fly_bad)
 cli_test(help_flythrough 0 "Usage: endocast flythrough" ${tool} flythrough --help)
+# issue 28: non-finite voxels never reach a statistic, a decision or a mesh
+if(ENDOCAST_HAVE_OPENMESH)
+  add_test(NAME cli.non_finite_voxels COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/non_finite_voxels.py ${tool} ${out}/non_finite)
+endif()
 # issue 23: what the flights and visits see of the wall
 add_test(NAME cli.coverage_json COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/coverage_json.py ${tool} ${out}/coverage)
 cli_test(coverage_bad_incidence 2 "max incidence must be in [(]0, 90[)] degrees"

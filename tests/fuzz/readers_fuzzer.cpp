@@ -1,11 +1,15 @@
 // libFuzzer target: any bytes as a .nrrd, a .mha and a .nii file.
 // The reader must answer with a volume or an endocast::Error, never crash, hang or over-allocate.
+#include <endocast/analysis/non_finite.hpp>
+#include <endocast/analysis/statistics.hpp>
 #include <endocast/io/volume_file.hpp>
 
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <variant>
 #include <filesystem>
 #include <string>
 
@@ -22,8 +26,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fclose(f);
     }
     try {
-      const auto v = endocast::read_volume(path);
+      auto v = endocast::read_volume(path);
       (void)endocast::geometry(v);
+      // what the tools do next: non-finite voxels repaired, then statistics with none left
+      std::visit([](auto& volume) {
+        (void)endocast::repair_non_finite(volume);
+        if (endocast::compute_statistics(volume).non_finite != 0) std::abort();
+      }, v);
     } catch (const endocast::Error&) {
     }
   }

@@ -18,12 +18,14 @@ namespace endocast {
 struct Statistics {
   double min = 0, max = 0, mean = 0, stddev = 0;
   double p1 = 0, p50 = 0, p99 = 0;  ///< lower nearest-rank percentiles (exact for integer types,
-                                    ///< within (max - min) / 65536 for float)
+                                    ///< within 1e-3 or 1e-6 of the value for float, whatever the
+                                    ///< outliers)
   std::uint64_t count = 0;          ///< finite voxels
   std::uint64_t non_finite = 0;     ///< NaN or infinite voxels (float only), left out of the rest
 };
 
-/// Computes `Statistics` in two passes with a 65536-bin histogram.
+/// Computes `Statistics` with 65536-bin histograms: two passes for integer voxels, a few more
+/// per percentile for float ones (narrowing to the bin that holds it).
 template <class V>
 Statistics compute_statistics(const V& volume) {
   const auto v = const_view(volume);
@@ -48,21 +50,52 @@ Statistics compute_statistics(const V& volume) {
   s.stddev = std::sqrt(std::max(0.0, sum2 / double(s.count) - s.mean * s.mean));
   constexpr std::size_t bins = 65536;
   std::vector<std::uint64_t> histogram(bins, 0);
-  // integer voxels get one bin per value, so their percentiles are exact
+  // integer voxels get one bin per value, so their percentiles are exact; float voxels are
+  // found by narrowing: the bin that holds the rank, then a histogram of that bin alone, until
+  // the bin is narrower than 1e-3 or 1e-6 of its value (so that one absurd
+  // voxel, 3.4e38 among 40 HU, does not squash the rest into the first bin)
   const bool exact = std::is_integral_v<T> && hi - lo < double(bins);
-  const double scale = hi > lo ? (exact ? 1.0 : double(bins - 1) / (hi - lo)) : 0.0;
-  for (std::uint64_t i = 0; i < n; ++i) {
-    const double x = static_cast<double>(d[i]);
-    if (std::isfinite(x)) ++histogram[static_cast<std::size_t>((x - lo) * scale)];
+  if (exact) {  // one pass for all three
+    for (std::uint64_t i = 0; i < n; ++i) ++histogram[static_cast<std::size_t>(static_cast<double>(d[i]) - lo)];
+    auto at_rank = [&](double p) {
+      const auto rank = static_cast<std::uint64_t>(std::floor(p / 100.0 * double(s.count - 1)));
+      std::uint64_t seen = 0;
+      for (std::size_t b = 0; b < bins; ++b)
+        if ((seen += histogram[b]) > rank) return lo + double(b);
+      return hi;
+    };
+    s.p1 = at_rank(1), s.p50 = at_rank(50), s.p99 = at_rank(99);
+    return s;
   }
+  std::vector<double> bin_min(bins);
   auto percentile = [&](double p) {
     const auto rank = static_cast<std::uint64_t>(std::floor(p / 100.0 * double(s.count - 1)));
-    std::uint64_t seen = 0;
-    for (std::size_t b = 0; b < bins; ++b) {
-      seen += histogram[b];
-      if (seen > rank) return scale > 0 ? lo + double(b) / scale : lo;
+    double a = lo, b = hi;  // the rank-th value lies in [a, b]
+    for (int pass = 0; pass < 64; ++pass) {
+      if (!(b > a)) return a;
+      const double scale = double(bins - 1) / (b - a);
+      std::fill(histogram.begin(), histogram.end(), 0);
+      std::fill(bin_min.begin(), bin_min.end(), std::numeric_limits<double>::infinity());
+      std::uint64_t seen = 0;  // finite values below a
+      for (std::uint64_t i = 0; i < n; ++i) {
+        const double x = static_cast<double>(d[i]);
+        if (!std::isfinite(x) || x > b) continue;
+        if (x < a) {
+          ++seen;
+          continue;
+        }
+        const std::size_t k = std::min(bins - 1, static_cast<std::size_t>((x - a) * scale));
+        ++histogram[k];
+        bin_min[k] = std::min(bin_min[k], x);
+      }
+      std::size_t k = 0;
+      while (k + 1 < bins && seen + histogram[k] <= rank) seen += histogram[k++];
+      const double na = a + double(k) / scale;
+      const double nb = k + 1 == bins ? b : std::nextafter(a + double(k + 1) / scale, a);  // the next bin's start excluded
+      if (nb - na <= std::max(1e-3, 1e-6 * std::abs(na))) return std::isfinite(bin_min[k]) ? bin_min[k] : na;  // a value
+      a = na, b = std::max(na, nb);
     }
-    return hi;
+    return a;
   };
   s.p1 = percentile(1), s.p50 = percentile(50), s.p99 = percentile(99);
   return s;
