@@ -97,11 +97,22 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
           throw Error("render", "--mesh needs OpenMesh (install libopenmesh-dev and rebuild)");
 #endif
         }
-        std::size_t surface = 0, reconstructed = 0, left = 0;
+        std::size_t surface = 0, reconstructed = 0, left = 0, in_tissue = 0;
         for (std::size_t i = 0; i < b.depth.size(); ++i) {
           const bool out = b.transition[i] == std::uint8_t(Transition::LeftVolume);
-          surface += std::isfinite(b.depth[i]) && !out, reconstructed += b.reconstructed[i] > 0, left += out;
+          const bool tissue = b.transition[i] == std::uint8_t(Transition::EyeInTissue);
+          surface += std::isfinite(b.depth[i]) && !out && !tissue, reconstructed += b.reconstructed[i] > 0, left += out;
+          in_tissue += tissue;
         }
+        const RenderParams used = renderer.resolve(setup.params);
+        if (in_tissue > 0)
+          std::fprintf(stderr, "warning: %s: the eye lies in tissue (the field there is at or above the wall's threshold, %g HU): "
+                       "%zu of the pixels show no lumen; put the eye in the colon (--on-centreline F, or a phantom --pose)\n",
+                       in.name.c_str(), used.iso_hu, in_tissue);
+        else if (surface == 0)
+          std::fprintf(stderr, "warning: %s: no ray met a surface (first threshold %g HU%s): is it above every voxel, or does the "
+                       "eye look out of the body?\n", in.name.c_str(), used.iso_hu,
+                       args.has("baseline") ? "" : (", second " + std::to_string(int(std::lround(used.second_iso_hu))) + " HU").c_str());
         std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed, %zu left the volume in fluid; "
                     "plan: fluid %s, curvature %s\n",
                     b.width, b.height, args.has("baseline") ? "baseline" : "cleansing",

@@ -122,6 +122,13 @@ set_tests_properties(cli.flythrough_files PROPERTIES FIXTURES_REQUIRED flythroug
 cli_test(flythrough_bad_direction 2 "--direction must be antegrade, retrograde or both"
          ${tool} flythrough --phantom --phantom-size 96x96x128 --direction sideways --out-dir ${out}/fly_bad)
 cli_test(help_flythrough 0 "Usage: endocast flythrough" ${tool} flythrough --help)
+# issue 28: a render that shows nothing says why
+cli_test(render_eye_in_tissue 0 "the eye lies in tissue .*: 208 of the pixels show no lumen"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 72,110,96 --look 0,0,1 --size-px 16x16 --out-dir ${out}/render_in_tissue)
+cli_test(render_eye_in_tissue_counts 0 "rendered 16 x 16 .*: 0 surface pixels"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 72,110,96 --look 0,0,1 --size-px 16x16 --out-dir ${out}/render_in_tissue_counts)
+cli_test(render_no_surface 0 "no ray met a surface [(]first threshold 3000 HU, second 3100 HU[)]"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 0 --iso 3000 --second-iso 3100 --size-px 16x16 --out-dir ${out}/render_no_surface)
 # issue 28: non-finite voxels never reach a statistic, a decision or a mesh
 if(ENDOCAST_HAVE_OPENMESH)
   add_test(NAME cli.non_finite_voxels COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/non_finite_voxels.py ${tool} ${out}/non_finite)
