@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include <endocast/detail/text.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
 #include <endocast/render/simple_shading.hpp>
@@ -207,8 +208,8 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
   }
   const Geometry& g = geometry(in.volume);
   if (!g.contains_index(g.world_to_index(c.eye)))
-    throw Error("camera", "the eye (" + std::to_string(c.eye.x) + ", " + std::to_string(c.eye.y) + ", " +
-                              std::to_string(c.eye.z) + ") mm lies outside the volume; put it inside the colon");
+    throw Error("camera", "the eye (" + detail::format_double(c.eye.x) + ", " + detail::format_double(c.eye.y) + ", " +
+                              detail::format_double(c.eye.z) + ") mm lies outside the volume; put it inside the colon");
   RenderParams& q = s.params;
   q.gravity = gravity;
   apply_classifier_options(args, q);

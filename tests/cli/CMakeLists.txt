@@ -129,6 +129,9 @@ cli_test(render_eye_in_tissue_counts 0 "rendered 16 x 16 .*: 0 surface pixels"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 72,110,96 --look 0,0,1 --size-px 16x16 --out-dir ${out}/render_in_tissue_counts)
 cli_test(render_no_surface 0 "no ray met a surface [(]first threshold 3000 HU, second 3100 HU[)]"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 0 --iso 3000 --second-iso 3100 --size-px 16x16 --out-dir ${out}/render_no_surface)
+# issue 28: numbers in messages as short as they read back (1e300 had 301 digits)
+cli_test(render_eye_far_outside 1 "the eye [(]1e[+]300, 0, 0[)] mm lies outside the volume"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 1e300,0,0 --look 0,0,1 --size-px 8x8 --out-dir ${out}/render_far)
 # issue 28: non-finite voxels never reach a statistic, a decision or a mesh
 if(ENDOCAST_HAVE_OPENMESH)
   add_test(NAME cli.non_finite_voxels COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/non_finite_voxels.py ${tool} ${out}/non_finite)
