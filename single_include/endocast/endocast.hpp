@@ -10873,17 +10873,13 @@ public:
   std::size_t mark(const RenderBuffers& b, const Camera& c, const SeenRule& rule, std::uint8_t pass, std::uint32_t stride = 1) {
     stride = std::max<std::uint32_t>(stride, 1);
     const double cos_max = std::cos(rule.max_incidence_degrees * 3.14159265358979323846 / 180.0);
-    const glm::dvec3 forward = glm::normalize(c.direction);
     const Camera::Basis basis = c.basis();
     const double half = 0.5 * c.fov_degrees * 3.14159265358979323846 / 180.0;
     std::size_t showing = 0;
     for (std::uint32_t y = stride / 2; y < b.height; y += stride)
       for (std::uint32_t x = stride / 2; x < b.width; x += stride) {
         const std::size_t i = std::size_t(y) * b.width + x;
-        const auto t = Transition(b.transition[i]);
-        if (t != Transition::AirTissue && t != Transition::AirFluidTissue && t != Transition::Reconstructed &&
-            t != Transition::FluidTissue)
-          continue;
+        if (!shows_wall(b.transition[i])) continue;
         const glm::dvec3 p(b.position[i]), n(b.normal[i]);
         const double d = glm::length(p - c.eye);
         if (!std::isfinite(d) || !(d > 0) || d > rule.max_distance_mm || !std::isfinite(glm::length(n))) continue;
@@ -10893,7 +10889,7 @@ public:
         // the angle between neighbouring pixels' rays where this one looks
         double pixel_angle = 2.0 * half / double(b.height);  // equidistant fisheye: constant
         if (c.model == Camera::Model::Pinhole) {
-          const double cos_off = std::clamp(glm::dot(-towards_eye, forward), 1e-3, 1.0);
+          const double cos_off = std::clamp(glm::dot(-towards_eye, basis.f), 1e-3, 1.0);
           pixel_angle = 2.0 * std::tan(half) / double(b.height) * cos_off * cos_off;
         }
         const double footprint = double(stride) * d * pixel_angle / cos_incidence;
@@ -10999,6 +10995,13 @@ public:
   }
 
 private:
+  // a wall in air, under fluid or reconstructed: what a reader looks at
+  static bool shows_wall(std::uint8_t transition) noexcept {
+    const auto t = Transition(transition);
+    return t == Transition::AirTissue || t == Transition::AirFluidTissue || t == Transition::Reconstructed ||
+           t == Transition::FluidTissue;
+  }
+
   void build_grid() {
     lo_ = glm::dvec3(std::numeric_limits<double>::infinity());
     glm::dvec3 hi(-std::numeric_limits<double>::infinity());
@@ -11057,9 +11060,7 @@ private:
     const double x = std::floor(px->x), y = std::floor(px->y);
     if (!(x >= 0 && y >= 0 && x < double(f.b.width) && y < double(f.b.height))) return false;
     const std::size_t i = std::size_t(y) * f.b.width + std::size_t(x);
-    const auto t = Transition(f.b.transition[i]);
-    if (t != Transition::AirTissue && t != Transition::AirFluidTissue && t != Transition::Reconstructed && t != Transition::FluidTissue)
-      return false;
+    if (!shows_wall(f.b.transition[i])) return false;
     const double slack = f.rule.tolerance_mm + f.stride * f.pixel_angle * from_eye / cos_incidence;
     return from_eye <= double(f.b.depth[i]) + slack;
   }
