@@ -1,6 +1,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <variant>
 
 #include <endocast/analysis/centreline.hpp>
@@ -27,6 +29,10 @@ longest first; points at most 1 mm apart.
 Options:
   --out PATH.json      where to write the JSON (required)
   --vtp PATH.vtp       also a VTK XML PolyData polyline (ParaView, 3D Slicer)
+  --ascii              the .vtp as text (by default binary: appended, zlib-compressed)
+  --markups PATH.mrk.json
+                       also a 3D Slicer Markups curve per segment (LPS), control points
+                       every --markups-spacing mm (default 5)
   --seed X,Y,Z         keep only the lumen component nearest to this world point (mm)
   --air HU             air below this (default -500)
   --fluid HU           tagged fluid above this, when connected to air (default 200)
@@ -40,6 +46,8 @@ Options:
 
 int run_centreline(const Arguments& args) {
   const std::string out = args.required("out");
+  const double spacing = args.number("markups-spacing", 5.0);
+  if (!(spacing >= 0.5 && spacing <= 100)) throw UsageError("--markups-spacing must be 0.5..100 mm");
   const Input in = load_input(args);
   const auto t0 = std::chrono::steady_clock::now();
   const Centreline c = input_centreline(args, in);
@@ -60,20 +68,33 @@ int run_centreline(const Arguments& args) {
     detail::AtomicOutputFile f(out);
     f.write(centreline_json(c));
     f.write("\n");
+    // every file complete before any replaces its old one
+    std::optional<detail::AtomicOutputFile> vtp, markups;
     if (args.has("vtp")) {
-      detail::AtomicOutputFile v(args.required("vtp"));
-      v.write(centreline_vtp(c));
-      f.close();
-      v.commit();
+      vtp.emplace(args.required("vtp"));
+      vtp->write(centreline_vtp(c, args.has("ascii") ? detail::VtpEncoding::Ascii : detail::VtpEncoding::Binary));
+      vtp->close();
     }
+    if (args.has("markups")) {
+      markups.emplace(args.required("markups"));
+      markups->write(centreline_markups_json(c, spacing));
+      markups->write("\n");
+      markups->close();
+    }
+    f.close();
+    if (vtp) vtp->commit();
+    if (markups) markups->commit();
     f.commit();
   }
-  std::printf("wrote %s%s%s\n", out.c_str(), args.has("vtp") ? " and " : "", args.has("vtp") ? args.required("vtp").c_str() : "");
+  std::string written = out;
+  for (const char* extra : {"vtp", "markups"})
+    if (args.has(extra)) written += " and " + args.required(extra);
+  std::printf("wrote %s\n", written.c_str());
   return 0;
 }
 
 Command centreline_command() {
-  return {"centreline", "the colon lumen's centreline per segment, as JSON (and VTK PolyData)", help, true, names(centreline_option_names(), {"out", "vtp"}), {}, run_centreline};
+  return {"centreline", "the colon lumen's centreline per segment, as JSON (and VTK PolyData)", help, true, names(centreline_option_names(), {"out", "vtp", "markups", "markups-spacing"}), {"ascii"}, run_centreline};
 }
 
 }  // namespace endocast::cli

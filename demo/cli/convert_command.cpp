@@ -16,15 +16,17 @@ namespace endocast::cli {
 namespace {
 const char* help = R"(Usage: endocast convert FILE|--phantom OUT [options]
 
-Rewrites a volume in another format, chosen by OUT's extension (.nrrd, .nhdr, .mha, .mhd), in
-the LPS frame with the patient position. The voxels are written in HU with the standard fields
-only (int16 when every HU is an integer in its range, else float), so that unu, VTK and 3D
-Slicer show HU.
+Rewrites a volume in another format, chosen by OUT's extension (.nrrd, .nhdr, .mha, .mhd,
+.nii, .nii.gz), in the LPS frame with the patient position (NIfTI: its RAS sform and qform,
+and no patient position, which NIfTI cannot hold). The voxels are written in HU with the
+standard fields only (int16 when every HU is an integer in its range, else float), so that
+unu, VTK, ITK and 3D Slicer show HU.
 
 Options:
   --keep-stored    keep the stored values and write the rescale in endocast's own fields
                    (endocast_rescale_slope/intercept), which other tools ignore
-  --compress       gzip (NRRD) or zlib (MetaImage) compression
+  --compress       gzip (NRRD) or zlib (MetaImage) compression; NIfTI is compressed by its
+                   name (.nii.gz)
   --big-endian     store multi-byte voxels big endian
   --force          replace an existing data file beside OUT that the header being replaced
                    does not name
@@ -76,7 +78,7 @@ int run_convert(const Arguments& args) {
 }
 
 Command convert_command() {
-  return {"convert", "rewrite a volume as NRRD or MetaImage, compressed or not", help, true, {}, {"compress", "big-endian", "force", "keep-stored"}, run_convert};
+  return {"convert", "rewrite a volume as NRRD, MetaImage or NIfTI, compressed or not", help, true, {}, {"compress", "big-endian", "force", "keep-stored"}, run_convert};
 }
 
 }  // namespace endocast::cli

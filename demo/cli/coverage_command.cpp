@@ -34,6 +34,7 @@ Options:
   --out PATH.json        where to write the JSON (required)
   --vtp PATH.vtp         also the wall as VTK XML PolyData with a point array `seen` (0 unseen;
                          bits 1 antegrade, 2 retrograde, 4 on a visit)
+  --ascii                the .vtp as text (by default binary: appended, zlib-compressed)
   --step MM              between frames along the centreline (default 2.5)
   --size-px WxH          frame size (default 96x96)
   --pinhole              pinhole instead of the fisheye (equidistant) lens
@@ -150,7 +151,7 @@ int run_coverage(const Arguments& args) {
     f.write("\n");
     if (args.has("vtp")) {
       detail::AtomicOutputFile v(args.required("vtp"));
-      v.write(coverage_vtp(coverage));
+      v.write(coverage_vtp(coverage, args.has("ascii") ? detail::VtpEncoding::Ascii : detail::VtpEncoding::Binary));
       f.close();
       v.commit();
     }
@@ -165,7 +166,7 @@ Command coverage_command() {
           std::string(help) + "\n" + gravity_options_help() + "\n" + classifier_options_help(), true,
           names(names(names(centreline_option_names(), classifier_option_names()), gravity_option_names()),
                 {"out", "vtp", "step", "size-px", "fov", "max-distance", "max-incidence", "tolerance", "visit-area", "list-area"}),
-          {"pinhole", "no-visits", "no-half-maximum"}, run_coverage};
+          {"pinhole", "no-visits", "no-half-maximum", "ascii"}, run_coverage};
 }
 
 }  // namespace endocast::cli

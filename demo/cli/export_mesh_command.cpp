@@ -1,8 +1,10 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <variant>
 
+#include <endocast/analysis/centreline.hpp>
 #include <endocast/mesh/mesh_export.hpp>
 #include <endocast/mesh/surface_extraction.hpp>
 
@@ -22,10 +24,12 @@ B-spline iso-surface, and writes it through OpenMesh. PLY keeps per-vertex norma
 properties k1, k2, p, wall (0 air, 1 fluid) and reconstructed.
 
 Options:
-  --seed X,Y,Z     a world point (mm) in the lumen (default for --phantom: its first pose)
+  --seed X,Y,Z     a world point (mm) in the lumen (default: the phantom's first pose; for a
+                   file, every point of the lumen's centreline, found as `endocast
+                   centreline` finds it, with its options --air, --fluid, --cell,
+                   --min-volume, --core, --max-gap)
   --binary         binary PLY or STL
-  --iso HU         wall in air threshold (default -500)
-  --second-iso HU  wall under fluid threshold (default 300)
+  --ascii          .vtp as text (by default binary: appended, zlib-compressed)
 )";
 }  // namespace
 
@@ -43,9 +47,19 @@ int run_export_mesh(const Arguments& args) {
   }
   ExtractionParams q = ExtractionParams::like(r);
   q.threads = thread_count(args);
-  if (args.has("seed")) q.seed = args.vec3("seed", {0, 0, 0});
-  else if (in.phantom) q.seed = in.phantom->poses().front().position;
-  else throw UsageError("give a point in the lumen with --seed X,Y,Z (world mm)");
+  if (args.has("seed")) {
+    q.seed = args.vec3("seed", {0, 0, 0});
+  } else if (in.phantom) {
+    q.seed = in.phantom->poses().front().position;
+  } else {  // the lumen found as the centreline finds it: every point of it seeds the flood fill
+    const Centreline line = input_centreline(args, in);
+    if (line.segments.empty())
+      throw Error(in.name, "no colon lumen found to mesh (" + line.note + "); give a point in the lumen with --seed X,Y,Z");
+    q.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+    for (const CentrelineSegment& s : line.segments) q.extra_seeds.insert(q.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    std::printf("lumen: %zu centreline segment%s, %.0f mm, as seeds\n", line.segments.size(), line.segments.size() == 1 ? "" : "s",
+                line.segments.front().length_mm);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   ProgressLine progress("extracting the wall");
   q.progress = [&](double f) { progress(f); };
@@ -53,7 +67,7 @@ int run_export_mesh(const Arguments& args) {
   progress(1.0);
   progress.finish();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const MeshStatistics st = write_mesh(out, mesh, {args.has("binary")});
+  const MeshStatistics st = write_mesh(out, mesh, {args.has("binary"), args.has("ascii")});
   std::size_t fluid = 0;
   for (auto w : mesh.wall) fluid += w == std::uint8_t(Wall::Fluid);
   std::printf("extracted in %.2f s: %zu vertices (%zu under fluid), %zu faces, %.0f mm^2; %zu boundary edges "
@@ -64,7 +78,7 @@ int run_export_mesh(const Arguments& args) {
 }
 
 Command export_mesh_command() {
-  return {"export-mesh", "the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL, VTK .vtp) through OpenMesh", std::string(help) + "\n" + classifier_options_help(), true, names(classifier_option_names(), {"seed"}), {"binary", "no-half-maximum"}, run_export_mesh};
+  return {"export-mesh", "the cleansed colon wall as a mesh (PLY, OBJ, OFF, STL, VTK .vtp) through OpenMesh", std::string(help) + "\n" + classifier_options_help(), true, names(names(classifier_option_names(), centreline_option_names()), {"seed", "point-spacing"}), {"binary", "ascii", "no-half-maximum"}, run_export_mesh};
 }
 
 }  // namespace endocast::cli

@@ -16,6 +16,7 @@
 #include <endocast/render/simple_shading.hpp>
 
 #include "commands.hpp"
+#include "messages.hpp"
 #include "input.hpp"
 #include "render_options.hpp"
 
@@ -68,7 +69,8 @@ int run_flythrough(const Arguments& args) {
     throw UsageError("--direction must be antegrade, retrograde or both");
   const double step = args.number("step", 5.0);
   if (!(step >= 0.25 && step <= 100)) throw UsageError("--step must be 0.25..100 mm");
-  const auto [width, height] = size_px_option(args, 256, 256);
+  const auto size_px = size_px_option(args, 256, 256);
+  const std::uint32_t width = size_px.first, height = size_px.second;
   Camera lens;
   lens.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;
   lens.fov_degrees = args.number("fov", 120.0);
@@ -123,7 +125,7 @@ int run_flythrough(const Arguments& args) {
               std::snprintf(name, sizeof name, "frame_%05zu.png", k);
               write_png(out / name, img.width, img.height, img.channels, img.pixels.data());
               if (k % 20 == 0 || k + 1 == frames)
-                std::fprintf(stderr, "flythrough: %s %zu of %zu frames\n", flight.c_str(), k + 1, frames);
+                print_message("flythrough: %s %zu of %zu frames\n", flight.c_str(), k + 1, frames);
             }
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             std::printf("%s: %zu frames of %u x %u every %.3g mm in %.1f s (%.0f ms a frame), %s\n", flight.c_str(), frames,

@@ -12,6 +12,7 @@
 #include <endocast/analysis/intensity_check.hpp>
 #include <endocast/analysis/statistics.hpp>
 #include <endocast/analysis/tagging.hpp>
+#include <endocast/detail/text.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -97,7 +98,8 @@ int run_info(const Arguments& args) {
                 m.edges, m.edge_width_voxels, m.edge_width_voxels_p10, m.edge_width_voxels_p90, m.edge_width_mm);
     std::printf("fluid      median %.0f HU, p10 %.0f, p90 %.0f (%llu voxels inside the pools)\n", m.fluid_hu, m.fluid_hu_p10,
                 m.fluid_hu_p90, static_cast<unsigned long long>(m.fluid_voxels));
-    std::printf("pools      depth median %.1f mm, max %.1f mm; %zu levels:", m.pool_depth_mm, m.pool_depth_mm_max, m.levels.size());
+    std::printf("pools      depth median %.1f mm, max %.1f mm; %s:", m.pool_depth_mm, m.pool_depth_mm_max,
+                detail::counted(m.levels.size(), "level").c_str());
     for (const FluidLevel& l : m.levels)
       std::printf(" [height %.2f mm, %.0f mm^2, %.0f %% flat%s]", l.height_mm, l.area_mm2, 100 * l.flat_share,
                   l.cut_by_border ? ", cut by the border" : "");

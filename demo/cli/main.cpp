@@ -14,6 +14,7 @@
 #include "arguments.hpp"
 #include "commands.hpp"
 #include "input.hpp"
+#include "messages.hpp"
 
 #ifndef ENDOCAST_VERSION
 #define ENDOCAST_VERSION "unknown"
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
     std::cerr << usage();
     return 2;
   }
-  const std::string command = argv[1];
+  const std::string command = printable_message(std::string(argv[1]).substr(0, 64));
   try {
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << usage();
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
     std::cerr << "endocast " << command << ": out of memory\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "endocast " << command << ": " << e.what() << "\n";
+    std::cerr << "endocast " << command << ": " << printable_message(e.what()) << "\n";
     return 1;
   }
 }

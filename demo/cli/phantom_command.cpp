@@ -25,7 +25,8 @@ the volume with its ground truth (JSON beside it) and a slice picture through fl
 a polyp.
 
 Options:
-  --out FILE       write the volume (.nrrd, .nhdr, .mha, .mhd) and FILE's stem + .json
+  --out FILE       write the volume (.nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz) and FILE's
+                   stem + .json
   --compress       gzip/zlib-compress the volume
   --force          replace an existing data file beside a detached --out that the header
                    being replaced does not name
@@ -98,6 +99,7 @@ int run_phantom(const Arguments& args) {
   if (args.has("out")) {
     const std::filesystem::path out = args.text("out");
     std::filesystem::path json = out;
+    if (detail::has_suffix(out, ".nii.gz")) json.replace_extension();  // scan.nii.gz -> scan.json
     json.replace_extension(".json");
     std::error_code ec;
     const bool volume_existed = std::filesystem::exists(out, ec);
@@ -139,7 +141,7 @@ int run_phantom(const Arguments& args) {
 Command phantom_command() {
   // the phantom's own options: no file options it would ignore
   return {"phantom", "make the synthetic CT colonography phantom, write it and its ground truth",
-          std::string(help) + "\n" + input_help(), false, names(phantom_options(), {"out", "slice"}),
+          std::string(help) + "\n" + phantom_options_help(), false, names(phantom_options(), {"out", "slice"}),
           {"no-vertebra", "compress", "force"}, run_phantom};
 }
 

@@ -10,13 +10,16 @@
 #include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
+#include <endocast/render/camera_file.hpp>
 #include <endocast/render/simple_shading.hpp>
+#include <endocast/io/detail/file_io.hpp>
 #include <endocast/mesh/view_mesh.hpp>
 #if ENDOCAST_CLI_WITH_OPENMESH
 #include <endocast/mesh/mesh_export.hpp>
 #endif
 
 #include "commands.hpp"
+#include "messages.hpp"
 #include "input.hpp"
 #include "render_options.hpp"
 
@@ -26,13 +29,15 @@ namespace {
 const char* help = R"(Usage: endocast render FILE|--phantom --out-dir DIR [options]
 
 Renders one frame with the cleansing ray program (or, with --baseline, a plain iso-surface) and
-writes DIR/shaded.png, a picture of every buffer (DIR/<buffer>.png) and the raw buffers as
-float NRRD images (DIR/<buffer>.nrrd).
+writes DIR/shaded.png, a picture of every buffer (DIR/<buffer>.png), the raw buffers as
+float NRRD images (DIR/<buffer>.nrrd) and the camera (DIR/camera.json: eye, look, up, field of
+view and lens, which --camera reads back to render the same view).
 
 Options:
   --out-dir DIR        where to write (required)
   --baseline           the first iso-surface only, no cleansing (and no curvature unless
                        --curvature asks for it)
+  --save-camera FILE   also write the camera JSON there
   --mesh OUT.ply       also export the surface seen (the buffers' positions as a grid mesh,
                        split at depth jumps, with the same vertex properties as export-mesh)
 )";
@@ -80,7 +85,7 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
         RenderPlan plan = plan_from_histogram(volume, setup.params.classifier, curvature);
         std::printf("gravity (%g, %g, %g) in LPS\n", setup.params.gravity.x, setup.params.gravity.y, setup.params.gravity.z);
         if (!plan.fluid && !args.has("baseline"))
-          std::fprintf(stderr, "warning: %s: no tagged fluid found: nothing is cleansed, the picture is the plain first "
+          print_message("warning: %s: no tagged fluid found: nothing is cleansed, the picture is the plain first "
                        "surface (what --baseline renders)\n", in.name.c_str());
         if (!args.has("baseline")) std::printf("parameters: %s\n", describe_params(renderer.resolve(setup.params)).c_str());
         const auto t0 = std::chrono::steady_clock::now();
@@ -88,6 +93,8 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
                                                 args.has("baseline"), thread_count(args));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         write_buffers(dir, b, setup.camera);
+        detail::write_text_file(dir / "camera.json", camera_json(setup.camera) + "\n");
+        if (args.has("save-camera")) detail::write_text_file(args.text("save-camera"), camera_json(setup.camera) + "\n");
         if (args.has("mesh")) {
 #if ENDOCAST_CLI_WITH_OPENMESH
           const MeshStatistics st = write_mesh(args.text("mesh"), view_mesh(b), {true});
@@ -106,11 +113,11 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
         }
         const RenderParams used = renderer.resolve(setup.params);
         if (in_tissue > 0)
-          std::fprintf(stderr, "warning: %s: the eye lies in tissue (the field there is at or above the wall's threshold, %g HU): "
+          print_message("warning: %s: the eye lies in tissue (the field there is at or above the wall's threshold, %g HU): "
                        "%zu of the pixels show no lumen; put the eye in the colon (--on-centreline F, or a phantom --pose)\n",
                        in.name.c_str(), used.iso_hu, in_tissue);
         else if (surface == 0)
-          std::fprintf(stderr, "warning: %s: no ray met a surface (first threshold %g HU%s): is it above every voxel, or does the "
+          print_message("warning: %s: no ray met a surface (first threshold %g HU%s): is it above every voxel, or does the "
                        "eye look out of the body?\n", in.name.c_str(), used.iso_hu,
                        args.has("baseline") ? "" : (", second " + std::to_string(int(std::lround(used.second_iso_hu))) + " HU").c_str());
         std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed, %zu left the volume in fluid; "
@@ -125,7 +132,7 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
 }
 
 Command render_command() {
-  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh"}), {"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
+  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh", "save-camera"}), {"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
 }
 
 }  // namespace endocast::cli

@@ -11,6 +11,7 @@
 #include <endocast/detail/text.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
+#include <endocast/render/camera_file.hpp>
 #include <endocast/render/simple_shading.hpp>
 
 namespace endocast::cli {
@@ -67,7 +68,7 @@ const std::set<std::string>& classifier_option_names() {
 const std::set<std::string>& render_option_names() {
   static const std::set<std::string> o = [] {
     std::set<std::string> names{"pose", "eye", "look", "look-at", "up", "fov", "size-px", "step", "refine",
-                                "refine-steps", "on-centreline"};
+                                "refine-steps", "on-centreline", "camera"};
     for (const auto& n : centreline_option_names()) names.insert(n);
     for (const auto& n : classifier_option_names()) names.insert(n);
     return names;
@@ -86,13 +87,12 @@ std::string classifier_options_help() {
   --k K                partial-volume steps at normal incidence (default 12)
   --subsamples N       linear sub-samples between tricubic ones (default 4)
 )";
-  h += gravity_options_help();
   for (const Knob& k : knobs()) {
     std::string line = std::string("  --") + k.name + " V";
     line.resize(std::max<std::size_t>(line.size() + 1, 23), ' ');
     h += line + k.help + "\n";
   }
-  return h;
+  return h + "\n" + gravity_options_help();  // a heading of its own, after the cleansing's
 }
 
 void apply_classifier_options(const Arguments& args, RenderParams& q) {
@@ -142,6 +142,8 @@ const char* render_options_help() {
   --on-centreline F    or: on the lumen's centreline (any volume), at fraction F (0..1) of its
                        longest segment, looking along it, up against gravity (the centreline
                        options of `endocast centreline --help` apply)
+  --camera FILE.json   or: the camera a --save-camera wrote (eye, look, up, field of view,
+                       lens; --fov and --pinhole given as well replace the file's)
   --pinhole            pinhole instead of the fisheye (equidistant) lens
   --fov DEG            field of view (default 120)
   --size-px WxH        image size (default 512x512)
@@ -175,8 +177,14 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
   c.model = args.has("pinhole") ? Camera::Model::Pinhole : Camera::Model::Fisheye;
   c.fov_degrees = args.number("fov", 120.0);
   const glm::dvec3 gravity = input_gravity(args, in);
-  if (args.has("on-centreline")) {
-    if (args.has("eye") || args.has("pose")) throw UsageError("give one of --on-centreline, --eye/--look and --pose");
+  if (args.has("camera")) {
+    if (args.has("eye") || args.has("pose") || args.has("on-centreline"))
+      throw UsageError("give one of --camera, --on-centreline, --eye/--look and --pose");
+    c = read_camera_json(args.text("camera"));
+    if (args.has("pinhole")) c.model = Camera::Model::Pinhole;
+    if (args.has("fov")) c.fov_degrees = args.number("fov", c.fov_degrees);
+  } else if (args.has("on-centreline")) {
+    if (args.has("eye") || args.has("pose")) throw UsageError("give one of --camera, --on-centreline, --eye/--look and --pose");
     const double f = args.number("on-centreline", 0.5);
     if (!(f >= 0 && f <= 1)) throw UsageError("--on-centreline takes a fraction 0..1 of the longest segment");
     const Centreline line = input_centreline(args, in);
@@ -195,7 +203,8 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     c.up = args.has("up") ? args.vec3("up", {0, 1, 0}) : up_against_gravity(gravity, c.direction);
   } else {
     if (!in.phantom)
-      throw UsageError("give the camera with --on-centreline F, or --eye X,Y,Z --look X,Y,Z (or use --phantom and --pose N)");
+      throw UsageError("give the camera with --on-centreline F, --eye X,Y,Z --look X,Y,Z or --camera FILE.json (or use "
+                       "--phantom and --pose N)");
     const auto& poses = in.phantom->poses();
     const auto n = args.integer("pose", 0, 0, static_cast<std::int64_t>(poses.size()) - 1);
     const CameraPose& pose = poses[static_cast<std::size_t>(n)];

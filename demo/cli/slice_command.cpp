@@ -14,11 +14,19 @@ namespace endocast::cli {
 namespace {
 const char* help = R"(Usage: endocast slice FILE|--phantom --out PNG [options]
 
-Writes an axis-aligned slice as an 8-bit PNG with square pixels, +y (or +z for --axis y) up.
+Writes a slice as an 8-bit PNG with square pixels: in a patient plane (--plane), in the
+radiological convention with the orientation letters at the edges (axial and coronal: the
+patient's right on the left; sagittal: anterior on the left; superior up), whatever order the
+file stores its slices in; or along an index axis (--axis, the default), +y (or +z for --axis y)
+up, as the voxels are stored.
 
 Options:
   --out PNG        the picture to write (required)
-  --axis A         x, y or z (default z)
+  --plane P        axial, coronal or sagittal (LPS world axes), through --at (default: the
+                   volume's centre), covering the whole volume
+  --pixel MM       --plane: pixel size (default: the smallest spacing)
+  --no-letters     --plane: leave out the orientation letters
+  --axis A         or: the index axis x, y or z (default z)
   --index N        slice index along the axis (default: the middle)
   --at X,Y,Z       or: the slice through this world point in mm
   --window W       window width in HU (default 1800)
@@ -28,12 +36,37 @@ Options:
 
 int run_slice(const Arguments& args) {
   const std::string out = args.required("out");
-  const std::string axis_name = args.text("axis", "z");
-  if (axis_name != "x" && axis_name != "y" && axis_name != "z") throw UsageError("--axis must be x, y or z");
-  const Axis axis = axis_name == "x" ? Axis::X : axis_name == "y" ? Axis::Y : Axis::Z;
   const double window = args.number("window", 1800.0), level = args.number("level", 100.0);
   if (!(window > 0)) throw UsageError("--window must be positive");
   if (args.has("index") && args.has("at")) throw UsageError("give --index or --at, not both");
+  if (args.has("plane")) {
+    if (args.has("axis") || args.has("index")) throw UsageError("--plane is a patient plane: not with --axis or --index");
+    const std::string name = args.text("plane");
+    if (name != "axial" && name != "coronal" && name != "sagittal") throw UsageError("--plane must be axial, coronal or sagittal");
+    const Plane plane = name == "axial" ? Plane::Axial : name == "coronal" ? Plane::Coronal : Plane::Sagittal;
+    const double pixel = args.number("pixel", 0.0);
+    if (args.has("pixel") && !(pixel >= 0.01 && pixel <= 100)) throw UsageError("--pixel must be 0.01..100 mm");
+    const Input in = load_input(args);
+    const Geometry& g = geometry(in.volume);
+    const glm::dvec3 at = args.has("at") ? args.vec3("at", {0, 0, 0}) : g.index_to_world((glm::dvec3(g.size) - 1.0) * 0.5);
+    PlaneImage img;
+    try {
+      img = std::visit([&](const auto& v) { return plane_image(v, plane, at, window, level, pixel, !args.has("no-letters")); },
+                       in.volume);
+    } catch (const Error& e) {
+      throw UsageError("--" + std::string(args.has("at") ? "at" : "plane") + ": " + e.reason());
+    }
+    write_png(out, img.image.width, img.image.height, 1, img.image.pixels.data());
+    std::printf("wrote %s: %s slice of %s through (%.1f, %.1f, %.1f) mm LPS, %u x %u pixels of %g mm, %c on the left, %c on "
+                "the right, %c up; window %g HU, level %g HU\n",
+                out.c_str(), name.c_str(), in.name.c_str(), at.x, at.y, at.z, img.image.width, img.image.height, img.pixel_mm,
+                img.left, img.right, img.top, window, level);
+    return 0;
+  }
+  const std::string axis_name = args.text("axis", "z");
+  if (axis_name != "x" && axis_name != "y" && axis_name != "z") throw UsageError("--axis must be x, y or z");
+  if (args.has("pixel") || args.has("no-letters")) throw UsageError("--pixel and --no-letters go with --plane");
+  const Axis axis = axis_name == "x" ? Axis::X : axis_name == "y" ? Axis::Y : Axis::Z;
 
   const Input in = load_input(args);
   const Geometry& g = geometry(in.volume);
@@ -56,7 +89,8 @@ int run_slice(const Arguments& args) {
 }
 
 Command slice_command() {
-  return {"slice", "write an axis-aligned slice as a PNG, with a window/level in HU", help, true, {"out", "axis", "index", "at", "window", "level"}, {}, run_slice};
+  return {"slice", "write a slice (a patient plane, or along an index axis) as a PNG, with a window/level in HU", help, true,
+          {"out", "plane", "pixel", "axis", "index", "at", "window", "level"}, {"no-letters"}, run_slice};
 }
 
 }  // namespace endocast::cli

@@ -14,11 +14,14 @@
 #include <glm/ext/vector_uint3_sized.hpp>
 #include <glm/vec3.hpp>
 
+#include <endocast/detail/printable.hpp>
+
 namespace endocast::cli {
 
-/// A mistake in how the tool was called (exit status 2).
+/// A mistake in how the tool was called (exit status 2). The message is made safe for the
+/// terminal and cut to a readable length (`detail::printable`): it often quotes the user's text.
 struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit UsageError(const std::string& message) : std::runtime_error(detail::printable(message, 4000)) {}
 };
 
 /// True when any argument after the command is --help.

@@ -1,4 +1,5 @@
 #include "input.hpp"
+#include "messages.hpp"
 
 #include "progress.hpp"
 
@@ -42,8 +43,27 @@ const std::set<std::string>& input_flags() {
   return f;
 }
 
-const char* input_help() {
-  return R"(Input (a file, or the built-in phantom):
+const char* phantom_options_help() {
+  return R"(Phantom:
+  --preset NAME             paper (default), clinical, low-tag, thin-pools, coated, anisotropic,
+                            prone, or the whole colon (512 x 512 x 480): colon, colon-prone
+                            (docs/phantom.md); the options below change it
+  --phantom-size N|XxYxZ    phantom voxels (default 256)
+  --spacing a|a,b,c         phantom spacing in mm (default 0.7,0.7,1.0)
+  --phantom-seed S          the phantom's random seed (default 1)
+  --noise HU                noise sigma (default 15)
+  --psf SIGMA               point spread function sigma in voxels (default 0.7)
+  --fluid-hu HU             tagged fluid intensity (default 800)
+  --fluid-depth MM          fluid depth at the lowest point, 0 for none (default 14)
+  --polyps N                number of polyps (default 8)
+  --stool N                 number of tagged stool blobs (default 4)
+  --no-vertebra             leave out the bone
+  --threads N               threads (default: all cores)
+)";
+}
+
+std::string input_help() {
+  return std::string(R"(Input (a file, or the built-in phantom):
   FILE                      .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, a DICOM folder, or .raw
                             with --raw-size and --raw-type
   --series UID              DICOM folder: the series to read (default: the CT series with the
@@ -59,21 +79,8 @@ const char* input_help() {
   --allow-external-data     a detached header may name data files outside its folder
                             (absolute, .., or a link out of it; refused by default)
   --phantom                 the synthetic CT colonography phantom instead of a file
-  --preset NAME             phantom preset: paper (default), clinical, low-tag, thin-pools,
-                            coated, anisotropic, prone, or the whole colon (512 x 512 x 480):
-                            colon, colon-prone (docs/phantom.md); the options below change it
-  --phantom-size N|XxYxZ    phantom voxels (default 256)
-  --spacing a|a,b,c         phantom spacing in mm (default 0.7,0.7,1.0)
-  --phantom-seed S          the phantom's random seed (default 1)
-  --noise HU                noise sigma (default 15)
-  --psf SIGMA               point spread function sigma in voxels (default 0.7)
-  --fluid-hu HU             tagged fluid intensity (default 800)
-  --fluid-depth MM          fluid depth at the lowest point, 0 for none (default 14)
-  --polyps N                number of polyps (default 8)
-  --stool N                 number of tagged stool blobs (default 4)
-  --no-vertebra             leave out the bone
-  --threads N               threads (default: all cores)
-)";
+
+)") + phantom_options_help();
 }
 
 PhantomParams phantom_params(const Arguments& args) {
@@ -109,7 +116,7 @@ const char* gravity_options_help() {
   return R"(Gravity (world frame LPS: +x left, +y posterior, +z superior; docs/volumes-and-files.md):
   --patient-position P supine, prone, left-decubitus, right-decubitus, or DICOM's HFS, FFS,
                        HFP, FFP, HFDL, HFDR, FFDL, FFDR (default: what the file states, else
-                       supine with a warning)
+                       what its fluid levels show, else supine with a warning)
   --gravity X,Y,Z      gravity itself, LPS (overrides --patient-position)
 )";
 }
@@ -117,7 +124,7 @@ const char* gravity_options_help() {
 glm::dvec3 input_gravity(const Arguments& args, const Input& in) {
   const Geometry& g = geometry(in.volume);
   if (!in.phantom && !g.has_patient_frame())
-    std::fprintf(stderr, "warning: %s states no patient orientation; its coordinates are taken as LPS\n", in.name.c_str());
+    print_message("warning: %s states no patient orientation; its coordinates are taken as LPS\n", in.name.c_str());
   std::optional<glm::dvec3> explicit_gravity;
   if (args.has("gravity")) explicit_gravity = args.vec3("gravity", {0, 1, 0});
   std::optional<PatientPosition> position;
@@ -145,7 +152,7 @@ glm::dvec3 input_gravity(const Arguments& args, const Input& in) {
   if (g.patient_position) {
     const glm::dvec3 stated = gravity_lps(*g.patient_position);
     if (fluid.gravity && glm::dot(stated, *fluid.gravity) < std::cos(glm::radians(45.0)))
-      std::fprintf(stderr,
+      print_message(
                    "warning: %s states the patient lay %s (gravity %s), but its fluid levels show gravity %s (%s): "
                    "a mislabelled scan? The stated position is used; give --patient-position or --gravity to override\n",
                    in.name.c_str(), patient_position_name(*g.patient_position), lps(stated).c_str(), lps(*fluid.gravity).c_str(),
@@ -153,11 +160,11 @@ glm::dvec3 input_gravity(const Arguments& args, const Input& in) {
     return stated;
   }
   if (fluid.gravity) {
-    std::fprintf(stderr, "note: %s states no patient position; gravity %s is taken from its fluid levels (%s); give "
+    print_message("note: %s states no patient position; gravity %s is taken from its fluid levels (%s); give "
                  "--patient-position or --gravity to override\n", in.name.c_str(), lps(*fluid.gravity).c_str(), fluid.reason.c_str());
     return *fluid.gravity;
   }
-  std::fprintf(stderr, "warning: %s states no patient position and its fluid levels do not show gravity (%s); gravity is "
+  print_message("warning: %s states no patient position and its fluid levels do not show gravity (%s); gravity is "
                "taken as supine (0,1,0 LPS): give --patient-position or --gravity if the patient lay otherwise\n",
                in.name.c_str(), fluid.reason.c_str());
   return gravity_lps(PatientPosition::Supine);
@@ -251,7 +258,7 @@ Input load_input(const Arguments& args) {
     in.volume = read_volume(in.name, options);
   }
   const NonFiniteRepair repaired = std::visit([](auto& v) { return repair_non_finite(v); }, in.volume);
-  if (repaired.total() > 0) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), repaired.describe().c_str());
+  if (repaired.total() > 0) print_message("warning: %s: %s\n", in.name.c_str(), repaired.describe().c_str());
   if (args.has("rescale-slope") || args.has("rescale-intercept")) {
     Rescale r = rescale(in.volume);
     r.slope = args.number("rescale-slope", r.slope);
@@ -262,7 +269,7 @@ Input load_input(const Arguments& args) {
     }, in.volume);
   }
   in.intensity = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
-  for (const std::string& w : in.intensity.warnings) std::fprintf(stderr, "warning: %s: %s\n", in.name.c_str(), w.c_str());
+  for (const std::string& w : in.intensity.warnings) print_message("warning: %s: %s\n", in.name.c_str(), w.c_str());
   return in;
 }
 

@@ -21,8 +21,9 @@ namespace endocast::cli {
 const std::set<std::string>& phantom_options();
 const std::set<std::string>& input_options();
 const std::set<std::string>& input_flags();
-/// Help text for those options.
-const char* input_help();
+/// Help text for those options: the file's and the phantom's, or the phantom's alone.
+std::string input_help();
+const char* phantom_options_help();
 
 /// Phantom parameters from --size, --spacing, --seed, --noise, --psf, --fluid-hu,
 /// --fluid-depth, --polyps, --stool, --no-vertebra.

@@ -26,11 +26,7 @@ std::string escape(const std::string& s) {
 }
 }  // namespace
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  detail::AtomicOutputFile out(path);
-  out.write(text);
-  out.commit();
-}
+void write_text(const std::filesystem::path& path, const std::string& text) { detail::write_text_file(path, text); }
 
 std::string svg_plot(const std::string& title, const std::string& x_label, const std::string& y_label,
                      const std::vector<PlotSeries>& series) {

@@ -15,6 +15,10 @@
 #include <endocast/io/png.hpp>
 
 #include "procedural_textures.hpp"
+#include "messages.hpp"
+
+#include <endocast/io/detail/file_io.hpp>
+#include <endocast/render/camera_file.hpp>
 #include "viewer_options.hpp"
 #include "viewer_window.hpp"
 
@@ -47,8 +51,9 @@ Settings startup_settings(const Options& o, std::vector<std::string>& warnings) 
   for (const std::string& kv : o.overrides) {
     const auto eq = kv.find('=');
     std::string why;
-    if (eq == std::string::npos) throw cli::UsageError("--set expects NAME=VALUE, got '" + kv + "'");
-    if (!set_setting(s, kv.substr(0, eq), kv.substr(eq + 1), why)) throw cli::UsageError("--set " + kv + ": " + why);
+    if (eq == std::string::npos) throw cli::UsageError("--set expects NAME=VALUE, got '" + detail::printable(kv, 80) + "'");
+    // the value is quoted once, in the reason, and cut there
+    if (!set_setting(s, kv.substr(0, eq), kv.substr(eq + 1), why)) throw cli::UsageError("--set " + detail::printable(kv.substr(0, eq), 80) + ": " + why);
   }
   return s;
 }
@@ -85,6 +90,10 @@ void write_outputs(Scene& scene, const Options& o) {
     write_png(o.buffers_dir / "mpr.png", o.width, o.height, 1, f.read_mpr_coverage().data());
   }
   std::printf("wrote %s (%u x %u)\n", o.screenshot.string().c_str(), o.width, o.height);
+  if (!o.save_camera.empty()) {
+    detail::write_text_file(o.save_camera, camera_json(scene.current_camera()) + "\n");
+    std::printf("wrote %s\n", o.save_camera.string().c_str());
+  }
 }
 
 }  // namespace endocast::viewer
@@ -99,7 +108,7 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> warnings;
     const Settings settings = startup_settings(o, warnings);
-    for (const auto& w : warnings) std::fprintf(stderr, "endocast-viewer: warning: %s\n", w.c_str());
+    for (const auto& w : warnings) cli::print_message("endocast-viewer: warning: %s\n", cli::printable_message(w).c_str());
     if (!o.headless) return run_window(o, settings, warnings, [&o] { return load(o); });
     gl::HeadlessContext context;
     Scene scene(load(o), settings, o.start);
@@ -136,16 +145,18 @@ int main(int argc, char** argv) {
       std::printf("coverage: seen %.2f %% of %.0f mm^2 of wall; %zu unseen patches of at least 100 mm^2\n",
                   100 * seen->seen_share(), seen->wall_area_mm2(), seen->unseen_patches());
     }
+    if (const std::string eye = scene.eye_problem(); !eye.empty())
+      cli::print_message("endocast-viewer: warning: %s\n", eye.c_str());
     const PassTimes& t = scene.frames->times();
     std::printf("%s on %s: rays %.1f ms, ambient occlusion %.1f ms, shading %.1f ms\n", scene.name().c_str(),
                 gl::HeadlessContext::renderer().c_str(), t.ray, t.ambient_occlusion, t.shading);
     write_outputs(scene, o);
     return 0;
   } catch (const cli::UsageError& e) {
-    std::fprintf(stderr, "endocast-viewer: %s\n(see endocast-viewer --help)\n", e.what());
+    cli::print_message("endocast-viewer: %s\n(see endocast-viewer --help)\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "endocast-viewer: %s\n", e.what());
+    cli::print_message("endocast-viewer: %s\n", e.what());  // escaped and cut, whatever threw
     return 1;
   }
 }

@@ -1,4 +1,5 @@
 #include "scene.hpp"
+#include "messages.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -71,7 +72,7 @@ Scene::Scene(cli::Input input, Settings s, const StartPose& start) : settings(s)
       if (glm::length(up) < 1e-6) up = std::abs(along.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
       camera.set(eye, along, glm::normalize(up));
     } else {
-      std::fprintf(stderr, "warning: %s: no colon lumen found for a centreline (%s); starting at the widest open air\n",
+      cli::print_message("warning: %s: no colon lumen found for a centreline (%s); starting at the widest open air\n",
                    input_.name.c_str(), line.note.c_str());
       camera = find_start(*rays, float(rays->resolve(settings.render_params()).iso_hu));
     }
@@ -94,6 +95,21 @@ bool Scene::is_wall(const glm::dvec3& p) const {
   const RenderParams q = rays->resolve(settings.render_params());  // the thresholds the ray program uses
   const WallRule rule{float(q.iso_hu), float(q.second_iso_hu), settings.cleansing};
   return is_wall_hu(rays->hu(p), rays->hu(p + down * (1.5 * rays->geometry().spacing.y)), rule);
+}
+
+std::string Scene::eye_problem() const {
+  const RenderParams q = rays->resolve(settings.render_params());
+  const glm::dvec3 eye = camera.eye();
+  if (!rays->geometry().contains_index(rays->geometry().world_to_index(eye))) return {};
+  const double hu = rays->hu(eye);
+  const bool in_fluid = settings.cleansing && hu >= q.second_iso_hu;
+  if (!(hu >= q.iso_hu) || in_fluid) return {};
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "the eye lies in tissue (%.0f HU there, at or above the wall's threshold %.0f HU): the picture shows no "
+                "lumen; move it into the colon (key N: the next pose, Space: the flight along the centreline)",
+                hu, q.iso_hu);
+  return text;
 }
 
 bool Scene::move(const glm::dvec3& delta) {

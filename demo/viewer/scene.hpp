@@ -46,6 +46,10 @@ public:
   [[nodiscard]] const std::string& name() const noexcept { return input_.name; }
   [[nodiscard]] Camera current_camera() const { return camera.camera(settings.camera_model(), settings.fov_degrees); }
   [[nodiscard]] bool is_wall(const glm::dvec3& p) const;
+  /// Why the picture shows no lumen: the eye in tissue as the ray program decides it (the field
+  /// at the eye at or above the wall's threshold and, when cleansing, below the fluid's), with
+  /// what to do; empty when the eye is in air or fluid.
+  [[nodiscard]] std::string eye_problem() const;
 
   /// Starts tracking what the frames show of the wall (builds the wall mesh from the centreline:
   /// seconds on a whole colon). False, with why, where there is no centreline or no wall.

@@ -2,6 +2,9 @@
 
 #include "input.hpp"
 
+#include <endocast/detail/text.hpp>
+#include <endocast/render/camera_file.hpp>
+
 #include <charconv>
 
 namespace endocast::viewer {
@@ -17,6 +20,8 @@ Options:
   --eye X,Y,Z --look X,Y,Z [--up X,Y,Z]   or start here (world mm), looking along --look
                          (up: against gravity unless given, so fluid lies at the bottom)
   --look-at X,Y,Z        ... or towards this point (world mm), as VTK's and Slicer's focal point
+  --camera FILE.json     or start with the camera a `render` or --save-camera wrote (eye, look,
+                         up, field of view, lens)
   --size WxH             window (or picture) size in pixels (default 1024x768)
   --settings FILE        settings file (default $XDG_CONFIG_HOME/endocast/viewer.conf or
                          ~/.config/endocast/viewer.conf); saved on exit in interactive use
@@ -24,6 +29,7 @@ Options:
   --set NAME=VALUE       change one setting (repeatable), after the file; names as in the file
   --screenshot FILE.png  render --frames N frames, write the picture (no GUI) and exit
   --frames N             frames before the screenshot (default 1)
+  --save-camera FILE     with --screenshot: also the last frame's camera (JSON)
   --with-gui             the screenshot shows the GUI and the timings too
   --fly                  start the automatic flight along the centreline (the phantom's, or the
                          one found in a file's lumen)
@@ -45,7 +51,8 @@ Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to 
 speed, Space starts or stops the flight along the centreline (antegrade to the caecum, then back
 to the rectum: it turns round at either end), B flies the other way, N next pose, Home back to the
 pose, U flies to the next unseen patch of the wall (tracking what is seen from then on), 0-9
-buffer views, G hides the GUI, T the timings, P writes a screenshot, Esc quits.
+buffer views, G hides the GUI, T the timings, P writes a screenshot (endocast-N.png, and its camera
+as endocast-N.camera.json), Esc quits.
 )";
 }
 
@@ -77,15 +84,25 @@ Options parse_options(int argc, char** argv) {
       throw cli::UsageError("--" + name + " expects an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + text + "'");
     return v;
   };
-  bool have_input = false;
+  bool have_input = false, camera_file = false;
+  int camera_options = 0;  // --eye, --look, --look-at, --up
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") o.help = true;
     else if (a == "--pose") o.start.pose = int(integer("pose", value(i), 0, 1000));
-    else if (a == "--eye") o.start.eye = parse_vec3("eye", value(i));
-    else if (a == "--look") o.start.look = parse_vec3("look", value(i));
-    else if (a == "--look-at") o.start.look_at = parse_vec3("look-at", value(i));
-    else if (a == "--up") o.start.up = parse_vec3("up", value(i));
+    else if (a == "--eye") o.start.eye = parse_vec3("eye", value(i)), ++camera_options;
+    else if (a == "--look") o.start.look = parse_vec3("look", value(i)), ++camera_options;
+    else if (a == "--look-at") o.start.look_at = parse_vec3("look-at", value(i)), ++camera_options;
+    else if (a == "--up") o.start.up = parse_vec3("up", value(i)), ++camera_options;
+    else if (a == "--camera") {
+      if (camera_file) throw cli::UsageError("--camera is given twice");
+      const Camera c = read_camera_json(value(i));
+      camera_file = true;
+      o.start.eye = c.eye, o.start.look = c.direction, o.start.up = c.up;
+      // the file's lens first: a --set given as well wins
+      o.overrides.insert(o.overrides.begin(), {std::string("fisheye=") + (c.model == Camera::Model::Fisheye ? "1" : "0"),
+                                               "fov_degrees=" + detail::format_double(c.fov_degrees)});
+    } else if (a == "--save-camera") o.save_camera = value(i);
     else if (a == "--size") {
       const std::string t = value(i);
       const auto x = t.find('x');
@@ -121,6 +138,9 @@ Options parse_options(int argc, char** argv) {
   if (o.start.eye.has_value() != (o.start.look.has_value() || o.start.look_at.has_value()))
     throw cli::UsageError("--eye and --look (or --look-at) go together");
   if (o.start.eye && o.start.pose) throw cli::UsageError("give either --pose or --eye/--look");
+  if (camera_file && (o.start.pose || camera_options > 0))
+    throw cli::UsageError("--camera gives the eye, look and up: not with --pose, --eye, --look, --look-at or --up");
+  if (!o.save_camera.empty() && o.screenshot.empty()) throw cli::UsageError("--save-camera needs --screenshot (P in a window writes one beside each screenshot)");
   return o;
 }
 

@@ -25,6 +25,7 @@ struct Options {
   bool coverage = false;                // track what the frames show of the wall (and tint the rest)
   int visit_unseen = 0;                 // scripted: then visit the next unseen patch this often
   std::filesystem::path buffers_dir;    // scripted: also the G-buffer masks (tests)
+  std::filesystem::path save_camera;    // scripted: also the last frame's camera (JSON, as `render --camera` reads it)
   bool with_gui = false;               // scripted: the screenshot shows the GUI too (window only)
   bool help = false;
 };

@@ -120,6 +120,9 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
 }
 
+// A value quoted in a warning: escaped and cut, so that a hostile settings line stays one readable line.
+std::string quote_value(const std::string& v) { return "'" + detail::printable(v, 80, false) + "'"; }
+
 bool parse_bool(const std::string& v, bool& out) {
   if (v == "1" || v == "true" || v == "on" || v == "yes") return out = true, true;
   if (v == "0" || v == "false" || v == "off" || v == "no") return out = false, true;
@@ -134,28 +137,28 @@ bool set_setting(Settings& s, const std::string& name, const std::string& value_
     if (name != info.name) continue;
     if (auto* b = std::get_if<bool Settings::*>(&info.member)) {
       bool v = false;
-      if (!parse_bool(value, v)) return why = "'" + value + "' is not a truth value (use 1/0, true/false, on/off)", false;
+      if (!parse_bool(value, v)) return why = quote_value(value) + " is not a truth value (use 1/0, true/false, on/off)", false;
       s.*(*b) = v;
       return true;
     }
     double v = 0;
     const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
     if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(v))
-      return why = "'" + value + "' is not a finite number", false;
+      return why = quote_value(value) + " is not a finite number", false;
     if (v < info.lo || v > info.hi) {
       char range[96];
       std::snprintf(range, sizeof range, "%g is outside [%g, %g]", v, info.lo, info.hi);
       return why = range, false;
     }
     if (auto* i = std::get_if<int Settings::*>(&info.member)) {
-      if (v != std::floor(v)) return why = "'" + value + "' is not an integer", false;
+      if (v != std::floor(v)) return why = quote_value(value) + " is not an integer", false;
       s.*(*i) = int(v);
     } else {
       s.*std::get<float Settings::*>(info.member) = float(v);
     }
     return true;
   }
-  return why = "unknown setting '" + name + "'", false;
+  return why = "unknown setting " + quote_value(name), false;
 }
 
 Settings parse_settings(const std::string& text, std::vector<std::string>& warnings, Settings base) {
@@ -176,7 +179,7 @@ Settings parse_settings(const std::string& text, std::vector<std::string>& warni
     if (line.empty()) continue;
     const auto eq = line.find('=');
     if (eq == std::string::npos) {
-      warnings.push_back(where + "expected 'name = value', got '" + line + "'");
+      warnings.push_back(where + "expected 'name = value', got " + quote_value(line));
       continue;
     }
     std::string why;

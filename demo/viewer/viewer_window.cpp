@@ -1,6 +1,14 @@
 #include "viewer_window.hpp"
+#include "messages.hpp"
+
+#include <endocast/io/detail/file_io.hpp>
+#include <endocast/render/camera_file.hpp>
 
 #include <glad/gl.h>
+
+#include <algorithm>
+#include <string>
+#include <utility>
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -47,7 +55,14 @@ struct Keys {
 
 double scroll_accumulated = 0;
 void on_scroll(GLFWwindow*, double, double dy) { scroll_accumulated += dy; }
-void on_glfw_error(int code, const char* text) { std::fprintf(stderr, "endocast-viewer: GLFW error %d: %s\n", code, text); }
+// GLFW's own words, kept to follow the viewer's message as the detail (a bare "GLFW error 65544"
+// first says nothing to a reader)
+std::string glfw_errors;
+void on_glfw_error(int code, const char* text) {
+  if (glfw_errors.size() < 2000) glfw_errors += std::string(glfw_errors.empty() ? "" : "; ") + text + " (GLFW error " + std::to_string(code) + ")";
+}
+std::string glfw_detail() { return glfw_errors.empty() ? std::string() : "GLFW said: " + std::exchange(glfw_errors, {}) + "\n"; }
+void on_glfw_error_in_window(int code, const char* text) { cli::print_message("endocast-viewer: GLFW error %d: %s\n", code, text); }
 
 void tooltip(const char* text) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
@@ -55,6 +70,10 @@ void tooltip(const char* text) {
 
 // one widget per entry of the settings table, grouped as the table is
 void settings_widgets(Settings& s) {
+  // the sliders leave room for the longest name beside them (the panel's width would cut it)
+  float longest = 0;
+  for (const SettingInfo& info : setting_table()) longest = std::max(longest, ImGui::CalcTextSize(info.name).x);
+  ImGui::PushItemWidth(-(longest + ImGui::GetStyle().ItemInnerSpacing.x * 2));
   const char* open_group = nullptr;
   bool open = false;
   for (const SettingInfo& info : setting_table()) {
@@ -69,6 +88,7 @@ void settings_widgets(Settings& s) {
     else ImGui::SliderFloat(info.name, &(s.*std::get<float Settings::*>(info.member)), float(info.lo), float(info.hi));
     tooltip(info.help);
   }
+  ImGui::PopItemWidth();
 }
 
 }  // namespace
@@ -77,9 +97,9 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
                const std::function<cli::Input()>& load) {
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) {
-    std::fprintf(stderr,
-                 "endocast-viewer: no display (DISPLAY is not set or the X server cannot be reached).\n"
-                 "Run it on a desktop, under xvfb-run, or without a window: --headless --screenshot FILE.png\n");
+    cli::print_message("endocast-viewer: no display (DISPLAY is not set or the X server cannot be reached).\n"
+                       "Run it on a desktop, under xvfb-run, or without a window: --headless --screenshot FILE.png\n%s",
+                       glfw_detail().c_str());
     return 1;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
@@ -89,7 +109,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   GLFWwindow* window = glfwCreateWindow(int(o.width), int(o.height), "endocast viewer", nullptr, nullptr);
   if (!window) {
     glfwTerminate();
-    std::fprintf(stderr, "endocast-viewer: cannot open an OpenGL 4.5 core window (driver too old?); try --headless\n");
+    cli::print_message("endocast-viewer: cannot open an OpenGL 4.5 core window (driver too old?); try --headless\n%s",
+                       glfw_detail().c_str());
     return 1;
   }
   glfwMakeContextCurrent(window);
@@ -97,9 +118,11 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress))) {
     glfwDestroyWindow(window);
     glfwTerminate();
-    std::fprintf(stderr, "endocast-viewer: cannot load the OpenGL functions\n");
+    cli::print_message("endocast-viewer: cannot load the OpenGL functions\n%s", glfw_detail().c_str());
     return 1;
   }
+  if (const std::string said = glfw_detail(); !said.empty()) cli::print_message("endocast-viewer: %s", said.c_str());
+  glfwSetErrorCallback(on_glfw_error_in_window);  // from here on there is no message of our own to follow
   glfwSetScrollCallback(window, on_scroll);  // before ImGui, which chains to it
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -146,7 +169,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
     scene = std::make_unique<Scene>(loading.get(), initial, o.start);
     if (o.fly) scene->start_flight();
     std::string why;
-    if (o.coverage && !scene->track_seen(why)) std::fprintf(stderr, "endocast-viewer: cannot track what is seen: %s\n", why.c_str());
+    if (o.coverage && !scene->track_seen(why)) cli::print_message("endocast-viewer: cannot track what is seen: %s\n", why.c_str());
   } catch (const std::exception& e) {
     problem = e.what();
   }
@@ -161,6 +184,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   double mouse_x = 0, mouse_y = 0;
   glfwGetCursorPos(window, &mouse_x, &mouse_y);
   int shots = 0;
+  std::string eye_problem_said;
   bool want_shot = false, want_visit = false;
   double tint_refreshed = 0;
   bool tint_stale = false;
@@ -231,11 +255,13 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       if (want_shot) {
         want_shot = false;
         {
-          char name[64];
+          char name[64], camera[64];
           std::snprintf(name, sizeof name, "endocast-%03d.png", ++shots);
+          std::snprintf(camera, sizeof camera, "endocast-%03d.camera.json", shots);
           try {
             write_png(name, std::uint32_t(fw), std::uint32_t(fh), 3, scene->frames->read_colour().data());
-            message = std::string("wrote ") + name;
+            detail::write_text_file(camera, camera_json(scene->current_camera()) + "\n");  // to come back to this view
+            message = std::string("wrote ") + name + " and " + camera;
           } catch (const std::exception& e) {
             message = e.what();
           }
@@ -253,7 +279,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         ImGui::Begin("timings", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoInputs |
                                              ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
         ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
-        ImGui::Text("rays %.1f ms%s", t.ray, t.ray_ran ? "" : " (reused)");
+        if (t.ray_ran) ImGui::Text("rays %.1f ms", t.ray);
+        else ImGui::Text("rays %.1f ms when last run (this frame reused them)", t.ray);
         ImGui::Text("ambient occlusion %.1f ms", t.ambient_occlusion);
         ImGui::Text("shading %.1f ms", t.shading);
         ImGui::TextDisabled("%s", t.ray_timer_query && t.screen_timer_query ? "GL timer queries" : "wall clock around glFinish");
@@ -261,7 +288,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       }
       if (s.show_gui && (!scripted || o.with_gui)) {
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(440, 0), ImGuiCond_FirstUseEver);
         ImGui::Begin("endocast");
         ImGui::Text("%s, %u x %u G-buffers", scene->name().c_str(), scene->frames->gbuffer_width(), scene->frames->gbuffer_height());
         const char* view = buffer_view_names()[std::size_t(std::clamp(s.buffer_view, 0, 9))];
@@ -309,6 +336,12 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         }
         tooltip("Settings are also saved on exit");
         settings_widgets(s);
+        if (ImGui::CollapsingHeader("Colours")) {  // what the picture's colours mean (docs/viewer.md, "Colours")
+          ImGui::TextWrapped("pink: mucosa, dark red: its vessels; pale blue, see-through: tagged fluid (translucency); "
+                             "blue tint: wall reconstructed under tagged material (mask_colouring); green: polyp-like caps "
+                             "(polyp_enhancement); magenta: wall not yet seen (unseen_tint, while tracking); grey square: "
+                             "the MPR plane in HU; black: no surface (the eye in tissue, or nothing in view).");
+        }
         if (now < message_until && !message.empty()) ImGui::TextWrapped("%s", message.c_str());
         ImGui::End();
       }
@@ -342,6 +375,21 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
       ImGui::TextWrapped("%s", problem.c_str());
       ImGui::End();
     }
+    if (scene) {
+      // a black picture says nothing: say why, in the picture and once in the log
+      const std::string eye = scene->eye_problem();
+      if (eye != eye_problem_said && !eye.empty()) cli::print_message("endocast-viewer: warning: %s\n", eye.c_str());
+      eye_problem_said = eye;
+      if (!eye.empty()) {
+        ImGui::SetNextWindowPos(ImVec2(float(fw) / 2, float(fh) / 2), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+        ImGui::SetNextWindowSize(ImVec2(std::min(480.0f, float(fw) - 20), 0));
+        ImGui::Begin("eye", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoSavedSettings);
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.55f, 0.4f, 1.0f));
+        ImGui::TextWrapped("%s", eye.c_str());
+        ImGui::PopStyleColor();
+        ImGui::End();
+      }
+    }
     if (!problem.empty() && scene) {
       ImGui::SetNextWindowPos(ImVec2(20, float(fh) - 80));
       ImGui::Begin("problem", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -372,14 +420,14 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
     glfwSwapBuffers(window);
   }
   if (!problem.empty()) {
-    std::fprintf(stderr, "endocast-viewer: %s\n", problem.c_str());
+    cli::print_message("endocast-viewer: %s\n", problem.c_str());
     status = 1;
   }
   if (scene && !scripted && !o.no_settings && !settings_path.empty()) {
     try {
       save_settings(settings_path, scene->settings);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "endocast-viewer: %s\n", e.what());
+      cli::print_message("endocast-viewer: %s\n", e.what());
     }
   }
   scene.reset();

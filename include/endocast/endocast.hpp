@@ -49,6 +49,7 @@
 // render: the ray program, its contract and its pictures
 #include "render/bricks.hpp"
 #include "render/camera.hpp"
+#include "render/camera_file.hpp"
 #include "render/cleansing_renderer.hpp"
 #include "render/gbuffers.hpp"
 #include "render/gpu_ray_program.hpp"

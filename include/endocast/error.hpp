@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "detail/printable.hpp"
+
 namespace endocast {
 
 /// Every failure that endocast reports raises an `Error`.
@@ -16,9 +18,10 @@ namespace endocast {
 /// they throw.
 class Error : public std::runtime_error {
 public:
-  /// Control bytes (a NUL, a terminal escape, ...) in either part are written as \\xNN, so
-  /// that a message about a hostile file neither stops short nor reaches the terminal raw;
-  /// newlines and tabs stay (compiler logs span lines).
+  /// Control bytes (a NUL, a terminal escape, a C1 control, bytes that are not UTF-8) in either
+  /// part are written as \\xNN (`detail::printable`), so that a message about a hostile file
+  /// neither stops short nor reaches the terminal raw; newlines and tabs stay (compiler logs span
+  /// lines).
   Error(std::string file, std::string reason)
       : std::runtime_error(file.empty() ? escaped(reason) : escaped(file) + ": " + escaped(reason)),
         file_(escaped(file)), reason_(escaped(reason)) {}
@@ -29,22 +32,7 @@ public:
   [[nodiscard]] const std::string& reason() const noexcept { return reason_; }
 
 private:
-  static std::string escaped(const std::string& s) {
-    std::string out;
-    out.reserve(s.size());
-    for (const char c : s) {
-      const auto u = static_cast<unsigned char>(c);
-      if ((u < 0x20 && c != '\n' && c != '\t') || u == 0x7f) {
-        static const char hex[] = "0123456789abcdef";
-        out += "\\x";
-        out += hex[u >> 4];
-        out += hex[u & 15];
-      } else {
-        out += c;
-      }
-    }
-    return out;
-  }
+  static std::string escaped(const std::string& s) { return detail::printable(s); }
 
   std::string file_;
   std::string reason_;

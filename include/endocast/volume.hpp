@@ -30,6 +30,7 @@
 #include <glm/vec3.hpp>
 
 #include "detail/checked.hpp"
+#include "detail/text.hpp"
 #include "error.hpp"
 #include "patient_frame.hpp"
 #include "voxel_type.hpp"
@@ -42,6 +43,9 @@ inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
 inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
 /// Accepted voxel spacing, mm: anything outside is a corrupt header, not a scanner.
 inline constexpr double min_spacing_mm = 1e-6, max_spacing_mm = 1e6;
+/// Largest |origin| accepted on any axis, in mm (a kilometre: a scanner's frame is metres across,
+/// and 1e308 would overflow the first world coordinate computed from it).
+inline constexpr double max_origin_mm = 1e6;
 
 /// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
 /// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
@@ -73,7 +77,7 @@ inline void validate_rescale(const Rescale& r, VoxelType type, const std::string
     case VoxelType::Float32: lo = -3.4028234663852886e38, hi = 3.4028234663852886e38; break;
   }
   if (!std::isfinite(r.to_hu(lo)) || !std::isfinite(r.to_hu(hi)))
-    throw Error(file, "rescale slope " + std::to_string(r.slope) + " and intercept " + std::to_string(r.intercept) +
+    throw Error(file, "rescale slope " + detail::format_g(r.slope) + " and intercept " + detail::format_g(r.intercept) +
                           " map the voxel type's range to infinite HU");
 }
 
@@ -116,7 +120,7 @@ struct Geometry {
 
   /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
   /// `type` fits `max_volume_bytes`, spacing lies in [min_spacing_mm, max_spacing_mm] (a
-  /// spacing of 1e-320 would stall a ray march), origin is finite and the
+  /// spacing of 1e-320 would stall a ray march), origin is finite and within +-`max_origin_mm`, and the
   /// direction matrix is finite with unit columns and |det| > 1e-6.
   void validate(const std::string& file, VoxelType type) const {
     for (int a = 0; a < 3; ++a) {
@@ -126,13 +130,15 @@ struct Geometry {
                               " is absurd (limit " + std::to_string(max_axis_voxels) + ")");
       if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
         throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
-                              std::to_string(spacing[a]) + ", not a finite positive number");
-      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm)) {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%g", spacing[a]);
-        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + buf + " mm, outside the physical range 1e-6 to 1e6 mm");
-      }
+                              detail::format_g(spacing[a]) + ", not a finite positive number");
+      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm))
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + detail::format_g(spacing[a]) +
+                              " mm, outside the physical range 1e-6 to 1e6 mm");
       if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
+      if (std::abs(origin[a]) > max_origin_mm)
+        throw Error(file, "origin " + detail::format_g(origin[a]) + " mm along axis " + std::to_string(a) +
+                              " is outside the physical range -" + detail::format_g(max_origin_mm) + " to " +
+                              detail::format_g(max_origin_mm) + " mm");
       for (int b = 0; b < 3; ++b)
         if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
       if (std::abs(glm::length(direction[a]) - 1.0) > 1e-6)
@@ -328,7 +334,7 @@ Volume<T> volume_as(AnyVolume&& any, const std::string& name = "") {
           if constexpr (!std::is_floating_point_v<T>) {
             if (!(x >= double(std::numeric_limits<T>::lowest()) && x <= double(std::numeric_limits<T>::max())) ||
                 x != std::floor(x))
-              throw Error(name, "voxel " + std::to_string(i) + " holds " + std::to_string(x) + ", which " +
+              throw Error(name, "voxel " + std::to_string(i) + " holds " + detail::format_g(x) + ", which " +
                                     std::string(voxel_type_name(voxel_type_of<T>())) + " cannot hold");
           }
           out.data()[i] = static_cast<T>(x);

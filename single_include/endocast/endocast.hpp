@@ -22,6 +22,68 @@
 #include <string>
 #include <utility>
 
+// ---- begin endocast/detail/printable.hpp ----
+// Text from files and command lines made safe to print on a terminal (see `printable`).
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace endocast::detail {
+
+/// `text` as a terminal may show it: valid UTF-8 passes, while C0 control bytes (but a tab, and a
+/// newline when `keep_newlines`), DEL, the C1 controls (U+0080..U+009F, which some terminals take
+/// as escapes) and bytes that are not UTF-8 (a raw 0x9b is CSI to an 8-bit terminal) are written
+/// as \xNN, byte by byte. Text longer than `max_bytes` is cut at a character boundary and ends in
+/// "... (N more bytes)", so that a 100,000-character value does not flood the terminal.
+inline std::string printable(std::string_view text, std::size_t max_bytes = std::string_view::npos,
+                             bool keep_newlines = true) {
+  std::string out;
+  out.reserve(text.size() < max_bytes ? text.size() : max_bytes + 32);
+  auto escape = [&out](unsigned char u) {
+    static constexpr char hex[] = "0123456789abcdef";
+    out += "\\x";
+    out += hex[u >> 4];
+    out += hex[u & 15];
+  };
+  std::size_t i = 0;
+  while (i < text.size() && i < max_bytes) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u < 0x80) {
+      if ((u < 0x20 && u != '\t' && (u != '\n' || !keep_newlines)) || u == 0x7f) escape(u);
+      else out += char(u);
+      ++i;
+      continue;
+    }
+    // the length of a UTF-8 sequence, and the smallest code point it may encode (no overlongs)
+    const std::size_t length = u >= 0xc2 && u <= 0xdf ? 2 : u >= 0xe0 && u <= 0xef ? 3 : u >= 0xf0 && u <= 0xf4 ? 4 : 0;
+    char32_t code = length == 2 ? u & 0x1f : length == 3 ? u & 0x0f : u & 0x07;
+    bool valid = length != 0 && i + length <= text.size();
+    for (std::size_t k = 1; valid && k < length; ++k) {
+      const auto c = static_cast<unsigned char>(text[i + k]);
+      valid = (c & 0xc0) == 0x80;
+      code = (code << 6) | (c & 0x3f);
+    }
+    constexpr char32_t smallest[] = {0, 0, 0x80, 0x800, 0x10000};
+    valid = valid && code >= smallest[length] && code <= 0x10ffff && !(code >= 0xd800 && code <= 0xdfff);
+    if (!valid) {
+      escape(u);
+      ++i;
+    } else if (code <= 0x9f) {  // a C1 control
+      for (std::size_t k = 0; k < length; ++k) escape(static_cast<unsigned char>(text[i + k]));
+      i += length;
+    } else {
+      out.append(text.substr(i, length));
+      i += length;
+    }
+  }
+  if (i < text.size()) out += "... (" + std::to_string(text.size() - i) + " more bytes)";
+  return out;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/printable.hpp ----
+
 namespace endocast {
 
 /// Every failure that endocast reports raises an `Error`.
@@ -32,9 +94,10 @@ namespace endocast {
 /// they throw.
 class Error : public std::runtime_error {
 public:
-  /// Control bytes (a NUL, a terminal escape, ...) in either part are written as \\xNN, so
-  /// that a message about a hostile file neither stops short nor reaches the terminal raw;
-  /// newlines and tabs stay (compiler logs span lines).
+  /// Control bytes (a NUL, a terminal escape, a C1 control, bytes that are not UTF-8) in either
+  /// part are written as \\xNN (`detail::printable`), so that a message about a hostile file
+  /// neither stops short nor reaches the terminal raw; newlines and tabs stay (compiler logs span
+  /// lines).
   Error(std::string file, std::string reason)
       : std::runtime_error(file.empty() ? escaped(reason) : escaped(file) + ": " + escaped(reason)),
         file_(escaped(file)), reason_(escaped(reason)) {}
@@ -45,22 +108,7 @@ public:
   [[nodiscard]] const std::string& reason() const noexcept { return reason_; }
 
 private:
-  static std::string escaped(const std::string& s) {
-    std::string out;
-    out.reserve(s.size());
-    for (const char c : s) {
-      const auto u = static_cast<unsigned char>(c);
-      if ((u < 0x20 && c != '\n' && c != '\t') || u == 0x7f) {
-        static const char hex[] = "0123456789abcdef";
-        out += "\\x";
-        out += hex[u >> 4];
-        out += hex[u & 15];
-      } else {
-        out += c;
-      }
-    }
-    return out;
-  }
+  static std::string escaped(const std::string& s) { return detail::printable(s); }
 
   std::string file_;
   std::string reason_;
@@ -221,6 +269,178 @@ inline std::uint64_t checked_add(std::uint64_t a, std::uint64_t b, const std::st
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/checked.hpp ----
+// ---- begin endocast/detail/text.hpp ----
+// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+
+namespace endocast::detail {
+
+inline std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+inline std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) out.push_back(s.substr(start, i - start));
+  }
+  return out;
+}
+
+/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
+/// with a specific message.
+inline double parse_double(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double v = 0;
+  const auto lt = lower(token);
+  if (lt == "nan" || lt == "-nan") return std::nan("");
+  if (lt == "inf" || lt == "+inf") return INFINITY;
+  if (lt == "-inf") return -INFINITY;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not a number");
+  return v;
+}
+
+inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
+  token = trim(token);
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec == std::errc::result_out_of_range)
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is out of range");
+  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
+                          "' is not an integer");
+  return v;
+}
+
+/// Parses exactly `n` whitespace-separated doubles.
+inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
+                                         const char* field) {
+  const auto tokens = split_ws(s);
+  if (tokens.size() != n)
+    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
+                          " numbers, has " + std::to_string(tokens.size()));
+  std::vector<double> out;
+  for (auto t : tokens) out.push_back(parse_double(t, file, field));
+  return out;
+}
+
+/// Shortest text that reads back to the same double.
+inline std::string format_double(double v) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  return std::string(buf, end);
+}
+
+/// "1 level", "2 levels": a count with its noun, plural by an "s" unless `many` is given.
+inline std::string counted(std::uint64_t n, std::string_view one, std::string_view many = {}) {
+  return std::to_string(n) + " " + std::string(n == 1 ? one : many.empty() ? std::string(one) + "s" : std::string(many));
+}
+
+/// A number as a message shows it: six significant digits, as printf's %g ("1e+300", "0.3").
+inline std::string format_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
+/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
+inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
+                                        const std::string& file) {
+  const auto pct = pattern.find('%');
+  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
+  std::size_t i = pct + 1;
+  bool zero = false;
+  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
+  int width = 0;
+  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
+    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
+  if (i >= pattern.size() || pattern[i] != 'd')
+    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
+  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
+  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
+  const std::size_t sign = value < 0 ? 1 : 0;
+  std::string number;
+  if (digits.size() + sign < static_cast<std::size_t>(width)) {
+    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
+    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
+                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
+  } else {
+    number = std::string(sign, '-') + digits;
+  }
+  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
+}
+
+/// The most data files a pattern may name: a scan stored a slice per file has a few thousand; a
+/// pattern of a million (one file per row, or a fuzzed header) would cost seconds before its
+/// first file is even opened.
+inline constexpr std::uint64_t max_pattern_files = 65536;
+
+/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
+/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
+/// against `max_files` before any name is built: a header may not name more files than its
+/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row), nor more
+/// than `max_pattern_files`.
+inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
+                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
+                                                   const std::string& field) {
+  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
+    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
+                          std::to_string(step) + " is empty or endless");
+  // in unsigned arithmetic, where the span and the step's size always fit
+  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
+  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
+  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
+  if (steps >= max_files)
+    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
+                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
+  if (steps >= max_pattern_files)
+    throw Error(file, field + " pattern names " + std::to_string(steps + 1) + " files; endocast reads at most " +
+                          std::to_string(max_pattern_files) + " data files (store the voxels in fewer, larger files)");
+  std::vector<std::string> names;
+  names.reserve(std::size_t(steps + 1));
+  for (std::uint64_t i = 0; i <= steps; ++i) {
+    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
+    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
+    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
+  }
+  return names;
+}
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/text.hpp ----
 // ---- begin endocast/voxel_type.hpp ----
 /// @file voxel_type.hpp
 /// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
@@ -331,6 +551,9 @@ inline constexpr std::uint64_t max_axis_voxels = std::uint64_t{1} << 20;
 inline constexpr std::uint64_t max_volume_bytes = std::uint64_t{1} << 36;
 /// Accepted voxel spacing, mm: anything outside is a corrupt header, not a scanner.
 inline constexpr double min_spacing_mm = 1e-6, max_spacing_mm = 1e6;
+/// Largest |origin| accepted on any axis, in mm (a kilometre: a scanner's frame is metres across,
+/// and 1e308 would overflow the first world coordinate computed from it).
+inline constexpr double max_origin_mm = 1e6;
 
 /// Maps stored voxel values to Hounsfield units: HU = slope * stored + intercept
 /// (DICOM's rescale). The phantom stores uint16 = HU + 1024, so its intercept is -1024.
@@ -362,7 +585,7 @@ inline void validate_rescale(const Rescale& r, VoxelType type, const std::string
     case VoxelType::Float32: lo = -3.4028234663852886e38, hi = 3.4028234663852886e38; break;
   }
   if (!std::isfinite(r.to_hu(lo)) || !std::isfinite(r.to_hu(hi)))
-    throw Error(file, "rescale slope " + std::to_string(r.slope) + " and intercept " + std::to_string(r.intercept) +
+    throw Error(file, "rescale slope " + detail::format_g(r.slope) + " and intercept " + detail::format_g(r.intercept) +
                           " map the voxel type's range to infinite HU");
 }
 
@@ -405,7 +628,7 @@ struct Geometry {
 
   /// Throws `Error` naming `file` unless sizes are in [1, max_axis_voxels], the byte count of
   /// `type` fits `max_volume_bytes`, spacing lies in [min_spacing_mm, max_spacing_mm] (a
-  /// spacing of 1e-320 would stall a ray march), origin is finite and the
+  /// spacing of 1e-320 would stall a ray march), origin is finite and within +-`max_origin_mm`, and the
   /// direction matrix is finite with unit columns and |det| > 1e-6.
   void validate(const std::string& file, VoxelType type) const {
     for (int a = 0; a < 3; ++a) {
@@ -415,13 +638,15 @@ struct Geometry {
                               " is absurd (limit " + std::to_string(max_axis_voxels) + ")");
       if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
         throw Error(file, "spacing of axis " + std::to_string(a) + " is " +
-                              std::to_string(spacing[a]) + ", not a finite positive number");
-      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm)) {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%g", spacing[a]);
-        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + buf + " mm, outside the physical range 1e-6 to 1e6 mm");
-      }
+                              detail::format_g(spacing[a]) + ", not a finite positive number");
+      if (!(spacing[a] >= min_spacing_mm && spacing[a] <= max_spacing_mm))
+        throw Error(file, "spacing of axis " + std::to_string(a) + " is " + detail::format_g(spacing[a]) +
+                              " mm, outside the physical range 1e-6 to 1e6 mm");
       if (!std::isfinite(origin[a])) throw Error(file, "origin is not finite");
+      if (std::abs(origin[a]) > max_origin_mm)
+        throw Error(file, "origin " + detail::format_g(origin[a]) + " mm along axis " + std::to_string(a) +
+                              " is outside the physical range -" + detail::format_g(max_origin_mm) + " to " +
+                              detail::format_g(max_origin_mm) + " mm");
       for (int b = 0; b < 3; ++b)
         if (!std::isfinite(direction[a][b])) throw Error(file, "direction is not finite");
       if (std::abs(glm::length(direction[a]) - 1.0) > 1e-6)
@@ -617,7 +842,7 @@ Volume<T> volume_as(AnyVolume&& any, const std::string& name = "") {
           if constexpr (!std::is_floating_point_v<T>) {
             if (!(x >= double(std::numeric_limits<T>::lowest()) && x <= double(std::numeric_limits<T>::max())) ||
                 x != std::floor(x))
-              throw Error(name, "voxel " + std::to_string(i) + " holds " + std::to_string(x) + ", which " +
+              throw Error(name, "voxel " + std::to_string(i) + " holds " + detail::format_g(x) + ", which " +
                                     std::string(voxel_type_name(voxel_type_of<T>())) + " cannot hold");
           }
           out.data()[i] = static_cast<T>(x);
@@ -809,7 +1034,11 @@ namespace detail {
 
 namespace fs = std::filesystem;
 
-inline std::string errno_text(int e) { return std::error_code(e, std::generic_category()).message(); }
+inline std::string errno_text(int e) {
+  std::string text = std::error_code(e, std::generic_category()).message();
+  if (e == EFBIG) text += " (beyond the file-size limit of this process, ulimit -f, or of the file system)";
+  return text;
+}
 
 /// Size of a regular file; throws for missing files, directories, devices and FIFOs (which
 /// would block or never end).
@@ -884,8 +1113,6 @@ inline void swap_bytes(void* data, std::uint64_t count, std::size_t width) noexc
   }
 }
 
-/// A file written to a temporary name beside the target and renamed on `commit()`. Destroyed
-/// without commit, it removes the temporary: a failed write leaves no half file.
 /// Unfinished temporary files, for removal when a signal ends the process: fixed slots of
 /// plain characters, so that a signal handler may walk them (async-signal-safe).
 struct TempRegistry {
@@ -953,6 +1180,8 @@ inline void commit_temp(const fs::path& temp, const fs::path& target) {
   if (ec) throw Error(target.string(), "cannot rename the finished file into place: " + ec.message());
 }
 
+/// A file written to a temporary name beside the target and renamed on `commit()`. Destroyed
+/// without commit, it removes the temporary: a failed write leaves no half file.
 class AtomicOutputFile {
 public:
   explicit AtomicOutputFile(fs::path target) : target_(std::move(target)) {
@@ -1027,11 +1256,22 @@ private:
   int slot_ = -1;
 };
 
+/// Writes `text` to `path` atomically (`AtomicOutputFile`): the whole text or, on a failure, no
+/// change.
+inline void write_text_file(const fs::path& path, const std::string& text) {
+  AtomicOutputFile out(path);
+  out.write(text);
+  out.commit();
+}
+
 }  // namespace detail
 
 /// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove endocast's unfinished temporary
-/// files and then end the process as the signal would have. For programs: the command-line
-/// tool and the viewer call it; the library never installs handlers by itself.
+/// files and then end the process as the signal would have, and ignores SIGXFSZ, so that a write
+/// beyond the file-size limit (ulimit -f) fails with EFBIG and is reported like any failed write
+/// (its temporary removed, the old file intact) instead of killing the process without a word.
+/// For programs: the command-line tool and the viewer call it; the library never installs
+/// handlers by itself.
 inline void remove_temporaries_on_signals() {
   static const auto handler = +[](int sig) {
     detail::remove_registered_temps();
@@ -1039,168 +1279,10 @@ inline void remove_temporaries_on_signals() {
     std::raise(sig);
   };
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, handler);
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 }  // namespace endocast
 // ---- end endocast/io/detail/file_io.hpp ----
-// ---- begin endocast/detail/text.hpp ----
-// Strict, locale-independent parsing and printing for the text headers of NRRD and MetaImage.
-
-#include <algorithm>
-#include <cctype>
-#include <charconv>
-#include <cmath>
-#include <cstdint>
-#include <string>
-#include <string_view>
-#include <system_error>
-#include <vector>
-
-
-namespace endocast::detail {
-
-inline std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-inline std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-inline std::vector<std::string_view> split_ws(std::string_view s) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    const std::size_t start = i;
-    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    if (i > start) out.push_back(s.substr(start, i - start));
-  }
-  return out;
-}
-
-/// Parses the whole token as a double; "nan", "inf" are accepted so callers can reject them
-/// with a specific message.
-inline double parse_double(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  double v = 0;
-  const auto lt = lower(token);
-  if (lt == "nan" || lt == "-nan") return std::nan("");
-  if (lt == "inf" || lt == "+inf") return INFINITY;
-  if (lt == "-inf") return -INFINITY;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not a number");
-  return v;
-}
-
-inline std::int64_t parse_int(std::string_view token, const std::string& file, const char* field) {
-  token = trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  std::int64_t v = 0;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec == std::errc::result_out_of_range)
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is out of range");
-  if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    throw Error(file, std::string("field '") + field + "': '" + std::string(token) +
-                          "' is not an integer");
-  return v;
-}
-
-/// Parses exactly `n` whitespace-separated doubles.
-inline std::vector<double> parse_doubles(std::string_view s, std::size_t n, const std::string& file,
-                                         const char* field) {
-  const auto tokens = split_ws(s);
-  if (tokens.size() != n)
-    throw Error(file, std::string("field '") + field + "' needs " + std::to_string(n) +
-                          " numbers, has " + std::to_string(tokens.size()));
-  std::vector<double> out;
-  for (auto t : tokens) out.push_back(parse_double(t, file, field));
-  return out;
-}
-
-/// Shortest text that reads back to the same double.
-inline std::string format_double(double v) {
-  char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  (void)ec;
-  return std::string(buf, end);
-}
-
-/// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with
-/// an optional '0' flag and width is accepted (a file must not smuggle in other conversions).
-inline std::string expand_index_pattern(std::string_view pattern, std::int64_t value,
-                                        const std::string& file) {
-  const auto pct = pattern.find('%');
-  if (pct == std::string_view::npos || pattern.find('%', pct + 1) != std::string_view::npos)
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' needs exactly one %d");
-  std::size_t i = pct + 1;
-  bool zero = false;
-  if (i < pattern.size() && pattern[i] == '0') zero = true, ++i;
-  int width = 0;
-  while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
-    width = std::min(width * 10 + (pattern[i++] - '0'), 64);
-  if (i >= pattern.size() || pattern[i] != 'd')
-    throw Error(file, "data file pattern '" + std::string(pattern) + "' supports only %d");
-  // the magnitude in unsigned arithmetic: -INT64_MIN does not fit an int64
-  std::string digits = std::to_string(value < 0 ? std::uint64_t(0) - std::uint64_t(value) : std::uint64_t(value));
-  const std::size_t sign = value < 0 ? 1 : 0;
-  std::string number;
-  if (digits.size() + sign < static_cast<std::size_t>(width)) {
-    const std::size_t pad = static_cast<std::size_t>(width) - digits.size() - sign;
-    number = zero ? std::string(sign, '-') + std::string(pad, '0') + digits
-                  : std::string(pad, ' ') + std::string(sign, '-') + digits;
-  } else {
-    number = std::string(sign, '-') + digits;
-  }
-  return std::string(pattern.substr(0, pct)) + number + std::string(pattern.substr(i + 1));
-}
-
-/// The most data files a pattern may name: a scan stored a slice per file has a few thousand; a
-/// pattern of a million (one file per row, or a fuzzed header) would cost seconds before its
-/// first file is even opened.
-inline constexpr std::uint64_t max_pattern_files = 65536;
-
-/// The file names of a data-file pattern `pattern lo hi step` (NRRD's `data file`, MetaImage's
-/// `ElementDataFile`). The count is computed without overflow (any int64 range) and checked
-/// against `max_files` before any name is built: a header may not name more files than its
-/// voxels could fill (`max_files` is the volume's rows: no file holds less than a row), nor more
-/// than `max_pattern_files`.
-inline std::vector<std::string> pattern_file_names(std::string_view pattern, std::int64_t lo, std::int64_t hi,
-                                                   std::int64_t step, std::uint64_t max_files, const std::string& file,
-                                                   const std::string& field) {
-  if (step == 0 || (step > 0 && hi < lo) || (step < 0 && hi > lo))
-    throw Error(file, field + " pattern range " + std::to_string(lo) + " " + std::to_string(hi) + " " +
-                          std::to_string(step) + " is empty or endless");
-  // in unsigned arithmetic, where the span and the step's size always fit
-  const std::uint64_t span = step > 0 ? std::uint64_t(hi) - std::uint64_t(lo) : std::uint64_t(lo) - std::uint64_t(hi);
-  const std::uint64_t stride = step > 0 ? std::uint64_t(step) : std::uint64_t(-(step + 1)) + 1;
-  const std::uint64_t steps = span / stride;  // count - 1, which cannot overflow
-  if (steps >= max_files)
-    throw Error(file, field + " pattern names " + (steps == UINT64_MAX ? std::string("2^64") : std::to_string(steps + 1)) +
-                          " files, more than the " + std::to_string(max_files) + " rows of voxels could fill");
-  if (steps >= max_pattern_files)
-    throw Error(file, field + " pattern names " + std::to_string(steps + 1) + " files; endocast reads at most " +
-                          std::to_string(max_pattern_files) + " data files (store the voxels in fewer, larger files)");
-  std::vector<std::string> names;
-  names.reserve(std::size_t(steps + 1));
-  for (std::uint64_t i = 0; i <= steps; ++i) {
-    // lo + i * step stays within [lo, hi]; formed modulo 2^64 so that no intermediate overflows
-    const std::uint64_t offset = step > 0 ? i * stride : std::uint64_t(0) - i * stride;
-    names.push_back(expand_index_pattern(pattern, std::int64_t(std::uint64_t(lo) + offset), file));
-  }
-  return names;
-}
-
-}  // namespace endocast::detail
-// ---- end endocast/detail/text.hpp ----
 
 namespace endocast::detail {
 
@@ -2211,7 +2293,7 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, co
 // ---- begin endocast/io/nifti.hpp ----
 /// @file io/nifti.hpp
 /// @brief NIfTI-1 and NIfTI-2 reader (`.nii`, and `.nii.gz` gzipped whole), as FSL, SPM, ANTs,
-/// nibabel, dcm2niix and ITK write them.
+/// nibabel, dcm2niix and ITK write them, and a NIfTI-1 writer (`write_nifti`).
 ///
 /// Read: single-file NIfTI-1 (348-byte header, magic `n+1`) and NIfTI-2 (540-byte header, magic
 /// `n+2\0\r\n\032\n`), either byte order (told by `sizeof_hdr`), a file gzipped whole (told by
@@ -2685,6 +2767,168 @@ inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions
   AnyVolume out = volume_from_bytes(dt.stored, h.geometry, h.rescale, file.data() + h.vox_offset, h.endian, name);
   end_read_progress();
   return out;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+
+namespace detail {
+
+/// A unit quaternion (b, c, d; a >= 0 implied) and qfac of a 3x3 matrix with unit columns, as
+/// nifti1_io's `nifti_mat44_to_quatern` defines them: qfac -1 when the matrix is a reflection
+/// (its third column is negated first). Assumes orthonormal columns; the writer checks.
+inline void nifti_quaternion(glm::dmat3 r, double& b, double& c, double& d, double& qfac) {
+  qfac = glm::determinant(r) < 0 ? -1.0 : 1.0;
+  r[2] *= qfac;
+  const double r11 = r[0][0], r12 = r[1][0], r13 = r[2][0];  // r[column][row]
+  const double r21 = r[0][1], r22 = r[1][1], r23 = r[2][1];
+  const double r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
+  const double trace = r11 + r22 + r33 + 1.0;
+  double a = 0;
+  if (trace > 0.5) {  // the usual case: a not small
+    a = 0.5 * std::sqrt(trace);
+    b = 0.25 * (r32 - r23) / a;
+    c = 0.25 * (r13 - r31) / a;
+    d = 0.25 * (r21 - r12) / a;
+  } else {  // near a 180-degree turn: the largest of b, c, d first
+    const double xd = 1.0 + r11 - (r22 + r33), yd = 1.0 + r22 - (r11 + r33), zd = 1.0 + r33 - (r11 + r22);
+    if (xd > 1.0) {
+      b = 0.5 * std::sqrt(xd);
+      c = 0.25 * (r12 + r21) / b;
+      d = 0.25 * (r13 + r31) / b;
+      a = 0.25 * (r32 - r23) / b;
+    } else if (yd > 1.0) {
+      c = 0.5 * std::sqrt(yd);
+      b = 0.25 * (r12 + r21) / c;
+      d = 0.25 * (r23 + r32) / c;
+      a = 0.25 * (r13 - r31) / c;
+    } else {
+      d = 0.5 * std::sqrt(zd);
+      b = 0.25 * (r13 + r31) / d;
+      c = 0.25 * (r23 + r32) / d;
+      a = 0.25 * (r21 - r12) / d;
+    }
+  }
+  if (a < 0) b = -b, c = -c, d = -d;
+}
+
+inline std::int16_t nifti_datatype_code(VoxelType type) noexcept {
+  switch (type) {
+    case VoxelType::UInt8: return 2;
+    case VoxelType::Int16: return 4;
+    case VoxelType::UInt16: return 512;
+    case VoxelType::Float32: return 16;
+  }
+  return 0;
+}
+
+/// The 352 bytes that precede the voxels of a `.nii` that `write_nifti` writes (see there).
+template <class T>
+std::vector<unsigned char> nifti1_header(VolumeView<const T> volume) {
+  std::vector<unsigned char> h(352, 0);
+  auto put = [&h](std::size_t at, auto value) {
+    static_assert(std::is_arithmetic_v<decltype(value)>);
+    std::memcpy(h.data() + at, &value, sizeof value);
+    if (native_endian() != Endian::Little) swap_bytes(h.data() + at, 1, sizeof value);
+  };
+  const Geometry& g = volume.geometry();
+  put(0, std::int32_t{348});
+  const std::int16_t dims[8] = {3, std::int16_t(g.size.x), std::int16_t(g.size.y), std::int16_t(g.size.z), 1, 1, 1, 1};
+  for (std::size_t k = 0; k < 8; ++k) put(40 + 2 * k, dims[k]);
+  put(70, nifti_datatype_code(volume.type()));
+  put(72, std::int16_t(8 * sizeof(T)));
+  put(108, float(352));  // vox_offset: the header and the 4 bytes saying "no extension"
+  const Rescale& r = volume.rescale();
+  if (!(r == Rescale{})) put(112, float(r.slope)), put(116, float(r.intercept));
+  h[123] = 2;  // xyzt_units: millimetres
+  const char description[] = "endocast";
+  std::memcpy(h.data() + 148, description, sizeof description);
+  // the frame: LPS to RAS (x and y negated), the sform exact to float, the qform where the
+  // direction is a rotation or a reflection (no shear)
+  glm::dmat3 ras_direction;
+  for (int a = 0; a < 3; ++a) ras_direction[a] = ras_to_lps(g.direction[a]);  // its own inverse
+  const glm::dvec3 ras_origin = ras_to_lps(g.origin);
+  const bool oriented = g.has_patient_frame() || g.origin != glm::dvec3(0.0) || g.direction != glm::dmat3(1.0);
+  double pixdim0 = 1.0;
+  if (oriented) {
+    const glm::dmat3 gram = glm::transpose(ras_direction) * ras_direction;
+    bool orthonormal = true;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) orthonormal = orthonormal && std::abs(gram[i][j] - (i == j ? 1.0 : 0.0)) < 1e-6;
+    if (orthonormal) {
+      double b = 0, c = 0, d = 0;
+      nifti_quaternion(ras_direction, b, c, d, pixdim0);
+      put(252, std::int16_t{1});  // qform_code: scanner anatomical
+      put(256, float(b)), put(260, float(c)), put(264, float(d));
+      put(268, float(ras_origin.x)), put(272, float(ras_origin.y)), put(276, float(ras_origin.z));
+    }
+    put(254, std::int16_t{1});  // sform_code: scanner anatomical
+    for (int row = 0; row < 3; ++row) {
+      for (int a = 0; a < 3; ++a) put(280 + 16 * std::size_t(row) + 4 * std::size_t(a), float(ras_direction[a][row] * g.spacing[a]));
+      put(280 + 16 * std::size_t(row) + 12, float(ras_origin[row]));
+    }
+  }
+  const float pixdim[8] = {float(pixdim0), float(g.spacing.x), float(g.spacing.y), float(g.spacing.z), 0, 0, 0, 0};
+  for (std::size_t k = 0; k < 8; ++k) put(76 + 4 * k, pixdim[k]);
+  const char magic[4] = {'n', '+', '1', '\0'};
+  std::memcpy(h.data() + 344, magic, 4);
+  return h;
+}
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Writes a single-file NIfTI-1 volume: `.nii`, or `.nii.gz` gzipped whole (by the name; needs
+/// endocast::zlib), as 3D Slicer, ITK, nibabel and FSL read them.
+///
+/// Header: 348 bytes, no extension, voxels at byte 352, little-endian; datatype uint8 (2),
+/// int16 (4), uint16 (512) or float32 (16), as the volume holds them; `scl_slope` and
+/// `scl_inter` the `Rescale` (0 and 0, "none", for the identity); units millimetres.
+///
+/// Frame: NIfTI's world is RAS+, endocast's LPS, so x and y are negated. The sform
+/// (`sform_code` 1, scanner anatomical) holds direction x spacing and the origin; the qform
+/// (`qform_code` 1) the same as a quaternion, qfac = pixdim[0] and the spacing in pixdim[1..3],
+/// unless the direction has a shear (then the qform code stays 0). Both are float32: a coordinate
+/// reads back within 6e-8 of its magnitude (1.5e-5 mm at 250 mm). A volume whose geometry is
+/// the default (origin 0, identity direction, no patient frame) is written with both codes 0 and
+/// the spacing alone, and reads back the same; any other volume without a patient frame is
+/// written as endocast uses it, as LPS (its frame then reads back as stated LPS).
+///
+/// Sizes beyond NIfTI-1's 32767 per axis are an `Error` (NIfTI-2 would hold them). Written under
+/// a temporary name and renamed when complete; a failed write leaves no file. A `.nii.gz` is
+/// deflated from one buffer of the header and the voxels (a copy of the volume in memory).
+template <class T>
+void write_nifti(const std::filesystem::path& path, VolumeView<const T> volume, bool compress = false) {
+  using namespace detail;
+  const std::string name = path.string();
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
+  for (int a = 0; a < 3; ++a)
+    if (volume.geometry().size[a] > 32767)
+      throw Error(name, "size " + std::to_string(volume.geometry().size[a]) + " of axis " + std::to_string(a) +
+                            " is beyond NIfTI-1's 32767");
+  const bool gz = compress || has_suffix(path, ".nii.gz");
+  if (gz && !zlib_available) no_zlib(name);
+  const std::vector<unsigned char> header = nifti1_header(volume);
+  AtomicOutputFile out(path);
+  if (gz) {
+    std::vector<unsigned char> whole(header.size() + volume.voxel_count() * sizeof(T));
+    std::memcpy(whole.data(), header.data(), header.size());
+    std::memcpy(whole.data() + header.size(), volume.data(), volume.voxel_count() * sizeof(T));
+    if (native_endian() != Endian::Little) swap_bytes(whole.data() + header.size(), volume.voxel_count(), sizeof(T));
+    const std::vector<unsigned char> packed = deflate_buffer(whole.data(), whole.size(), true, name);
+    out.write(packed.data(), packed.size());
+  } else {
+    out.write(header.data(), header.size());
+    write_voxels(out, volume.data(), volume.voxel_count(), Endian::Little);
+  }
+  out.commit();
+}
+
+/// Convenience overload: an owning volume.
+template <class T>
+void write_nifti(const std::filesystem::path& path, const Volume<T>& volume, bool compress = false) {
+  write_nifti(path, volume.view(), compress);
 }
 
 }  // namespace ENDOCAST_IO_ABI
@@ -3273,7 +3517,7 @@ void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const En
 // ---- end endocast/io/raw.hpp ----
 // ---- begin endocast/io/volume_file.hpp ----
 /// @file io/volume_file.hpp
-/// @brief `read_volume` / `write_volume`: pick NRRD or MetaImage by the file extension.
+/// @brief `read_volume` / `write_volume`: pick NRRD, MetaImage or NIfTI by the file extension.
 
 #include <filesystem>
 #include <string>
@@ -3309,7 +3553,8 @@ Volume<T> read_volume_as(const std::filesystem::path& path, const ReadOptions& o
   return volume_as<T>(read_volume(path, options), path.string());
 }
 
-/// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
+/// Writes `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension). NIfTI is
+/// compressed by its name: `.nii.gz` always, `.nii` never (`compress` with a `.nii` is an `Error`).
 template <class T>
 void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                   const WriteOptions& options = {}) {
@@ -3318,7 +3563,13 @@ void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                       {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian, options.force});
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
     return write_metaimage(path, volume, {options.compress, options.endian, options.force});
-  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd");
+  if (detail::has_suffix(path, ".nii") || detail::has_suffix(path, ".nii.gz")) {
+    if (options.endian != Endian::Little) throw Error(path.string(), "endocast writes NIfTI little-endian only");
+    if (options.compress && detail::has_suffix(path, ".nii"))
+      throw Error(path.string(), "a compressed NIfTI file is named .nii.gz: give that name");
+    return write_nifti(path, volume, detail::has_suffix(path, ".nii.gz"));
+  }
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha, .mhd, .nii or .nii.gz");
 }
 
 /// Writes any volume.
@@ -6123,71 +6374,147 @@ private:
 }  // namespace endocast::detail
 // ---- end endocast/detail/json_writer.hpp ----
 // ---- begin endocast/io/detail/vtk_xml.hpp ----
-// VTK XML PolyData (.vtp), ASCII: points, polylines or triangles, and named point arrays. What
-// ParaView, 3D Slicer and vtkXMLPolyDataReader read; shared by the mesh and centreline writers.
+// VTK XML PolyData (.vtp): points, polylines or triangles, and named point arrays, as ParaView,
+// 3D Slicer and vtkXMLPolyDataReader read them; shared by the mesh, coverage and centreline
+// writers. Binary by default: the arrays appended raw after the XML, each block compressed as
+// vtkZLibDataCompressor does when endocast is built with zlib (header_type UInt64); ASCII on
+// request. Mask arrays are stored as Int8, not UInt8: a VTK mapper takes unsigned char scalars
+// as colours (0 and 1 are black), any other type through its lookup table.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
+
 namespace endocast::detail {
 
 struct VtpArray {
   std::string name;
-  std::string type = "Float32";  // VTK's type name: Float32, Float64, UInt8, Int32
+  std::string type = "Float32";  // VTK's type name: Float32, Float64, Int8, Int32, Int64
   int components = 1;
   std::vector<double> values;  // components per point, points in order
 };
 
+enum class VtpEncoding : std::uint8_t {
+  Binary,  ///< appended raw, zlib-compressed blocks when built with zlib
+  Ascii,   ///< every number as text (10 times larger; diff-able)
+};
+
+namespace vtp {
+
+inline void append_value(std::vector<unsigned char>& out, const std::string& type, double v) {
+  auto put = [&out](auto x) {
+    unsigned char b[sizeof x];
+    std::memcpy(b, &x, sizeof x);
+    if (native_endian() == Endian::Big) std::reverse(b, b + sizeof x);
+    out.insert(out.end(), b, b + sizeof x);
+  };
+  if (type == "Float32") put(float(v));
+  else if (type == "Float64") put(v);
+  else if (type == "Int8") put(std::int8_t(v));
+  else if (type == "UInt8") put(std::uint8_t(v));
+  else if (type == "Int32") put(std::int32_t(v));
+  else put(std::int64_t(v));
+}
+
+// One appended array: its UInt64 header (the byte count, or the compression header
+// [blocks, block size, partial last block size, compressed size of each block]) and data.
+inline std::vector<unsigned char> appended_block(const std::vector<unsigned char>& raw, bool compress) {
+  std::vector<unsigned char> out;
+  auto put64 = [&out](std::uint64_t x) { append_value(out, "Int64", double(x)); };
+  if (!compress) {
+    put64(raw.size());
+    out.insert(out.end(), raw.begin(), raw.end());
+    return out;
+  }
+  constexpr std::uint64_t block = 1u << 15;  // VTK's default
+  const std::uint64_t blocks = (raw.size() + block - 1) / block;
+  std::vector<std::vector<unsigned char>> packed;
+  for (std::uint64_t b = 0; b < blocks; ++b) {
+    const std::uint64_t begin = b * block, size = std::min<std::uint64_t>(block, raw.size() - begin);
+    packed.push_back(deflate_buffer(raw.data() + begin, size, false, "vtp"));
+  }
+  put64(blocks);
+  put64(block);
+  put64(raw.size() % block);
+  for (const auto& p : packed) put64(p.size());
+  for (const auto& p : packed) out.insert(out.end(), p.begin(), p.end());
+  return out;
+}
+
+inline bool is_integer_type(const std::string& type) { return type.find("Int") != std::string::npos; }
+
+}  // namespace vtp
+
 // `cells` lists each cell's point ids; `lines` picks <Lines> (polylines) over <Polys>.
 inline std::string vtp_document(const std::vector<glm::dvec3>& points, const std::vector<std::vector<std::uint32_t>>& cells,
-                                bool lines, const std::vector<VtpArray>& arrays) {
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n";
+                                bool lines, const std::vector<VtpArray>& arrays, VtpEncoding encoding = VtpEncoding::Binary) {
+  const bool binary = encoding == VtpEncoding::Binary, compress = binary && zlib_available;
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\"";
+  if (binary) out += " header_type=\"UInt64\"";
+  if (compress) out += " compressor=\"vtkZLibDataCompressor\"";
+  out += ">\n<PolyData>\n";
   out += "<Piece NumberOfPoints=\"" + std::to_string(points.size()) + "\" NumberOfVerts=\"0\" NumberOfLines=\"" +
          std::to_string(lines ? cells.size() : 0) + "\" NumberOfStrips=\"0\" NumberOfPolys=\"" +
          std::to_string(lines ? 0 : cells.size()) + "\">\n";
+  std::vector<unsigned char> appended;
   char buf[128];
-  auto number = [&](double v, bool integer) {
-    if (integer) std::snprintf(buf, sizeof buf, "%lld ", static_cast<long long>(v));
-    else std::snprintf(buf, sizeof buf, "%.9g ", v);
-    out += buf;
+  // one DataArray: its XML element, and its values as text or appended
+  auto data_array = [&](const std::string& attributes, const std::string& type, auto&& for_each_value) {
+    out += "<DataArray type=\"" + type + "\"" + attributes;
+    if (binary) {
+      std::vector<unsigned char> raw;
+      for_each_value([&](double v) { vtp::append_value(raw, type, v); });
+      out += " format=\"appended\" offset=\"" + std::to_string(appended.size()) + "\"/>\n";
+      const std::vector<unsigned char> block = vtp::appended_block(raw, compress);
+      appended.insert(appended.end(), block.begin(), block.end());
+      return;
+    }
+    out += " format=\"ascii\">\n";
+    std::size_t n = 0;
+    const bool integer = vtp::is_integer_type(type);
+    for_each_value([&](double v) {
+      if (integer) std::snprintf(buf, sizeof buf, "%lld ", static_cast<long long>(v));
+      else std::snprintf(buf, sizeof buf, "%.9g ", v);
+      out += buf;
+      if (++n % 12 == 0) out += "\n";
+    });
+    out += "\n</DataArray>\n";
   };
   out += "<PointData";
   for (const VtpArray& a : arrays)
     if (a.components == 3 && a.name == "Normals") out += " Normals=\"Normals\"";
   out += ">\n";
-  for (const VtpArray& a : arrays) {
-    out += "<DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) +
-           "\" format=\"ascii\">\n";
-    const bool integer = a.type.find("Int") != std::string::npos;
-    for (std::size_t i = 0; i < a.values.size(); ++i) {
-      number(a.values[i], integer);
-      if ((i + 1) % 12 == 0) out += "\n";
-    }
-    out += "\n</DataArray>\n";
-  }
-  out += "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const glm::dvec3& p : points) {
-    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
-    out += buf;
-  }
-  out += "</DataArray>\n</Points>\n";
+  for (const VtpArray& a : arrays)
+    data_array(" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) + "\"", a.type,
+               [&](auto&& emit) { for (double v : a.values) emit(v); });
+  out += "</PointData>\n<Points>\n";
+  data_array(" NumberOfComponents=\"3\"", "Float64", [&](auto&& emit) {
+    for (const glm::dvec3& p : points) emit(p.x), emit(p.y), emit(p.z);
+  });
+  out += "</Points>\n";
   out += lines ? "<Lines>\n" : "<Polys>\n";
-  out += "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  std::uint64_t offset = 0;
-  std::string offsets;
-  for (const auto& cell : cells) {
-    for (std::uint32_t id : cell) out += std::to_string(id) + " ";
-    out += "\n";
-    offset += cell.size();
-    offsets += std::to_string(offset) + " ";
-  }
-  out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets + "\n</DataArray>\n";
+  data_array(" Name=\"connectivity\"", "Int64", [&](auto&& emit) {
+    for (const auto& cell : cells)
+      for (std::uint32_t id : cell) emit(double(id));
+  });
+  data_array(" Name=\"offsets\"", "Int64", [&](auto&& emit) {
+    std::uint64_t offset = 0;
+    for (const auto& cell : cells) emit(double(offset += cell.size()));
+  });
   out += lines ? "</Lines>\n" : "</Polys>\n";
-  out += "</Piece>\n</PolyData>\n</VTKFile>\n";
+  out += "</Piece>\n</PolyData>\n";
+  if (binary) {
+    out += "<AppendedData encoding=\"raw\">\n_";
+    out.append(reinterpret_cast<const char*>(appended.data()), appended.size());
+    out += "\n</AppendedData>\n";
+  }
+  out += "</VTKFile>\n";
   return out;
 }
 
@@ -6941,12 +7268,12 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   for (auto& seg : others) result.segments.push_back(std::move(seg));
   report(1.0);
   if (left_side + left_lung + left_small > 0)
-    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
+    result.note = "left out: " + detail::counted(left_side, "air component") + " at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
                   std::to_string(int(params.min_volume_ml)) + " ml";
   if (alongside > 0)
-    result.note += std::string(result.note.empty() ? "" : "; ") + std::to_string(alongside) +
-                   " core(s) alongside the path within 30 mm (fluid under air, side pockets) merged into it";
+    result.note += std::string(result.note.empty() ? "" : "; ") + detail::counted(alongside, "core") +
+                   " alongside the path within 30 mm (fluid under air, side pockets) merged into it";
   return result;
 }
 
@@ -7058,9 +7385,61 @@ inline std::string centreline_json(const Centreline& c) {
   return j.str();
 }
 
+/// Slicer's schema identifier of a Markups file (an identifier, not a download: Slicer matches
+/// "markups-schema-v1.N.N.json").
+inline constexpr const char* slicer_markups_schema =
+    "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/"
+    "markups-schema-v1.0.3.json#";
+
+/// The centreline as a 3D Slicer Markups file (`.mrk.json`): one open curve per segment
+/// ("type": "Curve", "coordinateSystem": "LPS", millimetres), named "centreline" for the path
+/// and "segment N" for the others, with control points every `spacing_mm` of arc length (the
+/// ends always kept; Slicer draws a spline through them: at 5 mm it stays within a few tenths of
+/// a millimetre of the 1 mm path on the phantoms' bends). Labels "CL-1", "CL-2", ... along the
+/// path from its start (the rectum on a whole colon). A segment of fewer than 2 points is left
+/// out; `spacing_mm` must be positive and finite (else 5 is used).
+inline std::string centreline_markups_json(const Centreline& c, double spacing_mm = 5.0) {
+  if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) spacing_mm = 5.0;
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("@schema"); j.string(slicer_markups_schema);
+  j.key("markups"); j.array_begin();
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const std::vector<glm::dvec3>& p = c.segments[k].points_mm;
+    if (p.size() < 2) continue;
+    std::vector<glm::dvec3> kept{p.front()};
+    double since = 0;
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      since += glm::length(p[i] - p[i - 1]);
+      if (since >= spacing_mm) kept.push_back(p[i]), since = 0;
+    }
+    kept.push_back(p.back());
+    j.object_begin();
+    j.key("type"); j.string("Curve");
+    j.key("name"); j.string(k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
+    j.key("coordinateSystem"); j.string("LPS");
+    j.key("labelFormat"); j.string(k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
+    j.key("controlPoints"); j.array_begin();
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      const std::string id = std::to_string(i + 1);
+      j.object_begin();
+      j.key("id"); j.string(id);
+      j.key("label"); j.string((k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
+      j.key("position"); j.array_begin(); j.number(kept[i].x); j.number(kept[i].y); j.number(kept[i].z); j.array_end();
+      j.key("positionStatus"); j.string("defined");
+      j.object_end();
+    }
+    j.array_end();
+    j.object_end();
+  }
+  j.array_end();
+  j.object_end();
+  return j.str();
+}
+
 /// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
-/// "arc_length_mm"), for ParaView and 3D Slicer.
-inline std::string centreline_vtp(const Centreline& c) {
+/// "arc_length_mm"), for ParaView and 3D Slicer; binary unless `encoding` asks for text.
+inline std::string centreline_vtp(const Centreline& c, detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   std::vector<glm::dvec3> points;
   std::vector<std::vector<std::uint32_t>> lines;
   detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
@@ -7077,7 +7456,7 @@ inline std::string centreline_vtp(const Centreline& c) {
     }
     lines.push_back(std::move(line));
   }
-  return detail::vtp_document(points, lines, true, {segment, arc});
+  return detail::vtp_document(points, lines, true, {segment, arc}, encoding);
 }
 
 }  // namespace endocast
@@ -7614,16 +7993,22 @@ struct IntensityCheck {
   double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
   double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
   /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
-  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
+  /// there, or when the evidence is too weak to suggest one); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
   double suggested_intercept_shift = 0;
   std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
   [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
 };
 
+/// The fewest voxels whose histogram earns a suggested rescale intercept.
+inline constexpr std::uint64_t min_voxels_for_rescale_advice = 4096;
+
 /// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
 /// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
 /// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
-/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
+/// names the intercept that moves it to -1000, but only with strong evidence: at least
+/// `min_voxels_for_rescale_advice` voxels, the dark population inside -4096..+6144 HU, and the
+/// body's 95th percentile left within -200..3000 HU by the shift; otherwise it says why no advice
+/// is given), none at all is "no air lumen"; with `tagging`, a measurement
 /// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
 /// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
 template <class V>
@@ -7674,11 +8059,29 @@ IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* t
     double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
     if (std::abs(intercept + 1024) <= 100) intercept = -1024;
     else intercept = std::round(intercept / 10) * 10;
-    c.suggested_intercept_shift = intercept - v.rescale().intercept;
-    std::snprintf(buf, sizeof buf,
-                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
-                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
-                  c.air_peak_hu, intercept);
+    const double shift = intercept - v.rescale().intercept;
+    // advice that would corrupt data is worse than none: only a sizeable dark population inside
+    // the histogram's range, whose shift leaves the body's tissue where CT puts it, earns one
+    const double shifted_p95 = c.bright_p95_hu + shift;
+    char why[160] = "";
+    if (seen < min_voxels_for_rescale_advice)
+      std::snprintf(why, sizeof why, "only %llu voxels, too few to tell", static_cast<unsigned long long>(seen));
+    else if (p5 == 0 || median + 1 >= dark_end || median + 1 >= bins)
+      std::snprintf(why, sizeof why, "they lie at the end of any CT range, beyond %.0f HU", c.air_peak_hu < 0 ? lo : lo + bin * bins);
+    else if (!(shifted_p95 > -200 && shifted_p95 < 3000))
+      std::snprintf(why, sizeof why, "moving them to -1000 HU would put the brightest 5 %% at %.0f HU, which is not CT either", shifted_p95);
+    if (why[0] == 0) {
+      c.suggested_intercept_shift = shift;
+      std::snprintf(buf, sizeof buf,
+                    "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
+                    "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
+                    c.air_peak_hu, intercept);
+    } else {
+      std::snprintf(buf, sizeof buf,
+                    "the darkest voxels lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in HU; "
+                    "no rescale is suggested (%s): check the file's data type, rescale slope and intercept",
+                    c.air_peak_hu, why);
+    }
     c.warnings.emplace_back(buf);
   } else if (!dark_population || c.air_share < 0.002) {
     std::snprintf(buf, sizeof buf,
@@ -7775,7 +8178,7 @@ NonFiniteRepair repair_non_finite(Volume<T>& volume) {
       if (std::isinf(d[i])) d[i] = d[i] > 0 ? hi : lo;
     if (r.nan == 0) return r;
     const auto size = volume.size();
-    const std::int64_t nx = size.x, ny = size.y, nz = size.z;
+    const auto nx = std::int64_t(size.x), ny = std::int64_t(size.y), nz = std::int64_t(size.z);
     std::vector<std::pair<std::uint64_t, T>> fills;
     fills.reserve(std::size_t(r.nan));
     for (std::int64_t z = 0; z < nz; ++z)
@@ -8210,6 +8613,309 @@ inline glm::dvec3 up_against_gravity(const glm::dvec3& gravity, const glm::dvec3
 
 }  // namespace endocast
 // ---- end endocast/render/camera.hpp ----
+// ---- begin endocast/render/camera_file.hpp ----
+/// @file camera_file.hpp
+/// @brief A camera as a small JSON file, to reproduce a view: `camera_json` writes
+/// {"frame": "LPS", "eye_mm": [x, y, z], "look": [x, y, z], "up": [x, y, z], "fov_degrees": F,
+/// "lens": "fisheye"|"pinhole"} (world mm; look and up unit vectors, up made orthogonal to look
+/// as the picture uses it); `read_camera_json` reads it back.
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+// ---- begin endocast/detail/json_reader.hpp ----
+// A small strict JSON reader (RFC 8259) for the files endocast itself writes and users edit: a
+// camera, findings. Bounded: at most 64 levels of nesting and the length of the text given; a
+// malformed text is an `Error` naming the file and the byte where it went wrong.
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+
+namespace endocast::detail {
+
+/// One JSON value. Numbers are doubles; object keys are unique (a repeated key is an error:
+/// which one was meant cannot be told).
+struct JsonValue {
+  enum class Kind : std::uint8_t { Null, Boolean, Number, String, Array, Object };
+  Kind kind = Kind::Null;
+  bool boolean = false;
+  double number = 0;
+  std::string string;
+  std::vector<JsonValue> array;
+  std::map<std::string, JsonValue> object;
+
+  /// The member `key` of an object, or nullptr when absent (or when this is no object).
+  [[nodiscard]] const JsonValue* find(const std::string& key) const {
+    if (kind != Kind::Object) return nullptr;
+    const auto it = object.find(key);
+    return it == object.end() ? nullptr : &it->second;
+  }
+};
+
+class JsonReader {
+public:
+  JsonReader(std::string_view text, std::string file) : text_(text), file_(std::move(file)) {}
+
+  /// The one value the whole text holds (whitespace around it allowed).
+  JsonValue document() {
+    JsonValue v = value(0);
+    skip_space();
+    if (at_ != text_.size()) fail("text after the JSON value");
+    return v;
+  }
+
+private:
+  static constexpr int max_depth = 64;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(file_, "JSON: " + what + " at byte " + std::to_string(at_));
+  }
+  void skip_space() {
+    while (at_ < text_.size() && (text_[at_] == ' ' || text_[at_] == '\t' || text_[at_] == '\n' || text_[at_] == '\r')) ++at_;
+  }
+  bool take(std::string_view word) {
+    if (text_.substr(at_, word.size()) != word) return false;
+    at_ += word.size();
+    return true;
+  }
+  JsonValue value(int depth) {
+    if (depth > max_depth) fail("nesting deeper than 64 levels");
+    skip_space();
+    if (at_ >= text_.size()) fail("unexpected end");
+    JsonValue v;
+    const char c = text_[at_];
+    if (c == '{') {
+      v.kind = JsonValue::Kind::Object;
+      ++at_;
+      skip_space();
+      if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
+      for (;;) {
+        skip_space();
+        if (at_ >= text_.size() || text_[at_] != '"') fail("expected a quoted key");
+        std::string k = string_literal();
+        skip_space();
+        if (at_ >= text_.size() || text_[at_] != ':') fail("expected ':' after a key");
+        ++at_;
+        if (v.object.count(k)) fail("the key \"" + k + "\" appears twice");
+        v.object.emplace(std::move(k), value(depth + 1));
+        skip_space();
+        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
+        if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
+        fail("expected ',' or '}' in an object");
+      }
+    }
+    if (c == '[') {
+      v.kind = JsonValue::Kind::Array;
+      ++at_;
+      skip_space();
+      if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
+      for (;;) {
+        v.array.push_back(value(depth + 1));
+        skip_space();
+        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
+        if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
+        fail("expected ',' or ']' in an array");
+      }
+    }
+    if (c == '"') {
+      v.kind = JsonValue::Kind::String;
+      v.string = string_literal();
+      return v;
+    }
+    if (take("true")) return v.kind = JsonValue::Kind::Boolean, v.boolean = true, v;
+    if (take("false")) return v.kind = JsonValue::Kind::Boolean, v;
+    if (take("null")) return v;
+    if (c == '-' || (c >= '0' && c <= '9')) {
+      // JSON's grammar: -? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?
+      const std::size_t start = at_;
+      auto digits = [&] {
+        const std::size_t from = at_;
+        while (at_ < text_.size() && text_[at_] >= '0' && text_[at_] <= '9') ++at_;
+        return at_ > from;
+      };
+      if (text_[at_] == '-') ++at_;
+      if (at_ < text_.size() && text_[at_] == '0') ++at_;
+      else if (!digits()) fail("a malformed number");
+      if (at_ < text_.size() && text_[at_] == '.') {
+        ++at_;
+        if (!digits()) fail("a malformed number");
+      }
+      if (at_ < text_.size() && (text_[at_] == 'e' || text_[at_] == 'E')) {
+        ++at_;
+        if (at_ < text_.size() && (text_[at_] == '+' || text_[at_] == '-')) ++at_;
+        if (!digits()) fail("a malformed number");
+      }
+      const auto [end, ec] = std::from_chars(text_.data() + start, text_.data() + at_, v.number);
+      if (ec != std::errc() || end != text_.data() + at_ || !std::isfinite(v.number)) fail("a number beyond double's range");
+      v.kind = JsonValue::Kind::Number;
+      return v;
+    }
+    fail("unexpected character");
+  }
+  std::string string_literal() {
+    ++at_;  // the opening quote
+    std::string out;
+    while (at_ < text_.size()) {
+      const char c = text_[at_++];
+      if (c == '"') return out;
+      if (static_cast<unsigned char>(c) < 0x20) fail("a control character inside a string");
+      if (c != '\\') {
+        out += c;
+        continue;
+      }
+      if (at_ >= text_.size()) break;
+      const char e = text_[at_++];
+      switch (e) {
+        case '"': out += '"'; break;
+        case '\\': out += '\\'; break;
+        case '/': out += '/'; break;
+        case 'b': out += '\b'; break;
+        case 'f': out += '\f'; break;
+        case 'n': out += '\n'; break;
+        case 'r': out += '\r'; break;
+        case 't': out += '\t'; break;
+        case 'u': {
+          unsigned code = hex4();
+          if (code >= 0xd800 && code <= 0xdbff) {  // a surrogate pair
+            if (!take("\\u")) fail("a lone surrogate in a string");
+            const unsigned low = hex4();
+            if (low < 0xdc00 || low > 0xdfff) fail("a lone surrogate in a string");
+            code = 0x10000 + ((code - 0xd800) << 10) + (low - 0xdc00);
+          } else if (code >= 0xdc00 && code <= 0xdfff) {
+            fail("a lone surrogate in a string");
+          }
+          append_utf8(out, code);
+          break;
+        }
+        default: fail("an unknown escape in a string");
+      }
+    }
+    fail("a string without its closing quote");
+  }
+  unsigned hex4() {
+    if (at_ + 4 > text_.size()) fail("a short \\u escape");
+    unsigned v = 0;
+    for (int i = 0; i < 4; ++i) {
+      const char h = text_[at_++];
+      v <<= 4;
+      if (h >= '0' && h <= '9') v |= unsigned(h - '0');
+      else if (h >= 'a' && h <= 'f') v |= unsigned(h - 'a' + 10);
+      else if (h >= 'A' && h <= 'F') v |= unsigned(h - 'A' + 10);
+      else fail("a malformed \\u escape");
+    }
+    return v;
+  }
+  static void append_utf8(std::string& out, unsigned code) {
+    if (code < 0x80) {
+      out += char(code);
+    } else if (code < 0x800) {
+      out += char(0xc0 | (code >> 6)), out += char(0x80 | (code & 0x3f));
+    } else if (code < 0x10000) {
+      out += char(0xe0 | (code >> 12)), out += char(0x80 | ((code >> 6) & 0x3f)), out += char(0x80 | (code & 0x3f));
+    } else {
+      out += char(0xf0 | (code >> 18)), out += char(0x80 | ((code >> 12) & 0x3f)), out += char(0x80 | ((code >> 6) & 0x3f));
+      out += char(0x80 | (code & 0x3f));
+    }
+  }
+
+  std::string_view text_;
+  std::string file_;
+  std::size_t at_ = 0;
+};
+
+/// Parses `text` as one JSON document; `file` names it in errors.
+inline JsonValue parse_json(std::string_view text, const std::string& file) { return JsonReader(text, file).document(); }
+
+}  // namespace endocast::detail
+// ---- end endocast/detail/json_reader.hpp ----
+
+namespace endocast {
+
+/// The camera as JSON (see the file comment): what the picture used, so that reading it back
+/// renders the same picture.
+inline std::string camera_json(const Camera& c) {
+  const Camera::Basis b = c.basis();
+  detail::JsonWriter j;
+  auto vec = [&](const glm::dvec3& v) { j.array_begin(); j.number(v.x); j.number(v.y); j.number(v.z); j.array_end(); };
+  j.object_begin();
+  j.key("frame"); j.string("LPS");
+  j.key("eye_mm"); vec(c.eye);
+  j.key("look"); vec(b.f);
+  j.key("up"); vec(b.u);
+  j.key("fov_degrees"); j.number(c.fov_degrees);
+  j.key("lens"); j.string(c.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
+  j.object_end();
+  return j.str();
+}
+
+/// Reads a camera written by `camera_json` (or by hand): "eye_mm" and "look" required; "up"
+/// (default: none, `Camera`'s), "fov_degrees" (default 120) and "lens" (default "fisheye")
+/// optional; "frame", when present, must be "LPS". Other keys are ignored. Throws `Error` naming
+/// the file for a missing or unreadable file (over 64 KiB: not a camera), malformed JSON, a
+/// missing or mistyped field, or a camera `Camera::validate` refuses.
+inline Camera read_camera_json(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(name, "no such camera file (or not a regular file)");
+  if (std::filesystem::file_size(path, ec) > (1u << 16) || ec) throw Error(name, "larger than 64 KiB: not a camera file");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw Error(name, "cannot be read");
+  const detail::JsonValue doc = detail::parse_json(text.str(), name);
+  if (doc.kind != detail::JsonValue::Kind::Object) throw Error(name, "a camera file holds one JSON object");
+  auto vec = [&](const char* key, bool required, glm::dvec3 fallback) {
+    const detail::JsonValue* v = doc.find(key);
+    if (!v) {
+      if (required) throw Error(name, std::string("the camera needs \"") + key + "\": [x, y, z]");
+      return fallback;
+    }
+    if (v->kind != detail::JsonValue::Kind::Array || v->array.size() != 3)
+      throw Error(name, std::string("\"") + key + "\" must be an array of 3 numbers");
+    glm::dvec3 out;
+    for (int i = 0; i < 3; ++i) {
+      if (v->array[std::size_t(i)].kind != detail::JsonValue::Kind::Number)
+        throw Error(name, std::string("\"") + key + "\" must be an array of 3 numbers");
+      out[i] = v->array[std::size_t(i)].number;
+    }
+    return out;
+  };
+  if (const detail::JsonValue* frame = doc.find("frame"))
+    if (frame->kind != detail::JsonValue::Kind::String || frame->string != "LPS")
+      throw Error(name, "\"frame\" must be \"LPS\" (endocast's world frame)");
+  Camera c;
+  c.eye = vec("eye_mm", true, {});
+  c.direction = vec("look", true, {});
+  c.up = vec("up", false, c.up);
+  if (const detail::JsonValue* fov = doc.find("fov_degrees")) {
+    if (fov->kind != detail::JsonValue::Kind::Number) throw Error(name, "\"fov_degrees\" must be a number");
+    c.fov_degrees = fov->number;
+  }
+  if (const detail::JsonValue* lens = doc.find("lens")) {
+    if (lens->kind != detail::JsonValue::Kind::String || (lens->string != "fisheye" && lens->string != "pinhole"))
+      throw Error(name, "\"lens\" must be \"fisheye\" or \"pinhole\"");
+    c.model = lens->string == "pinhole" ? Camera::Model::Pinhole : Camera::Model::Fisheye;
+  }
+  try {
+    c.validate();
+  } catch (const Error& e) {
+    throw Error(name, e.reason());
+  }
+  return c;
+}
+
+}  // namespace endocast
+// ---- end endocast/render/camera_file.hpp ----
 // ---- begin endocast/render/cleansing_renderer.hpp ----
 /// @file cleansing_renderer.hpp
 /// @brief The paper's cleansing ray program on the CPU (sections 3.1-3.4 of Russ et al. 2010):
@@ -10052,8 +10758,12 @@ void main() {
 
 // ---- begin endocast/render/slice.hpp ----
 /// @file slice.hpp
-/// @brief Axis-aligned slices of a volume as 8-bit pictures with a window/level in HU.
+/// @brief Slices of a volume as 8-bit pictures with a window/level in HU: along an index axis
+/// (`slice_image`), or in a patient plane, axial, coronal or sagittal, in the radiological
+/// convention with orientation letters (`plane_image`), whatever order the file stores the
+/// slices in.
 ///
+/// Index-axis slices:
 /// Pixels are square in millimetres (the smaller in-plane spacing; bilinear resampling), and
 /// the picture is oriented so that +y (against the default gravity) points up:
 /// axis z shows x across and y up; axis x shows z across and y up; axis y shows x across and
@@ -10064,6 +10774,8 @@ void main() {
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <glm/geometric.hpp>
 
 
 namespace endocast {
@@ -10120,6 +10832,157 @@ Image8 slice_image(const V& volume, Axis axis, std::uint64_t index, double windo
     }
   }
   return img;
+}
+
+/// A patient plane.
+enum class Plane : std::uint8_t { Axial, Coronal, Sagittal };
+
+namespace detail {
+
+// The radiological convention, in LPS: the screen's right and down as world directions.
+// Axial: seen from the feet, the patient's right on the left, anterior up. Coronal: seen from
+// the front, the patient's right on the left, superior up. Sagittal: seen from the patient's
+// left, anterior on the left, superior up.
+inline void plane_axes(Plane plane, glm::dvec3& right, glm::dvec3& down) {
+  switch (plane) {
+    case Plane::Axial: right = {1, 0, 0}, down = {0, 1, 0}; return;
+    case Plane::Coronal: right = {1, 0, 0}, down = {0, 0, -1}; return;
+    case Plane::Sagittal: right = {0, 1, 0}, down = {0, 0, -1}; return;
+  }
+}
+
+// The letter of the side a world direction points to (L, P, S for +x, +y, +z).
+inline char side_letter(const glm::dvec3& d) {
+  const int a = std::abs(d.x) >= std::abs(d.y) && std::abs(d.x) >= std::abs(d.z) ? 0 : std::abs(d.y) >= std::abs(d.z) ? 1 : 2;
+  static constexpr char plus[] = {'L', 'P', 'S'}, minus[] = {'R', 'A', 'I'};
+  return d[a] > 0 ? plus[a] : minus[a];
+}
+
+// 5 x 7 glyphs of the six orientation letters, one row per byte (bit 4 the leftmost pixel).
+inline const std::uint8_t* letter_glyph(char c) {
+  static constexpr std::uint8_t L[7] = {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1f};
+  static constexpr std::uint8_t R[7] = {0x1e, 0x11, 0x11, 0x1e, 0x14, 0x12, 0x11};
+  static constexpr std::uint8_t A[7] = {0x0e, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11};
+  static constexpr std::uint8_t P[7] = {0x1e, 0x11, 0x11, 0x1e, 0x10, 0x10, 0x10};
+  static constexpr std::uint8_t S[7] = {0x0f, 0x10, 0x10, 0x0e, 0x01, 0x01, 0x1e};
+  static constexpr std::uint8_t I[7] = {0x0e, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e};
+  switch (c) {
+    case 'L': return L;
+    case 'R': return R;
+    case 'A': return A;
+    case 'P': return P;
+    case 'S': return S;
+    default: return I;
+  }
+}
+
+// Draws `c` with its top-left corner at (x0, y0), `scale` pixels per glyph pixel: white on a
+// black outline one glyph pixel wide, so that it reads on bright bone and on black air alike.
+inline void draw_letter(Image8& img, char c, int x0, int y0, int scale) {
+  const std::uint8_t* g = letter_glyph(c);
+  auto on = [g](int gx, int gy) { return gx >= 0 && gx < 5 && gy >= 0 && gy < 7 && (g[gy] >> (4 - gx) & 1); };
+  for (int gy = -1; gy <= 7; ++gy)
+    for (int gx = -1; gx <= 5; ++gx) {
+      bool near = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) near = near || on(gx + dx, gy + dy);
+      if (!near) continue;
+      const std::uint8_t value = on(gx, gy) ? 255 : 0;
+      for (int py = 0; py < scale; ++py)
+        for (int px = 0; px < scale; ++px) {
+          const int x = x0 + gx * scale + px, y = y0 + gy * scale + py;
+          if (x >= 0 && y >= 0 && x < int(img.width) && y < int(img.height))
+            img.pixels[std::size_t(y) * img.width + std::size_t(x)] = value;
+        }
+    }
+}
+
+}  // namespace detail
+
+/// What `plane_image` drew: the picture, its pixel size, and the letters at its left, right,
+/// top and bottom edges (the side of the patient each edge faces: "R", "L", "A", ...).
+struct PlaneImage {
+  Image8 image;
+  double pixel_mm = 0;
+  char left = 0, right = 0, top = 0, bottom = 0;
+};
+
+/// The `plane` (axial, coronal, sagittal: LPS world axes) through the world point `at_mm`, in
+/// the radiological convention (axial and coronal show the patient's right on the picture's
+/// left; sagittal shows anterior on the left; superior is up), covering the volume's whole
+/// extent in that plane, `pixel_mm` per pixel (default, 0: the smallest spacing), trilinear in
+/// the stored values, mapped through a window of `window` HU centred at `level` HU. Outside the
+/// volume, and where a NaN voxel is used, black. The side letters are drawn at the middle of
+/// each edge (`letters`). The volume's world is taken as LPS (a file without orientation: as
+/// the readers take it). Throws `Error` for a window that is not positive, a point or pixel
+/// that is not finite, a picture over 8192 pixels a side, or a point whose plane misses the
+/// volume.
+template <class V>
+PlaneImage plane_image(const V& volume, Plane plane, const glm::dvec3& at_mm, double window, double level,
+                       double pixel_mm = 0, bool letters = true) {
+  const auto v = const_view(volume);
+  const Geometry& g = v.geometry();
+  if (!(window > 0) || !std::isfinite(level)) throw Error("", "window must be > 0 and level finite");
+  if (!std::isfinite(at_mm.x) || !std::isfinite(at_mm.y) || !std::isfinite(at_mm.z)) throw Error("", "the slice's point is not finite");
+  if (pixel_mm == 0) pixel_mm = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+  if (!(pixel_mm > 0) || !std::isfinite(pixel_mm)) throw Error("", "the pixel size must be positive");
+  glm::dvec3 right, down;
+  detail::plane_axes(plane, right, down);
+  const glm::dvec3 normal = glm::cross(right, down);
+  // the extent of the volume's corners along the picture's axes, and whether the plane meets it
+  double lo_r = 1e300, hi_r = -1e300, lo_d = 1e300, hi_d = -1e300, lo_n = 1e300, hi_n = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 corner = g.index_to_world({c & 1 ? double(g.size.x) - 1 : 0.0, c & 2 ? double(g.size.y) - 1 : 0.0,
+                                                c & 4 ? double(g.size.z) - 1 : 0.0});
+    lo_r = std::min(lo_r, glm::dot(corner, right)), hi_r = std::max(hi_r, glm::dot(corner, right));
+    lo_d = std::min(lo_d, glm::dot(corner, down)), hi_d = std::max(hi_d, glm::dot(corner, down));
+    lo_n = std::min(lo_n, glm::dot(corner, normal)), hi_n = std::max(hi_n, glm::dot(corner, normal));
+  }
+  const double depth = glm::dot(at_mm, normal);
+  if (depth < lo_n - 1e-9 || depth > hi_n + 1e-9) throw Error("", "the slice's point lies outside the volume");
+  const double w_px = std::floor((hi_r - lo_r) / pixel_mm) + 1, h_px = std::floor((hi_d - lo_d) / pixel_mm) + 1;
+  if (w_px > 8192 || h_px > 8192) throw Error("", "the slice would be over 8192 pixels a side: give a larger pixel size");
+  const auto w = static_cast<std::uint32_t>(w_px), h = static_cast<std::uint32_t>(h_px);
+  PlaneImage out;
+  out.pixel_mm = pixel_mm;
+  out.image = Image8{w, h, 1, std::vector<std::uint8_t>(std::size_t(w) * h, 0)};
+  const Rescale r = v.rescale();
+  const glm::dvec3 origin = right * lo_r + down * lo_d + normal * depth;
+  for (std::uint32_t row = 0; row < h; ++row)
+    for (std::uint32_t col = 0; col < w; ++col) {
+      const glm::dvec3 world = origin + right * (double(col) * pixel_mm) + down * (double(row) * pixel_mm);
+      const glm::dvec3 f = g.world_to_index(world);
+      if (!g.contains_index(f)) continue;
+      std::uint64_t i0[3], i1[3];
+      double b[3];
+      for (int a = 0; a < 3; ++a) {
+        const double c = std::clamp(f[a], 0.0, double(g.size[a]) - 1);
+        i0[a] = static_cast<std::uint64_t>(c);
+        i1[a] = std::min<std::uint64_t>(i0[a] + 1, g.size[a] - 1);
+        b[a] = c - double(i0[a]);
+      }
+      double value = 0;
+      for (int k = 0; k < 8; ++k) {
+        const double weight = (k & 1 ? b[0] : 1 - b[0]) * (k & 2 ? b[1] : 1 - b[1]) * (k & 4 ? b[2] : 1 - b[2]);
+        if (weight == 0) continue;  // a NaN beside the point but out of the stencil stays out
+        value += weight * double(v(k & 1 ? i1[0] : i0[0], k & 2 ? i1[1] : i0[1], k & 4 ? i1[2] : i0[2]));
+      }
+      const double hu = r.to_hu(value);
+      const double grey = std::isfinite(hu) ? std::clamp((hu - (level - 0.5 * window)) / window, 0.0, 1.0) : 0.0;
+      out.image.pixels[std::size_t(row) * w + col] = static_cast<std::uint8_t>(std::lround(grey * 255.0));
+    }
+  out.left = detail::side_letter(-right), out.right = detail::side_letter(right);
+  out.top = detail::side_letter(-down), out.bottom = detail::side_letter(down);
+  if (letters) {
+    const int scale = std::max(1, int(std::min(w, h)) / 120), lw = 7 * scale, lh = 9 * scale;  // a glyph with its outline
+    if (int(w) >= 3 * lw && int(h) >= 3 * lh) {
+      detail::draw_letter(out.image, out.left, scale, int(h) / 2 - lh / 2, scale);
+      detail::draw_letter(out.image, out.right, int(w) - lw, int(h) / 2 - lh / 2, scale);
+      detail::draw_letter(out.image, out.top, int(w) / 2 - lw / 2, scale, scale);
+      detail::draw_letter(out.image, out.bottom, int(w) / 2 - lw / 2, int(h) - lh, scale);
+    }
+  }
+  return out;
 }
 
 }  // namespace endocast
@@ -11317,20 +12180,20 @@ inline std::string coverage_json(const CoverageResult& r, const CoverageParams& 
 
 /// The wall as VTK XML PolyData with point arrays Normals, `seen` (the SeenBy bits: 0 unseen, 1
 /// antegrade, 2 retrograde, 4 on a visit, 8 by the reader in the viewer, summed), `area_mm2` and
-/// `wall` (0 air, 1 under fluid).
-inline std::string coverage_vtp(const WallCoverage& c) {
+/// `wall` (0 air, 1 under fluid); binary unless `encoding` asks for text.
+inline std::string coverage_vtp(const WallCoverage& c, detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   const WallMesh& w = c.mesh();
   std::vector<glm::dvec3> points(w.positions.begin(), w.positions.end());
   std::vector<std::vector<std::uint32_t>> polys;
   polys.reserve(w.triangles.size());
   for (const glm::uvec3& t : w.triangles) polys.push_back({t.x, t.y, t.z});
-  detail::VtpArray normals{"Normals", "Float32", 3, {}}, seen{"seen", "UInt8", 1, {}}, area{"area_mm2", "Float32", 1, {}},
-      wall{"wall", "UInt8", 1, {}};
+  detail::VtpArray normals{"Normals", "Float32", 3, {}}, seen{"seen", "Int8", 1, {}}, area{"area_mm2", "Float32", 1, {}},
+      wall{"wall", "Int8", 1, {}};
   for (std::size_t i = 0; i < w.positions.size(); ++i) {
     for (int a = 0; a < 3; ++a) normals.values.push_back(double(w.normals[i][a]));
     seen.values.push_back(double(c.seen()[i])), area.values.push_back(c.vertex_area_mm2()[i]), wall.values.push_back(double(w.wall[i]));
   }
-  return detail::vtp_document(points, polys, false, {normals, seen, area, wall});
+  return detail::vtp_document(points, polys, false, {normals, seen, area, wall}, encoding);
 }
 
 }  // namespace endocast
@@ -13562,7 +14425,8 @@ inline std::string Phantom::ground_truth_json() const {
   j.object_begin();
   j.key("format"); j.string("endocast-phantom-ground-truth");
   j.key("version"); j.number(1);
-  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); stored uint16 = HU + 1024");
+  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); voxels in HU (Phantom::generate holds uint16 with "
+           "rescale intercept -1024; `endocast phantom --out` writes int16 HU)");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
   j.key("spacing"); vec(P.spacing);
@@ -13735,10 +14599,7 @@ inline std::string Phantom::ground_truth_json() const {
 }
 
 inline void Phantom::write_ground_truth_json(const std::filesystem::path& path) const {
-  detail::AtomicOutputFile out(path);
-  out.write(ground_truth_json());
-  out.write("\n");
-  out.commit();
+  detail::write_text_file(path, ground_truth_json() + "\n");
 }
 
 }  // namespace endocast

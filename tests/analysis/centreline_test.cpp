@@ -148,7 +148,7 @@ TEST(Centreline, SegmentsSeedOutsideAirAndDegenerateVolumes) {
   ASSERT_EQ(both.segments.size(), 2u) << both.note;
   EXPECT_GT(both.segments[0].length_mm, both.segments[1].length_mm);
   for (const glm::dvec3& x : both.segments[1].points_mm) EXPECT_LT(glm::length(glm::dvec2(x.x - 55, x.y - 55)), 1.0);
-  EXPECT_NE(both.note.find("1 air components at the side faces (outside air)"), std::string::npos) << both.note;
+  EXPECT_NE(both.note.find("1 air component at the side faces (outside air)"), std::string::npos) << both.note;
   CentrelineParams seeded;
   seeded.seed = glm::dvec3(54, 56, 40);
   const Centreline one = find_centreline(two, seeded);

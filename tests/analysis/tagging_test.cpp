@@ -199,6 +199,29 @@ TEST(IntensityCheck, FindsTheOffsetOfAScanStoredWithoutRescale) {
   const IntensityCheck h = std::visit([](const auto& x) { return check_ct_intensities(x); }, head);
   ASSERT_FALSE(h.looks_like_ct());
   EXPECT_NE(h.warnings[0].find("not near -1000 HU"), std::string::npos) << h.warnings[0];
+  // advice that would corrupt data is not given: a tiny volume (too few voxels), a dark population
+  // beyond the CT range (clamped at its end), or one whose shift would leave the tissue far from CT
+  auto offset_volume = [](glm::uvec3 size, float dark, float bright) {
+    Geometry gg;
+    gg.size = size;
+    Volume<float> w(gg, bright);
+    for (std::uint64_t i = 0; i < w.voxel_count(); i += 3) w.data()[i] = dark;
+    return w;
+  };
+  for (const auto& [w, reason] : {std::pair{offset_volume({8, 8, 8}, -3000.0f, 40.0f), "too few"},
+                                  std::pair{offset_volume({20, 20, 20}, -30000.0f, 40.0f), "end of any CT range"},
+                                  std::pair{offset_volume({20, 20, 20}, 1000.0f, 6000.0f), "brightest 5 %"}}) {
+    const IntensityCheck weak = check_ct_intensities(w);
+    ASSERT_EQ(weak.warnings.size(), 1u);
+    EXPECT_EQ(weak.suggested_intercept_shift, 0.0);
+    EXPECT_EQ(weak.warnings[0].find("--rescale-intercept"), std::string::npos) << weak.warnings[0];
+    EXPECT_NE(weak.warnings[0].find("no rescale is suggested"), std::string::npos) << weak.warnings[0];
+    EXPECT_NE(weak.warnings[0].find(reason), std::string::npos) << weak.warnings[0];
+  }
+  // the same offset as a sizeable volume: the evidence is strong and the advice given
+  const IntensityCheck strong = check_ct_intensities(offset_volume({20, 20, 20}, 24.0f, 1064.0f));
+  ASSERT_EQ(strong.warnings.size(), 1u);
+  EXPECT_NE(strong.warnings[0].find("--rescale-intercept -1024"), std::string::npos) << strong.warnings[0];
   // soft tissue only: no air lumen; all NaN: nothing to look at
   Geometry g;
   g.size = {20, 20, 20};

@@ -7,6 +7,16 @@ file(MAKE_DIRECTORY ${out})
 function(cli_test name status pattern)
   add_test(NAME cli.${name} COMMAND ${expect} ${status} ${pattern} ${ARGN})
 endfunction()
+# NAME.py TOOL OUT_DIR [VIEWER]: a script that tries the viewer as well where this build has one
+function(cli_script_with_viewer name dir)
+  set(command /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py ${tool} ${out}/${dir})
+  if(TARGET endocast_viewer)
+    add_test(NAME cli.${name} COMMAND ${command} $<TARGET_FILE:endocast_viewer>)
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")  # Mesa's allocations
+  else()
+    add_test(NAME cli.${name} COMMAND ${command})
+  endif()
+endfunction()
 
 cli_test(version 0 "^endocast [0-9]+\\.[0-9]+\\.[0-9]+" ${tool} --version)
 cli_test(help 0 "Commands:" ${tool} --help)
@@ -33,8 +43,31 @@ cli_test(phantom_info 0 "96 x 96 x 128 voxels.*" ${tool} info ${out}/p.nhdr)
 cli_test(phantom_json 0 "^ok" python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ground_truth.py ${out}/p.json 8)
 cli_test(slice_file 0 "wrote .*s.png: y slice" ${tool} slice ${out}/p.nhdr --axis y --at 70,60,90 --out ${out}/s.png)
 cli_test(slice_outside 2 "--at lies outside" ${tool} slice ${out}/p.nhdr --axis y --at 70,-60,90 --out ${out}/t.png)
+# issue 29: NIfTI out, read back in the same LPS frame (the info line with the extent matches)
+cli_test(convert_nifti 0 "wrote .*p.nii.gz from .*p.nhdr [(]int16 HU[)]" ${tool} convert ${out}/p.nhdr ${out}/p.nii.gz)
+cli_test(convert_nifti_info 0 "direction +[(]1, 0, 0[)] [(]0, -1, 0[)] [(]0, 0, 1[)]" ${tool} info ${out}/p.nii.gz)
+cli_test(convert_nifti_compress 1 "a compressed NIfTI file is named .nii.gz" ${tool} convert ${out}/p.nhdr ${out}/p.nii --compress)
+# issue 29: export-mesh finds the lumen of a file itself (no --seed), or says there is none
+if(ENDOCAST_HAVE_OPENMESH)
+  cli_test(export_mesh_finds_lumen 0 "lumen: 1 centreline segment, [0-9]+ mm, as seeds"
+           ${tool} export-mesh ${out}/p.nhdr ${out}/p_wall.ply)
+  cli_test(export_mesh_no_lumen 1 "no colon lumen found to mesh .*give a point in the lumen with --seed"
+           ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/head_wall.ply)
+  set_tests_properties(cli.export_mesh_finds_lumen PROPERTIES FIXTURES_REQUIRED phantom_files)
+endif()
 set_tests_properties(cli.phantom_write PROPERTIES FIXTURES_SETUP phantom_files)
-set_tests_properties(cli.phantom_info cli.phantom_json cli.slice_file cli.slice_outside
+set_tests_properties(cli.convert_nifti PROPERTIES FIXTURES_REQUIRED phantom_files FIXTURES_SETUP nifti_file)
+set_tests_properties(cli.convert_nifti_info PROPERTIES FIXTURES_REQUIRED nifti_file)
+# issue 29: slices in patient planes, the radiological convention, whatever the storage order
+cli_test(slice_plane 0 "sagittal slice of .*p.nhdr through [(].*[)] mm LPS, .* A on the left, P on the right, S up"
+         ${tool} slice ${out}/p.nhdr --plane sagittal --out ${out}/sagittal.png)
+cli_test(slice_plane_axial 0 "axial slice .* R on the left, L on the right, A up" ${tool} slice ${out}/p.nhdr --plane axial --out ${out}/axial.png)
+cli_test(slice_plane_and_axis 2 "--plane is a patient plane: not with --axis or --index"
+         ${tool} slice ${out}/p.nhdr --plane axial --axis z --out ${out}/x.png)
+cli_test(slice_plane_outside 2 "--at: the slice's point lies outside the volume"
+         ${tool} slice ${out}/p.nhdr --plane axial --at 0,0,5000 --out ${out}/x.png)
+set_tests_properties(cli.phantom_info cli.phantom_json cli.slice_file cli.slice_outside cli.convert_nifti_compress
+                     cli.slice_plane cli.slice_plane_axial cli.slice_plane_and_axis cli.slice_plane_outside
                      PROPERTIES FIXTURES_REQUIRED phantom_files)
 
 # the tools that define the formats read what endocast writes, and endocast reads what they write
@@ -68,7 +101,6 @@ if(ENDOCAST_HAVE_OPENMESH)
            ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.ply --binary)
   cli_test(export_mesh_obj 0 "wrote .*wall.obj" ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.obj)
   cli_test(export_mesh_bad_format 1 "unknown mesh format" ${tool} export-mesh --phantom --phantom-size 96x96x128 --spacing 1.5 ${out}/wall.vtk)
-  cli_test(export_mesh_needs_seed 2 "--seed" ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply)
   cli_test(export_mesh_seed_in_tissue 1 "seed point lies in tissue"
            ${tool} export-mesh ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr ${out}/h.ply --seed 100,100,70 --iso 500 --second-iso 3000)
   add_test(NAME cli.vtk_reads_meshes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_reads_meshes.py
@@ -110,6 +142,10 @@ cli_test(centreline_no_lumen 1 "no colon lumen found" ${tool} centreline --phant
          --air -2000 --fluid 5000 --out ${out}/none.json)
 cli_test(bad_patient_position 2 "--patient-position must be supine, prone" ${tool} render --phantom --phantom-size 96x96x128
          --spacing 1.5 --patient-position upside-down --out-dir ${out}/render_bad)
+# issue 29: a view comes back from its camera file
+cli_script_with_viewer(camera_round_trip camera)
+# issue 29: the centreline as a Slicer Markups curve
+add_test(NAME cli.centreline_markups COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/centreline_markups.py ${tool} ${out}/markups)
 cli_test(help_centreline 0 "Usage: endocast centreline" ${tool} centreline --help)
 # issue 29: without --up the camera's up is against gravity: fluid at the bottom of the picture
 add_test(NAME cli.up_against_gravity COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/up_against_gravity.py ${tool} ${out}/up)
@@ -132,6 +168,8 @@ cli_test(render_no_surface 0 "no ray met a surface [(]first threshold 3000 HU, s
 # issue 28: numbers in messages as short as they read back (1e300 had 301 digits)
 cli_test(render_eye_far_outside 1 "the eye [(]1e[+]300, 0, 0[)] mm lies outside the volume"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --eye 1e300,0,0 --look 0,0,1 --size-px 8x8 --out-dir ${out}/render_far)
+# issue 28: messages safe for the terminal and short, and a write cut by ulimit -f reported
+cli_script_with_viewer(hostile_messages hostile)
 # issue 28: non-finite voxels never reach a statistic, a decision or a mesh
 if(ENDOCAST_HAVE_OPENMESH)
   add_test(NAME cli.non_finite_voxels COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/non_finite_voxels.py ${tool} ${out}/non_finite)

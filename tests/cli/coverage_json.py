@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """coverage_json.py ENDOCAST OUT_DIR: `endocast coverage` writes the JSON the issue asks for
 (frame, seen shares, unseen patches with centroid, area, arc length and fluid) and a .vtp wall
-whose `seen` array agrees with the shares; both ways see more than either, the visits more
+(as text: --ascii) whose `seen` array agrees with the shares; both ways see more than either, the visits more
 still; the patches are ordered largest first and none of the listed ones is below --list-area."""
 import json
 import pathlib
@@ -15,7 +15,7 @@ def main(tool, out):
     out.mkdir(parents=True, exist_ok=True)
     js, vtp = out / "coverage.json", out / "coverage.vtp"
     run = subprocess.run([tool, "coverage", "--phantom", "--phantom-size", "96x96x128", "--spacing", "1.5", "--size-px", "48x48",
-                          "--step", "5", "--list-area", "5", "--out", str(js), "--vtp", str(vtp)],
+                          "--step", "5", "--list-area", "5", "--out", str(js), "--vtp", str(vtp), "--ascii"],
                          capture_output=True, text=True, timeout=600)
     print(run.stdout)
     if run.returncode != 0:

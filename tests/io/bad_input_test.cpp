@@ -248,6 +248,18 @@ TEST(BadInput, SpacingAndRescaleOutsidePhysicalRanges) {
   write_file(dir / "scale.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_FLOAT\nEndocastRescaleSlope = 1e300\n"
                                 "ElementDataFile = LOCAL\n" + std::string(4, '\0'));
   expect_read_error(dir / "scale.mha", "infinite HU");
+  // an origin no scanner frame holds (1e308 overflows the first world coordinate computed from it),
+  // printed short (issue 28: it was accepted)
+  write_file(dir / "far.nrrd", nrrd_head + "sizes: 1 1 1\nspace: LPS\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
+                               "space origin: (1e308,0,0)\n\n\x01\x02");
+  expect_read_error(dir / "far.nrrd", "origin 1e+308 mm along axis 0 is outside the physical range -1e+06 to 1e+06 mm");
+  write_file(dir / "far.mha", "NDims = 3\nDimSize = 1 1 1\nOffset = 0 -2e6 0\nElementType = MET_UCHAR\n"
+                              "ElementDataFile = LOCAL\n\x01");
+  expect_read_error(dir / "far.mha", "origin -2e+06 mm along axis 1 is outside the physical range");
+  // a rescale's numbers printed short too
+  write_file(dir / "scale16.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nencoding: raw\nendian: little\nsizes: 1 1 1\n"
+                                   "endocast_rescale_slope:=1e305\n\n\x01\x02");
+  expect_read_error(dir / "scale16.nrrd", "rescale slope 1e+305 and intercept 0 map the voxel type's range to infinite HU");
   // a volume made in memory with such a spacing is refused by the renderer too
   Geometry g;
   g.size = {4, 4, 4};
@@ -284,6 +296,25 @@ TEST(BadInput, ControlBytesInMessagesAreEscaped) {
   }
   const Error multi("f", "line one\nline two\tand a tab");
   EXPECT_STREQ(multi.what(), "f: line one\nline two\tand a tab");
+}
+
+TEST(Printable, ControlsAndBrokenUtf8AreEscapedValidUtf8Kept) {
+  using detail::printable;
+  EXPECT_EQ(printable("plain, caf\xc3\xa9, \xe2\x80\x93, \xf0\x9f\x98\x80"), "plain, caf\xc3\xa9, \xe2\x80\x93, \xf0\x9f\x98\x80");
+  EXPECT_EQ(printable(std::string("a\0b\x1b[2J\x7f", 8)), "a\\x00b\\x1b[2J\\x7f");
+  EXPECT_EQ(printable("tab\tline\n"), "tab\tline\n");
+  EXPECT_EQ(printable("line\n", std::string::npos, false), "line\\x0a");
+  EXPECT_EQ(printable("\x9b" "31m"), "\\x9b31m");              // a raw C1 byte: not UTF-8
+  EXPECT_EQ(printable("\xc2\x9b" "31m"), "\\xc2\\x9b31m");  // U+009B, CSI, as UTF-8
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");           // an overlong '/'
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a UTF-16 surrogate
+  EXPECT_EQ(printable("\xe2\x80"), "\\xe2\\x80");           // cut short
+  // long text is cut at a character boundary and says how much is left
+  EXPECT_EQ(printable(std::string(100000, 'x'), 10), "xxxxxxxxxx... (99990 more bytes)");
+  EXPECT_EQ(printable("\xc3\xa9\xc3\xa9\xc3\xa9", 3), "\xc3\xa9\xc3\xa9... (2 more bytes)");  // never half a character
+  // printable text stays as it is: escaping twice changes nothing
+  const std::string once = printable(std::string("\x1b\0\xff", 3));
+  EXPECT_EQ(printable(once), once);
 }
 
 TEST(BadInput, DataFilesOutsideTheHeadersFolderNeedPermission) {

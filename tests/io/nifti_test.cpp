@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -761,5 +763,169 @@ TEST(Nifti, EveryDamagedHeaderByteGivesAVolumeOrAnError) {
         }
       }
     EXPECT_GT(errors, 0);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The writer (issue 29): what endocast writes, endocast and VTK read back in the same place.
+
+namespace {
+
+template <class T>
+class NiftiWrite : public ::testing::Test {};
+using WrittenTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
+TYPED_TEST_SUITE(NiftiWrite, WrittenTypes, endocast::test::VoxelTypeNames);
+
+/// The geometry read back within float32's rounding of the sform (6e-8 of each coordinate).
+void expect_same_geometry(const Geometry& a, const Geometry& b, double tol = 1e-5) {
+  EXPECT_EQ(a.size, b.size);
+  EXPECT_EQ(b.space, lps_space);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a.spacing[i], b.spacing[i], tol * a.spacing[i]) << "spacing " << i;
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(a.direction[i][j], b.direction[i][j], tol) << "direction " << i << j;
+  }
+  expect_vec_near(a.origin, b.origin, tol * 300, "origin");
+}
+
+std::string file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TYPED_TEST(NiftiWrite, ReadsBackTheVoxelsRescaleAndGeometryFromSformAndQform) {
+  using T = TypeParam;
+  const auto dir = temp_dir();
+  const Volume<T> v = sample_volume<T>();
+  for (const char* name : {"w.nii", "w.nii.gz"}) {
+    if (std::string(name) == "w.nii.gz" && !detail::zlib_available) continue;
+    SCOPED_TRACE(name);
+    write_volume(dir / name, v);
+    const AnyVolume back = read_volume(dir / name);
+    ASSERT_TRUE(std::holds_alternative<Volume<T>>(back)) << "voxel type changed";
+    const auto& b = std::get<Volume<T>>(back);
+    EXPECT_EQ(std::memcmp(v.data(), b.data(), v.voxel_count() * sizeof(T)), 0) << "voxels differ";
+    EXPECT_EQ(v.rescale(), b.rescale());
+    expect_same_geometry(v.geometry(), b.geometry());
+    const NiftiHeader h = read_nifti_header(dir / name);
+    EXPECT_EQ(h.transform, "sform");
+    EXPECT_EQ(h.compressed, std::string(name) == "w.nii.gz");
+  }
+  // the qform alone (sform_code set to 0) places every voxel where the sform does
+  std::string bytes = file_bytes(dir / "w.nii");
+  bytes[254] = bytes[255] = 0;
+  write_file(dir / "q.nii", bytes);
+  const NiftiHeader q = read_nifti_header(dir / "q.nii");
+  EXPECT_EQ(q.transform, "qform");
+  expect_same_geometry(v.geometry(), q.geometry);
+}
+
+TEST(NiftiWrite, HeaderFieldsAreTheStandardsForAnAxialLpsVolume) {
+  // LPS identity, origin (10, 20, 30): RAS srow_x = (-0.7, 0, 0, -10), srow_y = (0, -0.8, 0, -20),
+  // srow_z = (0, 0, 1.5, 30); the rotation diag(-1, -1, 1) is the quaternion (b, c, d) = (0, 0, 1)
+  Geometry g;
+  g.size = {4, 3, 2};
+  g.spacing = {0.7, 0.8, 1.5};
+  g.origin = {10, 20, 30};
+  g.space = lps_space;
+  const Volume<std::int16_t> v(g, std::int16_t(-1000));
+  const auto path = temp_dir() / "axial.nii";
+  write_nifti(path, v);
+  const std::string b = file_bytes(path);
+  ASSERT_EQ(b.size(), 352u + 24 * 2);
+  auto f = [&](std::size_t at) { float x; std::memcpy(&x, b.data() + at, 4); return double(x); };
+  auto i16 = [&](std::size_t at) { std::int16_t x; std::memcpy(&x, b.data() + at, 2); return int(x); };
+  std::int32_t sizeof_hdr = 0;
+  std::memcpy(&sizeof_hdr, b.data(), 4);
+  EXPECT_EQ(sizeof_hdr, 348);
+  EXPECT_EQ(b.substr(344, 4), std::string("n+1\0", 4));
+  EXPECT_EQ(i16(40), 3);
+  EXPECT_EQ(i16(42), 4);
+  EXPECT_EQ(i16(44), 3);
+  EXPECT_EQ(i16(46), 2);
+  EXPECT_EQ(i16(70), 4);
+  EXPECT_EQ(i16(72), 16);  // int16
+  EXPECT_EQ(f(108), 352.0);
+  EXPECT_EQ(f(112), 0.0);  // no rescale: "none"
+  EXPECT_EQ(int(b[123]), 2);  // millimetres
+  EXPECT_EQ(i16(252), 1);
+  EXPECT_EQ(i16(254), 1);
+  const double srow[12] = {-0.7, 0, 0, -10, 0, -0.8, 0, -20, 0, 0, 1.5, 30};
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_NEAR(f(280 + 4 * k), srow[k], 1e-6) << "srow " << k;
+  EXPECT_NEAR(f(256), 0, 1e-7);
+  EXPECT_NEAR(f(260), 0, 1e-7);
+  EXPECT_NEAR(f(264), 1, 1e-7);
+  EXPECT_NEAR(f(268), -10, 1e-6);
+  EXPECT_NEAR(f(272), -20, 1e-6);
+  EXPECT_NEAR(f(276), 30, 1e-6);
+  EXPECT_EQ(f(76), 1.0);  // qfac
+}
+
+TEST(NiftiWrite, ReflectionsShearsAndTheDefaultFrame) {
+  const auto dir = temp_dir();
+  // a reflection (a left-handed index frame, as a DICOM series stored feet first): qfac -1
+  Geometry g = awkward_geometry();
+  g.direction[2] = -g.direction[2];
+  write_nifti(dir / "flip.nii", Volume<float>(g, 1.0f));
+  std::string bytes = file_bytes(dir / "flip.nii");
+  float qfac = 0;
+  std::memcpy(&qfac, bytes.data() + 76, 4);
+  EXPECT_EQ(qfac, -1.0f);
+  bytes[254] = bytes[255] = 0;
+  write_file(dir / "flipq.nii", bytes);
+  expect_same_geometry(g, read_nifti_header(dir / "flipq.nii").geometry);
+  // a shear: no qform (a quaternion cannot hold it), the sform keeps it
+  Geometry sheared = awkward_geometry();
+  sheared.direction[1] = glm::normalize(glm::dvec3(0.2, 1, 0));
+  write_nifti(dir / "shear.nii", Volume<float>(sheared, 1.0f));
+  const std::string sb = file_bytes(dir / "shear.nii");
+  EXPECT_EQ(sb[252], 0);
+  expect_same_geometry(sheared, read_nifti_header(dir / "shear.nii").geometry);
+  // the default frame (no orientation, origin 0, identity): both codes 0, the spacing alone
+  Geometry plain;
+  plain.size = {3, 3, 3};
+  plain.spacing = {0.5, 0.6, 0.7};
+  write_nifti(dir / "plain.nii", Volume<std::uint8_t>(plain, std::uint8_t(1)));
+  const NiftiHeader p = read_nifti_header(dir / "plain.nii");
+  EXPECT_EQ(p.transform, "pixdim");
+  EXPECT_TRUE(p.geometry.space.empty());
+  EXPECT_NEAR(p.geometry.spacing.z, 0.7, 1e-7);
+}
+
+TEST(NiftiWrite, WhatItCannotWriteIsAnErrorAndLeavesNoFile) {
+  const auto dir = temp_dir();
+  Geometry g;
+  g.size = {40000, 1, 1};
+  try {
+    write_nifti(dir / "long.nii", Volume<std::uint8_t>(g, std::uint8_t(0)));
+    ADD_FAILURE() << "no error for an axis beyond 32767";
+  } catch (const Error& e) {
+    EXPECT_NE(e.reason().find("beyond NIfTI-1's 32767"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "long.nii"));
+  const Volume<float> v = sample_volume<float>();
+  WriteOptions compressed;
+  compressed.compress = true;
+  EXPECT_THROW(write_volume(dir / "c.nii", v, compressed), Error);
+  WriteOptions big;
+  big.endian = Endian::Big;
+  EXPECT_THROW(write_volume(dir / "b.nii", v, big), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "c.nii"));
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".endocast-"), std::string::npos) << "a temporary left: " << e.path();
+}
+
+TEST(NiftiWrite, AgreesWithVtkNiftiReader) {
+  if (!have_vtk()) GTEST_SKIP() << "needs /usr/bin/python3 with VTK (python3-vtk9)";
+  const auto dir = temp_dir();
+  Geometry g = awkward_geometry();
+  for (bool flipped : {false, true}) {
+    if (flipped) g.direction[2] = -g.direction[2];
+    const auto path = dir / (flipped ? "flipped.nii" : "w.nii");
+    write_nifti(path, sample_volume<std::int16_t>(g));
+    SCOPED_TRACE(path.string());
+    expect_same_world(path, true);
+    expect_same_world(path, false);
   }
 }

@@ -16,6 +16,9 @@ function(viewer_test name status pattern)
 endfunction()
 viewer_test(help 0 "Usage: endocast-viewer" ${viewer} --help)
 viewer_test(no_display 1 "no display [(]DISPLAY is not set" env -u DISPLAY ${viewer} ${small})
+# issue 29: the viewer's own words first, GLFW's after them as the detail
+add_test(NAME viewer.no_display_says_why_first
+         COMMAND sh -c "env -u DISPLAY '${viewer}' --no-settings 2>&1 | head -n 1 | grep -q '^endocast-viewer: no display'")
 viewer_test(headless 0 "llvmpipe|rays .* ms.*wrote .*headless.png" ${viewer} ${small} --headless --screenshot ${out}/headless.png)
 # issue 23: what the reader saw, tinted, and the visit of the next unseen patch
 viewer_test(coverage 0 "coverage: seen [0-9.]+ % of [0-9]+ mm.2 of wall"
@@ -25,8 +28,11 @@ viewer_test(coverage_visit 0 "visiting an unseen patch of [0-9]+ mm.2 at [0-9]+ 
 viewer_test(visit_needs_screenshot 2 "--visit-unseen needs --screenshot" ${viewer} ${small} --visit-unseen 1)
 viewer_test(headless_needs_screenshot 2 "--headless needs --screenshot" ${viewer} --headless)
 viewer_test(eye_outside 1 "eye lies outside the volume" ${viewer} ${small} --headless --screenshot ${out}/x.png --eye 1e4,0,0 --look 0,0,1)
+# issue 28: a black picture says why (the eye in the phantom's tissue, as cli.render_eye_in_tissue)
+viewer_test(eye_in_tissue 0 "warning: the eye lies in tissue [(][0-9-]+ HU there, at or above the wall's threshold -?[0-9]+ HU[)]"
+            ${viewer} ${small} --headless --screenshot ${out}/eye_in_tissue.png --eye 72,110,96 --look 0,0,1)
 viewer_test(bad_pose 1 "there is no pose 99" ${viewer} ${small} --headless --screenshot ${out}/x.png --pose 99)
-viewer_test(bad_set 2 "--set k=1e9: 1e\\+09 is outside" ${viewer} ${small} --headless --screenshot ${out}/x.png --set k=1e9)
+viewer_test(bad_set 2 "--set k: 1e\\+09 is outside" ${viewer} ${small} --headless --screenshot ${out}/x.png --set k=1e9)
 viewer_test(missing_file 1 "nowhere.nrrd" ${viewer} nowhere.nrrd --no-settings --headless --screenshot ${out}/x.png)
 viewer_test(size_conflict 2 "--phantom-size" ${viewer} --phantom --size 64 --headless --screenshot ${out}/x.png)
 add_test(NAME viewer.bad_settings_file

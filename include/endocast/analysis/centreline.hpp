@@ -802,12 +802,12 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   for (auto& seg : others) result.segments.push_back(std::move(seg));
   report(1.0);
   if (left_side + left_lung + left_small > 0)
-    result.note = "left out: " + std::to_string(left_side) + " air components at the side faces (outside air), " +
+    result.note = "left out: " + detail::counted(left_side, "air component") + " at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
                   std::to_string(int(params.min_volume_ml)) + " ml";
   if (alongside > 0)
-    result.note += std::string(result.note.empty() ? "" : "; ") + std::to_string(alongside) +
-                   " core(s) alongside the path within 30 mm (fluid under air, side pockets) merged into it";
+    result.note += std::string(result.note.empty() ? "" : "; ") + detail::counted(alongside, "core") +
+                   " alongside the path within 30 mm (fluid under air, side pockets) merged into it";
   return result;
 }
 
@@ -919,9 +919,61 @@ inline std::string centreline_json(const Centreline& c) {
   return j.str();
 }
 
+/// Slicer's schema identifier of a Markups file (an identifier, not a download: Slicer matches
+/// "markups-schema-v1.N.N.json").
+inline constexpr const char* slicer_markups_schema =
+    "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/"
+    "markups-schema-v1.0.3.json#";
+
+/// The centreline as a 3D Slicer Markups file (`.mrk.json`): one open curve per segment
+/// ("type": "Curve", "coordinateSystem": "LPS", millimetres), named "centreline" for the path
+/// and "segment N" for the others, with control points every `spacing_mm` of arc length (the
+/// ends always kept; Slicer draws a spline through them: at 5 mm it stays within a few tenths of
+/// a millimetre of the 1 mm path on the phantoms' bends). Labels "CL-1", "CL-2", ... along the
+/// path from its start (the rectum on a whole colon). A segment of fewer than 2 points is left
+/// out; `spacing_mm` must be positive and finite (else 5 is used).
+inline std::string centreline_markups_json(const Centreline& c, double spacing_mm = 5.0) {
+  if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) spacing_mm = 5.0;
+  detail::JsonWriter j;
+  j.object_begin();
+  j.key("@schema"); j.string(slicer_markups_schema);
+  j.key("markups"); j.array_begin();
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const std::vector<glm::dvec3>& p = c.segments[k].points_mm;
+    if (p.size() < 2) continue;
+    std::vector<glm::dvec3> kept{p.front()};
+    double since = 0;
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      since += glm::length(p[i] - p[i - 1]);
+      if (since >= spacing_mm) kept.push_back(p[i]), since = 0;
+    }
+    kept.push_back(p.back());
+    j.object_begin();
+    j.key("type"); j.string("Curve");
+    j.key("name"); j.string(k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
+    j.key("coordinateSystem"); j.string("LPS");
+    j.key("labelFormat"); j.string(k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
+    j.key("controlPoints"); j.array_begin();
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      const std::string id = std::to_string(i + 1);
+      j.object_begin();
+      j.key("id"); j.string(id);
+      j.key("label"); j.string((k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
+      j.key("position"); j.array_begin(); j.number(kept[i].x); j.number(kept[i].y); j.number(kept[i].z); j.array_end();
+      j.key("positionStatus"); j.string("defined");
+      j.object_end();
+    }
+    j.array_end();
+    j.object_end();
+  }
+  j.array_end();
+  j.object_end();
+  return j.str();
+}
+
 /// The centreline as VTK XML PolyData (one polyline per segment; point data "segment" and
-/// "arc_length_mm"), for ParaView and 3D Slicer.
-inline std::string centreline_vtp(const Centreline& c) {
+/// "arc_length_mm"), for ParaView and 3D Slicer; binary unless `encoding` asks for text.
+inline std::string centreline_vtp(const Centreline& c, detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   std::vector<glm::dvec3> points;
   std::vector<std::vector<std::uint32_t>> lines;
   detail::VtpArray segment{"segment", "Int32", 1, {}}, arc{"arc_length_mm", "Float64", 1, {}};
@@ -938,7 +990,7 @@ inline std::string centreline_vtp(const Centreline& c) {
     }
     lines.push_back(std::move(line));
   }
-  return detail::vtp_document(points, lines, true, {segment, arc});
+  return detail::vtp_document(points, lines, true, {segment, arc}, encoding);
 }
 
 }  // namespace endocast

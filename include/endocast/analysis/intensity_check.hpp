@@ -25,16 +25,22 @@ struct IntensityCheck {
   double dark_p5_hu = std::numeric_limits<double>::quiet_NaN();    ///< 5th percentile
   double bright_p95_hu = std::numeric_limits<double>::quiet_NaN();  ///< 95th percentile
   /// Suggested change of the rescale intercept that puts the air near -1000 HU (0 when it is
-  /// there); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
+  /// there, or when the evidence is too weak to suggest one); snapped to the usual stored offset (intercept -1024) when within 100 HU of it.
   double suggested_intercept_shift = 0;
   std::vector<std::string> warnings;  ///< each: what looks wrong, and what to do
   [[nodiscard]] bool looks_like_ct() const noexcept { return warnings.empty(); }
 };
 
+/// The fewest voxels whose histogram earns a suggested rescale intercept.
+inline constexpr std::uint64_t min_voxels_for_rescale_advice = 4096;
+
 /// Checks the HU histogram of `volume` (see the file comment). Air (`air_peak_hu`)
 /// is expected within -1100..-850 HU and over 500 HU below the 95th percentile, with at least
 /// 0.2 % of the voxels below -400 HU: a dark population elsewhere is an offset (the warning
-/// names the intercept that moves it to -1000), none at all is "no air lumen"; with `tagging`, a measurement
+/// names the intercept that moves it to -1000, but only with strong evidence: at least
+/// `min_voxels_for_rescale_advice` voxels, the dark population inside -4096..+6144 HU, and the
+/// body's 95th percentile left within -200..3000 HU by the shift; otherwise it says why no advice
+/// is given), none at all is "no air lumen"; with `tagging`, a measurement
 /// that found no fluid adds a warning that cleansing has nothing to remove. NaN voxels are
 /// skipped. Linear in the voxel count; every 4th voxel is read for volumes above 16 M voxels.
 template <class V>
@@ -85,11 +91,29 @@ IntensityCheck check_ct_intensities(const V& volume, const TaggingMeasurement* t
     double intercept = v.rescale().intercept + (-1000.0 - c.air_peak_hu) * 1.0;
     if (std::abs(intercept + 1024) <= 100) intercept = -1024;
     else intercept = std::round(intercept / 10) * 10;
-    c.suggested_intercept_shift = intercept - v.rescale().intercept;
-    std::snprintf(buf, sizeof buf,
-                  "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
-                  "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
-                  c.air_peak_hu, intercept);
+    const double shift = intercept - v.rescale().intercept;
+    // advice that would corrupt data is worse than none: only a sizeable dark population inside
+    // the histogram's range, whose shift leaves the body's tissue where CT puts it, earns one
+    const double shifted_p95 = c.bright_p95_hu + shift;
+    char why[160] = "";
+    if (seen < min_voxels_for_rescale_advice)
+      std::snprintf(why, sizeof why, "only %llu voxels, too few to tell", static_cast<unsigned long long>(seen));
+    else if (p5 == 0 || median + 1 >= dark_end || median + 1 >= bins)
+      std::snprintf(why, sizeof why, "they lie at the end of any CT range, beyond %.0f HU", c.air_peak_hu < 0 ? lo : lo + bin * bins);
+    else if (!(shifted_p95 > -200 && shifted_p95 < 3000))
+      std::snprintf(why, sizeof why, "moving them to -1000 HU would put the brightest 5 %% at %.0f HU, which is not CT either", shifted_p95);
+    if (why[0] == 0) {
+      c.suggested_intercept_shift = shift;
+      std::snprintf(buf, sizeof buf,
+                    "the darkest voxels (air) lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in "
+                    "HU (an offset stored without a rescale?); if air should be -1000, give --rescale-intercept %g",
+                    c.air_peak_hu, intercept);
+    } else {
+      std::snprintf(buf, sizeof buf,
+                    "the darkest voxels lie at %.0f HU, not near -1000 HU: the intensities do not look like CT in HU; "
+                    "no rescale is suggested (%s): check the file's data type, rescale slope and intercept",
+                    c.air_peak_hu, why);
+    }
     c.warnings.emplace_back(buf);
   } else if (!dark_population || c.air_share < 0.002) {
     std::snprintf(buf, sizeof buf,

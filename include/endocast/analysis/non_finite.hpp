@@ -80,7 +80,7 @@ NonFiniteRepair repair_non_finite(Volume<T>& volume) {
       if (std::isinf(d[i])) d[i] = d[i] > 0 ? hi : lo;
     if (r.nan == 0) return r;
     const auto size = volume.size();
-    const std::int64_t nx = size.x, ny = size.y, nz = size.z;
+    const auto nx = std::int64_t(size.x), ny = std::int64_t(size.y), nz = std::int64_t(size.z);
     std::vector<std::pair<std::uint64_t, T>> fills;
     fills.reserve(std::size_t(r.nan));
     for (std::int64_t z = 0; z < nz; ++z)

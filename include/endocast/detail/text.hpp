@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -89,6 +90,18 @@ inline std::string format_double(double v) {
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
   (void)ec;
   return std::string(buf, end);
+}
+
+/// "1 level", "2 levels": a count with its noun, plural by an "s" unless `many` is given.
+inline std::string counted(std::uint64_t n, std::string_view one, std::string_view many = {}) {
+  return std::to_string(n) + " " + std::string(n == 1 ? one : many.empty() ? std::string(one) + "s" : std::string(many));
+}
+
+/// A number as a message shows it: six significant digits, as printf's %g ("1e+300", "0.3").
+inline std::string format_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 /// Expands a printf-style integer pattern such as "slice.%03d" with one value. Only "%d" with

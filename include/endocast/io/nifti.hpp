@@ -1,7 +1,7 @@
 #pragma once
 /// @file io/nifti.hpp
 /// @brief NIfTI-1 and NIfTI-2 reader (`.nii`, and `.nii.gz` gzipped whole), as FSL, SPM, ANTs,
-/// nibabel, dcm2niix and ITK write them.
+/// nibabel, dcm2niix and ITK write them, and a NIfTI-1 writer (`write_nifti`).
 ///
 /// Read: single-file NIfTI-1 (348-byte header, magic `n+1`) and NIfTI-2 (540-byte header, magic
 /// `n+2\0\r\n\032\n`), either byte order (told by `sizeof_hdr`), a file gzipped whole (told by
@@ -487,6 +487,168 @@ inline AnyVolume read_nifti(const std::filesystem::path& path, const ReadOptions
   AnyVolume out = volume_from_bytes(dt.stored, h.geometry, h.rescale, file.data() + h.vox_offset, h.endian, name);
   end_read_progress();
   return out;
+}
+
+}  // namespace ENDOCAST_IO_ABI
+
+namespace detail {
+
+/// A unit quaternion (b, c, d; a >= 0 implied) and qfac of a 3x3 matrix with unit columns, as
+/// nifti1_io's `nifti_mat44_to_quatern` defines them: qfac -1 when the matrix is a reflection
+/// (its third column is negated first). Assumes orthonormal columns; the writer checks.
+inline void nifti_quaternion(glm::dmat3 r, double& b, double& c, double& d, double& qfac) {
+  qfac = glm::determinant(r) < 0 ? -1.0 : 1.0;
+  r[2] *= qfac;
+  const double r11 = r[0][0], r12 = r[1][0], r13 = r[2][0];  // r[column][row]
+  const double r21 = r[0][1], r22 = r[1][1], r23 = r[2][1];
+  const double r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
+  const double trace = r11 + r22 + r33 + 1.0;
+  double a = 0;
+  if (trace > 0.5) {  // the usual case: a not small
+    a = 0.5 * std::sqrt(trace);
+    b = 0.25 * (r32 - r23) / a;
+    c = 0.25 * (r13 - r31) / a;
+    d = 0.25 * (r21 - r12) / a;
+  } else {  // near a 180-degree turn: the largest of b, c, d first
+    const double xd = 1.0 + r11 - (r22 + r33), yd = 1.0 + r22 - (r11 + r33), zd = 1.0 + r33 - (r11 + r22);
+    if (xd > 1.0) {
+      b = 0.5 * std::sqrt(xd);
+      c = 0.25 * (r12 + r21) / b;
+      d = 0.25 * (r13 + r31) / b;
+      a = 0.25 * (r32 - r23) / b;
+    } else if (yd > 1.0) {
+      c = 0.5 * std::sqrt(yd);
+      b = 0.25 * (r12 + r21) / c;
+      d = 0.25 * (r23 + r32) / c;
+      a = 0.25 * (r13 - r31) / c;
+    } else {
+      d = 0.5 * std::sqrt(zd);
+      b = 0.25 * (r13 + r31) / d;
+      c = 0.25 * (r23 + r32) / d;
+      a = 0.25 * (r21 - r12) / d;
+    }
+  }
+  if (a < 0) b = -b, c = -c, d = -d;
+}
+
+inline std::int16_t nifti_datatype_code(VoxelType type) noexcept {
+  switch (type) {
+    case VoxelType::UInt8: return 2;
+    case VoxelType::Int16: return 4;
+    case VoxelType::UInt16: return 512;
+    case VoxelType::Float32: return 16;
+  }
+  return 0;
+}
+
+/// The 352 bytes that precede the voxels of a `.nii` that `write_nifti` writes (see there).
+template <class T>
+std::vector<unsigned char> nifti1_header(VolumeView<const T> volume) {
+  std::vector<unsigned char> h(352, 0);
+  auto put = [&h](std::size_t at, auto value) {
+    static_assert(std::is_arithmetic_v<decltype(value)>);
+    std::memcpy(h.data() + at, &value, sizeof value);
+    if (native_endian() != Endian::Little) swap_bytes(h.data() + at, 1, sizeof value);
+  };
+  const Geometry& g = volume.geometry();
+  put(0, std::int32_t{348});
+  const std::int16_t dims[8] = {3, std::int16_t(g.size.x), std::int16_t(g.size.y), std::int16_t(g.size.z), 1, 1, 1, 1};
+  for (std::size_t k = 0; k < 8; ++k) put(40 + 2 * k, dims[k]);
+  put(70, nifti_datatype_code(volume.type()));
+  put(72, std::int16_t(8 * sizeof(T)));
+  put(108, float(352));  // vox_offset: the header and the 4 bytes saying "no extension"
+  const Rescale& r = volume.rescale();
+  if (!(r == Rescale{})) put(112, float(r.slope)), put(116, float(r.intercept));
+  h[123] = 2;  // xyzt_units: millimetres
+  const char description[] = "endocast";
+  std::memcpy(h.data() + 148, description, sizeof description);
+  // the frame: LPS to RAS (x and y negated), the sform exact to float, the qform where the
+  // direction is a rotation or a reflection (no shear)
+  glm::dmat3 ras_direction;
+  for (int a = 0; a < 3; ++a) ras_direction[a] = ras_to_lps(g.direction[a]);  // its own inverse
+  const glm::dvec3 ras_origin = ras_to_lps(g.origin);
+  const bool oriented = g.has_patient_frame() || g.origin != glm::dvec3(0.0) || g.direction != glm::dmat3(1.0);
+  double pixdim0 = 1.0;
+  if (oriented) {
+    const glm::dmat3 gram = glm::transpose(ras_direction) * ras_direction;
+    bool orthonormal = true;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) orthonormal = orthonormal && std::abs(gram[i][j] - (i == j ? 1.0 : 0.0)) < 1e-6;
+    if (orthonormal) {
+      double b = 0, c = 0, d = 0;
+      nifti_quaternion(ras_direction, b, c, d, pixdim0);
+      put(252, std::int16_t{1});  // qform_code: scanner anatomical
+      put(256, float(b)), put(260, float(c)), put(264, float(d));
+      put(268, float(ras_origin.x)), put(272, float(ras_origin.y)), put(276, float(ras_origin.z));
+    }
+    put(254, std::int16_t{1});  // sform_code: scanner anatomical
+    for (int row = 0; row < 3; ++row) {
+      for (int a = 0; a < 3; ++a) put(280 + 16 * std::size_t(row) + 4 * std::size_t(a), float(ras_direction[a][row] * g.spacing[a]));
+      put(280 + 16 * std::size_t(row) + 12, float(ras_origin[row]));
+    }
+  }
+  const float pixdim[8] = {float(pixdim0), float(g.spacing.x), float(g.spacing.y), float(g.spacing.z), 0, 0, 0, 0};
+  for (std::size_t k = 0; k < 8; ++k) put(76 + 4 * k, pixdim[k]);
+  const char magic[4] = {'n', '+', '1', '\0'};
+  std::memcpy(h.data() + 344, magic, 4);
+  return h;
+}
+
+}  // namespace detail
+
+inline namespace ENDOCAST_IO_ABI {
+
+/// Writes a single-file NIfTI-1 volume: `.nii`, or `.nii.gz` gzipped whole (by the name; needs
+/// endocast::zlib), as 3D Slicer, ITK, nibabel and FSL read them.
+///
+/// Header: 348 bytes, no extension, voxels at byte 352, little-endian; datatype uint8 (2),
+/// int16 (4), uint16 (512) or float32 (16), as the volume holds them; `scl_slope` and
+/// `scl_inter` the `Rescale` (0 and 0, "none", for the identity); units millimetres.
+///
+/// Frame: NIfTI's world is RAS+, endocast's LPS, so x and y are negated. The sform
+/// (`sform_code` 1, scanner anatomical) holds direction x spacing and the origin; the qform
+/// (`qform_code` 1) the same as a quaternion, qfac = pixdim[0] and the spacing in pixdim[1..3],
+/// unless the direction has a shear (then the qform code stays 0). Both are float32: a coordinate
+/// reads back within 6e-8 of its magnitude (1.5e-5 mm at 250 mm). A volume whose geometry is
+/// the default (origin 0, identity direction, no patient frame) is written with both codes 0 and
+/// the spacing alone, and reads back the same; any other volume without a patient frame is
+/// written as endocast uses it, as LPS (its frame then reads back as stated LPS).
+///
+/// Sizes beyond NIfTI-1's 32767 per axis are an `Error` (NIfTI-2 would hold them). Written under
+/// a temporary name and renamed when complete; a failed write leaves no file. A `.nii.gz` is
+/// deflated from one buffer of the header and the voxels (a copy of the volume in memory).
+template <class T>
+void write_nifti(const std::filesystem::path& path, VolumeView<const T> volume, bool compress = false) {
+  using namespace detail;
+  const std::string name = path.string();
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
+  for (int a = 0; a < 3; ++a)
+    if (volume.geometry().size[a] > 32767)
+      throw Error(name, "size " + std::to_string(volume.geometry().size[a]) + " of axis " + std::to_string(a) +
+                            " is beyond NIfTI-1's 32767");
+  const bool gz = compress || has_suffix(path, ".nii.gz");
+  if (gz && !zlib_available) no_zlib(name);
+  const std::vector<unsigned char> header = nifti1_header(volume);
+  AtomicOutputFile out(path);
+  if (gz) {
+    std::vector<unsigned char> whole(header.size() + volume.voxel_count() * sizeof(T));
+    std::memcpy(whole.data(), header.data(), header.size());
+    std::memcpy(whole.data() + header.size(), volume.data(), volume.voxel_count() * sizeof(T));
+    if (native_endian() != Endian::Little) swap_bytes(whole.data() + header.size(), volume.voxel_count(), sizeof(T));
+    const std::vector<unsigned char> packed = deflate_buffer(whole.data(), whole.size(), true, name);
+    out.write(packed.data(), packed.size());
+  } else {
+    out.write(header.data(), header.size());
+    write_voxels(out, volume.data(), volume.voxel_count(), Endian::Little);
+  }
+  out.commit();
+}
+
+/// Convenience overload: an owning volume.
+template <class T>
+void write_nifti(const std::filesystem::path& path, const Volume<T>& volume, bool compress = false) {
+  write_nifti(path, volume.view(), compress);
 }
 
 }  // namespace ENDOCAST_IO_ABI

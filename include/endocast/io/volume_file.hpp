@@ -1,6 +1,6 @@
 #pragma once
 /// @file io/volume_file.hpp
-/// @brief `read_volume` / `write_volume`: pick NRRD or MetaImage by the file extension.
+/// @brief `read_volume` / `write_volume`: pick NRRD, MetaImage or NIfTI by the file extension.
 
 #include <filesystem>
 #include <string>
@@ -42,7 +42,8 @@ Volume<T> read_volume_as(const std::filesystem::path& path, const ReadOptions& o
   return volume_as<T>(read_volume(path, options), path.string());
 }
 
-/// Writes `.nrrd`, `.nhdr`, `.mha` or `.mhd` (by extension).
+/// Writes `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension). NIfTI is
+/// compressed by its name: `.nii.gz` always, `.nii` never (`compress` with a `.nii` is an `Error`).
 template <class T>
 void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                   const WriteOptions& options = {}) {
@@ -51,7 +52,13 @@ void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
                       {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian, options.force});
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
     return write_metaimage(path, volume, {options.compress, options.endian, options.force});
-  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha or .mhd");
+  if (detail::has_suffix(path, ".nii") || detail::has_suffix(path, ".nii.gz")) {
+    if (options.endian != Endian::Little) throw Error(path.string(), "endocast writes NIfTI little-endian only");
+    if (options.compress && detail::has_suffix(path, ".nii"))
+      throw Error(path.string(), "a compressed NIfTI file is named .nii.gz: give that name");
+    return write_nifti(path, volume, detail::has_suffix(path, ".nii.gz"));
+  }
+  throw Error(path.string(), "unknown volume format: expected .nrrd, .nhdr, .mha, .mhd, .nii or .nii.gz");
 }
 
 /// Writes any volume.

@@ -84,13 +84,15 @@ inline OpenMeshWall to_openmesh(const WallMesh& w, MeshStatistics* stats = nullp
 
 /// How to write.
 struct MeshWriteOptions {
-  bool binary = false;  ///< PLY and STL
+  bool binary = false;     ///< PLY and STL
+  bool ascii_vtp = false;  ///< .vtp as text; by default binary (appended, zlib-compressed when built with zlib)
 };
 
 /// The mesh as VTK XML PolyData: the faces OpenMesh keeps (the same as the other formats), with
-/// point arrays Normals (3), k1, k2 (1/mm), p, wall and reconstructed, as ParaView and 3D Slicer
-/// read them.
-inline std::string wall_mesh_vtp(const WallMesh& w, const OpenMeshWall& kept) {
+/// point arrays Normals (3), k1, k2 (1/mm), p, wall and reconstructed (Int8 masks, so that a
+/// mapper colours them through its lookup table), as ParaView and 3D Slicer read them.
+inline std::string wall_mesh_vtp(const WallMesh& w, const OpenMeshWall& kept,
+                                 detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   std::vector<glm::dvec3> points(w.positions.begin(), w.positions.end());
   std::vector<std::vector<std::uint32_t>> polys;
   polys.reserve(kept.n_faces());
@@ -100,13 +102,13 @@ inline std::string wall_mesh_vtp(const WallMesh& w, const OpenMeshWall& kept) {
     polys.push_back(std::move(ids));
   }
   detail::VtpArray normals{"Normals", "Float32", 3, {}}, k1{"k1", "Float32", 1, {}}, k2{"k2", "Float32", 1, {}},
-      p{"p", "Float32", 1, {}}, wall{"wall", "UInt8", 1, {}}, reconstructed{"reconstructed", "UInt8", 1, {}};
+      p{"p", "Float32", 1, {}}, wall{"wall", "Int8", 1, {}}, reconstructed{"reconstructed", "Int8", 1, {}};
   for (std::size_t i = 0; i < w.positions.size(); ++i) {
     for (int a = 0; a < 3; ++a) normals.values.push_back(double(w.normals[i][a]));
     k1.values.push_back(double(w.k1[i])), k2.values.push_back(double(w.k2[i])), p.values.push_back(double(w.p[i]));
     wall.values.push_back(double(w.wall[i])), reconstructed.values.push_back(double(w.reconstructed[i]));
   }
-  return detail::vtp_document(points, polys, false, {normals, k1, k2, p, wall, reconstructed});
+  return detail::vtp_document(points, polys, false, {normals, k1, k2, p, wall, reconstructed}, encoding);
 }
 
 /// Writes the mesh; the format comes from the extension (.ply, .obj, .off, .stl, .vtp). Returns
@@ -123,7 +125,7 @@ inline MeshStatistics write_mesh(const std::filesystem::path& path, const WallMe
   OpenMeshWall mesh = to_openmesh(w, &stats);
   if (ext == ".vtp") {
     detail::AtomicOutputFile out(path);
-    out.write(wall_mesh_vtp(w, mesh));
+    out.write(wall_mesh_vtp(w, mesh, options.ascii_vtp ? detail::VtpEncoding::Ascii : detail::VtpEncoding::Binary));
     out.commit();
     return stats;
   }

@@ -559,20 +559,20 @@ inline std::string coverage_json(const CoverageResult& r, const CoverageParams& 
 
 /// The wall as VTK XML PolyData with point arrays Normals, `seen` (the SeenBy bits: 0 unseen, 1
 /// antegrade, 2 retrograde, 4 on a visit, 8 by the reader in the viewer, summed), `area_mm2` and
-/// `wall` (0 air, 1 under fluid).
-inline std::string coverage_vtp(const WallCoverage& c) {
+/// `wall` (0 air, 1 under fluid); binary unless `encoding` asks for text.
+inline std::string coverage_vtp(const WallCoverage& c, detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   const WallMesh& w = c.mesh();
   std::vector<glm::dvec3> points(w.positions.begin(), w.positions.end());
   std::vector<std::vector<std::uint32_t>> polys;
   polys.reserve(w.triangles.size());
   for (const glm::uvec3& t : w.triangles) polys.push_back({t.x, t.y, t.z});
-  detail::VtpArray normals{"Normals", "Float32", 3, {}}, seen{"seen", "UInt8", 1, {}}, area{"area_mm2", "Float32", 1, {}},
-      wall{"wall", "UInt8", 1, {}};
+  detail::VtpArray normals{"Normals", "Float32", 3, {}}, seen{"seen", "Int8", 1, {}}, area{"area_mm2", "Float32", 1, {}},
+      wall{"wall", "Int8", 1, {}};
   for (std::size_t i = 0; i < w.positions.size(); ++i) {
     for (int a = 0; a < 3; ++a) normals.values.push_back(double(w.normals[i][a]));
     seen.values.push_back(double(c.seen()[i])), area.values.push_back(c.vertex_area_mm2()[i]), wall.values.push_back(double(w.wall[i]));
   }
-  return detail::vtp_document(points, polys, false, {normals, seen, area, wall});
+  return detail::vtp_document(points, polys, false, {normals, seen, area, wall}, encoding);
 }
 
 }  // namespace endocast

@@ -29,7 +29,11 @@ namespace detail {
 
 namespace fs = std::filesystem;
 
-inline std::string errno_text(int e) { return std::error_code(e, std::generic_category()).message(); }
+inline std::string errno_text(int e) {
+  std::string text = std::error_code(e, std::generic_category()).message();
+  if (e == EFBIG) text += " (beyond the file-size limit of this process, ulimit -f, or of the file system)";
+  return text;
+}
 
 /// Size of a regular file; throws for missing files, directories, devices and FIFOs (which
 /// would block or never end).
@@ -104,8 +108,6 @@ inline void swap_bytes(void* data, std::uint64_t count, std::size_t width) noexc
   }
 }
 
-/// A file written to a temporary name beside the target and renamed on `commit()`. Destroyed
-/// without commit, it removes the temporary: a failed write leaves no half file.
 /// Unfinished temporary files, for removal when a signal ends the process: fixed slots of
 /// plain characters, so that a signal handler may walk them (async-signal-safe).
 struct TempRegistry {
@@ -173,6 +175,8 @@ inline void commit_temp(const fs::path& temp, const fs::path& target) {
   if (ec) throw Error(target.string(), "cannot rename the finished file into place: " + ec.message());
 }
 
+/// A file written to a temporary name beside the target and renamed on `commit()`. Destroyed
+/// without commit, it removes the temporary: a failed write leaves no half file.
 class AtomicOutputFile {
 public:
   explicit AtomicOutputFile(fs::path target) : target_(std::move(target)) {
@@ -247,11 +251,22 @@ private:
   int slot_ = -1;
 };
 
+/// Writes `text` to `path` atomically (`AtomicOutputFile`): the whole text or, on a failure, no
+/// change.
+inline void write_text_file(const fs::path& path, const std::string& text) {
+  AtomicOutputFile out(path);
+  out.write(text);
+  out.commit();
+}
+
 }  // namespace detail
 
 /// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove endocast's unfinished temporary
-/// files and then end the process as the signal would have. For programs: the command-line
-/// tool and the viewer call it; the library never installs handlers by itself.
+/// files and then end the process as the signal would have, and ignores SIGXFSZ, so that a write
+/// beyond the file-size limit (ulimit -f) fails with EFBIG and is reported like any failed write
+/// (its temporary removed, the old file intact) instead of killing the process without a word.
+/// For programs: the command-line tool and the viewer call it; the library never installs
+/// handlers by itself.
 inline void remove_temporaries_on_signals() {
   static const auto handler = +[](int sig) {
     detail::remove_registered_temps();
@@ -259,5 +274,6 @@ inline void remove_temporaries_on_signals() {
     std::raise(sig);
   };
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, handler);
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 }  // namespace endocast

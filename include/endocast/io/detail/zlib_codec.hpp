@@ -10,6 +10,7 @@
 
 #include "../../error.hpp"
 #include "../../detail/config.hpp"
+#include "../read_progress.hpp"
 
 #if ENDOCAST_WITH_ZLIB
 #include <zlib.h>

@@ -1396,7 +1396,8 @@ inline std::string Phantom::ground_truth_json() const {
   j.object_begin();
   j.key("format"); j.string("endocast-phantom-ground-truth");
   j.key("version"); j.number(1);
-  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); stored uint16 = HU + 1024");
+  j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); voxels in HU (Phantom::generate holds uint16 with "
+           "rescale intercept -1024; `endocast phantom --out` writes int16 HU)");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
   j.key("spacing"); vec(P.spacing);
@@ -1569,10 +1570,7 @@ inline std::string Phantom::ground_truth_json() const {
 }
 
 inline void Phantom::write_ground_truth_json(const std::filesystem::path& path) const {
-  detail::AtomicOutputFile out(path);
-  out.write(ground_truth_json());
-  out.write("\n");
-  out.commit();
+  detail::write_text_file(path, ground_truth_json() + "\n");
 }
 
 }  // namespace endocast
