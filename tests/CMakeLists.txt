@@ -110,6 +110,14 @@ foreach(mode add_subdirectory find_package fetchcontent single_header)
   set_tests_properties(packaging.${mode} PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)
 endforeach()
 
+# Getting started, step 1, exactly as written: the headers-only install into a scratch $HOME and
+# a project of one's own built against it (in the plain build only: it configures afresh).
+if(NOT ENDOCAST_SANITIZE AND NOT ENDOCAST_SANITIZE_THREAD AND NOT ENDOCAST_TEST_SINGLE_HEADER)
+  add_test(NAME docs.getting_started COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/getting_started.py
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/getting_started)
+  set_tests_properties(docs.getting_started PROPERTIES PASS_REGULAR_EXPRESSION "^ok|\nok" TIMEOUT 900)
+endif()
+
 # The API reference: Doxygen over the public headers, without a single warning.
 find_program(ENDOCAST_DOXYGEN doxygen)
 if(ENDOCAST_DOXYGEN)

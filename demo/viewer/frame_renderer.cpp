@@ -1,6 +1,7 @@
 #include "frame_renderer.hpp"
 
 #include <chrono>
+#include <initializer_list>
 #include <string>
 #include <cmath>
 #include <variant>
@@ -98,7 +99,7 @@ void FrameRenderer::set_unseen(const WallCoverage::UnseenGrid* grid) {
     glTextureStorage3D(unseen_, 1, GL_R8, grid->dims.x, grid->dims.y, grid->dims.z);
     glTextureParameteri(unseen_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(unseen_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(unseen_, wrap, GL_CLAMP_TO_EDGE);
+    for (const GLenum wrap : std::initializer_list<GLenum>{GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(unseen_, wrap, GL_CLAMP_TO_EDGE);
     unseen_dims_ = grid->dims;
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

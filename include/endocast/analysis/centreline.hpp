@@ -802,11 +802,11 @@ Centreline find_centreline(const V& volume, const CentrelineParams& params = {})
   for (auto& seg : others) result.segments.push_back(std::move(seg));
   report(1.0);
   if (left_side + left_lung + left_small > 0)
-    result.note = "left out: " + detail::counted(left_side, "air component") + " at the side faces (outside air), " +
+    result.note = "left out: " + detail::counted(std::uint64_t(left_side), "air component") + " at the side faces (outside air), " +
                   std::to_string(left_lung) + " lung, " + std::to_string(left_small) + " under " +
                   std::to_string(int(params.min_volume_ml)) + " ml";
   if (alongside > 0)
-    result.note += std::string(result.note.empty() ? "" : "; ") + detail::counted(alongside, "core") +
+    result.note += std::string(result.note.empty() ? "" : "; ") + detail::counted(std::uint64_t(alongside), "core") +
                    " alongside the path within 30 mm (fluid under air, side pockets) merged into it";
   return result;
 }
