@@ -70,21 +70,13 @@ int run_coverage(const Arguments& args) {
   const double list_area = args.number("list-area", 10.0);
   if (!(list_area >= 0)) throw UsageError("--list-area must be at least 0 mm^2");
 
-  try {
-    q.validate();  // before the input is read: a bad rule costs nothing
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(q);  // before the input is read: a bad rule costs nothing
   const Input in = load_input(args);
   RenderParams params;
   params.gravity = input_gravity(args, in);
   apply_classifier_options(args, params);
   q.gravity = params.gravity;
-  try {
-    params.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(params);
   const auto t0 = std::chrono::steady_clock::now();
   const Centreline line = input_centreline(args, in);
   if (line.segments.empty()) throw Error(in.name, "no colon lumen found to examine: " + line.note);

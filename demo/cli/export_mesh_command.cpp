@@ -40,11 +40,7 @@ int run_export_mesh(const Arguments& args) {
   RenderParams r;  // the renderer's options, the same classifier
   r.gravity = input_gravity(args, in);
   apply_classifier_options(args, r);
-  try {
-    r.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(r);
   ExtractionParams q = ExtractionParams::like(r);
   q.threads = thread_count(args);
   if (args.has("seed")) {

@@ -79,11 +79,7 @@ int run_flythrough(const Arguments& args) {
   RenderParams params;
   params.gravity = input_gravity(args, in);
   apply_classifier_options(args, params);
-  try {
-    params.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(params);
   const Centreline line = input_centreline(args, in);
   if (line.segments.empty()) throw Error(in.name, "no colon lumen found to fly through: " + line.note);
   const CentrelineSegment& path = line.segments.front();

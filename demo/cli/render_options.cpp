@@ -210,11 +210,7 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
     const CameraPose& pose = poses[static_cast<std::size_t>(n)];
     c.eye = pose.position, c.direction = pose.direction, c.up = pose.up;
   }
-  try {
-    c.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(c);
   const Geometry& g = geometry(in.volume);
   if (!g.contains_index(g.world_to_index(c.eye)))
     throw Error("camera", "the eye (" + detail::format_double(c.eye.x) + ", " + detail::format_double(c.eye.y) + ", " +
@@ -227,11 +223,7 @@ RenderSetup render_setup(const Arguments& args, const Input& in) {
   if (refine != "bisection" && refine != "illinois") throw UsageError("--refine must be bisection or illinois");
   q.refinement = refine == "illinois" ? Refinement::Illinois : Refinement::Bisection;
   q.refine_steps = static_cast<int>(args.integer("refine-steps", q.refine_steps, 0, 60));
-  try {
-    q.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(q);
   return s;
 }
 

@@ -15,6 +15,7 @@
 #include <glm/vec3.hpp>
 
 #include <endocast/detail/printable.hpp>
+#include <endocast/error.hpp>
 
 namespace endocast::cli {
 
@@ -23,6 +24,17 @@ namespace endocast::cli {
 struct UsageError : std::runtime_error {
   explicit UsageError(const std::string& message) : std::runtime_error(detail::printable(message, 4000)) {}
 };
+
+/// `values.validate()` for values that came from the command line: its `Error` becomes a usage
+/// error (exit status 2), since the user's options were wrong, not a file.
+template <class T>
+void validate_options(const T& values) {
+  try {
+    values.validate();
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+}
 
 /// True when any argument after the command is --help.
 inline bool wants_help(int argc, char** argv) {

@@ -100,11 +100,7 @@ PhantomParams phantom_params(const Arguments& args) {
   p.polyp_count = static_cast<int>(args.integer("polyps", p.polyp_count, 0, 32));
   p.stool_count = static_cast<int>(args.integer("stool", p.stool_count, 0, 32));
   p.vertebra = !args.has("no-vertebra");
-  try {
-    p.validate();
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
+  validate_options(p);
   return p;
 }
 
