@@ -279,8 +279,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         ImGui::Begin("timings", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoInputs |
                                              ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
         ImGui::Text("frame %.1f ms (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
-        if (t.ray_ran) ImGui::Text("rays %.1f ms", t.ray);
-        else ImGui::Text("rays %.1f ms when last run (this frame reused them)", t.ray);
+        ImGui::Text("rays %.1f ms", t.ray);
+        if (!t.ray_ran) ImGui::TextDisabled("  when last run; reused");  // the frame time above did not pay for them
         ImGui::Text("ambient occlusion %.1f ms", t.ambient_occlusion);
         ImGui::Text("shading %.1f ms", t.shading);
         ImGui::TextDisabled("%s", t.ray_timer_query && t.screen_timer_query ? "GL timer queries" : "wall clock around glFinish");

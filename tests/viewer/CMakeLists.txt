@@ -59,3 +59,11 @@ viewer_test(real_file 0 "wrote .*head.png" ${viewer} ${ENDOCAST_SHARED_DATA}/vtk
 add_test(NAME viewer.nan_volume
          COMMAND sh -c "printf 'NRRD0004\\ntype: float\\ndimension: 3\\nsizes: 2 2 2\\nencoding: raw\\nendian: little\\n\\n' > ${out}/nan.nrrd && for i in 1 2 3 4 5 6 7 8; do printf '\\000\\000\\300\\177' >> ${out}/nan.nrrd; done && ${expect} 0 'wrote .*nan.png' ${viewer} ${out}/nan.nrrd --no-settings --size 64x64 --headless --screenshot ${out}/nan.png")
 set_tests_properties(viewer.real_file viewer.nan_volume PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# issue 29: the docs' gallery is what the viewer draws now: three of its pictures drawn again by
+# tools/make-gallery and compared (a mirrored or stale picture is 4 to 21 grey levels away on
+# average; the plain build only, a sanitizer's would only be slower)
+if(NOT ENDOCAST_SANITIZE AND NOT ENDOCAST_SANITIZE_THREAD AND NOT ENDOCAST_TEST_SINGLE_HEADER)
+  add_test(NAME docs.gallery_pictures
+           COMMAND sh -c "'${PROJECT_SOURCE_DIR}/tools/make-gallery' '${CMAKE_BINARY_DIR}' '${out}/gallery' phong fluid polyps && for n in phong fluid polyps; do python3 '${PROJECT_SOURCE_DIR}/tools/compare-png' '${PROJECT_SOURCE_DIR}/docs/images/viewer/'$n.png '${out}/gallery/'$n.png || exit 1; done")
+endif()
