@@ -93,8 +93,9 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
                                                 args.has("baseline"), thread_count(args));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         write_buffers(dir, b, setup.camera);
-        detail::write_text_file(dir / "camera.json", camera_json(setup.camera) + "\n");
-        if (args.has("save-camera")) detail::write_text_file(args.text("save-camera"), camera_json(setup.camera) + "\n");
+        const std::string camera = camera_json(setup.camera) + "\n";
+        detail::write_text_file(dir / "camera.json", camera);
+        if (args.has("save-camera")) detail::write_text_file(args.text("save-camera"), camera);
         if (args.has("mesh")) {
 #if ENDOCAST_CLI_WITH_OPENMESH
           const MeshStatistics st = write_mesh(args.text("mesh"), view_mesh(b), {true});
