@@ -52,6 +52,7 @@ if(ENDOCAST_HAVE_GL)
 endif()
 
 endocast_test(test_coverage mesh/wall_coverage_test.cpp)
+endocast_test(test_cleanse cleanse/cleansed_volume_test.cpp)
 
 if(ENDOCAST_HAVE_OPENMESH)
   endocast_test(test_mesh mesh/mesh_export_test.cpp)

@@ -31,6 +31,7 @@ const std::vector<Command>& command_table() {
     t.push_back(centreline_command());
     t.push_back(flythrough_command());
     t.push_back(coverage_command());
+    t.push_back(cleanse_command());
     t.push_back(report_command());
     return t;
   }();

@@ -8,7 +8,12 @@
 #include <string>
 #include <vector>
 
+#include <cstdint>
+
+#include <endocast/volume.hpp>
+
 #include "arguments.hpp"
+#include "input.hpp"
 
 namespace endocast::cli {
 
@@ -40,6 +45,18 @@ Command export_mesh_command();
 Command centreline_command();
 Command flythrough_command();
 Command coverage_command();
+Command cleanse_command();
+
+/// The input cleansed (cleanse_command.cpp), for `cleanse` and `slice --cleansed`: the lumen
+/// from the centreline (or --seed), the classifier's options and --band; the summary line.
+struct CleansedInput {
+  AnyVolume volume;
+  Volume<std::uint8_t> changes;
+  std::string summary;
+};
+CleansedInput cleanse_input(const Arguments& args, const Input& in);
+/// The options `cleanse_input` reads.
+const std::set<std::string>& cleanse_option_names();
 Command report_command();
 
 }  // namespace endocast::cli

@@ -3,9 +3,6 @@
 #include <string>
 #include <vector>
 
-#include <filesystem>
-
-#include <endocast/detail/text.hpp>
 #include <endocast/io/volume_file.hpp>
 
 #include "commands.hpp"
@@ -37,36 +34,7 @@ int run_convert(const Arguments& args) {
   const auto split = args.split_last("output file");
   const std::string& out = split.first;
   Input in = load_input(split.second);
-  // never write over a file this command reads (the input header or a data file it names):
-  // the writer would replace it before the reading is over
-  {
-    namespace fs = std::filesystem;
-    std::vector<fs::path> inputs;
-    if (!in.phantom) {
-      const fs::path src(in.name);
-      inputs.push_back(src);
-      ReadOptions ro;
-      ro.allow_external_data = args.has("allow-external-data");
-      const std::string ext = detail::lower(src.extension().string());
-      if (ext == ".nhdr" || ext == ".nrrd")
-        for (const auto& d : read_nrrd_header(src, ro).data) inputs.push_back(d.file);
-      if (ext == ".mhd" || ext == ".mha")
-        for (const auto& d : read_metaimage_header(src, ro).data) inputs.push_back(d.file);
-    }
-    const fs::path target(out);
-    const bool compress = args.has("compress");
-    std::vector<fs::path> outputs{target};
-    const std::string oext = detail::lower(target.extension().string());
-    if (oext == ".nhdr") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".raw.gz" : ".raw")));
-    if (oext == ".mhd") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".zraw" : ".raw")));
-    for (const fs::path& o : outputs)
-      for (const fs::path& i : inputs) {
-        std::error_code ec;
-        if (fs::equivalent(o, i, ec) && !ec)
-          throw Error(out, "writing it would overwrite " + o.string() + ", which this command reads (" + i.string() +
-                               "); write elsewhere");
-      }
-  }
+  refuse_overwriting_input(args, in, out, args.has("compress"));
   // in HU with the standard fields only (int16 when exact, else float): other tools read HU
   const std::string name = in.name;
   const AnyVolume volume = args.has("keep-stored") ? std::move(in.volume) : hu_volume(std::move(in.volume));

@@ -37,11 +37,7 @@ int run_export_mesh(const Arguments& args) {
   const auto split = args.split_last("output mesh file");
   const std::string& out = split.first;
   const Input in = load_input(split.second);
-  RenderParams r;  // the renderer's options, the same classifier
-  r.gravity = input_gravity(args, in);
-  apply_classifier_options(args, r);
-  validate_options(r);
-  ExtractionParams q = ExtractionParams::like(r);
+  ExtractionParams q = ExtractionParams::like(classifier_params(args, in));  // the renderer's classifier
   q.threads = thread_count(args);
   if (args.has("seed")) {
     q.seed = args.vec3("seed", {0, 0, 0});

@@ -95,6 +95,14 @@ std::string classifier_options_help() {
   return h + "\n" + gravity_options_help();  // a heading of its own, after the cleansing's
 }
 
+RenderParams classifier_params(const Arguments& args, const Input& in) {
+  RenderParams r;
+  r.gravity = input_gravity(args, in);
+  apply_classifier_options(args, r);
+  validate_options(r);
+  return r;
+}
+
 void apply_classifier_options(const Arguments& args, RenderParams& q) {
   const std::string mode = args.text("classifier", "levels");
   if (mode != "levels" && mode != "paper") throw UsageError("--classifier must be levels or paper, got '" + mode + "'");

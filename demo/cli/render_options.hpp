@@ -26,6 +26,10 @@ const char* render_options_help();
 const std::set<std::string>& classifier_option_names();
 std::string classifier_options_help();
 void apply_classifier_options(const Arguments& args, RenderParams& q);
+/// The renderer's parameters for a command that follows its classifier without rendering
+/// (export-mesh, cleanse): the input's gravity, then the cleansing options, validated (a usage
+/// error names a bad value); what is left NaN is derived from the volume.
+RenderParams classifier_params(const Arguments& args, const Input& in);
 /// One line with every value of resolved parameters (what `render` prints).
 std::string describe_params(const RenderParams& q);
 

@@ -28,20 +28,24 @@ WHAT:
              errors, polyps, time, and error against run time over the knobs
   mesh       the exported wall against the ground truth: distances, interface area that became
              mesh, triangles, boundary edges, time and peak memory
+  cleanse    the cleansed volume (`endocast cleanse`) against the ground truth on every preset,
+             the whole colon included: its -500 HU surface under the fluid, tagged voxels
+             left, how far the changes reach, time
 
 Options:
   --out-dir DIR    where to write (default docs)
   --threads N      threads (default: all cores; the timings run on one)
-  --presets LIST   cleansing: comma-separated presets (default: all, docs/phantom.md)
+  --presets LIST   cleansing, cleanse: comma-separated presets (default: all, docs/phantom.md;
+                   cleanse: the whole-colon ones too)
   --quick          cleansing: fisheye only, every 4th pixel, no timing (for iterating)
 )";
 
 int run_report(const Arguments& args) {
-  if (args.positional().size() != 1) throw UsageError("say what to report: kernels or cleansing");
+  if (args.positional().size() != 1) throw UsageError("say what to report: kernels, cleansing, cleanse or mesh");
   const std::string what = args.positional()[0];
   const std::filesystem::path out_dir = args.text("out-dir", "docs");
   if (what == "kernels") return report_kernels(out_dir, thread_count(args));
-  if (what == "cleansing") {
+  if (what == "cleansing" || what == "cleanse") {
     std::vector<std::string> presets;
     const std::string list = args.text("presets", "");
     for (std::size_t a = 0; a < list.size();) {
@@ -49,7 +53,10 @@ int run_report(const Arguments& args) {
       presets.push_back(list.substr(a, b - a));
       a = b + 1;
     }
-    if (presets.empty()) presets = phantom_preset_names();
+    if (presets.empty()) {
+      presets = phantom_preset_names();
+      if (what == "cleanse") presets.insert(presets.end(), whole_colon_preset_names().begin(), whole_colon_preset_names().end());
+    }
     for (const auto& p : presets) {
       try {
         (void)phantom_preset(p);
@@ -57,12 +64,13 @@ int run_report(const Arguments& args) {
         throw UsageError(e.what());
       }
     }
+    if (what == "cleanse") return report_volume_cleansing(out_dir, thread_count(args), presets);
     return report_cleansing(out_dir, thread_count(args), presets, args.has("quick"));
   }
 #if ENDOCAST_CLI_WITH_OPENMESH
   if (what == "mesh") return report_mesh(out_dir, thread_count(args));
 #endif
-  throw UsageError("unknown report '" + what + "' (kernels, cleansing, mesh)");
+  throw UsageError("unknown report '" + what + "' (kernels, cleansing, cleanse, mesh)");
 }
 
 }  // namespace

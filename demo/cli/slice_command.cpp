@@ -31,7 +31,16 @@ Options:
   --at X,Y,Z       or: the slice through this world point in mm
   --window W       window width in HU (default 1800)
   --level L        window centre in HU (default 100)
+  --cleansed       show the cleansed volume (tagged material turned to air, as `endocast
+                   cleanse` writes it; its options --band, the classifier's and the
+                   centreline's apply)
 )";
+
+void show_cleansed(const Arguments& args, Input& in) {
+  CleansedInput c = cleanse_input(args, in);
+  std::printf("%s\n", c.summary.c_str());
+  in.volume = std::move(c.volume);
+}
 }  // namespace
 
 int run_slice(const Arguments& args) {
@@ -46,7 +55,8 @@ int run_slice(const Arguments& args) {
     const Plane plane = name == "axial" ? Plane::Axial : name == "coronal" ? Plane::Coronal : Plane::Sagittal;
     const double pixel = args.number("pixel", 0.0);
     if (args.has("pixel") && !(pixel >= 0.01 && pixel <= 100)) throw UsageError("--pixel must be 0.01..100 mm");
-    const Input in = load_input(args);
+    Input in = load_input(args);
+    if (args.has("cleansed")) show_cleansed(args, in);
     const Geometry& g = geometry(in.volume);
     const glm::dvec3 at = args.has("at") ? args.vec3("at", {0, 0, 0}) : g.index_to_world((glm::dvec3(g.size) - 1.0) * 0.5);
     PlaneImage img;
@@ -68,7 +78,8 @@ int run_slice(const Arguments& args) {
   if (args.has("pixel") || args.has("no-letters")) throw UsageError("--pixel and --no-letters go with --plane");
   const Axis axis = axis_name == "x" ? Axis::X : axis_name == "y" ? Axis::Y : Axis::Z;
 
-  const Input in = load_input(args);
+  Input in = load_input(args);
+  if (args.has("cleansed")) show_cleansed(args, in);
   const Geometry& g = geometry(in.volume);
   const int a = static_cast<int>(axis);
   std::uint64_t index = g.size[a] / 2;
@@ -90,7 +101,8 @@ int run_slice(const Arguments& args) {
 
 Command slice_command() {
   return {"slice", "write a slice (a patient plane, or along an index axis) as a PNG, with a window/level in HU", help, true,
-          {"out", "plane", "pixel", "axis", "index", "at", "window", "level"}, {"no-letters"}, run_slice};
+          names(cleanse_option_names(), {"out", "plane", "pixel", "axis", "index", "at", "window", "level"}),
+          {"no-letters", "cleansed", "no-half-maximum"}, run_slice};
 }
 
 }  // namespace endocast::cli

@@ -20,6 +20,7 @@
 #include <endocast/analysis/tagging.hpp>
 #include <endocast/io/raw.hpp>
 #include <endocast/io/read_progress.hpp>
+#include <endocast/detail/text.hpp>
 #include <endocast/io/volume_file.hpp>
 
 namespace endocast::cli {
@@ -267,6 +268,36 @@ Input load_input(const Arguments& args) {
   in.intensity = std::visit([](const auto& v) { return check_ct_intensities(v); }, in.volume);
   for (const std::string& w : in.intensity.warnings) print_message("warning: %s: %s\n", in.name.c_str(), w.c_str());
   return in;
+}
+
+void refuse_overwriting_input(const Arguments& args, const Input& in, const std::string& out, bool compress) {
+  // never write over a file this command reads (the input header or a data file it names):
+  // the writer would replace it before the reading is over
+  namespace fs = std::filesystem;
+  std::vector<fs::path> inputs;
+  if (!in.phantom) {
+    const fs::path src(in.name);
+    inputs.push_back(src);
+    ReadOptions ro;
+    ro.allow_external_data = args.has("allow-external-data");
+    const std::string ext = detail::lower(src.extension().string());
+    if (ext == ".nhdr" || ext == ".nrrd")
+      for (const auto& d : read_nrrd_header(src, ro).data) inputs.push_back(d.file);
+    if (ext == ".mhd" || ext == ".mha")
+      for (const auto& d : read_metaimage_header(src, ro).data) inputs.push_back(d.file);
+  }
+  const fs::path target(out);
+  std::vector<fs::path> outputs{target};
+  const std::string oext = detail::lower(target.extension().string());
+  if (oext == ".nhdr") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".raw.gz" : ".raw")));
+  if (oext == ".mhd") outputs.push_back(target.parent_path() / (target.stem().string() + (compress ? ".zraw" : ".raw")));
+  for (const fs::path& o : outputs)
+    for (const fs::path& i : inputs) {
+      std::error_code ec;
+      if (fs::equivalent(o, i, ec) && !ec)
+        throw Error(out, "writing it would overwrite " + o.string() + ", which this command reads (" + i.string() +
+                             "); write elsewhere");
+    }
 }
 
 }  // namespace endocast::cli

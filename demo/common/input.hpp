@@ -54,6 +54,11 @@ CentrelineParams centreline_params(const Arguments& args);
 const std::set<std::string>& centreline_option_names();
 Centreline input_centreline(const Arguments& args, const Input& in);
 
+/// Throws `Error` when writing `out` (and the data file a .nhdr or .mhd header brings, plain or
+/// compressed) would overwrite a file the input was read from: the writer would replace it
+/// before the reading is over.
+void refuse_overwriting_input(const Arguments& args, const Input& in, const std::string& out, bool compress);
+
 /// Threads from --threads (0: all cores).
 unsigned thread_count(const Arguments& args);
 

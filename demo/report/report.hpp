@@ -13,6 +13,7 @@ int report_kernels(const std::filesystem::path& out_dir, unsigned threads);
 int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets,
                      bool quick);
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads);
+int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets);
 
 /// Writes text through a temporary file and a rename.
 void write_text(const std::filesystem::path& path, const std::string& text);

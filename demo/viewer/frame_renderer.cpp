@@ -87,7 +87,21 @@ FrameRenderer::~FrameRenderer() {
   glDeleteVertexArrays(1, &vao_);
   glDeleteFramebuffers(1, &fbo_);
   glDeleteFramebuffers(1, &ao_fbo_);
-  for (GLuint t : {colour_, coverage_, ao_, vessels_, polyp_, unseen_}) glDeleteTextures(1, &t);
+  for (GLuint t : {colour_, coverage_, ao_, vessels_, polyp_, unseen_, mpr_volume_}) glDeleteTextures(1, &t);
+}
+
+void FrameRenderer::set_mpr_volume(const std::vector<float>& hu) {
+  const glm::u64vec3 n = rays_.geometry().size;
+  if (hu.size() != n.x * n.y * n.z) throw Error("viewer", "the MPR plane's volume does not match the ray pass's grid");
+  glDeleteTextures(1, &mpr_volume_);
+  glCreateTextures(GL_TEXTURE_3D, 1, &mpr_volume_);
+  glTextureStorage3D(mpr_volume_, 1, GL_R16F, GLsizei(n.x), GLsizei(n.y), GLsizei(n.z));
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTextureSubImage3D(mpr_volume_, 0, 0, 0, 0, GLsizei(n.x), GLsizei(n.y), GLsizei(n.z), GL_RED, GL_FLOAT, hu.data());
+  glTextureParameteri(mpr_volume_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(mpr_volume_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (const GLenum wrap : std::initializer_list<GLenum>{GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTextureParameteri(mpr_volume_, wrap, GL_CLAMP_TO_EDGE);
 }
 
 void FrameRenderer::set_unseen(const WallCoverage::UnseenGrid* grid) {
@@ -248,7 +262,8 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   glBindTextureUnit(0, ao_);
   glBindTextureUnit(1, vessels_);
   glBindTextureUnit(2, polyp_);
-  glBindTextureUnit(3, rays_.volume_texture());
+  const bool cleansed_plane = s.mpr_plane && s.mpr_cleansed && mpr_volume_ != 0;  // in HU: no rescale
+  glBindTextureUnit(3, cleansed_plane ? mpr_volume_ : rays_.volume_texture());
   glUniform1i(loc("u_ao"), 0);
   glUniform1i(loc("u_vessels"), 1);
   glUniform1i(loc("u_polyp_lookup"), 2);
@@ -264,8 +279,8 @@ void FrameRenderer::render(const Camera& camera, const Settings& s, std::uint32_
   glUniformMatrix3fv(loc("u_index_per_world"), 1, GL_FALSE, &m[0][0]);
   glUniform3fv(loc("u_origin"), 1, &glm::vec3(g.origin)[0]);
   glUniform3fv(loc("u_volume_size"), 1, &glm::vec3(g.size)[0]);
-  glUniform1f(loc("u_value_scale"), rays_.value_scale());
-  glUniform1f(loc("u_value_offset"), rays_.value_offset());
+  glUniform1f(loc("u_value_scale"), cleansed_plane ? 1.0f : rays_.value_scale());
+  glUniform1f(loc("u_value_offset"), cleansed_plane ? 0.0f : rays_.value_offset());
   // the MPR plane in the camera's frame: pitch about right, then yaw about up
   const glm::dvec3 f = glm::normalize(camera.direction);
   const glm::dvec3 r = glm::normalize(glm::cross(f, camera.up));

@@ -78,6 +78,10 @@ public:
   /// The share of each cell's wall not yet seen, to tint (Settings::unseen_tint); nullptr: none,
   /// and the tint is left out of the shader.
   void set_unseen(const WallCoverage::UnseenGrid* grid);
+  /// The volume the MPR plane shows instead of the ray program's while Settings::mpr_cleansed is
+  /// on: HU per voxel on the ray pass's grid (x fastest).
+  void set_mpr_volume(const std::vector<float>& hu);
+  [[nodiscard]] bool has_mpr_volume() const noexcept { return mpr_volume_ != 0; }
 
 private:
   GLuint program_for(const Settings& s, bool ambient_occlusion_pass);
@@ -90,6 +94,7 @@ private:
   GLuint vao_ = 0, fbo_ = 0, colour_ = 0, coverage_ = 0, ao_fbo_ = 0, ao_ = 0, vessels_ = 0, polyp_ = 0;
   GLuint queries_[2] = {0, 0};
   GLuint unseen_ = 0;
+  GLuint mpr_volume_ = 0;  // the cleansed volume in HU (R16F), 0: none
   glm::ivec3 unseen_dims_{0};
   glm::vec3 unseen_origin_{0.0f}, unseen_extent_{1.0f};
   bool has_unseen_ = false;

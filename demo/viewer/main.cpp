@@ -117,6 +117,11 @@ int main(int argc, char** argv) {
       std::string why;
       if (!scene.track_seen(why)) throw Error(scene.name(), "cannot track what is seen: " + why);
     }
+    std::string cleansed;
+    if (!scene.prepare_cleansed_plane(cleansed))
+      cli::print_message("endocast-viewer: warning: %s\n", cleansed.c_str());
+    else if (!cleansed.empty())
+      std::printf("%s\n", cleansed.c_str());
     for (int frame = 0; frame < o.frames; ++frame) {
       if (o.fly && frame > 0) scene.fly(1.0 / 30);
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);

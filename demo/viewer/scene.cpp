@@ -1,4 +1,6 @@
 #include "scene.hpp"
+
+#include <endocast/cleanse/cleansed_volume.hpp>
 #include "messages.hpp"
 
 #include <cmath>
@@ -132,6 +134,41 @@ bool Scene::track_seen(std::string& why) {
   }
   const WallCoverage::UnseenGrid grid = seen_->unseen_grid();
   frames->set_unseen(&grid);
+  return true;
+}
+
+bool Scene::prepare_cleansed_plane(std::string& summary) {
+  summary.clear();
+  if (!settings.mpr_plane || !settings.mpr_cleansed || (cleansed_tried_ && cleansed_problem_.empty())) return true;
+  if (cleansed_tried_) {
+    summary = cleansed_problem_;
+    return false;
+  }
+  cleansed_tried_ = true;
+  try {
+    RenderParams q = rays->resolve(settings.render_params());
+    q.gravity = glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+    CleanseParams c = CleanseParams::like(q);
+    c.extra_seeds = centreline_;
+    c.extra_seeds.push_back(camera.eye());  // those in tissue or outside are passed over
+    std::visit(
+        [&](const auto& v) {
+          const auto out = cleanse_volume(v, c);
+          std::vector<float> hu(std::size_t(out.volume.voxel_count()));
+          const Rescale r = out.volume.rescale();
+          for (std::size_t k = 0; k < hu.size(); ++k) hu[k] = float(r.to_hu(double(out.volume.data()[k])));
+          frames->set_mpr_volume(hu);
+          summary = out.note.empty() ? "MPR plane: the cleansed volume (" + std::to_string(out.tagged) + " tagged voxels, " +
+                                           std::to_string(out.layer) + " of the air-fluid layer and " + std::to_string(out.wall) +
+                                           " of the wall under them changed)"
+                                     : "MPR plane: nothing cleansed: " + out.note;
+        },
+        input_.volume);
+  } catch (const Error& e) {
+    cleansed_problem_ = std::string("MPR plane: no cleansed volume: ") + e.what();
+    summary = cleansed_problem_;
+    return false;
+  }
   return true;
 }
 

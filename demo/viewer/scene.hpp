@@ -55,6 +55,12 @@ public:
   /// seconds on a whole colon). False, with why, where there is no centreline or no wall.
   bool track_seen(std::string& why);
   [[nodiscard]] const SeenWall* seen_wall() const noexcept { return seen_.get(); }
+  /// Makes the cleansed volume for the MPR plane (cleanse/cleansed_volume.hpp, as `endocast
+  /// cleanse` makes it, with the viewer's thresholds and gravity; the lumen from the centreline
+  /// and the eye) once the settings show it (mpr_plane and mpr_cleansed), and hands it to the
+  /// frame renderer; `summary` says what it did the time it does it. False, with why, when it
+  /// cannot be made (asked again, it answers the same without trying).
+  bool prepare_cleansed_plane(std::string& summary);
   /// Marks what the last frame showed (its G-buffers read back) and hands the tint to the frame
   /// renderer; nothing while not tracking.
   void mark_seen(const Camera& camera, bool refresh_tint = true);
@@ -79,6 +85,8 @@ private:
   double flight_s_ = 0, centreline_length_ = 0;
   double flight_direction_ = 1;  // +1 along the centreline (from the rectum), -1 back
   std::unique_ptr<SeenWall> seen_;
+  bool cleansed_tried_ = false;
+  std::string cleansed_problem_;
   std::vector<glm::dvec3> visit_path_;  // empty: no flight to a visit
   double visit_s_ = 0, visit_length_ = 0;
   Camera visit_target_;

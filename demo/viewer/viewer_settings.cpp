@@ -97,6 +97,7 @@ const std::vector<SettingInfo>& setting_table() {
       {"polyp_roundness", "Polyps", "Smallest k2 / k1 of a highlighted cap: higher leaves elongated bumps and fold crests plain (0: off)", &S::polyp_roundness, 0, 1},
       {"unseen_tint", "Coverage", "Tint the wall that no frame has shown yet at a usable distance and angle (while what is seen is tracked: --coverage or key U)", &S::unseen_tint},
       {"mpr_plane", "MPR plane", "A plane with the original intensities that moves and rotates with the camera", &S::mpr_plane},
+      {"mpr_cleansed", "MPR plane", "The plane shows the cleansed volume (tagged material turned to air, as `endocast cleanse` writes it; made when first shown)", &S::mpr_cleansed},
       {"mpr_distance_mm", "MPR plane", "Distance of the plane's centre ahead of the camera, mm", &S::mpr_distance_mm, 1, 200},
       {"mpr_size_mm", "MPR plane", "Half the side of the square plane, mm", &S::mpr_size_mm, 2, 200},
       {"mpr_border_mm", "MPR plane", "Width of the transparent, depth-tested border, mm", &S::mpr_border_mm, 0, 50},

@@ -70,6 +70,7 @@ struct Settings {
   float polyp_roundness = PolypLookupDefaults::roundness;
   // MPR plane
   bool mpr_plane = false;
+  bool mpr_cleansed = false;
   float mpr_distance_mm = 18;
   float mpr_size_mm = 16;
   float mpr_border_mm = 4;

@@ -181,6 +181,7 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   std::vector<double> last_key;
   std::string message = warnings.empty() ? "" : std::to_string(warnings.size()) + " settings warning(s), see the terminal";
   double message_until = seconds_now() + 8;
+  std::string cleansed_said;
   double mouse_x = 0, mouse_y = 0;
   glfwGetCursorPos(window, &mouse_x, &mouse_y);
   int shots = 0;
@@ -346,6 +347,13 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         ImGui::End();
       }
       try {
+        std::string cleansed;  // said once: when made, or why it cannot be
+        const bool cleansed_ok = scene->prepare_cleansed_plane(cleansed);
+        if (!cleansed.empty() && cleansed != cleansed_said) {
+          if (cleansed_ok) std::printf("%s\n", cleansed.c_str());
+          else cli::print_message("endocast-viewer: warning: %s\n", cleansed.c_str());
+          message = cleansed, message_until = now + 6, cleansed_said = cleansed;
+        }
         const Camera camera = scene->current_camera();
         const std::vector<double> key = ray_key(camera, s);
         // a moving camera renders coarser and catches up when it stops (never in scripted runs)

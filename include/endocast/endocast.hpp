@@ -42,6 +42,7 @@
 #include "ray/transition_classifier.hpp"
 // analysis: what a volume holds
 #include "analysis/centreline.hpp"
+#include "analysis/distance_transform.hpp"
 #include "analysis/intensity_check.hpp"
 #include "analysis/non_finite.hpp"
 #include "analysis/statistics.hpp"
@@ -62,5 +63,7 @@
 #include "mesh/surface_extraction.hpp"
 #include "mesh/view_mesh.hpp"
 #include "mesh/wall_coverage.hpp"
+
+#include "cleanse/cleansed_volume.hpp"
 // phantom: the synthetic CT colonography volume with ground truth
 #include "phantom/phantom.hpp"

@@ -20,7 +20,7 @@ endfunction()
 
 cli_test(version 0 "^endocast [0-9]+\\.[0-9]+\\.[0-9]+" ${tool} --version)
 cli_test(help 0 "Commands:" ${tool} --help)
-foreach(cmd phantom info slice)
+foreach(cmd phantom info slice cleanse)
   cli_test(help_${cmd} 0 "Usage: endocast ${cmd}" ${tool} ${cmd} --help)
 endforeach()
 cli_test(no_arguments 2 "Usage: endocast COMMAND" ${tool})
@@ -238,3 +238,17 @@ cli_test(gravity_no_fluid 0 "fluid levels do not show gravity \\(no fluid level 
 set_tests_properties(cli.gravity_prone_write PROPERTIES FIXTURES_SETUP prone_files)
 set_tests_properties(cli.gravity_prone_headers PROPERTIES FIXTURES_SETUP prone_headers FIXTURES_REQUIRED prone_files)
 set_tests_properties(cli.gravity_mislabelled cli.gravity_unoriented cli.gravity_info PROPERTIES FIXTURES_REQUIRED "prone_files;prone_headers")
+
+# issue 29: the cleansed volume, written and shown
+cli_test(cleanse 0 "cleansed in [0-9.]+ s: [1-9][0-9]* tagged voxels, [1-9][0-9]* of the air-fluid layer and [1-9][0-9]* of the wall"
+         ${tool} cleanse --phantom --preset clinical --phantom-size 144x144x160 --out ${out}/cleansed.nii.gz --changes ${out}/changes.nrrd)
+cli_test(cleanse_changes_read_back 0 "type +uint8" ${tool} info ${out}/changes.nrrd)
+set_tests_properties(cli.cleanse PROPERTIES FIXTURES_SETUP cleansed_file)
+set_tests_properties(cli.cleanse_changes_read_back PROPERTIES FIXTURES_REQUIRED cleansed_file)
+cli_test(cleanse_needs_out 2 "option --out is required" ${tool} cleanse --phantom)
+cli_test(cleanse_no_lumen 1 "no colon lumen found to cleanse" ${tool} cleanse ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --out ${out}/q.nrrd)
+cli_test(cleanse_bad_band 2 "--band must be in" ${tool} cleanse --phantom --phantom-size 96x96x128 --spacing 1.5 --band 0 --out ${out}/never.nrrd)
+cli_test(cleanse_input_kept 1 "which this command reads" ${tool} cleanse ${out}/p.nhdr --out ${out}/p.nhdr)
+set_tests_properties(cli.cleanse_input_kept PROPERTIES FIXTURES_REQUIRED phantom_files)
+cli_test(slice_cleansed 0 "cleansed in [0-9.]+ s: [1-9][0-9]* tagged voxels"
+         ${tool} slice --phantom --preset clinical --phantom-size 144x144x160 --cleansed --plane axial --out ${out}/cleansed.png)

@@ -13,7 +13,7 @@ without `$ ` prompts, and inline `endocast ...` spans) are sorted into three kin
   command or an option in prose, are not run: every --option they name must be one the
   command's --help lists;
 - build lines (cmake, tools/install-deps) are left to CI and the packaging tests, and the few
-  measurements that take minutes (report cleansing, report mesh) to their own runs; each of
+  measurements that take minutes (report cleansing, report cleanse, report mesh) to their own runs; each of
   these is printed as skipped, with the reason.
 
 The viewer has no window here: a viewer line without --screenshot gets --headless --no-settings
@@ -35,6 +35,7 @@ python = "/usr/bin/python3"  # the Debian interpreter, which has pydicom and vtk
 LONG = {
     ("report", "cleansing"): "about 8 minutes of measurement (docs/cleansing.md's figures)",
     ("report", "mesh"): "minutes of measurement (docs/mesh.md's figures)",
+    ("report", "cleanse"): "minutes of measurement (docs/volume-cleansing-report.md's figures)",
 }
 PROGRAMS = {"endocast", "build/release/demo/endocast", "endocast-viewer", "build/release/demo/endocast-viewer"}
 PLACEHOLDER = re.compile(r"\.\.\.|[|\[\]{}]|\b(?:FILE|FOLDER|OUT|DIR|NAME|COMMAND|WHAT|LIST|PATH|UID|[A-Z])\b|\bWxH\b|\bX,Y,Z\b")

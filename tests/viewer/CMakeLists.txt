@@ -31,6 +31,12 @@ viewer_test(eye_outside 1 "eye lies outside the volume" ${viewer} ${small} --hea
 # issue 28: a black picture says why (the eye in the phantom's tissue, as cli.render_eye_in_tissue)
 viewer_test(eye_in_tissue 0 "warning: the eye lies in tissue [(][0-9-]+ HU there, at or above the wall's threshold -?[0-9]+ HU[)]"
             ${viewer} ${small} --headless --screenshot ${out}/eye_in_tissue.png --eye 72,110,96 --look 0,0,1)
+# issue 29: the MPR plane of the cleansed volume, or why there is none (the head has no colon)
+viewer_test(mpr_cleansed 0 "MPR plane: the cleansed volume [(][1-9][0-9]* tagged voxels"
+            ${viewer} ${small} --headless --screenshot ${out}/mpr_cleansed.png --set mpr_plane=1 --set mpr_cleansed=1)
+viewer_test(mpr_cleansed_no_lumen 0 "warning: MPR plane: no cleansed volume: cleanse: "
+            ${viewer} ${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr --no-settings --size 96x96 --headless
+            --screenshot ${out}/head_mpr.png --set mpr_plane=1 --set mpr_cleansed=1)
 viewer_test(bad_pose 1 "there is no pose 99" ${viewer} ${small} --headless --screenshot ${out}/x.png --pose 99)
 viewer_test(bad_set 2 "--set k: 1e\\+09 is outside" ${viewer} ${small} --headless --screenshot ${out}/x.png --set k=1e9)
 viewer_test(missing_file 1 "nowhere.nrrd" ${viewer} nowhere.nrrd --no-settings --headless --screenshot ${out}/x.png)

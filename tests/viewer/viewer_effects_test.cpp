@@ -1,11 +1,14 @@
 // The viewer in a window (run under Xvfb): it starts, renders the phantom, writes a screenshot
 // and exits 0; the screenshot is not blank; and switching an effect changes the picture where
 // the effect applies (masks from the G-buffers, or the plane's coverage) and nowhere else.
-// Effects: ambient occlusion, fluid translucency, mask colouring, polyp enhancement, MPR plane.
+// Effects: ambient occlusion, fluid translucency, mask colouring, polyp enhancement, MPR plane
+// (of the original and of the cleansed volume).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -119,6 +122,18 @@ TEST_F(ViewerEffects, MprPlaneChangesItsFootprintOnly) {
   const Difference d = compare(*base, with, read_png(out / "mpr" / "mpr.png"));
   EXPECT_GT(d.changed, 500);
   EXPECT_EQ(d.outside, 0);
+}
+
+TEST_F(ViewerEffects, CleansedMprPlaneShowsTheCleansedVolumeOnThePlaneOnly) {
+  const std::string plane = "--set mpr_plane=1 --set mpr_pitch_degrees=-60 --set mpr_cut_mm=30";
+  const Picture original = run("mpr_low", plane);
+  const Picture cleansed = run("mpr_cleansed", plane + " --set mpr_cleansed=1");
+  const Difference d = compare(original, cleansed, read_png(out / "mpr_low" / "mpr.png"));
+  EXPECT_GT(d.changed, 200);  // the fluid on the plane turned to air
+  EXPECT_EQ(d.outside, 0);
+  std::ifstream log(out / "mpr_cleansed.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("MPR plane: the cleansed volume ("), std::string::npos) << text;
 }
 
 TEST_F(ViewerEffects, FlightMovesTheCamera) {

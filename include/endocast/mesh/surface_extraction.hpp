@@ -135,6 +135,19 @@ public:
     return out;
   }
 
+  /// Stages 1 and 2 alone, for what works on the lumen's voxels (the cleansed volume).
+  void prepare() {
+    field_at_voxels();
+    find_lumen();
+  }
+  /// After `prepare`: the field (HU) at the voxel centres, the lumen per voxel (0 other, 1 air,
+  /// 2 tagged material), the parameters with the derived fields filled, the tagging measured
+  /// (empty when every threshold was given).
+  [[nodiscard]] const std::vector<float>& field() const noexcept { return f; }
+  [[nodiscard]] const std::vector<std::uint8_t>& lumen_labels() const noexcept { return lumen; }
+  [[nodiscard]] const ExtractionParams& resolved_params() const noexcept { return q; }
+  [[nodiscard]] const TaggingMeasurement& tagging_measurement() const noexcept { return tagging; }
+
 private:
   // the renderer's derived defaults and level map, from one tagging measurement
   void resolve(const ExtractionParams& params) {

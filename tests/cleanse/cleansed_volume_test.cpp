@@ -1,0 +1,146 @@
+// The exact distance transform, and the cleansed volume against the phantom's truth.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include <endocast/analysis/distance_transform.hpp>
+#include <endocast/cleanse/cleansed_volume.hpp>
+#include <endocast/phantom/cleansed_volume_error.hpp>
+
+using namespace endocast;
+
+TEST(DistanceTransform, EqualsBruteForceOnAnAnisotropicGrid) {
+  const glm::u64vec3 size{13, 9, 7};
+  const glm::dvec3 spacing{0.7, 1.1, 2.5};
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> inside(size.x * size.y * size.z, 0);
+  for (auto& b : inside) b = rng() % 23 == 0;
+  const std::vector<float> d2 = squared_distance_mm2(inside, size, spacing, 2);
+  for (std::uint64_t k = 0; k < inside.size(); ++k) {
+    const glm::dvec3 p(double(k % size.x), double((k / size.x) % size.y), double(k / (size.x * size.y)));
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint64_t j = 0; j < inside.size(); ++j) {
+      if (!inside[j]) continue;
+      const glm::dvec3 q(double(j % size.x), double((j / size.x) % size.y), double(j / (size.x * size.y)));
+      const glm::dvec3 d = (p - q) * spacing;
+      best = std::min(best, glm::dot(d, d));
+    }
+    ASSERT_NEAR(d2[k], best, 1e-4 * (1 + best)) << k;
+  }
+}
+
+TEST(DistanceTransform, EmptySetIsInfiniteAndBadInputIsAnError) {
+  const std::vector<float> d2 = squared_distance_mm2(std::vector<std::uint8_t>(24, 0), {2, 3, 4}, {1, 1, 1});
+  for (float v : d2) EXPECT_TRUE(std::isinf(v));
+  EXPECT_THROW(squared_distance_mm2(std::vector<std::uint8_t>(5, 0), {2, 3, 4}, {1, 1, 1}), Error);
+  EXPECT_THROW(squared_distance_mm2(std::vector<std::uint8_t>(24, 0), {2, 3, 4}, {1, 0, 1}), Error);
+  EXPECT_TRUE(squared_distance_mm2({}, {0, 3, 4}, {1, 1, 1}).empty());
+}
+
+namespace {
+// a phantom of the given preset at its own spacing, in a smaller volume for a unit test
+struct SmallPhantom {
+  explicit SmallPhantom(const std::string& preset)
+      : ph([&] {
+          PhantomParams p = phantom_preset(preset);
+          p.size = {144, 144, 160};
+          return p;
+        }()),
+        v(ph.generate()) {}
+  CleanseParams params() const {
+    CleanseParams q;
+    q.gravity = ph.gravity();
+    for (const auto& pose : ph.poses()) q.extra_seeds.push_back(pose.position);
+    return q;
+  }
+  Phantom ph;
+  Volume<std::uint16_t> v;
+};
+}  // namespace
+
+TEST(CleansedVolume, TaggedMaterialBecomesAirAndTheWallUnderItStays) {
+  for (const char* preset : {"paper", "clinical", "prone"}) {
+    SmallPhantom c(preset);
+    const CleansedVolume<std::uint16_t> out = cleanse_volume(c.v, c.params());
+    ASSERT_TRUE(out.note.empty()) << preset << ": " << out.note;
+    EXPECT_GT(out.tagged, 1000u) << preset;
+    EXPECT_GT(out.layer, 100u) << preset;
+    EXPECT_GT(out.wall, 100u) << preset;
+    EXPECT_EQ(out.volume.geometry().size, c.v.geometry().size);
+    EXPECT_EQ(out.volume.rescale(), c.v.rescale());
+    const CleansedVolumeError e = measure_cleansed_volume(c.ph, c.v, out);
+    // the goals of docs/volume-cleansing-report.md
+    EXPECT_GT(e.under_fluid.count, 200u) << preset;
+    EXPECT_LT(e.under_fluid.median, 0.3) << preset;
+    EXPECT_LT(e.under_fluid.p95, 1.5) << preset;
+    EXPECT_LT(std::abs(e.under_fluid.mean_signed), 0.2) << preset;
+    EXPECT_LT(e.air_near_tagged.p95, 1.0) << preset;
+    EXPECT_EQ(e.tagged_left, 0u) << preset;
+    EXPECT_EQ(e.changed_far, 0u) << preset << ": max " << e.changed_max_mm << " mm";
+    // the changes are what the mask says, and only there
+    std::uint64_t differ = 0, unmarked = 0;
+    for (std::uint64_t k = 0; k < c.v.voxel_count(); ++k) {
+      const bool changed = out.volume.data()[k] != c.v.data()[k];
+      differ += changed;
+      unmarked += changed && out.changes.data()[k] == 0;
+    }
+    EXPECT_EQ(unmarked, 0u) << preset;
+    EXPECT_LE(differ, out.tagged + out.layer + out.wall) << preset;
+  }
+}
+
+TEST(CleansedVolume, DoesNotDependOnTheNumberOfThreads) {
+  SmallPhantom c("clinical");
+  CleanseParams q = c.params();
+  q.threads = 1;
+  const auto one = cleanse_volume(c.v, q);
+  q.threads = 3;
+  const auto three = cleanse_volume(c.v, q);
+  for (std::uint64_t k = 0; k < c.v.voxel_count(); ++k) {
+    ASSERT_EQ(one.volume.data()[k], three.volume.data()[k]) << k;
+    ASSERT_EQ(one.changes.data()[k], three.changes.data()[k]) << k;
+  }
+}
+
+TEST(CleansedVolume, WithoutTaggedMaterialNothingChanges) {
+  PhantomParams dry = phantom_preset("clinical");
+  dry.fluid_depth_mm = 0, dry.stool_count = 0;
+  dry.size = {64, 64, 80}, dry.spacing = {1.5, 1.5, 1.5};
+  const Phantom ph(dry);
+  const Volume<std::uint16_t> v = ph.generate();
+  CleanseParams q;
+  q.seed = ph.poses().front().position;
+  const auto out = cleanse_volume(v, q);
+  EXPECT_FALSE(out.note.empty());
+  EXPECT_EQ(out.tagged + out.layer + out.wall, 0u);
+  for (std::uint64_t k = 0; k < v.voxel_count(); ++k) ASSERT_EQ(out.volume.data()[k], v.data()[k]);
+}
+
+TEST(CleansedVolume, NaNVoxelsStayAndBadSeedsAreErrorsNamingTheCleansing) {
+  SmallPhantom c("paper");
+  Volume<float> f(c.v.geometry());
+  for (std::uint64_t k = 0; k < c.v.voxel_count(); ++k) f.data()[k] = float(c.v.data()[k]) - 1024.0f;
+  f.data()[c.v.voxel_count() / 2 + 17] = std::numeric_limits<float>::quiet_NaN();
+  const auto out = cleanse_volume(f, c.params());
+  EXPECT_TRUE(std::isnan(out.volume.data()[c.v.voxel_count() / 2 + 17]));
+  EXPECT_GT(out.tagged, 1000u);
+
+  CleanseParams outside = c.params();
+  outside.extra_seeds.clear();
+  outside.seed = {-1000.0, 0.0, 0.0};
+  try {
+    (void)cleanse_volume(c.v, outside);
+    FAIL() << "a seed outside the volume was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "cleanse");
+    EXPECT_NE(e.reason().find("outside the volume"), std::string::npos) << e.what();
+  }
+  CleanseParams band = c.params();
+  band.band_mm = 0;
+  EXPECT_THROW((void)cleanse_volume(c.v, band), Error);
+}
