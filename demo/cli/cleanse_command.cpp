@@ -32,7 +32,10 @@ Options:
   --changes MASK   also write what changed per voxel (uint8: 0 unchanged, 1 tagged material,
                    2 the air-fluid layer, 3 the wall under tagged material)
   --band MM        how far from tagged material voxels may change (default: 1.5 edge widths,
-                   at most 2.5 mm)
+                   at least the largest spacing, at most 2.5 mm)
+  --seed X,Y,Z     a world point (mm) in the lumen for the centreline (default: found; its
+                   options --air, --fluid, --cell, --min-volume, --core, --max-gap and
+                   --point-spacing apply, as in `endocast centreline`)
   --compress       gzip (NRRD) or zlib (MetaImage) compression
   --force          replace an existing data file beside CLEANSED that the header being
                    replaced does not name
