@@ -143,4 +143,7 @@ TEST(CleansedVolume, NaNVoxelsStayAndBadSeedsAreErrorsNamingTheCleansing) {
   CleanseParams band = c.params();
   band.band_mm = 0;
   EXPECT_THROW((void)cleanse_volume(c.v, band), Error);
+  CleanseParams faint = c.params();
+  faint.faint_share = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)cleanse_volume(c.v, faint), Error);
 }

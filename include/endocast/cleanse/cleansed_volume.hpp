@@ -7,7 +7,9 @@
 ///  1. the lumen as the mesh extraction finds it (mesh/surface_extraction.hpp, stages 1 and 2):
 ///     the B-spline field at the voxels, air (< iso) flood-filled from the seeds, then tagged
 ///     material (> second iso) next to that air; and films, tagged material thinner than the
-///     blur whose peak stays below the second iso: what is brighter than `film_hu` within two
+///     blur whose peak stays below the second iso: what is brighter than `film_hu` (on a fluid
+///     level the tagging measured, within the classifier's level tolerance, down to 3.5
+///     standard deviations of the field's noise above tissue: a pool's shores) within two
 ///     voxels of that air, grown through the same, where it is connected to material brighter
 ///     than the second iso (a film alone, which noise on the wall or bright plastic can mimic,
 ///     is left as it is);
@@ -15,7 +17,7 @@
 ///     where the partial-volume transitions lie; nothing farther away is changed;
 ///  3. each band voxel is a mix of two materials, and which two is decided along its gradient,
 ///     as the classifier decides along the normal: when the field crosses the iso downhill and
-///     the lower of the second iso and `film_hu` uphill, both within `probe_mm` and the two
+///     the lower of the second iso and the film edge there uphill, both within `probe_mm` and the two
 ///     crossings within one edge width of each other, the voxel lies between air and tagged
 ///     material (the air-fluid layer, the sides of stool, a film's air side): air. Otherwise,
 ///     where the field is above tissue, it lies between tissue and tagged material (the wall
@@ -169,7 +171,7 @@ T stored_from_hu(const Rescale& r, double hu) {
 
 /// Cleanses a volume (see the file comment). Throws `Error` ("cleanse: ...") when no seed lies in
 /// the lumen, a seed lies outside the volume or in tissue, or the parameters are out of range
-/// (band and probe in (0, 20] mm).
+/// (band and probe in (0, 20] mm, the faint share in [0, 0.5), a finite film edge).
 template <class V>
 auto cleanse_volume(const V& volume, const CleanseParams& params)
     -> CleansedVolume<typename decltype(const_view(std::declval<const V&>()))::value_type> {
@@ -177,6 +179,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   using T = typename decltype(v)::value_type;
   for (double mm : {params.band_mm, params.probe_mm})
     if (!(std::isnan(mm) || (mm > 0 && mm <= 20))) throw Error("cleanse", "band and probe lengths must be in (0, 20] mm");
+  if (!(params.faint_share >= 0 && params.faint_share < 0.5)) throw Error("cleanse", "the faint share must be in [0, 0.5)");
+  if (!(std::isnan(params.film_hu) || std::isfinite(params.film_hu))) throw Error("cleanse", "the film edge must be finite");
   ExtractionParams x;
   x.iso_hu = params.iso_hu, x.second_iso_hu = params.second_iso_hu, x.tissue_hu = params.tissue_hu;
   x.edge_width_mm = params.edge_width_mm, x.classifier = params.classifier, x.gravity = params.gravity;
@@ -207,13 +211,28 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
 
   const std::int64_t n[3] = {std::int64_t(g.size.x), std::int64_t(g.size.y), std::int64_t(g.size.z)};
   // films: tagged material thinner than the blur, whose peak stays below the second iso, within
-  // two voxels of the lumen's air, grown through what is brighter than the film edge
-  // six standard deviations of the field's noise above tissue at least (the B-spline at the
+  // two voxels of the lumen's air, grown through what is brighter than the film edge; the edge
+  // at least six standard deviations of the field's noise above tissue (the B-spline at the
   // voxels keeps about 0.35 of the voxels' noise, measured in open air)
   const double noise = w.tagging_measurement().air_noise_sd_hu;
   const double film_floor = std::isfinite(noise) ? q.tissue_hu + 6.0 * 0.35 * noise : -std::numeric_limits<double>::infinity();
   const double film_hu = std::isnan(params.film_hu) ? std::max(0.5 * (q.tissue_hu + q.second_iso_hu), film_floor) : params.film_hu;
   out.film_hu = film_hu;
+  // On a measured fluid level (tagging.hpp's level map, as the Levels classifier reads it) a
+  // film is looked for down to 3.5 standard deviations of the field's noise above tissue: the
+  // shores of a pool, where the level meets the wall, are the films thinner than the blur.
+  const TaggingMeasurement& levels = w.tagging_measurement();
+  const glm::dvec3 up = -glm::normalize(q.gravity);
+  const double level_tolerance_mm =
+      q.classifier.level_tolerance_voxels * (levels.axis >= 0 ? g.spacing[levels.axis] : (g.spacing.x + g.spacing.y + g.spacing.z) / 3.0);
+  const double level_film_hu = std::isfinite(noise) ? std::min(film_hu, q.tissue_hu + 3.5 * 0.35 * noise) : film_hu;
+  auto film_edge_at = [&](const glm::dvec3& index) {
+    const float lv = level_at_index(levels, index);
+    return !std::isnan(lv) && std::abs(glm::dot(g.index_to_world(index), up) - double(lv)) <= level_tolerance_mm ? level_film_hu : film_hu;
+  };
+  auto film_edge_of = [&](std::size_t k) {
+    return film_edge_at(glm::dvec3(double(std::int64_t(k) % n[0]), double((std::int64_t(k) / n[0]) % n[1]), double(std::int64_t(k) / (n[0] * n[1]))));
+  };
   std::vector<std::uint8_t> film(f.size(), 0);
   std::vector<std::size_t> film_seeds;
   {
@@ -224,7 +243,7 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
       for (std::int64_t y = 0; y < n[1]; ++y)
         for (std::int64_t xi = 0; xi < n[0]; ++xi) {
           const std::size_t k = std::size_t(xi + n[0] * (y + n[1] * z));
-          if (lumen[k] != 0 || !(double(f[k]) > film_hu)) continue;
+          if (lumen[k] != 0 || !(double(f[k]) > level_film_hu) || !(double(f[k]) > film_edge_of(k))) continue;
           bool near_air = false;
           for (std::int64_t dz = std::max<std::int64_t>(0, z - 2); dz <= std::min(n[2] - 1, z + 2) && !near_air; ++dz)
             for (std::int64_t dy = std::max<std::int64_t>(0, y - 2); dy <= std::min(n[1] - 1, y + 2) && !near_air; ++dy)
@@ -244,7 +263,7 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
         for (int sign : {-1, 1}) {
           if (c[a] + sign < 0 || c[a] + sign >= n[a]) continue;
           const std::size_t j = std::size_t(std::int64_t(k) + sign * stride[a]);
-          if (film[j] || lumen[j] != 0 || !(double(f[j]) > film_hu)) continue;
+          if (film[j] || lumen[j] != 0 || !(double(f[j]) > level_film_hu) || !(double(f[j]) > film_edge_of(j))) continue;
           film[j] = 1;
           film_seeds.push_back(j);
         }
@@ -362,7 +381,7 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
       }
       return none;
     };
-    const double level = std::min(second, film_hu);
+    const double level = std::min(second, film_edge_at(at));
     const double at_iso = crossing(iso), at_level = crossing(level);
     // an air-fluid edge rises from the iso to the level well within its width; air, a fold
     // and fluid behind it take longer
