@@ -66,4 +66,5 @@
 
 #include "cleanse/cleansed_volume.hpp"
 // phantom: the synthetic CT colonography volume with ground truth
+#include "phantom/cleansed_volume_error.hpp"
 #include "phantom/phantom.hpp"
