@@ -2,6 +2,7 @@
 // the cleansing that `slice --cleansed` shows.
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -88,7 +89,12 @@ int run_cleanse(const Arguments& args) {
   const Input in = load_input(args);
   const bool compress = args.has("compress");
   refuse_overwriting_input(args, in, out, compress);
-  if (args.has("changes")) refuse_overwriting_input(args, in, args.text("changes"), compress);
+  if (args.has("changes")) {
+    std::error_code ec;
+    if (args.text("changes") == out || std::filesystem::equivalent(args.text("changes"), out, ec))
+      throw UsageError("--changes and --out name the same file: give each its own");
+    refuse_overwriting_input(args, in, args.text("changes"), compress);
+  }
   CleansedInput c = cleanse_input(args, in);
   std::printf("%s\n", c.summary.c_str());
   const WriteOptions options{compress, Endian::Little, args.has("force")};

@@ -252,3 +252,7 @@ cli_test(cleanse_input_kept 1 "which this command reads" ${tool} cleanse ${out}/
 set_tests_properties(cli.cleanse_input_kept PROPERTIES FIXTURES_REQUIRED phantom_files)
 cli_test(slice_cleansed 0 "cleansed in [0-9.]+ s: [1-9][0-9]* tagged voxels"
          ${tool} slice --phantom --preset clinical --phantom-size 144x144x160 --cleansed --plane axial --out ${out}/cleansed.png)
+cli_test(cleanse_changes_over_out 2 "--changes and --out name the same file"
+         ${tool} cleanse --phantom --phantom-size 96x96x128 --spacing 1.5 --out ${out}/same.nrrd --changes ${out}/same.nrrd)
+cli_test(report_cleanse 0 "wrote .*volume-cleansing-report.md and .*volume-cleansing-report.json"
+         ${tool} report cleanse --presets paper --out-dir ${out}/report_cleanse)

@@ -58,6 +58,7 @@
 #include "../mesh/surface_extraction.hpp"
 #include "../render/params.hpp"
 #include "../sampling/derivatives.hpp"
+#include "../sampling/trilinear.hpp"
 #include "../volume.hpp"
 
 namespace endocast {
@@ -118,25 +119,6 @@ namespace detail {
 
 // the longest probe, in steps: a longer probe takes longer steps
 inline constexpr int cleanse_probe_steps = 64;
-
-// the field between voxel centres, trilinear, clamped to the volume
-inline float trilinear_at(const std::vector<float>& f, const std::int64_t n[3], const glm::dvec3& p) {
-  double c[3];
-  std::int64_t i0[3], i1[3];
-  double w[3];
-  for (int a = 0; a < 3; ++a) {
-    c[a] = std::clamp(p[a], 0.0, double(n[a] - 1));
-    i0[a] = std::min<std::int64_t>(std::int64_t(c[a]), n[a] - 1);
-    i1[a] = std::min<std::int64_t>(i0[a] + 1, n[a] - 1);
-    w[a] = c[a] - double(i0[a]);
-  }
-  auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) { return double(f[std::size_t(x + n[0] * (y + n[1] * z))]); };
-  const double c00 = at(i0[0], i0[1], i0[2]) * (1 - w[0]) + at(i1[0], i0[1], i0[2]) * w[0];
-  const double c10 = at(i0[0], i1[1], i0[2]) * (1 - w[0]) + at(i1[0], i1[1], i0[2]) * w[0];
-  const double c01 = at(i0[0], i0[1], i1[2]) * (1 - w[0]) + at(i1[0], i0[1], i1[2]) * w[0];
-  const double c11 = at(i0[0], i1[1], i1[2]) * (1 - w[0]) + at(i1[0], i1[1], i1[2]) * w[0];
-  return float((c00 * (1 - w[1]) + c10 * w[1]) * (1 - w[2]) + (c01 * (1 - w[1]) + c11 * w[1]) * w[2]);
-}
 
 // in place: each value becomes the largest within `radius` voxels along the axis (a box)
 inline void running_max_axis(std::vector<float>& a, const std::int64_t dim[3], int axis, std::int64_t radius, unsigned threads) {
@@ -330,6 +312,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   for (int a = 0; a < 3; ++a) detail::running_max_axis(fluid, dim, a, reach[a], params.threads);
   if (params.progress) params.progress(0.7);
 
+  const VolumeView<const float> field_view(f.data(), g);
+  const TrilinearSampler<float, double> field_at(field_view);  // the field between voxel centres
   const glm::dmat3 m = index_per_world<double>(g);  // index = m * world offset
   const glm::dmat3 mt = glm::transpose(m);          // world gradient = m^T * index gradient
   const double band2 = out.band_mm * out.band_mm;
@@ -367,8 +351,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     std::array<float, 2 * detail::cleanse_probe_steps + 1> rising;
     std::array<float, detail::cleanse_probe_steps + 1> falling;
     rising[0] = falling[0] = here;
-    for (int s = 1; s <= 2 * steps; ++s) rising[std::size_t(s)] = detail::trilinear_at(f, n, at + double(s) * step);
-    for (int s = 1; s <= steps; ++s) falling[std::size_t(s)] = detail::trilinear_at(f, n, at - double(s) * step);
+    for (int s = 1; s <= 2 * steps; ++s) rising[std::size_t(s)] = float(field_at.value(at + double(s) * step));
+    for (int s = 1; s <= steps; ++s) falling[std::size_t(s)] = float(field_at.value(at - double(s) * step));
     // where the profile through the voxel, uphill positive, first crosses the iso and the
     // second iso (steps; the sentinel `none` when not within the probe)
     constexpr double none = std::numeric_limits<double>::infinity();
