@@ -1,5 +1,6 @@
 #include "arguments.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 
@@ -111,14 +112,21 @@ static std::vector<std::string> split(const std::string& s, char sep) {
   }
 }
 
+// The three parts of --NAME's value `value` split at `separator`; one part stands for all three.
+// Any other count is a usage error that shows the expected `form`.
+static std::array<std::string, 3> three_parts(const std::string& name, const std::string& value, char separator, const char* form) {
+  const auto parts = split(value, separator);
+  if (parts.size() == 1) return {parts[0], parts[0], parts[0]};
+  if (parts.size() != 3) throw UsageError("--" + name + " expects " + form + ", got '" + value + "'");
+  return {parts[0], parts[1], parts[2]};
+}
+
 glm::u64vec3 Arguments::size(const std::string& name, glm::u64vec3 fallback) const {
   if (!has(name)) return fallback;
-  const auto parts = split(text(name), 'x');
-  if (parts.size() != 1 && parts.size() != 3)
-    throw UsageError("--" + name + " expects N or XxYxZ, got '" + text(name) + "'");
+  const auto parts = three_parts(name, text(name), 'x', "N or XxYxZ");
   glm::u64vec3 out;
   for (int a = 0; a < 3; ++a) {
-    const std::string& p = parts[parts.size() == 1 ? 0 : static_cast<std::size_t>(a)];
+    const std::string& p = parts[static_cast<std::size_t>(a)];
     std::uint64_t v = 0;
     const auto [end, ec] = std::from_chars(p.data(), p.data() + p.size(), v);
     if (ec != std::errc() || end != p.data() + p.size() || v == 0)
@@ -130,11 +138,9 @@ glm::u64vec3 Arguments::size(const std::string& name, glm::u64vec3 fallback) con
 
 glm::dvec3 Arguments::vec3(const std::string& name, glm::dvec3 fallback) const {
   if (!has(name)) return fallback;
-  const auto parts = split(text(name), ',');
-  if (parts.size() != 1 && parts.size() != 3)
-    throw UsageError("--" + name + " expects a or a,b,c, got '" + text(name) + "'");
+  const auto parts = three_parts(name, text(name), ',', "a or a,b,c");
   glm::dvec3 out;
-  for (int a = 0; a < 3; ++a) out[a] = to_double(parts[parts.size() == 1 ? 0 : static_cast<std::size_t>(a)], name);
+  for (int a = 0; a < 3; ++a) out[a] = to_double(parts[static_cast<std::size_t>(a)], name);
   return out;
 }
 

@@ -26,6 +26,13 @@ std::string escape(const std::string& s) {
 }
 }  // namespace
 
+detail::JsonWriter report_json(const std::string& command) {
+  detail::JsonWriter j;
+  j.object_begin();
+  j.field("command", command);
+  return j;
+}
+
 void write_text(const std::filesystem::path& path, const std::string& text) { detail::write_text_file(path, text); }
 
 std::string svg_plot(const std::string& title, const std::string& x_label, const std::string& y_label,

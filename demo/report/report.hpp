@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <endocast/detail/json_writer.hpp>
+
 namespace endocast::cli {
 
 int report_kernels(const std::filesystem::path& out_dir, unsigned threads);
@@ -14,6 +16,9 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
                      bool quick);
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads);
 int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets);
+
+/// A report's JSON, its top-level object open and its first key, "command", set to `command`.
+detail::JsonWriter report_json(const std::string& command);
 
 /// Writes text through a temporary file and a rename.
 void write_text(const std::filesystem::path& path, const std::string& text);

@@ -169,15 +169,9 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
       r.in_fluid = r.in_fluid_ct || r.in_fluid_truth;
     }
     if (r.category == 2) {
-      constexpr double h = 1e-3;
-      glm::dvec3 g;
-      for (int a = 0; a < 3; ++a) {
-        glm::dvec3 d(0.0);
-        d[a] = h;
-        g[a] = ph.lumen_function(q + d) - ph.lumen_function(q - d);
-      }
-      if (glm::length(g) > 0) {
-        const glm::dvec3 truth = -glm::normalize(g);  // into the lumen, towards the eye
+      const glm::dvec3 wall = ph.mucosa_normal(q);
+      if (glm::length(wall) > 0) {
+        const glm::dvec3 truth = -wall;  // into the lumen, towards the eye
         const double c = std::clamp(glm::dot(truth, glm::dvec3(b.normal[i])), -1.0, 1.0);
         r.normal_deg = std::acos(c) * 57.29577951308232;
       }
@@ -259,10 +253,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   std::filesystem::create_directories(out_dir / "images" / "cleansing");
   const int stride = quick ? 4 : 2;
   std::vector<PresetResult> all;
-  detail::JsonWriter j;
-  j.object_begin();
-  j.key("command");
-  j.string("endocast report cleansing");
+  detail::JsonWriter j = report_json("endocast report cleansing");
   j.key("presets");
   j.array_begin();
   for (const std::string& name : presets) {
@@ -357,10 +348,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       }
     // JSON
     j.object_begin();
-    j.key("preset");
-    j.string(name);
-    j.key("derived");
-    j.string(pr.derived);
+    j.field("preset", name);
+    j.field("derived", pr.derived);
     j.key("configs");
     j.array_begin();
     for (const Config& c : pr.configs) {

@@ -217,29 +217,12 @@ int report_kernels(const std::filesystem::path& out_dir, unsigned threads) {
 
   // --- outputs -------------------------------------------------------------------------------
   std::filesystem::create_directories(out_dir / "images");
-  detail::JsonWriter j;
-  j.object_begin();
-  j.key("command");
-  j.string("endocast report kernels");
-  j.key("rows");
-  j.array_begin();
-  for (const Row& r : rows) {
-    j.object_begin();
-    j.key("group");
-    j.string(r.group);
-    j.key("name");
-    j.string(r.name);
-    j.key("error");
-    j.number(r.error);
-    j.key("error_unit");
-    j.string(r.unit);
-    j.key("time_ns");
-    j.number(r.time_ns);
-    j.key("details");
-    j.string(r.extra);
-    j.object_end();
-  }
-  j.array_end();
+  detail::JsonWriter j = report_json("endocast report kernels");
+  j.objects("rows", rows, [&](const Row& r) {
+    j.field("group", r.group); j.field("name", r.name);
+    j.field("error", r.error); j.field("error_unit", r.unit);
+    j.field("time_ns", r.time_ns); j.field("details", r.extra);
+  });
   j.object_end();
   write_text(out_dir / "kernels-report.json", j.str() + "\n");
 

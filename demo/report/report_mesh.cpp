@@ -35,10 +35,7 @@ std::string f3(double v) {
 
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
   std::filesystem::create_directories(out_dir / "images");
-  detail::JsonWriter j;
-  j.object_begin();
-  j.key("command");
-  j.string("endocast report mesh");
+  detail::JsonWriter j = report_json("endocast report mesh");
   j.key("phantoms");
   j.array_begin();
   std::string md =
@@ -104,20 +101,13 @@ int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
     md += row;
     std::printf("%s", row);
     j.object_begin();
-    j.key("size");
-    j.string(tag);
-    j.key("seconds");
-    j.number(seconds);
-    j.key("peak_memory_mib");
-    j.number(memory);
-    j.key("triangles");
-    j.number(double(st.faces));
-    j.key("boundary_edges");
-    j.number(double(st.boundary_edges));
-    j.key("non_manifold_faces");
-    j.number(double(st.non_manifold_faces));
-    j.key("max_iso_error_hu");
-    j.number(wall.max_iso_error_hu);
+    j.field("size", tag);
+    j.field("seconds", seconds);
+    j.field("peak_memory_mib", memory);
+    j.field("triangles", double(st.faces));
+    j.field("boundary_edges", double(st.boundary_edges));
+    j.field("non_manifold_faces", double(st.non_manifold_faces));
+    j.field("max_iso_error_hu", wall.max_iso_error_hu);
     j.key("distance_air_mm");
     j.array_begin();
     for (double v : sa) j.number(v);
@@ -126,8 +116,7 @@ int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
     j.array_begin();
     for (double v : sf) j.number(v);
     j.array_end();
-    j.key("interface_area_share");
-    j.number(interface > 0 ? wrong / interface : 0.0);
+    j.field("interface_area_share", interface > 0 ? wrong / interface : 0.0);
     j.object_end();
   }
   j.array_end();

@@ -47,12 +47,8 @@ void distances_json(detail::JsonWriter& j, const char* key, const CleansedVolume
 int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets) {
   std::filesystem::create_directories(out_dir);
   const unsigned used = detail::resolve_threads(threads);
-  detail::JsonWriter j;
-  j.object_begin();
-  j.key("command");
-  j.string("endocast report cleanse");
-  j.key("threads");
-  j.number(double(used));
+  detail::JsonWriter j = report_json("endocast report cleanse");
+  j.field("threads", double(used));
   j.key("presets");
   j.array_begin();
   std::string md =
@@ -102,8 +98,7 @@ int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threa
     std::printf("%s", row);
     std::fflush(stdout);
     j.object_begin();
-    j.key("preset");
-    j.string(name);
+    j.field("preset", name);
     j.key("size");
     j.array_begin();
     for (int a = 0; a < 3; ++a) j.number(double(sz[a]));
@@ -122,8 +117,7 @@ int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threa
                 {"film_hu", c.film_hu},
                 {"centreline_seconds", centreline_s},
                 {"cleanse_seconds", cleanse_s}});
-    j.key("goals_met");
-    j.boolean(met);
+    j.field("goals_met", met);
     j.object_end();
   }
   j.array_end();

@@ -31,6 +31,16 @@
 
 #include "detail/checked.hpp"
 #include "detail/text.hpp"
+
+/// Declares, inside a class that keeps a view of the volume it is made from, the constructors
+/// that would make it from a temporary `Volume` (with any further arguments) as deleted: the
+/// volume would be gone while the object still reads it, so this is refused at compile time
+/// (keep the volume in a variable, or pass a view of one that lives).
+#define ENDOCAST_REFUSE_TEMPORARY_VOLUMES(Class)                   \
+  template <class U, class... Rest>                                \
+  explicit Class(::endocast::Volume<U>&&, Rest&&...) = delete;     \
+  template <class U, class... Rest>                                \
+  explicit Class(const ::endocast::Volume<U>&&, Rest&&...) = delete;
 #include "error.hpp"
 #include "patient_frame.hpp"
 #include "voxel_type.hpp"

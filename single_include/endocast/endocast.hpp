@@ -441,6 +441,16 @@ inline std::vector<std::string> pattern_file_names(std::string_view pattern, std
 
 }  // namespace endocast::detail
 // ---- end endocast/detail/text.hpp ----
+
+/// Declares, inside a class that keeps a view of the volume it is made from, the constructors
+/// that would make it from a temporary `Volume` (with any further arguments) as deleted: the
+/// volume would be gone while the object still reads it, so this is refused at compile time
+/// (keep the volume in a variable, or pass a view of one that lives).
+#define ENDOCAST_REFUSE_TEMPORARY_VOLUMES(Class)                   \
+  template <class U, class... Rest>                                \
+  explicit Class(::endocast::Volume<U>&&, Rest&&...) = delete;     \
+  template <class U, class... Rest>                                \
+  explicit Class(const ::endocast::Volume<U>&&, Rest&&...) = delete;
 // ---- begin endocast/voxel_type.hpp ----
 /// @file voxel_type.hpp
 /// @brief The voxel types endocast stores: uint8, int16, uint16 and float32.
@@ -907,8 +917,19 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 /// (or `<stem>.zraw` compressed) beside it. Files are written under temporary names and renamed
 /// when complete. Every failure raises `endocast::Error` naming the file and the reason.
 
-#include <cstdint>
 #include <cstring>
+#include <map>
+#include <string>
+
+// ---- begin endocast/io/volume_header.hpp ----
+/// @file io/volume_header.hpp
+/// @brief What a NRRD or MetaImage header says before any voxel is read: the fields the two
+/// formats share, and the parts of parsing them that are the same in both.
+///
+/// Frame: `geometry` is in endocast's world frame (LPS, mm) once a reader has filled it.
+/// Every failure raises `endocast::Error` naming the file and the reason.
+
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -1028,6 +1049,16 @@ private:
 }  // namespace endocast
 // ---- end endocast/io/read_progress.hpp ----
 
+// Declares a writer `fn(path, volume, options)` for an owning volume or a mutable view, which
+// forwards to its overload for a read-only view (the one that does the work). `const_view` is
+// volume.hpp's; a type it does not take (an AnyVolume) leaves this overload out.
+#define ENDOCAST_DETAIL_WRITE_ANY_VIEW(fn, Options, default_options)                                     \
+  template <class V>                                                                                     \
+  auto fn(const std::filesystem::path& path, const V& volume, const Options& options = default_options) \
+      -> decltype(void(::endocast::const_view(volume))) {                                                \
+    fn(path, ::endocast::const_view(volume), options);                                                   \
+  }
+
 namespace endocast {
 
 namespace detail {
@@ -1038,6 +1069,14 @@ inline std::string errno_text(int e) {
   std::string text = std::error_code(e, std::generic_category()).message();
   if (e == EFBIG) text += " (beyond the file-size limit of this process, ulimit -f, or of the file system)";
   return text;
+}
+
+/// Refuses to write a volume view with no voxels or an invalid geometry (Geometry::validate),
+/// naming the file (`name`) it was to be written to.
+template <class View>
+void check_writable(const View& volume, const std::string& name) {
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
 }
 
 /// Size of a regular file; throws for missing files, directories, devices and FIFOs (which
@@ -1446,9 +1485,9 @@ inline constexpr bool bzip2_available = ENDOCAST_WITH_BZIP2 != 0;
 
 /// Decompresses one or more concatenated bzip2 streams into exactly `out_size` bytes; throws
 /// `Error` naming `file` for corrupt, short or over-long data.
+#if ENDOCAST_WITH_BZIP2
 inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsigned char* dst, std::uint64_t out_size,
                           const std::string& file) {
-#if ENDOCAST_WITH_BZIP2
   std::uint64_t in_pos = 0, out_pos = 0;
   constexpr std::uint64_t chunk = std::numeric_limits<unsigned int>::max() / 2;
   while (true) {
@@ -1486,11 +1525,12 @@ inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsi
   }
   if (out_pos != out_size)
     throw Error(file, "bzip2 data is truncated: " + std::to_string(out_pos) + " of " + std::to_string(out_size) + " bytes");
-#else
-  (void)src, (void)src_size, (void)dst, (void)out_size;
-  no_bzip2(file);
-#endif
 }
+#else
+inline void bunzip2_exact(const unsigned char*, std::uint64_t, unsigned char*, std::uint64_t, const std::string& file) {
+  no_bzip2(file);
+}
+#endif
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast::detail
@@ -1979,15 +2019,84 @@ void write_header_and_data(const std::filesystem::path& path, const std::string&
 
 namespace endocast {
 
-/// What a MetaImage header says, before any voxel is read.
-struct MetaImageHeader {
+/// The fields of a volume file header that NRRD (`NrrdHeader`) and MetaImage
+/// (`MetaImageHeader`) share.
+struct VolumeHeader {
   VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
   StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
   Geometry geometry;
   Rescale rescale;
-  std::vector<detail::DataSource> data;
+  std::vector<detail::DataSource> data;  ///< data files in order, with skips
+};
+
+/// How `write_volume` (and `write_metaimage`) store the voxels.
+struct WriteOptions {
+  bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
+  Endian endian = Endian::Little;
+  bool force = false;     ///< detached: replace a data file that the header being replaced does not name
+};
+
+namespace detail {
+
+/// Three spacings (mm) from a header value; a NaN spacing is an error naming its axis.
+inline glm::dvec3 parse_spacings(const std::string& value, const std::string& file, const char* key) {
+  const auto sp = parse_doubles(value, 3, file, key);
+  glm::dvec3 spacing{};
+  for (int a = 0; a < 3; ++a) {
+    if (std::isnan(sp[static_cast<std::size_t>(a)]))
+      throw Error(file, "spacing of axis " + std::to_string(a) + " is NaN");
+    spacing[a] = sp[static_cast<std::size_t>(a)];
+  }
+  return spacing;
+}
+
+/// How a format spells its data file field, for reading it and for the messages.
+struct DataFileField {
+  const char* key;            ///< the field's name in messages ("data file", "ElementDataFile")
+  const char* list_phrase;    ///< the LIST form as messages quote it
+  bool pattern_needs_step;    ///< the pattern form `name min max step` needs its step
+};
+
+/// Fills `h.data` from a data file field's `value`: `LIST` (the names in `list_files`), a
+/// printf pattern `name min max [step]`, or one file name, each resolved beside the header at
+/// `path` (ReadOptions::allow_external_data decides whether it may leave the header's folder).
+/// A list longer than the volume's rows (no file holds less than a row) is refused.
+inline void add_data_files(VolumeHeader& h, const std::filesystem::path& path, const std::string& value,
+                           const std::vector<std::string>& list_files, const ReadOptions& options,
+                           std::uint64_t line_skip, std::int64_t byte_skip, const DataFileField& field) {
+  const std::string name = path.string();
+  const auto tokens = split_ws(value);
+  auto add = [&](const std::string& file) {
+    const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
+    h.data.push_back({data, 0, line_skip, byte_skip, true, options.allow_external_data});
+  };
+  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;
+  if (!tokens.empty() && tokens[0] == "LIST") {
+    if (list_files.empty()) throw Error(name, std::string(field.list_phrase) + " names no files");
+    if (list_files.size() > rows)
+      throw Error(name, std::string(field.list_phrase) + " names " + std::to_string(list_files.size()) +
+                            " files, more than the " + std::to_string(rows) + " rows of voxels could fill");
+    for (const auto& file : list_files) add(file);
+  } else if (tokens.size() >= (field.pattern_needs_step ? 4u : 3u) && value.find('%') != std::string::npos) {
+    const auto lo = parse_int(tokens[1], name, field.key);
+    const auto hi = parse_int(tokens[2], name, field.key);
+    const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, field.key) : 1;
+    for (const std::string& file : pattern_file_names(tokens[0], lo, hi, step, rows, name, field.key)) add(file);
+  } else {
+    add(value);
+  }
+}
+
+}  // namespace detail
+}  // namespace endocast
+// ---- end endocast/io/volume_header.hpp ----
+
+namespace endocast {
+
+/// What a MetaImage header says, before any voxel is read.
+struct MetaImageHeader : VolumeHeader {
   std::map<std::string, std::string> fields;  ///< every `Key = Value` line, keys as written
 };
 
@@ -2146,12 +2255,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   h.stored = metaimage_type(need("ElementType"), name);
   h.type = memory_type(h.stored);
   if (const auto* s = get({"ElementSpacing", "ElementSize"})) {
-    const auto sp = parse_doubles(*s, 3, name, "ElementSpacing");
-    for (int a = 0; a < 3; ++a) {
-      if (std::isnan(sp[static_cast<std::size_t>(a)]))
-        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
-      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
-    }
+    h.geometry.spacing = parse_spacings(*s, name, "ElementSpacing");
   }
   if (const auto* o = get({"Offset", "Position", "Origin"})) {
     const auto v = parse_doubles(*o, 3, name, "Offset");
@@ -2186,28 +2290,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   if (header_size < -1) throw Error(name, "HeaderSize " + std::to_string(header_size) + " is invalid");
 
   const std::string& value = need("ElementDataFile");
-  const auto tokens = split_ws(value);
-  auto add = [&](const std::string& file) {
-    const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
-    h.data.push_back({data, 0, 0, header_size, true, options.allow_external_data});
-  };
-  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
-  if (value == "LOCAL") {
-    h.data.push_back({path, pos, 0, 0, false, true});
-  } else if (!tokens.empty() && tokens[0] == "LIST") {
-    if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
-    if (list_files.size() > rows)
-      throw Error(name, "ElementDataFile = LIST names " + std::to_string(list_files.size()) + " files, more than the " +
-                            std::to_string(rows) + " rows of voxels could fill");
-    for (const auto& file : list_files) add(file);
-  } else if (tokens.size() >= 3 && value.find('%') != std::string::npos) {
-    const auto lo = parse_int(tokens[1], name, "ElementDataFile");
-    const auto hi = parse_int(tokens[2], name, "ElementDataFile");
-    const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, "ElementDataFile") : 1;
-    for (const std::string& file : pattern_file_names(tokens[0], lo, hi, step, rows, name, "ElementDataFile")) add(file);
-  } else {
-    add(value);
-  }
+  if (value == "LOCAL") h.data.push_back({path, pos, 0, 0, false, true});
+  else add_data_files(h, path, value, list_files, options, 0, header_size, {"ElementDataFile", "ElementDataFile = LIST", false});
   return h;
 }
 
@@ -2217,12 +2301,8 @@ inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOpt
   return detail::read_header_voxels(h, path);
 }
 
-/// How `write_metaimage` stores the voxels.
-struct MetaImageWriteOptions {
-  bool compress = false;  ///< zlib CompressedData (needs endocast::zlib)
-  Endian endian = Endian::Little;
-  bool force = false;  ///< `.mhd`: replace an existing data file that the header being replaced does not name
-};
+/// How `write_metaimage` stores the voxels: `compress` is zlib CompressedData (needs endocast::zlib).
+using MetaImageWriteOptions = WriteOptions;
 
 /// Writes a volume as MetaImage: `.mha` with LOCAL data, `.mhd` with `<stem>.raw` (or `.zraw`).
 template <class T>
@@ -2230,8 +2310,7 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
                      const MetaImageWriteOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   const bool detached = has_extension(path, ".mhd");
   const auto& g = volume.geometry();
   std::vector<unsigned char> packed;
@@ -2277,15 +2356,8 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
   write_header_and_data(path, header, detached ? &data_path : nullptr, write_data);
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_metaimage(const std::filesystem::path& path, const Volume<T>& volume, const MetaImageWriteOptions& options = {}) {
-  write_metaimage(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, const MetaImageWriteOptions& options = {}) {
-  write_metaimage(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_metaimage, MetaImageWriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
@@ -2901,8 +2973,7 @@ template <class T>
 void write_nifti(const std::filesystem::path& path, VolumeView<const T> volume, bool compress = false) {
   using namespace detail;
   const std::string name = path.string();
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   for (int a = 0; a < 3; ++a)
     if (volume.geometry().size[a] > 32767)
       throw Error(name, "size " + std::to_string(volume.geometry().size[a]) + " of axis " + std::to_string(a) +
@@ -2958,24 +3029,14 @@ void write_nifti(const std::filesystem::path& path, const Volume<T>& volume, boo
 ///
 /// Every failure raises `endocast::Error` naming the file and the reason.
 
-#include <cstdint>
-#include <filesystem>
 #include <map>
 #include <string>
-#include <vector>
 
 
 namespace endocast {
 
 /// What a NRRD header says, before any voxel is read.
-struct NrrdHeader {
-  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
-  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
-  Encoding encoding = Encoding::Raw;
-  Endian endian = Endian::Little;
-  Geometry geometry;
-  Rescale rescale;
-  std::vector<detail::DataSource> data;           ///< data files in order, with skips
+struct NrrdHeader : VolumeHeader {
   std::map<std::string, std::string> key_values;  ///< `key:=value` lines
 };
 
@@ -3075,8 +3136,8 @@ inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.nrrd` or `.nhdr` file; reads no voxels.
 inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
-  using namespace detail;
   const std::string name = path.string();
+  using namespace detail;
   const std::string text = read_header_prefix(path);
   std::size_t pos = 0;
   std::string line;
@@ -3178,12 +3239,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
       h.geometry.direction[a] = dirs[static_cast<std::size_t>(a)] / len;
     }
   } else if (has("spacings")) {
-    const auto sp = parse_doubles(fields["spacings"], 3, name, "spacings");
-    for (int a = 0; a < 3; ++a) {
-      if (std::isnan(sp[static_cast<std::size_t>(a)]))
-        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
-      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
-    }
+    h.geometry.spacing = parse_spacings(fields["spacings"], name, "spacings");
   }
   if (has("space origin")) {
     const auto o = nrrd_vectors(fields["space origin"], 1, name, "space origin");
@@ -3215,26 +3271,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     h.data.push_back({path, pos, line_skip, byte_skip, false, true});
     return h;
   }
-  const std::string value = fields[data_key];
-  const auto tokens = split_ws(value);
-  auto add = [&](const std::string& f) {
-    const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
-    h.data.push_back({data, 0, line_skip, byte_skip, true, options.allow_external_data});
-  };
-  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
-  if (!tokens.empty() && tokens[0] == "LIST") {
-    if (list_files.empty()) throw Error(name, "'data file: LIST' names no files");
-    if (list_files.size() > rows)
-      throw Error(name, "'data file: LIST' names " + std::to_string(list_files.size()) + " files, more than the " +
-                            std::to_string(rows) + " rows of voxels could fill");
-    for (const auto& f : list_files) add(f);
-  } else if (tokens.size() >= 4 && value.find('%') != std::string::npos) {
-    const auto lo = parse_int(tokens[1], name, "data file"), hi = parse_int(tokens[2], name, "data file"),
-               step = parse_int(tokens[3], name, "data file");
-    for (const std::string& f : pattern_file_names(tokens[0], lo, hi, step, rows, name, "data file")) add(f);
-  } else {
-    add(value);
-  }
+  add_data_files(h, path, fields[data_key], list_files, options, line_skip, byte_skip, {"data file", "'data file: LIST'", true});
   return h;
 }
 
@@ -3260,8 +3297,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   const std::string name = path.string();
   if (options.encoding == Encoding::Ascii)
     throw Error(name, "endocast writes NRRD as raw or gzip, not ascii");
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   const bool detached = has_extension(path, ".nhdr");
   const bool gz = options.encoding == Encoding::Gzip;
   const auto& g = volume.geometry();
@@ -3336,15 +3372,8 @@ inline void write_nrrd_image(const std::filesystem::path& path, std::uint32_t wi
   out.commit();
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_nrrd(const std::filesystem::path& path, const Volume<T>& volume, const NrrdWriteOptions& options = {}) {
-  write_nrrd(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_nrrd(const std::filesystem::path& path, VolumeView<T> volume, const NrrdWriteOptions& options = {}) {
-  write_nrrd(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_nrrd, NrrdWriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
@@ -3502,15 +3531,8 @@ void write_raw(const std::filesystem::path& path, VolumeView<const T> volume,
   out.commit();
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_raw(const std::filesystem::path& path, const Volume<T>& volume, const Endian& options = Endian::Little) {
-  write_raw(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const Endian& options = Endian::Little) {
-  write_raw(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_raw, Endian, Endian::Little)
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
@@ -3526,13 +3548,6 @@ void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const En
 
 namespace endocast {
 inline namespace ENDOCAST_IO_ABI {
-
-/// Options for `write_volume`.
-struct WriteOptions {
-  bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
-  Endian endian = Endian::Little;
-  bool force = false;     ///< detached: replace a data file that the header being replaced does not name
-};
 
 /// Reads `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension); throws `Error`
 /// for others.
@@ -3578,15 +3593,8 @@ inline void write_volume(const std::filesystem::path& path, const AnyVolume& vol
   std::visit([&](const auto& v) { write_volume(path, v.view(), options); }, volume);
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_volume(const std::filesystem::path& path, const Volume<T>& volume, const WriteOptions& options = {}) {
-  write_volume(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const WriteOptions& options = {}) {
-  write_volume(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_volume, WriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast
@@ -4599,12 +4607,7 @@ public:
   CubicBSplineSampler() = default;
   template <class V>
   explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CubicBSplineSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit CubicBSplineSampler(const Volume<U>&&) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(CubicBSplineSampler)
 
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 
@@ -4998,369 +5001,70 @@ struct BisectArgs {
 }  // namespace endocast
 
 #if ENDOCAST_SIMD_X86
+// The lane kernels once per instruction set: 16 lanes in simd_avx512, 8 in simd_avx2.
+#define ENDOCAST_DETAIL_LANES 16
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, with ENDOCAST_DETAIL_LANES 16 (AVX-512, namespace simd_avx512) or 8 (AVX2
+// with FMA, namespace simd_avx2), which it undefines; everything here is compiled for that
+// instruction set only, and no header is included here, so that nothing outside its namespace
+// is.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_DETAIL_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+#if ENDOCAST_DETAIL_LANES == 16
 ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
 namespace endocast::detail::simd_avx512 {
-constexpr int lanes = 16;
-typedef float vf __attribute__((vector_size(64)));
-typedef std::int32_t vi __attribute__((vector_size(64)));
-typedef double vd __attribute__((vector_size(128)));
-typedef std::int64_t vl __attribute__((vector_size(128)));
-inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
-inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-}
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-}
-// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
-}
-#define ENDOCAST_INSIDE_BATCH_LANES 1
-// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
-// here) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-#ifndef ENDOCAST_INSIDE_BATCH_LANES
-#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
-#endif
-
-// voxel types without a gather instruction of their own: lane by lane
-template <class T>
-inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
-  vf r;
-  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
-  return r;
-}
-template <class T>
-inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
-  first = gather(d, i), second = gather(d, i + 1);
-}
-
-template <class P>
-struct LanesOf;
-template <>
-struct LanesOf<float> {
-  using type = vf;
-};
-template <>
-struct LanesOf<double> {
-  using type = vd;
-};
-
-struct AxisLanes {
-  vf w[4], dw[4], d2w[4];
-  vi i;  // the voxel below the point (tap 1 of 0..3)
-};
-
-// sample()'s B-spline weights of the taps 0..3 at fraction a.
-inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
-  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
-  constexpr float sixth = float(1.0 / 6.0);
-  w[0] = b * b * b * sixth;
-  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
-  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
-  w[3] = a3 * sixth;
-}
-
-// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
-template <unsigned needs, class P>
-inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
-                                                      AxisLanes& out) {
-  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
-  vp q = point;
-  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
-  q = q < lo ? lo : q;
-  q = q > hi ? hi : q;
-  vi i = __builtin_convertvector(q, vi);
-  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
-  out.i = i;
-  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
-  const vf b = 1.0f - a, a2 = a * a;
-  cubic_weight_lanes(a, out.w);
-  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
-    out.dw[0] = -b * b * 0.5f;
-    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
-    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
-    out.dw[3] = a2 * 0.5f;
-  }
-  if constexpr ((needs & NeedHessian) != 0) {
-    out.d2w[0] = 1.0f - a;
-    out.d2w[1] = 3.0f * a - 2.0f;
-    out.d2w[2] = 1.0f - 3.0f * a;
-    out.d2w[3] = a;
-  }
-}
-
-inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
-
-// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
-// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
-// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
-// valid where |g| <= min_gradient or g or H is not finite.
-inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
-                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
-                                                                     vf& k1, vf& k2, vi& valid) {
-  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
-  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
-                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
-  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
-  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
-  const vf inv = -orientation / safe_len;
-  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
-  const vi first = abs_lanes(nx) < 0.6f;
-  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
-  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
-  ux = ux / ul, uy = uy / ul, uz = uz / ul;
-  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
-  // H u and H v with H's columns as glm stores them (symmetric)
-  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
-  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
-  const vf scale = -orientation / safe_len;
-  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
-           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
-  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
-  vf q = half_diff * half_diff + sb * sb;
-  q = q > 0.0f ? q : vf{};
-  const vf disc = sqrt_lanes(q);
-  k1 = valid != 0 ? half_trace + disc : vf{};
-  k2 = valid != 0 ? half_trace - disc : vf{};
-}
-
-// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
-// the first point).
-template <class P>
-inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
-                                                                            const std::uint32_t* order, std::size_t first,
-                                                                            std::size_t count) {
-  typename LanesOf<P>::type v;
-  for (int l = 0; l < lanes; ++l) {
-    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
-    v[l] = column[(order ? order[i] : i) * stride];
-  }
-  return v;
-}
-
-// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
-// returns the lanes whose
-// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
-// those with the scalar path. Nothing is written for them.
-template <unsigned needs, class T, class P>
-std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
-  using vp = typename LanesOf<P>::type;
-  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
-  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
-     pz = load_lanes(a.z, a.stride, a.order, first, count);
-  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
-  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
-                    __builtin_convertvector(pz - pz == 0, vi);
-  const vp zero = vp{};
-  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
-  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
-  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
-  AxisLanes wx, wy, wz;
-  axis_lanes<needs, P>(px, a.nx, wx);
-  axis_lanes<needs, P>(py, a.ny, wy);
-  axis_lanes<needs, P>(pz, a.nz, wz);
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
-  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
-  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
-  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
-  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
-  for (int k = 0; k < 4; ++k) {
-    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf r0, r1, r2, r3;
-      gather_pair(a.data, row, r0, r1);
-      gather_pair(a.data, row + 2, r2, r3);
-      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
-      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
-      t00 += wy.w[j] * s0;
-      if constexpr (grad || hess) {
-        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
-        t10 += wy.w[j] * s1;
-        t01 += wy.dw[j] * s0;
-        if constexpr (hess) {
-          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
-          t20 += wy.w[j] * s2;
-          t11 += wy.dw[j] * s1;
-          t02 += wy.d2w[j] * s0;
-        }
-      }
-    }
-    v += wz.w[k] * t00;
-    if constexpr (grad || hess) {
-      gx += wz.w[k] * t10;
-      gy += wz.w[k] * t01;
-      gz += wz.dw[k] * t00;
-    }
-    if constexpr (hess) {
-      hxx += wz.w[k] * t20;
-      hxy += wz.w[k] * t11;
-      hyy += wz.w[k] * t02;
-      hxz += wz.dw[k] * t10;
-      hyz += wz.dw[k] * t01;
-      hzz += wz.d2w[k] * t00;
-    }
-  }
-  v += ref;
-  [[maybe_unused]] vf k1{}, k2{};
-  [[maybe_unused]] vi valid{};
-  if constexpr ((needs & batch_curvatures) != 0)
-    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
-  std::uint32_t scalar = 0;
-  for (int l = 0; l < lanes; ++l) {
-    if (std::size_t(l) >= count) break;
-    if (ok[l] == 0) {
-      scalar |= 1u << l;
-      continue;
-    }
-    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
-    if (a.values) a.values[i] = v[l];
-    if (a.out) {
-      Derivatives<float>& d = a.out[i];
-      d.value = v[l];
-      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
-      else d.gradient = glm::vec3(0.0f);
-      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
-      else d.hessian = glm::mat3(0.0f);
-    }
-    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
-  }
-  return scalar;
-}
-
-// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
-// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
-// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
-// bspline_block()'s sums and order, and keeps the half that holds the crossing.
-template <class T>
-void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
-  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
-  vd ox, oy, oz, dx, dy, dz, lo, hi;
-  vi cx, cy, cz, steps;
-  for (int l = 0; l < lanes; ++l) {
-    const std::uint32_t r = lane(l);
-    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
-    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
-    lo[l] = a.lo[r], hi[l] = a.hi[r];
-    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
-    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
-  }
-  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
-  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
-  const vf ref = gather(a.data, base + (1 + nx + nxy));
-  vf r[64];
-  for (int k = 0; k < 4; ++k)
-    for (int j = 0; j < 4; ++j) {
-      const vi row = base + (j * nx + k * nxy);
-      vf* t = r + 16 * k + 4 * j;
-      gather_pair(a.data, row, t[0], t[1]);
-      gather_pair(a.data, row + 2, t[2], t[3]);
-      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
-    }
-  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
-  int most = 0;
-  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
-  for (int s = 0; s < most; ++s) {
-    const vd mid = 0.5 * (lo + hi);
-    vf wx[4], wy[4], wz[4];
-    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
-    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
-    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
-    vf v{};
-    for (int k = 0; k < 4; ++k) {
-      vf t00{};
-      for (int j = 0; j < 4; ++j) {
-        const vf* t = r + 16 * k + 4 * j;
-        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
-      }
-      v += wz[k] * t00;
-    }
-    v += ref;
-    const vf g = a.sign * ((a.scale * v + a.offset) - a.iso);
-    const vi active = vi{} + s < steps;
-    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
-    const auto past = __builtin_convertvector(far & active, vl) != 0;
-    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
-    hi = past ? mid : hi;
-    lo = before ? mid : lo;
-  }
-  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
-    const std::uint32_t i = lane(l);
-    a.lo[i] = lo[l], a.hi[i] = hi[l];
-  }
-}
-// ---- end endocast/sampling/detail/bspline_lanes.inl ----
-#undef ENDOCAST_INSIDE_BATCH_LANES
-}  // namespace endocast::detail::simd_avx512
-ENDOCAST_DETAIL_TARGET_END
-
+#elif ENDOCAST_DETAIL_LANES == 8
 ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
 namespace endocast::detail::simd_avx2 {
-constexpr int lanes = 8;
-typedef float vf __attribute__((vector_size(32)));
-typedef std::int32_t vi __attribute__((vector_size(32)));
-typedef double vd __attribute__((vector_size(64)));
-typedef std::int64_t vl __attribute__((vector_size(64)));
+#else
+#error "ENDOCAST_DETAIL_LANES is 16 (AVX-512) or 8 (AVX2)"
+#endif
+
+constexpr int lanes = ENDOCAST_DETAIL_LANES;
+typedef float vf __attribute__((vector_size(4 * lanes)));
+typedef std::int32_t vi __attribute__((vector_size(4 * lanes)));
+typedef std::uint32_t vu __attribute__((vector_size(4 * lanes)));
+typedef double vd __attribute__((vector_size(8 * lanes)));
+typedef std::int64_t vl __attribute__((vector_size(8 * lanes)));
+
+// What only the instruction set's intrinsics do: the square root, and gathers of 32 bits at
+// float offsets (scale 4) and at 16-bit offsets (scale 2, the voxel and the one after it).
+#if ENDOCAST_DETAIL_LANES == 16
+inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) { return (vi)_mm512_i32gather_epi32((__m512i)i, d, 2); }
+#else
 inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
 inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) {
+  return (vi)_mm256_i32gather_epi32(static_cast<const int*>(d), (__m256i)i, 2);
 }
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
-}
-#define ENDOCAST_INSIDE_BATCH_LANES 1
-// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
-// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
-// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
-// here) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
-//
-// The sums are sample()'s, in the same order: the results differ from the scalar path only where
-// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
-// stencil's variation; cubic_bspline_batch_test asserts the bound).
-#ifndef ENDOCAST_INSIDE_BATCH_LANES
-#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
 #endif
+
+// 16-bit voxels: one 32-bit gather reads voxel i in its low half and voxel i + 1 in its high half
+inline __attribute__((always_inline)) vf low_half(vi w, const std::uint16_t*) { return __builtin_convertvector(w & 0xffff, vf); }
+inline __attribute__((always_inline)) vf low_half(vi w, const std::int16_t*) {
+  return __builtin_convertvector((vi)((vu)w << 16) >> 16, vf);
+}
+inline __attribute__((always_inline)) vf high_half(vi w, const std::uint16_t*) { return __builtin_convertvector((vi)((vu)w >> 16), vf); }
+inline __attribute__((always_inline)) vf high_half(vi w, const std::int16_t*) { return __builtin_convertvector(w >> 16, vf); }
+inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+template <class T>
+inline __attribute__((always_inline)) void gather_16bit_pair(const T* d, vi i, vf& first, vf& second) {
+  const vi w = gather_words(d, i);
+  first = low_half(w, d), second = high_half(w, d);
+}
+inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
+inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
 
 // voxel types without a gather instruction of their own: lane by lane
 template <class T>
@@ -5632,10 +5336,350 @@ void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) 
     a.lo[i] = lo[l], a.hi[i] = hi[l];
   }
 }
-// ---- end endocast/sampling/detail/bspline_lanes.inl ----
-#undef ENDOCAST_INSIDE_BATCH_LANES
-}  // namespace endocast::detail::simd_avx2
+
+}  // namespace endocast::detail::simd_avx512 or simd_avx2
 ENDOCAST_DETAIL_TARGET_END
+#undef ENDOCAST_DETAIL_LANES
+// ---- end endocast/sampling/detail/bspline_lanes.inl ----
+#define ENDOCAST_DETAIL_LANES 8
+// ---- begin endocast/sampling/detail/bspline_lanes.inl ----
+// The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
+// path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
+// instruction set, with ENDOCAST_DETAIL_LANES 16 (AVX-512, namespace simd_avx512) or 8 (AVX2
+// with FMA, namespace simd_avx2), which it undefines; everything here is compiled for that
+// instruction set only, and no header is included here, so that nothing outside its namespace
+// is.
+//
+// The sums are sample()'s, in the same order: the results differ from the scalar path only where
+// the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
+// stencil's variation; cubic_bspline_batch_test asserts the bound).
+#ifndef ENDOCAST_DETAIL_LANES
+#error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
+#endif
+
+#if ENDOCAST_DETAIL_LANES == 16
+ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
+namespace endocast::detail::simd_avx512 {
+#elif ENDOCAST_DETAIL_LANES == 8
+ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
+namespace endocast::detail::simd_avx2 {
+#else
+#error "ENDOCAST_DETAIL_LANES is 16 (AVX-512) or 8 (AVX2)"
+#endif
+
+constexpr int lanes = ENDOCAST_DETAIL_LANES;
+typedef float vf __attribute__((vector_size(4 * lanes)));
+typedef std::int32_t vi __attribute__((vector_size(4 * lanes)));
+typedef std::uint32_t vu __attribute__((vector_size(4 * lanes)));
+typedef double vd __attribute__((vector_size(8 * lanes)));
+typedef std::int64_t vl __attribute__((vector_size(8 * lanes)));
+
+// What only the instruction set's intrinsics do: the square root, and gathers of 32 bits at
+// float offsets (scale 4) and at 16-bit offsets (scale 2, the voxel and the one after it).
+#if ENDOCAST_DETAIL_LANES == 16
+inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) { return (vi)_mm512_i32gather_epi32((__m512i)i, d, 2); }
+#else
+inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) {
+  return (vi)_mm256_i32gather_epi32(static_cast<const int*>(d), (__m256i)i, 2);
+}
+#endif
+
+// 16-bit voxels: one 32-bit gather reads voxel i in its low half and voxel i + 1 in its high half
+inline __attribute__((always_inline)) vf low_half(vi w, const std::uint16_t*) { return __builtin_convertvector(w & 0xffff, vf); }
+inline __attribute__((always_inline)) vf low_half(vi w, const std::int16_t*) {
+  return __builtin_convertvector((vi)((vu)w << 16) >> 16, vf);
+}
+inline __attribute__((always_inline)) vf high_half(vi w, const std::uint16_t*) { return __builtin_convertvector((vi)((vu)w >> 16), vf); }
+inline __attribute__((always_inline)) vf high_half(vi w, const std::int16_t*) { return __builtin_convertvector(w >> 16, vf); }
+inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+template <class T>
+inline __attribute__((always_inline)) void gather_16bit_pair(const T* d, vi i, vf& first, vf& second) {
+  const vi w = gather_words(d, i);
+  first = low_half(w, d), second = high_half(w, d);
+}
+inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
+inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
+
+// voxel types without a gather instruction of their own: lane by lane
+template <class T>
+inline __attribute__((always_inline)) vf gather(const T* d, vi i) {
+  vf r;
+  for (int l = 0; l < lanes; ++l) r[l] = static_cast<float>(d[i[l]]);
+  return r;
+}
+template <class T>
+inline __attribute__((always_inline)) void gather_pair(const T* d, vi i, vf& first, vf& second) {
+  first = gather(d, i), second = gather(d, i + 1);
+}
+
+template <class P>
+struct LanesOf;
+template <>
+struct LanesOf<float> {
+  using type = vf;
+};
+template <>
+struct LanesOf<double> {
+  using type = vd;
+};
+
+struct AxisLanes {
+  vf w[4], dw[4], d2w[4];
+  vi i;  // the voxel below the point (tap 1 of 0..3)
+};
+
+// sample()'s B-spline weights of the taps 0..3 at fraction a.
+inline __attribute__((always_inline)) void cubic_weight_lanes(vf a, vf* w) {
+  const vf b = 1.0f - a, a2 = a * a, a3 = a2 * a;
+  constexpr float sixth = float(1.0 / 6.0);
+  w[0] = b * b * b * sixth;
+  w[1] = (3.0f * a3 - 6.0f * a2 + 4.0f) * sixth;
+  w[2] = (-3.0f * a3 + 3.0f * a2 + 3.0f * a + 1.0f) * sixth;
+  w[3] = a3 * sixth;
+}
+
+// sample()'s axis_weights(): clamp, floor (no libm), fraction in the point's precision, weights.
+template <unsigned needs, class P>
+inline __attribute__((always_inline)) void axis_lanes(const typename LanesOf<P>::type& point, std::int32_t size,
+                                                      AxisLanes& out) {
+  using vp = typename LanesOf<P>::type;  // by reference: GCC notes an ABI change for 128-byte vectors by value
+  vp q = point;
+  const vp lo = vp{} + P(-2), hi = vp{} + (P(size) + P(1));
+  q = q < lo ? lo : q;
+  q = q > hi ? hi : q;
+  vi i = __builtin_convertvector(q, vi);
+  i += __builtin_convertvector(__builtin_convertvector(i, vp) > q, vi);  // true is -1
+  out.i = i;
+  const vf a = __builtin_convertvector(q - __builtin_convertvector(i, vp), vf);
+  const vf b = 1.0f - a, a2 = a * a;
+  cubic_weight_lanes(a, out.w);
+  if constexpr ((needs & (NeedGradient | NeedHessian)) != 0) {
+    out.dw[0] = -b * b * 0.5f;
+    out.dw[1] = (3.0f * a2 - 4.0f * a) * 0.5f;
+    out.dw[2] = (-3.0f * a2 + 2.0f * a + 1.0f) * 0.5f;
+    out.dw[3] = a2 * 0.5f;
+  }
+  if constexpr ((needs & NeedHessian) != 0) {
+    out.d2w[0] = 1.0f - a;
+    out.d2w[1] = 3.0f * a - 2.0f;
+    out.d2w[2] = 1.0f - 3.0f * a;
+    out.d2w[3] = a;
+  }
+}
+
+inline __attribute__((always_inline)) vf abs_lanes(vf x) { return x < 0.0f ? -x : x; }
+
+// kernels/curvature.inl's endocast_principal_curvatures() over lanes, in the same operations
+// and order (cubic_bspline_batch_test compares the two, degenerate points included): k1 >= k2
+// of the shape operator in the tangent frame (u, v) of n = -orientation g / |g|; zero and not
+// valid where |g| <= min_gradient or g or H is not finite.
+inline __attribute__((always_inline)) void principal_curvature_lanes(vf gx, vf gy, vf gz, vf hxx, vf hxy, vf hxz, vf hyy,
+                                                                     vf hyz, vf hzz, float orientation, float min_gradient,
+                                                                     vf& k1, vf& k2, vi& valid) {
+  const vf len = sqrt_lanes(gx * gx + gy * gy + gz * gz);
+  const vf hsum = (abs_lanes(hxx) + abs_lanes(hxy) + abs_lanes(hxz)) + (abs_lanes(hxy) + abs_lanes(hyy) + abs_lanes(hyz)) +
+                  (abs_lanes(hxz) + abs_lanes(hyz) + abs_lanes(hzz));
+  valid = (len > min_gradient) & (len < 3.0e38f) & (hsum < 3.0e38f);
+  const vf safe_len = valid != 0 ? len : vf{} + 1.0f;
+  const vf inv = -orientation / safe_len;
+  const vf nx = gx * inv, ny = gy * inv, nz = gz * inv;
+  const vi first = abs_lanes(nx) < 0.6f;
+  vf ux = first != 0 ? vf{} : -nz, uy = first != 0 ? nz : vf{}, uz = first != 0 ? -ny : nx;
+  const vf ul = sqrt_lanes(ux * ux + uy * uy + uz * uz);
+  ux = ux / ul, uy = uy / ul, uz = uz / ul;
+  const vf vx = ny * uz - uy * nz, vy = nz * ux - uz * nx, vz = nx * uy - ux * ny;
+  // H u and H v with H's columns as glm stores them (symmetric)
+  const vf hux = hxx * ux + hxy * uy + hxz * uz, huy = hxy * ux + hyy * uy + hyz * uz, huz = hxz * ux + hyz * uy + hzz * uz;
+  const vf hvx = hxx * vx + hxy * vy + hxz * vz, hvy = hxy * vx + hyy * vy + hyz * vz, hvz = hxz * vx + hyz * vy + hzz * vz;
+  const vf scale = -orientation / safe_len;
+  const vf sa = scale * (ux * hux + uy * huy + uz * huz), sb = scale * (ux * hvx + uy * hvy + uz * hvz),
+           sd = scale * (vx * hvx + vy * hvy + vz * hvz);
+  const vf half_trace = 0.5f * (sa + sd), half_diff = 0.5f * (sa - sd);
+  vf q = half_diff * half_diff + sb * sb;
+  q = q > 0.0f ? q : vf{};
+  const vf disc = sqrt_lanes(q);
+  k1 = valid != 0 ? half_trace + disc : vf{};
+  k2 = valid != 0 ? half_trace - disc : vf{};
+}
+
+// Coordinates of points first .. first + count - 1 in the batch's order (lanes past count repeat
+// the first point).
+template <class P>
+inline __attribute__((always_inline)) typename LanesOf<P>::type load_lanes(const P* column, std::size_t stride,
+                                                                            const std::uint32_t* order, std::size_t first,
+                                                                            std::size_t count) {
+  typename LanesOf<P>::type v;
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t i = first + (std::size_t(l) < count ? std::size_t(l) : 0);
+    v[l] = column[(order ? order[i] : i) * stride];
+  }
+  return v;
+}
+
+// Samples points first .. first + count - 1 (count <= lanes, in the batch's order) of `a`;
+// returns the lanes whose
+// stencil is not inside the volume or whose point is not finite, as bits: the caller samples
+// those with the scalar path. Nothing is written for them.
+template <unsigned needs, class T, class P>
+std::uint32_t bspline_block(const BatchArgs<T, P>& a, std::size_t first, std::size_t count) {
+  using vp = typename LanesOf<P>::type;
+  constexpr bool grad = (needs & NeedGradient) != 0, hess = (needs & NeedHessian) != 0;
+  vp px = load_lanes(a.x, a.stride, a.order, first, count), py = load_lanes(a.y, a.stride, a.order, first, count),
+     pz = load_lanes(a.z, a.stride, a.order, first, count);
+  // finite lanes only (x - x is 0 exactly when x is finite); the others are sampled at 0 and dropped
+  const vi finite = __builtin_convertvector(px - px == 0, vi) & __builtin_convertvector(py - py == 0, vi) &
+                    __builtin_convertvector(pz - pz == 0, vi);
+  const vp zero = vp{};
+  px = __builtin_convertvector(finite, decltype(px - px == 0)) != 0 ? px : zero;
+  py = __builtin_convertvector(finite, decltype(py - py == 0)) != 0 ? py : zero;
+  pz = __builtin_convertvector(finite, decltype(pz - pz == 0)) != 0 ? pz : zero;
+  AxisLanes wx, wy, wz;
+  axis_lanes<needs, P>(px, a.nx, wx);
+  axis_lanes<needs, P>(py, a.ny, wy);
+  axis_lanes<needs, P>(pz, a.nz, wz);
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  vi base = (wx.i - 1) + (wy.i - 1) * nx + (wz.i - 1) * nxy;
+  vi ok = finite & (wx.i >= 1) & (wy.i >= 1) & (wz.i >= 1) & (wx.i + 2 < a.nx) & (wy.i + 2 < a.ny) & (wz.i + 2 < a.nz);
+  // 16-bit voxels are gathered 4 bytes at a time as the pairs (0, 1) and (2, 3) of a row, and the
+  // centre voxel with its right neighbour: no read leaves the stencil, the last voxel included
+  base = ok != 0 ? base : vi{};  // a stencil at the origin is inside (the volume is at least 5 x 4 x 4)
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf v{}, gx{}, gy{}, gz{}, hxx{}, hxy{}, hxz{}, hyy{}, hyz{}, hzz{};
+  for (int k = 0; k < 4; ++k) {
+    vf t00{}, t10{}, t01{}, t20{}, t11{}, t02{};
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf r0, r1, r2, r3;
+      gather_pair(a.data, row, r0, r1);
+      gather_pair(a.data, row + 2, r2, r3);
+      r0 -= ref, r1 -= ref, r2 -= ref, r3 -= ref;
+      const vf s0 = wx.w[0] * r0 + wx.w[1] * r1 + wx.w[2] * r2 + wx.w[3] * r3;
+      t00 += wy.w[j] * s0;
+      if constexpr (grad || hess) {
+        const vf s1 = wx.dw[0] * r0 + wx.dw[1] * r1 + wx.dw[2] * r2 + wx.dw[3] * r3;
+        t10 += wy.w[j] * s1;
+        t01 += wy.dw[j] * s0;
+        if constexpr (hess) {
+          const vf s2 = wx.d2w[0] * r0 + wx.d2w[1] * r1 + wx.d2w[2] * r2 + wx.d2w[3] * r3;
+          t20 += wy.w[j] * s2;
+          t11 += wy.dw[j] * s1;
+          t02 += wy.d2w[j] * s0;
+        }
+      }
+    }
+    v += wz.w[k] * t00;
+    if constexpr (grad || hess) {
+      gx += wz.w[k] * t10;
+      gy += wz.w[k] * t01;
+      gz += wz.dw[k] * t00;
+    }
+    if constexpr (hess) {
+      hxx += wz.w[k] * t20;
+      hxy += wz.w[k] * t11;
+      hyy += wz.w[k] * t02;
+      hxz += wz.dw[k] * t10;
+      hyz += wz.dw[k] * t01;
+      hzz += wz.d2w[k] * t00;
+    }
+  }
+  v += ref;
+  [[maybe_unused]] vf k1{}, k2{};
+  [[maybe_unused]] vi valid{};
+  if constexpr ((needs & batch_curvatures) != 0)
+    principal_curvature_lanes(gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz, a.orientation, a.min_gradient, k1, k2, valid);
+  std::uint32_t scalar = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (std::size_t(l) >= count) break;
+    if (ok[l] == 0) {
+      scalar |= 1u << l;
+      continue;
+    }
+    const std::size_t i = a.order ? a.order[first + std::size_t(l)] : first + std::size_t(l);
+    if (a.values) a.values[i] = v[l];
+    if (a.out) {
+      Derivatives<float>& d = a.out[i];
+      d.value = v[l];
+      if constexpr (grad) d.gradient = glm::vec3(gx[l], gy[l], gz[l]);
+      else d.gradient = glm::vec3(0.0f);
+      if constexpr (hess) d.hessian = glm::mat3(hxx[l], hxy[l], hxz[l], hxy[l], hyy[l], hyz[l], hxz[l], hyz[l], hzz[l]);
+      else d.hessian = glm::mat3(0.0f);
+    }
+    if constexpr ((needs & batch_curvatures) != 0) a.curvatures[i] = {valid[l] != 0, k1[l], k2[l]};
+  }
+  return scalar;
+}
+
+// bisect_crossings() for rays first .. first + count - 1 of `a`, each bracket inside the cell
+// a.cell: that cell's 4^3 stencil is gathered once, then each of the ray's steps samples the
+// midpoint float(origin + direction t) with the weights of its fraction in the cell, in
+// bspline_block()'s sums and order, and keeps the half that holds the crossing.
+template <class T>
+void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) {
+  auto lane = [&](int l) { return a.rays[first + (std::size_t(l) < count ? std::size_t(l) : 0)]; };
+  vd ox, oy, oz, dx, dy, dz, lo, hi;
+  vi cx, cy, cz, steps;
+  for (int l = 0; l < lanes; ++l) {
+    const std::uint32_t r = lane(l);
+    ox[l] = a.origins[r].x, oy[l] = a.origins[r].y, oz[l] = a.origins[r].z;
+    dx[l] = a.directions[r].x, dy[l] = a.directions[r].y, dz[l] = a.directions[r].z;
+    lo[l] = a.lo[r], hi[l] = a.hi[r];
+    cx[l] = a.cells[r].x, cy[l] = a.cells[r].y, cz[l] = a.cells[r].z;
+    steps[l] = std::size_t(l) < count ? a.steps[r] : 0;
+  }
+  const std::int32_t nx = a.nx, nxy = a.nx * a.ny;
+  const vi base = (cx - 1) + (cy - 1) * nx + (cz - 1) * nxy;
+  const vf ref = gather(a.data, base + (1 + nx + nxy));
+  vf r[64];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const vi row = base + (j * nx + k * nxy);
+      vf* t = r + 16 * k + 4 * j;
+      gather_pair(a.data, row, t[0], t[1]);
+      gather_pair(a.data, row + 2, t[2], t[3]);
+      t[0] -= ref, t[1] -= ref, t[2] -= ref, t[3] -= ref;
+    }
+  const vf fx = __builtin_convertvector(cx, vf), fy = __builtin_convertvector(cy, vf), fz = __builtin_convertvector(cz, vf);
+  int most = 0;
+  for (int l = 0; l < lanes; ++l) most = steps[l] > most ? steps[l] : most;
+  for (int s = 0; s < most; ++s) {
+    const vd mid = 0.5 * (lo + hi);
+    vf wx[4], wy[4], wz[4];
+    cubic_weight_lanes(__builtin_convertvector(ox + dx * mid, vf) - fx, wx);
+    cubic_weight_lanes(__builtin_convertvector(oy + dy * mid, vf) - fy, wy);
+    cubic_weight_lanes(__builtin_convertvector(oz + dz * mid, vf) - fz, wz);
+    vf v{};
+    for (int k = 0; k < 4; ++k) {
+      vf t00{};
+      for (int j = 0; j < 4; ++j) {
+        const vf* t = r + 16 * k + 4 * j;
+        t00 += wy[j] * (wx[0] * t[0] + wx[1] * t[1] + wx[2] * t[2] + wx[3] * t[3]);
+      }
+      v += wz[k] * t00;
+    }
+    v += ref;
+    const vf g = a.sign * ((a.scale * v + a.offset) - a.iso);
+    const vi active = vi{} + s < steps;
+    const vi far = g >= 0.0f;  // NaN: the near side, as the scalar bisection has it
+    const auto past = __builtin_convertvector(far & active, vl) != 0;
+    const auto before = __builtin_convertvector((far == 0) & active, vl) != 0;
+    hi = past ? mid : hi;
+    lo = before ? mid : lo;
+  }
+  for (int l = 0; l < lanes && std::size_t(l) < count; ++l) {
+    const std::uint32_t i = lane(l);
+    a.lo[i] = lo[l], a.hi[i] = hi[l];
+  }
+}
+
+}  // namespace endocast::detail::simd_avx512 or simd_avx2
+ENDOCAST_DETAIL_TARGET_END
+#undef ENDOCAST_DETAIL_LANES
+// ---- end endocast/sampling/detail/bspline_lanes.inl ----
 #endif
 
 namespace endocast {
@@ -5808,12 +5852,7 @@ public:
   TrilinearSampler() = default;
   template <class V>
   explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit TrilinearSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit TrilinearSampler(const Volume<U>&&, int = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(TrilinearSampler)
 
   /// Interpolated value at index position p.
   [[nodiscard]] real value(const vec3& p) const noexcept {
@@ -5888,12 +5927,7 @@ public:
   GpuBSplineSampler() = default;
   template <class V>
   explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(GpuBSplineSampler)
 
   template <unsigned needs = NeedAll>
   [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
@@ -5923,12 +5957,7 @@ public:
   SharedTapsSampler() = default;
   template <class V>
   explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit SharedTapsSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit SharedTapsSampler(const Volume<U>&&) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(SharedTapsSampler)
 
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
@@ -6307,7 +6336,10 @@ real level_probability(real p_cues, real evidence, const TransitionParams& q) {
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
+
+#include <glm/vec3.hpp>
 
 
 namespace endocast::detail {
@@ -6331,6 +6363,42 @@ public:
   }
   void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
   void null() { value_prefix(); out_ += "null"; }
+  /// An array of objects under key `k`, one per element of `items`, each filled by
+  /// `fields(element)`.
+  template <class Items, class Fields>
+  void objects(const std::string& k, const Items& items, Fields&& fields) {
+    key(k);
+    array_begin();
+    for (const auto& item : items) {
+      object_begin();
+      fields(item);
+      object_end();
+    }
+    array_end();
+  }
+  /// A 3-vector as an array of three numbers.
+  template <class T, glm::qualifier Q>
+  void vector(const glm::vec<3, T, Q>& v) {
+    array_begin();
+    number(static_cast<double>(v.x));
+    number(static_cast<double>(v.y));
+    number(static_cast<double>(v.z));
+    array_end();
+  }
+  /// A key and its 3-vector.
+  template <class T, glm::qualifier Q>
+  void field(const std::string& k, const glm::vec<3, T, Q>& v) {
+    key(k);
+    vector(v);
+  }
+  /// A key and its value: a bool as true/false, any other number as number(), text as string().
+  template <class V>
+  void field(const std::string& k, const V& v) {
+    key(k);
+    if constexpr (std::is_same_v<V, bool>) boolean(v);
+    else if constexpr (std::is_arithmetic_v<V>) number(static_cast<double>(v));
+    else string(v);
+  }
   [[nodiscard]] const std::string& str() const noexcept { return out_; }
 
 private:
@@ -7355,32 +7423,23 @@ CentrelineAgreement centreline_agreement(const std::vector<glm::dvec3>& found, c
 /// without a patient frame).
 inline std::string centreline_json(const Centreline& c) {
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
+  j.field("frame", "LPS");
   j.key("start"); if (c.start_name.empty()) j.null(); else j.string(c.start_name);
   j.key("end"); if (c.end_name.empty()) j.null(); else j.string(c.end_name);
-  j.key("gaps"); j.array_begin();
-  for (const CentrelineGap& g : c.gaps) {
-    j.object_begin();
-    j.key("from_mm"); vec(g.from);
-    j.key("to_mm"); vec(g.to);
-    j.key("length_mm"); j.number(g.length_mm);
-    j.key("arc_mm"); j.number(g.arc_mm);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("segments"); j.array_begin();
-  for (const CentrelineSegment& s : c.segments) {
-    j.object_begin();
-    j.key("length_mm"); j.number(s.length_mm);
-    j.key("volume_ml"); j.number(s.volume_ml);
+  j.objects("gaps", c.gaps, [&](const CentrelineGap& g) {
+    j.field("from_mm", g.from);
+    j.field("to_mm", g.to);
+    j.field("length_mm", g.length_mm);
+    j.field("arc_mm", g.arc_mm);
+  });
+  j.objects("segments", c.segments, [&](const CentrelineSegment& s) {
+    j.field("length_mm", s.length_mm);
+    j.field("volume_ml", s.volume_ml);
     j.key("points_mm"); j.array_begin();
-    for (const glm::dvec3& p : s.points_mm) vec(p);
+    for (const glm::dvec3& p : s.points_mm) j.vector(p);
     j.array_end();
-    j.object_end();
-  }
-  j.array_end();
+  });
   j.object_end();
   return j.str();
 }
@@ -7402,7 +7461,7 @@ inline std::string centreline_markups_json(const Centreline& c, double spacing_m
   if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) spacing_mm = 5.0;
   detail::JsonWriter j;
   j.object_begin();
-  j.key("@schema"); j.string(slicer_markups_schema);
+  j.field("@schema", slicer_markups_schema);
   j.key("markups"); j.array_begin();
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
     const std::vector<glm::dvec3>& p = c.segments[k].points_mm;
@@ -7415,18 +7474,18 @@ inline std::string centreline_markups_json(const Centreline& c, double spacing_m
     }
     kept.push_back(p.back());
     j.object_begin();
-    j.key("type"); j.string("Curve");
-    j.key("name"); j.string(k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
-    j.key("coordinateSystem"); j.string("LPS");
-    j.key("labelFormat"); j.string(k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
+    j.field("type", "Curve");
+    j.field("name", k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
+    j.field("coordinateSystem", "LPS");
+    j.field("labelFormat", k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
     j.key("controlPoints"); j.array_begin();
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const std::string id = std::to_string(i + 1);
       j.object_begin();
-      j.key("id"); j.string(id);
-      j.key("label"); j.string((k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
+      j.field("id", id);
+      j.field("label", (k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
       j.key("position"); j.array_begin(); j.number(kept[i].x); j.number(kept[i].y); j.number(kept[i].z); j.array_end();
-      j.key("positionStatus"); j.string("defined");
+      j.field("positionStatus", "defined");
       j.object_end();
     }
     j.array_end();
@@ -8788,6 +8847,30 @@ private:
     at_ += word.size();
     return true;
   }
+  // The comma-separated elements of an object or an array after its opening character, up to and
+  // past `close`, each read by `element()`; `what` names the container in the error.
+  template <class Element>
+  void elements(char close, const char* what, Element&& element) {
+    ++at_;
+    skip_space();
+    if (at_ < text_.size() && text_[at_] == close) {
+      ++at_;
+      return;
+    }
+    for (;;) {
+      element();
+      skip_space();
+      if (at_ < text_.size() && text_[at_] == ',') {
+        ++at_;
+        continue;
+      }
+      if (at_ < text_.size() && text_[at_] == close) {
+        ++at_;
+        return;
+      }
+      fail(std::string("expected ',' or '") + close + "' in " + what);
+    }
+  }
   JsonValue value(int depth) {
     if (depth > max_depth) fail("nesting deeper than 64 levels");
     skip_space();
@@ -8796,10 +8879,7 @@ private:
     const char c = text_[at_];
     if (c == '{') {
       v.kind = JsonValue::Kind::Object;
-      ++at_;
-      skip_space();
-      if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
-      for (;;) {
+      elements('}', "an object", [&] {
         skip_space();
         if (at_ >= text_.size() || text_[at_] != '"') fail("expected a quoted key");
         std::string k = string_literal();
@@ -8808,24 +8888,13 @@ private:
         ++at_;
         if (v.object.count(k)) fail("the key \"" + k + "\" appears twice");
         v.object.emplace(std::move(k), value(depth + 1));
-        skip_space();
-        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
-        if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
-        fail("expected ',' or '}' in an object");
-      }
+      });
+      return v;
     }
     if (c == '[') {
       v.kind = JsonValue::Kind::Array;
-      ++at_;
-      skip_space();
-      if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
-      for (;;) {
-        v.array.push_back(value(depth + 1));
-        skip_space();
-        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
-        if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
-        fail("expected ',' or ']' in an array");
-      }
+      elements(']', "an array", [&] { v.array.push_back(value(depth + 1)); });
+      return v;
     }
     if (c == '"') {
       v.kind = JsonValue::Kind::String;
@@ -8946,14 +9015,13 @@ namespace endocast {
 inline std::string camera_json(const Camera& c) {
   const Camera::Basis b = c.basis();
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& v) { j.array_begin(); j.number(v.x); j.number(v.y); j.number(v.z); j.array_end(); };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
-  j.key("eye_mm"); vec(c.eye);
-  j.key("look"); vec(b.f);
-  j.key("up"); vec(b.u);
-  j.key("fov_degrees"); j.number(c.fov_degrees);
-  j.key("lens"); j.string(c.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
+  j.field("frame", "LPS");
+  j.field("eye_mm", c.eye);
+  j.field("look", b.f);
+  j.field("up", b.u);
+  j.field("fov_degrees", c.fov_degrees);
+  j.field("lens", c.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
   j.object_end();
   return j.str();
 }
@@ -10003,10 +10071,7 @@ public:
     mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
     bricks_ = Bricks(view_, threads);
   }
-  template <class U>
-  explicit RenderVolume(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit RenderVolume(const Volume<U>&&, unsigned = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(RenderVolume)
 
   /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
   [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {
@@ -10071,12 +10136,7 @@ public:
 
   template <class V>
   explicit CleansingRenderer(const V& volume, unsigned threads = 0) : vol_(volume, threads) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(CleansingRenderer)
 
   /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
   [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,
@@ -12240,7 +12300,6 @@ CoverageResult examine(WallCoverage& coverage, const CentrelineSegment& line, co
 /// smaller ones are counted in "smaller_patches" and "smaller_after_visits".
 inline std::string coverage_json(const CoverageResult& r, const CoverageParams& q, double list_area_mm2) {
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   auto patches = [&](const char* name, const char* smaller, const std::vector<WallPatch>& list) {
     j.key(name); j.array_begin();
     std::size_t small = 0;
@@ -12248,42 +12307,42 @@ inline std::string coverage_json(const CoverageResult& r, const CoverageParams& 
     for (const WallPatch& p : list) {
       if (p.area_mm2 < list_area_mm2) { ++small, small_area += p.area_mm2; continue; }
       j.object_begin();
-      j.key("centroid_mm"); vec(p.centroid_mm);
-      j.key("area_mm2"); j.number(p.area_mm2);
-      j.key("arc_mm"); j.number(p.arc_mm);
-      j.key("under_fluid"); j.boolean(p.under_fluid);
-      j.key("normal"); vec(p.normal);
+      j.field("centroid_mm", p.centroid_mm);
+      j.field("area_mm2", p.area_mm2);
+      j.field("arc_mm", p.arc_mm);
+      j.field("under_fluid", p.under_fluid);
+      j.field("normal", p.normal);
       j.object_end();
     }
     j.array_end();
     j.key(smaller); j.object_begin();
-    j.key("count"); j.number(double(small));
-    j.key("area_mm2"); j.number(small_area);
+    j.field("count", double(small));
+    j.field("area_mm2", small_area);
     j.object_end();
   };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
+  j.field("frame", "LPS");
   j.key("seen_share"); j.object_begin();
-  j.key("retrograde"); j.number(r.retrograde);
-  j.key("antegrade"); j.number(r.antegrade);
-  j.key("both"); j.number(r.both);
-  j.key("after_visits"); j.number(r.after_visits);
+  j.field("retrograde", r.retrograde);
+  j.field("antegrade", r.antegrade);
+  j.field("both", r.both);
+  j.field("after_visits", r.after_visits);
   j.object_end();
-  j.key("wall_area_mm2"); j.number(r.wall_area_mm2);
+  j.field("wall_area_mm2", r.wall_area_mm2);
   j.key("rule"); j.object_begin();
-  j.key("max_distance_mm"); j.number(q.rule.max_distance_mm);
-  j.key("max_incidence_degrees"); j.number(q.rule.max_incidence_degrees);
-  j.key("tolerance_mm"); j.number(q.rule.tolerance_mm);
+  j.field("max_distance_mm", q.rule.max_distance_mm);
+  j.field("max_incidence_degrees", q.rule.max_incidence_degrees);
+  j.field("tolerance_mm", q.rule.tolerance_mm);
   j.object_end();
   j.key("flight"); j.object_begin();
-  j.key("step_mm"); j.number(q.step_mm);
+  j.field("step_mm", q.step_mm);
   j.key("size_px"); j.array_begin(); j.number(double(q.width)); j.number(double(q.height)); j.array_end();
-  j.key("lens"); j.string(q.lens.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
-  j.key("fov_degrees"); j.number(q.lens.fov_degrees);
-  j.key("frames"); j.number(double(r.frames));
-  j.key("visit_area_mm2"); j.number(q.visit_area_mm2);
-  j.key("patches_visited"); j.number(double(r.patches_visited));
-  j.key("visit_frames"); j.number(double(r.visits));
+  j.field("lens", q.lens.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
+  j.field("fov_degrees", q.lens.fov_degrees);
+  j.field("frames", double(r.frames));
+  j.field("visit_area_mm2", q.visit_area_mm2);
+  j.field("patches_visited", double(r.patches_visited));
+  j.field("visit_frames", double(r.visits));
   j.object_end();
   patches("unseen_patches", "smaller_patches", r.unseen_after_flights);
   patches("unseen_after_visits", "smaller_after_visits", r.unseen_after_visits);
@@ -13160,44 +13219,42 @@ inline PhantomParams phantom_preset(const std::string& name) {
   p.fluid_hu = 800.0;
   p.fluid_hu_spread = 300.0;
   p.fluid_depth_mm = 7.0;
-  if (name == "clinical") return p;
-  if (name == "colon" || name == "colon-prone") {
-    p.layout = PhantomParams::Layout::Colon;
-    p.size = {512, 512, 480};
-    p.polyp_count = 14;
-    p.stool_count = 6;
-    p.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
-    if (name == "colon-prone") p.gravity = {0.0, -1.0, 0.0};
-    return p;
+  // what each preset changes of the clinical phantom
+  using Change = void (*)(PhantomParams&);
+  static const Change whole_colon = [](PhantomParams& q) {
+    q.layout = PhantomParams::Layout::Colon;
+    q.size = {512, 512, 480};
+    q.polyp_count = 14, q.stool_count = 6;
+    q.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
+  };
+  static const std::pair<const char*, Change> variants[] = {
+      {"clinical", [](PhantomParams&) {}},
+      {"low-tag", [](PhantomParams& q) { q.fluid_hu = 475.0, q.fluid_hu_spread = 110.0; }},
+      {"thin-pools", [](PhantomParams& q) { q.fluid_depth_mm = 3.5, q.pool_dips = 2, q.open_ends = true; }},
+      {"coated", [](PhantomParams& q) { q.coating_mm = 0.75, q.residue_count = 4; }},
+      {"anisotropic", [](PhantomParams& q) {
+         q.spacing = {0.78, 0.78, 1.25};
+         q.size = {256, 256, 208};
+       }},
+      {"prone", [](PhantomParams& q) {
+         q.gravity = {0.0, -1.0, 0.0};  // anterior: the patient lies on the belly
+         q.posterior = {0.0, 1.0, 0.0};
+       }},
+      {"colon", whole_colon},
+      {"colon-prone", [](PhantomParams& q) {
+         whole_colon(q);
+         q.gravity = {0.0, -1.0, 0.0};
+       }},
+  };
+  std::string known = "paper";
+  for (const auto& [variant, change] : variants) {
+    if (name == variant) {
+      change(p);
+      return p;
+    }
+    known += std::string(", ") + variant;
   }
-  if (name == "low-tag") {
-    p.fluid_hu = 475.0;
-    p.fluid_hu_spread = 110.0;
-    return p;
-  }
-  if (name == "thin-pools") {
-    p.fluid_depth_mm = 3.5;
-    p.pool_dips = 2;
-    p.open_ends = true;
-    return p;
-  }
-  if (name == "coated") {
-    p.coating_mm = 0.75;
-    p.residue_count = 4;
-    return p;
-  }
-  if (name == "anisotropic") {
-    p.spacing = {0.78, 0.78, 1.25};
-    p.size = {256, 256, 208};
-    return p;
-  }
-  if (name == "prone") {
-    p.gravity = {0.0, -1.0, 0.0};   // anterior: the patient lies on the belly
-    p.posterior = {0.0, 1.0, 0.0};
-    return p;
-  }
-  throw Error("phantom", "unknown preset '" + name +
-                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone, colon, colon-prone)");
+  throw Error("phantom", "unknown preset '" + name + "' (known: " + known + ")");
 }
 
 /// The single-frame preset names (256^3 or so), in the order the reports list them.
@@ -13381,7 +13438,9 @@ private:
   [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp, const glm::dvec3& gravity,
                                                const std::vector<FluidPool>& pools, double level) const;
   [[nodiscard]] double pool_level(const std::vector<FluidPool>& pools, double level, double t) const noexcept;
-  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept;
+  // central differences of `evaluate`'s lumen function (with `polyps` as it takes them), step h mm
+  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces, const std::vector<int>* polyps = nullptr,
+                                          double h = 1e-4) const noexcept;
   [[nodiscard]] bool shape_polyp(Polyp& p, const glm::dvec3& u, double stalk, detail::Random& rng) const;
   void build_geometry();
   void build_arc_table();
@@ -13456,9 +13515,7 @@ public:
   /// patient position is the one whose gravity (`gravity_lps`) the phantom's is, so a file
   /// written from it carries its gravity; none for a gravity between the four positions.
   [[nodiscard]] Geometry geometry() const {
-    Geometry g;
-    g.size = params_.size;
-    g.spacing = params_.spacing;
+    Geometry g = model_.model_geometry();
     g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
     g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
     g.space = "left-posterior-superior";
@@ -13486,6 +13543,19 @@ public:
   /// Implicit function of the mucosa: negative in the lumen, zero on the true wall surface,
   /// about the distance in mm near it (exactly so on straight, fold-free parts).
   [[nodiscard]] double lumen_function(const glm::dvec3& p) const noexcept { return model_.lumen_function(mirror(p)); }
+  /// The unit normal of `lumen_function` at p (world frame), pointing out of the lumen into the
+  /// wall: its gradient by central differences of 1e-4 mm (relative error about 1e-8 where the
+  /// surface is smooth), normalised; the zero vector where the gradient vanishes.
+  [[nodiscard]] glm::dvec3 mucosa_normal(const glm::dvec3& p) const noexcept {
+    constexpr double h = 1e-4;
+    glm::dvec3 g(0.0);
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3 d = glm::dvec3(a == 0, a == 1, a == 2) * h;
+      g[a] = lumen_function(p + d) - lumen_function(p - d);
+    }
+    const double length = glm::length(g);
+    return length > 0 ? g / length : glm::dvec3(0.0);
+  }
   /// The point of the true mucosa closest to p (foot-point iteration on `lumen_function`;
   /// |lumen_function(result)| < 1e-6 mm, and p - result is normal to the surface there).
   [[nodiscard]] glm::dvec3 closest_mucosa_point(const glm::dvec3& p) const noexcept {
@@ -13848,14 +13918,14 @@ inline double detail::PhantomModel::lumen_function(const glm::dvec3& p) const no
   return evaluate(p, pieces, nullptr).lumen;
 }
 
-inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept {
-  constexpr double h = 1e-4;
+inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, Pieces pieces, const std::vector<int>* polyps,
+                                                      double h) const noexcept {
   glm::dvec3 g;
   for (int a = 0; a < 3; ++a) {
     glm::dvec3 d(0.0);
     d[a] = h;
     Pieces plus = pieces, minus = pieces;
-    g[a] = (evaluate(p + d, plus, nullptr).lumen - evaluate(p - d, minus, nullptr).lumen) / (2 * h);
+    g[a] = (evaluate(p + d, plus, polyps).lumen - evaluate(p - d, minus, polyps).lumen) / (2 * h);
   }
   return g;
 }
@@ -14823,14 +14893,7 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
           const double t = e.t;
           double d_lumen = e.lumen;
           if (std::abs(d_lumen) < band) {
-            constexpr double h = 1e-3;
-            glm::dvec3 g;
-            for (int a = 0; a < 3; ++a) {
-              glm::dvec3 d(0.0);
-              d[a] = h;
-              Pieces plus = pieces, minus = pieces;
-              g[a] = (evaluate(p + d, plus, &polyps).lumen - evaluate(p - d, minus, &polyps).lumen) / (2 * h);
-            }
+            const glm::dvec3 g = lumen_gradient(p, pieces, &polyps, 1e-3);
             const double gl = glm::length(g);
             if (gl > 1e-6) d_lumen /= gl;
           }
@@ -14978,100 +15041,87 @@ inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)), mode
 inline std::string Phantom::ground_truth_json() const {
   detail::JsonWriter j;
   const auto& P = params_;
-  auto vec = [&](const glm::dvec3& v) { j.array_begin(); j.number(v.x); j.number(v.y); j.number(v.z); j.array_end(); };
   j.object_begin();
-  j.key("format"); j.string("endocast-phantom-ground-truth");
-  j.key("version"); j.number(1);
+  j.field("format", "endocast-phantom-ground-truth");
+  j.field("version", 1);
   j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); voxels in HU (Phantom::generate holds uint16 with "
            "rescale intercept -1024; `endocast phantom --out` writes int16 HU)");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
-  j.key("spacing"); vec(P.spacing);
-  j.key("seed"); j.number(double(P.seed));
-  j.key("psf_sigma_voxels"); j.number(P.psf_sigma_voxels);
-  j.key("noise_sigma_hu"); j.number(P.noise_sigma_hu);
-  j.key("air_hu"); j.number(P.air_hu);
-  j.key("fat_hu"); j.number(P.fat_hu);
-  j.key("tissue_hu"); j.number(P.tissue_hu);
-  j.key("fluid_hu"); j.number(P.fluid_hu);
-  j.key("stool_hu"); j.number(P.stool_hu);
-  j.key("bone_hu"); j.number(P.bone_hu);
-  j.key("fluid_depth_mm"); j.number(P.fluid_depth_mm);
-  j.key("polyp_count"); j.number(P.polyp_count);
-  j.key("stool_count"); j.number(P.stool_count);
-  j.key("vertebra"); j.boolean(P.vertebra);
-  j.key("min_radius_mm"); j.number(P.min_radius_mm);
-  j.key("max_radius_mm"); j.number(P.max_radius_mm);
-  j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
-  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
-  j.key("pool_dips"); j.number(P.pool_dips);
-  j.key("open_ends"); j.boolean(P.open_ends);
-  j.key("coating_mm"); j.number(P.coating_mm);
-  j.key("coating_hu"); j.number(P.coating_hu);
-  j.key("residue_count"); j.number(P.residue_count);
-  j.key("residue_hu"); j.number(P.residue_hu);
+  j.field("spacing", P.spacing);
+  j.field("seed", double(P.seed));
+  j.field("psf_sigma_voxels", P.psf_sigma_voxels);
+  j.field("noise_sigma_hu", P.noise_sigma_hu);
+  j.field("air_hu", P.air_hu);
+  j.field("fat_hu", P.fat_hu);
+  j.field("tissue_hu", P.tissue_hu);
+  j.field("fluid_hu", P.fluid_hu);
+  j.field("stool_hu", P.stool_hu);
+  j.field("bone_hu", P.bone_hu);
+  j.field("fluid_depth_mm", P.fluid_depth_mm);
+  j.field("polyp_count", P.polyp_count);
+  j.field("stool_count", P.stool_count);
+  j.field("vertebra", P.vertebra);
+  j.field("min_radius_mm", P.min_radius_mm);
+  j.field("max_radius_mm", P.max_radius_mm);
+  j.field("fluid_hu_spread", P.fluid_hu_spread);
+  j.field("posterior", glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
+  j.field("pool_dips", P.pool_dips);
+  j.field("open_ends", P.open_ends);
+  j.field("coating_mm", P.coating_mm);
+  j.field("coating_hu", P.coating_hu);
+  j.field("residue_count", P.residue_count);
+  j.field("residue_hu", P.residue_hu);
   j.object_end();
-  j.key("gravity"); vec(gravity());
+  j.field("gravity", gravity());
   j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(fluid_level()); else j.null();
-  j.key("wall_thickness_mm"); j.number(wall_thickness());
-  j.key("centreline_length_mm"); j.number(centreline_length());
+  j.field("wall_thickness_mm", wall_thickness());
+  j.field("centreline_length_mm", centreline_length());
   j.key("centreline"); j.array_begin();
-  for (const auto& p : centreline_polyline()) vec(p);
+  for (const auto& p : centreline_polyline()) j.vector(p);
   j.array_end();
   j.key("folds"); j.array_begin();
   for (const auto& f : folds()) {
     j.object_begin();
-    j.key("centre"); vec(centreline(f.t));
-    j.key("height_mm"); j.number(f.height);
-    j.key("thickness_mm"); j.number(f.thickness);
+    j.field("centre", centreline(f.t));
+    j.field("height_mm", f.height);
+    j.field("thickness_mm", f.thickness);
     j.object_end();
   }
   j.array_end();
   j.key("polyps"); j.array_begin();
   for (const auto& p : polyps_) {
     j.object_begin();
-    j.key("kind"); j.string(polyp_kind_name(p.kind));
-    j.key("location"); j.string(polyp_location_name(p.location));
+    j.field("kind", polyp_kind_name(p.kind));
+    j.field("location", polyp_location_name(p.location));
     if (whole_colon()) {
-      j.key("site"); j.string(polyp_site_name(p.site));
-      j.key("arc_mm"); j.number(arc_at(p.t));
+      j.field("site", polyp_site_name(p.site));
+      j.field("arc_mm", arc_at(p.t));
     }
-    j.key("diameter_mm"); j.number(p.diameter);
-    j.key("centre"); vec(p.centre);
-    j.key("base"); vec(p.base);
-    j.key("normal"); vec(p.normal);
-    j.key("axes_mm"); vec(p.axes);
-    j.key("stalk_length_mm"); j.number(p.stalk_length);
+    j.field("diameter_mm", p.diameter);
+    j.field("centre", p.centre);
+    j.field("base", p.base);
+    j.field("normal", p.normal);
+    j.field("axes_mm", p.axes);
+    j.field("stalk_length_mm", p.stalk_length);
     j.object_end();
   }
   j.array_end();
-  j.key("stool"); j.array_begin();
-  for (const auto& s : stools_) {
-    j.object_begin();
-    j.key("centre"); vec(s.centre);
-    j.key("radius_mm"); j.number(s.radius);
-    j.key("in_fluid"); j.boolean(s.in_fluid);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("residue"); j.array_begin();
-  for (const auto& r : residues_) {
-    j.object_begin();
-    j.key("centre"); vec(r.centre);
-    j.key("radius_mm"); j.number(r.radius);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("pools"); j.array_begin();
-  for (const auto& p : pools_) {
-    j.object_begin();
-    j.key("arc_begin_mm"); j.number(p.arc_begin);
-    j.key("arc_end_mm"); j.number(p.arc_end);
-    j.key("level_mm"); j.number(p.level);
-    j.key("depth_mm"); j.number(p.depth);
-    j.object_end();
-  }
-  j.array_end();
+  j.objects("stool", stools_, [&](const auto& s) {
+    j.field("centre", s.centre);
+    j.field("radius_mm", s.radius);
+    j.field("in_fluid", s.in_fluid);
+  });
+  j.objects("residue", residues_, [&](const auto& r) {
+    j.field("centre", r.centre);
+    j.field("radius_mm", r.radius);
+  });
+  j.objects("pools", pools_, [&](const auto& p) {
+    j.field("arc_begin_mm", p.arc_begin);
+    j.field("arc_end_mm", p.arc_end);
+    j.field("level_mm", p.level);
+    j.field("depth_mm", p.depth);
+  });
   if (whole_colon()) {
     const ColonAnatomy& a = anatomy_;
     j.key("centreline_arc_mm"); j.array_begin();
@@ -15080,50 +15130,42 @@ inline std::string Phantom::ground_truth_json() const {
     for (std::size_t i = 0; i < n; ++i) j.number(length * double(i) / double(n - 1));
     j.array_end();
     j.key("centreline_ends"); j.array_begin(); j.string("rectum"); j.string("caecum"); j.array_end();
-    j.key("segments"); j.array_begin();
-    for (const auto& s : a.segments) {
-      j.object_begin();
-      j.key("name"); j.string(s.name);
-      j.key("arc_begin_mm"); j.number(s.arc_begin);
-      j.key("arc_end_mm"); j.number(s.arc_end);
-      j.object_end();
-    }
-    j.array_end();
-    j.key("contacts"); j.array_begin();
-    for (const auto& c : a.contacts) {
-      j.object_begin();
-      j.key("point"); vec(c.point);
-      j.key("arc_a_mm"); j.number(c.arc_a);
-      j.key("arc_b_mm"); j.number(c.arc_b);
-      j.key("gap_mm"); j.number(c.gap);
-      j.object_end();
-    }
-    j.array_end();
+    j.objects("segments", a.segments, [&](const auto& s) {
+      j.field("name", s.name);
+      j.field("arc_begin_mm", s.arc_begin);
+      j.field("arc_end_mm", s.arc_end);
+    });
+    j.objects("contacts", a.contacts, [&](const auto& c) {
+      j.field("point", c.point);
+      j.field("arc_a_mm", c.arc_a);
+      j.field("arc_b_mm", c.arc_b);
+      j.field("gap_mm", c.gap);
+    });
     j.key("collapse"); j.object_begin();
-    j.key("arc_begin_mm"); j.number(a.collapse.arc_begin);
-    j.key("closed_begin_mm"); j.number(a.collapse.closed_begin);
-    j.key("closed_end_mm"); j.number(a.collapse.closed_end);
-    j.key("arc_end_mm"); j.number(a.collapse.arc_end);
-    j.key("slit_mm"); j.number(a.collapse.slit);
+    j.field("arc_begin_mm", a.collapse.arc_begin);
+    j.field("closed_begin_mm", a.collapse.closed_begin);
+    j.field("closed_end_mm", a.collapse.closed_end);
+    j.field("arc_end_mm", a.collapse.arc_end);
+    j.field("slit_mm", a.collapse.slit);
     j.object_end();
     j.key("catheter"); j.object_begin();
-    j.key("shaft_begin"); vec(a.catheter.shaft_begin);
-    j.key("shaft_end"); vec(a.catheter.shaft_end);
-    j.key("shaft_radius_mm"); j.number(a.catheter.shaft_radius);
-    j.key("balloon_centre"); vec(a.catheter.balloon_centre);
-    j.key("balloon_radius_mm"); j.number(a.catheter.balloon_radius);
+    j.field("shaft_begin", a.catheter.shaft_begin);
+    j.field("shaft_end", a.catheter.shaft_end);
+    j.field("shaft_radius_mm", a.catheter.shaft_radius);
+    j.field("balloon_centre", a.catheter.balloon_centre);
+    j.field("balloon_radius_mm", a.catheter.balloon_radius);
     j.object_end();
     j.key("ileocaecal_valve"); j.object_begin();
-    j.key("centre"); vec(a.valve.centre);
-    j.key("normal"); vec(a.valve.normal);
-    j.key("arc_mm"); j.number(a.valve.arc);
+    j.field("centre", a.valve.centre);
+    j.field("normal", a.valve.normal);
+    j.field("arc_mm", a.valve.arc);
     j.object_end();
     auto pockets = [&](const char* key, const std::vector<ColonAnatomy::GasPocket>& list) {
       j.key(key); j.array_begin();
       for (const auto& g : list) {
         j.object_begin();
-        j.key("centre"); vec(g.centre);
-        j.key("axes_mm"); vec(g.axes);
+        j.field("centre", g.centre);
+        j.field("axes_mm", g.axes);
         j.object_end();
       }
       j.array_end();
@@ -15134,23 +15176,19 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("vertebra");
   if (model_.has_vertebra()) {
     j.object_begin();
-    j.key("axis_point"); vec(mirror(model_.vertebra_centre()));
-    j.key("axis_direction"); vec({0, 0, 1});
-    j.key("radius_mm"); j.number(model_.vertebra_radius());
+    j.field("axis_point", mirror(model_.vertebra_centre()));
+    j.field("axis_direction", glm::dvec3(0, 0, 1));
+    j.field("radius_mm", model_.vertebra_radius());
     j.object_end();
   } else {
     j.null();
   }
-  j.key("poses"); j.array_begin();
-  for (const auto& p : poses_) {
-    j.object_begin();
-    j.key("name"); j.string(p.name);
-    j.key("position"); vec(p.position);
-    j.key("direction"); vec(p.direction);
-    j.key("up"); vec(p.up);
-    j.object_end();
-  }
-  j.array_end();
+  j.objects("poses", poses_, [&](const auto& p) {
+    j.field("name", p.name);
+    j.field("position", p.position);
+    j.field("direction", p.direction);
+    j.field("up", p.up);
+  });
   j.object_end();
   return j.str();
 }

@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "../test_util.hpp"
+#include "../small_phantom.hpp"
 
 using namespace endocast;
 
@@ -92,8 +93,8 @@ TEST(Tagging, FluidGravityIsDecisiveOnlyWithWideLevelsAlongOneDirection) {
   EXPECT_TRUE(fluid_gravity(r, 150.0, 2.0).gravity.has_value());
   EXPECT_FALSE(fluid_gravity(r, 600.0, 2.0).gravity.has_value());
   EXPECT_NE(fluid_gravity(r, 600.0, 2.0).reason.find("too little level area"), std::string::npos);
-  PhantomParams dry;
-  dry.size = {96, 96, 128}, dry.spacing = {1.5, 1.5, 1.5}, dry.fluid_depth_mm = 0;
+  PhantomParams dry = test::small_phantom_params();
+  dry.fluid_depth_mm = 0;
   const FluidGravity none = fluid_gravity(measure_tagging(Phantom(dry).generate()));
   EXPECT_FALSE(none.gravity.has_value());
   // a measurement along a given gravity says nothing about which way it points

@@ -14,17 +14,13 @@ import shutil
 import subprocess
 import sys
 
+from cli_test_support import import_or_skip
+
 tool, source, shared, out = sys.argv[1:5]
 viewer = sys.argv[5] if len(sys.argv) > 5 else None
 shutil.rmtree(out, ignore_errors=True)
 os.makedirs(out)
-try:
-    sys.path.append("/usr/lib/python3/dist-packages")
-    import pydicom  # noqa: F401,E402
-    import vtk  # noqa: E402
-except ImportError:
-    print("skipped: needs pydicom (python3-pydicom) and VTK's python module (python3-vtk9)")
-    sys.exit(77)
+pydicom, vtk = import_or_skip(("pydicom", "python3-pydicom"), ("vtk", "python3-vtk9"))
 failures = []
 
 

@@ -8,14 +8,11 @@ import re
 import subprocess
 import sys
 
+from cli_test_support import import_or_skip
+
 tool, out = sys.argv[1], sys.argv[2]
 os.makedirs(out, exist_ok=True)
-try:
-    sys.path.append("/usr/lib/python3/dist-packages")
-    import vtk  # noqa: E402
-except ImportError:
-    print("skipped: needs VTK's python module (python3-vtk9)")
-    sys.exit(77)
+(vtk,) = import_or_skip(("vtk", "python3-vtk9"))
 
 failures = []
 mesh = os.path.join(out, "wall.vtp")

@@ -9,6 +9,8 @@
 
 #include <chrono>
 #include <cstring>
+#include <fstream>
+#include <vector>
 #include <sys/stat.h>
 
 #include "io_test_util.hpp"
@@ -29,14 +31,59 @@ void expect_write_error(F&& write, const std::string& needle) {
   }
 }
 
+// The cases of tests/io/bad_volume_files.txt (its first lines say the format).
+struct BadFile {
+  std::string group, name, reason, bytes;
+};
+
+std::string unescape(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '\\' || i + 1 == text.size()) {
+      out += text[i];
+      continue;
+    }
+    const char c = text[++i];
+    if (c == 'n') out += '\n';
+    else if (c == 'r') out += '\r';
+    else if (c == 'x' && i + 2 < text.size()) {
+      out += static_cast<char>(std::stoi(text.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else out += c;
+  }
+  return out;
+}
+
+std::vector<BadFile> bad_volume_files() {
+  std::ifstream in(std::string(ENDOCAST_TEST_SOURCE_DIR) + "/io/bad_volume_files.txt");
+  std::vector<BadFile> cases;
+  std::string line, group;
+  while (std::getline(in, line)) {
+    if (line.rfind("# ", 0) == 0) group = line.substr(2);
+    else if (line.rfind("file ", 0) == 0) cases.push_back({group, line.substr(5), {}, {}});
+    else if (line.rfind("reason ", 0) == 0 && !cases.empty()) cases.back().reason = line.substr(7);
+    else if (line.rfind("bytes ", 0) == 0 && !cases.empty()) cases.back().bytes = unescape(line.substr(6));
+  }
+  return cases;
+}
+
 const std::string nrrd_head = "NRRD0004\ntype: uint16\ndimension: 3\nendian: little\nencoding: raw\n";
 
 }  // namespace
 
-TEST(BadInput, TruncatedRawData) {
+TEST(BadInput, EveryFileOfTheCorpusIsRefusedWithItsReason) {
+  const auto cases = bad_volume_files();
+  ASSERT_GE(cases.size(), 40u) << "tests/io/bad_volume_files.txt not read";
   const auto dir = temp_dir();
-  write_file(dir / "t.nrrd", nrrd_head + "sizes: 4 4 4\n\n" + std::string(100, 'x'));
-  expect_read_error(dir / "t.nrrd", "truncated");
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const BadFile& c = cases[i];
+    SCOPED_TRACE(c.group + ": " + c.name);
+    ASSERT_FALSE(c.reason.empty());
+    const auto folder = dir / std::to_string(i);
+    std::filesystem::create_directory(folder);
+    write_file(folder / c.name, c.bytes);
+    expect_read_error(folder / c.name, c.reason);
+  }
 }
 
 TEST(BadInput, TruncatedGzipData) {
@@ -47,13 +94,6 @@ TEST(BadInput, TruncatedGzipData) {
   expect_read_error(dir / "t.nrrd", "truncated");
 }
 
-TEST(BadInput, CorruptGzipData) {
-  const auto dir = temp_dir();
-  write_file(dir / "t.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nencoding: gzip\nsizes: 4 4 4\n\n" +
-                                 std::string("\x1f\x8b\x08\x00garbagegarbage", 18));
-  expect_read_error(dir / "t.nrrd", "corrupt");
-}
-
 TEST(BadInput, DetachedDataSmallerThanTheSizes) {
   const auto dir = temp_dir();
   write_file(dir / "d.raw", std::string(64, '\0'));
@@ -61,103 +101,9 @@ TEST(BadInput, DetachedDataSmallerThanTheSizes) {
   expect_read_error(dir / "h.nhdr", "truncated");
 }
 
-TEST(BadInput, ZeroNegativeAndAbsurdSizes) {
-  const auto dir = temp_dir();
-  write_file(dir / "zero.nrrd", nrrd_head + "sizes: 4 0 4\n\n");
-  expect_read_error(dir / "zero.nrrd", "not positive");
-  write_file(dir / "neg.nrrd", nrrd_head + "sizes: 4 -3 4\n\n");
-  expect_read_error(dir / "neg.nrrd", "not positive");
-  write_file(dir / "absurd.nrrd", nrrd_head + "sizes: 1000000 1000000 1000000\n\n");
-  expect_read_error(dir / "absurd.nrrd", "absurd");
-  write_file(dir / "huge.nrrd", nrrd_head + "sizes: 99999999999999999999 1 1\n\n");
-  expect_read_error(dir / "huge.nrrd", "out of range");
-  write_file(dir / "words.nrrd", nrrd_head + "sizes: 4 four 4\n\n");
-  expect_read_error(dir / "words.nrrd", "not an integer");
-  write_file(dir / "mha.mha", "NDims = 3\nDimSize = 2 0 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n");
-  expect_read_error(dir / "mha.mha", "not positive");
-}
-
-TEST(BadInput, CompressedDataCannotJustifyAHugeAllocation) {
-  const auto dir = temp_dir();
-  // 1 GiB of floats promised by 20 bytes of gzip: refused before allocating
-  write_file(dir / "bomb.nrrd", "NRRD0004\ntype: float\ndimension: 3\nendian: little\nencoding: gzip\n"
-                                "sizes: 1024 1024 256\n\n" + std::string(20, 'z'));
-  expect_read_error(dir / "bomb.nrrd", "cannot hold");
-  write_file(dir / "ascii.nrrd", "NRRD0004\ntype: float\ndimension: 3\nencoding: ascii\n"
-                                 "sizes: 1024 1024 256\n\n1 2 3");
-  expect_read_error(dir / "ascii.nrrd", "cannot hold");
-}
-
-TEST(BadInput, UnknownAndUnsupportedTypesAndEncodings) {
-  const auto dir = temp_dir();
-  const std::string base = "NRRD0004\ndimension: 3\nsizes: 1 1 1\nendian: little\n";
-  write_file(dir / "t1.nrrd", base + "type: quaternion\nencoding: raw\n\n");
-  expect_read_error(dir / "t1.nrrd", "unknown voxel type");
-  write_file(dir / "t2.nrrd", base + "type: int64\nencoding: raw\n\n");
-  expect_read_error(dir / "t2.nrrd", "not supported");
-  write_file(dir / "e1.nrrd", base + "type: uint8\nencoding: lz4\n\n");
-  expect_read_error(dir / "e1.nrrd", "unknown encoding");
-  write_file(dir / "e2.nrrd", base + "type: uint8\nencoding: hex\n\n");
-  expect_read_error(dir / "e2.nrrd", "not supported");
-  write_file(dir / "e3.nrrd", base + "type: uint8\nencoding: bzip2\n\nBZh9");
-  expect_read_error(dir / "e3.nrrd", "bzip2 data");
-  write_file(dir / "m1.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\nElementDataFile = LOCAL\n");
-  expect_read_error(dir / "m1.mha", "not supported");
-  write_file(dir / "m2.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_BANANA\nElementDataFile = LOCAL\n");
-  expect_read_error(dir / "m2.mha", "unknown ElementType");
-}
-
 TEST(BadInput, MissingDetachedFiles) {
   const auto dir = temp_dir();
-  write_file(dir / "h.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: nowhere.raw\n");
-  expect_read_error(dir / "h.nhdr", "does not exist");
-  write_file(dir / "p.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%d 1 2 1\n");
-  expect_read_error(dir / "p.nhdr", "does not exist");
-  write_file(dir / "m.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = gone.raw\n");
-  expect_read_error(dir / "m.mhd", "does not exist");
   expect_read_error(dir / "absent.nrrd", "does not exist");
-}
-
-TEST(BadInput, NanOrZeroSpacingAndBrokenDirections) {
-  const auto dir = temp_dir();
-  write_file(dir / "nan.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1 nan 1\n\n\x01\x02");
-  expect_read_error(dir / "nan.nrrd", "NaN");
-  write_file(dir / "zero.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1 0 1\n\n\x01\x02");
-  expect_read_error(dir / "zero.nrrd", "spacing");
-  write_file(dir / "dir.nrrd", nrrd_head + "sizes: 1 1 1\nspace dimension: 3\n"
-                               "space directions: (1,0,0) (0,0,0) (0,0,1)\n\n\x01\x02");
-  expect_read_error(dir / "dir.nrrd", "zero");
-  write_file(dir / "none.nrrd", nrrd_head + "sizes: 1 1 1\nspace directions: none (1,0,0) (0,1,0)\n\n\x01\x02");
-  expect_read_error(dir / "none.nrrd", "non-spatial");
-  write_file(dir / "m.mha", "NDims = 3\nDimSize = 1 1 1\nElementSpacing = 1 NaN 1\nElementType = MET_UCHAR\n"
-                            "ElementDataFile = LOCAL\n\x01");
-  expect_read_error(dir / "m.mha", "NaN");
-}
-
-TEST(BadInput, NotTheFormatItClaims) {
-  const auto dir = temp_dir();
-  write_file(dir / "empty.nrrd", "");
-  expect_read_error(dir / "empty.nrrd", "not a NRRD");
-  write_file(dir / "png.nrrd", "\x89PNG\r\n\x1a\n....");
-  expect_read_error(dir / "png.nrrd", "not a NRRD");
-  write_file(dir / "nodim.nrrd", "NRRD0004\ntype: uint8\nsizes: 1 1 1\nencoding: raw\n\n\x01");
-  expect_read_error(dir / "nodim.nrrd", "'dimension' is missing");
-  write_file(dir / "2d.nrrd", "NRRD0004\ntype: uint8\ndimension: 2\nsizes: 1 1\nencoding: raw\n\n\x01");
-  expect_read_error(dir / "2d.nrrd", "3D");
-  write_file(dir / "noblank.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n");
-  expect_read_error(dir / "noblank.nrrd", "no blank line");
-  write_file(dir / "twice.nrrd", "NRRD0004\ntype: uint8\ntype: uint8\n\n");
-  expect_read_error(dir / "twice.nrrd", "twice");
-  write_file(dir / "garbage.mha", std::string("\x00\x01\x02garbage\nmore", 16));
-  expect_read_error(dir / "garbage.mha", "malformed");
-  write_file(dir / "nodata.mhd", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n");
-  expect_read_error(dir / "nodata.mhd", "ElementDataFile");
-  write_file(dir / "v.vtk", "# vtk DataFile");
-  expect_read_error(dir / "v.vtk", "unknown volume format");
-  write_file(dir / "pattern.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%s 1 2 1\n");
-  expect_read_error(dir / "pattern.nhdr", "only %d");
-  write_file(dir / "endless.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: s.%d 1 2 0\n");
-  expect_read_error(dir / "endless.nhdr", "endless");
 }
 
 TEST(BadInput, FoldersAndFifosAreRefusedWithoutBlocking) {
@@ -205,12 +151,7 @@ TEST(BadInput, DataFilePatternsAndListsCannotNameMoreFilesThanRows) {
   const auto t0 = std::chrono::steady_clock::now();
   expect_read_error(dir / "many.nhdr", "more than the 1024000 rows");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
-  write_file(dir / "many.mhd", "NDims = 3\nDimSize = 1024 1024 1000\nElementType = MET_USHORT\n"
-                               "ElementDataFile = s%d.raw 1 1000000000 1\n");
-  expect_read_error(dir / "many.mhd", "more than the 1024000 rows");
   // the whole int64 range (its span overflows int64; UBSan checks that it is not computed so)
-  write_file(dir / "range.nhdr", nrrd_head + "sizes: 4 4 4\ndata file: s%d.raw -9223372036854775808 9223372036854775807 1\n");
-  expect_read_error(dir / "range.nhdr", "2^64 files");
   // extreme but short ranges name their few files exactly; the first is missing here
   auto missing = [](const std::filesystem::path& path, const std::string& first) {
     try {
@@ -220,9 +161,6 @@ TEST(BadInput, DataFilePatternsAndListsCannotNameMoreFilesThanRows) {
       EXPECT_NE(std::string(e.what()).find(first), std::string::npos) << "got: " << e.what();
     }
   };
-  write_file(dir / "range.mhd", "NDims = 3\nDimSize = 4 4 4\nElementType = MET_USHORT\n"
-                                "ElementDataFile = s%d.raw -9223372036854775808 9223372036854775807 9223372036854775807\n");
-  expect_read_error(dir / "range.mhd", "do not divide evenly into 3 data files");
   write_file(dir / "down.nhdr", nrrd_head + "sizes: 4 4 4\ndata file: s%d.raw 9223372036854775807 -9223372036854775808 -9223372036854775808\n");
   missing(dir / "down.nhdr", "s9223372036854775807.raw");
   // a LIST longer than the rows
@@ -234,32 +172,6 @@ TEST(BadInput, DataFilePatternsAndListsCannotNameMoreFilesThanRows) {
 
 TEST(BadInput, SpacingAndRescaleOutsidePhysicalRanges) {
   const auto dir = temp_dir();
-  // a spacing this small would stall a ray march (the step is a fraction of it)
-  write_file(dir / "tiny.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1e-320 1e-320 1e-320\n\n\x01\x02");
-  expect_read_error(dir / "tiny.nrrd", "outside the physical range 1e-6 to 1e6 mm");
-  write_file(dir / "huge.nrrd", nrrd_head + "sizes: 1 1 1\nspacings: 1e308 1 1\n\n\x01\x02");
-  expect_read_error(dir / "huge.nrrd", "outside the physical range");
-  write_file(dir / "tiny.mha", "NDims = 3\nDimSize = 1 1 1\nElementSpacing = 1e-9 1 1\nElementType = MET_UCHAR\n"
-                               "ElementDataFile = LOCAL\n\x01");
-  expect_read_error(dir / "tiny.mha", "outside the physical range");
-  // a rescale that makes the type's HU infinite
-  write_file(dir / "scale.nrrd", nrrd_head + "sizes: 1 1 1\nendocast_rescale_slope:=1e308\n\n\x01\x02");
-  expect_read_error(dir / "scale.nrrd", "infinite HU");
-  write_file(dir / "scale.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_FLOAT\nEndocastRescaleSlope = 1e300\n"
-                                "ElementDataFile = LOCAL\n" + std::string(4, '\0'));
-  expect_read_error(dir / "scale.mha", "infinite HU");
-  // an origin no scanner frame holds (1e308 overflows the first world coordinate computed from it),
-  // printed short (issue 28: it was accepted)
-  write_file(dir / "far.nrrd", nrrd_head + "sizes: 1 1 1\nspace: LPS\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
-                               "space origin: (1e308,0,0)\n\n\x01\x02");
-  expect_read_error(dir / "far.nrrd", "origin 1e+308 mm along axis 0 is outside the physical range -1e+06 to 1e+06 mm");
-  write_file(dir / "far.mha", "NDims = 3\nDimSize = 1 1 1\nOffset = 0 -2e6 0\nElementType = MET_UCHAR\n"
-                              "ElementDataFile = LOCAL\n\x01");
-  expect_read_error(dir / "far.mha", "origin -2e+06 mm along axis 1 is outside the physical range");
-  // a rescale's numbers printed short too
-  write_file(dir / "scale16.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nencoding: raw\nendian: little\nsizes: 1 1 1\n"
-                                   "endocast_rescale_slope:=1e305\n\n\x01\x02");
-  expect_read_error(dir / "scale16.nrrd", "rescale slope 1e+305 and intercept 0 map the voxel type's range to infinite HU");
   // a volume made in memory with such a spacing is refused by the renderer too
   Geometry g;
   g.size = {4, 4, 4};
@@ -269,16 +181,8 @@ TEST(BadInput, SpacingAndRescaleOutsidePhysicalRanges) {
 
 TEST(BadInput, UnknownSpaceAndKindsAndTheHeaderAsItsOwnData) {
   const auto dir = temp_dir();
-  write_file(dir / "space.nrrd", nrrd_head + "sizes: 1 1 1\nspace: banana\n\n\x01\x02");
-  expect_read_error(dir / "space.nrrd", "unknown space 'banana'");
-  write_file(dir / "rgb.nrrd", nrrd_head + "sizes: 3 4 4\nkinds: RGB-color domain domain\n\n" + std::string(96, '\x01'));
-  expect_read_error(dir / "rgb.nrrd", "axis 0 is 'RGB-color', not a spatial axis");
   write_file(dir / "kinds.nrrd", nrrd_head + "sizes: 1 1 1\nkinds: domain space ???\n\n\x01\x02");
   EXPECT_NO_THROW((void)read_volume(dir / "kinds.nrrd"));
-  write_file(dir / "self.nhdr", nrrd_head + "sizes: 2 2 2\ndata file: self.nhdr\n");
-  expect_read_error(dir / "self.nhdr", "is this header itself");
-  write_file(dir / "self.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = self.mhd\n");
-  expect_read_error(dir / "self.mhd", "is this header itself");
 }
 
 TEST(BadInput, ControlBytesInMessagesAreEscaped) {
@@ -373,8 +277,7 @@ TEST(BadInput, AMissingDataFileInTheHeadersFolderIsReportedAsMissing) {
         EXPECT_NE(what.find(h[0] == 'm' ? "s1.raw" : "absent"), std::string::npos) << h << ": " << what;
       }
     }
-  write_file(dir / "million.nhdr", nrrd_head + "sizes: 1024 1024 1000\ndata file: s%d.raw 1 1000000 1\n");
-  expect_read_error(dir / "million.nhdr", "pattern names 1000000 files; endocast reads at most 65536 data files");
+
 }
 
 // A MetaImage field after ElementDataFile is not "missing": the message says that ElementDataFile
@@ -383,21 +286,10 @@ TEST(BadInput, AMetaImageFieldAfterElementDataFileIsNamedAsMisplaced) {
   const auto dir = temp_dir();
   write_file(dir / "v.raw", std::string(16, '\x02'));
   write_file(dir / "late.mhd", "NDims = 3\nElementType = MET_USHORT\nElementDataFile = v.raw\nDimSize = 2 2 2\n");
-  try {
-    (void)read_volume(dir / "late.mhd");
-    ADD_FAILURE() << "late.mhd was read";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("'DimSize' comes after ElementDataFile, which must end the header"), std::string::npos) << what;
-  }
+  expect_read_error(dir / "late.mhd", "'DimSize' comes after ElementDataFile, which must end the header");
   // a field that is absent everywhere is still missing
   write_file(dir / "none.mhd", "NDims = 3\nElementType = MET_USHORT\nElementDataFile = v.raw\n");
-  try {
-    (void)read_volume(dir / "none.mhd");
-    ADD_FAILURE() << "none.mhd was read";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("required field 'DimSize' is missing"), std::string::npos) << e.what();
-  }
+  expect_read_error(dir / "none.mhd", "required field 'DimSize' is missing");
 }
 
 TEST(BadInput, CompressedDataMustEndWithTheVoxels) {

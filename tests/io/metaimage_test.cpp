@@ -8,24 +8,13 @@
 using namespace endocast;
 using namespace endocast::test;
 
-template <class T>
-class MetaImageRoundTrip : public ::testing::Test {};
-using VoxelTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
-TYPED_TEST_SUITE(MetaImageRoundTrip, VoxelTypes, endocast::test::VoxelTypeNames);
-
-TYPED_TEST(MetaImageRoundTrip, LocalAndDetachedCompressedOrNotReadBackBitExactly) {
+TYPED_TEST(RoundTrip, MetaImageLocalAndDetachedCompressedOrNotReadBackBitExactly) {
   const auto dir = temp_dir();
   const Volume<TypeParam> v = sample_volume<TypeParam>();
-  int n = 0;
-  for (const char* ext : {".mha", ".mhd"})
-    for (bool compress : {false, true})
-      for (Endian endian : {Endian::Little, Endian::Big}) {
-        const auto path = dir / ("v" + std::to_string(n++) + ext);
-        write_metaimage(path, v, {compress, endian});
-        SCOPED_TRACE(path.string());
-        expect_same_volume(v, read_metaimage(path));
-        expect_same_volume(v, read_volume(path));
-      }
+  expect_every_layout_reads_back(
+      v, dir, {".mha", ".mhd"}, {false, true},
+      [&](const std::filesystem::path& path, bool compress, Endian endian) { write_metaimage(path, v, {compress, endian}); },
+      [](const std::filesystem::path& path) { return read_metaimage(path); });
   EXPECT_EQ(files_in(dir).size(), 4u + 4u * 2u);
 }
 

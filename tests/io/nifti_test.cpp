@@ -566,6 +566,12 @@ TEST(Nifti, MalformedFilesGiveAnErrorNamingTheFile) {
   };
   const std::string good1 = NiftiFile(1).voxels(ramp()).bytes();
   const std::string good2 = NiftiFile(2).voxels(ramp()).bytes();
+  // a valid file of the NIfTI version with `bytes` written over its header at `offset`
+  auto patched = [](int version, std::size_t offset, const std::string& bytes) {
+    NiftiFile f(version);
+    std::memcpy(&f.head()[offset], bytes.data(), bytes.size());
+    return f.voxels(ramp()).bytes();
+  };
   bad("empty.nii", "", "not a NIfTI file");
   bad("zeros.nii", std::string(400, '\0'), "sizeof_hdr is 0");
   bad("text.nii", "hello, this is not an image at all, just some text.....", "sizeof_hdr");
@@ -576,26 +582,10 @@ TEST(Nifti, MalformedFilesGiveAnErrorNamingTheFile) {
     f.put<std::int32_t>(0, 349);
     bad("sizeof.nii", f.voxels(ramp()).bytes(), "sizeof_hdr is 349");
   }
-  {
-    NiftiFile f(1);
-    std::memcpy(&f.head()[344], "\0\0\0\0", 4);
-    bad("analyze.nii", f.voxels(ramp()).bytes(), "bad magic (an Analyze 7.5 header?)");
-  }
-  {
-    NiftiFile f(1);
-    std::memcpy(&f.head()[344], "ni1\0", 4);
-    bad("pair1.nii", f.voxels(ramp()).bytes(), "NIfTI .hdr/.img pairs are not supported; convert to .nii");
-  }
-  {
-    NiftiFile f(2);
-    std::memcpy(&f.head()[4], "ni2\0\r\n\032\n", 8);
-    bad("pair2.nii", f.voxels(ramp()).bytes(), ".hdr/.img pairs are not supported");
-  }
-  {
-    NiftiFile f(2);
-    std::memcpy(&f.head()[4], "n+2\0\n\032\n\0", 8);
-    bad("crlf.nii", f.voxels(ramp()).bytes(), "magic is damaged");
-  }
+  bad("analyze.nii", patched(1, 344, std::string("\0\0\0\0", 4)), "bad magic (an Analyze 7.5 header?)");
+  bad("pair1.nii", patched(1, 344, std::string("ni1\0", 4)), "NIfTI .hdr/.img pairs are not supported; convert to .nii");
+  bad("pair2.nii", patched(2, 4, std::string("ni2\0\r\n\032\n", 8)), ".hdr/.img pairs are not supported");
+  bad("crlf.nii", patched(2, 4, std::string("n+2\0\n\032\n\0", 8)), "magic is damaged");
   bad("x.hdr", good1, "NIfTI .hdr/.img pairs are not supported; convert to .nii");
   bad("x.img", good1, ".hdr/.img pairs are not supported");
   bad("x.HDR.gz", good1, ".hdr/.img pairs are not supported");

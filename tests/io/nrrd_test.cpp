@@ -16,24 +16,13 @@
 using namespace endocast;
 using namespace endocast::test;
 
-template <class T>
-class NrrdRoundTrip : public ::testing::Test {};
-using VoxelTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
-TYPED_TEST_SUITE(NrrdRoundTrip, VoxelTypes, endocast::test::VoxelTypeNames);
-
-TYPED_TEST(NrrdRoundTrip, EveryEncodingEndiannessAndLayoutReadsBackBitExactly) {
+TYPED_TEST(RoundTrip, NrrdEveryEncodingEndiannessAndLayoutReadsBackBitExactly) {
   const auto dir = temp_dir();
   const Volume<TypeParam> v = sample_volume<TypeParam>();
-  int n = 0;
-  for (const char* ext : {".nrrd", ".nhdr"})
-    for (Encoding enc : {Encoding::Raw, Encoding::Gzip})
-      for (Endian endian : {Endian::Little, Endian::Big}) {
-        const auto path = dir / ("v" + std::to_string(n++) + ext);
-        write_nrrd(path, v, {enc, endian});
-        SCOPED_TRACE(path.string());
-        expect_same_volume(v, read_nrrd(path));
-        expect_same_volume(v, read_volume(path));
-      }
+  expect_every_layout_reads_back(
+      v, dir, {".nrrd", ".nhdr"}, {Encoding::Raw, Encoding::Gzip},
+      [&](const std::filesystem::path& path, Encoding encoding, Endian endian) { write_nrrd(path, v, {encoding, endian}); },
+      [](const std::filesystem::path& path) { return read_nrrd(path); });
   // detached files leave exactly header + data, attached ones one file; no temporaries
   EXPECT_EQ(files_in(dir).size(), 4u + 4u * 2u);
 }

@@ -15,6 +15,7 @@
 #include <cstdio>
 
 #include "headless_gl.hpp"
+#include "../small_phantom.hpp"
 
 using namespace endocast;
 using namespace endocast::test;
@@ -75,9 +76,7 @@ class GlKernels : public ::testing::TestWithParam<bool> {};
 
 TEST_P(GlKernels, EmittedKernelsMatchTheCpuOnThePhantom) {
   const bool float_texture = GetParam();
-  PhantomParams params;
-  params.size = {96, 96, 128};
-  params.spacing = {1.5, 1.5, 1.5};
+  PhantomParams params = small_phantom_params();
   const Phantom phantom(params);
   const Volume<std::uint16_t> volume = phantom.generate();
   Volume<float> hu(volume.geometry());

@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include "../test_util.hpp"
+#include "../small_phantom.hpp"
 
 using namespace endocast;
 using namespace endocast::test;
@@ -31,6 +32,15 @@ Volume<float> shape_volume(const std::function<double(glm::dvec3)>& sdf) {
         v(x, y, z) = float(-1000 + 1040 * 0.5 * (1 - std::erf(d / (0.6 * std::sqrt(2.0)))));
       }
   return v;
+}
+
+// The wall of a ball of 9 voxels radius at (24, 24, 24) seen from outside: the lumen is all
+// around it, seeded at a corner.
+WallMesh ball_wall() {
+  const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });
+  ExtractionParams q;
+  q.seed = {1, 1, 1};
+  return extract_wall(v, q);
 }
 
 }  // namespace
@@ -88,10 +98,7 @@ TEST(MeshExport, TrianglesWindWithTheNormalsInAMirroredFrameToo) {
 
 TEST(MeshExport, FormatsRoundTripThroughOpenMeshAndPlyKeepsTheProperties) {
   const auto dir = temp_dir();
-  const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });
-  ExtractionParams q;
-  q.seed = {1, 1, 1};
-  const WallMesh m = extract_wall(v, q);
+  const WallMesh m = ball_wall();
   for (const char* name : {"m.ply", "m_bin.ply", "m.obj", "m.off", "m.stl"}) {
     const bool binary = std::string(name).find("bin") != std::string::npos;
     const MeshStatistics st = write_mesh(dir / name, m, {binary});
@@ -116,12 +123,7 @@ TEST(MeshExport, FormatsRoundTripThroughOpenMeshAndPlyKeepsTheProperties) {
 namespace {
 // the 96 x 96 x 128 phantom at 1.5 mm and extraction parameters seeded in its lumen
 struct SmallPhantom {
-  Phantom ph{[] {
-    PhantomParams p;
-    p.size = {96, 96, 128};
-    p.spacing = {1.5, 1.5, 1.5};
-    return p;
-  }()};
+  Phantom ph{small_phantom_params()};
   Volume<std::uint16_t> v = ph.generate();
   ExtractionParams q = [this] {
     ExtractionParams e;
@@ -185,9 +187,7 @@ TEST(MeshExport, BadInputsAreClearErrors) {
   Volume<float> tissue(g, 40.0f);
   q.seed = {8, 8, 8};
   EXPECT_THROW((void)extract_wall(tissue, q), Error);  // seed in tissue
-  const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });
-  q.seed = {1, 1, 1};
-  const WallMesh m = extract_wall(v, q);
+  const WallMesh m = ball_wall();
   EXPECT_THROW((void)write_mesh(dir / "missing" / "m.ply", m), Error);
   EXPECT_THROW((void)write_mesh(dir / "m.vtk", m), Error);
   EXPECT_THROW((void)write_mesh(dir / "empty.ply", WallMesh{}), Error);
@@ -198,10 +198,7 @@ TEST(MeshExport, BadInputsAreClearErrors) {
 // leaves nothing behind; only regular files are replaced; the replaced file's mode is kept.
 TEST(MeshExport, FailedWritesKeepTheOldFile) {
   const auto dir = temp_dir();
-  const Volume<float> v = shape_volume([](glm::dvec3 p) { return glm::length(p - glm::dvec3(24)) - 9.0; });
-  ExtractionParams q;
-  q.seed = {1, 1, 1};
-  const WallMesh m = extract_wall(v, q);
+  const WallMesh m = ball_wall();
   for (const char* name : {"m.ply", "m.obj", "m.off", "m.stl"}) {
     write_file(dir / name, "the old mesh");
     std::filesystem::permissions(dir / name, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);

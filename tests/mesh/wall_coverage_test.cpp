@@ -11,6 +11,8 @@
 #include <cmath>
 #include <limits>
 
+#include "../small_phantom.hpp"
+
 using namespace endocast;
 
 namespace {
@@ -78,6 +80,26 @@ std::pair<double, double> seen_radii(const WallCoverage& cov) {
   return {largest_seen, smallest_unseen};
 }
 
+// A plane of `side` mm at z = 0 (vertices every `spacing` mm) marked from one pinhole frame of
+// `pixels` squared, `height` mm above it looking down with a `fov` degree field of view.
+struct PlaneSeenFromAbove {
+  WallMesh mesh;
+  WallCoverage coverage;
+  std::size_t shown;
+  PlaneSeenFromAbove(double side, double spacing, double height, double fov, std::uint32_t pixels, const SeenRule& rule)
+      : mesh(plane(side, spacing)), coverage(mesh), shown(mark(coverage, looking_down(height, fov), pixels, rule)) {}
+
+private:
+  static WallMesh plane(double side, double spacing) {
+    WallMesh m;
+    add_plane(m, side, spacing, 0);
+    return m;
+  }
+  static std::size_t mark(WallCoverage& coverage, const Camera& c, std::uint32_t pixels, const SeenRule& rule) {
+    return coverage.mark(frame_of_plane(c, pixels), c, rule, SeenAntegrade);
+  }
+};
+
 }  // namespace
 
 TEST(WallCoverage, AreasAddUpToThePlane) {
@@ -96,13 +118,9 @@ TEST(WallCoverage, AreasAddUpToThePlane) {
 TEST(WallCoverage, TheDistanceLimitBoundsWhatIsSeen) {
   // from 20 mm above, 50 mm reach: the disc of radius sqrt(50^2 - 20^2) = 45.83 mm, within
   // the marking radius at its edge (0.71 of the footprint, 1.3 mm there, plus 0.5 mm)
-  WallMesh m;
-  add_plane(m, 130, 0.5, 0);
-  WallCoverage cov(m);
-  const Camera c = looking_down(20, 160);
-  SeenRule rule;
-  const std::size_t shown = cov.mark(frame_of_plane(c, 128), c, rule, SeenAntegrade);
-  EXPECT_GT(shown, 1000u);
+  const PlaneSeenFromAbove seen_plane(130, 0.5, 20, 160, 128, SeenRule{});
+  const WallCoverage& cov = seen_plane.coverage;
+  EXPECT_GT(seen_plane.shown, 1000u);
   const double edge = std::sqrt(50.0 * 50.0 - 20.0 * 20.0);
   const auto [seen, unseen] = seen_radii(cov);
   EXPECT_GT(unseen, edge - 0.5);  // everything inside is seen (up to the vertex spacing)
@@ -115,13 +133,10 @@ TEST(WallCoverage, TheDistanceLimitBoundsWhatIsSeen) {
 TEST(WallCoverage, TheIncidenceLimitBoundsWhatIsSeen) {
   // from 5 mm above, reach unlimited: the disc where the view is within 75 degrees of the
   // normal, radius 5 tan 75 = 18.66 mm
-  WallMesh m;
-  add_plane(m, 60, 0.25, 0);
-  WallCoverage cov(m);
-  const Camera c = looking_down(5, 170);
   SeenRule rule;
   rule.max_distance_mm = 1000;
-  cov.mark(frame_of_plane(c, 256), c, rule, SeenAntegrade);
+  const PlaneSeenFromAbove seen_plane(60, 0.25, 5, 170, 256, rule);
+  const WallCoverage& cov = seen_plane.coverage;
   const double edge = 5.0 * std::tan(75.0 * pi / 180.0);
   const auto [seen, unseen] = seen_radii(cov);
   EXPECT_GT(unseen, edge - 0.25);
@@ -229,9 +244,7 @@ TEST(WallCoverage, BadInputIsNamed) {
 }
 
 TEST(WallCoverageExamination, BothWaysSeeMoreThanEitherAndVisitsMore) {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
+  PhantomParams p = test::small_phantom_params();
   const Phantom ph(p);
   const auto v = ph.generate();
   const Centreline line = find_centreline(v, CentrelineParams{});

@@ -9,16 +9,11 @@
 #include <cstring>
 #include <vector>
 
+#include "../small_phantom.hpp"
+
 using namespace endocast;
 
 namespace {
-
-PhantomParams small_params() {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
-  return p;
-}
 
 double hu_of(const PhantomParams& p, Material m) {
   switch (m) {
@@ -36,16 +31,16 @@ double hu_of(const PhantomParams& p, Material m) {
 }  // namespace
 
 TEST(Phantom, SameParametersGiveTheSameBytesForAnyThreadCount) {
-  const Phantom a(small_params());
+  const Phantom a(test::small_phantom_params());
   const auto one = hash_voxels(a.generate(1));
-  const auto two = hash_voxels(Phantom(small_params()).generate(2));
+  const auto two = hash_voxels(Phantom(test::small_phantom_params()).generate(2));
   const auto three = hash_voxels(a.generate(3));
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, three);
   // The recorded hash of this definition of the phantom (ground truth "version": 1) on an
   // IEEE-754 machine with glibc's libm; it changes only when the phantom's definition changes.
   EXPECT_EQ(one, 0x982ab341cea2420eull) << std::hex << "hash is 0x" << one;
-  PhantomParams other = small_params();
+  PhantomParams other = test::small_phantom_params();
   other.seed = 2;
   EXPECT_NE(hash_voxels(Phantom(other).generate()), one);
 }
@@ -159,14 +154,8 @@ TEST(Phantom, DistanceToMucosaIsExactAlongTheNormal) {
       if (std::abs(t - p.t) * ph.centreline_length() < 20.0) near_feature = true;
     if (near_feature) continue;
     EXPECT_LT(std::abs(ph.lumen_function(q)), 1e-6);
-    constexpr double h = 1e-5;
-    glm::dvec3 n;
-    for (int a = 0; a < 3; ++a) {
-      glm::dvec3 d(0.0);
-      d[a] = h;
-      n[a] = ph.lumen_function(q + d) - ph.lumen_function(q - d);
-    }
-    n = glm::normalize(n);
+    const glm::dvec3 n = ph.mucosa_normal(q);
+    ASSERT_NEAR(glm::length(n), 1.0, 1e-12);
     for (double delta : {-3.0, -0.7, 0.4, 2.0}) {
       const glm::dvec3 p = q + n * delta;
       EXPECT_NEAR(ph.signed_distance_to_mucosa(p), delta, 1e-4) << "t " << t;
@@ -177,7 +166,7 @@ TEST(Phantom, DistanceToMucosaIsExactAlongTheNormal) {
 }
 
 TEST(Phantom, IdealIntensitiesAgreeWithTheLabels) {
-  const PhantomParams params = small_params();
+  const PhantomParams params = test::small_phantom_params();
   const Phantom ph(params);
   const Volume<float> ideal = ph.ideal_image();
   const Geometry g = ideal.geometry();
@@ -204,7 +193,7 @@ TEST(Phantom, IdealIntensitiesAgreeWithTheLabels) {
 }
 
 TEST(Phantom, GeneratedVolumeHasTheStatedIntensitiesAndNoise) {
-  PhantomParams params = small_params();
+  PhantomParams params = test::small_phantom_params();
   const Phantom ph(params);
   const Volume<std::uint16_t> v = ph.generate();
   EXPECT_EQ(v.rescale(), (Rescale{1.0, -1024.0}));
@@ -245,7 +234,7 @@ TEST(Phantom, BadParametersAreRefused) {
 }
 
 TEST(Phantom, DryPhantomHasNoFluid) {
-  PhantomParams p = small_params();
+  PhantomParams p = test::small_phantom_params();
   p.fluid_depth_mm = 0;
   const Phantom ph(p);
   for (const auto& polyp : ph.polyps()) EXPECT_EQ(polyp.location, Polyp::Location::Air);
@@ -257,7 +246,7 @@ TEST(Phantom, DryPhantomHasNoFluid) {
 }
 
 TEST(Phantom, GroundTruthJsonCarriesTheEssentials) {
-  const Phantom ph(small_params());
+  const Phantom ph(test::small_phantom_params());
   const std::string json = ph.ground_truth_json();
   for (const char* key : {"\"seed\":1", "\"gravity\":", "\"fluid_level_mm\":", "\"centreline\":[[", "\"polyps\":[{",
                           "\"poses\":[{", "\"location\":\"level\""})
@@ -380,7 +369,7 @@ TEST(Phantom, StatesATrueLpsFrameWhoseAnatomyMatchesItsGravity) {
 // The progress of generation: never decreasing, ending at 1, heard from the workers one at a
 // time, and the bytes the same as without it.
 TEST(Phantom, GenerationReportsProgressWithoutChangingTheBytes) {
-  PhantomParams p = small_params();
+  PhantomParams p = test::small_phantom_params();
   const Phantom ph(p);
   std::vector<double> heard;
   std::atomic<int> inside{0};

@@ -8,17 +8,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "../small_phantom.hpp"
+
 using namespace endocast;
 
 namespace {
 
 const Phantom& small_phantom() {
-  static const Phantom ph([] {
-    PhantomParams p;
-    p.size = {96, 96, 128};
-    p.spacing = {1.5, 1.5, 1.5};
-    return p;
-  }());
+  static const Phantom ph(test::small_phantom_params());
   return ph;
 }
 
@@ -182,9 +179,7 @@ TEST(CleansingRenderer, PacketMarchFindsTheCrossingsOfAPlainFixedStepSearch) {
 }
 
 TEST(CleansingRenderer, PlanWithoutFluidIsTheBaselineAndComesFromTheHistogram) {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
+  PhantomParams p = test::small_phantom_params();
   p.fluid_depth_mm = 0;
   p.stool_count = 0;
   p.vertebra = false;

@@ -19,6 +19,7 @@
 #include "procedural_textures.hpp"
 #include "shading_source.hpp"
 #include "viewer_settings.hpp"
+#include "../small_phantom.hpp"
 
 using namespace endocast;
 using namespace endocast::viewer;
@@ -292,9 +293,7 @@ TEST(FlyCamera, TheWayToAVisitFollowsTheCentrelineEitherWay) {
 }
 
 TEST(SeenWall, MarksWhatTheReaderSawAndVisitsTheRest) {
-  PhantomParams p;
-  p.size = {96, 96, 128};
-  p.spacing = {1.5, 1.5, 1.5};
+  PhantomParams p = test::small_phantom_params();
   const Phantom ph(p);
   const AnyVolume volume = ph.generate();
   const auto& v = std::get<Volume<std::uint16_t>>(volume);

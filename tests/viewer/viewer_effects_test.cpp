@@ -66,10 +66,9 @@ Difference compare(const Picture& a, const Picture& b, const Picture& mask) {
 class ViewerEffects : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
-    if (!std::getenv("DISPLAY")) return;
-    base = new Picture(run("base", ""));
+    // made once for both suites (ViewerEffects, ViewerEffect) and kept to the end
+    if (std::getenv("DISPLAY") && !base) base = new Picture(run("base", ""));
   }
-  static void TearDownTestSuite() { delete base; }
   void SetUp() override {
     if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no display: run under xvfb-run";
   }
@@ -93,36 +92,33 @@ TEST_F(ViewerEffects, ScreenshotIsNotBlank) {
   EXPECT_GT(colours.size(), 2000u);
 }
 
-TEST_F(ViewerEffects, AmbientOcclusionChangesTheSurfaceOnly) {
-  const Difference d = compare(*base, run("no_ao", "--set ambient_occlusion=0"), read_png(out / "base" / "surface.png"));
-  EXPECT_GT(d.changed, 500);
+// One effect turned off (or the MPR plane on): pixels change, more than `at_least` of them, and
+// only inside `mask`, a G-buffer mask that a run wrote (the base frame's, or the plane's own).
+struct Effect {
+  const char* name;
+  const char* settings;
+  const char* mask;
+  int at_least;
+};
+
+class ViewerEffect : public ViewerEffects, public ::testing::WithParamInterface<Effect> {};
+
+TEST_P(ViewerEffect, ChangesItsRegionOnly) {
+  const Effect& e = GetParam();
+  const Picture with = run(e.name, e.settings);
+  const Difference d = compare(*base, with, read_png(out / e.mask));
+  EXPECT_GT(d.changed, e.at_least);
   EXPECT_EQ(d.outside, 0);
 }
 
-TEST_F(ViewerEffects, FluidTranslucencyChangesTheFluidOnly) {
-  const Difference d = compare(*base, run("no_fluid", "--set fluid_translucency=0"), read_png(out / "base" / "fluid.png"));
-  EXPECT_GT(d.changed, 500);
-  EXPECT_EQ(d.outside, 0);
-}
-
-TEST_F(ViewerEffects, MaskColouringChangesTheReconstructedAreasOnly) {
-  const Difference d = compare(*base, run("no_mask", "--set mask_colouring=0"), read_png(out / "base" / "reconstructed.png"));
-  EXPECT_GT(d.changed, 500);
-  EXPECT_EQ(d.outside, 0);
-}
-
-TEST_F(ViewerEffects, PolypEnhancementChangesCapsOnly) {
-  const Difference d = compare(*base, run("no_polyps", "--set polyp_enhancement=0"), read_png(out / "base" / "polyp.png"));
-  EXPECT_GT(d.changed, 200);
-  EXPECT_EQ(d.outside, 0);
-}
-
-TEST_F(ViewerEffects, MprPlaneChangesItsFootprintOnly) {
-  const Picture with = run("mpr", "--set mpr_plane=1");
-  const Difference d = compare(*base, with, read_png(out / "mpr" / "mpr.png"));
-  EXPECT_GT(d.changed, 500);
-  EXPECT_EQ(d.outside, 0);
-}
+INSTANTIATE_TEST_SUITE_P(
+    Viewer, ViewerEffect,
+    ::testing::Values(Effect{"no_ao", "--set ambient_occlusion=0", "base/surface.png", 500},
+                      Effect{"no_fluid", "--set fluid_translucency=0", "base/fluid.png", 500},
+                      Effect{"no_mask", "--set mask_colouring=0", "base/reconstructed.png", 500},
+                      Effect{"no_polyps", "--set polyp_enhancement=0", "base/polyp.png", 200},
+                      Effect{"mpr", "--set mpr_plane=1", "mpr/mpr.png", 500}),
+    [](const ::testing::TestParamInfo<Effect>& info) { return std::string(info.param.name); });
 
 TEST_F(ViewerEffects, CleansedMprPlaneShowsTheCleansedVolumeOnThePlaneOnly) {
   const std::string plane = "--set mpr_plane=1 --set mpr_pitch_degrees=-60 --set mpr_cut_mm=30";

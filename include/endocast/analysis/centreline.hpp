@@ -889,32 +889,23 @@ CentrelineAgreement centreline_agreement(const std::vector<glm::dvec3>& found, c
 /// without a patient frame).
 inline std::string centreline_json(const Centreline& c) {
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
+  j.field("frame", "LPS");
   j.key("start"); if (c.start_name.empty()) j.null(); else j.string(c.start_name);
   j.key("end"); if (c.end_name.empty()) j.null(); else j.string(c.end_name);
-  j.key("gaps"); j.array_begin();
-  for (const CentrelineGap& g : c.gaps) {
-    j.object_begin();
-    j.key("from_mm"); vec(g.from);
-    j.key("to_mm"); vec(g.to);
-    j.key("length_mm"); j.number(g.length_mm);
-    j.key("arc_mm"); j.number(g.arc_mm);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("segments"); j.array_begin();
-  for (const CentrelineSegment& s : c.segments) {
-    j.object_begin();
-    j.key("length_mm"); j.number(s.length_mm);
-    j.key("volume_ml"); j.number(s.volume_ml);
+  j.objects("gaps", c.gaps, [&](const CentrelineGap& g) {
+    j.field("from_mm", g.from);
+    j.field("to_mm", g.to);
+    j.field("length_mm", g.length_mm);
+    j.field("arc_mm", g.arc_mm);
+  });
+  j.objects("segments", c.segments, [&](const CentrelineSegment& s) {
+    j.field("length_mm", s.length_mm);
+    j.field("volume_ml", s.volume_ml);
     j.key("points_mm"); j.array_begin();
-    for (const glm::dvec3& p : s.points_mm) vec(p);
+    for (const glm::dvec3& p : s.points_mm) j.vector(p);
     j.array_end();
-    j.object_end();
-  }
-  j.array_end();
+  });
   j.object_end();
   return j.str();
 }
@@ -936,7 +927,7 @@ inline std::string centreline_markups_json(const Centreline& c, double spacing_m
   if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) spacing_mm = 5.0;
   detail::JsonWriter j;
   j.object_begin();
-  j.key("@schema"); j.string(slicer_markups_schema);
+  j.field("@schema", slicer_markups_schema);
   j.key("markups"); j.array_begin();
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
     const std::vector<glm::dvec3>& p = c.segments[k].points_mm;
@@ -949,18 +940,18 @@ inline std::string centreline_markups_json(const Centreline& c, double spacing_m
     }
     kept.push_back(p.back());
     j.object_begin();
-    j.key("type"); j.string("Curve");
-    j.key("name"); j.string(k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
-    j.key("coordinateSystem"); j.string("LPS");
-    j.key("labelFormat"); j.string(k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
+    j.field("type", "Curve");
+    j.field("name", k == 0 ? std::string("centreline") : "segment " + std::to_string(k));
+    j.field("coordinateSystem", "LPS");
+    j.field("labelFormat", k == 0 ? "CL-%d" : "S" + std::to_string(k) + "-%d");
     j.key("controlPoints"); j.array_begin();
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const std::string id = std::to_string(i + 1);
       j.object_begin();
-      j.key("id"); j.string(id);
-      j.key("label"); j.string((k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
+      j.field("id", id);
+      j.field("label", (k == 0 ? std::string("CL-") : "S" + std::to_string(k) + "-") + id);
       j.key("position"); j.array_begin(); j.number(kept[i].x); j.number(kept[i].y); j.number(kept[i].z); j.array_end();
-      j.key("positionStatus"); j.string("defined");
+      j.field("positionStatus", "defined");
       j.object_end();
     }
     j.array_end();

@@ -62,6 +62,30 @@ private:
     at_ += word.size();
     return true;
   }
+  // The comma-separated elements of an object or an array after its opening character, up to and
+  // past `close`, each read by `element()`; `what` names the container in the error.
+  template <class Element>
+  void elements(char close, const char* what, Element&& element) {
+    ++at_;
+    skip_space();
+    if (at_ < text_.size() && text_[at_] == close) {
+      ++at_;
+      return;
+    }
+    for (;;) {
+      element();
+      skip_space();
+      if (at_ < text_.size() && text_[at_] == ',') {
+        ++at_;
+        continue;
+      }
+      if (at_ < text_.size() && text_[at_] == close) {
+        ++at_;
+        return;
+      }
+      fail(std::string("expected ',' or '") + close + "' in " + what);
+    }
+  }
   JsonValue value(int depth) {
     if (depth > max_depth) fail("nesting deeper than 64 levels");
     skip_space();
@@ -70,10 +94,7 @@ private:
     const char c = text_[at_];
     if (c == '{') {
       v.kind = JsonValue::Kind::Object;
-      ++at_;
-      skip_space();
-      if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
-      for (;;) {
+      elements('}', "an object", [&] {
         skip_space();
         if (at_ >= text_.size() || text_[at_] != '"') fail("expected a quoted key");
         std::string k = string_literal();
@@ -82,24 +103,13 @@ private:
         ++at_;
         if (v.object.count(k)) fail("the key \"" + k + "\" appears twice");
         v.object.emplace(std::move(k), value(depth + 1));
-        skip_space();
-        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
-        if (at_ < text_.size() && text_[at_] == '}') return ++at_, v;
-        fail("expected ',' or '}' in an object");
-      }
+      });
+      return v;
     }
     if (c == '[') {
       v.kind = JsonValue::Kind::Array;
-      ++at_;
-      skip_space();
-      if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
-      for (;;) {
-        v.array.push_back(value(depth + 1));
-        skip_space();
-        if (at_ < text_.size() && text_[at_] == ',') { ++at_; continue; }
-        if (at_ < text_.size() && text_[at_] == ']') return ++at_, v;
-        fail("expected ',' or ']' in an array");
-      }
+      elements(']', "an array", [&] { v.array.push_back(value(depth + 1)); });
+      return v;
     }
     if (c == '"') {
       v.kind = JsonValue::Kind::String;

@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "text.hpp"
 
@@ -29,6 +32,42 @@ public:
   }
   void boolean(bool b) { value_prefix(); out_ += b ? "true" : "false"; }
   void null() { value_prefix(); out_ += "null"; }
+  /// An array of objects under key `k`, one per element of `items`, each filled by
+  /// `fields(element)`.
+  template <class Items, class Fields>
+  void objects(const std::string& k, const Items& items, Fields&& fields) {
+    key(k);
+    array_begin();
+    for (const auto& item : items) {
+      object_begin();
+      fields(item);
+      object_end();
+    }
+    array_end();
+  }
+  /// A 3-vector as an array of three numbers.
+  template <class T, glm::qualifier Q>
+  void vector(const glm::vec<3, T, Q>& v) {
+    array_begin();
+    number(static_cast<double>(v.x));
+    number(static_cast<double>(v.y));
+    number(static_cast<double>(v.z));
+    array_end();
+  }
+  /// A key and its 3-vector.
+  template <class T, glm::qualifier Q>
+  void field(const std::string& k, const glm::vec<3, T, Q>& v) {
+    key(k);
+    vector(v);
+  }
+  /// A key and its value: a bool as true/false, any other number as number(), text as string().
+  template <class V>
+  void field(const std::string& k, const V& v) {
+    key(k);
+    if constexpr (std::is_same_v<V, bool>) boolean(v);
+    else if constexpr (std::is_arithmetic_v<V>) number(static_cast<double>(v));
+    else string(v);
+  }
   [[nodiscard]] const std::string& str() const noexcept { return out_; }
 
 private:

@@ -23,34 +23,16 @@
 /// (or `<stem>.zraw` compressed) beside it. Files are written under temporary names and renamed
 /// when complete. Every failure raises `endocast::Error` naming the file and the reason.
 
-#include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <map>
 #include <string>
-#include <vector>
 
-#include "../detail/config.hpp"
-#include "detail/header_text.hpp"
-#include "read_options.hpp"
-#include "../detail/text.hpp"
-#include "detail/voxel_reader.hpp"
-#include "../error.hpp"
-#include "../patient_frame.hpp"
-#include "../volume.hpp"
-#include "encoding.hpp"
+#include "volume_header.hpp"
 
 namespace endocast {
 
 /// What a MetaImage header says, before any voxel is read.
-struct MetaImageHeader {
-  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
-  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
-  Encoding encoding = Encoding::Raw;
-  Endian endian = Endian::Little;
-  Geometry geometry;
-  Rescale rescale;
-  std::vector<detail::DataSource> data;
+struct MetaImageHeader : VolumeHeader {
   std::map<std::string, std::string> fields;  ///< every `Key = Value` line, keys as written
 };
 
@@ -209,12 +191,7 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   h.stored = metaimage_type(need("ElementType"), name);
   h.type = memory_type(h.stored);
   if (const auto* s = get({"ElementSpacing", "ElementSize"})) {
-    const auto sp = parse_doubles(*s, 3, name, "ElementSpacing");
-    for (int a = 0; a < 3; ++a) {
-      if (std::isnan(sp[static_cast<std::size_t>(a)]))
-        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
-      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
-    }
+    h.geometry.spacing = parse_spacings(*s, name, "ElementSpacing");
   }
   if (const auto* o = get({"Offset", "Position", "Origin"})) {
     const auto v = parse_doubles(*o, 3, name, "Offset");
@@ -249,28 +226,8 @@ inline MetaImageHeader read_metaimage_header(const std::filesystem::path& path, 
   if (header_size < -1) throw Error(name, "HeaderSize " + std::to_string(header_size) + " is invalid");
 
   const std::string& value = need("ElementDataFile");
-  const auto tokens = split_ws(value);
-  auto add = [&](const std::string& file) {
-    const std::filesystem::path data = resolve_beside(path, file, options.allow_external_data, name);
-    h.data.push_back({data, 0, 0, header_size, true, options.allow_external_data});
-  };
-  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
-  if (value == "LOCAL") {
-    h.data.push_back({path, pos, 0, 0, false, true});
-  } else if (!tokens.empty() && tokens[0] == "LIST") {
-    if (list_files.empty()) throw Error(name, "ElementDataFile = LIST names no files");
-    if (list_files.size() > rows)
-      throw Error(name, "ElementDataFile = LIST names " + std::to_string(list_files.size()) + " files, more than the " +
-                            std::to_string(rows) + " rows of voxels could fill");
-    for (const auto& file : list_files) add(file);
-  } else if (tokens.size() >= 3 && value.find('%') != std::string::npos) {
-    const auto lo = parse_int(tokens[1], name, "ElementDataFile");
-    const auto hi = parse_int(tokens[2], name, "ElementDataFile");
-    const auto step = tokens.size() > 3 ? parse_int(tokens[3], name, "ElementDataFile") : 1;
-    for (const std::string& file : pattern_file_names(tokens[0], lo, hi, step, rows, name, "ElementDataFile")) add(file);
-  } else {
-    add(value);
-  }
+  if (value == "LOCAL") h.data.push_back({path, pos, 0, 0, false, true});
+  else add_data_files(h, path, value, list_files, options, 0, header_size, {"ElementDataFile", "ElementDataFile = LIST", false});
   return h;
 }
 
@@ -280,12 +237,8 @@ inline AnyVolume read_metaimage(const std::filesystem::path& path, const ReadOpt
   return detail::read_header_voxels(h, path);
 }
 
-/// How `write_metaimage` stores the voxels.
-struct MetaImageWriteOptions {
-  bool compress = false;  ///< zlib CompressedData (needs endocast::zlib)
-  Endian endian = Endian::Little;
-  bool force = false;  ///< `.mhd`: replace an existing data file that the header being replaced does not name
-};
+/// How `write_metaimage` stores the voxels: `compress` is zlib CompressedData (needs endocast::zlib).
+using MetaImageWriteOptions = WriteOptions;
 
 /// Writes a volume as MetaImage: `.mha` with LOCAL data, `.mhd` with `<stem>.raw` (or `.zraw`).
 template <class T>
@@ -293,8 +246,7 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
                      const MetaImageWriteOptions& options = {}) {
   using namespace detail;
   const std::string name = path.string();
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   const bool detached = has_extension(path, ".mhd");
   const auto& g = volume.geometry();
   std::vector<unsigned char> packed;
@@ -340,15 +292,8 @@ void write_metaimage(const std::filesystem::path& path, VolumeView<const T> volu
   write_header_and_data(path, header, detached ? &data_path : nullptr, write_data);
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_metaimage(const std::filesystem::path& path, const Volume<T>& volume, const MetaImageWriteOptions& options = {}) {
-  write_metaimage(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_metaimage(const std::filesystem::path& path, VolumeView<T> volume, const MetaImageWriteOptions& options = {}) {
-  write_metaimage(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_metaimage, MetaImageWriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast

@@ -621,8 +621,7 @@ template <class T>
 void write_nifti(const std::filesystem::path& path, VolumeView<const T> volume, bool compress = false) {
   using namespace detail;
   const std::string name = path.string();
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   for (int a = 0; a < 3; ++a)
     if (volume.geometry().size[a] > 32767)
       throw Error(name, "size " + std::to_string(volume.geometry().size[a]) + " of axis " + std::to_string(a) +

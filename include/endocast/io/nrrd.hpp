@@ -22,33 +22,15 @@
 ///
 /// Every failure raises `endocast::Error` naming the file and the reason.
 
-#include <cstdint>
-#include <filesystem>
 #include <map>
 #include <string>
-#include <vector>
 
-#include "../detail/config.hpp"
-#include "detail/header_text.hpp"
-#include "read_options.hpp"
-#include "../detail/text.hpp"
-#include "detail/voxel_reader.hpp"
-#include "../error.hpp"
-#include "../patient_frame.hpp"
-#include "../volume.hpp"
-#include "encoding.hpp"
+#include "volume_header.hpp"
 
 namespace endocast {
 
 /// What a NRRD header says, before any voxel is read.
-struct NrrdHeader {
-  VoxelType type = VoxelType::UInt8;     ///< the type the voxels are held in after reading
-  StoredType stored = StoredType::UInt8; ///< the file's type (converted on read if it differs; voxel_type.hpp)
-  Encoding encoding = Encoding::Raw;
-  Endian endian = Endian::Little;
-  Geometry geometry;
-  Rescale rescale;
-  std::vector<detail::DataSource> data;           ///< data files in order, with skips
+struct NrrdHeader : VolumeHeader {
   std::map<std::string, std::string> key_values;  ///< `key:=value` lines
 };
 
@@ -148,8 +130,8 @@ inline namespace ENDOCAST_IO_ABI {
 
 /// Parses the header of a `.nrrd` or `.nhdr` file; reads no voxels.
 inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const ReadOptions& options = {}) {
-  using namespace detail;
   const std::string name = path.string();
+  using namespace detail;
   const std::string text = read_header_prefix(path);
   std::size_t pos = 0;
   std::string line;
@@ -251,12 +233,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
       h.geometry.direction[a] = dirs[static_cast<std::size_t>(a)] / len;
     }
   } else if (has("spacings")) {
-    const auto sp = parse_doubles(fields["spacings"], 3, name, "spacings");
-    for (int a = 0; a < 3; ++a) {
-      if (std::isnan(sp[static_cast<std::size_t>(a)]))
-        throw Error(name, "spacing of axis " + std::to_string(a) + " is NaN");
-      h.geometry.spacing[a] = sp[static_cast<std::size_t>(a)];
-    }
+    h.geometry.spacing = parse_spacings(fields["spacings"], name, "spacings");
   }
   if (has("space origin")) {
     const auto o = nrrd_vectors(fields["space origin"], 1, name, "space origin");
@@ -288,26 +265,7 @@ inline NrrdHeader read_nrrd_header(const std::filesystem::path& path, const Read
     h.data.push_back({path, pos, line_skip, byte_skip, false, true});
     return h;
   }
-  const std::string value = fields[data_key];
-  const auto tokens = split_ws(value);
-  auto add = [&](const std::string& f) {
-    const std::filesystem::path data = resolve_beside(path, f, options.allow_external_data, name);
-    h.data.push_back({data, 0, line_skip, byte_skip, true, options.allow_external_data});
-  };
-  const std::uint64_t rows = h.geometry.size.y * h.geometry.size.z;  // no data file holds less than a row
-  if (!tokens.empty() && tokens[0] == "LIST") {
-    if (list_files.empty()) throw Error(name, "'data file: LIST' names no files");
-    if (list_files.size() > rows)
-      throw Error(name, "'data file: LIST' names " + std::to_string(list_files.size()) + " files, more than the " +
-                            std::to_string(rows) + " rows of voxels could fill");
-    for (const auto& f : list_files) add(f);
-  } else if (tokens.size() >= 4 && value.find('%') != std::string::npos) {
-    const auto lo = parse_int(tokens[1], name, "data file"), hi = parse_int(tokens[2], name, "data file"),
-               step = parse_int(tokens[3], name, "data file");
-    for (const std::string& f : pattern_file_names(tokens[0], lo, hi, step, rows, name, "data file")) add(f);
-  } else {
-    add(value);
-  }
+  add_data_files(h, path, fields[data_key], list_files, options, line_skip, byte_skip, {"data file", "'data file: LIST'", true});
   return h;
 }
 
@@ -333,8 +291,7 @@ void write_nrrd(const std::filesystem::path& path, VolumeView<const T> volume,
   const std::string name = path.string();
   if (options.encoding == Encoding::Ascii)
     throw Error(name, "endocast writes NRRD as raw or gzip, not ascii");
-  if (!volume.data()) throw Error(name, "cannot write an empty volume");
-  volume.geometry().validate(name, volume.type());
+  check_writable(volume, name);
   const bool detached = has_extension(path, ".nhdr");
   const bool gz = options.encoding == Encoding::Gzip;
   const auto& g = volume.geometry();
@@ -409,15 +366,8 @@ inline void write_nrrd_image(const std::filesystem::path& path, std::uint32_t wi
   out.commit();
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_nrrd(const std::filesystem::path& path, const Volume<T>& volume, const NrrdWriteOptions& options = {}) {
-  write_nrrd(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_nrrd(const std::filesystem::path& path, VolumeView<T> volume, const NrrdWriteOptions& options = {}) {
-  write_nrrd(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_nrrd, NrrdWriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast

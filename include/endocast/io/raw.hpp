@@ -55,15 +55,8 @@ void write_raw(const std::filesystem::path& path, VolumeView<const T> volume,
   out.commit();
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_raw(const std::filesystem::path& path, const Volume<T>& volume, const Endian& options = Endian::Little) {
-  write_raw(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_raw(const std::filesystem::path& path, VolumeView<T> volume, const Endian& options = Endian::Little) {
-  write_raw(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_raw, Endian, Endian::Little)
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast

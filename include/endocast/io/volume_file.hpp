@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "../detail/config.hpp"
+#include "detail/file_io.hpp"
 #include "detail/header_text.hpp"
 #include "metaimage.hpp"
 #include "nifti.hpp"
@@ -15,13 +16,6 @@
 
 namespace endocast {
 inline namespace ENDOCAST_IO_ABI {
-
-/// Options for `write_volume`.
-struct WriteOptions {
-  bool compress = false;  ///< gzip (NRRD) or zlib (MetaImage); needs endocast::zlib
-  Endian endian = Endian::Little;
-  bool force = false;     ///< detached: replace a data file that the header being replaced does not name
-};
 
 /// Reads `.nrrd`, `.nhdr`, `.mha`, `.mhd`, `.nii` or `.nii.gz` (by extension); throws `Error`
 /// for others.
@@ -67,15 +61,8 @@ inline void write_volume(const std::filesystem::path& path, const AnyVolume& vol
   std::visit([&](const auto& v) { write_volume(path, v.view(), options); }, volume);
 }
 
-/// Convenience overloads: an owning volume, or a mutable view.
-template <class T>
-void write_volume(const std::filesystem::path& path, const Volume<T>& volume, const WriteOptions& options = {}) {
-  write_volume(path, volume.view(), options);
-}
-template <class T, class = std::enable_if_t<!std::is_const_v<T>>>
-void write_volume(const std::filesystem::path& path, VolumeView<T> volume, const WriteOptions& options = {}) {
-  write_volume(path, VolumeView<const T>(volume), options);
-}
+/// The same for an owning volume or a mutable view.
+ENDOCAST_DETAIL_WRITE_ANY_VIEW(write_volume, WriteOptions, {})
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast

@@ -506,7 +506,6 @@ CoverageResult examine(WallCoverage& coverage, const CentrelineSegment& line, co
 /// smaller ones are counted in "smaller_patches" and "smaller_after_visits".
 inline std::string coverage_json(const CoverageResult& r, const CoverageParams& q, double list_area_mm2) {
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& p) { j.array_begin(); j.number(p.x); j.number(p.y); j.number(p.z); j.array_end(); };
   auto patches = [&](const char* name, const char* smaller, const std::vector<WallPatch>& list) {
     j.key(name); j.array_begin();
     std::size_t small = 0;
@@ -514,42 +513,42 @@ inline std::string coverage_json(const CoverageResult& r, const CoverageParams& 
     for (const WallPatch& p : list) {
       if (p.area_mm2 < list_area_mm2) { ++small, small_area += p.area_mm2; continue; }
       j.object_begin();
-      j.key("centroid_mm"); vec(p.centroid_mm);
-      j.key("area_mm2"); j.number(p.area_mm2);
-      j.key("arc_mm"); j.number(p.arc_mm);
-      j.key("under_fluid"); j.boolean(p.under_fluid);
-      j.key("normal"); vec(p.normal);
+      j.field("centroid_mm", p.centroid_mm);
+      j.field("area_mm2", p.area_mm2);
+      j.field("arc_mm", p.arc_mm);
+      j.field("under_fluid", p.under_fluid);
+      j.field("normal", p.normal);
       j.object_end();
     }
     j.array_end();
     j.key(smaller); j.object_begin();
-    j.key("count"); j.number(double(small));
-    j.key("area_mm2"); j.number(small_area);
+    j.field("count", double(small));
+    j.field("area_mm2", small_area);
     j.object_end();
   };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
+  j.field("frame", "LPS");
   j.key("seen_share"); j.object_begin();
-  j.key("retrograde"); j.number(r.retrograde);
-  j.key("antegrade"); j.number(r.antegrade);
-  j.key("both"); j.number(r.both);
-  j.key("after_visits"); j.number(r.after_visits);
+  j.field("retrograde", r.retrograde);
+  j.field("antegrade", r.antegrade);
+  j.field("both", r.both);
+  j.field("after_visits", r.after_visits);
   j.object_end();
-  j.key("wall_area_mm2"); j.number(r.wall_area_mm2);
+  j.field("wall_area_mm2", r.wall_area_mm2);
   j.key("rule"); j.object_begin();
-  j.key("max_distance_mm"); j.number(q.rule.max_distance_mm);
-  j.key("max_incidence_degrees"); j.number(q.rule.max_incidence_degrees);
-  j.key("tolerance_mm"); j.number(q.rule.tolerance_mm);
+  j.field("max_distance_mm", q.rule.max_distance_mm);
+  j.field("max_incidence_degrees", q.rule.max_incidence_degrees);
+  j.field("tolerance_mm", q.rule.tolerance_mm);
   j.object_end();
   j.key("flight"); j.object_begin();
-  j.key("step_mm"); j.number(q.step_mm);
+  j.field("step_mm", q.step_mm);
   j.key("size_px"); j.array_begin(); j.number(double(q.width)); j.number(double(q.height)); j.array_end();
-  j.key("lens"); j.string(q.lens.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
-  j.key("fov_degrees"); j.number(q.lens.fov_degrees);
-  j.key("frames"); j.number(double(r.frames));
-  j.key("visit_area_mm2"); j.number(q.visit_area_mm2);
-  j.key("patches_visited"); j.number(double(r.patches_visited));
-  j.key("visit_frames"); j.number(double(r.visits));
+  j.field("lens", q.lens.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
+  j.field("fov_degrees", q.lens.fov_degrees);
+  j.field("frames", double(r.frames));
+  j.field("visit_area_mm2", q.visit_area_mm2);
+  j.field("patches_visited", double(r.patches_visited));
+  j.field("visit_frames", double(r.visits));
   j.object_end();
   patches("unseen_patches", "smaller_patches", r.unseen_after_flights);
   patches("unseen_after_visits", "smaller_after_visits", r.unseen_after_visits);

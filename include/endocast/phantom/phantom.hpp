@@ -203,44 +203,42 @@ inline PhantomParams phantom_preset(const std::string& name) {
   p.fluid_hu = 800.0;
   p.fluid_hu_spread = 300.0;
   p.fluid_depth_mm = 7.0;
-  if (name == "clinical") return p;
-  if (name == "colon" || name == "colon-prone") {
-    p.layout = PhantomParams::Layout::Colon;
-    p.size = {512, 512, 480};
-    p.polyp_count = 14;
-    p.stool_count = 6;
-    p.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
-    if (name == "colon-prone") p.gravity = {0.0, -1.0, 0.0};
-    return p;
+  // what each preset changes of the clinical phantom
+  using Change = void (*)(PhantomParams&);
+  static const Change whole_colon = [](PhantomParams& q) {
+    q.layout = PhantomParams::Layout::Colon;
+    q.size = {512, 512, 480};
+    q.polyp_count = 14, q.stool_count = 6;
+    q.posterior = {0.0, 1.0, 0.0};  // polyps and stool placed as for the supine patient
+  };
+  static const std::pair<const char*, Change> variants[] = {
+      {"clinical", [](PhantomParams&) {}},
+      {"low-tag", [](PhantomParams& q) { q.fluid_hu = 475.0, q.fluid_hu_spread = 110.0; }},
+      {"thin-pools", [](PhantomParams& q) { q.fluid_depth_mm = 3.5, q.pool_dips = 2, q.open_ends = true; }},
+      {"coated", [](PhantomParams& q) { q.coating_mm = 0.75, q.residue_count = 4; }},
+      {"anisotropic", [](PhantomParams& q) {
+         q.spacing = {0.78, 0.78, 1.25};
+         q.size = {256, 256, 208};
+       }},
+      {"prone", [](PhantomParams& q) {
+         q.gravity = {0.0, -1.0, 0.0};  // anterior: the patient lies on the belly
+         q.posterior = {0.0, 1.0, 0.0};
+       }},
+      {"colon", whole_colon},
+      {"colon-prone", [](PhantomParams& q) {
+         whole_colon(q);
+         q.gravity = {0.0, -1.0, 0.0};
+       }},
+  };
+  std::string known = "paper";
+  for (const auto& [variant, change] : variants) {
+    if (name == variant) {
+      change(p);
+      return p;
+    }
+    known += std::string(", ") + variant;
   }
-  if (name == "low-tag") {
-    p.fluid_hu = 475.0;
-    p.fluid_hu_spread = 110.0;
-    return p;
-  }
-  if (name == "thin-pools") {
-    p.fluid_depth_mm = 3.5;
-    p.pool_dips = 2;
-    p.open_ends = true;
-    return p;
-  }
-  if (name == "coated") {
-    p.coating_mm = 0.75;
-    p.residue_count = 4;
-    return p;
-  }
-  if (name == "anisotropic") {
-    p.spacing = {0.78, 0.78, 1.25};
-    p.size = {256, 256, 208};
-    return p;
-  }
-  if (name == "prone") {
-    p.gravity = {0.0, -1.0, 0.0};   // anterior: the patient lies on the belly
-    p.posterior = {0.0, 1.0, 0.0};
-    return p;
-  }
-  throw Error("phantom", "unknown preset '" + name +
-                             "' (known: paper, clinical, low-tag, thin-pools, coated, anisotropic, prone, colon, colon-prone)");
+  throw Error("phantom", "unknown preset '" + name + "' (known: " + known + ")");
 }
 
 /// The single-frame preset names (256^3 or so), in the order the reports list them.
@@ -424,7 +422,9 @@ private:
   [[nodiscard]] Polyp::Location classify_polyp(const Polyp& polyp, const glm::dvec3& gravity,
                                                const std::vector<FluidPool>& pools, double level) const;
   [[nodiscard]] double pool_level(const std::vector<FluidPool>& pools, double level, double t) const noexcept;
-  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept;
+  // central differences of `evaluate`'s lumen function (with `polyps` as it takes them), step h mm
+  [[nodiscard]] glm::dvec3 lumen_gradient(const glm::dvec3& p, Pieces pieces, const std::vector<int>* polyps = nullptr,
+                                          double h = 1e-4) const noexcept;
   [[nodiscard]] bool shape_polyp(Polyp& p, const glm::dvec3& u, double stalk, detail::Random& rng) const;
   void build_geometry();
   void build_arc_table();
@@ -499,9 +499,7 @@ public:
   /// patient position is the one whose gravity (`gravity_lps`) the phantom's is, so a file
   /// written from it carries its gravity; none for a gravity between the four positions.
   [[nodiscard]] Geometry geometry() const {
-    Geometry g;
-    g.size = params_.size;
-    g.spacing = params_.spacing;
+    Geometry g = model_.model_geometry();
     g.direction[1] = glm::dvec3(0.0, -1.0, 0.0);
     g.origin = glm::dvec3(0.0, model_.extent().y, 0.0);
     g.space = "left-posterior-superior";
@@ -529,6 +527,19 @@ public:
   /// Implicit function of the mucosa: negative in the lumen, zero on the true wall surface,
   /// about the distance in mm near it (exactly so on straight, fold-free parts).
   [[nodiscard]] double lumen_function(const glm::dvec3& p) const noexcept { return model_.lumen_function(mirror(p)); }
+  /// The unit normal of `lumen_function` at p (world frame), pointing out of the lumen into the
+  /// wall: its gradient by central differences of 1e-4 mm (relative error about 1e-8 where the
+  /// surface is smooth), normalised; the zero vector where the gradient vanishes.
+  [[nodiscard]] glm::dvec3 mucosa_normal(const glm::dvec3& p) const noexcept {
+    constexpr double h = 1e-4;
+    glm::dvec3 g(0.0);
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3 d = glm::dvec3(a == 0, a == 1, a == 2) * h;
+      g[a] = lumen_function(p + d) - lumen_function(p - d);
+    }
+    const double length = glm::length(g);
+    return length > 0 ? g / length : glm::dvec3(0.0);
+  }
   /// The point of the true mucosa closest to p (foot-point iteration on `lumen_function`;
   /// |lumen_function(result)| < 1e-6 mm, and p - result is normal to the surface there).
   [[nodiscard]] glm::dvec3 closest_mucosa_point(const glm::dvec3& p) const noexcept {

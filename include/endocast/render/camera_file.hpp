@@ -21,14 +21,13 @@ namespace endocast {
 inline std::string camera_json(const Camera& c) {
   const Camera::Basis b = c.basis();
   detail::JsonWriter j;
-  auto vec = [&](const glm::dvec3& v) { j.array_begin(); j.number(v.x); j.number(v.y); j.number(v.z); j.array_end(); };
   j.object_begin();
-  j.key("frame"); j.string("LPS");
-  j.key("eye_mm"); vec(c.eye);
-  j.key("look"); vec(b.f);
-  j.key("up"); vec(b.u);
-  j.key("fov_degrees"); j.number(c.fov_degrees);
-  j.key("lens"); j.string(c.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
+  j.field("frame", "LPS");
+  j.field("eye_mm", c.eye);
+  j.field("look", b.f);
+  j.field("up", b.u);
+  j.field("fov_degrees", c.fov_degrees);
+  j.field("lens", c.model == Camera::Model::Pinhole ? "pinhole" : "fisheye");
   j.object_end();
   return j.str();
 }

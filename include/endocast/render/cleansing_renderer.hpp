@@ -56,12 +56,7 @@ public:
 
   template <class V>
   explicit CleansingRenderer(const V& volume, unsigned threads = 0) : vol_(volume, threads) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CleansingRenderer(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit CleansingRenderer(const Volume<U>&&, unsigned = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(CleansingRenderer)
 
   /// Renders a frame with cleansing (or, with `baseline`, the plain first iso-surface).
   [[nodiscard]] RenderBuffers render(const Camera& camera, std::uint32_t width, std::uint32_t height,

@@ -34,10 +34,7 @@ public:
     mean_spacing_ = (geometry_.spacing.x + geometry_.spacing.y + geometry_.spacing.z) / 3.0;
     bricks_ = Bricks(view_, threads);
   }
-  template <class U>
-  explicit RenderVolume(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit RenderVolume(const Volume<U>&&, unsigned = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(RenderVolume)
 
   /// The tagging of the volume along `gravity` (measured once per gravity, then cached; thread-safe).
   [[nodiscard]] const TaggingMeasurement& tagging(const glm::dvec3& gravity) const {

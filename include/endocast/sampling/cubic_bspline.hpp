@@ -87,12 +87,7 @@ public:
   CubicBSplineSampler() = default;
   template <class V>
   explicit CubicBSplineSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit CubicBSplineSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit CubicBSplineSampler(const Volume<U>&&) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(CubicBSplineSampler)
 
   [[nodiscard]] const VolumeView<const T>& volume() const noexcept { return view_; }
 

@@ -78,72 +78,11 @@ struct BisectArgs {
 }  // namespace endocast
 
 #if ENDOCAST_SIMD_X86
-ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
-namespace endocast::detail::simd_avx512 {
-constexpr int lanes = 16;
-typedef float vf __attribute__((vector_size(64)));
-typedef std::int32_t vi __attribute__((vector_size(64)));
-typedef double vd __attribute__((vector_size(128)));
-typedef std::int64_t vl __attribute__((vector_size(128)));
-inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
-inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-}
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  return (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-}
-// voxels i and i + 1: one 32-bit gather holds both 16-bit voxels
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_and_si512(w, _mm512_set1_epi32(0xffff)));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m512i w = _mm512_i32gather_epi32((__m512i)i, d, 2);
-  first = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16));
-  second = (vf)_mm512_cvtepi32_ps(_mm512_srai_epi32(w, 16));
-}
-#define ENDOCAST_INSIDE_BATCH_LANES 1
+// The lane kernels once per instruction set: 16 lanes in simd_avx512, 8 in simd_avx2.
+#define ENDOCAST_DETAIL_LANES 16
 #include "detail/bspline_lanes.inl"
-#undef ENDOCAST_INSIDE_BATCH_LANES
-}  // namespace endocast::detail::simd_avx512
-ENDOCAST_DETAIL_TARGET_END
-
-ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
-namespace endocast::detail::simd_avx2 {
-constexpr int lanes = 8;
-typedef float vf __attribute__((vector_size(32)));
-typedef std::int32_t vi __attribute__((vector_size(32)));
-typedef double vd __attribute__((vector_size(64)));
-typedef std::int64_t vl __attribute__((vector_size(64)));
-inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
-inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
-inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
-}
-inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  return (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_and_si256(w, _mm256_set1_epi32(0xffff)));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srli_epi32(w, 16));
-}
-inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) {
-  const __m256i w = _mm256_i32gather_epi32(reinterpret_cast<const int*>(d), (__m256i)i, 2);
-  first = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(w, 16), 16));
-  second = (vf)_mm256_cvtepi32_ps(_mm256_srai_epi32(w, 16));
-}
-#define ENDOCAST_INSIDE_BATCH_LANES 1
+#define ENDOCAST_DETAIL_LANES 8
 #include "detail/bspline_lanes.inl"
-#undef ENDOCAST_INSIDE_BATCH_LANES
-}  // namespace endocast::detail::simd_avx2
-ENDOCAST_DETAIL_TARGET_END
 #endif
 
 namespace endocast {

@@ -34,12 +34,7 @@ public:
   GpuBSplineSampler() = default;
   template <class V>
   explicit GpuBSplineSampler(const V& volume, int weight_bits = 0) : linear_(volume, weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit GpuBSplineSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit GpuBSplineSampler(const Volume<U>&&, int = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(GpuBSplineSampler)
 
   template <unsigned needs = NeedAll>
   [[nodiscard]] Derivatives<real> sample(const vec3& p) const noexcept {
@@ -69,12 +64,7 @@ public:
   SharedTapsSampler() = default;
   template <class V>
   explicit SharedTapsSampler(const V& volume) : view_(const_view(volume)) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit SharedTapsSampler(Volume<U>&&) = delete;
-  template <class U>
-  explicit SharedTapsSampler(const Volume<U>&&) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(SharedTapsSampler)
 
   [[nodiscard]] Derivatives<real> derivatives(const vec3& p) const noexcept {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {

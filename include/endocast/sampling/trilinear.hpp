@@ -34,12 +34,7 @@ public:
   TrilinearSampler() = default;
   template <class V>
   explicit TrilinearSampler(const V& volume, int weight_bits = 0) : view_(const_view(volume)), bits_(weight_bits) {}
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit TrilinearSampler(Volume<U>&&, int = 0) = delete;
-  template <class U>
-  explicit TrilinearSampler(const Volume<U>&&, int = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(TrilinearSampler)
 
   /// Interpolated value at index position p.
   [[nodiscard]] real value(const vec3& p) const noexcept {

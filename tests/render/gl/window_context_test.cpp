@@ -9,6 +9,8 @@
 
 #include <cstdlib>
 
+#include "../../small_phantom.hpp"
+
 using namespace endocast;
 
 TEST(GpuRayProgram, RunsInAWindowsContext) {
@@ -23,9 +25,7 @@ TEST(GpuRayProgram, RunsInAWindowsContext) {
   glfwMakeContextCurrent(window);
   ASSERT_TRUE(gladLoadGL(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress)));
   {
-    PhantomParams p;
-    p.size = {96, 96, 128};
-    p.spacing = {1.5, 1.5, 1.5};
+    PhantomParams p = test::small_phantom_params();
     const Phantom phantom(p);
     const Volume<std::uint16_t> ct = phantom.generate();
     gl::GpuRenderer<std::uint16_t> gpu(ct);

@@ -25,9 +25,9 @@ inline constexpr bool bzip2_available = ENDOCAST_WITH_BZIP2 != 0;
 
 /// Decompresses one or more concatenated bzip2 streams into exactly `out_size` bytes; throws
 /// `Error` naming `file` for corrupt, short or over-long data.
+#if ENDOCAST_WITH_BZIP2
 inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsigned char* dst, std::uint64_t out_size,
                           const std::string& file) {
-#if ENDOCAST_WITH_BZIP2
   std::uint64_t in_pos = 0, out_pos = 0;
   constexpr std::uint64_t chunk = std::numeric_limits<unsigned int>::max() / 2;
   while (true) {
@@ -65,11 +65,12 @@ inline void bunzip2_exact(const unsigned char* src, std::uint64_t src_size, unsi
   }
   if (out_pos != out_size)
     throw Error(file, "bzip2 data is truncated: " + std::to_string(out_pos) + " of " + std::to_string(out_size) + " bytes");
-#else
-  (void)src, (void)src_size, (void)dst, (void)out_size;
-  no_bzip2(file);
-#endif
 }
+#else
+inline void bunzip2_exact(const unsigned char*, std::uint64_t, unsigned char*, std::uint64_t, const std::string& file) {
+  no_bzip2(file);
+}
+#endif
 
 }  // namespace ENDOCAST_IO_ABI
 }  // namespace endocast::detail

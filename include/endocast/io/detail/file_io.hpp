@@ -23,6 +23,16 @@
 #include "../read_progress.hpp"
 #include "../../voxel_type.hpp"
 
+// Declares a writer `fn(path, volume, options)` for an owning volume or a mutable view, which
+// forwards to its overload for a read-only view (the one that does the work). `const_view` is
+// volume.hpp's; a type it does not take (an AnyVolume) leaves this overload out.
+#define ENDOCAST_DETAIL_WRITE_ANY_VIEW(fn, Options, default_options)                                     \
+  template <class V>                                                                                     \
+  auto fn(const std::filesystem::path& path, const V& volume, const Options& options = default_options) \
+      -> decltype(void(::endocast::const_view(volume))) {                                                \
+    fn(path, ::endocast::const_view(volume), options);                                                   \
+  }
+
 namespace endocast {
 
 namespace detail {
@@ -33,6 +43,14 @@ inline std::string errno_text(int e) {
   std::string text = std::error_code(e, std::generic_category()).message();
   if (e == EFBIG) text += " (beyond the file-size limit of this process, ulimit -f, or of the file system)";
   return text;
+}
+
+/// Refuses to write a volume view with no voxels or an invalid geometry (Geometry::validate),
+/// naming the file (`name`) it was to be written to.
+template <class View>
+void check_writable(const View& volume, const std::string& name) {
+  if (!volume.data()) throw Error(name, "cannot write an empty volume");
+  volume.geometry().validate(name, volume.type());
 }
 
 /// Size of a regular file; throws for missing files, directories, devices and FIFOs (which

@@ -262,14 +262,14 @@ inline double detail::PhantomModel::lumen_function(const glm::dvec3& p) const no
   return evaluate(p, pieces, nullptr).lumen;
 }
 
-inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, Pieces pieces) const noexcept {
-  constexpr double h = 1e-4;
+inline glm::dvec3 detail::PhantomModel::lumen_gradient(const glm::dvec3& p, Pieces pieces, const std::vector<int>* polyps,
+                                                      double h) const noexcept {
   glm::dvec3 g;
   for (int a = 0; a < 3; ++a) {
     glm::dvec3 d(0.0);
     d[a] = h;
     Pieces plus = pieces, minus = pieces;
-    g[a] = (evaluate(p + d, plus, nullptr).lumen - evaluate(p - d, minus, nullptr).lumen) / (2 * h);
+    g[a] = (evaluate(p + d, plus, polyps).lumen - evaluate(p - d, minus, polyps).lumen) / (2 * h);
   }
   return g;
 }
@@ -1237,14 +1237,7 @@ inline Volume<float> detail::PhantomModel::ideal_image(unsigned threads, const P
           const double t = e.t;
           double d_lumen = e.lumen;
           if (std::abs(d_lumen) < band) {
-            constexpr double h = 1e-3;
-            glm::dvec3 g;
-            for (int a = 0; a < 3; ++a) {
-              glm::dvec3 d(0.0);
-              d[a] = h;
-              Pieces plus = pieces, minus = pieces;
-              g[a] = (evaluate(p + d, plus, &polyps).lumen - evaluate(p - d, minus, &polyps).lumen) / (2 * h);
-            }
+            const glm::dvec3 g = lumen_gradient(p, pieces, &polyps, 1e-3);
             const double gl = glm::length(g);
             if (gl > 1e-6) d_lumen /= gl;
           }
@@ -1392,100 +1385,87 @@ inline Phantom::Phantom(PhantomParams params) : params_(std::move(params)), mode
 inline std::string Phantom::ground_truth_json() const {
   detail::JsonWriter j;
   const auto& P = params_;
-  auto vec = [&](const glm::dvec3& v) { j.array_begin(); j.number(v.x); j.number(v.y); j.number(v.z); j.array_end(); };
   j.object_begin();
-  j.key("format"); j.string("endocast-phantom-ground-truth");
-  j.key("version"); j.number(1);
+  j.field("format", "endocast-phantom-ground-truth");
+  j.field("version", 1);
   j.key("units"); j.string("mm, HU; world LPS = (i sx, (ny - 1 - j) sy, k sz); voxels in HU (Phantom::generate holds uint16 with "
            "rescale intercept -1024; `endocast phantom --out` writes int16 HU)");
   j.key("params"); j.object_begin();
   j.key("size"); j.array_begin(); j.number(double(P.size.x)); j.number(double(P.size.y)); j.number(double(P.size.z)); j.array_end();
-  j.key("spacing"); vec(P.spacing);
-  j.key("seed"); j.number(double(P.seed));
-  j.key("psf_sigma_voxels"); j.number(P.psf_sigma_voxels);
-  j.key("noise_sigma_hu"); j.number(P.noise_sigma_hu);
-  j.key("air_hu"); j.number(P.air_hu);
-  j.key("fat_hu"); j.number(P.fat_hu);
-  j.key("tissue_hu"); j.number(P.tissue_hu);
-  j.key("fluid_hu"); j.number(P.fluid_hu);
-  j.key("stool_hu"); j.number(P.stool_hu);
-  j.key("bone_hu"); j.number(P.bone_hu);
-  j.key("fluid_depth_mm"); j.number(P.fluid_depth_mm);
-  j.key("polyp_count"); j.number(P.polyp_count);
-  j.key("stool_count"); j.number(P.stool_count);
-  j.key("vertebra"); j.boolean(P.vertebra);
-  j.key("min_radius_mm"); j.number(P.min_radius_mm);
-  j.key("max_radius_mm"); j.number(P.max_radius_mm);
-  j.key("fluid_hu_spread"); j.number(P.fluid_hu_spread);
-  j.key("posterior"); vec(glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
-  j.key("pool_dips"); j.number(P.pool_dips);
-  j.key("open_ends"); j.boolean(P.open_ends);
-  j.key("coating_mm"); j.number(P.coating_mm);
-  j.key("coating_hu"); j.number(P.coating_hu);
-  j.key("residue_count"); j.number(P.residue_count);
-  j.key("residue_hu"); j.number(P.residue_hu);
+  j.field("spacing", P.spacing);
+  j.field("seed", double(P.seed));
+  j.field("psf_sigma_voxels", P.psf_sigma_voxels);
+  j.field("noise_sigma_hu", P.noise_sigma_hu);
+  j.field("air_hu", P.air_hu);
+  j.field("fat_hu", P.fat_hu);
+  j.field("tissue_hu", P.tissue_hu);
+  j.field("fluid_hu", P.fluid_hu);
+  j.field("stool_hu", P.stool_hu);
+  j.field("bone_hu", P.bone_hu);
+  j.field("fluid_depth_mm", P.fluid_depth_mm);
+  j.field("polyp_count", P.polyp_count);
+  j.field("stool_count", P.stool_count);
+  j.field("vertebra", P.vertebra);
+  j.field("min_radius_mm", P.min_radius_mm);
+  j.field("max_radius_mm", P.max_radius_mm);
+  j.field("fluid_hu_spread", P.fluid_hu_spread);
+  j.field("posterior", glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
+  j.field("pool_dips", P.pool_dips);
+  j.field("open_ends", P.open_ends);
+  j.field("coating_mm", P.coating_mm);
+  j.field("coating_hu", P.coating_hu);
+  j.field("residue_count", P.residue_count);
+  j.field("residue_hu", P.residue_hu);
   j.object_end();
-  j.key("gravity"); vec(gravity());
+  j.field("gravity", gravity());
   j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(fluid_level()); else j.null();
-  j.key("wall_thickness_mm"); j.number(wall_thickness());
-  j.key("centreline_length_mm"); j.number(centreline_length());
+  j.field("wall_thickness_mm", wall_thickness());
+  j.field("centreline_length_mm", centreline_length());
   j.key("centreline"); j.array_begin();
-  for (const auto& p : centreline_polyline()) vec(p);
+  for (const auto& p : centreline_polyline()) j.vector(p);
   j.array_end();
   j.key("folds"); j.array_begin();
   for (const auto& f : folds()) {
     j.object_begin();
-    j.key("centre"); vec(centreline(f.t));
-    j.key("height_mm"); j.number(f.height);
-    j.key("thickness_mm"); j.number(f.thickness);
+    j.field("centre", centreline(f.t));
+    j.field("height_mm", f.height);
+    j.field("thickness_mm", f.thickness);
     j.object_end();
   }
   j.array_end();
   j.key("polyps"); j.array_begin();
   for (const auto& p : polyps_) {
     j.object_begin();
-    j.key("kind"); j.string(polyp_kind_name(p.kind));
-    j.key("location"); j.string(polyp_location_name(p.location));
+    j.field("kind", polyp_kind_name(p.kind));
+    j.field("location", polyp_location_name(p.location));
     if (whole_colon()) {
-      j.key("site"); j.string(polyp_site_name(p.site));
-      j.key("arc_mm"); j.number(arc_at(p.t));
+      j.field("site", polyp_site_name(p.site));
+      j.field("arc_mm", arc_at(p.t));
     }
-    j.key("diameter_mm"); j.number(p.diameter);
-    j.key("centre"); vec(p.centre);
-    j.key("base"); vec(p.base);
-    j.key("normal"); vec(p.normal);
-    j.key("axes_mm"); vec(p.axes);
-    j.key("stalk_length_mm"); j.number(p.stalk_length);
+    j.field("diameter_mm", p.diameter);
+    j.field("centre", p.centre);
+    j.field("base", p.base);
+    j.field("normal", p.normal);
+    j.field("axes_mm", p.axes);
+    j.field("stalk_length_mm", p.stalk_length);
     j.object_end();
   }
   j.array_end();
-  j.key("stool"); j.array_begin();
-  for (const auto& s : stools_) {
-    j.object_begin();
-    j.key("centre"); vec(s.centre);
-    j.key("radius_mm"); j.number(s.radius);
-    j.key("in_fluid"); j.boolean(s.in_fluid);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("residue"); j.array_begin();
-  for (const auto& r : residues_) {
-    j.object_begin();
-    j.key("centre"); vec(r.centre);
-    j.key("radius_mm"); j.number(r.radius);
-    j.object_end();
-  }
-  j.array_end();
-  j.key("pools"); j.array_begin();
-  for (const auto& p : pools_) {
-    j.object_begin();
-    j.key("arc_begin_mm"); j.number(p.arc_begin);
-    j.key("arc_end_mm"); j.number(p.arc_end);
-    j.key("level_mm"); j.number(p.level);
-    j.key("depth_mm"); j.number(p.depth);
-    j.object_end();
-  }
-  j.array_end();
+  j.objects("stool", stools_, [&](const auto& s) {
+    j.field("centre", s.centre);
+    j.field("radius_mm", s.radius);
+    j.field("in_fluid", s.in_fluid);
+  });
+  j.objects("residue", residues_, [&](const auto& r) {
+    j.field("centre", r.centre);
+    j.field("radius_mm", r.radius);
+  });
+  j.objects("pools", pools_, [&](const auto& p) {
+    j.field("arc_begin_mm", p.arc_begin);
+    j.field("arc_end_mm", p.arc_end);
+    j.field("level_mm", p.level);
+    j.field("depth_mm", p.depth);
+  });
   if (whole_colon()) {
     const ColonAnatomy& a = anatomy_;
     j.key("centreline_arc_mm"); j.array_begin();
@@ -1494,50 +1474,42 @@ inline std::string Phantom::ground_truth_json() const {
     for (std::size_t i = 0; i < n; ++i) j.number(length * double(i) / double(n - 1));
     j.array_end();
     j.key("centreline_ends"); j.array_begin(); j.string("rectum"); j.string("caecum"); j.array_end();
-    j.key("segments"); j.array_begin();
-    for (const auto& s : a.segments) {
-      j.object_begin();
-      j.key("name"); j.string(s.name);
-      j.key("arc_begin_mm"); j.number(s.arc_begin);
-      j.key("arc_end_mm"); j.number(s.arc_end);
-      j.object_end();
-    }
-    j.array_end();
-    j.key("contacts"); j.array_begin();
-    for (const auto& c : a.contacts) {
-      j.object_begin();
-      j.key("point"); vec(c.point);
-      j.key("arc_a_mm"); j.number(c.arc_a);
-      j.key("arc_b_mm"); j.number(c.arc_b);
-      j.key("gap_mm"); j.number(c.gap);
-      j.object_end();
-    }
-    j.array_end();
+    j.objects("segments", a.segments, [&](const auto& s) {
+      j.field("name", s.name);
+      j.field("arc_begin_mm", s.arc_begin);
+      j.field("arc_end_mm", s.arc_end);
+    });
+    j.objects("contacts", a.contacts, [&](const auto& c) {
+      j.field("point", c.point);
+      j.field("arc_a_mm", c.arc_a);
+      j.field("arc_b_mm", c.arc_b);
+      j.field("gap_mm", c.gap);
+    });
     j.key("collapse"); j.object_begin();
-    j.key("arc_begin_mm"); j.number(a.collapse.arc_begin);
-    j.key("closed_begin_mm"); j.number(a.collapse.closed_begin);
-    j.key("closed_end_mm"); j.number(a.collapse.closed_end);
-    j.key("arc_end_mm"); j.number(a.collapse.arc_end);
-    j.key("slit_mm"); j.number(a.collapse.slit);
+    j.field("arc_begin_mm", a.collapse.arc_begin);
+    j.field("closed_begin_mm", a.collapse.closed_begin);
+    j.field("closed_end_mm", a.collapse.closed_end);
+    j.field("arc_end_mm", a.collapse.arc_end);
+    j.field("slit_mm", a.collapse.slit);
     j.object_end();
     j.key("catheter"); j.object_begin();
-    j.key("shaft_begin"); vec(a.catheter.shaft_begin);
-    j.key("shaft_end"); vec(a.catheter.shaft_end);
-    j.key("shaft_radius_mm"); j.number(a.catheter.shaft_radius);
-    j.key("balloon_centre"); vec(a.catheter.balloon_centre);
-    j.key("balloon_radius_mm"); j.number(a.catheter.balloon_radius);
+    j.field("shaft_begin", a.catheter.shaft_begin);
+    j.field("shaft_end", a.catheter.shaft_end);
+    j.field("shaft_radius_mm", a.catheter.shaft_radius);
+    j.field("balloon_centre", a.catheter.balloon_centre);
+    j.field("balloon_radius_mm", a.catheter.balloon_radius);
     j.object_end();
     j.key("ileocaecal_valve"); j.object_begin();
-    j.key("centre"); vec(a.valve.centre);
-    j.key("normal"); vec(a.valve.normal);
-    j.key("arc_mm"); j.number(a.valve.arc);
+    j.field("centre", a.valve.centre);
+    j.field("normal", a.valve.normal);
+    j.field("arc_mm", a.valve.arc);
     j.object_end();
     auto pockets = [&](const char* key, const std::vector<ColonAnatomy::GasPocket>& list) {
       j.key(key); j.array_begin();
       for (const auto& g : list) {
         j.object_begin();
-        j.key("centre"); vec(g.centre);
-        j.key("axes_mm"); vec(g.axes);
+        j.field("centre", g.centre);
+        j.field("axes_mm", g.axes);
         j.object_end();
       }
       j.array_end();
@@ -1548,23 +1520,19 @@ inline std::string Phantom::ground_truth_json() const {
   j.key("vertebra");
   if (model_.has_vertebra()) {
     j.object_begin();
-    j.key("axis_point"); vec(mirror(model_.vertebra_centre()));
-    j.key("axis_direction"); vec({0, 0, 1});
-    j.key("radius_mm"); j.number(model_.vertebra_radius());
+    j.field("axis_point", mirror(model_.vertebra_centre()));
+    j.field("axis_direction", glm::dvec3(0, 0, 1));
+    j.field("radius_mm", model_.vertebra_radius());
     j.object_end();
   } else {
     j.null();
   }
-  j.key("poses"); j.array_begin();
-  for (const auto& p : poses_) {
-    j.object_begin();
-    j.key("name"); j.string(p.name);
-    j.key("position"); vec(p.position);
-    j.key("direction"); vec(p.direction);
-    j.key("up"); vec(p.up);
-    j.object_end();
-  }
-  j.array_end();
+  j.objects("poses", poses_, [&](const auto& p) {
+    j.field("name", p.name);
+    j.field("position", p.position);
+    j.field("direction", p.direction);
+    j.field("up", p.up);
+  });
   j.object_end();
   return j.str();
 }

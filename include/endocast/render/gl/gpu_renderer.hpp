@@ -126,12 +126,7 @@ public:
     glGenQueries(1, &query_);
     if (glGetError() != GL_NO_ERROR) throw Error("OpenGL", "uploading the volume failed (out of GPU memory?)");
   }
-  /// A temporary volume would be gone while this still reads it: refused at compile time (keep
-  /// the volume in a variable, or pass a view of one that lives).
-  template <class U>
-  explicit GpuRenderer(Volume<U>&&, unsigned = 0) = delete;
-  template <class U>
-  explicit GpuRenderer(const Volume<U>&&, unsigned = 0) = delete;
+  ENDOCAST_REFUSE_TEMPORARY_VOLUMES(GpuRenderer)
 
   ~GpuRenderer() {
     for (auto& [key, program] : programs_) glDeleteProgram(program);

@@ -1,17 +1,64 @@
 // The tricubic B-spline over `lanes` points at once: CubicBSplineSampler::sample()'s interior
 // path with every scalar a vector of points. Included by cubic_bspline_batch.hpp once per
-// instruction set, inside a namespace that defines `lanes`, the vector types vf (float), vi
-// (int32), vd (double), vl (int64), gather(const T*, vi) and gather_pair(const T*, vi, vf&, vf&) (voxels i and
-// i + 1) for the voxel types a gather instruction reads (the others are gathered lane by lane
-// here) and sqrt_lanes(vf); no header is included here, so that nothing
-// outside that namespace is compiled for its instruction set.
+// instruction set, with ENDOCAST_DETAIL_LANES 16 (AVX-512, namespace simd_avx512) or 8 (AVX2
+// with FMA, namespace simd_avx2), which it undefines; everything here is compiled for that
+// instruction set only, and no header is included here, so that nothing outside its namespace
+// is.
 //
 // The sums are sample()'s, in the same order: the results differ from the scalar path only where
 // the compiler fuses a multiply and an add (FMA) differently (a few float roundings of the
 // stencil's variation; cubic_bspline_batch_test asserts the bound).
-#ifndef ENDOCAST_INSIDE_BATCH_LANES
+#ifndef ENDOCAST_DETAIL_LANES
 #error "sampling/detail/bspline_lanes.inl is internal: include endocast/sampling/cubic_bspline_batch.hpp"
 #endif
+
+#if ENDOCAST_DETAIL_LANES == 16
+ENDOCAST_DETAIL_TARGET_AVX512_BEGIN
+namespace endocast::detail::simd_avx512 {
+#elif ENDOCAST_DETAIL_LANES == 8
+ENDOCAST_DETAIL_TARGET_AVX2_BEGIN
+namespace endocast::detail::simd_avx2 {
+#else
+#error "ENDOCAST_DETAIL_LANES is 16 (AVX-512) or 8 (AVX2)"
+#endif
+
+constexpr int lanes = ENDOCAST_DETAIL_LANES;
+typedef float vf __attribute__((vector_size(4 * lanes)));
+typedef std::int32_t vi __attribute__((vector_size(4 * lanes)));
+typedef std::uint32_t vu __attribute__((vector_size(4 * lanes)));
+typedef double vd __attribute__((vector_size(8 * lanes)));
+typedef std::int64_t vl __attribute__((vector_size(8 * lanes)));
+
+// What only the instruction set's intrinsics do: the square root, and gathers of 32 bits at
+// float offsets (scale 4) and at 16-bit offsets (scale 2, the voxel and the one after it).
+#if ENDOCAST_DETAIL_LANES == 16
+inline vf sqrt_lanes(vf x) { return (vf)_mm512_sqrt_ps((__m512)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm512_i32gather_ps((__m512i)i, d, 4); }
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) { return (vi)_mm512_i32gather_epi32((__m512i)i, d, 2); }
+#else
+inline vf sqrt_lanes(vf x) { return (vf)_mm256_sqrt_ps((__m256)x); }
+inline __attribute__((always_inline)) vf gather(const float* d, vi i) { return (vf)_mm256_i32gather_ps(d, (__m256i)i, 4); }
+inline __attribute__((always_inline)) vi gather_words(const void* d, vi i) {
+  return (vi)_mm256_i32gather_epi32(static_cast<const int*>(d), (__m256i)i, 2);
+}
+#endif
+
+// 16-bit voxels: one 32-bit gather reads voxel i in its low half and voxel i + 1 in its high half
+inline __attribute__((always_inline)) vf low_half(vi w, const std::uint16_t*) { return __builtin_convertvector(w & 0xffff, vf); }
+inline __attribute__((always_inline)) vf low_half(vi w, const std::int16_t*) {
+  return __builtin_convertvector((vi)((vu)w << 16) >> 16, vf);
+}
+inline __attribute__((always_inline)) vf high_half(vi w, const std::uint16_t*) { return __builtin_convertvector((vi)((vu)w >> 16), vf); }
+inline __attribute__((always_inline)) vf high_half(vi w, const std::int16_t*) { return __builtin_convertvector(w >> 16, vf); }
+inline __attribute__((always_inline)) vf gather(const std::uint16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+inline __attribute__((always_inline)) vf gather(const std::int16_t* d, vi i) { return low_half(gather_words(d, i), d); }
+template <class T>
+inline __attribute__((always_inline)) void gather_16bit_pair(const T* d, vi i, vf& first, vf& second) {
+  const vi w = gather_words(d, i);
+  first = low_half(w, d), second = high_half(w, d);
+}
+inline __attribute__((always_inline)) void gather_pair(const std::uint16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
+inline __attribute__((always_inline)) void gather_pair(const std::int16_t* d, vi i, vf& first, vf& second) { gather_16bit_pair(d, i, first, second); }
 
 // voxel types without a gather instruction of their own: lane by lane
 template <class T>
@@ -283,3 +330,7 @@ void bisect_block(const BisectArgs<T>& a, std::size_t first, std::size_t count) 
     a.lo[i] = lo[l], a.hi[i] = hi[l];
   }
 }
+
+}  // namespace endocast::detail::simd_avx512 or simd_avx2
+ENDOCAST_DETAIL_TARGET_END
+#undef ENDOCAST_DETAIL_LANES
