@@ -929,9 +929,9 @@ enum class Encoding : std::uint8_t { Raw, Gzip, Ascii, Bzip2 };
 /// Frame: `geometry` is in endocast's world frame (LPS, mm) once a reader has filled it.
 /// Every failure raises `endocast::Error` naming the file and the reason.
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -3577,7 +3577,7 @@ void write_volume(const std::filesystem::path& path, VolumeView<const T> volume,
     return write_nrrd(path, volume,
                       {options.compress ? Encoding::Gzip : Encoding::Raw, options.endian, options.force});
   if (detail::has_extension(path, ".mha") || detail::has_extension(path, ".mhd"))
-    return write_metaimage(path, volume, {options.compress, options.endian, options.force});
+    return write_metaimage(path, volume, options);
   if (detail::has_suffix(path, ".nii") || detail::has_suffix(path, ".nii.gz")) {
     if (options.endian != Endian::Little) throw Error(path.string(), "endocast writes NIfTI little-endian only");
     if (options.compress && detail::has_suffix(path, ".nii"))

@@ -6,9 +6,9 @@
 /// Frame: `geometry` is in endocast's world frame (LPS, mm) once a reader has filled it.
 /// Every failure raises `endocast::Error` naming the file and the reason.
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <map>
 #include <string>
 #include <vector>
 
