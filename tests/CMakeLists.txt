@@ -24,7 +24,7 @@ function(endocast_test name)
 endfunction()
 
 endocast_test(test_volume volume_test.cpp)
-endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/raw_test.cpp io/bad_input_test.cpp
+endocast_test(test_io io/nrrd_test.cpp io/metaimage_test.cpp io/round_trip_test.cpp io/raw_test.cpp io/bad_input_test.cpp
               io/real_files_test.cpp io/png_test.cpp io/read_progress_test.cpp io/nifti_test.cpp)
 target_compile_definitions(test_io PRIVATE ENDOCAST_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The tests mirror include/endocast/: one folder per stage (docs/architecture.md).

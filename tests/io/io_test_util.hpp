@@ -16,14 +16,6 @@
 
 namespace endocast::test {
 
-/// The voxel types a volume file holds, for the format tests' typed round trips.
-using FileVoxelTypes = ::testing::Types<std::uint8_t, std::int16_t, std::uint16_t, float>;
-/// The typed round trips of the formats: TYPED_TEST(RoundTrip, <Format><What>) runs once per
-/// voxel type of a volume file.
-template <class T>
-class RoundTrip : public ::testing::Test {};
-TYPED_TEST_SUITE(RoundTrip, FileVoxelTypes, VoxelTypeNames);
-
 /// Reading `path` throws one Error that names a file and whose reason contains `needle`.
 inline void expect_read_error(const std::filesystem::path& path, const std::string& needle) {
   try {
@@ -84,22 +76,6 @@ void expect_reads_back(const Volume<T>& v, const std::filesystem::path& path, co
   SCOPED_TRACE(path.string());
   expect_same_volume(v, by_format);
   expect_same_volume(v, read_volume(path));
-}
-
-/// Writes v once per extension, option and byte order (`write(path, option, endian)`, files
-/// v0, v1, ... in `dir`) and expects each to read back (`read(path)` and read_volume).
-template <class T, class Option, class Write, class Read>
-void expect_every_layout_reads_back(const Volume<T>& v, const std::filesystem::path& dir,
-                                    std::initializer_list<const char*> extensions, std::initializer_list<Option> options,
-                                    Write&& write, Read&& read) {
-  int n = 0;
-  for (const char* extension : extensions)
-    for (const Option option : options)
-      for (const Endian endian : {Endian::Little, Endian::Big}) {
-        const auto path = dir / ("v" + std::to_string(n++) + extension);
-        write(path, option, endian);
-        expect_reads_back(v, path, read(path));
-      }
 }
 
 template <class T>

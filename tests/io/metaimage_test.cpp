@@ -8,16 +8,6 @@
 using namespace endocast;
 using namespace endocast::test;
 
-TYPED_TEST(RoundTrip, MetaImageLocalAndDetachedCompressedOrNotReadBackBitExactly) {
-  const auto dir = temp_dir();
-  const Volume<TypeParam> v = sample_volume<TypeParam>();
-  expect_every_layout_reads_back(
-      v, dir, {".mha", ".mhd"}, {false, true},
-      [&](const std::filesystem::path& path, bool compress, Endian endian) { write_metaimage(path, v, {compress, endian}); },
-      [](const std::filesystem::path& path) { return read_metaimage(path); });
-  EXPECT_EQ(files_in(dir).size(), 4u + 4u * 2u);
-}
-
 TEST(MetaImage, WritesTheFieldsItkExpects) {
   const auto dir = temp_dir();
   write_metaimage(dir / "c.mhd", sample_volume<std::int16_t>(), {true, Endian::Little});

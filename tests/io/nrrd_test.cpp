@@ -16,17 +16,6 @@
 using namespace endocast;
 using namespace endocast::test;
 
-TYPED_TEST(RoundTrip, NrrdEveryEncodingEndiannessAndLayoutReadsBackBitExactly) {
-  const auto dir = temp_dir();
-  const Volume<TypeParam> v = sample_volume<TypeParam>();
-  expect_every_layout_reads_back(
-      v, dir, {".nrrd", ".nhdr"}, {Encoding::Raw, Encoding::Gzip},
-      [&](const std::filesystem::path& path, Encoding encoding, Endian endian) { write_nrrd(path, v, {encoding, endian}); },
-      [](const std::filesystem::path& path) { return read_nrrd(path); });
-  // detached files leave exactly header + data, attached ones one file; no temporaries
-  EXPECT_EQ(files_in(dir).size(), 4u + 4u * 2u);
-}
-
 TEST(Nrrd, DetachedHeaderNamesItsDataFileBesideIt) {
   const auto dir = temp_dir();
   write_nrrd(dir / "colon.nhdr", sample_volume<std::uint16_t>(), {Encoding::Gzip, Endian::Little});

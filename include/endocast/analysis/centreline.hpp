@@ -894,8 +894,7 @@ inline std::string centreline_json(const Centreline& c) {
   j.key("start"); if (c.start_name.empty()) j.null(); else j.string(c.start_name);
   j.key("end"); if (c.end_name.empty()) j.null(); else j.string(c.end_name);
   j.objects("gaps", c.gaps, [&](const CentrelineGap& g) {
-    j.field("from_mm", g.from);
-    j.field("to_mm", g.to);
+    j.field("from_mm", g.from); j.field("to_mm", g.to);
     j.field("length_mm", g.length_mm);
     j.field("arc_mm", g.arc_mm);
   });

@@ -1406,16 +1406,13 @@ inline std::string Phantom::ground_truth_json() const {
   j.field("polyp_count", P.polyp_count);
   j.field("stool_count", P.stool_count);
   j.field("vertebra", P.vertebra);
-  j.field("min_radius_mm", P.min_radius_mm);
-  j.field("max_radius_mm", P.max_radius_mm);
+  j.field("min_radius_mm", P.min_radius_mm); j.field("max_radius_mm", P.max_radius_mm);
   j.field("fluid_hu_spread", P.fluid_hu_spread);
   j.field("posterior", glm::length(P.posterior) > 0 ? glm::normalize(P.posterior) : gravity());
   j.field("pool_dips", P.pool_dips);
   j.field("open_ends", P.open_ends);
-  j.field("coating_mm", P.coating_mm);
-  j.field("coating_hu", P.coating_hu);
-  j.field("residue_count", P.residue_count);
-  j.field("residue_hu", P.residue_hu);
+  j.field("coating_mm", P.coating_mm); j.field("coating_hu", P.coating_hu);
+  j.field("residue_count", P.residue_count); j.field("residue_hu", P.residue_hu);
   j.object_end();
   j.field("gravity", gravity());
   j.key("fluid_level_mm"); if (P.fluid_depth_mm > 0) j.number(fluid_level()); else j.null();
@@ -1444,8 +1441,7 @@ inline std::string Phantom::ground_truth_json() const {
     }
     j.field("diameter_mm", p.diameter);
     j.field("centre", p.centre);
-    j.field("base", p.base);
-    j.field("normal", p.normal);
+    j.field("base", p.base); j.field("normal", p.normal);  // the plane it stands on
     j.field("axes_mm", p.axes);
     j.field("stalk_length_mm", p.stalk_length);
     j.object_end();
@@ -1461,8 +1457,7 @@ inline std::string Phantom::ground_truth_json() const {
     j.field("radius_mm", r.radius);
   });
   j.objects("pools", pools_, [&](const auto& p) {
-    j.field("arc_begin_mm", p.arc_begin);
-    j.field("arc_end_mm", p.arc_end);
+    j.field("arc_begin_mm", p.arc_begin); j.field("arc_end_mm", p.arc_end);
     j.field("level_mm", p.level);
     j.field("depth_mm", p.depth);
   });
@@ -1476,25 +1471,21 @@ inline std::string Phantom::ground_truth_json() const {
     j.key("centreline_ends"); j.array_begin(); j.string("rectum"); j.string("caecum"); j.array_end();
     j.objects("segments", a.segments, [&](const auto& s) {
       j.field("name", s.name);
-      j.field("arc_begin_mm", s.arc_begin);
-      j.field("arc_end_mm", s.arc_end);
+      j.field("arc_begin_mm", s.arc_begin); j.field("arc_end_mm", s.arc_end);
     });
     j.objects("contacts", a.contacts, [&](const auto& c) {
       j.field("point", c.point);
-      j.field("arc_a_mm", c.arc_a);
-      j.field("arc_b_mm", c.arc_b);
+      j.field("arc_a_mm", c.arc_a); j.field("arc_b_mm", c.arc_b);
       j.field("gap_mm", c.gap);
     });
     j.key("collapse"); j.object_begin();
     j.field("arc_begin_mm", a.collapse.arc_begin);
-    j.field("closed_begin_mm", a.collapse.closed_begin);
-    j.field("closed_end_mm", a.collapse.closed_end);
+    j.field("closed_begin_mm", a.collapse.closed_begin); j.field("closed_end_mm", a.collapse.closed_end);
     j.field("arc_end_mm", a.collapse.arc_end);
     j.field("slit_mm", a.collapse.slit);
     j.object_end();
     j.key("catheter"); j.object_begin();
-    j.field("shaft_begin", a.catheter.shaft_begin);
-    j.field("shaft_end", a.catheter.shaft_end);
+    j.field("shaft_begin", a.catheter.shaft_begin); j.field("shaft_end", a.catheter.shaft_end);
     j.field("shaft_radius_mm", a.catheter.shaft_radius);
     j.field("balloon_centre", a.catheter.balloon_centre);
     j.field("balloon_radius_mm", a.catheter.balloon_radius);
