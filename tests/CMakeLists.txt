@@ -14,13 +14,23 @@ if(NOT EXISTS "${ENDOCAST_SHARED_DATA}/vtk-headsq/quarter.nhdr")
                   "fail; set ENDOCAST_SHARED_DATA to the folder holding vtk-headsq/ and threejs-stent/")
 endif()
 
+# endocast_test(NAME [MESA] SOURCES...): MESA for a test that opens a GL context. Mesa's DRI
+# driver is unloaded at eglTerminate, and now and then (under load, on CI) it leaves an allocation
+# of its own behind that LeakSanitizer can then name only as "<unknown module>": such tests run
+# with ASan's other checks but without the leak check, as the CLI's GL tests do.
 function(endocast_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(TEST "MESA" "" "" ${ARGN})
+  add_executable(${name} ${TEST_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${ENDOCAST_CODECS} endocast_dev_flags GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE
     ENDOCAST_TEST_DATA="${ENDOCAST_SHARED_DATA}"
     ENDOCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
+  if(TEST_MESA)
+    set(leaks 0)
+  else()
+    set(leaks 1)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=${leaks}")
 endfunction()
 
 endocast_test(test_volume volume_test.cpp)
@@ -36,9 +46,9 @@ endocast_test(test_kernels sampling/cubic_bspline_test.cpp sampling/cubic_bsplin
               ray/hit_search_test.cpp ray/bisect_crossings_test.cpp ray/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)
 
 if(ENDOCAST_HAVE_GL)
-  endocast_test(test_gl_kernels kernels/gl_kernels_test.cpp)
+  endocast_test(test_gl_kernels MESA kernels/gl_kernels_test.cpp)
   target_link_libraries(test_gl_kernels PRIVATE endocast::gl)
-  endocast_test(test_gpu render/gl/gpu_ray_program_test.cpp)
+  endocast_test(test_gpu MESA render/gl/gpu_ray_program_test.cpp)
   target_link_libraries(test_gpu PRIVATE endocast::gl)
   find_package(glfw3 QUIET)
   find_program(ENDOCAST_XVFB_RUN xvfb-run)
