@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -82,6 +83,10 @@ TEST(CleansedVolume, TaggedMaterialBecomesAirAndTheWallUnderItStays) {
     EXPECT_LT(e.air_near_tagged.p95, 1.0) << preset;
     EXPECT_EQ(e.tagged_left, 0u) << preset;
     EXPECT_EQ(e.changed_far, 0u) << preset << ": max " << e.changed_max_mm << " mm";
+    // a layer voxel lies within 0.9 edge widths of the tagged level along its gradient, a wall
+    // voxel within 0.8 band widths of the half maximum: nothing changes much beyond the band
+    // (2.5 mm here) from the fluid (prone reached 3.0 mm when the layer's reach was the probe)
+    EXPECT_LT(e.changed_max_mm, 2.8) << preset;
     // the changes are what the mask says, and only there
     std::uint64_t differ = 0, unmarked = 0;
     for (std::uint64_t k = 0; k < c.v.voxel_count(); ++k) {
@@ -146,4 +151,62 @@ TEST(CleansedVolume, NaNVoxelsStayAndBadSeedsAreErrorsNamingTheCleansing) {
   CleanseParams faint = c.params();
   faint.faint_share = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW((void)cleanse_volume(c.v, faint), Error);
+}
+
+namespace {
+// A wall meeting a pool, blurred, noise-free: tissue (+40 HU) for x < 20, air (-1000) above,
+// fluid (+800) below y = 30 (gravity +y), Gaussian blur of sigma 1 voxel, 1 mm voxels.
+Volume<float> fluid_line_volume() {
+  Geometry g;
+  g.size = {48, 48, 16};
+  g.spacing = {1.0, 1.0, 1.0};
+  std::vector<double> a(g.size.x * g.size.y * g.size.z);
+  for (std::uint64_t z = 0, k = 0; z < g.size.z; ++z)
+    for (std::uint64_t y = 0; y < g.size.y; ++y)
+      for (std::uint64_t x = 0; x < g.size.x; ++x, ++k) a[k] = x < 20 ? 40.0 : y >= 30 ? 800.0 : -1000.0;
+  std::vector<double> w;
+  for (int d = -4; d <= 4; ++d) w.push_back(std::exp(-0.5 * d * d));
+  double sum = 0;
+  for (double x : w) sum += x;
+  const std::int64_t n[3] = {std::int64_t(g.size.x), std::int64_t(g.size.y), std::int64_t(g.size.z)};
+  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> b(a.size());
+    for (std::int64_t k = 0; k < std::int64_t(a.size()); ++k) {
+      const std::int64_t c = (k / stride[axis]) % n[axis];
+      double s = 0;
+      for (int d = -4; d <= 4; ++d) s += w[std::size_t(d + 4)] * a[std::size_t(k + (std::clamp<std::int64_t>(c + d, 0, n[axis] - 1) - c) * stride[axis])];
+      b[std::size_t(k)] = s / sum;
+    }
+    a.swap(b);
+  }
+  Volume<float> v(g);
+  for (std::size_t k = 0; k < a.size(); ++k) v.data()[k] = float(a[k]);
+  return v;
+}
+}  // namespace
+
+TEST(CleansedVolume, TheWallAboveTheFluidLineKeepsItsPartialVolumeWithTheAir) {
+  const Volume<float> v = fluid_line_volume();
+  CleanseParams q;
+  q.seed = {34.0, 10.0, 8.0};
+  q.gravity = {0.0, 1.0, 0.0};
+  q.iso_hu = -480.0, q.second_iso_hu = 420.0, q.tissue_hu = 40.0, q.edge_width_mm = 2.56;
+  const auto out = cleanse_volume(v, q);
+  ASSERT_TRUE(out.note.empty()) << out.note;
+  EXPECT_GT(out.tagged, 1000u);
+  EXPECT_GT(out.layer, 100u);
+  // The wall's own partial volume with the air, a few voxels above the level: a voxel there
+  // takes the iso downhill and the fluid below within the probe, but it holds no fluid.
+  std::uint64_t wall_voxels = 0, changed = 0;
+  for (std::uint64_t z = 0; z < 16; ++z)
+    for (std::uint64_t y = 22; y <= 26; ++y)
+      for (std::uint64_t x = 18; x <= 22; ++x) {
+        const std::uint64_t k = x + 48 * (y + 48 * z);
+        ++wall_voxels;
+        if (out.volume.data()[k] != v.data()[k]) ++changed;
+      }
+  EXPECT_EQ(changed, 0u) << "of " << wall_voxels << " voxels of the wall in air 4 to 8 mm above the level";
+  // and the pool's own surface is still removed: the layer at the level, away from the wall
+  for (std::uint64_t y = 29; y <= 32; ++y) EXPECT_LT(out.volume.data()[34 + 48 * (y + 48 * 8)], -900.0f) << y;
 }

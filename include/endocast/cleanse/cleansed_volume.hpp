@@ -18,8 +18,9 @@
 ///  3. each band voxel is a mix of two materials, and which two is decided along its gradient,
 ///     as the classifier decides along the normal: when the field crosses the iso downhill and
 ///     the lower of the second iso and the film edge there uphill, both within `probe_mm` and the two
-///     crossings within one edge width of each other, the voxel lies between air and tagged
-///     material (the air-fluid layer, the sides of stool, a film's air side): air. Otherwise,
+///     crossings within one edge width of each other and the voxel within 0.9 edge widths of
+///     the second, the voxel lies between air and tagged material (the air-fluid layer, the
+///     sides of stool, a film's air side): air. Otherwise,
 ///     where the field is above tissue, it lies between tissue and tagged material (the wall
 ///     under fluid): with s = (f - tissue) / (F - tissue) the tagged share (f the field at the
 ///     voxel, F the local fluid: the highest field one edge width uphill of the half maximum),
@@ -323,11 +324,10 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   const double tissue = q.tissue_hu, iso = q.iso_hu, second = q.second_iso_hu, air = out.air_hu, edge_mm = q.edge_width_mm;
   const Rescale r = v.rescale();
   const double faint_share = params.faint_share;
+  const double layer_reach_mm = 0.9 * q.edge_width_mm;
   const double wall_reach_mm = 0.8 * out.band_mm;  // the wall's exchange, from the half maximum into the tissue
   T* dst = out.volume.data();
   std::uint8_t* change = out.changes.data();
-  // between air and tagged material: along the gradient the field falls below the iso downhill
-  // and rises above the second iso uphill, each within the probe's length
   // Between air and tagged material: along the gradient the field falls below the iso downhill
   // and rises above the second iso uphill, each within the probe's length. Otherwise `to_half`
   // is the distance uphill to the half maximum between tissue and the brightest tagged field
@@ -368,8 +368,11 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     const double level = std::min(second, film_edge_at(at));
     const double at_iso = crossing(iso), at_level = crossing(level);
     // an air-fluid edge rises from the iso to the level well within its width; air, a fold
-    // and fluid behind it take longer
-    const bool layer = at_iso != none && at_level != none && (at_level - at_iso) * step_mm <= edge_mm;
+    // and fluid behind it take longer. A voxel farther than 0.9 edge widths (2.3 sigma of a
+    // Gaussian edge) before the level holds a few per cent of fluid at most and is left as it
+    // is: at the fluid line such a voxel is the wall's own partial volume with the air above.
+    const bool layer = at_iso != none && at_level != none && (at_level - at_iso) * step_mm <= edge_mm &&
+                       std::abs(at_level) * step_mm <= layer_reach_mm;
     if (layer) return true;
     const double half = 0.5 * (tissue + box_fluid);
     int half_at = -1;

@@ -11,7 +11,9 @@
 ///    is fluid; under stool likewise; the rest is the wall in air near tagged material;
 ///  - tagged voxels left: voxels brighter than `tagged_hu` after cleansing whose centre lies in
 ///    the true lumen (air, fluid, stool) at least one mean voxel spacing from the mucosa (the
-///    voxels that straddle the wall are partial volume of tissue and lumen);
+///    voxels that straddle the wall are partial volume of tissue and lumen), except in fluid
+///    whose true HU there (the phantom's smooth spread, `fluid_hu_at`) is itself no brighter
+///    than `tagged_hu`: such fluid is not tagged, and only noise lifts a voxel of it above;
 ///  - changed voxels and how far each lies from the true tagged material (the centres of fluid
 ///    and stool voxels, looked for within two voxels of a changed voxel and among those brighter
 ///    than tissue + 100 HU before cleansing: a tagged voxel missed only makes the distance larger).
@@ -129,7 +131,10 @@ CleansedVolumeError measure_cleansed_volume(const Phantom& phantom, const Volume
         const glm::dvec3 p = centre(k);
         if (phantom.lumen_function(p) < -mean_spacing) {
           const Material m = phantom.material(p);
-          if (m == Material::Air || tagged_material(m)) ++left;
+          // fluid that the phantom's spread left no brighter than the threshold is not tagged:
+          // only its noise can lift a voxel of it above
+          const bool untagged_fluid = m == Material::Fluid && phantom.fluid_hu_at(p) <= params.tagged_hu;
+          if ((m == Material::Air || tagged_material(m)) && !untagged_fluid) ++left;
         }
       }
       if (double(d2[k]) > near2) continue;
