@@ -17,7 +17,7 @@ endif()
 
 # The report generators of `endocast report` (demo/report/): a library beside the tool's core.
 add_library(endocast_reports STATIC report/report.cpp report/report_kernels.cpp report/report_cleansing.cpp
-            report/report_volume_cleansing.cpp)
+            report/report_volume_cleansing.cpp report/report_polyps.cpp)
 target_include_directories(endocast_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/report)
 target_link_libraries(endocast_reports PUBLIC endocast_tool_common ${ENDOCAST_CODECS} endocast_dev_flags Threads::Threads)
 if(ENDOCAST_HAVE_OPENMESH)
@@ -40,6 +40,7 @@ add_executable(endocast_cli
   cli/flythrough_command.cpp
   cli/coverage_command.cpp
   cli/cleanse_command.cpp
+  cli/polyps_command.cpp
   cli/report_command.cpp)
 set_target_properties(endocast_cli PROPERTIES OUTPUT_NAME endocast)
 if(ENDOCAST_HAVE_OPENMESH)

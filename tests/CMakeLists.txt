@@ -63,6 +63,7 @@ if(ENDOCAST_HAVE_GL)
 endif()
 
 endocast_test(test_coverage mesh/wall_coverage_test.cpp)
+endocast_test(test_polyps mesh/polyp_candidates_test.cpp)
 endocast_test(test_cleanse cleanse/cleansed_volume_test.cpp)
 
 if(ENDOCAST_HAVE_OPENMESH)

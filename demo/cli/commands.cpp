@@ -32,6 +32,7 @@ const std::vector<Command>& command_table() {
     t.push_back(flythrough_command());
     t.push_back(coverage_command());
     t.push_back(cleanse_command());
+    t.push_back(polyps_command());
     t.push_back(report_command());
     return t;
   }();

@@ -46,6 +46,7 @@ Command centreline_command();
 Command flythrough_command();
 Command coverage_command();
 Command cleanse_command();
+Command polyps_command();
 
 /// The input cleansed (cleanse_command.cpp), for `cleanse` and `slice --cleansed`: the lumen
 /// from the centreline (or --seed), the classifier's options and --band; the summary line.

@@ -31,21 +31,25 @@ WHAT:
   cleanse    the cleansed volume (`endocast cleanse`) against the ground truth on every preset,
              the whole colon included: its -500 HU surface under the fluid, tagged voxels
              left, how far the changes reach, time
+  polyps     the polyp candidates (`endocast polyps`) against the phantom's polyps on every
+             preset, the whole colon included: FROC (sensitivity per size class against false
+             positives per scan as the threshold moves), what the false positives lie on, the
+             size error, time
 
 Options:
   --out-dir DIR    where to write (default docs)
   --threads N      threads (default: all cores; the timings run on one)
-  --presets LIST   cleansing, cleanse: comma-separated presets (default: all, docs/phantom.md;
-                   cleanse: the whole-colon ones too)
+  --presets LIST   cleansing, cleanse, polyps: comma-separated presets (default: all,
+                   docs/phantom.md; cleanse and polyps: the whole-colon ones too)
   --quick          cleansing: fisheye only, every 4th pixel, no timing (for iterating)
 )";
 
 int run_report(const Arguments& args) {
-  if (args.positional().size() != 1) throw UsageError("say what to report: kernels, cleansing, cleanse or mesh");
+  if (args.positional().size() != 1) throw UsageError("say what to report: kernels, cleansing, cleanse, polyps or mesh");
   const std::string what = args.positional()[0];
   const std::filesystem::path out_dir = args.text("out-dir", "docs");
   if (what == "kernels") return report_kernels(out_dir, thread_count(args));
-  if (what == "cleansing" || what == "cleanse") {
+  if (what == "cleansing" || what == "cleanse" || what == "polyps") {
     std::vector<std::string> presets;
     const std::string list = args.text("presets", "");
     for (std::size_t a = 0; a < list.size();) {
@@ -55,7 +59,7 @@ int run_report(const Arguments& args) {
     }
     if (presets.empty()) {
       presets = phantom_preset_names();
-      if (what == "cleanse") presets.insert(presets.end(), whole_colon_preset_names().begin(), whole_colon_preset_names().end());
+      if (what != "cleansing") presets.insert(presets.end(), whole_colon_preset_names().begin(), whole_colon_preset_names().end());
     }
     for (const auto& p : presets) {
       try {
@@ -65,12 +69,13 @@ int run_report(const Arguments& args) {
       }
     }
     if (what == "cleanse") return report_volume_cleansing(out_dir, thread_count(args), presets);
+    if (what == "polyps") return report_polyps(out_dir, thread_count(args), presets);
     return report_cleansing(out_dir, thread_count(args), presets, args.has("quick"));
   }
 #if ENDOCAST_CLI_WITH_OPENMESH
   if (what == "mesh") return report_mesh(out_dir, thread_count(args));
 #endif
-  throw UsageError("unknown report '" + what + "' (kernels, cleansing, cleanse, mesh)");
+  throw UsageError("unknown report '" + what + "' (kernels, cleansing, cleanse, polyps, mesh)");
 }
 
 }  // namespace

@@ -35,6 +35,11 @@ detail::JsonWriter report_json(const std::string& command) {
 
 void write_text(const std::filesystem::path& path, const std::string& text) { detail::write_text_file(path, text); }
 
+std::string report_heading(const std::string& title, const std::string& command, unsigned threads) {
+  return "# " + title + "\n\nMade by `" + command + "` (Release build, the project's 2-core Debian 12 machine, " +
+         std::to_string(threads) + " threads). ";
+}
+
 std::string svg_plot(const std::string& title, const std::string& x_label, const std::string& y_label,
                      const std::vector<PlotSeries>& series) {
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;

@@ -16,9 +16,14 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
                      bool quick);
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads);
 int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets);
+int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets);
 
 /// A report's JSON, its top-level object open and its first key, "command", set to `command`.
 detail::JsonWriter report_json(const std::string& command);
+
+/// The top of a report's page: "# TITLE", then the line saying which command made it, on what
+/// and on how many threads, ending in a space for the page's own description.
+std::string report_heading(const std::string& title, const std::string& command, unsigned threads);
 
 /// Writes text through a temporary file and a rename.
 void write_text(const std::filesystem::path& path, const std::string& text);

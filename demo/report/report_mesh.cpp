@@ -39,8 +39,8 @@ int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
   j.key("phantoms");
   j.array_begin();
   std::string md =
-      "# Mesh export: measured on the phantom\n\nMade by `endocast report mesh` (Release build, the project's 2-core "
-      "Debian 12 machine, " + std::to_string(detail::resolve_threads(threads)) + " threads). The wall is extracted from the phantom's first "
+      report_heading("Mesh export: measured on the phantom", "endocast report mesh", detail::resolve_threads(threads)) +
+      "The wall is extracted from the phantom's first "
       "pose as the seed; every vertex's distance to the true mucosa is measured. Interface: faces whose three "
       "vertices lie within 0.5 mm of the fluid level and more than 1.5 mm from the mucosa, as a share of the area of "
       "the true air-fluid interface (the level plane inside the lumen, sampled every 0.5 mm). Peak memory: the "

@@ -52,8 +52,7 @@ int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threa
   j.key("presets");
   j.array_begin();
   std::string md =
-      "# The cleansed volume: measured on the phantom\n\nMade by `endocast report cleanse` (Release build, the project's "
-      "2-core Debian 12 machine, " + std::to_string(used) + " threads). Each preset's volume is cleansed as `endocast "
+      report_heading("The cleansed volume: measured on the phantom", "endocast report cleanse", used) + "Each preset's volume is cleansed as `endocast "
       "cleanse` does it (the lumen from the centreline found in the volume, the derived thresholds) and compared with "
       "the phantom's truth (phantom/cleansed_volume_error.hpp): the -500 HU surface of the cleansed volume, at its "
       "crossings between neighbouring voxels within 5 mm of true tagged material, against the true mucosa (|distance| "

@@ -60,6 +60,7 @@
 #include "render/simple_shading.hpp"
 #include "render/slice.hpp"
 // mesh: the wall as a surface
+#include "mesh/polyp_candidates.hpp"
 #include "mesh/surface_extraction.hpp"
 #include "mesh/view_mesh.hpp"
 #include "mesh/wall_coverage.hpp"

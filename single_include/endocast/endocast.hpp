@@ -11194,6 +11194,60 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 }  // namespace endocast
 // ---- end endocast/render/simple_shading.hpp ----
 // mesh: the wall as a surface
+// ---- begin endocast/mesh/polyp_candidates.hpp ----
+/// @file mesh/polyp_candidates.hpp
+/// @brief Polyp candidates on the cleansed colon wall: caps found by shape, grown into regions,
+/// measured and scored, one candidate per lesion.
+///
+/// Method (world mm throughout), on the wall mesh of `extract_wall` (the wall in air and the
+/// reconstructed wall under tagged material, k1 >= k2 in 1/mm, positive where the wall bulges
+/// into the lumen):
+///  1. the principal curvatures are averaged over each vertex's ring `smoothing_rings` times
+///     (the B-spline curvature of a noisy wall varies from vertex to vertex; a polyp's cap
+///     spans many vertices); then Koenderink's shape index SI and the curvedness CV per vertex;
+///  2. seeds: vertices of a cap, SI >= `seed_shape_index`, with a curvedness of a lesion
+///     between `min_diameter_mm` and `max_diameter_mm` (CV from 1 / max, half a sphere's of
+///     that diameter for flat lesions, to 4 / min, twice a sphere's: a small lesion's blurred
+///     cap bends more sharply than its mean);
+///  3. regions: each seed grows over the mesh through vertices that bulge (SI >=
+///     `grow_shape_index`, above a fold's ridge), no farther than half of `max_diameter_mm`
+///     from the seed it grew from; seeds reached by one region are one candidate. Each region
+///     then grows on down the lesion's flanks to where the wall turns concave around it (SI >=
+///     `rim_shape_index`), no farther from the cap's centre than 1.5 times the cap's reach
+///     and a millimetre (a lesion on a fold does not run on along the fold's crest);
+///  4. measured: the centre (the area-weighted mean of the region), the largest diameter (the
+///     largest distance between two of its vertices seen along its mean normal), the height (of
+///     the region's vertices above the plane through its boundary, along its mean normal), the
+///     area, the mean shape index and curvedness, the HU inside (the volume sampled
+///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
+///     tissue), whether it lies under fluid (most of its vertices on the reconstructed wall)
+///     or at the fluid line (some on either), and the arc length of the nearest centreline point;
+///  5. scored in [0, 1]: the product of how cap-like (mean SI from `grow_shape_index` to 0.8),
+///     how large (diameter against `min_diameter_mm`, saturating at twice it), how raised
+///     (height against a quarter of the diameter) and how round (the region's second extent
+///     against its first: folds are long ridges) it is; zero where the inside is brighter than
+///     `tagged_interior_hu` (tagged stool) or darker than `hollow_interior_hu` (the rectal
+///     catheter, a thin wall with gas behind). Sorted by score; `threshold` leaves out the rest
+///     unless `all`.
+///  6. merged: a region whose footprint (its centre within half the sum of the two diameters)
+///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
+///     under fluid are separate sheets, so a lesion on the fluid line is found on both.
+/// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
+/// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
+/// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
+/// Error: measured on the phantom presets by `endocast report polyps`.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
 // ---- begin endocast/mesh/surface_extraction.hpp ----
 /// @file surface_extraction.hpp
 /// @brief The colon wall as the cleansing sees it, as a triangle mesh: the air-tissue wall and
@@ -11752,6 +11806,376 @@ WallMesh extract_wall(const V& volume, const ExtractionParams& params) {
 
 }  // namespace endocast
 // ---- end endocast/mesh/surface_extraction.hpp ----
+
+namespace endocast {
+
+/// Knobs of `find_polyp_candidates` (lengths mm, HU).
+struct PolypCandidateParams {
+  double min_diameter_mm = 3.0;    ///< smallest lesion looked for
+  double max_diameter_mm = 30.0;   ///< largest
+  double seed_shape_index = 0.7;   ///< a cap (on a tube's wall, whose own concavity lowers a dome's index)
+  double grow_shape_index = 0.55;  ///< the cap: what still bulges (a dome's flank; a fold's ridge is 0.5)
+  double rim_shape_index = 0.0;    ///< the lesion's extent: down to where the wall turns concave
+  int smoothing_rings = 2;
+  double interior_depth_mm = 1.5;
+  double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
+  double hollow_interior_hu = -250.0; ///< darker inside: hollow (the rectal catheter, gas behind a thin wall)
+  double threshold = 0.3;          ///< default score threshold
+  bool all = false;                ///< keep every candidate, whatever its score
+};
+
+/// One candidate (world LPS mm).
+struct PolypCandidate {
+  glm::dvec3 centre_mm{0.0};
+  glm::dvec3 normal{0.0};          ///< unit, mean normal of the region, into the lumen
+  double diameter_mm = 0;          ///< largest diameter, seen along `normal`
+  std::array<glm::dvec3, 2> diameter_ends_mm{};  ///< the two vertices it spans
+  double width_mm = 0;             ///< its extent across that diameter
+  double height_mm = 0;
+  double area_mm2 = 0;
+  double shape_index = 0;          ///< mean over the region
+  double curvedness = 0;           ///< mean over the region, 1/mm
+  double interior_hu = 0;          ///< median HU `interior_depth_mm` inside
+  double score = 0;
+  bool under_fluid = false;        ///< most of it on the reconstructed wall
+  bool at_fluid_line = false;      ///< on both walls
+  double arc_mm = std::numeric_limits<double>::quiet_NaN();  ///< of the nearest centreline point (first segment's frame: its own start)
+  int segment = -1;                ///< centreline segment of that point
+  std::size_t vertices = 0;
+};
+
+namespace detail {
+
+// vertex -> neighbours (compressed rows) from the triangles
+struct MeshRings {
+  std::vector<std::uint32_t> start, next;
+  explicit MeshRings(const WallMesh& m) {
+    const std::size_t n = m.positions.size();
+    std::vector<std::uint32_t> count(n + 1, 0);
+    for (const auto& t : m.triangles)
+      for (int c = 0; c < 3; ++c) count[t[c]] += 2;
+    start.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
+    next.assign(start[n], 0);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (const auto& t : m.triangles)
+      for (int c = 0; c < 3; ++c) {
+        next[fill[t[c]]++] = t[(c + 1) % 3];
+        next[fill[t[c]]++] = t[(c + 2) % 3];
+      }
+    // each edge is listed from both of its triangles: keep one
+    for (std::size_t i = 0; i < n; ++i) {
+      auto b = next.begin() + start[i], e = next.begin() + start[i + 1];
+      std::sort(b, e);
+      const auto u = std::unique(b, e);
+      std::fill(u, e, std::numeric_limits<std::uint32_t>::max());
+    }
+  }
+  template <class F>
+  void each(std::uint32_t v, F&& f) const {
+    for (std::uint32_t k = start[v]; k < start[v + 1]; ++k)
+      if (next[k] != std::numeric_limits<std::uint32_t>::max()) f(next[k]);
+  }
+};
+
+inline double median_of(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace detail
+
+/// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
+/// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
+/// Throws `Error` ("polyp candidates: ...") for parameters out of range.
+template <class V>
+std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V& volume, const Centreline& line,
+                                                  const PolypCandidateParams& params = {}) {
+  const auto vol = const_view(volume);
+  using T = typename decltype(vol)::value_type;
+  if (!(params.min_diameter_mm > 0 && params.max_diameter_mm > params.min_diameter_mm && params.max_diameter_mm <= 200))
+    throw Error("polyp candidates", "the diameters must satisfy 0 < min < max <= 200 mm");
+  if (!(params.seed_shape_index <= 1 && params.grow_shape_index < params.seed_shape_index && params.grow_shape_index >= -1))
+    throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
+  if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
+  if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
+  const std::size_t n = mesh.positions.size();
+  std::vector<PolypCandidate> out;
+  if (n == 0 || mesh.k1.size() != n || mesh.k2.size() != n) return out;
+  const detail::MeshRings rings(mesh);
+
+  // 1. curvatures averaged over rings, then shape index and curvedness
+  std::vector<float> k1(mesh.k1), k2(mesh.k2);
+  for (int r = 0; r < params.smoothing_rings; ++r) {
+    std::vector<float> a(n), b(n);
+    for (std::uint32_t v = 0; v < n; ++v) {
+      double s1 = 0, s2 = 0;
+      int c = 0;
+      auto add = [&](std::uint32_t u) {
+        if (std::isfinite(k1[u]) && std::isfinite(k2[u])) s1 += k1[u], s2 += k2[u], ++c;
+      };
+      add(v);
+      rings.each(v, add);
+      a[v] = c ? float(s1 / c) : std::numeric_limits<float>::quiet_NaN();
+      b[v] = c ? float(s2 / c) : std::numeric_limits<float>::quiet_NaN();
+    }
+    k1.swap(a), k2.swap(b);
+  }
+  std::vector<float> si(n), cv(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    Curvature<float> c;
+    c.k1 = std::max(k1[v], k2[v]), c.k2 = std::min(k1[v], k2[v]);
+    const bool finite = std::isfinite(c.k1) && std::isfinite(c.k2);
+    si[v] = finite ? c.shape_index() : std::numeric_limits<float>::quiet_NaN();
+    cv[v] = finite ? c.curvedness() : std::numeric_limits<float>::quiet_NaN();
+  }
+
+  // 2. seeds, strongest cap first; 3. regions grown from them
+  const double cv_lo = 1.0 / params.max_diameter_mm, cv_hi = 4.0 / params.min_diameter_mm;
+  std::vector<std::uint32_t> seeds;
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (si[v] >= params.seed_shape_index && cv[v] >= cv_lo && cv[v] <= cv_hi) seeds.push_back(v);
+  std::sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) { return cv[a] > cv[b] || (cv[a] == cv[b] && a < b); });
+  std::vector<std::int32_t> region(n, -1);
+  const double reach2 = 0.25 * params.max_diameter_mm * params.max_diameter_mm;
+  std::vector<std::vector<std::uint32_t>> members;
+  for (std::uint32_t s : seeds) {
+    if (region[s] >= 0) continue;
+    const auto id = std::int32_t(members.size());
+    members.emplace_back();
+    std::vector<std::uint32_t> stack{s};
+    region[s] = id;
+    const glm::vec3 origin = mesh.positions[s];
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      members.back().push_back(v);
+      rings.each(v, [&](std::uint32_t u) {
+        if (region[u] >= 0 || !(si[u] >= params.grow_shape_index)) return;
+        const glm::vec3 d = mesh.positions[u] - origin;
+        if (double(glm::dot(d, d)) > reach2) return;
+        region[u] = id;
+        stack.push_back(u);
+      });
+    }
+  }
+
+  // the lesion's extent: each region grown on through what is not concave (SI >= `rim_shape_index`),
+  // down its flanks to the base, where the wall turns concave around it
+  std::vector<std::vector<std::uint32_t>> extent(members.size());
+  std::vector<std::int32_t> core_of;  // the cap region of each vertex (-1: none)
+  {
+    std::vector<std::int32_t> owner(region);
+    std::queue<std::uint32_t> front;
+    // no farther from the cap's centre than half as far again as the cap reaches (and a
+    // millimetre), so that a lesion on a fold does not run on along the fold's crest
+    std::vector<glm::dvec3> origin(members.size());
+    std::vector<double> reach_of(members.size());
+    for (std::size_t id = 0; id < members.size(); ++id) {
+      glm::dvec3 sum(0.0);
+      for (std::uint32_t v : members[id]) front.push(v), extent[id].push_back(v), sum += glm::dvec3(mesh.positions[v]);
+      origin[id] = sum / double(members[id].size());
+      double r = 0;
+      for (std::uint32_t v : members[id]) r = std::max(r, glm::length(glm::dvec3(mesh.positions[v]) - origin[id]));
+      reach_of[id] = std::min(0.5 * params.max_diameter_mm, 1.5 * r + 1.0);
+    }
+    while (!front.empty()) {
+      const std::uint32_t v = front.front();
+      front.pop();
+      const std::int32_t id = owner[v];
+      rings.each(v, [&](std::uint32_t u) {
+        if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index)) return;
+        if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
+        owner[u] = id;
+        extent[std::size_t(id)].push_back(u);
+        front.push(u);
+      });
+    }
+    core_of.swap(region);
+    region.swap(owner);
+  }
+
+  // 4. measured, 5. scored
+  const TrilinearSampler<T, double> sample(vol);
+  const Geometry& g = vol.geometry();
+  const Rescale rescale = vol.rescale();
+  auto triangle_area = [&](const glm::uvec3& t) {
+    return 0.5 * double(glm::length(glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]])));
+  };
+  std::vector<double> vertex_area(n, 0.0);
+  for (const auto& t : mesh.triangles) {
+    const double a = triangle_area(t) / 3.0;
+    for (int c = 0; c < 3; ++c) vertex_area[t[c]] += a;
+  }
+  for (std::size_t id = 0; id < members.size(); ++id) {
+    const auto& m = extent[id];
+    PolypCandidate c;
+    c.vertices = m.size();
+    glm::dvec3 centre(0.0), normal(0.0);
+    double area = 0, core_area = 0, si_sum = 0, cv_sum = 0;
+    std::size_t fluid = 0;
+    std::vector<std::uint32_t> ring;
+    std::vector<double> inside;
+    for (std::uint32_t v : m) {
+      const double a = vertex_area[v];
+      area += a, centre += glm::dvec3(mesh.positions[v]) * a, normal += glm::dvec3(mesh.normals[v]) * a;
+      if (v < core_of.size() && core_of[v] == std::int32_t(id)) core_area += a, si_sum += a * double(si[v]), cv_sum += a * double(cv[v]);
+      if (v < mesh.reconstructed.size() && mesh.reconstructed[v]) ++fluid;
+      bool edge = false;
+      rings.each(v, [&](std::uint32_t u) { edge = edge || region[u] != std::int32_t(id); });
+      if (edge) ring.push_back(v);
+      const glm::dvec3 behind = glm::dvec3(mesh.positions[v]) - glm::dvec3(mesh.normals[v]) * params.interior_depth_mm;
+      const glm::dvec3 index = g.world_to_index(behind);
+      if (index.x >= 0 && index.y >= 0 && index.z >= 0 && index.x <= double(g.size.x - 1) && index.y <= double(g.size.y - 1) &&
+          index.z <= double(g.size.z - 1)) {
+        const double hu = rescale.to_hu(sample.value(index));
+        if (std::isfinite(hu)) inside.push_back(hu);
+      }
+    }
+    if (!(area > 0)) continue;
+    c.area_mm2 = area;
+    c.centre_mm = centre / area;
+    c.normal = glm::length(normal) > 0 ? glm::normalize(normal) : glm::dvec3(0.0);
+    c.shape_index = core_area > 0 ? si_sum / core_area : 0.0, c.curvedness = core_area > 0 ? cv_sum / core_area : 0.0;
+    c.under_fluid = 2 * fluid > m.size();
+    c.at_fluid_line = fluid > 0 && fluid < m.size();
+    c.interior_hu = detail::median_of(std::move(inside));
+    // the largest diameter: the farthest pair of the region seen along its normal (a sessile
+    // lesion's base, a pedunculated one's head); the width: its extent across that diameter
+    auto flat = [&](std::uint32_t v) {
+      const glm::dvec3 q = glm::dvec3(mesh.positions[v]) - c.centre_mm;
+      return q - c.normal * glm::dot(q, c.normal);
+    };
+    double best = -1;
+    glm::dvec3 along(0.0);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const glm::dvec3 a = flat(m[i]);
+      for (std::size_t j = i + 1; j < m.size(); ++j) {
+        const glm::dvec3 d = a - flat(m[j]);
+        const double l = glm::dot(d, d);
+        if (l > best) best = l, along = d, c.diameter_ends_mm = {glm::dvec3(mesh.positions[m[i]]), glm::dvec3(mesh.positions[m[j]])};
+      }
+    }
+    if (best < 0) c.diameter_ends_mm = {glm::dvec3(mesh.positions[m.front()]), glm::dvec3(mesh.positions[m.front()])};
+    c.diameter_mm = std::sqrt(std::max(0.0, best));
+    glm::dvec3 across = glm::cross(c.normal, along);
+    if (glm::length(across) > 0) across = glm::normalize(across);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::uint32_t v : m) {
+      const double w = glm::dot(flat(v), across);
+      lo = std::min(lo, w), hi = std::max(hi, w);
+    }
+    c.width_mm = hi > lo ? hi - lo : 0.0;
+    // the height: above the plane through the region's boundary ring, along its normal
+    const std::vector<std::uint32_t>& rim = ring.empty() ? m : ring;
+    glm::dvec3 base(0.0);
+    for (std::uint32_t v : rim) base += glm::dvec3(mesh.positions[v]);
+    base /= double(rim.size());
+    for (std::uint32_t v : m) c.height_mm = std::max(c.height_mm, glm::dot(glm::dvec3(mesh.positions[v]) - base, c.normal));
+    // the nearest centreline point
+    double near2 = std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < line.segments.size(); ++s) {
+      double arc = 0;
+      const auto& pts = line.segments[s].points_mm;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (i > 0) arc += glm::length(pts[i] - pts[i - 1]);
+        const glm::dvec3 d = pts[i] - c.centre_mm;
+        const double l = glm::dot(d, d);
+        if (l < near2) near2 = l, c.arc_mm = arc, c.segment = int(s);
+      }
+    }
+    // the score
+    auto ramp = [](double x, double lo_, double hi_) { return std::clamp((x - lo_) / (hi_ - lo_), 0.0, 1.0); };
+    const double cap = ramp(c.shape_index, params.grow_shape_index, 0.8);
+    const double size = ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
+    const double raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
+    const double round = c.diameter_mm > 0 ? std::min(1.0, 2.0 * c.width_mm / c.diameter_mm) : 0.0;
+    const bool solid = !std::isfinite(c.interior_hu) ||
+                       (c.interior_hu <= params.tagged_interior_hu && c.interior_hu >= params.hollow_interior_hu);
+    c.score = solid ? cap * size * raised * round : 0.0;
+    out.push_back(c);
+  }
+  std::sort(out.begin(), out.end(), [](const PolypCandidate& a, const PolypCandidate& b) {
+    return a.score > b.score || (a.score == b.score && a.area_mm2 > b.area_mm2);
+  });
+  // 6. one candidate per lesion: a region whose footprint overlaps a better one's is part of it
+  // (the wall in air and the wall under fluid are separate sheets, so a lesion on the fluid
+  // line is found as two regions, one on each)
+  std::vector<PolypCandidate> kept;
+  for (const PolypCandidate& c : out) {
+    PolypCandidate* home = nullptr;
+    for (PolypCandidate& k : kept)
+      if (glm::length(glm::dvec3(c.centre_mm - k.centre_mm)) < 0.5 * (c.diameter_mm + k.diameter_mm)) {
+        home = &k;
+        break;
+      }
+    if (!home) {
+      kept.push_back(c);
+      continue;
+    }
+    if (home->under_fluid != c.under_fluid || c.at_fluid_line) home->at_fluid_line = true;
+    home->vertices += c.vertices, home->area_mm2 += c.area_mm2;
+  }
+  kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && c.score < params.threshold; }),
+             kept.end());
+  return kept;
+}
+
+/// The candidates as JSON: {"frame": "LPS", "candidates": [{"centre_mm", "diameter_mm",
+/// "height_mm", "score", "under_fluid", "arc_mm", ...}]}, in the order given (world mm).
+inline std::string polyp_candidates_json(const std::vector<PolypCandidate>& candidates, double threshold) {
+  detail::JsonWriter j;
+  j.object_begin();
+  j.field("frame", std::string("LPS"));
+  j.field("threshold", threshold);
+  j.objects("candidates", candidates, [&](const PolypCandidate& c) {
+    j.field("centre_mm", c.centre_mm);
+    j.field("diameter_mm", c.diameter_mm);
+    j.field("height_mm", c.height_mm);
+    j.field("score", c.score);
+    j.field("under_fluid", c.under_fluid);
+    j.field("at_fluid_line", c.at_fluid_line);
+    j.field("arc_mm", c.arc_mm);
+    j.field("segment", c.segment);
+    j.field("normal", c.normal);
+    j.field("width_mm", c.width_mm);
+    j.field("area_mm2", c.area_mm2);
+    j.field("shape_index", c.shape_index);
+    j.field("curvedness_per_mm", c.curvedness);
+    j.field("interior_hu", c.interior_hu);
+    j.key("diameter_ends_mm");
+    j.array_begin();
+    j.vector(c.diameter_ends_mm[0]);
+    j.vector(c.diameter_ends_mm[1]);
+    j.array_end();
+  });
+  j.object_end();
+  return j.str();
+}
+
+/// The candidates as VTK PolyData: each one's largest diameter as a line between its two ends,
+/// with its score, diameter, height and under_fluid (0/1) per point (world mm).
+inline std::string polyp_candidates_vtp(const std::vector<PolypCandidate>& candidates,
+                                        detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
+  std::vector<glm::dvec3> points;
+  std::vector<std::vector<std::uint32_t>> lines;
+  detail::VtpArray score{"score", "Float64", 1, {}}, diameter{"diameter_mm", "Float64", 1, {}},
+      height{"height_mm", "Float64", 1, {}}, fluid{"under_fluid", "Int32", 1, {}};
+  for (const PolypCandidate& c : candidates) {
+    lines.push_back({std::uint32_t(points.size()), std::uint32_t(points.size() + 1)});
+    for (const glm::dvec3& e : c.diameter_ends_mm) {
+      points.push_back(e);
+      score.values.push_back(c.score), diameter.values.push_back(c.diameter_mm), height.values.push_back(c.height_mm);
+      fluid.values.push_back(c.under_fluid ? 1.0 : 0.0);
+    }
+  }
+  return detail::vtp_document(points, lines, true, {score, diameter, height, fluid}, encoding);
+}
+
+}  // namespace endocast
+// ---- end endocast/mesh/polyp_candidates.hpp ----
 // ---- begin endocast/mesh/view_mesh.hpp ----
 /// @file view_mesh.hpp
 /// @brief The surface seen from one pose as a mesh: the G-buffer positions as a grid, two

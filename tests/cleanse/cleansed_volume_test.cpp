@@ -7,11 +7,14 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <endocast/analysis/distance_transform.hpp>
 #include <endocast/cleanse/cleansed_volume.hpp>
 #include <endocast/phantom/cleansed_volume_error.hpp>
+
+#include "../blurred_volume.hpp"
 
 using namespace endocast;
 
@@ -160,29 +163,7 @@ Volume<float> fluid_line_volume() {
   Geometry g;
   g.size = {48, 48, 16};
   g.spacing = {1.0, 1.0, 1.0};
-  std::vector<double> a(g.size.x * g.size.y * g.size.z);
-  for (std::uint64_t z = 0, k = 0; z < g.size.z; ++z)
-    for (std::uint64_t y = 0; y < g.size.y; ++y)
-      for (std::uint64_t x = 0; x < g.size.x; ++x, ++k) a[k] = x < 20 ? 40.0 : y >= 30 ? 800.0 : -1000.0;
-  std::vector<double> w;
-  for (int d = -4; d <= 4; ++d) w.push_back(std::exp(-0.5 * d * d));
-  double sum = 0;
-  for (double x : w) sum += x;
-  const std::int64_t n[3] = {std::int64_t(g.size.x), std::int64_t(g.size.y), std::int64_t(g.size.z)};
-  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
-  for (int axis = 0; axis < 3; ++axis) {
-    std::vector<double> b(a.size());
-    for (std::int64_t k = 0; k < std::int64_t(a.size()); ++k) {
-      const std::int64_t c = (k / stride[axis]) % n[axis];
-      double s = 0;
-      for (int d = -4; d <= 4; ++d) s += w[std::size_t(d + 4)] * a[std::size_t(k + (std::clamp<std::int64_t>(c + d, 0, n[axis] - 1) - c) * stride[axis])];
-      b[std::size_t(k)] = s / sum;
-    }
-    a.swap(b);
-  }
-  Volume<float> v(g);
-  for (std::size_t k = 0; k < a.size(); ++k) v.data()[k] = float(a[k]);
-  return v;
+  return test::blurred_volume(g, [](glm::dvec3 p) { return p.x < 20 ? 40.0 : p.y >= 30 ? 800.0 : -1000.0; }, 1.0, 4);
 }
 }  // namespace
 

@@ -13,7 +13,7 @@ without `$ ` prompts, and inline `endocast ...` spans) are sorted into three kin
   command or an option in prose, are not run: every --option they name must be one the
   command's --help lists;
 - build lines (cmake, tools/install-deps) are left to CI and the packaging tests, and the few
-  measurements that take minutes (report cleansing, report cleanse, report mesh) to their own runs; each of
+  measurements that take minutes (report cleansing, report cleanse, report polyps, report mesh) to their own runs; each of
   these is printed as skipped, with the reason.
 
 The viewer has no window here: a viewer line without --screenshot gets --headless --no-settings
@@ -36,6 +36,7 @@ LONG = {
     ("report", "cleansing"): "about 8 minutes of measurement (docs/cleansing.md's figures)",
     ("report", "mesh"): "minutes of measurement (docs/mesh.md's figures)",
     ("report", "cleanse"): "minutes of measurement (docs/volume-cleansing-report.md's figures)",
+    ("report", "polyps"): "a minute of measurement (docs/polyp-report.md's figures)",
 }
 PROGRAMS = {"endocast", "build/release/demo/endocast", "endocast-viewer", "build/release/demo/endocast-viewer"}
 PLACEHOLDER = re.compile(r"\.\.\.|[|\[\]{}]|\b(?:FILE|FOLDER|OUT|DIR|NAME|COMMAND|WHAT|LIST|PATH|UID|[A-Z])\b|\bWxH\b|\bX,Y,Z\b")

@@ -1,0 +1,316 @@
+// endocast report polyps: the polyp candidates (mesh/polyp_candidates.hpp) against the
+// phantom's polyps on every preset: sensitivity per size class against false positives per
+// scan as the score threshold moves (FROC), the size error, what the false positives lie on,
+// and the time.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <endocast/analysis/centreline.hpp>
+#include <endocast/detail/json_writer.hpp>
+#include <endocast/detail/parallel.hpp>
+#include <endocast/mesh/polyp_candidates.hpp>
+#include <endocast/mesh/surface_extraction.hpp>
+#include <endocast/phantom/phantom.hpp>
+
+#include "report.hpp"
+
+namespace endocast::cli {
+
+namespace {
+
+// the size classes of the goals (issue 25)
+struct SizeClass {
+  const char* name;
+  double lo, hi;
+};
+constexpr SizeClass size_classes[] = {{">= 10 mm", 10.0, 1e9}, {"6-9 mm", 6.0, 10.0}, {"3-5 mm", 0.0, 6.0}};
+int size_class(double d) {
+  for (int k = 0; k < 3; ++k)
+    if (d >= size_classes[k].lo && d < size_classes[k].hi) return k;
+  return 2;
+}
+
+// A candidate marks a polyp when its centre lies within half the polyp's diameter and 2 mm of
+// the polyp's centre.
+bool marks(const PolypCandidate& c, const Polyp& p) { return glm::length(c.centre_mm - p.centre) <= 0.5 * p.diameter + 2.0; }
+
+double distance_to_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 ab = b - a;
+  const double t = glm::dot(ab, ab) > 0 ? std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0) : 0.0;
+  return glm::length(p - (a + t * ab));
+}
+
+// what a false positive lies on: "stool", "catheter", "valve" (where the phantom has them) or "wall"
+std::string lies_on(const Phantom& ph, const PolypCandidate& c) {
+  for (const Stool& s : ph.stools())
+    if (glm::length(c.centre_mm - s.centre) <= s.radius + 3.0) return "stool";
+  if (ph.whole_colon()) {
+    const auto& cat = ph.anatomy().catheter;
+    if (glm::length(c.centre_mm - cat.balloon_centre) <= cat.balloon_radius + 5.0 ||
+        distance_to_segment(c.centre_mm, cat.shaft_begin, cat.shaft_end) <= cat.shaft_radius + 5.0)
+      return "catheter";
+    const auto& valve = ph.anatomy().valve;
+    for (const Polyp& lip : valve.lips)
+      if (glm::length(c.centre_mm - lip.centre) <= 0.5 * lip.diameter + 5.0) return "valve";
+  }
+  return "wall";
+}
+
+struct Scan {
+  std::string preset;
+  std::vector<Polyp> polyps;
+  std::vector<PolypCandidate> candidates;  // every one (`all`), sorted by score
+  std::vector<std::string> on;             // per candidate: "" when it marks a polyp, else what it lies on
+  double seconds = 0;
+  glm::u64vec3 size{0};
+};
+
+// the FROC: per threshold, sensitivity per class (a polyp counts when a candidate at or above
+// the threshold marks it) and false positives per scan
+struct FrocPoint {
+  double threshold, fp_per_scan;
+  double sensitivity[3];
+  int found[3], total[3];
+};
+FrocPoint froc_at(const std::vector<Scan>& scans, double threshold) {
+  FrocPoint f{threshold, 0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  int fp = 0;
+  for (const Scan& s : scans) {
+    for (const Polyp& p : s.polyps) {
+      const int k = size_class(p.diameter);
+      ++f.total[k];
+      for (const PolypCandidate& c : s.candidates)
+        if (c.score >= threshold && marks(c, p)) {
+          ++f.found[k];
+          break;
+        }
+    }
+    for (std::size_t c = 0; c < s.candidates.size(); ++c) fp += s.candidates[c].score >= threshold && !s.on[c].empty();
+  }
+  for (int k = 0; k < 3; ++k) f.sensitivity[k] = f.total[k] ? double(f.found[k]) / f.total[k] : std::nan("");
+  f.fp_per_scan = scans.empty() ? 0.0 : double(fp) / double(scans.size());
+  return f;
+}
+
+// sensitivity (0..1) against false positives per scan, one polyline per size class, the default
+// threshold marked
+std::string froc_svg(const std::vector<FrocPoint>& curve, double default_threshold) {
+  const double W = 760, H = 480, L = 70, R = 30, T = 40, B = 56;
+  double xmax = 1;
+  for (const FrocPoint& p : curve) xmax = std::max(xmax, p.fp_per_scan);
+  xmax = std::ceil(xmax);
+  auto sx = [&](double x) { return L + x / xmax * (W - L - R); };
+  auto sy = [&](double y) { return H - B - y * (H - T - B); };
+  char buf[600];
+  std::string svg;
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%g\" height=\"%g\" font-family=\"sans-serif\" font-size=\"11\">\n"
+                "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n<text x=\"%g\" y=\"22\" font-size=\"15\">Polyp candidates "
+                "on the phantom presets: FROC as the score threshold moves</text>\n",
+                W, H, L);
+  svg += buf;
+  const int xticks = int(xmax) <= 10 ? int(xmax) : 10;
+  for (int i = 0; i <= xticks; ++i) {
+    const double x = xmax * i / xticks;
+    std::snprintf(buf, sizeof buf,
+                  "<line x1=\"%.1f\" y1=\"%g\" x2=\"%.1f\" y2=\"%g\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%g\" text-anchor=\"middle\">%g</text>\n",
+                  sx(x), T, sx(x), H - B, sx(x), H - B + 16, x);
+    svg += buf;
+  }
+  for (int i = 0; i <= 10; ++i) {
+    const double y = i / 10.0;
+    std::snprintf(buf, sizeof buf,
+                  "<line x1=\"%g\" y1=\"%.1f\" x2=\"%g\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%g\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n",
+                  L, sy(y), W - R, sy(y), L - 6, sy(y) + 4, y);
+    svg += buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">false positives per scan</text>\n<text x=\"18\" y=\"%g\" "
+                "transform=\"rotate(-90 18 %g)\" text-anchor=\"middle\">sensitivity (per polyp)</text>\n",
+                L + (W - L - R) / 2, H - 16, T + (H - T - B) / 2, T + (H - T - B) / 2);
+  svg += buf;
+  const char* colours[] = {"#c0392b", "#2471a3", "#229954"};
+  for (int k = 0; k < 3; ++k) {
+    std::string pts;
+    for (const FrocPoint& p : curve) {
+      if (std::isnan(p.sensitivity[k])) continue;
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f ", sx(p.fp_per_scan), sy(p.sensitivity[k]));
+      pts += buf;
+    }
+    std::snprintf(buf, sizeof buf, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" points=\"%s\"/>\n", colours[k], pts.c_str());
+    svg += buf;
+    for (const FrocPoint& p : curve)
+      if (std::abs(p.threshold - default_threshold) < 1e-9 && !std::isnan(p.sensitivity[k])) {
+        std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"5\" fill=\"%s\"/>\n", sx(p.fp_per_scan), sy(p.sensitivity[k]),
+                      colours[k]);
+        svg += buf;
+      }
+    std::snprintf(buf, sizeof buf,
+                  "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"%s\" stroke-width=\"2\"/><text x=\"%g\" y=\"%g\">%s</text>\n",
+                  W - R - 190, H - B - 70 + 16.0 * k, W - R - 165, H - B - 70 + 16.0 * k, colours[k], W - R - 158,
+                  H - B - 66 + 16.0 * k, size_classes[k].name);
+    svg += buf;
+  }
+  std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\">dots: the default threshold (%g)</text>\n</svg>\n", W - R - 190,
+                H - B - 70 + 48.0, default_threshold);
+  svg += buf;
+  return svg;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets) {
+  std::filesystem::create_directories(out_dir / "images");
+  const PolypCandidateParams defaults;
+  std::vector<Scan> scans;
+  for (const std::string& name : presets) {
+    const Phantom ph(phantom_preset(name));
+    const Volume<std::uint16_t> ct = ph.generate(threads);
+    const auto t0 = std::chrono::steady_clock::now();
+    CentrelineParams cp;
+    cp.threads = threads;
+    const Centreline line = find_centreline(ct, cp);
+    ExtractionParams x;
+    x.gravity = ph.gravity();
+    x.threads = threads;
+    x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+    for (const CentrelineSegment& s : line.segments) x.extra_seeds.insert(x.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    const WallMesh mesh = extract_wall(ct, x);
+    PolypCandidateParams q;
+    q.all = true;
+    Scan scan;
+    scan.preset = name;
+    scan.candidates = find_polyp_candidates(mesh, ct, line, q);
+    scan.seconds = seconds_since(t0);
+    scan.polyps = ph.polyps();
+    scan.size = ct.size();
+    for (const PolypCandidate& c : scan.candidates) {
+      bool tp = false;
+      for (const Polyp& p : scan.polyps) tp = tp || marks(c, p);
+      scan.on.push_back(tp ? "" : lies_on(ph, c));
+    }
+    std::printf("%s: %zu candidates in %.1f s\n", name.c_str(), scan.candidates.size(), scan.seconds);
+    std::fflush(stdout);
+    scans.push_back(std::move(scan));
+  }
+  std::vector<FrocPoint> curve;
+  for (int i = 0; i <= 20; ++i) curve.push_back(froc_at(scans, i / 20.0));
+
+  detail::JsonWriter j = report_json("endocast report polyps");
+  j.field("threads", double(detail::resolve_threads(threads)));
+  j.field("default_threshold", defaults.threshold);
+  std::string md =
+      report_heading("Polyp candidates: measured on the phantom", "endocast report polyps", detail::resolve_threads(threads)) +
+      "On each preset the wall is "
+      "extracted from the centreline found in the volume (as `endocast polyps` does), the candidates found "
+      "(mesh/polyp_candidates.hpp) and compared with the phantom's polyps: a candidate marks a polyp when its centre lies "
+      "within half the polyp's diameter and 2 mm of the polyp's centre; any other candidate is a false positive, named by what "
+      "it lies on (tagged stool, the rectal catheter, the ileocaecal valve, or the wall: folds and plain wall). Time: the "
+      "centreline, the wall and the candidates, without the phantom's generation.\n\n";
+  md += "![FROC](images/polyps-froc.svg)\n\n## At the default threshold (" + detail::format_g(defaults.threshold) + ")\n\n";
+  md += "| preset | size | polyps found >= 10 / 6-9 / 3-5 mm | false positives (on what) | largest diameter error, polyps >= 6 mm "
+        "(mean / worst, mm) | time (s) |\n| --- | --- | --- | --- | --- | --- |\n";
+  j.key("presets");
+  j.array_begin();
+  double worst_size = 0;
+  int fp_total = 0, fp_max = 0, fp_on_devices = 0;
+  for (const Scan& s : scans) {
+    int found[3] = {0, 0, 0}, total[3] = {0, 0, 0};
+    double err_sum = 0, err_worst = 0;
+    int err_n = 0;
+    j.object_begin();
+    j.field("preset", s.preset);
+    j.field("seconds", s.seconds);
+    j.objects("polyps", s.polyps, [&](const Polyp& p) {
+      const int k = size_class(p.diameter);
+      ++total[k];
+      const PolypCandidate* best = nullptr;
+      for (const PolypCandidate& c : s.candidates)
+        if (c.score >= defaults.threshold && marks(c, p)) {
+          best = &c;
+          break;
+        }
+      j.field("diameter_mm", p.diameter);
+      j.field("kind", std::string(polyp_kind_name(p.kind)));
+      j.field("location", std::string(polyp_location_name(p.location)));
+      j.field("site", std::string(polyp_site_name(p.site)));
+      j.field("found", best != nullptr);
+      if (!best) return;
+      ++found[k];
+      j.field("score", best->score);
+      j.field("measured_diameter_mm", best->diameter_mm);
+      if (p.diameter >= 6.0) {
+        const double e = best->diameter_mm - p.diameter;
+        err_sum += std::abs(e), ++err_n, err_worst = std::abs(e) > std::abs(err_worst) ? e : err_worst;
+      }
+    });
+    std::string on;
+    int fp = 0;
+    for (std::size_t c = 0; c < s.candidates.size(); ++c)
+      if (s.candidates[c].score >= defaults.threshold && !s.on[c].empty()) {
+        ++fp;
+        on += (on.empty() ? "" : ", ") + s.on[c];
+        fp_on_devices += s.on[c] != "wall";
+      }
+    fp_total += fp, fp_max = std::max(fp_max, fp);
+    worst_size = std::max(worst_size, std::abs(err_worst));
+    j.field("false_positives", double(fp));
+    j.field("size_error_mean_mm", err_n ? err_sum / err_n : std::nan(""));
+    j.field("size_error_worst_mm", err_worst);
+    j.object_end();
+    char row[600];
+    std::snprintf(row, sizeof row, "| %s | %llu x %llu x %llu | %d/%d, %d/%d, %d/%d | %d%s%s%s | %.2f / %+.2f | %.1f |\n", s.preset.c_str(),
+                  static_cast<unsigned long long>(s.size.x), static_cast<unsigned long long>(s.size.y),
+                  static_cast<unsigned long long>(s.size.z), found[0], total[0], found[1], total[1], found[2], total[2], fp,
+                  fp ? " (" : "", on.c_str(), fp ? ")" : "", err_n ? err_sum / err_n : 0.0, err_worst, s.seconds);
+    md += row;
+  }
+  j.array_end();
+  j.objects("froc", curve, [&](const FrocPoint& p) {
+    j.field("threshold", p.threshold);
+    j.field("false_positives_per_scan", p.fp_per_scan);
+    j.key("sensitivity");
+    j.array_begin();
+    for (double v : p.sensitivity) j.number(v);
+    j.array_end();
+  });
+  j.object_end();
+  md += "\n## The FROC\n\n| threshold | false positives per scan | sensitivity >= 10 mm | 6-9 mm | 3-5 mm |\n| --- | --- | --- | --- | --- |\n";
+  for (const FrocPoint& p : curve) {
+    char row[300];
+    std::snprintf(row, sizeof row, "| %.2f | %.2f | %d/%d | %d/%d | %d/%d |\n", p.threshold, p.fp_per_scan, p.found[0], p.total[0], p.found[1],
+                  p.total[1], p.found[2], p.total[2]);
+    md += row;
+  }
+  const FrocPoint at = froc_at(scans, defaults.threshold);
+  char summary[600];
+  std::snprintf(summary, sizeof summary,
+                "\nAt the default threshold over the %zu scans: %d/%d polyps >= 6 mm and %d/%d of 3-5 mm found; %d false positives "
+                "(at most %d in a scan, %d on stool, the catheter or the valve); the largest diameter of polyps >= 6 mm within "
+                "%.2f mm of the truth.\n\nGoals (issue 25): every polyp >= 6 mm found, >= 90 %% of those of 3-5 mm; <= 2 false "
+                "positives per scan, none on tagged stool, the catheter or the valve; diameters within 1 mm for polyps >= 6 mm; "
+                "under 20 s for a 512 x 512 x 480 scan on 2 threads.\n",
+                scans.size(), at.found[0] + at.found[1], at.total[0] + at.total[1], at.found[2], at.total[2], fp_total, fp_max,
+                fp_on_devices, worst_size);
+  md += summary;
+  write_text(out_dir / "images" / "polyps-froc.svg", froc_svg(curve, defaults.threshold));
+  write_text(out_dir / "polyp-report.json", j.str() + "\n");
+  write_text(out_dir / "polyp-report.md", md);
+  std::printf("%s", summary);
+  std::printf("wrote %s, %s and %s\n", (out_dir / "polyp-report.md").string().c_str(), (out_dir / "polyp-report.json").string().c_str(),
+              (out_dir / "images" / "polyps-froc.svg").string().c_str());
+  return 0;
+}
+
+}  // namespace endocast::cli
