@@ -60,7 +60,9 @@ Settings startup_settings(const Options& o, std::vector<std::string>& warnings) 
 
 void write_outputs(Scene& scene, const Options& o) {
   FrameRenderer& f = *scene.frames;
-  write_png(o.screenshot, o.width, o.height, 3, f.read_colour().data());
+  std::vector<std::uint8_t> colour = f.read_colour();
+  if (o.polyps) draw_polyp_marks(colour, o.width, o.height, scene.polyp_marks(scene.current_camera(), o.width, o.height));
+  write_png(o.screenshot, o.width, o.height, 3, colour.data());
   if (!o.buffers_dir.empty()) {
     std::filesystem::create_directories(o.buffers_dir);
     const RenderBuffers b = f.read_gbuffers();
@@ -144,6 +146,25 @@ int main(int argc, char** argv) {
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
       scene.mark_seen(scene.current_camera());
       std::printf("coverage: there in %d frames\n", frames);
+    }
+    if (o.polyps) {
+      std::string why;
+      if (!o.findings.empty()) scene.set_findings_path(o.findings);
+      if (!scene.find_polyps(why)) throw Error(scene.name(), "cannot find polyp candidates: " + why);
+      print_polyp_candidates(scene);
+      for (const auto& [n, accepted] : o.verdicts) {
+        scene.record_verdict(std::size_t(n - 1), accepted);
+        std::printf("polyps: candidate %d %s; wrote %s\n", n, accepted ? "accepted" : "rejected", scene.findings_path().string().c_str());
+      }
+      if (o.visit_polyp > 0) {
+        if (!scene.visit_polyp(std::size_t(o.visit_polyp - 1), true))
+          throw Error(scene.name(), "there is no polyp candidate " + std::to_string(o.visit_polyp) + " (" +
+                                        std::to_string(scene.polyp_candidates().size()) + " found)");
+        int frames = 0;
+        while (scene.advance_visit(1.0 / 30)) ++frames;
+        scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, true);
+        std::printf("polyps: at candidate %d in %d frames\n", o.visit_polyp, frames);
+      }
     }
     if (const SeenWall* seen = scene.seen_wall()) {
       scene.frames->render(scene.current_camera(), scene.settings, o.width, o.height, false);  // the tint as marked now

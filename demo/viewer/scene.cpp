@@ -9,6 +9,9 @@
 
 #include <endocast/analysis/centreline.hpp>
 #include <endocast/error.hpp>
+#include <endocast/io/detail/file_io.hpp>
+#include <endocast/mesh/surface_extraction.hpp>
+#include <variant>
 
 namespace endocast::viewer {
 
@@ -118,16 +121,23 @@ bool Scene::move(const glm::dvec3& delta) {
   return camera.move(delta, settings.clearance_mm, [this](const glm::dvec3& p) { return is_wall(p); });
 }
 
+RenderParams Scene::resolved_params() const {
+  RenderParams q = rays->resolve(settings.render_params());
+  q.gravity = glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
+  return q;
+}
+
+bool Scene::wall_from_centreline(std::string& why) const {
+  if (has_centreline()) return true;
+  why = "no centreline to grow the wall from";
+  return false;
+}
+
 bool Scene::track_seen(std::string& why) {
   if (seen_) return true;
-  if (!has_centreline()) {
-    why = "no centreline to grow the wall from";
-    return false;
-  }
+  if (!wall_from_centreline(why)) return false;
   try {
-    RenderParams q = rays->resolve(settings.render_params());
-    q.gravity = glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
-    seen_ = std::make_unique<SeenWall>(input_.volume, q, centreline_);
+    seen_ = std::make_unique<SeenWall>(input_.volume, resolved_params(), centreline_);
   } catch (const Error& e) {
     why = e.what();
     return false;
@@ -146,9 +156,7 @@ bool Scene::prepare_cleansed_plane(std::string& summary) {
   }
   cleansed_tried_ = true;
   try {
-    RenderParams q = rays->resolve(settings.render_params());
-    q.gravity = glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z);
-    CleanseParams c = CleanseParams::like(q);
+    CleanseParams c = CleanseParams::like(resolved_params());
     c.extra_seeds = centreline_;
     c.extra_seeds.push_back(camera.eye());  // those in tissue or outside are passed over
     std::visit(
@@ -194,18 +202,99 @@ bool Scene::visit_next_unseen(WallPatch* which, bool fly_there) {
       seen_->next_unseen(camera.nearest_arc_length(centreline_), flight_direction_, lens, gravity, free_lumen, 100.0, &patch);
   if (which) *which = patch;
   if (!visit) return false;
+  fly_to(*visit, patch.arc_mm, fly_there);
+  return true;
+}
+
+void Scene::fly_to(const Camera& target, double arc_mm, bool fly_there) {
   pose = -1;
-  if (!fly_there || !has_centreline()) {
-    camera.set(visit->eye, visit->direction, visit->up);
-    return true;
+  if (!fly_there || !has_centreline() || !std::isfinite(arc_mm)) {
+    visit_path_.clear();
+    camera.set(target.eye, target.direction, target.up);
+    return;
   }
-  visit_path_ = visit_path(camera.eye(), centreline_, camera.nearest_arc_length(centreline_), patch.arc_mm, visit->eye);
+  visit_path_ = visit_path(camera.eye(), centreline_, camera.nearest_arc_length(centreline_), arc_mm, target.eye);
   visit_length_ = 0;
   for (std::size_t i = 1; i < visit_path_.size(); ++i) visit_length_ += glm::length(visit_path_[i] - visit_path_[i - 1]);
   visit_s_ = 0;
-  visit_target_ = *visit;
-  if (visit_path_.size() < 2) visit_path_.clear(), camera.set(visit->eye, visit->direction, visit->up);
+  visit_target_ = target;
+  if (visit_path_.size() < 2) visit_path_.clear(), camera.set(target.eye, target.direction, target.up);
+}
+
+bool Scene::find_polyps(std::string& why) {
+  if (polyps_found_) return true;
+  if (!wall_from_centreline(why)) return false;
+  try {
+    ExtractionParams x = ExtractionParams::like(resolved_params());
+    x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+    x.extra_seeds = centreline_;
+    Centreline line;
+    line.segments.emplace_back();
+    line.segments.back().points_mm = centreline_;
+    const WallMesh mesh = std::visit([&](const auto& v) { return extract_wall(v, x); }, input_.volume);
+    polyps_ = std::visit([&](const auto& v) { return find_polyp_candidates(mesh, v, line); }, input_.volume);
+  } catch (const Error& e) {
+    why = e.what();
+    return false;
+  }
+  verdicts_.assign(polyps_.size(), 0);
+  polyps_found_ = true;
   return true;
+}
+
+bool Scene::visit_polyp(std::size_t k, bool fly_there) {
+  if (k >= polyps_.size()) return false;
+  const PolypCandidate& c = polyps_[k];
+  const glm::dvec3 n = glm::length(c.normal) > 0 ? c.normal : -camera.forward();
+  const glm::dvec3 top = c.centre_mm + n * (0.5 * c.height_mm);
+  double free = 0.5;  // from just off the lesion along its normal, in half-millimetre steps
+  while (free < 20.0 && !is_wall(top + n * (free + 0.5))) free += 0.5;
+  const double back = std::max(2.0, std::min(free - 1.0, 4.0 + 1.5 * c.diameter_mm));
+  const glm::dvec3 direction = -n;
+  Camera target = current_camera();
+  target.eye = top + n * back;
+  target.direction = direction;
+  target.up = up_against_gravity(glm::dvec3(settings.gravity_x, settings.gravity_y, settings.gravity_z), direction);
+  fly_to(target, c.arc_mm, fly_there);
+  return true;
+}
+
+std::filesystem::path Scene::findings_path() const {
+  if (!findings_path_.empty()) return findings_path_;
+  if (input_.phantom) return "phantom.findings.json";
+  std::filesystem::path p(input_.name);
+  while (!p.empty() && !p.has_filename()) p = p.parent_path();  // a folder given with a trailing slash
+  return p.string() + ".findings.json";
+}
+
+void Scene::record_verdict(std::size_t k, bool accepted) {
+  if (k >= polyps_.size()) throw Error("findings", "there is no candidate " + std::to_string(k + 1));
+  verdicts_[k] = accepted ? 1 : -1;
+  detail::JsonWriter j;
+  j.object_begin();
+  j.field("scan", input_.name);
+  j.field("frame", std::string("LPS"));
+  j.objects("candidates", std::vector<std::size_t>([&] {
+              std::vector<std::size_t> all(polyps_.size());
+              for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+              return all;
+            }()),
+            [&](std::size_t i) {
+              const PolypCandidate& c = polyps_[i];
+              j.field("candidate", double(i + 1));
+              j.field("verdict", std::string(verdicts_[i] > 0 ? "accepted" : verdicts_[i] < 0 ? "rejected" : "open"));
+              j.field("centre_mm", c.centre_mm);
+              j.field("diameter_mm", c.diameter_mm);
+              j.field("height_mm", c.height_mm);
+              j.field("score", c.score);
+              j.field("under_fluid", c.under_fluid);
+              j.field("arc_mm", c.arc_mm);
+            });
+  j.object_end();
+  detail::AtomicOutputFile f(findings_path());
+  f.write(j.str() + "\n");
+  f.close();
+  f.commit();
 }
 
 bool Scene::advance_visit(double dt) {
@@ -232,6 +321,53 @@ bool Scene::fly(double dt) {
   camera.follow(centreline_, flight_s_, 8.0 * flight_direction_);
   pose = -1;
   return true;
+}
+
+std::vector<Scene::PolypMark> Scene::polyp_marks(const Camera& lens, std::uint32_t width, std::uint32_t height) const {
+  std::vector<PolypMark> marks;
+  const Camera::Basis frame = lens.basis();
+  for (std::size_t k = 0; k < polyps_.size(); ++k) {
+    const PolypCandidate& c = polyps_[k];
+    const glm::dvec3 top = c.centre_mm + c.normal * (0.5 * c.height_mm + 0.5);
+    const auto at = lens.project(top, width, height, frame);
+    if (!at) continue;
+    const glm::dvec3 to = top - lens.eye;
+    const double far = glm::length(to);
+    bool hidden = false;  // a wall between the eye and the lesion
+    for (double s = 0.5; s < far - 1.0 && !hidden; s += 0.5) hidden = is_wall(lens.eye + to * (s / far));
+    if (hidden) continue;
+    const auto side = lens.project(top + frame.r * (0.5 * c.diameter_mm), width, height, frame);
+    const double r = side ? glm::length(*side - *at) : 0.0;
+    marks.push_back({*at, std::max(6.0, r), k, verdict(k)});
+  }
+  return marks;
+}
+
+void print_polyp_candidates(const Scene& scene) {
+  const auto& list = scene.polyp_candidates();
+  std::printf("polyps: %zu candidate%s\n", list.size(), list.size() == 1 ? "" : "s");
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const PolypCandidate& c = list[k];
+    std::printf("  %2zu  score %.2f  %4.1f mm, %4.1f mm high, arc %.0f mm%s\n", k + 1, c.score, c.diameter_mm, c.height_mm, c.arc_mm,
+                c.under_fluid ? ", under fluid" : c.at_fluid_line ? ", at the fluid line" : "");
+  }
+}
+
+void draw_polyp_marks(std::vector<std::uint8_t>& rgb, std::uint32_t width, std::uint32_t height,
+                      const std::vector<Scene::PolypMark>& marks) {
+  for (const Scene::PolypMark& m : marks) {
+    const std::uint8_t colour[3] = {std::uint8_t(m.verdict < 0 ? 230 : m.verdict > 0 ? 40 : 255),
+                                    std::uint8_t(m.verdict < 0 ? 40 : m.verdict > 0 ? 220 : 220), 40};
+    const int x0 = int(std::floor(m.pixel.x - m.radius_px - 2)), x1 = int(std::ceil(m.pixel.x + m.radius_px + 2));
+    const int y0 = int(std::floor(m.pixel.y - m.radius_px - 2)), y1 = int(std::ceil(m.pixel.y + m.radius_px + 2));
+    for (int y = std::max(0, y0); y <= std::min(int(height) - 1, y1); ++y)
+      for (int x = std::max(0, x0); x <= std::min(int(width) - 1, x1); ++x) {
+        const double d = std::hypot(x + 0.5 - m.pixel.x, y + 0.5 - m.pixel.y);
+        if (std::abs(d - m.radius_px) > 1.2) continue;
+        std::uint8_t* p = &rgb[(std::size_t(y) * width + std::size_t(x)) * 3];
+        for (int c = 0; c < 3; ++c) p[c] = colour[c];
+      }
+  }
 }
 
 }  // namespace endocast::viewer

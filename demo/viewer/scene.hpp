@@ -2,11 +2,13 @@
 // What the viewer shows: the volume (a file or the phantom), the ray pass over it, the camera
 // with its poses and centreline, and the settings. Shared by the window and the headless path.
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <endocast/mesh/polyp_candidates.hpp>
 #include <endocast/phantom/phantom.hpp>
 
 #include "input.hpp"
@@ -73,6 +75,34 @@ public:
   /// false when there is none.
   bool advance_visit(double dt);
 
+  /// Finds the polyp candidates on the wall (mesh/polyp_candidates.hpp, as `endocast polyps`
+  /// finds them: the wall from the centreline, the viewer's thresholds and gravity; seconds on a
+  /// whole colon), once. False, with why, where there is no centreline or no wall.
+  bool find_polyps(std::string& why);
+  [[nodiscard]] const std::vector<PolypCandidate>& polyp_candidates() const noexcept { return polyps_; }
+  /// Puts the camera in front of candidate k, looking at it along its normal from up to 20 mm
+  /// off the wall (less where the lumen is narrower): at once, or, with `fly_there`, by a flight
+  /// along the centreline as to an unseen patch (`advance_visit`). False without such a candidate.
+  bool visit_polyp(std::size_t k, bool fly_there);
+  /// The reader's verdict on candidate k: +1 accepted, -1 rejected, 0 none yet.
+  [[nodiscard]] int verdict(std::size_t k) const { return k < verdicts_.size() ? verdicts_[k] : 0; }
+  /// Records the verdict and writes every candidate with its verdict to `findings_path()` (JSON,
+  /// through a temporary file). Throws `Error` when it cannot be written.
+  void record_verdict(std::size_t k, bool accepted);
+  /// Beside the scan: FILE.findings.json (a DICOM folder: FOLDER.findings.json), for the phantom
+  /// phantom.findings.json in the current directory; or the path set.
+  [[nodiscard]] std::filesystem::path findings_path() const;
+  void set_findings_path(std::filesystem::path p) { findings_path_ = std::move(p); }
+  /// Where the candidates the camera sees lie in a picture of width x height (pixels, row 0 at
+  /// the top): those in front, within the lens and with no wall between the eye and them.
+  struct PolypMark {
+    glm::dvec2 pixel{0.0};
+    double radius_px = 0;  // half the largest diameter, at least 6
+    std::size_t candidate = 0;
+    int verdict = 0;
+  };
+  [[nodiscard]] std::vector<PolypMark> polyp_marks(const Camera& lens, std::uint32_t width, std::uint32_t height) const;
+
   Settings settings;
   FlyCamera camera;
   int pose = -1;
@@ -90,7 +120,24 @@ private:
   std::vector<glm::dvec3> visit_path_;  // empty: no flight to a visit
   double visit_s_ = 0, visit_length_ = 0;
   Camera visit_target_;
+  bool polyps_found_ = false;
+  std::vector<PolypCandidate> polyps_;
+  std::vector<int> verdicts_;
+  std::filesystem::path findings_path_;
+  // the renderer's parameters resolved for this volume, with the viewer's gravity
+  [[nodiscard]] RenderParams resolved_params() const;
+  // false, with why, without a centreline to grow the wall from
+  bool wall_from_centreline(std::string& why) const;
+  // a flight to `target` through the centreline's point nearest `arc_mm`
+  void fly_to(const Camera& target, double arc_mm, bool fly_there);
 };
+
+/// Prints the candidates, one line each (best first).
+void print_polyp_candidates(const Scene& scene);
+/// Draws the marks into an RGB picture (row 0 at the top): a ring per candidate, yellow while
+/// open, green accepted, red rejected.
+void draw_polyp_marks(std::vector<std::uint8_t>& rgb, std::uint32_t width, std::uint32_t height,
+                      const std::vector<Scene::PolypMark>& marks);
 
 /// A start for a volume without poses: the air point nearest the centre that has air 5 mm
 /// around it, looking along +z; the centre when there is none.

@@ -38,6 +38,15 @@ Options:
                          whole colon); key U then visits the next unseen patch
   --visit-unseen N       scripted: after the frames, fly to the next unseen patch N times
                          (implies --coverage)
+  --polyps               find the polyp candidates (as `endocast polyps`: seconds on a whole
+                         colon), mark them in the picture and list them in the GUI, where a
+                         click flies to one and the reader accepts or rejects it
+  --visit-polyp N        scripted (--headless): after the frames, fly to candidate N (1: the
+                         best scored; implies --polyps)
+  --accept N, --reject N scripted (--headless): record the verdict on candidate N (repeatable;
+                         implies --polyps) in the findings file
+  --findings FILE        where the verdicts go (default beside the scan: FILE.findings.json,
+                         for the phantom phantom.findings.json in the current directory)
   --buffers DIR          with --screenshot: also DIR/surface.png, fluid.png, reconstructed.png,
                          polyp.png and mpr.png, masks of where each effect may change the picture
   --headless             no window: render through EGL (needs --screenshot)
@@ -50,7 +59,8 @@ Options:
 Keys: W/S forward/back, A/D left/right, R/F up/down, right mouse button drag to look, wheel for
 speed, Space starts or stops the flight along the centreline (antegrade to the caecum, then back
 to the rectum: it turns round at either end), B flies the other way, N next pose, Home back to the
-pose, U flies to the next unseen patch of the wall (tracking what is seen from then on), 0-9
+pose, U flies to the next unseen patch of the wall (tracking what is seen from then on), C to
+the next polyp candidate (finding them first), 0-9
 buffer views, G hides the GUI, T the timings, P writes a screenshot (endocast-N.png, and its camera
 as endocast-N.camera.json), Esc quits.
 )";
@@ -120,6 +130,11 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--coverage") o.coverage = true;
     else if (a == "--visit-unseen") o.visit_unseen = int(integer("visit-unseen", value(i), 0, 10000)), o.coverage = true;
     else if (a == "--buffers") o.buffers_dir = value(i);
+    else if (a == "--polyps") o.polyps = true;
+    else if (a == "--visit-polyp") o.visit_polyp = int(integer("visit-polyp", value(i), 1, 100000)), o.polyps = true;
+    else if (a == "--accept" || a == "--reject")
+      o.verdicts.emplace_back(int(integer(a.substr(2), value(i), 1, 100000)), a == "--accept"), o.polyps = true;
+    else if (a == "--findings") o.findings = value(i);
     else if (a.rfind("--", 0) == 0 && (cli::input_options().count(a.substr(2)) || cli::gravity_option_names().count(a.substr(2)))) {
       o.input_args.insert(o.input_args.end(), {a, value(i)});
     } else if (a.rfind("--", 0) == 0 && !cli::input_flags().count(a.substr(2))) {
@@ -132,6 +147,10 @@ Options parse_options(int argc, char** argv) {
   if (!have_input) o.input_args.insert(o.input_args.begin(), "--phantom");
   if (o.headless && o.screenshot.empty()) throw cli::UsageError("--headless needs --screenshot FILE.png (there is no window to look at)");
   if (o.visit_unseen > 0 && o.screenshot.empty()) throw cli::UsageError("--visit-unseen needs --screenshot");
+  if ((o.visit_polyp > 0 || !o.verdicts.empty()) && o.screenshot.empty())
+    throw cli::UsageError("--visit-polyp, --accept and --reject need --screenshot");
+  if ((o.visit_polyp > 0 || !o.verdicts.empty()) && !o.headless)
+    throw cli::UsageError("--visit-polyp, --accept and --reject are scripted: they need --headless (in a window, the GUI's list does it)");
   if (!o.buffers_dir.empty() && o.screenshot.empty()) throw cli::UsageError("--buffers needs --screenshot");
   if (o.with_gui && (o.screenshot.empty() || o.headless)) throw cli::UsageError("--with-gui needs --screenshot and a window");
   if (o.start.look && o.start.look_at) throw cli::UsageError("give either --look (a direction) or --look-at (a point)");

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arguments.hpp"
@@ -24,6 +25,10 @@ struct Options {
   bool fly = false;
   bool coverage = false;                // track what the frames show of the wall (and tint the rest)
   int visit_unseen = 0;                 // scripted: then visit the next unseen patch this often
+  bool polyps = false;                  // find the polyp candidates, mark and list them
+  int visit_polyp = 0;                  // scripted: then fly to candidate N (1-based; 0: none)
+  std::vector<std::pair<int, bool>> verdicts;  // scripted: candidate N accepted (true) or rejected
+  std::filesystem::path findings;       // where the verdicts go (empty: beside the scan)
   std::filesystem::path buffers_dir;    // scripted: also the G-buffer masks (tests)
   std::filesystem::path save_camera;    // scripted: also the last frame's camera (JSON, as `render --camera` reads it)
   bool with_gui = false;               // scripted: the screenshot shows the GUI too (window only)

@@ -170,6 +170,11 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
     if (o.fly) scene->start_flight();
     std::string why;
     if (o.coverage && !scene->track_seen(why)) cli::print_message("endocast-viewer: cannot track what is seen: %s\n", why.c_str());
+    if (o.polyps) {
+      if (!o.findings.empty()) scene->set_findings_path(o.findings);
+      if (scene->find_polyps(why)) print_polyp_candidates(*scene);
+      else cli::print_message("endocast-viewer: cannot find polyp candidates: %s\n", why.c_str());
+    }
   } catch (const std::exception& e) {
     problem = e.what();
   }
@@ -186,7 +191,9 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
   glfwGetCursorPos(window, &mouse_x, &mouse_y);
   int shots = 0;
   std::string eye_problem_said;
-  bool want_shot = false, want_visit = false;
+  bool want_shot = false, want_visit = false, want_polyps = false;
+  int polyp_visit = -1;  // the candidate to fly to next (-1: none asked)
+  std::size_t polyp_at = 0;  // key C: the candidate after the last one visited
   double tint_refreshed = 0;
   bool tint_stale = false;
   while (!glfwWindowShouldClose(window)) {
@@ -236,6 +243,28 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         if (keys.pressed(GLFW_KEY_ESCAPE)) glfwSetWindowShouldClose(window, GLFW_TRUE);
         if (keys.pressed(GLFW_KEY_P)) want_shot = true;
         if (keys.pressed(GLFW_KEY_U)) want_visit = true;
+        if (keys.pressed(GLFW_KEY_C)) want_polyps = true, polyp_visit = int(polyp_at);
+      }
+      if (want_polyps) {
+        want_polyps = false;
+        std::string why;
+        if (!scene->find_polyps(why)) {
+          message = "cannot find polyp candidates: " + why, message_until = now + 6, polyp_visit = -1;
+        } else if (polyp_visit >= 0) {
+          const auto& list = scene->polyp_candidates();
+          if (list.empty()) {
+            message = "no polyp candidates", message_until = now + 6;
+          } else {
+            const std::size_t k = std::size_t(polyp_visit) % list.size();
+            scene->visit_polyp(k, true);
+            flying = false, polyp_at = k + 1;
+            char text[160];
+            std::snprintf(text, sizeof text, "polyp candidate %zu: score %.2f, %.1f mm, at %.0f mm along the centreline%s", k + 1,
+                          list[k].score, list[k].diameter_mm, list[k].arc_mm, list[k].under_fluid ? ", under fluid" : "");
+            message = text, message_until = now + 6;
+          }
+        }
+        polyp_visit = -1;
       }
       if (want_visit) {
         want_visit = false;
@@ -319,6 +348,39 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
           if (ImGui::Button("track what is seen")) want_visit = true;
           tooltip("Builds the wall mesh, then marks what each frame shows and tints the rest (key U; seconds on a whole colon)");
         }
+        if (scene->has_centreline()) {
+          const auto& list = scene->polyp_candidates();
+          if (list.empty()) {
+            if (ImGui::Button("find polyp candidates")) want_polyps = true;
+            tooltip("Finds the candidates on the cleansed wall as `endocast polyps` does (seconds on a whole colon); key C flies to them in turn");
+          } else if (ImGui::CollapsingHeader("Polyp candidates", ImGuiTreeNodeFlags_DefaultOpen)) {
+            ImGui::TextDisabled("best first; findings go to %s", scene->findings_path().string().c_str());
+            for (std::size_t k = 0; k < list.size(); ++k) {
+              const PolypCandidate& c = list[k];
+              ImGui::PushID(int(k));
+              char row[160];
+              const int v = scene->verdict(k);
+              std::snprintf(row, sizeof row, "%2zu  %.2f  %4.1f mm  %4.0f mm%s%s", k + 1, c.score, c.diameter_mm, c.arc_mm,
+                            c.under_fluid ? "  fluid" : "", v > 0 ? "  accepted" : v < 0 ? "  rejected" : "");
+              if (ImGui::Selectable(row, false, ImGuiSelectableFlags_AllowItemOverlap, ImVec2(260, 0))) want_polyps = true, polyp_visit = int(k);
+              tooltip("Fly there and look at it (key C: the next one)");
+              ImGui::SameLine();
+              const bool accept = ImGui::SmallButton("accept");
+              ImGui::SameLine();
+              const bool reject = ImGui::SmallButton("reject");
+              if (accept || reject) {
+                try {
+                  scene->record_verdict(k, accept);
+                  message = "wrote " + scene->findings_path().string();
+                } catch (const std::exception& e) {
+                  message = e.what();
+                }
+                message_until = now + 4;
+              }
+              ImGui::PopID();
+            }
+          }
+        }
         if (ImGui::Button("screenshot")) want_shot = true;
         tooltip("Writes endocast-NNN.png in the current directory (key P)");
         ImGui::SameLine();
@@ -340,7 +402,8 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         if (ImGui::CollapsingHeader("Colours")) {  // what the picture's colours mean (docs/viewer.md, "Colours")
           ImGui::TextWrapped("pink: mucosa, dark red: its vessels; pale blue, see-through: tagged fluid (translucency); "
                              "blue tint: wall reconstructed under tagged material (mask_colouring); green: polyp-like caps "
-                             "(polyp_enhancement); magenta: wall not yet seen (unseen_tint, while tracking); grey square: "
+                             "(polyp_enhancement); magenta: wall not yet seen (unseen_tint, while tracking); yellow, green, red ring: a polyp "
+                             "candidate, open, accepted, rejected; grey square: "
                              "the MPR plane in HU; black: no surface (the eye in tissue, or nothing in view).");
         }
         if (now < message_until && !message.empty()) ImGui::TextWrapped("%s", message.c_str());
@@ -374,6 +437,19 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
         if (scripted) break;
       }
       glBlitNamedFramebuffer(scene->frames->framebuffer(), 0, 0, 0, fw, fh, 0, 0, fw, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      if (!scene->polyp_candidates().empty() && (!scripted || o.with_gui)) {
+        // the candidates' marks, under the GUI's windows; framebuffer pixels to ImGui's points
+        const ImVec2 display = ImGui::GetIO().DisplaySize;
+        const float to_x = fw > 0 ? display.x / float(fw) : 1.0f, to_y = fh > 0 ? display.y / float(fh) : 1.0f;
+        ImDrawList* draw = ImGui::GetBackgroundDrawList();
+        for (const Scene::PolypMark& m : scene->polyp_marks(scene->current_camera(), std::uint32_t(fw), std::uint32_t(fh))) {
+          const ImU32 colour = m.verdict < 0 ? IM_COL32(230, 40, 40, 255) : m.verdict > 0 ? IM_COL32(40, 220, 40, 255) : IM_COL32(255, 220, 40, 255);
+          const ImVec2 at(float(m.pixel.x) * to_x, float(m.pixel.y) * to_y);
+          draw->AddCircle(at, float(m.radius_px) * to_x, colour, 48, 2.0f);
+          draw->AddText(ImVec2(at.x + float(m.radius_px) * to_x * 0.72f, at.y - float(m.radius_px) * to_y * 0.72f - 12), colour,
+                        std::to_string(m.candidate + 1).c_str());
+        }
+      }
     } else {
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
       glClearColor(0.05f, 0.05f, 0.06f, 1);

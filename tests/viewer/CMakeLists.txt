@@ -25,6 +25,10 @@ viewer_test(coverage 0 "coverage: seen [0-9.]+ % of [0-9]+ mm.2 of wall"
             ${viewer} ${small} --headless --screenshot ${out}/coverage.png --fly --frames 10 --coverage)
 viewer_test(coverage_visit 0 "visiting an unseen patch of [0-9]+ mm.2 at [0-9]+ mm along the centreline"
             ${viewer} ${small} --headless --screenshot ${out}/coverage_visit.png --fly --frames 10 --visit-unseen 1)
+# issue 25: the polyp candidates marked, visited and judged
+add_test(NAME viewer.polyp_marks COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/polyp_marks.py ${viewer} ${out}/polyps)
+set_tests_properties(viewer.polyp_marks PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
+viewer_test(polyp_verdict_needs_screenshot 2 "--visit-polyp, --accept and --reject need --screenshot" ${viewer} ${small} --accept 1)
 viewer_test(visit_needs_screenshot 2 "--visit-unseen needs --screenshot" ${viewer} ${small} --visit-unseen 1)
 viewer_test(headless_needs_screenshot 2 "--headless needs --screenshot" ${viewer} --headless)
 viewer_test(eye_outside 1 "eye lies outside the volume" ${viewer} ${small} --headless --screenshot ${out}/x.png --eye 1e4,0,0 --look 0,0,1)
