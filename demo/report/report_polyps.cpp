@@ -18,6 +18,7 @@
 #include <endocast/mesh/polyp_candidates.hpp>
 #include <endocast/mesh/surface_extraction.hpp>
 #include <endocast/phantom/phantom.hpp>
+#include <endocast/render/cleansing_renderer.hpp>
 
 #include "report.hpp"
 
@@ -70,7 +71,44 @@ struct Scan {
   std::vector<std::string> on;             // per candidate: "" when it marks a polyp, else what it lies on
   double seconds = 0;
   glm::u64vec3 size{0};
+  double surface_px = 0, marked_px = 0;  // over the evaluation poses: wall pixels, and those under a false positive's mark
 };
+
+// The viewer's marks of the false positives at `threshold` over the evaluation poses (fisheye,
+// 160 x 160, the cleansing frames): a mark covers the disc of the candidate's largest diameter
+// where the candidate is in view (its top no farther than the surface the pixel shows, and 2 mm);
+// the share of the wall's pixels under them.
+void measure_marks(const Phantom& ph, const Volume<std::uint16_t>& ct, Scan& scan, double threshold, unsigned threads) {
+  const CleansingRenderer<std::uint16_t> renderer(ct, threads);
+  const RenderPlan plan = plan_from_histogram(ct);
+  RenderParams q;
+  q.gravity = ph.gravity();
+  constexpr std::uint32_t size = 160;
+  for (const CameraPose& pose : ph.poses()) {
+    Camera cam;
+    cam.eye = pose.position, cam.direction = pose.direction, cam.up = pose.up;
+    cam.model = Camera::Model::Fisheye, cam.fov_degrees = 120;
+    const RenderBuffers b = renderer.render(cam, size, size, q, plan, false, threads);
+    std::vector<std::uint8_t> marked(b.depth.size(), 0);
+    const Camera::Basis frame = cam.basis();
+    for (std::size_t c = 0; c < scan.candidates.size(); ++c) {
+      const PolypCandidate& k = scan.candidates[c];
+      if (k.score < threshold || scan.on[c].empty()) continue;
+      const glm::dvec3 top = k.centre_mm + k.normal * (0.5 * k.height_mm);
+      const auto at = cam.project(top, size, size, frame);
+      if (!at) continue;
+      const auto px = std::size_t(std::clamp(at->x, 0.0, size - 1.0)) + size * std::size_t(std::clamp(at->y, 0.0, size - 1.0));
+      if (!(double(b.depth[px]) + 2.0 >= glm::length(top - cam.eye))) continue;  // behind the wall the pixel shows
+      const auto side = cam.project(top + frame.r * (0.5 * k.diameter_mm), size, size, frame);
+      const double r = std::max(6.0 * size / 512.0, side ? glm::length(*side - *at) : 0.0);
+      for (std::uint32_t y = 0; y < size; ++y)
+        for (std::uint32_t x = 0; x < size; ++x)
+          if (std::hypot(x + 0.5 - at->x, y + 0.5 - at->y) <= r) marked[x + size * y] = 1;
+    }
+    for (std::size_t i = 0; i < b.depth.size(); ++i)
+      if (std::isfinite(b.depth[i]) && b.depth[i] > 0) scan.surface_px += 1, scan.marked_px += marked[i];
+  }
+}
 
 // the FROC: per threshold, sensitivity per class (a polyp counts when a candidate at or above
 // the threshold marks it) and false positives per scan
@@ -200,6 +238,7 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
       for (const Polyp& p : scan.polyps) tp = tp || marks(c, p);
       scan.on.push_back(tp ? "" : lies_on(ph, c));
     }
+    measure_marks(ph, ct, scan, defaults.threshold, threads);
     std::printf("%s: %zu candidates in %.1f s\n", name.c_str(), scan.candidates.size(), scan.seconds);
     std::fflush(stdout);
     scans.push_back(std::move(scan));
@@ -217,13 +256,15 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
       "(mesh/polyp_candidates.hpp) and compared with the phantom's polyps: a candidate marks a polyp when its centre lies "
       "within half the polyp's diameter and 2 mm of the polyp's centre; any other candidate is a false positive, named by what "
       "it lies on (tagged stool, the rectal catheter, the ileocaecal valve, or the wall: folds and plain wall). Time: the "
-      "centreline, the wall and the candidates, without the phantom's generation.\n\n";
+      "centreline, the wall and the candidates, without the phantom's generation. Marks: on each preset's evaluation poses "
+      "(fisheye, 160 x 160, the cleansing frames) the share of the wall's pixels inside the disc of a false positive's "
+      "largest diameter where the viewer marks it (in view, no wall before it).\n\n";
   md += "![FROC](images/polyps-froc.svg)\n\n## At the default threshold (" + detail::format_g(defaults.threshold) + ")\n\n";
   md += "| preset | size | polyps found >= 10 / 6-9 / 3-5 mm | false positives (on what) | largest diameter error, polyps >= 6 mm "
-        "(mean / worst, mm) | time (s) |\n| --- | --- | --- | --- | --- | --- |\n";
+        "(mean / worst, mm) | other wall under the viewer's marks | time (s) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   j.key("presets");
   j.array_begin();
-  double worst_size = 0;
+  double worst_size = 0, marked_worst = 0;
   int fp_total = 0, fp_max = 0, fp_on_devices = 0;
   for (const Scan& s : scans) {
     int found[3] = {0, 0, 0}, total[3] = {0, 0, 0};
@@ -268,12 +309,15 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     j.field("false_positives", double(fp));
     j.field("size_error_mean_mm", err_n ? err_sum / err_n : std::nan(""));
     j.field("size_error_worst_mm", err_worst);
+    const double marked = s.surface_px > 0 ? 100.0 * s.marked_px / s.surface_px : 0.0;
+    marked_worst = std::max(marked_worst, marked);
+    j.field("other_wall_marked_percent", marked);
     j.object_end();
     char row[600];
-    std::snprintf(row, sizeof row, "| %s | %llu x %llu x %llu | %d/%d, %d/%d, %d/%d | %d%s%s%s | %.2f / %+.2f | %.1f |\n", s.preset.c_str(),
+    std::snprintf(row, sizeof row, "| %s | %llu x %llu x %llu | %d/%d, %d/%d, %d/%d | %d%s%s%s | %.2f / %+.2f | %.2f %% | %.1f |\n", s.preset.c_str(),
                   static_cast<unsigned long long>(s.size.x), static_cast<unsigned long long>(s.size.y),
                   static_cast<unsigned long long>(s.size.z), found[0], total[0], found[1], total[1], found[2], total[2], fp,
-                  fp ? " (" : "", on.c_str(), fp ? ")" : "", err_n ? err_sum / err_n : 0.0, err_worst, s.seconds);
+                  fp ? " (" : "", on.c_str(), fp ? ")" : "", err_n ? err_sum / err_n : 0.0, err_worst, marked, s.seconds);
     md += row;
   }
   j.array_end();
@@ -294,15 +338,16 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     md += row;
   }
   const FrocPoint at = froc_at(scans, defaults.threshold);
-  char summary[600];
+  char summary[900];
   std::snprintf(summary, sizeof summary,
                 "\nAt the default threshold over the %zu scans: %d/%d polyps >= 6 mm and %d/%d of 3-5 mm found; %d false positives "
                 "(at most %d in a scan, %d on stool, the catheter or the valve); the largest diameter of polyps >= 6 mm within "
-                "%.2f mm of the truth.\n\nGoals (issue 25): every polyp >= 6 mm found, >= 90 %% of those of 3-5 mm; <= 2 false "
+                "%.2f mm of the truth; at most %.2f %% of the wall's pixels of a scan's evaluation poses under the viewer's marks of "
+                "false positives.\n\nGoals (issue 25): every polyp >= 6 mm found, >= 90 %% of those of 3-5 mm; <= 2 false "
                 "positives per scan, none on tagged stool, the catheter or the valve; diameters within 1 mm for polyps >= 6 mm; "
                 "under 20 s for a 512 x 512 x 480 scan on 2 threads.\n",
                 scans.size(), at.found[0] + at.found[1], at.total[0] + at.total[1], at.found[2], at.total[2], fp_total, fp_max,
-                fp_on_devices, worst_size);
+                fp_on_devices, worst_size, marked_worst);
   md += summary;
   write_text(out_dir / "images" / "polyps-froc.svg", froc_svg(curve, defaults.threshold));
   write_text(out_dir / "polyp-report.json", j.str() + "\n");

@@ -267,3 +267,6 @@ cli_test(cleanse_changes_over_out 2 "--changes and --out name the same file"
          ${tool} cleanse --phantom --phantom-size 96x96x128 --spacing 1.5 --out ${out}/same.nrrd --changes ${out}/same.nrrd)
 cli_test(report_cleanse 0 "wrote .*volume-cleansing-report.md and .*volume-cleansing-report.json"
          ${tool} report cleanse --presets paper --out-dir ${out}/report_cleanse)
+cli_test(report_polyps 0 "over the 1 scans: 5/5 polyps >= 6 mm and 3/3 of 3-5 mm found. 0 false positives"
+         ${tool} report polyps --presets paper --out-dir ${out}/report_polyps)
+cli_test(report_bad_preset 2 "unknown preset .nowhere." ${tool} report polyps --presets nowhere --out-dir ${out}/never)
