@@ -61,7 +61,13 @@ struct Stats {
   std::size_t reconstructed = 0, false_cleansing = 0, left_volume = 0, wall_in_fluid_ct = 0, wall_in_fluid_truth = 0;
   std::map<std::size_t, std::size_t> polyp_pixels, polyp_marked;
   std::size_t head_pixels = 0, head_marked = 0, wall_pixels = 0, wall_marked = 0;
+  // issue 24: rays through the fluid level that meet tissue inside the volume, and those of them
+  // that show no surface, leave the volume or show one more than 2 mm beyond that wall
+  std::size_t wall_reachable = 0, wall_missed = 0;
+  std::vector<double> rough;  // degrees, normal error of the reconstructed wall more than 2 mm below the level
   void merge(const Stats& o) {
+    wall_reachable += o.wall_reachable, wall_missed += o.wall_missed;
+    rough.insert(rough.end(), o.rough.begin(), o.rough.end());
     air.insert(air.end(), o.air.begin(), o.air.end());
     fluid.insert(fluid.end(), o.fluid.begin(), o.fluid.end());
     level.insert(level.end(), o.level.begin(), o.level.end());
@@ -124,14 +130,52 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     int category = -1;  // 0 air, 1 fluid, 2 level
     double error = 0, normal_deg = -1;
     bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
-    bool reconstructed = false, false_cleansing = false, left = false, marked = false;
+    bool reconstructed = false, false_cleansing = false, left = false, marked = false, reachable = false, missed = false;
+    double rough_deg = -1;
     int polyp = -1, head = -1;
   };
   std::vector<Result> results(pixels.size());
   detail::parallel_for(pixels.size(), threads, [&](std::uint64_t k) {
     const std::size_t i = pixels[k];
     Result& r = results[k];
-    if (!std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::EyeInTissue)) return;
+    if (b.transition[i] == std::uint8_t(Transition::EyeInTissue)) return;
+    {  // wall missed: from where the ray meets the fluid level in the lumen, through the fluid to at
+       // least 1.5 mm of tissue inside the volume (issue 24's definition)
+      const auto ray = cam.ray(std::uint32_t(i % b.width), std::uint32_t(i / b.width), b.width, b.height);
+      const double he = ph.height(cam.eye), rate = ray ? glm::dot(*ray, up) : 0.0;
+      if (ray && he > level && rate < -1e-6) {
+        const glm::dvec3 d = glm::normalize(*ray);
+        const double t0 = (level - he) / glm::dot(d, up);
+        const glm::dvec3 xl = cam.eye + d * t0;
+        if (ph.lumen_function(xl) < 0 && ph.material(xl + d * 0.3) == Material::Fluid) {
+          const Geometry& g = renderer.geometry();
+          double t = t0 + 0.3;
+          for (; t < t0 + 200.0; t += 0.25) {
+            const glm::dvec3 idx = g.world_to_index(cam.eye + d * t);
+            if (!(idx.x >= 0 && idx.y >= 0 && idx.z >= 0 && idx.x <= double(g.size.x - 1) && idx.y <= double(g.size.y - 1) &&
+                  idx.z <= double(g.size.z - 1))) {
+              t = -1;
+              break;
+            }
+            auto lumen_at = [&](double u) {
+              const Material m = ph.material(cam.eye + d * u);
+              return m == Material::Fluid || m == Material::Stool || m == Material::Air;
+            };
+            if (lumen_at(t)) continue;
+            // a wall: at least 1.5 mm of it along the ray (a ray that grazes a fold goes on)
+            bool wall = true;
+            for (double u = t + 0.25; u <= t + 1.5 && wall; u += 0.25) wall = !lumen_at(u);
+            if (wall) break;
+          }
+          if (t > 0 && t < t0 + 200.0) {
+            r.reachable = true;
+            r.missed = !std::isfinite(b.depth[i]) || b.transition[i] == std::uint8_t(Transition::LeftVolume) ||
+                       double(b.depth[i]) > t + 2.0;
+          }
+        }
+      }
+    }
+    if (!std::isfinite(b.depth[i])) return;
     const glm::dvec3 x(b.position[i]);
     const glm::dvec3 dir = glm::normalize(glm::dvec3(b.position[i]) - cam.eye);
     r.left = b.transition[i] == std::uint8_t(Transition::LeftVolume);
@@ -168,6 +212,11 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
       r.in_fluid_truth = ph.material(x - dir * 1.0) == Material::Fluid && ph.material(x + dir * 1.0) == Material::Fluid;
       r.in_fluid = r.in_fluid_ct || r.in_fluid_truth;
     }
+    if (r.reconstructed && hq < level - 2.0) {  // roughness: the wall under fluid away from the junction
+      const glm::dvec3 wall = ph.mucosa_normal(q);
+      if (glm::length(wall) > 0)
+        r.rough_deg = std::acos(std::clamp(glm::dot(-wall, glm::dvec3(b.normal[i])), -1.0, 1.0)) * 57.29577951308232;
+    }
     if (r.category == 2) {
       const glm::dvec3 wall = ph.mucosa_normal(q);
       if (glm::length(wall) > 0) {
@@ -191,6 +240,8 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     if (r.category == 1) st.fluid.push_back(r.error);
     if (r.category == 2) st.level.push_back(r.error);
     if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
+    if (r.rough_deg >= 0) st.rough.push_back(r.rough_deg);
+    st.wall_reachable += r.reachable, st.wall_missed += r.missed;
     st.level_pixels += r.level_pixel, st.false_surfaces += r.false_surface, st.residual_level += r.residual;
     st.wall_in_fluid_ct += r.in_fluid_ct, st.wall_in_fluid_truth += r.in_fluid_truth;
     st.wall_in_fluid += r.in_fluid, st.reconstructed += r.reconstructed, st.false_cleansing += r.false_cleansing;
@@ -366,8 +417,11 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       j.key("left_volume_pixels"), j.number(double(s.left_volume));
       j.key("polyp_head_marked_share"), j.number(share(s.head_marked, s.head_pixels));
       j.key("other_wall_marked_share"), j.number(share(s.wall_marked, s.wall_pixels));
+      j.key("wall_reachable_pixels"), j.number(double(s.wall_reachable));
+      j.key("wall_missed_share"), j.number(share(s.wall_missed, s.wall_reachable));
       const std::pair<const char*, const std::vector<double>*> sums[] = {
-          {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal}};
+          {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal},
+          {"roughness_under_fluid_deg", &s.rough}};
       for (const auto& [key, v] : sums) {
         const Summary m = summarise(*v);
         j.key(key);
@@ -473,6 +527,10 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
            "%.2f mm", 1.5, 1);
   goal_row("junction normal 95th percentile < 25 deg",
            [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).p95; }, "%.1f deg", 25, 1);
+  goal_row("wall missed < 0.3 % (issue 24)", [](const PresetResult&, const Stats& s) { return share(s.wall_missed, s.wall_reachable); },
+           "%.2f %%", 0.003, 100);
+  goal_row("roughness under fluid: normal error 95th percentile < 20 deg (issue 24)",
+           [](const PresetResult&, const Stats& s) { return summarise(s.rough).p95; }, "%.1f deg", 20, 1);
   goal_row("polyps seen but never marked = 0",
            [](const PresetResult& pr, const Stats& s) {
              (void)pr;
@@ -495,6 +553,9 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
              },
              "%.2f", 1.5, 1);
   md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"
+        "- wall missed and roughness under fluid (issue 24's figures, measured since 2026-12-22): rays through the level whose "
+        "true wall (at least 1.5 mm of tissue inside the volume) the frame shows more than 2 mm farther on, or not at all; "
+        "their cause is not analysed yet, and they are issue 24's to remove.\n"
         "- `thin-pools`, residual level, false cleansing and the median under fluid: where a pool is thinner than about "
         "two voxels along the ray its blurred peak barely rises above tissue, so neither the film cue nor the half maximum "
         "finds its wall reliably; and its long, gently sloping shores put wall in air within a millimetre or two of the "
