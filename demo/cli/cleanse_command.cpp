@@ -59,7 +59,7 @@ CleansedInput cleanse_input(const Arguments& args, const Input& in) {
   if (line.segments.empty())
     throw Error(in.name, "no colon lumen found to cleanse (" + line.note + "); give a point in the lumen with --seed X,Y,Z");
   q.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-  for (const CentrelineSegment& s : line.segments) q.extra_seeds.insert(q.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+  q.extra_seeds = line.points();
   const auto t0 = std::chrono::steady_clock::now();
   ProgressLine progress("cleansing");
   q.progress = [&](double f) { progress(f); };

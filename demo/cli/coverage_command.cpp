@@ -87,7 +87,7 @@ int run_coverage(const Arguments& args) {
   ExtractionParams x = ExtractionParams::like(params);
   x.threads = thread_count(args);
   x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-  for (const CentrelineSegment& s : line.segments) x.extra_seeds.insert(x.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+  x.extra_seeds = line.points();
   WallMesh mesh;
   {
     ProgressLine progress("extracting the wall");

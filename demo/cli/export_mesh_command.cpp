@@ -48,7 +48,7 @@ int run_export_mesh(const Arguments& args) {
     if (line.segments.empty())
       throw Error(in.name, "no colon lumen found to mesh (" + line.note + "); give a point in the lumen with --seed X,Y,Z");
     q.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-    for (const CentrelineSegment& s : line.segments) q.extra_seeds.insert(q.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    q.extra_seeds = line.points();
     std::printf("lumen: %zu centreline segment%s, %.0f mm, as seeds\n", line.segments.size(), line.segments.size() == 1 ? "" : "s",
                 line.segments.front().length_mm);
   }

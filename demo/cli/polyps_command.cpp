@@ -53,7 +53,7 @@ int run_polyps(const Arguments& args) {
   const Centreline line = input_centreline(args, in);
   if (line.segments.empty()) throw Error(in.name, "no colon lumen found to look for polyps in (" + line.note + ")");
   q.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-  for (const CentrelineSegment& s : line.segments) q.extra_seeds.insert(q.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+  q.extra_seeds = line.points();
   ProgressLine progress("extracting the wall");
   q.progress = [&](double f) { progress(f); };
   const WallMesh mesh = std::visit([&](const auto& v) { return extract_wall(v, q); }, in.volume);

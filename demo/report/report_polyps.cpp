@@ -223,7 +223,7 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     x.gravity = ph.gravity();
     x.threads = threads;
     x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-    for (const CentrelineSegment& s : line.segments) x.extra_seeds.insert(x.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    x.extra_seeds = line.points();
     const WallMesh mesh = extract_wall(ct, x);
     PolypCandidateParams q;
     q.all = true;

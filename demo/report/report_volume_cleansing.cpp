@@ -75,7 +75,7 @@ int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threa
     CleanseParams q;
     q.gravity = ph.gravity();
     q.threads = threads;
-    for (const CentrelineSegment& s : line.segments) q.extra_seeds.insert(q.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    q.extra_seeds = line.points();
     t0 = std::chrono::steady_clock::now();
     const CleansedVolume<std::uint16_t> c = cleanse_volume(ct, q);
     const double cleanse_s = seconds_since(t0);

@@ -6646,6 +6646,13 @@ struct Centreline {
   /// frame, else empty (the first point is the one with the lower world z).
   std::string start_name, end_name;
   std::string note;  ///< why nothing was found, or what was left out
+  /// Every point of every segment, segment by segment (world mm): the seeds that grow the whole
+  /// lumen (ExtractionParams::extra_seeds, CleanseParams::extra_seeds).
+  [[nodiscard]] std::vector<glm::dvec3> points() const {
+    std::vector<glm::dvec3> all;
+    for (const CentrelineSegment& s : segments) all.insert(all.end(), s.points_mm.begin(), s.points_mm.end());
+    return all;
+  }
 };
 
 namespace detail {

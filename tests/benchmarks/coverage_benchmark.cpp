@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     rp.gravity = ph.gravity();
     ExtractionParams x = ExtractionParams::like(rp);
     x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-    for (const auto& s : line.segments) x.extra_seeds.insert(x.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+    x.extra_seeds = line.points();
     const WallMesh mesh = extract_wall(v, x);
     const double t_mesh = since(t0);
     // each polyp's wall: the vertices within its half diameter (plus 1 mm) of its centre

@@ -94,7 +94,7 @@ TEST(PolypCandidates, EveryPolypOfThePaperPhantomFoundOnceAndNothingElse) {
   ExtractionParams x;
   x.gravity = ph.gravity();
   x.seed = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
-  for (const auto& s : line.segments) x.extra_seeds.insert(x.extra_seeds.end(), s.points_mm.begin(), s.points_mm.end());
+  x.extra_seeds = line.points();
   const WallMesh mesh = extract_wall(v, x);
   const std::vector<PolypCandidate> found = find_polyp_candidates(mesh, v, line);
   std::vector<int> hits(found.size(), 0);
