@@ -204,9 +204,18 @@ TEST(CleansingRenderer, EyeInFluidFindsTheWallAndEyeInTissueIsMarked) {
   const RenderPlan plan = plan_from_histogram(small_volume());
   const RenderBuffers in_fluid = r.render(camera_at(pose_named(ph, "in_fluid")), 32, 32, RenderParams{}, plan);
   expect_no_nan(in_fluid);
-  int fluid_tissue = 0;
-  for (auto t : in_fluid.transition) fluid_tissue += t == std::uint8_t(Transition::FluidTissue);
-  EXPECT_GT(fluid_tissue, 32 * 32 / 2);
+  int fluid_tissue = 0, wall = 0, far = 0;
+  for (std::size_t i = 0; i < in_fluid.transition.size(); ++i) {
+    const auto t = in_fluid.transition[i];
+    fluid_tissue += t == std::uint8_t(Transition::FluidTissue);
+    if (t != std::uint8_t(Transition::FluidTissue) && t != std::uint8_t(Transition::AirTissue)) continue;
+    ++wall;
+    const glm::dvec3 x(in_fluid.position[i]);
+    far += glm::length(x - ph.closest_mucosa_point(x)) > 1.5;  // a voxel: the surface is the wall, not the level
+  }
+  EXPECT_GT(fluid_tissue, 32 * 32 / 3);
+  EXPECT_GT(wall, 32 * 32 * 3 / 4);
+  EXPECT_LT(far, wall / 20);  // 92 of 812 before grazing rays passed the level into the air
   // an eye inside the wall
   const Polyp& polyp = ph.polyps().front();
   Camera cam;
@@ -219,6 +228,38 @@ TEST(CleansingRenderer, EyeInFluidFindsTheWallAndEyeInTissueIsMarked) {
     if (std::isfinite(inside.depth[i])) {
       EXPECT_EQ(inside.transition[i], std::uint8_t(Transition::EyeInTissue));
     }
+}
+
+TEST(CleansingRenderer, AGrazingRayFromTheFluidPassesTheLevelToTheWallInTheAir) {
+  // fluid below a level (y > 24 mm, gravity +y), air above, a tissue wall at z >= 48 mm; the
+  // eye in the fluid, 1.5 mm below the level, looks towards the wall, climbing 0.12 per mm: it
+  // meets the level at about 12 mm, where its path across the air-fluid edge is 8 times the
+  // edge's width, and the wall in the air 3 mm above the level (before, the level was taken for
+  // a fluid-tissue wall there)
+  Geometry g;
+  g.size = {48, 48, 64};
+  Volume<std::int16_t> v(g, std::int16_t{-1000});
+  for (std::uint64_t z = 0; z < 64; ++z)
+    for (std::uint64_t y = 0; y < 48; ++y)
+      for (std::uint64_t x = 0; x < 48; ++x) v(x, y, z) = std::int16_t(z >= 48 ? 40 : y > 24 ? 800 : -1000);
+  const CleansingRenderer<std::int16_t> r(v);
+  RenderParams q;
+  q.gravity = {0, 1, 0};
+  Camera cam;
+  cam.eye = {24, 26, 10};
+  cam.direction = glm::normalize(glm::dvec3(0, -0.12, 1));
+  cam.up = {0, -1, 0};
+  cam.fov_degrees = 10;
+  const RenderBuffers b = r.render(cam, 9, 9, q, plan_from_histogram(v));
+  expect_no_nan(b);
+  const std::size_t centre = 4 * 9 + 4;
+  const glm::dvec3 d = glm::normalize(*cam.ray(4, 4, 9, 9));
+  ASSERT_TRUE(std::isfinite(b.depth[centre]));
+  const double to_wall = (47.5 - cam.eye.z) / d.z;  // the iso lies half way between the voxels
+  EXPECT_NEAR(b.depth[centre], to_wall, 0.5);
+  EXPECT_NEAR(b.position[centre].z, 47.5f, 0.5f);
+  EXPECT_GT(b.normal[centre].z, -1.01f);
+  EXPECT_LT(b.normal[centre].z, -0.95f);  // the wall's normal, not the level's (0, -1, 0)
 }
 
 TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {

@@ -121,12 +121,19 @@ ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1
     if (!endocast_march(eye, dir, t0, t1, endocast_q.second_iso, real(-1), t_wall)) {
       return endocast_hit(false, real(0), false);
     }
-    real probe = t_wall + settle;
-    if (!(probe < t1) || !(endocast_field_w(eye + dir * probe) < endocast_q.iso)) {
+    // fluid to air (a level seen from below) rather than to tissue: the field falls below the iso
+    // within the settle distance across the boundary, which a grazing ray stretches by
+    // 1 / |cos| of its angle to the boundary's normal
+    vec3 g_wall = endocast_gradient_w(eye + dir * t_wall);
+    real g_len = length(g_wall);
+    real across = g_len > real(0) ? abs(dot(dir, g_wall)) / g_len : real(1);
+    real reach = min(t_wall + settle / max(across, real(0.2)), t1);
+    real t_gap = real(0);
+    if (!(reach > t_wall) || !endocast_march(eye, dir, t_wall, reach, endocast_q.iso, real(-1), t_gap)) {
       return endocast_hit(true, t_wall, false);
     }
     real t_air = real(0);
-    if (!endocast_march(eye, dir, probe, t1, endocast_q.iso, real(1), t_air)) {
+    if (!endocast_march(eye, dir, t_gap, t1, endocast_q.iso, real(1), t_air)) {
       return endocast_hit(false, real(0), false);
     }
     if (!(endocast_field_w(eye + dir * (t_air + settle)) >= endocast_q.second_iso)) {
