@@ -64,7 +64,7 @@ endif()
 
 endocast_test(test_coverage mesh/wall_coverage_test.cpp)
 endocast_test(test_polyps mesh/polyp_candidates_test.cpp)
-endocast_test(test_cleanse cleanse/cleansed_volume_test.cpp)
+endocast_test(test_cleanse cleanse/cleansed_volume_test.cpp cleanse/cleansed_frame_test.cpp)
 
 if(ENDOCAST_HAVE_OPENMESH)
   endocast_test(test_mesh mesh/mesh_export_test.cpp)

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <variant>
 #include <vector>
 
+#include <endocast/cleanse/cleansed_frame.hpp>
 #include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/io/nrrd.hpp>
 #include <endocast/io/png.hpp>
@@ -37,6 +39,12 @@ Options:
   --out-dir DIR        where to write (required)
   --baseline           the first iso-surface only, no cleansing (and no curvature unless
                        --curvature asks for it)
+  --cleansed           render the cleansed volume instead (tagged material turned to air once
+                       for the whole volume, as `endocast cleanse` writes it; its --band and
+                       the centreline's options apply): its plain iso-surface, with the
+                       original's first surface as the initial depth and the pixels where they
+                       differ marked reconstructed (docs/cleansing.md "The cleansed volume in
+                       3D"); the cleansing's one-time cost is printed
   --save-camera FILE   also write the camera JSON there
   --mesh OUT.ply       also export the surface seen (the buffers' positions as a grid mesh,
                        split at depth jumps, with the same vertex properties as export-mesh)
@@ -47,6 +55,8 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
 
 int run_render(const Arguments& args) {
   if (args.has("curvature") && args.has("no-curvature")) throw UsageError("--curvature and --no-curvature contradict each other");
+  if (args.has("cleansed") && args.has("baseline")) throw UsageError("--cleansed and --baseline contradict each other");
+  if (args.has("band") && !args.has("cleansed")) throw UsageError("--band is the cleansed volume's: give --cleansed too");
   const std::filesystem::path dir = args.required("out-dir");
   const Input in = load_input(args);
   const RenderSetup setup = render_setup(args, in);
@@ -88,9 +98,31 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
           print_message("warning: %s: no tagged fluid found: nothing is cleansed, the picture is the plain first "
                        "surface (what --baseline renders)\n", in.name.c_str());
         if (!args.has("baseline")) std::printf("parameters: %s\n", describe_params(renderer.resolve(setup.params)).c_str());
+        std::optional<Volume<T>> cleansed;
+        if (args.has("cleansed")) {
+          const auto tc = std::chrono::steady_clock::now();
+          CleansedInput c = cleanse_input(args, in);
+          cleansed = std::move(std::get<Volume<T>>(c.volume));  // cleanse_volume keeps the voxel type
+          std::printf("%s (with the centreline: %.2f s, once per volume)\n", c.summary.c_str(),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
+        }
         const auto t0 = std::chrono::steady_clock::now();
-        const RenderBuffers b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan,
-                                                args.has("baseline"), thread_count(args));
+        RenderBuffers b;
+        if (cleansed) {
+          // the original's thresholds for both: the cleansed histogram has lost the fluid's peak
+          const RenderParams resolved = renderer.resolve(setup.params);
+          const RenderBuffers first = renderer.render(setup.camera, setup.width, setup.height, resolved, plan, true,
+                                                      thread_count(args));
+          b = CleansingRenderer<T>(*cleansed, thread_count(args))
+                  .render(setup.camera, setup.width, setup.height, resolved, plan, true, thread_count(args));
+          CleansedFrameParams fq;
+          fq.mean_spacing_mm = renderer.mean_spacing();
+          fq.eye_in_fluid = plan.fluid && renderer.hu(setup.camera.eye) >= resolved.second_iso_hu;
+          compose_cleansed_frame(first, b, fq);
+        } else {
+          b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan, args.has("baseline"),
+                              thread_count(args));
+        }
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         write_buffers(dir, b, setup.camera);
         const std::string camera = camera_json(setup.camera) + "\n";
@@ -123,7 +155,7 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
                        args.has("baseline") ? "" : (", second " + std::to_string(int(std::lround(used.second_iso_hu))) + " HU").c_str());
         std::printf("rendered %u x %u (%s, %s) in %.1f ms: %zu surface pixels, %zu reconstructed, %zu left the volume in fluid; "
                     "plan: fluid %s, curvature %s\n",
-                    b.width, b.height, args.has("baseline") ? "baseline" : "cleansing",
+                    b.width, b.height, args.has("baseline") ? "baseline" : cleansed ? "the cleansed volume" : "cleansing",
                     setup.camera.model == Camera::Model::Fisheye ? "fisheye" : "pinhole", ms, surface, reconstructed, left,
                     plan.fluid ? "yes" : "no", plan.curvature ? "yes" : "no");
         std::printf("wrote %s/shaded.png and the buffers\n", dir.string().c_str());
@@ -133,7 +165,7 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
 }
 
 Command render_command() {
-  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh", "save-camera"}), {"baseline", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
+  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh", "save-camera", "band"}), {"baseline", "cleansed", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
 }
 
 }  // namespace endocast::cli

@@ -65,6 +65,7 @@
 #include "mesh/view_mesh.hpp"
 #include "mesh/wall_coverage.hpp"
 
+#include "cleanse/cleansed_frame.hpp"
 #include "cleanse/cleansed_volume.hpp"
 // phantom: the synthetic CT colonography volume with ground truth
 #include "phantom/cleansed_volume_error.hpp"

@@ -84,6 +84,12 @@ cli_test(render_baseline_plans_no_curvature 0 "curvature no"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --size-px 16x16 --out-dir ${out}/render_base_flat)
 cli_test(render_baseline_curvature_asked 0 "curvature yes"
          ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --baseline --curvature --size-px 16x16 --out-dir ${out}/render_base_curv)
+cli_test(render_cleansed 0 "rendered 64 x 48 \\(the cleansed volume, fisheye\\) in [0-9.]+ ms: [0-9]+ surface pixels, [1-9][0-9]* reconstructed"
+         ${tool} render --phantom --phantom-size 96x96x128 --spacing 1.5 --pose 3 --size-px 64x48 --cleansed --out-dir ${out}/render_cleansed)
+cli_test(render_cleansed_not_baseline 2 "--cleansed and --baseline contradict"
+         ${tool} render --phantom --phantom-size 96x96x128 --cleansed --baseline --out-dir ${out}/render_bad)
+cli_test(render_band_needs_cleansed 2 "give --cleansed too"
+         ${tool} render --phantom --phantom-size 96x96x128 --band 2 --out-dir ${out}/render_bad)
 cli_test(render_curvature_contradiction 2 "contradict"
          ${tool} render --phantom --phantom-size 96x96x128 --curvature --no-curvature --out-dir ${out}/render_bad)
 cli_test(render_eye_outside 1 "lies outside the volume"
