@@ -160,3 +160,16 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME packaging.layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers)
 endif()
+
+# the Python module's tests (python/tests), with the interpreter it was built for
+if(ENDOCAST_HAVE_PYTHON)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy, pytest" RESULT_VARIABLE _endocast_pytest_missing
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(_endocast_pytest_missing)
+    message(STATUS "endocast: ${Python3_EXECUTABLE} lacks numpy or pytest (python3-numpy, python3-pytest): the Python tests are left out")
+  else()
+    add_test(NAME python.pytest
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  endif()
+endif()
