@@ -36,6 +36,7 @@
 #include <endocast/render/camera.hpp>
 #include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/render/simple_shading.hpp>
+#include <endocast/io/png.hpp>
 
 namespace py = pybind11;
 using namespace endocast;
@@ -439,6 +440,13 @@ PYBIND11_MODULE(_endocast, m) {
         py::arg("width") = 256, py::arg("height") = 256, py::arg("fov") = 120.0, py::arg("lens") = "fisheye",
         py::arg("baseline") = false, py::arg("gravity") = std::nullopt, py::arg("threads") = 0u,
         "One frame of the CPU cleansing renderer: a dict of the G-buffers as arrays (h, w[, 3]) and 'shaded' (h, w, 3) uint8.");
+  m.def("write_png", [](const std::string& path, const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& image) {
+    if (image.ndim() != 2 && !(image.ndim() == 3 && (image.shape(2) == 1 || image.shape(2) == 3 || image.shape(2) == 4)))
+      throw Error("write_png", "the image must be (h, w) or (h, w, 1, 3 or 4) uint8");
+    const int channels = image.ndim() == 2 ? 1 : int(image.shape(2));
+    py::gil_scoped_release release;
+    write_png(path, std::uint32_t(image.shape(1)), std::uint32_t(image.shape(0)), channels, image.data());
+  }, py::arg("path"), py::arg("image"), "Writes an (h, w[, channels]) uint8 image as PNG, row 0 at the top.");
   m.def("_centreline_json", &centreline, py::arg("volume"), py::arg("threads") = 0u);
   m.def("wall_mesh", &wall_mesh, py::arg("volume"), py::arg("gravity") = std::nullopt, py::arg("threads") = 0u,
         py::arg("progress") = py::none(),
@@ -459,7 +467,17 @@ PYBIND11_MODULE(_endocast, m) {
         "1 tagged material, 2 the air-fluid layer, 3 the wall under tagged material.");
 
   py::class_<Phantom>(m, "Phantom", "The synthetic CT colonography phantom with its exact ground truth (world LPS mm)")
-      .def(py::init([](const std::string& preset) { return std::make_unique<Phantom>(phantom_preset(preset)); }), py::arg("preset") = "paper")
+      .def(py::init([](const std::string& preset, const std::optional<std::array<std::uint64_t, 3>>& size,
+                       const std::optional<Vec3>& spacing, const std::optional<std::uint64_t>& seed) {
+             PhantomParams p = phantom_preset(preset);
+             if (size) p.size = {(*size)[0], (*size)[1], (*size)[2]};
+             if (spacing) p.spacing = vec(*spacing);
+             if (seed) p.seed = *seed;
+             py::gil_scoped_release release;
+             return std::make_unique<Phantom>(p);
+           }),
+           py::arg("preset") = "paper", py::arg("size") = std::nullopt, py::arg("spacing") = std::nullopt,
+           py::arg("seed") = std::nullopt, "A preset (docs/phantom.md), optionally at another size (x, y, z voxels), spacing (mm) or seed.")
       .def("generate", [](const Phantom& ph, unsigned threads) {
         PyVolume out;
         py::gil_scoped_release release;

@@ -173,3 +173,15 @@ if(ENDOCAST_HAVE_PYTHON)
     set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
   endif()
 endif()
+# pip install . into a fresh virtual environment, offline, and the module imported from there
+if(ENDOCAST_HAVE_PYTHON AND NOT _endocast_pytest_missing)
+  add_test(NAME python.pip_install
+           COMMAND sh -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/venv' && '${Python3_EXECUTABLE}' -m venv --system-site-packages '${CMAKE_CURRENT_BINARY_DIR}/venv' && '${CMAKE_CURRENT_BINARY_DIR}/venv/bin/pip' install --no-deps --no-index -q '${PROJECT_SOURCE_DIR}' && cd / && '${CMAKE_CURRENT_BINARY_DIR}/venv/bin/python' -c 'import endocast, numpy; v = endocast.from_array(numpy.full((8, 8, 8), -1000, numpy.int16)); assert endocast.__file__.startswith(\"${CMAKE_CURRENT_BINARY_DIR}/venv\"), endocast.__file__; print(v)'")
+  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 900)
+endif()
+if(ENDOCAST_HAVE_PYTHON AND NOT _endocast_pytest_missing)
+  add_test(NAME python.walkthrough
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/python/tests/walkthrough.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/python ${CMAKE_CURRENT_BINARY_DIR}/python_walkthrough)
+  set_tests_properties(python.walkthrough PROPERTIES TIMEOUT 900)
+endif()

@@ -11,21 +11,22 @@ generates, so threads of Python run meanwhile.
 import json as _json
 
 from ._endocast import (Error, Phantom, Volume, cleanse, from_array, intensity_check, read, render, tagging, wall_mesh,
-                        write, write_mesh)
+                        write, write_mesh, write_png)
 
 __all__ = ["Error", "Phantom", "Volume", "centreline", "cleanse", "from_array", "ground_truth", "intensity_check",
            "phantom", "polyp_candidates", "read", "render", "tagging", "wall_mesh", "write",
-           "write_mesh"]
+           "write_mesh", "write_png"]
 
 
-def phantom(preset="paper", threads=0):
+def phantom(preset="paper", threads=0, **params):
     """The phantom preset's CT volume and its ground truth: ``(volume, truth, phantom)``.
 
     ``truth`` is the dict of ``endocast phantom --truth`` (polyps, camera poses, fluid level,
     gravity; docs/phantom.md); ``phantom`` answers point queries (``material``,
-    ``signed_distance_to_mucosa``).
+    ``signed_distance_to_mucosa``). ``params``: ``size`` (x, y, z voxels), ``spacing`` (mm),
+    ``seed``, as ``Phantom`` takes them.
     """
-    ph = Phantom(preset)
+    ph = Phantom(preset, **params)
     return ph.generate(threads), ground_truth(ph), ph
 
 

@@ -204,3 +204,29 @@ def test_the_cleansed_volume_keeps_the_geometry_and_turns_fluid_to_air(paper):
     assert np.median(hu[tagged]) < -800 and hu[tagged].max() < 200  # air; where tissue shares a voxel, its share stays
     original = v.array.astype(np.float32) * v.rescale[0] + v.rescale[1]
     np.testing.assert_array_equal(hu[changes.array == 0], original[changes.array == 0])
+
+
+def test_the_cohort_runner_reports_a_failing_scan_finishes_the_rest_and_resumes(tmp_path):
+    from endocast import cohort
+
+    bad = tmp_path / "broken.nrrd"
+    bad.write_bytes(b"NRRD0004\nsizes: 2 2\n\n")
+    scans = ["phantom:paper:1:96,96,128:1.5", str(bad), "phantom:clinical:2:96,96,128:1.5"]
+    out = tmp_path / "cohort"
+    rows = cohort.run(scans, str(out), jobs=("tagging", "frames", "centreline", "mesh"), workers=2)
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
+    assert "broken.nrrd" in rows[1]["error"] and "Error" in rows[1]["error"]
+    for r in (rows[0], rows[2]):
+        folder = out / r["id"]
+        assert {"result.json", "tagging.json", "centreline.json", "wall.ply", "frame_0.png"} <= set(os.listdir(folder))
+        assert r["levels"] == 1 and r["frames"] == 4 and r["mesh_vertices"] > 1000
+    assert not (out / rows[1]["id"]).exists()
+    assert set(os.listdir(out)) == {rows[0]["id"], rows[2]["id"], "summary.csv"}  # no half-written folder left
+    with open(out / "summary.csv") as f:
+        lines = f.read().splitlines()
+    assert len(lines) == 4 and lines[0].startswith("scan,id,status")
+    # a second run redoes nothing finished and tries the failed scan again
+    again = cohort.run(scans, str(out), jobs=("tagging", "frames", "centreline", "mesh"), workers=1)
+    assert [r["status"] for r in again] == ["done before", "failed", "done before"]
+    with pytest.raises(ValueError, match="unknown jobs"):
+        cohort.run(scans, str(out), jobs=("tagging", "everything"))
