@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <variant>
 
@@ -24,6 +25,7 @@
 #include <endocast/cleanse/cleansed_volume.hpp>
 #include <endocast/mesh/polyp_candidates.hpp>
 #include <endocast/mesh/surface_extraction.hpp>
+#include <endocast/mesh/wall_coverage.hpp>
 #if ENDOCAST_PYTHON_WITH_OPENMESH
 #include <endocast/mesh/mesh_export.hpp>
 #endif
@@ -36,6 +38,10 @@
 #include <endocast/render/camera.hpp>
 #include <endocast/render/cleansing_renderer.hpp>
 #include <endocast/render/simple_shading.hpp>
+#if ENDOCAST_PYTHON_WITH_GL
+#include <endocast/render/gl/gpu_renderer.hpp>
+#include <endocast/render/gl/headless_context.hpp>
+#endif
 #include <endocast/io/png.hpp>
 
 namespace py = pybind11;
@@ -130,6 +136,10 @@ void write_path(const PyVolume& v, const std::string& path, bool compress) {
   write_volume(path, *v.v, WriteOptions{compress});
 }
 
+glm::dvec3 gravity_of(const PyVolume& v, const std::optional<Vec3>& gravity) {
+  return gravity_for(gravity ? std::optional<glm::dvec3>(vec(*gravity)) : std::nullopt, v.geometry().patient_position);
+}
+
 // A frame's buffers as named arrays over one C++ object, freed with the last array.
 py::dict buffers_dict(RenderBuffers&& b, const Camera& camera) {
   auto* held = new RenderBuffers(std::move(b));
@@ -161,31 +171,101 @@ py::dict buffers_dict(RenderBuffers&& b, const Camera& camera) {
   return d;
 }
 
-py::dict render(const PyVolume& v, const Vec3& eye, const Vec3& look, const std::optional<Vec3>& up, int width, int height,
-                double fov, const std::string& lens, bool baseline, const std::optional<Vec3>& gravity, unsigned threads) {
-  if (width <= 0 || height <= 0) throw Error("render", "the image size must be positive");
+// The camera of a frame (up against gravity unless given) and the parameters with that gravity.
+Camera camera_for(const PyVolume& v, const Vec3& eye, const Vec3& look, const std::optional<Vec3>& up, int width, int height,
+                  double fov, const std::string& lens, const std::optional<Vec3>& gravity, RenderParams& q) {
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384) throw Error("render", "the image size must be 1..16384 pixels each way");
   if (lens != "fisheye" && lens != "pinhole") throw Error("render", "lens must be 'fisheye' or 'pinhole', not '" + lens + "'");
-  const glm::dvec3 g = gravity_for(gravity ? std::optional<glm::dvec3>(vec(*gravity)) : std::nullopt, v.geometry().patient_position);
+  const glm::dvec3 g = gravity_of(v, gravity);
   Camera cam;
   cam.eye = vec(eye);
   cam.direction = vec(look);
   cam.up = up ? vec(*up) : -g;  // against gravity: the fluid at the bottom of the picture
   cam.model = lens == "fisheye" ? Camera::Model::Fisheye : Camera::Model::Pinhole;
   cam.fov_degrees = fov;
-  RenderParams q;
+  cam.validate();
   q.gravity = g;
-  RenderBuffers b;
-  {
+  return cam;
+}
+
+// The CPU renderer over one volume, built once (its bricks; the tagging on the first frame
+// with fluid) and kept for every frame, as the viewer and the CLI keep theirs.
+class PyRenderer {
+public:
+  PyRenderer(PyVolume v, unsigned threads) : v_(std::move(v)), threads_(threads) {
     py::gil_scoped_release release;
-    b = std::visit(
+    std::visit(
         [&](const auto& vol) {
           using T = typename std::decay_t<decltype(vol)>::value_type;
-          const CleansingRenderer<T> r(vol, threads);
-          return r.render(cam, std::uint32_t(width), std::uint32_t(height), q, plan_from_histogram(vol), baseline, threads);
+          r_ = std::make_shared<const CleansingRenderer<T>>(vol, threads_);
+          plan_ = plan_from_histogram(vol);
         },
-        *v.v);
+        *v_.v);
   }
-  return buffers_dict(std::move(b), cam);
+
+  py::dict render(const Vec3& eye, const Vec3& look, const std::optional<Vec3>& up, int width, int height, double fov,
+                  const std::string& lens, bool baseline, const std::optional<Vec3>& gravity) const {
+    RenderParams q;
+    const Camera cam = camera_for(v_, eye, look, up, width, height, fov, lens, gravity, q);
+    RenderBuffers b;
+    {
+      py::gil_scoped_release release;
+      b = std::visit([&](const auto& r) { return r->render(cam, std::uint32_t(width), std::uint32_t(height), q, plan_, baseline, threads_); },
+                     r_);
+    }
+    return buffers_dict(std::move(b), cam);
+  }
+  const PyVolume& volume() const { return v_; }
+
+private:
+  PyVolume v_;  // kept alive: the renderer views its voxels
+  unsigned threads_;
+  std::variant<std::shared_ptr<const CleansingRenderer<std::uint8_t>>, std::shared_ptr<const CleansingRenderer<std::int16_t>>,
+               std::shared_ptr<const CleansingRenderer<std::uint16_t>>, std::shared_ptr<const CleansingRenderer<float>>>
+      r_;
+  RenderPlan plan_;
+};
+
+#if ENDOCAST_PYTHON_WITH_GL
+// The GPU path (render/gl/gpu_renderer.hpp) in a headless EGL context of its own; GL contexts
+// belong to a thread, so every call must come from the thread that made it.
+class PyGpuRenderer {
+public:
+  explicit PyGpuRenderer(PyVolume v) : v_(std::move(v)), owner_(std::this_thread::get_id()) {
+    context_ = std::make_unique<gl::HeadlessContext>();
+    std::visit(
+        [&](const auto& vol) {
+          using T = typename std::decay_t<decltype(vol)>::value_type;
+          r_ = std::make_shared<gl::GpuRenderer<T>>(vol);
+          plan_ = plan_from_histogram(vol);
+        },
+        *v_.v);
+  }
+  py::dict render(const Vec3& eye, const Vec3& look, const std::optional<Vec3>& up, int width, int height, double fov,
+                  const std::string& lens, bool baseline, const std::optional<Vec3>& gravity) {
+    if (std::this_thread::get_id() != owner_)
+      throw Error("GpuRenderer", "called from another thread than the one that made it (an OpenGL context belongs to one thread)");
+    RenderParams q;
+    const Camera cam = camera_for(v_, eye, look, up, width, height, fov, lens, gravity, q);
+    RenderBuffers b = std::visit([&](auto& r) { return r->render(cam, std::uint32_t(width), std::uint32_t(height), q, plan_, baseline); }, r_);
+    return buffers_dict(std::move(b), cam);
+  }
+  std::string device() const { return context_->renderer(); }
+
+private:
+  PyVolume v_;
+  std::thread::id owner_;
+  std::unique_ptr<gl::HeadlessContext> context_;  // made before, destroyed after the renderer
+  std::variant<std::shared_ptr<gl::GpuRenderer<std::uint8_t>>, std::shared_ptr<gl::GpuRenderer<std::int16_t>>,
+               std::shared_ptr<gl::GpuRenderer<std::uint16_t>>, std::shared_ptr<gl::GpuRenderer<float>>>
+      r_;
+  RenderPlan plan_;
+};
+#endif
+
+py::dict render(const PyVolume& v, const Vec3& eye, const Vec3& look, const std::optional<Vec3>& up, int width, int height,
+                double fov, const std::string& lens, bool baseline, const std::optional<Vec3>& gravity, unsigned threads) {
+  return PyRenderer(v, threads).render(eye, look, up, width, height, fov, lens, baseline, gravity);
 }
 
 std::string centreline(const PyVolume& v, unsigned threads) {
@@ -193,10 +273,6 @@ std::string centreline(const PyVolume& v, unsigned threads) {
   CentrelineParams q;
   q.threads = threads;
   return std::visit([&](const auto& vol) { return centreline_json(find_centreline(vol, q)); }, *v.v);
-}
-
-glm::dvec3 gravity_of(const PyVolume& v, const std::optional<Vec3>& gravity) {
-  return gravity_for(gravity ? std::optional<glm::dvec3>(vec(*gravity)) : std::nullopt, v.geometry().patient_position);
 }
 
 // A C++ progress callback that calls a Python one (with the GIL), or nothing.
@@ -271,6 +347,36 @@ std::string polyp_candidates(const PyVolume& v, const std::optional<Vec3>& gravi
   const WallMesh mesh = wall_of(v, gravity_of(v, gravity), line, threads, progress_of(progress));
   const auto found = std::visit([&](const auto& vol) { return find_polyp_candidates(mesh, vol, line, pp); }, *v.v);
   return polyp_candidates_json(found, all ? 0.0 : threshold);
+}
+
+std::string coverage(const PyVolume& v, const std::optional<Vec3>& gravity, double step_mm, int size, bool visits,
+                     unsigned threads, const py::object& progress) {
+  CoverageParams q;
+  q.step_mm = step_mm;
+  if (size < 8 || size > 4096) throw Error("coverage", "frames must be 8..4096 pixels each way");
+  q.width = q.height = std::uint32_t(size);
+  if (!visits) q.visit_rounds = 0;
+  q.gravity = gravity_of(v, gravity);
+  q.validate();
+  q.progress = progress_of(progress);
+  py::gil_scoped_release release;
+  const Centreline line = centreline_of(*v.v, threads);
+  if (line.segments.empty()) throw Error("coverage", "no colon lumen found to examine (" + line.note + ")");
+  const WallMesh mesh = wall_of(v, q.gravity, line, threads, {});
+  WallCoverage cov(mesh);
+  RenderParams params;
+  params.gravity = q.gravity;
+  const CoverageResult r = std::visit(
+      [&](const auto& vol) {
+        using T = typename std::decay_t<decltype(vol)>::value_type;
+        const CleansingRenderer<T> renderer(vol, threads);
+        const RenderPlan plan = plan_from_histogram(vol, params.classifier, true);
+        return examine(cov, line.segments.front(), q, [&](const Camera& c, std::uint32_t w, std::uint32_t h) {
+          return renderer.render(c, w, h, params, plan, false, threads);
+        });
+      },
+      *v.v);
+  return coverage_json(r, q, 10.0);
 }
 
 py::dict tagging(const PyVolume& v, const std::optional<Vec3>& gravity, unsigned threads) {
@@ -436,6 +542,26 @@ PYBIND11_MODULE(_endocast, m) {
         py::arg("direction") = std::nullopt, py::arg("slope") = 1.0, py::arg("intercept") = 0.0,
         py::arg("patient_position") = std::nullopt,
         "A volume from a (z, y, x) array (uint8, int16, uint16; anything else as float32) and its LPS geometry; copies the voxels once.");
+  py::class_<PyRenderer>(m, "Renderer", "The CPU cleansing renderer over one volume, built once and kept for every frame")
+      .def(py::init<PyVolume, unsigned>(), py::arg("volume"), py::arg("threads") = 0u)
+      .def("render", &PyRenderer::render, py::arg("eye"), py::arg("look"), py::arg("up") = std::nullopt, py::arg("width") = 256,
+           py::arg("height") = 256, py::arg("fov") = 120.0, py::arg("lens") = "fisheye", py::arg("baseline") = false,
+           py::arg("gravity") = std::nullopt,
+           "One frame: a dict of the G-buffers as arrays (h, w[, 3]) over the C++ buffers and 'shaded' (h, w, 3) uint8.")
+      .def_property_readonly("volume", &PyRenderer::volume);
+#if ENDOCAST_PYTHON_WITH_GL
+  py::class_<PyGpuRenderer>(m, "GpuRenderer",
+                            "The GPU ray program over one volume in a headless EGL context (Mesa's llvmpipe where there is no GPU); "
+                            "use it from the thread that made it")
+      .def(py::init<PyVolume>(), py::arg("volume"))
+      .def("render", &PyGpuRenderer::render, py::arg("eye"), py::arg("look"), py::arg("up") = std::nullopt, py::arg("width") = 256,
+           py::arg("height") = 256, py::arg("fov") = 120.0, py::arg("lens") = "fisheye", py::arg("baseline") = false,
+           py::arg("gravity") = std::nullopt, "One frame on the GPU: the same dict as Renderer.render.")
+      .def_property_readonly("device", &PyGpuRenderer::device, "GL_RENDERER of the context");
+  m.attr("has_gpu_path") = true;
+#else
+  m.attr("has_gpu_path") = false;
+#endif
   m.def("render", &render, py::arg("volume"), py::arg("eye"), py::arg("look"), py::arg("up") = std::nullopt,
         py::arg("width") = 256, py::arg("height") = 256, py::arg("fov") = 120.0, py::arg("lens") = "fisheye",
         py::arg("baseline") = false, py::arg("gravity") = std::nullopt, py::arg("threads") = 0u,
@@ -457,6 +583,8 @@ PYBIND11_MODULE(_endocast, m) {
         py::arg("progress") = py::none());
   m.def("write_mesh", &write_mesh_file, py::arg("mesh"), py::arg("path"), py::arg("binary") = true,
         "Writes a wall_mesh dict through OpenMesh (.ply, .obj, .off, .stl, .vtp, as export-mesh); returns its counts.");
+  m.def("_coverage_json", &coverage, py::arg("volume"), py::arg("gravity") = std::nullopt, py::arg("step_mm") = 2.5,
+        py::arg("size") = 96, py::arg("visits") = true, py::arg("threads") = 0u, py::arg("progress") = py::none());
   m.def("tagging", &tagging, py::arg("volume"), py::arg("gravity") = std::nullopt, py::arg("threads") = 0u,
         "How the volume is tagged (analysis/tagging.hpp): air and tissue peaks, noise, edge width, the fluid, the levels.");
   m.def("intensity_check", &intensity_check, py::arg("volume"),

@@ -10,10 +10,14 @@ generates, so threads of Python run meanwhile.
 
 import json as _json
 
-from ._endocast import (Error, Phantom, Volume, cleanse, from_array, intensity_check, read, render, tagging, wall_mesh,
+from ._endocast import (Error, Phantom, Renderer, Volume, cleanse, from_array, intensity_check, read, render, tagging, wall_mesh,
                         write, write_mesh, write_png)
+from ._endocast import has_gpu_path
 
-__all__ = ["Error", "Phantom", "Volume", "centreline", "cleanse", "from_array", "ground_truth", "intensity_check",
+if has_gpu_path:
+    from ._endocast import GpuRenderer
+
+__all__ = ["Error", "GpuRenderer", "Phantom", "Renderer", "Volume", "has_gpu_path", "centreline", "cleanse", "coverage", "from_array", "ground_truth", "intensity_check",
            "phantom", "polyp_candidates", "read", "render", "tagging", "wall_mesh", "write",
            "write_mesh", "write_png"]
 
@@ -46,6 +50,15 @@ def polyp_candidates(volume, gravity=None, threshold=None, all=False, threads=0,
 
     kwargs = {} if threshold is None else {"threshold": threshold}
     return _json.loads(_polyp_candidates_json(volume, gravity=gravity, all=all, threads=threads, progress=progress, **kwargs))
+
+
+def coverage(volume, gravity=None, step_mm=2.5, size=96, visits=True, threads=0, progress=None):
+    """What fly-throughs along the centreline see of the wall, both ways and after visiting the
+    unseen patches: the dict of ``endocast coverage`` (docs/coverage.md)."""
+    from ._endocast import _coverage_json
+
+    return _json.loads(_coverage_json(volume, gravity=gravity, step_mm=step_mm, size=size, visits=visits, threads=threads,
+                                      progress=progress))
 
 
 def _endocast_centreline(volume, threads):

@@ -25,10 +25,10 @@ import sys
 import tempfile
 import time
 
-JOBS = ("tagging", "frames", "centreline", "mesh", "polyps", "cleanse")
+JOBS = ("tagging", "frames", "centreline", "mesh", "polyps", "coverage", "cleanse")
 DEFAULT_JOBS = ("tagging", "frames", "centreline", "polyps")
 SUMMARY_FIELDS = ["scan", "id", "status", "seconds", "size", "spacing_mm", "levels", "fluid_hu", "centreline_mm",
-                  "frames", "mesh_vertices", "polyp_candidates", "cleansed_voxels", "error"]
+                  "frames", "mesh_vertices", "polyp_candidates", "seen_both_ways", "seen_after_visits", "cleansed_voxels", "error"]
 
 
 def scan_id(scan, taken):
@@ -133,6 +133,11 @@ def process_scan(scan, sid, out_dir, jobs):
             c = endocast.polyp_candidates(volume, threads=1)
             row["polyp_candidates"] = len(c["candidates"])
             with open(os.path.join(work, "polyps.json"), "w") as f:
+                json.dump(c, f)
+        if "coverage" in jobs:
+            c = endocast.coverage(volume, threads=1)
+            row["seen_both_ways"], row["seen_after_visits"] = c["seen_share"]["both"], c["seen_share"]["after_visits"]
+            with open(os.path.join(work, "coverage.json"), "w") as f:
                 json.dump(c, f)
         if "cleanse" in jobs:
             cleansed, changes, _ = endocast.cleanse(volume, threads=1)

@@ -230,3 +230,48 @@ def test_the_cohort_runner_reports_a_failing_scan_finishes_the_rest_and_resumes(
     assert [r["status"] for r in again] == ["done before", "failed", "done before"]
     with pytest.raises(ValueError, match="unknown jobs"):
         cohort.run(scans, str(out), jobs=("tagging", "everything"))
+
+
+def test_a_renderer_built_once_gives_the_frames_render_gives(paper):
+    v, truth, _ = paper
+    pose = truth["poses"][1]
+    r = endocast.Renderer(v, threads=2)
+    assert r.volume.shape == v.shape
+    a = r.render(pose["position"], pose["direction"], up=pose["up"], width=40, height=30)
+    b = endocast.render(v, pose["position"], pose["direction"], up=pose["up"], width=40, height=30)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    with pytest.raises(endocast.Error, match="size"):
+        r.render(pose["position"], pose["direction"], width=0)
+    with pytest.raises(endocast.Error, match="camera"):
+        r.render(pose["position"], (0, 0, 0))
+
+
+@pytest.mark.skipif(not endocast.has_gpu_path, reason="built without EGL and glad")
+def test_the_gpu_path_gives_the_cpus_frame(paper):
+    v, truth, _ = paper
+    try:
+        gpu = endocast.GpuRenderer(v)
+    except endocast.Error as e:
+        pytest.skip(f"no headless OpenGL 4.5 context here: {e}")
+    pose = next(p for p in truth["poses"] if p["name"] == "fluid_pool")
+    g = gpu.render(pose["position"], pose["direction"], up=pose["up"], width=48, height=48)
+    c = endocast.render(v, pose["position"], pose["direction"], up=pose["up"], width=48, height=48)
+    both = np.isfinite(g["depth"]) & np.isfinite(c["depth"])
+    assert both.mean() > 0.5
+    assert (np.isfinite(g["depth"]) != np.isfinite(c["depth"])).mean() < 0.02
+    close = np.abs(g["depth"][both] - c["depth"][both]) < 0.05
+    assert close.mean() > 0.97  # the parity of tests/render/gpu_ray_program_test.cpp, loosely
+    assert (g["transition"] == c["transition"]).mean() > 0.97
+    errors = []
+    t = threading.Thread(target=lambda: errors.append(pytest.raises(endocast.Error, gpu.render, (1, 1, 1), (0, 0, 1))))
+    t.start()
+    t.join()
+    assert errors and "thread" in str(errors[0].value)
+
+
+def test_coverage_of_the_phantom(paper):
+    v = paper[0]
+    c = endocast.coverage(v, step_mm=5.0, size=48, visits=False)
+    seen = c["seen_share"]
+    assert 0.5 < seen["both"] <= 1.0 and seen["both"] >= max(seen["antegrade"], seen["retrograde"]) - 1e-9
