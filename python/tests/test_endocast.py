@@ -275,3 +275,14 @@ def test_coverage_of_the_phantom(paper):
     c = endocast.coverage(v, step_mm=5.0, size=48, visits=False)
     seen = c["seen_share"]
     assert 0.5 < seen["both"] <= 1.0 and seen["both"] >= max(seen["antegrade"], seen["retrograde"]) - 1e-9
+
+
+def test_the_cohort_runs_on_a_scheduler_given_by_its_address(tmp_path):
+    from distributed import LocalCluster
+
+    from endocast import cohort
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        rows = cohort.run(["phantom:prone:4:96,96,128:1.5"], str(tmp_path / "remote"), jobs=("tagging",),
+                          scheduler=cluster.scheduler_address)
+    assert rows[0]["status"] == "ok" and rows[0]["levels"] >= 1
