@@ -7,7 +7,13 @@ option(ENDOCAST_BUILD_DEMO "Build the command-line tool and the viewer" ${PROJEC
 option(ENDOCAST_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(ENDOCAST_SANITIZE "Build tests and tools with -fsanitize=address,undefined" OFF)
 option(ENDOCAST_SANITIZE_THREAD "Build tests and tools with -fsanitize=thread" OFF)
-option(ENDOCAST_BUILD_PYTHON "Build the Python module where pybind11 is installed (docs/python.md)" ${PROJECT_IS_TOP_LEVEL})
+# the Python module comes with the tools and tests (the presets), not with a headers-only install
+if(PROJECT_IS_TOP_LEVEL AND (ENDOCAST_BUILD_TESTS OR ENDOCAST_BUILD_DEMO))
+  set(_endocast_python_default ON)
+else()
+  set(_endocast_python_default OFF)
+endif()
+option(ENDOCAST_BUILD_PYTHON "Build the Python module where pybind11 is installed (docs/python.md)" ${_endocast_python_default})
 option(ENDOCAST_TEST_SINGLE_HEADER "Build tests and tools against single_include/ alone" OFF)
 option(ENDOCAST_WERROR "Warnings in the project's own code (tests, tools, demo) are errors" OFF)
 

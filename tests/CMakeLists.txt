@@ -150,6 +150,11 @@ add_test(NAME packaging.temporaries_refused
                  ${PROJECT_SOURCE_DIR}/include ${_glm_include})
 set_tests_properties(packaging.temporaries_refused PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
 
+# A Debug consumer: the renderer compiled at -O0 (g++ 12 once stopped there on the SIMD kernels).
+add_test(NAME packaging.debug_build
+         COMMAND sh -c "${CMAKE_CXX_COMPILER} -std=c++17 -O0 -I${PROJECT_SOURCE_DIR}/include -I${_glm_include} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/debug_render.cpp -o ${CMAKE_CURRENT_BINARY_DIR}/debug_render -pthread && ${CMAKE_CURRENT_BINARY_DIR}/debug_render")
+set_tests_properties(packaging.debug_build PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
+
 # The core must not pull in OpenMesh, zlib or GL headers (tools/compile-time also times it).
 add_test(NAME packaging.core_is_light
          COMMAND sh -c "printf '#include <endocast/volume.hpp>\\n#include <endocast/sampling/cubic_bspline.hpp>\\n#include <endocast/io/volume_file.hpp>\\n' | ${CMAKE_CXX_COMPILER} -std=c++17 -E -I${PROJECT_SOURCE_DIR}/include -x c++ - | grep -E '^# [0-9]+ \"[^\"]*(OpenMesh|zlib\\.h|glad|/GL/|EGL/)'; test $? -eq 1")

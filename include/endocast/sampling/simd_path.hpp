@@ -6,13 +6,15 @@
 /// and as plain scalar code in every translation unit that uses them, whatever the compiler's
 /// -m flags; the widest that the CPU running the program has is picked at the first call. The
 /// environment variable ENDOCAST_SIMD (`scalar`, `avx2` or `avx512`) caps that choice, for
-/// comparing the paths on one machine. Off x86 (or with a compiler other than GCC or clang)
-/// only the scalar path exists.
+/// comparing the paths on one machine. Off x86 (or with a compiler other than GCC or clang, or
+/// with GCC not optimising: -O0) only the scalar path exists.
 
 #include <cstdlib>
 #include <cstring>
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+// g++ 12 stops with an internal compiler error on the lane kernels when it does not optimise
+// (-O0, a Debug build); unoptimised, they would be no faster than the scalar path anyway.
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__clang__) || (defined(__GNUC__) && defined(__OPTIMIZE__)))
 #define ENDOCAST_SIMD_X86 1
 #include <immintrin.h>
 #else
