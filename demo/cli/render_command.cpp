@@ -109,16 +109,8 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
         const auto t0 = std::chrono::steady_clock::now();
         RenderBuffers b;
         if (cleansed) {
-          // the original's thresholds for both: the cleansed histogram has lost the fluid's peak
-          const RenderParams resolved = renderer.resolve(setup.params);
-          const RenderBuffers first = renderer.render(setup.camera, setup.width, setup.height, resolved, plan, true,
-                                                      thread_count(args));
-          b = CleansingRenderer<T>(*cleansed, thread_count(args))
-                  .render(setup.camera, setup.width, setup.height, resolved, plan, true, thread_count(args));
-          CleansedFrameParams fq;
-          fq.mean_spacing_mm = renderer.mean_spacing();
-          fq.eye_in_fluid = plan.fluid && renderer.hu(setup.camera.eye) >= resolved.second_iso_hu;
-          compose_cleansed_frame(first, b, fq);
+          b = render_cleansed_frame(renderer, CleansingRenderer<T>(*cleansed, thread_count(args)), setup.camera, setup.width,
+                                    setup.height, renderer.resolve(setup.params), plan, thread_count(args));
         } else {
           b = renderer.render(setup.camera, setup.width, setup.height, setup.params, plan, args.has("baseline"),
                               thread_count(args));

@@ -296,20 +296,6 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
   return st;
 }
 
-// A frame of the cleansed-volume method: plain iso-surfaces of the cleansed volume and of the
-// original with the original's thresholds, composed (cleanse/cleansed_frame.hpp).
-template <class T>
-RenderBuffers cleansed_frame(const CleansingRenderer<T>& original, const CleansingRenderer<T>& cleansed, const Camera& cam,
-                             std::uint32_t size, const RenderParams& resolved, const RenderPlan& plan, unsigned threads) {
-  const RenderBuffers first = original.render(cam, size, size, resolved, plan, true, threads);
-  RenderBuffers out = cleansed.render(cam, size, size, resolved, plan, true, threads);
-  CleansedFrameParams q;
-  q.mean_spacing_mm = original.mean_spacing();
-  q.eye_in_fluid = original.hu(cam.eye) >= resolved.second_iso_hu;
-  compose_cleansed_frame(first, out, q);
-  return out;
-}
-
 // The cleansed volume as `endocast cleanse` makes it: the lumen from the centreline found in the volume.
 template <class T>
 CleansedVolume<T> cleansed_like_the_cli(const Volume<T>& ct, const RenderParams& resolved, double band_mm, unsigned threads) {
@@ -394,7 +380,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     };
     auto frame = [&](const Run& run, const Camera& cam, std::uint32_t size) {
       if (std::string(run.method) != "cleansed") return renderer.render(cam, size, size, *run.q, plan, false, threads);
-      return cleansed_frame(renderer, cleansed_renderer, cam, size, plain, plan, threads);
+      return render_cleansed_frame(renderer, cleansed_renderer, cam, size, size, plain, plan, threads);
     };
     std::vector<Run> runs{{"fisheye", Camera::Model::Fisheye, "levels", &levels}};
     if (!quick) runs.push_back({"pinhole", Camera::Model::Pinhole, "levels", &levels});
@@ -760,9 +746,9 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       const CleansedVolume<std::uint16_t> cv = cleansed_like_the_cli(ct, resolved, band, threads);
       const CleansingRenderer<std::uint16_t> cr(cv.volume, threads);
       const double once = seconds(tc);
-      (void)cleansed_frame(renderer, cr, cam, 256, resolved, plan, threads);
+      (void)render_cleansed_frame(renderer, cr, cam, 256, 256, resolved, plan, threads);
       const auto t0 = std::chrono::steady_clock::now();
-      const RenderBuffers b = cleansed_frame(renderer, cr, cam, 256, resolved, plan, threads);
+      const RenderBuffers b = render_cleansed_frame(renderer, cr, cam, 256, 256, resolved, plan, threads);
       const double ms = seconds(t0) * 1000;
       const Stats st = measure(ph, renderer, cam, b, reference_base, 2, threads);
       const double fluid = summarise(st.fluid).median;

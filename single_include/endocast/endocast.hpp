@@ -12886,6 +12886,23 @@ inline void compose_cleansed_frame(const RenderBuffers& original, RenderBuffers&
   }
 }
 
+/// The whole method with a pair of CPU renderers (render/cleansing_renderer.hpp: `render(camera,
+/// width, height, params, plan, baseline, threads)`, `mean_spacing()`, `hu(world)`) of the
+/// original and of its cleansed volume: both plain frames at the original's `resolved`
+/// thresholds (the cleansed histogram has lost the fluid's peak), composed.
+template <class Renderer>
+RenderBuffers render_cleansed_frame(const Renderer& original, const Renderer& cleansed, const Camera& camera, std::uint32_t width,
+                                    std::uint32_t height, const RenderParams& resolved, const RenderPlan& plan,
+                                    unsigned threads = 0) {
+  const RenderBuffers first = original.render(camera, width, height, resolved, plan, true, threads);
+  RenderBuffers out = cleansed.render(camera, width, height, resolved, plan, true, threads);
+  CleansedFrameParams q;
+  q.mean_spacing_mm = original.mean_spacing();
+  q.eye_in_fluid = plan.fluid && original.hu(camera.eye) >= resolved.second_iso_hu;
+  compose_cleansed_frame(first, out, q);
+  return out;
+}
+
 }  // namespace endocast
 // ---- end endocast/cleanse/cleansed_frame.hpp ----
 // ---- begin endocast/cleanse/cleansed_volume.hpp ----

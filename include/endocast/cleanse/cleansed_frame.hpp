@@ -28,7 +28,9 @@
 #include <string>
 
 #include "../error.hpp"
+#include "../render/camera.hpp"
 #include "../render/gbuffers.hpp"
+#include "../render/params.hpp"
 
 namespace endocast {
 
@@ -74,6 +76,23 @@ inline void compose_cleansed_frame(const RenderBuffers& original, RenderBuffers&
                                           : q.eye_in_fluid ? Transition::FluidTissue
                                                            : Transition::AirFluidTissue);
   }
+}
+
+/// The whole method with a pair of CPU renderers (render/cleansing_renderer.hpp: `render(camera,
+/// width, height, params, plan, baseline, threads)`, `mean_spacing()`, `hu(world)`) of the
+/// original and of its cleansed volume: both plain frames at the original's `resolved`
+/// thresholds (the cleansed histogram has lost the fluid's peak), composed.
+template <class Renderer>
+RenderBuffers render_cleansed_frame(const Renderer& original, const Renderer& cleansed, const Camera& camera, std::uint32_t width,
+                                    std::uint32_t height, const RenderParams& resolved, const RenderPlan& plan,
+                                    unsigned threads = 0) {
+  const RenderBuffers first = original.render(camera, width, height, resolved, plan, true, threads);
+  RenderBuffers out = cleansed.render(camera, width, height, resolved, plan, true, threads);
+  CleansedFrameParams q;
+  q.mean_spacing_mm = original.mean_spacing();
+  q.eye_in_fluid = plan.fluid && original.hu(camera.eye) >= resolved.second_iso_hu;
+  compose_cleansed_frame(first, out, q);
+  return out;
 }
 
 }  // namespace endocast
