@@ -35,9 +35,11 @@ detail::JsonWriter report_json(const std::string& command) {
 
 void write_text(const std::filesystem::path& path, const std::string& text) { detail::write_text_file(path, text); }
 
-std::string report_heading(const std::string& title, const std::string& command, unsigned threads) {
-  return "# " + title + "\n\nMade by `" + command + "` (Release build, the project's 2-core Debian 12 machine, " +
-         std::to_string(threads) + " threads). ";
+ReportPage::ReportPage(const std::string& title, const std::string& command, unsigned threads_asked)
+    : threads(detail::resolve_threads(threads_asked)), json(report_json(command)),
+      markdown("# " + title + "\n\nMade by `" + command + "` (Release build, the project's 2-core Debian 12 machine, " +
+               std::to_string(threads) + " threads). ") {
+  json.field("threads", double(threads));
 }
 
 std::string svg_plot(const std::string& title, const std::string& x_label, const std::string& y_label,

@@ -21,9 +21,16 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
 /// A report's JSON, its top-level object open and its first key, "command", set to `command`.
 detail::JsonWriter report_json(const std::string& command);
 
-/// The top of a report's page: "# TITLE", then the line saying which command made it, on what
-/// and on how many threads, ending in a space for the page's own description.
-std::string report_heading(const std::string& title, const std::string& command, unsigned threads);
+/// One report as it is written: its JSON (top-level object open, "command" and "threads" set)
+/// and its Markdown page, begun with "# TITLE" and the line saying which command made it, on
+/// what and on how many threads (0 = all cores, resolved), ending in a space for the page's own
+/// description.
+struct ReportPage {
+  ReportPage(const std::string& title, const std::string& command, unsigned threads);
+  unsigned threads;
+  detail::JsonWriter json;
+  std::string markdown;
+};
 
 /// Writes text through a temporary file and a rename.
 void write_text(const std::filesystem::path& path, const std::string& text);

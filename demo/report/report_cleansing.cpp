@@ -340,7 +340,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   std::filesystem::create_directories(out_dir / "images" / "cleansing");
   const int stride = quick ? 4 : 2;
   std::vector<PresetResult> all;
-  detail::JsonWriter j = report_json("endocast report cleansing");
+  ReportPage page("Cleansing: measured on the phantom presets", "endocast report cleansing", threads);
+  detail::JsonWriter& j = page.json;
   j.key("presets");
   j.array_begin();
   for (const std::string& name : presets) {
@@ -501,9 +502,9 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   j.object_end();
 
   // Markdown
-  std::string md =
-      "# Cleansing: measured on the phantom presets\n\n"
-      "Made by `endocast report cleansing` (Release build, the project's 2-core Debian 12 machine, 2 threads). Every "
+  std::string& md = page.markdown;
+  md +=
+      "Every "
       "evaluation pose of every preset (docs/phantom.md), rendered 256 x 256 with the plain first iso-surface "
       "(baseline), with cleansing by the default classifier (`levels`: defaults derived from the volume, fluid levels "
       "found once per volume, decided rather than blended), by the paper's classifier with its fixed values "
@@ -714,7 +715,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     RenderParams paper = RenderParams::paper();
     paper.gravity = ph.gravity();
     knobs.push_back({"paper", paper});
-    md += "\n## Error against run time over the knobs\n\nPreset `clinical`, pose `fluid_pool`, fisheye 256 x 256 on 2 threads, "
+    md += "\n## Error against run time over the knobs\n\nPreset `clinical`, pose `fluid_pool`, fisheye 256 x 256 on " + std::to_string(page.threads) + " threads, "
           "every 2nd pixel measured; each row changes one knob from the defaults (step 0.5 voxel, bisection 10 steps, n 5, "
           "k 12, level tolerance 1.5 voxels, half maximum on), then the paper's classifier, then the cleansed volume "
           "(method `cleansed`) at three bands, its frame time being its two plain iso-surfaces and its one-time cleansing "

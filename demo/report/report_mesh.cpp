@@ -35,11 +35,12 @@ std::string f3(double v) {
 
 int report_mesh(const std::filesystem::path& out_dir, unsigned threads) {
   std::filesystem::create_directories(out_dir / "images");
-  detail::JsonWriter j = report_json("endocast report mesh");
+  ReportPage page("Mesh export: measured on the phantom", "endocast report mesh", threads);
+  detail::JsonWriter& j = page.json;
   j.key("phantoms");
   j.array_begin();
-  std::string md =
-      report_heading("Mesh export: measured on the phantom", "endocast report mesh", detail::resolve_threads(threads)) +
+  std::string& md = page.markdown;
+  md +=
       "The wall is extracted from the phantom's first "
       "pose as the seed; every vertex's distance to the true mucosa is measured. Interface: faces whose three "
       "vertices lie within 0.5 mm of the fluid level and more than 1.5 mm from the mucosa, as a share of the area of "

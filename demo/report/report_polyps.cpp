@@ -246,11 +246,11 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
   std::vector<FrocPoint> curve;
   for (int i = 0; i <= 20; ++i) curve.push_back(froc_at(scans, i / 20.0));
 
-  detail::JsonWriter j = report_json("endocast report polyps");
-  j.field("threads", double(detail::resolve_threads(threads)));
+  ReportPage page("Polyp candidates: measured on the phantom", "endocast report polyps", threads);
+  detail::JsonWriter& j = page.json;
   j.field("default_threshold", defaults.threshold);
-  std::string md =
-      report_heading("Polyp candidates: measured on the phantom", "endocast report polyps", detail::resolve_threads(threads)) +
+  std::string& md = page.markdown;
+  md +=
       "On each preset the wall is "
       "extracted from the centreline found in the volume (as `endocast polyps` does), the candidates found "
       "(mesh/polyp_candidates.hpp) and compared with the phantom's polyps: a candidate marks a polyp when its centre lies "

@@ -46,13 +46,12 @@ void distances_json(detail::JsonWriter& j, const char* key, const CleansedVolume
 
 int report_volume_cleansing(const std::filesystem::path& out_dir, unsigned threads, const std::vector<std::string>& presets) {
   std::filesystem::create_directories(out_dir);
-  const unsigned used = detail::resolve_threads(threads);
-  detail::JsonWriter j = report_json("endocast report cleanse");
-  j.field("threads", double(used));
+  ReportPage page("The cleansed volume: measured on the phantom", "endocast report cleanse", threads);
+  detail::JsonWriter& j = page.json;
   j.key("presets");
   j.array_begin();
-  std::string md =
-      report_heading("The cleansed volume: measured on the phantom", "endocast report cleanse", used) + "Each preset's volume is cleansed as `endocast "
+  std::string& md = page.markdown;
+  md += "Each preset's volume is cleansed as `endocast "
       "cleanse` does it (the lumen from the centreline found in the volume, the derived thresholds) and compared with "
       "the phantom's truth (phantom/cleansed_volume_error.hpp): the -500 HU surface of the cleansed volume, at its "
       "crossings between neighbouring voxels within 5 mm of true tagged material, against the true mucosa (|distance| "

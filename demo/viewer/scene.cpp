@@ -283,12 +283,7 @@ void Scene::record_verdict(std::size_t k, bool accepted) {
               const PolypCandidate& c = polyps_[i];
               j.field("candidate", double(i + 1));
               j.field("verdict", std::string(verdicts_[i] > 0 ? "accepted" : verdicts_[i] < 0 ? "rejected" : "open"));
-              j.field("centre_mm", c.centre_mm);
-              j.field("diameter_mm", c.diameter_mm);
-              j.field("height_mm", c.height_mm);
-              j.field("score", c.score);
-              j.field("under_fluid", c.under_fluid);
-              j.field("arc_mm", c.arc_mm);
+              detail::write_polyp_candidate_fields(j, c);
             });
   j.object_end();
   detail::AtomicOutputFile f(findings_path());

@@ -377,6 +377,31 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   return kept;
 }
 
+namespace detail {
+/// One candidate's fields, into the JSON object `j` has open: the keys of polyp_candidates_json.
+inline void write_polyp_candidate_fields(JsonWriter& j, const PolypCandidate& c) {
+  j.field("centre_mm", c.centre_mm);
+  j.field("diameter_mm", c.diameter_mm);
+  j.field("height_mm", c.height_mm);
+  j.field("score", c.score);
+  j.field("under_fluid", c.under_fluid);
+  j.field("at_fluid_line", c.at_fluid_line);
+  j.field("arc_mm", c.arc_mm);
+  j.field("segment", c.segment);
+  j.field("normal", c.normal);
+  j.field("width_mm", c.width_mm);
+  j.field("area_mm2", c.area_mm2);
+  j.field("shape_index", c.shape_index);
+  j.field("curvedness_per_mm", c.curvedness);
+  j.field("interior_hu", c.interior_hu);
+  j.key("diameter_ends_mm");
+  j.array_begin();
+  j.vector(c.diameter_ends_mm[0]);
+  j.vector(c.diameter_ends_mm[1]);
+  j.array_end();
+}
+}  // namespace detail
+
 /// The candidates as JSON: {"frame": "LPS", "candidates": [{"centre_mm", "diameter_mm",
 /// "height_mm", "score", "under_fluid", "arc_mm", ...}]}, in the order given (world mm).
 inline std::string polyp_candidates_json(const std::vector<PolypCandidate>& candidates, double threshold) {
@@ -384,27 +409,7 @@ inline std::string polyp_candidates_json(const std::vector<PolypCandidate>& cand
   j.object_begin();
   j.field("frame", std::string("LPS"));
   j.field("threshold", threshold);
-  j.objects("candidates", candidates, [&](const PolypCandidate& c) {
-    j.field("centre_mm", c.centre_mm);
-    j.field("diameter_mm", c.diameter_mm);
-    j.field("height_mm", c.height_mm);
-    j.field("score", c.score);
-    j.field("under_fluid", c.under_fluid);
-    j.field("at_fluid_line", c.at_fluid_line);
-    j.field("arc_mm", c.arc_mm);
-    j.field("segment", c.segment);
-    j.field("normal", c.normal);
-    j.field("width_mm", c.width_mm);
-    j.field("area_mm2", c.area_mm2);
-    j.field("shape_index", c.shape_index);
-    j.field("curvedness_per_mm", c.curvedness);
-    j.field("interior_hu", c.interior_hu);
-    j.key("diameter_ends_mm");
-    j.array_begin();
-    j.vector(c.diameter_ends_mm[0]);
-    j.vector(c.diameter_ends_mm[1]);
-    j.array_end();
-  });
+  j.objects("candidates", candidates, [&](const PolypCandidate& c) { detail::write_polyp_candidate_fields(j, c); });
   j.object_end();
   return j.str();
 }
