@@ -52,7 +52,7 @@ TEST(PolypCandidates, ADomeOnAFlatWallIsOneCandidateOfItsSize) {
   EXPECT_FALSE(c.under_fluid);
   EXPECT_FALSE(c.at_fluid_line);
   EXPECT_LT(c.interior_hu, 100.0);
-  EXPECT_GT(c.interior_hu, -250.0);
+  EXPECT_GT(c.interior_hu, -100.0);
   EXPECT_TRUE(std::isnan(c.arc_mm));  // no centreline given
   EXPECT_NEAR(glm::length(c.diameter_ends_mm[0] - c.diameter_ends_mm[1]), c.diameter_mm, 0.5);
 }
@@ -65,6 +65,57 @@ TEST(PolypCandidates, APlainWallAndALongRidgeAreNoCandidates) {
                              << ridge.front().width_mm << " mm, score " << ridge.front().score;
 }
 
+namespace {
+// The lumen of a tube of radius 12 mm along x (a sigmoid's; axis at y = z = 16 mm; tissue,
+// +40 HU, outside it) with `lesion` added (true inside), blurred by 1 mm as a CT scan is; 0.5 mm voxels, 48 x 64 x 64.
+Volume<float> tube_with(const std::function<bool(glm::dvec3)>& lesion) {
+  Geometry g;
+  g.size = {48, 64, 64};
+  g.spacing = {0.5, 0.5, 0.5};
+  return test::blurred_volume(
+      g, [&](glm::dvec3 p) { return std::hypot(p.y - 16.0, p.z - 16.0) >= 12.0 || lesion(p) ? 40.0 : -1000.0; }, 2.0, 6);
+}
+
+std::vector<PolypCandidate> candidates_in_tube(const Volume<float>& v, PolypCandidateParams params = {}) {
+  ExtractionParams x;
+  x.seed = {12.0, 16.0, 16.0};
+  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
+  const WallMesh mesh = extract_wall(v, x);
+  Centreline line;
+  line.segments.emplace_back();
+  for (int i = 0; i <= 24; ++i) line.segments[0].points_mm.push_back({double(i), 16.0, 16.0});
+  line.segments[0].length_mm = 24.0;
+  return find_polyp_candidates(mesh, v, line, params);
+}
+}  // namespace
+
+TEST(PolypCandidates, AFlatLesionOnATubeIsFoundAgainstTheTubesOwnBend) {
+  // a flat lesion as the phantom places one (its flat lesions' semi-axis along the normal is
+  // 0.18 diameters): a half ellipsoid 12 mm across and 2.2 mm high centred on the floor of the
+  // tube at (12, 16, 4), whose flanks across the tube the rising wall partly buries
+  const auto flat = [](glm::dvec3 p) {
+    const glm::dvec3 q = (p - glm::dvec3(12.0, 16.0, 4.0)) / glm::dvec3(6.0, 6.0, 2.16);
+    return glm::dot(q, q) < 1.0;
+  };
+  const Volume<float> v = tube_with(flat);
+  const auto found = candidates_in_tube(v);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT(glm::length(found[0].centre_mm - glm::dvec3(12.0, 16.0, 4.5)), 1.5);
+  EXPECT_NEAR(found[0].diameter_mm, 12.0, 2.0);
+  EXPECT_GT(found[0].normal.z, 0.9);
+  // measured on the bent wall as it is, the same lesion is less of a cap: its shape index is
+  // lowered by the tube's bend across it
+  PolypCandidateParams plain;
+  plain.tube_share = 0;
+  const auto bent = candidates_in_tube(v, plain);
+  ASSERT_EQ(bent.size(), 1u);
+  EXPECT_GT(found[0].shape_index, bent[0].shape_index + 0.05);
+  EXPECT_GE(found[0].score, bent[0].score);
+  // and the tube's bend taken out leaves a plain tube without candidates
+  const auto none = candidates_in_tube(tube_with([](glm::dvec3) { return false; }));
+  EXPECT_TRUE(none.empty()) << none.size() << " candidates, the first scored " << none.front().score;
+}
+
 TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
   const Volume<float> v = wall_with([](glm::dvec3) { return false; });
   const WallMesh empty;
@@ -73,6 +124,10 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.max_diameter_mm = 2; },
            [](PolypCandidateParams& q) { q.grow_shape_index = 0.95; },
            [](PolypCandidateParams& q) { q.smoothing_rings = -1; },
+           [](PolypCandidateParams& q) { q.solid_interior_hu = q.hollow_interior_hu; },
+           [](PolypCandidateParams& q) { q.lesion_curvedness = q.bulge_curvedness; },
+           [](PolypCandidateParams& q) { q.tube_share = -0.1; },
+           [](PolypCandidateParams& q) { q.tube_min_radius_mm = 0; },
        }) {
     PolypCandidateParams q;
     change(q);

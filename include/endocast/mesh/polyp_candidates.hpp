@@ -8,7 +8,9 @@
 /// into the lumen):
 ///  1. the principal curvatures are averaged over each vertex's ring `smoothing_rings` times
 ///     (the B-spline curvature of a noisy wall varies from vertex to vertex; a polyp's cap
-///     spans many vertices); then Koenderink's shape index SI and the curvedness CV per vertex;
+///     spans many vertices); the colon's own bend around its centreline (`tube_share` / R)
+///     is added to the smaller one, so that shape is measured against the tube the lesion
+///     sits on; then Koenderink's shape index SI and the curvedness CV per vertex;
 ///  2. seeds: vertices of a cap, SI >= `seed_shape_index`, with a curvedness of a lesion
 ///     between `min_diameter_mm` and `max_diameter_mm` (CV from 1 / max, half a sphere's of
 ///     that diameter for flat lesions, to 4 / min, twice a sphere's: a small lesion's blurred
@@ -27,12 +29,13 @@
 ///     tissue), whether it lies under fluid (most of its vertices on the reconstructed wall)
 ///     or at the fluid line (some on either), and the arc length of the nearest centreline point;
 ///  5. scored in [0, 1]: the product of how cap-like (mean SI from `grow_shape_index` to 0.8),
-///     how large (diameter against `min_diameter_mm`, saturating at twice it), how raised
-///     (height against a quarter of the diameter) and how round (the region's second extent
-///     against its first: folds are long ridges) it is; zero where the inside is brighter than
-///     `tagged_interior_hu` (tagged stool) or darker than `hollow_interior_hu` (the rectal
-///     catheter, a thin wall with gas behind). Sorted by score; `threshold` leaves out the rest
-///     unless `all`.
+///     how large (diameter from half to one and a half `min_diameter_mm`), how raised (height
+///     against a tenth of the diameter), how round (the width against half the diameter: folds
+///     are long ridges), how much it bends (mean curvedness from `bulge_curvedness` to
+///     `lesion_curvedness`) and how solid it is inside (HU from `hollow_interior_hu`: the rectal
+///     catheter, a thin wall with gas behind, to `solid_interior_hu`); zero where the inside is
+///     brighter than `tagged_interior_hu` (tagged stool). Sorted by score; `threshold` leaves
+///     out the rest unless `all`.
 ///  6. merged: a region whose footprint (its centre within half the sum of the two diameters)
 ///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
 ///     under fluid are separate sheets, so a lesion on the fluid line is found on both.
@@ -47,6 +50,7 @@
 #include <cstdint>
 #include <limits>
 #include <queue>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -54,6 +58,7 @@
 
 #include "../analysis/centreline.hpp"
 #include "../detail/json_writer.hpp"
+#include "../detail/parallel.hpp"
 #include "../error.hpp"
 #include "../io/detail/vtk_xml.hpp"
 #include "../sampling/curvature.hpp"
@@ -67,13 +72,28 @@ namespace endocast {
 struct PolypCandidateParams {
   double min_diameter_mm = 3.0;    ///< smallest lesion looked for
   double max_diameter_mm = 30.0;   ///< largest
-  double seed_shape_index = 0.7;   ///< a cap (on a tube's wall, whose own concavity lowers a dome's index)
+  double seed_shape_index = 0.7;   ///< a cap (below a dome's 0.9: the tube's bend is only partly taken out)
   double grow_shape_index = 0.55;  ///< the cap: what still bulges (a dome's flank; a fold's ridge is 0.5)
   double rim_shape_index = 0.0;    ///< the lesion's extent: down to where the wall turns concave
   int smoothing_rings = 2;
   double interior_depth_mm = 1.5;
   double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
-  double hollow_interior_hu = -250.0; ///< darker inside: hollow (the rectal catheter, gas behind a thin wall)
+  /// The HU inside scores from 0 at `hollow_interior_hu` or darker (the rectal catheter, gas
+  /// behind a thin wall) to 1 at `solid_interior_hu` or brighter (a fold's thin body reads
+  /// partial volume with the air on its far side; a polyp's inside is tissue).
+  double hollow_interior_hu = -200.0;
+  double solid_interior_hu = -100.0;
+  /// The curvedness of the cap scores from 0 at the first to 1 at the second (1/mm): a lesion
+  /// bends; the broad bulges of the wall between folds barely do.
+  double bulge_curvedness = 0.04, lesion_curvedness = 0.09;
+  /// Shape against the colon's own curvature: the wall of a tube of radius R bends by -1/R
+  /// around it, which lowers a dome's shape index and turns a flat lesion's top into a ridge.
+  /// `tube_share` / max(R, `tube_min_radius_mm`) is added to each vertex's smaller principal
+  /// curvature, R its distance to the nearest centreline point (no centreline, or 0: none).
+  /// Less than the whole 1/R and R at least 16 mm because the lumen is not round: folds and
+  /// lesions stand nearer the centreline than the wall they rise from.
+  double tube_share = 0.75;
+  double tube_min_radius_mm = 16.0;
   double threshold = 0.3;          ///< default score threshold
   bool all = false;                ///< keep every candidate, whatever its score
 };
@@ -132,6 +152,43 @@ struct MeshRings {
   }
 };
 
+// Per vertex, `share` / max(R, `min_radius_mm`) in 1/mm, R the distance to the nearest point of
+// `line` (0 where no point lies within 48 mm, or without a centreline).
+inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline& line, double share, double min_radius_mm) {
+  std::vector<float> tube(mesh.positions.size(), 0.0f);
+  const std::vector<glm::dvec3> pts = line.points();
+  if (pts.empty()) return tube;
+  constexpr double cell = 8.0;
+  constexpr int rings = 6;
+  glm::dvec3 lo(std::numeric_limits<double>::infinity());
+  for (const glm::dvec3& q : pts) lo = glm::min(lo, q);
+  auto key = [&](const glm::dvec3& q) {
+    const glm::dvec3 c = glm::floor((q - lo) / cell);
+    return (std::int64_t(c.x) * 73856093) ^ (std::int64_t(c.y) * 19349663) ^ (std::int64_t(c.z) * 83492791);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t i = 0; i < pts.size(); ++i) grid[key(pts[i])].push_back(i);
+  parallel_for(tube.size(), 0, [&](std::uint64_t v) {
+    const glm::dvec3 p(mesh.positions[v]);
+    double best = std::numeric_limits<double>::infinity();
+    // ring r of cells lies at least (r - 1) cells away: stop once the nearest found is nearer
+    for (int r = 0; r < rings && !(best < (r - 1) * cell * (r - 1) * cell); ++r)
+      for (int dz = -r; dz <= r; ++dz)
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+            const auto it = grid.find(key(p + glm::dvec3(dx, dy, dz) * cell));
+            if (it == grid.end()) continue;
+            for (const std::uint32_t i : it->second) {
+              const glm::dvec3 d = pts[i] - p;
+              best = std::min(best, glm::dot(d, d));
+            }
+          }
+    if (std::isfinite(best)) tube[v] = float(share / std::max(min_radius_mm, std::sqrt(best)));
+  });
+  return tube;
+}
+
 inline double median_of(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
@@ -155,6 +212,12 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
+  if (!(params.hollow_interior_hu < params.solid_interior_hu && params.solid_interior_hu < params.tagged_interior_hu))
+    throw Error("polyp candidates", "the interior HU must satisfy hollow < solid < tagged");
+  if (!(params.bulge_curvedness >= 0 && params.bulge_curvedness < params.lesion_curvedness))
+    throw Error("polyp candidates", "the curvedness must satisfy 0 <= bulge < lesion");
+  if (!(params.tube_share >= 0 && params.tube_share <= 2 && params.tube_min_radius_mm > 0))
+    throw Error("polyp candidates", "the tube share must be 0..2 and its least radius positive");
   const std::size_t n = mesh.positions.size();
   std::vector<PolypCandidate> out;
   if (n == 0 || mesh.k1.size() != n || mesh.k2.size() != n) return out;
@@ -177,10 +240,13 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     }
     k1.swap(a), k2.swap(b);
   }
+  const std::vector<float> tube = params.tube_share > 0 ? detail::tube_curvature(mesh, line, params.tube_share, params.tube_min_radius_mm)
+                                                        : std::vector<float>(n, 0.0f);
   std::vector<float> si(n), cv(n);
   for (std::size_t v = 0; v < n; ++v) {
     Curvature<float> c;
-    c.k1 = std::max(k1[v], k2[v]), c.k2 = std::min(k1[v], k2[v]);
+    c.k1 = std::max(k1[v], k2[v]), c.k2 = std::min(k1[v], k2[v]) + tube[v];
+    if (c.k2 > c.k1) std::swap(c.k1, c.k2);
     const bool finite = std::isfinite(c.k1) && std::isfinite(c.k2);
     si[v] = finite ? c.shape_index() : std::numeric_limits<float>::quiet_NaN();
     cv[v] = finite ? c.curvedness() : std::numeric_limits<float>::quiet_NaN();
@@ -346,9 +412,10 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const double size = ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
     const double raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
     const double round = c.diameter_mm > 0 ? std::min(1.0, 2.0 * c.width_mm / c.diameter_mm) : 0.0;
-    const bool solid = !std::isfinite(c.interior_hu) ||
-                       (c.interior_hu <= params.tagged_interior_hu && c.interior_hu >= params.hollow_interior_hu);
-    c.score = solid ? cap * size * raised * round : 0.0;
+    const double bends = ramp(c.curvedness, params.bulge_curvedness, params.lesion_curvedness);
+    const double solid = std::isfinite(c.interior_hu) ? ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu) : 1.0;
+    const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
+    c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
     out.push_back(c);
   }
   std::sort(out.begin(), out.end(), [](const PolypCandidate& a, const PolypCandidate& b) {
