@@ -341,6 +341,7 @@ std::string polyp_candidates(const PyVolume& v, const std::optional<Vec3>& gravi
   PolypCandidateParams pp;
   pp.threshold = threshold;
   pp.all = all;
+  pp.threads = threads;
   if (!(threshold >= 0 && threshold <= 1)) throw Error("polyp candidates", "the threshold must be 0..1");
   py::gil_scoped_release release;
   const Centreline line = centreline_of(*v.v, threads);

@@ -49,6 +49,7 @@ int run_polyps(const Arguments& args) {
   const Input in = load_input(args);
   ExtractionParams q = ExtractionParams::like(classifier_params(args, in));
   q.threads = thread_count(args);
+  pp.threads = q.threads;
   const auto t0 = std::chrono::steady_clock::now();
   const Centreline line = input_centreline(args, in);
   if (line.segments.empty()) throw Error(in.name, "no colon lumen found to look for polyps in (" + line.note + ")");

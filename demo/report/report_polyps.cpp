@@ -227,6 +227,7 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     const WallMesh mesh = extract_wall(ct, x);
     PolypCandidateParams q;
     q.all = true;
+    q.threads = threads;
     Scan scan;
     scan.preset = name;
     scan.candidates = find_polyp_candidates(mesh, ct, line, q);

@@ -96,6 +96,7 @@ struct PolypCandidateParams {
   double tube_min_radius_mm = 16.0;
   double threshold = 0.3;          ///< default score threshold
   bool all = false;                ///< keep every candidate, whatever its score
+  unsigned threads = 0;            ///< for the distances to the centreline; 0: all cores
 };
 
 /// One candidate (world LPS mm).
@@ -154,7 +155,8 @@ struct MeshRings {
 
 // Per vertex, `share` / max(R, `min_radius_mm`) in 1/mm, R the distance to the nearest point of
 // `line` (0 where no point lies within 48 mm, or without a centreline).
-inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline& line, double share, double min_radius_mm) {
+inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline& line, double share, double min_radius_mm,
+                                         unsigned threads) {
   std::vector<float> tube(mesh.positions.size(), 0.0f);
   const std::vector<glm::dvec3> pts = line.points();
   if (pts.empty()) return tube;
@@ -168,7 +170,7 @@ inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline&
   };
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
   for (std::uint32_t i = 0; i < pts.size(); ++i) grid[key(pts[i])].push_back(i);
-  parallel_for(tube.size(), 0, [&](std::uint64_t v) {
+  parallel_for(tube.size(), threads, [&](std::uint64_t v) {
     const glm::dvec3 p(mesh.positions[v]);
     double best = std::numeric_limits<double>::infinity();
     // ring r of cells lies at least (r - 1) cells away: stop once the nearest found is nearer
@@ -240,7 +242,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     }
     k1.swap(a), k2.swap(b);
   }
-  const std::vector<float> tube = params.tube_share > 0 ? detail::tube_curvature(mesh, line, params.tube_share, params.tube_min_radius_mm)
+  const std::vector<float> tube = params.tube_share > 0 ? detail::tube_curvature(mesh, line, params.tube_share, params.tube_min_radius_mm, params.threads)
                                                         : std::vector<float>(n, 0.0f);
   std::vector<float> si(n), cv(n);
   for (std::size_t v = 0; v < n; ++v) {
