@@ -40,7 +40,7 @@ target_compile_definitions(test_io PRIVATE ENDOCAST_TEST_SOURCE_DIR="${CMAKE_CUR
 # The tests mirror include/endocast/: one folder per stage (docs/architecture.md).
 endocast_test(test_phantom phantom/phantom_test.cpp phantom/whole_colon_test.cpp analysis/tagging_test.cpp
               analysis/centreline_test.cpp)
-endocast_test(test_cleansing render/cleansing_renderer_test.cpp)
+endocast_test(test_cleansing render/cleansing_renderer_test.cpp render/junction_normal_test.cpp)
 endocast_test(test_pictures render/camera_file_test.cpp render/slice_test.cpp)
 endocast_test(test_kernels sampling/cubic_bspline_test.cpp sampling/cubic_bspline_batch_test.cpp sampling/curvature_test.cpp
               ray/hit_search_test.cpp ray/bisect_crossings_test.cpp ray/transition_classifier_test.cpp kernels/glsl_emitter_test.cpp)

@@ -157,7 +157,7 @@ int render_into(const std::filesystem::path& dir, const Arguments& args, const I
 }
 
 Command render_command() {
-  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh", "save-camera", "band"}), {"baseline", "cleansed", "pinhole", "curvature", "no-curvature", "no-half-maximum"}, run_render};
+  return {"render", "render a frame with tagged-material cleansing (or --baseline) to PNG and buffers", std::string(help) + "\n" + render_options_help() + "\n" + classifier_options_help(), true, names(render_option_names(), {"out-dir", "mesh", "save-camera", "band"}), {"baseline", "cleansed", "pinhole", "curvature", "no-curvature", "no-half-maximum", "no-junction-normals"}, run_render};
 }
 
 }  // namespace endocast::cli

@@ -83,6 +83,8 @@ std::string classifier_options_help() {
   --iso HU             first surface threshold (derived: half way from air to tissue)
   --second-iso HU      fluid-tissue threshold (derived from the pools' 10th percentile)
   --no-half-maximum    keep the second surface at --second-iso (no half-maximum refinement)
+  --no-junction-normals  at a fluid line, keep the field's gradient as the normal (render only;
+                       the default takes the level edge's own gradient off, docs/cleansing.md)
   --n N                MIP samples behind the surface (default 5)
   --k K                partial-volume steps at normal incidence (default 12)
   --subsamples N       linear sub-samples between tricubic ones (default 4)
@@ -114,6 +116,7 @@ void apply_classifier_options(const Arguments& args, RenderParams& q) {
   q.iso_hu = args.number("iso", q.iso_hu);
   q.second_iso_hu = args.number("second-iso", q.second_iso_hu);
   if (args.has("no-half-maximum")) q.half_maximum_wall = false;
+  if (args.has("no-junction-normals")) q.junction_normals = false;
   q.classifier.mip_samples = static_cast<int>(args.integer("n", q.classifier.mip_samples, 1, 64));
   q.k = static_cast<int>(args.integer("k", q.k, 0, 256));
   q.subsamples = static_cast<int>(args.integer("subsamples", q.subsamples, 0, 64));

@@ -415,6 +415,12 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
             const Image8 a = shade(base, cam), b = shade(clean, cam);
             write_png(out_dir / "images" / "cleansing" / (stem + "baseline.png"), a.width, a.height, 3, a.pixels.data());
             write_png(out_dir / "images" / "cleansing" / (stem + "cleansing.png"), b.width, b.height, 3, b.pixels.data());
+            if (pose.name == "grazing") {  // the same frame with the plain gradient at the fluid line, for docs/cleansing.md
+              RenderParams plain_normals = *run.q;
+              plain_normals.junction_normals = false;
+              const Image8 pn = shade(renderer.render(cam, 256, 256, plain_normals, plan, false, threads), cam);
+              write_png(out_dir / "images" / "cleansing" / (stem + "plain_normals.png"), pn.width, pn.height, 3, pn.pixels.data());
+            }
             write_png(out_dir / "images" / "cleansing" / (stem + "errors.png"), map.width, map.height, 3, map.pixels.data());
             if (std::getenv("ENDOCAST_REPORT_ALL_PICTURES")) {
               const Image8 pi = buffer_image(clean.p, clean.width, clean.height, 0, 1);
@@ -659,11 +665,16 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "or the fluid line whose walk takes the wall for the layer and goes on to the next surface; the cleansed volume, "
         "decided once per voxel from its gradient, leaves most of them (method `cleansed`).\n"
         "- Junction normals: within 2 mm of the fluid line the gradient is the sum of the wall's and the air-fluid "
-        "edge's (the three-material distortion of the paper's section 6), so the ray program's normal there tilts towards "
-        "the level's. The cleansed volume has no level edge and lowers the 95th percentile; what is left is "
-        "its voxel-wise decisions at the junction (a lumpy rim in its pictures) and the measure itself: its reference "
-        "row, the wall in air far from any fluid, already has a 95th percentile near the goal (folds and polyp necks, "
-        "where the closest mucosa point's normal is not the surface's).\n"
+        "edge's (the three-material distortion of the paper's section 6). The ray program takes the level edge's own "
+        "gradient off with a model of a plane wall meeting the level (docs/cleansing.md, step 7; the knob table's "
+        "`no junction normals` row is the plain gradient). What is left: the model takes the point to lie on the wall's "
+        "half-way surface, so just above the level on a wall tilted towards it, and on folds and polyps narrower than "
+        "the +-2 sigma it samples, its passes drift (on a noise-free analytic wall tilted 30 degrees: 5 degrees median, "
+        "up to 50 at the 95th percentile); shallow pools (`thin-pools`) have no fluid below the plane for it to model; "
+        "and the measure itself: its reference row, the wall in air far from any fluid, has a 95th percentile of 20-35 "
+        "degrees (folds and polyp necks, where the closest mucosa point's normal is not the surface's). The cleansed "
+        "volume has no level edge; what is left there is its voxel-wise decisions at the junction (a lumpy rim in its "
+        "pictures).\n"
         "- Roughness under fluid on the 34 HU presets, and the cleansed volume's: the wall under the fluid is the half "
         "maximum between tissue and the local fluid, whose noise (the fluid's and the tissue's together) tilts the "
         "normal; the cleansed volume keeps each voxel's noise, which its exchange for air makes steeper.\n"
@@ -684,8 +695,10 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "- Polyp enhancement: the viewer's (k1, k2) lookup at its default threshold (0.1 / mm, roundness 0.5) marks "
         "noise-driven curvature spots on the wall of the 34 HU presets above 1 %; one small or flat polyp per clinical "
         "preset never reaches the threshold. The lookup is unchanged by this work; its threshold is the knob.\n"
-        "- Time on `paper`: the paper's phantom has the deepest pool, so more rays walk the layer and march the fluid; "
-        "the ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
+        "- Time: the levels parts cost a brick lookup per first hit and the layer walk where a level is hit, and the "
+        "junction normals up to 24 gradients and 48 values where a surface lies within 2.5 sigma of a level (the knob "
+        "table: defaults against `no junction normals`); on `paper` the deepest pool makes more rays walk the layer "
+        "and march the fluid. The ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
   md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
   for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
   // error against run time over the knobs, on the clinical preset's fluid_pool pose
@@ -712,6 +725,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     for (int k : {6, 24}) knobs.push_back({"k " + std::to_string(k), base}), knobs.back().q.k = k;
     for (double t : {0.75, 3.0}) knobs.push_back({"tolerance " + fmt("%.2f", t), base}), knobs.back().q.classifier.level_tolerance_voxels = t;
     knobs.push_back({"no half max", base}), knobs.back().q.half_maximum_wall = false;
+    knobs.push_back({"no junction normals", base}), knobs.back().q.junction_normals = false;
     RenderParams paper = RenderParams::paper();
     paper.gravity = ph.gravity();
     knobs.push_back({"paper", paper});
@@ -720,11 +734,12 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
           "k 12, level tolerance 1.5 voxels, half maximum on), then the paper's classifier, then the cleansed volume "
           "(method `cleansed`) at three bands, its frame time being its two plain iso-surfaces and its one-time cleansing "
           "(with the centreline) in the row's name; its wall inside fluid is the truth's alone.\n\n"
-          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid |\n"
-          "| --- | --- | --- | --- | --- | --- |\n";
+          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid | junction normal median / p95 (deg) |\n"
+          "| --- | --- | --- | --- | --- | --- | --- |\n";
     const RenderBuffers reference_base = renderer.render(cam, 256, 256, paper, plan, true, threads);
     std::vector<PlotSeries> series(1);
     series[0].name = "clinical, fluid_pool";
+    std::vector<PlotSeries> junction{{"clinical, fluid_pool", {}}, {"clinical, fluid_pool, the cleansed volume", {}}};
     for (const Knob& k : knobs) {
       (void)renderer.render(cam, 256, 256, k.q, plan, false, threads);  // warm the level cache and the caches
       const auto t0 = std::chrono::steady_clock::now();
@@ -734,8 +749,10 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       const double fluid = summarise(st.fluid).median;
       md += "| " + k.name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
             " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
-            fmt("%.2f %%", 100 * share(st.wall_in_fluid, st.level_pixels)) + " |\n";
+            fmt("%.2f %%", 100 * share(st.wall_in_fluid, st.level_pixels)) + " | " + fmt("%.1f", summarise(st.junction_normal).median) +
+            " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " |\n";
       series[0].points.push_back({ms, fluid, k.name});
+      junction[0].points.push_back({ms, summarise(st.junction_normal).p95, k.name});
       std::printf("  knob %-14s %5.0f ms, median error under fluid %.3f mm\n", k.name.c_str(), ms, fluid);
       std::fflush(stdout);
     }
@@ -757,7 +774,9 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
                                fmt(", %.1f s once", once);
       md += "| " + name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
             " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
-            fmt("%.2f %%", 100 * share(st.wall_in_fluid_truth, st.level_pixels)) + " (truth) |\n";
+            fmt("%.2f %%", 100 * share(st.wall_in_fluid_truth, st.level_pixels)) + " (truth) | " +
+            fmt("%.1f", summarise(st.junction_normal).median) + " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " |\n";
+      junction[1].points.push_back({ms, summarise(st.junction_normal).p95, "band " + fmt("%.2f", cv.band_mm)});
       series[1].points.push_back({ms, fluid, "band " + fmt("%.2f", cv.band_mm) + (std::isnan(band) ? " (derived)" : "")});
       std::printf("  knob %-30s %5.0f ms, median error under fluid %.3f mm\n", name.c_str(), ms, fluid);
       std::fflush(stdout);
@@ -765,7 +784,10 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     write_text(out_dir / "images" / "cleansing-knobs.svg",
                svg_plot("cleansing on clinical: error against run time", "time per 256 x 256 frame (ms)",
                         "median surface error under fluid (mm)", series));
-    md += "\n![knobs](images/cleansing-knobs.svg)\n";
+    write_text(out_dir / "images" / "cleansing-knobs-junction.svg",
+               svg_plot("cleansing on clinical: junction normals against run time", "time per 256 x 256 frame (ms)",
+                        "junction normal error, 95th percentile (deg)", junction));
+    md += "\n![knobs](images/cleansing-knobs.svg)\n\n![junction normals against time](images/cleansing-knobs-junction.svg)\n";
   }
   md += "\n## Pictures at the fluid line (pose `grazing`, fisheye; baseline, paper's classifier, default, the cleansed "
         "volume)\n\n";

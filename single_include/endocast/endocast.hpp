@@ -7846,6 +7846,9 @@ inline void column_edges(const std::vector<double>& column, std::uint64_t u, std
     std::vector<double> hi;
     for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
     const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+    // the plane at half the edge's full rise: a shallow pool's floor already pulls the median of
+    // the samples below the edge down, which would lift the plane by up to half a voxel
+    const double peak = *std::max_element(hi.begin(), hi.end());
     auto crossing = [&](double level) {
       for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
         if (column[j] >= level) {
@@ -7857,7 +7860,7 @@ inline void column_edges(const std::vector<double>& column, std::uint64_t u, std
     LevelCandidate cand;
     cand.u = u, cand.v = v;
     const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-    cand.x50 = crossing(A + 0.5 * (F - A));
+    cand.x50 = crossing(A + 0.5 * (std::max(F, peak) - A));
     cand.width = x90 - x10;
     glm::dvec3 ci;
     ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;
@@ -9264,6 +9267,8 @@ struct RenderParams {
   bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
                                   ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
   double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  bool junction_normals = true;   ///< at a fluid line (Levels), the wall's normal with the level edge's
+                                  ///< gradient taken off (kernels/ray_program.inl, ray_junction)
   double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
                                   ///< surface stays below the intensity that marks tagged fluid (+450 HU)
   double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)
@@ -9393,6 +9398,7 @@ RenderPlan plan_from_histogram(const V& volume, const TransitionParams& classifi
 ///
 /// Frame: world mm along rays eye + t dir (dir a unit vector), intensities in HU.
 
+#include <cmath>
 #include <limits>
 
 #include <glm/geometric.hpp>
@@ -9468,7 +9474,8 @@ struct RayProgram {
 // ---- begin endocast/kernels/ray_types.inl ----
 // The types and parameters of the cleansing ray program's decisions (kernels/ray_program.inl),
 // shared by the CPU renderer and the emitted GLSL. Lengths in world mm, intensities in HU.
-//   EndocastRayParams  the knobs the decisions read (render/ray_program.hpp fills them from
+//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: the
+//                      junction normals off) the decisions read (render/ray_program.hpp fills them from
 //                      RenderParams; in GLSL the uniform `endocast_q`)
 //   EndocastHit        a surface found along a ray: t (mm), and whether it was met from air
 //   EndocastPixel      what the decisions give a pixel (render/gbuffers.hpp's buffers), and
@@ -9507,6 +9514,7 @@ struct EndocastRayParams {
   real tf_gradient_hi;
   real tf_opacity;
   real full_opacity;
+  real level_sigma;
   vec3 gravity_up;
 };
 struct EndocastHit {
@@ -9824,6 +9832,125 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
   return true;
 }
 )
+// levels only: the wall's normal where it crosses a fluid level (the three-material junction).
+// Within 2.5 sigma of a level plane the field's gradient is the wall's plus the level edge's,
+// which points along gravity and, right at the plane, is nearly all there is (the wall's
+// contrast flips from air-tissue to fluid-tissue there). Model: the CT is a Gaussian blur (the
+// field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front
+// of it, air above and fluid below the level plane. The level edge's gradient at normalised
+// height z beside a wall whose normal (into the lumen) has the up-component c is then
+// K phi(z) Phi(-c z / sqrt(1 - c^2)) / sigma along up (the fluid wedge's share: the bivariate
+// normal's derivative, the point taken on the wall), and along the wall's uphill tangent t the
+// wall's own edge stays put while the level's changes, so the field's difference across +-2
+// sigma of height along t gives K. The corrected gradient at the point and at 2 sigma of height
+// above and below it along t (the wall's edge is strong at one of them whatever the point's
+// height) are summed into the next normal, up to four times (until it moves by less than a
+// degree), from two first guesses: the gradient's horizontal part (right for steep walls, where
+// the level dominates) and, where the given normal is within 45 degrees of vertical, the given
+// normal (right for shallow shores, where it is already close); the shore's wins where it has
+// tissue behind it
+// (the field one sigma behind the point along it at most half as far from the tissue's HU as
+// along the steep one's: a steep wall taken for a shore has fluid under it, not tissue).
+// The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
+// brick beside the level's columns has none).
+// Degenerate: no level in either brick, farther than 2.5 sigma from its plane (beyond it the
+// level's share is small and the correction's noise is not), level_sigma 0, or a
+// horizontal gradient part of zero: the given normal; a wall within 6 degrees of horizontal
+// stops the passes; NaN samples leave the guess as it was.
+ENDOCAST_SHARED_SOURCE(ray_junction,
+ENDOCAST_FN real endocast_normal_cdf(real x) {
+  real y = abs(x) * real(0.7071067811865476);
+  real t = real(1) / (real(1) + real(0.3275911) * y);
+  real poly = t * (real(0.254829592) + t * (real(-0.284496736) + t * (real(1.421413741) + t * (real(-1.453152027) + t * real(1.061405429)))));
+  real erf_y = real(1) - poly * exp(-y * y);
+  return x < real(0) ? real(0.5) * (real(1) - erf_y) : real(0.5) * (real(1) + erf_y);
+}
+ENDOCAST_FN real endocast_wedge_share(real z, real c, real c_sine) {
+  return real(0.3989422804014327) * exp(real(-0.5) * z * z) * endocast_normal_cdf(-c * z / c_sine);
+}
+ENDOCAST_FN vec3 endocast_facing(vec3 m, vec3 dir) {
+  return dot(m, dir) > real(0) ? -m : m;
+}
+ENDOCAST_FN vec3 endocast_level_free_gradient(vec3 w, vec3 t, real tz, real c, real level) {
+  real s = endocast_q.level_sigma;
+  vec3 up = endocast_q.gravity_up;
+  real z = (dot(w, up) - level) / s;
+  real reach = min(real(2) * s / tz, real(4) * s);
+  real dz = reach * tz / s;
+  real c_sine = sqrt(max(real(1) - c * c, real(1e-4)));
+  real h = dz / real(2);  // Simpson's rule over [z - dz, z + dz], four intervals
+  real integral = (endocast_wedge_share(z - dz, c, c_sine) + real(4) * endocast_wedge_share(z - h, c, c_sine) +
+                   real(2) * endocast_wedge_share(z, c, c_sine) + real(4) * endocast_wedge_share(z + h, c, c_sine) +
+                   endocast_wedge_share(z + dz, c, c_sine)) * (h / real(3));
+  vec3 g = endocast_gradient_w(w);
+  if (!(integral > real(1e-6))) {
+    return g;
+  }
+  real rise = endocast_field_w(w + t * reach) - endocast_field_w(w - t * reach);
+  return g - (rise * endocast_wedge_share(z, c, c_sine) / (s * integral)) * up;
+}
+ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 dir, vec3 m, real level) {
+  real s = endocast_q.level_sigma;
+  vec3 up = endocast_q.gravity_up;
+  for (int pass = 0; pass < 4; ++pass) {
+    vec3 t = up - dot(up, m) * m;
+    real tl = length(t);
+    if (tl < real(0.1)) {
+      break;
+    }
+    t = t / tl;
+    real tz = dot(t, up);
+    real c = dot(m, up);
+    real a = min(real(2) * s / tz, real(4) * s);
+    vec3 g0 = endocast_facing(endocast_level_free_gradient(x, t, tz, c, level), dir);
+    vec3 g1 = endocast_facing(endocast_level_free_gradient(x + t * a, t, tz, c, level), dir);
+    vec3 g2 = endocast_facing(endocast_level_free_gradient(x - t * a, t, tz, c, level), dir);
+    vec3 sum = g0 + g1 + g2;
+    if (!(length(sum) > real(0))) {
+      break;
+    }
+    vec3 next = normalize(sum);
+    bool settled = dot(next, m) > real(0.99985);  // within a degree
+    m = next;
+    if (settled) {
+      break;
+    }
+  }
+  return m;
+}
+ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
+  real s = endocast_q.level_sigma;
+  if (!(s > real(0))) {
+    return n;
+  }
+  real level = endocast_level_height(x);
+  if (level < real(-1.0e29)) {
+    level = endocast_level_height(x - dir * (real(2) * s));  // a wall brick beside the level's columns
+  }
+  vec3 up = endocast_q.gravity_up;
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < real(2.5) * s)) {
+    return n;
+  }
+  vec3 g = endocast_gradient_w(x);
+  vec3 flat_part = g - dot(g, up) * up;
+  if (!(length(flat_part) > real(0))) {
+    return n;
+  }
+  vec3 m = endocast_junction_fit(x, dir, endocast_facing(normalize(flat_part), dir), level);
+  if (abs(dot(n, up)) > real(0.7071)) {  // else the plain normal is no shore's: both guesses lie on one side
+    vec3 shallow = endocast_junction_fit(x, dir, n, level);
+    real behind_steep = abs(endocast_field_w(x - m * s) - endocast_q.tissue);
+    real behind_shallow = abs(endocast_field_w(x - shallow * s) - endocast_q.tissue);
+    if (behind_shallow < real(0.5) * behind_steep) {
+      m = shallow;
+    }
+  }
+  // faded out towards the band's edge, so that no seam marks where the correction begins
+  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / s, real(0), real(1));
+  vec3 blended = mix(n, m, inside * inside * (real(3) - real(2) * inside));
+  return length(blended) > real(0) ? normalize(blended) : m;
+}
+)
 // the pixel: start, first hit, (cleansing) classifier, partial-volume pass, second surface,
 // composition
 ENDOCAST_SHARED_SOURCE(ray_trace,
@@ -9987,6 +10114,9 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
   }
   vec3 n = p > real(0) && length(n_second) > real(0) ? p * n_second + (real(1) - p) * n_first : n_first;
   n = length(n) > real(0) ? normalize(n) : -dir;
+  ENDOCAST_WHEN(levels) {
+    n = endocast_junction_normal(eye + dir * t_final, dir, n);
+  }
   px.depth = t_final;
   px.initial_depth = t_initial;
   px.fluid_depth = t_final - t_initial;
@@ -10050,6 +10180,10 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   p.tf_gradient_lo = real(q.tf_gradient_lo), p.tf_gradient_hi = real(q.tf_gradient_hi);
   p.tf_opacity = real(q.tf_opacity_per_mm), p.full_opacity = real(q.full_opacity);
   p.gravity_up = decltype(p.gravity_up)(-glm::normalize(q.gravity));
+  // the field's blur across a level: the edge's measured 10-90 % rise (2.563 sigma for a
+  // Gaussian), widened by the tricubic B-spline's own variance (a third of a voxel squared)
+  const double edge_sigma = q.edge_width_mm / 2.5631;
+  p.level_sigma = q.junction_normals && edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
   return p;
 }
 
@@ -10668,7 +10802,7 @@ inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_max
   using S = detail::shared::RaySources;
   std::string out;
   for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
-                           cleansing ? S::ray_left_volume_glsl : "", S::ray_trace_glsl})
+                           cleansing ? S::ray_left_volume_glsl : "", cleansing && levels ? S::ray_junction_glsl : "", S::ray_trace_glsl})
     out += detail::to_glsl(detail::resolve_when(unit, features));
   return out;
 }

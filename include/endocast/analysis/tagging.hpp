@@ -204,6 +204,9 @@ inline void column_edges(const std::vector<double>& column, std::uint64_t u, std
     std::vector<double> hi;
     for (std::uint64_t j = k + 2; j < std::min(na, k + 5); ++j) hi.push_back(column[j]);
     const double A = detail::quantile(lo, 0.5), F = detail::quantile(hi, 0.5);
+    // the plane at half the edge's full rise: a shallow pool's floor already pulls the median of
+    // the samples below the edge down, which would lift the plane by up to half a voxel
+    const double peak = *std::max_element(hi.begin(), hi.end());
     auto crossing = [&](double level) {
       for (std::uint64_t j = std::uint64_t(last_air) + 1; j < std::min(na, k + 5); ++j)
         if (column[j] >= level) {
@@ -215,7 +218,7 @@ inline void column_edges(const std::vector<double>& column, std::uint64_t u, std
     LevelCandidate cand;
     cand.u = u, cand.v = v;
     const double x10 = crossing(A + 0.1 * (F - A)), x90 = crossing(A + 0.9 * (F - A));
-    cand.x50 = crossing(A + 0.5 * (F - A));
+    cand.x50 = crossing(A + 0.5 * (std::max(F, peak) - A));
     cand.width = x90 - x10;
     glm::dvec3 ci;
     ci[axis] = forward ? cand.x50 : double(na - 1) - cand.x50;

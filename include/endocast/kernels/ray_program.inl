@@ -217,6 +217,125 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
   return true;
 }
 )
+// levels only: the wall's normal where it crosses a fluid level (the three-material junction).
+// Within 2.5 sigma of a level plane the field's gradient is the wall's plus the level edge's,
+// which points along gravity and, right at the plane, is nearly all there is (the wall's
+// contrast flips from air-tissue to fluid-tissue there). Model: the CT is a Gaussian blur (the
+// field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front
+// of it, air above and fluid below the level plane. The level edge's gradient at normalised
+// height z beside a wall whose normal (into the lumen) has the up-component c is then
+// K phi(z) Phi(-c z / sqrt(1 - c^2)) / sigma along up (the fluid wedge's share: the bivariate
+// normal's derivative, the point taken on the wall), and along the wall's uphill tangent t the
+// wall's own edge stays put while the level's changes, so the field's difference across +-2
+// sigma of height along t gives K. The corrected gradient at the point and at 2 sigma of height
+// above and below it along t (the wall's edge is strong at one of them whatever the point's
+// height) are summed into the next normal, up to four times (until it moves by less than a
+// degree), from two first guesses: the gradient's horizontal part (right for steep walls, where
+// the level dominates) and, where the given normal is within 45 degrees of vertical, the given
+// normal (right for shallow shores, where it is already close); the shore's wins where it has
+// tissue behind it
+// (the field one sigma behind the point along it at most half as far from the tissue's HU as
+// along the steep one's: a steep wall taken for a shore has fluid under it, not tissue).
+// The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
+// brick beside the level's columns has none).
+// Degenerate: no level in either brick, farther than 2.5 sigma from its plane (beyond it the
+// level's share is small and the correction's noise is not), level_sigma 0, or a
+// horizontal gradient part of zero: the given normal; a wall within 6 degrees of horizontal
+// stops the passes; NaN samples leave the guess as it was.
+ENDOCAST_SHARED_SOURCE(ray_junction,
+ENDOCAST_FN real endocast_normal_cdf(real x) {
+  real y = abs(x) * real(0.7071067811865476);
+  real t = real(1) / (real(1) + real(0.3275911) * y);
+  real poly = t * (real(0.254829592) + t * (real(-0.284496736) + t * (real(1.421413741) + t * (real(-1.453152027) + t * real(1.061405429)))));
+  real erf_y = real(1) - poly * exp(-y * y);
+  return x < real(0) ? real(0.5) * (real(1) - erf_y) : real(0.5) * (real(1) + erf_y);
+}
+ENDOCAST_FN real endocast_wedge_share(real z, real c, real c_sine) {
+  return real(0.3989422804014327) * exp(real(-0.5) * z * z) * endocast_normal_cdf(-c * z / c_sine);
+}
+ENDOCAST_FN vec3 endocast_facing(vec3 m, vec3 dir) {
+  return dot(m, dir) > real(0) ? -m : m;
+}
+ENDOCAST_FN vec3 endocast_level_free_gradient(vec3 w, vec3 t, real tz, real c, real level) {
+  real s = endocast_q.level_sigma;
+  vec3 up = endocast_q.gravity_up;
+  real z = (dot(w, up) - level) / s;
+  real reach = min(real(2) * s / tz, real(4) * s);
+  real dz = reach * tz / s;
+  real c_sine = sqrt(max(real(1) - c * c, real(1e-4)));
+  real h = dz / real(2);  // Simpson's rule over [z - dz, z + dz], four intervals
+  real integral = (endocast_wedge_share(z - dz, c, c_sine) + real(4) * endocast_wedge_share(z - h, c, c_sine) +
+                   real(2) * endocast_wedge_share(z, c, c_sine) + real(4) * endocast_wedge_share(z + h, c, c_sine) +
+                   endocast_wedge_share(z + dz, c, c_sine)) * (h / real(3));
+  vec3 g = endocast_gradient_w(w);
+  if (!(integral > real(1e-6))) {
+    return g;
+  }
+  real rise = endocast_field_w(w + t * reach) - endocast_field_w(w - t * reach);
+  return g - (rise * endocast_wedge_share(z, c, c_sine) / (s * integral)) * up;
+}
+ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 dir, vec3 m, real level) {
+  real s = endocast_q.level_sigma;
+  vec3 up = endocast_q.gravity_up;
+  for (int pass = 0; pass < 4; ++pass) {
+    vec3 t = up - dot(up, m) * m;
+    real tl = length(t);
+    if (tl < real(0.1)) {
+      break;
+    }
+    t = t / tl;
+    real tz = dot(t, up);
+    real c = dot(m, up);
+    real a = min(real(2) * s / tz, real(4) * s);
+    vec3 g0 = endocast_facing(endocast_level_free_gradient(x, t, tz, c, level), dir);
+    vec3 g1 = endocast_facing(endocast_level_free_gradient(x + t * a, t, tz, c, level), dir);
+    vec3 g2 = endocast_facing(endocast_level_free_gradient(x - t * a, t, tz, c, level), dir);
+    vec3 sum = g0 + g1 + g2;
+    if (!(length(sum) > real(0))) {
+      break;
+    }
+    vec3 next = normalize(sum);
+    bool settled = dot(next, m) > real(0.99985);  // within a degree
+    m = next;
+    if (settled) {
+      break;
+    }
+  }
+  return m;
+}
+ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
+  real s = endocast_q.level_sigma;
+  if (!(s > real(0))) {
+    return n;
+  }
+  real level = endocast_level_height(x);
+  if (level < real(-1.0e29)) {
+    level = endocast_level_height(x - dir * (real(2) * s));  // a wall brick beside the level's columns
+  }
+  vec3 up = endocast_q.gravity_up;
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < real(2.5) * s)) {
+    return n;
+  }
+  vec3 g = endocast_gradient_w(x);
+  vec3 flat_part = g - dot(g, up) * up;
+  if (!(length(flat_part) > real(0))) {
+    return n;
+  }
+  vec3 m = endocast_junction_fit(x, dir, endocast_facing(normalize(flat_part), dir), level);
+  if (abs(dot(n, up)) > real(0.7071)) {  // else the plain normal is no shore's: both guesses lie on one side
+    vec3 shallow = endocast_junction_fit(x, dir, n, level);
+    real behind_steep = abs(endocast_field_w(x - m * s) - endocast_q.tissue);
+    real behind_shallow = abs(endocast_field_w(x - shallow * s) - endocast_q.tissue);
+    if (behind_shallow < real(0.5) * behind_steep) {
+      m = shallow;
+    }
+  }
+  // faded out towards the band's edge, so that no seam marks where the correction begins
+  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / s, real(0), real(1));
+  vec3 blended = mix(n, m, inside * inside * (real(3) - real(2) * inside));
+  return length(blended) > real(0) ? normalize(blended) : m;
+}
+)
 // the pixel: start, first hit, (cleansing) classifier, partial-volume pass, second surface,
 // composition
 ENDOCAST_SHARED_SOURCE(ray_trace,
@@ -380,6 +499,9 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
   }
   vec3 n = p > real(0) && length(n_second) > real(0) ? p * n_second + (real(1) - p) * n_first : n_first;
   n = length(n) > real(0) ? normalize(n) : -dir;
+  ENDOCAST_WHEN(levels) {
+    n = endocast_junction_normal(eye + dir * t_final, dir, n);
+  }
   px.depth = t_final;
   px.initial_depth = t_initial;
   px.fluid_depth = t_final - t_initial;

@@ -1,6 +1,7 @@
 // The types and parameters of the cleansing ray program's decisions (kernels/ray_program.inl),
 // shared by the CPU renderer and the emitted GLSL. Lengths in world mm, intensities in HU.
-//   EndocastRayParams  the knobs the decisions read (render/ray_program.hpp fills them from
+//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: the
+//                      junction normals off) the decisions read (render/ray_program.hpp fills them from
 //                      RenderParams; in GLSL the uniform `endocast_q`)
 //   EndocastHit        a surface found along a ray: t (mm), and whether it was met from air
 //   EndocastPixel      what the decisions give a pixel (render/gbuffers.hpp's buffers), and
@@ -39,6 +40,7 @@ struct EndocastRayParams {
   real tf_gradient_hi;
   real tf_opacity;
   real full_opacity;
+  real level_sigma;
   vec3 gravity_up;
 };
 struct EndocastHit {

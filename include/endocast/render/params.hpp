@@ -38,6 +38,8 @@ struct RenderParams {
   bool half_maximum_wall = true;  ///< refine the second surface to the half maximum between the local
                                   ///< fluid and tissue (where the true wall lies whatever the fluid's HU)
   double tissue_hu = derive;      ///< soft tissue, for the half maximum (derived: the histogram's peak)
+  bool junction_normals = true;   ///< at a fluid line (Levels), the wall's normal with the level edge's
+                                  ///< gradient taken off (kernels/ray_program.inl, ray_junction)
   double wall_cap_hu = 440.0;     ///< the half maximum is capped here: under bright fluid the wall's
                                   ///< surface stays below the intensity that marks tagged fluid (+450 HU)
   double edge_width_mm = derive;  ///< 10-90 % rise of an air-fluid edge (derived: measured, tagging.hpp)

@@ -8,6 +8,7 @@
 ///
 /// Frame: world mm along rays eye + t dir (dir a unit vector), intensities in HU.
 
+#include <cmath>
 #include <limits>
 
 #include <glm/geometric.hpp>
@@ -110,6 +111,10 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   p.tf_gradient_lo = real(q.tf_gradient_lo), p.tf_gradient_hi = real(q.tf_gradient_hi);
   p.tf_opacity = real(q.tf_opacity_per_mm), p.full_opacity = real(q.full_opacity);
   p.gravity_up = decltype(p.gravity_up)(-glm::normalize(q.gravity));
+  // the field's blur across a level: the edge's measured 10-90 % rise (2.563 sigma for a
+  // Gaussian), widened by the tricubic B-spline's own variance (a third of a voxel squared)
+  const double edge_sigma = q.edge_width_mm / 2.5631;
+  p.level_sigma = q.junction_normals && edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
   return p;
 }
 

@@ -138,12 +138,12 @@ TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
   dry.fluid = false;
   const std::string no_fluid = emit_ray_program(dry);
   for (const char* absent : {"endocast_transition_probability", "endocast_tf_density", "endocast_second_hit",
-                             "endocast_levels", "endocast_half_maximum", "endocast_level_probability"})
+                             "endocast_levels", "endocast_half_maximum", "endocast_level_probability", "endocast_junction_normal"})
     EXPECT_EQ(no_fluid.find(absent), std::string::npos) << absent;
   GpuPlan paper;
   paper.levels = paper.half_maximum = false;
   const std::string paper_source = emit_ray_program(paper);
-  for (const char* absent : {"endocast_levels", "endocast_half_maximum(", "endocast_level_probability(p"})
+  for (const char* absent : {"endocast_levels", "endocast_half_maximum(", "endocast_level_probability(p", "endocast_junction_normal"})
     EXPECT_EQ(paper_source.find(absent), std::string::npos) << absent;
   GpuPlan flat;
   flat.curvature = false;
@@ -151,7 +151,7 @@ TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
   for (const char* absent : {"endocast_gpu_hessian", "endocast_curvature("})
     EXPECT_EQ(no_curvature.find(absent), std::string::npos) << absent;
   const std::string full = emit_ray_program(GpuPlan{});
-  for (const char* present : {"endocast_transition_probability", "endocast_gpu_hessian", "endocast_second_hit"})
+  for (const char* present : {"endocast_transition_probability", "endocast_gpu_hessian", "endocast_second_hit", "endocast_junction_normal"})
     EXPECT_NE(full.find(present), std::string::npos) << present;
   if (std::system("glslangValidator --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "glslangValidator missing";
   const auto dir = endocast::test::temp_dir();

@@ -1,0 +1,109 @@
+// The wall's normal where it crosses a fluid level (kernels/ray_program.inl, ray_junction):
+// the normal CDF it models the blur with, and a blurred, noise-free wall meeting a pool, steep
+// and tilted, rendered with and without the correction.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <endocast/render/cleansing_renderer.hpp>
+
+#include "../blurred_volume.hpp"
+
+using namespace endocast;
+
+TEST(JunctionNormal, NormalCdfIsWithinTwoMillionthsOfTheExactOne) {
+  detail::shared::RayProgram<double, void, RayFeatures<true, true, true>> k;
+  double worst = 0;
+  for (double x = -8.0; x <= 8.0; x += 0.01) worst = std::max(worst, std::abs(k.endocast_normal_cdf(x) - 0.5 * std::erfc(-x / std::sqrt(2.0))));
+  EXPECT_LT(worst, 2e-7);
+  EXPECT_NEAR(k.endocast_normal_cdf(0.0), 0.5, 1e-8);
+  EXPECT_EQ(k.endocast_normal_cdf(-std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(k.endocast_normal_cdf(std::numeric_limits<double>::infinity()), 1.0);
+}
+
+namespace {
+
+// Tissue (+40 HU) behind a plane wall through (16, 28) mm whose normal into the lumen is
+// (cos a, -sin a, 0) (a: its tilt towards up, gravity +y), a ceiling, a floor and a far wall;
+// in the lumen air (-1000 HU) above and fluid (+800 HU) below the level y = 28 mm. Gaussian
+// blur of sigma 1 voxel, 1 mm voxels, no noise.
+struct Pool {
+  glm::dvec3 wall_normal;
+  Volume<float> v;
+  explicit Pool(double tilt_degrees) : wall_normal(std::cos(tilt_degrees * M_PI / 180), -std::sin(tilt_degrees * M_PI / 180), 0.0), v(make(wall_normal)) {}
+  static Volume<float> make(const glm::dvec3& n) {
+    Geometry g;
+    g.size = {56, 48, 16};
+    g.spacing = {1.0, 1.0, 1.0};
+    return test::blurred_volume(
+        g,
+        [n](glm::dvec3 p) {
+          const bool tissue = glm::dot(p - glm::dvec3(16, 28, 0), n) < 0 || p.y < 6 || p.y > 42 || p.x > 50;
+          return tissue ? 40.0 : p.y >= 28 ? 800.0 : -1000.0;
+        },
+        1.0, 4);
+  }
+};
+
+struct Errors {
+  std::vector<double> deg;
+  double median() { std::sort(deg.begin(), deg.end()); return deg[deg.size() / 2]; }
+  double worst() { return *std::max_element(deg.begin(), deg.end()); }
+  double p95() { std::sort(deg.begin(), deg.end()); return deg[deg.size() * 95 / 100]; }
+};
+
+// The angle between each pixel's normal and the wall's, for the pixels whose surface lies on
+// the wall within 1.5 mm of the level.
+Errors junction_errors(const Pool& pool, bool junction_normals) {
+  const CleansingRenderer<float> r(pool.v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  q.junction_normals = junction_normals;
+  const RenderPlan plan = plan_from_histogram(pool.v);
+  EXPECT_TRUE(plan.fluid);
+  EXPECT_GE(r.tagging(q.gravity).levels.size(), 1u);
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = glm::dvec3(16, 28, 8) + 14.0 * pool.wall_normal + glm::dvec3(0, -5, 0);
+  cam.direction = glm::normalize(glm::dvec3(16, 28, 8) - cam.eye);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 40;
+  const RenderBuffers b = r.render(cam, 96, 96, q, plan, false, 1);
+  Errors e;
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::dvec3 x(b.position[i]);
+    EXPECT_FALSE(std::isnan(b.normal[i].x)) << i;
+    if (std::abs(x.y - 28) > 1.5 || std::abs(glm::dot(x - glm::dvec3(16, 28, 0), pool.wall_normal)) > 1.5) continue;
+    e.deg.push_back(std::acos(std::clamp(glm::dot(glm::dvec3(b.normal[i]), pool.wall_normal), -1.0, 1.0)) * 180 / M_PI);
+  }
+  EXPECT_GT(e.deg.size(), 200u);
+  return e;
+}
+
+}  // namespace
+
+TEST(JunctionNormal, ASteepWallAtTheFluidLineKeepsItsOwnNormal) {
+  const Pool pool(0.0);
+  Errors with = junction_errors(pool, true), without = junction_errors(pool, false);
+  EXPECT_GT(without.median(), 20.0) << "the level edge no longer tilts the plain gradient: the test lost its point";
+  EXPECT_LT(with.median(), 3.0);
+  EXPECT_LT(with.worst(), 6.0);
+}
+
+TEST(JunctionNormal, AWallTiltedTowardsTheLevelKeepsItsOwnNormal) {
+  for (double tilt : {30.0, 50.0}) {
+    const Pool pool(tilt);
+    Errors with = junction_errors(pool, true), without = junction_errors(pool, false);
+    EXPECT_GT(without.median(), 30.0) << tilt;
+    EXPECT_LT(with.median(), 6.0) << tilt;
+    // just above the level the air-tissue iso lies off the wall's own half-way point, which the
+    // model takes the point to be: there the passes drift up to 50 degrees towards up
+    EXPECT_LT(with.p95(), 50.0) << tilt;
+    EXPECT_LT(with.p95(), 0.6 * without.p95()) << tilt;
+  }
+}
