@@ -696,7 +696,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "noise-driven curvature spots on the wall of the 34 HU presets above 1 %; one small or flat polyp per clinical "
         "preset never reaches the threshold. The lookup is unchanged by this work; its threshold is the knob.\n"
         "- Time: the levels parts cost a brick lookup per first hit and the layer walk where a level is hit, and the "
-        "junction normals up to 24 gradients and 48 values where a surface lies within 2.5 sigma of a level (the knob "
+        "junction normals up to 25 gradients and 50 values where a surface lies within 2.5 sigma of a level (the knob "
         "table: defaults against `no junction normals`); on `paper` the deepest pool makes more rays walk the layer "
         "and march the fluid. The ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
   md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";

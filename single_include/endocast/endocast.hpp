@@ -9851,6 +9851,10 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 // tissue behind it
 // (the field one sigma behind the point along it at most half as far from the tissue's HU as
 // along the steep one's: a steep wall taken for a shore has fluid under it, not tissue).
+// Along a wall within 30 degrees of horizontal the samples reach at most 4 sigma along t, less
+// than 2 sigma of height. On a level surface the classifier left in place the passes return to
+// the vertical (tested with noise). The result is faded into the given normal over the band's
+// last half sigma.
 // The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
 // brick beside the level's columns has none).
 // Degenerate: no level in either brick, farther than 2.5 sigma from its plane (beyond it the
@@ -9945,8 +9949,8 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
       m = shallow;
     }
   }
-  // faded out towards the band's edge, so that no seam marks where the correction begins
-  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / s, real(0), real(1));
+  // faded out over the band's last half sigma, so that no seam marks where the correction begins
+  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / (real(0.5) * s), real(0), real(1));
   vec3 blended = mix(n, m, inside * inside * (real(3) - real(2) * inside));
   return length(blended) > real(0) ? normalize(blended) : m;
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <endocast/render/cleansing_renderer.hpp>
@@ -15,7 +16,7 @@
 
 using namespace endocast;
 
-TEST(JunctionNormal, NormalCdfIsWithinTwoMillionthsOfTheExactOne) {
+TEST(JunctionNormal, NormalCdfIsWithinTwoTenMillionthsOfTheExactOne) {
   detail::shared::RayProgram<double, void, RayFeatures<true, true, true>> k;
   double worst = 0;
   for (double x = -8.0; x <= 8.0; x += 0.01) worst = std::max(worst, std::abs(k.endocast_normal_cdf(x) - 0.5 * std::erfc(-x / std::sqrt(2.0))));
@@ -51,9 +52,10 @@ struct Pool {
 
 struct Errors {
   std::vector<double> deg;
-  double median() { std::sort(deg.begin(), deg.end()); return deg[deg.size() / 2]; }
-  double worst() { return *std::max_element(deg.begin(), deg.end()); }
-  double p95() { std::sort(deg.begin(), deg.end()); return deg[deg.size() * 95 / 100]; }
+  // 180 degrees for no pixel: a test whose scene lost its junction fails rather than crashes
+  double median() { std::sort(deg.begin(), deg.end()); return deg.empty() ? 180.0 : deg[deg.size() / 2]; }
+  double worst() { return deg.empty() ? 180.0 : *std::max_element(deg.begin(), deg.end()); }
+  double p95() { std::sort(deg.begin(), deg.end()); return deg.empty() ? 180.0 : deg[deg.size() * 95 / 100]; }
 };
 
 // The angle between each pixel's normal and the wall's, for the pixels whose surface lies on
@@ -77,7 +79,7 @@ Errors junction_errors(const Pool& pool, bool junction_normals) {
   for (std::size_t i = 0; i < b.depth.size(); ++i) {
     if (!std::isfinite(b.depth[i])) continue;
     const glm::dvec3 x(b.position[i]);
-    EXPECT_FALSE(std::isnan(b.normal[i].x)) << i;
+    EXPECT_NEAR(glm::length(b.normal[i]), 1.0f, 1e-4f) << i;  // and so no NaN
     if (std::abs(x.y - 28) > 1.5 || std::abs(glm::dot(x - glm::dvec3(16, 28, 0), pool.wall_normal)) > 1.5) continue;
     e.deg.push_back(std::acos(std::clamp(glm::dot(glm::dvec3(b.normal[i]), pool.wall_normal), -1.0, 1.0)) * 180 / M_PI);
   }
@@ -106,4 +108,34 @@ TEST(JunctionNormal, AWallTiltedTowardsTheLevelKeepsItsOwnNormal) {
     EXPECT_LT(with.p95(), 50.0) << tilt;
     EXPECT_LT(with.p95(), 0.6 * without.p95()) << tilt;
   }
+}
+
+TEST(JunctionNormal, ALevelSurfaceTheClassifierLeavesInPlaceKeepsItsNormal) {
+  // MIP and film edges no fluid reaches: p stays 0 and the first surface, the level, is kept
+  // with noise (20 HU, seeded): the level's sideways gradient is then noise, not zero
+  Pool pool(0.0);
+  std::mt19937 random(7);
+  std::normal_distribution<float> noise(0.0f, 20.0f);
+  for (std::uint64_t k = 0; k < pool.v.voxel_count(); ++k) pool.v.data()[k] += noise(random);
+  const CleansingRenderer<float> r(pool.v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  q.classifier.mip_lo_hu = 5000, q.classifier.mip_hi_hu = 6000, q.classifier.film_lo_hu = 5000, q.classifier.film_hi_hu = 6000;
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = {36.0, 18.0, 8.0};
+  cam.direction = glm::normalize(glm::dvec3(30, 28, 8) - cam.eye);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 30;
+  const RenderBuffers b = r.render(cam, 64, 64, q, plan_from_histogram(pool.v), false, 1);
+  Errors e;
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::dvec3 x(b.position[i]);
+    if (std::abs(x.y - 27.5) > 1.5 || x.x < 22 || x.x > 46) continue;  // on the level, away from the walls
+    e.deg.push_back(std::acos(std::clamp(double(b.normal[i].y) * -1.0, -1.0, 1.0)) * 180 / M_PI);
+  }
+  ASSERT_GT(e.deg.size(), 500u);
+  EXPECT_LT(e.median(), 3.0);
+  EXPECT_LT(e.worst(), 10.0);
 }
