@@ -9875,25 +9875,25 @@ ENDOCAST_FN real endocast_wedge_share(real z, real c, real c_sine) {
 ENDOCAST_FN vec3 endocast_facing(vec3 m, vec3 dir) {
   return dot(m, dir) > real(0) ? -m : m;
 }
-ENDOCAST_FN vec3 endocast_level_free_gradient(vec3 w, vec3 t, real tz, real c, real level) {
+// g: the field's gradient at w; reach: the samples' distance along t (2 sigma of height, at
+// most 4 sigma along t)
+ENDOCAST_FN vec3 endocast_level_free_gradient(vec3 w, vec3 g, vec3 t, real tz, real reach, real c, real level) {
   real s = endocast_q.level_sigma;
   vec3 up = endocast_q.gravity_up;
   real z = (dot(w, up) - level) / s;
-  real reach = min(real(2) * s / tz, real(4) * s);
   real dz = reach * tz / s;
   real c_sine = sqrt(max(real(1) - c * c, real(1e-4)));
   real h = dz / real(2);  // Simpson's rule over [z - dz, z + dz], four intervals
   real integral = (endocast_wedge_share(z - dz, c, c_sine) + real(4) * endocast_wedge_share(z - h, c, c_sine) +
                    real(2) * endocast_wedge_share(z, c, c_sine) + real(4) * endocast_wedge_share(z + h, c, c_sine) +
                    endocast_wedge_share(z + dz, c, c_sine)) * (h / real(3));
-  vec3 g = endocast_gradient_w(w);
   if (!(integral > real(1e-6))) {
     return g;
   }
   real rise = endocast_field_w(w + t * reach) - endocast_field_w(w - t * reach);
   return g - (rise * endocast_wedge_share(z, c, c_sine) / (s * integral)) * up;
 }
-ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 dir, vec3 m, real level) {
+ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 g, vec3 dir, vec3 m, real level) {
   real s = endocast_q.level_sigma;
   vec3 up = endocast_q.gravity_up;
   for (int pass = 0; pass < 4; ++pass) {
@@ -9906,9 +9906,11 @@ ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 dir, vec3 m, real level) {
     real tz = dot(t, up);
     real c = dot(m, up);
     real a = min(real(2) * s / tz, real(4) * s);
-    vec3 g0 = endocast_facing(endocast_level_free_gradient(x, t, tz, c, level), dir);
-    vec3 g1 = endocast_facing(endocast_level_free_gradient(x + t * a, t, tz, c, level), dir);
-    vec3 g2 = endocast_facing(endocast_level_free_gradient(x - t * a, t, tz, c, level), dir);
+    vec3 above = x + t * a;
+    vec3 below = x - t * a;
+    vec3 g0 = endocast_facing(endocast_level_free_gradient(x, g, t, tz, a, c, level), dir);
+    vec3 g1 = endocast_facing(endocast_level_free_gradient(above, endocast_gradient_w(above), t, tz, a, c, level), dir);
+    vec3 g2 = endocast_facing(endocast_level_free_gradient(below, endocast_gradient_w(below), t, tz, a, c, level), dir);
     vec3 sum = g0 + g1 + g2;
     if (!(length(sum) > real(0))) {
       break;
@@ -9940,9 +9942,9 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
   if (!(length(flat_part) > real(0))) {
     return n;
   }
-  vec3 m = endocast_junction_fit(x, dir, endocast_facing(normalize(flat_part), dir), level);
+  vec3 m = endocast_junction_fit(x, g, dir, endocast_facing(normalize(flat_part), dir), level);
   if (abs(dot(n, up)) > real(0.7071)) {  // else the plain normal is no shore's: both guesses lie on one side
-    vec3 shallow = endocast_junction_fit(x, dir, n, level);
+    vec3 shallow = endocast_junction_fit(x, g, dir, n, level);
     real behind_steep = abs(endocast_field_w(x - m * s) - endocast_q.tissue);
     real behind_shallow = abs(endocast_field_w(x - shallow * s) - endocast_q.tissue);
     if (behind_shallow < real(0.5) * behind_steep) {
