@@ -191,3 +191,39 @@ TEST(CleansedVolume, TheWallAboveTheFluidLineKeepsItsPartialVolumeWithTheAir) {
   // and the pool's own surface is still removed: the layer at the level, away from the wall
   for (std::uint64_t y = 29; y <= 32; ++y) EXPECT_LT(out.volume.data()[34 + 48 * (y + 48 * 8)], -900.0f) << y;
 }
+
+// A shallow pool along one line: tissue, fluid, air, each edge blurred with its own width. The
+// fit recovers the five parameters, and with them the fluid share at the wall, which the
+// two-material share (f - tissue) / (peak - tissue) overstates.
+TEST(FilmProfile, TheFitRecoversAThinPoolAndItsShareAtTheWall) {
+  const double tissue = 40.0, air = -1000.0, du = 0.1;
+  for (const double thickness : {1.2, 1.5, 2.5}) {
+    detail::FilmProfile truth;
+    truth.wall = 0.3, truth.thickness = thickness, truth.fluid = 800.0, truth.wall_sigma = 0.6, truth.top_sigma = 0.9;
+    std::vector<float> f;
+    for (int i = 0; i <= 60; ++i) f.push_back(float(truth.value_at(-2.0 + du * i, tissue, air)));
+    // the profile from 2 mm behind the voxel to 4 mm ahead, fitted as the cleansing does it:
+    // from its half-way crossings and an edge width 20 % off
+    const detail::FilmProfile fit = detail::fit_film_line(f.data(), int(f.size()), 20, du, tissue, air, 0.72);
+    EXPECT_LT(fit.rms, 0.05) << thickness;
+    EXPECT_NEAR(fit.wall, truth.wall, 0.01) << thickness;
+    EXPECT_NEAR(fit.thickness, truth.thickness, 0.02) << thickness;
+    EXPECT_NEAR(fit.fluid, truth.fluid, 5.0) << thickness;
+    // what is taken away at the voxel on the true wall: exactly the fluid's share there
+    EXPECT_NEAR(fit.tagged_hu_at(truth.wall, air), truth.tagged_hu_at(truth.wall, air), 2.0) << thickness;
+    // and the field less it is tissue's edge against air, crossing the iso at the wall
+    const double cleansed = truth.value_at(truth.wall, tissue, air) - fit.tagged_hu_at(truth.wall, air);
+    EXPECT_NEAR(cleansed, 0.5 * (tissue + air), 2.0) << thickness;
+    // the two-material share, from the profile's own peak, takes more than that
+    const double peak = *std::max_element(f.begin(), f.end());
+    const double two_material = (truth.value_at(truth.wall, tissue, air) - tissue) / (peak - tissue) * (peak - air);
+    if (thickness < 2.0) EXPECT_GT(two_material, 1.2 * truth.tagged_hu_at(truth.wall, air)) << thickness;
+  }
+  // a profile that only rises (deep fluid) is no film; NaN samples give no fit either
+  std::vector<float> deep;
+  for (int i = 0; i <= 60; ++i) deep.push_back(float(40.0 + 760.0 * detail::FilmProfile::normal_cdf((-2.0 + 0.1 * i) / 0.6)));
+  EXPECT_FALSE(detail::fit_film_line(deep.data(), int(deep.size()), 20, 0.1, 40.0, -1000.0, 0.6).rms < 1e30);
+  std::vector<float> bad(20, std::numeric_limits<float>::quiet_NaN());
+  const detail::FilmProfile fit = detail::fit_film_line(bad.data(), int(bad.size()), 5, 0.1, 40.0, -1000.0, 0.6);
+  EXPECT_FALSE(fit.rms < 1e30);
+}

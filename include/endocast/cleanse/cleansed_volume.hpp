@@ -28,6 +28,12 @@
 ///     within 0.8 band widths uphill and s is above `faint_share`. The half maximum between
 ///     tissue and the local fluid, where the true wall lies whatever the fluid's HU, maps to the
 ///     iso (air + tissue) / 2, and the voxel's noise is kept.
+///     A shallow pool, thinner than four widths of its edge, peaks below its fluid, and its air
+///     is within the blur of the wall: there the profile along the gradient (the probe behind
+///     and twice ahead) is fitted with three materials, tissue, fluid of unknown HU and depth,
+///     air, each edge with its own width (`detail::fit_film_profile`), and the fit's fluid share
+///     at the voxel is exchanged instead; only where the fit explains the profile within 0.5 %
+///     of the fluid's contrast and the film's top lies on a fluid level the tagging measured.
 /// Air is 2 iso - tissue (the air peak when the iso was derived). Frame: index space; the
 /// result has the input's geometry, rescale and voxel type (integers rounded and clamped).
 /// Error: on the phantom presets, the cleansed volume's -500 HU surface under the fluid lies
@@ -138,6 +144,129 @@ inline void running_max_axis(std::vector<float>& a, const std::int64_t dim[3], i
       }
     }
   });
+}
+
+// A film of tagged material over the wall, along one line (u in mm): tissue before `wall`,
+// tagged material of HU `fluid` from there for `thickness`, air beyond, each edge a Gaussian
+// blur of its own width along the line (`wall_sigma`, `top_sigma`: the line crosses the wall
+// and the film's top, a level, at different angles). A film thinner than the blur peaks below
+// its fluid, so the two-material share (f - tissue) / (peak - tissue) overstates the tagged part
+// at the wall.
+struct FilmProfile {
+  double wall = 0, thickness = 0, fluid = 0, wall_sigma = 1, top_sigma = 1;
+  double rms = std::numeric_limits<double>::infinity();  ///< HU, of the fit
+  static double normal_cdf(double x) { return 0.5 * std::erfc(-x * 0.7071067811865476); }
+  [[nodiscard]] double value_at(double u, double tissue, double air) const {
+    return tissue + (fluid - tissue) * normal_cdf((u - wall) / wall_sigma) - (fluid - air) * normal_cdf((u - wall - thickness) / top_sigma);
+  }
+  /// What the cleansing takes away at u: the field less tissue's own edge against air at `wall`.
+  [[nodiscard]] double tagged_hu_at(double u, double air) const {
+    return (fluid - air) * (normal_cdf((u - wall) / wall_sigma) - normal_cdf((u - wall - thickness) / top_sigma));
+  }
+};
+
+// Levenberg-Marquardt on the five parameters over samples f[i] at u0 + i du, from `guess`
+// (the caller's: the profile's half-way crossings); the widths kept at least `min_sigma`.
+inline FilmProfile fit_film_profile(const float* f, int count, double u0, double du, double tissue, double air, double min_sigma,
+                                    FilmProfile guess) {
+  constexpr int np = 5;
+  constexpr double inv_sqrt_2pi = 0.3989422804014327;
+  auto sse_of = [&](const FilmProfile& p, double* jtj, double* jtr) {
+    double sse = 0;
+    if (jtj) std::fill(jtj, jtj + np * np, 0.0), std::fill(jtr, jtr + np, 0.0);
+    for (int i = 0; i < count; ++i) {
+      const double u = u0 + du * i, a = (u - p.wall) / p.wall_sigma, b = (u - p.wall - p.thickness) / p.top_sigma;
+      const double ca = FilmProfile::normal_cdf(a), cb = FilmProfile::normal_cdf(b);
+      const double r = double(f[i]) - (tissue + (p.fluid - tissue) * ca - (p.fluid - air) * cb);
+      sse += r * r;
+      if (!jtj) continue;
+      const double pa = inv_sqrt_2pi * std::exp(-0.5 * a * a), pb = inv_sqrt_2pi * std::exp(-0.5 * b * b);
+      const double ga = (p.fluid - tissue) * pa, gb = (p.fluid - air) * pb;
+      const double j[np] = {-ga / p.wall_sigma + gb / p.top_sigma, gb / p.top_sigma, ca - cb, -ga * a / p.wall_sigma, gb * b / p.top_sigma};
+      for (int x = 0; x < np; ++x) {
+        jtr[x] += j[x] * r;
+        for (int y = 0; y < np; ++y) jtj[np * x + y] += j[x] * j[y];
+      }
+    }
+    return sse;
+  };
+  FilmProfile p = guess;
+  double jtj[np * np], jtr[np];
+  double sse = sse_of(p, jtj, jtr), lambda = 1e-3;
+  for (int it = 0; it < 24; ++it) {
+    // (J^T J + lambda diag) x = J^T r, by elimination with partial pivoting
+    double a[np][np + 1];
+    for (int r = 0; r < np; ++r) {
+      for (int c = 0; c < np; ++c) a[r][c] = jtj[np * r + c];
+      a[r][r] *= 1.0 + lambda;
+      a[r][np] = jtr[r];
+    }
+    bool singular = false;
+    for (int c = 0; c < np && !singular; ++c) {
+      int best = c;
+      for (int r = c + 1; r < np; ++r)
+        if (std::abs(a[r][c]) > std::abs(a[best][c])) best = r;
+      if (!(std::abs(a[best][c]) > 0)) singular = true;
+      if (singular) break;
+      for (int k = 0; k <= np; ++k) std::swap(a[c][k], a[best][k]);
+      for (int r = c + 1; r < np; ++r) {
+        const double m = a[r][c] / a[c][c];
+        for (int k = c; k <= np; ++k) a[r][k] -= m * a[c][k];
+      }
+    }
+    if (singular) break;
+    double x[np];
+    for (int r = np - 1; r >= 0; --r) {
+      double v = a[r][np];
+      for (int k = r + 1; k < np; ++k) v -= a[r][k] * x[k];
+      x[r] = v / a[r][r];
+    }
+    FilmProfile q = p;
+    q.wall += x[0], q.thickness = std::max(0.0, q.thickness + x[1]), q.fluid = std::max(tissue + 1.0, q.fluid + x[2]);
+    q.wall_sigma = std::max(min_sigma, q.wall_sigma + x[3]), q.top_sigma = std::max(min_sigma, q.top_sigma + x[4]);
+    double qjtj[np * np], qjtr[np];
+    const double qsse = sse_of(q, qjtj, qjtr);
+    if (qsse < sse && std::isfinite(qsse)) {
+      const bool settled = sse - qsse < 1e-6 * sse;
+      p = q, sse = qsse, lambda *= 0.3;
+      std::copy(qjtj, qjtj + np * np, jtj), std::copy(qjtr, qjtr + np, jtr);
+      if (settled) break;
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e6) break;
+    }
+  }
+  p.rms = std::sqrt(sse / std::max(1, count));
+  return p;
+}
+
+// The profile along a line, f[i] at (i - origin) du: where it peaks ahead of the origin within
+// the line and falls beyond the peak to half way to air, a film; fitted from the half-way
+// crossings on either side of the peak and the edge width `sigma` (rms infinite: no film).
+inline FilmProfile fit_film_line(const float* f, int count, int origin, double du, double tissue, double air, double sigma) {
+  FilmProfile none;
+  int peak = origin;
+  for (int i = origin + 1; i < count; ++i)
+    if (f[i] > f[peak]) peak = i;
+  const double top_hu = f[peak];
+  if (peak >= count - 1 || !(top_hu > tissue + 50.0)) return none;
+  const double rise_half = 0.5 * (tissue + top_hu), fall_half = 0.5 * (top_hu + air);
+  int fall = -1, rise = -1;
+  for (int i = peak + 1; i < count && fall < 0; ++i)
+    if (double(f[i]) <= fall_half) fall = i;
+  for (int i = peak - 1; i >= 0 && rise < 0; --i)
+    if (double(f[i]) <= rise_half) rise = i;
+  if (fall < 0 || rise < 0) return none;
+  auto cross = [&](int i, double level) {  // between samples i and i + 1
+    const double a = f[i], b = f[i + 1];
+    return (double(i - origin) + (b != a ? (level - a) / (b - a) : 0.5)) * du;
+  };
+  FilmProfile guess;
+  guess.wall = cross(rise, rise_half);
+  guess.thickness = std::max(0.1 * sigma, cross(fall - 1, fall_half) - guess.wall);
+  guess.fluid = top_hu;
+  guess.wall_sigma = guess.top_sigma = sigma;
+  return fit_film_profile(f, count, -double(origin) * du, du, tissue, air, 0.8 * sigma, guess);
 }
 
 template <class T>
@@ -333,8 +462,15 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   // is the distance uphill to the half maximum between tissue and the brightest tagged field
   // within reach (where the wall lies; infinite when not reached, as on a line that only grazes
   // the fluid), and `uphill` the local fluid.
-  auto air_and_tagged = [&](const std::int64_t* p, float here, double box_fluid, float& uphill, double& to_half) {
+  const double sigma_mm = edge_mm / 2.5631;  // a Gaussian edge's 10-90 % rise is 2.5631 sigma
+  // the fit must explain the profile within half a per cent of the fluid's contrast (a stool
+  // ball in the pool, a fourth material, does not fit so well), and the film be thinner than
+  // four of its top's widths (thicker, the peak is the fluid and two materials suffice)
+  constexpr double film_rms_share = 0.005, film_thickness_sigmas = 4.0;
+  auto air_and_tagged = [&](const std::int64_t* p, float here, double box_fluid, float& uphill, double& to_half,
+                            detail::FilmProfile& film_fit) {
     uphill = here, to_half = std::numeric_limits<double>::infinity();
+    film_fit.rms = std::numeric_limits<double>::infinity();
     glm::dvec3 grad_index;
     for (int a = 0; a < 3; ++a) {
       std::int64_t lo_c[3] = {p[0], p[1], p[2]}, hi_c[3] = {p[0], p[1], p[2]};
@@ -384,6 +520,20 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     const int plateau = std::min(2 * steps, (half_at >= 0 ? half_at : 0) + std::max(1, int(std::ceil(edge_mm / step_mm))));
     uphill = here;
     for (int s = 1; s <= plateau; ++s) uphill = std::max(uphill, rising[std::size_t(s)]);
+    // a film: the profile peaks uphill within the probe and falls beyond to half way to air
+    {
+      std::array<float, 3 * detail::cleanse_probe_steps + 1> line;
+      for (int i = 0; i <= 3 * steps; ++i) line[std::size_t(i)] = i < steps ? falling[std::size_t(steps - i)] : rising[std::size_t(i - steps)];
+      film_fit = detail::fit_film_line(line.data(), 3 * steps + 1, steps, step_mm, tissue, air, sigma_mm);
+      // a shallow pool: the film's top is a fluid level the tagging measured (not the side of
+      // a stool ball, not a coating along the wall)
+      if (std::isfinite(film_fit.rms)) {
+        const glm::dvec3 top = at + step * ((film_fit.wall + film_fit.thickness) / step_mm);
+        const float lv = level_at_index(levels, top);
+        if (std::isnan(lv) || !(std::abs(glm::dot(g.index_to_world(top), up) - double(lv)) <= level_tolerance_mm + film_fit.top_sigma))
+          film_fit.rms = std::numeric_limits<double>::infinity();
+      }
+    }
     return false;
   };
   std::uint64_t counts[3][64] = {};  // per chunk of z: tagged, layer, wall
@@ -401,17 +551,23 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
           const float here = f[k];
           float uphill = here;
           double to_half = 0;
-          if (air_and_tagged(p, here, double(fluid[i]), uphill, to_half)) {
+          detail::FilmProfile film_fit;
+          if (air_and_tagged(p, here, double(fluid[i]), uphill, to_half, film_fit)) {
             dst[k] = detail::stored_from_hu<T>(r, air), change[k] = std::uint8_t(CleanseChange::Layer), ++counts[1][c];
             continue;
           }
           const double local_fluid = uphill > second ? double(uphill) : double(fluid[i]);
           if (!(here > tissue) || !(local_fluid > tissue + 50.0) || (!tagged[i] && !(to_half <= wall_reach_mm))) continue;
           double share = std::min(1.0, (double(here) - tissue) / (local_fluid - tissue));
+          double contrast = local_fluid - air;
+          // a film thinner than the blur: its fitted three materials say what is tagged here
+          const bool thin_film = film_fit.rms < film_rms_share * (film_fit.fluid - air) &&
+                                 film_fit.thickness < film_thickness_sigmas * film_fit.top_sigma && film_fit.fluid > tissue + 50.0;
+          if (thin_film) contrast = film_fit.fluid - air, share = std::min(1.0, film_fit.tagged_hu_at(0.0, air) / contrast);
           // a share within the noise of tissue is left alone, fading in up to twice that
           if (share < faint_share) continue;
           share *= std::min(1.0, (share - faint_share) / faint_share);
-          dst[k] = detail::stored_from_hu<T>(r, hu - share * (local_fluid - air));
+          dst[k] = detail::stored_from_hu<T>(r, hu - share * contrast);
           const int kind = tagged[i] ? 0 : 2;
           change[k] = std::uint8_t(tagged[i] ? CleanseChange::Tagged : CleanseChange::Wall), ++counts[kind][c];
         }
