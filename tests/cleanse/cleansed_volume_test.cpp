@@ -217,7 +217,9 @@ TEST(FilmProfile, TheFitRecoversAThinPoolAndItsShareAtTheWall) {
     // the two-material share, from the profile's own peak, takes more than that
     const double peak = *std::max_element(f.begin(), f.end());
     const double two_material = (truth.value_at(truth.wall, tissue, air) - tissue) / (peak - tissue) * (peak - air);
-    if (thickness < 2.0) EXPECT_GT(two_material, 1.2 * truth.tagged_hu_at(truth.wall, air)) << thickness;
+    if (thickness < 2.0) {
+      EXPECT_GT(two_material, 1.2 * truth.tagged_hu_at(truth.wall, air)) << thickness;
+    }
   }
   // a profile that only rises (deep fluid) is no film; NaN samples give no fit either
   std::vector<float> deep;
