@@ -13145,9 +13145,11 @@ RenderBuffers render_cleansed_frame(const Renderer& original, const Renderer& cl
 ///     under fluid): with s = (f - tissue) / (F - tissue) the tagged share (f the field at the
 ///     voxel, F the local fluid: the highest field one edge width uphill of the half maximum),
 ///     the tagged share is exchanged for air, v' = v - s (F - air), where the half maximum lies
-///     within 0.8 band widths uphill and s is above `faint_share`. The half maximum between
-///     tissue and the local fluid, where the true wall lies whatever the fluid's HU, maps to the
-///     iso (air + tissue) / 2, and the voxel's noise is kept.
+///     within 0.8 band widths uphill and s is above `faint_share` (the half maximum between
+///     tissue and the brightest tagged field within the band, or, for a voxel as bright as a
+///     film, between tissue and the brightest field along its line where that is dimmer). The
+///     half maximum between tissue and the local fluid, where the true wall lies whatever the
+///     fluid's HU, maps to the iso (air + tissue) / 2, and the voxel's noise is kept.
 ///     A shallow pool, thinner than four widths of its edge, peaks below its fluid, and its air
 ///     is within the blur of the wall: there the profile along the gradient (the probe behind
 ///     and twice ahead) is fitted with three materials, tissue, fluid of unknown HU and depth,
@@ -13622,7 +13624,15 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     const bool layer = at_iso != none && at_level != none && (at_level - at_iso) * step_mm <= edge_mm &&
                        std::abs(at_level) * step_mm <= layer_reach_mm;
     if (layer) return true;
-    const double half = 0.5 * (tissue + box_fluid);
+    // a voxel itself as bright as a film: the half maximum of the fluid along its own line where
+    // that is dimmer (a pool's HU varies, and dim fluid beside bright fluid is not the wall's
+    // rise towards the bright)
+    double half = 0.5 * (tissue + box_fluid);
+    if (double(here) > film_edge_at(at)) {
+      float line_max = here;
+      for (int s = 1; s <= 2 * steps; ++s) line_max = std::max(line_max, rising[std::size_t(s)]);
+      half = std::min(half, 0.5 * (tissue + double(line_max)));
+    }
     int half_at = -1;
     for (int s = 0; s <= 2 * steps && half_at < 0; ++s)
       if (double(rising[std::size_t(s)]) >= half) half_at = s;
