@@ -229,3 +229,18 @@ TEST(FilmProfile, TheFitRecoversAThinPoolAndItsShareAtTheWall) {
   const detail::FilmProfile fit = detail::fit_film_line(bad.data(), int(bad.size()), 5, 0.1, 40.0, -1000.0, 0.6);
   EXPECT_FALSE(fit.rms < 1e30);
 }
+
+// The wall under shallow pools (the thin-pools preset, small): the three-material fit keeps
+// the cleansed surface out of the wall where the two-material share alone would push it in
+// (measured on this phantom without the fit: median 0.528 mm, signed mean +0.148 mm).
+TEST(CleansedVolume, TheWallUnderShallowPoolsIsNotTakenAway) {
+  SmallPhantom c("thin-pools");
+  const CleansedVolume<std::uint16_t> out = cleanse_volume(c.v, c.params());
+  ASSERT_TRUE(out.note.empty()) << out.note;
+  const CleansedVolumeError e = measure_cleansed_volume(c.ph, c.v, out);
+  EXPECT_LT(e.under_fluid.median, 0.51);
+  EXPECT_LT(e.under_fluid.mean_signed, 0.12);
+  EXPECT_LT(e.under_fluid.p95, 1.5);
+  EXPECT_EQ(e.tagged_left, 0u);
+  EXPECT_EQ(e.changed_far, 0u);
+}

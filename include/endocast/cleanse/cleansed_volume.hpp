@@ -168,7 +168,8 @@ struct FilmProfile {
 };
 
 // Levenberg-Marquardt on the five parameters over samples f[i] at u0 + i du, from `guess`
-// (the caller's: the profile's half-way crossings); the widths kept at least `min_sigma`.
+// (the caller's: the profile's half-way crossings); the widths kept at least `min_sigma`, the
+// thickness at least 0 and the fluid above tissue.
 inline FilmProfile fit_film_profile(const float* f, int count, double u0, double du, double tissue, double air, double min_sigma,
                                     FilmProfile guess) {
   constexpr int np = 5;
@@ -463,15 +464,19 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   // and rises above the second iso uphill, each within the probe's length. Otherwise `to_half`
   // is the distance uphill to the half maximum between tissue and the brightest tagged field
   // within reach (where the wall lies; infinite when not reached, as on a line that only grazes
-  // the fluid), and `uphill` the local fluid.
+  // the fluid), `local_fluid` the fluid the share is taken of, and, for a voxel the exchange
+  // changes, `film_fit` the three-material fit of its line (rms infinite: none, or not a film).
   const double sigma_mm = edge_mm / 2.5631;  // a Gaussian edge's 10-90 % rise is 2.5631 sigma
   // the fit must explain the profile within half a per cent of the fluid's contrast (a stool
   // ball in the pool, a fourth material, does not fit so well), and the film be thinner than
   // four of its top's widths (thicker, the peak is the fluid and two materials suffice)
   constexpr double film_rms_share = 0.005, film_thickness_sigmas = 4.0;
-  auto air_and_tagged = [&](const std::int64_t* p, float here, double box_fluid, float& uphill, double& to_half,
-                            detail::FilmProfile& film_fit) {
-    uphill = here, to_half = std::numeric_limits<double>::infinity();
+  auto exchanged = [&](float here, double local_fluid, double to_half, bool in_tagged) {
+    return here > tissue && local_fluid > tissue + 50.0 && (in_tagged || to_half <= wall_reach_mm);
+  };
+  auto air_and_tagged = [&](const std::int64_t* p, float here, double box_fluid, bool in_tagged, double& local_fluid,
+                            double& to_half, detail::FilmProfile& film_fit) {
+    local_fluid = double(here) > second ? double(here) : box_fluid, to_half = std::numeric_limits<double>::infinity();
     film_fit.rms = std::numeric_limits<double>::infinity();
     glm::dvec3 grad_index;
     for (int a = 0; a < 3; ++a) {
@@ -515,11 +520,11 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     // a voxel itself as bright as a film: the half maximum of the fluid along its own line where
     // that is dimmer (a pool's HU varies, and dim fluid beside bright fluid is not the wall's
     // rise towards the bright)
-    double half = 0.5 * (tissue + box_fluid);
+    double half = 0.5 * (tissue + box_fluid), fallback_fluid = box_fluid;
     if (double(here) > film_edge_at(at)) {
       float line_max = here;
       for (int s = 1; s <= 2 * steps; ++s) line_max = std::max(line_max, rising[std::size_t(s)]);
-      half = std::min(half, 0.5 * (tissue + double(line_max)));
+      if (double(line_max) < box_fluid) half = 0.5 * (tissue + double(line_max)), fallback_fluid = double(line_max);
     }
     int half_at = -1;
     for (int s = 0; s <= 2 * steps && half_at < 0; ++s)
@@ -528,15 +533,17 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     // the local fluid: the plateau one edge width beyond the half maximum (or the probe's
     // length), not the brighter fluid farther on where a pool's HU varies
     const int plateau = std::min(2 * steps, (half_at >= 0 ? half_at : 0) + std::max(1, int(std::ceil(edge_mm / step_mm))));
-    uphill = here;
+    float uphill = here;
     for (int s = 1; s <= plateau; ++s) uphill = std::max(uphill, rising[std::size_t(s)]);
+    local_fluid = double(uphill) > second ? double(uphill) : fallback_fluid;
     // a film: the profile peaks uphill within the probe and falls beyond to half way to air
-    {
+    if (exchanged(here, local_fluid, to_half, in_tagged)) {
       std::array<float, 3 * detail::cleanse_probe_steps + 1> line;
       for (int i = 0; i <= 3 * steps; ++i) line[std::size_t(i)] = i < steps ? falling[std::size_t(steps - i)] : rising[std::size_t(i - steps)];
       film_fit = detail::fit_film_line(line.data(), 3 * steps + 1, steps, step_mm, tissue, air, sigma_mm);
       // a shallow pool: the film's top is a fluid level the tagging measured (not the side of
-      // a stool ball, not a coating along the wall)
+      // a stool ball, not a coating along the wall), within the level tolerance and the top's
+      // own blur along the line
       if (std::isfinite(film_fit.rms)) {
         const glm::dvec3 top = at + step * ((film_fit.wall + film_fit.thickness) / step_mm);
         const float lv = level_at_index(levels, top);
@@ -559,15 +566,13 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
           if (std::isnan(hu)) continue;
           const std::int64_t p[3] = {bx + blo[0], by + blo[1], bz + blo[2]};
           const float here = f[k];
-          float uphill = here;
-          double to_half = 0;
+          double local_fluid = 0, to_half = 0;
           detail::FilmProfile film_fit;
-          if (air_and_tagged(p, here, double(fluid[i]), uphill, to_half, film_fit)) {
+          if (air_and_tagged(p, here, double(fluid[i]), tagged[i] != 0, local_fluid, to_half, film_fit)) {
             dst[k] = detail::stored_from_hu<T>(r, air), change[k] = std::uint8_t(CleanseChange::Layer), ++counts[1][c];
             continue;
           }
-          const double local_fluid = uphill > second ? double(uphill) : double(fluid[i]);
-          if (!(here > tissue) || !(local_fluid > tissue + 50.0) || (!tagged[i] && !(to_half <= wall_reach_mm))) continue;
+          if (!exchanged(here, local_fluid, to_half, tagged[i] != 0)) continue;
           double share = std::min(1.0, (double(here) - tissue) / (local_fluid - tissue));
           double contrast = local_fluid - air;
           // a film thinner than the blur: its fitted three materials say what is tagged here
