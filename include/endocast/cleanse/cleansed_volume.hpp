@@ -465,7 +465,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
   // is the distance uphill to the half maximum between tissue and the brightest tagged field
   // within reach (where the wall lies; infinite when not reached, as on a line that only grazes
   // the fluid), `local_fluid` the fluid the share is taken of, and, for a voxel the exchange
-  // changes, `film_fit` the three-material fit of its line (rms infinite: none, or not a film).
+  // changes, `film_fit` the three-material fit of its line (rms infinite: none, or not a
+  // shallow pool's film).
   const double sigma_mm = edge_mm / 2.5631;  // a Gaussian edge's 10-90 % rise is 2.5631 sigma
   // the fit must explain the profile within half a per cent of the fluid's contrast (a stool
   // ball in the pool, a fourth material, does not fit so well), and the film be thinner than
@@ -508,7 +509,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
       }
       return none;
     };
-    const double level = std::min(second, film_edge_at(at));
+    const double film_edge = film_edge_at(at);
+    const double level = std::min(second, film_edge);
     const double at_iso = crossing(iso), at_level = crossing(level);
     // an air-fluid edge rises from the iso to the level well within its width; air, a fold
     // and fluid behind it take longer. A voxel farther than 0.9 edge widths (2.3 sigma of a
@@ -521,7 +523,7 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
     // that is dimmer (a pool's HU varies, and dim fluid beside bright fluid is not the wall's
     // rise towards the bright)
     double half = 0.5 * (tissue + box_fluid), fallback_fluid = box_fluid;
-    if (double(here) > film_edge_at(at)) {
+    if (double(here) > film_edge) {
       float line_max = here;
       for (int s = 1; s <= 2 * steps; ++s) line_max = std::max(line_max, rising[std::size_t(s)]);
       if (double(line_max) < box_fluid) half = 0.5 * (tissue + double(line_max)), fallback_fluid = double(line_max);
@@ -541,15 +543,18 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
       std::array<float, 3 * detail::cleanse_probe_steps + 1> line;
       for (int i = 0; i <= 3 * steps; ++i) line[std::size_t(i)] = i < steps ? falling[std::size_t(steps - i)] : rising[std::size_t(i - steps)];
       film_fit = detail::fit_film_line(line.data(), 3 * steps + 1, steps, step_mm, tissue, air, sigma_mm);
-      // a shallow pool: the film's top is a fluid level the tagging measured (not the side of
-      // a stool ball, not a coating along the wall), within the level tolerance and the top's
-      // own blur along the line
-      if (std::isfinite(film_fit.rms)) {
+      // a film thinner than the blur, the fit good, and its top a fluid level the tagging
+      // measured (not the side of a stool ball, not a coating along the wall), within the level
+      // tolerance and the top's own blur along the line
+      const bool thin_film = film_fit.rms < film_rms_share * (film_fit.fluid - air) &&
+                             film_fit.thickness < film_thickness_sigmas * film_fit.top_sigma && film_fit.fluid > tissue + 50.0;
+      bool on_level = false;
+      if (thin_film) {
         const glm::dvec3 top = at + step * ((film_fit.wall + film_fit.thickness) / step_mm);
         const float lv = level_at_index(levels, top);
-        if (std::isnan(lv) || !(std::abs(glm::dot(g.index_to_world(top), up) - double(lv)) <= level_tolerance_mm + film_fit.top_sigma))
-          film_fit.rms = std::numeric_limits<double>::infinity();
+        on_level = !std::isnan(lv) && std::abs(glm::dot(g.index_to_world(top), up) - double(lv)) <= level_tolerance_mm + film_fit.top_sigma;
       }
+      if (!on_level) film_fit.rms = std::numeric_limits<double>::infinity();
     }
     return false;
   };
@@ -575,10 +580,8 @@ auto cleanse_volume(const V& volume, const CleanseParams& params)
           if (!exchanged(here, local_fluid, to_half, tagged[i] != 0)) continue;
           double share = std::min(1.0, (double(here) - tissue) / (local_fluid - tissue));
           double contrast = local_fluid - air;
-          // a film thinner than the blur: its fitted three materials say what is tagged here
-          const bool thin_film = film_fit.rms < film_rms_share * (film_fit.fluid - air) &&
-                                 film_fit.thickness < film_thickness_sigmas * film_fit.top_sigma && film_fit.fluid > tissue + 50.0;
-          if (thin_film) contrast = film_fit.fluid - air, share = std::min(1.0, film_fit.tagged_hu_at(0.0, air) / contrast);
+          // under a shallow pool the fitted three materials say what is tagged here
+          if (std::isfinite(film_fit.rms)) contrast = film_fit.fluid - air, share = std::min(1.0, film_fit.tagged_hu_at(0.0, air) / contrast);
           // a share within the noise of tissue is left alone, fading in up to twice that
           if (share < faint_share) continue;
           share *= std::min(1.0, (share - faint_share) / faint_share);
