@@ -65,6 +65,24 @@ TEST(PolypCandidates, APlainWallAndALongRidgeAreNoCandidates) {
                              << ridge.front().width_mm << " mm, score " << ridge.front().score;
 }
 
+TEST(PolypCandidates, ADomeOnAFoldIsMeasuredWithoutTheFold) {
+  // the fold of the test above, and a hemisphere of radius 3 mm (a 6 mm sessile polyp) on its
+  // crest at (16, 16, 10): where the dome meets the crest the wall is a saddle whose bend across
+  // the fold outweighs the concave one along it, so the lesion's extent would run on along the
+  // crest without the rim's concavity limit
+  const glm::dvec3 top{16.0, 16.0, 10.0};
+  const Volume<float> v = wall_with([&](glm::dvec3 p) { return std::hypot(p.y - 16.0, p.z - 8.0) < 2.0 || glm::length(p - top) < 3.0; });
+  const auto found = candidates_on(v);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].diameter_mm, 6.0, 1.0);
+  EXPECT_LT(glm::length(glm::dvec3(found[0].centre_mm.x, found[0].centre_mm.y, 0.0) - glm::dvec3(top.x, top.y, 0.0)), 0.5);
+  PolypCandidateParams unlimited;
+  unlimited.rim_concavity = 1e9;
+  const auto along = candidates_on(v, unlimited);
+  ASSERT_EQ(along.size(), 1u);
+  EXPECT_GT(along[0].diameter_mm, found[0].diameter_mm + 1.0);
+}
+
 namespace {
 // The lumen of a tube of radius 12 mm along x (a sigmoid's; axis at y = z = 16 mm; tissue,
 // +40 HU, outside it) with `lesion` added (true inside), blurred by 1 mm as a CT scan is; 0.5 mm voxels, 48 x 64 x 64.
@@ -124,6 +142,7 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.max_diameter_mm = 2; },
            [](PolypCandidateParams& q) { q.grow_shape_index = 0.95; },
            [](PolypCandidateParams& q) { q.smoothing_rings = -1; },
+           [](PolypCandidateParams& q) { q.rim_concavity = -0.1; },
            [](PolypCandidateParams& q) { q.solid_interior_hu = q.hollow_interior_hu; },
            [](PolypCandidateParams& q) { q.lesion_curvedness = q.bulge_curvedness; },
            [](PolypCandidateParams& q) { q.tube_share = -0.1; },
@@ -160,9 +179,10 @@ TEST(PolypCandidates, EveryPolypOfThePaperPhantomFoundOnceAndNothingElse) {
     ASSERT_GE(matched, 0) << polyp_kind_name(p.kind) << " polyp of " << p.diameter << " mm in " << polyp_location_name(p.location)
                           << " missed";
     const PolypCandidate& c = found[std::size_t(matched)];
-    // the size: measured down to where the wall turns concave around it, which a lesion cut by
-    // the fluid line (its part under the fluid a separate sheet) shows in part
-    EXPECT_NEAR(c.diameter_mm, p.diameter, p.location == Polyp::Location::Level ? 2.0 : 1.2) << polyp_kind_name(p.kind);
+    // the size: measured down to where the wall turns concave around it; a lesion cut by the
+    // fluid line is measured over both sheets (its part under the fluid a separate one), with
+    // the gap of the fluid line between them
+    EXPECT_NEAR(c.diameter_mm, p.diameter, p.location == Polyp::Location::Level ? 1.5 : 1.2) << polyp_kind_name(p.kind);
     EXPECT_FALSE(std::isnan(c.arc_mm));
     if (p.location == Polyp::Location::Fluid) {
       EXPECT_TRUE(c.under_fluid || c.at_fluid_line);

@@ -22,7 +22,9 @@
 ///     `rim_shape_index`), no farther from the cap's centre than 1.5 times the cap's reach
 ///     and a millimetre (a lesion on a fold does not run on along the fold's crest);
 ///  4. measured: the centre (the area-weighted mean of the region), the largest diameter (the
-///     largest distance between two of its vertices seen along its mean normal), the height (of
+///     largest distance between two of its vertices seen along its mean normal, over the part
+///     of the region that bends concave by no more than `rim_concavity`: where a lesion on a
+///     fold meets the crest the wall is a saddle of positive shape index), the height (of
 ///     the region's vertices above the plane through its boundary, along its mean normal), the
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
@@ -38,7 +40,9 @@
 ///     out the rest unless `all`.
 ///  6. merged: a region whose footprint (its centre within half the sum of the two diameters)
 ///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
-///     under fluid are separate sheets, so a lesion on the fluid line is found on both.
+///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
+///     centre (area-weighted) and largest diameter are then measured over both regions, its
+///     score stays the better one's.
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
 /// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
@@ -74,7 +78,13 @@ struct PolypCandidateParams {
   double max_diameter_mm = 30.0;   ///< largest
   double seed_shape_index = 0.7;   ///< a cap (below a dome's 0.9: the tube's bend is only partly taken out)
   double grow_shape_index = 0.55;  ///< the cap: what still bulges (a dome's flank; a fold's ridge is 0.5)
-  double rim_shape_index = 0.0;    ///< the lesion's extent: down to where the wall turns concave
+  double rim_shape_index = -0.08;  ///< the lesion's extent: down to where the wall turns concave (just past zero: docs/polyps.md)
+  /// The largest diameter is measured on the extent up to where the wall bends concave by more
+  /// than this (1/mm, the smaller principal curvature against the tube): where a lesion on a
+  /// fold meets the fold's crest the wall is a saddle whose bend across the crest outweighs the
+  /// concave one along it, so its shape index stays positive and the crest would otherwise be
+  /// measured as the lesion's base. Infinite: the whole extent.
+  double rim_concavity = 0.2;
   int smoothing_rings = 2;
   double interior_depth_mm = 1.5;
   double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
@@ -203,6 +213,38 @@ inline double median_of(std::vector<double> v) {
 /// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
 /// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
 /// Throws `Error` ("polyp candidates: ...") for parameters out of range.
+namespace detail {
+// The largest diameter: the farthest pair of the vertices seen along the candidate's normal (a
+// sessile lesion's base, a pedunculated one's head); the width: their extent across it. Needs
+// `c.centre_mm` and `c.normal`; O(m^2) in the m vertices.
+inline void measure_diameter(const WallMesh& mesh, const std::vector<std::uint32_t>& m, PolypCandidate& c) {
+  auto flat = [&](std::uint32_t v) {
+    const glm::dvec3 q = glm::dvec3(mesh.positions[v]) - c.centre_mm;
+    return q - c.normal * glm::dot(q, c.normal);
+  };
+  double best = -1;
+  glm::dvec3 along(0.0);
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const glm::dvec3 a = flat(m[i]);
+    for (std::size_t j = i + 1; j < m.size(); ++j) {
+      const glm::dvec3 d = a - flat(m[j]);
+      const double l = glm::dot(d, d);
+      if (l > best) best = l, along = d, c.diameter_ends_mm = {glm::dvec3(mesh.positions[m[i]]), glm::dvec3(mesh.positions[m[j]])};
+    }
+  }
+  if (best < 0 && !m.empty()) c.diameter_ends_mm = {glm::dvec3(mesh.positions[m.front()]), glm::dvec3(mesh.positions[m.front()])};
+  c.diameter_mm = std::sqrt(std::max(0.0, best));
+  glm::dvec3 across = glm::cross(c.normal, along);
+  if (glm::length(across) > 0) across = glm::normalize(across);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::uint32_t v : m) {
+    const double w = glm::dot(flat(v), across);
+    lo = std::min(lo, w), hi = std::max(hi, w);
+  }
+  c.width_mm = hi > lo ? hi - lo : 0.0;
+}
+}  // namespace detail
+
 template <class V>
 std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V& volume, const Centreline& line,
                                                   const PolypCandidateParams& params = {}) {
@@ -212,6 +254,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the diameters must satisfy 0 < min < max <= 200 mm");
   if (!(params.seed_shape_index <= 1 && params.grow_shape_index < params.seed_shape_index && params.grow_shape_index >= -1))
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
+  if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
   if (!(params.hollow_interior_hu < params.solid_interior_hu && params.solid_interior_hu < params.tagged_interior_hu))
@@ -244,7 +287,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   }
   const std::vector<float> tube = params.tube_share > 0 ? detail::tube_curvature(mesh, line, params.tube_share, params.tube_min_radius_mm, params.threads)
                                                         : std::vector<float>(n, 0.0f);
-  std::vector<float> si(n), cv(n);
+  std::vector<float> si(n), cv(n), kmin(n);
   for (std::size_t v = 0; v < n; ++v) {
     Curvature<float> c;
     c.k1 = std::max(k1[v], k2[v]), c.k2 = std::min(k1[v], k2[v]) + tube[v];
@@ -252,6 +295,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const bool finite = std::isfinite(c.k1) && std::isfinite(c.k2);
     si[v] = finite ? c.shape_index() : std::numeric_limits<float>::quiet_NaN();
     cv[v] = finite ? c.curvedness() : std::numeric_limits<float>::quiet_NaN();
+    kmin[v] = finite ? c.k2 : std::numeric_limits<float>::quiet_NaN();
   }
 
   // 2. seeds, strongest cap first; 3. regions grown from them
@@ -285,36 +329,46 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   }
 
   // the lesion's extent: each region grown on through what is not concave (SI >= `rim_shape_index`),
-  // down its flanks to the base, where the wall turns concave around it
-  std::vector<std::vector<std::uint32_t>> extent(members.size());
+  // down its flanks to the base, where the wall turns concave around it; and the part of it
+  // the largest diameter is measured on, grown alike but stopping where the wall bends concave
+  // by more than `rim_concavity` along any direction (a lesion on a fold meets the fold's crest
+  // in a saddle whose shape index stays positive)
+  std::vector<std::vector<std::uint32_t>> extent(members.size()), spanned(members.size());
   std::vector<std::int32_t> core_of;  // the cap region of each vertex (-1: none)
   {
-    std::vector<std::int32_t> owner(region);
-    std::queue<std::uint32_t> front;
     // no farther from the cap's centre than half as far again as the cap reaches (and a
     // millimetre), so that a lesion on a fold does not run on along the fold's crest
     std::vector<glm::dvec3> origin(members.size());
     std::vector<double> reach_of(members.size());
     for (std::size_t id = 0; id < members.size(); ++id) {
       glm::dvec3 sum(0.0);
-      for (std::uint32_t v : members[id]) front.push(v), extent[id].push_back(v), sum += glm::dvec3(mesh.positions[v]);
+      for (std::uint32_t v : members[id]) sum += glm::dvec3(mesh.positions[v]);
       origin[id] = sum / double(members[id].size());
       double r = 0;
       for (std::uint32_t v : members[id]) r = std::max(r, glm::length(glm::dvec3(mesh.positions[v]) - origin[id]));
       reach_of[id] = std::min(0.5 * params.max_diameter_mm, 1.5 * r + 1.0);
     }
-    while (!front.empty()) {
-      const std::uint32_t v = front.front();
-      front.pop();
-      const std::int32_t id = owner[v];
-      rings.each(v, [&](std::uint32_t u) {
-        if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index)) return;
-        if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
-        owner[u] = id;
-        extent[std::size_t(id)].push_back(u);
-        front.push(u);
-      });
-    }
+    auto grow = [&](std::vector<std::vector<std::uint32_t>>& into, double concavity) {
+      std::vector<std::int32_t> owner(region);
+      std::queue<std::uint32_t> front;
+      for (std::size_t id = 0; id < members.size(); ++id)
+        for (std::uint32_t v : members[id]) front.push(v), into[id].push_back(v);
+      while (!front.empty()) {
+        const std::uint32_t v = front.front();
+        front.pop();
+        const std::int32_t id = owner[v];
+        rings.each(v, [&](std::uint32_t u) {
+          if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index) || !(kmin[u] >= -concavity)) return;
+          if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
+          owner[u] = id;
+          into[std::size_t(id)].push_back(u);
+          front.push(u);
+        });
+      }
+      return owner;
+    };
+    (void)grow(spanned, params.rim_concavity);
+    std::vector<std::int32_t> owner = grow(extent, std::numeric_limits<double>::infinity());
     core_of.swap(region);
     region.swap(owner);
   }
@@ -331,6 +385,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const double a = triangle_area(t) / 3.0;
     for (int c = 0; c < 3; ++c) vertex_area[t[c]] += a;
   }
+  std::vector<std::size_t> out_extent;  // per candidate, its region
   for (std::size_t id = 0; id < members.size(); ++id) {
     const auto& m = extent[id];
     PolypCandidate c;
@@ -364,32 +419,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     c.under_fluid = 2 * fluid > m.size();
     c.at_fluid_line = fluid > 0 && fluid < m.size();
     c.interior_hu = detail::median_of(std::move(inside));
-    // the largest diameter: the farthest pair of the region seen along its normal (a sessile
-    // lesion's base, a pedunculated one's head); the width: its extent across that diameter
-    auto flat = [&](std::uint32_t v) {
-      const glm::dvec3 q = glm::dvec3(mesh.positions[v]) - c.centre_mm;
-      return q - c.normal * glm::dot(q, c.normal);
-    };
-    double best = -1;
-    glm::dvec3 along(0.0);
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      const glm::dvec3 a = flat(m[i]);
-      for (std::size_t j = i + 1; j < m.size(); ++j) {
-        const glm::dvec3 d = a - flat(m[j]);
-        const double l = glm::dot(d, d);
-        if (l > best) best = l, along = d, c.diameter_ends_mm = {glm::dvec3(mesh.positions[m[i]]), glm::dvec3(mesh.positions[m[j]])};
-      }
-    }
-    if (best < 0) c.diameter_ends_mm = {glm::dvec3(mesh.positions[m.front()]), glm::dvec3(mesh.positions[m.front()])};
-    c.diameter_mm = std::sqrt(std::max(0.0, best));
-    glm::dvec3 across = glm::cross(c.normal, along);
-    if (glm::length(across) > 0) across = glm::normalize(across);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::uint32_t v : m) {
-      const double w = glm::dot(flat(v), across);
-      lo = std::min(lo, w), hi = std::max(hi, w);
-    }
-    c.width_mm = hi > lo ? hi - lo : 0.0;
+    detail::measure_diameter(mesh, spanned[id], c);
     // the height: above the plane through the region's boundary ring, along its normal
     const std::vector<std::uint32_t>& rim = ring.empty() ? m : ring;
     glm::dvec3 base(0.0);
@@ -419,27 +449,39 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
     c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
     out.push_back(c);
+    out_extent.push_back(id);
   }
-  std::sort(out.begin(), out.end(), [](const PolypCandidate& a, const PolypCandidate& b) {
-    return a.score > b.score || (a.score == b.score && a.area_mm2 > b.area_mm2);
+  std::vector<std::size_t> order(out.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out[a].score > out[b].score || (out[a].score == out[b].score && (out[a].area_mm2 > out[b].area_mm2 || (out[a].area_mm2 == out[b].area_mm2 && a < b)));
   });
   // 6. one candidate per lesion: a region whose footprint overlaps a better one's is part of it
   // (the wall in air and the wall under fluid are separate sheets, so a lesion on the fluid
-  // line is found as two regions, one on each)
+  // line is found as two regions, one on each: its centre and largest diameter are then
+  // measured over both)
   std::vector<PolypCandidate> kept;
-  for (const PolypCandidate& c : out) {
-    PolypCandidate* home = nullptr;
-    for (PolypCandidate& k : kept)
-      if (glm::length(glm::dvec3(c.centre_mm - k.centre_mm)) < 0.5 * (c.diameter_mm + k.diameter_mm)) {
-        home = &k;
-        break;
-      }
-    if (!home) {
+  std::vector<std::vector<std::uint32_t>> kept_extent;
+  for (std::size_t o : order) {
+    const PolypCandidate& c = out[o];
+    std::size_t home = kept.size();
+    for (std::size_t k = 0; k < kept.size() && home == kept.size(); ++k)
+      if (glm::length(glm::dvec3(c.centre_mm - kept[k].centre_mm)) < 0.5 * (c.diameter_mm + kept[k].diameter_mm)) home = k;
+    if (home == kept.size()) {
       kept.push_back(c);
+      kept_extent.push_back(spanned[out_extent[o]]);
       continue;
     }
-    if (home->under_fluid != c.under_fluid || c.at_fluid_line) home->at_fluid_line = true;
-    home->vertices += c.vertices, home->area_mm2 += c.area_mm2;
+    PolypCandidate& h = kept[home];
+    const bool other_sheet = h.under_fluid != c.under_fluid;
+    if (other_sheet || c.at_fluid_line) h.at_fluid_line = true;
+    if (other_sheet) {
+      h.centre_mm = (h.centre_mm * h.area_mm2 + c.centre_mm * c.area_mm2) / (h.area_mm2 + c.area_mm2);
+      auto& e = kept_extent[home];
+      e.insert(e.end(), spanned[out_extent[o]].begin(), spanned[out_extent[o]].end());
+      detail::measure_diameter(mesh, e, h);
+    }
+    h.vertices += c.vertices, h.area_mm2 += c.area_mm2;
   }
   kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && c.score < params.threshold; }),
              kept.end());
