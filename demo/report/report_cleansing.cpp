@@ -69,7 +69,16 @@ struct Stats {
   std::size_t wall_reachable = 0, wall_missed = 0, wall_invisible = 0;  // invisible: missed, and the CT does not show it
   std::vector<double> rough;  // degrees, normal error of the reconstructed wall more than 2 mm below the level
   std::vector<double> air_normal;  // degrees, normal error of the wall in air more than 5 mm above the level
+  // the same three normal errors against the wall the scan can show (WallAsScanned)
+  std::vector<double> junction_scanned, rough_scanned, air_scanned;
+  // per junction pixel: its surface's height over the level (mm) and its normal error against
+  // the wall as the scan shows it (degrees)
+  std::vector<std::pair<double, double>> junction_by_height;
   void merge(const Stats& o) {
+    junction_by_height.insert(junction_by_height.end(), o.junction_by_height.begin(), o.junction_by_height.end());
+    for (auto [to, from] : {std::pair{&junction_scanned, &o.junction_scanned}, std::pair{&rough_scanned, &o.rough_scanned},
+                            std::pair{&air_scanned, &o.air_scanned}})
+      to->insert(to->end(), from->begin(), from->end());
     air_normal.insert(air_normal.end(), o.air_normal.begin(), o.air_normal.end());
     wall_reachable += o.wall_reachable, wall_missed += o.wall_missed, wall_invisible += o.wall_invisible;
     rough.insert(rough.end(), o.rough.begin(), o.rough.end());
@@ -121,11 +130,60 @@ bool tagged_in_lumen(const Phantom& ph, const glm::dvec3& x) {
   return m == Material::Fluid || (m == Material::Stool && ph.lumen_function(x) < 0);
 }
 
+// The wall as the scan can show it: the same phantom with its tagged material (fluid, stool,
+// coating) as air and no noise, blurred by the same point spread function. Its gradient is the
+// normal that a perfect cleansing of this CT would give: the sharp mucosa's normal less what the
+// blur takes away (a fold's crest, a polyp's neck), the reference that tells the method's error
+// from the scan's resolution.
+class WallAsScanned {
+public:
+  WallAsScanned(const Phantom& ph, const std::string& preset, unsigned threads)
+      : ct_(wall_only(preset).generate(threads)), field_(ct_, threads) {
+    if (!same_geometry(ph)) throw Error("report cleansing", "the phantom without tagging has another geometry than " + preset);
+  }
+  // unit normal into the lumen at a world point; the zero vector where the field is flat
+  [[nodiscard]] glm::dvec3 normal(const glm::dvec3& x) const {
+    constexpr double h = 0.25;  // mm: the field is smooth (noise-free, blurred by 0.7 voxels or more)
+    glm::dvec3 g(0.0);
+    for (int a = 0; a < 3; ++a) {
+      const glm::dvec3 d = glm::dvec3(a == 0, a == 1, a == 2) * h;
+      g[a] = double(field_.hu(x + d)) - double(field_.hu(x - d));
+    }
+    const double l = glm::length(g);
+    return l > 0 ? -g / l : glm::dvec3(0.0);
+  }
+  // the same geometry as the scan measured (the seed draws the geometry before the noise)
+  [[nodiscard]] bool same_geometry(const Phantom& ph) const {
+    const Phantom alone(wall_only_params_);
+    if (alone.polyps().size() != ph.polyps().size()) return false;
+    for (std::size_t k = 0; k < ph.polyps().size(); ++k)
+      if (glm::length(alone.polyps()[k].centre - ph.polyps()[k].centre) > 1e-9) return false;
+    return alone.fluid_level() == ph.fluid_level();
+  }
+
+private:
+  Phantom wall_only(const std::string& preset) {
+    PhantomParams q = phantom_preset(preset);
+    q.fluid_hu = q.stool_hu = q.coating_hu = q.air_hu;
+    q.fluid_hu_spread = 0, q.noise_sigma_hu = 0;
+    wall_only_params_ = q;
+    return Phantom(q);
+  }
+  PhantomParams wall_only_params_;
+  Volume<std::uint16_t> ct_;
+  CleansingRenderer<std::uint16_t> field_;
+};
+
+double angle_deg(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0)) * 57.29577951308232;
+}
+
 // Measures one frame against the ground truth, every `stride`-th pixel on both axes.
 // `baseline` tells which rays can see the fluid level (the plain iso-surface lies beyond it).
 template <class T>
 Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Camera& cam, const RenderBuffers& b,
-              const RenderBuffers& baseline, int stride, unsigned threads, Image8* error_map = nullptr) {
+              const RenderBuffers& baseline, int stride, unsigned threads, Image8* error_map = nullptr,
+              const WallAsScanned* scanned = nullptr) {
   const double level = ph.fluid_level();
   RenderParams defaults;
   defaults.gravity = ph.gravity();
@@ -141,6 +199,8 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     bool reconstructed = false, false_cleansing = false, left = false, marked = false, reachable = false, missed = false;
     bool invisible = false;
     double rough_deg = -1, air_normal_deg = -1;
+    double junction_scanned_deg = -1, rough_scanned_deg = -1, air_scanned_deg = -1;  // against WallAsScanned
+    double height_over_level = 0;
     int polyp = -1, head = -1;
   };
   std::vector<Result> results(pixels.size());
@@ -228,23 +288,24 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
       r.in_fluid_truth = ph.material(x - dir * 1.0) == Material::Fluid && ph.material(x + dir * 1.0) == Material::Fluid;
       r.in_fluid = r.in_fluid_ct || r.in_fluid_truth;
     }
+    const glm::dvec3 buffer_normal(b.normal[i]);
+    const glm::dvec3 as_scanned = scanned ? scanned->normal(x) : glm::dvec3(0.0);
+    const bool scanned_known = glm::length(as_scanned) > 0;
     if (r.reconstructed && hq < level - 2.0) {  // roughness: the wall under fluid away from the junction
       const glm::dvec3 wall = ph.mucosa_normal(q);
-      if (glm::length(wall) > 0)
-        r.rough_deg = std::acos(std::clamp(glm::dot(-wall, glm::dvec3(b.normal[i])), -1.0, 1.0)) * 57.29577951308232;
+      if (glm::length(wall) > 0) r.rough_deg = angle_deg(-wall, buffer_normal);
+      if (scanned_known) r.rough_scanned_deg = angle_deg(as_scanned, buffer_normal);
     }
     if (hq > level + 5.0 && !r.reconstructed) {  // the reference: wall in air far from the fluid
       const glm::dvec3 wall = ph.mucosa_normal(q);
-      if (glm::length(wall) > 0)
-        r.air_normal_deg = std::acos(std::clamp(glm::dot(-wall, glm::dvec3(b.normal[i])), -1.0, 1.0)) * 57.29577951308232;
+      if (glm::length(wall) > 0) r.air_normal_deg = angle_deg(-wall, buffer_normal);
+      if (scanned_known) r.air_scanned_deg = angle_deg(as_scanned, buffer_normal);
     }
     if (r.category == 2) {
       const glm::dvec3 wall = ph.mucosa_normal(q);
-      if (glm::length(wall) > 0) {
-        const glm::dvec3 truth = -wall;  // into the lumen, towards the eye
-        const double c = std::clamp(glm::dot(truth, glm::dvec3(b.normal[i])), -1.0, 1.0);
-        r.normal_deg = std::acos(c) * 57.29577951308232;
-      }
+      if (glm::length(wall) > 0) r.normal_deg = angle_deg(-wall, buffer_normal);  // the truth into the lumen, towards the eye
+      if (scanned_known) r.junction_scanned_deg = angle_deg(as_scanned, buffer_normal);
+      r.height_over_level = ph.height(x) - level;
     }
     for (std::size_t j = 0; j < ph.polyps().size(); ++j) {
       const Polyp& p = ph.polyps()[j];
@@ -263,6 +324,12 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
     if (r.rough_deg >= 0) st.rough.push_back(r.rough_deg);
     if (r.air_normal_deg >= 0) st.air_normal.push_back(r.air_normal_deg);
+    if (r.junction_scanned_deg >= 0) {
+      st.junction_scanned.push_back(r.junction_scanned_deg);
+      st.junction_by_height.emplace_back(r.height_over_level, r.junction_scanned_deg);
+    }
+    if (r.rough_scanned_deg >= 0) st.rough_scanned.push_back(r.rough_scanned_deg);
+    if (r.air_scanned_deg >= 0) st.air_scanned.push_back(r.air_scanned_deg);
     st.wall_reachable += r.reachable, st.wall_missed += r.missed, st.wall_invisible += r.invisible;
     st.level_pixels += r.level_pixel, st.false_surfaces += r.false_surface, st.residual_level += r.residual;
     st.wall_in_fluid_ct += r.in_fluid_ct, st.wall_in_fluid_truth += r.in_fluid_truth;
@@ -349,6 +416,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     const auto tg = std::chrono::steady_clock::now();
     const Volume<std::uint16_t> ct = ph.generate(threads);
     const CleansingRenderer<std::uint16_t> renderer(ct, threads);
+    const WallAsScanned as_scanned(ph, name, threads);
     std::printf("%-12s generated in %.2f s\n", name.c_str(), seconds(tg));
     std::fflush(stdout);
     const RenderPlan plan = plan_from_histogram(ct);
@@ -406,10 +474,16 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         }
         const RenderBuffers base = renderer.render(cam, 256, 256, paper, plan, true, threads);
         const RenderBuffers clean = frame(run, cam, 256);
-        const bool picture = pose.name == "grazing" || (pose.name == "fluid_pool" && !quick) || std::getenv("ENDOCAST_REPORT_ALL_PICTURES");
+        const bool in_fluid_picture = pose.name == "in_fluid" && !quick && std::string(run.method) == "levels";
+        const bool picture = pose.name == "grazing" || (pose.name == "fluid_pool" && !quick) || in_fluid_picture ||
+                             std::getenv("ENDOCAST_REPORT_ALL_PICTURES");
         Image8 map;
-        c.st.merge(measure(ph, renderer, cam, clean, base, stride, threads, picture ? &map : nullptr));
-        if (picture && run.model == Camera::Model::Fisheye) {
+        c.st.merge(measure(ph, renderer, cam, clean, base, stride, threads, picture ? &map : nullptr, &as_scanned));
+        if (in_fluid_picture && run.model == Camera::Model::Fisheye && !std::getenv("ENDOCAST_REPORT_ALL_PICTURES")) {
+          // the eye in the deepest pool, the level seen from below (docs/cleansing.md, step 4)
+          const Image8 b = shade(clean, cam);
+          write_png(out_dir / "images" / "cleansing" / (name + "_in_fluid_cleansing.png"), b.width, b.height, 3, b.pixels.data());
+        } else if (picture && run.model == Camera::Model::Fisheye) {
           const std::string stem = name + "_" + pose.name + "_";
           if (std::string(run.method) == "levels") {
             const Image8 a = shade(base, cam), b = shade(clean, cam);
@@ -481,7 +555,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       j.key("wall_missed_invisible_share"), j.number(share(s.wall_invisible, s.wall_reachable));
       const std::pair<const char*, const std::vector<double>*> sums[] = {
           {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal},
-          {"roughness_under_fluid_deg", &s.rough}};
+          {"roughness_under_fluid_deg", &s.rough}, {"junction_normal_as_scanned_deg", &s.junction_scanned},
+          {"roughness_as_scanned_deg", &s.rough_scanned}, {"air_normal_deg", &s.air_normal}, {"air_normal_as_scanned_deg", &s.air_scanned}};
       for (const auto& [key, v] : sums) {
         const Summary m = summarise(*v);
         j.key(key);
@@ -604,12 +679,20 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
            [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).median; }, "%.1f deg", 8, 1);
   goal_row("junction normal 95th percentile < 25 deg",
            [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).p95; }, "%.1f deg", 25, 1);
-  md += "| reference, no goal: normal error of the wall in air more than 5 mm above the level, median / p95 |";
-  for (const PresetResult& pr : all) {
-    const Summary a = summarise(merged(pr).air_normal);
-    md += " " + fmt("%.1f", a.median) + " / " + fmt("%.1f deg", a.p95) + " |";
-  }
-  md += "\n";
+  auto median_p95_row = [&](const std::string& title, std::vector<double> Stats::*of) {
+    md += "| " + title + " |";
+    for (const PresetResult& pr : all) {
+      const Summary a = summarise(merged(pr).*of);
+      md += " " + fmt("%.1f", a.median) + " / " + fmt("%.1f deg", a.p95) + " |";
+    }
+    md += "\n";
+  };
+  median_p95_row("of it, against the wall as the scan shows it (no goal: the normal of the same phantom without tagging or "
+                 "noise, blurred alike), median / p95",
+                 &Stats::junction_scanned);
+  median_p95_row("reference, no goal: normal error of the wall in air more than 5 mm above the level, median / p95",
+                 &Stats::air_normal);
+  median_p95_row("the reference against the wall as the scan shows it, median / p95", &Stats::air_scanned);
   goal_row("wall missed < 0.3 % (issue 24)", [](const PresetResult&, const Stats& s) { return share(s.wall_missed, s.wall_reachable); },
            "%.2f %%", 0.003, 100);
   md += "| of it, walls the CT does not show (no goal: thin tissue between fluid on both sides whose field stays above the "
@@ -621,6 +704,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   md += "\n";
   goal_row("roughness under fluid: normal error 95th percentile < 20 deg (issue 24)",
            [](const PresetResult&, const Stats& s) { return summarise(s.rough).p95; }, "%.1f deg", 20, 1);
+  median_p95_row("of it, against the wall as the scan shows it, median / p95", &Stats::rough_scanned);
   goal_row("polyps seen but never marked = 0",
            [](const PresetResult& pr, const Stats& s) {
              (void)pr;
@@ -655,6 +739,30 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   };
   goals_table("levels", "Goals (default classifier, both lenses)");
   goals_table("cleansed", "Goals (the cleansed volume, both lenses)");
+  // where the junction's normal errors lie: by the surface's height over the level
+  {
+    struct Band {
+      const char* name;
+      double lo, hi;
+    };
+    const Band bands[] = {{"below -1.5 mm", -1e9, -1.5}, {"-1.5 to -0.5 mm", -1.5, -0.5}, {"-0.5 to 0 mm", -0.5, 0.0},
+                          {"0 to 0.5 mm", 0.0, 0.5},      {"0.5 to 1.5 mm", 0.5, 1.5},   {"above 1.5 mm", 1.5, 1e9}};
+    md += "\n## The junction normals of the default classifier by the surface's height over the level\n\n"
+          "Against the wall as the scan shows it, every preset, both lenses: pixels, median / 95th percentile (deg), and the "
+          "share of the pixels more than 25 degrees off.\n\n| height | pixels | median / p95 | over 25 deg |\n| --- | --- | --- | --- |\n";
+    for (const Band& band : bands) {
+      std::vector<double> in;
+      for (const PresetResult& pr : all)
+        for (const Config& c : pr.configs)
+          if (c.method == "levels")
+            for (const auto& [h, e] : c.st.junction_by_height)
+              if (h >= band.lo && h < band.hi) in.push_back(e);
+      const Summary m = summarise(in);
+      const auto over = std::size_t(std::count_if(in.begin(), in.end(), [](double e) { return e > 25.0; }));
+      md += std::string("| ") + band.name + " | " + std::to_string(in.size()) + " | " + fmt("%.1f", m.median) + " / " +
+            fmt("%.1f", m.p95) + " | " + fmt("%.1f %%", 100 * share(over, in.size())) + " |\n";
+    }
+  }
   md += "\nThe cleansed volume is made once per volume (centreline and cleansing, seconds):";
   for (const PresetResult& pr : all) md += " " + pr.preset + " " + fmt("%.2f", pr.cleanse_seconds) + ";";
   md += " its frames then cost two plain iso-surfaces (the cleansed one and the original's first surface for the mask).\n";
@@ -671,13 +779,17 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "half-way surface, so just above the level on a wall tilted towards it, and on folds and polyps narrower than "
         "the +-2 sigma it samples, its passes drift (on a noise-free analytic wall tilted 30 degrees: 5 degrees median, "
         "up to 50 at the 95th percentile); shallow pools (`thin-pools`) have no fluid below the plane for it to model; "
-        "and the measure itself: its reference row, the wall in air far from any fluid, has a 95th percentile of 20-35 "
-        "degrees (folds and polyp necks, where the closest mucosa point's normal is not the surface's). The cleansed "
+        "and the measure: its reference row, the wall in air far from any fluid, has a 95th percentile of 20-37 "
+        "degrees against the sharp mucosa (folds' crests and polyps' necks, which the scan's blur rounds) and about 6 "
+        "against the wall as the scan shows it; at the junction the two measures differ little, so what is left there "
+        "is the model's (the table of the junction by height below shows where). The cleansed "
         "volume has no level edge; what is left there is its voxel-wise decisions at the junction (a lumpy rim in its "
         "pictures).\n"
         "- Roughness under fluid on the 34 HU presets, and the cleansed volume's: the wall under the fluid is the half "
         "maximum between tissue and the local fluid, whose noise (the fluid's and the tissue's together) tilts the "
-        "normal; the cleansed volume keeps each voxel's noise, which its exchange for air makes steeper.\n"
+        "normal; the cleansed volume keeps each voxel's noise, which its exchange for air makes steeper. Part of the "
+        "95th percentile is the sharp mucosa's folds and polyps, which the blur rounds: the row against the wall as the "
+        "scan shows it gives the noise's part alone.\n"
         "- `thin-pools`, residual level, false cleansing and the median under fluid: where a pool is thinner than about "
         "two voxels along the ray its blurred peak barely rises above tissue, so neither the film cue nor the half maximum "
         "finds its wall reliably; and its long, gently sloping shores put wall in air within a millimetre or two of the "
@@ -796,6 +908,16 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     if (!std::filesystem::exists(out_dir / (stem + "baseline.png"))) continue;
     md += "`" + pr.preset + "`\n\n![](" + stem + "baseline.png) ![](" + stem + "paper.png) ![](" + stem + "cleansing.png) ![](" +
           stem + "cleansed.png)\n\n";
+  }
+  if (!quick) {
+    md += "\n## The eye in the deepest pool (pose `in_fluid`, fisheye, default; where the pool is deep enough for it)\n\n"
+          "The level seen from below: the wall in the air beyond it, not the level drawn as a wall (docs/cleansing.md, "
+          "step 4).\n\n";
+    for (const PresetResult& pr : all) {
+      const std::string file = "images/cleansing/" + pr.preset + "_in_fluid_cleansing.png";
+      if (std::filesystem::exists(out_dir / file)) md += "![" + pr.preset + "](" + file + ") ";
+    }
+    md += "\n";
   }
   write_text(out_dir / (quick ? "cleansing-report-quick.json" : "cleansing-report.json"), j.str() + "\n");
   write_text(out_dir / (quick ? "cleansing-report-quick.md" : "cleansing-report.md"), md);

@@ -9666,6 +9666,54 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
   return endocast_start_air;
 }
 )
+ENDOCAST_SHARED_SOURCE(ray_shore,
+// levels only, for an eye in the fluid: a level seen from below beside a shore (a ray from air
+// that walked through the layer meets no level from below; there this rule took thin walls
+// at the level for wedges and drew the wall behind them). The air wedge between the level and a
+// shore rising out of the fluid is too thin along the ray for the field to fall below the iso
+// there, so the falling crossing at the level looks like a fluid-tissue wall (drawn on the
+// level, facing down). It is the level when it lies on a measured level plane (within the
+// level tolerance), the field's gradient points down along gravity (within 30 degrees: a wall
+// under fluid facing down at exactly the level's height is rare) and the field beyond it dips
+// at least a quarter of the way from tissue to the iso (air in the wedge, not a fold's underside). The
+// wall is then where the field rises again through the half maximum between the wedge's
+// lowest value and tissue, met from air. Returns its distance, or -1 where the crossing is
+// taken as a wall.
+ENDOCAST_FN real endocast_shore_above_level(vec3 eye, vec3 dir, real t_wall, vec3 g_wall, real reach, real t1) {
+  vec3 x = eye + dir * t_wall;
+  vec3 up = endocast_q.gravity_up;
+  real level = endocast_level_height(x);
+  real g_len = length(g_wall);
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) <= endocast_q.level_tolerance) ||
+      !(dot(g_wall, up) < real(-0.866) * g_len)) {
+    return real(-1);
+  }
+  real step = real(0.5) * endocast_q.mean_spacing;
+  real t_low = t_wall;
+  real low = endocast_field_w(x);
+  for (int guard = 0; guard < endocast_max_walk_steps; ++guard) {
+    real t = t_low + step;
+    if (!(t <= reach)) {
+      break;
+    }
+    real f = endocast_field_w(eye + dir * t);
+    if (!(f < low)) {
+      break;
+    }
+    low = f;
+    t_low = t;
+  }
+  if (!(low < endocast_q.tissue - real(0.25) * (endocast_q.tissue - endocast_q.iso))) {
+    return real(-1);
+  }
+  real rise_to = real(0.5) * (low + endocast_q.tissue);
+  real t_shore = real(0);
+  if (!endocast_march(eye, dir, t_low, min(t_low + real(4) * endocast_q.edge_width, t1), rise_to, real(1), t_shore)) {
+    return real(-1);
+  }
+  return t_shore;
+}
+)
 // cleansing only: the transfer function, the second surface and the layer walk, the exit
 ENDOCAST_SHARED_SOURCE(ray_cleansing,
 ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
@@ -9674,7 +9722,7 @@ ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
                  real(0), real(1));
   return endocast_q.tf_opacity * tent * (real(1) - g);
 }
-ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1) {
+ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1, bool eye_in_fluid) {
   real t_found = real(0);
   ENDOCAST_WHEN(levels) {
     if (endocast_field_w(eye + dir * t0) < endocast_q.second_iso) {
@@ -9745,6 +9793,14 @@ ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1
     real reach = min(t_wall + settle / max(across, real(0.2)), t1);
     real t_gap = real(0);
     if (!(reach > t_wall) || !endocast_march(eye, dir, t_wall, reach, endocast_q.iso, real(-1), t_gap)) {
+      ENDOCAST_WHEN(levels) {
+        if (eye_in_fluid) {
+          real t_shore = endocast_shore_above_level(eye, dir, t_wall, g_wall, reach, t1);
+          if (t_shore > real(0)) {
+            return endocast_hit(true, t_shore, true);
+          }
+        }
+      }
       return endocast_hit(true, t_wall, false);
     }
     real t_air = real(0);
@@ -9833,7 +9889,7 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 }
 )
 // levels only: the wall's normal where it crosses a fluid level (the three-material junction).
-// Within 2.5 sigma of a level plane the field's gradient is the wall's plus the level edge's,
+// Within 2.5 sigma of a level plane (2 above it) the field's gradient is the wall's plus the level edge's,
 // which points along gravity and, right at the plane, is nearly all there is (the wall's
 // contrast flips from air-tissue to fluid-tissue there). Model: the CT is a Gaussian blur (the
 // field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front
@@ -9857,7 +9913,7 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 // last half sigma.
 // The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
 // brick beside the level's columns has none).
-// Degenerate: no level in either brick, farther than 2.5 sigma from its plane (beyond it the
+// Degenerate: no level in either brick, farther than 2.5 sigma below its plane or 2 above it (beyond it the
 // level's share is small and the correction's noise is not), level_sigma 0, or a
 // horizontal gradient part of zero: the given normal; a wall within 6 degrees of horizontal
 // stops the passes; NaN samples leave the guess as it was.
@@ -9934,7 +9990,11 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
     level = endocast_level_height(x - dir * (real(2) * s));  // a wall brick beside the level's columns
   }
   vec3 up = endocast_q.gravity_up;
-  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < real(2.5) * s)) {
+  // above the level the band ends at 2 sigma: beyond it the level's share is small and the
+  // plane-wall model's error on curved walls is not (measured on every preset: the junction's
+  // median error 0.4-0.6 degrees lower than with 2.5 sigma on both sides)
+  real band = dot(x, up) > level ? real(2) * s : real(2.5) * s;
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < band)) {
     return n;
   }
   vec3 g = endocast_gradient_w(x);
@@ -9952,7 +10012,7 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
     }
   }
   // faded out over the band's last half sigma, so that no seam marks where the correction begins
-  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / (real(0.5) * s), real(0), real(1));
+  real inside = clamp((band - abs(dot(x, up) - level)) / (real(0.5) * s), real(0), real(1));
   vec3 blended = mix(n, m, inside * inside * (real(3) - real(2) * inside));
   return length(blended) > real(0) ? normalize(blended) : m;
 }
@@ -9997,7 +10057,7 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
   bool eye_in_fluid = false;
   ENDOCAST_WHEN(cleansing) {
     if (start == endocast_start_fluid) {
-      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1);
+      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1, true);
       if (!h.found) {
         endocast_left_volume(eye, dir, t1, exits_box, real(0), real(1), px);
         return;
@@ -10090,7 +10150,7 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
         vec3 n_c = endocast_unit_normal(-n_acc, real(1), dir);
         bool second = false;
         if (alpha < endocast_q.full_opacity) {
-          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1, false);
           if (!h2.found && p >= real(0.5) && endocast_left_volume(eye, dir, t1, exits_box, t_first, p, px)) {
             return;
           }
@@ -10807,8 +10867,9 @@ inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_max
       {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
   using S = detail::shared::RaySources;
   std::string out;
-  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
-                           cleansing ? S::ray_left_volume_glsl : "", cleansing && levels ? S::ray_junction_glsl : "", S::ray_trace_glsl})
+  for (const char* unit : {S::ray_common_glsl, cleansing && levels ? S::ray_shore_glsl : "", cleansing ? S::ray_cleansing_glsl : "",
+                           cleansing && half_maximum ? S::ray_half_maximum_glsl : "", cleansing ? S::ray_left_volume_glsl : "",
+                           cleansing && levels ? S::ray_junction_glsl : "", S::ray_trace_glsl})
     out += detail::to_glsl(detail::resolve_when(unit, features));
   return out;
 }
@@ -11374,7 +11435,9 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     `rim_shape_index`), no farther from the cap's centre than 1.5 times the cap's reach
 ///     and a millimetre (a lesion on a fold does not run on along the fold's crest);
 ///  4. measured: the centre (the area-weighted mean of the region), the largest diameter (the
-///     largest distance between two of its vertices seen along its mean normal), the height (of
+///     largest distance between two of its vertices seen along its mean normal, over the part
+///     of the region that bends concave by no more than `rim_concavity`: where a lesion on a
+///     fold meets the crest the wall is a saddle of positive shape index), the height (of
 ///     the region's vertices above the plane through its boundary, along its mean normal), the
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
@@ -11390,7 +11453,9 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     out the rest unless `all`.
 ///  6. merged: a region whose footprint (its centre within half the sum of the two diameters)
 ///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
-///     under fluid are separate sheets, so a lesion on the fluid line is found on both.
+///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
+///     centre (area-weighted) and largest diameter are then measured over both regions, its
+///     score stays the better one's.
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
 /// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
@@ -11975,7 +12040,13 @@ struct PolypCandidateParams {
   double max_diameter_mm = 30.0;   ///< largest
   double seed_shape_index = 0.7;   ///< a cap (below a dome's 0.9: the tube's bend is only partly taken out)
   double grow_shape_index = 0.55;  ///< the cap: what still bulges (a dome's flank; a fold's ridge is 0.5)
-  double rim_shape_index = 0.0;    ///< the lesion's extent: down to where the wall turns concave
+  double rim_shape_index = -0.08;  ///< the lesion's extent: down to where the wall turns concave (just past zero: docs/polyps.md)
+  /// The largest diameter is measured on the extent up to where the wall bends concave by more
+  /// than this (1/mm, the smaller principal curvature against the tube): where a lesion on a
+  /// fold meets the fold's crest the wall is a saddle whose bend across the crest outweighs the
+  /// concave one along it, so its shape index stays positive and the crest would otherwise be
+  /// measured as the lesion's base. Infinite: the whole extent.
+  double rim_concavity = 0.2;
   int smoothing_rings = 2;
   double interior_depth_mm = 1.5;
   double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
@@ -12104,6 +12175,38 @@ inline double median_of(std::vector<double> v) {
 /// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
 /// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
 /// Throws `Error` ("polyp candidates: ...") for parameters out of range.
+namespace detail {
+// The largest diameter: the farthest pair of the vertices seen along the candidate's normal (a
+// sessile lesion's base, a pedunculated one's head); the width: their extent across it. Needs
+// `c.centre_mm` and `c.normal`; O(m^2) in the m vertices.
+inline void measure_diameter(const WallMesh& mesh, const std::vector<std::uint32_t>& m, PolypCandidate& c) {
+  auto flat = [&](std::uint32_t v) {
+    const glm::dvec3 q = glm::dvec3(mesh.positions[v]) - c.centre_mm;
+    return q - c.normal * glm::dot(q, c.normal);
+  };
+  double best = -1;
+  glm::dvec3 along(0.0);
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const glm::dvec3 a = flat(m[i]);
+    for (std::size_t j = i + 1; j < m.size(); ++j) {
+      const glm::dvec3 d = a - flat(m[j]);
+      const double l = glm::dot(d, d);
+      if (l > best) best = l, along = d, c.diameter_ends_mm = {glm::dvec3(mesh.positions[m[i]]), glm::dvec3(mesh.positions[m[j]])};
+    }
+  }
+  if (best < 0 && !m.empty()) c.diameter_ends_mm = {glm::dvec3(mesh.positions[m.front()]), glm::dvec3(mesh.positions[m.front()])};
+  c.diameter_mm = std::sqrt(std::max(0.0, best));
+  glm::dvec3 across = glm::cross(c.normal, along);
+  if (glm::length(across) > 0) across = glm::normalize(across);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::uint32_t v : m) {
+    const double w = glm::dot(flat(v), across);
+    lo = std::min(lo, w), hi = std::max(hi, w);
+  }
+  c.width_mm = hi > lo ? hi - lo : 0.0;
+}
+}  // namespace detail
+
 template <class V>
 std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V& volume, const Centreline& line,
                                                   const PolypCandidateParams& params = {}) {
@@ -12113,6 +12216,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the diameters must satisfy 0 < min < max <= 200 mm");
   if (!(params.seed_shape_index <= 1 && params.grow_shape_index < params.seed_shape_index && params.grow_shape_index >= -1))
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
+  if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
   if (!(params.hollow_interior_hu < params.solid_interior_hu && params.solid_interior_hu < params.tagged_interior_hu))
@@ -12145,7 +12249,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   }
   const std::vector<float> tube = params.tube_share > 0 ? detail::tube_curvature(mesh, line, params.tube_share, params.tube_min_radius_mm, params.threads)
                                                         : std::vector<float>(n, 0.0f);
-  std::vector<float> si(n), cv(n);
+  std::vector<float> si(n), cv(n), kmin(n);
   for (std::size_t v = 0; v < n; ++v) {
     Curvature<float> c;
     c.k1 = std::max(k1[v], k2[v]), c.k2 = std::min(k1[v], k2[v]) + tube[v];
@@ -12153,6 +12257,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const bool finite = std::isfinite(c.k1) && std::isfinite(c.k2);
     si[v] = finite ? c.shape_index() : std::numeric_limits<float>::quiet_NaN();
     cv[v] = finite ? c.curvedness() : std::numeric_limits<float>::quiet_NaN();
+    kmin[v] = finite ? c.k2 : std::numeric_limits<float>::quiet_NaN();
   }
 
   // 2. seeds, strongest cap first; 3. regions grown from them
@@ -12186,36 +12291,46 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   }
 
   // the lesion's extent: each region grown on through what is not concave (SI >= `rim_shape_index`),
-  // down its flanks to the base, where the wall turns concave around it
-  std::vector<std::vector<std::uint32_t>> extent(members.size());
+  // down its flanks to the base, where the wall turns concave around it; and the part of it
+  // the largest diameter is measured on, grown alike but stopping where the wall bends concave
+  // by more than `rim_concavity` along any direction (a lesion on a fold meets the fold's crest
+  // in a saddle whose shape index stays positive)
+  std::vector<std::vector<std::uint32_t>> extent(members.size()), spanned(members.size());
   std::vector<std::int32_t> core_of;  // the cap region of each vertex (-1: none)
   {
-    std::vector<std::int32_t> owner(region);
-    std::queue<std::uint32_t> front;
     // no farther from the cap's centre than half as far again as the cap reaches (and a
     // millimetre), so that a lesion on a fold does not run on along the fold's crest
     std::vector<glm::dvec3> origin(members.size());
     std::vector<double> reach_of(members.size());
     for (std::size_t id = 0; id < members.size(); ++id) {
       glm::dvec3 sum(0.0);
-      for (std::uint32_t v : members[id]) front.push(v), extent[id].push_back(v), sum += glm::dvec3(mesh.positions[v]);
+      for (std::uint32_t v : members[id]) sum += glm::dvec3(mesh.positions[v]);
       origin[id] = sum / double(members[id].size());
       double r = 0;
       for (std::uint32_t v : members[id]) r = std::max(r, glm::length(glm::dvec3(mesh.positions[v]) - origin[id]));
       reach_of[id] = std::min(0.5 * params.max_diameter_mm, 1.5 * r + 1.0);
     }
-    while (!front.empty()) {
-      const std::uint32_t v = front.front();
-      front.pop();
-      const std::int32_t id = owner[v];
-      rings.each(v, [&](std::uint32_t u) {
-        if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index)) return;
-        if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
-        owner[u] = id;
-        extent[std::size_t(id)].push_back(u);
-        front.push(u);
-      });
-    }
+    auto grow = [&](std::vector<std::vector<std::uint32_t>>& into, double concavity) {
+      std::vector<std::int32_t> owner(region);
+      std::queue<std::uint32_t> front;
+      for (std::size_t id = 0; id < members.size(); ++id)
+        for (std::uint32_t v : members[id]) front.push(v), into[id].push_back(v);
+      while (!front.empty()) {
+        const std::uint32_t v = front.front();
+        front.pop();
+        const std::int32_t id = owner[v];
+        rings.each(v, [&](std::uint32_t u) {
+          if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index) || !(kmin[u] >= -concavity)) return;
+          if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
+          owner[u] = id;
+          into[std::size_t(id)].push_back(u);
+          front.push(u);
+        });
+      }
+      return owner;
+    };
+    (void)grow(spanned, params.rim_concavity);
+    std::vector<std::int32_t> owner = grow(extent, std::numeric_limits<double>::infinity());
     core_of.swap(region);
     region.swap(owner);
   }
@@ -12232,6 +12347,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const double a = triangle_area(t) / 3.0;
     for (int c = 0; c < 3; ++c) vertex_area[t[c]] += a;
   }
+  std::vector<std::size_t> out_extent;  // per candidate, its region
   for (std::size_t id = 0; id < members.size(); ++id) {
     const auto& m = extent[id];
     PolypCandidate c;
@@ -12265,32 +12381,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     c.under_fluid = 2 * fluid > m.size();
     c.at_fluid_line = fluid > 0 && fluid < m.size();
     c.interior_hu = detail::median_of(std::move(inside));
-    // the largest diameter: the farthest pair of the region seen along its normal (a sessile
-    // lesion's base, a pedunculated one's head); the width: its extent across that diameter
-    auto flat = [&](std::uint32_t v) {
-      const glm::dvec3 q = glm::dvec3(mesh.positions[v]) - c.centre_mm;
-      return q - c.normal * glm::dot(q, c.normal);
-    };
-    double best = -1;
-    glm::dvec3 along(0.0);
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      const glm::dvec3 a = flat(m[i]);
-      for (std::size_t j = i + 1; j < m.size(); ++j) {
-        const glm::dvec3 d = a - flat(m[j]);
-        const double l = glm::dot(d, d);
-        if (l > best) best = l, along = d, c.diameter_ends_mm = {glm::dvec3(mesh.positions[m[i]]), glm::dvec3(mesh.positions[m[j]])};
-      }
-    }
-    if (best < 0) c.diameter_ends_mm = {glm::dvec3(mesh.positions[m.front()]), glm::dvec3(mesh.positions[m.front()])};
-    c.diameter_mm = std::sqrt(std::max(0.0, best));
-    glm::dvec3 across = glm::cross(c.normal, along);
-    if (glm::length(across) > 0) across = glm::normalize(across);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::uint32_t v : m) {
-      const double w = glm::dot(flat(v), across);
-      lo = std::min(lo, w), hi = std::max(hi, w);
-    }
-    c.width_mm = hi > lo ? hi - lo : 0.0;
+    detail::measure_diameter(mesh, spanned[id], c);
     // the height: above the plane through the region's boundary ring, along its normal
     const std::vector<std::uint32_t>& rim = ring.empty() ? m : ring;
     glm::dvec3 base(0.0);
@@ -12320,27 +12411,39 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
     c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
     out.push_back(c);
+    out_extent.push_back(id);
   }
-  std::sort(out.begin(), out.end(), [](const PolypCandidate& a, const PolypCandidate& b) {
-    return a.score > b.score || (a.score == b.score && a.area_mm2 > b.area_mm2);
+  std::vector<std::size_t> order(out.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out[a].score > out[b].score || (out[a].score == out[b].score && (out[a].area_mm2 > out[b].area_mm2 || (out[a].area_mm2 == out[b].area_mm2 && a < b)));
   });
   // 6. one candidate per lesion: a region whose footprint overlaps a better one's is part of it
   // (the wall in air and the wall under fluid are separate sheets, so a lesion on the fluid
-  // line is found as two regions, one on each)
+  // line is found as two regions, one on each: its centre and largest diameter are then
+  // measured over both)
   std::vector<PolypCandidate> kept;
-  for (const PolypCandidate& c : out) {
-    PolypCandidate* home = nullptr;
-    for (PolypCandidate& k : kept)
-      if (glm::length(glm::dvec3(c.centre_mm - k.centre_mm)) < 0.5 * (c.diameter_mm + k.diameter_mm)) {
-        home = &k;
-        break;
-      }
-    if (!home) {
+  std::vector<std::vector<std::uint32_t>> kept_extent;
+  for (std::size_t o : order) {
+    const PolypCandidate& c = out[o];
+    std::size_t home = kept.size();
+    for (std::size_t k = 0; k < kept.size() && home == kept.size(); ++k)
+      if (glm::length(glm::dvec3(c.centre_mm - kept[k].centre_mm)) < 0.5 * (c.diameter_mm + kept[k].diameter_mm)) home = k;
+    if (home == kept.size()) {
       kept.push_back(c);
+      kept_extent.push_back(spanned[out_extent[o]]);
       continue;
     }
-    if (home->under_fluid != c.under_fluid || c.at_fluid_line) home->at_fluid_line = true;
-    home->vertices += c.vertices, home->area_mm2 += c.area_mm2;
+    PolypCandidate& h = kept[home];
+    const bool other_sheet = h.under_fluid != c.under_fluid;
+    if (other_sheet || c.at_fluid_line) h.at_fluid_line = true;
+    if (other_sheet) {
+      h.centre_mm = (h.centre_mm * h.area_mm2 + c.centre_mm * c.area_mm2) / (h.area_mm2 + c.area_mm2);
+      auto& e = kept_extent[home];
+      e.insert(e.end(), spanned[out_extent[o]].begin(), spanned[out_extent[o]].end());
+      detail::measure_diameter(mesh, e, h);
+    }
+    h.vertices += c.vertices, h.area_mm2 += c.area_mm2;
   }
   kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && c.score < params.threshold; }),
              kept.end());

@@ -139,3 +139,36 @@ TEST(JunctionNormal, ALevelSurfaceTheClassifierLeavesInPlaceKeepsItsNormal) {
   EXPECT_LT(e.median(), 3.0);
   EXPECT_LT(e.worst(), 10.0);
 }
+
+TEST(JunctionNormal, TheLevelSeenFromBelowBesideAShoreIsNoWall) {
+  // the eye in the fluid of a pool whose wall, tilted 40 degrees towards up, is a shore: rays
+  // rising through the level beside it cross only a thin wedge of air before the shore, whose
+  // field never falls to the iso there. That falling crossing on the level plane, its gradient
+  // down along gravity, is the level seen from below (kernels/ray_program.inl, ray_shore); the
+  // wall is the shore beyond it, met from air
+  const Pool pool(40.0);
+  const CleansingRenderer<float> r(pool.v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = {16.0 + 4.0 + 5.0 * std::tan(40.0 * M_PI / 180), 33.0, 8.0};  // 5 mm below the level
+  cam.direction = glm::normalize(glm::dvec3(16, 27, 8) - cam.eye);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 50;
+  const RenderBuffers b = r.render(cam, 96, 96, q, plan_from_histogram(pool.v), false, 1);
+  std::size_t on_level = 0;
+  Errors e;
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::dvec3 x(b.position[i]);
+    const double to_wall = glm::dot(x - glm::dvec3(16, 28, 0), pool.wall_normal);
+    // drawn on the level, facing down at the eye, within 2 mm of the shore
+    if (std::abs(x.y - 28) < 0.75 && b.normal[i].y > 0.9 && to_wall < 2.0) ++on_level;
+    if (std::abs(x.y - 28) < 1.5 && std::abs(to_wall) < 1.5)
+      e.deg.push_back(std::acos(std::clamp(glm::dot(glm::dvec3(b.normal[i]), pool.wall_normal), -1.0, 1.0)) * 180 / M_PI);
+  }
+  EXPECT_LT(on_level, 40u);  // 384 of them when the crossing was taken for a wall
+  ASSERT_GT(e.deg.size(), 300u);
+  EXPECT_LT(e.median(), 10.0);  // 101 degrees then
+}

@@ -51,6 +51,54 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
   return endocast_start_air;
 }
 )
+ENDOCAST_SHARED_SOURCE(ray_shore,
+// levels only, for an eye in the fluid: a level seen from below beside a shore (a ray from air
+// that walked through the layer meets no level from below; there this rule took thin walls
+// at the level for wedges and drew the wall behind them). The air wedge between the level and a
+// shore rising out of the fluid is too thin along the ray for the field to fall below the iso
+// there, so the falling crossing at the level looks like a fluid-tissue wall (drawn on the
+// level, facing down). It is the level when it lies on a measured level plane (within the
+// level tolerance), the field's gradient points down along gravity (within 30 degrees: a wall
+// under fluid facing down at exactly the level's height is rare) and the field beyond it dips
+// at least a quarter of the way from tissue to the iso (air in the wedge, not a fold's underside). The
+// wall is then where the field rises again through the half maximum between the wedge's
+// lowest value and tissue, met from air. Returns its distance, or -1 where the crossing is
+// taken as a wall.
+ENDOCAST_FN real endocast_shore_above_level(vec3 eye, vec3 dir, real t_wall, vec3 g_wall, real reach, real t1) {
+  vec3 x = eye + dir * t_wall;
+  vec3 up = endocast_q.gravity_up;
+  real level = endocast_level_height(x);
+  real g_len = length(g_wall);
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) <= endocast_q.level_tolerance) ||
+      !(dot(g_wall, up) < real(-0.866) * g_len)) {
+    return real(-1);
+  }
+  real step = real(0.5) * endocast_q.mean_spacing;
+  real t_low = t_wall;
+  real low = endocast_field_w(x);
+  for (int guard = 0; guard < endocast_max_walk_steps; ++guard) {
+    real t = t_low + step;
+    if (!(t <= reach)) {
+      break;
+    }
+    real f = endocast_field_w(eye + dir * t);
+    if (!(f < low)) {
+      break;
+    }
+    low = f;
+    t_low = t;
+  }
+  if (!(low < endocast_q.tissue - real(0.25) * (endocast_q.tissue - endocast_q.iso))) {
+    return real(-1);
+  }
+  real rise_to = real(0.5) * (low + endocast_q.tissue);
+  real t_shore = real(0);
+  if (!endocast_march(eye, dir, t_low, min(t_low + real(4) * endocast_q.edge_width, t1), rise_to, real(1), t_shore)) {
+    return real(-1);
+  }
+  return t_shore;
+}
+)
 // cleansing only: the transfer function, the second surface and the layer walk, the exit
 ENDOCAST_SHARED_SOURCE(ray_cleansing,
 ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
@@ -59,7 +107,7 @@ ENDOCAST_FN real endocast_tf_density(real hu, real gradient) {
                  real(0), real(1));
   return endocast_q.tf_opacity * tent * (real(1) - g);
 }
-ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1) {
+ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1, bool eye_in_fluid) {
   real t_found = real(0);
   ENDOCAST_WHEN(levels) {
     if (endocast_field_w(eye + dir * t0) < endocast_q.second_iso) {
@@ -130,6 +178,14 @@ ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1
     real reach = min(t_wall + settle / max(across, real(0.2)), t1);
     real t_gap = real(0);
     if (!(reach > t_wall) || !endocast_march(eye, dir, t_wall, reach, endocast_q.iso, real(-1), t_gap)) {
+      ENDOCAST_WHEN(levels) {
+        if (eye_in_fluid) {
+          real t_shore = endocast_shore_above_level(eye, dir, t_wall, g_wall, reach, t1);
+          if (t_shore > real(0)) {
+            return endocast_hit(true, t_shore, true);
+          }
+        }
+      }
       return endocast_hit(true, t_wall, false);
     }
     real t_air = real(0);
@@ -218,7 +274,7 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 }
 )
 // levels only: the wall's normal where it crosses a fluid level (the three-material junction).
-// Within 2.5 sigma of a level plane the field's gradient is the wall's plus the level edge's,
+// Within 2.5 sigma of a level plane (2 above it) the field's gradient is the wall's plus the level edge's,
 // which points along gravity and, right at the plane, is nearly all there is (the wall's
 // contrast flips from air-tissue to fluid-tissue there). Model: the CT is a Gaussian blur (the
 // field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front
@@ -242,7 +298,7 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 // last half sigma.
 // The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
 // brick beside the level's columns has none).
-// Degenerate: no level in either brick, farther than 2.5 sigma from its plane (beyond it the
+// Degenerate: no level in either brick, farther than 2.5 sigma below its plane or 2 above it (beyond it the
 // level's share is small and the correction's noise is not), level_sigma 0, or a
 // horizontal gradient part of zero: the given normal; a wall within 6 degrees of horizontal
 // stops the passes; NaN samples leave the guess as it was.
@@ -319,7 +375,11 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
     level = endocast_level_height(x - dir * (real(2) * s));  // a wall brick beside the level's columns
   }
   vec3 up = endocast_q.gravity_up;
-  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < real(2.5) * s)) {
+  // above the level the band ends at 2 sigma: beyond it the level's share is small and the
+  // plane-wall model's error on curved walls is not (measured on every preset: the junction's
+  // median error 0.4-0.6 degrees lower than with 2.5 sigma on both sides)
+  real band = dot(x, up) > level ? real(2) * s : real(2.5) * s;
+  if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < band)) {
     return n;
   }
   vec3 g = endocast_gradient_w(x);
@@ -337,7 +397,7 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
     }
   }
   // faded out over the band's last half sigma, so that no seam marks where the correction begins
-  real inside = clamp((real(2.5) * s - abs(dot(x, up) - level)) / (real(0.5) * s), real(0), real(1));
+  real inside = clamp((band - abs(dot(x, up) - level)) / (real(0.5) * s), real(0), real(1));
   vec3 blended = mix(n, m, inside * inside * (real(3) - real(2) * inside));
   return length(blended) > real(0) ? normalize(blended) : m;
 }
@@ -382,7 +442,7 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
   bool eye_in_fluid = false;
   ENDOCAST_WHEN(cleansing) {
     if (start == endocast_start_fluid) {
-      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1);
+      EndocastHit h = endocast_second_hit(eye, dir, real(0), t1, true);
       if (!h.found) {
         endocast_left_volume(eye, dir, t1, exits_box, real(0), real(1), px);
         return;
@@ -475,7 +535,7 @@ ENDOCAST_FN void endocast_trace(vec3 eye, vec3 dir, real t0, real t1, bool exits
         vec3 n_c = endocast_unit_normal(-n_acc, real(1), dir);
         bool second = false;
         if (alpha < endocast_q.full_opacity) {
-          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1);
+          EndocastHit h2 = endocast_second_hit(eye, dir, t_last, t1, false);
           if (!h2.found && p >= real(0.5) && endocast_left_volume(eye, dir, t1, exits_box, t_first, p, px)) {
             return;
           }

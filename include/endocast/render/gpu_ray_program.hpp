@@ -42,8 +42,9 @@ inline std::string emit_ray_decisions(bool cleansing, bool levels, bool half_max
       {"cleansing", cleansing}, {"levels", cleansing && levels}, {"half_maximum", cleansing && half_maximum}};
   using S = detail::shared::RaySources;
   std::string out;
-  for (const char* unit : {S::ray_common_glsl, cleansing ? S::ray_cleansing_glsl : "", cleansing && half_maximum ? S::ray_half_maximum_glsl : "",
-                           cleansing ? S::ray_left_volume_glsl : "", cleansing && levels ? S::ray_junction_glsl : "", S::ray_trace_glsl})
+  for (const char* unit : {S::ray_common_glsl, cleansing && levels ? S::ray_shore_glsl : "", cleansing ? S::ray_cleansing_glsl : "",
+                           cleansing && half_maximum ? S::ray_half_maximum_glsl : "", cleansing ? S::ray_left_volume_glsl : "",
+                           cleansing && levels ? S::ray_junction_glsl : "", S::ray_trace_glsl})
     out += detail::to_glsl(detail::resolve_when(unit, features));
   return out;
 }

@@ -108,13 +108,16 @@ TEST(GpuRayProgram, MatchesTheCpuReferenceOnThePresets) {
     RenderParams levels, paper = RenderParams::paper();
     levels.gravity = paper.gravity = phantom.gravity();
     const double voxel = cpu.mean_spacing();
-    for (const char* name : {"fluid_pool", "grazing"}) {
+    // in_fluid (the eye in the deepest pool, where it is deep enough) walks the fluid from
+    // inside: the second surface and the level seen from below beside a shore
+    for (const char* name : {"fluid_pool", "grazing", "in_fluid"}) {
       const CameraPose* pose = nullptr;
       for (const auto& p : phantom.poses())
         if (p.name == name) pose = &p;
+      if (!pose && std::string(name) == "in_fluid") continue;
       ASSERT_NE(pose, nullptr) << preset << " " << name;
       for (const RenderParams* q : {&levels, &paper}) {
-        if (q == &paper && std::string(name) == "grazing") continue;
+        if (q == &paper && std::string(name) != "fluid_pool") continue;
         const Camera cam = camera_at(*pose);
         const RenderBuffers c = cpu.render(cam, 192, 192, *q, plan);
         const RenderBuffers g = gpu.render(cam, 192, 192, *q, plan);
@@ -137,13 +140,15 @@ TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
   GpuPlan dry;
   dry.fluid = false;
   const std::string no_fluid = emit_ray_program(dry);
-  for (const char* absent : {"endocast_transition_probability", "endocast_tf_density", "endocast_second_hit",
-                             "endocast_levels", "endocast_half_maximum", "endocast_level_probability", "endocast_junction_normal"})
+  for (const char* absent : {"endocast_transition_probability", "endocast_tf_density", "endocast_second_hit", "endocast_levels",
+                             "endocast_half_maximum", "endocast_level_probability", "endocast_junction_normal",
+                             "endocast_shore_above_level"})
     EXPECT_EQ(no_fluid.find(absent), std::string::npos) << absent;
   GpuPlan paper;
   paper.levels = paper.half_maximum = false;
   const std::string paper_source = emit_ray_program(paper);
-  for (const char* absent : {"endocast_levels", "endocast_half_maximum(", "endocast_level_probability(p", "endocast_junction_normal"})
+  for (const char* absent : {"endocast_levels", "endocast_half_maximum(", "endocast_level_probability(p", "endocast_junction_normal",
+                             "endocast_shore_above_level"})
     EXPECT_EQ(paper_source.find(absent), std::string::npos) << absent;
   GpuPlan flat;
   flat.curvature = false;
@@ -151,7 +156,8 @@ TEST(GpuRayProgram, EmitsOnlyWhatThePlanNeedsAndEveryPlanCompiles) {
   for (const char* absent : {"endocast_gpu_hessian", "endocast_curvature("})
     EXPECT_EQ(no_curvature.find(absent), std::string::npos) << absent;
   const std::string full = emit_ray_program(GpuPlan{});
-  for (const char* present : {"endocast_transition_probability", "endocast_gpu_hessian", "endocast_second_hit", "endocast_junction_normal"})
+  for (const char* present : {"endocast_transition_probability", "endocast_gpu_hessian", "endocast_second_hit", "endocast_junction_normal",
+                              "endocast_shore_above_level"})
     EXPECT_NE(full.find(present), std::string::npos) << present;
   if (std::system("glslangValidator --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "glslangValidator missing";
   const auto dir = endocast::test::temp_dir();
