@@ -60,8 +60,8 @@ ENDOCAST_SHARED_SOURCE(ray_shore,
 // level, facing down). It is the level when it lies on a measured level plane (within the
 // level tolerance), the field's gradient points down along gravity (within 30 degrees: a wall
 // under fluid facing down at exactly the level's height is rare) and the field beyond it dips
-// at least a quarter of the way from tissue to the iso (air in the wedge, not a fold's underside). The
-// wall is then where the field rises again through the half maximum between the wedge's
+// at least a quarter of the way from tissue to the iso (air in the wedge, not a fold's
+// underside). The wall is then where the field rises again through the half maximum between the wedge's
 // lowest value and tissue, met from air. Returns its distance, or -1 where the crossing is
 // taken as a wall.
 ENDOCAST_FN real endocast_shore_above_level(vec3 eye, vec3 dir, real t_wall, vec3 g_wall, real reach, real t1) {
@@ -274,34 +274,31 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 }
 )
 // levels only: the wall's normal where it crosses a fluid level (the three-material junction).
-// Within 2.5 sigma of a level plane (2 above it) the field's gradient is the wall's plus the level edge's,
-// which points along gravity and, right at the plane, is nearly all there is (the wall's
+// Within 2.5 sigma of a level plane (2 above it) the field's gradient is the wall's plus the level
+// edge's, which points along gravity and, right at the plane, is nearly all there is (the wall's
 // contrast flips from air-tissue to fluid-tissue there). Model: the CT is a Gaussian blur (the
-// field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front
-// of it, air above and fluid below the level plane. The level edge's gradient at normalised
-// height z beside a wall whose normal (into the lumen) has the up-component c is then
-// K phi(z) Phi(-c z / sqrt(1 - c^2)) / sigma along up (the fluid wedge's share: the bivariate
-// normal's derivative, the point taken on the wall), and along the wall's uphill tangent t the
-// wall's own edge stays put while the level's changes, so the field's difference across +-2
-// sigma of height along t gives K. The corrected gradient at the point and at 2 sigma of height
-// above and below it along t (the wall's edge is strong at one of them whatever the point's
-// height) are summed into the next normal, up to four times (until it moves by less than a
-// degree), from two first guesses: the gradient's horizontal part (right for steep walls, where
-// the level dominates) and, where the given normal is within 45 degrees of vertical, the given
-// normal (right for shallow shores, where it is already close); the shore's wins where it has
-// tissue behind it
-// (the field one sigma behind the point along it at most half as far from the tissue's HU as
-// along the steep one's: a steep wall taken for a shore has fluid under it, not tissue).
-// Along a wall within 30 degrees of horizontal the samples reach at most 4 sigma along t, less
-// than 2 sigma of height. On a level surface the classifier left in place the passes return to
-// the vertical (tested with noise). The result is faded into the given normal over the band's
-// last half sigma.
-// The level is the one of the point's brick, or of the brick 2 sigma back along the ray (a wall
-// brick beside the level's columns has none).
-// Degenerate: no level in either brick, farther than 2.5 sigma below its plane or 2 above it (beyond it the
-// level's share is small and the correction's noise is not), level_sigma 0, or a
-// horizontal gradient part of zero: the given normal; a wall within 6 degrees of horizontal
-// stops the passes; NaN samples leave the guess as it was.
+// field's sigma across a level, `level_sigma`, mm) of tissue behind a plane wall and, in front of
+// it, air above and fluid below the level plane. The level edge's gradient at normalised height z
+// beside a wall whose normal (into the lumen) has the up-component c is then K phi(z) Phi(-c z /
+// sqrt(1 - c^2)) / sigma along up (the fluid wedge's share: the bivariate normal's derivative, the
+// point taken on the wall), and along the wall's uphill tangent t the wall's own edge stays put
+// while the level's changes, so the field's difference across +-2 sigma of height along t gives K.
+// The corrected gradient at the point and at 2 sigma of height above and below it along t (the
+// wall's edge is strong at one of them whatever the point's height) are summed into the next
+// normal, up to four times (until it moves by less than a degree), from two first guesses: the
+// gradient's horizontal part (right for steep walls, where the level dominates) and, where the
+// given normal is within 45 degrees of vertical, the given normal (right for shallow shores, where
+// it is already close); the shore's wins where it has tissue behind it (the field one sigma behind
+// the point along it at most half as far from the tissue's HU as along the steep one's: a steep
+// wall taken for a shore has fluid under it, not tissue). Along a wall within 30 degrees of
+// horizontal the samples reach at most 4 sigma along t, less than 2 sigma of height. On a level
+// surface the classifier left in place the passes return to the vertical (tested with noise). The
+// result is faded into the given normal over the band's last half sigma. The level is the one of
+// the point's brick, or of the brick 2 sigma back along the ray (a wall brick beside the level's
+// columns has none). Degenerate: no level in either brick, farther than 2.5 sigma below its plane
+// or 2 sigma above it (beyond it the level's share is small and the correction's noise is not),
+// level_sigma 0, or a horizontal gradient part of zero: the given normal; a wall within 6 degrees
+// of horizontal stops the passes; NaN samples leave the guess as it was.
 ENDOCAST_SHARED_SOURCE(ray_junction,
 ENDOCAST_FN real endocast_normal_cdf(real x) {
   real y = abs(x) * real(0.7071067811865476);
@@ -376,8 +373,8 @@ ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
   }
   vec3 up = endocast_q.gravity_up;
   // above the level the band ends at 2 sigma: beyond it the level's share is small and the
-  // plane-wall model's error on curved walls is not (measured on every preset: the junction's
-  // median error 0.4-0.6 degrees lower than with 2.5 sigma on both sides)
+  // plane-wall model's error on curved walls is not (`endocast report cleansing`: the junction's
+  // median 0.1-0.8 degrees lower on every preset than with 2.5 sigma on both sides)
   real band = dot(x, up) > level ? real(2) * s : real(2.5) * s;
   if (level < real(-1.0e29) || !(abs(dot(x, up) - level) < band)) {
     return n;
