@@ -137,6 +137,8 @@ bool tagged_in_lumen(const Phantom& ph, const glm::dvec3& x) {
 // from the scan's resolution.
 class WallAsScanned {
 public:
+  WallAsScanned(const WallAsScanned&) = delete;  // field_ samples ct_, this object's own
+  WallAsScanned& operator=(const WallAsScanned&) = delete;
   WallAsScanned(const Phantom& ph, const std::string& preset, unsigned threads)
       : ct_(wall_only(preset).generate(threads)), field_(ct_, threads) {
     if (!same_geometry(ph)) throw Error("report cleansing", "the phantom without tagging has another geometry than " + preset);

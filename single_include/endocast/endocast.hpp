@@ -9667,9 +9667,9 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
 }
 )
 ENDOCAST_SHARED_SOURCE(ray_shore,
-// levels only, for an eye in the fluid: a level seen from below beside a shore (a ray from air
-// that walked through the layer meets no level from below; there this rule took thin walls
-// at the level for wedges and drew the wall behind them). The air wedge between the level and a
+// levels only, for a ray whose eye is in the fluid (at any layer of its walk): a level seen
+// from below beside a shore (for rays from air, which walk through the layer from above, this
+// rule took thin walls at the level for wedges and drew the wall behind them). The air wedge between the level and a
 // shore rising out of the fluid is too thin along the ray for the field to fall below the iso
 // there, so the falling crossing at the level looks like a fluid-tissue wall (drawn on the
 // level, facing down). It is the level when it lies on a measured level plane (within the
@@ -12169,9 +12169,6 @@ inline double median_of(std::vector<double> v) {
 
 }  // namespace detail
 
-/// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
-/// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
-/// Throws `Error` ("polyp candidates: ...") for parameters out of range.
 namespace detail {
 // The largest diameter: the farthest pair of the vertices seen along the candidate's normal (a
 // sessile lesion's base, a pedunculated one's head); the width: their extent across it. Needs
@@ -12204,6 +12201,9 @@ inline void measure_diameter(const WallMesh& mesh, const std::vector<std::uint32
 }
 }  // namespace detail
 
+/// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
+/// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
+/// Throws `Error` ("polyp candidates: ...") for parameters out of range.
 template <class V>
 std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V& volume, const Centreline& line,
                                                   const PolypCandidateParams& params = {}) {
@@ -12288,10 +12288,12 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   }
 
   // the lesion's extent: each region grown on through what is not concave (SI >= `rim_shape_index`),
-  // down its flanks to the base, where the wall turns concave around it; and the part of it
-  // the largest diameter is measured on, grown alike but stopping where the wall bends concave
-  // by more than `rim_concavity` along any direction (a lesion on a fold meets the fold's crest
-  // in a saddle whose shape index stays positive)
+  // down its flanks to the base, where the wall turns concave around it; and what the largest
+  // diameter is measured on, grown alike from the same caps but stopping where the wall bends
+  // concave by more than `rim_concavity` along any direction (a lesion on a fold meets the
+  // fold's crest in a saddle whose shape index stays positive). The two growths compete between
+  // regions on their own, so near another region the second may differ slightly from a part of
+  // the first.
   std::vector<std::vector<std::uint32_t>> extent(members.size()), spanned(members.size());
   std::vector<std::int32_t> core_of;  // the cap region of each vertex (-1: none)
   {

@@ -52,9 +52,9 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
 }
 )
 ENDOCAST_SHARED_SOURCE(ray_shore,
-// levels only, for an eye in the fluid: a level seen from below beside a shore (a ray from air
-// that walked through the layer meets no level from below; there this rule took thin walls
-// at the level for wedges and drew the wall behind them). The air wedge between the level and a
+// levels only, for a ray whose eye is in the fluid (at any layer of its walk): a level seen
+// from below beside a shore (for rays from air, which walk through the layer from above, this
+// rule took thin walls at the level for wedges and drew the wall behind them). The air wedge between the level and a
 // shore rising out of the fluid is too thin along the ray for the field to fall below the iso
 // there, so the falling crossing at the level looks like a fluid-tissue wall (drawn on the
 // level, facing down). It is the level when it lies on a measured level plane (within the
