@@ -67,6 +67,7 @@ struct Stats {
   // issue 24: rays through the fluid level that meet tissue inside the volume, and those of them
   // that show no surface, leave the volume or show one more than 2 mm beyond that wall
   std::size_t wall_reachable = 0, wall_missed = 0, wall_invisible = 0;  // invisible: missed, and the CT does not show it
+  std::size_t wall_missed_grazing = 0;  // missed, the ray running within 1 mm of the wall to a surface farther along it
   std::vector<double> rough;  // degrees, normal error of the reconstructed wall more than 2 mm below the level
   std::vector<double> air_normal;  // degrees, normal error of the wall in air more than 5 mm above the level
   // the same three normal errors against the wall the scan can show (WallAsScanned)
@@ -81,6 +82,7 @@ struct Stats {
       to->insert(to->end(), from->begin(), from->end());
     air_normal.insert(air_normal.end(), o.air_normal.begin(), o.air_normal.end());
     wall_reachable += o.wall_reachable, wall_missed += o.wall_missed, wall_invisible += o.wall_invisible;
+    wall_missed_grazing += o.wall_missed_grazing;
     rough.insert(rough.end(), o.rough.begin(), o.rough.end());
     air.insert(air.end(), o.air.begin(), o.air.end());
     fluid.insert(fluid.end(), o.fluid.begin(), o.fluid.end());
@@ -199,7 +201,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     double error = 0, normal_deg = -1;
     bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
     bool reconstructed = false, false_cleansing = false, left = false, marked = false, reachable = false, missed = false;
-    bool invisible = false;
+    bool invisible = false, missed_grazing = false;
     double rough_deg = -1, air_normal_deg = -1;
     double junction_scanned_deg = -1, rough_scanned_deg = -1, air_scanned_deg = -1;  // against WallAsScanned
     double height_over_level = 0;
@@ -248,6 +250,13 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
               bool shown = false;
               for (double s = t; s <= u && !shown; s += 0.25) shown = renderer.hu(cam.eye + d * s) < second_iso;
               r.invisible = !shown && u < t + 60.0;
+              // on the wall all the way from where the ray meets it to the surface drawn: a
+              // grazing ray whose surface lies farther along the same wall
+              if (std::isfinite(b.depth[i]) && b.transition[i] != std::uint8_t(Transition::LeftVolume)) {
+                bool along = true;
+                for (double s = t; s <= double(b.depth[i]) && along; s += 0.25) along = std::abs(ph.lumen_function(cam.eye + d * s)) < 1.0;
+                r.missed_grazing = along;
+              }
             }
           }
         }
@@ -333,6 +342,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     if (r.rough_scanned_deg >= 0) st.rough_scanned.push_back(r.rough_scanned_deg);
     if (r.air_scanned_deg >= 0) st.air_scanned.push_back(r.air_scanned_deg);
     st.wall_reachable += r.reachable, st.wall_missed += r.missed, st.wall_invisible += r.invisible;
+    st.wall_missed_grazing += r.missed_grazing;
     st.level_pixels += r.level_pixel, st.false_surfaces += r.false_surface, st.residual_level += r.residual;
     st.wall_in_fluid_ct += r.in_fluid_ct, st.wall_in_fluid_truth += r.in_fluid_truth;
     st.wall_in_fluid += r.in_fluid, st.reconstructed += r.reconstructed, st.false_cleansing += r.false_cleansing;
@@ -555,6 +565,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       j.key("wall_reachable_pixels"), j.number(double(s.wall_reachable));
       j.key("wall_missed_share"), j.number(share(s.wall_missed, s.wall_reachable));
       j.key("wall_missed_invisible_share"), j.number(share(s.wall_invisible, s.wall_reachable));
+      j.key("wall_missed_grazing_share"), j.number(share(s.wall_missed_grazing, s.wall_reachable));
       const std::pair<const char*, const std::vector<double>*> sums[] = {
           {"error_mm_air", &s.air}, {"error_mm_fluid", &s.fluid}, {"error_mm_level", &s.level}, {"junction_normal_deg", &s.junction_normal},
           {"roughness_under_fluid_deg", &s.rough}, {"junction_normal_as_scanned_deg", &s.junction_scanned},
@@ -703,6 +714,12 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     const Stats s = merged(pr);
     md += " " + fmt("%.2f %%", 100 * share(s.wall_invisible, s.wall_reachable)) + " |";
   }
+  md += "\n| of it, grazing the wall (no goal: the ray stays within 1 mm of the mucosa from where it meets the wall to "
+        "its surface, drawn more than 2 mm beyond along the ray, on the same wall) |";
+  for (const PresetResult& pr : all) {
+    const Stats s = merged(pr);
+    md += " " + fmt("%.2f %%", 100 * share(s.wall_missed_grazing, s.wall_reachable)) + " |";
+  }
   md += "\n";
   goal_row("roughness under fluid: normal error 95th percentile < 20 deg (issue 24)",
            [](const PresetResult&, const Stats& s) { return summarise(s.rough).p95; }, "%.1f deg", 20, 1);
@@ -771,7 +788,11 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"
         "- Wall missed: the row below it counts the walls the CT does not show, thin tissue (a fold's crest grazed under "
         "the fluid, a few millimetres along the ray with fluid on both sides) whose field never falls below the second "
-        "iso: no method that reads this CT finds them. The rest are the ray program's own misses: rays through a film "
+        "iso: taking a dip of the field below the half maximum between the fluid in front and tissue for a wall finds "
+        "some of them but draws more walls where none is (the level's edge and the fluid line's mix dip as well), so the "
+        "ray program does not. The rest are the ray "
+        "program's own misses (the row \"grazing the wall\" counts those of them whose ray runs along the wall "
+        "within 1 mm of it to a surface farther along the same wall): rays through a film "
         "or the fluid line whose walk takes the wall for the layer and goes on to the next surface; the cleansed volume, "
         "decided once per voxel from its gradient, leaves most of them (method `cleansed`).\n"
         "- Junction normals: within 2 mm of the fluid line the gradient is the sum of the wall's and the air-fluid "
@@ -848,8 +869,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
           "k 12, level tolerance 1.5 voxels, half maximum on), then the paper's classifier, then the cleansed volume "
           "(method `cleansed`) at three bands, its frame time being its two plain iso-surfaces and its one-time cleansing "
           "(with the centreline) in the row's name; its wall inside fluid is the truth's alone.\n\n"
-          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid | junction normal median / p95 (deg) |\n"
-          "| --- | --- | --- | --- | --- | --- | --- |\n";
+          "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid | junction normal median / p95 (deg) | wall missed |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
     const RenderBuffers reference_base = renderer.render(cam, 256, 256, paper, plan, true, threads);
     std::vector<PlotSeries> series(1);
     series[0].name = "clinical, fluid_pool";
@@ -864,7 +885,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       md += "| " + k.name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
             " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
             fmt("%.2f %%", 100 * share(st.wall_in_fluid, st.level_pixels)) + " | " + fmt("%.1f", summarise(st.junction_normal).median) +
-            " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " |\n";
+            " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " | " + fmt("%.2f %%", 100 * share(st.wall_missed, st.wall_reachable)) + " |\n";
       series[0].points.push_back({ms, fluid, k.name});
       junction[0].points.push_back({ms, summarise(st.junction_normal).p95, k.name});
       std::printf("  knob %-14s %5.0f ms, median error under fluid %.3f mm\n", k.name.c_str(), ms, fluid);
@@ -889,7 +910,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       md += "| " + name + " | " + fmt("%.0f", ms) + " | " + fmt("%.3f", fluid) + " | " + fmt("%.3f", summarise(st.level).median) +
             " | " + fmt("%.2f %%", 100 * share(st.residual_level, st.level_pixels)) + " | " +
             fmt("%.2f %%", 100 * share(st.wall_in_fluid_truth, st.level_pixels)) + " (truth) | " +
-            fmt("%.1f", summarise(st.junction_normal).median) + " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " |\n";
+            fmt("%.1f", summarise(st.junction_normal).median) + " / " + fmt("%.1f", summarise(st.junction_normal).p95) + " | " +
+            fmt("%.2f %%", 100 * share(st.wall_missed, st.wall_reachable)) + " |\n";
       junction[1].points.push_back({ms, summarise(st.junction_normal).p95, "band " + fmt("%.2f", cv.band_mm)});
       series[1].points.push_back({ms, fluid, "band " + fmt("%.2f", cv.band_mm) + (std::isnan(band) ? " (derived)" : "")});
       std::printf("  knob %-30s %5.0f ms, median error under fluid %.3f mm\n", name.c_str(), ms, fluid);
