@@ -252,7 +252,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
               r.invisible = !shown && u < t + 60.0;
               // on the wall all the way from where the ray meets it to the surface drawn: a
               // grazing ray whose surface lies farther along the same wall
-              if (std::isfinite(b.depth[i]) && b.transition[i] != std::uint8_t(Transition::LeftVolume)) {
+              if (!r.invisible && std::isfinite(b.depth[i]) && b.transition[i] != std::uint8_t(Transition::LeftVolume)) {
                 bool along = true;
                 for (double s = t; s <= double(b.depth[i]) && along; s += 0.25) along = std::abs(ph.lumen_function(cam.eye + d * s)) < 1.0;
                 r.missed_grazing = along;
@@ -714,8 +714,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     const Stats s = merged(pr);
     md += " " + fmt("%.2f %%", 100 * share(s.wall_invisible, s.wall_reachable)) + " |";
   }
-  md += "\n| of it, grazing the wall (no goal: the ray stays within 1 mm of the mucosa from where it meets the wall to "
-        "its surface, drawn more than 2 mm beyond along the ray, on the same wall) |";
+  md += "\n| of it, grazing the wall (no goal: of the rest, the ray stays within 1 mm of the mucosa from where it meets "
+        "the wall to its surface, drawn more than 2 mm beyond along the ray, on the same wall) |";
   for (const PresetResult& pr : all) {
     const Stats s = merged(pr);
     md += " " + fmt("%.2f %%", 100 * share(s.wall_missed_grazing, s.wall_reachable)) + " |";
