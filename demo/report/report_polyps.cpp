@@ -262,7 +262,7 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
       "largest diameter where the viewer marks it (in view, no wall before it).\n\n";
   md += "![FROC](images/polyps-froc.svg)\n\n## At the default threshold (" + detail::format_g(defaults.threshold) + ")\n\n";
   md += "| preset | size | polyps found >= 10 / 6-9 / 3-5 mm | false positives (on what) | largest diameter error, polyps >= 6 mm "
-        "(mean / worst, mm) | other wall under the viewer's marks | time (s) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+        "(mean / worst, mm) | other wall under the viewer's marks | taken for the ileocaecal valve | time (s) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   j.key("presets");
   j.array_begin();
   double worst_size = 0, marked_worst = 0;
@@ -305,6 +305,11 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
         on += (on.empty() ? "" : ", ") + s.on[c];
         fp_on_devices += s.on[c] != "wall";
       }
+    // what the candidate taken for the valve lies on: the valve, a polyp (then missed), or the wall
+    std::string valve = "none";
+    for (std::size_t c = 0; c < s.candidates.size(); ++c)
+      if (s.candidates[c].ileocaecal_valve) valve = s.on[c].empty() ? "a polyp" : "the " + s.on[c];
+    j.field("ileocaecal_valve_taken_on", valve);
     fp_total += fp, fp_max = std::max(fp_max, fp);
     worst_size = std::max(worst_size, std::abs(err_worst));
     j.field("false_positives", double(fp));
@@ -315,10 +320,10 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     j.field("other_wall_marked_percent", marked);
     j.object_end();
     char row[600];
-    std::snprintf(row, sizeof row, "| %s | %llu x %llu x %llu | %d/%d, %d/%d, %d/%d | %d%s%s%s | %.2f / %+.2f | %.2f %% | %.1f |\n", s.preset.c_str(),
+    std::snprintf(row, sizeof row, "| %s | %llu x %llu x %llu | %d/%d, %d/%d, %d/%d | %d%s%s%s | %.2f / %+.2f | %.2f %% | %s | %.1f |\n", s.preset.c_str(),
                   static_cast<unsigned long long>(s.size.x), static_cast<unsigned long long>(s.size.y),
                   static_cast<unsigned long long>(s.size.z), found[0], total[0], found[1], total[1], found[2], total[2], fp,
-                  fp ? " (" : "", on.c_str(), fp ? ")" : "", err_n ? err_sum / err_n : 0.0, err_worst, marked, s.seconds);
+                  fp ? " (" : "", on.c_str(), fp ? ")" : "", err_n ? err_sum / err_n : 0.0, err_worst, marked, valve.c_str(), s.seconds);
     md += row;
   }
   j.array_end();

@@ -11453,6 +11453,9 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
 ///     centre (area-weighted) and largest diameter are then measured over both regions, its
 ///     score stays the better one's.
+///  7. the ileocaecal valve: in a whole colon, the largest candidate of 1 cm or more on the
+///     caecum's medial wall near the centreline's caecal end is taken for the valve and scored 0
+///     (see `PolypCandidateParams::valve_reach_mm`).
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
 /// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
@@ -12063,6 +12066,15 @@ struct PolypCandidateParams {
   /// lesions stand nearer the centreline than the wall they rise from.
   double tube_share = 0.75;
   double tube_min_radius_mm = 16.0;
+  /// The ileocaecal valve, whose lips are tissue bulges 1-2 cm wide (as a polyp's; a common
+  /// false positive of CAD): where the centreline's first segment ends in the caecum
+  /// (`Centreline::end_name`: a whole colon in a patient frame), the largest candidate of at
+  /// least `valve_min_diameter_mm` within `valve_reach_mm` of that end (the arc length) that
+  /// lies on the caecum's medial wall (its normal, into the lumen, towards the patient's right:
+  /// LPS x < -0.5) is taken for the valve: `ileocaecal_valve`, score 0. A centreline without a
+  /// caecum (a crop, a colon in pieces) has no valve. 0 for `valve_reach_mm`: none looked for.
+  double valve_reach_mm = 90.0;
+  double valve_min_diameter_mm = 10.0;
   double threshold = 0.3;          ///< default score threshold
   bool all = false;                ///< keep every candidate, whatever its score
   unsigned threads = 0;            ///< for the distances to the centreline; 0: all cores
@@ -12086,6 +12098,7 @@ struct PolypCandidate {
   double arc_mm = std::numeric_limits<double>::quiet_NaN();  ///< of the nearest centreline point (first segment's frame: its own start)
   int segment = -1;                ///< centreline segment of that point
   std::size_t vertices = 0;
+  bool ileocaecal_valve = false;   ///< taken for the ileocaecal valve (score 0; see PolypCandidateParams)
 };
 
 namespace detail {
@@ -12201,6 +12214,27 @@ inline void measure_diameter(const WallMesh& mesh, const std::vector<std::uint32
 }
 }  // namespace detail
 
+namespace detail {
+// The candidate taken for the ileocaecal valve (see PolypCandidateParams::valve_reach_mm), -1: none.
+inline std::ptrdiff_t find_ileocaecal_valve(const std::vector<PolypCandidate>& candidates, const Centreline& line,
+                                            const PolypCandidateParams& params) {
+  if (!(params.valve_reach_mm > 0) || line.end_name != "caecum" || line.segments.empty()) return -1;
+  const auto& pts = line.segments.front().points_mm;
+  double length = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i) length += glm::length(pts[i] - pts[i - 1]);
+  constexpr double medial_wall_normal_x = -0.5;
+  std::ptrdiff_t best = -1;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const PolypCandidate& c = candidates[k];
+    if (c.segment != 0 || !(c.arc_mm >= length - params.valve_reach_mm) || c.diameter_mm < params.valve_min_diameter_mm ||
+        !(c.normal.x < medial_wall_normal_x))
+      continue;
+    if (best < 0 || c.area_mm2 > candidates[std::size_t(best)].area_mm2) best = std::ptrdiff_t(k);
+  }
+  return best;
+}
+}  // namespace detail
+
 /// Polyp candidates on `mesh` (see the file comment); `volume` is the scan the mesh was
 /// extracted from (for the HU inside), `line` its centreline (for the arc length; may be empty).
 /// Throws `Error` ("polyp candidates: ...") for parameters out of range.
@@ -12213,6 +12247,8 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the diameters must satisfy 0 < min < max <= 200 mm");
   if (!(params.seed_shape_index <= 1 && params.grow_shape_index < params.seed_shape_index && params.grow_shape_index >= -1))
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
+  if (!(params.valve_reach_mm >= 0 && params.valve_min_diameter_mm >= 0))
+    throw Error("polyp candidates", "the valve's reach and diameter must be >= 0 mm");
   if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
@@ -12444,6 +12480,13 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     }
     h.vertices += c.vertices, h.area_mm2 += c.area_mm2;
   }
+  if (const std::ptrdiff_t valve = detail::find_ileocaecal_valve(kept, line, params); valve >= 0) {
+    PolypCandidate c = kept[std::size_t(valve)];
+    c.ileocaecal_valve = true, c.score = 0.0;
+    kept.erase(kept.begin() + valve);
+    const auto at = std::find_if(kept.begin(), kept.end(), [](const PolypCandidate& k) { return k.score <= 0.0; });
+    kept.insert(at, c);
+  }
   kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && c.score < params.threshold; }),
              kept.end());
   return kept;
@@ -12466,6 +12509,7 @@ inline void write_polyp_candidate_fields(JsonWriter& j, const PolypCandidate& c)
   j.field("shape_index", c.shape_index);
   j.field("curvedness_per_mm", c.curvedness);
   j.field("interior_hu", c.interior_hu);
+  j.field("ileocaecal_valve", c.ileocaecal_valve);
   j.key("diameter_ends_mm");
   j.array_begin();
   j.vector(c.diameter_ends_mm[0]);

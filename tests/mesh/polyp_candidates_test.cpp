@@ -134,6 +134,84 @@ TEST(PolypCandidates, AFlatLesionOnATubeIsFoundAgainstTheTubesOwnBend) {
   EXPECT_TRUE(none.empty()) << none.size() << " candidates, the first scored " << none.front().score;
 }
 
+namespace {
+// A dome of radius 6 mm (a 12 mm lesion, as large as a lip of the ileocaecal valve) on a wall
+// that faces the patient's right (LPS -x: tissue where x > 24 mm) or left (tissue where x < 8 mm),
+// and a centreline of a whole colon, `length` mm from a rectum on the left to a caecum, whose
+// nearest point to the dome lies `from_end` mm before the caecal end.
+struct ValveScene {
+  Volume<float> volume;
+  Centreline line;
+};
+ValveScene dome_near_the_caecum(bool medial_wall, double length, double from_end, bool caecum_named = true) {
+  const double wall_x = medial_wall ? 24.0 : 8.0;
+  const glm::dvec3 centre{wall_x, 16.0, 14.0};
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  ValveScene s{test::blurred_volume(
+                   g,
+                   [&](glm::dvec3 p) {
+                     const bool tissue = medial_wall ? p.x > wall_x : p.x < wall_x;
+                     return tissue || glm::length(p - centre) < 6.0 ? 40.0 : -1000.0;
+                   },
+                   0.7, 3),
+               {}};
+  // straight along y through the dome's centre, 20 mm into the lumen from the wall
+  const glm::dvec3 on_axis{medial_wall ? wall_x - 20.0 : wall_x + 20.0, 0.0, centre.z};
+  s.line.segments.emplace_back();
+  for (double a = 0; a <= length; a += 1.0) s.line.segments[0].points_mm.push_back(on_axis + glm::dvec3(0.0, centre.y - (length - from_end) + a, 0.0));
+  s.line.segments[0].length_mm = length;
+  if (caecum_named) s.line.start_name = "rectum", s.line.end_name = "caecum";
+  return s;
+}
+std::vector<PolypCandidate> candidates_of(const ValveScene& s, PolypCandidateParams params = {}) {
+  ExtractionParams x;
+  x.seed = {16.0, 16.0, 24.0};
+  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
+  params.tube_share = 0;  // the scene's wall is flat, and the line runs past it
+  return find_polyp_candidates(extract_wall(s.volume, x), s.volume, s.line, params);
+}
+}  // namespace
+
+TEST(PolypCandidates, ALargeBulgeOnTheCaecumsMedialWallIsTheValve) {
+  // on the medial wall, 40 mm from the caecal end of a 1.2 m colon: the valve, scored 0, left
+  // out at the default threshold, listed with `all`
+  const ValveScene valve = dome_near_the_caecum(true, 1200.0, 40.0);
+  EXPECT_TRUE(candidates_of(valve).empty());
+  PolypCandidateParams all;
+  all.all = true;
+  const auto listed = candidates_of(valve, all);
+  ASSERT_FALSE(listed.empty());
+  EXPECT_TRUE(listed.front().ileocaecal_valve);
+  EXPECT_EQ(listed.front().score, 0.0);
+  EXPECT_NEAR(listed.front().diameter_mm, 12.0, 1.5);
+  EXPECT_LT(listed.front().normal.x, -0.9);
+  EXPECT_NE(polyp_candidates_json(listed, 0.3).find("\"ileocaecal_valve\":true"), std::string::npos);
+  // without the valve rule it is a candidate like any lesion of its shape
+  PolypCandidateParams no_valve;
+  no_valve.valve_reach_mm = 0;
+  const auto lesion = candidates_of(valve, no_valve);
+  ASSERT_EQ(lesion.size(), 1u);
+  EXPECT_FALSE(lesion.front().ileocaecal_valve);
+  EXPECT_GE(lesion.front().score, PolypCandidateParams{}.threshold);
+  // the same lesion anywhere else is a polyp candidate: on the lateral wall, farther from the
+  // caecal end than the valve's reach, smaller than a valve's lip, or in a centreline without a
+  // caecum (a crop)
+  for (const ValveScene& other : {dome_near_the_caecum(false, 1200.0, 40.0), dome_near_the_caecum(true, 1200.0, 150.0),
+                                  dome_near_the_caecum(true, 300.0, 40.0, false)}) {
+    const auto found = candidates_of(other);
+    ASSERT_EQ(found.size(), 1u);
+    EXPECT_FALSE(found.front().ileocaecal_valve);
+    EXPECT_GE(found.front().score, PolypCandidateParams{}.threshold);
+  }
+  PolypCandidateParams larger;
+  larger.valve_min_diameter_mm = 14.0;
+  const auto small = candidates_of(valve, larger);
+  ASSERT_EQ(small.size(), 1u);
+  EXPECT_FALSE(small.front().ileocaecal_valve);
+}
+
 TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
   const Volume<float> v = wall_with([](glm::dvec3) { return false; });
   const WallMesh empty;
@@ -147,6 +225,8 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.lesion_curvedness = q.bulge_curvedness; },
            [](PolypCandidateParams& q) { q.tube_share = -0.1; },
            [](PolypCandidateParams& q) { q.tube_min_radius_mm = 0; },
+           [](PolypCandidateParams& q) { q.valve_reach_mm = std::nan(""); },
+           [](PolypCandidateParams& q) { q.valve_min_diameter_mm = -1; },
        }) {
     PolypCandidateParams q;
     change(q);
