@@ -305,7 +305,8 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
         on += (on.empty() ? "" : ", ") + s.on[c];
         fp_on_devices += s.on[c] != "wall";
       }
-    // what the candidate taken for the valve lies on: the valve, a polyp (then missed), or the wall
+    // what the candidate taken for the valve lies on: the valve, a polyp (missed unless another
+    // candidate marks it), or the wall
     std::string valve = "none";
     for (std::size_t c = 0; c < s.candidates.size(); ++c)
       if (s.candidates[c].ileocaecal_valve) valve = s.on[c].empty() ? "a polyp" : "the " + s.on[c];

@@ -20,6 +20,7 @@ for c in cands:
         assert isinstance(c[key], (int, float)), (key, c)
     assert 0 <= c["score"] <= 1 and 0 < c["diameter_mm"] <= 30 and c["height_mm"] >= 0, c
     assert isinstance(c["under_fluid"], bool) and isinstance(c["at_fluid_line"], bool), c
+    assert c["ileocaecal_valve"] is False, c  # the valve is listed only with --all
     ends = c["diameter_ends_mm"]
     span = sum((a - b) ** 2 for a, b in zip(ends[0], ends[1])) ** 0.5
     assert span >= c["diameter_mm"] - 1e-6, (span, c["diameter_mm"])
@@ -31,7 +32,7 @@ poly = reader.GetOutput()
 assert poly.GetNumberOfPoints() == 2 * len(cands), poly.GetNumberOfPoints()
 assert poly.GetNumberOfLines() == len(cands), poly.GetNumberOfLines()
 names = {poly.GetPointData().GetArrayName(i) for i in range(poly.GetPointData().GetNumberOfArrays())}
-assert {"score", "diameter_mm", "height_mm", "under_fluid"} <= names, names
+assert {"score", "diameter_mm", "height_mm", "under_fluid", "ileocaecal_valve"} <= names, names
 first = poly.GetPointData().GetArray("score").GetValue(0)
 assert abs(first - cands[0]["score"]) < 1e-9, (first, cands[0]["score"])
 print(f"{len(cands)} candidates, scores {scores[0]:.2f}..{scores[-1]:.2f}, LPS, and {len(cands)} lines in the .vtp")

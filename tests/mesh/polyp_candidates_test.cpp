@@ -162,7 +162,7 @@ ValveScene dome_near_the_caecum(bool medial_wall, double length, double from_end
   s.line.segments.emplace_back();
   for (double a = 0; a <= length; a += 1.0) s.line.segments[0].points_mm.push_back(on_axis + glm::dvec3(0.0, centre.y - (length - from_end) + a, 0.0));
   s.line.segments[0].length_mm = length;
-  if (caecum_named) s.line.start_name = "rectum", s.line.end_name = "caecum";
+  s.line.start_name = caecum_named ? "rectum" : "inferior", s.line.end_name = caecum_named ? "caecum" : "superior";
   return s;
 }
 std::vector<PolypCandidate> candidates_of(const ValveScene& s, PolypCandidateParams params = {}) {
@@ -195,9 +195,8 @@ TEST(PolypCandidates, ALargeBulgeOnTheCaecumsMedialWallIsTheValve) {
   ASSERT_EQ(lesion.size(), 1u);
   EXPECT_FALSE(lesion.front().ileocaecal_valve);
   EXPECT_GE(lesion.front().score, PolypCandidateParams{}.threshold);
-  // the same lesion anywhere else is a polyp candidate: on the lateral wall, farther from the
-  // caecal end than the valve's reach, smaller than a valve's lip, or in a centreline without a
-  // caecum (a crop)
+  // the same lesion elsewhere is a polyp candidate: on the lateral wall, farther from the caecal
+  // end than the valve's reach, or under a centreline without a caecum (a crop's)
   for (const ValveScene& other : {dome_near_the_caecum(false, 1200.0, 40.0), dome_near_the_caecum(true, 1200.0, 150.0),
                                   dome_near_the_caecum(true, 300.0, 40.0, false)}) {
     const auto found = candidates_of(other);
@@ -205,11 +204,18 @@ TEST(PolypCandidates, ALargeBulgeOnTheCaecumsMedialWallIsTheValve) {
     EXPECT_FALSE(found.front().ileocaecal_valve);
     EXPECT_GE(found.front().score, PolypCandidateParams{}.threshold);
   }
+  // and a valve's size is needed: with the least diameter above the dome's it stays a candidate
   PolypCandidateParams larger;
   larger.valve_min_diameter_mm = 14.0;
   const auto small = candidates_of(valve, larger);
   ASSERT_EQ(small.size(), 1u);
   EXPECT_FALSE(small.front().ileocaecal_valve);
+  // a centreline in two segments (cores left unchained) does not say where the caecum is
+  ValveScene pieces = dome_near_the_caecum(true, 1200.0, 40.0);
+  pieces.line.segments.push_back(pieces.line.segments.front());
+  const auto unsure = candidates_of(pieces);
+  ASSERT_EQ(unsure.size(), 1u);
+  EXPECT_FALSE(unsure.front().ileocaecal_valve);
 }
 
 TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {

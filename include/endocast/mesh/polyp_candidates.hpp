@@ -43,9 +43,9 @@
 ///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
 ///     centre (area-weighted) and largest diameter are then measured over both regions, its
 ///     score stays the better one's.
-///  7. the ileocaecal valve: in a whole colon, the largest candidate of 1 cm or more on the
-///     caecum's medial wall near the centreline's caecal end is taken for the valve and scored 0
-///     (see `PolypCandidateParams::valve_reach_mm`).
+///  7. the ileocaecal valve: in a whole colon, the best-scored candidate of 1 cm or more on
+///     the caecum's medial wall near the centreline's caecal end is taken for the valve, scored
+///     0 and left out unless `all` (see `PolypCandidateParams::valve_reach_mm`).
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
 /// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
@@ -108,12 +108,14 @@ struct PolypCandidateParams {
   double tube_share = 0.75;
   double tube_min_radius_mm = 16.0;
   /// The ileocaecal valve, whose lips are tissue bulges 1-2 cm wide (as a polyp's; a common
-  /// false positive of CAD): where the centreline's first segment ends in the caecum
-  /// (`Centreline::end_name`: a whole colon in a patient frame), the largest candidate of at
-  /// least `valve_min_diameter_mm` within `valve_reach_mm` of that end (the arc length) that
-  /// lies on the caecum's medial wall (its normal, into the lumen, towards the patient's right:
-  /// LPS x < -0.5) is taken for the valve: `ileocaecal_valve`, score 0. A centreline without a
-  /// caecum (a crop, a colon in pieces) has no valve. 0 for `valve_reach_mm`: none looked for.
+  /// false positive of CAD): where the centreline is one segment that ends in the caecum
+  /// (`Centreline::end_name`: a chained path of 700 mm or more in a patient frame), the
+  /// best-scored candidate (score > 0) of at least `valve_min_diameter_mm` within
+  /// `valve_reach_mm` of that end (the arc length) that lies on the caecum's medial wall (its
+  /// normal, into the lumen, towards the patient's right: LPS x < -0.5) is taken for the valve:
+  /// `ileocaecal_valve`, score 0, listed only with `all`. A centreline without a caecum (a crop)
+  /// or in more than one segment (cores left unchained: the caecal end is not sure) has no
+  /// valve. 0 for `valve_reach_mm`: none looked for.
   double valve_reach_mm = 90.0;
   double valve_min_diameter_mm = 10.0;
   double threshold = 0.3;          ///< default score threshold
@@ -139,7 +141,7 @@ struct PolypCandidate {
   double arc_mm = std::numeric_limits<double>::quiet_NaN();  ///< of the nearest centreline point (first segment's frame: its own start)
   int segment = -1;                ///< centreline segment of that point
   std::size_t vertices = 0;
-  bool ileocaecal_valve = false;   ///< taken for the ileocaecal valve (score 0; see PolypCandidateParams)
+  bool ileocaecal_valve = false;   ///< taken for the ileocaecal valve (score 0, listed only with `all`; see PolypCandidateParams)
 };
 
 namespace detail {
@@ -259,7 +261,7 @@ namespace detail {
 // The candidate taken for the ileocaecal valve (see PolypCandidateParams::valve_reach_mm), -1: none.
 inline std::ptrdiff_t find_ileocaecal_valve(const std::vector<PolypCandidate>& candidates, const Centreline& line,
                                             const PolypCandidateParams& params) {
-  if (!(params.valve_reach_mm > 0) || line.end_name != "caecum" || line.segments.empty()) return -1;
+  if (!(params.valve_reach_mm > 0) || line.end_name != "caecum" || line.segments.size() != 1) return -1;
   const auto& pts = line.segments.front().points_mm;
   double length = 0;
   for (std::size_t i = 1; i < pts.size(); ++i) length += glm::length(pts[i] - pts[i - 1]);
@@ -268,9 +270,11 @@ inline std::ptrdiff_t find_ileocaecal_valve(const std::vector<PolypCandidate>& c
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const PolypCandidate& c = candidates[k];
     if (c.segment != 0 || !(c.arc_mm >= length - params.valve_reach_mm) || c.diameter_mm < params.valve_min_diameter_mm ||
-        !(c.normal.x < medial_wall_normal_x))
+        !(c.normal.x < medial_wall_normal_x) || !(c.score > 0))
       continue;
-    if (best < 0 || c.area_mm2 > candidates[std::size_t(best)].area_mm2) best = std::ptrdiff_t(k);
+    // the list is sorted by score: the first that qualifies is the best-scored
+    best = std::ptrdiff_t(k);
+    break;
   }
   return best;
 }
@@ -528,7 +532,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const auto at = std::find_if(kept.begin(), kept.end(), [](const PolypCandidate& k) { return k.score <= 0.0; });
     kept.insert(at, c);
   }
-  kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && c.score < params.threshold; }),
+  kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const PolypCandidate& c) { return !params.all && (c.score < params.threshold || c.ileocaecal_valve); }),
              kept.end());
   return kept;
 }
@@ -572,22 +576,22 @@ inline std::string polyp_candidates_json(const std::vector<PolypCandidate>& cand
 }
 
 /// The candidates as VTK PolyData: each one's largest diameter as a line between its two ends,
-/// with its score, diameter, height and under_fluid (0/1) per point (world mm).
+/// with its score, diameter, height, under_fluid and ileocaecal_valve (0/1) per point (world mm).
 inline std::string polyp_candidates_vtp(const std::vector<PolypCandidate>& candidates,
                                         detail::VtpEncoding encoding = detail::VtpEncoding::Binary) {
   std::vector<glm::dvec3> points;
   std::vector<std::vector<std::uint32_t>> lines;
   detail::VtpArray score{"score", "Float64", 1, {}}, diameter{"diameter_mm", "Float64", 1, {}},
-      height{"height_mm", "Float64", 1, {}}, fluid{"under_fluid", "Int32", 1, {}};
+      height{"height_mm", "Float64", 1, {}}, fluid{"under_fluid", "Int32", 1, {}}, valve{"ileocaecal_valve", "Int32", 1, {}};
   for (const PolypCandidate& c : candidates) {
     lines.push_back({std::uint32_t(points.size()), std::uint32_t(points.size() + 1)});
     for (const glm::dvec3& e : c.diameter_ends_mm) {
       points.push_back(e);
       score.values.push_back(c.score), diameter.values.push_back(c.diameter_mm), height.values.push_back(c.height_mm);
-      fluid.values.push_back(c.under_fluid ? 1.0 : 0.0);
+      fluid.values.push_back(c.under_fluid ? 1.0 : 0.0), valve.values.push_back(c.ileocaecal_valve ? 1.0 : 0.0);
     }
   }
-  return detail::vtp_document(points, lines, true, {score, diameter, height, fluid}, encoding);
+  return detail::vtp_document(points, lines, true, {score, diameter, height, fluid, valve}, encoding);
 }
 
 }  // namespace endocast
