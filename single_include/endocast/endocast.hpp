@@ -11439,7 +11439,11 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
 ///     tissue), whether it lies under fluid (most of its vertices on the reconstructed wall)
-///     or at the fluid line (some on either), and the arc length of the nearest centreline point;
+///     or at the fluid line (some on either, or its extent reaches the line's band), and the arc
+///     length of the nearest centreline point. A lesion the fluid line cuts stops short of the
+///     line, where the wall's curvature is the junction's (`fluid_line_band_mm`): once scored
+///     on what is seen, its largest diameter and width are measured on, straight across that
+///     band to the line;
 ///  5. scored in [0, 1]: the product of how cap-like (mean SI from `grow_shape_index` to 0.8),
 ///     how large (diameter from half to one and a half `min_diameter_mm`), how raised (height
 ///     against a tenth of the diameter), how round (the width against half the diameter: folds
@@ -11470,6 +11474,7 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 #include <unordered_map>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -12048,6 +12053,15 @@ struct PolypCandidateParams {
   /// measured as the lesion's base. Infinite: the whole extent.
   double rim_concavity = 0.2;
   int smoothing_rings = 2;
+  /// The fluid line: where the wall in air and the wall under fluid end, boundary vertices of
+  /// one sheet with one of the other within `fluid_line_gap_mm` (the air-fluid layer between
+  /// them is not wall; the sheets end 1.5-3.5 mm apart on the phantom presets). Within
+  /// `fluid_line_band_mm` of it the wall's curvature is the junction's (concave on both
+  /// sheets), so a lesion the line cuts stops short of it; one whose extent reaches that band
+  /// has its largest diameter and width measured on, straight across the band to the line, and
+  /// is `at_fluid_line` (its score stays that of what is seen). 0: measured as seen.
+  double fluid_line_gap_mm = 3.5;
+  double fluid_line_band_mm = 2.5;
   double interior_depth_mm = 1.5;
   double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
   /// The HU inside scores from 0 at `hollow_interior_hu` or darker (the rectal catheter, gas
@@ -12175,6 +12189,110 @@ inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline&
   return tube;
 }
 
+// points hashed into cells of `cell` mm; `near` visits those of the 27 cells around q
+struct PointGrid {
+  double cell;
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
+  static std::int64_t key(const glm::ivec3& c) {
+    return (std::int64_t(c.x) * 73856093) ^ (std::int64_t(c.y) * 19349663) ^ (std::int64_t(c.z) * 83492791);
+  }
+  [[nodiscard]] glm::ivec3 of(const glm::vec3& q) const { return glm::ivec3(glm::floor(glm::dvec3(q) / cell)); }
+  void add(const glm::vec3& q, std::uint32_t v) { cells[key(of(q))].push_back(v); }
+  template <class F>
+  void near(const glm::vec3& q, F&& f) const {
+    const glm::ivec3 c = of(q);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells.find(key(c + glm::ivec3(dx, dy, dz)));
+          if (it != cells.end())
+            for (std::uint32_t u : it->second) f(u);
+        }
+  }
+};
+
+// The fluid line on the wall mesh. The wall in air and the wall under fluid end with boundary
+// edges a few millimetres apart (the air-fluid layer between them is not wall), and within a
+// couple of millimetres of those edges the wall's curvature is the junction's as much as the
+// wall's (concave on both sheets), so a lesion's region stops short of the line on either side.
+// `on_line`: boundary vertices of one sheet with a boundary vertex of the other within `gap_mm`
+// (the scan's faces, with no other sheet near, are not the fluid line); `band`: the distance to
+// the nearest of them within `band_mm`, infinite farther.
+struct FluidLine {
+  std::vector<std::uint8_t> on_line;
+  std::vector<float> band;
+  bool any = false;
+  [[nodiscard]] bool in_band(std::uint32_t v) const { return band[v] < std::numeric_limits<float>::infinity(); }
+
+  FluidLine(const WallMesh& mesh, double gap_mm, double band_mm)
+      : on_line(mesh.positions.size(), 0), band(mesh.positions.size(), std::numeric_limits<float>::infinity()) {
+    if (!(gap_mm > 0) || !(band_mm > 0) || mesh.reconstructed.size() != mesh.positions.size()) return;
+    std::vector<std::array<std::uint32_t, 2>> edges;
+    edges.reserve(3 * mesh.triangles.size());
+    for (const auto& t : mesh.triangles)
+      for (int c = 0; c < 3; ++c) edges.push_back({std::min(t[c], t[(c + 1) % 3]), std::max(t[c], t[(c + 1) % 3])});
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::uint32_t> boundary;
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      if (j - i == 1) boundary.push_back(edges[i][0]), boundary.push_back(edges[i][1]);
+      i = j;
+    }
+    std::sort(boundary.begin(), boundary.end());
+    boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+    PointGrid ends{gap_mm, {}};
+    for (std::uint32_t v : boundary) ends.add(mesh.positions[v], v);
+    PointGrid line{band_mm, {}};
+    const double gap2 = gap_mm * gap_mm;
+    for (std::uint32_t v : boundary) {
+      ends.near(mesh.positions[v], [&](std::uint32_t u) {
+        const glm::vec3 d = mesh.positions[u] - mesh.positions[v];
+        if (!on_line[v] && mesh.reconstructed[u] != mesh.reconstructed[v] && double(glm::dot(d, d)) <= gap2) on_line[v] = 1;
+      });
+      if (on_line[v]) line.add(mesh.positions[v], v), any = true;
+    }
+    if (!any) return;
+    for (std::size_t v = 0; v < band.size(); ++v)
+      line.near(mesh.positions[v], [&](std::uint32_t u) {
+        const double l = double(glm::length(mesh.positions[u] - mesh.positions[v]));
+        if (l <= band_mm) band[v] = std::min(band[v], float(l));
+      });
+  }
+
+  // The part of a lesion in the band: from the region `m` (sorted) into the band and straight
+  // across it to the line, nearer the line at every step by `slope` of the step (so that it does
+  // not run along the line); the vertices walked, and whether the walk, or `m`, reached the line.
+  [[nodiscard]] std::pair<std::vector<std::uint32_t>, bool> to_the_line(const WallMesh& mesh, const MeshRings& rings,
+                                                                        const std::vector<std::uint32_t>& m) const {
+    constexpr double slope = 0.9;  // within about 25 degrees of straight across
+    std::vector<std::uint32_t> walked;
+    bool reached = false;
+    if (!any) return {walked, reached};
+    std::vector<std::uint32_t> stack, seen;
+    auto visit = [&](std::uint32_t u) {
+      if (std::binary_search(m.begin(), m.end(), u) || std::find(seen.begin(), seen.end(), u) != seen.end()) return;
+      seen.push_back(u), walked.push_back(u), stack.push_back(u);
+    };
+    for (std::uint32_t v : m) {
+      if (in_band(v)) stack.push_back(v);
+      else rings.each(v, [&](std::uint32_t u) {
+          if (in_band(u)) visit(u);
+        });
+    }
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      reached = reached || on_line[v];
+      rings.each(v, [&](std::uint32_t u) {
+        if (in_band(u) && double(band[v]) - double(band[u]) >= slope * double(glm::length(mesh.positions[u] - mesh.positions[v])))
+          visit(u);
+      });
+    }
+    return {walked, reached};
+  }
+};
+
 inline double median_of(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
@@ -12253,6 +12371,8 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
   if (!(params.valve_reach_mm >= 0 && params.valve_min_diameter_mm >= 0))
     throw Error("polyp candidates", "the valve's reach and diameter must be >= 0 mm");
+  if (!(params.fluid_line_gap_mm >= 0 && params.fluid_line_gap_mm <= 20 && params.fluid_line_band_mm >= 0 && params.fluid_line_band_mm <= 20))
+    throw Error("polyp candidates", "the fluid line's gap and band must be 0..20 mm");
   if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
@@ -12266,6 +12386,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   std::vector<PolypCandidate> out;
   if (n == 0 || mesh.k1.size() != n || mesh.k2.size() != n) return out;
   const detail::MeshRings rings(mesh);
+  const detail::FluidLine fluid_line(mesh, params.fluid_line_gap_mm, params.fluid_line_band_mm);
 
   // 1. curvatures averaged over rings, then shape index and curvedness
   std::vector<float> k1(mesh.k1), k2(mesh.k2);
@@ -12336,6 +12457,8 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   // the first.
   std::vector<std::vector<std::uint32_t>> extent(members.size()), spanned(members.size());
   std::vector<std::int32_t> core_of;  // the cap region of each vertex (-1: none)
+  std::vector<std::uint8_t> cut_by_fluid_line(members.size(), 0);
+  std::vector<std::vector<std::uint32_t>> measured;  // what the largest diameter is measured on
   {
     // no farther from the cap's centre than half as far again as the cap reaches (and a
     // millimetre), so that a lesion on a fold does not run on along the fold's crest
@@ -12370,6 +12493,17 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     };
     (void)grow(spanned, params.rim_concavity);
     std::vector<std::int32_t> owner = grow(extent, std::numeric_limits<double>::infinity());
+    // a lesion the fluid line cuts: scored on what is seen, measured across the line, over the
+    // band on both sheets
+    measured = spanned;
+    for (std::size_t id = 0; id < spanned.size(); ++id) {
+      std::vector<std::uint32_t> sorted(spanned[id]);
+      std::sort(sorted.begin(), sorted.end());
+      auto [walked, reached] = fluid_line.to_the_line(mesh, rings, sorted);
+      if (!reached) continue;
+      measured[id].insert(measured[id].end(), walked.begin(), walked.end());
+      cut_by_fluid_line[id] = 1;
+    }
     core_of.swap(region);
     region.swap(owner);
   }
@@ -12418,7 +12552,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     c.normal = glm::length(normal) > 0 ? glm::normalize(normal) : glm::dvec3(0.0);
     c.shape_index = core_area > 0 ? si_sum / core_area : 0.0, c.curvedness = core_area > 0 ? cv_sum / core_area : 0.0;
     c.under_fluid = 2 * fluid > m.size();
-    c.at_fluid_line = fluid > 0 && fluid < m.size();
+    c.at_fluid_line = (fluid > 0 && fluid < m.size()) || cut_by_fluid_line[id];
     c.interior_hu = detail::median_of(std::move(inside));
     detail::measure_diameter(mesh, spanned[id], c);
     // the height: above the plane through the region's boundary ring, along its normal
@@ -12449,6 +12583,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const double solid = std::isfinite(c.interior_hu) ? ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu) : 1.0;
     const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
     c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
+    if (cut_by_fluid_line[id]) detail::measure_diameter(mesh, measured[id], c);
     out.push_back(c);
     out_extent.push_back(id);
   }
@@ -12470,7 +12605,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
       if (glm::length(glm::dvec3(c.centre_mm - kept[k].centre_mm)) < 0.5 * (c.diameter_mm + kept[k].diameter_mm)) home = k;
     if (home == kept.size()) {
       kept.push_back(c);
-      kept_extent.push_back(spanned[out_extent[o]]);
+      kept_extent.push_back(measured[out_extent[o]]);
       continue;
     }
     PolypCandidate& h = kept[home];
@@ -12479,7 +12614,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     if (other_sheet) {
       h.centre_mm = (h.centre_mm * h.area_mm2 + c.centre_mm * c.area_mm2) / (h.area_mm2 + c.area_mm2);
       auto& e = kept_extent[home];
-      e.insert(e.end(), spanned[out_extent[o]].begin(), spanned[out_extent[o]].end());
+      e.insert(e.end(), measured[out_extent[o]].begin(), measured[out_extent[o]].end());
       detail::measure_diameter(mesh, e, h);
     }
     h.vertices += c.vertices, h.area_mm2 += c.area_mm2;

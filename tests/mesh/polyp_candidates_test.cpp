@@ -83,6 +83,51 @@ TEST(PolypCandidates, ADomeOnAFoldIsMeasuredWithoutTheFold) {
   EXPECT_GT(along[0].diameter_mm, found[0].diameter_mm + 1.0);
 }
 
+TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
+  // an 8 mm hemisphere on the wall at (16, 16, 8) with tagged fluid (+800 HU) filling the lumen
+  // below the level y = 16 mm (gravity +y), blurred by 0.7 mm: the fluid line runs through the
+  // dome's middle. Near the line the wall's curvature is the junction's, so the region stops
+  // short of it (6.8 mm measured so); measured on through the band to the line, the dome's
+  // largest diameter (along the line) is its own
+  const glm::dvec3 base{16.0, 16.0, 8.0};
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  const Volume<float> v = test::blurred_volume(
+      g,
+      [&](glm::dvec3 p) {
+        if (p.z < 8.0 || glm::length(p - base) < 4.0) return 40.0;
+        return p.y > 16.0 ? 800.0 : -1000.0;
+      },
+      1.4, 4);
+  ExtractionParams x;
+  x.seed = {16.0, 8.0, 24.0};
+  x.gravity = {0.0, 1.0, 0.0};
+  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
+  const WallMesh mesh = extract_wall(v, x);
+  ASSERT_GT(std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), 1), 100);
+  PolypCandidateParams all;
+  all.all = true;
+  auto nearest = [&](const std::vector<PolypCandidate>& found) {
+    const PolypCandidate* best = nullptr;
+    for (const PolypCandidate& c : found)
+      if (!best || glm::length(c.centre_mm - base) < glm::length(best->centre_mm - base)) best = &c;
+    return best;
+  };
+  const auto across = find_polyp_candidates(mesh, v, Centreline{}, all);
+  const PolypCandidate* c = nearest(across);
+  ASSERT_NE(c, nullptr);
+  EXPECT_LT(glm::length(c->centre_mm - base), 4.0);
+  EXPECT_NEAR(c->diameter_mm, 8.0, 1.0);
+  EXPECT_TRUE(c->at_fluid_line);
+  PolypCandidateParams seen = all;
+  seen.fluid_line_band_mm = 0;
+  const PolypCandidate* s = nearest(find_polyp_candidates(mesh, v, Centreline{}, seen));
+  ASSERT_NE(s, nullptr);
+  EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5);
+  EXPECT_EQ(s->score, c->score);  // scored on what is seen either way
+}
+
 namespace {
 // The lumen of a tube of radius 12 mm along x (a sigmoid's; axis at y = z = 16 mm; tissue,
 // +40 HU, outside it) with `lesion` added (true inside), blurred by 1 mm as a CT scan is; 0.5 mm voxels, 48 x 64 x 64.
@@ -233,6 +278,8 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.tube_min_radius_mm = 0; },
            [](PolypCandidateParams& q) { q.valve_reach_mm = std::nan(""); },
            [](PolypCandidateParams& q) { q.valve_min_diameter_mm = -1; },
+           [](PolypCandidateParams& q) { q.fluid_line_gap_mm = -1; },
+           [](PolypCandidateParams& q) { q.fluid_line_band_mm = std::nan(""); },
        }) {
     PolypCandidateParams q;
     change(q);
