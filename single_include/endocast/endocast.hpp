@@ -11439,11 +11439,11 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
 ///     tissue), whether it lies under fluid (most of its vertices on the reconstructed wall)
-///     or at the fluid line (some on either, or its extent reaches the line's band), and the arc
+///     or at the fluid line (some on either, or measured across the line's band), and the arc
 ///     length of the nearest centreline point. A lesion the fluid line cuts stops short of the
 ///     line, where the wall's curvature is the junction's (`fluid_line_band_mm`): once scored
-///     on what is seen, its largest diameter and width are measured on, straight across that
-///     band to the line;
+///     on what is seen, its largest diameter and width are measured on, from the part they are
+///     measured on straight across that band, where that walk reaches the line;
 ///  5. scored in [0, 1]: the product of how cap-like (mean SI from `grow_shape_index` to 0.8),
 ///     how large (diameter from half to one and a half `min_diameter_mm`), how raised (height
 ///     against a tenth of the diameter), how round (the width against half the diameter: folds
@@ -11456,13 +11456,16 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
 ///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
 ///     centre (area-weighted) and largest diameter are then measured over both regions, its
-///     score stays the better one's.
-///  7. the ileocaecal valve: in a whole colon, the best-scored candidate of 1 cm or more on
+///     score stays the better one's (the diameters here are those measured across the fluid
+///     line's band, so a cut lesion's footprint is its whole one);
+///  7. the ileocaecal valve: in a whole colon, the best-scored candidate of 1 cm or more (as
+///     measured in step 4) on
 ///     the caecum's medial wall near the centreline's caecal end is taken for the valve, scored
 ///     0 and left out unless `all` (see `PolypCandidateParams::valve_reach_mm`).
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
-/// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN.
+/// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN. A mesh
+/// without `reconstructed`, or without both sheets, has no fluid line: lesions measured as seen.
 /// Error: measured on the phantom presets by `endocast report polyps`.
 
 #include <algorithm>
@@ -12053,14 +12056,16 @@ struct PolypCandidateParams {
   /// measured as the lesion's base. Infinite: the whole extent.
   double rim_concavity = 0.2;
   int smoothing_rings = 2;
-  /// The fluid line: where the wall in air and the wall under fluid end, boundary vertices of
-  /// one sheet with one of the other within `fluid_line_gap_mm` (the air-fluid layer between
-  /// them is not wall; the sheets end 1.5-3.5 mm apart on the phantom presets). Within
-  /// `fluid_line_band_mm` of it the wall's curvature is the junction's (concave on both
-  /// sheets), so a lesion the line cuts stops short of it; one whose extent reaches that band
-  /// has its largest diameter and width measured on, straight across the band to the line, and
-  /// is `at_fluid_line` (its score stays that of what is seen). 0: measured as seen.
+  /// The fluid line: the boundary vertices of one sheet of the wall (in air, under fluid) that
+  /// have one of the other sheet within this distance (mm; the air-fluid layer between the
+  /// sheets is not wall). 0 (or a band of 0): no fluid line, lesions measured as seen.
   double fluid_line_gap_mm = 3.5;
+  /// Within this distance (mm) of the fluid line the wall's curvature is the junction's
+  /// (concave on both sheets), so a lesion the line cuts stops short of it: from the part its
+  /// largest diameter is measured on (step 4) a walk goes into this band and straight across
+  /// it (after its first step, each step nearer the line by 0.9 of its length); where the
+  /// walk reaches the line, the diameter and width are measured over the part and the walk,
+  /// and the candidate is `at_fluid_line`. Its score stays that of what is seen.
   double fluid_line_band_mm = 2.5;
   double interior_depth_mm = 1.5;
   double tagged_interior_hu = 150.0;  ///< brighter inside: tagged stool, not a polyp (tissue is 0-100 HU)
@@ -12110,7 +12115,7 @@ struct PolypCandidate {
   double interior_hu = 0;          ///< median HU `interior_depth_mm` inside
   double score = 0;
   bool under_fluid = false;        ///< most of it on the reconstructed wall
-  bool at_fluid_line = false;      ///< on both walls
+  bool at_fluid_line = false;      ///< on both walls, or measured across the fluid line's band to the line
   double arc_mm = std::numeric_limits<double>::quiet_NaN();  ///< of the nearest centreline point (first segment's frame: its own start)
   int segment = -1;                ///< centreline segment of that point
   std::size_t vertices = 0;
@@ -12197,9 +12202,13 @@ struct PointGrid {
     return (std::int64_t(c.x) * 73856093) ^ (std::int64_t(c.y) * 19349663) ^ (std::int64_t(c.z) * 83492791);
   }
   [[nodiscard]] glm::ivec3 of(const glm::vec3& q) const { return glm::ivec3(glm::floor(glm::dvec3(q) / cell)); }
-  void add(const glm::vec3& q, std::uint32_t v) { cells[key(of(q))].push_back(v); }
+  static bool finite(const glm::vec3& q) { return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z); }
+  void add(const glm::vec3& q, std::uint32_t v) {
+    if (finite(q)) cells[key(of(q))].push_back(v);
+  }
   template <class F>
   void near(const glm::vec3& q, F&& f) const {
+    if (!finite(q)) return;
     const glm::ivec3 c = of(q);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
@@ -12224,9 +12233,11 @@ struct FluidLine {
   bool any = false;
   [[nodiscard]] bool in_band(std::uint32_t v) const { return band[v] < std::numeric_limits<float>::infinity(); }
 
-  FluidLine(const WallMesh& mesh, double gap_mm, double band_mm)
+  FluidLine(const WallMesh& mesh, double gap_mm, double band_mm, unsigned threads)
       : on_line(mesh.positions.size(), 0), band(mesh.positions.size(), std::numeric_limits<float>::infinity()) {
     if (!(gap_mm > 0) || !(band_mm > 0) || mesh.reconstructed.size() != mesh.positions.size()) return;
+    const auto under = std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), std::uint8_t(1));
+    if (under == 0 || std::size_t(under) == mesh.reconstructed.size()) return;  // one sheet only
     std::vector<std::array<std::uint32_t, 2>> edges;
     edges.reserve(3 * mesh.triangles.size());
     for (const auto& t : mesh.triangles)
@@ -12253,26 +12264,31 @@ struct FluidLine {
       if (on_line[v]) line.add(mesh.positions[v], v), any = true;
     }
     if (!any) return;
-    for (std::size_t v = 0; v < band.size(); ++v)
+    parallel_for(band.size(), threads, [&](std::uint64_t v) {
       line.near(mesh.positions[v], [&](std::uint32_t u) {
         const double l = double(glm::length(mesh.positions[u] - mesh.positions[v]));
         if (l <= band_mm) band[v] = std::min(band[v], float(l));
       });
+    });
   }
 
-  // The part of a lesion in the band: from the region `m` (sorted) into the band and straight
-  // across it to the line, nearer the line at every step by `slope` of the step (so that it does
-  // not run along the line); the vertices walked, and whether the walk, or `m`, reached the line.
+  // The part of a lesion in the band: from the region `m` into the band (a free first step) and
+  // straight across it to the line, each further step nearer the line by `slope` of its length
+  // (so that the walk does not run along the line); the vertices walked, and whether the walk,
+  // or `m`, reached the line. `stamp[v] == id` marks `m` and what was walked (`id` new per call).
   [[nodiscard]] std::pair<std::vector<std::uint32_t>, bool> to_the_line(const WallMesh& mesh, const MeshRings& rings,
-                                                                        const std::vector<std::uint32_t>& m) const {
+                                                                        const std::vector<std::uint32_t>& m,
+                                                                        std::vector<std::int32_t>& stamp, std::int32_t id) const {
     constexpr double slope = 0.9;  // within about 25 degrees of straight across
     std::vector<std::uint32_t> walked;
     bool reached = false;
     if (!any) return {walked, reached};
-    std::vector<std::uint32_t> stack, seen;
+    for (std::uint32_t v : m) stamp[v] = id;
+    std::vector<std::uint32_t> stack;
     auto visit = [&](std::uint32_t u) {
-      if (std::binary_search(m.begin(), m.end(), u) || std::find(seen.begin(), seen.end(), u) != seen.end()) return;
-      seen.push_back(u), walked.push_back(u), stack.push_back(u);
+      if (stamp[u] == id) return;
+      stamp[u] = id;
+      walked.push_back(u), stack.push_back(u);
     };
     for (std::uint32_t v : m) {
       if (in_band(v)) stack.push_back(v);
@@ -12371,8 +12387,9 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the shape indices must satisfy -1 <= grow < seed <= 1");
   if (!(params.valve_reach_mm >= 0 && params.valve_min_diameter_mm >= 0))
     throw Error("polyp candidates", "the valve's reach and diameter must be >= 0 mm");
-  if (!(params.fluid_line_gap_mm >= 0 && params.fluid_line_gap_mm <= 20 && params.fluid_line_band_mm >= 0 && params.fluid_line_band_mm <= 20))
-    throw Error("polyp candidates", "the fluid line's gap and band must be 0..20 mm");
+  auto off_or_within = [](double mm) { return mm == 0 || (mm >= 0.01 && mm <= 20); };
+  if (!off_or_within(params.fluid_line_gap_mm) || !off_or_within(params.fluid_line_band_mm))
+    throw Error("polyp candidates", "the fluid line's gap and band must be 0 (off) or 0.01..20 mm");
   if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
@@ -12386,7 +12403,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   std::vector<PolypCandidate> out;
   if (n == 0 || mesh.k1.size() != n || mesh.k2.size() != n) return out;
   const detail::MeshRings rings(mesh);
-  const detail::FluidLine fluid_line(mesh, params.fluid_line_gap_mm, params.fluid_line_band_mm);
+  const detail::FluidLine fluid_line(mesh, params.fluid_line_gap_mm, params.fluid_line_band_mm, params.threads);
 
   // 1. curvatures averaged over rings, then shape index and curvedness
   std::vector<float> k1(mesh.k1), k2(mesh.k2);
@@ -12496,10 +12513,9 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     // a lesion the fluid line cuts: scored on what is seen, measured across the line, over the
     // band on both sheets
     measured = spanned;
-    for (std::size_t id = 0; id < spanned.size(); ++id) {
-      std::vector<std::uint32_t> sorted(spanned[id]);
-      std::sort(sorted.begin(), sorted.end());
-      auto [walked, reached] = fluid_line.to_the_line(mesh, rings, sorted);
+    std::vector<std::int32_t> stamp(fluid_line.any ? n : 0, -1);
+    for (std::size_t id = 0; id < spanned.size() && fluid_line.any; ++id) {
+      auto [walked, reached] = fluid_line.to_the_line(mesh, rings, spanned[id], stamp, std::int32_t(id));
       if (!reached) continue;
       measured[id].insert(measured[id].end(), walked.begin(), walked.end());
       cut_by_fluid_line[id] = 1;

@@ -87,8 +87,8 @@ TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   // an 8 mm hemisphere on the wall at (16, 16, 8) with tagged fluid (+800 HU) filling the lumen
   // below the level y = 16 mm (gravity +y), blurred by 0.7 mm: the fluid line runs through the
   // dome's middle. Near the line the wall's curvature is the junction's, so the region stops
-  // short of it (6.8 mm measured so); measured on through the band to the line, the dome's
-  // largest diameter (along the line) is its own
+  // short of it (more than 1 mm short measured so); measured on through the band to the line,
+  // the dome's largest diameter (along the line) is its own
   const glm::dvec3 base{16.0, 16.0, 8.0};
   Geometry g;
   g.size = {64, 64, 56};
@@ -124,7 +124,8 @@ TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   seen.fluid_line_band_mm = 0;
   const PolypCandidate* s = nearest(find_polyp_candidates(mesh, v, Centreline{}, seen));
   ASSERT_NE(s, nullptr);
-  EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5);
+  EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5) << "measured as seen " << s->diameter_mm << " mm";
+  EXPECT_GT(std::abs(s->diameter_mm - 8.0), 1.0) << "measured as seen " << s->diameter_mm << " mm";
   EXPECT_EQ(s->score, c->score);  // scored on what is seen either way
 }
 
@@ -280,6 +281,7 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.valve_min_diameter_mm = -1; },
            [](PolypCandidateParams& q) { q.fluid_line_gap_mm = -1; },
            [](PolypCandidateParams& q) { q.fluid_line_band_mm = std::nan(""); },
+           [](PolypCandidateParams& q) { q.fluid_line_band_mm = 1e-300; },
        }) {
     PolypCandidateParams q;
     change(q);
@@ -313,9 +315,8 @@ TEST(PolypCandidates, EveryPolypOfThePaperPhantomFoundOnceAndNothingElse) {
                           << " missed";
     const PolypCandidate& c = found[std::size_t(matched)];
     // the size: measured down to where the wall turns concave around it; a lesion cut by the
-    // fluid line is measured over both sheets (its part under the fluid a separate one), with
-    // the gap of the fluid line between them
-    EXPECT_NEAR(c.diameter_mm, p.diameter, p.location == Polyp::Location::Level ? 1.5 : 1.2) << polyp_kind_name(p.kind);
+    // fluid line is measured on across the junction's band to the line
+    EXPECT_NEAR(c.diameter_mm, p.diameter, 1.2) << polyp_kind_name(p.kind) << " polyp in " << polyp_location_name(p.location);
     EXPECT_FALSE(std::isnan(c.arc_mm));
     if (p.location == Polyp::Location::Fluid) {
       EXPECT_TRUE(c.under_fluid || c.at_fluid_line);
