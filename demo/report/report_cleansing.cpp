@@ -708,19 +708,21 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   median_p95_row("the reference against the wall as the scan shows it, median / p95", &Stats::air_scanned);
   goal_row("wall missed < 0.3 % (issue 24)", [](const PresetResult&, const Stats& s) { return share(s.wall_missed, s.wall_reachable); },
            "%.2f %%", 0.003, 100);
-  md += "| of it, walls the CT does not show (no goal: thin tissue between fluid on both sides whose field stays above the "
-        "second iso) |";
-  for (const PresetResult& pr : all) {
-    const Stats s = merged(pr);
-    md += " " + fmt("%.2f %%", 100 * share(s.wall_invisible, s.wall_reachable)) + " |";
-  }
-  md += "\n| of it, grazing the wall (no goal: of the rest, the ray stays within 1 mm of the mucosa from where it meets "
-        "the wall to its surface, drawn more than 2 mm beyond along the ray, on the same wall) |";
-  for (const PresetResult& pr : all) {
-    const Stats s = merged(pr);
-    md += " " + fmt("%.2f %%", 100 * share(s.wall_missed_grazing, s.wall_reachable)) + " |";
-  }
-  md += "\n";
+  // a row of the share of the reachable walls that `count` counts, per preset
+  auto wall_share_row = [&](const char* title, std::size_t Stats::*count) {
+    md += std::string("| ") + title + " |";
+    for (const PresetResult& pr : all) {
+      const Stats s = merged(pr);
+      md += " " + fmt("%.2f %%", 100 * share(s.*count, s.wall_reachable)) + " |";
+    }
+    md += "\n";
+  };
+  wall_share_row("of it, walls the CT does not show (no goal: thin tissue between fluid on both sides whose field stays above "
+                 "the second iso)",
+                 &Stats::wall_invisible);
+  wall_share_row("of it, grazing the wall (no goal: of the rest, the ray stays within 1 mm of the mucosa from where it meets "
+                 "the wall to its surface, drawn more than 2 mm beyond along the ray, on the same wall)",
+                 &Stats::wall_missed_grazing);
   goal_row("roughness under fluid: normal error 95th percentile < 20 deg (issue 24)",
            [](const PresetResult&, const Stats& s) { return summarise(s.rough).p95; }, "%.1f deg", 20, 1);
   median_p95_row("of it, against the wall as the scan shows it, median / p95", &Stats::rough_scanned);
