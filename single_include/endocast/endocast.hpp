@@ -12156,44 +12156,6 @@ struct MeshRings {
   }
 };
 
-// Per vertex, `share` / max(R, `min_radius_mm`) in 1/mm, R the distance to the nearest point of
-// `line` (0 where no point lies within 48 mm, or without a centreline).
-inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline& line, double share, double min_radius_mm,
-                                         unsigned threads) {
-  std::vector<float> tube(mesh.positions.size(), 0.0f);
-  const std::vector<glm::dvec3> pts = line.points();
-  if (pts.empty()) return tube;
-  constexpr double cell = 8.0;
-  constexpr int rings = 6;
-  glm::dvec3 lo(std::numeric_limits<double>::infinity());
-  for (const glm::dvec3& q : pts) lo = glm::min(lo, q);
-  auto key = [&](const glm::dvec3& q) {
-    const glm::dvec3 c = glm::floor((q - lo) / cell);
-    return (std::int64_t(c.x) * 73856093) ^ (std::int64_t(c.y) * 19349663) ^ (std::int64_t(c.z) * 83492791);
-  };
-  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
-  for (std::uint32_t i = 0; i < pts.size(); ++i) grid[key(pts[i])].push_back(i);
-  parallel_for(tube.size(), threads, [&](std::uint64_t v) {
-    const glm::dvec3 p(mesh.positions[v]);
-    double best = std::numeric_limits<double>::infinity();
-    // ring r of cells lies at least (r - 1) cells away: stop once the nearest found is nearer
-    for (int r = 0; r < rings && !(best < (r - 1) * cell * (r - 1) * cell); ++r)
-      for (int dz = -r; dz <= r; ++dz)
-        for (int dy = -r; dy <= r; ++dy)
-          for (int dx = -r; dx <= r; ++dx) {
-            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
-            const auto it = grid.find(key(p + glm::dvec3(dx, dy, dz) * cell));
-            if (it == grid.end()) continue;
-            for (const std::uint32_t i : it->second) {
-              const glm::dvec3 d = pts[i] - p;
-              best = std::min(best, glm::dot(d, d));
-            }
-          }
-    if (std::isfinite(best)) tube[v] = float(share / std::max(min_radius_mm, std::sqrt(best)));
-  });
-  return tube;
-}
-
 // points hashed into cells of `cell` mm; `near` visits those of the 27 cells around q
 struct PointGrid {
   double cell;
@@ -12219,6 +12181,42 @@ struct PointGrid {
         }
   }
 };
+
+// Per vertex, `share` / max(R, `min_radius_mm`) in 1/mm, R the distance to the nearest point of
+// `line` (0 where no point lies within 48 mm, or without a centreline).
+inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline& line, double share, double min_radius_mm,
+                                         unsigned threads) {
+  std::vector<float> tube(mesh.positions.size(), 0.0f);
+  const std::vector<glm::dvec3> pts = line.points();
+  if (pts.empty()) return tube;
+  constexpr double cell = 8.0;
+  constexpr int rings = 6;
+  glm::dvec3 lo(std::numeric_limits<double>::infinity());
+  for (const glm::dvec3& q : pts) lo = glm::min(lo, q);
+  auto key = [&](const glm::dvec3& q) { return PointGrid::key(glm::ivec3(glm::floor((q - lo) / cell))); };
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t i = 0; i < pts.size(); ++i) grid[key(pts[i])].push_back(i);
+  parallel_for(tube.size(), threads, [&](std::uint64_t v) {
+    const glm::dvec3 p(mesh.positions[v]);
+    double best = std::numeric_limits<double>::infinity();
+    // ring r of cells lies at least (r - 1) cells away: stop once the nearest found is nearer
+    for (int r = 0; r < rings && !(best < (r - 1) * cell * (r - 1) * cell); ++r)
+      for (int dz = -r; dz <= r; ++dz)
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+            const auto it = grid.find(key(p + glm::dvec3(dx, dy, dz) * cell));
+            if (it == grid.end()) continue;
+            for (const std::uint32_t i : it->second) {
+              const glm::dvec3 d = pts[i] - p;
+              best = std::min(best, glm::dot(d, d));
+            }
+          }
+    if (std::isfinite(best)) tube[v] = float(share / std::max(min_radius_mm, std::sqrt(best)));
+  });
+  return tube;
+}
+
 
 // The fluid line on the wall mesh. The wall in air and the wall under fluid end with boundary
 // edges a few millimetres apart (the air-fluid layer between them is not wall), and within a
