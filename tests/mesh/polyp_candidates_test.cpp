@@ -122,7 +122,8 @@ TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   EXPECT_TRUE(c->at_fluid_line);
   PolypCandidateParams seen = all;
   seen.fluid_line_band_mm = 0;
-  const PolypCandidate* s = nearest(find_polyp_candidates(mesh, v, Centreline{}, seen));
+  const auto as_seen = find_polyp_candidates(mesh, v, Centreline{}, seen);
+  const PolypCandidate* s = nearest(as_seen);
   ASSERT_NE(s, nullptr);
   EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5) << "measured as seen " << s->diameter_mm << " mm";
   EXPECT_GT(std::abs(s->diameter_mm - 8.0), 1.0) << "measured as seen " << s->diameter_mm << " mm";
