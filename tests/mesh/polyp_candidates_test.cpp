@@ -83,6 +83,46 @@ TEST(PolypCandidates, ADomeOnAFoldIsMeasuredWithoutTheFold) {
   EXPECT_GT(along[0].diameter_mm, found[0].diameter_mm + 1.0);
 }
 
+TEST(PolypCandidates, ASmallHeadTheBlurShrinksIsStillAPolyp) {
+  // a pedunculated polyp of 3.2 mm (a ball of radius 1.6 mm whose centre stands 3.2 mm above
+  // the wall at (16, 16, 8), on a stalk of radius 0.7 mm), blurred by 0.8 mm as the phantom's
+  // scans are: the head peaks below tissue HU and its iso-surface is a smaller cap, so it is
+  // scored neither on its size nor on the HU inside
+  const glm::dvec3 head{16.0, 16.0, 11.2};
+  const auto lesion = [&](glm::dvec3 p) {
+    return p.z < 8.0 || glm::length(p - head) < 1.6 || (p.z < head.z && std::hypot(p.x - head.x, p.y - head.y) < 0.7) ? 40.0 : -1000.0;
+  };
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  const Volume<float> v = test::blurred_volume(g, lesion, 1.6, 6);
+  const auto found = candidates_on(v);
+  ASSERT_EQ(found.size(), 1u);
+  const PolypCandidate& c = found.front();
+  EXPECT_LT(glm::length(c.centre_mm - head), 1.6);
+  EXPECT_LT(c.diameter_mm, 3.0);                          // what the blur leaves of it
+  EXPECT_LT(c.interior_hu, -200.0);                       // partial volume inside: as hollow as the catheter's
+  EXPECT_GE(c.height_mm, 0.3 * c.diameter_mm);
+  EXPECT_GE(c.score, PolypCandidateParams{}.threshold);
+  PolypCandidateParams scored_on_size;
+  scored_on_size.head_height_share = 0;
+  scored_on_size.all = true;
+  const auto as_before = candidates_on(v, scored_on_size);
+  ASSERT_EQ(as_before.size(), 1u);
+  EXPECT_LT(as_before[0].score, PolypCandidateParams{}.threshold) << as_before[0].score;
+  // a low cap of the wall as narrow (a dome of radius 1.2 mm sunk 0.9 mm into the wall) stays
+  // scored on its size
+  PolypCandidateParams every;
+  every.all = true;
+  const auto low = candidates_on(test::blurred_volume(
+      g, [&](glm::dvec3 p) { return p.z < 8.0 || glm::length(p - glm::dvec3(16.0, 16.0, 7.1)) < 1.2 ? 40.0 : -1000.0; }, 1.6, 6), every);
+  ASSERT_FALSE(low.empty());
+  for (const PolypCandidate& k : low) {
+    EXPECT_LT(k.height_mm, 0.3 * k.diameter_mm) << "a low cap taken for a head";
+    EXPECT_LT(k.score, PolypCandidateParams{}.threshold);
+  }
+}
+
 TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   // an 8 mm hemisphere on the wall at (16, 16, 8) with tagged fluid (+800 HU) filling the lumen
   // below the level y = 16 mm (gravity +y), blurred by 0.7 mm: the fluid line runs through the
@@ -283,6 +323,8 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.fluid_line_gap_mm = -1; },
            [](PolypCandidateParams& q) { q.fluid_line_band_mm = std::nan(""); },
            [](PolypCandidateParams& q) { q.fluid_line_band_mm = 1e-300; },
+           [](PolypCandidateParams& q) { q.head_height_share = -0.1; },
+           [](PolypCandidateParams& q) { q.head_height_share = std::nan(""); },
        }) {
     PolypCandidateParams q;
     change(q);

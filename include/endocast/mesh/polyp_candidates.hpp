@@ -40,8 +40,10 @@
 ///     are long ridges), how much it bends (mean curvedness from `bulge_curvedness` to
 ///     `lesion_curvedness`) and how solid it is inside (HU from `hollow_interior_hu`: the rectal
 ///     catheter, a thin wall with gas behind, to `solid_interior_hu`); zero where the inside is
-///     brighter than `tagged_interior_hu` (tagged stool). Sorted by score; `threshold` leaves
-///     out the rest unless `all`.
+///     brighter than `tagged_interior_hu` (tagged stool). A candidate narrower than
+///     `min_diameter_mm` that stands up like a head (`head_height_share`) is scored on neither
+///     its size nor the HU inside (the blur shrinks it and lowers its inside). Sorted by score;
+///     `threshold` leaves out the rest unless `all`.
 ///  6. merged: a region whose footprint (its centre within half the sum of the two diameters)
 ///     overlaps a better-scored one's is part of that lesion: the wall in air and the wall
 ///     under fluid are separate sheets, so a lesion on the fluid line is found on both; its
@@ -118,6 +120,14 @@ struct PolypCandidateParams {
   /// The curvedness of the cap scores from 0 at the first to 1 at the second (1/mm): a lesion
   /// bends; the broad bulges of the wall between folds barely do.
   double bulge_curvedness = 0.04, lesion_curvedness = 0.09;
+  /// A lesion near the scan's resolution: a candidate narrower than `min_diameter_mm` that
+  /// stands up like a head (its height at least this share of its diameter) is one the point
+  /// spread shrinks: the phantom's 3-3.6 mm pedunculated heads read -313 to -491 HU inside and
+  /// their iso-surfaces are caps 1.4-2.3 mm across (docs/polyps.md), so the size and the HU
+  /// inside say what the blur leaves, not what the lesion is: neither is scored (the
+  /// tagged-stool test still is). The wall's noise caps of that size are flat (height under a
+  /// twentieth of the diameter). 0: every candidate scored on size and inside.
+  double head_height_share = 0.3;
   /// Shape against the colon's own curvature: the wall of a tube of radius R bends by -1/R
   /// around it, which lowers a dome's shape index and turns a flat lesion's top into a ridge.
   /// `tube_share` / max(R, `tube_min_radius_mm`) is added to each vertex's smaller principal
@@ -436,6 +446,8 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     throw Error("polyp candidates", "the interior HU must satisfy hollow < solid < tagged");
   if (!(params.bulge_curvedness >= 0 && params.bulge_curvedness < params.lesion_curvedness))
     throw Error("polyp candidates", "the curvedness must satisfy 0 <= bulge < lesion");
+  if (!(params.head_height_share >= 0 && params.head_height_share <= 10))
+    throw Error("polyp candidates", "the head's height share must be 0 (off) to 10");
   if (!(params.tube_share >= 0 && params.tube_share <= 2 && params.tube_min_radius_mm > 0))
     throw Error("polyp candidates", "the tube share must be 0..2 and its least radius positive");
   const std::size_t n = mesh.positions.size();
@@ -631,11 +643,13 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     // the score
     auto ramp = [](double x, double lo_, double hi_) { return std::clamp((x - lo_) / (hi_ - lo_), 0.0, 1.0); };
     const double cap = ramp(c.shape_index, params.grow_shape_index, 0.8);
-    const double size = ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
+    const bool unresolved_head = params.head_height_share > 0 && c.diameter_mm < params.min_diameter_mm &&
+                                 c.height_mm >= params.head_height_share * c.diameter_mm;
+    const double size = unresolved_head ? 1.0 : ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
     const double raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
     const double round = c.diameter_mm > 0 ? std::min(1.0, 2.0 * c.width_mm / c.diameter_mm) : 0.0;
     const double bends = ramp(c.curvedness, params.bulge_curvedness, params.lesion_curvedness);
-    const double solid = std::isfinite(c.interior_hu) ? ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu) : 1.0;
+    const double solid = unresolved_head || !std::isfinite(c.interior_hu) ? 1.0 : ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu);
     const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
     c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
     if (cut_by_fluid_line[id]) detail::measure_diameter(mesh, measured[id], c);
