@@ -170,6 +170,52 @@ TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   EXPECT_EQ(s->score, c->score);  // scored on what is seen either way
 }
 
+TEST(PolypCandidates, AFluidLineObliqueToTheVoxelGridIsWalkedAcrossToo) {
+  // the dome and level of the test above with gravity turned about the wall's normal by 30 and
+  // 45 degrees: the fluid line then crosses the mesh's edges (which follow the voxel grid)
+  // obliquely, and the walk across the band, whose steps must each come nearer the line by
+  // 0.9 of their length, still reaches the line
+  const glm::dvec3 base{16.0, 16.0, 8.0};
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  for (const double degrees : {30.0, 45.0}) {
+    const double a = degrees * M_PI / 180.0;
+    const glm::dvec3 down{std::sin(a), std::cos(a), 0.0};
+    const Volume<float> v = test::blurred_volume(
+        g,
+        [&](glm::dvec3 p) {
+          if (p.z < 8.0 || glm::length(p - base) < 4.0) return 40.0;
+          return glm::dot(p - base, down) > 0.0 ? 800.0 : -1000.0;
+        },
+        1.4, 4);
+    ExtractionParams x;
+    x.seed = base + glm::dvec3(0.0, 0.0, 16.0) - 8.0 * down;
+    x.gravity = down;
+    x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
+    const WallMesh mesh = extract_wall(v, x);
+    ASSERT_GT(std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), 1), 100) << degrees << " degrees";
+    PolypCandidateParams all;
+    all.all = true;
+    const auto found = find_polyp_candidates(mesh, v, Centreline{}, all);
+    const PolypCandidate* c = nullptr;
+    for (const PolypCandidate& k : found)
+      if (!c || glm::length(k.centre_mm - base) < glm::length(c->centre_mm - base)) c = &k;
+    ASSERT_NE(c, nullptr) << degrees << " degrees";
+    EXPECT_LT(glm::length(c->centre_mm - base), 4.0) << degrees << " degrees";
+    EXPECT_NEAR(c->diameter_mm, 8.0, 1.0) << degrees << " degrees";
+    EXPECT_TRUE(c->at_fluid_line) << degrees << " degrees";
+    // and it is the walk that measures it so
+    PolypCandidateParams seen = all;
+    seen.fluid_line_band_mm = 0;
+    const auto as_seen = find_polyp_candidates(mesh, v, Centreline{}, seen);
+    double nearest_seen = 0, distance = 1e300;
+    for (const PolypCandidate& k : as_seen)
+      if (glm::length(k.centre_mm - base) < distance) distance = glm::length(k.centre_mm - base), nearest_seen = k.diameter_mm;
+    EXPECT_LT(nearest_seen, c->diameter_mm - 0.5) << degrees << " degrees: measured as seen " << nearest_seen << " mm";
+  }
+}
+
 namespace {
 // The lumen of a tube of radius 12 mm along x (a sigmoid's; axis at y = z = 16 mm; tissue,
 // +40 HU, outside it) with `lesion` added (true inside), blurred by 1 mm as a CT scan is; 0.5 mm voxels, 48 x 64 x 64.
