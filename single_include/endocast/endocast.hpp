@@ -11429,12 +11429,14 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     `grow_shape_index`, above a fold's ridge), no farther than half of `max_diameter_mm`
 ///     from the seed it grew from; seeds reached by one region are one candidate. Each region
 ///     then grows on down the lesion's flanks to where the wall turns concave around it (SI >=
-///     `rim_shape_index`), no farther from the cap's centre than 1.5 times the cap's reach
-///     and a millimetre (a lesion on a fold does not run on along the fold's crest);
+///     `rim_shape_index`; `fluid_rim_shape_index` on the wall under fluid), no farther from the
+///     cap's centre than 1.5 times the cap's reach and a millimetre (a lesion on a fold does not
+///     run on along the fold's crest);
 ///  4. measured: the centre (the area-weighted mean of the region), the largest diameter (the
 ///     largest distance between two of its vertices seen along its mean normal, over the part
-///     of the region that bends concave by no more than `rim_concavity`: where a lesion on a
-///     fold meets the crest the wall is a saddle of positive shape index), the height (of
+///     of the region that bends concave by no more than `rim_concavity` (`fluid_rim_concavity`
+///     under fluid): where a lesion on a fold meets the crest the wall is a saddle of positive
+///     shape index), the height (of
 ///     the region's vertices above the plane through its boundary, along its mean normal), the
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
@@ -12057,6 +12059,13 @@ struct PolypCandidateParams {
   /// concave one along it, so its shape index stays positive and the crest would otherwise be
   /// measured as the lesion's base. Infinite: the whole extent.
   double rim_concavity = 0.2;
+  /// The same two limits on the wall under fluid (the reconstructed wall), looser: measured
+  /// with the air's, the phantom's polyps of 7-11.6 mm under fluid came out 0.5-1.9 mm short
+  /// (the same 10 mm polyp 1.9 mm short under `colon`'s fluid, 0.5 mm in air in `colon-prone`);
+  /// with these, -0.6 to +0.8 mm (docs/polyps.md). A dome on a fold's crest under fluid is still
+  /// measured without the fold.
+  double fluid_rim_shape_index = -0.15;
+  double fluid_rim_concavity = 0.3;
   int smoothing_rings = 2;
   /// The fluid line: the boundary vertices of one sheet of the wall (in air, under fluid) that
   /// have one of the other sheet within this distance (mm; the air-fluid layer between the
@@ -12398,7 +12407,10 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
   auto off_or_within = [](double mm) { return mm == 0 || (mm >= 0.01 && mm <= 20); };
   if (!off_or_within(params.fluid_line_gap_mm) || !off_or_within(params.fluid_line_band_mm))
     throw Error("polyp candidates", "the fluid line's gap and band must be 0 (off) or 0.01..20 mm");
-  if (!(params.rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
+  if (!(params.rim_concavity >= 0 && params.fluid_rim_concavity >= 0)) throw Error("polyp candidates", "the rim concavity must be >= 0 (1/mm)");
+  if (!(params.rim_shape_index >= -1 && params.rim_shape_index < params.grow_shape_index && params.fluid_rim_shape_index >= -1 &&
+        params.fluid_rim_shape_index < params.grow_shape_index))
+    throw Error("polyp candidates", "the rim shape indices must satisfy -1 <= rim < grow");
   if (params.smoothing_rings < 0 || params.smoothing_rings > 16) throw Error("polyp candidates", "smoothing rings must be 0..16");
   if (!(params.interior_depth_mm >= 0 && params.interior_depth_mm <= 20)) throw Error("polyp candidates", "the interior depth must be 0..20 mm");
   if (!(params.hollow_interior_hu < params.solid_interior_hu && params.solid_interior_hu < params.tagged_interior_hu))
@@ -12509,7 +12521,10 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
         front.pop();
         const std::int32_t id = owner[v];
         rings.each(v, [&](std::uint32_t u) {
-          if (owner[u] >= 0 || !(si[u] >= params.rim_shape_index) || !(kmin[u] >= -concavity)) return;
+          if (owner[u] >= 0) return;
+          const bool under_fluid = u < mesh.reconstructed.size() && mesh.reconstructed[u];
+          if (!(si[u] >= (under_fluid ? params.fluid_rim_shape_index : params.rim_shape_index))) return;
+          if (!(kmin[u] >= -(under_fluid && std::isfinite(concavity) ? params.fluid_rim_concavity : concavity))) return;
           if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
           owner[u] = id;
           into[std::size_t(id)].push_back(u);

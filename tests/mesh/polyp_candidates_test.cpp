@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -121,6 +122,54 @@ TEST(PolypCandidates, ASmallHeadTheBlurShrinksIsStillAPolyp) {
     EXPECT_LT(k.height_mm, 0.3 * k.diameter_mm) << "a low cap taken for a head";
     EXPECT_LT(k.score, PolypCandidateParams{}.threshold);
   }
+}
+
+TEST(PolypCandidates, UnderFluidALesionIsMeasuredToItsBaseButNotAlongAFold) {
+  // a 10 mm dome on the plain wall, and the 6 mm dome on the fold's crest of the tests above,
+  // under 10 mm of tagged fluid (+800 HU; the level at z = 18 mm, air above it, gravity -z),
+  // blurred by 0.7 mm, with 15 HU of noise: measured with the looser rim limits of the wall
+  // under fluid, the dome to its base and the dome on the fold without the fold
+  const glm::dvec3 base{16.0, 16.0, 8.0}, top{16.0, 16.0, 10.0};
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  auto under_fluid = [&](const std::function<bool(glm::dvec3)>& tissue) {
+    Volume<float> v = test::blurred_volume(g, [&](glm::dvec3 p) { return p.z < 8.0 || tissue(p) ? 40.0 : p.z < 18.0 ? 800.0 : -1000.0; }, 1.4, 4);
+    std::mt19937 random(7);
+    std::normal_distribution<float> noise(0.0f, 15.0f);
+    for (std::size_t k = 0; k < v.voxel_count(); ++k) v.data()[k] += noise(random);
+    return v;
+  };
+  ExtractionParams x;
+  x.seed = {16.0, 16.0, 24.0};
+  x.gravity = {0.0, 0.0, -1.0};
+  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
+  auto nearest = [](const std::vector<PolypCandidate>& found, glm::dvec3 at) {
+    const PolypCandidate* best = nullptr;
+    for (const PolypCandidate& c : found)
+      if (!best || glm::length(c.centre_mm - at) < glm::length(best->centre_mm - at)) best = &c;
+    return best;
+  };
+  const Volume<float> dome = under_fluid([&](glm::dvec3 p) { return glm::length(p - base) < 5.0; });
+  const auto found = find_polyp_candidates(extract_wall(dome, x), dome, Centreline{});
+  const PolypCandidate* c = nearest(found, base);
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->under_fluid);
+  EXPECT_NEAR(c->diameter_mm, 10.0, 1.0);
+  const Volume<float> on_fold = under_fluid([&](glm::dvec3 p) { return std::hypot(p.y - 16.0, p.z - 8.0) < 2.0 || glm::length(p - top) < 3.0; });
+  const WallMesh fold_mesh = extract_wall(on_fold, x);
+  const auto on_crest = find_polyp_candidates(fold_mesh, on_fold, Centreline{});
+  const PolypCandidate* f = nearest(on_crest, top);
+  ASSERT_NE(f, nullptr);
+  EXPECT_TRUE(f->under_fluid);
+  EXPECT_NEAR(f->diameter_mm, 6.0, 1.0);
+  // it is the concavity limit under fluid that keeps the fold out
+  PolypCandidateParams unlimited;
+  unlimited.fluid_rim_concavity = 1e9;
+  const auto along = find_polyp_candidates(fold_mesh, on_fold, Centreline{}, unlimited);
+  const PolypCandidate* u = nearest(along, top);
+  ASSERT_NE(u, nullptr);
+  EXPECT_GT(u->diameter_mm, f->diameter_mm + 1.0) << u->diameter_mm;
 }
 
 TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
@@ -360,6 +409,9 @@ TEST(PolypCandidates, BadParametersAreErrorsNamingTheCandidates) {
            [](PolypCandidateParams& q) { q.grow_shape_index = 0.95; },
            [](PolypCandidateParams& q) { q.smoothing_rings = -1; },
            [](PolypCandidateParams& q) { q.rim_concavity = -0.1; },
+           [](PolypCandidateParams& q) { q.fluid_rim_concavity = std::nan(""); },
+           [](PolypCandidateParams& q) { q.fluid_rim_shape_index = 0.6; },
+           [](PolypCandidateParams& q) { q.rim_shape_index = -1.5; },
            [](PolypCandidateParams& q) { q.solid_interior_hu = q.hollow_interior_hu; },
            [](PolypCandidateParams& q) { q.lesion_curvedness = q.bulge_curvedness; },
            [](PolypCandidateParams& q) { q.tube_share = -0.1; },
