@@ -68,9 +68,10 @@ int run_polyps(const Arguments& args) {
               mesh.positions.size());
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const PolypCandidate& c = candidates[k];
-    std::printf("  %2zu  score %.2f  %4.1f mm x %4.1f mm, %4.1f mm high  at (%.1f, %.1f, %.1f) LPS, arc %.0f mm%s%s\n", k + 1,
+    std::printf("  %2zu  score %.2f  %4.1f mm x %4.1f mm, %4.1f mm high  at (%.1f, %.1f, %.1f) LPS, arc %.0f mm%s%s%s\n", k + 1,
                 c.score, c.diameter_mm, c.width_mm, c.height_mm, c.centre_mm.x, c.centre_mm.y, c.centre_mm.z, c.arc_mm,
                 c.under_fluid ? ", under fluid" : c.at_fluid_line ? ", at the fluid line" : "",
+                c.near_resolution ? ", a head smaller than the scan resolves (larger than measured)" : "",
                 c.ileocaecal_valve ? ", taken for the ileocaecal valve" : "");
   }
   {

@@ -12059,12 +12059,13 @@ struct PolypCandidateParams {
   /// concave one along it, so its shape index stays positive and the crest would otherwise be
   /// measured as the lesion's base. Infinite: the whole extent.
   double rim_concavity = 0.2;
-  /// The same two limits on the wall under fluid (the reconstructed wall), looser: measured
-  /// with the air's, the phantom's polyps of 7-11.6 mm under fluid came out 0.5-1.9 mm short
-  /// (the same 10 mm polyp 1.9 mm short under `colon`'s fluid, 0.5 mm in air in `colon-prone`);
-  /// with these, -0.6 to +0.8 mm (docs/polyps.md). A dome on a fold's crest under fluid is still
-  /// measured without the fold.
+  /// `rim_shape_index` and `rim_concavity` on the wall under fluid (the reconstructed wall),
+  /// looser: measured with the air's, the phantom's polyps of 7-11.6 mm under fluid came out
+  /// 0.5-1.9 mm short (the same 10 mm polyp 1.9 mm short under `colon`'s fluid, 0.5 mm in air
+  /// in `colon-prone`); with these, -0.6 to +0.8 mm (docs/polyps.md).
   double fluid_rim_shape_index = -0.15;
+  /// 1/mm; a dome on a fold's crest under fluid is still measured without the fold. Infinite:
+  /// the whole extent under fluid.
   double fluid_rim_concavity = 0.3;
   int smoothing_rings = 2;
   /// The fluid line: the boundary vertices of one sheet of the wall (in air, under fluid) that
@@ -12094,7 +12095,10 @@ struct PolypCandidateParams {
   /// their iso-surfaces are caps 1.4-2.3 mm across (docs/polyps.md), so the size and the HU
   /// inside say what the blur leaves, not what the lesion is: neither is scored (the
   /// tagged-stool test still is). The wall's noise caps of that size are flat (height under a
-  /// twentieth of the diameter). 0: every candidate scored on size and inside.
+  /// twentieth of the diameter). The diameter here is the one seen (before a cut lesion is
+  /// measured across the fluid line), and at least 0.4 of `min_diameter_mm` (the phantom's
+  /// heads are 1.4 mm or more): smaller blips are no lesion. 0: every candidate scored on size
+  /// and inside.
   double head_height_share = 0.3;
   /// Shape against the colon's own curvature: the wall of a tube of radius R bends by -1/R
   /// around it, which lowers a dome's shape index and turns a flat lesion's top into a ridge.
@@ -12135,6 +12139,10 @@ struct PolypCandidate {
   double score = 0;
   bool under_fluid = false;        ///< most of it on the reconstructed wall
   bool at_fluid_line = false;      ///< on both walls, or measured across the fluid line's band to the line
+  /// A head narrower than `min_diameter_mm` scored without its size and inside HU
+  /// (`PolypCandidateParams::head_height_share`): its diameter is what the blur leaves of it,
+  /// smaller than the lesion's.
+  bool near_resolution = false;
   double arc_mm = std::numeric_limits<double>::quiet_NaN();  ///< of the nearest centreline point (first segment's frame: its own start)
   int segment = -1;                ///< centreline segment of that point
   std::size_t vertices = 0;
@@ -12459,6 +12467,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
 
   // 2. seeds, strongest cap first; 3. regions grown from them
   const double cv_lo = 1.0 / params.max_diameter_mm, cv_hi = 4.0 / params.min_diameter_mm;
+  constexpr double smallest_head_share = 0.4;  // of min_diameter_mm: a head narrower is a blip (head_height_share)
   std::vector<std::uint32_t> seeds;
   for (std::uint32_t v = 0; v < n; ++v)
     if (si[v] >= params.seed_shape_index && cv[v] >= cv_lo && cv[v] <= cv_hi) seeds.push_back(v);
@@ -12511,7 +12520,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
       for (std::uint32_t v : members[id]) r = std::max(r, glm::length(glm::dvec3(mesh.positions[v]) - origin[id]));
       reach_of[id] = std::min(0.5 * params.max_diameter_mm, 1.5 * r + 1.0);
     }
-    auto grow = [&](std::vector<std::vector<std::uint32_t>>& into, double concavity) {
+    auto grow = [&](std::vector<std::vector<std::uint32_t>>& into, double concavity, double fluid_concavity) {
       std::vector<std::int32_t> owner(region);
       std::queue<std::uint32_t> front;
       for (std::size_t id = 0; id < members.size(); ++id)
@@ -12524,7 +12533,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
           if (owner[u] >= 0) return;
           const bool under_fluid = u < mesh.reconstructed.size() && mesh.reconstructed[u];
           if (!(si[u] >= (under_fluid ? params.fluid_rim_shape_index : params.rim_shape_index))) return;
-          if (!(kmin[u] >= -(under_fluid && std::isfinite(concavity) ? params.fluid_rim_concavity : concavity))) return;
+          if (!(kmin[u] >= -(under_fluid ? fluid_concavity : concavity))) return;
           if (glm::length(glm::dvec3(mesh.positions[u]) - origin[std::size_t(id)]) > reach_of[std::size_t(id)]) return;
           owner[u] = id;
           into[std::size_t(id)].push_back(u);
@@ -12533,8 +12542,9 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
       }
       return owner;
     };
-    (void)grow(spanned, params.rim_concavity);
-    std::vector<std::int32_t> owner = grow(extent, std::numeric_limits<double>::infinity());
+    constexpr double any_concavity = std::numeric_limits<double>::infinity();
+    (void)grow(spanned, params.rim_concavity, params.fluid_rim_concavity);
+    std::vector<std::int32_t> owner = grow(extent, any_concavity, any_concavity);
     // a lesion the fluid line cuts: scored on what is seen, measured across the line, over the
     // band on both sheets
     measured = spanned;
@@ -12618,6 +12628,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     auto ramp = [](double x, double lo_, double hi_) { return std::clamp((x - lo_) / (hi_ - lo_), 0.0, 1.0); };
     const double cap = ramp(c.shape_index, params.grow_shape_index, 0.8);
     const bool unresolved_head = params.head_height_share > 0 && c.diameter_mm < params.min_diameter_mm &&
+                                 c.diameter_mm >= smallest_head_share * params.min_diameter_mm &&
                                  c.height_mm >= params.head_height_share * c.diameter_mm;
     const double size = unresolved_head ? 1.0 : ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
     const double raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
@@ -12626,6 +12637,7 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const double solid = unresolved_head || !std::isfinite(c.interior_hu) ? 1.0 : ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu);
     const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
     c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
+    c.near_resolution = unresolved_head;
     if (cut_by_fluid_line[id]) detail::measure_diameter(mesh, measured[id], c);
     out.push_back(c);
     out_extent.push_back(id);
@@ -12692,6 +12704,7 @@ inline void write_polyp_candidate_fields(JsonWriter& j, const PolypCandidate& c)
   j.field("curvedness_per_mm", c.curvedness);
   j.field("interior_hu", c.interior_hu);
   j.field("ileocaecal_valve", c.ileocaecal_valve);
+  j.field("near_resolution", c.near_resolution);
   j.key("diameter_ends_mm");
   j.array_begin();
   j.vector(c.diameter_ends_mm[0]);

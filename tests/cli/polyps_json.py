@@ -21,6 +21,8 @@ for c in cands:
     assert 0 <= c["score"] <= 1 and 0 < c["diameter_mm"] <= 30 and c["height_mm"] >= 0, c
     assert isinstance(c["under_fluid"], bool) and isinstance(c["at_fluid_line"], bool), c
     assert c["ileocaecal_valve"] is False, c  # the valve is listed only with --all
+    assert isinstance(c["near_resolution"], bool), c
+    assert not c["near_resolution"] or c["diameter_mm"] < 3.0, c  # a head narrower than the least diameter
     ends = c["diameter_ends_mm"]
     span = sum((a - b) ** 2 for a, b in zip(ends[0], ends[1])) ** 0.5
     assert span >= c["diameter_mm"] - 1e-6, (span, c["diameter_mm"])

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <utility>
@@ -30,12 +31,25 @@ Volume<float> wall_with(const std::function<bool(glm::dvec3)>& shape) {
   return test::blurred_volume(g, [&](glm::dvec3 p) { return p.z < 8.0 || shape(p) ? 40.0 : -1000.0; }, 0.7, 3);
 }
 
-std::vector<PolypCandidate> candidates_on(const Volume<float>& v, PolypCandidateParams params = {}) {
+// The wall's thresholds of these scenes (tissue +40 HU, air -1000, fluid +800), the lumen seeded at `seed`.
+ExtractionParams wall_params(glm::dvec3 seed = {16.0, 16.0, 24.0}) {
   ExtractionParams x;
-  x.seed = {16.0, 16.0, 24.0};
+  x.seed = seed;
   x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
-  const WallMesh mesh = extract_wall(v, x);
+  return x;
+}
+
+std::vector<PolypCandidate> candidates_on(const Volume<float>& v, PolypCandidateParams params = {}) {
+  const WallMesh mesh = extract_wall(v, wall_params());
   return find_polyp_candidates(mesh, v, Centreline{}, params);
+}
+
+// The candidate whose centre lies nearest `at` (null if none); it points into `found`.
+const PolypCandidate* nearest_to(const std::vector<PolypCandidate>& found, glm::dvec3 at) {
+  const PolypCandidate* best = nullptr;
+  for (const PolypCandidate& c : found)
+    if (!best || glm::length(c.centre_mm - at) < glm::length(best->centre_mm - at)) best = &c;
+  return best;
 }
 }  // namespace
 
@@ -52,6 +66,7 @@ TEST(PolypCandidates, ADomeOnAFlatWallIsOneCandidateOfItsSize) {
   EXPECT_GT(c.score, 0.5);
   EXPECT_FALSE(c.under_fluid);
   EXPECT_FALSE(c.at_fluid_line);
+  EXPECT_FALSE(c.near_resolution);
   EXPECT_LT(c.interior_hu, 100.0);
   EXPECT_GT(c.interior_hu, -100.0);
   EXPECT_TRUE(std::isnan(c.arc_mm));  // no centreline given
@@ -105,12 +120,14 @@ TEST(PolypCandidates, ASmallHeadTheBlurShrinksIsStillAPolyp) {
   EXPECT_LT(c.interior_hu, -200.0);                       // partial volume inside: as hollow as the catheter's
   EXPECT_GE(c.height_mm, 0.3 * c.diameter_mm);
   EXPECT_GE(c.score, PolypCandidateParams{}.threshold);
+  EXPECT_TRUE(c.near_resolution);
   PolypCandidateParams scored_on_size;
   scored_on_size.head_height_share = 0;
   scored_on_size.all = true;
   const auto as_before = candidates_on(v, scored_on_size);
   ASSERT_EQ(as_before.size(), 1u);
   EXPECT_LT(as_before[0].score, PolypCandidateParams{}.threshold) << as_before[0].score;
+  EXPECT_FALSE(as_before[0].near_resolution);
   // a low cap of the wall as narrow (a dome of radius 1.2 mm sunk 0.9 mm into the wall) stays
   // scored on its size
   PolypCandidateParams every;
@@ -124,111 +141,72 @@ TEST(PolypCandidates, ASmallHeadTheBlurShrinksIsStillAPolyp) {
   }
 }
 
-TEST(PolypCandidates, UnderFluidALesionIsMeasuredToItsBaseButNotAlongAFold) {
+TEST(PolypCandidates, UnderFluidTheRimLimitsAreTheFluidsOwn) {
   // a 10 mm dome on the plain wall, and the 6 mm dome on the fold's crest of the tests above,
   // under 10 mm of tagged fluid (+800 HU; the level at z = 18 mm, air above it, gravity -z),
-  // blurred by 0.7 mm, with 15 HU of noise: measured with the looser rim limits of the wall
-  // under fluid, the dome to its base and the dome on the fold without the fold
+  // blurred by 0.7 mm, with 15 HU of noise: with the rim limits of the wall under fluid, the
+  // dome is measured to its base and the dome on the fold without the fold
   const glm::dvec3 base{16.0, 16.0, 8.0}, top{16.0, 16.0, 10.0};
   Geometry g;
   g.size = {64, 64, 56};
   g.spacing = {0.5, 0.5, 0.5};
   auto under_fluid = [&](const std::function<bool(glm::dvec3)>& tissue) {
     Volume<float> v = test::blurred_volume(g, [&](glm::dvec3 p) { return p.z < 8.0 || tissue(p) ? 40.0 : p.z < 18.0 ? 800.0 : -1000.0; }, 1.4, 4);
-    std::mt19937 random(7);
+    std::mt19937 random(7);  // the noise's figures depend on the standard library; the bounds below do not
     std::normal_distribution<float> noise(0.0f, 15.0f);
     for (std::size_t k = 0; k < v.voxel_count(); ++k) v.data()[k] += noise(random);
     return v;
   };
-  ExtractionParams x;
-  x.seed = {16.0, 16.0, 24.0};
+  ExtractionParams x = wall_params();
   x.gravity = {0.0, 0.0, -1.0};
-  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
-  auto nearest = [](const std::vector<PolypCandidate>& found, glm::dvec3 at) {
-    const PolypCandidate* best = nullptr;
-    for (const PolypCandidate& c : found)
-      if (!best || glm::length(c.centre_mm - at) < glm::length(best->centre_mm - at)) best = &c;
-    return best;
-  };
   const Volume<float> dome = under_fluid([&](glm::dvec3 p) { return glm::length(p - base) < 5.0; });
-  const auto found = find_polyp_candidates(extract_wall(dome, x), dome, Centreline{});
-  const PolypCandidate* c = nearest(found, base);
+  const WallMesh dome_mesh = extract_wall(dome, x);
+  const auto found = find_polyp_candidates(dome_mesh, dome, Centreline{});
+  const PolypCandidate* c = nearest_to(found, base);
   ASSERT_NE(c, nullptr);
   EXPECT_TRUE(c->under_fluid);
   EXPECT_NEAR(c->diameter_mm, 10.0, 1.0);
+  // the wall under fluid follows its own rim shape index, not the air's: a tight one stops the
+  // lesion's extent on its flank, a loose one lets it run on over the wall around it
+  PolypCandidateParams tight, loose;
+  tight.fluid_rim_shape_index = 0.5, loose.fluid_rim_shape_index = -1.0;
+  const auto on_the_flank = find_polyp_candidates(dome_mesh, dome, Centreline{}, tight);
+  const auto beyond = find_polyp_candidates(dome_mesh, dome, Centreline{}, loose);
+  const PolypCandidate* t = nearest_to(on_the_flank, base);
+  const PolypCandidate* l = nearest_to(beyond, base);
+  ASSERT_NE(t, nullptr);
+  ASSERT_NE(l, nullptr);
+  EXPECT_LT(t->vertices, c->vertices) << t->vertices << " against " << c->vertices;
+  EXPECT_GT(l->vertices, c->vertices) << l->vertices << " against " << c->vertices;
   const Volume<float> on_fold = under_fluid([&](glm::dvec3 p) { return std::hypot(p.y - 16.0, p.z - 8.0) < 2.0 || glm::length(p - top) < 3.0; });
   const WallMesh fold_mesh = extract_wall(on_fold, x);
   const auto on_crest = find_polyp_candidates(fold_mesh, on_fold, Centreline{});
-  const PolypCandidate* f = nearest(on_crest, top);
+  const PolypCandidate* f = nearest_to(on_crest, top);
   ASSERT_NE(f, nullptr);
   EXPECT_TRUE(f->under_fluid);
   EXPECT_NEAR(f->diameter_mm, 6.0, 1.0);
   // it is the concavity limit under fluid that keeps the fold out
   PolypCandidateParams unlimited;
-  unlimited.fluid_rim_concavity = 1e9;
+  unlimited.fluid_rim_concavity = std::numeric_limits<double>::infinity();
   const auto along = find_polyp_candidates(fold_mesh, on_fold, Centreline{}, unlimited);
-  const PolypCandidate* u = nearest(along, top);
+  const PolypCandidate* u = nearest_to(along, top);
   ASSERT_NE(u, nullptr);
   EXPECT_GT(u->diameter_mm, f->diameter_mm + 1.0) << u->diameter_mm;
 }
 
 TEST(PolypCandidates, ADomeTheFluidLineCutsIsMeasuredAcrossTheLine) {
   // an 8 mm hemisphere on the wall at (16, 16, 8) with tagged fluid (+800 HU) filling the lumen
-  // below the level y = 16 mm (gravity +y), blurred by 0.7 mm: the fluid line runs through the
-  // dome's middle. Near the line the wall's curvature is the junction's, so the region stops
-  // short of it (more than 1 mm short measured so); measured on through the band to the line,
-  // the dome's largest diameter (along the line) is its own
+  // below a level through its centre (gravity +y, then turned about the wall's normal by 30 and
+  // 45 degrees, so that the fluid line crosses the mesh's grid-aligned edges obliquely), blurred
+  // by 0.7 mm. Near the line the wall's curvature is the junction's, so the region stops short
+  // of it (more than 1 mm short measured so); measured on through the band to the line (each
+  // step of the walk nearer the line by 0.9 of its length), the dome's largest diameter is its own
   const glm::dvec3 base{16.0, 16.0, 8.0};
   Geometry g;
   g.size = {64, 64, 56};
   g.spacing = {0.5, 0.5, 0.5};
-  const Volume<float> v = test::blurred_volume(
-      g,
-      [&](glm::dvec3 p) {
-        if (p.z < 8.0 || glm::length(p - base) < 4.0) return 40.0;
-        return p.y > 16.0 ? 800.0 : -1000.0;
-      },
-      1.4, 4);
-  ExtractionParams x;
-  x.seed = {16.0, 8.0, 24.0};
-  x.gravity = {0.0, 1.0, 0.0};
-  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
-  const WallMesh mesh = extract_wall(v, x);
-  ASSERT_GT(std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), 1), 100);
-  PolypCandidateParams all;
-  all.all = true;
-  auto nearest = [&](const std::vector<PolypCandidate>& found) {
-    const PolypCandidate* best = nullptr;
-    for (const PolypCandidate& c : found)
-      if (!best || glm::length(c.centre_mm - base) < glm::length(best->centre_mm - base)) best = &c;
-    return best;
-  };
-  const auto across = find_polyp_candidates(mesh, v, Centreline{}, all);
-  const PolypCandidate* c = nearest(across);
-  ASSERT_NE(c, nullptr);
-  EXPECT_LT(glm::length(c->centre_mm - base), 4.0);
-  EXPECT_NEAR(c->diameter_mm, 8.0, 1.0);
-  EXPECT_TRUE(c->at_fluid_line);
-  PolypCandidateParams seen = all;
-  seen.fluid_line_band_mm = 0;
-  const auto as_seen = find_polyp_candidates(mesh, v, Centreline{}, seen);
-  const PolypCandidate* s = nearest(as_seen);
-  ASSERT_NE(s, nullptr);
-  EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5) << "measured as seen " << s->diameter_mm << " mm";
-  EXPECT_GT(std::abs(s->diameter_mm - 8.0), 1.0) << "measured as seen " << s->diameter_mm << " mm";
-  EXPECT_EQ(s->score, c->score);  // scored on what is seen either way
-}
-
-TEST(PolypCandidates, AFluidLineObliqueToTheVoxelGridIsWalkedAcrossToo) {
-  // the dome and level of the test above with gravity turned about the wall's normal by 30 and
-  // 45 degrees: the fluid line then crosses the mesh's edges (which follow the voxel grid)
-  // obliquely, and the walk across the band, whose steps must each come nearer the line by
-  // 0.9 of their length, still reaches the line
-  const glm::dvec3 base{16.0, 16.0, 8.0};
-  Geometry g;
-  g.size = {64, 64, 56};
-  g.spacing = {0.5, 0.5, 0.5};
-  for (const double degrees : {30.0, 45.0}) {
+  for (const double degrees : {0.0, 30.0, 45.0}) {
+    SCOPED_TRACE(std::to_string(degrees) + " degrees");
     const double a = degrees * M_PI / 180.0;
     const glm::dvec3 down{std::sin(a), std::cos(a), 0.0};
     const Volume<float> v = test::blurred_volume(
@@ -238,30 +216,29 @@ TEST(PolypCandidates, AFluidLineObliqueToTheVoxelGridIsWalkedAcrossToo) {
           return glm::dot(p - base, down) > 0.0 ? 800.0 : -1000.0;
         },
         1.4, 4);
-    ExtractionParams x;
-    x.seed = base + glm::dvec3(0.0, 0.0, 16.0) - 8.0 * down;
+    ExtractionParams x = wall_params(base + glm::dvec3(0.0, 0.0, 16.0) - 8.0 * down);
     x.gravity = down;
-    x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
     const WallMesh mesh = extract_wall(v, x);
-    ASSERT_GT(std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), 1), 100) << degrees << " degrees";
+    ASSERT_GT(std::count(mesh.reconstructed.begin(), mesh.reconstructed.end(), 1), 100);
     PolypCandidateParams all;
     all.all = true;
-    const auto found = find_polyp_candidates(mesh, v, Centreline{}, all);
-    const PolypCandidate* c = nullptr;
-    for (const PolypCandidate& k : found)
-      if (!c || glm::length(k.centre_mm - base) < glm::length(c->centre_mm - base)) c = &k;
-    ASSERT_NE(c, nullptr) << degrees << " degrees";
-    EXPECT_LT(glm::length(c->centre_mm - base), 4.0) << degrees << " degrees";
-    EXPECT_NEAR(c->diameter_mm, 8.0, 1.0) << degrees << " degrees";
-    EXPECT_TRUE(c->at_fluid_line) << degrees << " degrees";
-    // and it is the walk that measures it so
+    const auto across = find_polyp_candidates(mesh, v, Centreline{}, all);
+    const PolypCandidate* c = nearest_to(across, base);
+    ASSERT_NE(c, nullptr);
+    EXPECT_LT(glm::length(c->centre_mm - base), 4.0);
+    EXPECT_NEAR(c->diameter_mm, 8.0, 1.0);
+    EXPECT_TRUE(c->at_fluid_line);
     PolypCandidateParams seen = all;
     seen.fluid_line_band_mm = 0;
     const auto as_seen = find_polyp_candidates(mesh, v, Centreline{}, seen);
-    double nearest_seen = 0, distance = 1e300;
-    for (const PolypCandidate& k : as_seen)
-      if (glm::length(k.centre_mm - base) < distance) distance = glm::length(k.centre_mm - base), nearest_seen = k.diameter_mm;
-    EXPECT_LT(nearest_seen, c->diameter_mm - 0.5) << degrees << " degrees: measured as seen " << nearest_seen << " mm";
+    const PolypCandidate* s = nearest_to(as_seen, base);
+    ASSERT_NE(s, nullptr);
+    EXPECT_LT(glm::length(s->centre_mm - base), 4.0);
+    EXPECT_LT(s->diameter_mm, c->diameter_mm - 0.5) << "measured as seen " << s->diameter_mm << " mm";
+    EXPECT_EQ(s->score, c->score);  // scored on what is seen either way
+    if (degrees == 0.0) {
+      EXPECT_GT(std::abs(s->diameter_mm - 8.0), 1.0) << "measured as seen " << s->diameter_mm << " mm";
+    }
   }
 }
 
@@ -277,10 +254,7 @@ Volume<float> tube_with(const std::function<bool(glm::dvec3)>& lesion) {
 }
 
 std::vector<PolypCandidate> candidates_in_tube(const Volume<float>& v, PolypCandidateParams params = {}) {
-  ExtractionParams x;
-  x.seed = {12.0, 16.0, 16.0};
-  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
-  const WallMesh mesh = extract_wall(v, x);
+  const WallMesh mesh = extract_wall(v, wall_params({12.0, 16.0, 16.0}));
   Centreline line;
   line.segments.emplace_back();
   for (int i = 0; i <= 24; ++i) line.segments[0].points_mm.push_back({double(i), 16.0, 16.0});
@@ -348,11 +322,8 @@ ValveScene dome_near_the_caecum(bool medial_wall, double length, double from_end
   return s;
 }
 std::vector<PolypCandidate> candidates_of(const ValveScene& s, PolypCandidateParams params = {}) {
-  ExtractionParams x;
-  x.seed = {16.0, 16.0, 24.0};
-  x.iso_hu = -480.0, x.second_iso_hu = 420.0, x.tissue_hu = 40.0, x.edge_width_mm = 0.9;
   params.tube_share = 0;  // the scene's wall is flat, and the line runs past it
-  return find_polyp_candidates(extract_wall(s.volume, x), s.volume, s.line, params);
+  return find_polyp_candidates(extract_wall(s.volume, wall_params()), s.volume, s.line, params);
 }
 }  // namespace
 
