@@ -343,8 +343,9 @@ void print_polyp_candidates(const Scene& scene) {
   std::printf("polyps: %zu candidate%s\n", list.size(), list.size() == 1 ? "" : "s");
   for (std::size_t k = 0; k < list.size(); ++k) {
     const PolypCandidate& c = list[k];
-    std::printf("  %2zu  score %.2f  %4.1f mm, %4.1f mm high, arc %.0f mm%s\n", k + 1, c.score, c.diameter_mm, c.height_mm, c.arc_mm,
-                c.under_fluid ? ", under fluid" : c.at_fluid_line ? ", at the fluid line" : "");
+    std::printf("  %2zu  score %.2f  %4.1f mm, %4.1f mm high, arc %.0f mm%s%s\n", k + 1, c.score, c.diameter_mm, c.height_mm, c.arc_mm,
+                c.under_fluid ? ", under fluid" : c.at_fluid_line ? ", at the fluid line" : "",
+                c.near_resolution ? ", a head smaller than the scan resolves" : "");
   }
 }
 

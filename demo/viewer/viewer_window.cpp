@@ -259,9 +259,9 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
             scene->visit_polyp(k, true);
             flying = false, polyp_at = k + 1;
             char text[160];
-            std::snprintf(text, sizeof text, "polyp candidate %zu: score %.2f, %.1f mm, at %.0f mm along the centreline%s", k + 1,
-                          list[k].score, list[k].diameter_mm, list[k].arc_mm,
-                          list[k].under_fluid ? ", under fluid" : list[k].at_fluid_line ? ", at the fluid line" : "");
+            std::snprintf(text, sizeof text, "polyp candidate %zu: score %.2f, %.1f mm%s, at %.0f mm along the centreline%s", k + 1,
+                          list[k].score, list[k].diameter_mm, list[k].near_resolution ? " (a head smaller than the scan resolves)" : "",
+                          list[k].arc_mm, list[k].under_fluid ? ", under fluid" : list[k].at_fluid_line ? ", at the fluid line" : "");
             message = text, message_until = now + 6;
           }
         }
@@ -361,8 +361,9 @@ int run_window(const Options& o, const Settings& initial, const std::vector<std:
               ImGui::PushID(int(k));
               char row[160];
               const int v = scene->verdict(k);
-              std::snprintf(row, sizeof row, "%2zu  %.2f  %4.1f mm  %4.0f mm%s%s", k + 1, c.score, c.diameter_mm, c.arc_mm,
-                            c.under_fluid ? "  fluid" : c.at_fluid_line ? "  fluid line" : "", v > 0 ? "  accepted" : v < 0 ? "  rejected" : "");
+              std::snprintf(row, sizeof row, "%2zu  %.2f  %4.1f mm  %4.0f mm%s%s%s", k + 1, c.score, c.diameter_mm, c.arc_mm,
+                            c.under_fluid ? "  fluid" : c.at_fluid_line ? "  fluid line" : "", c.near_resolution ? "  small head" : "",
+                            v > 0 ? "  accepted" : v < 0 ? "  rejected" : "");
               if (ImGui::Selectable(row, false, ImGuiSelectableFlags_AllowItemOverlap, ImVec2(260, 0))) want_polyps = true, polyp_visit = int(k);
               tooltip("Fly there and look at it (key C: the next one)");
               ImGui::SameLine();
