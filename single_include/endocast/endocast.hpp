@@ -11436,8 +11436,8 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     largest distance between two of its vertices seen along its mean normal, over the part
 ///     of the region that bends concave by no more than `rim_concavity` (`fluid_rim_concavity`
 ///     under fluid): where a lesion on a fold meets the crest the wall is a saddle of positive
-///     shape index), the height (of
-///     the region's vertices above the plane through its boundary, along its mean normal), the
+///     shape index), the height (of the region's vertices above the plane through its
+///     boundary, along its mean normal), the
 ///     area, the mean shape index and curvedness, the HU inside (the volume sampled
 ///     `interior_depth_mm` behind each vertex, median: tagged stool is bright, a polyp is
 ///     tissue), whether it lies under fluid (most of its vertices on the reconstructed wall)
@@ -11463,9 +11463,9 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 ///     score stays the better one's (the diameters here are those measured across the fluid
 ///     line's band, so a cut lesion's footprint is its whole one);
 ///  7. the ileocaecal valve: in a whole colon, the best-scored candidate of 1 cm or more (as
-///     measured in step 4) on
-///     the caecum's medial wall near the centreline's caecal end is taken for the valve, scored
-///     0 and left out unless `all` (see `PolypCandidateParams::valve_reach_mm`).
+///     measured in step 4) on the caecum's medial wall near the centreline's caecal end is
+///     taken for the valve, scored 0 and left out unless `all` (see
+///     `PolypCandidateParams::valve_reach_mm`).
 /// Degenerate cases: an empty mesh or one without a cap gives no candidates; vertices with
 /// NaN curvature are never seeds; a candidate without a boundary ring (a closed region) is
 /// measured on all its vertices. A centreline with no points leaves `arc_mm` NaN. A mesh
@@ -12243,7 +12243,6 @@ inline std::vector<float> tube_curvature(const WallMesh& mesh, const Centreline&
   });
   return tube;
 }
-
 
 // The fluid line on the wall mesh. The wall in air and the wall under fluid end with boundary
 // edges a few millimetres apart (the air-fluid layer between them is not wall), and within a
