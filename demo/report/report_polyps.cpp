@@ -72,7 +72,33 @@ struct Scan {
   double seconds = 0;
   glm::u64vec3 size{0};
   double surface_px = 0, marked_px = 0;  // over the evaluation poses: wall pixels, and those under a false positive's mark
+  std::vector<double> wall_from_top_mm;  // per polyp: distance from its top to the wall mesh's nearest vertex
 };
+
+glm::dvec3 top_of(const Polyp& p) { return p.centre + p.normal * p.axes.z; }
+double nearest_vertex_mm(const WallMesh& mesh, const glm::dvec3& at) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const glm::vec3& v : mesh.positions) best = std::min(best, glm::length(glm::dvec3(v) - at));
+  return best;
+}
+
+// Why a polyp is not found at `threshold`: the best candidate that marks it below the
+// threshold, with the factor that kept it there, or what the mesh has at its top.
+std::string why_missed(const Scan& s, std::size_t polyp) {
+  const Polyp& p = s.polyps[polyp];
+  for (const PolypCandidate& c : s.candidates)  // sorted by score: the first that marks it is the best
+    if (marks(c, p)) {
+      char why[300];
+      std::snprintf(why, sizeof why, "candidate scored %.2f, limited by %s (%.2f); seen %.1f mm across, %.2f mm high, shape index %.2f, %.0f HU inside%s",
+                    c.score, c.terms.limiting(), c.terms.least(),
+                    c.diameter_mm, c.height_mm, c.shape_index, c.interior_hu, c.ileocaecal_valve ? "; taken for the ileocaecal valve" : "");
+      return why;
+    }
+  char why[200];
+  std::snprintf(why, sizeof why, "no candidate: the wall mesh's nearest vertex lies %.1f mm from its top (it stands %.1f mm above the wall)",
+                s.wall_from_top_mm[polyp], glm::dot(top_of(p) - p.base, p.normal));
+  return why;
+}
 
 // The viewer's marks of the false positives at `threshold` over the evaluation poses (fisheye,
 // 160 x 160, the cleansing frames): a mark covers the disc of the candidate's largest diameter
@@ -202,6 +228,73 @@ std::string froc_svg(const std::vector<FrocPoint>& curve, double default_thresho
   return svg;
 }
 
+// The goals of issue 25, met or not, and where they are not: each polyp missed at the threshold
+// and why, each polyp >= 6 mm measured more than 1 mm off.
+std::string goals_and_gaps(const std::vector<Scan>& scans, double threshold, const FrocPoint& at, int fp_max, int fp_on_devices,
+                           double worst_size, double marked_worst) {
+  double whole_colon_s = 0;
+  bool whole_colon = false;
+  for (const Scan& s : scans)
+    if (s.size.z >= 400) whole_colon = true, whole_colon_s = std::max(whole_colon_s, s.seconds);
+  const int small_found = at.found[2], small_total = at.total[2];
+  const double small_share = small_total ? 100.0 * small_found / small_total : 100.0;
+  std::string md = "\n## Goals\n\n| goal | measured | |\n| --- | --- | --- |\n";
+  auto row = [&](const char* goal, const std::string& measured, bool met) {
+    md += std::string("| ") + goal + " | " + measured + " | " + (met ? "met" : "**not met**") + " |\n";
+  };
+  char v[120];
+  std::snprintf(v, sizeof v, "%d/%d", at.found[0] + at.found[1], at.total[0] + at.total[1]);
+  row("every polyp >= 6 mm found", v, at.found[0] + at.found[1] == at.total[0] + at.total[1]);
+  std::snprintf(v, sizeof v, "%d/%d (%.0f %%)", small_found, small_total, small_share);
+  row(">= 90 % of the polyps of 3-5 mm found", v, small_share >= 90.0);
+  std::snprintf(v, sizeof v, "at most %d in a scan", fp_max);
+  row("<= 2 false positives per scan", v, fp_max <= 2);
+  std::snprintf(v, sizeof v, "%d", fp_on_devices);
+  row("no false positive on tagged stool, the rectal catheter or the ileocaecal valve", v, fp_on_devices == 0);
+  std::snprintf(v, sizeof v, "worst %.2f mm", worst_size);
+  row("largest diameter within 1 mm of the truth, polyps >= 6 mm", v, worst_size <= 1.0);
+  std::snprintf(v, sizeof v, "at most %.2f %%", marked_worst);
+  row("other wall under the viewer's candidate marks < 0.3 %", v, marked_worst < 0.3);
+  if (whole_colon) {
+    std::snprintf(v, sizeof v, "%.1f s", whole_colon_s);
+    row("under 20 s for a 512 x 512 x 480 scan on 2 threads (the whole-colon presets)", v, whole_colon_s < 20.0);
+  }
+  md += "\n## Polyps not found at the default threshold, and why\n\n"
+        "The best candidate that marks each one (at any score) and the factor of its score (mesh/polyp_candidates.hpp, step 5) "
+        "that kept it below the threshold, or, where no candidate marks it, how far the wall mesh passes from the polyp's "
+        "top. To see every candidate of a preset with its factors: `endocast polyps --phantom --preset PRESET --all "
+        "--out c.json` (their `score_terms`).\n\n| preset | polyp | diameter (mm) | where | why |\n| --- | --- | --- | --- | --- |\n";
+  std::size_t missed = 0;
+  for (const Scan& s : scans)
+    for (std::size_t i = 0; i < s.polyps.size(); ++i) {
+      const Polyp& p = s.polyps[i];
+      const bool found = std::any_of(s.candidates.begin(), s.candidates.end(),
+                                     [&](const PolypCandidate& c) { return c.score >= threshold && marks(c, p); });
+      if (found) continue;
+      ++missed;
+      char r[600];
+      std::snprintf(r, sizeof r, "| %s | %s, %s | %.1f | %s | %s |\n", s.preset.c_str(), polyp_kind_name(p.kind), polyp_site_name(p.site),
+                    p.diameter, polyp_location_name(p.location), why_missed(s, i).c_str());
+      md += r;
+    }
+  if (missed == 0) md += "| none | | | | |\n";
+  md += "\n## Polyps >= 6 mm measured more than 1 mm off\n\n| preset | polyp | diameter (mm) | where | measured (mm) | at the fluid line |\n| --- | --- | --- | --- | --- | --- |\n";
+  std::size_t off = 0;
+  for (const Scan& s : scans)
+    for (const Polyp& p : s.polyps) {
+      if (p.diameter < 6.0) continue;
+      const auto c = std::find_if(s.candidates.begin(), s.candidates.end(), [&](const PolypCandidate& k) { return k.score >= threshold && marks(k, p); });
+      if (c == s.candidates.end() || std::abs(c->diameter_mm - p.diameter) <= 1.0) continue;
+      ++off;
+      char r[400];
+      std::snprintf(r, sizeof r, "| %s | %s, %s | %.1f | %s | %.2f | %s |\n", s.preset.c_str(), polyp_kind_name(p.kind), polyp_site_name(p.site),
+                    p.diameter, polyp_location_name(p.location), c->diameter_mm, c->at_fluid_line ? "yes" : "no");
+      md += r;
+    }
+  if (off == 0) md += "| none | | | | | |\n";
+  return md;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -234,6 +327,7 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
     scan.seconds = seconds_since(t0);
     scan.polyps = ph.polyps();
     scan.size = ct.size();
+    for (const Polyp& p : scan.polyps) scan.wall_from_top_mm.push_back(nearest_vertex_mm(mesh, top_of(p)));
     for (const PolypCandidate& c : scan.candidates) {
       bool tp = false;
       for (const Polyp& p : scan.polyps) tp = tp || marks(c, p);
@@ -288,7 +382,10 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
       j.field("location", std::string(polyp_location_name(p.location)));
       j.field("site", std::string(polyp_site_name(p.site)));
       j.field("found", best != nullptr);
-      if (!best) return;
+      if (!best) {
+        j.field("why_missed", why_missed(s, static_cast<std::size_t>(&p - s.polyps.data())));
+        return;
+      }
       ++found[k];
       j.field("score", best->score);
       j.field("measured_diameter_mm", best->diameter_mm);
@@ -350,12 +447,11 @@ int report_polyps(const std::filesystem::path& out_dir, unsigned threads, const 
                 "\nAt the default threshold over the %zu scans: %d/%d polyps >= 6 mm and %d/%d of 3-5 mm found; %d false positives "
                 "(at most %d in a scan, %d on stool, the catheter or the valve); the largest diameter of polyps >= 6 mm within "
                 "%.2f mm of the truth; at most %.2f %% of the wall's pixels of a scan's evaluation poses under the viewer's marks of "
-                "false positives.\n\nGoals (issue 25): every polyp >= 6 mm found, >= 90 %% of those of 3-5 mm; <= 2 false "
-                "positives per scan, none on tagged stool, the catheter or the valve; diameters within 1 mm for polyps >= 6 mm; "
-                "under 20 s for a 512 x 512 x 480 scan on 2 threads.\n",
+                "false positives.\n",
                 scans.size(), at.found[0] + at.found[1], at.total[0] + at.total[1], at.found[2], at.total[2], fp_total, fp_max,
                 fp_on_devices, worst_size, marked_worst);
   md += summary;
+  md += goals_and_gaps(scans, defaults.threshold, at, fp_max, fp_on_devices, worst_size, marked_worst);
   write_text(out_dir / "images" / "polyps-froc.svg", froc_svg(curve, defaults.threshold));
   write_text(out_dir / "polyp-report.json", j.str() + "\n");
   write_text(out_dir / "polyp-report.md", md);

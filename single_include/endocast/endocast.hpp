@@ -11478,7 +11478,9 @@ inline Image8 buffer_image(const std::vector<glm::vec3>& v, std::uint32_t w, std
 #include <cstdint>
 #include <limits>
 #include <queue>
+#include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/common.hpp>
@@ -12124,6 +12126,33 @@ struct PolypCandidateParams {
   unsigned threads = 0;            ///< for the distances to the centreline; 0: all cores
 };
 
+/// The factors of a candidate's score (method step 5), each in [0, 1]; the score is their
+/// product (0 where the inside reads as tagged stool). The smallest one says what kept a
+/// candidate below the threshold.
+struct PolypScoreTerms {
+  double cap = 0;     ///< mean shape index from `grow_shape_index` to 0.8
+  double size = 0;    ///< largest diameter from half to one and a half `min_diameter_mm` (1 for a small head)
+  double raised = 0;  ///< height against a tenth of the diameter
+  double round = 0;   ///< width against half the diameter
+  double bends = 0;   ///< mean curvedness from `bulge_curvedness` to `lesion_curvedness`
+  double solid = 0;   ///< HU inside from `hollow_interior_hu` to `solid_interior_hu` (1 for a small head)
+  bool tagged = false;  ///< inside brighter than `tagged_interior_hu`: the score is 0
+  /// The name of the smallest factor ("tagged" when the inside is tagged stool).
+  [[nodiscard]] const char* limiting() const noexcept { return tagged ? "tagged" : smallest().second; }
+  /// The smallest factor's value (0 when tagged).
+  [[nodiscard]] double least() const noexcept { return tagged ? 0.0 : smallest().first; }
+
+private:
+  [[nodiscard]] std::pair<double, const char*> smallest() const noexcept {
+    const std::pair<double, const char*> factors[] = {{cap, "cap"},     {size, "size"},   {raised, "raised"},
+                                                      {round, "round"}, {bends, "bends"}, {solid, "solid"}};
+    std::pair<double, const char*> low = factors[0];
+    for (const auto& f : factors)
+      if (f.first < low.first) low = f;
+    return low;
+  }
+};
+
 /// One candidate (world LPS mm).
 struct PolypCandidate {
   glm::dvec3 centre_mm{0.0};
@@ -12137,6 +12166,7 @@ struct PolypCandidate {
   double curvedness = 0;           ///< mean over the region, 1/mm
   double interior_hu = 0;          ///< median HU `interior_depth_mm` inside
   double score = 0;
+  PolypScoreTerms terms;           ///< the score's factors (step 5)
   bool under_fluid = false;        ///< most of it on the reconstructed wall
   bool at_fluid_line = false;      ///< on both walls, or measured across the fluid line's band to the line
   /// A head narrower than `min_diameter_mm` scored without its size and inside HU
@@ -12629,13 +12659,15 @@ std::vector<PolypCandidate> find_polyp_candidates(const WallMesh& mesh, const V&
     const bool unresolved_head = params.head_height_share > 0 && c.diameter_mm < params.min_diameter_mm &&
                                  c.diameter_mm >= smallest_head_share * params.min_diameter_mm &&
                                  c.height_mm >= params.head_height_share * c.diameter_mm;
-    const double size = unresolved_head ? 1.0 : ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
-    const double raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
-    const double round = c.diameter_mm > 0 ? std::min(1.0, 2.0 * c.width_mm / c.diameter_mm) : 0.0;
-    const double bends = ramp(c.curvedness, params.bulge_curvedness, params.lesion_curvedness);
-    const double solid = unresolved_head || !std::isfinite(c.interior_hu) ? 1.0 : ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu);
-    const bool tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
-    c.score = tagged ? 0.0 : cap * size * raised * round * bends * solid;
+    PolypScoreTerms& t = c.terms;
+    t.cap = cap;
+    t.size = unresolved_head ? 1.0 : ramp(c.diameter_mm, 0.5 * params.min_diameter_mm, 1.5 * params.min_diameter_mm);
+    t.raised = std::min(1.0, c.height_mm / std::max(1e-9, 0.1 * c.diameter_mm));
+    t.round = c.diameter_mm > 0 ? std::min(1.0, 2.0 * c.width_mm / c.diameter_mm) : 0.0;
+    t.bends = ramp(c.curvedness, params.bulge_curvedness, params.lesion_curvedness);
+    t.solid = unresolved_head || !std::isfinite(c.interior_hu) ? 1.0 : ramp(c.interior_hu, params.hollow_interior_hu, params.solid_interior_hu);
+    t.tagged = std::isfinite(c.interior_hu) && c.interior_hu > params.tagged_interior_hu;
+    c.score = t.tagged ? 0.0 : t.cap * t.size * t.raised * t.round * t.bends * t.solid;
     c.near_resolution = unresolved_head;
     if (cut_by_fluid_line[id]) detail::measure_diameter(mesh, measured[id], c);
     out.push_back(c);
@@ -12704,6 +12736,17 @@ inline void write_polyp_candidate_fields(JsonWriter& j, const PolypCandidate& c)
   j.field("interior_hu", c.interior_hu);
   j.field("ileocaecal_valve", c.ileocaecal_valve);
   j.field("near_resolution", c.near_resolution);
+  j.key("score_terms");
+  j.object_begin();
+  j.field("cap", c.terms.cap);
+  j.field("size", c.terms.size);
+  j.field("raised", c.terms.raised);
+  j.field("round", c.terms.round);
+  j.field("bends", c.terms.bends);
+  j.field("solid", c.terms.solid);
+  j.field("tagged", c.terms.tagged);
+  j.field("limiting", std::string(c.terms.limiting()));
+  j.object_end();
   j.key("diameter_ends_mm");
   j.array_begin();
   j.vector(c.diameter_ends_mm[0]);

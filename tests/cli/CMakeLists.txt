@@ -275,4 +275,5 @@ cli_test(report_cleanse 0 "wrote .*volume-cleansing-report.md and .*volume-clean
          ${tool} report cleanse --presets paper --out-dir ${out}/report_cleanse)
 cli_test(report_polyps 0 "over the 1 scans: 5/5 polyps >= 6 mm and 3/3 of 3-5 mm found. 0 false positives"
          ${tool} report polyps --presets paper --out-dir ${out}/report_polyps)
+add_test(NAME cli.polyp_report_gaps COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/polyp_report_gaps.py ${tool} ${out}/report_gaps)
 cli_test(report_bad_preset 2 "unknown preset .nowhere." ${tool} report polyps --presets nowhere --out-dir ${out}/never)

@@ -23,6 +23,15 @@ for c in cands:
     assert c["ileocaecal_valve"] is False, c  # the valve is listed only with --all
     assert isinstance(c["near_resolution"], bool), c
     assert not c["near_resolution"] or c["diameter_mm"] < 3.0, c  # a head narrower than the least diameter
+    terms = c["score_terms"]
+    product = 1.0
+    for key in ("cap", "size", "raised", "round", "bends", "solid"):
+        assert 0 <= terms[key] <= 1, (key, c)
+        product *= terms[key]
+    assert terms["tagged"] is False, c  # tagged stool scores 0, below any threshold
+    assert abs(product - c["score"]) < 1e-9, (product, c)
+    least = min(("cap", "size", "raised", "round", "bends", "solid"), key=lambda k: terms[k])
+    assert terms[terms["limiting"]] == terms[least], (terms, least)
     ends = c["diameter_ends_mm"]
     span = sum((a - b) ** 2 for a, b in zip(ends[0], ends[1])) ** 0.5
     assert span >= c["diameter_mm"] - 1e-6, (span, c["diameter_mm"])

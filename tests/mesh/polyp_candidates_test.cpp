@@ -71,6 +71,40 @@ TEST(PolypCandidates, ADomeOnAFlatWallIsOneCandidateOfItsSize) {
   EXPECT_GT(c.interior_hu, -100.0);
   EXPECT_TRUE(std::isnan(c.arc_mm));  // no centreline given
   EXPECT_NEAR(glm::length(c.diameter_ends_mm[0] - c.diameter_ends_mm[1]), c.diameter_mm, 0.5);
+  // the score is its terms' product, each in [0, 1]; a dome this size is full size, raised and round
+  const PolypScoreTerms& t = c.terms;
+  EXPECT_NEAR(c.score, t.cap * t.size * t.raised * t.round * t.bends * t.solid, 1e-12);
+  for (const double term : {t.cap, t.size, t.raised, t.round, t.bends, t.solid}) {
+    EXPECT_GE(term, 0.0);
+    EXPECT_LE(term, 1.0);
+  }
+  EXPECT_EQ(t.size, 1.0);
+  EXPECT_EQ(t.raised, 1.0);
+  EXPECT_FALSE(t.tagged);
+  EXPECT_EQ(t.least(), std::min({t.cap, t.size, t.raised, t.round, t.bends, t.solid}));
+}
+
+TEST(PolypCandidates, ADomeOfTaggedStoolScoresZeroAndSaysSo) {
+  // the 6 mm dome of the test above, of tagged stool (+300 HU: brighter than tissue, below the
+  // fluid's second iso so the wall keeps it): as cap-like and as large, but bright inside
+  const glm::dvec3 base{16.0, 16.0, 8.0};
+  Geometry g;
+  g.size = {64, 64, 56};
+  g.spacing = {0.5, 0.5, 0.5};
+  const Volume<float> v = test::blurred_volume(
+      g, [&](glm::dvec3 p) { return p.z < 8.0 ? 40.0 : glm::length(p - base) < 3.0 ? 300.0 : -1000.0; }, 0.7, 3);
+  EXPECT_TRUE(candidates_on(v).empty());
+  PolypCandidateParams every;
+  every.all = true;
+  const auto found = candidates_on(v, every);
+  const PolypCandidate* stool = nearest_to(found, base);
+  ASSERT_NE(stool, nullptr);
+  EXPECT_GT(stool->interior_hu, every.tagged_interior_hu);
+  EXPECT_TRUE(stool->terms.tagged);
+  EXPECT_EQ(stool->score, 0.0);
+  EXPECT_STREQ(stool->terms.limiting(), "tagged");
+  EXPECT_EQ(stool->terms.least(), 0.0);
+  EXPECT_GT(stool->terms.cap * stool->terms.size * stool->terms.raised, 0.5);  // its shape is a polyp's
 }
 
 TEST(PolypCandidates, APlainWallAndALongRidgeAreNoCandidates) {
@@ -128,6 +162,11 @@ TEST(PolypCandidates, ASmallHeadTheBlurShrinksIsStillAPolyp) {
   ASSERT_EQ(as_before.size(), 1u);
   EXPECT_LT(as_before[0].score, PolypCandidateParams{}.threshold) << as_before[0].score;
   EXPECT_FALSE(as_before[0].near_resolution);
+  EXPECT_EQ(as_before[0].terms.solid, 0.0);  // its inside reads below hollow_interior_hu
+  EXPECT_STREQ(as_before[0].terms.limiting(), "solid");  // what the report names for a miss
+  EXPECT_LT(as_before[0].terms.size, 1.0);
+  EXPECT_EQ(c.terms.size, 1.0);
+  EXPECT_EQ(c.terms.solid, 1.0);
   // a low cap of the wall as narrow (a dome of radius 1.2 mm sunk 0.9 mm into the wall) stays
   // scored on its size
   PolypCandidateParams every;
