@@ -4499,13 +4499,17 @@ Volume<float> bspline_prefilter(const V& volume, unsigned threads = 0) {
 ///
 /// Cost: one separable pass over the 4 x 4 x 4 stencil: 84 multiply-adds for the value alone,
 /// 328 for value, gradient and Hessian together; inside the volume (the stencil clear of the
-/// border) 16 contiguous rows of 4 voxels are read with no clamping. The voxel loads dominate
-/// out of cache.
+/// border) 16 contiguous rows of 4 voxels are read with no clamping; the value alone of 16-bit
+/// voxels in a float sampler reads each row with one 64-bit load and weighs it four lanes at a
+/// time (SSE2; the same sums in another order). The voxel loads dominate out of cache.
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -4634,6 +4638,11 @@ public:
     if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
         iz + 2 < static_cast<std::int64_t>(n.z)) {
       const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
+#if defined(__SSE2__)
+      if constexpr (needs == NeedValue && (std::is_same_v<T, std::uint16_t> || std::is_same_v<T, std::int16_t>) &&
+                    std::is_same_v<real, float>)
+        return value_of_rows(wx, wy, wz, base, nx, nxy);
+#endif
       return combine<needs>(wx, wy, wz, static_cast<real>(base[1 + nx + nxy]), [&](int j, int k, real r[4]) {
         const T* row = base + j * nx + k * nxy;
         r[0] = static_cast<real>(row[0]), r[1] = static_cast<real>(row[1]), r[2] = static_cast<real>(row[2]),
@@ -4724,6 +4733,32 @@ private:
     if constexpr (hess) out.hessian = mat3(hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz);
     return out;
   }
+
+#if defined(__SSE2__)
+  // The value alone over 16 contiguous rows of 4 16-bit voxels, four lanes at once: the rows
+  // weighed by y and z into 4 columns, then x once (the march's and the bisection's sample; the
+  // same result as combine's up to the order of the float sums, about 1e-7 of the stencil's
+  // variation). Per sample: 16 loads of 64 bits instead of 64 of 16.
+  static Derivatives<real> value_of_rows(const Weights& x, const Weights& y, const Weights& z, const T* base, std::int64_t nx,
+                                         std::int64_t nxy) noexcept {
+    const float ref = static_cast<float>(base[1 + nx + nxy]);
+    const __m128 vref = _mm_set1_ps(ref);
+    __m128 col = _mm_setzero_ps();
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j) {
+        const __m128i q = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + j * nx + k * nxy));
+        // widened to 32 bits: zero-extended, or sign-extended by the arithmetic shift
+        const __m128i wide = std::is_signed_v<T> ? _mm_srai_epi32(_mm_unpacklo_epi16(q, q), 16) : _mm_unpacklo_epi16(q, _mm_setzero_si128());
+        const __m128 v = _mm_sub_ps(_mm_cvtepi32_ps(wide), vref);
+        col = _mm_add_ps(col, _mm_mul_ps(_mm_set1_ps(y.w[j] * z.w[k]), v));
+      }
+    alignas(16) float c[4];
+    _mm_store_ps(c, col);
+    Derivatives<real> out;
+    out.value = x.w[0] * c[0] + x.w[1] * c[1] + x.w[2] * c[2] + x.w[3] * c[3] + ref;
+    return out;
+  }
+#endif
 
   VolumeView<const T> view_;
 };

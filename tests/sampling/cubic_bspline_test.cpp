@@ -77,6 +77,34 @@ TEST(CubicBSpline, FastPathEqualsSharedTapsKernelEverywhere) {
   }
 }
 
+template <class T>
+void value_alone_equals_the_full_sample(double lo, double hi) {
+  // the value-only interior path of 16-bit voxels (four lanes) against the separable sums of
+  // the full request, and against the double sampler, inside and across the borders
+  detail::Random rng(11);
+  Geometry g;
+  g.size = {12, 9, 7};
+  Volume<T> v(g);
+  for (std::uint64_t z = 0; z < 7; ++z)
+    for (std::uint64_t y = 0; y < 9; ++y)
+      for (std::uint64_t x = 0; x < 12; ++x) v(x, y, z) = static_cast<T>(std::lround(rng.uniform(lo, hi)));
+  v(5, 4, 3) = static_cast<T>(hi), v(6, 4, 3) = static_cast<T>(lo);  // the extremes side by side
+  const CubicBSplineSampler<T, float> s(v);
+  const CubicBSplineSampler<T, double> exact(v);
+  for (int i = 0; i < 4000; ++i) {
+    const dvec3 p{rng.uniform(-3, 14), rng.uniform(-3, 11), rng.uniform(-3, 9)};
+    const float alone = s.template sample<NeedValue>(p).value;
+    EXPECT_NEAR(alone, s.template sample<NeedAll>(p).value, 1e-6 * (hi - lo)) << p.x << " " << p.y << " " << p.z;
+    EXPECT_NEAR(alone, exact.template sample<NeedValue>(p).value, 1e-6 * (hi - lo));
+  }
+  EXPECT_TRUE(std::isnan(s.template sample<NeedValue>(dvec3(std::nan(""), 1, 1)).value));
+}
+
+TEST(CubicBSpline, ValueAloneOfSixteenBitVoxelsEqualsTheFullSample) {
+  value_alone_equals_the_full_sample<std::uint16_t>(0, 65535);
+  value_alone_equals_the_full_sample<std::int16_t>(-32768, 32767);
+}
+
 TEST(CubicBSpline, GpuFormulationEqualsTheTapsUpToRoundingIncludingHalfVoxel) {
   detail::Random rng(3);
   const auto v = field_volume({10, 9, 8}, [&](dvec3) { return rng.uniform(-1000, 3000); });
