@@ -75,8 +75,13 @@ struct Stats {
   // per junction pixel: its surface's height over the level (mm) and its normal error against
   // the wall as the scan shows it (degrees)
   std::vector<std::pair<double, double>> junction_by_height;
+  // the same for the surface error (mm) of every pixel whose mucosa lies within 2 mm of the fluid
+  // line, and that error signed (positive: the surface lies in the lumen, in front of the wall)
+  std::vector<std::pair<double, double>> level_error_by_height, level_signed_by_height;
   void merge(const Stats& o) {
     junction_by_height.insert(junction_by_height.end(), o.junction_by_height.begin(), o.junction_by_height.end());
+    level_error_by_height.insert(level_error_by_height.end(), o.level_error_by_height.begin(), o.level_error_by_height.end());
+    level_signed_by_height.insert(level_signed_by_height.end(), o.level_signed_by_height.begin(), o.level_signed_by_height.end());
     for (auto [to, from] : {std::pair{&junction_scanned, &o.junction_scanned}, std::pair{&rough_scanned, &o.rough_scanned},
                             std::pair{&air_scanned, &o.air_scanned}})
       to->insert(to->end(), from->begin(), from->end());
@@ -199,6 +204,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
   struct Result {
     int category = -1;  // 0 air, 1 fluid, 2 level
     double error = 0, normal_deg = -1;
+    bool in_lumen = false;  // the surface point lies in the lumen (in front of the true wall)
     bool level_pixel = false, false_surface = false, residual = false, in_fluid = false, in_fluid_ct = false, in_fluid_truth = false;
     bool reconstructed = false, false_cleansing = false, left = false, marked = false, reachable = false, missed = false;
     bool invisible = false, missed_grazing = false;
@@ -289,6 +295,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     if (r.left) return;
     const glm::dvec3 q = ph.closest_mucosa_point(x);
     r.error = glm::length(x - q);
+    r.in_lumen = ph.lumen_function(x) < 0;
     const double hq = ph.height(q);
     r.category = std::abs(hq - level) <= 2.0 ? 2 : (hq < level ? 1 : 0);
     if (r.level_pixel) {
@@ -331,7 +338,11 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
   for (const Result& r : results) {
     if (r.category == 0) st.air.push_back(r.error);
     if (r.category == 1) st.fluid.push_back(r.error);
-    if (r.category == 2) st.level.push_back(r.error);
+    if (r.category == 2) {
+      st.level.push_back(r.error);
+      st.level_error_by_height.emplace_back(r.height_over_level, r.error);
+      st.level_signed_by_height.emplace_back(r.height_over_level, r.in_lumen ? r.error : -r.error);
+    }
     if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
     if (r.rough_deg >= 0) st.rough.push_back(r.rough_deg);
     if (r.air_normal_deg >= 0) st.air_normal.push_back(r.air_normal_deg);
@@ -688,6 +699,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
            "%.3f mm", 0.3, 1);
   goal_row("95th percentile under fluid < 1.5 mm", [](const PresetResult&, const Stats& s) { return summarise(s.fluid).p95; },
            "%.2f mm", 1.5, 1);
+  goal_row("error at the fluid line (mucosa within 2 mm of it): 95th percentile < 0.8 mm (issue 24)",
+           [](const PresetResult&, const Stats& s) { return summarise(s.level).p95; }, "%.2f mm", 0.8, 1);
   goal_row("junction normal median < 8 deg (issue 24)",
            [](const PresetResult&, const Stats& s) { return summarise(s.junction_normal).median; }, "%.1f deg", 8, 1);
   goal_row("junction normal 95th percentile < 25 deg",
@@ -768,21 +781,37 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     };
     const Band bands[] = {{"below -1.5 mm", -1e9, -1.5}, {"-1.5 to -0.5 mm", -1.5, -0.5}, {"-0.5 to 0 mm", -0.5, 0.0},
                           {"0 to 0.5 mm", 0.0, 0.5},      {"0.5 to 1.5 mm", 0.5, 1.5},   {"above 1.5 mm", 1.5, 1e9}};
-    md += "\n## The junction normals of the default classifier by the surface's height over the level\n\n"
-          "Against the wall as the scan shows it, every preset, both lenses: pixels, median / 95th percentile (deg), and the "
-          "share of the pixels more than 25 degrees off.\n\n| height | pixels | median / p95 | over 25 deg |\n| --- | --- | --- | --- |\n";
-    for (const Band& band : bands) {
+    using ByHeight = std::vector<std::pair<double, double>> Stats::*;
+    auto in_band = [&](ByHeight of, const Band& band) {
       std::vector<double> in;
       for (const PresetResult& pr : all)
         for (const Config& c : pr.configs)
           if (c.method == "levels")
-            for (const auto& [h, e] : c.st.junction_by_height)
+            for (const auto& [h, e] : c.st.*of)
               if (h >= band.lo && h < band.hi) in.push_back(e);
-      const Summary m = summarise(in);
-      const auto over = std::size_t(std::count_if(in.begin(), in.end(), [](double e) { return e > 25.0; }));
-      md += std::string("| ") + band.name + " | " + std::to_string(in.size()) + " | " + fmt("%.1f", m.median) + " / " +
-            fmt("%.1f", m.p95) + " | " + fmt("%.1f %%", 100 * share(over, in.size())) + " |\n";
-    }
+      return in;
+    };
+    // per band: pixels, median / p95, the share over `limit`, and the median of `signed_of` when given
+    auto by_height = [&](ByHeight of, const char* value_format, double limit, ByHeight signed_of) {
+      for (const Band& band : bands) {
+        const std::vector<double> in = in_band(of, band);
+        const Summary m = summarise(in);
+        const auto over = std::size_t(std::count_if(in.begin(), in.end(), [&](double e) { return e > limit; }));
+        md += std::string("| ") + band.name + " | " + std::to_string(in.size()) + " | " + fmt(value_format, m.median) + " / " +
+              fmt(value_format, m.p95) + " | " + fmt("%.1f %%", 100 * share(over, in.size())) + " |" +
+              (signed_of ? " " + fmt("%+.2f", summarise(in_band(signed_of, band)).median) + " |" : std::string()) + "\n";
+      }
+    };
+    md += "\n## The junction normals of the default classifier by the surface's height over the level\n\n"
+          "Against the wall as the scan shows it, every preset, both lenses: pixels, median / 95th percentile (deg), and the "
+          "share of the pixels more than 25 degrees off.\n\n| height | pixels | median / p95 | over 25 deg |\n| --- | --- | --- | --- |\n";
+    by_height(&Stats::junction_by_height, "%.1f", 25.0, nullptr);
+    md += "\n## The error at the fluid line of the default classifier by the surface's height over the level\n\n"
+          "The pixels whose closest mucosa point lies within 2 mm of the fluid line (the goal's), every preset, both lenses: "
+          "pixels, the distance to the true mucosa, median / 95th percentile (mm), the share more than 0.8 mm off, and the "
+          "median of the error signed (mm; positive: the surface lies in the lumen, in front of the wall).\n\n"
+          "| height | pixels | median / p95 | over 0.8 mm | signed median |\n| --- | --- | --- | --- | --- |\n";
+    by_height(&Stats::level_error_by_height, "%.2f", 0.8, &Stats::level_signed_by_height);
   }
   md += "\nThe cleansed volume is made once per volume (centreline and cleansing, seconds):";
   for (const PresetResult& pr : all) md += " " + pr.preset + " " + fmt("%.2f", pr.cleanse_seconds) + ";";

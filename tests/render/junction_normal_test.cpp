@@ -1,6 +1,7 @@
 // The wall's normal where it crosses a fluid level (kernels/ray_program.inl, ray_junction):
 // the normal CDF it models the blur with, and a blurred, noise-free wall meeting a pool, steep
-// and tilted, rendered with and without the correction.
+// and tilted, rendered with and without the correction; and where the wall just below the
+// level lies (ray_shore's endocast_fluid_beside_wall, the half maximum's fluid there).
 
 #include <gtest/gtest.h>
 
@@ -171,4 +172,50 @@ TEST(JunctionNormal, TheLevelSeenFromBelowBesideAShoreIsNoWall) {
   EXPECT_LT(on_level, 40u);  // 384 of them when the crossing was taken for a wall
   ASSERT_GT(e.deg.size(), 300u);
   EXPECT_LT(e.median(), 10.0);  // 101 degrees then
+}
+
+namespace {
+// A vertical wall (tissue +40 HU at x < 15.5 mm, the plane between voxel centres) meeting a
+// level at y = 27.5 mm (fluid +800 HU below, gravity +y; air -1000 HU above), blurred by one
+// voxel of 1 mm, seen from above the level: the distances (mm, positive in the lumen) from the
+// wall plane of the surface points drawn on it between 0.5 and 3 mm below the level. Their rays
+// come down through the level, so the fluid's peak in front of the wall lies nearer the level.
+std::vector<double> wall_offsets_below_the_level() {
+  Geometry g;
+  g.size = {48, 48, 16};
+  g.spacing = {1.0, 1.0, 1.0};
+  const Volume<float> v = test::blurred_volume(
+      g, [](glm::dvec3 p) { return p.x < 15.5 || p.y < 6 || p.y > 42 || p.x > 42 ? 40.0 : p.y > 27.5 ? 800.0 : -1000.0; }, 1.0, 4);
+  const CleansingRenderer<float> r(v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = {25.5, 21.5, 8.0};
+  cam.direction = glm::normalize(glm::dvec3(15.5, 29.5, 8) - cam.eye);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 40;
+  const RenderBuffers b = r.render(cam, 96, 96, q, plan_from_histogram(v), false, 1);
+  std::vector<double> offsets;
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i]) || !(b.reconstructed[i] > 0.5f)) continue;
+    const glm::dvec3 x(b.position[i]);
+    if (x.y < 28.0 || x.y > 30.5 || std::abs(x.x - 15.5) > 3.0 || x.z < 2 || x.z > 14) continue;
+    offsets.push_back(x.x - 15.5);
+  }
+  std::sort(offsets.begin(), offsets.end());
+  return offsets;
+}
+}  // namespace
+
+TEST(JunctionNormal, TheWallJustBelowTheLevelSeenFromAboveLiesOnItsPlane) {
+  const std::vector<double> off = wall_offsets_below_the_level();
+  ASSERT_GT(off.size(), 100u);
+  const double median = off[off.size() / 2];
+  const double p5 = off[off.size() / 20], p95 = off[off.size() * 19 / 20];
+  std::printf("%zu pixels, offset median %+.3f, 5th / 95th percentile %+.3f / %+.3f mm\n", off.size(), median, p5, p95);
+  // with the ray's own peak alone: median -0.41, 5th percentile -1.34 mm (behind the wall)
+  EXPECT_LT(std::abs(median), 0.1);
+  EXPECT_GT(p5, -0.8);
+  EXPECT_LT(p95, 0.3);
 }

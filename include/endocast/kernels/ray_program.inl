@@ -52,6 +52,37 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
 }
 )
 ENDOCAST_SHARED_SOURCE(ray_shore,
+// levels only: the fluid beside a wall point just below a level, at the point's own depth. A
+// ray that comes down through the level meets the fluid's peak in front of the wall nearer the
+// level, where the air's blur lowers it, and on a short path beside the wall the wall's blur
+// lowers it too: the half maximum between that peak and tissue lies too low, the wall too deep
+// (a plane wall meeting a level, seen from above: 0.2-1.2 mm behind it between 0.5 and 3 mm
+// below the level). Beside the wall, at the same depth, the field is the fluid as far down
+// as the point is. So within 3 level_sigma below the plane this is the field 3 level_sigma
+// from the point along the level part of its gradient (into the lumen: the field rises from
+// tissue to fluid); the caller keeps the larger of it and its peak (where the lumen beside a
+// shallow shore is tissue again, the peak stays). Degenerate: no level in the point's brick,
+// level_sigma 0, the point above the plane or deeper than 3 sigma, or no level part of its
+// gradient: -inf.
+ENDOCAST_FN real endocast_fluid_beside_wall(vec3 w) {
+  real s = endocast_q.level_sigma;
+  real level = endocast_level_height(w);
+  if (!(s > real(0)) || level < real(-1.0e29)) {
+    return -endocast_inf();
+  }
+  vec3 up = endocast_q.gravity_up;
+  real depth = (level - dot(w, up)) / s;
+  if (!(depth > real(0)) || !(depth < real(3))) {
+    return -endocast_inf();
+  }
+  vec3 g = endocast_gradient_w(w);
+  vec3 flat_part = g - dot(g, up) * up;
+  real flat_length = length(flat_part);
+  if (!(flat_length > real(0))) {
+    return -endocast_inf();
+  }
+  return endocast_field_w(w + flat_part * (real(3) * s / flat_length));
+}
 // levels only, for a ray whose eye is in the fluid (at any layer of its walk): a level seen
 // from below beside a shore (for rays from air, which walk through the layer from above, this
 // rule took thin walls at the level for wedges and drew the wall behind them). The air wedge between the level and a
@@ -222,9 +253,20 @@ ENDOCAST_FN real endocast_half_maximum(vec3 eye, vec3 dir, real t, real t_min) {
       t_fluid = t - step * real(j);
     }
   }
+  real ray_peak = fluid;
+  ENDOCAST_WHEN(levels) {
+    fluid = max(fluid, endocast_fluid_beside_wall(eye + dir * t));
+  }
   real level = min(real(0.5) * (fluid + endocast_q.tissue), endocast_q.wall_cap);
   if (!(level > endocast_q.second_iso)) {
     return t;
+  }
+  ENDOCAST_WHEN(levels) {
+    // a ray whose peak stays below the half maximum at the point's depth meets the wall
+    // shallower, just past its peak
+    if (!(ray_peak >= level)) {
+      level = endocast_q.tissue + real(0.9) * (ray_peak - endocast_q.tissue);
+    }
   }
   real t_hi = t;
   for (int j = 1; j <= sampled; ++j) {
