@@ -292,6 +292,11 @@ std::string goals_and_gaps(const std::vector<Scan>& scans, double threshold, con
       md += r;
     }
   if (off == 0) md += "| none | | | | | |\n";
+  else
+    md += "\nA lesion the fluid line cuts is measured on its part in air and straight across the line's band to the line "
+          "(mesh/polyp_candidates.hpp, step 4); its part under the fluid counts only where it is a candidate region of its "
+          "own on the wall under the fluid, merged with the part in air (step 6). Where it is none, the lesion is "
+          "measured short by that part.\n";
   return md;
 }
 

@@ -9550,6 +9550,7 @@ struct EndocastRayParams {
   real tf_opacity;
   real full_opacity;
   real level_sigma;
+  real junction_normals;  // 1: the level edge's gradient taken off at a fluid line (ray_junction), 0: not
   vec3 gravity_up;
 };
 struct EndocastHit {
@@ -9989,8 +9990,8 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 // the point's brick, or of the brick 2 sigma back along the ray (a wall brick beside the level's
 // columns has none). Degenerate: no level in either brick, farther than 2.5 sigma below its plane
 // or 2 sigma above it (beyond it the level's share is small and the correction's noise is not),
-// level_sigma 0, or a horizontal gradient part of zero: the given normal; a wall within 6 degrees
-// of horizontal stops the passes; NaN samples leave the guess as it was.
+// level_sigma 0, junction_normals 0, or a horizontal gradient part of zero: the given normal; a
+// wall within 6 degrees of horizontal stops the passes; NaN samples leave the guess as it was.
 ENDOCAST_SHARED_SOURCE(ray_junction,
 ENDOCAST_FN real endocast_normal_cdf(real x) {
   real y = abs(x) * real(0.7071067811865476);
@@ -10056,7 +10057,7 @@ ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 g, vec3 dir, vec3 m, real le
 }
 ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
   real s = endocast_q.level_sigma;
-  if (!(s > real(0))) {
+  if (!(s > real(0)) || !(endocast_q.junction_normals > real(0))) {
     return n;
   }
   real level = endocast_level_height(x);
@@ -10323,7 +10324,8 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   // the field's blur across a level: the edge's measured 10-90 % rise (2.563 sigma for a
   // Gaussian), widened by the tricubic B-spline's own variance (a third of a voxel squared)
   const double edge_sigma = q.edge_width_mm / 2.5631;
-  p.level_sigma = q.junction_normals && edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
+  p.level_sigma = edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
+  p.junction_normals = q.junction_normals ? real(1) : real(0);
   return p;
 }
 

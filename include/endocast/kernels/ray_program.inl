@@ -339,8 +339,8 @@ ENDOCAST_FN bool endocast_left_volume(vec3 eye, vec3 dir, real t1, bool exits_bo
 // the point's brick, or of the brick 2 sigma back along the ray (a wall brick beside the level's
 // columns has none). Degenerate: no level in either brick, farther than 2.5 sigma below its plane
 // or 2 sigma above it (beyond it the level's share is small and the correction's noise is not),
-// level_sigma 0, or a horizontal gradient part of zero: the given normal; a wall within 6 degrees
-// of horizontal stops the passes; NaN samples leave the guess as it was.
+// level_sigma 0, junction_normals 0, or a horizontal gradient part of zero: the given normal; a
+// wall within 6 degrees of horizontal stops the passes; NaN samples leave the guess as it was.
 ENDOCAST_SHARED_SOURCE(ray_junction,
 ENDOCAST_FN real endocast_normal_cdf(real x) {
   real y = abs(x) * real(0.7071067811865476);
@@ -406,7 +406,7 @@ ENDOCAST_FN vec3 endocast_junction_fit(vec3 x, vec3 g, vec3 dir, vec3 m, real le
 }
 ENDOCAST_FN vec3 endocast_junction_normal(vec3 x, vec3 dir, vec3 n) {
   real s = endocast_q.level_sigma;
-  if (!(s > real(0))) {
+  if (!(s > real(0)) || !(endocast_q.junction_normals > real(0))) {
     return n;
   }
   real level = endocast_level_height(x);

@@ -41,6 +41,7 @@ struct EndocastRayParams {
   real tf_opacity;
   real full_opacity;
   real level_sigma;
+  real junction_normals;  // 1: the level edge's gradient taken off at a fluid line (ray_junction), 0: not
   vec3 gravity_up;
 };
 struct EndocastHit {

@@ -114,7 +114,8 @@ Params ray_params(const RenderParams& q, double mean_spacing, double level_spaci
   // the field's blur across a level: the edge's measured 10-90 % rise (2.563 sigma for a
   // Gaussian), widened by the tricubic B-spline's own variance (a third of a voxel squared)
   const double edge_sigma = q.edge_width_mm / 2.5631;
-  p.level_sigma = q.junction_normals && edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
+  p.level_sigma = edge_sigma > 0 ? real(std::sqrt(edge_sigma * edge_sigma + level_spacing_mm * level_spacing_mm / 3.0)) : real(0);
+  p.junction_normals = q.junction_normals ? real(1) : real(0);
   return p;
 }
 

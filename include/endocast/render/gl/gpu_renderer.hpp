@@ -268,6 +268,7 @@ private:
     set("pv_step", p.pv_step), set("tf_centre", p.tf_centre), set("tf_half_width", p.tf_half_width);
     set("tf_gradient_lo", p.tf_gradient_lo), set("tf_gradient_hi", p.tf_gradient_hi);
     set("tf_opacity", p.tf_opacity), set("full_opacity", p.full_opacity), set("level_sigma", p.level_sigma);
+    set("junction_normals", p.junction_normals);
     glUniform3fv(glGetUniformLocation(program, "endocast_q.gravity_up"), 1, &p.gravity_up[0]);
   }
 
