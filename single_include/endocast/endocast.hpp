@@ -4634,7 +4634,8 @@ public:
     const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
     const T* data = view_.data();
     // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
-    // the same sums in the same order as the clamped path below
+    // the same sums in the same order as the clamped path below (but the value alone of 16-bit
+    // voxels in float, value_of_rows: the same sums in another order)
     if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
         iz + 2 < static_cast<std::int64_t>(n.z)) {
       const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;
@@ -4808,7 +4809,8 @@ private:
 /// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
 /// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
 ///
-/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
+/// Error: the same sums as sample() in the same order (sample()'s value alone of 16-bit voxels in
+/// float sums in another order: value_of_rows); with FMA the compiler fuses some
 /// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
 /// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
 /// of the stencil's range). The scalar path gives sample()'s bits.
@@ -9509,9 +9511,10 @@ struct RayProgram {
 // ---- begin endocast/kernels/ray_types.inl ----
 // The types and parameters of the cleansing ray program's decisions (kernels/ray_program.inl),
 // shared by the CPU renderer and the emitted GLSL. Lengths in world mm, intensities in HU.
-//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: the
-//                      junction normals off) the decisions read (render/ray_program.hpp fills them from
-//                      RenderParams; in GLSL the uniform `endocast_q`)
+//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: neither
+//                      the junction normals nor the fluid beside a wall below a level;
+//                      junction_normals: 1 on, 0 off) the decisions read (render/ray_program.hpp
+//                      fills them from RenderParams; in GLSL the uniform `endocast_q`)
 //   EndocastHit        a surface found along a ray: t (mm), and whether it was met from air
 //   EndocastPixel      what the decisions give a pixel (render/gbuffers.hpp's buffers), and
 //                      where its curvature is to be taken (the backend samples the Hessian)

@@ -1,8 +1,9 @@
 // The types and parameters of the cleansing ray program's decisions (kernels/ray_program.inl),
 // shared by the CPU renderer and the emitted GLSL. Lengths in world mm, intensities in HU.
-//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: the
-//                      junction normals off) the decisions read (render/ray_program.hpp fills them from
-//                      RenderParams; in GLSL the uniform `endocast_q`)
+//   EndocastRayParams  the knobs (level_sigma: the field's blur across a level, mm; 0: neither
+//                      the junction normals nor the fluid beside a wall below a level;
+//                      junction_normals: 1 on, 0 off) the decisions read (render/ray_program.hpp
+//                      fills them from RenderParams; in GLSL the uniform `endocast_q`)
 //   EndocastHit        a surface found along a ray: t (mm), and whether it was met from air
 //   EndocastPixel      what the decisions give a pixel (render/gbuffers.hpp's buffers), and
 //                      where its curvature is to be taken (the backend samples the Hessian)

@@ -114,7 +114,8 @@ public:
     const std::int64_t nx = static_cast<std::int64_t>(n.x), nxy = nx * static_cast<std::int64_t>(n.y);
     const T* data = view_.data();
     // inside, the 4^3 stencil is 16 rows of 4 neighbouring voxels: no clamping, contiguous loads;
-    // the same sums in the same order as the clamped path below
+    // the same sums in the same order as the clamped path below (but the value alone of 16-bit
+    // voxels in float, value_of_rows: the same sums in another order)
     if (ix >= 1 && iy >= 1 && iz >= 1 && ix + 2 < nx && iy + 2 < static_cast<std::int64_t>(n.y) &&
         iz + 2 < static_cast<std::int64_t>(n.z)) {
       const T* base = data + (ix - 1) + (iy - 1) * nx + (iz - 1) * nxy;

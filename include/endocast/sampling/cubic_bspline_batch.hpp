@@ -18,7 +18,8 @@
 /// sampler, or a volume outside those limits, runs the scalar path. Under clang the lane
 /// kernels carry no debug information (clang 14 crashes emitting it for them at -O2 -g).
 ///
-/// Error: the same sums as sample() in the same order; with FMA the compiler fuses some
+/// Error: the same sums as sample() in the same order (sample()'s value alone of 16-bit voxels in
+/// float sums in another order: value_of_rows); with FMA the compiler fuses some
 /// multiply-adds that the scalar path rounds twice, so a result may differ from sample()'s by a
 /// few float roundings of the stencil's variation (cubic_bspline_batch_test bounds it by 1e-6
 /// of the stencil's range). The scalar path gives sample()'s bits.
