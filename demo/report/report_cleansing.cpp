@@ -78,7 +78,11 @@ struct Stats {
   // the same for the surface error (mm) of every pixel whose mucosa lies within 2 mm of the fluid
   // line, and that error signed (positive: the surface lies in the lumen, in front of the wall)
   std::vector<std::pair<double, double>> level_error_by_height, level_signed_by_height;
+  // the signed error of those of them on walls facing up (Result::facing_up)
+  std::vector<std::pair<double, double>> level_signed_facing_up_by_height;
   void merge(const Stats& o) {
+    level_signed_facing_up_by_height.insert(level_signed_facing_up_by_height.end(), o.level_signed_facing_up_by_height.begin(),
+                                            o.level_signed_facing_up_by_height.end());
     junction_by_height.insert(junction_by_height.end(), o.junction_by_height.begin(), o.junction_by_height.end());
     level_error_by_height.insert(level_error_by_height.end(), o.level_error_by_height.begin(), o.level_error_by_height.end());
     level_signed_by_height.insert(level_signed_by_height.end(), o.level_signed_by_height.begin(), o.level_signed_by_height.end());
@@ -211,6 +215,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
     double rough_deg = -1, air_normal_deg = -1;
     double junction_scanned_deg = -1, rough_scanned_deg = -1, air_scanned_deg = -1;  // against WallAsScanned
     double height_over_level = 0;
+    bool facing_up = false;  // at the fluid line: the true wall's normal into the lumen within 45 degrees of up
     int polyp = -1, head = -1;
   };
   std::vector<Result> results(pixels.size());
@@ -324,6 +329,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
       if (glm::length(wall) > 0) r.normal_deg = angle_deg(-wall, buffer_normal);  // the truth into the lumen, towards the eye
       if (scanned_known) r.junction_scanned_deg = angle_deg(as_scanned, buffer_normal);
       r.height_over_level = ph.height(x) - level;
+      r.facing_up = glm::length(wall) > 0 && glm::dot(-wall, up) > std::sqrt(0.5);
     }
     for (std::size_t j = 0; j < ph.polyps().size(); ++j) {
       const Polyp& p = ph.polyps()[j];
@@ -342,6 +348,7 @@ Stats measure(const Phantom& ph, const CleansingRenderer<T>& renderer, const Cam
       st.level.push_back(r.error);
       st.level_error_by_height.emplace_back(r.height_over_level, r.error);
       st.level_signed_by_height.emplace_back(r.height_over_level, r.in_lumen ? r.error : -r.error);
+      if (r.facing_up) st.level_signed_facing_up_by_height.emplace_back(r.height_over_level, r.in_lumen ? r.error : -r.error);
     }
     if (r.normal_deg >= 0) st.junction_normal.push_back(r.normal_deg);
     if (r.rough_deg >= 0) st.rough.push_back(r.rough_deg);
@@ -791,27 +798,36 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
               if (h >= band.lo && h < band.hi) in.push_back(e);
       return in;
     };
-    // per band: pixels, median / p95, the share over `limit`, and the median of `signed_of` when given
-    auto by_height = [&](ByHeight of, const char* value_format, double limit, ByHeight signed_of) {
+    // per band: pixels, median / p95, the share over `limit`, and, when given, the median of
+    // `signed_of` and the share and signed median of `facing_up_of`
+    auto by_height = [&](ByHeight of, const char* value_format, double limit, ByHeight signed_of, ByHeight facing_up_of) {
       for (const Band& band : bands) {
         const std::vector<double> in = in_band(of, band);
         const Summary m = summarise(in);
         const auto over = std::size_t(std::count_if(in.begin(), in.end(), [&](double e) { return e > limit; }));
         md += std::string("| ") + band.name + " | " + std::to_string(in.size()) + " | " + fmt(value_format, m.median) + " / " +
-              fmt(value_format, m.p95) + " | " + fmt("%.1f %%", 100 * share(over, in.size())) + " |" +
-              (signed_of ? " " + fmt("%+.2f", summarise(in_band(signed_of, band)).median) + " |" : std::string()) + "\n";
+              fmt(value_format, m.p95) + " | " + fmt("%.1f %%", 100 * share(over, in.size())) + " |";
+        if (signed_of) md += " " + fmt("%+.2f", summarise(in_band(signed_of, band)).median) + " |";
+        if (facing_up_of) {
+          const std::vector<double> up_in = in_band(facing_up_of, band);
+          md += " " + fmt("%.0f %%", 100 * share(up_in.size(), in.size())) + " / " + fmt("%+.2f", summarise(up_in).median) + " |";
+        }
+        md += "\n";
       }
     };
     md += "\n## The junction normals of the default classifier by the surface's height over the level\n\n"
           "Against the wall as the scan shows it, every preset, both lenses: pixels, median / 95th percentile (deg), and the "
           "share of the pixels more than 25 degrees off.\n\n| height | pixels | median / p95 | over 25 deg |\n| --- | --- | --- | --- |\n";
-    by_height(&Stats::junction_by_height, "%.1f", 25.0, nullptr);
+    by_height(&Stats::junction_by_height, "%.1f", 25.0, nullptr, nullptr);
     md += "\n## The error at the fluid line of the default classifier by the surface's height over the level\n\n"
           "The pixels whose closest mucosa point lies within 2 mm of the fluid line (the goal's), every preset, both lenses: "
           "pixels, the distance to the true mucosa, median / 95th percentile (mm), the share more than 0.8 mm off, and the "
-          "median of the error signed (mm; positive: the surface lies in the lumen, in front of the wall).\n\n"
-          "| height | pixels | median / p95 | over 0.8 mm | signed median |\n| --- | --- | --- | --- | --- |\n";
-    by_height(&Stats::level_error_by_height, "%.2f", 0.8, &Stats::level_signed_by_height);
+          "median of the error signed (mm; positive: the surface lies in the lumen, in front of the wall); then, of them, "
+          "those on walls facing up (the true wall's normal within 45 degrees of up: shores and floors under a film): "
+          "their share and their signed median.\n\n"
+          "| height | pixels | median / p95 | over 0.8 mm | signed median | facing up: share / signed median |\n"
+          "| --- | --- | --- | --- | --- | --- |\n";
+    by_height(&Stats::level_error_by_height, "%.2f", 0.8, &Stats::level_signed_by_height, &Stats::level_signed_facing_up_by_height);
   }
   md += "\nThe cleansed volume is made once per volume (centreline and cleansing, seconds):";
   for (const PresetResult& pr : all) md += " " + pr.preset + " " + fmt("%.2f", pr.cleanse_seconds) + ";";
@@ -842,8 +858,13 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "- Error at the fluid line (its table by height is above): the largest errors lie just above the level (0 to "
         "0.5 mm, the surface in front of the wall: the fluid's blur beside the air-tissue wall raises the field there, so "
         "the first iso-surface, which the cleansing leaves as it is, lies in the lumen) and more than 1.5 mm below it "
-        "(the surface behind the wall). There the half maximum takes the fluid beside the wall at the point's own depth "
-        "(docs/cleansing.md, step 4); what is left is not established. The cleansed volume's wall, the half maximum "
+        "(the surface behind the wall). There four fifths of the pixels lie on walls facing up (the table's last "
+        "column), shores and floors under a film 1.5 to 2 mm deep: the film's blurred peak stays below the fluid's value "
+        "(the air's blur above it and the wall's below both lower it), so the half maximum between that peak and tissue "
+        "lies too deep. A model of the film as two parallel blurred edges, the fluid solved from the peak, was tried and "
+        "moved these surfaces little (a shore is a wedge, not a parallel film); it is not in the ray program. Under "
+        "bright fluid the half maximum's cap (+440 HU, which keeps the surface below what marks fluid) puts the wall "
+        "deeper as well: the knob table's `no wall cap` row. The cleansed volume's wall, the half maximum "
         "voxel by voxel, has the smaller error there on every preset but `thin-pools`.\n"
         "- Roughness under fluid on the 34 HU presets, and the cleansed volume's: the wall under the fluid is the half "
         "maximum between tissue and the local fluid, whose noise (the fluid's and the tissue's together) tilts the "
@@ -854,7 +875,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "two voxels along the ray its blurred peak barely rises above tissue, so neither the film cue nor the half maximum "
         "finds its wall reliably; and its long, gently sloping shores put wall in air within a millimetre or two of the "
         "level with fluid behind it along the normal, which the paper's cues (MIP, gradient, gravity) take for the "
-        "layer. The cleansed volume leaves such films where they touch no material above the second iso (its rule "
+        "layer. Where its fluid is bright, the half maximum's cap (above) puts the wall deeper. The "
+        "cleansed volume leaves such films where they touch no material above the second iso (its rule "
         "against noise and bright plastic), so their level stays in its frames. Both are at the resolution limit of a "
         "0.75 mm scan with a 1-voxel blur.\n"
         "- Polyps under fluid unseen by the cleansed volume: a small polyp at the fluid line whose blurred interior "
@@ -897,13 +919,15 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
     for (int k : {6, 24}) knobs.push_back({"k " + std::to_string(k), base}), knobs.back().q.k = k;
     for (double t : {0.75, 3.0}) knobs.push_back({"tolerance " + fmt("%.2f", t), base}), knobs.back().q.classifier.level_tolerance_voxels = t;
     knobs.push_back({"no half max", base}), knobs.back().q.half_maximum_wall = false;
+    // the wall's cap under bright fluid (params.hpp), lifted to the 12-bit range's top
+    knobs.push_back({"no wall cap", base}), knobs.back().q.wall_cap_hu = 3071;
     knobs.push_back({"no junction normals", base}), knobs.back().q.junction_normals = false;
     RenderParams paper = RenderParams::paper();
     paper.gravity = ph.gravity();
     knobs.push_back({"paper", paper});
     md += "\n## Error against run time over the knobs\n\nPreset `clinical`, pose `fluid_pool`, fisheye 256 x 256 on " + std::to_string(page.threads) + " threads, "
           "every 2nd pixel measured; each row changes one knob from the defaults (step 0.5 voxel, bisection 10 steps, n 5, "
-          "k 12, level tolerance 1.5 voxels, half maximum on), then the paper's classifier, then the cleansed volume "
+          "k 12, level tolerance 1.5 voxels, half maximum on, capped at +440 HU), then the paper's classifier, then the cleansed volume "
           "(method `cleansed`) at three bands, its frame time being its two plain iso-surfaces and its one-time cleansing "
           "(with the centreline) in the row's name; its wall inside fluid is the truth's alone.\n\n"
           "| knob | ms | median error under fluid (mm) | at the level | residual level | wall inside fluid | junction normal median / p95 (deg) | wall missed |\n"

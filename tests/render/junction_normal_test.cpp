@@ -1,7 +1,8 @@
 // The wall's normal where it crosses a fluid level (kernels/ray_program.inl, ray_junction):
 // the normal CDF it models the blur with, and a blurred, noise-free wall meeting a pool, steep
 // and tilted, rendered with and without the correction; and where the wall just below the
-// level lies (ray_shore's endocast_fluid_beside_wall, the half maximum's fluid there).
+// level, and a floor the rays graze under fluid, lie (ray_shore's endocast_fluid_beside_wall,
+// the half maximum's fluid there).
 
 #include <gtest/gtest.h>
 
@@ -206,16 +207,70 @@ std::vector<double> wall_offsets_below_the_level() {
   std::sort(offsets.begin(), offsets.end());
   return offsets;
 }
+
+// The median and the 5th and 95th percentiles of sorted offsets (mm), printed.
+struct OffsetSpread {
+  double median, p5, p95;
+  explicit OffsetSpread(const std::vector<double>& sorted)
+      : median(sorted[sorted.size() / 2]), p5(sorted[sorted.size() / 20]), p95(sorted[sorted.size() * 19 / 20]) {
+    std::printf("%zu pixels, offset median %+.3f, 5th / 95th percentile %+.3f / %+.3f mm\n", sorted.size(), median, p5, p95);
+  }
+};
 }  // namespace
 
 TEST(JunctionNormal, TheWallJustBelowTheLevelSeenFromAboveLiesOnItsPlane) {
   const std::vector<double> off = wall_offsets_below_the_level();
   ASSERT_GT(off.size(), 100u);
-  const double median = off[off.size() / 2];
-  const double p5 = off[off.size() / 20], p95 = off[off.size() * 19 / 20];
-  std::printf("%zu pixels, offset median %+.3f, 5th / 95th percentile %+.3f / %+.3f mm\n", off.size(), median, p5, p95);
+  const OffsetSpread o(off);
   // with the ray's own peak alone: median -0.41, 5th percentile -1.34 mm (behind the wall)
-  EXPECT_LT(std::abs(median), 0.1);
-  EXPECT_GT(p5, -0.8);
-  EXPECT_LT(p95, 0.3);
+  EXPECT_LT(std::abs(o.median), 0.1);
+  EXPECT_GT(o.p5, -0.8);
+  EXPECT_LT(o.p95, 0.3);
+}
+
+namespace {
+// A floor under deep fluid (tissue +40 HU at y > 36.5 mm, the plane between voxel centres;
+// fluid +800 HU above it up to a level at y = 8.5 mm, air -1000 HU above that; gravity +y),
+// blurred by one voxel of 1 mm, seen from an eye in the fluid 3.5 mm above the floor looking
+// along it, 5 to 20 degrees down: the distances (mm, positive in the lumen) from the floor's
+// plane of the surface points drawn on it. Grazing rays stay within a few millimetres of the
+// floor, so the field along them peaks at the floor's blurred edge, below the fluid's value.
+std::vector<double> grazed_floor_offsets() {
+  Geometry g;
+  g.size = {64, 48, 16};
+  g.spacing = {1.0, 1.0, 1.0};
+  const Volume<float> v = test::blurred_volume(
+      g, [](glm::dvec3 p) { return p.y > 36.5 ? 40.0 : p.y > 8.5 ? 800.0 : -1000.0; }, 1.0, 4);
+  const CleansingRenderer<float> r(v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = {3.0, 33.0, 8.0};
+  const double down = 12.5 * M_PI / 180;
+  cam.direction = {std::cos(down), std::sin(down), 0.0};
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 15;
+  const RenderBuffers b = r.render(cam, 64, 64, q, plan_from_histogram(v), false, 1);
+  std::vector<double> offsets;
+  for (std::size_t i = 0; i < b.depth.size(); ++i) {
+    if (!std::isfinite(b.depth[i])) continue;
+    const glm::dvec3 x(b.position[i]);
+    if (std::abs(x.y - 36.5) > 3.0 || x.x < 8 || x.x > 56 || x.z < 3 || x.z > 13) continue;
+    offsets.push_back(36.5 - x.y);
+  }
+  std::sort(offsets.begin(), offsets.end());
+  return offsets;
+}
+}  // namespace
+
+TEST(JunctionNormal, AFloorUnderFluidGrazedByTheRaysLiesOnItsPlane) {
+  const std::vector<double> off = grazed_floor_offsets();
+  ASSERT_GT(off.size(), 500u);
+  const OffsetSpread o(off);
+  // with the ray's own peak alone (the field beside the wall only within 3 sigma below a
+  // level): median -0.26, 5th percentile -0.45 mm (behind the floor)
+  EXPECT_LT(std::abs(o.median), 0.1);
+  EXPECT_GT(o.p5, -0.3);
+  EXPECT_LT(o.p95, 0.3);
 }

@@ -52,36 +52,44 @@ ENDOCAST_FN int endocast_start_of(real eye_hu, real t0) {
 }
 )
 ENDOCAST_SHARED_SOURCE(ray_shore,
-// levels only: the fluid beside a wall point just below a level, at the point's own depth. A
-// ray that comes down through the level meets the fluid's peak in front of the wall nearer the
-// level, where the air's blur lowers it, and on a short path beside the wall the wall's blur
-// lowers it too: the half maximum between that peak and tissue lies too low, the wall too deep
+// levels only: the fluid beside a wall point, 3 level_sigma from it into the lumen, for the
+// half maximum. A ray's own peak in front of the wall is a poor measure of the fluid there in
+// two cases. A ray that comes down through the level meets the peak nearer the level, where
+// the air's blur lowers it, and on a short path beside the wall the wall's blur lowers it too
 // (a plane wall meeting a level, seen from above: 0.2-1.2 mm behind it between 0.5 and 3 mm
-// below the level). Beside the wall, at the same depth, the field is the fluid as far down
-// as the point is. So within 3 level_sigma below the plane this is the field 3 level_sigma
-// from the point along the level part of its gradient (into the lumen: the field rises from
-// tissue to fluid); the caller keeps the larger of it and its peak (where the lumen beside a
-// shallow shore is tissue again, the peak stays). Degenerate: no level in the point's brick,
-// level_sigma 0, the point above the plane or deeper than 3 sigma, or no level part of its
-// gradient: -inf.
-ENDOCAST_FN real endocast_fluid_beside_wall(vec3 w) {
+// below the level). A ray that grazes a wall under fluid stays within a millimetre of it, so
+// its peak is the wall's blurred edge rather than the fluid, and the half maximum between that
+// and tissue lies behind the wall (`thin-pools`' median error under fluid 0.49 mm). So within
+// 3 level_sigma below the level plane this is the field along the level part of the point's
+// gradient (at the point's own depth: along the full gradient, which the level edge tilts, a
+// steep wall's sample reaches into the air or deeper fluid); elsewhere it is the field along
+// the gradient (the field rises from tissue to fluid, so the gradient points into the lumen),
+// at most what puts the half maximum three quarters of the way from tissue to the ray's peak
+// (so that the ray still crosses it; a grazing ray in a crevice beside a polyp otherwise
+// draws its wall in the fluid: `endocast report cleansing --quick`, wall inside fluid on
+// `clinical` 0.70 % without the bound, 0.16 % with it). The caller keeps the larger of this
+// and the ray's peak. Degenerate: level_sigma 0 or a zero gradient, or, within the band, no
+// level part of it: -inf.
+ENDOCAST_FN real endocast_fluid_beside_wall(vec3 w, real ray_peak) {
   real s = endocast_q.level_sigma;
-  real level = endocast_level_height(w);
-  if (!(s > real(0)) || level < real(-1.0e29)) {
+  vec3 g = endocast_gradient_w(w);
+  real g_len = length(g);
+  if (!(s > real(0)) || !(g_len > real(0))) {
     return -endocast_inf();
   }
+  real level = endocast_level_height(w);
   vec3 up = endocast_q.gravity_up;
   real depth = (level - dot(w, up)) / s;
-  if (!(depth > real(0)) || !(depth < real(3))) {
-    return -endocast_inf();
+  if (level > real(-1.0e29) && depth > real(0) && depth < real(3)) {
+    vec3 flat_part = g - dot(g, up) * up;
+    real flat_length = length(flat_part);
+    if (!(flat_length > real(0))) {
+      return -endocast_inf();
+    }
+    return endocast_field_w(w + flat_part * (real(3) * s / flat_length));
   }
-  vec3 g = endocast_gradient_w(w);
-  vec3 flat_part = g - dot(g, up) * up;
-  real flat_length = length(flat_part);
-  if (!(flat_length > real(0))) {
-    return -endocast_inf();
-  }
-  return endocast_field_w(w + flat_part * (real(3) * s / flat_length));
+  real beside = endocast_field_w(w + g * (real(3) * s / g_len));
+  return min(beside, endocast_q.tissue + real(1.5) * (ray_peak - endocast_q.tissue));
 }
 // levels only, for a ray whose eye is in the fluid (at any layer of its walk): a level seen
 // from below beside a shore (for rays from air, which walk through the layer from above, this
@@ -255,7 +263,7 @@ ENDOCAST_FN real endocast_half_maximum(vec3 eye, vec3 dir, real t, real t_min) {
   }
   real ray_peak = fluid;
   ENDOCAST_WHEN(levels) {
-    fluid = max(fluid, endocast_fluid_beside_wall(eye + dir * t));
+    fluid = max(fluid, endocast_fluid_beside_wall(eye + dir * t, ray_peak));
   }
   real level = min(real(0.5) * (fluid + endocast_q.tissue), endocast_q.wall_cap);
   if (!(level > endocast_q.second_iso)) {
