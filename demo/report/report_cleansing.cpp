@@ -891,7 +891,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "preset never reaches the threshold. The lookup is unchanged by this work; its threshold is the knob.\n"
         "- Time: the levels parts cost a brick lookup per first hit and the layer walk where a level is hit, and the "
         "junction normals up to 25 gradients and 50 values where a surface lies within 2.5 sigma of a level (the knob "
-        "table: defaults against `no junction normals`); on `paper` the deepest pool makes more rays walk the layer "
+        "table: defaults against `no junction normals`), and the half maximum's fluid beside the wall a gradient and a "
+        "value per wall under fluid (docs/performance.md); on `paper` the deepest pool makes more rays walk the layer "
         "and march the fluid. The ratio is measured at 512 x 512 on this 2-core machine with both threads busy.\n";
   md += "\n## Derived defaults per preset (printed by `endocast render`)\n\n";
   for (const PresetResult& pr : all) md += "- `" + pr.preset + "`: " + pr.derived + "\n";
