@@ -9713,17 +9713,18 @@ ENDOCAST_SHARED_SOURCE(ray_shore,
 // (a plane wall meeting a level, seen from above: 0.2-1.2 mm behind it between 0.5 and 3 mm
 // below the level). A ray that grazes a wall under fluid stays within a millimetre of it, so
 // its peak is the wall's blurred edge rather than the fluid, and the half maximum between that
-// and tissue lies behind the wall (`thin-pools`' median error under fluid 0.49 mm). So within
-// 3 level_sigma below the level plane this is the field along the level part of the point's
-// gradient (at the point's own depth: along the full gradient, which the level edge tilts, a
-// steep wall's sample reaches into the air or deeper fluid); elsewhere it is the field along
-// the gradient (the field rises from tissue to fluid, so the gradient points into the lumen),
-// at most what puts the half maximum three quarters of the way from tissue to the ray's peak
-// (so that the ray still crosses it; a grazing ray in a crevice beside a polyp otherwise
-// draws its wall in the fluid: `endocast report cleansing --quick`, wall inside fluid on
-// `clinical` 0.70 % without the bound, 0.16 % with it). The caller keeps the larger of this
-// and the ray's peak. Degenerate: level_sigma 0 or a zero gradient, or, within the band, no
-// level part of it: -inf.
+// and tissue lies behind the wall (`thin-pools`' median error under fluid was 0.51 mm, both
+// lenses). So within 3 level_sigma below the level plane this is the field along the level
+// part of the point's gradient (at the point's own depth: along the full gradient, which the
+// level edge tilts, a steep wall's sample reaches into the air or deeper fluid); elsewhere
+// (deeper, no level, or above the plane: a wall under fluid there is rare, and the bound
+// below holds its sample) it is the field along the gradient (the field rises from tissue to
+// fluid, so the gradient points into the lumen), at most what puts the half maximum three
+// quarters of the way from tissue to the ray's peak (so that the ray still crosses it; a
+// grazing ray in a crevice beside a polyp otherwise draws its wall in the fluid: `endocast
+// report cleansing --quick`, wall inside fluid on `clinical` 0.70 % without the bound, 0.16 %
+// with it). The caller keeps the larger of this and the ray's peak. Degenerate: level_sigma
+// 0, a zero gradient, a NaN sample, or, within the band, no level part of the gradient: -inf.
 ENDOCAST_FN real endocast_fluid_beside_wall(vec3 w, real ray_peak) {
   real s = endocast_q.level_sigma;
   vec3 g = endocast_gradient_w(w);
@@ -9743,7 +9744,9 @@ ENDOCAST_FN real endocast_fluid_beside_wall(vec3 w, real ray_peak) {
     return endocast_field_w(w + flat_part * (real(3) * s / flat_length));
   }
   real beside = endocast_field_w(w + g * (real(3) * s / g_len));
-  return min(beside, endocast_q.tissue + real(1.5) * (ray_peak - endocast_q.tissue));
+  real bound = endocast_q.tissue + real(1.5) * (ray_peak - endocast_q.tissue);
+  // comparisons rather than min(): GLSL leaves min() of a NaN undefined
+  return beside < bound ? beside : (beside >= bound ? bound : -endocast_inf());
 }
 // levels only, for a ray whose eye is in the fluid (at any layer of its walk): a level seen
 // from below beside a shore (for rays from air, which walk through the layer from above, this

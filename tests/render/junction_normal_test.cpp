@@ -274,3 +274,77 @@ TEST(JunctionNormal, AFloorUnderFluidGrazedByTheRaysLiesOnItsPlane) {
   EXPECT_GT(o.p5, -0.3);
   EXPECT_LT(o.p95, 0.3);
 }
+
+namespace {
+// An analytic field for the ray program's kernels alone: tissue (+40 HU) to fluid (+800 HU)
+// across the plane dot(x, n) = 0, blurred by a Gaussian of 1 mm (the exact erf profile), its
+// gradient by central differences; a level plane at height `level` along up = +y (NaN: none).
+struct EdgeField {
+  glm::dvec3 n{1.0, 0.0, 0.0};
+  double level = std::numeric_limits<double>::quiet_NaN();
+  bool nan = false, nan_beyond = false, flat = false;  // NaN everywhere, or from 1 mm into the fluid on
+  double field_w(const glm::dvec3& w) const {
+    if (nan || (nan_beyond && glm::dot(w, n) > 1.0)) return std::numeric_limits<double>::quiet_NaN();
+    return flat ? 420.0 : 40.0 + 760.0 * 0.5 * std::erfc(-glm::dot(w, n) / std::sqrt(2.0));
+  }
+  glm::dvec3 gradient_w(const glm::dvec3& w) const {
+    glm::dvec3 g(0.0);
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 d(0.0);
+      d[a] = 1e-4;
+      g[a] = (field_w(w + d) - field_w(w - d)) / 2e-4;
+    }
+    return g;
+  }
+  double level_height(const glm::dvec3&) const { return std::isnan(level) ? -3.0e38 : level; }
+};
+using EdgeProgram = detail::shared::RayProgram<double, EdgeField, RayFeatures<true, true, true>>;
+EdgeProgram edge_program(EdgeField& field, double level_sigma) {
+  EdgeProgram k;
+  k.backend = &field;
+  k.endocast_q.tissue = 40.0;
+  k.endocast_q.level_sigma = level_sigma;
+  k.endocast_q.gravity_up = {0.0, 1.0, 0.0};
+  return k;
+}
+}  // namespace
+
+TEST(JunctionNormal, TheFluidBesideAWallIsTheFieldThreeSigmasUpItsGradientBoundByTheRaysPeak) {
+  EdgeField field;
+  EdgeProgram k = edge_program(field, 0.8);
+  const glm::dvec3 w(-0.5, 0.0, 0.0);
+  const double beside = field.field_w(w + glm::dvec3(2.4, 0.0, 0.0));  // 3 sigma along the gradient
+  EXPECT_NEAR(k.endocast_fluid_beside_wall(w, 700.0), beside, 1e-6);
+  // a ray whose peak is low: the half maximum at most three quarters of the way to it
+  EXPECT_NEAR(k.endocast_fluid_beside_wall(w, 300.0), 40.0 + 1.5 * (300.0 - 40.0), 1e-9);
+  // within 3 sigma below a level: along the gradient's level part, unbounded
+  field.n = glm::normalize(glm::dvec3(1.0, 1.0, 0.0));
+  field.level = 1.0;  // w lies 1 mm below it, 1.25 sigma
+  const double level_part = field.field_w(w + glm::dvec3(2.4, 0.0, 0.0));
+  EXPECT_NEAR(k.endocast_fluid_beside_wall(w, 100.0), level_part, 1e-6);
+  field.level = -1.0;  // w above the plane: along the full gradient again
+  EXPECT_NEAR(k.endocast_fluid_beside_wall(w, 700.0), field.field_w(w + field.n * 2.4), 1e-6);
+}
+
+TEST(JunctionNormal, TheFluidBesideAWallIsMinusInfinityAtDegeneratePoints) {
+  EdgeField field;
+  const double inf = std::numeric_limits<double>::infinity();
+  const glm::dvec3 w(-0.5, 0.0, 0.0);
+  EXPECT_EQ(edge_program(field, 0.0).endocast_fluid_beside_wall(w, 700.0), -inf);  // level_sigma 0
+  field.flat = true;  // zero gradient
+  EXPECT_EQ(edge_program(field, 0.8).endocast_fluid_beside_wall(w, 700.0), -inf);
+  field.flat = false;
+  field.nan = true;  // NaN samples (a NaN gradient as well)
+  EXPECT_EQ(edge_program(field, 0.8).endocast_fluid_beside_wall(w, 700.0), -inf);
+  field.nan = false;
+  field.nan_beyond = true;  // a finite gradient, a NaN sample beside the wall
+  EXPECT_EQ(edge_program(field, 0.8).endocast_fluid_beside_wall(w, 700.0), -inf);
+  field.nan_beyond = false;
+  field.n = {0.0, 1.0, 0.0};  // within the band, a gradient with no level part
+  field.level = 0.5;
+  EXPECT_EQ(edge_program(field, 0.8).endocast_fluid_beside_wall(w, 700.0), -inf);
+  // no samples behind the wall: the bound is -inf, and so is the fluid
+  field.level = std::numeric_limits<double>::quiet_NaN();
+  field.n = {1.0, 0.0, 0.0};
+  EXPECT_EQ(edge_program(field, 0.8).endocast_fluid_beside_wall(w, -inf), -inf);
+}
