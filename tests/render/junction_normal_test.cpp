@@ -176,6 +176,22 @@ TEST(JunctionNormal, TheLevelSeenFromBelowBesideAShoreIsNoWall) {
 }
 
 namespace {
+// A frame of `v` (1 thread, gravity +y, default parameters) through a pinhole at `eye` looking
+// along `direction`, image up -y.
+RenderBuffers pinhole_frame(const Volume<float>& v, const glm::dvec3& eye, const glm::dvec3& direction, double fov_degrees,
+                            std::uint32_t pixels) {
+  const CleansingRenderer<float> r(v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = eye;
+  cam.direction = glm::normalize(direction);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = fov_degrees;
+  return r.render(cam, pixels, pixels, q, plan_from_histogram(v), false, 1);
+}
+
 // A vertical wall (tissue +40 HU at x < 15.5 mm, the plane between voxel centres) meeting a
 // level at y = 27.5 mm (fluid +800 HU below, gravity +y; air -1000 HU above), blurred by one
 // voxel of 1 mm, seen from above the level: the distances (mm, positive in the lumen) from the
@@ -187,16 +203,8 @@ std::vector<double> wall_offsets_below_the_level() {
   g.spacing = {1.0, 1.0, 1.0};
   const Volume<float> v = test::blurred_volume(
       g, [](glm::dvec3 p) { return p.x < 15.5 || p.y < 6 || p.y > 42 || p.x > 42 ? 40.0 : p.y > 27.5 ? 800.0 : -1000.0; }, 1.0, 4);
-  const CleansingRenderer<float> r(v, 1);
-  RenderParams q;
-  q.gravity = {0.0, 1.0, 0.0};
-  Camera cam;
-  cam.model = Camera::Model::Pinhole;
-  cam.eye = {25.5, 21.5, 8.0};
-  cam.direction = glm::normalize(glm::dvec3(15.5, 29.5, 8) - cam.eye);
-  cam.up = {0.0, -1.0, 0.0};
-  cam.fov_degrees = 40;
-  const RenderBuffers b = r.render(cam, 96, 96, q, plan_from_histogram(v), false, 1);
+  const glm::dvec3 eye(25.5, 21.5, 8.0);
+  const RenderBuffers b = pinhole_frame(v, eye, glm::dvec3(15.5, 29.5, 8) - eye, 40, 96);
   std::vector<double> offsets;
   for (std::size_t i = 0; i < b.depth.size(); ++i) {
     if (!std::isfinite(b.depth[i]) || !(b.reconstructed[i] > 0.5f)) continue;
@@ -241,17 +249,8 @@ std::vector<double> grazed_floor_offsets() {
   g.spacing = {1.0, 1.0, 1.0};
   const Volume<float> v = test::blurred_volume(
       g, [](glm::dvec3 p) { return p.y > 36.5 ? 40.0 : p.y > 8.5 ? 800.0 : -1000.0; }, 1.0, 4);
-  const CleansingRenderer<float> r(v, 1);
-  RenderParams q;
-  q.gravity = {0.0, 1.0, 0.0};
-  Camera cam;
-  cam.model = Camera::Model::Pinhole;
-  cam.eye = {3.0, 33.0, 8.0};
   const double down = 12.5 * M_PI / 180;
-  cam.direction = {std::cos(down), std::sin(down), 0.0};
-  cam.up = {0.0, -1.0, 0.0};
-  cam.fov_degrees = 15;
-  const RenderBuffers b = r.render(cam, 64, 64, q, plan_from_histogram(v), false, 1);
+  const RenderBuffers b = pinhole_frame(v, {3.0, 33.0, 8.0}, {std::cos(down), std::sin(down), 0.0}, 15, 64);
   std::vector<double> offsets;
   for (std::size_t i = 0; i < b.depth.size(); ++i) {
     if (!std::isfinite(b.depth[i])) continue;
