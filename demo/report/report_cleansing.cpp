@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -421,14 +422,62 @@ struct Config {
   std::size_t poses = 0;
 };
 
+// Why a polyp under the fluid may stay unseen: its head's field against the two rules that draw a
+// wall under the fluid. A ray from an eye in air draws it where the field falls halfway from the
+// peak in front to tissue (the highest peak that a line of sight from such a pose to the head's
+// centre meets is the most favourable); a ray from an eye in the fluid where it falls below the
+// second iso.
+std::string fluid_polyp_contrast(const Phantom& ph, const CleansingRenderer<std::uint16_t>& renderer, double second_iso_hu,
+                                 std::size_t k) {
+  const Polyp& p = ph.polyps()[k];
+  double peak = -std::numeric_limits<double>::infinity();
+  for (const CameraPose& pose : ph.poses()) {
+    if (ph.material(pose.position) != Material::Air) continue;
+    const glm::dvec3 to = p.centre - pose.position;
+    const double length = glm::length(to);
+    double in_front = -std::numeric_limits<double>::infinity();
+    for (double t = 0; t < length; t += 0.1) {
+      const glm::dvec3 x = pose.position + to * (t / length);
+      if (ph.lumen_function(x) > 0) {  // entered tissue: the head's, or a wall in between
+        if (glm::length(x - p.centre) <= 0.5 * p.diameter + 0.5) peak = std::max(peak, in_front);
+        break;
+      }
+      in_front = std::max(in_front, double(renderer.hu(x)));
+    }
+  }
+  double rise = 0;  // from the centre straight up to the head's surface
+  while (rise < p.diameter && ph.lumen_function(p.centre - ph.gravity() * rise) > 0) rise += 0.01;
+  const double top = ph.fluid_level() - ph.height(p.centre) - rise;
+  std::string about = std::string(polyp_kind_name(p.kind)) + ", " + fmt("%.1f mm", p.diameter) + ", its top " +
+                      fmt("%.2f mm", top) + " below the level: the field at its centre " + fmt("%+.0f HU", renderer.hu(p.centre)) +
+                      ", the fluid there " + fmt("%+.0f HU", ph.fluid_hu_at(p.centre)) + "; the second iso " +
+                      fmt("%+.0f HU", second_iso_hu);
+  if (!std::isfinite(peak)) return about + "; no line of sight from a pose in air reaches it";
+  const double halfway = 0.5 * (peak + ph.params().tissue_hu), centre = renderer.hu(p.centre);
+  return about + "; the highest peak in front of it on a line of sight from a pose in air " + fmt("%+.0f HU", peak) +
+         ", halfway from it to tissue " + fmt("%+.0f HU", halfway) + " (the centre lies " +
+         (centre > halfway && centre > second_iso_hu ? "above both)" : centre > second_iso_hu ? "above the second iso only)" : "below both)");
+}
+
 struct PresetResult {
   std::string preset;
   std::vector<Config> configs;  // fisheye levels, pinhole levels, fisheye paper, fisheye baseline
   std::size_t fluid_polyps = 0, fluid_polyps_seen = 0;
   std::string derived;
   std::vector<std::size_t> fluid_polyp_ids;
+  std::map<std::size_t, std::string> fluid_polyp_about;  // why one may stay unseen: its head's field against the rays' peak
   double cleanse_seconds = 0;  // centreline and cleanse_volume, once per volume (the cleansed method)
 };
+
+// The polyps under the fluid of which no pixel of any pose shows the head.
+std::vector<std::size_t> unseen_fluid_polyps(const PresetResult& pr, const Stats& s) {
+  std::vector<std::size_t> unseen;
+  for (const std::size_t k : pr.fluid_polyp_ids) {
+    const auto it = s.polyp_pixels.find(k);
+    if (it == s.polyp_pixels.end() || it->second == 0) unseen.push_back(k);
+  }
+  return unseen;
+}
 
 }  // namespace
 
@@ -559,6 +608,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         ++pr.fluid_polyps;
         pr.fluid_polyp_ids.push_back(k);
         pr.fluid_polyps_seen += pr.configs[0].st.polyp_pixels[k] > 0;
+        pr.fluid_polyp_about[k] = fluid_polyp_contrast(ph, renderer, resolved.second_iso_hu, k);
       }
     // JSON
     j.object_begin();
@@ -760,15 +810,19 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   goal_row("other wall marked < 1 %", [](const PresetResult&, const Stats& s) { return share(s.wall_marked, s.wall_pixels); },
            "%.2f %%", 0.01, 100);
   goal_row("polyps under fluid unseen = 0",
-           [](const PresetResult& pr, const Stats& s) {
-             std::size_t unseen = 0;
-             for (const std::size_t k : pr.fluid_polyp_ids) {
-               const auto it = s.polyp_pixels.find(k);
-               unseen += it == s.polyp_pixels.end() || it->second == 0;
-             }
-             return double(unseen);
-           },
-           "%.0f", 0, 1);
+           [](const PresetResult& pr, const Stats& s) { return double(unseen_fluid_polyps(pr, s).size()); }, "%.0f", 0, 1);
+  md += "| of them, the measured pixels on each (no goal) |";
+  for (const PresetResult& pr : all) {
+    const Stats s = merged(pr);
+    std::string cell;
+    for (const std::size_t k : pr.fluid_polyp_ids) {
+      const auto it = s.polyp_pixels.find(k);
+      cell += std::string(cell.empty() ? "" : ", ") + "polyp " + std::to_string(k) + ": " +
+              std::to_string(it == s.polyp_pixels.end() ? 0 : it->second);
+    }
+    md += " " + (cell.empty() ? std::string("-") : cell) + " |";
+  }
+  md += "\n";
   if (!quick)
     goal_row(method == "cleansed" ? "cleansed / baseline time <= 1.6 (eye in air; the cleansing of the volume once, apart)"
                                   : "cleansing / baseline time <= 1.6 (eye in air)",
@@ -832,6 +886,35 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   md += "\nThe cleansed volume is made once per volume (centreline and cleansing, seconds):";
   for (const PresetResult& pr : all) md += " " + pr.preset + " " + fmt("%.2f", pr.cleanse_seconds) + ";";
   md += " its frames then cost two plain iso-surfaces (the cleansed one and the original's first surface for the mask).\n";
+  // the polyps under the fluid that a method never shows, each with its head's field (fluid_polyp_contrast)
+  auto unseen_polyps_bullet = [&]() {
+    std::string by_method[2];
+    const char* methods[2] = {"levels", "cleansed"};
+    for (int m = 0; m < 2; ++m)
+      for (const PresetResult& pr : all) {
+        Stats s;
+        for (const Config& c : pr.configs)
+          if (c.method == methods[m]) s.merge(c.st);
+        for (const std::size_t k : unseen_fluid_polyps(pr, s))
+          by_method[m] += std::string(by_method[m].empty() ? "" : "; ") + "`" + pr.preset + "` polyp " + std::to_string(k) + " (" +
+                          pr.fluid_polyp_about.at(k) + ")";
+      }
+    std::string bullet;
+    if (!by_method[0].empty())
+      bullet += "- Polyps under fluid unseen by the default classifier: " + by_method[0] +
+                ". A head this small at the level lies within the level's blurred edge and shows in the scan as a shallow "
+                "dip of the fluid's field. A ray from an eye in air draws a wall under the fluid where the field falls "
+                "halfway from the peak in front of it to tissue, a ray from an eye in the fluid where it falls below the "
+                "second iso (a rule nearer the fluid would take the fluid's own unevenness and the level's edge for "
+                "walls); a head whose centre lies above both is drawn by neither.\n";
+    if (!by_method[1].empty())
+      bullet += "- Polyps under fluid unseen by the cleansed volume: " + by_method[1] +
+                ". A small polyp at the fluid line whose blurred interior stays above the half maximum between tissue and "
+                "the fluid around it, or that lies within the level's blurred edge, is exchanged for air with that fluid "
+                "(`endocast cleanse` erases it from the 2D slices as well); the ray program's half maximum, taken along "
+                "each ray from the peak in front of the wall, keeps most of them.\n";
+    return bullet;
+  };
   md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"
         "- Wall missed: the row below it counts the walls the CT does not show, thin tissue (a fold's crest grazed under "
         "the fluid, a few millimetres along the ray with fluid on both sides) whose field never falls below the second "
@@ -879,10 +962,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         "layer. The cleansed volume leaves such films where they touch no material above the second iso (its rule "
         "against noise and bright plastic), so their level stays in its frames. Both are at the resolution limit of a "
         "0.75 mm scan with a 1-voxel blur.\n"
-        "- Polyps under fluid unseen by the cleansed volume: a small polyp at the fluid line whose blurred interior "
-        "stays above the half maximum between tissue and the fluid around it is exchanged for air with that fluid "
-        "(`endocast cleanse` erases it from the 2D slices as well); the ray program's half maximum, taken along each "
-        "ray from the peak in front of the wall, keeps it.\n"
+        + unseen_polyps_bullet() +
         "- Wall inside fluid of the cleansed volume is the truth's alone: its wall lies at the half maximum between "
         "tissue and fluid, about +420 HU for 800 HU fluid, which the original's noise lifts above the +450 HU of the "
         "CT criterion.\n"

@@ -7,7 +7,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 
+#include "../blurred_volume.hpp"
 #include "../small_phantom.hpp"
 
 using namespace endocast;
@@ -260,6 +262,54 @@ TEST(CleansingRenderer, AGrazingRayFromTheFluidPassesTheLevelToTheWallInTheAir) 
   EXPECT_NEAR(b.position[centre].z, 47.5f, 0.5f);
   EXPECT_GT(b.normal[centre].z, -1.01f);
   EXPECT_LT(b.normal[centre].z, -0.95f);  // the wall's normal, not the level's (0, -1, 0)
+}
+
+TEST(CleansingRenderer, AHeadTouchingTheLevelFromBelowIsNotPassedFromTheFluid) {
+  // a polyp's head, a tissue ball of radius 1.7 mm whose top lies 0.1 mm below a level (fluid
+  // +475 HU below y = 20.5 mm, gravity +y; air -1000 HU above), blurred by one voxel of 1 mm; the
+  // eye in the fluid 12 mm in front of it, 3 mm below the level, looks at its upper half. The
+  // crossings of the second iso lie in the flat field of the head, below the level, and the
+  // thin fluid above the head leads a grazing ray into the air within its stretched settle
+  // distance: taken for a level seen from below, the head was passed and the wall beyond drawn
+  // (rows 0-3 of the centre column at 27 mm, 13 mm beyond the head)
+  Geometry g;
+  g.size = {48, 48, 40};
+  g.spacing = {1.0, 1.0, 1.0};
+  const glm::dvec3 centre(24.0, 20.5 + 0.1 + 1.7, 20.0);
+  const double radius = 1.7;
+  const Volume<float> v = test::blurred_volume(
+      g,
+      [&](glm::dvec3 p) {
+        if (p.y > 40 || p.z > 34 || glm::length(p - centre) < radius) return 40.0;
+        return p.y > 20.5 ? 475.0 : -1000.0;
+      },
+      1.0, 4);
+  const CleansingRenderer<float> r(v, 1);
+  RenderParams q;
+  q.gravity = {0.0, 1.0, 0.0};
+  Camera cam;
+  cam.model = Camera::Model::Pinhole;
+  cam.eye = {24.0, 23.5, 8.0};
+  cam.direction = glm::normalize(glm::dvec3(centre.x, centre.y - 0.5 * radius, centre.z) - cam.eye);
+  cam.up = {0.0, -1.0, 0.0};
+  cam.fov_degrees = 8;
+  const RenderBuffers b = r.render(cam, 9, 9, q, plan_from_histogram(v), false, 1);
+  expect_no_nan(b);
+  int through = 0;
+  for (std::uint32_t y = 0; y < 9; ++y)
+    for (std::uint32_t x = 0; x < 9; ++x) {
+      const std::optional<glm::dvec3> ray = cam.ray(x, y, 9, 9);
+      ASSERT_TRUE(ray.has_value());
+      const glm::dvec3 d = glm::normalize(*ray);
+      const double along = glm::dot(centre - cam.eye, d), miss = glm::length(cam.eye + d * along - centre);
+      if (!(miss < radius - 0.5)) continue;  // its blurred rim is no wall in the CT
+      ++through;  // the ray passes through the head: drawn on it, or in front of it
+      const double half_chord = std::sqrt(radius * radius - miss * miss);
+      const std::size_t i = std::size_t(y) * 9 + x;
+      EXPECT_LE(b.depth[i], along + half_chord) << "pixel " << x << ", " << y << ": drawn beyond the head";
+      EXPECT_GE(b.depth[i], along - half_chord - 2.0) << "pixel " << x << ", " << y;
+    }
+  EXPECT_GT(through, 20);
 }
 
 TEST(CleansingRenderer, StiffAndDegenerateScenesGiveDefinedResults) {

@@ -217,6 +217,14 @@ ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1
     vec3 g_wall = endocast_gradient_w(eye + dir * t_wall);
     real g_len = length(g_wall);
     real across = g_len > real(0) ? abs(dot(dir, g_wall)) / g_len : real(1);
+    // stretched only where the crossing is steep enough for an air-fluid edge (the classifier's
+    // low gradient edge, the paper's cue for that layer), as a level seen from below is: a thin
+    // wall at the level (a polyp's head touching it from below) is crossed where its field is
+    // flat, and a grazing ray through it would pass the thin fluid above it into the air within
+    // the stretch
+    if (!(g_len >= endocast_q.gradient_lo)) {
+      across = real(1);
+    }
     real reach = min(t_wall + settle / max(across, real(0.2)), t1);
     real t_gap = real(0);
     if (!(reach > t_wall) || !endocast_march(eye, dir, t_wall, reach, endocast_q.iso, real(-1), t_gap)) {
