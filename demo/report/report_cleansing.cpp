@@ -422,15 +422,22 @@ struct Config {
   std::size_t poses = 0;
 };
 
-// Why a polyp under the fluid may stay unseen: its head's field against the two rules that draw a
+// Why a polyp under the fluid may stay unseen: its head's field against the rules that draw a
 // wall under the fluid. A ray from an eye in air draws it where the field falls halfway from the
-// peak in front to tissue (the highest peak that a line of sight from such a pose to the head's
-// centre meets is the most favourable); a ray from an eye in the fluid where it falls below the
-// second iso.
-std::string fluid_polyp_contrast(const Phantom& ph, const CleansingRenderer<std::uint16_t>& renderer, double second_iso_hu,
-                                 std::size_t k) {
+// peak in front to tissue, capped at the wall cap (the highest peak that a line of sight from
+// such a pose to the head's centre meets is the most favourable); a ray from an eye in the fluid
+// where it falls below the second iso; the cleansed volume where a voxel lies below the half
+// maximum between tissue and the fluid around it.
+struct FluidPolypContrast {
+  std::string head;  // kind, size and depth
+  double centre_hu = 0, fluid_hu = 0, tissue_hu = 0, second_iso_hu = 0;
+  double peak_hu = -std::numeric_limits<double>::infinity(), halfway_hu = 0;  // -inf: no line of sight from a pose in air
+};
+
+FluidPolypContrast fluid_polyp_contrast(const Phantom& ph, const CleansingRenderer<std::uint16_t>& renderer,
+                                        const RenderParams& resolved, std::size_t k) {
   const Polyp& p = ph.polyps()[k];
-  double peak = -std::numeric_limits<double>::infinity();
+  FluidPolypContrast c;
   for (const CameraPose& pose : ph.poses()) {
     if (ph.material(pose.position) != Material::Air) continue;
     const glm::dvec3 to = p.centre - pose.position;
@@ -439,7 +446,7 @@ std::string fluid_polyp_contrast(const Phantom& ph, const CleansingRenderer<std:
     for (double t = 0; t < length; t += 0.1) {
       const glm::dvec3 x = pose.position + to * (t / length);
       if (ph.lumen_function(x) > 0) {  // entered tissue: the head's, or a wall in between
-        if (glm::length(x - p.centre) <= 0.5 * p.diameter + 0.5) peak = std::max(peak, in_front);
+        if (glm::length(x - p.centre) <= 0.5 * p.diameter + 0.5) c.peak_hu = std::max(c.peak_hu, in_front);
         break;
       }
       in_front = std::max(in_front, double(renderer.hu(x)));
@@ -447,16 +454,28 @@ std::string fluid_polyp_contrast(const Phantom& ph, const CleansingRenderer<std:
   }
   double rise = 0;  // from the centre straight up to the head's surface
   while (rise < p.diameter && ph.lumen_function(p.centre - ph.gravity() * rise) > 0) rise += 0.01;
-  const double top = ph.fluid_level() - ph.height(p.centre) - rise;
-  std::string about = std::string(polyp_kind_name(p.kind)) + ", " + fmt("%.1f mm", p.diameter) + ", its top " +
-                      fmt("%.2f mm", top) + " below the level: the field at its centre " + fmt("%+.0f HU", renderer.hu(p.centre)) +
-                      ", the fluid there " + fmt("%+.0f HU", ph.fluid_hu_at(p.centre)) + "; the second iso " +
-                      fmt("%+.0f HU", second_iso_hu);
-  if (!std::isfinite(peak)) return about + "; no line of sight from a pose in air reaches it";
-  const double halfway = 0.5 * (peak + ph.params().tissue_hu), centre = renderer.hu(p.centre);
-  return about + "; the highest peak in front of it on a line of sight from a pose in air " + fmt("%+.0f HU", peak) +
-         ", halfway from it to tissue " + fmt("%+.0f HU", halfway) + " (the centre lies " +
-         (centre > halfway && centre > second_iso_hu ? "above both)" : centre > second_iso_hu ? "above the second iso only)" : "below both)");
+  c.head = std::string(polyp_kind_name(p.kind)) + ", " + fmt("%.1f mm", p.diameter) + ", its top " +
+           fmt("%.2f mm", ph.fluid_level() - ph.height(p.centre) - rise) + " below the level";
+  c.centre_hu = renderer.hu(p.centre), c.fluid_hu = ph.fluid_hu_at(p.centre);
+  c.tissue_hu = resolved.tissue_hu, c.second_iso_hu = resolved.second_iso_hu;
+  c.halfway_hu = std::min(0.5 * (c.peak_hu + c.tissue_hu), resolved.wall_cap_hu);
+  return c;
+}
+
+// The head against the ray program's two rules, each verdict computed.
+std::string against_the_ray_program(const FluidPolypContrast& c) {
+  std::string about = c.head + ": the field at its centre " + fmt("%+.0f HU", c.centre_hu) + "; the second iso " +
+                      fmt("%+.0f HU", c.second_iso_hu) + (c.centre_hu > c.second_iso_hu ? " (above it)" : " (below it)");
+  if (!std::isfinite(c.peak_hu)) return about + "; no line of sight from a pose in air reaches it";
+  return about + "; the highest peak in front of it on a line of sight from a pose in air " + fmt("%+.0f HU", c.peak_hu) +
+         ", halfway from it to tissue (capped at the wall cap) " + fmt("%+.0f HU", c.halfway_hu) +
+         (c.centre_hu > c.halfway_hu ? " (above it)" : " (below it)");
+}
+
+// The head against the cleansed volume's first rule (cleanse/cleansed_volume.hpp, step 1).
+std::string against_the_cleansed_volume(const FluidPolypContrast& c) {
+  return c.head + ": the field at its centre " + fmt("%+.0f HU", c.centre_hu) + ", the second iso " + fmt("%+.0f HU", c.second_iso_hu) +
+         (c.centre_hu > c.second_iso_hu ? " (above it)" : " (below it)");
 }
 
 struct PresetResult {
@@ -465,18 +484,30 @@ struct PresetResult {
   std::size_t fluid_polyps = 0, fluid_polyps_seen = 0;
   std::string derived;
   std::vector<std::size_t> fluid_polyp_ids;
-  std::map<std::size_t, std::string> fluid_polyp_about;  // why one may stay unseen: its head's field against the rays' peak
+  std::map<std::size_t, FluidPolypContrast> fluid_polyp_contrasts;  // why one may stay unseen
   double cleanse_seconds = 0;  // centreline and cleanse_volume, once per volume (the cleansed method)
 };
+
+// The measured pixels that show polyp k.
+std::size_t pixels_on(const Stats& s, std::size_t k) {
+  const auto it = s.polyp_pixels.find(k);
+  return it == s.polyp_pixels.end() ? 0 : it->second;
+}
 
 // The polyps under the fluid of which no pixel of any pose shows the head.
 std::vector<std::size_t> unseen_fluid_polyps(const PresetResult& pr, const Stats& s) {
   std::vector<std::size_t> unseen;
-  for (const std::size_t k : pr.fluid_polyp_ids) {
-    const auto it = s.polyp_pixels.find(k);
-    if (it == s.polyp_pixels.end() || it->second == 0) unseen.push_back(k);
-  }
+  for (const std::size_t k : pr.fluid_polyp_ids)
+    if (pixels_on(s, k) == 0) unseen.push_back(k);
   return unseen;
+}
+
+// Both lenses of one method merged.
+Stats merged_stats(const PresetResult& pr, const std::string& method) {
+  Stats s;
+  for (const Config& c : pr.configs)
+    if (c.method == method) s.merge(c.st);
+  return s;
 }
 
 }  // namespace
@@ -608,7 +639,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
         ++pr.fluid_polyps;
         pr.fluid_polyp_ids.push_back(k);
         pr.fluid_polyps_seen += pr.configs[0].st.polyp_pixels[k] > 0;
-        pr.fluid_polyp_about[k] = fluid_polyp_contrast(ph, renderer, resolved.second_iso_hu, k);
+        pr.fluid_polyp_contrasts[k] = fluid_polyp_contrast(ph, renderer, resolved, k);
       }
     // JSON
     j.object_begin();
@@ -728,12 +759,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       if (c.method == method && c.lens == "fisheye") return c;
     return pr.configs[0];
   };
-  auto merged = [&](const PresetResult& pr) {
-    Stats s;
-    for (const Config& c : pr.configs)
-      if (c.method == method) s.merge(c.st);
-    return s;
-  };
+  auto merged = [&](const PresetResult& pr) { return merged_stats(pr, method); };
   auto goal_row = [&](const std::string& title, auto value, const char* f, double limit, double scale) {
     md += "| " + title + " |";
     for (const PresetResult& pr : all) {
@@ -815,11 +841,8 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   for (const PresetResult& pr : all) {
     const Stats s = merged(pr);
     std::string cell;
-    for (const std::size_t k : pr.fluid_polyp_ids) {
-      const auto it = s.polyp_pixels.find(k);
-      cell += std::string(cell.empty() ? "" : ", ") + "polyp " + std::to_string(k) + ": " +
-              std::to_string(it == s.polyp_pixels.end() ? 0 : it->second);
-    }
+    for (const std::size_t k : pr.fluid_polyp_ids)
+      cell += std::string(cell.empty() ? "" : ", ") + "polyp " + std::to_string(k) + ": " + std::to_string(pixels_on(s, k));
     md += " " + (cell.empty() ? std::string("-") : cell) + " |";
   }
   md += "\n";
@@ -886,33 +909,38 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
   md += "\nThe cleansed volume is made once per volume (centreline and cleansing, seconds):";
   for (const PresetResult& pr : all) md += " " + pr.preset + " " + fmt("%.2f", pr.cleanse_seconds) + ";";
   md += " its frames then cost two plain iso-surfaces (the cleansed one and the original's first surface for the mask).\n";
-  // the polyps under the fluid that a method never shows, each with its head's field (fluid_polyp_contrast)
+  // the polyps under the fluid that a method never shows, each with its head's field against the
+  // method's rules (fluid_polyp_contrast)
   auto unseen_polyps_bullet = [&]() {
-    std::string by_method[2];
-    const char* methods[2] = {"levels", "cleansed"};
-    for (int m = 0; m < 2; ++m)
-      for (const PresetResult& pr : all) {
-        Stats s;
-        for (const Config& c : pr.configs)
-          if (c.method == methods[m]) s.merge(c.st);
-        for (const std::size_t k : unseen_fluid_polyps(pr, s))
-          by_method[m] += std::string(by_method[m].empty() ? "" : "; ") + "`" + pr.preset + "` polyp " + std::to_string(k) + " (" +
-                          pr.fluid_polyp_about.at(k) + ")";
+    std::string by_levels, by_cleansed;
+    std::size_t cleansed_unseen = 0, of_them_shown_by_levels = 0;
+    for (const PresetResult& pr : all) {
+      const Stats levels = merged_stats(pr, "levels");
+      for (const std::size_t k : unseen_fluid_polyps(pr, levels))
+        by_levels += std::string(by_levels.empty() ? "" : "; ") + "`" + pr.preset + "` polyp " + std::to_string(k) + " (" +
+                     against_the_ray_program(pr.fluid_polyp_contrasts.at(k)) + ")";
+      for (const std::size_t k : unseen_fluid_polyps(pr, merged_stats(pr, "cleansed"))) {
+        by_cleansed += std::string(by_cleansed.empty() ? "" : "; ") + "`" + pr.preset + "` polyp " + std::to_string(k) + " (" +
+                       against_the_cleansed_volume(pr.fluid_polyp_contrasts.at(k)) + ")";
+        ++cleansed_unseen, of_them_shown_by_levels += pixels_on(levels, k) > 0;
       }
+    }
     std::string bullet;
-    if (!by_method[0].empty())
-      bullet += "- Polyps under fluid unseen by the default classifier: " + by_method[0] +
+    if (!by_levels.empty())
+      bullet += "- Polyps under fluid unseen by the default classifier: " + by_levels +
                 ". A head this small at the level lies within the level's blurred edge and shows in the scan as a shallow "
                 "dip of the fluid's field. A ray from an eye in air draws a wall under the fluid where the field falls "
-                "halfway from the peak in front of it to tissue, a ray from an eye in the fluid where it falls below the "
-                "second iso (a rule nearer the fluid would take the fluid's own unevenness and the level's edge for "
-                "walls); a head whose centre lies above both is drawn by neither.\n";
-    if (!by_method[1].empty())
-      bullet += "- Polyps under fluid unseen by the cleansed volume: " + by_method[1] +
-                ". A small polyp at the fluid line whose blurred interior stays above the half maximum between tissue and "
-                "the fluid around it, or that lies within the level's blurred edge, is exchanged for air with that fluid "
-                "(`endocast cleanse` erases it from the 2D slices as well); the ray program's half maximum, taken along "
-                "each ray from the peak in front of the wall, keeps most of them.\n";
+                "halfway from the peak in front of it to tissue (at most the wall cap), a ray from an eye in the fluid "
+                "where it falls below the second iso (a rule nearer the fluid would take the fluid's own unevenness and "
+                "the level's edge for walls); a head whose centre lies above both is drawn by neither.\n";
+    if (!by_cleansed.empty())
+      bullet += "- Polyps under fluid unseen by the cleansed volume: " + by_cleansed +
+                ". The cleansing takes what is brighter than the second iso next to the lumen's air for tagged "
+                "material and turns it to air, with the air-fluid layer around it; a small head at the fluid line whose "
+                "blurred field stays above the second iso goes with the fluid (`endocast cleanse` erases it from the 2D "
+                "slices as well). The ray program, whose wall under the fluid is taken along each ray from the peak in "
+                "front of it, shows " +
+                std::to_string(of_them_shown_by_levels) + " of these " + std::to_string(cleansed_unseen) + ".\n";
     return bullet;
   };
   md += "\nWhy the unmet goals are not met (the figures are in the tables above):\n\n"

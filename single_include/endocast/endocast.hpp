@@ -9870,14 +9870,18 @@ ENDOCAST_FN EndocastHit endocast_second_hit(vec3 eye, vec3 dir, real t0, real t1
     // 1 / |cos| of its angle to the boundary's normal
     vec3 g_wall = endocast_gradient_w(eye + dir * t_wall);
     real g_len = length(g_wall);
-    real across = g_len > real(0) ? abs(dot(dir, g_wall)) / g_len : real(1);
-    // stretched only where the crossing is steep enough for an air-fluid edge (the classifier's
-    // low gradient edge, the paper's cue for that layer), as a level seen from below is: a thin
-    // wall at the level (a polyp's head touching it from below) is crossed where its field is
-    // flat, and a grazing ray through it would pass the thin fluid above it into the air within
-    // the stretch
-    if (!(g_len >= endocast_q.gradient_lo)) {
-      across = real(1);
+    real across = g_len > real(0) && g_len < endocast_inf() ? abs(dot(dir, g_wall)) / g_len : real(1);
+    // with levels, stretched only where the crossing is at least as steep as the classifier's low
+    // gradient edge (`gradient_lo`): derived from the volume, that edge is under half the level
+    // edge's steepest gradient, and the second iso lies where the edge is still near its
+    // steepest. A polyp's head touching the level from below is crossed in its flat blurred
+    // field, and a grazing ray through it would reach the air over the thin fluid above it
+    // within the stretch. Fixed thresholds (the paper's classifier) keep the plain stretch: the
+    // second iso may lie in the edge's tail there.
+    ENDOCAST_WHEN(levels) {
+      if (!(g_len >= endocast_q.gradient_lo)) {
+        across = real(1);
+      }
     }
     real reach = min(t_wall + settle / max(across, real(0.2)), t1);
     real t_gap = real(0);

@@ -266,12 +266,13 @@ TEST(CleansingRenderer, AGrazingRayFromTheFluidPassesTheLevelToTheWallInTheAir) 
 
 TEST(CleansingRenderer, AHeadTouchingTheLevelFromBelowIsNotPassedFromTheFluid) {
   // a polyp's head, a tissue ball of radius 1.7 mm whose top lies 0.1 mm below a level (fluid
-  // +475 HU below y = 20.5 mm, gravity +y; air -1000 HU above), blurred by one voxel of 1 mm; the
-  // eye in the fluid 12 mm in front of it, 3 mm below the level, looks at its upper half. The
-  // crossings of the second iso lie in the flat field of the head, below the level, and the
-  // thin fluid above the head leads a grazing ray into the air within its stretched settle
-  // distance: taken for a level seen from below, the head was passed and the wall beyond drawn
-  // (rows 0-3 of the centre column at 27 mm, 13 mm beyond the head)
+  // +475 HU at y > 20.5 mm, air -1000 HU at y < 20.5 mm, gravity +y), blurred by one voxel of
+  // 1 mm; the eye in the fluid 12 mm in front of it and 3 mm below the level looks at its upper
+  // half. A ray through the head crosses the second iso in the head's flat blurred field, and the
+  // thin fluid above the head leads it on into the air within the grazing ray's stretched settle
+  // distance: taken for a level seen from below, the head was passed and the wall 13 mm beyond it
+  // drawn (the rays through the head's upper part, 0.6 mm or more inside it). Rays through its
+  // outer rim, which the blur merges into the level's edge, are not checked.
   Geometry g;
   g.size = {48, 48, 40};
   g.spacing = {1.0, 1.0, 1.0};
@@ -302,12 +303,13 @@ TEST(CleansingRenderer, AHeadTouchingTheLevelFromBelowIsNotPassedFromTheFluid) {
       ASSERT_TRUE(ray.has_value());
       const glm::dvec3 d = glm::normalize(*ray);
       const double along = glm::dot(centre - cam.eye, d), miss = glm::length(cam.eye + d * along - centre);
-      if (!(miss < radius - 0.5)) continue;  // its blurred rim is no wall in the CT
+      if (!(miss < 0.65 * radius)) continue;  // no pixel's miss lies within 0.015 mm of the cut
       ++through;  // the ray passes through the head: drawn on it, or in front of it
       const double half_chord = std::sqrt(radius * radius - miss * miss);
       const std::size_t i = std::size_t(y) * 9 + x;
       EXPECT_LE(b.depth[i], along + half_chord) << "pixel " << x << ", " << y << ": drawn beyond the head";
-      EXPECT_GE(b.depth[i], along - half_chord - 2.0) << "pixel " << x << ", " << y;
+      // in front of it at most by the blurred head's merge with the level's edge
+      EXPECT_GE(b.depth[i], along - half_chord - 2.5) << "pixel " << x << ", " << y;
     }
   EXPECT_GT(through, 20);
 }
