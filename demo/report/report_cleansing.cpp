@@ -425,12 +425,11 @@ struct Config {
 // Why a polyp under the fluid may stay unseen: its head's field against the rules that draw a
 // wall under the fluid. A ray from an eye in air draws it where the field falls halfway from the
 // peak in front to tissue, capped at the wall cap (the highest peak that a line of sight from
-// such a pose to the head's centre meets is the most favourable); a ray from an eye in the fluid
-// where it falls below the second iso; the cleansed volume where a voxel lies below the half
-// maximum between tissue and the fluid around it.
+// such a pose to the head's centre meets is the most favourable); a ray from an eye in the fluid,
+// and the cleansed volume's tagged-material rule, where it falls below the second iso.
 struct FluidPolypContrast {
   std::string head;  // kind, size and depth
-  double centre_hu = 0, fluid_hu = 0, tissue_hu = 0, second_iso_hu = 0;
+  double centre_hu = 0, tissue_hu = 0, second_iso_hu = 0;
   double peak_hu = -std::numeric_limits<double>::infinity(), halfway_hu = 0;  // -inf: no line of sight from a pose in air
 };
 
@@ -456,7 +455,7 @@ FluidPolypContrast fluid_polyp_contrast(const Phantom& ph, const CleansingRender
   while (rise < p.diameter && ph.lumen_function(p.centre - ph.gravity() * rise) > 0) rise += 0.01;
   c.head = std::string(polyp_kind_name(p.kind)) + ", " + fmt("%.1f mm", p.diameter) + ", its top " +
            fmt("%.2f mm", ph.fluid_level() - ph.height(p.centre) - rise) + " below the level";
-  c.centre_hu = renderer.hu(p.centre), c.fluid_hu = ph.fluid_hu_at(p.centre);
+  c.centre_hu = renderer.hu(p.centre);
   c.tissue_hu = resolved.tissue_hu, c.second_iso_hu = resolved.second_iso_hu;
   c.halfway_hu = std::min(0.5 * (c.peak_hu + c.tissue_hu), resolved.wall_cap_hu);
   return c;
@@ -638,7 +637,7 @@ int report_cleansing(const std::filesystem::path& out_dir, unsigned threads, con
       if (ph.polyps()[k].location == Polyp::Location::Fluid) {
         ++pr.fluid_polyps;
         pr.fluid_polyp_ids.push_back(k);
-        pr.fluid_polyps_seen += pr.configs[0].st.polyp_pixels[k] > 0;
+        pr.fluid_polyps_seen += pixels_on(pr.configs[0].st, k) > 0;
         pr.fluid_polyp_contrasts[k] = fluid_polyp_contrast(ph, renderer, resolved, k);
       }
     // JSON
